@@ -1,5 +1,7 @@
 #include "sinscal/filter/error_model.hpp"
 
+#include <algorithm>
+
 namespace sinscal {
 
 Matrix3 J_omega_en_v(const EarthTerms& earth) {
@@ -45,18 +47,142 @@ ErrorDynamics error_dynamics(const StateLayout& layout, const ErrorModelPoint& p
   return F;
 }
 
+namespace {
+// A segment of the moment accumulation ends where F_nn outside its specific-force block differs
+// from the segment's first step by more than this [1/s]: ignoring such a variation inside a
+// segment errs by (variation x span) relative, 2.5e-10 at most, below the second-order terms
+// (~|f| |omega_ie| T^2 / 2 = 4e-6 relative, kept). On a turntable these blocks move only with
+// the velocity error through omega_en (1 mm/s: 1.6e-10 1/s): one segment per filter interval.
+constexpr double kMomentSegmentTolerance = 1e-9;
+// ... or where the specific force differs from the first step's by more than this [m/s^2]: the
+// second-order terms use the mean F_nn, which errs by |df| |omega_ie| T^2 / 2 relative (2e-8 at
+// 0.1 m/s^2, T = 0.1 s). Per-sample noise of a navigation-grade accelerometer at 100 Hz is ~5e-4.
+constexpr double kMomentSegmentForceTolerance = 0.1;
+// ... or where it would last longer than this [s]: B keeps the powers of F_nn up to the second,
+// the first omitted term is ~|f|^2 |M| T^3 / 6 (M = d omega_en / d v ~ 1.6e-7 1/(m s)), 4e-9
+// relative at 0.25 s; A keeps (F_nn T)^4 / 24.
+constexpr double kMomentSegmentSpan = 0.25;
+}  // namespace
+
 TransitionAccumulator::TransitionAccumulator(int parameter_size) {
   B_.resize(6, parameter_size);
+  S0_.resize(6, parameter_size);
+  S1_.resize(6, parameter_size);
+  S2_.resize(6, parameter_size);
+  W_.resize(3, parameter_size);
   reset();
 }
 
 void TransitionAccumulator::reset() {
   A_.setIdentity();
   B_.setZero();
+  segment_steps_ = 0;
   elapsed_ = 0.0;
 }
 
+void TransitionAccumulator::open_segment(const Matrix6& F_nn) {
+  segment_steps_ = 0;
+  segment_span_ = 0.0;
+  F_nn_first_ = F_nn;
+  integral_F_nn_.setZero();
+  E_f_end_.setZero();
+  S0_.setZero();
+  S1_.setZero();
+  S2_.setZero();
+  W_.setZero();
+}
+
 void TransitionAccumulator::add_step(const ErrorDynamics& F, double dt) {
+  constexpr int att = NavIdx::att;
+  constexpr int dv = NavIdx::dv;
+  if (segment_steps_ > 0) {
+    // The blocks assumed constant within a segment: the attitude rows and the velocity block.
+    const double other_change = std::max((F.F_nn.middleRows<3>(att) - F_nn_first_.middleRows<3>(att)).cwiseAbs().maxCoeff(),
+                                         (F.F_nn.block<3, 3>(dv, dv) - F_nn_first_.block<3, 3>(dv, dv)).cwiseAbs().maxCoeff());
+    const double force_change =
+        (F.F_nn.block<3, 3>(dv, att) - F_nn_first_.block<3, 3>(dv, att)).cwiseAbs().maxCoeff();
+    if (other_change > kMomentSegmentTolerance || force_change > kMomentSegmentForceTolerance ||
+        segment_span_ + dt > kMomentSegmentSpan) {
+      close_segment();
+    }
+  }
+  if (segment_steps_ == 0) open_segment(F.F_nn);
+
+  const int np = static_cast<int>(S0_.cols());
+  const double s = segment_span_ + 0.5 * dt;  // the step's midpoint from the segment start
+  const double s2 = s * s;
+  // Variation of the specific-force block about the first step's: E at the step midpoint.
+  const Matrix3 df_dt = (F.F_nn.block<3, 3>(dv, att) - F_nn_first_.block<3, 3>(dv, att)) * dt;
+  const Matrix3 E_mid = E_f_end_ + 0.5 * df_dt;
+  // S_j += s^j F_np dt (one sweep over F_np), W += E_mid F_np(att rows) dt.
+  for (int c = 0; c < np; ++c) {
+    const Vector6 p_dt = F.F_np.col(c) * dt;
+    S0_.col(c) += p_dt;
+    S1_.col(c) += s * p_dt;
+    S2_.col(c) += s2 * p_dt;
+    W_.col(c).noalias() += E_mid * p_dt.segment<3>(att);
+  }
+  E_f_end_ += df_dt;
+  integral_F_nn_ += F.F_nn * dt;
+  segment_span_ += dt;
+  ++segment_steps_;
+  elapsed_ += dt;
+}
+
+void TransitionAccumulator::close_segment() const {
+  if (segment_steps_ == 0) return;
+  constexpr int att = NavIdx::att;
+  constexpr int dv = NavIdx::dv;
+  const double T = segment_span_;
+  const Matrix6& X = integral_F_nn_;  // N T, N the mean F_nn
+  const Matrix6 N = X / T;
+  // A_seg = exp(X) by Horner to X^4 / 24.
+  Matrix6 A_seg = Matrix6::Identity() + X * 0.25;
+  A_seg = Matrix6::Identity() + (X * (1.0 / 3.0)) * A_seg;
+  A_seg = Matrix6::Identity() + (X * 0.5) * A_seg;
+  A_seg = Matrix6::Identity() + X * A_seg;
+  // B_seg = S0 + N (T S0 - S1) + N^2 (T^2 S0 - 2 T S1 + S2) / 2 - (dv rows) sum_k E_k F_np,k dt,
+  // E_k about the mean: E_k(first) - (mean - first) s_k, so the last sum is W - D S1(att rows).
+  const NavParamMatrix S1_tau = T * S0_ - S1_;                      // sum tau F_np dt
+  const NavParamMatrix S2_tau = (T * T) * S0_ - (2.0 * T) * S1_ + S2_;  // sum tau^2 F_np dt
+  NavParamMatrix inner = S1_tau;
+  inner.noalias() += (0.5 * N).lazyProduct(S2_tau);
+  NavParamMatrix B_seg = S0_;
+  B_seg.noalias() += N.lazyProduct(inner);
+  const Matrix3 D = E_f_end_ / T;  // mean minus first of the specific-force block
+  B_seg.middleRows<3>(dv) -= W_;
+  B_seg.middleRows<3>(dv).noalias() += D * S1_.middleRows<3>(att);
+
+  NavParamMatrix B_new = B_seg;
+  B_new.noalias() += A_seg.lazyProduct(B_);
+  B_ = B_new;
+  const Matrix6 A_new = A_seg * A_;
+  A_ = A_new;
+  segment_steps_ = 0;
+}
+
+const Matrix6& TransitionAccumulator::A() const {
+  close_segment();
+  return A_;
+}
+
+const NavParamMatrix& TransitionAccumulator::B() const {
+  close_segment();
+  return B_;
+}
+
+StepwiseTransitionAccumulator::StepwiseTransitionAccumulator(int parameter_size) {
+  B_.resize(6, parameter_size);
+  reset();
+}
+
+void StepwiseTransitionAccumulator::reset() {
+  A_.setIdentity();
+  B_.setZero();
+  elapsed_ = 0.0;
+}
+
+void StepwiseTransitionAccumulator::add_step(const ErrorDynamics& F, double dt) {
   // Phi_k = I + F dt + F^2 dt^2 / 2 with F = [[F_nn, F_np], [0, 0]]:
   //   A_k = I + F_nn dt + F_nn^2 dt^2 / 2,   B_k = (I + F_nn dt / 2) F_np dt.
   // Phi <- Phi_k Phi:  A <- A_k A,  B <- A_k B + B_k. (Lazy products: 6 x 6 times 6 x n is too

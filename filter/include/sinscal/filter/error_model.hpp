@@ -28,6 +28,8 @@ using Matrix6 = Eigen::Matrix<double, 6, 6>;
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 /// 6 x (number of parameter states), no heap allocation.
 using NavParamMatrix = Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::ColMajor, 6, kMaxStates>;
+/// 3 x (number of parameter states), no heap allocation.
+using Nav3ParamMatrix = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::ColMajor, 3, kMaxStates>;
 
 /// What the linearisation of one IMU interval needs.
 struct ErrorModelPoint {
@@ -53,11 +55,63 @@ Matrix3 J_omega_en_v(const EarthTerms& earth);
 ErrorDynamics error_dynamics(const StateLayout& layout, const ErrorModelPoint& point,
                              const TriadErrors& gyro_estimate, const TriadErrors& accel_estimate);
 
-/// Transition matrix of an interval, Phi = [[A, B], [0, I]], accumulated step by step with the
-/// second-order step Phi_k = I + F dt + (F dt)^2 / 2 (F at the step midpoint).
+/// Transition matrix of an interval, Phi = [[A, B], [0, I]], of the step-by-step second-order
+/// product (StepwiseTransitionAccumulator) computed from moments, without a 6 x 6 times 6 x n
+/// product per sample.
+///
+/// On a turntable at a fixed site F_nn is constant over an interval except its specific-force
+/// block [f_n x] (noise, sensor errors, table micro-motion). Within a segment of steps whose other
+/// F_nn blocks equal the first step's (kMomentSegmentTolerance) and which lasts at most
+/// kMomentSegmentSpan, with tau_k the time from step k's midpoint to the segment end, T the span,
+/// N the mean F_nn and s_k = T - tau_k:
+///   A = exp(N T)                          (Taylor to (N T)^4; first order exact: N T = sum F_nn dt)
+///   B = sum_k exp(N tau_k) F_np,k dt_k    (Van Loan 1978, the integral of exp(F tau) F_np)
+///     = S0 + N (T S0 - S1) + N^2 (T^2 S0 - 2 T S1 + S2) / 2 - (dv rows) sum_k E_k F_np,k(att rows) dt_k
+/// with the moments S_j = sum_k s_k^j F_np,k dt_k, accumulated per sample (three axpys), and the
+/// last term the first-order effect of the variation of [f_n x] about its mean,
+/// E_k = int_0^{s_k} ([f_n x] - mean) dt (3 x 3 times 3 x n per sample). This is second-order
+/// accurate like the step-by-step product: both truncate the same expansion of the
+/// Peano-Baker series, they differ by O(|F_nn|^3 T^3) and by the commutators of the variation
+/// with F_nn (relative ~|df| |omega_ie| T^2). A step whose other blocks differ, or that would
+/// make the segment longer than kMomentSegmentSpan, closes the segment (A <- A_seg A,
+/// B <- A_seg B + B_seg): on a moving vehicle this degrades gracefully to one segment per step.
 class TransitionAccumulator {
  public:
   explicit TransitionAccumulator(int parameter_size);
+  void reset();
+  void add_step(const ErrorDynamics& F, double dt);
+
+  const Matrix6& A() const;
+  const NavParamMatrix& B() const;
+  double elapsed() const { return elapsed_; }
+
+ private:
+  void close_segment() const;
+  void open_segment(const Matrix6& F_nn);
+
+  // The product of the closed segments (mutable: A() and B() close the open segment lazily).
+  mutable Matrix6 A_;
+  mutable NavParamMatrix B_;
+  // The open segment.
+  mutable int segment_steps_ = 0;
+  double segment_span_ = 0.0;         // T so far [s]
+  Matrix6 F_nn_first_;                // F_nn of the segment's first step
+  Matrix6 integral_F_nn_;             // sum F_nn dt
+  Matrix3 E_f_end_;                   // int_0^T ([f x] - [f x]_first) dt so far
+  NavParamMatrix S0_;                 // sum F_np dt
+  NavParamMatrix S1_;                 // sum s F_np dt
+  NavParamMatrix S2_;                 // sum s^2 F_np dt
+  Nav3ParamMatrix W_;                  // 3 x n: sum E_k(first) F_np,k(att rows) dt
+  double elapsed_ = 0.0;
+};
+
+/// The reference (slow) path: Phi accumulated step by step with the second-order step
+/// Phi_k = I + F dt + (F dt)^2 / 2 (F at the step midpoint), Phi <- Phi_k Phi. Two 6 x 6 times
+/// 6 x n products per sample; valid for any F (no assumption on its variation). Used by the
+/// tests as the reference of TransitionAccumulator.
+class StepwiseTransitionAccumulator {
+ public:
+  explicit StepwiseTransitionAccumulator(int parameter_size);
   void reset();
   void add_step(const ErrorDynamics& F, double dt);
 
