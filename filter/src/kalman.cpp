@@ -23,13 +23,24 @@ void ErrorStateKalman::predict(const Matrix6& A, const NavParamMatrix& B, const 
   //   Pnp' = A Pnp + B Ppp
   //   Pnn' = (A Pnn + B Pnp^T) A^T + Pnp' B^T
   //   Ppp' = Ppp
+  // Column by column with fixed-size 6-vectors (the 6 x n shapes are too small for Eigen's
+  // blocked GEMM; Ppp's columns are contiguous).
   const NavParamMatrix Pnp = P_.topRightCorner(nav, np);
-  NavParamMatrix Pnp_new = A.lazyProduct(Pnp);
-  Pnp_new.noalias() += B.lazyProduct(P_.bottomRightCorner(np, np));
+  NavParamMatrix Pnp_new(nav, np);
+  for (Eigen::Index c = 0; c < np; ++c) {
+    Vector6 column = A * Pnp.col(c);
+    const double* Ppp_c = P_.data() + (nav + c) * P_.rows() + nav;  // Ppp(:, c)
+    for (Eigen::Index k = 0; k < np; ++k) column += B.col(k) * Ppp_c[k];
+    Pnp_new.col(c) = column;
+  }
   Matrix6 APnn_BPpn = A * P_.topLeftCorner<nav, nav>();
-  APnn_BPpn.noalias() += B.lazyProduct(Pnp.transpose());
+  Matrix6 PnpB_new = Matrix6::Zero();  // Pnp' B^T
+  for (Eigen::Index k = 0; k < np; ++k) {
+    APnn_BPpn.noalias() += B.col(k) * Pnp.col(k).transpose();
+    PnpB_new.noalias() += Pnp_new.col(k) * B.col(k).transpose();
+  }
   Matrix6 Pnn_new = APnn_BPpn * A.transpose();
-  Pnn_new.noalias() += Pnp_new.lazyProduct(B.transpose());
+  Pnn_new += PnpB_new;
   Pnn_new += Qd_nav;
   P_.topLeftCorner<nav, nav>() = 0.5 * (Pnn_new + Pnn_new.transpose());
   P_.topRightCorner(nav, np) = Pnp_new;
@@ -37,7 +48,7 @@ void ErrorStateKalman::predict(const Matrix6& A, const NavParamMatrix& B, const 
   P_.diagonal().tail(np) += q_param;
 
   Vector6 x_nav = A * x_.head<nav>();
-  x_nav.noalias() += B * x_.tail(np);
+  for (Eigen::Index k = 0; k < np; ++k) x_nav += B.col(k) * x_(nav + k);
   x_.head<nav>() = x_nav;
 }
 
@@ -75,11 +86,13 @@ UpdateResult ErrorStateKalman::update(const Eigen::MatrixXd& H, const Eigen::Vec
 }
 
 UpdateResult ErrorStateKalman::update_selected(int offset, const Vector3& r, const Matrix3& R, double gate) {
+  using ColumnsN3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::ColMajor, kMaxStates, 3>;
   UpdateResult result;
   const Eigen::Index n = P_.rows();
   // P H^T = columns offset..offset+2 of P (P symmetric, so H P = (P H^T)^T).
-  const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::ColMajor, kMaxStates, 3> PHt = P_.middleCols<3>(offset);
-  Matrix3 S = P_.block<3, 3>(offset, offset) + R;
+  const ColumnsN3 PHt = P_.middleCols<3>(offset);
+  const Matrix3 HPHt = P_.block<3, 3>(offset, offset);
+  Matrix3 S = HPHt + R;
   S = 0.5 * (S + S.transpose()).eval();
   const Eigen::LDLT<Matrix3> S_ldlt(S);
   if (S_ldlt.info() != Eigen::Success || !S_ldlt.isPositive()) {
@@ -93,21 +106,26 @@ UpdateResult ErrorStateKalman::update_selected(int offset, const Vector3& r, con
   if (gate > 0.0 && result.nis > gate) {
     return result;
   }
-  const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::ColMajor, kMaxStates, 3> K =
-      S_ldlt.solve(PHt.transpose()).transpose();
+  // K = P H^T S^-1 (S^-1 from the 3 x 3 LDLT factorisation, S symmetric).
+  const Matrix3 S_inv = S_ldlt.solve(Matrix3::Identity());
+  const ColumnsN3 K = PHt * S_inv;
   x_.noalias() += K * innovation;
-  // Joseph form: Y = (I - K H) P = P - K (H P);  P = Y (I - K H)^T + K R K^T
-  //                                             = Y - (Y H^T - K R) K^T.
-  P_.noalias() -= K.lazyProduct(PHt.transpose());
-  const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::ColMajor, kMaxStates, 3> YHt_minus_KR =
-      P_.middleCols<3>(offset) - K * R;
-  P_.noalias() -= YHt_minus_KR.lazyProduct(K.transpose());
+  // Joseph form (I - K H) P (I - K H)^T + K R K^T = P - K (P H^T)^T - (P H^T) K^T + K S K^T for
+  // any K (S = H P H^T + R), written as the symmetric rank-6 update P - (K G^T + G K^T) / 2 with
+  // G = 2 P H^T - K S: only the lower triangle is computed, then mirrored. (Symmetrising the
+  // factored Joseph update Y (I - K H)^T + K R K^T, Y = (I - K H) P, gives the same matrix.)
+  ColumnsN3 G = 2.0 * PHt;
+  G.noalias() -= K * S;
   for (Eigen::Index j = 0; j < n; ++j) {
-    for (Eigen::Index i = j + 1; i < n; ++i) {
-      const double m = 0.5 * (P_(i, j) + P_(j, i));
-      P_(i, j) = m;
-      P_(j, i) = m;
-    }
+    const Eigen::Index m = n - j;
+    const double a0 = 0.5 * G(j, 0), a1 = 0.5 * G(j, 1), a2 = 0.5 * G(j, 2);
+    const double b0 = 0.5 * K(j, 0), b1 = 0.5 * K(j, 1), b2 = 0.5 * K(j, 2);
+    P_.col(j).tail(m) -= K.col(0).tail(m) * a0 + K.col(1).tail(m) * a1 + K.col(2).tail(m) * a2 +
+                         G.col(0).tail(m) * b0 + G.col(1).tail(m) * b1 + G.col(2).tail(m) * b2;
+  }
+  double* P = P_.data();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = j + 1; i < n; ++i) P[i * n + j] = P[j * n + i];
   }
   result.accepted = true;
   return result;
