@@ -1,6 +1,9 @@
 // sinscal calibrate RUN.json --out RESULT.json [--history HISTORY.csv]
 //   [--observe velocity|velocity+attitude] [--model full|lower-triangular|misalignment]
-//   [--config CAL.json] [--truth TRUTH.json] [--allow-gaps] [--quiet]
+//   [--config CAL.json] [--terms LIST] [--truth TRUTH.json] [--allow-gaps] [--quiet]
+// --terms size-effect,quadratic-scale-factor,g-sensitivity,time-offset (or all, none) turns on the
+// real-data terms (issue 9, docs/calibration.md); it replaces the config file's "terms".
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
@@ -33,6 +36,7 @@ struct CalibrateOptions {
   std::string model = "full";
   std::string config;
   std::string truth;
+  std::string terms;  // empty: the config file's (default none)
   bool allow_gaps = false;
   bool quiet = false;
 };
@@ -74,15 +78,42 @@ std::vector<Row> table_rows(const ImuParameters& estimate, const ImuParameters& 
   return rows;
 }
 
+// Rows of the real-data terms of the layout (issue 9), named as their states.
+void add_extra_rows(std::vector<Row>& rows, const CalibrationResult& result, const std::optional<ImuExtraErrors>& truth) {
+  const StateLayout& layout = result.layout;
+  Eigen::VectorXd estimate = Eigen::VectorXd::Zero(layout.size());
+  Eigen::VectorXd sigma = Eigen::VectorXd::Zero(layout.size());
+  Eigen::VectorXd truth_state = Eigen::VectorXd::Zero(layout.size());
+  imu_extra_to_state(layout, result.extra_estimate, estimate);
+  imu_extra_to_state(layout, result.extra_sigma, sigma);
+  if (truth) imu_extra_to_state(layout, *truth, truth_state);
+  for (const StateGroup& group : layout.groups()) {
+    if (group.name != kLeverArmGroup && group.name != kQuadraticScaleFactorGroup && group.name != kGSensitivityGroup &&
+        group.name != kTimeOffsetGroup) {
+      continue;
+    }
+    for (int c = 0; c < group.size; ++c) {
+      const int i = group.offset + c;
+      const std::string& name = group.names[static_cast<std::size_t>(c)];
+      const std::size_t dot = name.find('.');
+      rows.push_back({dot == std::string::npos ? name : name.substr(dot + 1), engineering_unit(name), estimate(i), sigma(i),
+                      truth ? std::optional<double>(truth_state(i)) : std::nullopt});
+    }
+  }
+}
+
 void print_table(std::ostream& out, const std::vector<Row>& rows, bool with_truth) {
-  out << std::left << std::setw(22) << "parameter" << std::setw(8) << "unit" << std::right << std::setw(13)
+  // 22 wide (the SPEC rows); wider when a real-data term's name needs it.
+  int label_width = 22;
+  for (const Row& r : rows) label_width = std::max(label_width, static_cast<int>(r.label.size()) + 2);
+  out << std::left << std::setw(label_width) << "parameter" << std::setw(8) << "unit" << std::right << std::setw(13)
       << "estimate" << std::setw(12) << "1-sigma";
   if (with_truth) out << std::setw(13) << "truth" << std::setw(12) << "error" << std::setw(10) << "err/sigma";
   out << "\n";
   std::size_t within = 0;
   for (const Row& r : rows) {
     const double k = 1.0 / r.unit.si_per_unit;
-    out << std::left << std::setw(22) << r.label << std::setw(8) << r.unit.name << std::right << std::setw(13)
+    out << std::left << std::setw(label_width) << r.label << std::setw(8) << r.unit.name << std::right << std::setw(13)
         << io::format_fixed(r.estimate * k, 4) << std::setw(5) << "+-" << std::setw(7)
         << io::format_fixed(r.sigma * k, 4);
     if (with_truth && r.truth) {
@@ -104,12 +135,17 @@ int run_calibrate(const CalibrateOptions& o) {
   if (!o.config.empty()) io::load_calibration_config(o.config, config);
   config.observe = o.observe == "velocity" ? Observation::velocity : Observation::velocity_attitude;
   config.model = *installation_model_from_name(o.model);
+  if (!o.terms.empty()) config.extra_terms = parse_imu_extra_terms(o.terms);  // checked at parse time
 
   const io::RunManifest manifest = io::load_run_manifest(o.run);
   config.site = manifest.site.position;
   config.gravity = manifest.site.gravity;
   std::optional<ImuParameters> truth;
-  if (!o.truth.empty()) truth = io::load_imu_parameters(o.truth);
+  std::optional<ImuExtraErrors> extra_truth;
+  if (!o.truth.empty()) {
+    truth = io::load_imu_parameters(o.truth);
+    extra_truth = io::load_imu_extra(o.truth);
+  }
 
   io::TimeSeriesOptions imu_options;
   if (manifest.rate_hz) imu_options.nominal_interval = 1.0 / *manifest.rate_hz;
@@ -121,7 +157,7 @@ int run_calibrate(const CalibrateOptions& o) {
   std::unique_ptr<io::HistoryWriter> history;
   io::CsvImuSource imu(manifest.imu_path, imu_options);
   io::CsvReferenceSource reference(manifest.reference_path, ref_options);
-  const StateLayout layout(config.model);
+  const StateLayout layout = calibration_layout(config);
   if (!o.history.empty()) history = std::make_unique<io::HistoryWriter>(o.history, layout);
   io::AtomicFileWriter result_file(o.out);
 
@@ -174,7 +210,9 @@ int run_calibrate(const CalibrateOptions& o) {
         << " attitude updates, rejected " << last.velocity_rejected << " / " << last.attitude_rejected
         << ", NIS per dof " << io::format_fixed(last.velocity_nis_mean, 3) << " / "
         << io::format_fixed(last.attitude_nis_mean, 3) << "\n\n";
-    print_table(out, table_rows(result.estimate, result.sigma, truth, config.model), truth.has_value());
+    std::vector<Row> rows = table_rows(result.estimate, result.sigma, truth, config.model);
+    add_extra_rows(rows, result, extra_truth);
+    print_table(out, rows, truth.has_value());
     out << "\nwrote " << o.out;
     if (history) out << " and " << o.history;
     out << "\n";
@@ -195,6 +233,19 @@ void add_calibrate_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--model", options->model, "Installation model (default full)")
       ->check(CLI::IsMember({"full", "lower-triangular", "misalignment"}));
   sub->add_option("--config", options->config, "Calibration config (noise, priors, passes; JSON)");
+  sub->add_option("--terms", options->terms,
+                  "Real-data terms to estimate: size-effect,quadratic-scale-factor,g-sensitivity,time-offset "
+                  "(or all, none; replaces the config's \"terms\")")
+      ->check(CLI::Validator(
+          [](const std::string& list) {
+            try {
+              (void)parse_imu_extra_terms(list);
+              return std::string();
+            } catch (const std::invalid_argument& e) {
+              return std::string(e.what());
+            }
+          },
+          "TERMS"));
   sub->add_option("--truth", options->truth, "True parameters (e.g. the simulator's truth.json) to compare with");
   sub->add_flag("--allow-gaps", options->allow_gaps, "Bridge gaps in the IMU time stamps (with a warning)");
   sub->add_flag("--quiet", options->quiet, "Do not print the result table");

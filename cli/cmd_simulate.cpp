@@ -89,6 +89,8 @@ int run_simulate(const SimulateOptions& options) {
   reference_writer.flush();
 
   nlohmann::json truth_json = io::imu_parameters_to_json(truth);
+  // The real-data terms of the spec (issue 9), only when present (SPEC-model truth files unchanged).
+  if (spec.extra.any()) truth_json["real_data_terms"] = io::imu_extra_to_json(spec.extra);
   truth_json["simulation"] = {{"seed", options.seed},
                               {"noise", simulation.noise},
                               {"sequence", options.sequence_path},

@@ -1,6 +1,7 @@
 // Engineering units for human-readable output (SPEC section 1: SI inside, engineering units only
 // in what people read): deg/h for gyro biases, ug for accelerometer biases, ppm for scale
-// factors, arcsec for angles, mm/s for velocity errors.
+// factors, arcsec for angles, mm/s for velocity errors; the real-data terms in mm, ug/g^2,
+// deg/h/g and ms.
 #pragma once
 
 #include <string>
@@ -12,6 +13,7 @@ inline constexpr double kArcsec = kPi / 180.0 / 3600.0;      // [rad]
 inline constexpr double kDegPerHour = kPi / 180.0 / 3600.0;  // [rad/s]
 inline constexpr double kMicroG = 9.80665e-6;                // [m/s^2]
 inline constexpr double kPpm = 1e-6;                         // [-]
+inline constexpr double kStandardGravity = 9.80665;          // [m/s^2] (g of ug/g^2, deg/h/g)
 
 struct EngineeringUnit {
   std::string name;    // e.g. "deg/h"
@@ -21,6 +23,11 @@ struct EngineeringUnit {
 /// The unit a state (SPEC section 6 name) is shown in.
 inline EngineeringUnit engineering_unit(const std::string& state_name) {
   const bool gyro = state_name.rfind("gyro.", 0) == 0;
+  // Real-data terms (issue 9): lever arms in mm, ug/g^2, deg/h/g, ms.
+  if (state_name.find("lever_arm") != std::string::npos) return {"mm", 1e-3};
+  if (state_name.find("quadratic_scale_factor") != std::string::npos) return {"ug/g^2", kMicroG / (kStandardGravity * kStandardGravity)};
+  if (state_name.find("g_sensitivity") != std::string::npos) return {"deg/h/g", kDegPerHour / kStandardGravity};
+  if (state_name.rfind("time_offset", 0) == 0) return {"ms", 1e-3};
   if (state_name.find(".bias") != std::string::npos) {
     return gyro ? EngineeringUnit{"deg/h", kDegPerHour} : EngineeringUnit{"ug", kMicroG};
   }

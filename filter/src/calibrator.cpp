@@ -36,6 +36,24 @@ CalibrationConfig::CalibrationConfig() {
   accel_prior = TriadSigma{500.0 * kMicroG, 300.0 * kPpm, 300.0 * kArcsec};
 }
 
+StateLayout calibration_layout(const CalibrationConfig& config) {
+  StateLayout layout(config.model);
+  add_imu_extra_groups(layout, config.extra_terms, config.extra_prior, config.extra_initial);
+  return layout;
+}
+
+Eigen::VectorXd group_estimate(const CalibrationResult& result, const std::string& name) {
+  const StateGroup* group = result.layout.find_group(name);
+  if (group == nullptr) throw std::invalid_argument("no state group " + name + " in the calibration result");
+  return result.state_estimate.segment(group->offset, group->size);
+}
+
+Eigen::VectorXd group_sigma(const CalibrationResult& result, const std::string& name) {
+  const StateGroup* group = result.layout.find_group(name);
+  if (group == nullptr) throw std::invalid_argument("no state group " + name + " in the calibration result");
+  return result.covariance.diagonal().segment(group->offset, group->size).cwiseMax(0.0).cwiseSqrt();
+}
+
 Eigen::MatrixXd prior_covariance(const StateLayout& layout, const CalibrationConfig& config) {
   Eigen::VectorXd sigma = Eigen::VectorXd::Zero(layout.size());
   sigma.segment<3>(NavIdx::att).setConstant(config.initial_attitude_sigma);
@@ -55,6 +73,7 @@ Eigen::MatrixXd prior_covariance(const StateLayout& layout, const CalibrationCon
   };
   fill(layout.gyro(), config.gyro_prior);
   fill(layout.accelerometer(), config.accel_prior);
+  for (const StateGroup& group : layout.groups()) sigma.segment(group.offset, group.size) = group.prior_sigma;
   return sigma.cwiseProduct(sigma).asDiagonal();
 }
 
@@ -146,12 +165,14 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   if (config.max_passes < 1) throw std::invalid_argument("at least one pass is needed");
 
   CalibrationResult result;
-  result.layout = StateLayout(config.model);
+  result.layout = calibration_layout(config);
   const StateLayout& layout = result.layout;
   const int n = layout.size();
   const int np = layout.parameter_size();
   const TriadStateBlock& gb = layout.gyro();
   const TriadStateBlock& ab = layout.accelerometer();
+  const int g0 = layout.groups_offset();    // first state of the optional groups
+  const int ng = layout.groups_size();      // their number of states
   const bool use_attitude = config.observe == Observation::velocity_attitude;
 
   const Eigen::MatrixXd P0 = prior_covariance(layout, config);
@@ -172,6 +193,18 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   TriadEstimate accel;
   gyro.set_from(gb, config.gyro_initial);
   accel.set_from(ab, config.accel_initial);
+  // Estimates of the optional groups (closed loop like the triads), in layout order.
+  Eigen::VectorXd group_theta = Eigen::VectorXd::Zero(ng);
+  for (const StateGroup& group : layout.groups()) group_theta.segment(group.offset - g0, group.size) = group.initial;
+  // The real-data terms (imu_extra_errors.hpp) need the neighbouring samples: the replay then
+  // reads one sample ahead. Without them the SPEC path below is unchanged.
+  const bool extras = has_imu_extra_groups(layout) || config.extra_initial.any();
+  Eigen::VectorXd full_state = Eigen::VectorXd::Zero(n);  // scratch: group estimates at their offsets
+  const auto current_extra = [&]() {
+    full_state.segment(g0, ng) = group_theta;
+    return imu_extra_from_state(layout, full_state, config.extra_initial);
+  };
+  ImuExtraErrors extra = current_extra();
 
   StrapdownConfig sd_config;
   sd_config.gravity = config.gravity;
@@ -182,7 +215,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
 
   Eigen::MatrixXd pass_prior = P0;
   Eigen::VectorXd previous_theta(np);
-  previous_theta << gyro.theta, accel.theta;
+  previous_theta << gyro.theta, accel.theta, group_theta;
 
   double max_forced_nis = 0.0;  // largest NIS / dof of a forced update in the current pass
   for (int pass = 1; pass <= config.max_passes; ++pass) {
@@ -236,18 +269,50 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
       h.estimate.segment<3>(NavIdx::dv) = last_dv;
       h.estimate.segment(gb.offset, gb.size) = gyro.theta;
       h.estimate.segment(ab.offset, ab.size) = accel.theta;
+      h.estimate.segment(g0, ng) = group_theta;
       h.sigma = kf.P().diagonal().cwiseMax(0.0).cwiseSqrt();
       on_history(h);
     };
     record_history(sample.t);
     next_history += config.history_interval;
 
-    while (imu.next(sample)) {
+    // One-sample look-ahead for the real-data terms: `ahead` is the sample after `sample`.
+    ImuSample previous = sample;  // the sample before `sample` (the start epoch's at first)
+    ImuSample ahead;
+    bool have_ahead = extras && imu.next(ahead);
+    const auto next_sample = [&](ImuSample& out) {
+      if (!extras) return imu.next(out);
+      if (!have_ahead) return false;
+      previous = out;
+      out = ahead;
+      have_ahead = imu.next(ahead);
+      return true;
+    };
+    while (next_sample(sample)) {
       const double dt = sample.t - t_prev;
       if (!(dt > 0.0)) throw std::invalid_argument("IMU time stamps are not increasing");
       ++summary.samples;
-      const Vector3 dtheta_b = compensate_increment(gyro.errors, sample.dtheta, dt);
-      const Vector3 dv_b = compensate_increment(accel.errors, sample.dv, dt);
+      Vector3 dtheta_b;
+      Vector3 dv_b;
+      CompensatedSample compensated;
+      if (extras) {
+        SampleWindow window;
+        window.dtheta = sample.dtheta;
+        window.dv = sample.dv;
+        window.dt = dt;
+        // Central differences about this sample; one-sided at the end of the data.
+        window.dtheta_prev = previous.dtheta;
+        window.dv_prev = previous.dv;
+        window.dtheta_next = have_ahead ? ahead.dtheta : sample.dtheta;
+        window.dv_next = have_ahead ? ahead.dv : sample.dv;
+        window.span = dt + (have_ahead ? ahead.t - sample.t : 0.0);
+        compensated = compensate_sample(gyro.errors, accel.errors, extra, window);
+        dtheta_b = compensated.dtheta_b;
+        dv_b = compensated.dv_b;
+      } else {
+        dtheta_b = compensate_increment(gyro.errors, sample.dtheta, dt);
+        dv_b = compensate_increment(accel.errors, sample.dv, dt);
+      }
       const Matrix3 C_prev = strapdown.state().q_n_b.toRotationMatrix();
       strapdown.step(dtheta_b, dv_b, dt);
       const NavState& s = strapdown.state();
@@ -261,7 +326,13 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
       point.dtheta_meas = sample.dtheta;
       point.dv_meas = sample.dv;
       point.dt = dt;
-      transition.add_step(error_dynamics(layout, point, gyro.errors, accel.errors), dt);
+      if (extras) {
+        ErrorDynamics F = error_dynamics(layout, point, gyro.errors, accel.errors);
+        add_imu_extra_columns(layout, point.C_n_b, imu_extra_jacobian(accel.errors, extra, compensated, dt), F);
+        transition.add_step(F, dt);
+      } else {
+        transition.add_step(error_dynamics(layout, point, gyro.errors, accel.errors), dt);
+      }
       Qd_nav.noalias() += nav_process_noise(point.C_n_b, config.noise) * dt;
       since_update += dt;
       t_prev = sample.t;
@@ -324,6 +395,8 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
       strapdown.correct(last_phi, last_dv);
       gyro.theta -= x.segment(gb.offset, gb.size);
       accel.theta -= x.segment(ab.offset, ab.size);
+      group_theta -= x.segment(g0, ng);
+      if (extras) extra = current_extra();
       gyro.refresh(gb);
       accel.refresh(ab);
       kf.reset_state();
@@ -334,6 +407,11 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
       for (int k = 0; k < ab.size; ++k) {
         excursion(ab.offset - NavIdx::size + k) =
             std::max(excursion(ab.offset - NavIdx::size + k), std::abs(accel.theta(k) - pass_start_theta(ab.offset - NavIdx::size + k)));
+      }
+
+      for (int k = 0; k < ng; ++k) {
+        const int i = g0 - NavIdx::size + k;
+        excursion(i) = std::max(excursion(i), std::abs(group_theta(k) - pass_start_theta(i)));
       }
 
       if (++updates % 256 == 0) kf.require_healthy("pass " + std::to_string(pass) + " at t = " + std::to_string(sample.t));
@@ -350,7 +428,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
     summary.velocity_nis_mean = summary.velocity_updates ? v_nis_sum / static_cast<double>(summary.velocity_updates) : 0.0;
     summary.attitude_nis_mean = summary.attitude_updates ? a_nis_sum / static_cast<double>(summary.attitude_updates) : 0.0;
     Eigen::VectorXd theta(np);
-    theta << gyro.theta, accel.theta;
+    theta << gyro.theta, accel.theta, group_theta;
     const Eigen::VectorXd sigma = kf.P().diagonal().tail(np).cwiseSqrt();
     const Eigen::VectorXd change = theta - previous_theta;
     summary.max_change_sigma = change.cwiseAbs().cwiseQuotient(sigma).maxCoeff();
@@ -405,6 +483,9 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   result.state_estimate = Eigen::VectorXd::Zero(n);
   result.state_estimate.segment(gb.offset, gb.size) = gyro.theta;
   result.state_estimate.segment(ab.offset, ab.size) = accel.theta;
+  result.state_estimate.segment(g0, ng) = group_theta;
+  result.extra_estimate = current_extra();
+  result.extra_sigma = imu_extra_from_state(layout, result.covariance.diagonal().cwiseMax(0.0).cwiseSqrt(), ImuExtraErrors{});
   result.estimate.gyro = gyro.errors;
   result.estimate.accelerometer = accel.errors;
   const auto spec_sigma = [&](const TriadStateBlock& block) {

@@ -1,5 +1,7 @@
 #include "sinscal/filter/state_layout.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace sinscal {
@@ -78,6 +80,51 @@ StateLayout::StateLayout(InstallationModel model) : model_(model) {
   names_.insert(names_.end(), gyro_.names.begin(), gyro_.names.end());
   names_.insert(names_.end(), accelerometer_.names.begin(), accelerometer_.names.end());
   size_ = accelerometer_.offset + accelerometer_.size;
+}
+
+int StateLayout::add_group(const std::string& name, const std::vector<std::string>& state_names,
+                           const Eigen::VectorXd& prior_sigma, const Eigen::VectorXd& initial) {
+  if (name.empty()) throw std::invalid_argument("state group: empty name");
+  if (find_group(name) != nullptr) throw std::invalid_argument("state group " + name + ": added twice");
+  const int size = static_cast<int>(state_names.size());
+  if (size == 0) throw std::invalid_argument("state group " + name + ": no states");
+  if (prior_sigma.size() != size || (initial.size() != 0 && initial.size() != size)) {
+    throw std::invalid_argument("state group " + name + ": " + std::to_string(size) +
+                                " state names but a prior or initial value of another size");
+  }
+  for (int i = 0; i < size; ++i) {
+    if (!(std::isfinite(prior_sigma(i)) && prior_sigma(i) > 0.0)) {
+      throw std::invalid_argument("state group " + name + ": prior 1-sigma of " + state_names[static_cast<std::size_t>(i)] +
+                                  " must be positive and finite");
+    }
+  }
+  for (const std::string& state : state_names) {
+    if (std::find(names_.begin(), names_.end(), state) != names_.end()) {
+      throw std::invalid_argument("state group " + name + ": state name " + state + " is already used");
+    }
+  }
+  if (size_ + size > kMaxStates) {
+    throw std::invalid_argument("state group " + name + ": the layout would have " + std::to_string(size_ + size) +
+                                " states, more than kMaxStates = " + std::to_string(kMaxStates));
+  }
+  StateGroup group;
+  group.name = name;
+  group.offset = size_;
+  group.size = size;
+  group.names = state_names;
+  group.prior_sigma = prior_sigma;
+  group.initial = initial.size() == 0 ? Eigen::VectorXd::Zero(size) : initial;
+  names_.insert(names_.end(), state_names.begin(), state_names.end());
+  size_ += size;
+  groups_.push_back(std::move(group));
+  return groups_.back().offset;
+}
+
+const StateGroup* StateLayout::find_group(const std::string& name) const {
+  for (const StateGroup& group : groups_) {
+    if (group.name == name) return &group;
+  }
+  return nullptr;
 }
 
 }  // namespace sinscal

@@ -40,7 +40,24 @@ void read_triad_prior(const JsonView& object, Dimension bias_dimension, TriadSig
 
 void apply_calibration_config(const JsonView& root, const std::string& base_folder, CalibrationConfig& config) {
   reject_unknown_members(root, {"filter_rate_hz", "noise", "prior", "initial_estimate", "bias_random_walk",
-                                "gate_probability", "max_consecutive_rejections", "passes", "history_interval_s"});
+                                "gate_probability", "max_consecutive_rejections", "passes", "history_interval_s",
+                                "terms"});
+  if (auto v = root.find("terms")) {
+    // The real-data terms to estimate (issue 9): ["size-effect", ...] or "size-effect,time-offset".
+    std::string list;
+    if (v->is_string()) {
+      list = v->string();
+    } else if (v->is_array()) {
+      for (std::size_t i = 0; i < v->size(); ++i) list += (i ? "," : "") + v->at(i).string();
+    } else {
+      v->fail_expected("a list of terms [\"size-effect\", \"quadratic-scale-factor\", \"g-sensitivity\", \"time-offset\"]");
+    }
+    try {
+      config.extra_terms = parse_imu_extra_terms(list);
+    } catch (const std::invalid_argument& e) {
+      v->fail(e.what());
+    }
+  }
   if (auto v = root.find("filter_rate_hz")) config.filter_rate_hz = positive_number(*v);
   if (auto noise = root.find("noise")) {
     reject_unknown_members(*noise, {"gyro_arw", "accel_vrw", "velocity_observation_mps", "attitude_observation"});
@@ -57,7 +74,19 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
     }
   }
   if (auto prior = root.find("prior")) {
-    reject_unknown_members(*prior, {"attitude", "velocity_mps", "gyro", "accelerometer"});
+    reject_unknown_members(*prior, {"attitude", "velocity_mps", "gyro", "accelerometer", "lever_arm",
+                                    "quadratic_scale_factor", "g_sensitivity", "time_offset"});
+    const auto positive_quantity = [](const JsonView& v, Dimension dimension) {
+      const double x = read_non_negative_quantity(v, dimension);
+      if (!(x > 0.0)) v.fail("expected a positive prior 1-sigma");
+      return x;
+    };
+    if (auto v = prior->find("lever_arm")) config.extra_prior.lever_arm = positive_quantity(*v, Dimension::length);
+    if (auto v = prior->find("quadratic_scale_factor")) {
+      config.extra_prior.quadratic_scale_factor = positive_quantity(*v, Dimension::quadratic_scale_factor);
+    }
+    if (auto v = prior->find("g_sensitivity")) config.extra_prior.g_sensitivity = positive_quantity(*v, Dimension::g_sensitivity);
+    if (auto v = prior->find("time_offset")) config.extra_prior.time_offset = positive_quantity(*v, Dimension::time);
     if (auto v = prior->find("attitude")) config.initial_attitude_sigma = read_non_negative_quantity(*v, Dimension::angle);
     if (auto v = prior->find("velocity_mps")) config.initial_velocity_sigma = positive_number(*v);
     if (auto v = prior->find("gyro")) read_triad_prior(*v, Dimension::angular_rate, config.gyro_prior);
@@ -69,8 +98,10 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
       std::filesystem::path p(v->string());
       if (p.is_relative()) p = std::filesystem::path(base_folder) / p;
       initial = load_imu_parameters(p.string());
+      config.extra_initial = load_imu_extra(p.string());
     } else {
       initial = read_imu_parameters(*v);
+      if (auto extra = v->find("real_data_terms")) config.extra_initial = read_imu_extra(*extra);
     }
     config.gyro_initial = initial.gyro;
     config.accel_initial = initial.accelerometer;
@@ -126,6 +157,15 @@ nlohmann::json calibration_settings_to_json(const CalibrationConfig& config) {
                       {"accelerometer", triad(config.accel_prior)}};
   j["initial_estimate"] = imu_parameters_to_json(ImuParameters{config.gyro_initial, config.accel_initial});
   j["bias_random_walk"] = {{"gyro", config.gyro_bias_random_walk}, {"accelerometer", config.accel_bias_random_walk}};
+  // Real-data terms (issue 9): only when used, so that SPEC-model results are unchanged.
+  if (config.extra_terms.any() || config.extra_initial.any()) {
+    j["terms"] = to_string(config.extra_terms);
+    j["prior_sigma"]["lever_arm_m"] = config.extra_prior.lever_arm;
+    j["prior_sigma"]["quadratic_scale_factor_per_mps2"] = config.extra_prior.quadratic_scale_factor;
+    j["prior_sigma"]["g_sensitivity_radps_per_mps2"] = config.extra_prior.g_sensitivity;
+    j["prior_sigma"]["time_offset_s"] = config.extra_prior.time_offset;
+    j["initial_estimate"]["real_data_terms"] = imu_extra_to_json(config.extra_initial);
+  }
   j["gate_probability"] = config.gate_probability;
   j["max_passes"] = config.max_passes;
   j["pass_convergence_sigma"] = config.pass_convergence;

@@ -14,6 +14,12 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
   j["format_version"] = kCalibrationFormatVersion;
   j["sigma"] = imu_parameters_to_json(result.sigma);
   j["decomposition"] = decomposition_to_json(result.estimate);
+  // Real-data terms (issue 9): only when used (SPEC-model results unchanged). Read back by
+  // `calibrate --config` "initial_estimate" and load_imu_extra.
+  if (config.extra_terms.any() || config.extra_initial.any()) {
+    j["real_data_terms"] = imu_extra_to_json(result.extra_estimate);
+    j["real_data_terms_sigma"] = imu_extra_to_json(result.extra_sigma);
+  }
 
   const std::vector<std::string>& names = result.layout.names();
   nlohmann::json matrix = nlohmann::json::array();

@@ -77,9 +77,40 @@ void read_vector_term(const JsonView& triad, const std::string& name, Dimension 
   }
 }
 
-void read_triad(const JsonView& triad, bool gyro, TriadErrorSpec& errors, TriadNoiseSpec& noise) {
+// A 3 x 3 matrix [[row 0], [row 1], [row 2]] of quantities.
+Matrix3 read_matrix(const JsonView& value, Dimension dimension) {
+  bool shape = value.is_array() && value.size() == 3;
+  for (std::size_t i = 0; shape && i < 3; ++i) shape = value.at(i).is_array() && value.at(i).size() == 3;
+  if (!shape) value.fail_expected("a 3 x 3 array [[..], [..], [..]]");
+  Matrix3 M;
+  for (std::size_t i = 0; i < 3; ++i) {
+    for (std::size_t j = 0; j < 3; ++j) {
+      M(static_cast<int>(i), static_cast<int>(j)) = read_quantity(value.at(i).at(j), dimension);
+    }
+  }
+  return M;
+}
+
+void read_triad(const JsonView& triad, bool gyro, TriadErrorSpec& errors, TriadNoiseSpec& noise, ImuExtraErrors& extra) {
   const std::string white = gyro ? "angle_random_walk" : "velocity_random_walk";
-  reject_unknown_members(triad, {"bias", "scale_factor_error", "installation", white, "bias_instability"});
+  if (gyro) {
+    reject_unknown_members(triad, {"bias", "scale_factor_error", "installation", white, "bias_instability", "g_sensitivity"});
+    if (const std::optional<JsonView> g = triad.find("g_sensitivity")) {
+      extra.gyro_g_sensitivity = read_matrix(*g, Dimension::g_sensitivity);
+    }
+  } else {
+    reject_unknown_members(triad, {"bias", "scale_factor_error", "installation", white, "bias_instability", "lever_arm",
+                                   "quadratic_scale_factor"});
+    if (const std::optional<JsonView> arm = triad.find("lever_arm")) {
+      // {"y": [x, y, z], "z": [x, y, z]}: the y and z accelerometers from the x accelerometer.
+      reject_unknown_members(*arm, {"y", "z"});
+      if (const std::optional<JsonView> y = arm->find("y")) extra.accel_lever_arm.col(1) = read_vector(*y, Dimension::length, false);
+      if (const std::optional<JsonView> z = arm->find("z")) extra.accel_lever_arm.col(2) = read_vector(*z, Dimension::length, false);
+    }
+    if (const std::optional<JsonView> q = triad.find("quadratic_scale_factor")) {
+      extra.accel_quadratic_scale_factor = read_vector(*q, Dimension::quadratic_scale_factor, false);
+    }
+  }
   const Dimension bias_dimension = gyro ? Dimension::angular_rate : Dimension::acceleration;
   read_vector_term(triad, "bias", bias_dimension, errors.fixed.bias, errors.sigma.bias);
   read_vector_term(triad, "scale_factor_error", Dimension::dimensionless, errors.fixed.scale_factor_error,
@@ -121,19 +152,22 @@ ImuSpec read_imu_spec(const JsonView& root) {
     root.fail_expected("an IMU spec object {\"gyro\": {...}, \"accelerometer\": {...}, ...}");
   }
   reject_unknown_members(root, {"description", "gyro", "accelerometer", "reference_attitude_noise",
-                                "reference_decimation"});
+                                "reference_decimation", "time_offset"});
   if (const std::optional<JsonView> description = root.find("description")) {
     (void)description->string();
   }
   ImuSpec spec;
   if (const std::optional<JsonView> gyro = root.find("gyro")) {
-    read_triad(*gyro, true, spec.gyro, spec.gyro_noise);
+    read_triad(*gyro, true, spec.gyro, spec.gyro_noise, spec.extra);
   }
   if (const std::optional<JsonView> accelerometer = root.find("accelerometer")) {
-    read_triad(*accelerometer, false, spec.accelerometer, spec.accelerometer_noise);
+    read_triad(*accelerometer, false, spec.accelerometer, spec.accelerometer_noise, spec.extra);
   }
   if (const std::optional<JsonView> noise = root.find("reference_attitude_noise")) {
     spec.reference_attitude_noise = read_non_negative_quantity(*noise, Dimension::angle);
+  }
+  if (const std::optional<JsonView> offset = root.find("time_offset")) {
+    spec.extra.time_offset = read_quantity(*offset, Dimension::time);  // accelerometer lag behind the gyro
   }
   if (const std::optional<JsonView> decimation = root.find("reference_decimation")) {
     spec.reference_decimation = static_cast<std::size_t>(decimation->unsigned_integer());

@@ -70,6 +70,55 @@ ImuParameters load_imu_parameters(const std::string& path) {
   return read_imu_parameters(JsonView(document, path));
 }
 
+nlohmann::json imu_extra_to_json(const ImuExtraErrors& extra) {
+  nlohmann::json out = nlohmann::json::object();
+  out["accelerometer.lever_arm"] = matrix_to_json(extra.accel_lever_arm.transpose());  // row i = r_i
+  out["accelerometer.quadratic_scale_factor"] = vector_to_json(extra.accel_quadratic_scale_factor);
+  out["gyro.g_sensitivity"] = matrix_to_json(extra.gyro_g_sensitivity);
+  out["time_offset"] = extra.time_offset;
+  return out;
+}
+
+namespace {
+Matrix3 read_number_matrix(const JsonView& value) {
+  bool shape = value.is_array() && value.size() == 3;
+  for (std::size_t i = 0; shape && i < 3; ++i) shape = value.at(i).is_array() && value.at(i).size() == 3;
+  if (!shape) value.fail_expected("a 3 x 3 array of numbers");
+  Matrix3 M;
+  for (std::size_t i = 0; i < 3; ++i) {
+    for (std::size_t j = 0; j < 3; ++j) M(static_cast<int>(i), static_cast<int>(j)) = value.at(i).at(j).number();
+  }
+  return M;
+}
+}  // namespace
+
+ImuExtraErrors read_imu_extra(const JsonView& object) {
+  if (!object.is_object()) object.fail_expected("an object of real-data terms");
+  ImuExtraErrors extra;
+  if (auto v = object.find("accelerometer.lever_arm")) {
+    extra.accel_lever_arm = read_number_matrix(*v).transpose();
+    if (!extra.accel_lever_arm.col(0).isZero(0.0)) {
+      v->at(0).fail("expected zeros (the x accelerometer is the origin of the lever arms)");
+    }
+  }
+  if (auto v = object.find("accelerometer.quadratic_scale_factor")) {
+    if (!v->is_array() || v->size() != 3) v->fail_expected("an array of 3 numbers");
+    extra.accel_quadratic_scale_factor = Vector3(v->at(0).number(), v->at(1).number(), v->at(2).number());
+  }
+  if (auto v = object.find("gyro.g_sensitivity")) extra.gyro_g_sensitivity = read_number_matrix(*v);
+  if (auto v = object.find("time_offset")) extra.time_offset = v->number();
+  return extra;
+}
+
+ImuExtraErrors load_imu_extra(const std::string& path) {
+  const nlohmann::json document = load_json_file(path);
+  const JsonView root(document, path);
+  if (root.is_object()) {
+    if (auto v = root.find("real_data_terms")) return read_imu_extra(*v);
+  }
+  return ImuExtraErrors{};
+}
+
 nlohmann::json triad_errors_to_json(const TriadErrors& triad) {
   if (triad.installation.diagonal() != Vector3::Zero()) {
     throw std::invalid_argument("triad_errors_to_json: the installation matrix dC must have a zero diagonal");

@@ -33,6 +33,14 @@ const std::vector<UnitDefinition> kVelocityRandomWalk = {{"m/s/sqrt(s)", 1.0, 1.
                                                          {"g/sqrt(Hz)", kStandardGravity, 1.0},
                                                          {"mg/sqrt(Hz)", kStandardGravity, 1e3},
                                                          {"ug/sqrt(Hz)", kStandardGravity, 1e6}};
+const std::vector<UnitDefinition> kLength = {{"m", 1.0, 1.0}, {"cm", 1.0, 1e2}, {"mm", 1.0, 1e3}};
+// 1 ug/g^2 = 1e-6 g / g^2 = 1e-6 / 9.80665 per m/s^2.
+const std::vector<UnitDefinition> kQuadraticScaleFactor = {
+    {"s^2/m", 1.0, 1.0}, {"ug/g^2", 1.0 / kStandardGravity, 1e6}, {"ppm/g", 1.0 / kStandardGravity, 1e6}};
+// 1 deg/h/g = (pi / 180 / 3600 rad/s) / 9.80665 m/s^2.
+const std::vector<UnitDefinition> kGSensitivity = {{"rad/s/(m/s^2)", 1.0, 1.0},
+                                                   {"deg/h/g", kDeg / kStandardGravity, kHour},
+                                                   {"deg/s/g", kDeg / kStandardGravity, 1.0}};
 const std::vector<UnitDefinition> kTime = {{"s", 1.0, 1.0}, {"ms", 1.0, 1e3}, {"min", 60.0, 1.0}, {"h", kHour, 1.0}};
 
 std::string trim(const std::string& text) {
@@ -77,6 +85,12 @@ std::string dimension_description(Dimension dimension) {
       return "a velocity random walk";
     case Dimension::time:
       return "a time";
+    case Dimension::length:
+      return "a length";
+    case Dimension::quadratic_scale_factor:
+      return "a quadratic scale factor";
+    case Dimension::g_sensitivity:
+      return "a g-sensitivity";
   }
   return "a quantity";
 }
@@ -97,6 +111,12 @@ const std::vector<UnitDefinition>& units_of(Dimension dimension) {
       return kVelocityRandomWalk;
     case Dimension::time:
       return kTime;
+    case Dimension::length:
+      return kLength;
+    case Dimension::quadratic_scale_factor:
+      return kQuadraticScaleFactor;
+    case Dimension::g_sensitivity:
+      return kGSensitivity;
   }
   return kDimensionless;
 }

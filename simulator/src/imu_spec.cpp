@@ -60,6 +60,14 @@ void validate(const ImuSpec& spec) {
   if (!std::isfinite(spec.reference_attitude_noise) || spec.reference_attitude_noise < 0.0) {
     throw std::invalid_argument("IMU spec: reference attitude noise must be finite and non-negative");
   }
+  const ImuExtraErrors& x = spec.extra;
+  if (!x.accel_lever_arm.allFinite() || !x.accel_quadratic_scale_factor.allFinite() ||
+      !x.gyro_g_sensitivity.allFinite() || !std::isfinite(x.time_offset)) {
+    throw std::invalid_argument("IMU spec: a real-data term (lever arm, quadratic scale factor, g-sensitivity, time offset) is not finite");
+  }
+  if (!x.accel_lever_arm.col(0).isZero(0.0)) {
+    throw std::invalid_argument("IMU spec: the x accelerometer defines the origin of the lever arms: its lever arm must be zero");
+  }
   if (spec.reference_decimation == 0) {
     throw std::invalid_argument("IMU spec: reference decimation must be at least 1");
   }

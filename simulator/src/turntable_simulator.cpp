@@ -1,7 +1,12 @@
 #include "sinscal/simulator/turntable_simulator.hpp"
 
+#include <algorithm>
+#include <Eigen/LU>
+#include <array>
+#include <boost/numeric/odeint.hpp>
 #include <cmath>
 #include <optional>
+#include <vector>
 
 #include "sinscal/simulator/random.hpp"
 
@@ -58,6 +63,121 @@ class TriadNoiseProcess {
   std::optional<NormalSampler> bias_;
 };
 
+// The sensor outputs with the real-data terms (imu_extra_errors.hpp), integrated exactly from the
+// closed-form kinematics with Odeint's RKF78 (as the ideal increments, split at the segment ends and
+// the ramp kinks):
+//   gyro window (t_{k-1}, t_k]:            dtheta = measure_increment(gyro, int omega_ib_b + G int f_ib_b)
+//   accelerometer window shifted by -tau:  u = (I + dC_a)^-1 f_eff,  f_eff_i = e_i . (f + W r_i),
+//                                          dv_i = (1 + k_i) int u_i + q_i int u_i^2 + b_i dt
+// with omega_dot_ib_b = omega_dot_nb_b - omega_nb_b x (C_b_n omega_ie_n) (omega_ie_n constant). A rate
+// jump of an instant rotation start/stop inside a window adds the impulse (Delta omega x r_i) to
+// int u only (u^2 of an impulse is undefined; the quadratic term takes the smooth part). Outside
+// [0, duration] the table holds the kinematics of the ends (at rest before the start).
+class ExtraSensorIntegrator {
+ public:
+  ExtraSensorIntegrator(const TurntableTrajectory& trajectory, const ImuParameters& truth, const ImuExtraErrors& extra,
+                        const IncrementTolerance& tolerance)
+      : trajectory_(trajectory), truth_(truth), extra_(extra), tolerance_(tolerance) {
+    C_a_inverse_ = (Matrix3::Identity() + truth.accelerometer.installation).inverse();
+  }
+
+  Vector3 gyro(double t0, double t1) const {
+    const std::array<double, 6> x = integrate<6>(t0, t1, [](const TurntableKinematics& k, std::array<double, 6>& d, const Vector3&, const Vector3&) {
+      d = {k.omega_ib_b.x(), k.omega_ib_b.y(), k.omega_ib_b.z(), k.f_ib_b.x(), k.f_ib_b.y(), k.f_ib_b.z()};
+    });
+    const Vector3 dtheta_eff = Vector3(x[0], x[1], x[2]) + extra_.gyro_g_sensitivity * Vector3(x[3], x[4], x[5]);
+    return measure_increment(truth_.gyro, dtheta_eff, t1 - t0);
+  }
+
+  Vector3 accelerometer(double t0, double t1) const {
+    const Matrix3& r = extra_.accel_lever_arm;
+    const Matrix3 Ci = C_a_inverse_;
+    std::array<double, 6> x = integrate<6>(t0, t1, [&r, &Ci](const TurntableKinematics& k, std::array<double, 6>& d,
+                                                            const Vector3& omega, const Vector3& omega_dot) {
+      const Vector3 u = Ci * (k.f_ib_b + size_effect(r, omega, omega_dot));
+      d = {u.x(), u.y(), u.z(), u.x() * u.x(), u.y() * u.y(), u.z() * u.z()};
+    });
+    // Impulses of the rate jumps at segment ends inside (t0, t1].
+    const double eps = 1e-9 * trajectory_.sample_interval();
+    const std::vector<TurntableSegment>& segments = trajectory_.segments();
+    for (std::size_t i = 1; i < segments.size(); ++i) {
+      const double tb = segments[i].t_start;
+      if (!(tb > t0 + eps && tb <= t1 + eps)) continue;
+      const Vector3 jump = trajectory_.at_segment(i, 0.0).omega_ib_b -
+                           trajectory_.at_segment(i - 1, segments[i - 1].duration()).omega_ib_b;
+      Vector3 impulse;
+      for (int a = 0; a < 3; ++a) impulse(a) = jump.cross(r.col(a))(a);
+      const Vector3 du = Ci * impulse;
+      for (int a = 0; a < 3; ++a) x[static_cast<std::size_t>(a)] += du(a);
+    }
+    const TriadErrors& e = truth_.accelerometer;
+    Vector3 dv;
+    for (int a = 0; a < 3; ++a) {
+      dv(a) = (1.0 + e.scale_factor_error(a)) * x[static_cast<std::size_t>(a)] +
+              extra_.accel_quadratic_scale_factor(a) * x[static_cast<std::size_t>(3 + a)] + e.bias(a) * (t1 - t0);
+    }
+    return dv;
+  }
+
+ private:
+  // Integral over the absolute window [t0, t1] of the integrand, split at segment ends and kinks.
+  template <std::size_t N, typename Integrand>
+  std::array<double, N> integrate(double t0, double t1, const Integrand& integrand) const {
+    namespace odeint = boost::numeric::odeint;
+    using State = std::array<double, N>;
+    const double T = trajectory_.duration();
+    std::vector<double> cuts{t0};
+    for (std::size_t i = 0; i < trajectory_.segments().size(); ++i) {
+      const TurntableSegment& s = trajectory_.segments()[i];
+      std::vector<double> points{s.t_start};
+      for (const double kink : trajectory_.breakpoints(i)) points.push_back(s.t_start + kink);
+      for (const double p : points) {
+        if (p > t0 && p < t1) cuts.push_back(p);
+      }
+    }
+    for (const double p : {0.0, T}) {
+      if (p > t0 && p < t1) cuts.push_back(p);
+    }
+    std::sort(cuts.begin(), cuts.end());
+    cuts.push_back(t1);
+    State total{};
+    const auto stepper = odeint::make_controlled(tolerance_.absolute, tolerance_.relative,
+                                                 odeint::runge_kutta_fehlberg78<State>());
+    for (std::size_t p = 0; p + 1 < cuts.size(); ++p) {
+      const double a = cuts[p];
+      const double length = cuts[p + 1] - a;
+      if (!(length > 0.0)) continue;
+      const double mid = std::clamp(a + 0.5 * length, 0.0, T);
+      const std::size_t index = trajectory_.segment_index(mid);
+      const TurntableSegment& s = trajectory_.segments()[index];
+      const auto system = [&](const State&, State& dxdt, double tau) {
+        const double local = std::clamp(a + tau, std::max(0.0, s.t_start), std::min(T, s.t_end)) - s.t_start;
+        const TurntableKinematics k = trajectory_.at_segment(index, local);
+        // Held outside [0, duration]: no angular acceleration there.
+        const bool inside = a + tau >= 0.0 && a + tau <= T;
+        const Vector3 omega_ie_b = k.omega_ib_b - k.omega_nb_b;
+        // theta_ddot jumps at the piece ends (kinks): take it from inside the piece, not from the
+        // one-sided formula of the neighbouring phase at the end point.
+        const double nudge = 1e-9 * length;
+        const double local_inside = std::clamp(a + std::clamp(tau, nudge, length - nudge), s.t_start, s.t_end) - s.t_start;
+        const Vector3 omega_nb_b_dot = trajectory_.at_segment(index, local_inside).omega_nb_b_dot;
+        const Vector3 omega_dot = inside ? Vector3(omega_nb_b_dot - k.omega_nb_b.cross(omega_ie_b)) : Vector3::Zero();
+        integrand(k, dxdt, k.omega_ib_b, omega_dot);
+      };
+      State x{};
+      odeint::integrate_adaptive(stepper, system, x, 0.0, length, length);
+      for (std::size_t i = 0; i < N; ++i) total[i] += x[i];
+    }
+    return total;
+  }
+
+  const TurntableTrajectory& trajectory_;
+  ImuParameters truth_;
+  ImuExtraErrors extra_;
+  IncrementTolerance tolerance_;
+  Matrix3 C_a_inverse_;
+};
+
 }  // namespace
 
 TurntableSimulator::TurntableSimulator(const TurntableTrajectory& trajectory, const ImuParameters& truth,
@@ -107,12 +227,23 @@ void TurntableSimulator::run(const ImuSink& imu_sink, const ReferenceSink& refer
 
   emit_reference(0);
   const std::size_t interval = progress_interval == 0 ? total : progress_interval;
+  const bool extra = spec_.extra.any();
+  const ExtraSensorIntegrator extra_integrator(trajectory, truth_, spec_.extra, options_.tolerance);
   for (std::size_t k = 1; k <= total; ++k) {
-    const IdealIncrement ideal = integrator.sample(k);
     ImuSample sample;
-    sample.t = ideal.t;
-    sample.dtheta = measure_increment(truth_.gyro, ideal.dtheta_b, dt) + gyro_noise.next();
-    sample.dv = measure_increment(truth_.accelerometer, ideal.dv_b, dt) + accelerometer_noise.next();
+    if (extra) {
+      const double t0 = trajectory.sample_time(k - 1);
+      const double t1 = trajectory.sample_time(k);
+      const double tau = spec_.extra.time_offset;
+      sample.t = t1;
+      sample.dtheta = extra_integrator.gyro(t0, t1) + gyro_noise.next();
+      sample.dv = extra_integrator.accelerometer(t0 - tau, t1 - tau) + accelerometer_noise.next();
+    } else {
+      const IdealIncrement ideal = integrator.sample(k);
+      sample.t = ideal.t;
+      sample.dtheta = measure_increment(truth_.gyro, ideal.dtheta_b, dt) + gyro_noise.next();
+      sample.dv = measure_increment(truth_.accelerometer, ideal.dv_b, dt) + accelerometer_noise.next();
+    }
     if (imu_sink) {
       imu_sink(sample);
     }

@@ -114,8 +114,10 @@ inline CalibrationResult calibrate_run(const SimulatedRun& run, const Calibratio
   return calibrate(config, imu, reference);
 }
 
-/// Parameter error (estimate - truth) in the result's state coordinates (parameters only).
-inline Eigen::VectorXd parameter_error(const CalibrationResult& result, const ImuParameters& truth) {
+/// Parameter error (estimate - truth) in the result's state coordinates (parameters only; the
+/// real-data terms' groups against `extra_truth`).
+inline Eigen::VectorXd parameter_error(const CalibrationResult& result, const ImuParameters& truth,
+                                       const ImuExtraErrors& extra_truth = ImuExtraErrors{}) {
   const StateLayout& layout = result.layout;
   Eigen::VectorXd error(layout.parameter_size());
   const auto block_error = [&](const TriadStateBlock& block, const TriadErrors& estimate, const TriadErrors& t) {
@@ -126,6 +128,12 @@ inline Eigen::VectorXd parameter_error(const CalibrationResult& result, const Im
   };
   block_error(layout.gyro(), result.estimate.gyro, truth.gyro);
   block_error(layout.accelerometer(), result.estimate.accelerometer, truth.accelerometer);
+  Eigen::VectorXd extra_error = Eigen::VectorXd::Zero(layout.size());
+  imu_extra_to_state(layout, result.extra_estimate, extra_error);
+  Eigen::VectorXd extra_true = Eigen::VectorXd::Zero(layout.size());
+  imu_extra_to_state(layout, extra_truth, extra_true);
+  const int g0 = layout.groups_offset();
+  error.tail(layout.groups_size()) = (extra_error - extra_true).segment(g0, layout.groups_size());
   return error;
 }
 

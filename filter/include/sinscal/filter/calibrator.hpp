@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "sinscal/filter/error_model.hpp"
+#include "sinscal/filter/imu_extra_states.hpp"
 #include "sinscal/filter/kalman.hpp"
 #include "sinscal/filter/state_layout.hpp"
 #include "sinscal/mechanization/earth.hpp"
@@ -78,6 +79,13 @@ struct CalibrationConfig {
   double gyro_bias_random_walk = 0.0;   // parameter random walk [rad/s/sqrt(s)]
   double accel_bias_random_walk = 0.0;  // [m/s^2/sqrt(s)]
 
+  // Real-data terms (issue 9, imu_extra_states.hpp): estimated when turned on; `extra_initial`
+  // is applied (and is the initial estimate of the terms turned on) either way, so that known
+  // terms can be compensated without estimating them.
+  ImuExtraTerms extra_terms;            // all off by default (the SPEC layouts)
+  ImuExtraSigma extra_prior;            // prior 1-sigma of the terms turned on
+  ImuExtraErrors extra_initial;         // default: zero
+
   double gate_probability = 0.99999;    // chi-square gate per observation; 0 disables gating
   int max_consecutive_rejections = 10;  // then the next observation is applied regardless [-]
   int max_passes = 5;                   // [-]
@@ -116,8 +124,10 @@ struct CalibrationResult {
   StateLayout layout{InstallationModel::full};
   ImuParameters estimate;                 // SPEC parameters
   ImuParameters sigma;                    // 1-sigma of every SPEC parameter (0 where not estimated)
-  Eigen::VectorXd state_estimate;         // parameters in state coordinates (nav entries 0)
+  Eigen::VectorXd state_estimate;         // parameters in state coordinates, optional groups included (nav entries 0)
   Eigen::MatrixXd covariance;             // final covariance over layout.names()
+  ImuExtraErrors extra_estimate;          // real-data terms (the config's extra_initial where not estimated)
+  ImuExtraErrors extra_sigma;             // their 1-sigma (0 where not estimated)
   std::vector<PassSummary> passes;
   bool converged = false;                 // the last pass met the convergence criterion
   double t_start = 0.0;                   // [s]
@@ -134,7 +144,16 @@ struct CalibrationResult {
 CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, ReferenceSource& reference,
                             const std::function<void(const HistoryRecord&)>& on_history = nullptr);
 
-/// Prior covariance of a layout from the config (diagonal).
+/// Prior covariance of a layout from the config (diagonal; optional groups: StateGroup::prior_sigma).
 Eigen::MatrixXd prior_covariance(const StateLayout& layout, const CalibrationConfig& config);
+
+/// The state layout calibrate() uses for `config`: StateLayout(config.model) with the optional
+/// groups the config turns on appended (none by default: the SPEC layouts).
+StateLayout calibration_layout(const CalibrationConfig& config);
+
+/// Estimate and 1-sigma of an optional state group of a result (SI, in the group's state order).
+/// Throws std::invalid_argument if the result has no such group.
+Eigen::VectorXd group_estimate(const CalibrationResult& result, const std::string& name);
+Eigen::VectorXd group_sigma(const CalibrationResult& result, const std::string& name);
 
 }  // namespace sinscal

@@ -1,12 +1,20 @@
 // The error-state layout of the calibration filter (SPEC section 6 names).
 //
-//   [ attitude_error(3) | velocity_error(3) | gyro states | accelerometer states ]
+//   [ attitude_error(3) | velocity_error(3) | gyro states | accelerometer states | optional groups ]
 //
 // The navigation block sits at fixed offsets (NavIdx). The parameter states of each triad depend on
 // the installation model and are described by one TriadStateBlock per triad, which also carries
 // J_param_state: the map from the triad's estimated states to its 12 SPEC parameters
-// (bias, scale_factor_error, installation entries; see TriadParam). Everything that needs an
-// offset gets it from here.
+// (bias, scale_factor_error, installation entries; see TriadParam). Optional state groups (issue 9:
+// the real-data terms, e.g. accelerometer.lever_arm, table_lever_arm) are appended after the
+// triads with add_group(): each has a name, its state names, offset and prior 1-sigma. The SPEC
+// layouts (no group) are unchanged. Everything that needs an offset gets it from here.
+//
+// How a group takes part in the filter: the calibrator keeps its estimate (closed loop, like the
+// triads; initial value StateGroup::initial), the prior comes from StateGroup::prior_sigma, and
+// the code that models the group adds its columns to the error dynamics (F_np, e.g.
+// add_imu_extra_columns in error_model.hpp) or to an observation matrix. A group with no
+// columns anywhere stays at its prior.
 //
 // Sign convention: every error is estimate minus truth; the attitude error phi is defined by
 // C_n_b_est = (I - [phi x]) C_n_b_true.
@@ -49,9 +57,32 @@ struct TriadStateBlock {
   std::vector<std::string> names;    // full state names, e.g. "gyro.bias[0]"
 };
 
+/// An optional group of parameter states appended after the triads (random constants).
+struct StateGroup {
+  std::string name;                  // group name, e.g. "accelerometer.lever_arm"
+  int offset = 0;                    // index of its first state in the full state
+  int size = 0;                      // number of states
+  std::vector<std::string> names;    // full state names, e.g. "accelerometer.lever_arm[1][0]"
+  Eigen::VectorXd prior_sigma;       // prior 1-sigma per state (SI)
+  Eigen::VectorXd initial;           // initial estimate per state (SI; zero unless set)
+};
+
 class StateLayout {
  public:
   explicit StateLayout(InstallationModel model);
+
+  /// Appends a group; returns its offset. Throws std::invalid_argument if the name is empty or
+  /// already used, a state name repeats an existing one, the sizes differ, a prior is not
+  /// positive and finite, or the layout would exceed kMaxStates. `initial` empty: zero.
+  int add_group(const std::string& name, const std::vector<std::string>& state_names,
+                const Eigen::VectorXd& prior_sigma, const Eigen::VectorXd& initial = Eigen::VectorXd());
+  /// The appended groups in order (empty for the SPEC layouts).
+  const std::vector<StateGroup>& groups() const { return groups_; }
+  /// The group of that name, or nullptr.
+  const StateGroup* find_group(const std::string& name) const;
+  /// Index of the first state after the triads (= offset of the first group, = size() without groups).
+  int groups_offset() const { return accelerometer_.offset + accelerometer_.size; }
+  int groups_size() const { return size_ - groups_offset(); }
 
   InstallationModel model() const { return model_; }
   int size() const { return size_; }
@@ -66,12 +97,17 @@ class StateLayout {
   InstallationModel model_;
   TriadStateBlock gyro_;
   TriadStateBlock accelerometer_;
+  std::vector<StateGroup> groups_;
   std::vector<std::string> names_;
   int size_ = 0;
 };
 
-/// Maximum number of states of any layout (the full model).
-inline constexpr int kMaxStates = NavIdx::size + 2 * TriadParam::size;
-static_assert(kMaxStates == 30, "SPEC: 30 states for --model full");
+/// Number of states of the SPEC's full model (SPEC section 6: 30 states for --model full).
+inline constexpr int kSpecFullModelStates = NavIdx::size + 2 * TriadParam::size;
+static_assert(kSpecFullModelStates == 30, "SPEC: 30 states for --model full");
+/// Maximum number of states of any layout: the full model plus the optional groups (issue 9: 19
+/// IMU real-data states and the table lever arm's 3 leave room for more).
+inline constexpr int kMaxStates = 64;
+static_assert(kMaxStates >= kSpecFullModelStates, "the full model must fit");
 
 }  // namespace sinscal

@@ -6,7 +6,15 @@
 //     "accelerometer": { "bias": ..., "scale_factor_error": ..., "installation": ...,
 //                        "velocity_random_walk": "5 ug/sqrt(Hz)", "bias_instability": {...} },
 //     "reference_attitude_noise": "2 arcsec",
-//     "reference_decimation": 1 }
+//     "reference_decimation": 1,
+//     "time_offset": "1 ms" }
+// Real-data terms (issue 9; fixed values, SI or with units; absent = zero, the SPEC model):
+//   gyro.g_sensitivity: 3 x 3 [[..],[..],[..]], row i = gyro i, column j = specific force j, "deg/h/g";
+//   accelerometer.lever_arm: {"y": [x, y, z], "z": [x, y, z]} positions of the y and z accelerometers
+//     from the x accelerometer (the origin) in body axes, "mm"/"cm"/"m";
+//   accelerometer.quadratic_scale_factor: [3] per axis, "ug/g^2";
+//   time_offset: the accelerometer channel lags the gyro channel by this, "ms" (SI: s).
+// (model: mechanization/imu_extra_errors.hpp).
 // An error term (bias, scale_factor_error: a 3-vector; installation: 3x3 with a zero diagonal) is
 //   - fixed:  [x, y, z] (numbers in SI or strings with units) / [[...],[...],[...]], or one value
 //             for all three axes (bias and scale_factor_error only);

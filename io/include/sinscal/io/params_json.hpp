@@ -12,6 +12,7 @@
 #include <string>
 
 #include "sinscal/io/json_view.hpp"
+#include "sinscal/mechanization/imu_extra_errors.hpp"
 #include "sinscal/mechanization/polar_decomposition.hpp"
 #include "sinscal/mechanization/triad_error_model.hpp"
 
@@ -34,6 +35,18 @@ nlohmann::json triad_errors_to_json(const TriadErrors& triad);
 
 /// {"gyro": triad, "accelerometer": triad}: the file read_imu_parameters() reads back exactly.
 nlohmann::json imu_parameters_to_json(const ImuParameters& parameters);
+
+/// The real-data terms (issue 9), SI, keyed by their state-group names (docs/calibration.md):
+///   {"accelerometer.lever_arm": [[3],[3],[3]] (row i = accelerometer i's position r_i [m]; row 0,
+///    the x accelerometer, is the origin and zero), "accelerometer.quadratic_scale_factor": [3]
+///    [1/(m/s^2)], "gyro.g_sensitivity": [[3],[3],[3]] [rad/s per m/s^2], "time_offset": s [s]}
+/// written as member "real_data_terms" of truth.json and of a calibration result.
+nlohmann::json imu_extra_to_json(const ImuExtraErrors& extra);
+/// Reads it back (every member optional, absent = zero). Throws InputError on a wrong shape or a
+/// non-zero row 0 of the lever arm.
+ImuExtraErrors read_imu_extra(const JsonView& object);
+/// The "real_data_terms" of a parameter file (truth.json), zero when it has none.
+ImuExtraErrors load_imu_extra(const std::string& path);
 
 /// D = {"mu": [3], "eta": [3], "mu_inf", "mu_l2", "eta_inf", "eta_l2"} [rad].
 nlohmann::json decomposition_angles_to_json(const DecompositionAngles& angles);

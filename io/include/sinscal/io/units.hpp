@@ -21,6 +21,9 @@ enum class Dimension {
   angle_random_walk,     // rad/sqrt(s)
   velocity_random_walk,  // m/s/sqrt(s) = m/s^2/sqrt(Hz)
   time,                  // s
+  length,                // m (lever arms)
+  quadratic_scale_factor,  // 1/(m/s^2) = s^2/m (accelerometer second-order scale factor)
+  g_sensitivity,         // rad/s per m/s^2 = rad s/m (gyro g-sensitivity)
 };
 
 /// Standard gravity used by the units g, mg, ug (CGPM 1901): 9.80665 m/s^2.

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "sinscal/mechanization/imu_extra_errors.hpp"
 #include "sinscal/mechanization/triad_error_model.hpp"
 
 namespace sinscal {
@@ -29,11 +30,13 @@ struct ImuSpec {
   TriadErrorSpec accelerometer;
   TriadNoiseSpec gyro_noise;
   TriadNoiseSpec accelerometer_noise;
+  ImuExtraErrors extra;                   // real-data terms (issue 9), fixed values; zero: the SPEC model
   double reference_attitude_noise = 0.0;  // 1-sigma per axis of the reference attitude [rad]
   std::size_t reference_decimation = 1;   // one reference row every N IMU samples (>= 1)
 };
 
-/// Throws std::invalid_argument if a value is non-finite, a sigma or density is negative, an
+/// Throws std::invalid_argument if a value is non-finite, the x accelerometer's lever arm
+/// (extra.accel_lever_arm column 0, the origin) is not zero, a sigma or density is negative, an
 /// installation diagonal is non-zero, a bias instability lacks a positive correlation time, or the
 /// decimation is 0.
 void validate(const ImuSpec& spec);

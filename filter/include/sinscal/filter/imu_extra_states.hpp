@@ -1,0 +1,84 @@
+// The optional state groups of the IMU real-data terms (issue 9 part A; model and compensation in
+// mechanization/imu_extra_errors.hpp). Each term is one StateGroup appended after the triads, in
+// this order, only when turned on (ImuExtraTerms, default all off: the SPEC layouts):
+//
+//   accelerometer.lever_arm             accelerometer.lever_arm[i][j], i = 1, 2 (the y, z
+//                                       accelerometer), j = 0, 1, 2 (x, y, z component in b) [m]
+//   accelerometer.quadratic_scale_factor  accelerometer.quadratic_scale_factor[i] [1/(m/s^2)]
+//   gyro.g_sensitivity                  gyro.g_sensitivity[i][j] (gyro i, specific force j) [rad/s / (m/s^2)]
+//   time_offset                         time_offset (accelerometer lag behind the gyro) [s]
+//
+// Their columns of F_np (error estimate minus truth; phi_dot = ... - C_n_b domega,
+// dv_dot = ... + C_n_b df, Titterton & Weston 2004 eq. 12.6 / 12.12) with the derivatives of
+// compensate_sample (imu_extra_jacobian):
+//   lever_arm[i][j]:          df = -e_i W(i, j),  W = [omega x]^2 + [omega_dot x]
+//   quadratic_scale_factor[i]: df = -(I + dC_a) e_i z_i^2 / ((1 + k_i) dt^2)
+//   g_sensitivity[i][j]:      domega = -e_i f_eff_j, df = (d s / d omega) e_i f_eff_j (size effect)
+//   time_offset:              df = (I + dC_a) diag(1 - 2 q_i z_i / ((1 + k_i) dt)) diag(1 + k)^-1 D / dt
+// Neglected (second order, below 0.01 ug for r < 5 cm, |omega| < 0.5 rad/s, errors < 1e-4): the
+// change of the size effect through omega and omega_dot caused by the gyro triad's errors, and
+// the triad Jacobians' dependence on q and tau.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+#include "sinscal/filter/error_model.hpp"
+#include "sinscal/filter/state_layout.hpp"
+#include "sinscal/mechanization/imu_extra_errors.hpp"
+
+namespace sinscal {
+
+inline constexpr const char* kLeverArmGroup = "accelerometer.lever_arm";
+inline constexpr const char* kQuadraticScaleFactorGroup = "accelerometer.quadratic_scale_factor";
+inline constexpr const char* kGSensitivityGroup = "gyro.g_sensitivity";
+inline constexpr const char* kTimeOffsetGroup = "time_offset";
+
+/// Which real-data terms the filter estimates (all off by default).
+struct ImuExtraTerms {
+  bool size_effect = false;             // accelerometer.lever_arm (6 states)
+  bool quadratic_scale_factor = false;  // accelerometer.quadratic_scale_factor (3)
+  bool g_sensitivity = false;           // gyro.g_sensitivity (9)
+  bool time_offset = false;             // time_offset (1)
+  bool any() const { return size_effect || quadratic_scale_factor || g_sensitivity || time_offset; }
+};
+
+/// Prior 1-sigma of the real-data terms (SI; defaults for a navigation-grade IMU, see the .cpp).
+struct ImuExtraSigma {
+  double lever_arm = 0.1;               // [m] (10 cm)
+  double quadratic_scale_factor = 0.0;  // [1/(m/s^2)] (default 100 ug/g^2, set in the constructor)
+  double g_sensitivity = 0.0;           // [rad/s / (m/s^2)] (default 1 deg/h/g)
+  double time_offset = 0.01;            // [s] (10 ms)
+  ImuExtraSigma();
+};
+
+/// Parses "size-effect,quadratic-scale-factor,g-sensitivity,time-offset" (any subset, "all", or
+/// "none"); throws std::invalid_argument naming the unknown term.
+ImuExtraTerms parse_imu_extra_terms(const std::string& list);
+/// The list form of `terms` ("none" when empty).
+std::string to_string(const ImuExtraTerms& terms);
+
+/// Appends the groups of the terms turned on, with `initial` as their initial estimate.
+void add_imu_extra_groups(StateLayout& layout, const ImuExtraTerms& terms, const ImuExtraSigma& prior,
+                          const ImuExtraErrors& initial);
+
+/// The extra errors of a layout's group states: the entries of the groups present are taken from
+/// `state` (a full state vector of the layout), the others from `base`.
+ImuExtraErrors imu_extra_from_state(const StateLayout& layout, const Eigen::VectorXd& state, const ImuExtraErrors& base);
+/// Writes the groups' entries of `extra` into `state` (a full state vector of the layout).
+void imu_extra_to_state(const StateLayout& layout, const ImuExtraErrors& extra, Eigen::VectorXd& state);
+
+/// True if the layout has any of the groups above.
+bool has_imu_extra_groups(const StateLayout& layout);
+
+/// J (6 x 19) of the compensated rate (rows 0-2, omega_ib_b) and specific force (rows 3-5, dv_b / dt)
+/// with respect to all 19 terms in group order (lever_arm 6, quadratic 3, g_sensitivity 9,
+/// time_offset 1), at the compensated sample `s` of compensate_sample(gyro, accel, extra, window).
+using ImuExtraJacobian = Eigen::Matrix<double, 6, 19>;
+ImuExtraJacobian imu_extra_jacobian(const TriadErrors& accel, const ImuExtraErrors& extra, const CompensatedSample& s,
+                                    double dt);
+
+/// Adds the columns of the layout's extra groups to F.F_np (rows: phi by -C_n_b J_omega, dv by C_n_b J_f).
+void add_imu_extra_columns(const StateLayout& layout, const Matrix3& C_n_b, const ImuExtraJacobian& J, ErrorDynamics& F);
+
+}  // namespace sinscal

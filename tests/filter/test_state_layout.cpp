@@ -1,0 +1,63 @@
+// StateLayout: the SPEC layouts and the optional state groups appended after the triads (issue 9).
+#include <catch2/catch.hpp>
+
+#include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/state_layout.hpp"
+
+using namespace sinscal;
+
+TEST_CASE("state layout: the SPEC layouts have no optional groups", "[state_layout]") {
+  const StateLayout full(InstallationModel::full);
+  CHECK(full.size() == kSpecFullModelStates);
+  CHECK(full.groups().empty());
+  CHECK(full.groups_offset() == full.size());
+  CHECK(full.groups_size() == 0);
+  CHECK(full.names().back() == "accelerometer.installation[2][1]");
+  CHECK(StateLayout(InstallationModel::misalignment).size() == 24);
+  CHECK(StateLayout(InstallationModel::lower_triangular).size() == 24);
+  // The default calibration layout is the SPEC one.
+  CalibrationConfig config;
+  config.model = InstallationModel::misalignment;
+  CHECK(calibration_layout(config).names() == StateLayout(InstallationModel::misalignment).names());
+}
+
+TEST_CASE("state layout: groups are appended with names, offsets and priors", "[state_layout]") {
+  StateLayout layout(InstallationModel::misalignment);
+  const int first = layout.add_group("a", {"a[0]", "a[1]"}, Eigen::Vector2d(1.0, 2.0));
+  const int second = layout.add_group("b", {"b"}, Eigen::VectorXd::Constant(1, 3.0), Eigen::VectorXd::Constant(1, 0.5));
+  CHECK(first == 24);
+  CHECK(second == 26);
+  CHECK(layout.size() == 27);
+  CHECK(layout.parameter_size() == 21);
+  CHECK(layout.groups_offset() == 24);
+  CHECK(layout.groups_size() == 3);
+  CHECK(layout.names()[25] == "a[1]");
+  CHECK(layout.names()[26] == "b");
+  REQUIRE(layout.find_group("b") != nullptr);
+  CHECK(layout.find_group("b")->offset == 26);
+  CHECK(layout.find_group("b")->initial(0) == 0.5);
+  CHECK(layout.find_group("a")->initial == Eigen::Vector2d::Zero());
+  CHECK(layout.find_group("c") == nullptr);
+  // The triads are where they were.
+  CHECK(layout.gyro().offset == NavIdx::size);
+  CHECK(layout.accelerometer().offset == NavIdx::size + 9);
+
+  const Eigen::MatrixXd P0 = prior_covariance(layout, CalibrationConfig{});
+  CHECK(P0(25, 25) == 4.0);
+  CHECK(P0(26, 26) == 9.0);
+}
+
+TEST_CASE("state layout: bad groups are rejected", "[state_layout]") {
+  StateLayout layout(InstallationModel::full);
+  layout.add_group("a", {"a"}, Eigen::VectorXd::Ones(1));
+  CHECK_THROWS_AS(layout.add_group("a", {"x"}, Eigen::VectorXd::Ones(1)), std::invalid_argument);
+  CHECK_THROWS_AS(layout.add_group("", {"x"}, Eigen::VectorXd::Ones(1)), std::invalid_argument);
+  CHECK_THROWS_AS(layout.add_group("c", {"gyro.bias[0]"}, Eigen::VectorXd::Ones(1)), std::invalid_argument);
+  CHECK_THROWS_AS(layout.add_group("d", {"d0", "d1"}, Eigen::VectorXd::Ones(1)), std::invalid_argument);
+  CHECK_THROWS_AS(layout.add_group("e", {"e"}, Eigen::VectorXd::Zero(1)), std::invalid_argument);
+  CHECK_THROWS_AS(layout.add_group("f", {}, Eigen::VectorXd()), std::invalid_argument);
+  std::vector<std::string> many;
+  for (int i = 0; i < kMaxStates; ++i) many.push_back("m" + std::to_string(i));
+  CHECK_THROWS_AS(layout.add_group("m", many, Eigen::VectorXd::Ones(kMaxStates)), std::invalid_argument);
+  CHECK(layout.size() == kSpecFullModelStates + 1);  // the failed additions left no trace
+}
