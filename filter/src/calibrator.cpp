@@ -182,6 +182,9 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   const Matrix3 R_a = Matrix3::Identity() * (config.attitude_noise * config.attitude_noise);
   const double gate = chi_square_gate(config.gate_probability, 3);
   const double filter_interval = 1.0 / config.filter_rate_hz;
+  // Isotropic sensor noise (the default): Q_c = diag(q_g I, q_a I) whatever the attitude, so Qd
+  // is Q_c times the interval instead of a sum of C diag(q) C^T dt over the samples.
+  const bool isotropic_noise = is_isotropic(config.noise);
 
   Eigen::VectorXd q_param_rate = Eigen::VectorXd::Zero(np);  // parameter random-walk PSD
   for (int i = 0; i < 3; ++i) {
@@ -333,13 +336,14 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
       } else {
         transition.add_step(error_dynamics(layout, point, gyro.errors, accel.errors), dt);
       }
-      Qd_nav.noalias() += nav_process_noise(point.C_n_b, config.noise) * dt;
+      if (!isotropic_noise) Qd_nav.noalias() += nav_process_noise(point.C_n_b, config.noise) * dt;
       since_update += dt;
       t_prev = sample.t;
 
       if (since_update < filter_interval - 0.5 * dt) continue;
 
       // ---- filter epoch ----
+      if (isotropic_noise) Qd_nav = nav_process_noise(Matrix3::Identity(), config.noise) * since_update;
       kf.predict(transition.A(), transition.B(), Qd_nav, q_param_rate * since_update);
       transition.reset();
       Qd_nav.setZero();

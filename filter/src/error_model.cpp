@@ -1,6 +1,7 @@
 #include "sinscal/filter/error_model.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace sinscal {
 
@@ -11,6 +12,29 @@ Matrix3 J_omega_en_v(const EarthTerms& earth) {
   M(1, 0) = 1.0 / earth.R_N_h;
   M(2, 0) = earth.tan_lat / earth.R_N_h;
   return M;
+}
+
+TriadJacobian rotated_compensation_jacobian(const Matrix3& C_n_b, const TriadErrors& e, const Vector3& dx_meas,
+                                           double dt, double factor) {
+  // The columns of compensation_jacobian (out = (I + dC) z, z = (dx - b dt) / (1 + k), SPEC
+  // section 2): bias i -(I + dC) e_i dt / (1 + k_i), scale factor i -(I + dC) e_i z_i / (1 + k_i),
+  // installation (i, j) e_i z_j; rotated by C_n_b column by column (27 products for C_n_b (I + dC)
+  // instead of the 108 of C_n_b J).
+  const Vector3 one_plus_k = Vector3::Ones() + e.scale_factor_error;
+  const Vector3 z = (dx_meas - e.bias * dt).cwiseQuotient(one_plus_k);
+  Matrix3 C_n_b_inst = C_n_b;
+  C_n_b_inst.noalias() += C_n_b * e.installation;
+  TriadJacobian J;
+  for (int i = 0; i < 3; ++i) {
+    const double w = -factor / one_plus_k(i);
+    J.col(TriadParam::bias + i) = C_n_b_inst.col(i) * (w * dt);
+    J.col(TriadParam::scale_factor_error + i) = C_n_b_inst.col(i) * (w * z(i));
+  }
+  for (std::size_t n = 0; n < kInstallationEntries.size(); ++n) {
+    const auto [i, j] = kInstallationEntries[n];
+    J.col(TriadParam::installation + static_cast<int>(n)) = C_n_b.col(i) * (factor * z(j));
+  }
+  return J;
 }
 
 ErrorDynamics error_dynamics(const StateLayout& layout, const ErrorModelPoint& point,
@@ -24,15 +48,13 @@ ErrorDynamics error_dynamics(const StateLayout& layout, const ErrorModelPoint& p
   F.F_nn.block<3, 3>(NavIdx::dv, NavIdx::dv) = -skew(omega_ie2_en_n) + skew(point.v_n) * M;
 
   const double inv_dt = 1.0 / point.dt;
-  const TriadJacobian J_dtheta_pg = compensation_jacobian(gyro_estimate, point.dtheta_meas, point.dt);
-  const TriadJacobian J_dv_pa = compensation_jacobian(accel_estimate, point.dv_meas, point.dt);
   const TriadStateBlock& g = layout.gyro();
   const TriadStateBlock& a = layout.accelerometer();
   const int p0 = layout.parameter_offset();
   F.F_np.setZero(6, layout.parameter_size());
   // phi_dot = ... - C_n_b domega_ib_b;  dv_dot = ... + C_n_b df_ib_b.
-  const Eigen::Matrix<double, 3, TriadParam::size> C_J_g = point.C_n_b * J_dtheta_pg * (-inv_dt);
-  const Eigen::Matrix<double, 3, TriadParam::size> C_J_a = point.C_n_b * J_dv_pa * inv_dt;
+  const TriadJacobian C_J_g = rotated_compensation_jacobian(point.C_n_b, gyro_estimate, point.dtheta_meas, point.dt, -inv_dt);
+  const TriadJacobian C_J_a = rotated_compensation_jacobian(point.C_n_b, accel_estimate, point.dv_meas, point.dt, inv_dt);
   // The full model's J_param_state is the identity: skip the product there.
   if (g.size == TriadParam::size) {
     F.F_np.block<3, TriadParam::size>(NavIdx::att, g.offset - p0) = C_J_g;
@@ -76,6 +98,7 @@ TransitionAccumulator::TransitionAccumulator(int parameter_size) {
 void TransitionAccumulator::reset() {
   A_.setIdentity();
   B_.setZero();
+  product_started_ = false;
   segment_steps_ = 0;
   elapsed_ = 0.0;
 }
@@ -107,21 +130,20 @@ void TransitionAccumulator::add_step(const ErrorDynamics& F, double dt) {
     }
   }
   if (segment_steps_ == 0) open_segment(F.F_nn);
+  if (F.F_np.cols() != S0_.cols()) {
+    throw std::invalid_argument("TransitionAccumulator::add_step: F_np has the wrong number of columns");
+  }
 
-  const int np = static_cast<int>(S0_.cols());
   const double s = segment_span_ + 0.5 * dt;  // the step's midpoint from the segment start
-  const double s2 = s * s;
   // Variation of the specific-force block about the first step's: E at the step midpoint.
   const Matrix3 df_dt = (F.F_nn.block<3, 3>(dv, att) - F_nn_first_.block<3, 3>(dv, att)) * dt;
   const Matrix3 E_mid = E_f_end_ + 0.5 * df_dt;
-  // S_j += s^j F_np dt (one sweep over F_np), W += E_mid F_np(att rows) dt.
-  for (int c = 0; c < np; ++c) {
-    const Vector6 p_dt = F.F_np.col(c) * dt;
-    S0_.col(c) += p_dt;
-    S1_.col(c) += s * p_dt;
-    S2_.col(c) += s2 * p_dt;
-    W_.col(c).noalias() += E_mid * p_dt.segment<3>(att);
-  }
+  // S_j += s^j F_np dt; W += E_mid F_np(att rows) dt.
+  S0_ += dt * F.F_np;
+  S1_ += (s * dt) * F.F_np;
+  S2_ += (s * s * dt) * F.F_np;
+  const Matrix3 E_mid_dt = E_mid * dt;
+  W_.noalias() += E_mid_dt.lazyProduct(F.F_np.topRows<3>());
   E_f_end_ += df_dt;
   integral_F_nn_ += F.F_nn * dt;
   segment_span_ += dt;
@@ -143,21 +165,35 @@ void TransitionAccumulator::close_segment() const {
   A_seg = Matrix6::Identity() + X * A_seg;
   // B_seg = S0 + N (T S0 - S1) + N^2 (T^2 S0 - 2 T S1 + S2) / 2 - (dv rows) sum_k E_k F_np,k dt,
   // E_k about the mean: E_k(first) - (mean - first) s_k, so the last sum is W - D S1(att rows).
-  const NavParamMatrix S1_tau = T * S0_ - S1_;                      // sum tau F_np dt
-  const NavParamMatrix S2_tau = (T * T) * S0_ - (2.0 * T) * S1_ + S2_;  // sum tau^2 F_np dt
-  NavParamMatrix inner = S1_tau;
-  inner.noalias() += (0.5 * N).lazyProduct(S2_tau);
-  NavParamMatrix B_seg = S0_;
-  B_seg.noalias() += N.lazyProduct(inner);
+  const Eigen::Index np = S0_.cols();
   const Matrix3 D = E_f_end_ / T;  // mean minus first of the specific-force block
-  B_seg.middleRows<3>(dv) -= W_;
-  B_seg.middleRows<3>(dv).noalias() += D * S1_.middleRows<3>(att);
-
-  NavParamMatrix B_new = B_seg;
-  B_new.noalias() += A_seg.lazyProduct(B_);
-  B_ = B_new;
-  const Matrix6 A_new = A_seg * A_;
-  A_ = A_new;
+  NavParamMatrix B_seg(6, np);
+  for (Eigen::Index c = 0; c < np; ++c) {
+    const Vector6 S0_c = S0_.col(c);
+    const Vector6 S1_c = S1_.col(c);
+    const Vector6 S1_tau = T * S0_c - S1_c;                            // sum tau F_np dt
+    const Vector6 S2_tau = (T * T) * S0_c - (2.0 * T) * S1_c + S2_.col(c);  // sum tau^2 F_np dt
+    Vector6 inner = S1_tau;
+    inner.noalias() += (0.5 * N) * S2_tau;
+    Vector6 column = S0_c;
+    column.noalias() += N * inner;
+    column.segment<3>(dv) -= W_.col(c);
+    column.segment<3>(dv).noalias() += D * S1_c.segment<3>(att);
+    B_seg.col(c) = column;
+  }
+  if (!product_started_) {
+    // The first segment of the interval: A = I, B = 0 before it.
+    A_ = A_seg;
+    B_ = B_seg;
+    product_started_ = true;
+  } else {
+    for (Eigen::Index c = 0; c < np; ++c) {
+      const Vector6 B_c = B_.col(c);
+      B_.col(c) = B_seg.col(c) + A_seg * B_c;
+    }
+    const Matrix6 A_new = A_seg * A_;
+    A_ = A_new;
+  }
   segment_steps_ = 0;
 }
 
@@ -198,6 +234,11 @@ void StepwiseTransitionAccumulator::add_step(const ErrorDynamics& F, double dt) 
   const Matrix6 A_new = A_k * A_;
   A_ = A_new;
   elapsed_ += dt;
+}
+
+bool is_isotropic(const NavProcessNoise& noise) {
+  const auto equal_axes = [](const Vector3& v) { return v.x() == v.y() && v.y() == v.z(); };
+  return equal_axes(noise.gyro_arw) && equal_axes(noise.accel_vrw);
 }
 
 Matrix6 nav_process_noise(const Matrix3& C_n_b, const NavProcessNoise& noise) {

@@ -144,3 +144,32 @@ TEST_CASE("misalignment layout maps eta to an antisymmetric dC", "[error_model]"
   CHECK(StateLayout(InstallationModel::full).names()[6 + 6] == "gyro.installation[0][1]");
   CHECK(StateLayout(InstallationModel::full).names()[29] == "accelerometer.installation[2][1]");
 }
+
+TEST_CASE("the rotated compensation Jacobian equals factor C_n_b J; isotropic noise does not depend on C_n_b",
+          "[error_model]") {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  // Products and sums of O(1) terms in a different order: round-off of a few ulp.
+  constexpr double kRoundOff = 1e-14;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Matrix3 C_n_b = exp_so3(Vector3(g(rng), g(rng), g(rng)));
+    const TriadErrors e = random_triad(rng, 1e-3, 1e-3, 1e-3);
+    const Vector3 dx(g(rng), g(rng), g(rng));
+    const double dt = 0.01;
+    const double factor = -1.0 / dt;
+    const TriadJacobian expected = factor * (C_n_b * compensation_jacobian(e, dx, dt));
+    const TriadJacobian rotated = rotated_compensation_jacobian(C_n_b, e, dx, dt, factor);
+    CHECK((rotated - expected).cwiseAbs().maxCoeff() < kRoundOff * expected.cwiseAbs().maxCoeff());
+
+    NavProcessNoise isotropic;
+    isotropic.gyro_arw = Vector3::Constant(2e-6);
+    isotropic.accel_vrw = Vector3::Constant(5e-5);
+    CHECK(is_isotropic(isotropic));
+    const Matrix6 Q_rotated = nav_process_noise(C_n_b, isotropic);
+    const Matrix6 Q_body = nav_process_noise(Matrix3::Identity(), isotropic);
+    CHECK((Q_rotated - Q_body).cwiseAbs().maxCoeff() < kRoundOff * Q_body.cwiseAbs().maxCoeff());
+    NavProcessNoise anisotropic = isotropic;
+    anisotropic.accel_vrw.z() *= 2.0;
+    CHECK_FALSE(is_isotropic(anisotropic));
+  }
+}

@@ -51,6 +51,10 @@ struct ErrorDynamics {
 /// M = d omega_en_n / d v_n in ENU (from the transport-rate formula of sinscal::earth_terms).
 Matrix3 J_omega_en_v(const EarthTerms& earth);
 
+/// factor * C_n_b * compensation_jacobian(e, dx_meas, dt), from the Jacobian's column structure.
+TriadJacobian rotated_compensation_jacobian(const Matrix3& C_n_b, const TriadErrors& e, const Vector3& dx_meas,
+                                           double dt, double factor);
+
 /// Continuous-time error dynamics at one point, with the current compensation estimates.
 ErrorDynamics error_dynamics(const StateLayout& layout, const ErrorModelPoint& point,
                              const TriadErrors& gyro_estimate, const TriadErrors& accel_estimate);
@@ -92,6 +96,7 @@ class TransitionAccumulator {
   // The product of the closed segments (mutable: A() and B() close the open segment lazily).
   mutable Matrix6 A_;
   mutable NavParamMatrix B_;
+  mutable bool product_started_ = false;  // a segment has been closed since reset()
   // The open segment.
   mutable int segment_steps_ = 0;
   double segment_span_ = 0.0;         // T so far [s]
@@ -134,6 +139,10 @@ struct NavProcessNoise {
 /// Continuous process noise of the navigation block, Q_c = G diag(q) G^T with G = C_n_b
 /// (the sensor noise enters in body axes).
 Matrix6 nav_process_noise(const Matrix3& C_n_b, const NavProcessNoise& noise);
+
+/// True if every axis of each triad has the same density: then C diag(q) C^T = q I for any
+/// attitude and Q_c does not depend on C_n_b.
+bool is_isotropic(const NavProcessNoise& noise);
 
 /// Observation matrices: velocity (z = v_n_est, the table at rest) and attitude
 /// (z = log(C_ref C_est^T) = phi).
