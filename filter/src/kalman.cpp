@@ -106,8 +106,10 @@ UpdateResult ErrorStateKalman::update_selected(int offset, const Vector3& r, con
   if (gate > 0.0 && result.nis > gate) {
     return result;
   }
-  // K = P H^T S^-1 (S^-1 from the 3 x 3 LDLT factorisation, S symmetric).
-  const Matrix3 S_inv = S_ldlt.solve(Matrix3::Identity());
+  // K = P H^T S^-1 (S^-1 column by column from the 3 x 3 LDLT factorisation, S symmetric;
+  // vector right-hand sides avoid Eigen's general triangular-matrix solver).
+  Matrix3 S_inv;
+  for (int c = 0; c < 3; ++c) S_inv.col(c) = S_ldlt.solve(Vector3::Unit(c));
   const ColumnsN3 K = PHt * S_inv;
   x_.noalias() += K * innovation;
   // Joseph form (I - K H) P (I - K H)^T + K R K^T = P - K (P H^T)^T - (P H^T) K^T + K S K^T for

@@ -55,7 +55,8 @@ class ErrorStateKalman {
 
   /// The same Joseph-form update for an observation of three consecutive states,
   /// H = [0 .. I_3 .. 0] with I_3 at `offset` (velocity or attitude): the products collapse to
-  /// column selections and two rank-3 updates of P (~4 n^2 instead of ~4 m n^2 + 2 n^2 m).
+  /// column selections and one symmetric rank-6 update of P's lower triangle, mirrored
+  /// (~3 n^2 instead of ~4 m n^2 + 2 n^2 m).
   UpdateResult update_selected(int offset, const Vector3& r, const Matrix3& R, double gate);
 
   /// After the estimate has been fed back into the navigation solution and the compensation.
