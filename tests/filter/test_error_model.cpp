@@ -145,7 +145,7 @@ TEST_CASE("misalignment layout maps eta to an antisymmetric dC", "[error_model]"
   CHECK(StateLayout(InstallationModel::full).names()[29] == "accelerometer.installation[2][1]");
 }
 
-TEST_CASE("the rotated compensation Jacobian equals factor C_n_b J; isotropic noise does not depend on C_n_b",
+TEST_CASE("the rotated compensation Jacobian equals factor C_n_b J, isotropic noise does not depend on C_n_b",
           "[error_model]") {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> g(0.0, 1.0);

@@ -170,7 +170,7 @@ TEST_CASE("moments transition equals the step-by-step product through rotations 
   CHECK(worst_B < kSchemeTolerance);
 }
 
-TEST_CASE("moments transition of a constant F equals exp(F T); a varying F falls back to segments",
+TEST_CASE("moments transition of a constant F equals exp(F T), a varying F falls back to segments",
           "[error_model][transition]") {
   const StateLayout layout(InstallationModel::full);
   const int np = layout.parameter_size();
