@@ -91,7 +91,9 @@ Outputs write_outputs(const CompensateOptions& options, const io::RunManifest& m
   io::AtomicFileWriter imu_file((dir / "imu.csv").string());
   io::AtomicFileWriter manifest_file((dir / "run.json").string());
   Outputs outputs;
-  outputs.summary = io::compensate_imu_csv(manifest.imu_path, parameters, imu_file.stream(), compensation);
+  // A result's real-data terms (issue 9) are applied too (none: the SPEC compensation, unchanged).
+  const ImuExtraErrors extra = io::load_imu_extra(options.params);
+  outputs.summary = io::compensate_imu_csv(manifest.imu_path, parameters, extra, imu_file.stream(), compensation);
 
   io::RunManifest compensated = manifest;
   compensated.imu = "imu.csv";

@@ -1,6 +1,8 @@
 // `sinscal compensate`: an imu.csv passed through the exact inverse of the SPEC section 2 model,
 //   dtheta_b = compensate_increment(gyro, dtheta_meas, dt),  dv_b = compensate_increment(accel, dv_meas, dt)
-// with dt from the time stamps, streamed row by row (memory independent of the run length).
+// with dt from the time stamps, streamed row by row (memory independent of the run length). With
+// real-data terms (issue 9; a result's "real_data_terms") compensate_sample instead, with the
+// neighbouring rows (one row read ahead; one-sided differences at the first and the last row).
 #pragma once
 
 #include <optional>
@@ -8,6 +10,7 @@
 #include <string>
 
 #include "sinscal/io/imu_csv.hpp"
+#include "sinscal/mechanization/imu_extra_errors.hpp"
 #include "sinscal/mechanization/triad_error_model.hpp"
 
 namespace sinscal::io {
@@ -29,5 +32,9 @@ struct CompensationSummary {
 /// else the interval between the first two rows (a one-row file then is an InputError).
 CompensationSummary compensate_imu_csv(const std::string& imu_path, const ImuParameters& parameters,
                                        std::ostream& out, const CompensationOptions& options = {});
+/// The same with the real-data terms (identical to the above when extra.any() is false).
+CompensationSummary compensate_imu_csv(const std::string& imu_path, const ImuParameters& parameters,
+                                       const ImuExtraErrors& extra, std::ostream& out,
+                                       const CompensationOptions& options = {});
 
 }  // namespace sinscal::io
