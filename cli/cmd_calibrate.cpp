@@ -15,6 +15,7 @@
 #include "commands.hpp"
 #include "engineering_units.hpp"
 #include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/no_reference.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/calibration_result.hpp"
@@ -32,7 +33,7 @@ struct CalibrateOptions {
   std::string run;
   std::string out;
   std::string history;
-  std::string observe = "velocity+attitude";
+  std::string observe;  // empty: velocity+attitude, or velocity for a run without a reference
   std::string model = "full";
   std::string config;
   std::string truth;
@@ -133,11 +134,22 @@ void print_table(std::ostream& out, const std::vector<Row>& rows, bool with_trut
 int run_calibrate(const CalibrateOptions& o) {
   CalibrationConfig config;
   if (!o.config.empty()) io::load_calibration_config(o.config, config);
-  config.observe = o.observe == "velocity" ? Observation::velocity : Observation::velocity_attitude;
   config.model = *installation_model_from_name(o.model);
   if (!o.terms.empty()) config.extra_terms = parse_imu_extra_terms(o.terms);  // checked at parse time
 
   const io::RunManifest manifest = io::load_run_manifest(o.run);
+  const bool no_reference = manifest.reference_kind == io::ReferenceKind::none;
+  if (no_reference && o.observe == "velocity+attitude") {
+    io::throw_input_error(o.run, "reference_kind",
+                          "the run has no reference attitude (\"none\"): --observe velocity+attitude needs one; "
+                          "expected --observe velocity or a reference");
+  }
+  if (manifest.reference_kind == io::ReferenceKind::gimbal_angles && !config.turntable) {
+    io::throw_input_error(o.config.empty() ? o.run : o.config, o.config.empty() ? "reference_kind" : "turntable",
+                          "the run's reference is gimbal angles: expected a calibration config (--config) with a "
+                          "\"turntable\" geometry");
+  }
+  config.observe = o.observe == "velocity" || no_reference ? Observation::velocity : Observation::velocity_attitude;
   config.site = manifest.site.position;
   config.gravity = manifest.site.gravity;
   std::optional<ImuParameters> truth;
@@ -156,16 +168,31 @@ int run_calibrate(const CalibrateOptions& o) {
   // Open the outputs before the work so an unwritable path fails fast (nothing is left behind).
   std::unique_ptr<io::HistoryWriter> history;
   io::CsvImuSource imu(manifest.imu_path, imu_options);
-  io::CsvReferenceSource reference(manifest.reference_path, ref_options);
+  std::unique_ptr<ReferenceSource> reference;
+  if (manifest.reference_kind == io::ReferenceKind::quaternion) {
+    reference = std::make_unique<io::CsvReferenceSource>(manifest.reference_path, ref_options);
+  } else if (manifest.reference_kind == io::ReferenceKind::gimbal_angles) {
+    validate(*config.turntable);
+    reference = std::make_unique<io::CsvGimbalReferenceSource>(manifest.reference_path, ref_options, *config.turntable);
+  }
   const StateLayout layout = calibration_layout(config);
   if (!o.history.empty()) history = std::make_unique<io::HistoryWriter>(o.history, layout);
   io::AtomicFileWriter result_file(o.out);
 
   CalibrationResult result;
+  std::optional<NoReferenceAlignment> alignment;
+  const auto on_history = [&](const HistoryRecord& h) {
+    if (history) history->write(h);
+  };
   try {
-    result = calibrate(config, imu, reference, [&](const HistoryRecord& h) {
-      if (history) history->write(h);
-    });
+    if (no_reference) {
+      NoReferenceAlignment found;
+      result = calibrate_without_reference(config, imu, &found, on_history);
+      alignment = found;
+      config = no_reference_filter_config(config, found);
+    } else {
+      result = calibrate(config, imu, *reference, on_history);
+    }
   } catch (const std::invalid_argument& e) {
     // Data the filter cannot use; a reference that does not cover the IMU data is the reference
     // file's fault (the calibrator's messages about it name "the reference attitude").
@@ -194,6 +221,9 @@ int run_calibrate(const CalibrateOptions& o) {
   info.imu_file = manifest.imu;
   info.reference_file = manifest.reference;
   info.imu_rate_hz = imu.nominal_interval() ? 1.0 / *imu.nominal_interval() : 0.0;
+  info.temperature = imu.temperature();
+  info.reference_kind = io::to_string(manifest.reference_kind);
+  info.alignment = alignment;
   const nlohmann::json j = io::calibration_result_to_json(result, config, info);
   result_file.stream() << io::dump_json(j);
   result_file.commit();
@@ -205,14 +235,54 @@ int run_calibrate(const CalibrateOptions& o) {
     out << "sinscal calibrate: " << o.run << "  (observe " << to_string(config.observe) << ", model "
         << installation_model_name(config.model) << ")\n";
     out << "  " << last.samples + 1 << " IMU samples, " << io::format_fixed(result.t_end - result.t_start, 1)
-        << " s; " << result.passes.size() << " pass(es), " << (result.converged ? "converged" : "NOT converged")
+        << " s; " << result.passes.size() << " pass(es), "
+        << (no_reference ? "one pass without a reference" : result.converged ? "converged" : "NOT converged")
         << "; last pass: " << last.velocity_updates << " velocity / " << last.attitude_updates
         << " attitude updates, rejected " << last.velocity_rejected << " / " << last.attitude_rejected
         << ", NIS per dof " << io::format_fixed(last.velocity_nis_mean, 3) << " / "
-        << io::format_fixed(last.attitude_nis_mean, 3) << "\n\n";
+        << io::format_fixed(last.attitude_nis_mean, 3) << "\n";
+    if (info.temperature) {
+      out << "  IMU temperature " << io::format_fixed(info.temperature->mean, 2) << " degC (min "
+          << io::format_fixed(info.temperature->min, 2) << ", max " << io::format_fixed(info.temperature->max, 2)
+          << ")\n";
+    }
+    out << "\n";
+    if (alignment) {
+      out << "  no reference attitude: " << alignment->rest.size() << " rest intervals detected; coarse alignment over ["
+          << io::format_fixed(alignment->alignment_interval.t_begin, 2) << ", "
+          << io::format_fixed(alignment->alignment_interval.t_end, 2) << "] s, attitude prior E/N/U "
+          << io::format_fixed(alignment->attitude_sigma_n.x() / kArcsec, 1) << " / "
+          << io::format_fixed(alignment->attitude_sigma_n.y() / kArcsec, 1) << " / "
+          << io::format_fixed(alignment->attitude_sigma_n.z() / kArcsec, 1) << " arcsec\n\n";
+    }
     std::vector<Row> rows = table_rows(result.estimate, result.sigma, truth, config.model);
     add_extra_rows(rows, result, extra_truth);
     print_table(out, rows, truth.has_value());
+    // What the data could not tell (posterior / prior sigma, io::observability_of_result).
+    std::string unobservable;
+    std::string weak;
+    for (const io::DirectionObservability& d : io::observability_of_result(result, config)) {
+      const std::string item =
+          d.name + " (" + io::format_fixed(d.ratio, 2) + (std::string(d.basis) == "analytic" ? ", null space" : "") + ")";
+      if (std::string(d.verdict) == "unobservable") unobservable += (unobservable.empty() ? "" : ", ") + item;
+      if (std::string(d.verdict) == "weak") weak += (weak.empty() ? "" : ", ") + item;
+    }
+    out << "\nobservability (posterior/prior sigma): ";
+    if (unobservable.empty() && weak.empty()) {
+      out << "every parameter and misalignment direction observable (ratio <= " << io::format_fixed(io::kWeakRatio, 1)
+          << ")\n";
+    } else {
+      if (!unobservable.empty()) {
+        out << "\n  unobservable (> " << io::format_fixed(io::kUnobservableRatio, 1) << " or in the null space): " << unobservable;
+      }
+      if (!weak.empty()) out << "\n  weak (> " << io::format_fixed(io::kWeakRatio, 1) << "): " << weak;
+      out << "\n";
+      if (no_reference) {
+        out << "  without a reference attitude the common misalignment of both triads (a rotation of the body frame)\n"
+               "  cannot be seen in the zero velocity: it keeps the coarse alignment's prior, the installation\n"
+               "  matrices are known only relative to each other\n";
+      }
+    }
     out << "\nwrote " << o.out;
     if (history) out << " and " << o.history;
     out << "\n";
@@ -228,7 +298,8 @@ void add_calibrate_command(CLI::App& app, CommandList& commands) {
   sub->add_option("RUN", options->run, "Run manifest (run.json)")->required();
   sub->add_option("--out", options->out, "Result parameter file (JSON)")->required();
   sub->add_option("--history", options->history, "Covariance-convergence history (CSV)");
-  sub->add_option("--observe", options->observe, "Observations (default velocity+attitude)")
+  sub->add_option("--observe", options->observe,
+                  "Observations (default velocity+attitude; velocity for a run without a reference)")
       ->check(CLI::IsMember({"velocity", "velocity+attitude"}));
   sub->add_option("--model", options->model, "Installation model (default full)")
       ->check(CLI::IsMember({"full", "lower-triangular", "misalignment"}));

@@ -8,10 +8,12 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "commands.hpp"
 #include "sinscal/io/atomic_file.hpp"
+#include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/imu_csv.hpp"
@@ -37,6 +39,8 @@ struct SimulateOptions {
   std::uint64_t seed = 1;
   bool no_noise = false;
   bool quiet = false;
+  std::string gimbal_config;  // CAL.json with a "turntable" geometry: write the reference as gimbal angles
+  bool no_reference = false;  // write no reference at all (reference_kind "none")
 };
 
 void prepare_output_folder(const std::string& dir) {
@@ -64,20 +68,45 @@ int run_simulate(const SimulateOptions& options) {
   simulation.noise = !options.no_noise;
   simulation.seed = options.seed;
   const TurntableSimulator simulator(trajectory, truth, spec, simulation);
+  std::optional<TurntableGeometry> geometry;
+  if (!options.gimbal_config.empty()) {
+    CalibrationConfig config;
+    io::load_calibration_config(options.gimbal_config, config);
+    if (!config.turntable) {
+      io::throw_input_error(options.gimbal_config, "turntable",
+                            "missing member: expected the turntable geometry the gimbal angles are written for");
+    }
+    geometry = config.turntable;
+  }
 
   prepare_output_folder(options.out_dir);
   const std::filesystem::path dir(options.out_dir);
   io::AtomicFileWriter imu_file((dir / "imu.csv").string());
-  io::AtomicFileWriter reference_file((dir / "reference.csv").string());
+  std::unique_ptr<io::AtomicFileWriter> reference_file;
+  if (!options.no_reference) reference_file = std::make_unique<io::AtomicFileWriter>((dir / "reference.csv").string());
   io::AtomicFileWriter truth_file((dir / "truth.json").string());
   io::AtomicFileWriter manifest_file((dir / "run.json").string());
 
   io::ImuCsvWriter imu_writer(imu_file.stream());
-  io::ReferenceCsvWriter reference_writer(reference_file.stream());
+  std::unique_ptr<io::ReferenceCsvWriter> reference_writer;
+  std::unique_ptr<io::GimbalReferenceCsvWriter> gimbal_writer;
+  if (reference_file && geometry) {
+    gimbal_writer = std::make_unique<io::GimbalReferenceCsvWriter>(reference_file->stream());
+  } else if (reference_file) {
+    reference_writer = std::make_unique<io::ReferenceCsvWriter>(reference_file->stream());
+  }
+  std::optional<GimbalAngles> previous_angles;  // continuity of the written angles
   const std::size_t total = trajectory.sample_count();
   const bool show_progress = !options.quiet && total >= kProgressMinimumSamples;
   simulator.run([&](const ImuSample& s) { imu_writer.write(s); },
-                [&](const ReferenceSample& s) { reference_writer.write(s); },
+                [&](const ReferenceSample& s) {
+                  if (reference_writer) reference_writer->write(s);
+                  if (gimbal_writer) {
+                    const GimbalSolution angles = C_n_b_to_gimbal(*geometry, s.q_n_b.toRotationMatrix(), previous_angles);
+                    gimbal_writer->write(s.t, angles.angles);
+                    previous_angles = angles.angles;
+                  }
+                },
                 [&](std::size_t done, std::size_t all) {
                   if (show_progress) {
                     std::cerr << "sinscal simulate: " << (100 * done / all) << " % (" << done << " / " << all
@@ -86,7 +115,8 @@ int run_simulate(const SimulateOptions& options) {
                 },
                 total / kProgressSteps);
   imu_writer.flush();
-  reference_writer.flush();
+  if (reference_writer) reference_writer->flush();
+  if (gimbal_writer) gimbal_writer->flush();
 
   nlohmann::json truth_json = io::imu_parameters_to_json(truth);
   // The real-data terms of the spec (issue 9), only when present (SPEC-model truth files unchanged).
@@ -103,12 +133,15 @@ int run_simulate(const SimulateOptions& options) {
   manifest.site.position = trajectory.sequence().site;
   manifest.site.gravity = trajectory.sequence().gravity;
   manifest.imu = "imu.csv";
-  manifest.reference = "reference.csv";
+  manifest.reference = options.no_reference ? "" : "reference.csv";
+  manifest.reference_kind = options.no_reference ? io::ReferenceKind::none
+                            : geometry            ? io::ReferenceKind::gimbal_angles
+                                                  : io::ReferenceKind::quaternion;
   manifest.rate_hz = trajectory.rate_hz();
   manifest_file.stream() << io::dump_json(io::run_manifest_to_json(manifest));
 
   imu_file.commit();
-  reference_file.commit();
+  if (reference_file) reference_file->commit();
   truth_file.commit();
   manifest_file.commit();
 
@@ -116,7 +149,8 @@ int run_simulate(const SimulateOptions& options) {
     std::cout << "sinscal simulate: " << total << " samples (" << io::format_fixed(trajectory.duration(), 2) << " s at "
               << io::format_double(trajectory.rate_hz()) << " Hz, " << trajectory.segments().size() << " steps, seed "
               << options.seed << (simulation.noise ? "" : ", no noise") << ")\n"
-              << "  " << imu_file.path() << "\n  " << reference_file.path() << "\n  " << truth_file.path() << "\n  "
+              << "  " << imu_file.path() << "\n  " << (reference_file ? reference_file->path() + "\n  " : std::string())
+              << truth_file.path() << "\n  "
               << manifest_file.path() << "\n";
   }
   return 0;
@@ -146,6 +180,14 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
   sub->add_flag("--no-noise", options->no_noise,
                 "turn off white noise, bias instability and reference-attitude noise (the errors of the spec stay)");
   sub->add_flag("--quiet", options->quiet, "print nothing on success (no progress, no summary)");
+  CLI::Option* gimbal =
+      sub->add_option("--gimbal-angles", options->gimbal_config,
+                      "write the reference as the turntable's gimbal angles (t,outer,middle,inner in rad) for the "
+                      "\"turntable\" geometry of this calibration config")
+          ->type_name("CAL.json");
+  sub->add_flag("--no-reference", options->no_reference,
+                "write no reference attitude (reference_kind \"none\": calibrate from the zero velocity at rest)")
+      ->excludes(gimbal);
   commands.push_back({sub, [options] { return run_simulate(*options); }});
 }
 

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sinscal/filter/rest_detection.hpp"
 #include "sinscal/mechanization/strapdown.hpp"
 
 namespace sinscal {
@@ -57,6 +58,7 @@ Eigen::VectorXd group_sigma(const CalibrationResult& result, const std::string& 
 Eigen::MatrixXd prior_covariance(const StateLayout& layout, const CalibrationConfig& config) {
   Eigen::VectorXd sigma = Eigen::VectorXd::Zero(layout.size());
   sigma.segment<3>(NavIdx::att).setConstant(config.initial_attitude_sigma);
+  if (config.initial_attitude_sigma_n) sigma.segment<3>(NavIdx::att) = *config.initial_attitude_sigma_n;
   sigma.segment<3>(NavIdx::dv).setConstant(config.initial_velocity_sigma);
   const auto fill = [&](const TriadStateBlock& block, const TriadSigma& prior) {
     // Every state of a block maps onto one kind of SPEC parameter (a column of J_param_state
@@ -230,7 +232,9 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
     ImuSample sample;
     if (!imu.next(sample)) throw std::invalid_argument("the IMU data hold no samples");
     // The first sample defines the start epoch; its attitude comes from the reference.
-    const std::optional<Quaternion> q0 = ref.at(sample.t);
+    std::optional<AlignedAttitude> aligned;
+    if (config.initial_alignment) aligned = config.initial_alignment(gyro.errors, accel.errors);
+    const std::optional<Quaternion> q0 = aligned ? std::optional<Quaternion>(aligned->q_n_b) : ref.at(sample.t);
     if (!q0) {
       throw std::invalid_argument("the reference attitude (from t = " + number_text(ref.first_time()) +
                                   " s) does not cover the first IMU sample (t = " + number_text(sample.t) +
@@ -243,7 +247,23 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
     double t_prev = sample.t;
     result.t_start = sample.t;
 
-    kf.set_covariance(pass == 1 ? P0 : pass_prior);
+    if (aligned) {
+      // The alignment's error is a function of the parameter errors (no_reference.hpp): its prior
+      // block and cross-covariance follow from the parameters' prior of this pass.
+      Eigen::MatrixXd P_start = pass == 1 ? P0 : pass_prior;
+      Eigen::MatrixXd J_att_state = Eigen::MatrixXd::Zero(3, np);  // d phi0 / d (parameter states)
+      J_att_state.middleCols(gb.offset - NavIdx::size, gb.size) = aligned->J_att_param.leftCols<TriadParam::size>() * gb.J_param_state;
+      J_att_state.middleCols(ab.offset - NavIdx::size, ab.size) = aligned->J_att_param.rightCols<TriadParam::size>() * ab.J_param_state;
+      const Eigen::MatrixXd P_pp = P_start.bottomRightCorner(np, np);
+      const Eigen::MatrixXd P_att_p = J_att_state * P_pp;
+      P_start.block(NavIdx::att, NavIdx::size, 3, np) = P_att_p;
+      P_start.block(NavIdx::size, NavIdx::att, np, 3) = P_att_p.transpose();
+      P_start.block<3, 3>(NavIdx::att, NavIdx::att) =
+          P_att_p * J_att_state.transpose() + Matrix3(aligned->noise_sigma_n.cwiseAbs2().asDiagonal());
+      kf.set_covariance(P_start);
+    } else {
+      kf.set_covariance(pass == 1 ? P0 : pass_prior);
+    }
     kf.reset_state();
     transition.reset();
     Matrix6 Qd_nav = Matrix6::Zero();
@@ -261,6 +281,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
     std::size_t velocity_streak = 0;       // consecutive rejections
     std::size_t attitude_streak = 0;
     Vector3 last_dv = Vector3::Zero();
+    std::size_t rest_hint = 0;             // search position in velocity_rest_intervals
 
     const auto record_history = [&](double t) {
       if (!on_history) return;
@@ -355,8 +376,13 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
       const auto gate_for = [&](std::size_t consecutive) {
         return consecutive >= static_cast<std::size_t>(config.max_consecutive_rejections) ? 0.0 : gate;
       };
-      const UpdateResult vel = kf.update_selected(NavIdx::dv, s.v_n, R_v, gate_for(velocity_streak));
-      if (vel.accepted) {
+      const bool at_rest =
+          !config.velocity_rest_intervals || inside_rest(*config.velocity_rest_intervals, sample.t, rest_hint);
+      const UpdateResult vel = at_rest ? kf.update_selected(NavIdx::dv, s.v_n, R_v, gate_for(velocity_streak))
+                                       : UpdateResult{};
+      if (!at_rest) {
+        ++summary.velocity_skipped_moving;
+      } else if (vel.accepted) {
         ++summary.velocity_updates;
         v_nis_sum += vel.nis / 3.0;
         if (velocity_streak >= static_cast<std::size_t>(config.max_consecutive_rejections)) {

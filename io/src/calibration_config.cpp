@@ -36,12 +36,59 @@ void read_triad_prior(const JsonView& object, Dimension bias_dimension, TriadSig
   if (auto v = object.find("installation")) prior.installation = read_non_negative_quantity(*v, Dimension::angle);
 }
 
+GimbalAxis read_gimbal_axis(const JsonView& v) {
+  const std::string text = v.is_string() ? v.string() : "";
+  GimbalAxis axis;
+  std::string name = text;
+  if (!name.empty() && (name[0] == '+' || name[0] == '-')) {
+    axis.sign = name[0] == '-' ? -1.0 : 1.0;
+    name = name.substr(1);
+  }
+  if (name == "x") {
+    axis.index = 0;
+  } else if (name == "y") {
+    axis.index = 1;
+  } else if (name == "z") {
+    axis.index = 2;
+  } else {
+    v.fail_expected("an axis of the parent frame: \"x\", \"y\", \"z\", \"-x\", \"-y\" or \"-z\"");
+  }
+  return axis;
+}
+
+TurntableGeometry read_turntable(const JsonView& object) {
+  reject_unknown_members(object, {"axes", "zero_offsets", "azimuth", "level"});
+  TurntableGeometry g;
+  if (auto axes = object.find("axes")) {
+    reject_unknown_members(*axes, {"outer", "middle", "inner"});
+    if (auto v = axes->find("outer")) g.outer = read_gimbal_axis(*v);
+    if (auto v = axes->find("middle")) g.middle = read_gimbal_axis(*v);
+    if (auto v = axes->find("inner")) g.inner = read_gimbal_axis(*v);
+    if (g.outer.index == g.middle.index || g.middle.index == g.inner.index) {
+      axes->fail("expected the middle axis orthogonal to the outer and to the inner axis");
+    }
+  }
+  if (auto offsets = object.find("zero_offsets")) {
+    reject_unknown_members(*offsets, {"outer", "middle", "inner"});
+    if (auto v = offsets->find("outer")) g.zero_offset(0) = read_quantity(*v, Dimension::angle);
+    if (auto v = offsets->find("middle")) g.zero_offset(1) = read_quantity(*v, Dimension::angle);
+    if (auto v = offsets->find("inner")) g.zero_offset(2) = read_quantity(*v, Dimension::angle);
+  }
+  if (auto v = object.find("azimuth")) g.azimuth = read_quantity(*v, Dimension::angle);
+  if (auto level = object.find("level")) {
+    reject_unknown_members(*level, {"x", "y"});
+    if (auto v = level->find("x")) g.level_x = read_quantity(*v, Dimension::angle);
+    if (auto v = level->find("y")) g.level_y = read_quantity(*v, Dimension::angle);
+  }
+  return g;
+}
+
 }  // namespace
 
 void apply_calibration_config(const JsonView& root, const std::string& base_folder, CalibrationConfig& config) {
   reject_unknown_members(root, {"filter_rate_hz", "noise", "prior", "initial_estimate", "bias_random_walk",
                                 "gate_probability", "max_consecutive_rejections", "passes", "history_interval_s",
-                                "terms"});
+                                "terms", "turntable", "rest_detection"});
   if (auto v = root.find("terms")) {
     // The real-data terms to estimate (issue 9): ["size-effect", ...] or "size-effect,time-offset".
     std::string list;
@@ -57,6 +104,20 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
     } catch (const std::invalid_argument& e) {
       v->fail(e.what());
     }
+  }
+  if (auto v = root.find("turntable")) config.turntable = read_turntable(*v);
+  if (auto rest = root.find("rest_detection")) {
+    reject_unknown_members(*rest, {"window_s", "gyro_threshold", "accel_threshold", "min_rest_s"});
+    if (auto v = rest->find("window_s")) config.rest_detection.window = positive_number(*v);
+    if (auto v = rest->find("gyro_threshold")) {
+      config.rest_detection.gyro_threshold = read_non_negative_quantity(*v, Dimension::angular_rate);
+      if (!(config.rest_detection.gyro_threshold > 0.0)) v->fail("expected a positive angular rate");
+    }
+    if (auto v = rest->find("accel_threshold")) {
+      config.rest_detection.accel_threshold = read_non_negative_quantity(*v, Dimension::acceleration);
+      if (!(config.rest_detection.accel_threshold > 0.0)) v->fail("expected a positive acceleration");
+    }
+    if (auto v = rest->find("min_rest_s")) config.rest_detection.min_rest_duration = read_non_negative_quantity(*v, Dimension::time);
   }
   if (auto v = root.find("filter_rate_hz")) config.filter_rate_hz = positive_number(*v);
   if (auto noise = root.find("noise")) {
@@ -170,6 +231,22 @@ nlohmann::json calibration_settings_to_json(const CalibrationConfig& config) {
   j["max_passes"] = config.max_passes;
   j["pass_convergence_sigma"] = config.pass_convergence;
   j["pass_prior_inflation"] = config.pass_prior_inflation;
+  j["rest_detection"] = {{"window_s", config.rest_detection.window},
+                         {"gyro_threshold_radps", config.rest_detection.gyro_threshold},
+                         {"accel_threshold_mps2", config.rest_detection.accel_threshold},
+                         {"min_rest_s", config.rest_detection.min_rest_duration}};
+  if (config.turntable) {
+    const TurntableGeometry& g = *config.turntable;
+    const auto axis = [](const GimbalAxis& a) { return std::string(a.sign < 0.0 ? "-" : "+") + "xyz"[a.index]; };
+    j["turntable"] = {{"axes", {{"outer", axis(g.outer)}, {"middle", axis(g.middle)}, {"inner", axis(g.inner)}}},
+                      {"zero_offsets_rad", {g.zero_offset(0), g.zero_offset(1), g.zero_offset(2)}},
+                      {"azimuth_rad", g.azimuth},
+                      {"level_rad", {g.level_x, g.level_y}}};
+  }
+  if (config.initial_attitude_sigma_n) {
+    j["prior_sigma"]["attitude_enu_rad"] = {config.initial_attitude_sigma_n->x(), config.initial_attitude_sigma_n->y(),
+                                            config.initial_attitude_sigma_n->z()};
+  }
   j["site"] = {{"latitude_rad", config.site.latitude}, {"longitude_rad", config.site.longitude}, {"height_m", config.site.height}};
   if (config.gravity.surveyed_gravity) {
     j["gravity_mps2"] = *config.gravity.surveyed_gravity;

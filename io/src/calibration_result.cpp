@@ -1,11 +1,58 @@
 #include "sinscal/io/calibration_result.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/mechanization/polar_decomposition.hpp"
 
 namespace sinscal::io {
+
+std::vector<DirectionObservability> observability_of_result(const CalibrationResult& result,
+                                                            const CalibrationConfig& config) {
+  const StateLayout& layout = result.layout;
+  const Eigen::MatrixXd P0 = prior_covariance(layout, config);
+  std::vector<DirectionObservability> list;
+  const bool velocity_only = config.observe == Observation::velocity;
+  const auto add = [&](const std::string& name, const Eigen::VectorXd& c, bool null_space) {
+    DirectionObservability d;
+    d.name = name;
+    d.prior_sigma = std::sqrt(std::max(0.0, c.dot(P0 * c)));
+    d.posterior_sigma = std::sqrt(std::max(0.0, c.dot(result.covariance * c)));
+    if (!(d.prior_sigma > 0.0)) return;
+    d.ratio = d.posterior_sigma / d.prior_sigma;
+    d.verdict = d.ratio > kUnobservableRatio ? "unobservable" : d.ratio > kWeakRatio ? "weak" : "observable";
+    if (null_space) {
+      d.verdict = "unobservable";
+      d.basis = "analytic";
+    }
+    list.push_back(d);
+  };
+  // eta_k = vee((dC - dC^T) / 2)_k as a functional of the installation entries (observability/coupling.hpp).
+  const char* axes = "xyz";
+  for (int kind = 0; kind < 2; ++kind) {
+    for (int k = 0; k < 3; ++k) {
+      Eigen::VectorXd c = Eigen::VectorXd::Zero(layout.size());
+      const Matrix3 S = skew(Vector3::Unit(k));
+      for (const TriadStateBlock* block : {&layout.gyro(), &layout.accelerometer()}) {
+        TriadParamVector w = TriadParamVector::Zero();
+        for (std::size_t n = 0; n < kInstallationEntries.size(); ++n) {
+          const auto [i, j] = kInstallationEntries[n];
+          w(TriadParam::installation + static_cast<int>(n)) = S(i, j) / 2.0;
+        }
+        const double weight = kind == 0 ? 0.5 : (block == &layout.gyro() ? 1.0 : -1.0);
+        c.segment(block->offset, block->size) = weight * (block->J_param_state.transpose() * w);
+      }
+      add(std::string(kind == 0 ? "common" : "differential") + " misalignment " + axes[k], c, kind == 0 && velocity_only);
+    }
+  }
+  for (int i = layout.parameter_offset(); i < layout.size(); ++i) {
+    add(layout.names()[static_cast<std::size_t>(i)], Eigen::VectorXd::Unit(layout.size(), i), false);
+  }
+  return list;
+}
 
 nlohmann::json calibration_result_to_json(const CalibrationResult& result, const CalibrationConfig& config,
                                           const RunInfo& run) {
@@ -47,6 +94,7 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
                       {"velocity_updates", p.velocity_updates},
                       {"attitude_updates", p.attitude_updates},
                       {"velocity_rejected", p.velocity_rejected},
+                      {"velocity_skipped_moving", p.velocity_skipped_moving},
                       {"attitude_rejected", p.attitude_rejected},
                       {"velocity_forced_after_rejections", p.velocity_forced},
                       {"attitude_forced_after_rejections", p.attitude_forced},
@@ -71,6 +119,51 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
               {"t_start", result.t_start},
               {"t_end", result.t_end},
               {"samples", last.samples + 1}};
+  {
+    nlohmann::json directions = nlohmann::json::array();
+    nlohmann::json unobservable = nlohmann::json::array();
+    nlohmann::json weak = nlohmann::json::array();
+    for (const DirectionObservability& d : observability_of_result(result, config)) {
+      directions.push_back({{"name", d.name},
+                            {"prior_sigma", d.prior_sigma},
+                            {"posterior_sigma", d.posterior_sigma},
+                            {"posterior_over_prior", d.ratio},
+                            {"verdict", d.verdict},
+                            {"basis", d.basis}});
+      if (std::string(d.verdict) == "unobservable") unobservable.push_back(d.name);
+      if (std::string(d.verdict) == "weak") weak.push_back(d.name);
+    }
+    j["observability"] = {{"reference_kind", run.reference_kind},
+                          {"observe", to_string(config.observe)},
+                          {"unobservable_above", kUnobservableRatio},
+                          {"weak_above", kWeakRatio},
+                          {"unobservable", unobservable},
+                          {"weak", weak},
+                          {"directions", directions}};
+    if (run.reference_kind == "none") {
+      j["observability"]["note"] =
+          "no reference attitude: the common misalignment of both triads (a rotation of the body frame) is not "
+          "observable from the zero velocity; it and the attitude (heading above all) keep the coarse alignment's "
+          "prior, and each triad's installation matrix is known only relative to the other's";
+    }
+  }
+  j["reference"] = {{"kind", run.reference_kind}};
+  if (run.alignment) {
+    const NoReferenceAlignment& a = *run.alignment;
+    nlohmann::json intervals = nlohmann::json::array();
+    for (const RestInterval& r : a.rest) intervals.push_back({r.t_begin, r.t_end});
+    j["reference"]["rest_intervals"] = intervals;
+    j["reference"]["coarse_alignment"] = {
+        {"interval", {a.alignment_interval.t_begin, a.alignment_interval.t_end}},
+        {"q_n_b0", {a.q_n_b0.w(), a.q_n_b0.x(), a.q_n_b0.y(), a.q_n_b0.z()}},
+        {"attitude_prior_sigma_enu_rad", {a.attitude_sigma_n.x(), a.attitude_sigma_n.y(), a.attitude_sigma_n.z()}}};
+  }
+  if (run.temperature && run.temperature->samples > 0) {
+    j["run"]["temperature_c"] = {{"mean", run.temperature->mean},
+                                 {"min", run.temperature->min},
+                                 {"max", run.temperature->max},
+                                 {"samples", run.temperature->samples}};
+  }
   return j;
 }
 

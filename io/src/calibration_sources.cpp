@@ -35,6 +35,14 @@ SpooledCsv<Reader, Sample, Record>::SpooledCsv(std::string path, TimeSeriesOptio
 }
 
 template <class Reader, class Sample, class Record>
+SpooledCsv<Reader, Sample, Record>::SpooledCsv(std::string path, std::unique_ptr<Reader> reader)
+    : path_(std::move(path)), csv_(std::move(reader)) {
+  spool_ = std::tmpfile();
+  if (spool_ == nullptr) throw_input_error(path_, "", "cannot create a temporary spool file for the passes");
+  std::setvbuf(spool_, nullptr, _IOFBF, 1 << 20);
+}
+
+template <class Reader, class Sample, class Record>
 SpooledCsv<Reader, Sample, Record>::~SpooledCsv() {
   if (spool_ != nullptr) std::fclose(spool_);
 }
@@ -74,12 +82,19 @@ void SpooledCsv<Reader, Sample, Record>::rewind() {
 
 template class SpooledCsv<ImuCsvReader, ImuSample, ImuRecord>;
 template class SpooledCsv<ReferenceCsvReader, ReferenceSample, ReferenceRecord>;
+// The gimbal reader needs its geometry: only the members that take a made reader.
+using GimbalSpool = SpooledCsv<GimbalReferenceCsvReader, ReferenceSample, ReferenceRecord>;
+template GimbalSpool::SpooledCsv(std::string, std::unique_ptr<GimbalReferenceCsvReader>);
+template GimbalSpool::~SpooledCsv();
+template bool GimbalSpool::next(ReferenceSample&);
+template void GimbalSpool::rewind();
 
 bool CsvImuSource::next(ImuSample& s) {
   const bool reading_file = file_.reader() != nullptr;
   if (!file_.next(s)) return false;
   if (!reading_file) return true;  // replay from the spool: already checked
   if (!nominal_ && file_.reader() && file_.reader()->nominal_interval()) nominal_ = file_.reader()->nominal_interval();
+  if (file_.reader() && file_.reader()->has_temperature()) temperature_ = file_.reader()->temperature();
   if (previous_t_ && nominal_) {
     const double dt = s.t - *previous_t_;
     if (dt > 1.5 * *nominal_) {

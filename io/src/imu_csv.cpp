@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -61,7 +62,18 @@ const char* skip_blanks(const char* p, const char* end) {
 }  // namespace
 
 NumericCsvReader::NumericCsvReader(std::string path, std::string header, std::vector<std::string> columns)
-    : path_(std::move(path)), columns_(std::move(columns)) {
+    : path_(std::move(path)) {
+  open({CsvLayout{std::move(header), std::move(columns)}});
+}
+
+NumericCsvReader::NumericCsvReader(std::string path, std::vector<CsvLayout> layouts) : path_(std::move(path)) {
+  open(layouts);
+}
+
+void NumericCsvReader::open(const std::vector<CsvLayout>& layouts) {
+  // The accepted headers for messages: "A" or "A" or "B".
+  std::string expected_header = "\"" + layouts.front().header + "\"";
+  for (std::size_t k = 1; k < layouts.size(); ++k) expected_header += " or \"" + layouts[k].header + "\"";
   fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd_ < 0) {
     throw_input_error(path_, "", std::string("cannot open file for reading (") + std::strerror(errno) + ")");
@@ -85,16 +97,22 @@ NumericCsvReader::NumericCsvReader(std::string path, std::string header, std::ve
     const char* begin = nullptr;
     const char* end = nullptr;
     if (!next_line(begin, end)) {
-      fail_row(nullptr, nullptr, "empty file: expected the header line \"" + header + "\"");
+      fail_row(nullptr, nullptr, "empty file: expected the header line " + expected_header);
     }
     // A UTF-8 byte-order mark before the header is tolerated.
     if (end - begin >= 3 && std::memcmp(begin, "\xEF\xBB\xBF", 3) == 0) begin += 3;
     if (has_binary(begin, end)) {
-      fail("binary data: expected a text CSV file with the header line \"" + header + "\"");
+      fail("binary data: expected a text CSV file with the header line " + expected_header);
     }
-    if (std::string(begin, end) != header) {
-      fail("expected the header line \"" + header + "\", got " + shown(begin, end));
+    const std::string found(begin, end);
+    layout_ = layouts.size();
+    for (std::size_t k = 0; k < layouts.size() && layout_ == layouts.size(); ++k) {
+      if (found == layouts[k].header) layout_ = k;
     }
+    if (layout_ == layouts.size()) {
+      fail("expected the header line " + expected_header + ", got " + shown(begin, end));
+    }
+    columns_ = layouts[layout_].columns;
   } catch (...) {
     ::close(fd_);
     fd_ = -1;
@@ -242,17 +260,45 @@ void TimeSeriesChecker::check(const NumericCsvReader& reader, double t) {
 }
 
 ImuCsvReader::ImuCsvReader(const std::string& path, TimeSeriesOptions options)
-    : reader_(path, kImuCsvHeader, {"t", "dtheta_x", "dtheta_y", "dtheta_z", "dv_x", "dv_y", "dv_z"}),
+    : reader_(path, {CsvLayout{kImuCsvHeader, {"t", "dtheta_x", "dtheta_y", "dtheta_z", "dv_x", "dv_y", "dv_z"}},
+                     CsvLayout{kImuCsvTemperatureHeader,
+                               {"t", "dtheta_x", "dtheta_y", "dtheta_z", "dv_x", "dv_y", "dv_z", "temp_c"}}}),
       checker_(options) {}
 
 bool ImuCsvReader::next(ImuSample& sample) {
-  double v[7];
+  double v[8];
   if (!reader_.next_row(v)) return false;
   checker_.check(reader_, v[0]);
   sample.t = v[0];
   sample.dtheta = Vector3(v[1], v[2], v[3]);
   sample.dv = Vector3(v[4], v[5], v[6]);
+  if (has_temperature()) {
+    const double temperature_c = v[7];
+    if (!(temperature_c >= kMinTemperatureC && temperature_c <= kMaxTemperatureC)) {
+      reader_.fail("column 8 (temp_c): expected a temperature in degC within [" + number_text(kMinTemperatureC) +
+                   ", " + number_text(kMaxTemperatureC) + "], got " + number_text(temperature_c) +
+                   " (kelvin or fahrenheit?)");
+    }
+    if (temperature_.samples == 0) {
+      temperature_.min = temperature_c;
+      temperature_.max = temperature_c;
+    }
+    temperature_.min = std::min(temperature_.min, temperature_c);
+    temperature_.max = std::max(temperature_.max, temperature_c);
+    ++temperature_.samples;
+    // Kahan summation: the mean of 10^7 samples stays exact to round-off.
+    const double term = temperature_c - temperature_compensation_;
+    const double sum = temperature_sum_ + term;
+    temperature_compensation_ = (sum - temperature_sum_) - term;
+    temperature_sum_ = sum;
+  }
   return true;
+}
+
+TemperatureStats ImuCsvReader::temperature() const {
+  TemperatureStats stats = temperature_;
+  if (stats.samples > 0) stats.mean = temperature_sum_ / static_cast<double>(stats.samples);
+  return stats;
 }
 
 NumericCsvWriter::NumericCsvWriter(std::ostream& out, const std::string& header) : out_(&out) {

@@ -30,4 +30,32 @@ void ReferenceCsvWriter::write(const ReferenceSample& s) {
   writer_.write_row(v, 5);
 }
 
+namespace {
+constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
+}  // namespace
+
+GimbalReferenceCsvReader::GimbalReferenceCsvReader(const std::string& path, TimeSeriesOptions options,
+                                                   const TurntableGeometry& geometry)
+    : reader_(path, {CsvLayout{kGimbalCsvHeader, {"t", "outer", "middle", "inner"}},
+                     CsvLayout{kGimbalDegCsvHeader, {"t", "outer_deg", "middle_deg", "inner_deg"}}}),
+      checker_(options),
+      geometry_(geometry) {}
+
+bool GimbalReferenceCsvReader::next(ReferenceSample& sample) {
+  double v[4];
+  if (!reader_.next_row(v)) return false;
+  checker_.check(reader_, v[0]);
+  const double unit = reader_.layout() == 1 ? kRadPerDeg : 1.0;
+  angles_ = GimbalAngles(v[1], v[2], v[3]) * unit;
+  sample.t = v[0];
+  sample.q_n_b = Quaternion(gimbal_to_C_n_b(geometry_, angles_)).normalized();
+  if (sample.q_n_b.w() < 0.0) sample.q_n_b.coeffs() = -sample.q_n_b.coeffs();
+  return true;
+}
+
+void GimbalReferenceCsvWriter::write(double t, const GimbalAngles& angles) {
+  const double v[4] = {t, angles(0), angles(1), angles(2)};
+  writer_.write_row(v, 4);
+}
+
 }  // namespace sinscal::io

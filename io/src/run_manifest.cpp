@@ -27,20 +27,51 @@ std::string resolve_data_file(const JsonView& value, const std::filesystem::path
 
 }  // namespace
 
+const char* to_string(ReferenceKind kind) {
+  switch (kind) {
+    case ReferenceKind::quaternion: return "quaternion";
+    case ReferenceKind::gimbal_angles: return "gimbal_angles";
+    case ReferenceKind::none: return "none";
+  }
+  return "quaternion";
+}
+
 RunManifest load_run_manifest(const std::string& path) {
   const nlohmann::json document = load_json_file(path);
   const JsonView root(document, path);
   if (!root.is_object()) {
     root.fail_expected("a run manifest {\"site\", \"imu\", \"reference\"}");
   }
-  reject_unknown_members(root, {"site", "imu", "reference", "rate_hz", "sequence", "description"});
+  reject_unknown_members(root, {"site", "imu", "reference", "reference_kind", "rate_hz", "sequence", "description"});
   RunManifest manifest;
   manifest.site = read_site(root.at("site"));
   const std::filesystem::path folder = std::filesystem::path(path).parent_path();
   manifest.imu = root.at("imu").is_string() ? root.at("imu").string() : "";
   manifest.imu_path = resolve_data_file(root.at("imu"), folder);
-  manifest.reference = root.at("reference").is_string() ? root.at("reference").string() : "";
-  manifest.reference_path = resolve_data_file(root.at("reference"), folder);
+  if (const std::optional<JsonView> kind = root.find("reference_kind")) {
+    const std::string text = kind->is_string() ? kind->string() : "";
+    if (text == "quaternion") {
+      manifest.reference_kind = ReferenceKind::quaternion;
+    } else if (text == "gimbal_angles") {
+      manifest.reference_kind = ReferenceKind::gimbal_angles;
+    } else if (text == "none") {
+      manifest.reference_kind = ReferenceKind::none;
+    } else {
+      kind->fail_expected("one of \"quaternion\", \"gimbal_angles\", \"none\"");
+    }
+  }
+  const std::optional<JsonView> reference = root.find("reference");
+  if (manifest.reference_kind == ReferenceKind::none) {
+    if (reference) reference->fail("a run with \"reference_kind\": \"none\" has no reference file: expected no \"reference\" member");
+  } else {
+    if (!reference) {
+      throw_input_error(path, "reference",
+                        "missing member: expected the reference attitude file, or \"reference_kind\": \"none\" for "
+                        "a run without one");
+    }
+    manifest.reference = reference->is_string() ? reference->string() : "";
+    manifest.reference_path = resolve_data_file(*reference, folder);
+  }
   if (const std::optional<JsonView> rate = root.find("rate_hz")) {
     manifest.rate_hz = rate->number();
     if (!(*manifest.rate_hz > 0.0)) {
@@ -60,7 +91,8 @@ nlohmann::json run_manifest_to_json(const RunManifest& manifest) {
   nlohmann::json j;
   j["site"] = site_to_json(manifest.site);
   j["imu"] = manifest.imu;
-  j["reference"] = manifest.reference;
+  if (manifest.reference_kind != ReferenceKind::none) j["reference"] = manifest.reference;
+  j["reference_kind"] = to_string(manifest.reference_kind);
   if (manifest.rate_hz) j["rate_hz"] = *manifest.rate_hz;
   if (manifest.sequence) j["sequence"] = *manifest.sequence;
   return j;

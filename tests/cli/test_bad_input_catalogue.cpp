@@ -61,6 +61,11 @@ const char* const kConfig = R"json({"filter_rate_hz": 10, "passes": {"max": 2},
   "noise": {"gyro_arw": "0.001 deg/sqrt(h)", "attitude_observation": "2 arcsec"}}
 )json";
 
+// A turntable geometry for the gimbal-angle reference (issue 9).
+const char* const kGimbalConfig = R"json({"turntable": {"axes": {"outer": "z", "middle": "x", "inner": "y"},
+  "azimuth": "10 deg"}, "passes": {"max": 2}}
+)json";
+
 // ---- text surgery on the valid files ----
 
 std::vector<std::string> split_lines(const std::string& text) {
@@ -151,6 +156,8 @@ struct Workspace {
   std::string reference;  // reference.csv text
   std::string manifest;   // run.json text
   std::string truth;      // truth.json text (a valid parameter file)
+  std::string gimbal_reference;  // reference.csv of the same run as gimbal angles (kGimbalConfig)
+  std::string gimbal_manifest;   // its run.json (reference_kind "gimbal_angles")
 
   Workspace() {
     write_text_file(root.file("sequence.json"), kSequence);
@@ -161,6 +168,13 @@ struct Workspace {
     reference = read_text_file(root.file("run/reference.csv"));
     manifest = read_text_file(root.file("run/run.json"));
     truth = read_text_file(root.file("run/truth.json"));
+    write_text_file(root.file("gimbal.json"), kGimbalConfig);
+    const CommandResult gimbal = run_command({kExe, "simulate", root.file("sequence.json"), "--imu", kNavigationImu,
+                                              "--out", root.file("gimbal"), "--seed", "7", "--quiet", "--gimbal-angles",
+                                              root.file("gimbal.json")});
+    if (gimbal.exit_status != 0) throw std::runtime_error("catalogue workspace: simulate --gimbal-angles failed\n" + gimbal.describe());
+    gimbal_reference = read_text_file(root.file("gimbal/reference.csv"));
+    gimbal_manifest = read_text_file(root.file("gimbal/run.json"));
   }
 };
 
@@ -500,7 +514,43 @@ std::vector<Case> catalogue() {
       1,
       [=](const CaseFolder& f) {
         return Args{imu_line(1)(f)[0],
-                    "expected the header line \"t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z\", got \"time,gx,gy,gz,ax,ay,az\""};
+                    "expected the header line \"t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z\" or "
+                    "\"t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z,temp_c\", got \"time,gx,gy,gz,ax,ay,az\""};
+      });
+  // IMU files with the optional temp_c column (issue 9): the valid run plus a column of 21.5 degC.
+  const auto with_temperature = [](const std::string& imu) {
+    std::vector<std::string> lines = split_lines(imu);
+    lines[0] += ",temp_c";
+    for (std::size_t k = 1; k < lines.size(); ++k) lines[k] += ",21.5";
+    return join_lines(lines);
+  };
+  add("calibrate", "IMU: temp_c column, a row without the temperature",
+      [=](const CaseFolder& f) {
+        const std::string imu = with_temperature(f.workspace().imu);
+        std::vector<std::string> fields = split_fields(split_lines(imu)[20]);
+        fields.pop_back();
+        return calibrate(f, f.run_with_imu(with_line(imu, 21, join_fields(fields))));
+      },
+      1, [=](const CaseFolder& f) { return Args{imu_line(21)(f)[0], "expected 8 comma-separated numbers, got 7 fields"}; });
+  add("calibrate", "IMU: temp_c column, a temperature that is not a number",
+      [=](const CaseFolder& f) {
+        return calibrate(f, f.run_with_imu(with_field(with_temperature(f.workspace().imu), 22, 8, "warm")));
+      },
+      1, [=](const CaseFolder& f) { return Args{imu_line(22)(f)[0], "column 8 (temp_c): expected a number, got \"warm\""}; });
+  add("calibrate", "IMU: temp_c column, a temperature in kelvin",
+      [=](const CaseFolder& f) {
+        return calibrate(f, f.run_with_imu(with_field(with_temperature(f.workspace().imu), 23, 8, "294.65")));
+      },
+      1, [=](const CaseFolder& f) {
+        return Args{imu_line(23)(f)[0], "column 8 (temp_c): expected a temperature in degC within [-273.15, 200], got 294.65"};
+      });
+  add("calibrate", "IMU: an extra column that is not temp_c",
+      [=](const CaseFolder& f) {
+        const std::string imu = with_temperature(f.workspace().imu);
+        return calibrate(f, f.run_with_imu(with_line(imu, 1, "t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z,temperature")));
+      },
+      1, [=](const CaseFolder& f) {
+        return Args{imu_line(1)(f)[0], "expected the header line", ",temp_c\", got \"t,dtheta_x,"};
       });
   add("calibrate", "IMU: empty file",
       [=](const CaseFolder& f) { return calibrate(f, f.run_with_imu("")); }, 1,
@@ -639,6 +689,115 @@ std::vector<Case> catalogue() {
         return args;
       },
       1, [](const CaseFolder& f) { return Args{f.in("cal.json") + ": gate_probability: ", "expected a probability below 1"}; });
+  // ---- issue 9: reference kinds, the turntable geometry, static detection ----
+  const auto gimbal_run = [](const CaseFolder& f, const std::string& reference, const std::string& manifest) {
+    f.input("imu.csv", f.workspace().imu);
+    f.input("reference.csv", reference);
+    return f.input("run.json", manifest);
+  };
+  const auto with_config = [=](const CaseFolder& f, const std::string& run, const std::string& config) {
+    Args args = calibrate(f, run);
+    args.insert(args.end(), {"--config", f.input("cal.json", config)});
+    return args;
+  };
+  add("calibrate", "manifest: unknown reference_kind",
+      [=](const CaseFolder& f) {
+        f.valid_run();
+        return calibrate(f, f.input("run.json", replaced(f.workspace().manifest, "\"quaternion\"", "\"euler\"")));
+      },
+      1, [](const CaseFolder& f) {
+        return Args{f.in("run.json") + ": reference_kind: ", "expected one of \"quaternion\", \"gimbal_angles\", \"none\""};
+      });
+  add("calibrate", "manifest: reference_kind none with a reference file",
+      [=](const CaseFolder& f) {
+        f.valid_run();
+        return calibrate(f, f.input("run.json", replaced(f.workspace().manifest, "\"quaternion\"", "\"none\"")));
+      },
+      1, [](const CaseFolder& f) { return Args{f.in("run.json") + ": reference: ", "has no reference file"}; });
+  add("calibrate", "manifest: no reference and no reference_kind",
+      [=](const CaseFolder& f) {
+        f.valid_run();
+        return calibrate(f, f.input("run.json", replaced(f.workspace().manifest, "\"reference\": \"reference.csv\",", "")));
+      },
+      1, [](const CaseFolder& f) {
+        return Args{f.in("run.json") + ": reference: ", "missing member", "\"reference_kind\": \"none\""};
+      });
+  add("calibrate", "no reference: the run has no dwell of 2 s",
+      [=](const CaseFolder& f) {
+        f.input("imu.csv", f.workspace().imu);
+        const std::string manifest = replaced(replaced(f.workspace().manifest, "\"quaternion\"", "\"none\""),
+                                              "\"reference\": \"reference.csv\",", "");
+        return calibrate(f, f.input("run.json", manifest));
+      },
+      1, [](const CaseFolder& f) { return Args{f.in("imu.csv") + ": ", "no rest interval of at least 2 s found"}; });
+  add("calibrate", "gimbal reference: no turntable geometry in the config",
+      [=](const CaseFolder& f) {
+        return calibrate(f, gimbal_run(f, f.workspace().gimbal_reference, f.workspace().gimbal_manifest));
+      },
+      1, [](const CaseFolder& f) {
+        return Args{f.in("run.json") + ": reference_kind: ", "expected a calibration config (--config) with a \"turntable\""};
+      });
+  add("calibrate", "gimbal reference: wrong header",
+      [=](const CaseFolder& f) {
+        const std::string reference = with_line(f.workspace().gimbal_reference, 1, "t,azimuth,pitch,roll");
+        return with_config(f, gimbal_run(f, reference, f.workspace().gimbal_manifest), kGimbalConfig);
+      },
+      1, [](const CaseFolder& f) {
+        return Args{f.in("reference.csv") + ": line 1: ",
+                    "expected the header line \"t,outer,middle,inner\" or \"t,outer_deg,middle_deg,inner_deg\", got \"t,azimuth,pitch,roll\""};
+      });
+  add("calibrate", "gimbal reference: an angle that is not a number",
+      [=](const CaseFolder& f) {
+        const std::string reference = with_field(f.workspace().gimbal_reference, 3, 3, "12deg");
+        return with_config(f, gimbal_run(f, reference, f.workspace().gimbal_manifest), kGimbalConfig);
+      },
+      1, [](const CaseFolder& f) {
+        return Args{f.in("reference.csv") + ": line 3: ", "column 3 (middle): expected a number, got \"12deg\""};
+      });
+  add("calibrate", "gimbal reference: an infinite angle",
+      [=](const CaseFolder& f) {
+        const std::string reference = with_field(f.workspace().gimbal_reference, 2, 4, "inf");
+        return with_config(f, gimbal_run(f, reference, f.workspace().gimbal_manifest), kGimbalConfig);
+      },
+      1, [](const CaseFolder& f) {
+        return Args{f.in("reference.csv") + ": line 2: ", "column 4 (inner): expected a finite number, got \"inf\""};
+      });
+  add("calibrate", "config: turntable axis that is not an axis",
+      [=](const CaseFolder& f) {
+        return with_config(f, gimbal_run(f, f.workspace().gimbal_reference, f.workspace().gimbal_manifest),
+                           R"({"turntable": {"axes": {"outer": "up"}}})");
+      },
+      1, [](const CaseFolder& f) {
+        return Args{f.in("cal.json") + ": turntable.axes.outer: ", "expected an axis of the parent frame"};
+      });
+  add("calibrate", "config: turntable middle axis parallel to the outer axis",
+      [=](const CaseFolder& f) {
+        return with_config(f, gimbal_run(f, f.workspace().gimbal_reference, f.workspace().gimbal_manifest),
+                           R"({"turntable": {"axes": {"outer": "z", "middle": "-z"}}})");
+      },
+      1, [](const CaseFolder& f) {
+        return Args{f.in("cal.json") + ": turntable.axes: ", "expected the middle axis orthogonal to the outer and to the inner axis"};
+      });
+  add("calibrate", "config: turntable azimuth with a wrong unit",
+      [=](const CaseFolder& f) {
+        return with_config(f, gimbal_run(f, f.workspace().gimbal_reference, f.workspace().gimbal_manifest),
+                           R"({"turntable": {"azimuth": "10 deg/h"}})");
+      },
+      1, [](const CaseFolder& f) { return Args{f.in("cal.json") + ": turntable.azimuth: ", "unknown unit"}; });
+  add("calibrate", "config: rest detection threshold of zero",
+      [=](const CaseFolder& f) {
+        return with_config(f, f.valid_run(), R"({"rest_detection": {"gyro_threshold": "0 deg/s"}})");
+      },
+      1, [](const CaseFolder& f) {
+        return Args{f.in("cal.json") + ": rest_detection.gyro_threshold: ", "expected a positive angular rate"};
+      });
+  add("simulate", "--gimbal-angles config without a turntable",
+      [=](const CaseFolder& f) {
+        Args args = simulate(f.sequence(), kNavigationImu, f.out("run"));
+        args.insert(args.end(), {"--gimbal-angles", f.input("cal.json", R"({"passes": {"max": 2}})")});
+        return args;
+      },
+      1, [](const CaseFolder& f) { return Args{f.in("cal.json") + ": turntable: ", "missing member"}; });
   add("calibrate", "--out is a directory",
       [=](const CaseFolder& f) {
         return Args{"calibrate", f.valid_run(), "--out", f.directory("result.json"), "--quiet"};

@@ -1,5 +1,7 @@
 // sinscal calibrate end to end on the shipped short sequence: outputs, determinism, bad input.
 #include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "run_command.hpp"
@@ -213,4 +215,52 @@ TEST_CASE("calibrate rejects bad input with a located message and leaves no outp
     CHECK(name.rfind("bad", 0) != 0);
     CHECK(name.find(".tmp.") == std::string::npos);
   }
+}
+
+TEST_CASE("calibrate reports the mean, min and max of an IMU temp_c column; the estimates are unchanged",
+          "[cli][calibrate][temperature]") {
+  const TemporaryDirectory dir;
+  simulate_short(dir);
+  // The same run with a temperature ramp T_k = 30 + 1e-4 k degC on row k = 1..N.
+  const std::string imu = read_text_file(dir.file("run/imu.csv"));
+  std::string with_temperature;
+  std::size_t begin = 0;
+  std::size_t row = 0;
+  while (begin < imu.size()) {
+    const std::size_t end = imu.find('\n', begin);
+    const std::string line = imu.substr(begin, end - begin);
+    if (row == 0) {
+      with_temperature += line + ",temp_c\n";
+    } else {
+      with_temperature += line + "," + sinscal::io::format_double(30.0 + 1e-4 * static_cast<double>(row)) + "\n";
+    }
+    ++row;
+    begin = end + 1;
+  }
+  const std::size_t rows = row - 1;
+  std::filesystem::create_directories(dir.file("hot"));
+  write_text_file(dir.file("hot/imu.csv"), with_temperature);
+  write_text_file(dir.file("hot/reference.csv"), read_text_file(dir.file("run/reference.csv")));
+  write_text_file(dir.file("hot/run.json"), read_text_file(dir.file("run/run.json")));
+  const auto plain = run_command({kExe, "calibrate", dir.file("run/run.json"), "--out", dir.file("plain.json"), "--quiet"});
+  const auto hot = run_command({kExe, "calibrate", dir.file("hot/run.json"), "--out", dir.file("hot.json")});
+  INFO(plain.describe() << hot.describe());
+  REQUIRE(plain.exit_status == 0);
+  REQUIRE(hot.exit_status == 0);
+  const nlohmann::json a = nlohmann::json::parse(read_text_file(dir.file("plain.json")));
+  const nlohmann::json b = nlohmann::json::parse(read_text_file(dir.file("hot.json")));
+  CHECK_FALSE(a["run"].contains("temperature_c"));
+  REQUIRE(b["run"].contains("temperature_c"));
+  // Decimal temperatures written with the shortest round trip: the mean is exact to round-off.
+  constexpr double kTemperatureRoundOff = 1e-9;  // [degC]
+  const double n = static_cast<double>(rows);
+  CHECK(b["run"]["temperature_c"]["samples"].get<std::size_t>() == rows);
+  CHECK(std::abs(b["run"]["temperature_c"]["mean"].get<double>() - (30.0 + 1e-4 * (n + 1.0) / 2.0)) < kTemperatureRoundOff);
+  CHECK(std::abs(b["run"]["temperature_c"]["min"].get<double>() - 30.0001) < kTemperatureRoundOff);
+  CHECK(std::abs(b["run"]["temperature_c"]["max"].get<double>() - (30.0 + 1e-4 * n)) < kTemperatureRoundOff);
+  CHECK_THAT(hot.out, Catch::Contains("IMU temperature "));
+  // The temperature column does not touch the estimates.
+  CHECK(a["gyro"] == b["gyro"]);
+  CHECK(a["accelerometer"] == b["accelerometer"]);
+  CHECK(a["sigma"] == b["sigma"]);
 }

@@ -97,9 +97,9 @@ TEST_CASE("IMU CSV accepts CRLF, a BOM, blanks and a last line without newline",
 TEST_CASE("IMU CSV rejections name the file, the line and what was expected", "[csv]") {
   const TemporaryDirectory dir;
   const std::string row1 = "0.01,0,0,0,0,0,0.098\n";
-  CHECK(imu_error(dir, "") == "empty file: expected the header line \"t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z\"");
+  CHECK(imu_error(dir, "") == "empty file: expected the header line \"t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z\" or \"t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z,temp_c\"");
   CHECK(imu_error(dir, "t,wx,wy,wz,ax,ay,az\n" + row1) ==
-        "line 1: expected the header line \"t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z\", got \"t,wx,wy,wz,ax,ay,az\"");
+        "line 1: expected the header line \"t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z\" or \"t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z,temp_c\", got \"t,wx,wy,wz,ax,ay,az\"");
   CHECK(imu_error(dir, kHeader + row1 + "0.02,0,0,0,0,0\n") == "line 3: expected 7 comma-separated numbers, got 6 fields");
   CHECK(imu_error(dir, kHeader + row1 + "0.02,0,0,0,0,0,0,0\n") == "line 3: expected 7 comma-separated numbers, got 8 fields");
   CHECK(imu_error(dir, kHeader + "0.01,0,abc,0,0,0,0\n") == "line 2: column 3 (dtheta_y): expected a number, got \"abc\"");
@@ -122,11 +122,63 @@ TEST_CASE("IMU CSV rejections name the file, the line and what was expected", "[
   CHECK(imu_error(dir, kHeader + row1 + "\n0.02,0,0,0,0,0,0\n") == "line 3: empty row: expected 7 comma-separated numbers");
   CHECK(imu_error(dir, kHeader + "0.01,0,0,\x01\x02,0,0,0\n") == "line 2: binary data (NUL or control bytes): expected a text CSV row");
   CHECK(imu_error(dir, std::string("\x7f" "ELF\x02\x01\x01\0\0\0", 10) + "\n") ==
-        "line 1: binary data: expected a text CSV file with the header line \"t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z\"");
+        "line 1: binary data: expected a text CSV file with the header line \"t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z\" or \"t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z,temp_c\"");
   CHECK(imu_error(dir, kHeader + row1 + std::string(3 << 20, '1') + "\n") ==
         "line 3: line longer than 1048576 bytes (binary data or a missing newline?)");
   // A 3 MB line even with newlines further on; and a long line that fits in the buffer.
   CHECK_THAT(imu_error(dir, kHeader + std::string((1 << 20) + 10, '2') + "\n" + row1), Catch::StartsWith("line 2: line longer than"));
+}
+
+TEST_CASE("IMU CSV with a temp_c column: increments unchanged, mean/min/max of the temperature", "[csv][temperature]") {
+  const TemporaryDirectory dir;
+  // A linear ramp T_k = 20 + 0.01 k degC, k = 1..N: mean 20 + 0.01 (N + 1) / 2, min T_1, max T_N.
+  constexpr int kRows = 5001;
+  std::string with_temperature = kHeader.substr(0, kHeader.size() - 1) + ",temp_c\n";
+  std::string without = kHeader;
+  for (int k = 1; k <= kRows; ++k) {
+    std::ostringstream row;
+    row.precision(17);
+    row << k / 100.0 << "," << 1e-6 * k << ",0,0,0,0," << 0.098 + 1e-9 * k;
+    without += row.str() + "\n";
+    row << "," << 20.0 + 0.01 * k;
+    with_temperature += row.str() + "\n";
+  }
+  write_text_file(dir.file("with.csv"), with_temperature);
+  write_text_file(dir.file("without.csv"), without);
+  ImuCsvReader a(dir.file("with.csv"));
+  ImuCsvReader b(dir.file("without.csv"));
+  CHECK(a.has_temperature());
+  CHECK_FALSE(b.has_temperature());
+  ImuSample sa;
+  ImuSample sb;
+  bool same = true;
+  while (a.next(sa)) {
+    REQUIRE(b.next(sb));
+    same = same && sa.t == sb.t && sa.dtheta == sb.dtheta && sa.dv == sb.dv;
+  }
+  CHECK_FALSE(b.next(sb));
+  CHECK(same);
+  const TemperatureStats stats = a.temperature();
+  // The decimal temperatures carry round-off of ~1e-15 degC each; the Kahan sum keeps the mean to that.
+  constexpr double kTemperatureRoundOff = 1e-12;  // [degC]
+  CHECK(stats.samples == static_cast<std::size_t>(kRows));
+  CHECK(std::abs(stats.mean - (20.0 + 0.01 * (kRows + 1) / 2.0)) < kTemperatureRoundOff);
+  CHECK(std::abs(stats.min - 20.01) < kTemperatureRoundOff);
+  CHECK(std::abs(stats.max - (20.0 + 0.01 * kRows)) < kTemperatureRoundOff);
+  CHECK(b.temperature().samples == 0);
+
+  // Rejections of the temperature column.
+  const std::string header = kHeader.substr(0, kHeader.size() - 1) + ",temp_c\n";
+  const std::string row1 = "0.01,0,0,0,0,0,0.098,21.5\n";
+  CHECK(imu_error(dir, header + row1 + "0.02,0,0,0,0,0,0.098\n") == "line 3: expected 8 comma-separated numbers, got 7 fields");
+  CHECK(imu_error(dir, header + row1 + "0.02,0,0,0,0,0,0.098,hot\n") ==
+        "line 3: column 8 (temp_c): expected a number, got \"hot\"");
+  CHECK(imu_error(dir, header + row1 + "0.02,0,0,0,0,0,0.098,nan\n") ==
+        "line 3: column 8 (temp_c): expected a finite number, got \"nan\"");
+  CHECK(imu_error(dir, header + row1 + "0.02,0,0,0,0,0,0.098,295.15\n") ==
+        "line 3: column 8 (temp_c): expected a temperature in degC within [-273.15, 200], got 295.15 (kelvin or fahrenheit?)");
+  CHECK_THAT(imu_error(dir, kHeader.substr(0, kHeader.size() - 1) + ",temperature\n" + row1),
+             Catch::StartsWith("line 1: expected the header line") && Catch::Contains(",temp_c\", got \"t,dtheta_x,"));
 }
 
 TEST_CASE("CSV files that are not files", "[csv]") {

@@ -57,11 +57,24 @@ TEST_CASE("run manifest validation", "[manifest]") {
              Catch::Contains("run.json: imu: \".\" is not a regular file"));
   CHECK_THAT(manifest_error(dir, "{" + kSite + R"(, "imu": 5, "reference": "reference.csv"})"),
              Catch::Contains("run.json: imu: expected a non-empty file path"));
-  CHECK_THAT(manifest_error(dir, "{" + kSite + R"(, "imu": "imu.csv"})"), Catch::Contains("run.json: reference: missing required member"));
+  CHECK_THAT(manifest_error(dir, "{" + kSite + R"(, "imu": "imu.csv"})"), Catch::Contains("run.json: reference: missing member: expected the reference attitude file, or \"reference_kind\": \"none\""));
   CHECK_THAT(manifest_error(dir, R"({"imu": "imu.csv", "reference": "reference.csv"})"), Catch::Contains("run.json: site: missing required member"));
   CHECK_THAT(manifest_error(dir, "{" + kSite + R"(, "imu": "imu.csv", "reference": "reference.csv", "rate_hz": -1})"),
              Catch::Contains("run.json: rate_hz: expected a positive rate"));
   CHECK_THAT(manifest_error(dir, "{" + kSite + R"(, "imu": "imu.csv", "reference": "reference.csv", "imu2": 1})"),
              Catch::Contains("run.json: imu2: unknown member"));
   CHECK_THAT(manifest_error(dir, "{"), Catch::Contains("run.json: line 1 column 2: malformed JSON"));
+  // reference_kind (issue 9).
+  CHECK_THAT(manifest_error(dir, "{" + kSite + R"(, "imu": "imu.csv", "reference": "reference.csv", "reference_kind": "euler"})"),
+             Catch::Contains("run.json: reference_kind: expected one of \"quaternion\", \"gimbal_angles\", \"none\""));
+  CHECK_THAT(manifest_error(dir, "{" + kSite + R"(, "imu": "imu.csv", "reference": "reference.csv", "reference_kind": "none"})"),
+             Catch::Contains("run.json: reference: a run with \"reference_kind\": \"none\" has no reference file"));
+  write_text_file(dir.file("run.json"), "{" + kSite + R"(, "imu": "imu.csv", "reference_kind": "none"})");
+  const RunManifest none = load_run_manifest(dir.file("run.json"));
+  CHECK(none.reference_kind == ReferenceKind::none);
+  CHECK(none.reference_path.empty());
+  CHECK(run_manifest_to_json(none)["reference_kind"] == "none");
+  CHECK_FALSE(run_manifest_to_json(none).contains("reference"));
+  write_text_file(dir.file("run.json"), "{" + kSite + R"(, "imu": "imu.csv", "reference": "reference.csv", "reference_kind": "gimbal_angles"})");
+  CHECK(load_run_manifest(dir.file("run.json")).reference_kind == ReferenceKind::gimbal_angles);
 }

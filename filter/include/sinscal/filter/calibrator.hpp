@@ -30,6 +30,7 @@
 #include "sinscal/mechanization/earth.hpp"
 #include "sinscal/mechanization/imu_sample.hpp"
 #include "sinscal/mechanization/triad_error_model.hpp"
+#include "sinscal/mechanization/turntable_geometry.hpp"
 
 namespace sinscal {
 
@@ -58,6 +59,32 @@ struct TriadSigma {
   double installation = 0.0;        // [rad]
 };
 
+/// A time span in which the table is at rest (rest_detection.hpp finds them in the data).
+struct RestInterval {
+  double t_begin = 0.0;  // time stamp of the first rest sample [s]
+  double t_end = 0.0;    // time stamp of the last rest sample [s]
+  double duration() const { return t_end - t_begin; }
+};
+
+/// Static detection of runs without a reference attitude (rest_detection.hpp explains the test).
+struct RestDetectionConfig {
+  double window = 0.2;                            // averaging window [s]
+  double gyro_threshold = 1.7453292519943295e-3;  // | |omega| - Omega_ie | at rest [rad/s] (0.1 deg/s)
+  double accel_threshold = 0.0980665;             // | |f| - g | at rest [m/s^2] (0.01 g)
+  double min_rest_duration = 2.0;                 // shorter runs of rest samples are not rest intervals [s]
+};
+
+/// The initial attitude of a pass from the data themselves (runs without a reference,
+/// no_reference.hpp), at the pass's starting estimates: the attitude, the Jacobian of its error
+/// phi0 with respect to the SPEC parameter errors (phi0 = J_att_param dp + noise, dp = estimate -
+/// truth, [gyro 12 | accelerometer 12] in TriadParam order) and the 1-sigma of the noise per n axis.
+struct AlignedAttitude {
+  Quaternion q_n_b = Quaternion::Identity();
+  Eigen::Matrix<double, 3, 2 * TriadParam::size> J_att_param = Eigen::Matrix<double, 3, 2 * TriadParam::size>::Zero();
+  Vector3 noise_sigma_n = Vector3::Zero();  // [rad]
+};
+using InitialAlignment = std::function<AlignedAttitude(const TriadErrors& gyro, const TriadErrors& accel)>;
+
 /// Filter settings; defaults are for a navigation-grade IMU on a precision turntable.
 struct CalibrationConfig {
   InstallationModel model = InstallationModel::full;
@@ -71,6 +98,15 @@ struct CalibrationConfig {
   double attitude_noise = 0.0;          // reference attitude 1-sigma per axis [rad] (default 2 arcsec)
 
   double initial_attitude_sigma = 0.0;  // prior on phi per axis [rad] (default 10 arcsec)
+  std::optional<Vector3> initial_attitude_sigma_n;  // if set: prior on phi per n axis (E, N, U) [rad], replaces the above
+  // If set: zero-velocity observations only at epochs inside these (sorted, disjoint) intervals
+  // (runs without a reference attitude, issue 9); empty: at every epoch (the table holds the IMU still).
+  std::optional<std::vector<RestInterval>> velocity_rest_intervals;
+  RestDetectionConfig rest_detection;   // used by runs without a reference attitude (no_reference.hpp)
+  // If set: each pass's initial attitude and the attitude block of its prior come from this (the
+  // reference is not read): P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.
+  InitialAlignment initial_alignment;
+  std::optional<TurntableGeometry> turntable;  // geometry of a gimbal-angle reference (the io layer converts it)
   double initial_velocity_sigma = 1e-3; // prior on dv per axis [m/s]
   TriadSigma gyro_prior;                // prior 1-sigma of the gyro parameters (0.1 deg/h, 300 ppm, 5 arcmin)
   TriadSigma accel_prior;               // prior 1-sigma of the accelerometer parameters (500 ug, 300 ppm, 5 arcmin)
@@ -104,6 +140,7 @@ struct PassSummary {
   std::size_t attitude_updates = 0;      // accepted
   std::size_t velocity_rejected = 0;     // rejected by the gate
   std::size_t attitude_rejected = 0;
+  std::size_t velocity_skipped_moving = 0;  // epochs outside velocity_rest_intervals (no observation)
   std::size_t velocity_forced = 0;       // applied after max_consecutive_rejections rejections
   std::size_t attitude_forced = 0;
   double velocity_nis_mean = 0.0;        // mean NIS / dof of accepted velocity updates (~1)

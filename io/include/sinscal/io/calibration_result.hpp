@@ -8,17 +8,24 @@
 //   "settings":       the configuration actually used (observe, model, rates, noise, priors),
 //   "passes":         per pass: samples, accepted/rejected updates, mean NIS per dof, change,
 //   "pass_count", "converged", "rejected_innovations", "innovation_consistency",
-//   "run":            the manifest, time span and sample count,
+//   "observability":  posterior/prior sigma of the common and differential misalignment and of every
+//                     parameter state, the names of the unobservable and weak ones (observability_of_result),
+//   "reference":      the reference kind; without a reference the rest intervals and the coarse alignment,
+//   "run":            the manifest, time span and sample count, and with a temp_c column in the IMU
+//                     file "temperature_c": {"mean", "min", "max", "samples"} [degC],
 //   "format": "sinscal-calibration", "format_version": 1.
 // The history CSV: t, pass, then for every state `<name>` (estimate: parameters in state
 // coordinates; navigation states the last correction) and `<name>.sigma` (1-sigma).
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/no_reference.hpp"
 #include "sinscal/io/atomic_file.hpp"
+#include "sinscal/io/imu_csv.hpp"
 
 namespace sinscal::io {
 
@@ -29,7 +36,32 @@ struct RunInfo {
   std::string imu_file;
   std::string reference_file;
   double imu_rate_hz = 0.0;   // nominal, from the time stamps
+  std::optional<TemperatureStats> temperature;  // the IMU file's temp_c column [degC], if it has one
+  std::string reference_kind = "quaternion";    // the manifest's reference_kind
+  std::optional<NoReferenceAlignment> alignment;  // runs without a reference: detection and coarse alignment
 };
+
+/// How much the data told about a direction of the state: posterior over prior 1-sigma (1: nothing,
+/// the prior alone; the filter's own covariance, the observability analysis's numbers in the
+/// linear-Gaussian case).
+struct DirectionObservability {
+  std::string name;            // e.g. "common misalignment z", "gyro.bias[0]"
+  double prior_sigma = 0.0;    // SI
+  double posterior_sigma = 0.0;
+  double ratio = 0.0;          // posterior / prior
+  const char* verdict = "";    // "observable", "weak" (ratio > kWeakRatio), "unobservable" (> kUnobservableRatio)
+  const char* basis = "posterior/prior";  // or "analytic": in the null space of the observations
+};
+inline constexpr double kUnobservableRatio = 0.5;  // the data halved the prior sigma at most
+inline constexpr double kWeakRatio = 0.1;          // the data shrank it less than tenfold
+
+/// The common misalignment of both triads (zeta = (eta_g + eta_a)/2, x/y/z), their differential
+/// misalignment (eta_g - eta_a) and every parameter state, against the prior the filter started from.
+/// With velocity observations only, the common misalignment is unobservable whatever its ratio (it
+/// is the null space of the zero-velocity observation, observability/coupling.hpp: what the ratio
+/// shows is the prior's and the initial attitude's share, not the data's).
+std::vector<DirectionObservability> observability_of_result(const CalibrationResult& result,
+                                                            const CalibrationConfig& config);
 
 nlohmann::json calibration_result_to_json(const CalibrationResult& result, const CalibrationConfig& config,
                                           const RunInfo& run);

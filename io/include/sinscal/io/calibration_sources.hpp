@@ -29,6 +29,8 @@ template <class Reader, class Sample, class Record>
 class SpooledCsv {
  public:
   SpooledCsv(std::string path, TimeSeriesOptions options);
+  /// With a reader made by the caller (readers that need more than the time options).
+  SpooledCsv(std::string path, std::unique_ptr<Reader> reader);
   ~SpooledCsv();
   SpooledCsv(const SpooledCsv&) = delete;
   SpooledCsv& operator=(const SpooledCsv&) = delete;
@@ -68,9 +70,12 @@ class CsvImuSource : public ImuSource {
   /// The nominal interval of the file (after the first two rows).
   std::optional<double> nominal_interval() const { return nominal_; }
   const GapReport& gaps() const { return gaps_; }
+  /// The temperature column of the file (empty without one), complete after the first pass.
+  const std::optional<TemperatureStats>& temperature() const { return temperature_; }
 
  private:
   SpooledCsv<ImuCsvReader, ImuSample, ImuRecord> file_;
+  std::optional<TemperatureStats> temperature_;
   std::optional<double> nominal_;
   std::optional<double> previous_t_;
   GapReport gaps_;
@@ -84,6 +89,18 @@ class CsvReferenceSource : public ReferenceSource {
 
  private:
   SpooledCsv<ReferenceCsvReader, ReferenceSample, ReferenceRecord> file_;
+};
+
+/// The gimbal-angle reference (GimbalReferenceCsvReader), converted to q_n_b on the first pass.
+class CsvGimbalReferenceSource : public ReferenceSource {
+ public:
+  CsvGimbalReferenceSource(std::string path, TimeSeriesOptions options, const TurntableGeometry& geometry)
+      : file_(path, std::make_unique<GimbalReferenceCsvReader>(path, options, geometry)) {}
+  bool next(ReferenceSample& sample) override { return file_.next(sample); }
+  void rewind() override { file_.rewind(); }
+
+ private:
+  SpooledCsv<GimbalReferenceCsvReader, ReferenceSample, ReferenceRecord> file_;
 };
 
 }  // namespace sinscal::io

@@ -2,6 +2,10 @@
 //
 // IMU data (imu.csv), header line exactly:  t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z
 //   t = end of the sample interval [s]; increments over (t_prev, t] in rad and m/s, sensor axes.
+// or, with the IMU's temperature sensor (issue 9), exactly: t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z,temp_c
+//   temp_c = the IMU temperature at t [degC], within [kMinTemperatureC, kMaxTemperatureC] (a value in
+//   kelvin or fahrenheit is caught by the upper bound). The reader keeps its mean/min/max
+//   (TemperatureStats); the increments are unchanged.
 //
 // Reading: the file is read in blocks of 1 MiB with read(2) and parsed in place with
 // std::from_chars (no per-line allocation, no iostreams); memory stays bounded whatever the file
@@ -29,6 +33,12 @@
 namespace sinscal::io {
 
 inline constexpr const char* kImuCsvHeader = "t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z";
+/// The header of an IMU file with a temperature column (degC).
+inline constexpr const char* kImuCsvTemperatureHeader = "t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z,temp_c";
+/// Accepted temperature range [degC]: absolute zero, and 200 degC (above any IMU's storage range;
+/// 273 and more would be kelvin).
+inline constexpr double kMinTemperatureC = -273.15;
+inline constexpr double kMaxTemperatureC = 200.0;
 /// Longer lines are rejected (a line of a SPEC CSV is below 200 bytes).
 inline constexpr std::size_t kMaxCsvLineLength = 1 << 20;
 
@@ -38,11 +48,19 @@ struct TimeSeriesOptions {
   double gap_tolerance = 0.01;             // allowed |dt - nominal| / nominal [-]; infinity: no check
 };
 
+/// One accepted header of a CSV file and the names of its fields (for messages).
+struct CsvLayout {
+  std::string header;
+  std::vector<std::string> columns;
+};
+
 /// A numeric CSV with a fixed header, row by row (the engine of the IMU and reference readers).
 class NumericCsvReader {
  public:
   /// Opens the file and checks the header line; `columns` names the fields for messages.
   NumericCsvReader(std::string path, std::string header, std::vector<std::string> columns);
+  /// The same with several accepted headers (layout() says which one the file has).
+  NumericCsvReader(std::string path, std::vector<CsvLayout> layouts);
   ~NumericCsvReader();
   NumericCsvReader(const NumericCsvReader&) = delete;
   NumericCsvReader& operator=(const NumericCsvReader&) = delete;
@@ -53,6 +71,8 @@ class NumericCsvReader {
   std::size_t line() const { return line_; }
   const std::string& path() const { return path_; }
   std::size_t columns() const { return columns_.size(); }
+  /// Index of the accepted layout the file's header matched.
+  std::size_t layout() const { return layout_; }
   /// Throws InputError "path: line N: what" for the last line read.
   [[noreturn]] void fail(const std::string& what) const;
 
@@ -60,8 +80,11 @@ class NumericCsvReader {
   bool next_line(const char*& begin, const char*& end);
   [[noreturn]] void fail_row(const char* begin, const char* end, const std::string& what) const;
 
+  void open(const std::vector<CsvLayout>& layouts);
+
   std::string path_;
   std::vector<std::string> columns_;
+  std::size_t layout_ = 0;
   int fd_ = -1;
   // kBlockSize + kMaxCsvLineLength bytes, left uninitialised (read(2) fills what is used): zeroing
   // 2 MiB per file costs more than parsing a small file.
@@ -87,6 +110,14 @@ class TimeSeriesChecker {
   std::optional<double> nominal_;
 };
 
+/// Mean, min and max of the temperature column of an IMU file [degC].
+struct TemperatureStats {
+  std::size_t samples = 0;
+  double mean = 0.0;
+  double min = 0.0;
+  double max = 0.0;
+};
+
 /// Streaming reader of imu.csv.
 ///   ImuCsvReader reader("run/imu.csv");
 ///   ImuSample s;
@@ -101,10 +132,17 @@ class ImuCsvReader {
   const std::string& path() const { return reader_.path(); }
   /// The nominal sample interval: the caller's, or the first interval once two rows are read.
   std::optional<double> nominal_interval() const { return checker_.nominal_interval(); }
+  /// True if the file has the temp_c column.
+  bool has_temperature() const { return reader_.layout() == 1; }
+  /// The temperature of the rows read so far (samples = 0 without the column).
+  TemperatureStats temperature() const;
 
  private:
   NumericCsvReader reader_;
   TimeSeriesChecker checker_;
+  double temperature_sum_ = 0.0;  // [degC], Kahan-compensated
+  double temperature_compensation_ = 0.0;
+  TemperatureStats temperature_;
 };
 
 /// Buffered CSV row writer with shortest round-trip numbers (the engine of the writers).

@@ -5,6 +5,10 @@
 // (optional, written by the simulator) is the nominal IMU sample rate; "sequence" (optional) names
 // the sequence file the run was made from, "description" is free text. Reading checks the types,
 // the site (as in a sequence), and that both data files exist and are regular files.
+// "reference_kind" (issue 9) names the kind of reference attitude: "quaternion" (the default:
+// reference.csv as t,qw,qx,qy,qz), "gimbal_angles" (the turntable's outer/middle/inner angles,
+// converted with the calibration config's "turntable" geometry) or "none" (no reference member:
+// the run is calibrated from the zero velocity at rest alone).
 #pragma once
 
 #include <optional>
@@ -15,10 +19,15 @@
 
 namespace sinscal::io {
 
+enum class ReferenceKind { quaternion, gimbal_angles, none };
+
+const char* to_string(ReferenceKind kind);
+
 struct RunManifest {
   Site site;
   std::string imu;                  // path as written in the manifest
-  std::string reference;            // path as written in the manifest
+  std::string reference;            // path as written in the manifest (empty for ReferenceKind::none)
+  ReferenceKind reference_kind = ReferenceKind::quaternion;
   std::optional<double> rate_hz;    // nominal IMU rate [Hz]
   std::optional<std::string> sequence;  // the sequence file, as written
   // Resolved paths (absolute or relative to the working directory), filled by the reader:

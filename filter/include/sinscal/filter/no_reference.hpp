@@ -1,0 +1,90 @@
+// Calibration without any reference attitude (PSINS-style, issue 9).
+//
+// Only the zero velocity of the table at rest is observed:
+//   1. the rest intervals are detected from the data (rest_detection.hpp);
+//   2. the initial attitude comes from an analytic coarse alignment (coarse_alignment.hpp) over the
+//      first rest interval, which must start with the data (within one detection window), using the
+//      increments compensated with the config's initial estimate;
+//   3. the filter (calibrate) starts at the end of the alignment interval (its data are in the
+//      alignment; using them again would count them twice) and runs one pass with Observation::velocity, velocity updates only inside
+//      the rest intervals (a second pass would re-align over the same interval, count its data twice
+//      and drift along the unobservable direction below); the pass aligns with its starting
+//      estimates (CalibrationConfig::initial_alignment), and the alignment error enters the prior with its correlation to the
+//      parameter errors: phi0 = J dp + w, J by central differences of the TRIAD with respect to the
+//      compensation parameters (a bias or installation error of the triads is an attitude error of
+//      the alignment), w the noise of the mean over the interval T:
+//        level   sigma_w = VRW / (g sqrt(T)),
+//        heading sigma_w = hypot(ARW / (Omega cos L sqrt(T)), level sigma_w tan L)
+//      (Titterton & Weston 2004 sec. 10.2.1, Groves 2013 eqs. 5.102-5.103: an east gyro error over
+//      the horizontal Earth rate, a tilt times tan L).
+// Consequence: the common misalignment of both triads (a rotation of the body frame,
+// observability/coupling.hpp) is not observable; it stays at the alignment's prior, and with it each
+// triad's installation matrix and the attitude (the heading above all). The differences between the
+// triads, the biases and the scale factors are observable from the rotations.
+#pragma once
+
+#include <vector>
+
+#include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/rest_detection.hpp"
+
+namespace sinscal {
+
+/// What the no-reference preparation found.
+struct NoReferenceAlignment {
+  std::vector<RestInterval> rest;           // detected rest intervals
+  RestInterval alignment_interval;          // the one the coarse alignment used (the first)
+  Quaternion q_n_b0 = Quaternion::Identity();  // coarse attitude at the first sample
+  Vector3 attitude_sigma_n = Vector3::Zero();  // the attitude prior of the first pass, per E, N, U [rad]
+  // Raw sums over the alignment interval (the alignment at any estimate: compensation is affine).
+  Vector3 dtheta_sum = Vector3::Zero();  // [rad]
+  Vector3 dv_sum = Vector3::Zero();      // [m/s]
+  double span = 0.0;                     // [s]
+  Vector3 noise_sigma_n = Vector3::Zero();  // the alignment's noise per E, N, U [rad]
+};
+
+/// The coarse alignment of `alignment`'s interval at the given estimates, with J_att_param.
+AlignedAttitude align_at(const CalibrationConfig& config, const NoReferenceAlignment& alignment,
+                         const TriadErrors& gyro, const TriadErrors& accel);
+
+/// Detection and coarse alignment only (step 1 and 2). Throws std::invalid_argument when no rest
+/// interval is found, when the data do not start at rest, or the alignment is undefined.
+/// The detection settings are config.rest_detection.
+NoReferenceAlignment align_without_reference(const CalibrationConfig& config, ImuSource& imu);
+
+/// Steps 1-3. `alignment` (optional) receives what step 1-2 found. `config.observe` is ignored
+/// (velocity only). no_reference_filter_config() is the configuration the filter runs with.
+CalibrationResult calibrate_without_reference(const CalibrationConfig& config, ImuSource& imu,
+                                              NoReferenceAlignment* alignment = nullptr,
+                                              const std::function<void(const HistoryRecord&)>& on_history = nullptr);
+
+/// The filter configuration of step 3: velocity only, the alignment's attitude prior, velocity
+/// updates inside the rest intervals.
+CalibrationConfig no_reference_filter_config(const CalibrationConfig& config, const NoReferenceAlignment& alignment);
+
+/// The samples of a source from time t_from on (the filter of a run without a reference starts
+/// after the alignment interval).
+class ImuSourceFrom : public ImuSource {
+ public:
+  ImuSourceFrom(ImuSource& source, double t_from) : source_(source), t_from_(t_from) {}
+  bool next(ImuSample& sample) override;
+  void rewind() override { source_.rewind(); }
+
+ private:
+  ImuSource& source_;
+  double t_from_;
+};
+
+/// A reference holding one attitude at one time stamp (the coarse alignment at the first sample).
+class SingleAttitudeSource : public ReferenceSource {
+ public:
+  SingleAttitudeSource(double t, const Quaternion& q_n_b);
+  bool next(ReferenceSample& sample) override;
+  void rewind() override { done_ = false; }
+
+ private:
+  ReferenceSample sample_;
+  bool done_ = false;
+};
+
+}  // namespace sinscal

@@ -1,0 +1,166 @@
+#include "sinscal/filter/no_reference.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "sinscal/mechanization/coarse_alignment.hpp"
+
+namespace sinscal {
+
+namespace {
+
+std::string seconds_text(double t) {
+  std::ostringstream text;
+  text.precision(10);
+  text << t << " s";
+  return text.str();
+}
+
+}  // namespace
+
+SingleAttitudeSource::SingleAttitudeSource(double t, const Quaternion& q_n_b) {
+  sample_.t = t;
+  sample_.q_n_b = q_n_b;
+}
+
+bool SingleAttitudeSource::next(ReferenceSample& s) {
+  if (done_) return false;
+  s = sample_;
+  done_ = true;
+  return true;
+}
+
+NoReferenceAlignment align_without_reference(const CalibrationConfig& config, ImuSource& imu) {
+  const RestDetectionConfig& detection = config.rest_detection;
+  NoReferenceAlignment alignment;
+  const EarthTerms earth = earth_terms(config.gravity, config.site, Vector3::Zero());
+  const double g = earth.g_n.norm();
+  alignment.rest = detect_rest_intervals(imu, g, detection);
+  if (alignment.rest.empty()) {
+    std::ostringstream what;
+    what << "no rest interval of at least " << detection.min_rest_duration
+         << " s found in the IMU data (static detection: | |omega| - Omega_ie | <= " << detection.gyro_threshold
+         << " rad/s and | |f| - g | <= " << detection.accel_threshold
+         << " m/s^2 over " << detection.window << " s): a run without a reference attitude needs dwells";
+    throw std::invalid_argument(what.str());
+  }
+  imu.rewind();
+  ImuSample sample;
+  if (!imu.next(sample)) throw std::invalid_argument("the IMU data hold no samples");
+  const double t_first = sample.t;
+  const RestInterval& first = alignment.rest.front();
+  if (first.t_begin - t_first > detection.window) {
+    throw std::invalid_argument("the IMU data do not start at rest (the first rest interval begins at t = " +
+                                seconds_text(first.t_begin) + ", the data at t = " + seconds_text(t_first) +
+                                "): without a reference attitude the initial attitude comes from a coarse "
+                                "alignment over a dwell at the start of the run");
+  }
+  alignment.alignment_interval = first;
+  // Raw sums over the first rest interval.
+  double t_prev = t_first;
+  while (imu.next(sample) && sample.t <= first.t_end) {
+    alignment.dtheta_sum += sample.dtheta;
+    alignment.dv_sum += sample.dv;
+    alignment.span += sample.t - t_prev;
+    t_prev = sample.t;
+  }
+  imu.rewind();
+  if (!(alignment.span > 0.0)) throw std::invalid_argument("the first rest interval holds no IMU interval to align over");
+
+  // The alignment's noise (Titterton & Weston 2004 sec. 10.2.1; Groves 2013 eqs. 5.102-5.103).
+  const double omega_h = wgs84::kEarthRate * earth.cos_lat;  // horizontal Earth rate [rad/s]
+  const double sqrt_T = std::sqrt(alignment.span);
+  const double level = config.noise.accel_vrw.maxCoeff() / (g * sqrt_T);
+  const double heading = std::hypot(config.noise.gyro_arw.maxCoeff() / (omega_h * sqrt_T), level * std::abs(earth.tan_lat));
+  alignment.noise_sigma_n = Vector3(level, level, heading);
+
+  const AlignedAttitude first_pass = align_at(config, alignment, config.gyro_initial, config.accel_initial);
+  alignment.q_n_b0 = first_pass.q_n_b;
+  // The first pass's attitude prior per axis: J P_param J^T + noise (diagonal parameter prior).
+  Eigen::Matrix<double, 2 * TriadParam::size, 1> prior = Eigen::Matrix<double, 2 * TriadParam::size, 1>::Zero();
+  for (int k = 0; k < 2; ++k) {
+    const TriadSigma& s = k == 0 ? config.gyro_prior : config.accel_prior;
+    const int o = k * TriadParam::size;
+    prior.segment<3>(o + TriadParam::bias).setConstant(s.bias * s.bias);
+    prior.segment<3>(o + TriadParam::scale_factor_error).setConstant(s.scale_factor_error * s.scale_factor_error);
+    prior.segment<TriadParam::size - TriadParam::installation>(o + TriadParam::installation)
+        .setConstant(s.installation * s.installation);
+  }
+  const Matrix3 P_att = first_pass.J_att_param * prior.asDiagonal() * first_pass.J_att_param.transpose();
+  alignment.attitude_sigma_n = (P_att.diagonal() + first_pass.noise_sigma_n.cwiseAbs2()).cwiseSqrt();
+  return alignment;
+}
+
+AlignedAttitude align_at(const CalibrationConfig& config, const NoReferenceAlignment& alignment,
+                         const TriadErrors& gyro, const TriadErrors& accel) {
+  const EarthTerms earth = earth_terms(config.gravity, config.site, Vector3::Zero());
+  const auto triad = [&](const TriadErrors& g, const TriadErrors& a) {
+    const Vector3 omega_ib_b = compensate_increment(g, alignment.dtheta_sum, alignment.span) / alignment.span;
+    const Vector3 f_ib_b = compensate_increment(a, alignment.dv_sum, alignment.span) / alignment.span;
+    return coarse_alignment(f_ib_b, omega_ib_b, earth);
+  };
+  AlignedAttitude aligned;
+  const Matrix3 C_est = triad(gyro, accel);
+  aligned.q_n_b = Quaternion(C_est).normalized();
+  if (aligned.q_n_b.w() < 0.0) aligned.q_n_b.coeffs() = -aligned.q_n_b.coeffs();
+  aligned.noise_sigma_n = alignment.noise_sigma_n;
+  // phi0(dp) with truth = estimate - dp: C_est = (I - [phi0 x]) C_true, phi0 = -log(C_est C_true^T).
+  // Central differences; steps well inside the linear range and far above round-off (the TRIAD
+  // is smooth: the O(h^2) error is ~1e-12 relative).
+  const TriadParamVector p_g = pack(gyro);
+  const TriadParamVector p_a = pack(accel);
+  for (int k = 0; k < 2 * TriadParam::size; ++k) {
+    const int i = k % TriadParam::size;
+    const bool is_gyro = k < TriadParam::size;
+    double h = 1e-6;  // scale factors, installation [-], [rad]
+    if (i < TriadParam::bias + 3) h = is_gyro ? 1e-8 : 1e-5;  // biases: [rad/s] (0.002 deg/h), [m/s^2] (1 ug)
+    const auto phi_at = [&](double delta) {
+      TriadParamVector g = p_g;
+      TriadParamVector a = p_a;
+      (is_gyro ? g : a)(i) -= delta;  // truth = estimate - dp
+      return Vector3(-log_so3(C_est * triad(unpack(g), unpack(a)).transpose()));
+    };
+    aligned.J_att_param.col(k) = (phi_at(h) - phi_at(-h)) / (2.0 * h);
+  }
+  return aligned;
+}
+
+CalibrationConfig no_reference_filter_config(const CalibrationConfig& config, const NoReferenceAlignment& alignment) {
+  CalibrationConfig filter_config = config;
+  filter_config.observe = Observation::velocity;
+  filter_config.initial_attitude_sigma_n = alignment.attitude_sigma_n;
+  filter_config.velocity_rest_intervals = alignment.rest;
+  // One pass: a further pass would re-align over the same first interval and count its data
+  // twice; along the unobservable common misalignment nothing pulls the estimate back, and it
+  // drifts by the same step every pass (measured on data/sequences/short.json: 120 arcsec per pass).
+  filter_config.max_passes = 1;
+  filter_config.initial_alignment = [config, alignment](const TriadErrors& gyro, const TriadErrors& accel) {
+    return align_at(config, alignment, gyro, accel);
+  };
+  return filter_config;
+}
+
+bool ImuSourceFrom::next(ImuSample& sample) {
+  while (source_.next(sample)) {
+    if (sample.t >= t_from_) return true;
+  }
+  return false;
+}
+
+CalibrationResult calibrate_without_reference(const CalibrationConfig& config, ImuSource& imu,
+                                              NoReferenceAlignment* alignment,
+                                              const std::function<void(const HistoryRecord&)>& on_history) {
+  const NoReferenceAlignment aligned = align_without_reference(config, imu);
+  if (alignment) *alignment = aligned;
+  // The filter starts at the last sample of the alignment interval (the table still at rest there).
+  ImuSourceFrom filter_imu(imu, aligned.alignment_interval.t_end);
+  filter_imu.rewind();
+  ImuSample first;
+  if (!filter_imu.next(first)) throw std::invalid_argument("the IMU data end with the alignment interval");
+  filter_imu.rewind();
+  SingleAttitudeSource reference(first.t, aligned.q_n_b0);
+  return calibrate(no_reference_filter_config(config, aligned), filter_imu, reference, on_history);
+}
+
+}  // namespace sinscal
