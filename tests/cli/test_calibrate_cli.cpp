@@ -217,7 +217,7 @@ TEST_CASE("calibrate rejects bad input with a located message and leaves no outp
   }
 }
 
-TEST_CASE("calibrate reports the mean, min and max of an IMU temp_c column; the estimates are unchanged",
+TEST_CASE("calibrate reports the mean, min and max of an IMU temp_c column, the estimates are unchanged",
           "[cli][calibrate][temperature]") {
   const TemporaryDirectory dir;
   simulate_short(dir);

@@ -38,7 +38,7 @@ Vector3 common_misalignment_sigma(const CalibrationResult& r) {
 }  // namespace
 
 TEST_CASE("navigation-grade run: every parameter within 3 sigma, sigma within the issue's targets",
-          "[calibrator]") {
+          "[calibrator][slow]") {
   const TurntableSequence seq = multi_position_sequence(30.0);
   const SimulatedRun run = simulate_run(seq, navigation_grade_spec(), 7);
   CalibrationConfig config;
@@ -69,7 +69,7 @@ TEST_CASE("navigation-grade run: every parameter within 3 sigma, sigma within th
   CHECK(result.passes.back().max_change_sigma < 0.01);
 }
 
-TEST_CASE("Monte Carlo over 30 seeds: mean NEES inside the chi-square 95 % band", "[calibrator][montecarlo]") {
+TEST_CASE("Monte Carlo over 30 seeds: mean NEES inside the chi-square 95 % band", "[calibrator][montecarlo][slow]") {
   const TurntableSequence seq = multi_position_sequence(10.0);
   CalibrationConfig config;
   config.site = seq.site;
@@ -93,7 +93,7 @@ TEST_CASE("Monte Carlo over 30 seeds: mean NEES inside the chi-square 95 % band"
   CHECK(mean_nees < hi);
 }
 
-TEST_CASE("velocity only: the common misalignment cannot beat the initial-attitude prior", "[calibrator][coupling]") {
+TEST_CASE("velocity only: the common misalignment cannot beat the initial-attitude prior", "[calibrator][coupling][slow]") {
   const TurntableSequence seq = multi_position_sequence(20.0);
   const SimulatedRun run = simulate_run(seq, navigation_grade_spec(), 11);
   CalibrationConfig config;
@@ -129,7 +129,7 @@ TEST_CASE("velocity only: the common misalignment cannot beat the initial-attitu
   }
 }
 
-TEST_CASE("tactical grade with 1e-2 rad installation errors converges thanks to the passes", "[calibrator][tactical]") {
+TEST_CASE("tactical grade with 1e-2 rad installation errors converges thanks to the passes", "[calibrator][tactical][slow]") {
   const TurntableSequence seq = multi_position_sequence(30.0);
   ImuSpec spec;
   const auto triad = [](double bias, double scale, double installation) {

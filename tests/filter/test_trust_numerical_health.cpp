@@ -265,7 +265,7 @@ void check_observable_errors(const StaticRun& run, const CalibrationResult& resu
 
 }  // namespace
 
-TEST_CASE("a 48-hour static run keeps the covariance healthy and the sigmas sane", "[calibrator][trust][health]") {
+TEST_CASE("a 48-hour static run keeps the covariance healthy and the sigmas sane", "[calibrator][trust][health][slow]") {
   const StaticRun run;
   StaticImuSource imu = run.imu(kStaticDuration);
   StaticReferenceSource reference = run.reference(kStaticDuration);

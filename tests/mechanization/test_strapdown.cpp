@@ -73,7 +73,7 @@ std::vector<double> zero_crossings(const std::vector<double>& t, const std::vect
 
 }  // namespace
 
-TEST_CASE("error-free data at a static site keep the solution over 1 h", "[strapdown]") {
+TEST_CASE("error-free data at a static site keep the solution over 1 h", "[strapdown][slow]") {
   // Issue 3 (a): position below 1 m and attitude below 0.01 arcsec over 1 h (fixed height).
   constexpr double kPositionTolerance = 1.0;              // [m], issue 3
   constexpr double kAttitudeTolerance = 0.01 * kArcsec;   // [rad], issue 3
@@ -149,7 +149,7 @@ TEST_CASE("fixed position mode integrates the full velocity and holds the positi
   CHECK((vertical.f_ib_n() - f_expected).norm() < kSpecificForceTolerance);
 }
 
-TEST_CASE("a constant accelerometer bias gives the Schuler oscillation", "[strapdown][schuler]") {
+TEST_CASE("a constant accelerometer bias gives the Schuler oscillation", "[strapdown][schuler][slow]") {
   // Issue 3 (b). At the equator the Foucault coupling 2 Omega sin(L) vanishes and an east bias
   // nabla_E drives a clean Schuler loop (Titterton & Weston 2004 sect. 12.3.2, Britting 1971):
   //   dv_E = (nabla/omega_s) sin(omega_s t),  phi_N = (nabla/g)(1 - cos(omega_s t)),
@@ -196,7 +196,7 @@ TEST_CASE("a constant accelerometer bias gives the Schuler oscillation", "[strap
   CHECK(max_phi_north == Approx(2.0 * kBias / g).epsilon(kAmplitudeTolerance));
 }
 
-TEST_CASE("a constant east gyro drift gives the static error growth of the closed form", "[strapdown][drift]") {
+TEST_CASE("a constant east gyro drift gives the static error growth of the closed form", "[strapdown][drift][slow]") {
   // Issue 3 (c). At the equator an east drift eps drives the north channel and the azimuth
   // (Titterton & Weston 2004 sect. 12.3.2 and table 12.1; Britting 1971), with
   // s = phi_E + dL, s'' = -Omega^2 s (Omega = omega_ie, cos L = 1):

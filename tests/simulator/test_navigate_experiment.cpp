@@ -59,7 +59,7 @@ TEST_CASE("the compensation error is the exact residual (I + dC_model)(I + dC)^-
   CHECK(compensation_error_matrix(dC, dC).norm() == 0.0);  // full: exactly zero
 }
 
-TEST_CASE("full compensation leaves no navigation error", "[navigate]") {
+TEST_CASE("full compensation leaves no navigation error", "[navigate][slow]") {
   // The nonlinear run is then fed the exact increments of a body at rest: what remains is the
   // mechanization's own error (issue 3 (a): below 0.01 arcsec and 1 m per hour) and round-off.
   constexpr double kAttitudeZero = 1e-3 * kArcmin / 60.0;  // [rad] 1e-3 arcsec
@@ -82,7 +82,7 @@ TEST_CASE("full compensation leaves no navigation error", "[navigate]") {
   CHECK(linear.peak.position == 0.0);
 }
 
-TEST_CASE("the nonlinear mechanization and the linear error model agree within 1 %", "[navigate][agreement]") {
+TEST_CASE("the nonlinear mechanization and the linear error model agree within 1 %", "[navigate][agreement][slow]") {
   // Issue 4: every reported figure within 1 % for realistic (arcminute) errors. Measured agreement
   // is ~1e-3: the linearisation neglects terms of relative size |phi| ~ 1e-4 and v^2/(g R) ~ 1e-7,
   // and the transport-rate/Coriolis terms of the nonlinear velocity (|v| / (Omega R) ~ 3e-3).

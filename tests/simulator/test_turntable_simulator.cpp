@@ -90,7 +90,7 @@ TEST_CASE("without noise the output is exactly the sensor model of the ideal inc
   CHECK(truth.accelerometer.installation == spec.accelerometer.fixed.installation);
 }
 
-TEST_CASE("white noise has the ARW/VRW sigma per sample (chi-square band, fixed seed)", "[simulator]") {
+TEST_CASE("white noise has the ARW/VRW sigma per sample (chi-square band, fixed seed)", "[simulator][slow]") {
   TurntableSequence q = short_sequence();
   q.steps = {TurntableStep::dwell(300.0)};  // 30000 samples
   const TurntableTrajectory trajectory(q);
@@ -125,7 +125,7 @@ TEST_CASE("white noise has the ARW/VRW sigma per sample (chi-square band, fixed 
   }
 }
 
-TEST_CASE("Gauss-Markov bias instability: stationary sigma and correlation", "[simulator]") {
+TEST_CASE("Gauss-Markov bias instability: stationary sigma and correlation", "[simulator][slow]") {
   TurntableSequence q = short_sequence();
   q.rate_hz = 10.0;
   q.steps = {TurntableStep::dwell(20000.0)};  // 200000 samples, 200 correlation times
