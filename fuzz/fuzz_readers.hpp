@@ -153,6 +153,17 @@ inline Outcome read_reference_csv(const std::string& path) {
       outcome = Outcome::accepted;
     } catch (const io::InputError&) {
     }
+    // The gimbal-angle formats (t,outer,middle,inner and the _deg one), default geometry.
+    try {
+      io::GimbalReferenceCsvReader reader(path, options, TurntableGeometry{});
+      ReferenceSample s;
+      while (reader.next(s)) {
+        require(std::isfinite(s.t) && s.q_n_b.coeffs().allFinite(), "gimbal reference sample not finite");
+        require(std::abs(s.q_n_b.norm() - 1.0) < kNormalisedTolerance, "gimbal reference quaternion not normalised");
+      }
+      outcome = Outcome::accepted;
+    } catch (const io::InputError&) {
+    }
   }
   return outcome;
 }
