@@ -31,8 +31,9 @@ for exe in "$BUILD_DIR"/tests/*/tests_*; do
   folder="${folder#tests_}"
   while IFS= read -r name; do
     [ -n "$name" ] || continue
-    escaped="$(printf '%s' "$folder: $name" | sed 's/[][\.*^$+?(){}|\\/]/\\&/g')"
-    exclude="${exclude:+$exclude|}^${escaped}\$"
+    escaped="$(printf '%s' "$name" | sed 's/[][\.*^$+?(){}|\\/]/\\&/g')"
+    # CTest names are "<folder>:<name>" (catch_discover_tests drops the prefix's trailing space).
+    exclude="${exclude:+$exclude|}^${folder}: ?${escaped}\$"
   done < <("$exe" --list-test-names-only "[slow]" | sed -e 's/^ *//' -e 's/ *$//')
 done
 if [ -n "$exclude" ]; then
