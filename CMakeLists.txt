@@ -19,6 +19,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.71 REQUIRED)            # Odeint is header-only
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
+find_package(FastFloat 3.9 REQUIRED)       # io/: CSV numbers (Debian libfast-float-dev)
 
 # Common warning/options interface target, linked by every sinscal target.
 add_library(sinscal_options INTERFACE)

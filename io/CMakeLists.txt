@@ -1,3 +1,5 @@
 # The edge: files, JSON, CSV, unit strings, atomic outputs. Depends on the math libraries.
 sinscal_add_library(sinscal_io PUBLIC_DEPS sinscal_mechanization sinscal_simulator sinscal_filter
   sinscal_observability nlohmann_json::nlohmann_json)
+# fast_float (header-only) parses the CSV numbers, in io/src/imu_csv.cpp only.
+target_link_libraries(sinscal_io PRIVATE FastFloat::fast_float)

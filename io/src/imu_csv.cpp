@@ -13,6 +13,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include <fast_float/fast_float.h>
+
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 
@@ -57,6 +59,21 @@ std::string number_text(double x) {
 const char* skip_blanks(const char* p, const char* end) {
   while (p != end && (*p == ' ' || *p == '\t')) ++p;
   return p;
+}
+
+// std::from_chars(first, last, value) with the same result, faster: fast_float (Lemire, "Number
+// parsing at a gigabyte per second", 2021) gives the correctly rounded double, as libstdc++ does, and
+// the same end of the number. It differs only at the edges of the range: fast_float 3.9 returns
+// +-inf for 1e400 and 0 for 1e-400 where libstdc++ reports result_out_of_range. So a zero, a
+// non-finite value or an error is parsed again by std::from_chars, whose verdict counts.
+std::from_chars_result parse_double(const char* first, const char* last, double& value) {
+  double parsed = 0.0;
+  const fast_float::from_chars_result fast = fast_float::from_chars(first, last, parsed);
+  if (fast.ec == std::errc() && std::isfinite(parsed) && parsed != 0.0) {
+    value = parsed;
+    return std::from_chars_result{fast.ptr, fast.ec};
+  }
+  return std::from_chars(first, last, value);
 }
 
 }  // namespace
@@ -172,6 +189,7 @@ bool NumericCsvReader::next_line(const char*& begin, const char*& end) {
       std::memmove(buffer_.get(), buffer_.get() + position_, pending);
       position_ = 0;
       filled_ = pending;
+      complete_ = 0;
     }
     if (filled_ == capacity_) {
       // A small file's buffer is full of one partial line: the file grew since it was opened.
@@ -190,12 +208,52 @@ bool NumericCsvReader::next_line(const char*& begin, const char*& end) {
     if (got == 0) {
       eof_ = true;
     } else {
+      // The pending partial line has no newline: the last complete line ends in the new bytes.
+      const void* last_newline = ::memrchr(buffer_.get() + filled_, '\n', static_cast<std::size_t>(got));
       filled_ += static_cast<std::size_t>(got);
+      if (last_newline != nullptr) {
+        complete_ = static_cast<std::size_t>(static_cast<const char*>(last_newline) - buffer_.get()) + 1;
+      }
     }
   }
 }
 
 bool NumericCsvReader::next_row(double* values) {
+  if (position_ < complete_ && next_complete_row(values)) return true;
+  return next_row_checked(values);
+}
+
+// The fast path, a single pass over the buffer: the row at position_ ends with a newline before
+// complete_, so no search for the end of the line is needed before the fields are parsed. It accepts
+// the row only if every check of next_row_checked() passes (field count, numbers, finite values,
+// separators, blanks, the line length); otherwise it leaves position_ and line_ as they are and
+// next_row_checked() parses the row again and gives its located message.
+bool NumericCsvReader::next_complete_row(double* values) {
+  const char* const row = buffer_.get() + position_;
+  const char* const limit = buffer_.get() + complete_;  // limit[-1] == '\n': no scan passes it
+  const std::size_t n = columns_.size();
+  const char* p = row;
+  for (std::size_t c = 0; c < n; ++c) {
+    p = skip_blanks(p, limit);
+    const std::from_chars_result result = parse_double(p, limit, values[c]);
+    if (result.ec != std::errc() || !std::isfinite(values[c])) return false;
+    p = skip_blanks(result.ptr, limit);
+    if (c + 1 < n) {
+      if (*p != ',') return false;
+    } else {
+      if (*p == '\r') ++p;  // a CRLF line end
+      if (*p != '\n') return false;
+    }
+    ++p;
+  }
+  // p is one past the newline; the line (without it) must not be longer than the limit.
+  if (static_cast<std::size_t>(p - 1 - row) > kMaxCsvLineLength) return false;
+  position_ = static_cast<std::size_t>(p - buffer_.get());
+  ++line_;
+  return true;
+}
+
+bool NumericCsvReader::next_row_checked(double* values) {
   const char* begin = nullptr;
   const char* end = nullptr;
   if (!next_line(begin, end)) return false;
@@ -207,7 +265,7 @@ bool NumericCsvReader::next_row(double* values) {
   for (std::size_t c = 0; c < n; ++c) {
     p = skip_blanks(p, end);
     const char* field_begin = p;
-    const std::from_chars_result result = std::from_chars(p, end, values[c]);
+    const std::from_chars_result result = parse_double(p, end, values[c]);
     const char* after = skip_blanks(result.ptr, end);
     const bool separator_ok = c + 1 < n ? (after != end && *after == ',') : after == end;
     if (result.ec == std::errc::result_out_of_range && separator_ok) {

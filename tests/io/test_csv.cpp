@@ -1,5 +1,9 @@
 #include <catch2/catch.hpp>
+#include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -108,6 +112,15 @@ TEST_CASE("IMU CSV rejections name the file, the line and what was expected", "[
   CHECK(imu_error(dir, kHeader + "0.01,0,0,0,0,0,-inf\n") == "line 2: column 7 (dv_z): expected a finite number, got \"-inf\"");
   CHECK(imu_error(dir, kHeader + "0.01,1e400,0,0,0,0,0\n") ==
         "line 2: column 2 (dtheta_x): expected a finite number within the range of a double, got \"1e400\"");
+  // Underflows and overflows that a parser could round to 0 or infinity instead of rejecting.
+  CHECK(imu_error(dir, kHeader + "0.01,0,-1e-400,0,0,0,0\n") ==
+        "line 2: column 3 (dtheta_y): expected a finite number within the range of a double, got \"-1e-400\"");
+  CHECK(imu_error(dir, kHeader + "0.01,0,0,0,0,2.4e-324,0\n") ==
+        "line 2: column 6 (dv_y): expected a finite number within the range of a double, got \"2.4e-324\"");
+  CHECK(imu_error(dir, kHeader + "0.01,0,0,0,0,0,1.7976931348623159e308\n") ==
+        "line 2: column 7 (dv_z): expected a finite number within the range of a double, got \"1.7976931348623159e308\"");
+  CHECK(imu_error(dir, kHeader + "0.01,+1,0,0,0,0,0\n") == "line 2: column 2 (dtheta_x): expected a number, got \"+1\"");
+  CHECK(imu_error(dir, kHeader + "0.01,0,0,0,0,0,0\r \n") == "line 2: column 7 (dv_z): expected a number, got \"0\r \"");
   CHECK(imu_error(dir, kHeader + row1 + "0.01,0,0,0,0,0,0\n") ==
         "line 3: time 0.01 s is not after the previous row's 0.01 s (times must increase)");
   CHECK(imu_error(dir, kHeader + row1 + "0.005,0,0,0,0,0,0\n") ==
@@ -127,6 +140,147 @@ TEST_CASE("IMU CSV rejections name the file, the line and what was expected", "[
         "line 3: line longer than 1048576 bytes (binary data or a missing newline?)");
   // A 3 MB line even with newlines further on; and a long line that fits in the buffer.
   CHECK_THAT(imu_error(dir, kHeader + std::string((1 << 20) + 10, '2') + "\n" + row1), Catch::StartsWith("line 2: line longer than"));
+}
+
+namespace {
+// A random number text: shortest round-trip forms, long mantissas (more digits than a double holds:
+// the slow paths of a correctly rounding parser), subnormals, zeros and the short forms of the
+// grammar, with blanks around.
+std::string random_number_text(std::mt19937_64& random) {
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-320, 300);
+  std::uniform_int_distribution<int> digits(1, 40);
+  const double x = unit(random) * std::pow(10.0, exponent(random));
+  char text[128];
+  std::string number;
+  switch (random() % 8) {
+    case 0:
+    case 1: {
+      const std::to_chars_result r = std::to_chars(text, text + sizeof text, x);
+      number.assign(text, r.ptr);
+      break;
+    }
+    case 2:
+      std::snprintf(text, sizeof text, "%.*e", digits(random), x);
+      number = text;
+      break;
+    case 3: {
+      // A long double between doubles: near-halfway cases.
+      const long double y = static_cast<long double>(x) * (1.0L + 1e-17L * static_cast<long double>(unit(random)));
+      std::snprintf(text, sizeof text, "%.*Le", digits(random), y);
+      number = text;
+      break;
+    }
+    case 4:
+      std::snprintf(text, sizeof text, "%.*e", digits(random), unit(random) * 2.2250738585072014e-308);  // subnormal
+      number = text;
+      break;
+    case 5: {
+      const char* const forms[] = {"0", "-0", "0.000", ".5", "5.", "-.25e-3", "1E+05", "00012.5000", "1e0", "7e-0"};
+      number = forms[random() % (sizeof forms / sizeof forms[0])];
+      break;
+    }
+    case 6:
+      std::snprintf(text, sizeof text, "%.*f", digits(random) % 20, unit(random) * 1e3);
+      number = text;
+      break;
+    default:
+      std::snprintf(text, sizeof text, "%.17g", x);
+      number = text;
+      break;
+  }
+  const char* const blanks[] = {"", "", "", " ", "\t", "  "};
+  return blanks[random() % 6] + number + blanks[random() % 6];
+}
+}  // namespace
+
+TEST_CASE("IMU CSV numbers are the doubles of std::from_chars, bit for bit, over several read blocks", "[csv]") {
+  // The reader's parser (fast_float with std::from_chars at the range edges) against libstdc++'s
+  // std::from_chars of each field: both round correctly, so every bit must agree. 30000 rows of
+  // about 150 bytes span several 1 MiB read blocks; CRLF and LF line ends alternate.
+  const TemporaryDirectory dir;
+  std::mt19937_64 random(20261215);
+  constexpr int kRows = 30000;
+  std::string text = kHeader;
+  std::vector<double> expected;
+  expected.reserve(6 * kRows);
+  for (int k = 1; k <= kRows; ++k) {
+    text += std::to_string(k);
+    for (int c = 0; c < 6; ++c) {
+      std::string field;
+      double value = 0.0;
+      for (;;) {
+        field = random_number_text(random);
+        const std::size_t first = field.find_first_not_of(" \t");
+        const std::size_t last = field.find_last_not_of(" \t") + 1;
+        const std::from_chars_result r = std::from_chars(field.data() + first, field.data() + last, value);
+        if (r.ec == std::errc() && r.ptr == field.data() + last && std::isfinite(value)) break;
+      }
+      text += "," + field;
+      expected.push_back(value);
+    }
+    text += k % 2 == 0 ? "\r\n" : "\n";
+  }
+  REQUIRE(text.size() > (3u << 20));
+  const std::string path = dir.file("imu.csv");
+  write_text_file(path, text);
+  ImuCsvReader reader(path, TimeSeriesOptions{std::nullopt, std::numeric_limits<double>::infinity()});
+  ImuSample s;
+  std::size_t rows = 0;
+  std::size_t mismatches = 0;
+  while (reader.next(s)) {
+    const double got[6] = {s.dtheta.x(), s.dtheta.y(), s.dtheta.z(), s.dv.x(), s.dv.y(), s.dv.z()};
+    mismatches += std::memcmp(got, expected.data() + 6 * rows, sizeof got) != 0 ? 1 : 0;
+    mismatches += s.t != static_cast<double>(rows + 1) ? 1 : 0;
+    ++rows;
+  }
+  CHECK(rows == static_cast<std::size_t>(kRows));
+  CHECK(mismatches == 0);
+  CHECK(reader.line() == static_cast<std::size_t>(kRows) + 1);
+}
+
+TEST_CASE("IMU CSV errors far into a large file name the exact line", "[csv]") {
+  // 200000 rows (5.8 MB, several read blocks): one bad row, placed at the start of the file, across
+  // the ends of read blocks and near the end; the message names its line, the rows before it read.
+  const TemporaryDirectory dir;
+  constexpr int kRows = 200000;
+  std::vector<std::string> rows;
+  rows.reserve(kRows);
+  // Rows that straddle 1, 2, 3 and 4 MiB: the first read fills 2 MiB, later ones what is left after
+  // the partial line moved to the front.
+  std::size_t bytes = kHeader.size();
+  std::vector<std::size_t> straddling;
+  for (int k = 1; k <= kRows; ++k) {
+    char text[96];
+    std::snprintf(text, sizeof text, "%.2f,1.25e-07,-3.5e-08,%d,0.0980665,-1e-05,0.098\n", k / 100.0, k);
+    rows.emplace_back(text);
+    const std::size_t next = bytes + rows.back().size();
+    if (next >> 20 != bytes >> 20 && straddling.size() < 4) straddling.push_back(rows.size() - 1);
+    bytes = next;
+  }
+  REQUIRE(straddling.size() == 4);
+  const std::string path = dir.file("imu.csv");
+  const auto error_with_bad_row = [&](std::size_t index, const std::string& bad) {
+    std::string text = kHeader;
+    for (std::size_t i = 0; i < rows.size(); ++i) text += i == index ? bad : rows[i];
+    write_text_file(path, text);
+    try {
+      read_all(path);
+    } catch (const InputError& e) {
+      return std::string(e.what()).substr(path.size() + 2);
+    }
+    return std::string("no error");
+  };
+  CHECK(error_with_bad_row(kRows, "") == "no error");
+  for (const std::size_t index : {std::size_t{0}, straddling[0], straddling[1], straddling[1] + 1, straddling[3],
+                                  std::size_t{kRows - 2}}) {
+    const std::string line = "line " + std::to_string(index + 2) + ": ";
+    CHECK(error_with_bad_row(index, "0,0,abc,0,0,0,0\n") == line + "column 3 (dtheta_y): expected a number, got \"abc\"");
+    CHECK(error_with_bad_row(index, "0,0,0,0,0,0\n") == line + "expected 7 comma-separated numbers, got 6 fields");
+  }
+  const std::size_t late = kRows - 2;
+  CHECK(error_with_bad_row(late, "1999.98,0,0,0,0,0,0\n") ==
+        "line " + std::to_string(late + 2) + ": time 1999.98 s is not after the previous row's 1999.98 s (times must increase)");
 }
 
 TEST_CASE("IMU CSV with a temp_c column: increments unchanged, mean/min/max of the temperature", "[csv][temperature]") {

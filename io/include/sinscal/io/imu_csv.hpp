@@ -7,9 +7,11 @@
 //   kelvin or fahrenheit is caught by the upper bound). The reader keeps its mean/min/max
 //   (TemperatureStats); the increments are unchanged.
 //
-// Reading: the file is read in blocks of 1 MiB with read(2) and parsed in place with
-// std::from_chars (no per-line allocation, no iostreams); memory stays bounded whatever the file
-// size. Accepted: "\n" or "\r\n" line ends, a final line without newline, a UTF-8 byte-order mark,
+// Reading: the file is read in blocks of 1 MiB with read(2) and parsed in place in one pass over
+// each block (the last newline of a block is found once; a row's fields are parsed up to its newline
+// without searching for the line end first), numbers with fast_float, giving the same correctly
+// rounded doubles as std::from_chars (no per-line allocation, no iostreams); a row that fails any
+// check is parsed again line by line for its message. Memory stays bounded whatever the file size. Accepted: "\n" or "\r\n" line ends, a final line without newline, a UTF-8 byte-order mark,
 // spaces or tabs around fields. Every rejection is an io::InputError "FILE: line N: ...":
 //   - the header is not exactly the expected one (or the file is empty, a directory, missing);
 //   - a row with fewer or more fields than the header, an empty row, a field that is not a number,
@@ -78,6 +80,8 @@ class NumericCsvReader {
 
  private:
   bool next_line(const char*& begin, const char*& end);
+  bool next_complete_row(double* values);
+  bool next_row_checked(double* values);
   [[noreturn]] void fail_row(const char* begin, const char* end, const std::string& what) const;
 
   void open(const std::vector<CsvLayout>& layouts);
@@ -92,6 +96,7 @@ class NumericCsvReader {
   std::size_t capacity_ = 0;  // bytes of buffer_
   std::size_t position_ = 0;  // next unread byte in buffer_
   std::size_t filled_ = 0;    // bytes of buffer_ holding file data
+  std::size_t complete_ = 0;  // one past the last newline in buffer_ (0: none since the last move)
   bool eof_ = false;
   std::size_t line_ = 0;
 };
