@@ -97,7 +97,10 @@ Outputs write_outputs(const CompensateOptions& options, const io::RunManifest& m
 
   io::RunManifest compensated = manifest;
   compensated.imu = "imu.csv";
-  compensated.reference = relative_to(manifest.reference_path, options.out_dir);
+  // A run without a reference attitude (reference_kind "none") stays without one.
+  if (manifest.reference_kind != io::ReferenceKind::none) {
+    compensated.reference = relative_to(manifest.reference_path, options.out_dir);
+  }
   nlohmann::json manifest_json = io::run_manifest_to_json(compensated);
   manifest_json["description"] = "IMU data of " + options.run + " compensated with " + options.params +
                                  " (sinscal compensate: exact inverse of the SPEC sensor model)";
@@ -136,7 +139,10 @@ int run_compensate(const CompensateOptions& options) {
     std::cout << "sinscal compensate: " << outputs.summary.samples << " samples ("
               << io::format_fixed(outputs.summary.t_first, 3) << " s to " << io::format_fixed(outputs.summary.t_last, 3)
               << " s) compensated with " << options.params << "\n  " << outputs.imu_path << "\n  "
-              << outputs.manifest_path << " (reference: " << outputs.reference << ")\n";
+              << outputs.manifest_path
+              << (outputs.reference.empty() ? std::string(" (no reference attitude)")
+                                            : " (reference: " + outputs.reference + ")")
+              << "\n";
   }
   return 0;
 }

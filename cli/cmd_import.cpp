@@ -61,7 +61,7 @@ void add_import_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--out", options->out, "output imu.csv (SPEC section 4)")->required()->type_name("imu.csv");
   sub->add_option("--rate-hz", options->rate_hz,
                   "nominal sample rate: checks the time steps; required for 6-column files (then t = k / rate)")
-      ->check(CLI::PositiveNumber)
+      ->check(positive_number())
       ->type_name("R");
   sub->add_flag("--binary", options->binary, "PSINS binfile layout: 7 float64 a row (wm vm t), no header");
   sub->add_flag("--allow-gaps", options->allow_gaps, "accept irregular time steps (missing samples)");

@@ -394,11 +394,11 @@ void add_observability_command(CLI::App& app, CommandList& commands) {
       ->check([](const std::string& path) { return path.empty() ? std::string("empty file name") : std::string(); });
   sub->add_option("--rank-safety", options->rank_safety,
                   "multiplier of the round-off floor of the rank threshold (default 1000)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   sub->add_option("--information-floor", options->information_floor,
                   "normalised information (fraction of the prior information) below which a direction is "
                   "unobservable (default 0.01)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   commands.push_back({sub, [options] { return run_observability(*options); }});
 }
 

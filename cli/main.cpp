@@ -1,5 +1,6 @@
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include "commands.hpp"
 #include "sinscal/io/errors.hpp"
@@ -18,6 +19,23 @@ int main(int argc, char** argv) {
   sinscal::cli::add_compensate_command(app, commands);
   sinscal::cli::add_export_command(app, commands);
   sinscal::cli::add_import_command(app, commands);
+
+  // A first argument that is neither an option nor a command is most likely a misspelt command:
+  // CLI11 alone would only say that a subcommand is required.
+  if (argc >= 2 && argv[1][0] != '-') {
+    const std::string word = argv[1];
+    std::string names;
+    bool known = false;
+    for (const auto& command : commands) {
+      known = known || command.app->get_name() == word;
+      names += (names.empty() ? "" : ", ") + command.app->get_name();
+    }
+    if (!known) {
+      std::cerr << "sinscal: unknown command \"" << word << "\" (expected one of " << names
+                << "; see sinscal --help)\n";
+      return 2;
+    }
+  }
 
   try {
     app.parse(argc, argv);

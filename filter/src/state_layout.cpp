@@ -127,4 +127,22 @@ const StateGroup* StateLayout::find_group(const std::string& name) const {
   return nullptr;
 }
 
+Eigen::VectorXd misalignment_functional(const StateLayout& layout, MisalignmentCombination combination,
+                                        int axis) {
+  // eta_axis = vee((dC - dC^T) / 2)_axis = sum over the off-diagonal (i, j) of [e_axis x](i, j) dC(i, j) / 2.
+  const Matrix3 S = skew(Vector3::Unit(axis));
+  TriadParamVector w = TriadParamVector::Zero();
+  for (std::size_t n = 0; n < kInstallationEntries.size(); ++n) {
+    const auto [i, j] = kInstallationEntries[n];
+    w(TriadParam::installation + static_cast<int>(n)) = S(i, j) / 2.0;
+  }
+  const bool common = combination == MisalignmentCombination::common;
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(layout.size());
+  c.segment(layout.gyro().offset, layout.gyro().size) =
+      (common ? 0.5 : 1.0) * (layout.gyro().J_param_state.transpose() * w);
+  c.segment(layout.accelerometer().offset, layout.accelerometer().size) =
+      (common ? 0.5 : -1.0) * (layout.accelerometer().J_param_state.transpose() * w);
+  return c;
+}
+
 }  // namespace sinscal

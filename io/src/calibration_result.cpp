@@ -30,22 +30,12 @@ std::vector<DirectionObservability> observability_of_result(const CalibrationRes
     }
     list.push_back(d);
   };
-  // eta_k = vee((dC - dC^T) / 2)_k as a functional of the installation entries (observability/coupling.hpp).
   const char* axes = "xyz";
-  for (int kind = 0; kind < 2; ++kind) {
+  for (const MisalignmentCombination kind : {MisalignmentCombination::common, MisalignmentCombination::differential}) {
+    const bool common = kind == MisalignmentCombination::common;
     for (int k = 0; k < 3; ++k) {
-      Eigen::VectorXd c = Eigen::VectorXd::Zero(layout.size());
-      const Matrix3 S = skew(Vector3::Unit(k));
-      for (const TriadStateBlock* block : {&layout.gyro(), &layout.accelerometer()}) {
-        TriadParamVector w = TriadParamVector::Zero();
-        for (std::size_t n = 0; n < kInstallationEntries.size(); ++n) {
-          const auto [i, j] = kInstallationEntries[n];
-          w(TriadParam::installation + static_cast<int>(n)) = S(i, j) / 2.0;
-        }
-        const double weight = kind == 0 ? 0.5 : (block == &layout.gyro() ? 1.0 : -1.0);
-        c.segment(block->offset, block->size) = weight * (block->J_param_state.transpose() * w);
-      }
-      add(std::string(kind == 0 ? "common" : "differential") + " misalignment " + axes[k], c, kind == 0 && velocity_only);
+      add(std::string(common ? "common" : "differential") + " misalignment " + axes[k],
+          misalignment_functional(layout, kind, k), common && velocity_only);
     }
   }
   for (int i = layout.parameter_offset(); i < layout.size(); ++i) {

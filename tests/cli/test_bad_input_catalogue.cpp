@@ -1033,7 +1033,7 @@ std::vector<Case> catalogue() {
       });
   add("observability", "usage: negative rank safety",
       [=](const CaseFolder& f) { return Args{"observability", f.sequence(), "--rank-safety", "-1"}; }, 2,
-      [](const CaseFolder&) { return Args{"--rank-safety"}; });
+      [](const CaseFolder&) { return Args{"--rank-safety", "expected a finite number > 0, got '-1'"}; });
   add("observability", "usage: unknown model",
       [=](const CaseFolder& f) { return Args{"observability", f.sequence(), "--model", "diagonal"}; }, 2,
       [](const CaseFolder&) { return Args{"--model", "diagonal"}; });
@@ -1082,7 +1082,7 @@ std::vector<Case> catalogue() {
   add("sinscal", "usage: no subcommand", [](const CaseFolder&) { return Args{}; }, 2,
       [](const CaseFolder&) { return Args{"subcommand"}; });
   add("sinscal", "usage: unknown subcommand (a typo)", [](const CaseFolder&) { return Args{"calibrat", "run.json"}; },
-      2, [](const CaseFolder&) { return Args{"A subcommand is required"}; });
+      2, [](const CaseFolder&) { return Args{"unknown command \"calibrat\"", "expected one of", "calibrate"}; });
   return cases;
 }
 

@@ -127,6 +127,32 @@ TEST_CASE("compensate: noise-free simulated data with its truth gives the ideal 
   }
 }
 
+TEST_CASE("compensate: a run without a reference attitude stays without one", "[cli][compensate]") {
+  // Found compensating the output of `simulate --no-reference` (reference_kind "none"): the empty
+  // reference path made the command fail with a filesystem error instead of writing the run.
+  const TemporaryDirectory dir;
+  const std::string sim = dir.file("sim");
+  const CommandResult s = run_command({kExe, "simulate", kShort, "--imu", kNavigation, "--out", sim, "--no-noise",
+                                       "--no-reference", "--seed", "3", "--quiet"});
+  INFO(s.describe());
+  REQUIRE(s.exit_status == 0);
+  const std::string out = dir.file("compensated");
+  const CommandResult r =
+      run_command({kExe, "compensate", sim + "/run.json", "--params", sim + "/truth.json", "--out", out});
+  INFO(r.describe());
+  REQUIRE(r.exit_status == 0);
+  CHECK_THAT(r.out, Catch::Contains("no reference attitude"));
+  const io::RunManifest manifest = io::load_run_manifest(out + "/run.json");
+  CHECK(manifest.reference_kind == io::ReferenceKind::none);
+  CHECK(manifest.reference.empty());
+  const ImuParameters truth = io::load_imu_parameters(sim + "/truth.json");
+  const Comparison c = compare_with_ideal(out + "/imu.csv", truth);
+  CHECK(c.rows == 26400);
+  CHECK(c.worst_dtheta <= 1.0);
+  CHECK(c.worst_dv <= 1.0);
+  CHECK(entries(out) == std::vector<std::string>{"imu.csv", "run.json"});
+}
+
 TEST_CASE("compensate: the compensated run replays, calibrating it finds no errors left", "[cli][compensate]") {
   const TemporaryDirectory dir;
   const std::string sim = dir.file("sim");

@@ -20,17 +20,7 @@ Vector3 common_misalignment_sigma(const CalibrationResult& r) {
   const StateLayout& layout = r.layout;
   Vector3 sigma;
   for (int k = 0; k < 3; ++k) {
-    Eigen::VectorXd c = Eigen::VectorXd::Zero(layout.size());
-    const Matrix3 S = skew(Vector3::Unit(k));
-    for (const TriadStateBlock* block : {&layout.gyro(), &layout.accelerometer()}) {
-      // eta_k = vee((dC - dC^T)/2)_k = sum_ij S(i,j) dC(i,j) / 4 ... as a linear functional of dC
-      TriadParamVector w = TriadParamVector::Zero();
-      for (std::size_t n = 0; n < kInstallationEntries.size(); ++n) {
-        const auto [i, j] = kInstallationEntries[n];
-        w(TriadParam::installation + static_cast<int>(n)) = S(i, j) / 2.0;
-      }
-      c.segment(block->offset, block->size) = 0.5 * (block->J_param_state.transpose() * w);
-    }
+    const Eigen::VectorXd c = misalignment_functional(layout, MisalignmentCombination::common, k);
     sigma(k) = std::sqrt(c.dot(r.covariance * c));
   }
   return sigma;

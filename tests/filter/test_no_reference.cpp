@@ -20,20 +20,8 @@ constexpr double kObservableRatio = 0.1;  // io::kWeakRatio: below it a directio
 // functionals of the state: zeta = (eta_g + eta_a) / 2, delta = eta_g - eta_a, eta = vee of the
 // antisymmetric part of dC.
 Eigen::VectorXd misalignment_functional(const StateLayout& layout, int k) {
-  Eigen::VectorXd c = Eigen::VectorXd::Zero(layout.size());
-  const Matrix3 S = skew(Vector3::Unit(k % 3));
-  const double weight_g = k < 3 ? 0.5 : 1.0;
-  const double weight_a = k < 3 ? 0.5 : -1.0;
-  for (const TriadStateBlock* block : {&layout.gyro(), &layout.accelerometer()}) {
-    TriadParamVector w = TriadParamVector::Zero();
-    for (std::size_t n = 0; n < kInstallationEntries.size(); ++n) {
-      const auto [i, j] = kInstallationEntries[n];
-      w(TriadParam::installation + static_cast<int>(n)) = S(i, j) / 2.0;
-    }
-    const double weight = block == &layout.gyro() ? weight_g : weight_a;
-    c.segment(block->offset, block->size) = weight * (block->J_param_state.transpose() * w);
-  }
-  return c;
+  return sinscal::misalignment_functional(
+      layout, k < 3 ? MisalignmentCombination::common : MisalignmentCombination::differential, k % 3);
 }
 }  // namespace
 

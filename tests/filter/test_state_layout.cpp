@@ -3,6 +3,9 @@
 
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/state_layout.hpp"
+#include "sinscal/mechanization/polar_decomposition.hpp"
+
+#include <cmath>
 
 using namespace sinscal;
 
@@ -60,4 +63,34 @@ TEST_CASE("state layout: bad groups are rejected", "[state_layout]") {
   for (int i = 0; i < kMaxStates; ++i) many.push_back("m" + std::to_string(i));
   CHECK_THROWS_AS(layout.add_group("m", many, Eigen::VectorXd::Ones(kMaxStates)), std::invalid_argument);
   CHECK(layout.size() == kSpecFullModelStates + 1);  // the failed additions left no trace
+}
+
+namespace {
+// The functional is linear in dx and the first-order angles are linear in dC: equal to round-off.
+constexpr double kFunctionalRoundOff = 1e-15;
+}  // namespace
+
+TEST_CASE("misalignment functionals: c . dx equals the first-order misalignment angles of the states",
+          "[state_layout][misalignment]") {
+  for (const InstallationModel model :
+       {InstallationModel::full, InstallationModel::lower_triangular, InstallationModel::misalignment}) {
+    const StateLayout layout(model);
+    // A state vector with distinct entries of the order of installation errors (1e-4 rad).
+    Eigen::VectorXd dx(layout.size());
+    for (int i = 0; i < layout.size(); ++i) dx(i) = 1e-4 * std::sin(1.0 + 0.7 * i);
+    const TriadErrors gyro = unpack(layout.gyro().J_param_state *
+                                    dx.segment(layout.gyro().offset, layout.gyro().size));
+    const TriadErrors accel = unpack(layout.accelerometer().J_param_state *
+                                     dx.segment(layout.accelerometer().offset, layout.accelerometer().size));
+    const Vector3 eta_g = first_order_angles(gyro.installation).eta;
+    const Vector3 eta_a = first_order_angles(accel.installation).eta;
+    for (int k = 0; k < 3; ++k) {
+      INFO("model " << installation_model_name(model) << " axis " << k);
+      const double common = misalignment_functional(layout, MisalignmentCombination::common, k).dot(dx);
+      const double differential =
+          misalignment_functional(layout, MisalignmentCombination::differential, k).dot(dx);
+      CHECK(std::abs(common - 0.5 * (eta_g(k) + eta_a(k))) < kFunctionalRoundOff);
+      CHECK(std::abs(differential - (eta_g(k) - eta_a(k))) < kFunctionalRoundOff);
+    }
+  }
 }

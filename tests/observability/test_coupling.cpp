@@ -119,3 +119,19 @@ TEST_CASE("the filter's error model carries the coupling direction as derived: p
     CHECK(e100.velocity / e200.velocity == Approx(4.0).margin(kSecondOrderRatio));
   }
 }
+
+TEST_CASE("coupling directions against the misalignment functionals: zeta = e_k, delta = 0", "[coupling]") {
+  const StateLayout layout(InstallationModel::full);
+  const Matrix3 C_n_b0 = Eigen::AngleAxisd(0.4, Vector3(0.3, -1.0, 0.5).normalized()).toRotationMatrix();
+  const CouplingSubspace c = common_misalignment_directions(layout, C_n_b0);
+  REQUIRE(c.representable);
+  for (int k = 0; k < 3; ++k) {
+    for (int axis = 0; axis < 3; ++axis) {
+      const double zeta = misalignment_functional(layout, MisalignmentCombination::common, axis).dot(c.directions.col(k));
+      const double delta =
+          misalignment_functional(layout, MisalignmentCombination::differential, axis).dot(c.directions.col(k));
+      CHECK(std::abs(zeta - (axis == k ? 1.0 : 0.0)) < kRoundOff);
+      CHECK(std::abs(delta) < kRoundOff);
+    }
+  }
+}

@@ -102,6 +102,17 @@ class StateLayout {
   int size_ = 0;
 };
 
+/// The two combinations of the triads' first-order misalignment angles eta = vee((dC - dC^T) / 2)
+/// (polar_decomposition.hpp): common zeta = (eta_gyro + eta_accelerometer) / 2 (with velocity-only
+/// observations indistinguishable from an attitude error, docs/observability.md) and differential
+/// delta = eta_gyro - eta_accelerometer.
+enum class MisalignmentCombination { common, differential };
+
+/// The linear functional c of the state with c . dx = zeta_axis (or delta_axis) to first order, in
+/// SI state coordinates (rad per unit state); sigma of the combination = sqrt(c^T P c).
+Eigen::VectorXd misalignment_functional(const StateLayout& layout, MisalignmentCombination combination,
+                                        int axis);
+
 /// Number of states of the SPEC's full model (SPEC section 6: 30 states for --model full).
 inline constexpr int kSpecFullModelStates = NavIdx::size + 2 * TriadParam::size;
 static_assert(kSpecFullModelStates == 30, "SPEC: 30 states for --model full");
