@@ -423,6 +423,16 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
       max_attitude_correction = std::max(max_attitude_correction, last_phi.cwiseAbs().maxCoeff());
       last_dv = x.segment<3>(NavIdx::dv);
       strapdown.correct(last_phi, last_dv);
+      if (config.rotate_covariance_with_correction) {
+        // The attitude rows and columns of P turn with the correction C_n_b <- exp([phi x]) C_n_b
+        // (CalibrationConfig::rotate_covariance_with_correction): the direction (C_n_b delta, 0,
+        // common installation delta) stays the null space of the model at the new estimate.
+        const Matrix3 R = exp_so3(last_phi);
+        Eigen::MatrixXd P = kf.P();
+        P.middleRows<3>(NavIdx::att) = R * P.middleRows<3>(NavIdx::att);
+        P.middleCols<3>(NavIdx::att) = P.middleCols<3>(NavIdx::att) * R.transpose();
+        kf.set_covariance(P);
+      }
       gyro.theta -= x.segment(gb.offset, gb.size);
       accel.theta -= x.segment(ab.offset, ab.size);
       group_theta -= x.segment(g0, ng);

@@ -135,6 +135,11 @@ CalibrationConfig no_reference_filter_config(const CalibrationConfig& config, co
   // twice; along the unobservable common misalignment nothing pulls the estimate back, and it
   // drifts by the same step every pass (measured on data/sequences/short.json: 120 arcsec per pass).
   filter_config.max_passes = 1;
+  // The covariance turns with the attitude corrections (calibrator.hpp): without it the filter
+  // gained spurious information along the unobservable common misalignment (measured on the
+  // short 19-position run, seeds 1-8: posterior sigma 48-110 arcsec of a 150 arcsec prior, error/sigma
+  // RMS 1.2-1.4; with it 108-146 arcsec and error/sigma consistent, docs/reference_formats.md).
+  filter_config.rotate_covariance_with_correction = true;
   filter_config.initial_alignment = [config, alignment](const TriadErrors& gyro, const TriadErrors& accel) {
     return align_at(config, alignment, gyro, accel);
   };

@@ -106,6 +106,16 @@ struct CalibrationConfig {
   // If set: each pass's initial attitude and the attitude block of its prior come from this (the
   // reference is not read): P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.
   InitialAlignment initial_alignment;
+  // If true: after each feedback of an attitude correction phi (C_n_b <- exp([phi x]) C_n_b) the
+  // attitude rows and columns of the covariance are rotated by exp([phi x]) as well. Runs without
+  // a reference (no_reference.hpp) set it: their common misalignment is unobservable, its null
+  // direction in the model linearised at the estimate is (C_n_b delta, 0, [delta x] in both
+  // installations), and a covariance left unrotated while C_n_b moves no longer has the model's
+  // null direction: the filter then "observes" the mismatch and shrinks the sigma of the
+  // unobservable direction (the EKF inconsistency of Huang, Mourikis & Roumeliotis 2010,
+  // "Observability-based rules for designing consistent EKF SLAM estimators", IJRR 29(5); the
+  // rotation is their observability constraint for this null space). Off: the reference runs.
+  bool rotate_covariance_with_correction = false;
   std::optional<TurntableGeometry> turntable;  // geometry of a gimbal-angle reference (the io layer converts it)
   double initial_velocity_sigma = 1e-3; // prior on dv per axis [m/s]
   TriadSigma gyro_prior;                // prior 1-sigma of the gyro parameters (0.1 deg/h, 300 ppm, 5 arcmin)

@@ -1,0 +1,171 @@
+// Runs without a reference attitude (issue 9): is the sigma honest? Monte Carlo over seeds on a
+// short 19-position run (the rotations of data/sequences/short.json: 30 deg/s, 10 s dwells, 30 s
+// alignment dwell), the common misalignment of both triads unobservable.
+//
+// Cause of the former 1.3x optimism (docs/reference_formats.md): the attitude corrections fed back
+// into C_n_b turn the model's null direction (C_n_b delta, 0, common installation delta) while the
+// covariance stayed put; the filter then gained information along the unobservable direction.
+// CalibrationConfig::rotate_covariance_with_correction turns the covariance with the corrections.
+#include <boost/math/distributions/chi_squared.hpp>
+#include <catch2/catch.hpp>
+
+#include "calibration_scenario.hpp"
+#include "sinscal/filter/no_reference.hpp"
+
+using namespace sinscal;
+using namespace sinscal::test;
+
+namespace {
+constexpr int kSeeds = 32;  // Monte Carlo size (~0.1 s per run in Release)
+// Two-sided probability of the chi-square bands below (RMS error/sigma over 32 seeds: [0.69, 1.33];
+// mean NEES per dof over 32 x 24: [0.87, 1.14]): fixed seeds make the test deterministic, and a
+// consistent filter lands inside with odds 99:1. The band alone separates 1.3x only marginally; the
+// sharp check of the cause is the second test (the sigma of the unobservable direction).
+constexpr double kBandProbability = 0.99;
+constexpr double kThreeSigma = 3.0;
+// Without a reference the common misalignment learns nothing from the data: posterior/prior sigma
+// stays near 1 (measured 0.72-0.97 with the rotation, 0.32-0.73 without it on seeds 1-8). Below
+// this the filter claims information it cannot have.
+constexpr double kMinUnobservableRatio = 0.6;
+
+// The 19 positions of data/sequences/short.json.
+TurntableSequence short_sequence() {
+  TurntableSequence seq;
+  seq.site = Geodetic{45.75 * kDeg, 126.63 * kDeg, 150.0};
+  seq.rate_hz = 100.0;
+  seq.q_n_b0 = Quaternion(0.5, -0.5, -0.5, -0.5);
+  const double rate = 30.0 * kDeg;
+  const RotationAxis X = RotationAxis::x;
+  const RotationAxis Y = RotationAxis::y;
+  const RotationAxis Z = RotationAxis::z;
+  const std::vector<std::pair<RotationAxis, double>> rotations = {
+      {Y, 90}, {Y, 90}, {Y, 90}, {Y, -90}, {Y, -90}, {Y, -90}, {Z, 90}, {X, 90}, {X, 90},
+      {X, 90}, {X, -90}, {X, -90}, {X, -90}, {Z, 90}, {Z, 90}, {Z, -90}, {Z, -90}, {Z, -90}};
+  seq.steps.push_back(TurntableStep::dwell(30.0));
+  for (const auto& [axis, angle] : rotations) {
+    seq.steps.push_back(TurntableStep::rotate(axis, RotationFrame::body, angle * kDeg, rate));
+    seq.steps.push_back(TurntableStep::dwell(10.0));
+  }
+  return seq;
+}
+
+// The common misalignment zeta_k = (eta_g + eta_a)_k / 2 (eta: vee of the antisymmetric part of
+// dC) as a functional of the parameter states.
+Eigen::VectorXd common_misalignment(const StateLayout& layout, int k) {
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(layout.parameter_size());
+  const Matrix3 S = skew(Vector3::Unit(k));
+  for (const TriadStateBlock* block : {&layout.gyro(), &layout.accelerometer()}) {
+    TriadParamVector w = TriadParamVector::Zero();
+    for (std::size_t n = 0; n < kInstallationEntries.size(); ++n) {
+      const auto [i, j] = kInstallationEntries[n];
+      w(TriadParam::installation + static_cast<int>(n)) = S(i, j) / 2.0;
+    }
+    c.segment(block->offset - NavIdx::size, block->size) = 0.5 * (block->J_param_state.transpose() * w);
+  }
+  return c;
+}
+
+struct RunStatistics {
+  Vector3 error = Vector3::Zero();  // common misalignment, estimate - truth [rad]
+  Vector3 sigma = Vector3::Zero();  // its posterior 1-sigma [rad]
+  Vector3 prior = Vector3::Zero();  // its prior 1-sigma [rad]
+  double nees = 0.0;                // over all parameter states
+  int dof = 0;
+};
+
+RunStatistics run_once(const TurntableSequence& seq, const ImuSpec& spec, std::uint64_t seed, bool matched_prior,
+                       bool rotate) {
+  const SimulatedRun run = simulate_run(seq, spec, seed);
+  CalibrationConfig config;
+  config.site = seq.site;
+  if (matched_prior) {
+    // The prior the truth is drawn from (navigation_grade_spec): error/sigma is then N(0, 1).
+    config.gyro_prior = TriadSigma{0.01 * kDegPerHour, 30 * kPpm, 30 * kArcsec};
+    config.accel_prior = TriadSigma{50 * kMicroG, 30 * kPpm, 30 * kArcsec};
+  }
+  VectorImuSource imu(run.imu);
+  const NoReferenceAlignment aligned = align_without_reference(config, imu);
+  CalibrationConfig filter_config = no_reference_filter_config(config, aligned);
+  filter_config.rotate_covariance_with_correction = rotate;
+  ImuSourceFrom filter_imu(imu, aligned.alignment_interval.t_end);
+  filter_imu.rewind();
+  ImuSample first;
+  REQUIRE(filter_imu.next(first));
+  filter_imu.rewind();
+  SingleAttitudeSource reference(first.t, aligned.q_n_b0);
+  const CalibrationResult result = calibrate(filter_config, filter_imu, reference);
+
+  const int np = result.layout.parameter_size();
+  const Eigen::VectorXd err = parameter_error(result, run.truth);
+  const Eigen::MatrixXd P = result.covariance.bottomRightCorner(np, np);
+  const Eigen::MatrixXd P0 = prior_covariance(result.layout, filter_config).bottomRightCorner(np, np);
+  RunStatistics stats;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::VectorXd c = common_misalignment(result.layout, k);
+    stats.error(k) = c.dot(err);
+    stats.sigma(k) = std::sqrt(c.dot(P * c));
+    stats.prior(k) = std::sqrt(c.dot(P0 * c));
+  }
+  stats.nees = err.dot(P.ldlt().solve(err));
+  stats.dof = np;
+  return stats;
+}
+
+// [lo, hi] of sqrt(chi2_dof / dof) with two-sided probability kBandProbability.
+std::pair<double, double> rms_band(double dof) {
+  const boost::math::chi_squared_distribution<double> chi2(dof);
+  const double tail = 0.5 * (1.0 - kBandProbability);
+  return {std::sqrt(boost::math::quantile(chi2, tail) / dof), std::sqrt(boost::math::quantile(chi2, 1.0 - tail) / dof)};
+}
+}  // namespace
+
+TEST_CASE("no reference, Monte Carlo with the truth drawn from the prior: error/sigma of the common misalignment and NEES consistent",
+          "[calibrator][no_reference][monte_carlo][slow]") {
+  const TurntableSequence seq = short_sequence();
+  const ImuSpec spec = navigation_grade_spec();
+  Vector3 sum_squares = Vector3::Zero();
+  double nees_sum = 0.0;
+  int dof = 0;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    const RunStatistics s = run_once(seq, spec, static_cast<std::uint64_t>(seed), true, true);
+    sum_squares += s.error.cwiseQuotient(s.sigma).cwiseAbs2();
+    nees_sum += s.nees;
+    dof = s.dof;
+  }
+  const auto [lo, hi] = rms_band(kSeeds);
+  for (int k = 0; k < 3; ++k) {
+    const double rms = std::sqrt(sum_squares(k) / kSeeds);
+    INFO("common misalignment " << k << ": RMS error/sigma " << rms << " over " << kSeeds << " seeds, band [" << lo
+                                << ", " << hi << "]");
+    CHECK(rms > lo);
+    CHECK(rms < hi);
+  }
+  // Mean NEES / dof: (sum of kSeeds chi2_dof) / (kSeeds dof) ~ chi2_{kSeeds dof} / (kSeeds dof).
+  const auto [nees_lo, nees_hi] = rms_band(static_cast<double>(kSeeds * dof));
+  const double nees_per_dof = nees_sum / (kSeeds * dof);
+  INFO("mean NEES " << nees_sum / kSeeds << " of " << dof << " dof; band per dof [" << nees_lo * nees_lo << ", "
+                    << nees_hi * nees_hi << "]");
+  CHECK(nees_per_dof > nees_lo * nees_lo);
+  CHECK(nees_per_dof < nees_hi * nees_hi);
+}
+
+TEST_CASE("no reference, default prior: the common misalignment keeps its prior sigma only with the covariance turned with the corrections",
+          "[calibrator][no_reference]") {
+  const TurntableSequence seq = short_sequence();
+  const ImuSpec spec = navigation_grade_spec();
+  double smallest_ratio_without = 1.0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const RunStatistics with = run_once(seq, spec, seed, false, true);
+    const RunStatistics without = run_once(seq, spec, seed, false, false);
+    for (int k = 0; k < 3; ++k) {
+      INFO("seed " << seed << ", common misalignment " << k << ": prior " << with.prior(k) / kArcsec
+                   << " arcsec, posterior " << with.sigma(k) / kArcsec << " (unrotated " << without.sigma(k) / kArcsec
+                   << "), error " << with.error(k) / kArcsec << " arcsec");
+      CHECK(with.sigma(k) > kMinUnobservableRatio * with.prior(k));
+      CHECK(std::abs(with.error(k)) < kThreeSigma * with.sigma(k));
+      smallest_ratio_without = std::min(smallest_ratio_without, without.sigma(k) / without.prior(k));
+    }
+  }
+  // The cause: without the rotation the filter claims information along the unobservable direction.
+  CHECK(smallest_ratio_without < kMinUnobservableRatio);
+}
