@@ -1,6 +1,9 @@
 // sinscal observability SEQUENCE.json [--observe velocity|velocity+attitude]
 //   [--model full|lower-triangular|misalignment] [--config CAL.json] [--json OUT.json]
-//   [--rank-safety X] [--information-floor F]
+//   [--rank-safety X] [--information-floor F] [--terms LIST]
+//
+// --terms (as calibrate: size-effect,quadratic-scale-factor,g-sensitivity,time-offset, all, none;
+// replaces the config's "terms") adds the real-data terms' states to the analysis (issue 9).
 //
 // The observability analysis of a turntable sequence for the calibration filter (docs/observability.md):
 // the rank of the normalised information matrix over the whole trajectory and of the PWCS stripped
@@ -39,6 +42,7 @@ struct ObservabilityOptionsCli {
   std::string json_path;                     // OUT.json, empty: no JSON
   double rank_safety = ObservabilityOptions{}.rank_safety;
   double information_floor = ObservabilityOptions{}.information_floor;
+  std::string terms;                         // empty: the config file's (default none)
 };
 
 // Components of a direction shown in words: at most this many, those above this fraction of the
@@ -211,6 +215,7 @@ void print_report(std::ostream& out, const ObservabilityOptionsCli& o, const Obs
       << "  filter " << io::format_fixed(r.filter_rate_hz, 1) << " Hz (" << r.epochs << " epochs), observe "
       << to_string(r.observe) << ", model " << installation_model_name(r.layout.model()) << " (" << n
       << " states)\n";
+  if (config.extra_terms.any()) out << "  real-data terms: " << to_string(config.extra_terms) << "\n";
   const bool zero_nominal = pack(config.gyro_initial).isZero(0.0) && pack(config.accel_initial).isZero(0.0);
   out << "  linearised on the nominal trajectory with "
       << (zero_nominal ? "zero sensor errors" : "the config's initial estimate as the sensor errors") << "\n\n";
@@ -341,6 +346,7 @@ int run_observability(const ObservabilityOptionsCli& o) {
   if (!o.config_path.empty()) io::load_calibration_config(o.config_path, config);
   config.observe = o.observe == "velocity" ? Observation::velocity : Observation::velocity_attitude;
   config.model = *installation_model_from_name(o.model);
+  if (!o.terms.empty()) config.extra_terms = parse_imu_extra_terms(o.terms);  // checked at parse time
   config.site = trajectory.sequence().site;
   config.gravity = trajectory.sequence().gravity;
 
@@ -399,6 +405,19 @@ void add_observability_command(CLI::App& app, CommandList& commands) {
                   "normalised information (fraction of the prior information) below which a direction is "
                   "unobservable (default 0.01)")
       ->check(non_negative_number());
+  sub->add_option("--terms", options->terms,
+                  "Real-data terms in the analysis: size-effect,quadratic-scale-factor,g-sensitivity,time-offset "
+                  "(or all, none; replaces the config's \"terms\"), as calibrate")
+      ->check(CLI::Validator(
+          [](const std::string& list) {
+            try {
+              (void)parse_imu_extra_terms(list);
+              return std::string();
+            } catch (const std::invalid_argument& e) {
+              return std::string(e.what());
+            }
+          },
+          "TERMS"));
   commands.push_back({sub, [options] { return run_observability(*options); }});
 }
 

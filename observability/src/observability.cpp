@@ -7,6 +7,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "sinscal/filter/error_model.hpp"
+#include "sinscal/filter/imu_extra_states.hpp"
 #include "sinscal/filter/kalman.hpp"
 #include "sinscal/observability/coupling.hpp"
 #include "sinscal/observability/nominal_linearisation.hpp"
@@ -51,6 +52,29 @@ TriadErrors project_on_model(const TriadStateBlock& block, const TriadErrors& er
   const Eigen::VectorXd theta = block.J_param_state.colPivHouseholderQr().solve(pack(errors));
   const TriadParamVector p = block.J_param_state * theta;
   return unpack(p);
+}
+
+// The filter's error dynamics at one IMU interval, with the columns of the real-data terms the
+// layout holds (imu_extra_states.hpp) as calibrate() adds them: the compensated sample of the
+// nominal raw increments of the interval and its neighbours (`prev`, `next`: the interval itself
+// at the ends of the data, as in calibrate()); `span` the time between the neighbours' centres.
+ErrorDynamics dynamics_at(const StateLayout& layout, const ErrorModelPoint& point, const ErrorModelPoint& prev,
+                          const ErrorModelPoint& next, double span, const ImuParameters& nominal,
+                          const ImuExtraErrors& extra) {
+  ErrorDynamics F = error_dynamics(layout, point, nominal.gyro, nominal.accelerometer);
+  if (!has_imu_extra_groups(layout)) return F;
+  SampleWindow window;
+  window.dtheta = point.dtheta_meas;
+  window.dv = point.dv_meas;
+  window.dt = point.dt;
+  window.dtheta_prev = prev.dtheta_meas;
+  window.dv_prev = prev.dv_meas;
+  window.dtheta_next = next.dtheta_meas;
+  window.dv_next = next.dv_meas;
+  window.span = span;
+  const CompensatedSample compensated = compensate_sample(nominal.gyro, nominal.accelerometer, extra, window);
+  add_imu_extra_columns(layout, point.C_n_b, imu_extra_jacobian(nominal.accelerometer, extra, compensated, point.dt), F);
+  return F;
 }
 
 struct CouplingBases {
@@ -123,6 +147,7 @@ struct DwellContext {
   const TurntableTrajectory& trajectory;
   const StateLayout& layout;
   const ImuParameters& nominal;            // IMU errors of the linearisation point
+  const ImuExtraErrors& extra;             // real-data terms of the linearisation point
   const Eigen::VectorXd& scale;            // S = sqrt(diag P0)
   const Eigen::MatrixXd& H_ws;             // R^-1/2 H S
   double filter_interval;                  // D [s]
@@ -135,8 +160,9 @@ SegmentObservability analyse_dwell(const DwellContext& c, std::size_t j, const E
   const int n = c.layout.size();
   const TurntableSegment& s = c.trajectory.segments()[j];
   const ErrorModelPoint point = static_error_model_point(c.trajectory, j, c.nominal);
+  // A dwell: the neighbouring intervals are the same (no angular acceleration).
   const Eigen::MatrixXd F =
-      dense_dynamics(error_dynamics(c.layout, point, c.nominal.gyro, c.nominal.accelerometer), n);
+      dense_dynamics(dynamics_at(c.layout, point, point, point, 2.0 * point.dt, c.nominal, c.extra), n);
   // Normalised coordinates x = S x_n: F_n = S^-1 F S; the exact transition of one filter interval.
   const Eigen::MatrixXd F_n = c.scale.cwiseInverse().asDiagonal() * F * c.scale.asDiagonal();
   const Eigen::MatrixXd Phi_step = (F_n * c.filter_interval).exp();
@@ -204,7 +230,9 @@ ObservabilityReport analyse_observability(const TurntableTrajectory& trajectory,
   }
 
   ObservabilityReport report;
-  report.layout = StateLayout(config.model);
+  // The calibrator's layout: the SPEC triads and the optional groups the config turns on
+  // (calibration_layout; the real-data terms of issue 9 with their F_np columns below).
+  report.layout = calibration_layout(config);
   const StateLayout& layout = report.layout;
   const int n = layout.size();
   const int np = layout.parameter_size();
@@ -244,6 +272,7 @@ ObservabilityReport analyse_observability(const TurntableTrajectory& trajectory,
   ImuParameters nominal;
   nominal.gyro = project_on_model(layout.gyro(), config.gyro_initial);
   nominal.accelerometer = project_on_model(layout.accelerometer(), config.accel_initial);
+  const ImuExtraErrors& extra = config.extra_initial;  // the terms' linearisation point (as calibrate())
   TransitionAccumulator interval(np);
   Matrix6 A_total = Matrix6::Identity();  // Phi(t_k, t_0) = [[A_total, B_total], [0, I]]
   NavParamMatrix B_total = NavParamMatrix::Zero(NavIdx::size, np);
@@ -268,9 +297,26 @@ ObservabilityReport analyse_observability(const TurntableTrajectory& trajectory,
   // Phi(t_start of segment j, t0), normalised (S^-1 Phi S), for the PWCS total observability matrix.
   std::vector<Eigen::MatrixXd> segment_start_transition(segments.size());
   segment_start_transition[0] = Eigen::MatrixXd::Identity(n, n);
-  for (std::size_t k = 1; k <= trajectory.sample_count(); ++k) {
-    const ErrorModelPoint point = nominal_error_model_point(trajectory, k, nominal);
-    interval.add_step(error_dynamics(layout, point, nominal.gyro, nominal.accelerometer), point.dt);
+  // The real-data terms need the neighbouring intervals (calibrate() reads one sample ahead).
+  const bool extras = has_imu_extra_groups(layout);
+  const std::size_t samples = trajectory.sample_count();
+  ErrorModelPoint point = nominal_error_model_point(trajectory, 1, nominal);
+  ErrorModelPoint previous = point;
+  ErrorModelPoint ahead;
+  for (std::size_t k = 1; k <= samples; ++k) {
+    if (k > 1) {
+      previous = point;
+      point = extras ? ahead : nominal_error_model_point(trajectory, k, nominal);
+    }
+    const bool have_ahead = extras && k < samples;
+    if (have_ahead) ahead = nominal_error_model_point(trajectory, k + 1, nominal);
+    if (extras) {
+      const ErrorModelPoint& next = have_ahead ? ahead : point;
+      const double span = point.dt + (have_ahead ? ahead.dt : 0.0);
+      interval.add_step(dynamics_at(layout, point, previous, next, span, nominal, extra), point.dt);
+    } else {
+      interval.add_step(error_dynamics(layout, point, nominal.gyro, nominal.accelerometer), point.dt);
+    }
     if (options.covariance_analysis) Qd_nav.noalias() += nav_process_noise(point.C_n_b, config.noise) * point.dt;
     since_update += point.dt;
 
@@ -333,6 +379,7 @@ ObservabilityReport analyse_observability(const TurntableTrajectory& trajectory,
     };
     c.parameter_sigma.gyro = spec_sigma(layout.gyro());
     c.parameter_sigma.accelerometer = spec_sigma(layout.accelerometer());
+    c.extra_sigma = imu_extra_from_state(layout, c.predicted_sigma, ImuExtraErrors{});
   }
 
   // ---- 2: PWCS / SOM over the dwells ----
@@ -340,7 +387,7 @@ ObservabilityReport analyse_observability(const TurntableTrajectory& trajectory,
     if (!s.rotating) ++report.static_segments;
   }
   if (options.pwcs && report.static_segments > 0) {
-    const DwellContext context{trajectory, layout, nominal, scale, H_ws, filter_interval, options};
+    const DwellContext context{trajectory, layout, nominal, extra, scale, H_ws, filter_interval, options};
     report.pwcs = analyse_dwells(context, segment_start_transition, coupling, bases);
   }
   return report;

@@ -182,3 +182,41 @@ TEST_CASE("observability input errors: exit status and a message naming the file
     CHECK_THAT(r.out, Catch::Contains("--json"));
   }
 }
+
+TEST_CASE("observability --terms and the config's terms add the real-data terms' states", "[observability_cli][terms]") {
+  const TemporaryDirectory dir;
+  const std::string out_path = dir.file("o.json");
+  // short.json's rotations change the specific force in b: the time offset is observable.
+  const CommandResult with = run_command({kExe, "observability", kSequences + "short.json", "--terms", "time-offset",
+                                          "--json", out_path});
+  INFO(with.describe());
+  REQUIRE(with.exit_status == 0);
+  CHECK_THAT(with.out, Catch::Contains("real-data terms: time-offset"));
+  CHECK_THAT(with.out, Catch::Contains("rank 31 of 31"));
+  CHECK_THAT(with.out, Catch::Contains("time_offset"));
+  CHECK_THAT(with.out, Catch::Contains(" ms "));
+  const json j = json::parse(test::read_text_file(out_path));
+  const std::vector<std::string> states = j.at("states").get<std::vector<std::string>>();
+  REQUIRE(states.size() == 31);
+  CHECK(states.back() == "time_offset");
+  CHECK(j.at("predicted_sigma").size() == 31);
+  CHECK(j.at("settings").at("calibration").at("terms") == "time-offset");
+
+  // The same from the config file's "terms"; --terms none replaces it.
+  const std::string config_path = dir.file("cal.json");
+  test::write_text_file(config_path, R"({"terms": ["size-effect", "time-offset"]})");
+  const CommandResult from_config = run_command({kExe, "observability", kSequences + "short.json", "--config", config_path});
+  INFO(from_config.describe());
+  REQUIRE(from_config.exit_status == 0);
+  CHECK_THAT(from_config.out, Catch::Contains("real-data terms: size-effect,time-offset"));
+  CHECK_THAT(from_config.out, Catch::Contains("of 37"));
+  const CommandResult none =
+      run_command({kExe, "observability", kSequences + "short.json", "--config", config_path, "--terms", "none"});
+  REQUIRE(none.exit_status == 0);
+  CHECK_THAT(none.out, !Catch::Contains("real-data terms"));
+  CHECK_THAT(none.out, Catch::Contains("rank 30 of 30"));
+
+  const CommandResult bad = run_command({kExe, "observability", kSequences + "short.json", "--terms", "size-efect"});
+  CHECK(bad.exit_status == 2);
+  CHECK_THAT(bad.err, Catch::Contains("unknown term 'size-efect'"));
+}

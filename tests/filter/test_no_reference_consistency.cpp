@@ -49,22 +49,6 @@ TurntableSequence short_sequence() {
   return seq;
 }
 
-// The common misalignment zeta_k = (eta_g + eta_a)_k / 2 (eta: vee of the antisymmetric part of
-// dC) as a functional of the parameter states.
-Eigen::VectorXd common_misalignment(const StateLayout& layout, int k) {
-  Eigen::VectorXd c = Eigen::VectorXd::Zero(layout.parameter_size());
-  const Matrix3 S = skew(Vector3::Unit(k));
-  for (const TriadStateBlock* block : {&layout.gyro(), &layout.accelerometer()}) {
-    TriadParamVector w = TriadParamVector::Zero();
-    for (std::size_t n = 0; n < kInstallationEntries.size(); ++n) {
-      const auto [i, j] = kInstallationEntries[n];
-      w(TriadParam::installation + static_cast<int>(n)) = S(i, j) / 2.0;
-    }
-    c.segment(block->offset - NavIdx::size, block->size) = 0.5 * (block->J_param_state.transpose() * w);
-  }
-  return c;
-}
-
 struct RunStatistics {
   Vector3 error = Vector3::Zero();  // common misalignment, estimate - truth [rad]
   Vector3 sigma = Vector3::Zero();  // its posterior 1-sigma [rad]
@@ -101,7 +85,8 @@ RunStatistics run_once(const TurntableSequence& seq, const ImuSpec& spec, std::u
   const Eigen::MatrixXd P0 = prior_covariance(result.layout, filter_config).bottomRightCorner(np, np);
   RunStatistics stats;
   for (int k = 0; k < 3; ++k) {
-    const Eigen::VectorXd c = common_misalignment(result.layout, k);
+    const Eigen::VectorXd c =
+        misalignment_functional(result.layout, MisalignmentCombination::common, k).tail(np);
     stats.error(k) = c.dot(err);
     stats.sigma(k) = std::sqrt(c.dot(P * c));
     stats.prior(k) = std::sqrt(c.dot(P0 * c));

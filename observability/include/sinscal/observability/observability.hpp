@@ -7,6 +7,18 @@
 // of an IMU whose errors are the config's initial estimate (gyro_initial, accel_initial, projected
 // on the model as calibrate() does; zero by default), compensated exactly.
 //
+// The states are calibrate()'s: calibration_layout(config), the SPEC triads and the optional groups
+// the config turns on. The real-data terms (config.extra_terms, filter/imu_extra_states.hpp) enter
+// F_np with add_imu_extra_columns at each IMU interval, from compensate_sample of the interval's
+// nominal raw increments and its neighbours' (their angular acceleration, the size effect), at
+// config.extra_initial; the nominal raw increments do not contain the terms' own effect (second
+// order: the columns change by the terms times themselves). Terms that act on the observations
+// instead (e.g. a lever arm of the IMU from the table centre: v = C_n_b (omega_nb_b x r)) belong in
+// the observation rows (whitened_observation in the .cpp, the one place the information matrix and
+// the PWCS rows take them from; constant today, such a term makes them depend on the epoch's C_n_b
+// and omega, and the covariance recursion then needs ErrorStateKalman::update with the full H
+// instead of update_selected); none exists yet.
+//
 // 1. Information matrix over the whole trajectory, rotations included (deterministic observability:
 //    no process noise, no prior):
 //        I = sum_k Phi(t_k, t_0)^T H_k^T R^-1 H_k Phi(t_k, t_0)      (filter epochs t_k)
@@ -121,6 +133,7 @@ struct CovarianceAnalysis {
   Eigen::VectorXd degree_of_observability; // prior_sigma / predicted_sigma
   Eigen::MatrixXd covariance;              // final covariance, SI
   ImuParameters parameter_sigma;           // 1-sigma of every SPEC parameter (0 where not estimated)
+  ImuExtraErrors extra_sigma;              // 1-sigma of the real-data terms in the layout (0 where not estimated)
   std::vector<SigmaRecord> history;        // at the end of every step
 };
 
