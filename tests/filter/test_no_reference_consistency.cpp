@@ -154,3 +154,49 @@ TEST_CASE("no reference, default prior: the common misalignment keeps its prior 
   // The cause: without the rotation the filter claims information along the unobservable direction.
   CHECK(smallest_ratio_without < kMinUnobservableRatio);
 }
+
+TEST_CASE("no reference: the alignment Jacobian (central differences of the TRIAD) against the analytic level and heading rows",
+          "[calibrator][no_reference]") {
+  // Noise-free data compensated with the true errors: the TRIAD returns the true attitude, and the
+  // first-order alignment errors are (C_est = (I - [phi x]) C_true, dp = estimate - truth; f primary,
+  // f x omega secondary, Shuster & Oh 1981; Groves 2013 eqs. 5.102-5.103):
+  //   level from an accelerometer bias:  phi_E = (C_n_b db_a)_N / g,  phi_N = -(C_n_b db_a)_E / g
+  //   heading from a gyro bias:          phi_U = (C_n_b db_g)_E / (Omega cos L)
+  //   level from a gyro bias:            0 (the level comes from f alone)
+  // The IMU has biases only: with scale factor or installation errors the bias is compensated through
+  // (I + dC)^-1 diag(1 + k)^-1 and the rows change by |dC| + |k| (measured 2e-4 relative for the
+  // navigation-grade draws). Relative tolerance: the central differences' truncation (h / |x|)^2 ~
+  // 1e-10 and round-off ~1e-10 of the differenced log_so3; 1e-6 leaves room.
+  constexpr double kRelative = 1e-6;
+  const TurntableSequence seq = short_sequence();
+  ImuSpec spec = navigation_grade_spec();
+  for (TriadErrorSpec* triad : {&spec.gyro, &spec.accelerometer}) {
+    triad->sigma.scale_factor_error.setZero();
+    triad->sigma.installation.setZero();
+  }
+  const SimulatedRun run = simulate_run(seq, spec, 3, false);
+  CalibrationConfig config;
+  config.site = seq.site;
+  config.gyro_initial = run.truth.gyro;
+  config.accel_initial = run.truth.accelerometer;
+  VectorImuSource imu(run.imu);
+  const NoReferenceAlignment alignment = align_without_reference(config, imu);
+  const AlignedAttitude aligned = align_at(config, alignment, run.truth.gyro, run.truth.accelerometer);
+  const Matrix3 C = aligned.q_n_b.toRotationMatrix();
+  const EarthTerms earth = earth_terms(config.gravity, config.site, Vector3::Zero());
+  const double g = earth.g_n.norm();
+  const double omega_h = wgs84::kEarthRate * earth.cos_lat;
+  constexpr int kGyroBias = TriadParam::bias;
+  constexpr int kAccelBias = TriadParam::size + TriadParam::bias;
+  const Eigen::Matrix<double, 1, 3> level_e = C.row(1) / g;
+  const Eigen::Matrix<double, 1, 3> level_n = -C.row(0) / g;
+  const Eigen::Matrix<double, 1, 3> heading = C.row(0) / omega_h;
+  const auto close = [&](const Eigen::Matrix<double, 1, 3>& numeric, const Eigen::Matrix<double, 1, 3>& analytic) {
+    INFO("numeric " << numeric << ", analytic " << analytic);
+    CHECK((numeric - analytic).norm() < kRelative * analytic.norm());
+  };
+  close(aligned.J_att_param.block<1, 3>(0, kAccelBias), level_e);
+  close(aligned.J_att_param.block<1, 3>(1, kAccelBias), level_n);
+  close(aligned.J_att_param.block<1, 3>(2, kGyroBias), heading);
+  CHECK(aligned.J_att_param.block<2, 3>(0, kGyroBias).norm() < kRelative * heading.norm());
+}
