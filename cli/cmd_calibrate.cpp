@@ -1,8 +1,9 @@
 // sinscal calibrate RUN.json --out RESULT.json [--history HISTORY.csv]
 //   [--observe velocity|velocity+attitude] [--model full|lower-triangular|misalignment]
 //   [--config CAL.json] [--terms LIST] [--truth TRUTH.json] [--allow-gaps] [--quiet]
-// --terms size-effect,quadratic-scale-factor,g-sensitivity,time-offset (or all, none) turns on the
-// real-data terms (issue 9, docs/calibration.md); it replaces the config file's "terms".
+// --terms size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm (or all: the
+// four IMU terms, none) turns on the real-data terms (issue 9, docs/calibration.md); it replaces the
+// config file's "terms".
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -103,6 +104,17 @@ void add_extra_rows(std::vector<Row>& rows, const CalibrationResult& result, con
   }
 }
 
+// Rows of an estimated table lever arm (mm), truth from truth.json's "table_lever_arm".
+void add_table_lever_arm_rows(std::vector<Row>& rows, const CalibrationResult& result, const std::optional<Vector3>& truth) {
+  const StateGroup* group = result.layout.find_group(kTableLeverArmGroup);
+  if (group == nullptr) return;
+  for (int i = 0; i < 3; ++i) {
+    const std::string& name = group->names[static_cast<std::size_t>(i)];
+    rows.push_back({name, engineering_unit(name), result.table_lever_arm(i), result.table_lever_arm_sigma(i),
+                    truth ? std::optional<double>((*truth)(i)) : std::nullopt});
+  }
+}
+
 void print_table(std::ostream& out, const std::vector<Row>& rows, bool with_truth) {
   // 22 wide (the SPEC rows); wider when a real-data term's name needs it.
   int label_width = 22;
@@ -154,9 +166,11 @@ int run_calibrate(const CalibrateOptions& o) {
   config.gravity = manifest.site.gravity;
   std::optional<ImuParameters> truth;
   std::optional<ImuExtraErrors> extra_truth;
+  std::optional<Vector3> table_arm_truth;
   if (!o.truth.empty()) {
     truth = io::load_imu_parameters(o.truth);
     extra_truth = io::load_imu_extra(o.truth);
+    table_arm_truth = io::load_table_lever_arm(o.truth);
   }
 
   io::TimeSeriesOptions imu_options;
@@ -257,6 +271,7 @@ int run_calibrate(const CalibrateOptions& o) {
     }
     std::vector<Row> rows = table_rows(result.estimate, result.sigma, truth, config.model);
     add_extra_rows(rows, result, extra_truth);
+    add_table_lever_arm_rows(rows, result, table_arm_truth);
     print_table(out, rows, truth.has_value());
     // What the data could not tell (posterior / prior sigma, io::observability_of_result).
     std::string unobservable;
@@ -305,8 +320,8 @@ void add_calibrate_command(CLI::App& app, CommandList& commands) {
       ->check(CLI::IsMember({"full", "lower-triangular", "misalignment"}));
   sub->add_option("--config", options->config, "Calibration config (noise, priors, passes; JSON)");
   sub->add_option("--terms", options->terms,
-                  "Real-data terms to estimate: size-effect,quadratic-scale-factor,g-sensitivity,time-offset "
-                  "(or all, none; replaces the config's \"terms\")")
+                  "Real-data terms to estimate: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,"
+                  "table-lever-arm (or all: the four IMU terms, none; replaces the config's \"terms\")")
       ->check(CLI::Validator(
           [](const std::string& list) {
             try {

@@ -26,6 +26,12 @@ constexpr double kDegPerSqrtHour = kPi / 180.0 / 60.0;    // [rad/sqrt(s)]
 // slipped table), not a transient of the linearisation.
 constexpr double kMaxMeanNisPerDof = 10.0;
 constexpr double kMaxForcedNisPerDof = 1e4;
+// The divergence message points at the table lever arm when the velocity NIS of turning epochs
+// exceeds this times that of still epochs (or the consistency limit, whichever is larger): a
+// lever-arm velocity |omega x r| is there only while the table turns (measured: 7.7 on the short
+// ramped run with r = 0.16 m, where the forced updates corrupt the still epochs too; a jump in the
+// data persists into the still epochs, ratio ~1).
+constexpr double kLeverArmHintRatio = 3.0;
 }  // namespace
 
 CalibrationConfig::CalibrationConfig() {
@@ -40,6 +46,9 @@ CalibrationConfig::CalibrationConfig() {
 StateLayout calibration_layout(const CalibrationConfig& config) {
   StateLayout layout(config.model);
   add_imu_extra_groups(layout, config.extra_terms, config.extra_prior, config.extra_initial);
+  if (config.extra_terms.table_lever_arm) {
+    add_table_lever_arm_group(layout, config.extra_prior.table_lever_arm, config.table_lever_arm);
+  }
   return layout;
 }
 
@@ -203,6 +212,10 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   for (const StateGroup& group : layout.groups()) group_theta.segment(group.offset - g0, group.size) = group.initial;
   // The real-data terms (imu_extra_errors.hpp) need the neighbouring samples: the replay then
   // reads one sample ahead. Without them the SPEC path below is unchanged.
+  // The table lever arm (table_lever_arm.hpp): known (config) or estimated (its group).
+  const StateGroup* table_arm_group = layout.find_group(kTableLeverArmGroup);
+  const bool table_arm = table_arm_group != nullptr || !config.table_lever_arm.isZero(0.0);
+  if (!config.table_lever_arm.allFinite()) throw std::invalid_argument("the table lever arm is not finite");
   const bool extras = has_imu_extra_groups(layout) || config.extra_initial.any();
   Eigen::VectorXd full_state = Eigen::VectorXd::Zero(n);  // scratch: group estimates at their offsets
   const auto current_extra = [&]() {
@@ -216,6 +229,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   sd_config.position_mode = PositionMode::fixed;
   ReferenceInterpolator ref(reference);
   ErrorStateKalman kf(n);
+  Eigen::MatrixXd H_velocity = Eigen::MatrixXd::Zero(3, n);  // zero velocity with an estimated table lever arm
   TransitionAccumulator transition(np);
 
   Eigen::MatrixXd pass_prior = P0;
@@ -270,6 +284,10 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
     double since_update = 0.0;
     double next_history = sample.t;
     double v_nis_sum = 0.0;
+    double nis_turning = 0.0;  // sums of the velocity NIS / dof, turning / still (PassSummary)
+    double nis_still = 0.0;
+    std::size_t count_turning = 0;
+    std::size_t count_still = 0;
     double a_nis_sum = 0.0;
     max_forced_nis = 0.0;
     std::size_t updates = 0;
@@ -338,6 +356,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
         dv_b = compensate_increment(accel.errors, sample.dv, dt);
       }
       const Matrix3 C_prev = strapdown.state().q_n_b.toRotationMatrix();
+      const Vector3 v_prev = strapdown.state().v_n;
       strapdown.step(dtheta_b, dv_b, dt);
       const NavState& s = strapdown.state();
 
@@ -378,8 +397,37 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
       };
       const bool at_rest =
           !config.velocity_rest_intervals || inside_rest(*config.velocity_rest_intervals, sample.t, rest_hint);
-      const UpdateResult vel = at_rest ? kf.update_selected(NavIdx::dv, s.v_n, R_v, gate_for(velocity_streak))
-                                       : UpdateResult{};
+      UpdateResult vel;
+      const Vector3 omega_nb_b_mean = dtheta_b / dt - point.C_n_b.transpose() * strapdown.earth().omega_ie_n;
+      const bool turning = omega_nb_b_mean.norm() > kTurningRate;
+      if (at_rest && table_arm) {
+        // The IMU point moves on the table (table_lever_arm.hpp): z = v_nav - C_n_b (omega_nb_b x r)
+        // at the middle of the epoch's sample, where the sample's mean rate (the compensated
+        // increment / dt) is the rate to O(dt^2) and exactly for a rate linear in the sample (a
+        // ramp, also when it starts or ends at the sample's edge, where a rate at the sample's end
+        // extrapolated from its neighbours is off by ~omega_dot dt / 8, 2e-4 m/s for 60 deg/s^2 and
+        // 0.15 m at 100 Hz). v_nav there: the mean of the sample's end velocities (error
+        // dt^2 / 8 |v''| ~ 1e-6 m/s); the navigation error dv changes by < 1e-6 m/s in half a sample.
+        const Matrix3& C_n_b = point.C_n_b;
+        const Vector3& omega_nb_b = omega_nb_b_mean;
+        const Vector3 r = table_arm_group ? Vector3(group_theta.segment<3>(table_arm_group->offset - g0))
+                                          : config.table_lever_arm;
+        const Vector3 z = 0.5 * (v_prev + s.v_n) - table_lever_arm_velocity(C_n_b, omega_nb_b, r);
+        if (table_arm_group) {
+          H_velocity.setZero();
+          H_velocity.block<3, 3>(0, NavIdx::dv).setIdentity();
+          H_velocity.block<3, 3>(0, table_arm_group->offset) = -table_lever_arm_jacobian(C_n_b, omega_nb_b);
+          vel = kf.update(H_velocity, z, R_v, gate_for(velocity_streak));
+        } else {
+          vel = kf.update_selected(NavIdx::dv, z, R_v, gate_for(velocity_streak));
+        }
+      } else if (at_rest) {
+        vel = kf.update_selected(NavIdx::dv, s.v_n, R_v, gate_for(velocity_streak));
+      }
+      if (at_rest) {
+        (turning ? nis_turning : nis_still) += vel.nis / 3.0;
+        ++(turning ? count_turning : count_still);
+      }
       if (!at_rest) {
         ++summary.velocity_skipped_moving;
       } else if (vel.accepted) {
@@ -466,6 +514,8 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
     record_history(t_prev);
 
     summary.velocity_nis_mean = summary.velocity_updates ? v_nis_sum / static_cast<double>(summary.velocity_updates) : 0.0;
+    summary.velocity_nis_turning = count_turning ? nis_turning / static_cast<double>(count_turning) : 0.0;
+    summary.velocity_nis_still = count_still ? nis_still / static_cast<double>(count_still) : 0.0;
     summary.attitude_nis_mean = summary.attitude_updates ? a_nis_sum / static_cast<double>(summary.attitude_updates) : 0.0;
     Eigen::VectorXd theta(np);
     theta << gyro.theta, accel.theta, group_theta;
@@ -511,11 +561,21 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   const PassSummary& last = result.passes.back();
   if (last.velocity_nis_mean > kMaxMeanNisPerDof || last.attitude_nis_mean > kMaxMeanNisPerDof ||
       max_forced_nis > kMaxForcedNisPerDof) {
+    // The IMU point moving only while the table turns: the signature of a table lever arm.
+    std::string lever_arm_hint;
+    if (last.velocity_nis_turning > kLeverArmHintRatio * std::max(last.velocity_nis_still, kMaxMeanNisPerDof)) {
+      lever_arm_hint = "; the velocity innovations are largest while the table turns (NIS per dof " +
+                       number_text(last.velocity_nis_turning) + " turning, " + number_text(last.velocity_nis_still) +
+                       " still): the IMU point moves with the table" +
+                       (table_arm ? ", more than the table lever arm given explains"
+                                  : " - if it is off the table's rotation centre, give its lever arm (config "
+                                    "\"table_lever_arm\": {\"value_m\": [x, y, z]}) or estimate it (term table-lever-arm)");
+    }
     throw FilterDivergence("pass " + std::to_string(last.pass) +
                            ": the innovations are inconsistent with the covariance (NIS per dof: velocity " +
                            number_text(last.velocity_nis_mean) + ", attitude " + number_text(last.attitude_nis_mean) +
                            ", largest forced update " + number_text(max_forced_nis) +
-                           "; expected about 1): a jump in the data or a diverged filter");
+                           "; expected about 1): a jump in the data or a diverged filter" + lever_arm_hint);
   }
 
   // Results: estimates, covariance, SPEC-parameter sigma via J_param_state.
@@ -525,6 +585,12 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   result.state_estimate.segment(ab.offset, ab.size) = accel.theta;
   result.state_estimate.segment(g0, ng) = group_theta;
   result.extra_estimate = current_extra();
+  result.table_lever_arm = config.table_lever_arm;
+  if (table_arm_group) {
+    result.table_lever_arm = group_theta.segment<3>(table_arm_group->offset - g0);
+    result.table_lever_arm_sigma =
+        result.covariance.diagonal().segment<3>(table_arm_group->offset).cwiseMax(0.0).cwiseSqrt();
+  }
   result.extra_sigma = imu_extra_from_state(layout, result.covariance.diagonal().cwiseMax(0.0).cwiseSqrt(), ImuExtraErrors{});
   result.estimate.gyro = gyro.errors;
   result.estimate.accelerometer = accel.errors;

@@ -75,13 +75,16 @@ ImuExtraTerms parse_imu_extra_terms(const std::string& list) {
       terms.g_sensitivity = true;
     } else if (item == "time-offset") {
       terms.time_offset = true;
+    } else if (item == "table-lever-arm") {
+      terms.table_lever_arm = true;
     } else if (item == "all") {
-      terms = ImuExtraTerms{true, true, true, true};
+      // The IMU's terms; the table lever arm (the mounting) is named on its own.
+      terms.size_effect = terms.quadratic_scale_factor = terms.g_sensitivity = terms.time_offset = true;
     } else if (item == "none") {
     } else {
       throw std::invalid_argument("unknown term '" + item +
                                   "' (expected a comma-separated list of size-effect, quadratic-scale-factor, "
-                                  "g-sensitivity, time-offset, or all, none)");
+                                  "g-sensitivity, time-offset, table-lever-arm, or all, none)");
     }
   }
   return terms;
@@ -96,6 +99,7 @@ std::string to_string(const ImuExtraTerms& terms) {
   add(terms.quadratic_scale_factor, "quadratic-scale-factor");
   add(terms.g_sensitivity, "g-sensitivity");
   add(terms.time_offset, "time-offset");
+  add(terms.table_lever_arm, "table-lever-arm");
   return list.empty() ? "none" : list;
 }
 

@@ -1,5 +1,6 @@
 #include "sinscal/io/calibration_config.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <set>
 
@@ -10,6 +11,9 @@
 namespace sinscal::io {
 
 namespace {
+
+// A table lever arm beyond this is a unit mistake (mm or cm written as m), not a turntable [m].
+constexpr double kMaxTableLeverArm = 10.0;
 
 void reject_unknown_members(const JsonView& object, const std::set<std::string>& known) {
   if (!object.is_object()) object.fail_expected("an object");
@@ -88,7 +92,7 @@ TurntableGeometry read_turntable(const JsonView& object) {
 void apply_calibration_config(const JsonView& root, const std::string& base_folder, CalibrationConfig& config) {
   reject_unknown_members(root, {"filter_rate_hz", "noise", "prior", "initial_estimate", "bias_random_walk",
                                 "gate_probability", "max_consecutive_rejections", "passes", "history_interval_s",
-                                "terms", "turntable", "rest_detection"});
+                                "terms", "turntable", "rest_detection", "table_lever_arm"});
   if (auto v = root.find("terms")) {
     // The real-data terms to estimate (issue 9): ["size-effect", ...] or "size-effect,time-offset".
     std::string list;
@@ -103,6 +107,21 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
       config.extra_terms = parse_imu_extra_terms(list);
     } catch (const std::invalid_argument& e) {
       v->fail(e.what());
+    }
+  }
+  if (auto arm = root.find("table_lever_arm")) {
+    // {"value_m": [x, y, z]}: the IMU reference point from the table's rotation centre, in b (issue 9).
+    reject_unknown_members(*arm, {"value_m"});
+    const JsonView value = arm->at("value_m");
+    if (!value.is_array() || value.size() != 3) value.fail_expected("an array of 3 numbers [x, y, z] in m");
+    for (std::size_t i = 0; i < 3; ++i) {
+      const JsonView entry = value.at(i);
+      const double x = entry.number();
+      if (!std::isfinite(x) || std::abs(x) > kMaxTableLeverArm) {
+        entry.fail("expected a length in m within +-" + std::to_string(static_cast<int>(kMaxTableLeverArm)) +
+                   " m (the IMU's offset from the table's rotation centre)");
+      }
+      config.table_lever_arm(static_cast<int>(i)) = x;
     }
   }
   if (auto v = root.find("turntable")) config.turntable = read_turntable(*v);
@@ -136,7 +155,7 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
   }
   if (auto prior = root.find("prior")) {
     reject_unknown_members(*prior, {"attitude", "velocity_mps", "gyro", "accelerometer", "lever_arm",
-                                    "quadratic_scale_factor", "g_sensitivity", "time_offset"});
+                                    "quadratic_scale_factor", "g_sensitivity", "time_offset", "table_lever_arm"});
     const auto positive_quantity = [](const JsonView& v, Dimension dimension) {
       const double x = read_non_negative_quantity(v, dimension);
       if (!(x > 0.0)) v.fail("expected a positive prior 1-sigma");
@@ -148,6 +167,7 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
     }
     if (auto v = prior->find("g_sensitivity")) config.extra_prior.g_sensitivity = positive_quantity(*v, Dimension::g_sensitivity);
     if (auto v = prior->find("time_offset")) config.extra_prior.time_offset = positive_quantity(*v, Dimension::time);
+    if (auto v = prior->find("table_lever_arm")) config.extra_prior.table_lever_arm = positive_quantity(*v, Dimension::length);
     if (auto v = prior->find("attitude")) config.initial_attitude_sigma = read_non_negative_quantity(*v, Dimension::angle);
     if (auto v = prior->find("velocity_mps")) config.initial_velocity_sigma = positive_number(*v);
     if (auto v = prior->find("gyro")) read_triad_prior(*v, Dimension::angular_rate, config.gyro_prior);
@@ -226,6 +246,12 @@ nlohmann::json calibration_settings_to_json(const CalibrationConfig& config) {
     j["prior_sigma"]["g_sensitivity_radps_per_mps2"] = config.extra_prior.g_sensitivity;
     j["prior_sigma"]["time_offset_s"] = config.extra_prior.time_offset;
     j["initial_estimate"]["real_data_terms"] = imu_extra_to_json(config.extra_initial);
+  }
+  if (config.extra_terms.table_lever_arm || !config.table_lever_arm.isZero(0.0)) {
+    // Known value (term off) or initial estimate (term on) of the table lever arm.
+    j["table_lever_arm"] = {{"value_m", {config.table_lever_arm.x(), config.table_lever_arm.y(), config.table_lever_arm.z()}},
+                            {"estimated", config.extra_terms.table_lever_arm}};
+    j["prior_sigma"]["table_lever_arm_m"] = config.extra_prior.table_lever_arm;
   }
   j["gate_probability"] = config.gate_probability;
   j["max_passes"] = config.max_passes;

@@ -57,6 +57,14 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
     j["real_data_terms"] = imu_extra_to_json(result.extra_estimate);
     j["real_data_terms_sigma"] = imu_extra_to_json(result.extra_sigma);
   }
+  // The table lever arm (issue 9), only when used; "value_m" reads back as the config's member.
+  if (config.extra_terms.table_lever_arm || !config.table_lever_arm.isZero(0.0)) {
+    const Vector3& r = result.table_lever_arm;
+    const Vector3& s = result.table_lever_arm_sigma;
+    j["table_lever_arm"] = {{"value_m", {r.x(), r.y(), r.z()}},
+                            {"sigma_m", {s.x(), s.y(), s.z()}},
+                            {"estimated", config.extra_terms.table_lever_arm}};
+  }
 
   const std::vector<std::string>& names = result.layout.names();
   nlohmann::json matrix = nlohmann::json::array();

@@ -152,7 +152,7 @@ ImuSpec read_imu_spec(const JsonView& root) {
     root.fail_expected("an IMU spec object {\"gyro\": {...}, \"accelerometer\": {...}, ...}");
   }
   reject_unknown_members(root, {"description", "gyro", "accelerometer", "reference_attitude_noise",
-                                "reference_decimation", "time_offset"});
+                                "reference_decimation", "time_offset", "table_lever_arm"});
   if (const std::optional<JsonView> description = root.find("description")) {
     (void)description->string();
   }
@@ -168,6 +168,11 @@ ImuSpec read_imu_spec(const JsonView& root) {
   }
   if (const std::optional<JsonView> offset = root.find("time_offset")) {
     spec.extra.time_offset = read_quantity(*offset, Dimension::time);  // accelerometer lag behind the gyro
+  }
+  if (const std::optional<JsonView> arm = root.find("table_lever_arm")) {
+    // The mounting (issue 9): the IMU reference point from the table's rotation centre, in b.
+    if (!arm->is_array()) arm->fail_expected("an array of 3 lengths [x, y, z] (m, or e.g. \"5 cm\")");
+    spec.table_lever_arm = read_vector(*arm, Dimension::length, false);
   }
   if (const std::optional<JsonView> decimation = root.find("reference_decimation")) {
     spec.reference_decimation = static_cast<std::size_t>(decimation->unsigned_integer());

@@ -119,6 +119,18 @@ ImuExtraErrors load_imu_extra(const std::string& path) {
   return ImuExtraErrors{};
 }
 
+Vector3 load_table_lever_arm(const std::string& path) {
+  const nlohmann::json document = load_json_file(path);
+  const JsonView root(document, path);
+  Vector3 r = Vector3::Zero();
+  if (!root.is_object()) return r;
+  if (auto v = root.find("table_lever_arm")) {
+    if (!v->is_array() || v->size() != 3) v->fail_expected("an array of 3 numbers [x, y, z] in m");
+    for (std::size_t i = 0; i < 3; ++i) r(static_cast<int>(i)) = v->at(i).number();
+  }
+  return r;
+}
+
 nlohmann::json triad_errors_to_json(const TriadErrors& triad) {
   if (triad.installation.diagonal() != Vector3::Zero()) {
     throw std::invalid_argument("triad_errors_to_json: the installation matrix dC must have a zero diagonal");

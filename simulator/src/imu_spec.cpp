@@ -57,6 +57,9 @@ void validate(const ImuSpec& spec) {
   check_triad(spec.accelerometer.sigma, "accelerometer sigma", true);
   check_noise(spec.gyro_noise, "gyro");
   check_noise(spec.accelerometer_noise, "accelerometer");
+  if (!spec.table_lever_arm.allFinite()) {
+    throw std::invalid_argument("IMU spec: table_lever_arm has a non-finite value");
+  }
   if (!std::isfinite(spec.reference_attitude_noise) || spec.reference_attitude_noise < 0.0) {
     throw std::invalid_argument("IMU spec: reference attitude noise must be finite and non-negative");
   }

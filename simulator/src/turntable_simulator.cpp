@@ -69,28 +69,43 @@ class TriadNoiseProcess {
 //   gyro window (t_{k-1}, t_k]:            dtheta = measure_increment(gyro, int omega_ib_b + G int f_ib_b)
 //   accelerometer window shifted by -tau:  u = (I + dC_a)^-1 f_eff,  f_eff_i = e_i . (f + W r_i),
 //                                          dv_i = (1 + k_i) int u_i + q_i int u_i^2 + b_i dt
-// with omega_dot_ib_b = omega_dot_nb_b - omega_nb_b x (C_b_n omega_ie_n) (omega_ie_n constant). A rate
+// with omega_dot_ib_b = omega_dot_nb_b - omega_nb_b x (C_b_n omega_ie_n) (omega_ie_n constant).
+// The table lever arm r_t (ImuSpec::table_lever_arm: the IMU reference point from the table's
+// rotation centre, which is Earth-fixed) adds to every accelerometer's lever arm, r_i -> r_t + r_i:
+// with omega = omega_ib_b the rigid-body term W (r_t + r_i) is the whole inertial acceleration of the
+// offset point relative to the centre (expanded with omega_ib = omega_ie + omega_nb it is
+// omega_nb x (omega_nb x r) + omega_dot_nb x r + 2 omega_ie x (omega_nb x r) + omega_ie x (omega_ie x r):
+// the table-frame acceleration, the Coriolis term 2 omega_ie x v and the centripetal change; rigid-body
+// kinematics, Groves 2013 sec. 2.5). Gravity is taken at the centre: the gradient over |r_t| = 0.1 m is
+// 2 g / R_e |r_t| = 3.1e-7 m/s^2 = 0.03 ug (neglected, as in the filter, which holds the position).
+// The gyros' g-sensitivity sees the specific force at the IMU point, f + W r_t. A rate
 // jump of an instant rotation start/stop inside a window adds the impulse (Delta omega x r_i) to
 // int u only (u^2 of an impulse is undefined; the quadratic term takes the smooth part). Outside
 // [0, duration] the table holds the kinematics of the ends (at rest before the start).
 class ExtraSensorIntegrator {
  public:
   ExtraSensorIntegrator(const TurntableTrajectory& trajectory, const ImuParameters& truth, const ImuExtraErrors& extra,
-                        const IncrementTolerance& tolerance)
-      : trajectory_(trajectory), truth_(truth), extra_(extra), tolerance_(tolerance) {
+                        const Vector3& table_lever_arm, const IncrementTolerance& tolerance)
+      : trajectory_(trajectory), truth_(truth), extra_(extra), table_lever_arm_(table_lever_arm), tolerance_(tolerance) {
     C_a_inverse_ = (Matrix3::Identity() + truth.accelerometer.installation).inverse();
+    // Each accelerometer's position from the table centre (column i = r_t + r_i).
+    lever_arm_from_centre_ = extra.accel_lever_arm.colwise() + table_lever_arm;
   }
 
   Vector3 gyro(double t0, double t1) const {
-    const std::array<double, 6> x = integrate<6>(t0, t1, [](const TurntableKinematics& k, std::array<double, 6>& d, const Vector3&, const Vector3&) {
-      d = {k.omega_ib_b.x(), k.omega_ib_b.y(), k.omega_ib_b.z(), k.f_ib_b.x(), k.f_ib_b.y(), k.f_ib_b.z()};
+    const Vector3 r_t = table_lever_arm_;
+    const std::array<double, 6> x = integrate<6>(t0, t1, [&r_t](const TurntableKinematics& k, std::array<double, 6>& d,
+                                                               const Vector3& omega, const Vector3& omega_dot) {
+      // Specific force at the IMU point: f + omega x (omega x r_t) + omega_dot x r_t.
+      const Vector3 f = k.f_ib_b + omega.cross(omega.cross(r_t)) + omega_dot.cross(r_t);
+      d = {k.omega_ib_b.x(), k.omega_ib_b.y(), k.omega_ib_b.z(), f.x(), f.y(), f.z()};
     });
     const Vector3 dtheta_eff = Vector3(x[0], x[1], x[2]) + extra_.gyro_g_sensitivity * Vector3(x[3], x[4], x[5]);
     return measure_increment(truth_.gyro, dtheta_eff, t1 - t0);
   }
 
   Vector3 accelerometer(double t0, double t1) const {
-    const Matrix3& r = extra_.accel_lever_arm;
+    const Matrix3& r = lever_arm_from_centre_;
     const Matrix3 Ci = C_a_inverse_;
     std::array<double, 6> x = integrate<6>(t0, t1, [&r, &Ci](const TurntableKinematics& k, std::array<double, 6>& d,
                                                             const Vector3& omega, const Vector3& omega_dot) {
@@ -174,8 +189,10 @@ class ExtraSensorIntegrator {
   const TurntableTrajectory& trajectory_;
   ImuParameters truth_;
   ImuExtraErrors extra_;
+  Vector3 table_lever_arm_;
   IncrementTolerance tolerance_;
   Matrix3 C_a_inverse_;
+  Matrix3 lever_arm_from_centre_;
 };
 
 }  // namespace
@@ -227,8 +244,8 @@ void TurntableSimulator::run(const ImuSink& imu_sink, const ReferenceSink& refer
 
   emit_reference(0);
   const std::size_t interval = progress_interval == 0 ? total : progress_interval;
-  const bool extra = spec_.extra.any();
-  const ExtraSensorIntegrator extra_integrator(trajectory, truth_, spec_.extra, options_.tolerance);
+  const bool extra = spec_.extra.any() || !spec_.table_lever_arm.isZero(0.0);
+  const ExtraSensorIntegrator extra_integrator(trajectory, truth_, spec_.extra, spec_.table_lever_arm, options_.tolerance);
   for (std::size_t k = 1; k <= total; ++k) {
     ImuSample sample;
     if (extra) {

@@ -27,6 +27,7 @@
 #include "sinscal/filter/imu_extra_states.hpp"
 #include "sinscal/filter/kalman.hpp"
 #include "sinscal/filter/state_layout.hpp"
+#include "sinscal/filter/table_lever_arm.hpp"
 #include "sinscal/mechanization/earth.hpp"
 #include "sinscal/mechanization/imu_sample.hpp"
 #include "sinscal/mechanization/triad_error_model.hpp"
@@ -131,6 +132,11 @@ struct CalibrationConfig {
   ImuExtraTerms extra_terms;            // all off by default (the SPEC layouts)
   ImuExtraSigma extra_prior;            // prior 1-sigma of the terms turned on
   ImuExtraErrors extra_initial;         // default: zero
+  // The IMU's lever arm from the table's rotation centre (table_lever_arm.hpp), in b [m]: the
+  // zero-velocity observation becomes v_n = C_n_b (omega_nb_b x r). The known value when
+  // extra_terms.table_lever_arm is off, the initial estimate when it is on (prior
+  // extra_prior.table_lever_arm). Zero and off: the SPEC observation v_n = 0.
+  Vector3 table_lever_arm = Vector3::Zero();
 
   double gate_probability = 0.99999;    // chi-square gate per observation; 0 disables gating
   int max_consecutive_rejections = 10;  // then the next observation is applied regardless [-]
@@ -154,6 +160,11 @@ struct PassSummary {
   std::size_t velocity_forced = 0;       // applied after max_consecutive_rejections rejections
   std::size_t attitude_forced = 0;
   double velocity_nis_mean = 0.0;        // mean NIS / dof of accepted velocity updates (~1)
+  // Mean NIS / dof of every velocity innovation (accepted or not) at epochs where the table turns
+  // (|omega_nb_b| > kTurningRate) and where it is still: an IMU point that moves only while the
+  // table turns (an unmodelled table lever arm) shows in the first alone.
+  double velocity_nis_turning = 0.0;
+  double velocity_nis_still = 0.0;
   double attitude_nis_mean = 0.0;
   double max_change_sigma = 0.0;         // largest |parameter change in this pass| / sigma
   double nonlinearity_sigma = 0.0;       // (largest dimensionless change)^2 / smallest such sigma
@@ -175,11 +186,16 @@ struct CalibrationResult {
   Eigen::MatrixXd covariance;             // final covariance over layout.names()
   ImuExtraErrors extra_estimate;          // real-data terms (the config's extra_initial where not estimated)
   ImuExtraErrors extra_sigma;             // their 1-sigma (0 where not estimated)
+  Vector3 table_lever_arm = Vector3::Zero();        // [m] (the config's known value where not estimated)
+  Vector3 table_lever_arm_sigma = Vector3::Zero();  // [m] (0 where not estimated)
   std::vector<PassSummary> passes;
   bool converged = false;                 // the last pass met the convergence criterion
   double t_start = 0.0;                   // [s]
   double t_end = 0.0;                     // [s]
 };
+
+/// The table turns at an epoch when |omega_nb_b| exceeds this [rad/s] (0.1 deg/s, as the rest detection).
+inline constexpr double kTurningRate = 1.7453292519943295e-3;
 
 /// Replays the run. `reference` is required for velocity_attitude and provides the initial
 /// attitude in both modes. `on_history` (optional) receives records every history_interval.
@@ -187,7 +203,8 @@ struct CalibrationResult {
 /// run) and FilterDivergence when the covariance loses positive definiteness or when the
 /// innovations of the last pass are inconsistent with it (mean NIS per dof above 10, or an update
 /// forced through after a gate lock-out with NIS per dof above 1e4: a jump in the data), so that
-/// a diverged result is never returned.
+/// a diverged result is never returned; its message hints at an unmodelled table lever arm when
+/// the velocity innovations are largest while the table turns.
 CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, ReferenceSource& reference,
                             const std::function<void(const HistoryRecord&)>& on_history = nullptr);
 

@@ -40,7 +40,10 @@ struct ImuExtraTerms {
   bool quadratic_scale_factor = false;  // accelerometer.quadratic_scale_factor (3)
   bool g_sensitivity = false;           // gyro.g_sensitivity (9)
   bool time_offset = false;             // time_offset (1)
-  bool any() const { return size_effect || quadratic_scale_factor || g_sensitivity || time_offset; }
+  // The mounting's table lever arm (table_lever_arm.hpp; 3 states). Not an IMU term: "all" leaves
+  // it off, it is named on its own ("table-lever-arm").
+  bool table_lever_arm = false;
+  bool any() const { return size_effect || quadratic_scale_factor || g_sensitivity || time_offset || table_lever_arm; }
 };
 
 /// Prior 1-sigma of the real-data terms (SI; defaults for a navigation-grade IMU, see the .cpp).
@@ -49,11 +52,13 @@ struct ImuExtraSigma {
   double quadratic_scale_factor = 0.0;  // [1/(m/s^2)] (default 100 ug/g^2, set in the constructor)
   double g_sensitivity = 0.0;           // [rad/s / (m/s^2)] (default 1 deg/h/g)
   double time_offset = 0.01;            // [s] (10 ms)
+  double table_lever_arm = 0.1;         // [m] (10 cm: an IMU mounted near, not at, the table centre)
   ImuExtraSigma();
 };
 
-/// Parses "size-effect,quadratic-scale-factor,g-sensitivity,time-offset" (any subset, "all", or
-/// "none"); throws std::invalid_argument naming the unknown term.
+/// Parses "size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm" (any
+/// subset, "all" for the four IMU terms, or "none"); throws std::invalid_argument naming the
+/// unknown term.
 ImuExtraTerms parse_imu_extra_terms(const std::string& list);
 /// The list form of `terms` ("none" when empty).
 std::string to_string(const ImuExtraTerms& terms);

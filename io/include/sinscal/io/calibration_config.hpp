@@ -20,7 +20,9 @@
 // go in "prior": {"lever_arm": "10 cm", "quadratic_scale_factor": "100 ug/g^2",
 // "g_sensitivity": "1 deg/h/g", "time_offset": "10 ms"}; an "initial_estimate" file's
 // "real_data_terms" (a calibration result's) is their initial estimate and is compensated even
-// for the terms not estimated.
+// for the terms not estimated. "table_lever_arm": {"value_m": [x, y, z]} is the IMU's lever arm from
+// the table's rotation centre in b (known; the initial estimate with the term "table-lever-arm",
+// whose prior is "prior": {"table_lever_arm": "10 cm"}).
 #pragma once
 
 #include <string>

@@ -47,6 +47,8 @@ nlohmann::json imu_extra_to_json(const ImuExtraErrors& extra);
 ImuExtraErrors read_imu_extra(const JsonView& object);
 /// The "real_data_terms" of a parameter file (truth.json), zero when it has none.
 ImuExtraErrors load_imu_extra(const std::string& path);
+/// The "table_lever_arm" [x, y, z] of a parameter file (truth.json) [m], zero when it has none.
+Vector3 load_table_lever_arm(const std::string& path);
 
 /// D = {"mu": [3], "eta": [3], "mu_inf", "mu_l2", "eta_inf", "eta_l2"} [rad].
 nlohmann::json decomposition_angles_to_json(const DecompositionAngles& angles);

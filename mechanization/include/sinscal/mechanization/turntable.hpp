@@ -9,7 +9,8 @@
 //             triangle when the angle is too small to reach `rate`).
 //
 // Frames (SPEC section 1): n = ENU at the site, Earth-fixed (the table does not move over the Earth),
-// so omega_en_n = 0 and omega_in_n = omega_ie_n. The IMU sits at the table centre (no lever arm), so
+// so omega_en_n = 0 and omega_in_n = omega_ie_n. The IMU sits at the table centre (the simulator adds
+// a table lever arm on top, ImuSpec::table_lever_arm), so
 // the specific force is gravity alone: f_ib_b = C_b_n (-g_n) with g_n the plumb-bob gravity of
 // earth_terms() at v = 0 (it contains the centrifugal term of the Earth rotation).
 //
