@@ -229,7 +229,6 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   sd_config.position_mode = PositionMode::fixed;
   ReferenceInterpolator ref(reference);
   ErrorStateKalman kf(n);
-  Eigen::MatrixXd H_velocity = Eigen::MatrixXd::Zero(3, n);  // zero velocity with an estimated table lever arm
   TransitionAccumulator transition(np);
 
   Eigen::MatrixXd pass_prior = P0;
@@ -414,10 +413,10 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
                                           : config.table_lever_arm;
         const Vector3 z = 0.5 * (v_prev + s.v_n) - table_lever_arm_velocity(C_n_b, omega_nb_b, r);
         if (table_arm_group) {
-          H_velocity.setZero();
-          H_velocity.block<3, 3>(0, NavIdx::dv).setIdentity();
-          H_velocity.block<3, 3>(0, table_arm_group->offset) = -table_lever_arm_jacobian(C_n_b, omega_nb_b);
-          vel = kf.update(H_velocity, z, R_v, gate_for(velocity_streak));
+          // H = [0 I 0 .. -J_v_r at the group].
+          vel = kf.update_selected_with_block(NavIdx::dv, table_arm_group->offset,
+                                              -table_lever_arm_jacobian(C_n_b, omega_nb_b), z, R_v,
+                                              gate_for(velocity_streak));
         } else {
           vel = kf.update_selected(NavIdx::dv, z, R_v, gate_for(velocity_streak));
         }

@@ -85,20 +85,22 @@ UpdateResult ErrorStateKalman::update(const Eigen::MatrixXd& H, const Eigen::Vec
   return result;
 }
 
-UpdateResult ErrorStateKalman::update_selected(int offset, const Vector3& r, const Matrix3& R, double gate) {
-  using ColumnsN3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::ColMajor, kMaxStates, 3>;
+namespace {
+using ColumnsN3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::ColMajor, kMaxStates, 3>;
+
+// The Joseph-form update of a 3-dof observation from P H^T and H P H^T (update_selected and
+// update_selected_with_block share it).
+UpdateResult joseph_update_3(Eigen::MatrixXd& P_, Eigen::VectorXd& x_, const ColumnsN3& PHt, const Matrix3& HPHt,
+                             const Vector3& Hx, const Vector3& r, const Matrix3& R, double gate) {
   UpdateResult result;
   const Eigen::Index n = P_.rows();
-  // P H^T = columns offset..offset+2 of P (P symmetric, so H P = (P H^T)^T).
-  const ColumnsN3 PHt = P_.middleCols<3>(offset);
-  const Matrix3 HPHt = P_.block<3, 3>(offset, offset);
   Matrix3 S = HPHt + R;
   S = 0.5 * (S + S.transpose()).eval();
   const Eigen::LDLT<Matrix3> S_ldlt(S);
   if (S_ldlt.info() != Eigen::Success || !S_ldlt.isPositive()) {
     throw FilterDivergence("innovation covariance is not positive definite");
   }
-  const Vector3 innovation = r - x_.segment<3>(offset);
+  const Vector3 innovation = r - Hx;
   result.nis = innovation.dot(S_ldlt.solve(innovation));
   if (!std::isfinite(result.nis)) {
     throw FilterDivergence("innovation is not finite");
@@ -131,6 +133,25 @@ UpdateResult ErrorStateKalman::update_selected(int offset, const Vector3& r, con
   }
   result.accepted = true;
   return result;
+}
+}  // namespace
+
+UpdateResult ErrorStateKalman::update_selected(int offset, const Vector3& r, const Matrix3& R, double gate) {
+  // P H^T = columns offset..offset+2 of P (P symmetric, so H P = (P H^T)^T).
+  const ColumnsN3 PHt = P_.middleCols<3>(offset);
+  const Matrix3 HPHt = P_.block<3, 3>(offset, offset);
+  return joseph_update_3(P_, x_, PHt, HPHt, x_.segment<3>(offset), r, R, gate);
+}
+
+UpdateResult ErrorStateKalman::update_selected_with_block(int offset, int block_offset, const Matrix3& H_block,
+                                                          const Vector3& r, const Matrix3& R, double gate) {
+  // H = [.. I at offset .. H_b at block_offset ..]: P H^T = P_:,o + P_:,b H_b^T,
+  // H P H^T = P_oo + H_b P_bo + P_ob H_b^T + H_b P_bb H_b^T.
+  ColumnsN3 PHt = P_.middleCols<3>(offset);
+  PHt.noalias() += P_.middleCols<3>(block_offset) * H_block.transpose();
+  const Matrix3 HPHt = PHt.middleRows<3>(offset) + H_block * PHt.middleRows<3>(block_offset);
+  const Vector3 Hx = x_.segment<3>(offset) + H_block * x_.segment<3>(block_offset);
+  return joseph_update_3(P_, x_, PHt, HPHt, Hx, r, R, gate);
 }
 
 FilterHealth ErrorStateKalman::health() const {

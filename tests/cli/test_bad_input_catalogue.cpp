@@ -791,6 +791,42 @@ std::vector<Case> catalogue() {
       1, [](const CaseFolder& f) {
         return Args{f.in("cal.json") + ": rest_detection.gyro_threshold: ", "expected a positive angular rate"};
       });
+  // ---- issue 9: the table lever arm ----
+  add("calibrate", "config: table lever arm with 2 components",
+      [=](const CaseFolder& f) { return with_config(f, f.valid_run(), R"({"table_lever_arm": {"value_m": [0.05, 0.1]}})"); },
+      1, [](const CaseFolder& f) {
+        return Args{f.in("cal.json") + ": table_lever_arm.value_m: ", "expected an array of 3 numbers [x, y, z] in m"};
+      });
+  add("calibrate", "config: table lever arm component \"NaN\"",
+      [=](const CaseFolder& f) {
+        return with_config(f, f.valid_run(), R"({"table_lever_arm": {"value_m": [0.05, "NaN", 0.1]}})");
+      },
+      1, [](const CaseFolder& f) { return Args{f.in("cal.json") + ": table_lever_arm.value_m[1]: ", "expected a number, got a string"}; });
+  add("calibrate", "config: table lever arm in mm where m are expected",
+      [=](const CaseFolder& f) {
+        return with_config(f, f.valid_run(), R"({"table_lever_arm": {"value_m": [50, -80, 120]}})");
+      },
+      1, [](const CaseFolder& f) {
+        return Args{f.in("cal.json") + ": table_lever_arm.value_m[0]: ", "expected a length in m within +-10 m"};
+      });
+  add("calibrate", "config: table lever arm without units in the key",
+      [=](const CaseFolder& f) { return with_config(f, f.valid_run(), R"({"table_lever_arm": {"value": [0.05, 0, 0]}})"); },
+      1, [](const CaseFolder& f) { return Args{f.in("cal.json") + ": table_lever_arm.value: ", "unknown member (expected one of: value_m)"}; });
+  add("calibrate", "config: table lever arm prior of the wrong dimension",
+      [=](const CaseFolder& f) { return with_config(f, f.valid_run(), R"({"prior": {"table_lever_arm": "10 deg"}})"); },
+      1, [](const CaseFolder& f) { return Args{f.in("cal.json") + ": prior.table_lever_arm: ", "expected a length"}; });
+  add("simulate", "IMU spec: table lever arm as one number",
+      [=](const CaseFolder& f) {
+        return simulate(f.sequence(), f.input("imu.json", R"({"table_lever_arm": 0.05})"), f.out("run"));
+      },
+      1, [](const CaseFolder& f) {
+        return Args{f.in("imu.json") + ": table_lever_arm: ", "expected an array of 3 lengths [x, y, z]"};
+      });
+  add("simulate", "IMU spec: table lever arm with a unit of the wrong dimension",
+      [=](const CaseFolder& f) {
+        return simulate(f.sequence(), f.input("imu.json", R"({"table_lever_arm": ["5 cm", "-8 cm", "12 deg"]})"), f.out("run"));
+      },
+      1, [](const CaseFolder& f) { return Args{f.in("imu.json") + ": table_lever_arm[2]: ", "expected a length"}; });
   add("simulate", "--gimbal-angles config without a turntable",
       [=](const CaseFolder& f) {
         Args args = simulate(f.sequence(), kNavigationImu, f.out("run"));

@@ -126,3 +126,34 @@ TEST_CASE("the selection update equals the general Joseph update", "[kalman]") {
     CHECK((selected.P() - selected.P().transpose()).norm() == 0.0);
   }
 }
+
+TEST_CASE("the selection update with a second block equals the general Joseph update", "[kalman][table_lever_arm]") {
+  std::mt19937_64 rng(5);
+  const int n = 33;
+  const Eigen::MatrixXd P0 = random_spd(n, rng);
+  Matrix3 H_block;
+  H_block << 0.3, -1.2, 0.4, 0.8, 0.1, -0.5, -0.2, 0.7, 0.9;
+  for (const int block_offset : {30, 12}) {
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3, n);
+    H.block<3, 3>(0, 3).setIdentity();
+    H.block<3, 3>(0, block_offset) = H_block;
+    const Matrix3 R = Matrix3::Identity() * 0.3 + Matrix3::Constant(0.05);
+    const Vector3 r(0.2, -0.4, 0.1);
+    ErrorStateKalman general(n);
+    ErrorStateKalman selected(n);
+    general.set_covariance(P0);
+    selected.set_covariance(P0);
+    // A non-zero prior state: the innovation is r - H x.
+    const UpdateResult a0 = general.update(H, r, R, 0.0);
+    const UpdateResult b0 = selected.update_selected_with_block(3, block_offset, H_block, r, R, 0.0);
+    const Eigen::MatrixXd R_dyn = R;
+    const Eigen::VectorXd r_dyn = Vector3(-0.1, 0.3, 0.25);
+    const UpdateResult a = general.update(H, r_dyn, R_dyn, 0.0);
+    const UpdateResult b = selected.update_selected_with_block(3, block_offset, H_block, Vector3(-0.1, 0.3, 0.25), R, 0.0);
+    CHECK(a0.nis == Approx(b0.nis).epsilon(1e-12));
+    CHECK(a.nis == Approx(b.nis).epsilon(1e-10));
+    CHECK((general.P() - selected.P()).norm() < kRoundOff * P0.norm());
+    CHECK((general.x() - selected.x()).norm() < kRoundOff);
+    CHECK((selected.P() - selected.P().transpose()).norm() == 0.0);
+  }
+}

@@ -59,6 +59,12 @@ class ErrorStateKalman {
   /// (~3 n^2 instead of ~4 m n^2 + 2 n^2 m).
   UpdateResult update_selected(int offset, const Vector3& r, const Matrix3& R, double gate);
 
+  /// The same with a second 3-state block in H: H = [0 .. I_3 at `offset` .. H_block at
+  /// `block_offset` .. 0] (the zero velocity with an estimated table lever arm; ~3 n^2 like
+  /// update_selected instead of the general update's dynamic products).
+  UpdateResult update_selected_with_block(int offset, int block_offset, const Matrix3& H_block, const Vector3& r,
+                                          const Matrix3& R, double gate);
+
   /// After the estimate has been fed back into the navigation solution and the compensation.
   void reset_state() { x_.setZero(); }
 
