@@ -28,10 +28,39 @@ double gravity_magnitude(const GravityModel& model, double latitude, double heig
 }
 
 EarthTerms earth_terms(const GravityModel& model, const Geodetic& position, const Vector3& v_n) {
+  return earth_terms(model, position, v_n, std::sin(position.latitude), std::cos(position.latitude));
+}
+
+void LatitudeSineCosine::at(double latitude, double& sin_lat, double& cos_lat) {
+  const double d = latitude - anchor_;
+  if (anchored_ && d == 0.0) {
+    sin_lat = sin_anchor_;
+    cos_lat = cos_anchor_;
+    return;
+  }
+  if (!anchored_ || !(std::abs(d) <= kMaxOffset)) {
+    anchored_ = true;
+    anchor_ = latitude;
+    sin_anchor_ = std::sin(latitude);
+    cos_anchor_ = std::cos(latitude);
+    sin_lat = sin_anchor_;
+    cos_lat = cos_anchor_;
+    return;
+  }
+  // Angle addition with the Taylor series of sin d and cos d - 1 (Abramowitz & Stegun 4.3.16, 4.3.65-66).
+  const double d2 = d * d;
+  const double sin_d = d - d * d2 / 6.0;
+  const double cos_d_minus_1 = d2 * (-0.5 + d2 / 24.0);
+  sin_lat = sin_anchor_ + (sin_anchor_ * cos_d_minus_1 + cos_anchor_ * sin_d);
+  cos_lat = cos_anchor_ + (cos_anchor_ * cos_d_minus_1 - sin_anchor_ * sin_d);
+}
+
+EarthTerms earth_terms(const GravityModel& model, const Geodetic& position, const Vector3& v_n, double sin_lat,
+                       double cos_lat) {
   using namespace wgs84;
   EarthTerms e;
-  e.sin_lat = std::sin(position.latitude);
-  e.cos_lat = std::cos(position.latitude);
+  e.sin_lat = sin_lat;
+  e.cos_lat = cos_lat;
   e.tan_lat = e.sin_lat / e.cos_lat;
   const double w = 1.0 - kEccentricitySquared * e.sin_lat * e.sin_lat;
   const double sqrt_w = std::sqrt(w);

@@ -66,6 +66,7 @@ void Strapdown::set_state(const NavState& s) {
   latitude_carry_ = 0.0;
   longitude_carry_ = 0.0;
   f_ib_n_.setZero();
+  latitude_sin_cos_.reset();  // a run from this state does not depend on the states before
   earth_ = earth_terms(config_.gravity, state_.position, state_.v_n);
 }
 
@@ -97,7 +98,12 @@ void Strapdown::step(const Vector3& dtheta_b, const Vector3& dv_b, double dt) {
       position_mid.height += v_mid.z() * half_dt;
     }
   }
-  earth_ = earth_terms(config_.gravity, position_mid, v_mid);
+  // sin/cos of the latitude by angle addition from an anchor (LatitudeSineCosine): the latitude moves
+  // by ~1e-10 rad a step, and a sincos was a third of earth_terms().
+  double sin_lat = 0.0;
+  double cos_lat = 1.0;
+  latitude_sin_cos_.at(position_mid.latitude, sin_lat, cos_lat);
+  earth_ = earth_terms(config_.gravity, position_mid, v_mid, sin_lat, cos_lat);
 
   // Body-frame increments: rotation vector with coning compensation, velocity increment with the
   // rotation term and sculling compensation (one-plus-previous-sample, see the header).

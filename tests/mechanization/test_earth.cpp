@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
+#include <random>
 
 #include "sinscal/mechanization/earth.hpp"
 
@@ -50,4 +52,60 @@ TEST_CASE("Earth rate and transport rate in ENU", "[earth]") {
   CHECK(e.omega_en_n.x() == Approx(5.0 / e.R_M_h));
   CHECK(e.omega_en_n.y() == Approx(10.0 / e.R_N_h));
   CHECK(e.omega_en_n.z() == Approx(10.0 * std::tan(L) / e.R_N_h));
+}
+
+TEST_CASE("LatitudeSineCosine: angle addition within 2^-53 of the exact sine and cosine, no drift", "[earth]") {
+  // Reference: long double sinl/cosl (64-bit mantissa, 2^11 more precise than double).
+  // The anchor's libm values carry up to 2^-54 and the final sum 2^-54: 2^-53 bounds the error; the
+  // test allows twice that.
+  const double kTolerance = std::ldexp(1.0, -52);
+  std::mt19937_64 random(8);
+  std::uniform_real_distribution<double> latitude(-1.55, 1.55);
+  std::uniform_real_distribution<double> offset(-LatitudeSineCosine::kMaxOffset, LatitudeSineCosine::kMaxOffset);
+  double worst = 0.0;
+  for (int k = 0; k < 100000; ++k) {
+    LatitudeSineCosine sc;
+    const double anchor = latitude(random);
+    double s = 0.0;
+    double c = 0.0;
+    sc.at(anchor, s, c);
+    const bool exact_at_anchor = s == std::sin(anchor) && c == std::cos(anchor);
+    REQUIRE(exact_at_anchor);
+    const double L = anchor + offset(random);
+    sc.at(L, s, c);
+    worst = std::max({worst, static_cast<double>(std::fabs(s - std::sin(static_cast<long double>(L)))),
+                      static_cast<double>(std::fabs(c - std::cos(static_cast<long double>(L))))});
+  }
+  CHECK(worst <= kTolerance);
+  // A slow drift (10^6 steps of 1.5e-9 rad plus a Schuler-like swing of 1.3e-10 rad a step: 15 anchors)
+  // stays within the bound: the error does not accumulate.
+  LatitudeSineCosine sc;
+  double L = 0.7985;
+  double drift_worst = 0.0;
+  for (int k = 0; k < 1000000; ++k) {
+    L += 1.5e-9 + 1.3e-10 * std::sin(1e-5 * k);
+    double s = 0.0;
+    double c = 0.0;
+    sc.at(L, s, c);
+    drift_worst = std::max({drift_worst, static_cast<double>(std::fabs(s - std::sin(static_cast<long double>(L)))),
+                            static_cast<double>(std::fabs(c - std::cos(static_cast<long double>(L))))});
+  }
+  CHECK(drift_worst <= kTolerance);
+  CHECK(std::abs(L - 0.7985) > 10.0 * LatitudeSineCosine::kMaxOffset);  // several anchors were used
+  // Beyond kMaxOffset a latitude becomes the anchor: exact libm values again; reset() forgets the anchor.
+  double s = 0.0;
+  double c = 0.0;
+  sc.at(L + 2.0 * LatitudeSineCosine::kMaxOffset, s, c);
+  CHECK(s == std::sin(L + 2.0 * LatitudeSineCosine::kMaxOffset));
+  sc.reset();
+  sc.at(0.3, s, c);
+  CHECK((s == std::sin(0.3) && c == std::cos(0.3)));
+}
+
+TEST_CASE("earth_terms with given sin/cos is earth_terms", "[earth]") {
+  const Geodetic position{45.75 * kDeg, 0.1, 120.0};
+  const Vector3 v_n(0.3, -0.2, 0.01);
+  const EarthTerms a = earth_terms({}, position, v_n);
+  const EarthTerms b = earth_terms({}, position, v_n, std::sin(position.latitude), std::cos(position.latitude));
+  CHECK(std::memcmp(&a, &b, sizeof a) == 0);
 }

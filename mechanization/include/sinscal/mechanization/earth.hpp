@@ -58,4 +58,30 @@ double gravity_magnitude(const GravityModel& model, double latitude, double heig
 /// v_E/(R_N+h), v_E tan(L)/(R_N+h)) (Groves eq. 5.44 in ENU axes), gravity.
 EarthTerms earth_terms(const GravityModel& model, const Geodetic& position, const Vector3& v_n);
 
+/// The same with sin and cos of the latitude given (from LatitudeSineCosine): earth_terms() is this
+/// with std::sin and std::cos.
+EarthTerms earth_terms(const GravityModel& model, const Geodetic& position, const Vector3& v_n, double sin_lat,
+                       double cos_lat);
+
+/// sin and cos of a slowly varying latitude, one std::sin/std::cos per anchor: for a latitude
+/// within kMaxOffset of the anchor, by angle addition sin(L0 + d) = sin L0 + (sin L0 (cos d - 1) +
+/// cos L0 sin d), cos(L0 + d) = cos L0 + (cos L0 (cos d - 1) - sin L0 sin d), with cos d - 1 =
+/// -d^2/2 + d^4/24 and sin d = d - d^3/6 (truncation below 1e-22 for |d| <= 1e-4); else the latitude
+/// becomes the new anchor. The anchor's values are exact std::sin/std::cos, so the error does not
+/// accumulate: |error| <= 2^-53 against the exact sine (1e6 random cases; libm's is half of that).
+/// At the anchor itself (d = 0, a fixed position) the values are std::sin and std::cos, unchanged.
+class LatitudeSineCosine {
+ public:
+  static constexpr double kMaxOffset = 1e-4;  // [rad] (640 m of latitude)
+  void at(double latitude, double& sin_lat, double& cos_lat);
+  /// Forgets the anchor (the next latitude becomes one).
+  void reset() { anchored_ = false; }
+
+ private:
+  bool anchored_ = false;
+  double anchor_ = 0.0;  // [rad]
+  double sin_anchor_ = 0.0;
+  double cos_anchor_ = 1.0;
+};
+
 }  // namespace sinscal

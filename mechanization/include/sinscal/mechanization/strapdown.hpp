@@ -23,7 +23,9 @@
 //
 // The Earth terms of a step (radii, omega_ie_n, omega_en_n, g_n) are computed once per step by
 // sinscal::earth_terms at the mid-interval position and velocity, extrapolated from the previous step
-// (PSINS "insupdate" does the same), and kept for the error model (earth()).
+// (PSINS "insupdate" does the same), and kept for the error model (earth()); the sine and cosine of the
+// latitude come by angle addition from an anchor latitude (LatitudeSineCosine, within 2^-53 of the
+// exact values; at a fixed position they are std::sin and std::cos).
 //
 // Vertical channel: the free-inertial vertical channel is unstable (time constant sqrt(R / 2g) ~ 9.5 min,
 // Titterton & Weston 2004 sect. 3.7); static navigation therefore holds the height (fixed_height: h
@@ -89,6 +91,7 @@ class Strapdown {
   NavState state_;
   Geodetic initial_position_;
   EarthTerms earth_;
+  LatitudeSineCosine latitude_sin_cos_;  // sin/cos of the mid-interval latitude
   Vector3 f_ib_n_ = Vector3::Zero();
   Vector3 dtheta_prev_ = Vector3::Zero();  // increments of the previous step (coning/sculling) [rad]
   Vector3 dv_prev_ = Vector3::Zero();      // [m/s]
