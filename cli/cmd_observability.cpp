@@ -340,6 +340,12 @@ nlohmann::json report_json(const ObservabilityReport& r, const CalibrationConfig
   return j;
 }
 
+// The analysis has no columns for the table lever arm (it is seen in the zero velocity while the
+// table turns, calibrate's observation); it would report it at its prior: refused instead.
+constexpr const char* kNoTableLeverArm =
+    "the observability analysis does not model the table lever arm (term table-lever-arm): "
+    "expected the IMU terms only (calibrate estimates the table lever arm, docs/calibration.md)";
+
 int run_observability(const ObservabilityOptionsCli& o) {
   const TurntableTrajectory trajectory = io::load_trajectory(o.sequence_path);
   CalibrationConfig config;
@@ -347,6 +353,7 @@ int run_observability(const ObservabilityOptionsCli& o) {
   config.observe = o.observe == "velocity" ? Observation::velocity : Observation::velocity_attitude;
   config.model = *installation_model_from_name(o.model);
   if (!o.terms.empty()) config.extra_terms = parse_imu_extra_terms(o.terms);  // checked at parse time
+  if (config.extra_terms.table_lever_arm) io::throw_input_error(o.config_path, "terms", kNoTableLeverArm);
   config.site = trajectory.sequence().site;
   config.gravity = trajectory.sequence().gravity;
 
@@ -411,7 +418,7 @@ void add_observability_command(CLI::App& app, CommandList& commands) {
       ->check(CLI::Validator(
           [](const std::string& list) {
             try {
-              (void)parse_imu_extra_terms(list);
+              if (parse_imu_extra_terms(list).table_lever_arm) return std::string(kNoTableLeverArm);
               return std::string();
             } catch (const std::invalid_argument& e) {
               return std::string(e.what());

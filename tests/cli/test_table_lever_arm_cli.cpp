@@ -87,3 +87,17 @@ TEST_CASE("simulate + calibrate: the table lever arm known, estimated and left o
     CHECK_FALSE(std::filesystem::exists(dir.file("r.json")));
   }
 }
+
+TEST_CASE("observability refuses the table lever arm it does not model", "[cli][observability][table_lever_arm]") {
+  const TemporaryDirectory dir;
+  const auto usage = run_command({kExe, "observability", kSource + "/data/sequences/short.json", "--terms",
+                                  "size-effect,table-lever-arm"});
+  CHECK(usage.exit_status == 2);
+  CHECK_THAT(usage.err, Catch::Contains("does not model the table lever arm"));
+  write_text_file(dir.file("cal.json"), R"({"terms": ["table-lever-arm"]})");
+  const auto config = run_command({kExe, "observability", kSource + "/data/sequences/short.json", "--config",
+                                   dir.file("cal.json")});
+  CHECK(config.exit_status == 1);
+  CHECK_THAT(config.err, Catch::Contains(dir.file("cal.json") + ": terms: "));
+  CHECK_THAT(config.err, Catch::Contains("does not model the table lever arm"));
+}
