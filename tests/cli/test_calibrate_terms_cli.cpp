@@ -1,6 +1,7 @@
 // sinscal simulate + calibrate with the real-data terms (issue 9 part A) end to end: the truth in
 // truth.json, --terms and the config's "terms", the result's real_data_terms, bad usage.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "run_command.hpp"
@@ -129,4 +130,55 @@ TEST_CASE("calibrate --terms and the config's terms reject unknown terms", "[cli
   const auto bad_prior = run_command({kExe, "calibrate", dir.file("run.json"), "--out", dir.file("r.json"), "--config", dir.file("cal2.json")});
   CHECK(bad_prior.exit_status == 1);
   CHECK_THAT(bad_prior.err, Catch::Contains("prior.time_offset"));
+}
+
+TEST_CASE("imupos19_ramped with every real-data term and the table lever arm: all within 3 sigma and the issue-5 targets",
+          "[cli][calibrate][imu_extra][table_lever_arm][slow]") {
+  // Issue 9: "the 19-position result with every term on is still within the accuracy of the
+  // calibrate issue" -- here with the table lever arm estimated as well (46 parameters).
+  const TemporaryDirectory dir;
+  nlohmann::json spec =
+      nlohmann::json::parse(read_text_file(kSource + "/data/imus/navigation_grade_real_data.json"));
+  spec["table_lever_arm"] = {"50 mm", "-80 mm", "120 mm"};
+  write_text_file(dir.file("imu.json"), spec.dump());
+  const auto sim = run_command({kExe, "simulate", kSource + "/data/sequences/imupos19_ramped.json", "--imu",
+                                dir.file("imu.json"), "--out", dir.file("run"), "--seed", "3", "--quiet"});
+  INFO(sim.describe());
+  REQUIRE(sim.exit_status == 0);
+  const auto run = run_command({kExe, "calibrate", dir.file("run/run.json"), "--out", dir.file("r.json"), "--terms",
+                                "all,table-lever-arm", "--truth", dir.file("run/truth.json")});
+  INFO(run.describe());
+  REQUIRE(run.exit_status == 0);
+  CHECK_THAT(run.out, Catch::Contains("46 of 46 parameters within 3 sigma of the truth"));
+  CHECK_THAT(run.out, Catch::Contains("table_lever_arm[2]"));
+  // The accuracy targets of issue 5 (SI): gyro bias 0.005 deg/h, accelerometer bias 3 ug, scale
+  // factors 2 ppm, installation 1 arcsec (measured: 0.0013 deg/h, 0.16 ug, 0.37/0.20 ppm,
+  // 0.086/0.046 arcsec).
+  const double kPi = 3.14159265358979323846;
+  const double kDegPerHour = kPi / 180.0 / 3600.0;
+  const double kMicroG = 9.80665e-6;
+  const double kPpm = 1e-6;
+  const double kArcsec = kPi / 180.0 / 3600.0;
+  const nlohmann::json r = nlohmann::json::parse(read_text_file(dir.file("r.json")));
+  const nlohmann::json& sigma = r["sigma"];
+  const auto max_of = [](const nlohmann::json& values) {
+    double worst = 0.0;
+    for (const nlohmann::json& v : values) {
+      if (v.is_array()) {
+        for (const nlohmann::json& w : v) worst = std::max(worst, w.get<double>());
+      } else {
+        worst = std::max(worst, v.get<double>());
+      }
+    }
+    return worst;
+  };
+  CHECK(max_of(sigma["gyro"]["bias"]) < 0.005 * kDegPerHour);
+  CHECK(max_of(sigma["accelerometer"]["bias"]) < 3.0 * kMicroG);
+  CHECK(max_of(sigma["gyro"]["scale_factor_error"]) < 2.0 * kPpm);
+  CHECK(max_of(sigma["accelerometer"]["scale_factor_error"]) < 2.0 * kPpm);
+  CHECK(max_of(sigma["gyro"]["installation"]) < 1.0 * kArcsec);
+  CHECK(max_of(sigma["accelerometer"]["installation"]) < 1.0 * kArcsec);
+  // The table lever arm itself: within 3 sigma (also in the 46 above) with sigma below a millimetre.
+  REQUIRE(r.contains("table_lever_arm"));
+  CHECK(max_of(r["table_lever_arm"]["sigma_m"]) < 1e-3);
 }
