@@ -83,11 +83,12 @@ void SpooledCsv<Reader, Sample, Record>::rewind() {
 template class SpooledCsv<ImuCsvReader, ImuSample, ImuRecord>;
 template class SpooledCsv<ReferenceCsvReader, ReferenceSample, ReferenceRecord>;
 // The gimbal reader needs its geometry: only the members that take a made reader.
-using GimbalSpool = SpooledCsv<GimbalReferenceCsvReader, ReferenceSample, ReferenceRecord>;
-template GimbalSpool::SpooledCsv(std::string, std::unique_ptr<GimbalReferenceCsvReader>);
-template GimbalSpool::~SpooledCsv();
-template bool GimbalSpool::next(ReferenceSample&);
-template void GimbalSpool::rewind();
+// (Spelt out as template-ids: explicit instantiation through a typedef is not standard C++.)
+template SpooledCsv<GimbalReferenceCsvReader, ReferenceSample, ReferenceRecord>::SpooledCsv(
+    std::string, std::unique_ptr<GimbalReferenceCsvReader>);
+template SpooledCsv<GimbalReferenceCsvReader, ReferenceSample, ReferenceRecord>::~SpooledCsv();
+template bool SpooledCsv<GimbalReferenceCsvReader, ReferenceSample, ReferenceRecord>::next(ReferenceSample&);
+template void SpooledCsv<GimbalReferenceCsvReader, ReferenceSample, ReferenceRecord>::rewind();
 
 bool CsvImuSource::next(ImuSample& s) {
   const bool reading_file = file_.reader() != nullptr;
