@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/vector_sources.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 
 namespace sinscal::test {
@@ -17,36 +18,6 @@ inline constexpr double kArcsec = kDeg / 3600.0;
 inline constexpr double kDegPerHour = kDeg / 3600.0;
 inline constexpr double kMicroG = 9.80665e-6;
 inline constexpr double kPpm = 1e-6;
-
-class VectorImuSource : public ImuSource {
- public:
-  explicit VectorImuSource(const std::vector<ImuSample>& samples) : samples_(samples) {}
-  bool next(ImuSample& s) override {
-    if (index_ >= samples_.size()) return false;
-    s = samples_[index_++];
-    return true;
-  }
-  void rewind() override { index_ = 0; }
-
- private:
-  const std::vector<ImuSample>& samples_;
-  std::size_t index_ = 0;
-};
-
-class VectorReferenceSource : public ReferenceSource {
- public:
-  explicit VectorReferenceSource(const std::vector<ReferenceSample>& samples) : samples_(samples) {}
-  bool next(ReferenceSample& s) override {
-    if (index_ >= samples_.size()) return false;
-    s = samples_[index_++];
-    return true;
-  }
-  void rewind() override { index_ = 0; }
-
- private:
-  const std::vector<ReferenceSample>& samples_;
-  std::size_t index_ = 0;
-};
 
 /// A compact multi-position sequence: 18 rotations of 90 deg at 10 deg/s about body axes (x, y and
 /// z in turn, each axis flipped through +-g), `dwell_s` at each of the 19 positions.

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/vector_sources.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/sequence_json.hpp"
 #include "sinscal/observability/observability.hpp"
@@ -40,36 +41,6 @@ CalibrationConfig config_for(const TurntableSequence& sequence, InstallationMode
   config.observe = observe;
   return config;
 }
-
-class MemoryImuSource : public ImuSource {
- public:
-  explicit MemoryImuSource(const std::vector<ImuSample>& samples) : samples_(samples) {}
-  bool next(ImuSample& sample) override {
-    if (index_ >= samples_.size()) return false;
-    sample = samples_[index_++];
-    return true;
-  }
-  void rewind() override { index_ = 0; }
-
- private:
-  const std::vector<ImuSample>& samples_;
-  std::size_t index_ = 0;
-};
-
-class MemoryReferenceSource : public ReferenceSource {
- public:
-  explicit MemoryReferenceSource(const std::vector<ReferenceSample>& samples) : samples_(samples) {}
-  bool next(ReferenceSample& sample) override {
-    if (index_ >= samples_.size()) return false;
-    sample = samples_[index_++];
-    return true;
-  }
-  void rewind() override { index_ = 0; }
-
- private:
-  const std::vector<ReferenceSample>& samples_;
-  std::size_t index_ = 0;
-};
 
 }  // namespace
 
@@ -108,8 +79,8 @@ SimulatedRun simulate(const TurntableTrajectory& trajectory, bool noise) {
 // |predicted / calibrate - 1| over all states (each state checked).
 double compare_with_calibrate(const TurntableTrajectory& trajectory, const SimulatedRun& run,
                               const CalibrationConfig& config) {
-  MemoryImuSource imu_source(run.imu);
-  MemoryReferenceSource reference_source(run.reference);
+  VectorImuSource imu_source(run.imu);
+  VectorReferenceSource reference_source(run.reference);
   const CalibrationResult result = calibrate(config, imu_source, reference_source);
   ObservabilityOptions options;
   options.pwcs = false;

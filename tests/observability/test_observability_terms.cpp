@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/vector_sources.hpp"
 #include "sinscal/io/sequence_json.hpp"
 #include "sinscal/observability/observability.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
@@ -72,35 +73,6 @@ ImuExtraErrors extra_truth() {
   return e;
 }
 
-class MemoryImuSource : public ImuSource {
- public:
-  explicit MemoryImuSource(const std::vector<ImuSample>& samples) : samples_(samples) {}
-  bool next(ImuSample& sample) override {
-    if (index_ >= samples_.size()) return false;
-    sample = samples_[index_++];
-    return true;
-  }
-  void rewind() override { index_ = 0; }
-
- private:
-  const std::vector<ImuSample>& samples_;
-  std::size_t index_ = 0;
-};
-
-class MemoryReferenceSource : public ReferenceSource {
- public:
-  explicit MemoryReferenceSource(const std::vector<ReferenceSample>& samples) : samples_(samples) {}
-  bool next(ReferenceSample& sample) override {
-    if (index_ >= samples_.size()) return false;
-    sample = samples_[index_++];
-    return true;
-  }
-  void rewind() override { index_ = 0; }
-
- private:
-  const std::vector<ReferenceSample>& samples_;
-  std::size_t index_ = 0;
-};
 }  // namespace
 
 TEST_CASE("imupos19_ramped with every real-data term: full rank with attitude, velocity only exactly the common misalignment",
@@ -170,8 +142,8 @@ TEST_CASE("predicted sigma of the real-data terms agree with calibrate's", "[obs
   std::vector<ImuSample> imu;
   std::vector<ReferenceSample> reference;
   simulator.run([&](const ImuSample& s) { imu.push_back(s); }, [&](const ReferenceSample& s) { reference.push_back(s); });
-  MemoryImuSource imu_source(imu);
-  MemoryReferenceSource reference_source(reference);
+  VectorImuSource imu_source(imu);
+  VectorReferenceSource reference_source(reference);
   const CalibrationResult result = calibrate(config, imu_source, reference_source);
 
   const ObservabilityReport report = analyse(trajectory, config, true);
