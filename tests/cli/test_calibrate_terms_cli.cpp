@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "run_command.hpp"
+#include "scenario_files.hpp"
 
 using sinscal::test::read_text_file;
 using sinscal::test::run_command;
@@ -21,11 +22,7 @@ constexpr double kThreeSigma = 3.0;
 // (Seed 6; with seed 5 the noise alone puts gyro.installation[1][2] 3.8 sigma off, the same with
 // navigation_grade.json and no terms: an event of the 3-sigma criterion, not of the terms.)
 void simulate_ramped(const TemporaryDirectory& dir) {
-  nlohmann::json seq = nlohmann::json::parse(read_text_file(kSource + "/data/sequences/short.json"));
-  for (nlohmann::json& step : seq["steps"]) {
-    if (step.contains("rotate")) step["rotate"]["accel_dps2"] = 60;
-  }
-  write_text_file(dir.file("seq.json"), seq.dump());
+  sinscal::test::write_ramped_short_sequence(kSource, dir.file("seq.json"), 60.0);
   const auto sim = run_command({kExe, "simulate", dir.file("seq.json"), "--imu",
                                 kSource + "/data/imus/navigation_grade_real_data.json", "--out", dir.file("run"),
                                 "--seed", "6", "--quiet"});

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "run_command.hpp"
+#include "scenario_files.hpp"
 
 using sinscal::test::read_text_file;
 using sinscal::test::run_command;
@@ -23,11 +24,7 @@ const double kLeverArm[3] = {0.05, -0.08, 0.12};
 
 // short.json's 18 rotations with 60 deg/s^2 ramps, navigation_grade.json mounted at kLeverArm.
 void simulate_offset(const TemporaryDirectory& dir) {
-  nlohmann::json seq = nlohmann::json::parse(read_text_file(kSource + "/data/sequences/short.json"));
-  for (nlohmann::json& step : seq["steps"]) {
-    if (step.contains("rotate")) step["rotate"]["accel_dps2"] = 60;
-  }
-  write_text_file(dir.file("seq.json"), seq.dump());
+  sinscal::test::write_ramped_short_sequence(kSource, dir.file("seq.json"), 60.0);
   nlohmann::json imu = nlohmann::json::parse(read_text_file(kSource + "/data/imus/navigation_grade.json"));
   imu["table_lever_arm"] = {"5 cm", "-8 cm", "12 cm"};
   write_text_file(dir.file("imu.json"), imu.dump());

@@ -5,29 +5,18 @@
 
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/imu_spec_json.hpp"
+#include "imu_spec_checks.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/units.hpp"
 
 using namespace sinscal;
 using namespace sinscal::io;
+using sinscal::test::imu_spec_error_of;
+using sinscal::test::near;
 
 namespace {
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 constexpr double kG = 9.80665;
-// Conversions: one multiplication and one division (a few ulp).
-constexpr double kRelative = 1e-15;
-
-bool near(double a, double b) { return std::abs(a - b) <= kRelative * std::abs(b); }
-
-std::string error_of(const std::string& text) {
-  const nlohmann::json doc = nlohmann::json::parse(text);
-  try {
-    read_imu_spec(JsonView(doc, "imu.json"));
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
 }  // namespace
 
 TEST_CASE("real-data terms: units", "[imu_extra][units]") {
@@ -60,12 +49,12 @@ TEST_CASE("real-data terms: IMU spec fields", "[imu_extra][imu_spec]") {
 }
 
 TEST_CASE("real-data terms: spec errors name the path", "[imu_extra][imu_spec]") {
-  CHECK_THAT(error_of(R"({"accelerometer": {"lever_arm": {"x": [0, 0, 0]}}})"), Catch::Contains("accelerometer.lever_arm.x: unknown member"));
-  CHECK_THAT(error_of(R"({"accelerometer": {"lever_arm": {"y": ["1 deg", 0, 0]}}})"),
+  CHECK_THAT(imu_spec_error_of(R"({"accelerometer": {"lever_arm": {"x": [0, 0, 0]}}})"), Catch::Contains("accelerometer.lever_arm.x: unknown member"));
+  CHECK_THAT(imu_spec_error_of(R"({"accelerometer": {"lever_arm": {"y": ["1 deg", 0, 0]}}})"),
              Catch::Contains("accelerometer.lever_arm.y[0]") && Catch::Contains("expected a length"));
-  CHECK_THAT(error_of(R"({"gyro": {"g_sensitivity": [1, 2, 3]}})"), Catch::Contains("gyro.g_sensitivity: expected a 3 x 3 array"));
-  CHECK_THAT(error_of(R"({"gyro": {"lever_arm": {}}})"), Catch::Contains("gyro.lever_arm: unknown member"));
-  CHECK_THAT(error_of(R"({"time_offset": "2 ug"})"), Catch::Contains("time_offset: cannot parse"));
+  CHECK_THAT(imu_spec_error_of(R"({"gyro": {"g_sensitivity": [1, 2, 3]}})"), Catch::Contains("gyro.g_sensitivity: expected a 3 x 3 array"));
+  CHECK_THAT(imu_spec_error_of(R"({"gyro": {"lever_arm": {}}})"), Catch::Contains("gyro.lever_arm: unknown member"));
+  CHECK_THAT(imu_spec_error_of(R"({"time_offset": "2 ug"})"), Catch::Contains("time_offset: cannot parse"));
 }
 
 TEST_CASE("real-data terms: the SI object round-trips", "[imu_extra][params]") {

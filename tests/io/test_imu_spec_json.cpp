@@ -3,27 +3,16 @@
 
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/imu_spec_json.hpp"
+#include "imu_spec_checks.hpp"
 
 using namespace sinscal;
 using namespace sinscal::io;
+using sinscal::test::imu_spec_error_of;
+using sinscal::test::near;
 
 namespace {
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 constexpr double kArcsec = kDeg / 3600.0;
-// Conversions: one multiplication and one division (a few ulp).
-constexpr double kRelative = 1e-15;
-
-bool near(double a, double b) { return std::abs(a - b) <= kRelative * std::abs(b); }
-
-std::string error_of(const std::string& text) {
-  const nlohmann::json doc = nlohmann::json::parse(text);
-  try {
-    read_imu_spec(JsonView(doc, "imu.json"));
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
 }  // namespace
 
 TEST_CASE("IMU spec: fixed values, draws, noise, units", "[imu_spec]") {
@@ -56,37 +45,37 @@ TEST_CASE("IMU spec: fixed values, draws, noise, units", "[imu_spec]") {
   CHECK(near(spec.reference_attitude_noise, 2 * kArcsec));
   CHECK(spec.reference_decimation == 2);
   // Everything optional: an empty spec is a perfect IMU.
-  CHECK(error_of("{}") == "no error");
+  CHECK(imu_spec_error_of("{}") == "no error");
 }
 
 TEST_CASE("IMU spec errors name the path and the expected dimension", "[imu_spec]") {
-  CHECK(error_of(R"({"gyro": {"bias": "0.01 deg/hr"}})") ==
+  CHECK(imu_spec_error_of(R"({"gyro": {"bias": "0.01 deg/hr"}})") ==
         "imu.json: gyro.bias: cannot parse \"0.01 deg/hr\": unknown unit \"deg/hr\" (expected an angular rate: rad/s, "
         "mrad/s, urad/s, deg/s, deg/h, rad/h)");
-  CHECK_THAT(error_of(R"({"accelerometer": {"bias": ["1 deg/h", 0, 0]}})"),
+  CHECK_THAT(imu_spec_error_of(R"({"accelerometer": {"bias": ["1 deg/h", 0, 0]}})"),
              Catch::Contains("accelerometer.bias[0]: cannot parse \"1 deg/h\"") && Catch::Contains("expected an acceleration"));
-  CHECK_THAT(error_of(R"({"gyro": {"bias": [1, 2]}})"), Catch::Contains("gyro.bias: expected an array of 3 values"));
-  CHECK_THAT(error_of(R"({"gyro": {"installation": [[1e-5, 0, 0], [0, 0, 0], [0, 0, 0]]}})"),
+  CHECK_THAT(imu_spec_error_of(R"({"gyro": {"bias": [1, 2]}})"), Catch::Contains("gyro.bias: expected an array of 3 values"));
+  CHECK_THAT(imu_spec_error_of(R"({"gyro": {"installation": [[1e-5, 0, 0], [0, 0, 0], [0, 0, 0]]}})"),
              Catch::Contains("gyro.installation[0][0]: expected 0 on the diagonal"));
-  CHECK_THAT(error_of(R"({"gyro": {"installation": "10 arcsec"}})"), Catch::Contains("gyro.installation: expected a 3x3 array"));
-  CHECK_THAT(error_of(R"({"gyro": {"bias": {"sigma": "-1 deg/h"}}})"), Catch::Contains("gyro.bias.sigma: expected a non-negative value"));
-  CHECK_THAT(error_of(R"({"gyro": {"bias": {"value": 1}}})"), Catch::Contains("gyro.bias.sigma: missing required member"));
-  CHECK_THAT(error_of(R"({"gyro": {"bias": {"sigma": 1, "mean": 0}}})"), Catch::Contains("gyro.bias.mean: unknown member"));
-  CHECK_THAT(error_of(R"J({"gyro": {"velocity_random_walk": "5 ug/sqrt(Hz)"}})J"),
+  CHECK_THAT(imu_spec_error_of(R"({"gyro": {"installation": "10 arcsec"}})"), Catch::Contains("gyro.installation: expected a 3x3 array"));
+  CHECK_THAT(imu_spec_error_of(R"({"gyro": {"bias": {"sigma": "-1 deg/h"}}})"), Catch::Contains("gyro.bias.sigma: expected a non-negative value"));
+  CHECK_THAT(imu_spec_error_of(R"({"gyro": {"bias": {"value": 1}}})"), Catch::Contains("gyro.bias.sigma: missing required member"));
+  CHECK_THAT(imu_spec_error_of(R"({"gyro": {"bias": {"sigma": 1, "mean": 0}}})"), Catch::Contains("gyro.bias.mean: unknown member"));
+  CHECK_THAT(imu_spec_error_of(R"J({"gyro": {"velocity_random_walk": "5 ug/sqrt(Hz)"}})J"),
              Catch::Contains("gyro.velocity_random_walk: unknown member"));
-  CHECK_THAT(error_of(R"J({"gyro": {"angle_random_walk": "5 ug/sqrt(Hz)"}})J"),
+  CHECK_THAT(imu_spec_error_of(R"J({"gyro": {"angle_random_walk": "5 ug/sqrt(Hz)"}})J"),
              Catch::Contains("expected an angle random walk: rad/sqrt(s)"));
-  CHECK_THAT(error_of(R"({"gyro": {"bias_instability": {"sigma": "0.01 deg/h", "correlation_time": 0}}})"),
+  CHECK_THAT(imu_spec_error_of(R"({"gyro": {"bias_instability": {"sigma": "0.01 deg/h", "correlation_time": 0}}})"),
              Catch::Contains("gyro.bias_instability.correlation_time: expected a positive correlation time"));
-  CHECK_THAT(error_of(R"({"gyro": {"bias_instability": {"sigma": "0.01 deg/h"}}})"),
+  CHECK_THAT(imu_spec_error_of(R"({"gyro": {"bias_instability": {"sigma": "0.01 deg/h"}}})"),
              Catch::Contains("gyro.bias_instability.correlation_time: missing required member"));
-  CHECK_THAT(error_of(R"({"gyro": {"scale_factor_error": -1}})"), Catch::Contains("gyro.scale_factor_error: expected scale-factor errors above -1"));
-  CHECK_THAT(error_of(R"({"reference_attitude_noise": "2 ppm"})"), Catch::Contains("reference_attitude_noise: cannot parse"));
-  CHECK_THAT(error_of(R"({"reference_decimation": 0})"), Catch::Contains("reference_decimation: expected a whole number >= 1"));
-  CHECK_THAT(error_of(R"({"reference_decimation": 1.5})"), Catch::Contains("reference_decimation: expected a non-negative whole number"));
-  CHECK_THAT(error_of(R"({"gyros": {}})"), Catch::Contains("imu.json: gyros: unknown member"));
-  CHECK_THAT(error_of(R"([1, 2])"), Catch::Contains("imu.json: (document root): expected an IMU spec object"));
-  CHECK_THAT(error_of(R"({"gyro": {"bias": true}})"), Catch::Contains("gyro.bias: expected an array of 3 values"));
+  CHECK_THAT(imu_spec_error_of(R"({"gyro": {"scale_factor_error": -1}})"), Catch::Contains("gyro.scale_factor_error: expected scale-factor errors above -1"));
+  CHECK_THAT(imu_spec_error_of(R"({"reference_attitude_noise": "2 ppm"})"), Catch::Contains("reference_attitude_noise: cannot parse"));
+  CHECK_THAT(imu_spec_error_of(R"({"reference_decimation": 0})"), Catch::Contains("reference_decimation: expected a whole number >= 1"));
+  CHECK_THAT(imu_spec_error_of(R"({"reference_decimation": 1.5})"), Catch::Contains("reference_decimation: expected a non-negative whole number"));
+  CHECK_THAT(imu_spec_error_of(R"({"gyros": {}})"), Catch::Contains("imu.json: gyros: unknown member"));
+  CHECK_THAT(imu_spec_error_of(R"([1, 2])"), Catch::Contains("imu.json: (document root): expected an IMU spec object"));
+  CHECK_THAT(imu_spec_error_of(R"({"gyro": {"bias": true}})"), Catch::Contains("gyro.bias: expected an array of 3 values"));
 }
 
 TEST_CASE("the shipped IMU specs read and have the documented magnitudes", "[imu_spec]") {
