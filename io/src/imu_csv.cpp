@@ -15,6 +15,7 @@
 
 #include <fast_float/fast_float.h>
 
+#include "sinscal/io/detail/fast_decimal.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 
@@ -61,19 +62,10 @@ const char* skip_blanks(const char* p, const char* end) {
   return p;
 }
 
-// std::from_chars(first, last, value) with the same result, faster: fast_float (Lemire, "Number
-// parsing at a gigabyte per second", 2021) gives the correctly rounded double, as libstdc++ does, and
-// the same end of the number. It differs only at the edges of the range: fast_float 3.9 returns
-// +-inf for 1e400 and 0 for 1e-400 where libstdc++ reports result_out_of_range. So a zero, a
-// non-finite value or an error is parsed again by std::from_chars, whose verdict counts.
+// std::from_chars(first, last, value) with the same result, faster (issue 8: the specialised parser of
+// sinscal/io/detail/fast_decimal.hpp, with fast_float and std::from_chars behind it).
 std::from_chars_result parse_double(const char* first, const char* last, double& value) {
-  double parsed = 0.0;
-  const fast_float::from_chars_result fast = fast_float::from_chars(first, last, parsed);
-  if (fast.ec == std::errc() && std::isfinite(parsed) && parsed != 0.0) {
-    value = parsed;
-    return std::from_chars_result{fast.ptr, fast.ec};
-  }
-  return std::from_chars(first, last, value);
+  return detail::parse_decimal(first, last, value);
 }
 
 }  // namespace
