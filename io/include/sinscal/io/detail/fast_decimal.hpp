@@ -32,7 +32,9 @@ namespace sinscal::io::detail {
 // The slower, general path (what the CSV readers used before issue 8): fast_float gives the correctly
 // rounded double, as libstdc++ does, and the same end of the number; a zero, a non-finite value or an
 // error is parsed again by std::from_chars, whose verdict counts.
-inline std::from_chars_result parse_decimal_fallback(const char* first, const char* last, double& value) noexcept {
+// Out of line and cold: the fast path keeps a small stack frame and its code together.
+__attribute__((noinline, cold)) inline std::from_chars_result parse_decimal_fallback(const char* first, const char* last,
+                                                                                     double& value) noexcept {
   double parsed = 0.0;
   const fast_float::from_chars_result fast = fast_float::from_chars(first, last, parsed);
   if (fast.ec == std::errc() && std::isfinite(parsed) && parsed != 0.0) {
@@ -52,11 +54,12 @@ inline std::uint64_t load_eight_bytes(const char* p) noexcept {
   return bytes;
 }
 
-// True if all 8 bytes are '0'..'9': a byte above '9' overflows into its top bit when 0x46 is added, a
-// byte below '0' borrows into it when 0x30 is subtracted. Lemire, "Number parsing at a gigabyte per
-// second", Software: Practice and Experience 51(8), 2021, sec. 5 (trick credited to @aqrit).
-inline bool is_eight_digits(std::uint64_t bytes) noexcept {
-  return (((bytes + 0x4646464646464646u) | (bytes - 0x3030303030303030u)) & 0x8080808080808080u) == 0;
+// The bytes that are not '0'..'9' get their top bit set: a byte above '9' overflows into it when 0x46
+// is added, a byte below '0' borrows into it when 0x30 is subtracted (a carry or borrow only moves to
+// later bytes, so the first flagged byte is exactly the first non-digit). Lemire, "Number parsing at
+// a gigabyte per second", Software: Practice and Experience 51(8), 2021, sec. 5 (credited to @aqrit).
+inline std::uint64_t non_digit_flags(std::uint64_t bytes) noexcept {
+  return ((bytes + 0x4646464646464646u) | (bytes - 0x3030303030303030u)) & 0x8080808080808080u;
 }
 
 // The value of 8 ASCII digits (first digit most significant) in three multiplications: adjacent
@@ -70,19 +73,43 @@ inline std::uint32_t eight_digits_value(std::uint64_t bytes) noexcept {
 
 inline bool is_digit(char c) noexcept { return static_cast<unsigned char>(c - '0') < 10; }
 
-// Appends the digits at p to w (8 at a time where 8 bytes remain, then one by one) and returns the
-// end of the digits. w may overflow for more than 19 digits; the caller counts them and falls back.
+// Appends the digits at p to w and returns the end of the digits. Where 8 bytes are available they
+// are read at once: the first non-digit byte gives the count n, and the n digits are moved to the end
+// of the word behind 8 - n '0' bytes, so that one SWAR conversion and one multiplication by 10^n take
+// them all without a branch per digit. Near last, one digit at a time. w may overflow for more than
+// 19 digits; the caller counts them and falls back.
 inline const char* accumulate_digits(const char* p, const char* last, std::uint64_t& w) noexcept {
+  static constexpr std::uint64_t kPowersOfTen[8] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000};
   while (last - p >= 8) {
     const std::uint64_t bytes = load_eight_bytes(p);
-    if (!is_eight_digits(bytes)) break;
-    w = w * 100000000 + eight_digits_value(bytes);
-    p += 8;
+    const std::uint64_t flags = non_digit_flags(bytes);
+    if (flags == 0) {
+      w = w * 100000000 + eight_digits_value(bytes);
+      p += 8;
+      continue;
+    }
+    const int n = __builtin_ctzll(flags) / 8;  // digits before the first non-digit, 0..7
+    if (n > 0) {
+      const int shift = 8 * (8 - n);
+      w = w * kPowersOfTen[n] + eight_digits_value((bytes << shift) | (0x3030303030303030u >> (64 - shift)));
+    }
+    return p + n;
   }
   while (p != last && is_digit(*p)) {
     w = w * 10 + static_cast<std::uint64_t>(*p - '0');
     ++p;
   }
+  return p;
+}
+
+// Skips '0' characters (8 at a time where 8 bytes are available, like accumulate_digits).
+inline const char* skip_zeros(const char* p, const char* last) noexcept {
+  while (last - p >= 8) {
+    const std::uint64_t not_zero = load_eight_bytes(p) ^ 0x3030303030303030u;
+    if (not_zero != 0) return p + __builtin_ctzll(not_zero) / 8;
+    p += 8;
+  }
+  while (p != last && *p == '0') ++p;
   return p;
 }
 
@@ -105,7 +132,7 @@ inline std::from_chars_result parse_decimal(const char* first, const char* last,
   while (p != last && *p == '0') ++p;
   std::uint64_t w = 0;
   const char* const significant_begin = p;
-  p = accumulate_digits(p, last, w);
+  while (p != last && is_digit(*p)) { w = w * 10 + static_cast<std::uint64_t>(*p - '0'); ++p; }
   std::int64_t significant_digits = p - significant_begin;
   bool any_digit = p != integer_begin;
 
