@@ -102,17 +102,6 @@ inline const char* accumulate_digits(const char* p, const char* last, std::uint6
   return p;
 }
 
-// Skips '0' characters (8 at a time where 8 bytes are available, like accumulate_digits).
-inline const char* skip_zeros(const char* p, const char* last) noexcept {
-  while (last - p >= 8) {
-    const std::uint64_t not_zero = load_eight_bytes(p) ^ 0x3030303030303030u;
-    if (not_zero != 0) return p + __builtin_ctzll(not_zero) / 8;
-    p += 8;
-  }
-  while (p != last && *p == '0') ++p;
-  return p;
-}
-
 inline std::from_chars_result parse_decimal(const char* first, const char* last, double& value) noexcept {
   constexpr int kMaxDigits = 19;          // 10^19 - 1 < 2^64: the significand w is exact
   constexpr int kMaxExponentDigits = 4;   // |explicit exponent| <= 9999: no overflow of q below
