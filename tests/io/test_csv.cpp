@@ -195,9 +195,9 @@ std::string random_number_text(std::mt19937_64& random) {
 }  // namespace
 
 TEST_CASE("IMU CSV numbers are the doubles of std::from_chars, bit for bit, over several read blocks", "[csv]") {
-  // The reader's parser (fast_float with std::from_chars at the range edges) against libstdc++'s
-  // std::from_chars of each field: both round correctly, so every bit must agree. 30000 rows of
-  // about 150 bytes span several 1 MiB read blocks; CRLF and LF line ends alternate.
+  // The reader's parser (detail::parse_decimal, with fast_float and std::from_chars behind it)
+  // against libstdc++'s std::from_chars of each field: both round correctly, so every bit must agree.
+  // 30000 rows of about 150 bytes span several 1 MiB read blocks; CRLF and LF line ends alternate.
   const TemporaryDirectory dir;
   std::mt19937_64 random(20261215);
   constexpr int kRows = 30000;

@@ -7,8 +7,9 @@
 //
 // Fast path: [-] digits [. digits] [(e|E) [+|-] digits], with 1 to 19 significant digits (leading
 // zeros not counted), at most 4 exponent digits and a nonzero, finite, normal-or-subnormal result. The
-// digits are read 8 at a time where 8 bytes are available (SWAR), then converted by Clinger's fast path
-// or the Eisel-Lemire algorithm. Everything else (zero, more digits, '+', inf/nan, hexadecimal-looking
+// fraction's digits are read 8 at a time where 8 bytes are available (SWAR), the integer part (0-4
+// digits in sinscal's files; an 8-byte load there measured slower) one at a time; then Clinger's fast
+// path or the Eisel-Lemire algorithm. Everything else (zero, more digits, '+', inf/nan, hexadecimal-looking
 // or malformed text, huge exponents, overflow, underflow, the rare Eisel-Lemire failures) goes to
 // parse_decimal_fallback: fast_float::from_chars, and std::from_chars for a zero, a non-finite value
 // or an error (where fast_float 3.9 and libstdc++ differ: 1e400 gives inf in fast_float and
