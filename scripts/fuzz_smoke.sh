@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# CI step: a short libFuzzer run of every file reader (docs/trust.md "Fuzzing").
+# CI step: a short libFuzzer run of every file reader and of the CSV number parser against
+# std::from_chars (fuzz_decimal) (docs/trust.md "Fuzzing").
 #
 #   bash scripts/fuzz_smoke.sh [BUILD_DIR]     (default build-fuzz)
 #   FUZZ_SECONDS=600 bash scripts/fuzz_smoke.sh    a longer campaign (seconds per reader)
 #   FUZZ_TARGETS="imu_csv params_json" ...         only some readers
 #
 # Builds the fuzz targets with clang (-DSINSCAL_FUZZ=ON: -fsanitize=fuzzer,address,undefined), then
-# runs each one for FUZZ_SECONDS (default 4: 7 readers, 28 s in all) from the committed seeds in
+# runs each one for FUZZ_SECONDS (default 4: 7 readers and the number parser, 32 s in all) from the committed seeds in
 # fuzz/corpus/<reader>/, with the dictionary of fuzz/dict/. New interesting inputs go to a scratch
 # corpus in BUILD_DIR (never into the repository); a crash, a sanitizer report, a timeout or an
 # out-of-memory stops the script with the input saved as BUILD_DIR/artifacts/<reader>-*: copy it
@@ -16,7 +17,7 @@ cd "$(dirname "$0")/.."
 BUILD_DIR="${1:-build-fuzz}"
 JOBS="${JOBS:-2}"
 FUZZ_SECONDS="${FUZZ_SECONDS:-4}"
-FUZZ_TARGETS="${FUZZ_TARGETS:-imu_csv reference_csv params_json sequence_json imu_spec_json run_manifest calibration_config}"
+FUZZ_TARGETS="${FUZZ_TARGETS:-imu_csv reference_csv params_json sequence_json imu_spec_json run_manifest calibration_config decimal}"
 CXX_FUZZ="${CXX_FUZZ:-clang++}"
 
 cmake -S . -B "$BUILD_DIR" -DCMAKE_CXX_COMPILER="$CXX_FUZZ" -DCMAKE_BUILD_TYPE=Release \
@@ -25,7 +26,7 @@ cmake -S . -B "$BUILD_DIR" -DCMAKE_CXX_COMPILER="$CXX_FUZZ" -DCMAKE_BUILD_TYPE=R
 # requested, the aggregate target builds them in parallel.
 targets=()
 for reader in $FUZZ_TARGETS; do targets+=("fuzz_$reader"); done
-if [ "${#targets[@]}" -eq 7 ]; then targets=(sinscal_fuzzers); fi
+if [ "${#targets[@]}" -eq 8 ]; then targets=(sinscal_fuzzers); fi
 cmake --build "$BUILD_DIR" -j"$JOBS" --target "${targets[@]}"
 
 mkdir -p "$BUILD_DIR/artifacts" "$BUILD_DIR/corpus"
@@ -33,7 +34,7 @@ export ASAN_OPTIONS="detect_leaks=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 for reader in $FUZZ_TARGETS; do
   case "$reader" in
-    imu_csv|reference_csv) dict=fuzz/dict/csv.dict ;;
+    imu_csv|reference_csv|decimal) dict=fuzz/dict/csv.dict ;;
     *) dict=fuzz/dict/json.dict ;;
   esac
   mkdir -p "$BUILD_DIR/corpus/$reader"
