@@ -9,6 +9,9 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <random>
@@ -248,5 +251,24 @@ TEST_CASE("parse_decimal equals std::from_chars for random texts of many shapes"
 
   INFO(comparison.cases() << " cases");
   CHECK(comparison.cases() >= kMinCases);
+  require_no_mismatch(comparison);
+}
+
+TEST_CASE("parse_decimal equals std::from_chars on the fuzz seeds and regressions of fuzz_decimal", "[fast_decimal][fuzz]") {
+  // fuzz/fuzz_decimal.cpp checks the same contract on libFuzzer's inputs; its committed seeds and any
+  // input it found (tests/fuzz_regressions/decimal/) are replayed here with every prefix.
+  const std::filesystem::path source(SINSCAL_SOURCE_DIR);
+  Comparison comparison;
+  std::size_t files = 0;
+  for (const std::filesystem::path& folder : {source / "fuzz" / "corpus" / "decimal", source / "tests" / "fuzz_regressions" / "decimal"}) {
+    if (!std::filesystem::is_directory(folder)) continue;
+    for (const std::filesystem::directory_entry& entry : std::filesystem::directory_iterator(folder)) {
+      std::ifstream in(entry.path(), std::ios::binary);
+      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      comparison.check_prefixes(text);
+      ++files;
+    }
+  }
+  CHECK(files >= 20);  // the committed seeds are there
   require_no_mismatch(comparison);
 }
