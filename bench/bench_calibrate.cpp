@@ -69,7 +69,8 @@ void BM_CalibrateEndToEnd19Position(benchmark::State& state) {
   state.counters["samples"] = static_cast<double>(samples);
   state.counters["file_MB"] = static_cast<double>(fs::file_size(dir / "imu.csv") + fs::file_size(dir / "reference.csv")) / 1e6;
 }
-BENCHMARK(BM_CalibrateEndToEnd19Position)->Unit(benchmark::kMillisecond)->Iterations(3);
+// Wall time and the process's CPU time: the CSV readers parse large files on worker threads.
+BENCHMARK(BM_CalibrateEndToEnd19Position)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime()->MeasureProcessCPUTime();
 
 void BM_FilterPredict(benchmark::State& state) {
   const sinscal::StateLayout layout(sinscal::InstallationModel::full);

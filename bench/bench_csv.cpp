@@ -74,10 +74,13 @@ void BM_RawReadNoTouch(benchmark::State& state) {
   state.SetBytesProcessed(state.iterations() * file_size());
 }
 
+// state.range(0): parse threads (CsvReadOptions::parse_threads; 0 = the caller's thread only).
 void BM_ImuCsvReader(benchmark::State& state) {
   const std::string& path = csv_file();
+  io::CsvReadOptions options;
+  options.parse_threads = static_cast<unsigned>(state.range(0));
   for (auto _ : state) {
-    io::ImuCsvReader reader(path);
+    io::ImuCsvReader reader(path, {}, options);
     ImuSample s;
     double checksum = 0.0;
     while (reader.next(s)) checksum += s.dv.z();
@@ -177,7 +180,8 @@ void BM_ImuCsvWriter(benchmark::State& state) {
 
 BENCHMARK(BM_RawReadNoTouch)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RawRead)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_ImuCsvReader)->Unit(benchmark::kMillisecond);
+// Wall time (the workers' CPU time is not the main thread's) and the process's CPU time.
+BENCHMARK(BM_ImuCsvReader)->ArgName("threads")->Arg(0)->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ImuCsvWriter)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ConvertParseDecimal)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ConvertFastFloat)->Unit(benchmark::kMillisecond);

@@ -3,3 +3,6 @@ sinscal_add_library(sinscal_io PUBLIC_DEPS sinscal_mechanization sinscal_simulat
   sinscal_observability nlohmann_json::nlohmann_json)
 # fast_float (header-only) parses the CSV numbers, in io/src/imu_csv.cpp only.
 target_link_libraries(sinscal_io PRIVATE FastFloat::fast_float)
+# Worker threads parse large CSV files ahead of the reader (io/src/csv_blocks.cpp).
+find_package(Threads REQUIRED)
+target_link_libraries(sinscal_io PRIVATE Threads::Threads)

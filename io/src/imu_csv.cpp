@@ -12,6 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
+#include <thread>
 
 #include <fast_float/fast_float.h>
 
@@ -19,12 +20,17 @@
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 
+#include "csv_blocks.hpp"
+
 namespace sinscal::io {
 
 namespace {
 
 constexpr std::size_t kBlockSize = 1 << 20;          // bytes per read(2)
 constexpr std::size_t kMinBufferSize = 4096;         // beyond a small file's size (room to see its end)
+// The header is read with small reads: a large file's parsing threads read the rest themselves, and
+// every page of the buffer read into is a page fault the first time.
+constexpr std::size_t kHeaderReadSize = 1 << 16;
 constexpr std::size_t kMaxShownField = 40;           // characters of a bad field quoted in messages
 constexpr std::size_t kWriterFlushSize = 1 << 16;    // bytes buffered by the writers
 
@@ -70,16 +76,43 @@ std::from_chars_result parse_double(const char* first, const char* last, double&
 
 }  // namespace
 
-NumericCsvReader::NumericCsvReader(std::string path, std::string header, std::vector<std::string> columns)
+namespace detail {
+
+const char* parse_complete_row(const char* row, const char* limit, std::size_t columns, double* values) {
+  // limit[-1] == '\n': no scan below passes it.
+  const char* p = row;
+  for (std::size_t c = 0; c < columns; ++c) {
+    p = skip_blanks(p, limit);
+    const std::from_chars_result result = parse_double(p, limit, values[c]);
+    if (result.ec != std::errc() || !std::isfinite(values[c])) return nullptr;
+    p = skip_blanks(result.ptr, limit);
+    if (c + 1 < columns) {
+      if (*p != ',') return nullptr;
+    } else {
+      if (*p == '\r') ++p;  // a CRLF line end
+      if (*p != '\n') return nullptr;
+    }
+    ++p;
+  }
+  // p is one past the newline; the line (without it) must not be longer than the limit.
+  if (static_cast<std::size_t>(p - 1 - row) > kMaxCsvLineLength) return nullptr;
+  return p;
+}
+
+}  // namespace detail
+
+NumericCsvReader::NumericCsvReader(std::string path, std::string header, std::vector<std::string> columns,
+                                   CsvReadOptions options)
     : path_(std::move(path)) {
-  open({CsvLayout{std::move(header), std::move(columns)}});
+  open({CsvLayout{std::move(header), std::move(columns)}}, options);
 }
 
-NumericCsvReader::NumericCsvReader(std::string path, std::vector<CsvLayout> layouts) : path_(std::move(path)) {
-  open(layouts);
+NumericCsvReader::NumericCsvReader(std::string path, std::vector<CsvLayout> layouts, CsvReadOptions options)
+    : path_(std::move(path)) {
+  open(layouts, options);
 }
 
-void NumericCsvReader::open(const std::vector<CsvLayout>& layouts) {
+void NumericCsvReader::open(const std::vector<CsvLayout>& layouts, const CsvReadOptions& options) {
   // The accepted headers for messages: "A" or "A" or "B".
   std::string expected_header = "\"" + layouts.front().header + "\"";
   for (std::size_t k = 1; k < layouts.size(); ++k) expected_header += " or \"" + layouts[k].header + "\"";
@@ -122,6 +155,10 @@ void NumericCsvReader::open(const std::vector<CsvLayout>& layouts) {
       fail("expected the header line " + expected_header + ", got " + shown(begin, end));
     }
     columns_ = layouts[layout_].columns;
+    header_read_ = true;
+    if (have_info && S_ISREG(info.st_mode) && info.st_size > 0) {
+      start_parallel(options, static_cast<std::uint64_t>(info.st_size));
+    }
   } catch (...) {
     ::close(fd_);
     fd_ = -1;
@@ -130,7 +167,44 @@ void NumericCsvReader::open(const std::vector<CsvLayout>& layouts) {
 }
 
 NumericCsvReader::~NumericCsvReader() {
+  parallel_.reset();  // joins the workers before their file is closed
   if (fd_ >= 0) ::close(fd_);
+}
+
+void NumericCsvReader::start_parallel(const CsvReadOptions& options, std::uint64_t file_size) {
+  // Default: one worker per hardware thread (the caller's thread mostly waits or runs the filter);
+  // none on a single core, where a worker would only add switching.
+  const unsigned hardware = std::thread::hardware_concurrency();
+  const unsigned threads =
+      options.parse_threads ? *options.parse_threads : (hardware >= 2 ? std::min(hardware, kMaxCsvParseThreads) : 0u);
+  const std::uint64_t data_offset = position_;  // the first data line (the buffer holds the file's start)
+  if (threads == 0 || file_size < data_offset + options.min_parallel_bytes) return;
+  // The workers read from the first data line on (read(2) moves the shared file offset).
+  if (::lseek(fd_, static_cast<off_t>(data_offset), SEEK_SET) < 0) {
+    throw_input_error(path_, "line 2", std::string("cannot seek in the file (") + std::strerror(errno) + ")");
+  }
+  try {
+    parallel_ = std::make_unique<detail::ParallelCsvBlocks>(fd_, data_offset, columns_.size(), threads,
+                                                            options.parallel_block_bytes);
+  } catch (const std::system_error&) {
+    restart_serial_at(data_offset);  // no thread could be started: the serial reader parses (same results)
+    return;
+  }
+  // The serial buffer is not needed until a restart.
+  buffer_.reset();
+  capacity_ = position_ = filled_ = complete_ = 0;
+}
+
+void NumericCsvReader::restart_serial_at(std::uint64_t offset) {
+  parallel_.reset();
+  if (::lseek(fd_, static_cast<off_t>(offset), SEEK_SET) < 0) {
+    throw_input_error(path_, "line " + std::to_string(line_ + 1),
+                      std::string("cannot seek in the file (") + std::strerror(errno) + ")");
+  }
+  capacity_ = kBlockSize + kMaxCsvLineLength;
+  buffer_.reset(new char[capacity_]);
+  position_ = filled_ = complete_ = 0;
+  eof_ = false;
 }
 
 void NumericCsvReader::fail(const std::string& what) const {
@@ -191,7 +265,8 @@ bool NumericCsvReader::next_line(const char*& begin, const char*& end) {
       buffer_ = std::move(larger);
       capacity_ = full;
     }
-    const ssize_t got = ::read(fd_, buffer_.get() + filled_, capacity_ - filled_);
+    const std::size_t wanted = header_read_ ? capacity_ - filled_ : std::min(capacity_ - filled_, kHeaderReadSize);
+    const ssize_t got = ::read(fd_, buffer_.get() + filled_, wanted);
     if (got < 0) {
       if (errno == EINTR) continue;
       throw_input_error(path_, "line " + std::to_string(line_ + 1),
@@ -211,6 +286,22 @@ bool NumericCsvReader::next_line(const char*& begin, const char*& end) {
 }
 
 bool NumericCsvReader::next_row(double* values) {
+  if (ended_) return false;
+  if (parallel_) {
+    std::uint64_t serial_offset = 0;
+    switch (parallel_->next(values, serial_offset)) {
+      case detail::ParallelCsvBlocks::Next::kRow:
+        ++line_;
+        return true;
+      case detail::ParallelCsvBlocks::Next::kEnd:
+        parallel_.reset();
+        ended_ = true;  // every later call returns false (the serial buffer is gone)
+        return false;
+      case detail::ParallelCsvBlocks::Next::kSerial:
+        restart_serial_at(serial_offset);
+        break;
+    }
+  }
   if (position_ < complete_ && next_complete_row(values)) return true;
   return next_row_checked(values);
 }
@@ -222,25 +313,9 @@ bool NumericCsvReader::next_row(double* values) {
 // next_row_checked() parses the row again and gives its located message.
 bool NumericCsvReader::next_complete_row(double* values) {
   const char* const row = buffer_.get() + position_;
-  const char* const limit = buffer_.get() + complete_;  // limit[-1] == '\n': no scan passes it
-  const std::size_t n = columns_.size();
-  const char* p = row;
-  for (std::size_t c = 0; c < n; ++c) {
-    p = skip_blanks(p, limit);
-    const std::from_chars_result result = parse_double(p, limit, values[c]);
-    if (result.ec != std::errc() || !std::isfinite(values[c])) return false;
-    p = skip_blanks(result.ptr, limit);
-    if (c + 1 < n) {
-      if (*p != ',') return false;
-    } else {
-      if (*p == '\r') ++p;  // a CRLF line end
-      if (*p != '\n') return false;
-    }
-    ++p;
-  }
-  // p is one past the newline; the line (without it) must not be longer than the limit.
-  if (static_cast<std::size_t>(p - 1 - row) > kMaxCsvLineLength) return false;
-  position_ = static_cast<std::size_t>(p - buffer_.get());
+  const char* const next = detail::parse_complete_row(row, buffer_.get() + complete_, columns_.size(), values);
+  if (next == nullptr) return false;
+  position_ = static_cast<std::size_t>(next - buffer_.get());
   ++line_;
   return true;
 }
@@ -309,10 +384,12 @@ void TimeSeriesChecker::check(const NumericCsvReader& reader, double t) {
   previous_ = t;
 }
 
-ImuCsvReader::ImuCsvReader(const std::string& path, TimeSeriesOptions options)
-    : reader_(path, {CsvLayout{kImuCsvHeader, {"t", "dtheta_x", "dtheta_y", "dtheta_z", "dv_x", "dv_y", "dv_z"}},
-                     CsvLayout{kImuCsvTemperatureHeader,
-                               {"t", "dtheta_x", "dtheta_y", "dtheta_z", "dv_x", "dv_y", "dv_z", "temp_c"}}}),
+ImuCsvReader::ImuCsvReader(const std::string& path, TimeSeriesOptions options, CsvReadOptions read)
+    : reader_(path,
+              {CsvLayout{kImuCsvHeader, {"t", "dtheta_x", "dtheta_y", "dtheta_z", "dv_x", "dv_y", "dv_z"}},
+               CsvLayout{kImuCsvTemperatureHeader,
+                         {"t", "dtheta_x", "dtheta_y", "dtheta_z", "dv_x", "dv_y", "dv_z", "temp_c"}}},
+              read),
       checker_(options) {}
 
 bool ImuCsvReader::next(ImuSample& sample) {

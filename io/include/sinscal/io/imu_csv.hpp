@@ -11,7 +11,12 @@
 // each block (the last newline of a block is found once; a row's fields are parsed up to its newline
 // without searching for the line end first), numbers with fast_float, giving the same correctly
 // rounded doubles as std::from_chars (no per-line allocation, no iostreams); a row that fails any
-// check is parsed again line by line for its message. Memory stays bounded whatever the file size. Accepted: "\n" or "\r\n" line ends, a final line without newline, a UTF-8 byte-order mark,
+// check is parsed again line by line for its message. A large file is parsed by worker threads, a
+// block each, ahead of the caller (CsvReadOptions; io/src/csv_blocks.hpp): rows still come out in
+// file order, and at the first row the parallel part does not accept the serial reader takes over,
+// so values, messages and line numbers are the same whatever the number of threads. Memory stays
+// bounded whatever the file size. Accepted: "\n" or "\r\n" line ends, a final line without newline,
+// a UTF-8 byte-order mark,
 // spaces or tabs around fields. Every rejection is an io::InputError "FILE: line N: ...":
 //   - the header is not exactly the expected one (or the file is empty, a directory, missing);
 //   - a row with fewer or more fields than the header, an empty row, a field that is not a number,
@@ -24,6 +29,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <ostream>
@@ -50,6 +56,28 @@ struct TimeSeriesOptions {
   double gap_tolerance = 0.01;             // allowed |dt - nominal| / nominal [-]; infinity: no check
 };
 
+/// Smaller files are parsed in the caller's thread (starting threads would cost more than it saves).
+inline constexpr std::size_t kMinParallelCsvBytes = 4 << 20;
+/// New bytes a parsing thread reads per block: small enough that the blocks' buffers stay below a few
+/// MiB (fresh memory is paid in page faults, ~15 us a page on the project's VM, measured).
+inline constexpr std::size_t kParallelCsvBlockBytes = 1 << 18;
+inline constexpr unsigned kMaxCsvParseThreads = 4;
+
+/// How a CSV file is parsed. The results (values, messages, line numbers) do not depend on it.
+struct CsvReadOptions {
+  /// Threads that parse blocks of a large file ahead of the caller; 0: the caller's thread parses
+  /// every row. Default: the hardware's threads (at most kMaxCsvParseThreads), none on one CPU.
+  std::optional<unsigned> parse_threads;
+  /// Files with fewer bytes after the header are parsed in the caller's thread.
+  std::size_t min_parallel_bytes = kMinParallelCsvBytes;
+  /// New bytes read per block by a parsing thread (tests use small blocks to cross many boundaries).
+  std::size_t parallel_block_bytes = kParallelCsvBlockBytes;
+};
+
+namespace detail {
+class ParallelCsvBlocks;
+}
+
 /// One accepted header of a CSV file and the names of its fields (for messages).
 struct CsvLayout {
   std::string header;
@@ -60,9 +88,10 @@ struct CsvLayout {
 class NumericCsvReader {
  public:
   /// Opens the file and checks the header line; `columns` names the fields for messages.
-  NumericCsvReader(std::string path, std::string header, std::vector<std::string> columns);
+  NumericCsvReader(std::string path, std::string header, std::vector<std::string> columns,
+                   CsvReadOptions options = {});
   /// The same with several accepted headers (layout() says which one the file has).
-  NumericCsvReader(std::string path, std::vector<CsvLayout> layouts);
+  NumericCsvReader(std::string path, std::vector<CsvLayout> layouts, CsvReadOptions options = {});
   ~NumericCsvReader();
   NumericCsvReader(const NumericCsvReader&) = delete;
   NumericCsvReader& operator=(const NumericCsvReader&) = delete;
@@ -84,7 +113,10 @@ class NumericCsvReader {
   bool next_row_checked(double* values);
   [[noreturn]] void fail_row(const char* begin, const char* end, const std::string& what) const;
 
-  void open(const std::vector<CsvLayout>& layouts);
+  void open(const std::vector<CsvLayout>& layouts, const CsvReadOptions& options);
+  void start_parallel(const CsvReadOptions& options, std::uint64_t file_size);
+  /// Continues serially at a line that starts at file offset `offset` (after the parallel part).
+  void restart_serial_at(std::uint64_t offset);
 
   std::string path_;
   std::vector<std::string> columns_;
@@ -94,11 +126,15 @@ class NumericCsvReader {
   // 2 MiB per file costs more than parsing a small file.
   std::unique_ptr<char[]> buffer_;
   std::size_t capacity_ = 0;  // bytes of buffer_
+  bool header_read_ = false;  // before: small reads (see kHeaderReadSize)
   std::size_t position_ = 0;  // next unread byte in buffer_
   std::size_t filled_ = 0;    // bytes of buffer_ holding file data
   std::size_t complete_ = 0;  // one past the last newline in buffer_ (0: none since the last move)
   bool eof_ = false;
   std::size_t line_ = 0;
+  // Parses the rows ahead while it runs; empty: the serial reader above parses (see csv_blocks.hpp).
+  std::unique_ptr<detail::ParallelCsvBlocks> parallel_;
+  bool ended_ = false;  // the parallel part delivered the last row
 };
 
 /// Time checks of a series (increasing, no gaps).
@@ -129,7 +165,7 @@ struct TemperatureStats {
 ///   while (reader.next(s)) { ... s.t, s.dtheta, s.dv ... }
 class ImuCsvReader {
  public:
-  explicit ImuCsvReader(const std::string& path, TimeSeriesOptions options = {});
+  explicit ImuCsvReader(const std::string& path, TimeSeriesOptions options = {}, CsvReadOptions read = {});
   /// The next sample; false at the end of the file. Throws InputError on a bad row.
   bool next(ImuSample& sample);
   /// Line of the last row read (header = 1); rows read = line() - 1.
