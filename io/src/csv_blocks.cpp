@@ -169,6 +169,31 @@ void ParallelCsvBlocks::parse(Block& block) {
   block.rows = rows;
 }
 
+bool ParallelCsvBlocks::help() {
+  // Only if no worker is reading right now and the next block's buffer is free: the consumer never
+  // waits here, so it cannot hold up the workers or itself.
+  std::unique_lock<std::mutex> read_lock(read_mutex_, std::try_to_lock);
+  if (!read_lock.owns_lock()) return false;
+  Block* block = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(state_mutex_);
+    Block* const next = &blocks_[next_fill_ % blocks_.size()];
+    if (stop_ || reading_done_ || next->state != State::kFree) return false;
+    block = next;
+    block->state = State::kFilling;
+    ++next_fill_;
+  }
+  fill(*block);
+  read_lock.unlock();
+  parse(*block);
+  {
+    std::lock_guard<std::mutex> lock(state_mutex_);
+    block->state = State::kReady;
+  }
+  block_ready_.notify_all();
+  return true;
+}
+
 ParallelCsvBlocks::Next ParallelCsvBlocks::next(double* values, std::uint64_t& serial_offset) {
   for (;;) {
     if (current_ != nullptr) {
@@ -190,9 +215,18 @@ ParallelCsvBlocks::Next ParallelCsvBlocks::next(double* values, std::uint64_t& s
       current_ = nullptr;
     }
     Block* const block = &blocks_[next_consume_ % blocks_.size()];
-    {
-      std::unique_lock<std::mutex> lock(state_mutex_);
-      block_ready_.wait(lock, [&] { return block->state == State::kReady; });
+    // While the block is not parsed yet, the consumer parses a later one itself (it is consumed when
+    // its turn comes); only when it cannot does it sleep.
+    for (;;) {
+      {
+        std::lock_guard<std::mutex> lock(state_mutex_);
+        if (block->state == State::kReady) break;
+      }
+      if (!help()) {
+        std::unique_lock<std::mutex> lock(state_mutex_);
+        block_ready_.wait(lock, [&] { return block->state == State::kReady; });
+        break;
+      }
     }
     ++next_consume_;
     current_ = block;

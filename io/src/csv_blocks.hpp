@@ -2,8 +2,8 @@
 //
 // Worker threads take turns reading the file sequentially in blocks (CsvReadOptions::parallel_block_bytes, each ending at a newline:
 // the partial line at a block's end is carried into the next block), then parse their block's rows
-// with the fast path (parse_complete_row) at the same time as the other workers. The consumer takes the
-// blocks in file order, so rows come out in order and the caller counts lines exactly. The fast path only
+// with the fast path (parse_complete_row) at the same time as the other workers; a consumer waiting
+// for its next block parses a later one itself meanwhile. The consumer takes the blocks in file order, so rows come out in order and the caller counts lines exactly. The fast path only
 // accepts rows that pass every check; anything else — a row the fast path rejects, a final line without
 // a newline, a line longer than a block's carry, a read error — ends the parallel part: the consumer is
 // told the file offset of that row and the serial reader (NumericCsvReader) takes over from there, so
@@ -62,6 +62,8 @@ class ParallelCsvBlocks {
   };
 
   void work();
+  /// The consumer fills and parses the next unclaimed block itself if it can without waiting.
+  bool help();
   void fill(Block& block);   // under read_mutex_
   void parse(Block& block);  // outside any lock: the block is the worker's alone
 

@@ -172,11 +172,11 @@ NumericCsvReader::~NumericCsvReader() {
 }
 
 void NumericCsvReader::start_parallel(const CsvReadOptions& options, std::uint64_t file_size) {
-  // Default: one worker per hardware thread (the caller's thread mostly waits or runs the filter);
-  // none on a single core, where a worker would only add switching.
+  // Default: a worker per hardware thread but one (the caller's thread parses too while it waits for
+  // a block); none on a single CPU, where a worker would only add switching.
   const unsigned hardware = std::thread::hardware_concurrency();
   const unsigned threads =
-      options.parse_threads ? *options.parse_threads : (hardware >= 2 ? std::min(hardware, kMaxCsvParseThreads) : 0u);
+      options.parse_threads ? *options.parse_threads : (hardware >= 2 ? std::min(hardware - 1, kMaxCsvParseThreads) : 0u);
   const std::uint64_t data_offset = position_;  // the first data line (the buffer holds the file's start)
   if (threads == 0 || file_size < data_offset + options.min_parallel_bytes) return;
   // The workers read from the first data line on (read(2) moves the shared file offset).

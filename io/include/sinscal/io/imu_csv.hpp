@@ -65,8 +65,9 @@ inline constexpr unsigned kMaxCsvParseThreads = 4;
 
 /// How a CSV file is parsed. The results (values, messages, line numbers) do not depend on it.
 struct CsvReadOptions {
-  /// Threads that parse blocks of a large file ahead of the caller; 0: the caller's thread parses
-  /// every row. Default: the hardware's threads (at most kMaxCsvParseThreads), none on one CPU.
+  /// Worker threads that parse blocks of a large file ahead of the caller (whose thread parses blocks
+  /// too while it waits); 0: the caller's thread parses every row alone. Default: the hardware's
+  /// threads but one (at most kMaxCsvParseThreads), none on one CPU.
   std::optional<unsigned> parse_threads;
   /// Files with fewer bytes after the header are parsed in the caller's thread.
   std::size_t min_parallel_bytes = kMinParallelCsvBytes;
