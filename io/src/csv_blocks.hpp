@@ -8,7 +8,8 @@
 // a newline, a line longer than a block's carry, a read error — ends the parallel part: the consumer is
 // told the file offset of that row and the serial reader (NumericCsvReader) takes over from there, so
 // every message, its line number and the first error in file order are those of the serial reader.
-// Memory: (threads + 2) blocks whatever the file size. Values do not depend on the number of threads
+// Memory: (threads + 2) blocks whatever the file size. A file that grows while it is read is seen up
+// to (threads + 2) blocks ahead of the rows delivered (as the serial reader sees one buffer ahead). Values do not depend on the number of threads
 // or on scheduling (each row is parsed by the same function, once).
 #pragma once
 
@@ -30,9 +31,10 @@ const char* parse_complete_row(const char* row, const char* limit, std::size_t c
 
 class ParallelCsvBlocks {
  public:
-  /// Starts `threads` (>= 1) workers reading fd from file offset `start` in blocks of `block_bytes`
-  /// new bytes; `columns` numbers per row. Throws std::system_error if no thread can be started (the
-  /// caller stays serial then).
+  /// Starts `threads` (1 .. kMaxCsvParseThreads) workers reading fd from file offset `start` in
+  /// blocks of `block_bytes` (1 .. kMaxParallelCsvBlockBytes) new bytes; `columns` numbers per row.
+  /// Throws std::system_error if a thread cannot be started (the ones started are joined) or
+  /// std::bad_alloc; the caller then reads serially from `start`.
   ParallelCsvBlocks(int fd, std::uint64_t start, std::size_t columns, unsigned threads, std::size_t block_bytes);
   /// Stops and joins the workers (also when the caller stops early on an error).
   ~ParallelCsvBlocks();

@@ -9,6 +9,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <new>
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
@@ -160,6 +161,7 @@ void NumericCsvReader::open(const std::vector<CsvLayout>& layouts, const CsvRead
       start_parallel(options, static_cast<std::uint64_t>(info.st_size));
     }
   } catch (...) {
+    parallel_.reset();  // (nothing throws after the workers start today; if it did, join them first)
     ::close(fd_);
     fd_ = -1;
     throw;
@@ -175,19 +177,22 @@ void NumericCsvReader::start_parallel(const CsvReadOptions& options, std::uint64
   // Default: a worker per hardware thread but one (the caller's thread parses too while it waits for
   // a block); none on a single CPU, where a worker would only add switching.
   const unsigned hardware = std::thread::hardware_concurrency();
-  const unsigned threads =
-      options.parse_threads ? *options.parse_threads : (hardware >= 2 ? std::min(hardware - 1, kMaxCsvParseThreads) : 0u);
+  const unsigned threads = std::min(
+      options.parse_threads ? *options.parse_threads : (hardware >= 2 ? hardware - 1 : 0u), kMaxCsvParseThreads);
+  const std::size_t block_bytes =
+      std::clamp<std::size_t>(options.parallel_block_bytes, 1, kMaxParallelCsvBlockBytes);
   const std::uint64_t data_offset = position_;  // the first data line (the buffer holds the file's start)
-  if (threads == 0 || file_size < data_offset + options.min_parallel_bytes) return;
-  // The workers read from the first data line on (read(2) moves the shared file offset).
-  if (::lseek(fd_, static_cast<off_t>(data_offset), SEEK_SET) < 0) {
-    throw_input_error(path_, "line 2", std::string("cannot seek in the file (") + std::strerror(errno) + ")");
-  }
+  if (threads == 0 || file_size < data_offset || file_size - data_offset < options.min_parallel_bytes) return;
+  // The workers read from the first data line on (read(2) moves the shared file offset). If the file
+  // cannot seek, nothing has changed yet: stay serial.
+  if (::lseek(fd_, static_cast<off_t>(data_offset), SEEK_SET) < 0) return;
   try {
-    parallel_ = std::make_unique<detail::ParallelCsvBlocks>(fd_, data_offset, columns_.size(), threads,
-                                                            options.parallel_block_bytes);
+    parallel_ = std::make_unique<detail::ParallelCsvBlocks>(fd_, data_offset, columns_.size(), threads, block_bytes);
   } catch (const std::system_error&) {
-    restart_serial_at(data_offset);  // no thread could be started: the serial reader parses (same results)
+    restart_serial_at(data_offset);  // a thread could not be started: the serial reader parses (same results)
+    return;
+  } catch (const std::bad_alloc&) {
+    restart_serial_at(data_offset);  // no memory for the blocks: likewise
     return;
   }
   // The serial buffer is not needed until a restart.
@@ -197,14 +202,18 @@ void NumericCsvReader::start_parallel(const CsvReadOptions& options, std::uint64
 
 void NumericCsvReader::restart_serial_at(std::uint64_t offset) {
   parallel_.reset();
+  // Until the buffer and the file offset are both right, the reader delivers nothing more.
+  ended_ = true;
+  std::unique_ptr<char[]> buffer(new char[kBlockSize + kMaxCsvLineLength]);
   if (::lseek(fd_, static_cast<off_t>(offset), SEEK_SET) < 0) {
     throw_input_error(path_, "line " + std::to_string(line_ + 1),
                       std::string("cannot seek in the file (") + std::strerror(errno) + ")");
   }
+  buffer_ = std::move(buffer);
   capacity_ = kBlockSize + kMaxCsvLineLength;
-  buffer_.reset(new char[capacity_]);
   position_ = filled_ = complete_ = 0;
   eof_ = false;
+  ended_ = false;
 }
 
 void NumericCsvReader::fail(const std::string& what) const {
@@ -237,7 +246,10 @@ bool NumericCsvReader::next_line(const char*& begin, const char*& end) {
       return true;
     }
     const std::size_t pending = filled_ - position_;
-    if (pending > kMaxCsvLineLength) {
+    // Too long without a newline, once no more of the line fits (or the file ends): where the buffer
+    // happens to start must not change the verdict (a line of 1.5 MiB that straddles the buffer's end
+    // is read on after a compaction, and then reported, or accepted, by its length alone).
+    if (pending > kMaxCsvLineLength && (eof_ || (position_ == 0 && filled_ == capacity_))) {
       ++line_;
       fail("line longer than " + std::to_string(kMaxCsvLineLength) + " bytes (binary data or a missing newline?)");
     }

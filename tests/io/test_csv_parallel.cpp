@@ -4,7 +4,11 @@
 // (parallel_block_bytes of tens to thousands of bytes) put many boundaries into small files.
 #include <catch2/catch.hpp>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <charconv>
+#include <climits>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -128,10 +132,11 @@ TEST_CASE("parallel CSV parsing: every defect gives the serial reader's message 
   const std::string path = dir.file("imu.csv");
   const std::string good = imu_rows(400, 12);
   // Line starts of the data rows (offset in `good`), so that a defect replaces or follows a row.
-  std::vector<std::size_t> row_starts = {0};
-  for (std::size_t i = 0; i + 1 < good.size(); ++i) {
+  std::vector<std::size_t> row_starts = {0};  // and the end of the last row
+  for (std::size_t i = 0; i < good.size(); ++i) {
     if (good[i] == '\n') row_starts.push_back(i + 1);
   }
+  const std::size_t rows = row_starts.size() - 1;
   struct Defect {
     const char* name;
     std::string row;  // inserted before a good row
@@ -153,10 +158,12 @@ TEST_CASE("parallel CSV parsing: every defect gives the serial reader's message 
       {"long line", ""},
   };
   std::mt19937 random(13);
-  constexpr int kTrials = 4;  // random positions per defect
+  constexpr int kTrials = 5;  // per defect: the first and the last data row, then random rows
   for (const Defect& defect : defects) {
     for (int trial = 0; trial < kTrials; ++trial) {
-      const std::size_t at = std::uniform_int_distribution<std::size_t>(1, row_starts.size() - 2)(random);
+      const std::size_t at = trial == 0   ? 0
+                             : trial == 1 ? rows - 1
+                                          : std::uniform_int_distribution<std::size_t>(1, rows - 2)(random);
       const std::size_t begin = row_starts[at];
       const std::size_t end = row_starts[at + 1];
       std::string row = good.substr(begin, end - begin);
@@ -235,4 +242,80 @@ TEST_CASE("parallel CSV parsing of a reference file gives the serial reader's qu
   const std::vector<double> expected = read(serial());
   REQUIRE(expected.size() == 6000);
   CHECK(read(parallel(2, 100)) == expected);
+}
+
+TEST_CASE("parallel CSV parsing: long lines give the serial reader's verdict wherever its buffer starts",
+          "[csv][parallel]") {
+  // A line of 1 to 2 MiB straddling the end of the serial reader's 2 MiB buffer used to be reported
+  // as "binary data or a missing newline?" by a serial reader that started at the file's beginning,
+  // but by its length alone by one restarted at the line (as the parallel part does): now both
+  // read on and report it by its length. A valid line of ~1 MiB (blanks) is accepted by both.
+  const TemporaryDirectory dir;
+  const std::string path = dir.file("imu.csv");
+  const std::string row = "0.01,0,0,0,0,0,0\n";
+  const std::string padded_row = std::string(100000 - row.size(), ' ') + row;
+  write_text_file(path, kHeader + padded_row + std::string(2000000, 'x') + "\n" + imu_rows(10, 17));
+  const ReadOutcome too_long = read_imu(path, serial());
+  CHECK(too_long.error.find("line 3: line longer than 1048576 bytes") != std::string::npos);
+  CHECK(too_long.error.find("missing newline") == std::string::npos);
+  check_same_as_serial(path, {1, 2}, {1 << 18});
+
+  const std::string long_valid = std::string(1000000, ' ') + "0.02,1,2,3,4,5,6\n";
+  std::string rest = imu_rows(30000, 18);
+  rest = rest.substr(rest.find('\n', rest.find("\n0.03,") + 1) + 1);  // rows from t = 0.04 s on
+  write_text_file(path, kHeader + padded_row + long_valid + "0.03,0,0,0,0,0,0\n" + rest);
+  const ReadOutcome accepted = read_imu(path, serial());
+  CHECK(accepted.error.empty());
+  check_same_as_serial(path, {1, 2}, {1 << 18});
+}
+
+TEST_CASE("parallel CSV parsing: BOM and CRLF headers, default options on a file above the threshold",
+          "[csv][parallel]") {
+  const TemporaryDirectory dir;
+  const std::string path = dir.file("imu.csv");
+  const std::string body = imu_rows(2000, 19);
+  for (const std::string& header : {"\xEF\xBB\xBF" + kHeader, kHeader.substr(0, kHeader.size() - 1) + "\r\n"}) {
+    write_text_file(path, header + body);
+    REQUIRE(read_imu(path, serial()).rows == 2000);
+    check_same_as_serial(path, {1, 2}, {150, 4096});
+  }
+  // The default options (one worker per CPU but one) parallelise files of kMinParallelCsvBytes and more.
+  std::string large = imu_rows(60000, 20);
+  REQUIRE(large.size() > kMinParallelCsvBytes);
+  write_text_file(path, kHeader + large);
+  const ReadOutcome expected = read_imu(path, serial());
+  const ReadOutcome got = read_imu(path, CsvReadOptions{});
+  CHECK(expected.rows == 60000);
+  CHECK(got.rows == expected.rows);
+  CHECK(got.bits == expected.bits);
+}
+
+TEST_CASE("parallel CSV parsing: out-of-range options are clamped, and readers leave no descriptor open",
+          "[csv][parallel]") {
+  const TemporaryDirectory dir;
+  const std::string path = dir.file("imu.csv");
+  write_text_file(path, kHeader + imu_rows(3000, 21));
+  const ReadOutcome expected = read_imu(path, serial());
+  CsvReadOptions many_threads = parallel(UINT_MAX - 1, 500);  // clamped to kMaxCsvParseThreads
+  CsvReadOptions huge_blocks = parallel(2, std::size_t{1} << 45);  // clamped to kMaxParallelCsvBlockBytes
+  CsvReadOptions never = parallel(2, 500);
+  never.min_parallel_bytes = SIZE_MAX;  // never parallel (no overflow of the threshold test)
+  for (const CsvReadOptions& options : {many_threads, huge_blocks, never}) {
+    const ReadOutcome got = read_imu(path, options);
+    CHECK(got.error == expected.error);
+    CHECK(got.bits == expected.bits);
+  }
+  // The lowest free descriptor before and after 30 readers, some given up early.
+  const int before = ::open("/dev/null", O_RDONLY);
+  REQUIRE(before >= 0);
+  ::close(before);
+  for (int k = 0; k < 30; ++k) {
+    ImuCsvReader reader(path, {}, parallel(1 + k % 3, 200));
+    ImuSample s;
+    for (int i = 0; i < k * 50 && reader.next(s); ++i) {
+    }
+  }
+  const int after = ::open("/dev/null", O_RDONLY);
+  ::close(after);
+  CHECK(after == before);
 }

@@ -61,6 +61,9 @@ inline constexpr std::size_t kMinParallelCsvBytes = 4 << 20;
 /// New bytes a parsing thread reads per block: small enough that the blocks' buffers stay below a few
 /// MiB (fresh memory is paid in page faults, ~15 us a page on the project's VM, measured).
 inline constexpr std::size_t kParallelCsvBlockBytes = 1 << 18;
+/// Larger requested blocks are clamped to this.
+inline constexpr std::size_t kMaxParallelCsvBlockBytes = 64 << 20;
+/// More requested worker threads are clamped to this.
 inline constexpr unsigned kMaxCsvParseThreads = 4;
 
 /// How a CSV file is parsed. The results (values, messages, line numbers) do not depend on it.
@@ -71,7 +74,8 @@ struct CsvReadOptions {
   std::optional<unsigned> parse_threads;
   /// Files with fewer bytes after the header are parsed in the caller's thread.
   std::size_t min_parallel_bytes = kMinParallelCsvBytes;
-  /// New bytes read per block by a parsing thread (tests use small blocks to cross many boundaries).
+  /// New bytes read per block by a parsing thread, clamped to [1, kMaxParallelCsvBlockBytes] (tests
+  /// use small blocks to cross many boundaries).
   std::size_t parallel_block_bytes = kParallelCsvBlockBytes;
 };
 
