@@ -45,7 +45,21 @@ bool GimbalReferenceCsvReader::next(ReferenceSample& sample) {
   double v[4];
   if (!reader_.next_row(v)) return false;
   checker_.check(reader_, v[0]);
-  const double unit = reader_.layout() == 1 ? kRadPerDeg : 1.0;
+  const bool degrees = reader_.layout() == 1;
+  const double unit = degrees ? kRadPerDeg : 1.0;
+  for (int axis = 0; axis < 3; ++axis) {
+    // A multi-turn axis counts on, but an angle beyond kMaxGimbalAngleRad is no table's (1e200 rad
+    // made the attitude NaN: found by fuzzing).
+    if (!(std::abs(v[axis + 1] * unit) <= kMaxGimbalAngleRad)) {
+      const char* const names[3] = {"outer", "middle", "inner"};
+      std::ostringstream what;
+      what.precision(12);
+      what << "column " << axis + 2 << " (" << names[axis] << (degrees ? "_deg" : "") << "): expected a gimbal angle within +-"
+           << (degrees ? kMaxGimbalAngleRad / kRadPerDeg : kMaxGimbalAngleRad) << (degrees ? " deg" : " rad") << ", got "
+           << v[axis + 1];
+      reader_.fail(what.str());
+    }
+  }
   angles_ = GimbalAngles(v[1], v[2], v[3]) * unit;
   sample.t = v[0];
   sample.q_n_b = Quaternion(gimbal_to_C_n_b(geometry_, angles_)).normalized();

@@ -380,3 +380,26 @@ TEST_CASE("reference CSV: round trip and checks", "[csv]") {
   CHECK_THAT(reference_error("t,qw,qx,qy,qz\n0,1,0,0\n"), Catch::Contains("line 2: expected 5 comma-separated numbers, got 4 fields"));
   CHECK(reference_error("t,qw,qx,qy,qz\n0,0.7071068,0.7071068,0,0\n") == "no error");  // 7 digits typed
 }
+
+TEST_CASE("gimbal reference: an angle beyond kMaxGimbalAngleRad is rejected naming its column (found by fuzzing)", "[csv][gimbal]") {
+  // 1e200 rad used to give a NaN attitude (the reader's invariant in fuzz/fuzz_readers.hpp).
+  const TemporaryDirectory dir;
+  const std::string path = dir.file("reference.csv");
+  auto error = [&](const std::string& content) {
+    write_text_file(path, content);
+    try {
+      GimbalReferenceCsvReader reader(path, {}, TurntableGeometry{});
+      ReferenceSample s;
+      while (reader.next(s)) REQUIRE(s.q_n_b.coeffs().allFinite());
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  CHECK(error("t,outer,middle,inner\n0.01,0,0,1e200\n") ==
+        path + ": line 2: column 4 (inner): expected a gimbal angle within +-1000000 rad, got 1e+200");
+  CHECK(error("t,outer_deg,middle_deg,inner_deg\n0.01,0,6e7,0\n") ==
+        path + ": line 2: column 3 (middle_deg): expected a gimbal angle within +-57295779.5131 deg, got 60000000");
+  // A multi-turn axis far round (1e5 rad, ~16,000 turns) is a valid angle.
+  CHECK(error("t,outer,middle,inner\n0.01,100000,0,0\n0.02,100000.001,0,0\n").empty());
+}

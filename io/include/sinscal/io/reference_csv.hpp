@@ -48,6 +48,9 @@ class ReferenceCsvWriter {
 // converted on reading to q_n_b with the turntable geometry (turntable_geometry.hpp; qw >= 0).
 inline constexpr const char* kGimbalCsvHeader = "t,outer,middle,inner";
 inline constexpr const char* kGimbalDegCsvHeader = "t,outer_deg,middle_deg,inner_deg";
+/// Accepted |gimbal angle| [rad]: ~160,000 turns of a continuously counting axis; sin/cos keep
+/// 1e-10 rad there. Larger values are rejected (InputError naming the column).
+inline constexpr double kMaxGimbalAngleRad = 1e6;
 
 class GimbalReferenceCsvReader {
  public:
