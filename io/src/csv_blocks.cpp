@@ -56,30 +56,38 @@ ParallelCsvBlocks::~ParallelCsvBlocks() {
 }
 
 void ParallelCsvBlocks::work() {
-  for (;;) {
-    Block* block = nullptr;
-    {
-      // Blocks are read in file order: the reader of block k holds read_mutex_ until block k is read
-      // and its partial last line carried, so block k + 1 starts where block k ends.
-      std::lock_guard<std::mutex> read_lock(read_mutex_);
-      {
-        std::unique_lock<std::mutex> lock(state_mutex_);
-        Block* const next = &blocks_[next_fill_ % blocks_.size()];
-        block_free_.wait(lock, [&] { return stop_ || reading_done_ || next->state == State::kFree; });
-        if (stop_ || reading_done_) return;
-        block = next;
-        block->state = State::kFilling;
-        ++next_fill_;
-      }
-      fill(*block);
-    }
-    parse(*block);
-    {
-      std::lock_guard<std::mutex> lock(state_mutex_);
-      block->state = State::kReady;
-    }
-    block_ready_.notify_all();
+  while (process_next_block(true)) {
   }
+}
+
+bool ParallelCsvBlocks::process_next_block(bool wait) {
+  // Blocks are read in file order: the reader of block k holds read_mutex_ until block k is read and
+  // its partial last line carried, so block k + 1 starts where block k ends. The consumer, helping,
+  // only goes ahead if no worker is reading and the next buffer is free: it never waits here, so it
+  // cannot hold up the workers or itself.
+  std::unique_lock<std::mutex> read_lock(read_mutex_, std::defer_lock);
+  if (wait) {
+    read_lock.lock();
+  } else if (!read_lock.try_lock()) {
+    return false;
+  }
+  Block* const block = &blocks_[next_fill_ % blocks_.size()];
+  {
+    std::unique_lock<std::mutex> lock(state_mutex_);
+    if (wait) block_free_.wait(lock, [&] { return stop_ || reading_done_ || block->state == State::kFree; });
+    if (stop_ || reading_done_ || block->state != State::kFree) return false;
+    block->state = State::kFilling;
+    ++next_fill_;
+  }
+  fill(*block);
+  read_lock.unlock();
+  parse(*block);
+  {
+    std::lock_guard<std::mutex> lock(state_mutex_);
+    block->state = State::kReady;
+  }
+  block_ready_.notify_all();
+  return true;
 }
 
 void ParallelCsvBlocks::fill(Block& block) {
@@ -169,31 +177,6 @@ void ParallelCsvBlocks::parse(Block& block) {
   block.rows = rows;
 }
 
-bool ParallelCsvBlocks::help() {
-  // Only if no worker is reading right now and the next block's buffer is free: the consumer never
-  // waits here, so it cannot hold up the workers or itself.
-  std::unique_lock<std::mutex> read_lock(read_mutex_, std::try_to_lock);
-  if (!read_lock.owns_lock()) return false;
-  Block* block = nullptr;
-  {
-    std::lock_guard<std::mutex> lock(state_mutex_);
-    Block* const next = &blocks_[next_fill_ % blocks_.size()];
-    if (stop_ || reading_done_ || next->state != State::kFree) return false;
-    block = next;
-    block->state = State::kFilling;
-    ++next_fill_;
-  }
-  fill(*block);
-  read_lock.unlock();
-  parse(*block);
-  {
-    std::lock_guard<std::mutex> lock(state_mutex_);
-    block->state = State::kReady;
-  }
-  block_ready_.notify_all();
-  return true;
-}
-
 ParallelCsvBlocks::Next ParallelCsvBlocks::next(double* values, std::uint64_t& serial_offset) {
   for (;;) {
     if (current_ != nullptr) {
@@ -222,7 +205,7 @@ ParallelCsvBlocks::Next ParallelCsvBlocks::next(double* values, std::uint64_t& s
         std::lock_guard<std::mutex> lock(state_mutex_);
         if (block->state == State::kReady) break;
       }
-      if (!help()) {
+      if (!process_next_block(false)) {
         std::unique_lock<std::mutex> lock(state_mutex_);
         block_ready_.wait(lock, [&] { return block->state == State::kReady; });
         break;

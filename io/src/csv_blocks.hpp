@@ -64,8 +64,9 @@ class ParallelCsvBlocks {
   };
 
   void work();
-  /// The consumer fills and parses the next unclaimed block itself if it can without waiting.
-  bool help();
+  /// Claims the next block of the file, reads and parses it: a worker (wait) waits for its turn to
+  /// read and for a free buffer; the consumer (no wait) only if neither is needed. False if it did not.
+  bool process_next_block(bool wait);
   void fill(Block& block);   // under read_mutex_
   void parse(Block& block);  // outside any lock: the block is the worker's alone
 
