@@ -15,8 +15,6 @@
 #include <system_error>
 #include <thread>
 
-#include <fast_float/fast_float.h>
-
 #include "sinscal/io/detail/fast_decimal.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
@@ -69,12 +67,6 @@ const char* skip_blanks(const char* p, const char* end) {
   return p;
 }
 
-// std::from_chars(first, last, value) with the same result, faster (issue 8: the specialised parser of
-// sinscal/io/detail/fast_decimal.hpp, with fast_float and std::from_chars behind it).
-std::from_chars_result parse_double(const char* first, const char* last, double& value) {
-  return detail::parse_decimal(first, last, value);
-}
-
 }  // namespace
 
 namespace detail {
@@ -84,7 +76,7 @@ const char* parse_complete_row(const char* row, const char* limit, std::size_t c
   const char* p = row;
   for (std::size_t c = 0; c < columns; ++c) {
     p = skip_blanks(p, limit);
-    const std::from_chars_result result = parse_double(p, limit, values[c]);
+    const std::from_chars_result result = parse_decimal(p, limit, values[c]);
     if (result.ec != std::errc() || !std::isfinite(values[c])) return nullptr;
     p = skip_blanks(result.ptr, limit);
     if (c + 1 < columns) {
@@ -344,7 +336,7 @@ bool NumericCsvReader::next_row_checked(double* values) {
   for (std::size_t c = 0; c < n; ++c) {
     p = skip_blanks(p, end);
     const char* field_begin = p;
-    const std::from_chars_result result = parse_double(p, end, values[c]);
+    const std::from_chars_result result = detail::parse_decimal(p, end, values[c]);
     const char* after = skip_blanks(result.ptr, end);
     const bool separator_ok = c + 1 < n ? (after != end && *after == ',') : after == end;
     if (result.ec == std::errc::result_out_of_range && separator_ok) {

@@ -51,10 +51,9 @@ bool GimbalReferenceCsvReader::next(ReferenceSample& sample) {
     // A multi-turn axis counts on, but an angle beyond kMaxGimbalAngleRad is no table's (1e200 rad
     // made the attitude NaN: found by fuzzing).
     if (!(std::abs(v[axis + 1] * unit) <= kMaxGimbalAngleRad)) {
-      const char* const names[3] = {"outer", "middle", "inner"};
       std::ostringstream what;
       what.precision(12);
-      what << "column " << axis + 2 << " (" << names[axis] << (degrees ? "_deg" : "") << "): expected a gimbal angle within +-"
+      what << "column " << axis + 2 << " (" << reader_.column_name(axis + 1) << "): expected a gimbal angle within +-"
            << (degrees ? kMaxGimbalAngleRad / kRadPerDeg : kMaxGimbalAngleRad) << (degrees ? " deg" : " rad") << ", got "
            << v[axis + 1];
       reader_.fail(what.str());

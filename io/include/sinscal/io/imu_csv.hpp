@@ -107,6 +107,8 @@ class NumericCsvReader {
   std::size_t line() const { return line_; }
   const std::string& path() const { return path_; }
   std::size_t columns() const { return columns_.size(); }
+  /// The name of field c (0-based) in the accepted layout, as messages show it.
+  const std::string& column_name(std::size_t c) const { return columns_[c]; }
   /// Index of the accepted layout the file's header matched.
   std::size_t layout() const { return layout_; }
   /// Throws InputError "path: line N: what" for the last line read.
