@@ -71,6 +71,7 @@ Pass parse(const std::string& path, const sinscal::io::CsvReadOptions& options) 
   g_sink = checksum;
   std::error_code error;
   pass.bytes = std::filesystem::file_size(path, error);
+  if (error) sinscal::io::throw_input_error(path, "", "cannot read the file's size (" + error.message() + ")");
   return pass;
 }
 
@@ -87,7 +88,8 @@ int main(int argc, char** argv) {
     if (arg == "--raw") {
       raw = true;
       mode = "raw-read";
-    } else if (arg == "--threads" && k + 1 < argc) {
+    } else if (arg == "--threads") {
+      if (k + 1 == argc) return usage("--threads: expected a count after it");
       const std::string value = argv[++k];
       unsigned threads = 0;
       const std::from_chars_result r = std::from_chars(value.data(), value.data() + value.size(), threads);
