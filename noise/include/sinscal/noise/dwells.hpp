@@ -1,0 +1,36 @@
+// Still segments (dwells) of a recording, found from the data alone.
+//
+// The increments are averaged over blocks of B = max(1, round(block_duration / dt)) samples; for
+// block i, omega_i = sum dtheta / (B dt) and f_i = sum dv / (B dt). Its distances from rest,
+//   r_i = | |omega_i| - Omega_ie |,     a_i = | |f_i| - g |,   g = median_i |f_i|,
+// are compared with thresholds derived from the data: median + k * 1.4826 MAD (a robust mean and
+// 1-sigma of the block values, which are at rest for most blocks of a static recording or of a
+// turntable run), but at least the floors. A block is still when both tests pass; runs of still
+// blocks are dwells, each shortened by `edge_blocks` blocks at every end where it meets motion (the
+// blocks that straddle the start or stop of a rotation), and kept if at least min_dwell_duration
+// long. A turn at a constant rate about an axis through the IMU keeps |f| unchanged: the gyro test
+// finds it; the accelerometer test finds the table's accelerations and lever-arm forces.
+#pragma once
+
+#include <vector>
+
+#include "sinscal/mechanization/imu_sample.hpp"
+#include "sinscal/noise/allan.hpp"
+
+namespace sinscal::noise {
+
+struct DwellDetectionConfig {
+  double block_duration = 1.0;       // averaging block [s]
+  double mad_factor = 10.0;          // threshold = median + mad_factor * 1.4826 MAD [-]
+  double gyro_floor = 1.0e-5;        // smallest gyro threshold [rad/s] (2 deg/h; turns are >= 0.1 deg/s)
+  double accel_floor = 1.0e-4;       // smallest accelerometer threshold [m/s^2] (10 ug)
+  std::size_t edge_blocks = 1;       // blocks dropped where a dwell meets motion [-]
+  double min_dwell_duration = 10.0;  // shorter still runs are left out [s]
+};
+
+/// The dwells of the series (sample interval dt [s] > 0). A static recording gives one dwell of
+/// all its samples. Throws std::invalid_argument on a bad config or fewer than two blocks.
+std::vector<Dwell> detect_dwells(const std::vector<ImuSample>& samples, double dt,
+                                 const DwellDetectionConfig& config = {});
+
+}  // namespace sinscal::noise

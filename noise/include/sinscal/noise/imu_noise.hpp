@@ -1,0 +1,36 @@
+// Noise identification of a whole IMU recording: dwells (dwells.hpp), the Allan curve of each of the
+// six channels over the dwells (allan.hpp), and the IEEE Std 952 terms of each (noise_fit.hpp).
+// Channels 0-2: gyro x, y, z (rates [rad/s]); 3-5: accelerometer x, y, z (specific force [m/s^2]).
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "sinscal/mechanization/imu_sample.hpp"
+#include "sinscal/noise/allan.hpp"
+#include "sinscal/noise/dwells.hpp"
+#include "sinscal/noise/noise_fit.hpp"
+
+namespace sinscal::noise {
+
+inline constexpr std::size_t kChannels = 6;
+
+struct NoiseConfig {
+  DwellDetectionConfig dwells;
+  AllanConfig allan;
+  FitConfig fit;
+};
+
+struct ImuNoise {
+  double sample_interval = 0.0;                         // [s]
+  std::vector<Dwell> dwells;                            // still segments used
+  std::vector<std::size_t> cluster_samples;             // m of every curve point
+  std::array<std::vector<AllanPoint>, kChannels> curves;  // Allan curve per channel
+  std::array<ChannelNoise, kChannels> terms;             // fitted terms per channel
+};
+
+/// The analysis of the samples (sample interval dt [s]). Throws std::invalid_argument when no dwell
+/// long enough for an Allan curve is found, or on a bad config.
+ImuNoise analyse_imu_noise(const std::vector<ImuSample>& samples, double dt, const NoiseConfig& config = {});
+
+}  // namespace sinscal::noise

@@ -1,0 +1,208 @@
+#include "sinscal/noise/noise_fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+
+namespace sinscal::noise {
+
+namespace {
+
+struct Region {
+  std::size_t first = 0;  // points [first, last]
+  std::size_t last = 0;
+};
+
+/// True if point i's slope is determined by the data and within the band of `slope`.
+bool on_slope(const std::vector<AllanPoint>& curve, const std::vector<double>& slopes, std::size_t i, double slope,
+              const FitConfig& config) {
+  return slope_sigma(curve[i], config.slope_window) <= config.slope_band &&
+         std::abs(slopes[i] - slope) <= config.slope_band;
+}
+
+/// Runs of consecutive points on `slope`, at least min_ratio wide in tau.
+std::vector<Region> slope_regions(const std::vector<AllanPoint>& curve, const std::vector<double>& slopes,
+                                  double slope, double min_ratio, const FitConfig& config) {
+  std::vector<Region> regions;
+  std::size_t i = 0;
+  while (i < curve.size()) {
+    if (!on_slope(curve, slopes, i, slope, config)) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j + 1 < curve.size() && on_slope(curve, slopes, j + 1, slope, config)) ++j;
+    if (curve[j].tau >= min_ratio * curve[i].tau) regions.push_back({i, j});
+    i = j + 1;
+  }
+  return regions;
+}
+
+/// value = weighted mean of AD * scale(tau) over the region (weights 1 / relative_sigma^2).
+TermEstimate line_fit(const std::vector<AllanPoint>& curve, const Region& region, double (*scale)(double),
+                      double tau_read) {
+  double weighted = 0.0;
+  double weights = 0.0;
+  double weighted_sigma = 0.0;
+  for (std::size_t i = region.first; i <= region.last; ++i) {
+    const double w = 1.0 / (curve[i].relative_sigma * curve[i].relative_sigma);
+    weighted += w * curve[i].deviation * scale(curve[i].tau);
+    weighted_sigma += w * curve[i].relative_sigma;
+    weights += w;
+  }
+  TermEstimate e;
+  e.identified = true;
+  e.value = weighted / weights;
+  e.relative_sigma = weighted_sigma / weights;
+  e.tau_begin = curve[region.first].tau;
+  e.tau_end = curve[region.last].tau;
+  e.tau_read = tau_read;
+  return e;
+}
+
+double white_scale(double tau) { return std::sqrt(tau); }
+double random_walk_scale(double tau) { return std::sqrt(3.0 / tau); }
+double flat_scale(double) { return 1.0 / kBiasInstabilityFactor; }
+
+TermEstimate upper_bound(const std::vector<AllanPoint>& curve, double (*scale)(double)) {
+  TermEstimate e;
+  e.value = std::numeric_limits<double>::infinity();
+  for (const AllanPoint& p : curve) {
+    const double bound = p.deviation * scale(p.tau);
+    if (bound < e.value) {
+      e.value = bound;
+      e.tau_read = p.tau;
+    }
+  }
+  return e;
+}
+
+}  // namespace
+
+double slope_sigma(const AllanPoint& point, double window_decades) {
+  constexpr double kLn10 = 2.302585092994046;
+  return std::sqrt(2.0) * point.relative_sigma / (kLn10 * 2.0 * window_decades);
+}
+
+const TermEstimate& ChannelNoise::term(NoiseTerm t) const {
+  switch (t) {
+    case NoiseTerm::white_noise: return white_noise;
+    case NoiseTerm::bias_instability: return bias_instability;
+    case NoiseTerm::random_walk: return random_walk;
+  }
+  return white_noise;
+}
+
+std::vector<double> local_slopes(const std::vector<AllanPoint>& curve, double window_decades) {
+  std::vector<double> slopes(curve.size(), 0.0);
+  if (curve.size() < 2) return slopes;
+  for (std::size_t i = 0; i < curve.size(); ++i) {
+    const double centre = std::log10(curve[i].tau);
+    double n = 0.0, sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
+    for (const AllanPoint& p : curve) {
+      const double x = std::log10(p.tau);
+      if (std::abs(x - centre) > window_decades + 1e-12) continue;
+      const double y = std::log10(p.deviation);
+      n += 1.0;
+      sx += x;
+      sy += y;
+      sxx += x * x;
+      sxy += x * y;
+    }
+    const double denominator = n * sxx - sx * sx;
+    if (n >= 2.0 && denominator > 0.0) {
+      slopes[i] = (n * sxy - sx * sy) / denominator;
+    } else {
+      // Too few neighbours within the window: the slope to the nearest point.
+      const std::size_t k = i + 1 < curve.size() ? i + 1 : i - 1;
+      slopes[i] = std::log(curve[k].deviation / curve[i].deviation) / std::log(curve[k].tau / curve[i].tau);
+    }
+  }
+  return slopes;
+}
+
+ChannelNoise fit_noise_terms(const std::vector<AllanPoint>& curve, const FitConfig& config) {
+  if (curve.empty()) throw std::invalid_argument("fit_noise_terms: empty Allan curve");
+  if (!(config.slope_window > 0.0) || !(config.slope_band > 0.0) || !(config.min_region_ratio >= 1.0) ||
+      !(config.flat_min_ratio >= 1.0)) {
+    throw std::invalid_argument("fit_noise_terms: bad configuration");
+  }
+  bool noiseless = false;
+  for (const AllanPoint& p : curve) {
+    if (!(p.deviation >= 0.0) || !std::isfinite(p.deviation)) {
+      throw std::invalid_argument("fit_noise_terms: the Allan curve has a non-finite deviation");
+    }
+    noiseless = noiseless || p.deviation == 0.0;
+  }
+  ChannelNoise result;
+  if (noiseless) {
+    // A zero deviation (noise-free or constant data): no slope, every term bounded by zero.
+    result.white_noise = upper_bound(curve, white_scale);
+    result.bias_instability = upper_bound(curve, flat_scale);
+    result.random_walk = upper_bound(curve, random_walk_scale);
+    return result;
+  }
+  const std::vector<double> slopes = local_slopes(curve, config.slope_window);
+
+  // White noise: the first -1/2 region.
+  const std::vector<Region> white = slope_regions(curve, slopes, -0.5, config.min_region_ratio, config);
+  std::optional<Region> white_region;
+  if (!white.empty()) {
+    white_region = white.front();
+    result.white_noise = line_fit(curve, *white_region, white_scale, 1.0);
+  } else {
+    result.white_noise = upper_bound(curve, white_scale);
+  }
+
+  // Bias instability: a wide flat region (flicker) or a maximum (the hump of a correlated bias),
+  // the lowest one.
+  std::optional<Region> flat_region;
+  std::size_t flattest = 0;
+  const auto consider = [&](const Region& r, std::size_t k) {
+    if (!flat_region || curve[k].deviation < curve[flattest].deviation) {
+      flat_region = r;
+      flattest = k;
+    }
+  };
+  for (const Region& r : slope_regions(curve, slopes, 0.0, config.flat_min_ratio, config)) {
+    std::size_t k = r.first;
+    for (std::size_t i = r.first; i <= r.last; ++i) {
+      if (std::abs(slopes[i]) < std::abs(slopes[k])) k = i;
+    }
+    consider(r, k);
+  }
+  for (std::size_t i = 0; i + 1 < curve.size(); ++i) {
+    // The slope falls through zero between i and i + 1; the point nearer zero is the peak.
+    if (!(slopes[i] > 0.0 && slopes[i + 1] <= 0.0)) continue;
+    const std::size_t k = std::abs(slopes[i]) <= std::abs(slopes[i + 1]) ? i : i + 1;
+    if (on_slope(curve, slopes, k, 0.0, config)) consider({i, i + 1}, k);
+  }
+  if (flat_region) {
+    TermEstimate& e = result.bias_instability;
+    e.identified = true;
+    e.value = curve[flattest].deviation * flat_scale(curve[flattest].tau);
+    e.relative_sigma = curve[flattest].relative_sigma;
+    e.tau_begin = curve[flat_region->first].tau;
+    e.tau_end = curve[flat_region->last].tau;
+    e.tau_read = curve[flattest].tau;
+  } else {
+    result.bias_instability = upper_bound(curve, flat_scale);
+  }
+
+  // Random walk: a +1/2 region after the bias instability (or after the white noise).
+  const double after_tau = flat_region    ? curve[flat_region->last].tau
+                           : white_region ? curve[white_region->last].tau
+                                          : 0.0;
+  result.random_walk = upper_bound(curve, random_walk_scale);
+  for (const Region& r : slope_regions(curve, slopes, 0.5, config.min_region_ratio, config)) {
+    if (curve[r.first].tau > after_tau) {
+      result.random_walk = line_fit(curve, r, random_walk_scale, 3.0);
+      break;
+    }
+  }
+  return result;
+}
+
+}  // namespace sinscal::noise

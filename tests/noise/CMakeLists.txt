@@ -1,0 +1,1 @@
+sinscal_add_test_folder(noise LIBS sinscal_noise sinscal_simulator)
