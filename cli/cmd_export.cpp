@@ -1,11 +1,16 @@
-// sinscal export PARAMS.json --format FMT [--out FILE]
+// sinscal export PARAMS.json --format FMT [--out FILE] [--noise NOISE.json] [--gyro-noise-density X]
+//   [--accel-noise-density X] [--gyro-random-walk X] [--accel-random-walk X]
 // The calibration of a parameter file (a calibration result, a truth.json) in the conventions of
 // other tools (io/export_formats.hpp, docs/conventions.md). Without --out the file goes to stdout.
-// imu_tk writes three files, so its --out is a folder (acc.calib, gyro.calib, body_to_imu_tk.txt);
-// on stdout the three are shown one after the other under "# ==> NAME <==" lines.
+// kalibr writes two files (imu.yaml, results-imu.yaml) and imu_tk three (acc.calib, gyro.calib,
+// body_to_imu_tk.txt), so their --out is a folder; on stdout the files are shown one after the
+// other under "# ==> NAME <==" lines. The noise values come from the explicit options, else from
+// NOISE.json (sinscal noise), else from a result's filter settings, each marked in the files with
+// its source. What a format cannot hold is named on stderr ("sinscal export: warning: ...").
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -23,8 +28,17 @@ namespace {
 struct ExportOptions {
   std::string params;   // PARAMS.json
   std::string format;   // FMT
-  std::string out;      // FILE (DIR for imu_tk), empty: stdout
+  std::string out;      // FILE (DIR for kalibr, imu_tk), empty: stdout
+  std::string noise;    // NOISE.json of sinscal noise, empty: none
+  std::optional<double> gyro_noise_density;   // [rad/s/sqrt(Hz)]
+  std::optional<double> accel_noise_density;  // [m/s^2/sqrt(Hz)]
+  std::optional<double> gyro_random_walk;     // [rad/s^2/sqrt(Hz)]
+  std::optional<double> accel_random_walk;    // [m/s^3/sqrt(Hz)]
 };
+
+void apply_user_value(std::optional<io::NoiseSetting>& setting, const std::optional<double>& value, const char* option) {
+  if (value) setting = io::NoiseSetting{*value, std::string("given by the user (") + option + ")"};
+}
 
 int run_export(const ExportOptions& options) {
   const std::optional<io::ExportFormat> format = io::export_format_from_name(options.format);
@@ -36,14 +50,24 @@ int run_export(const ExportOptions& options) {
   const nlohmann::json document = io::load_json_file(options.params);
   const io::JsonView root(document, options.params);
   const ImuParameters parameters = io::read_imu_parameters(root);
-  const io::ExportMetadata metadata = io::read_export_metadata(root);
+  io::ExportMetadata metadata = io::read_export_metadata(root);
+  if (!options.noise.empty()) {
+    const nlohmann::json noise_document = io::load_json_file(options.noise);
+    io::apply_noise_file(metadata, io::JsonView(noise_document, options.noise));
+  }
+  apply_user_value(metadata.gyro_noise_density, options.gyro_noise_density, "--gyro-noise-density");
+  apply_user_value(metadata.accel_noise_density, options.accel_noise_density, "--accel-noise-density");
+  apply_user_value(metadata.gyro_random_walk, options.gyro_random_walk, "--gyro-random-walk");
+  apply_user_value(metadata.accel_random_walk, options.accel_random_walk, "--accel-random-walk");
 
   std::vector<io::ExportFile> files;
+  std::vector<std::string> warnings;
   try {
-    files = io::export_calibration(parameters, metadata, *format);
+    files = io::export_calibration(parameters, metadata, *format, &warnings);
   } catch (const std::invalid_argument& e) {
     io::throw_input_error(options.params, "", std::string("cannot convert the calibration: ") + e.what());
   }
+  for (const std::string& warning : warnings) std::cerr << "sinscal export: warning: " << warning << "\n";
 
   if (options.out.empty()) {
     for (const io::ExportFile& file : files) {
@@ -94,8 +118,24 @@ void add_export_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--format", options->format, "target convention: " + io::export_format_names())
       ->required()
       ->type_name("FMT");
-  sub->add_option("--out", options->out, "output file (a folder for imu_tk); default: stdout")
+  sub->add_option("--out", options->out, "output file (a folder for kalibr and imu_tk); default: stdout")
       ->type_name("FILE");
+  sub->add_option("--noise", options->noise,
+                  "noise terms measured by sinscal noise (its --json): white noise and random walks for the tools' "
+                  "noise keys (largest axis; a term it could not identify is written as its upper bound, so marked)")
+      ->type_name("NOISE.json");
+  sub->add_option("--gyro-noise-density", options->gyro_noise_density,
+                  "gyroscope_noise_density [rad/s/sqrt(Hz)] (overrides --noise and the result)")
+      ->check(positive_number());
+  sub->add_option("--accel-noise-density", options->accel_noise_density,
+                  "accelerometer_noise_density [m/s^2/sqrt(Hz)] (overrides --noise and the result)")
+      ->check(positive_number());
+  sub->add_option("--gyro-random-walk", options->gyro_random_walk,
+                  "gyroscope_random_walk [rad/s^2/sqrt(Hz)] (overrides --noise and the result)")
+      ->check(positive_number());
+  sub->add_option("--accel-random-walk", options->accel_random_walk,
+                  "accelerometer_random_walk [m/s^3/sqrt(Hz)] (overrides --noise and the result)")
+      ->check(positive_number());
   commands.push_back({sub, [options] { return run_export(*options); }});
 }
 

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/params_json.hpp"
 
 namespace sinscal::io {
 
@@ -18,11 +19,15 @@ constexpr double kPpmPerUnit = 1e6;
 constexpr double kDegPerHourPerRadPerS = 180.0 / kPi * 3600.0;
 constexpr double kStandardGravityUg = 9.80665e-6;  // [m/s^2] one ug of standard gravity (sinscal's ug)
 
-// PSINS units (psins glvs.m): glv.deg = pi/180, glv.dph = glv.deg/3600, glv.g0 = 9.7803267714,
-// glv.ug = 1e-6 glv.g0. clbtfile writes eb / glv.dph and db / glv.ug, so these are PSINS's, not ours.
+// PSINS units (psins base/glvf.m): glv.deg = pi/180, glv.dph = glv.deg/3600, glv.g0 = 9.7803267715,
+// glv.ug = 1e-6 glv.g0, glv.ugpg2 = glv.ug/glv.g0^2, glv.dphpg = glv.dph/glv.g0. clbtfile writes eb /
+// glv.dph, db / glv.ug, Ka2 / glv.ugpg2, gSens / glv.dphpg, rx*100 (cm) and tGA*1000 (ms), so these
+// are PSINS's units, not ours.
 constexpr double kPsinsDph = kPi / 180.0 / 3600.0;    // [rad/s]
-constexpr double kPsinsG0 = 9.7803267714;             // [m/s^2]
+constexpr double kPsinsG0 = 9.7803267715;             // [m/s^2]
 constexpr double kPsinsUg = 1e-6 * kPsinsG0;          // [m/s^2]
+constexpr double kPsinsUgpg2 = kPsinsUg / (kPsinsG0 * kPsinsG0);  // [1/(m/s^2)]
+constexpr double kPsinsDphpg = kPsinsDph / kPsinsG0;  // [rad/s per m/s^2]
 
 constexpr const char* kKalibrRostopic = "/imu0";
 
@@ -101,64 +106,186 @@ std::string header_source(const ExportMetadata& metadata) {
   return metadata.source.empty() ? std::string("the calibration") : metadata.source;
 }
 
-void noise_lines(std::ostringstream& out, const ExportMetadata& metadata, const std::string& indent) {
-  const auto line = [&](const char* key, const std::optional<double>& value, const char* what) {
-    if (value) {
-      out << indent << key << ": " << yaml_number(*value) << "\n";
+struct NoiseKey {
+  const char* key;
+  const char* unit;
+  const std::optional<NoiseSetting> ExportMetadata::*member;
+};
+constexpr std::array<NoiseKey, 4> kNoiseKeys = {{
+    {"accelerometer_noise_density", "m/s^2/sqrt(Hz)", &ExportMetadata::accel_noise_density},
+    {"accelerometer_random_walk", "m/s^3/sqrt(Hz)", &ExportMetadata::accel_random_walk},
+    {"gyroscope_noise_density", "rad/s/sqrt(Hz)", &ExportMetadata::gyro_noise_density},
+    {"gyroscope_random_walk", "rad/s^2/sqrt(Hz)", &ExportMetadata::gyro_random_walk}}};
+
+/// Collects what a file leaves out, for its comments and the caller's warnings.
+struct Notes {
+  std::string format;
+  std::vector<std::string>* warnings = nullptr;
+  void warn(const std::string& what) const {
+    if (warnings) warnings->push_back(format + ": " + what);
+  }
+};
+
+/// The four noise keys, each with its source in a comment line above it (a comment after a value
+/// is not read the same way by every YAML reader). A missing value stays a comment and a warning:
+/// the tools reject a file without it.
+void noise_lines(std::ostringstream& out, const ExportMetadata& metadata, const std::string& indent, const Notes& notes) {
+  for (const NoiseKey& k : kNoiseKeys) {
+    const std::optional<NoiseSetting>& setting = metadata.*(k.member);
+    if (setting) {
+      out << indent << "# " << k.key << " [" << k.unit << "]: " << setting->source << "\n"
+          << indent << k.key << ": " << yaml_number(setting->value) << "\n";
     } else {
-      out << indent << "# " << key << ": not in " << header_source(metadata) << " (" << what << "): add it\n";
+      out << indent << "# " << k.key << " [" << k.unit << "]: no value (not in " << header_source(metadata)
+          << "; give --noise NOISE.json from sinscal noise, or the value); the tool rejects the file without it\n";
+      notes.warn(std::string(k.key) + " has no value: the tool rejects the file without it (give --noise NOISE.json "
+                                       "from sinscal noise, or the value)");
     }
-  };
-  line("accelerometer_noise_density", metadata.accel_noise_density, "m/s^2/sqrt(Hz)");
-  line("accelerometer_random_walk", metadata.accel_random_walk, "m/s^3/sqrt(Hz), must be positive");
-  line("gyroscope_noise_density", metadata.gyro_noise_density, "rad/s/sqrt(Hz)");
-  line("gyroscope_random_walk", metadata.gyro_random_walk, "rad/s^2/sqrt(Hz), must be positive");
+  }
 }
 
-void rate_line(std::ostringstream& out, const ExportMetadata& metadata, const std::string& indent) {
+void rate_line(std::ostringstream& out, const ExportMetadata& metadata, const std::string& indent, const Notes& notes) {
   if (metadata.rate_hz) {
     out << indent << "update_rate: " << yaml_number(*metadata.rate_hz) << "\n";
   } else {
     out << indent << "# update_rate: not in " << header_source(metadata) << " (Hz): add it\n";
+    notes.warn("update_rate is not in " + header_source(metadata) + ": add it (Hz)");
   }
+}
+
+// ---- the real-data terms ---------------------------------------------------------------------
+
+enum class ExtraTerm { lever_arm, quadratic_scale_factor, g_sensitivity, time_offset };
+
+std::string vector_text(const Vector3& v) {
+  std::string text = "[";
+  for (int i = 0; i < 3; ++i) {
+    if (i > 0) text += ", ";
+    append_double(text, v(i) + 0.0);
+  }
+  return text + "]";
+}
+
+std::string matrix_text(const Matrix3& M) {
+  return "[" + vector_text(M.row(0).transpose()) + ", " + vector_text(M.row(1).transpose()) + ", " +
+         vector_text(M.row(2).transpose()) + "]";
+}
+
+/// The terms of `extra` that are present (non-zero), in SI, for comments and warnings.
+std::vector<std::pair<ExtraTerm, std::string>> present_terms(const ImuExtraErrors& extra) {
+  std::vector<std::pair<ExtraTerm, std::string>> terms;
+  if (!extra.accel_lever_arm.isZero(0.0)) {
+    terms.emplace_back(ExtraTerm::lever_arm, "accelerometer.lever_arm (r_y = " +
+                                                 vector_text(extra.accel_lever_arm.col(1)) + " m, r_z = " +
+                                                 vector_text(extra.accel_lever_arm.col(2)) + " m, body axes)");
+  }
+  if (!extra.accel_quadratic_scale_factor.isZero(0.0)) {
+    terms.emplace_back(ExtraTerm::quadratic_scale_factor, "accelerometer.quadratic_scale_factor = " +
+                                                              vector_text(extra.accel_quadratic_scale_factor) +
+                                                              " 1/(m/s^2)");
+  }
+  if (!extra.gyro_g_sensitivity.isZero(0.0)) {
+    terms.emplace_back(ExtraTerm::g_sensitivity,
+                       "gyro.g_sensitivity = " + matrix_text(extra.gyro_g_sensitivity) + " rad/s per m/s^2");
+  }
+  if (extra.time_offset != 0.0) {
+    terms.emplace_back(ExtraTerm::time_offset, "time_offset = " + format_double(extra.time_offset) +
+                                                   " s (the accelerometers lag the gyros)");
+  }
+  return terms;
+}
+
+/// Comment lines (with `comment` as the comment mark) and warnings naming the present terms that
+/// the format cannot hold.
+std::string left_out_terms(const ImuExtraErrors& extra, const std::vector<ExtraTerm>& supported, const char* comment,
+                           const Notes& notes) {
+  std::string text;
+  for (const auto& [term, description] : present_terms(extra)) {
+    if (std::find(supported.begin(), supported.end(), term) != supported.end()) continue;
+    if (text.empty()) {
+      text += std::string(comment) + " Left out, no place in this format (compensate them first with sinscal compensate,\n" +
+              comment + " or apply them yourself, docs/conventions.md):\n";
+    }
+    text += std::string(comment) + "   " + description + "\n";
+    notes.warn(description + " is left out: the format has no place for it");
+  }
+  return text;
 }
 
 // ---- the formats -----------------------------------------------------------------------------
 
-std::string kalibr_yaml(const ImuParameters& parameters, const ExportMetadata& metadata) {
+/// Kalibr's IMU input file (kalibr_calibrate_imu_camera --imu imu.yaml), flat: what
+/// kalibr_common/ConfigReader.py ImuParameters reads (rostopic, update_rate, the noise terms).
+std::string kalibr_input_yaml(const ExportMetadata& metadata, const Notes& notes) {
+  std::ostringstream out;
+  out << "# sinscal export --format kalibr: Kalibr's IMU input file (kalibr_calibrate_imu_camera --imu imu.yaml)\n"
+         "# for the IMU of "
+      << header_source(metadata)
+      << ". Continuous-time noise densities and bias random walks, SI units;\n"
+         "# Kalibr estimates the intrinsics itself (results-imu.yaml has sinscal's, in Kalibr's result layout).\n";
+  noise_lines(out, metadata, "", notes);
+  out << "rostopic: " << kKalibrRostopic << "\n";
+  rate_line(out, metadata, "", notes);
+  return out.str();
+}
+
+/// Kalibr's IMU result layout (the <bag>-imu.yaml kalibr_calibrate_imu_camera writes).
+std::string kalibr_result_yaml(const ImuParameters& parameters, const ExportMetadata& metadata, const Notes& notes) {
   const KalibrScaleMisalignment k = to_kalibr(parameters);
+  const Matrix3 C_gyro_b = k.C_gyro_i * k.C_i_b;
+  // Kalibr's gyro model: w = M C_gyro_b w_b + A C_gyro_b a_b + b (IccSensors.py, addGyroscopeErrorTerms).
+  // sinscal's gyros sense w_b + G f_b, so A C_gyro_b = M C_gyro_b G.
+  const Matrix3 A = k.M_gyro * C_gyro_b * metadata.extra.gyro_g_sensitivity * C_gyro_b.transpose();
+  const bool size_effect = !metadata.extra.accel_lever_arm.isZero(0.0);
   std::ostringstream out;
   out << "# sinscal export --format kalibr: " << header_source(metadata)
-      << " in Kalibr's \"scale-misalignment\" IMU model\n"
-         "# (Kalibr IccSensors.py IccScaledMisalignedImu), measurement direction, SI units:\n"
-         "#   a_meas = M_accel * C_i_b * f_b + b_a                  M lower triangular\n"
-         "#   w_meas = M_gyro * C_gyro_i * C_i_b * w_b + A * a_b + b_g   (A = 0: no g-sensitivity)\n"
-         "# b = the sinscal body frame (turntable fixture); T_i_b holds C_i_b with zero translation.\n"
-         "# docs/conventions.md derives the factorisation.\n"
-         "imu0:\n"
+      << " in Kalibr's \"" << (size_effect ? "scale-misalignment-size-effect" : "scale-misalignment")
+      << "\" IMU model\n"
+         "# (Kalibr IccSensors.py IccScaledMisalignedImu"
+      << (size_effect ? "SizeEffectImu" : "") << ", result layout), measurement direction, SI units:\n"
+         "#   a_meas = M_accel * C_i_b * f_b + b_a                     M lower triangular\n"
+         "#   w_meas = M_gyro * C_gyro_i * C_i_b * w_b + A * C_gyro_i * C_i_b * a_b + b_g\n"
+         "# (A: g-sensitivity, applied to the specific force in the gyro frame)";
+  if (size_effect) {
+    out << "; accelerometer j senses the\n# lever-arm force at r_j = C_i_b^T r_j_i (rx_i, ry_i, rz_i: positions in the IMU frame i)";
+  }
+  out << ".\n# b = the sinscal body frame (turntable fixture); T_i_b holds C_i_b with zero translation.\n"
+         "# docs/conventions.md derives the factorisation.\n";
+  out << left_out_terms(metadata.extra, {ExtraTerm::lever_arm, ExtraTerm::g_sensitivity}, "#", notes);
+  out << "imu0:\n"
          "  T_i_b:\n";
   yaml_matrix(out, "    ", homogeneous(k.C_i_b));
   out << "  accelerometers:\n    M:\n";
   yaml_matrix(out, "      ", k.M_accel);
+  if (size_effect) {
+    const char* names[3] = {"rx_i", "ry_i", "rz_i"};
+    for (int j = 0; j < 3; ++j) {
+      out << "    " << names[j] << ": " << yaml_vector(k.C_i_b * metadata.extra.accel_lever_arm.col(j)) << "\n";
+    }
+  }
   out << "  gyroscopes:\n    A:\n";
-  yaml_matrix(out, "      ", Matrix3::Zero());
+  yaml_matrix(out, "      ", A);
   out << "    C_gyro_i:\n";
   yaml_matrix(out, "      ", k.C_gyro_i);
   out << "    M:\n";
   yaml_matrix(out, "      ", k.M_gyro);
-  noise_lines(out, metadata, "  ");
-  out << "  model: scale-misalignment\n"
+  noise_lines(out, metadata, "  ", Notes{notes.format, nullptr});  // warned once, for imu.yaml
+  out << "  model: " << (size_effect ? "scale-misalignment-size-effect" : "scale-misalignment") << "\n"
       << "  rostopic: " << kKalibrRostopic << "\n"
       << "  time_offset: 0.0\n";
-  rate_line(out, metadata, "  ");
+  rate_line(out, metadata, "  ", Notes{notes.format, nullptr});
   out << "  # sinscal extension, not read by Kalibr (which estimates biases online): b_a [m/s^2], b_g [rad/s]\n"
       << "  sinscal_accelerometer_bias: " << yaml_vector(k.accel_bias) << "\n"
       << "  sinscal_gyroscope_bias: " << yaml_vector(k.gyro_bias) << "\n";
   return out.str();
 }
 
-std::string openvins_yaml(const ImuParameters& parameters, const ExportMetadata& metadata, OpenVinsModel model) {
+std::string openvins_yaml(const ImuParameters& parameters, const ExportMetadata& metadata, OpenVinsModel model,
+                          const Notes& notes) {
   const OpenVinsIntrinsics o = to_openvins(parameters, model);
+  // w_I = R_GYROtoIMU Dw (w_m - b_g - Tg a_I) and sinscal's w_b = N_g (w_m - b_g) - G f_b, with
+  // C_I_b N_g = R_GYROtoIMU Dw, give Tg = Dw^-1 R_GYROtoIMU^T C_I_b G C_I_b^T = Tw R_IMUtoGYRO C_I_b G C_I_b^T.
+  const Matrix3 Tg = o.Tw * o.R_IMUtoGYRO * o.C_I_b * metadata.extra.gyro_g_sensitivity * o.C_I_b.transpose();
   const bool kalibr_model = model == OpenVinsModel::kalibr;
   std::ostringstream out;
   out << "%YAML:1.0\n"
@@ -167,17 +294,19 @@ std::string openvins_yaml(const ImuParameters& parameters, const ExportMetadata&
       << "# model \"" << (kalibr_model ? "kalibr" : "rpng") << "\" (Tw, Ta "
       << (kalibr_model ? "lower" : "upper") << " triangular), compensation direction, SI units:\n"
          "#   a_I = R_ACCtoIMU * Da * (a_m - b_a),  w_I = R_GYROtoIMU * Dw * (w_m - b_g - Tg * a_I)\n"
-         "#   Dw = Tw^-1, Da = Ta^-1, R_XtoIMU = R_IMUtoX^T (ov_msckf Propagator / VioManagerOptions).\n"
-         "# The OpenVINS IMU frame I differs from the sinscal body frame b by sinscal_R_BODYtoIMU (x_I =\n"
-         "# R x_b): express camera extrinsics measured against b in I. docs/conventions.md.\n"
-         "\n"
+         "#   Dw = Tw^-1, Da = Ta^-1, R_XtoIMU = R_IMUtoX^T (ov_msckf Propagator / VioManagerOptions);\n"
+         "#   Tg = g-sensitivity. The OpenVINS IMU frame I differs from the sinscal body frame b by the rotation\n"
+         "# of T_i_b (x_I = C_I_b x_b; OpenVINS does not read T_i_b, Kalibr writes it so): express camera\n"
+         "# extrinsics measured against b in I. docs/conventions.md.\n";
+  out << left_out_terms(metadata.extra, {ExtraTerm::g_sensitivity}, "#", notes);
+  out << "\n"
          "imu0:\n"
          "  T_i_b:\n";
-  yaml_matrix(out, "    ", Eigen::Matrix4d::Identity());
-  noise_lines(out, metadata, "  ");
+  yaml_matrix(out, "    ", homogeneous(o.C_I_b));
+  noise_lines(out, metadata, "  ", notes);
   out << "  rostopic: " << kKalibrRostopic << "\n"
       << "  time_offset: 0.0\n";
-  rate_line(out, metadata, "  ");
+  rate_line(out, metadata, "  ", notes);
   out << "  model: \"" << (kalibr_model ? "kalibr" : "rpng") << "\"\n"
       << "  Tw:\n";
   yaml_matrix(out, "    ", o.Tw);
@@ -188,7 +317,7 @@ std::string openvins_yaml(const ImuParameters& parameters, const ExportMetadata&
   out << "  R_IMUtoACC:\n";
   yaml_matrix(out, "    ", o.R_IMUtoACC);
   out << "  Tg:\n";
-  yaml_matrix(out, "    ", o.Tg);
+  yaml_matrix(out, "    ", Tg);
   out << "  # sinscal extensions, not read by OpenVINS (which estimates biases online): b_a [m/s^2],\n"
          "  # b_g [rad/s] and the rotation from the sinscal body frame to the IMU frame\n"
       << "  sinscal_accelerometer_bias: " << yaml_vector(o.accel_bias) << "\n"
@@ -213,13 +342,17 @@ std::string imu_tk_triad(const ImuTkTriad& triad) {
   return text + "\n";
 }
 
-std::string imu_tk_frame(const ImuTkCalibration& calibration, const ExportMetadata& metadata) {
+std::string imu_tk_frame(const ImuTkCalibration& calibration, const ExportMetadata& metadata, const Notes& notes) {
   std::string text =
       "# sinscal export --format imu_tk: " + header_source(metadata) +
       "\n"
       "# C_t_b, the rotation from the sinscal body frame b to imu_tk's frame t (the accelerometer-defined\n"
       "# frame of acc.calib, whose T is upper triangular): x_t = C_t_b x_b, x_b = C_t_b^T T K (X - B).\n"
-      "# imu_tk does not read this file. Rows:\n";
+      "# imu_tk does not read this file (acc.calib and gyro.calib hold numbers only: imu_tk reads them with\n"
+      "# operator>>, a comment would break them). B is a rate (rad/s, m/s^2) like the samples imu_tk\n"
+      "# calibrates; on increments: X' dt = T K (dX - B dt).\n";
+  text += left_out_terms(metadata.extra, {}, "#", notes);
+  text += "# C_t_b rows:\n";
   for (int i = 0; i < 3; ++i) text += plain_row(calibration.C_t_b.row(i), " ") + "\n";
   return text;
 }
@@ -234,26 +367,45 @@ std::string psins_vector(const char* name, const Vector3& v, const char* unit) {
   return std::string(name) + " = [\n\t" + plain_row(v.transpose(), " \t") + "\n\t]; \t% " + unit + "\n";
 }
 
+/// PSINS's Ka2 of sinscal's quadratic scale factor: imuclbt removes Ka2_i a_i^2 from the raw
+/// rate a before Ka; sinscal's a_i = (1 + k_i) u_i + q_i u_i^2 + b_i gives, to first order in q,
+/// u_i = (a_i - b_i - q_i ((a_i - b_i) / (1 + k_i))^2) / (1 + k_i), so Ka2_i = q_i / (1 + k_i)^2
+/// (the b_i a_i part, q b a ~ 1e-9 m/s^2 for 50 ug and 30 ug/g^2, is below any accelerometer).
+Vector3 psins_ka2(const ImuParameters& parameters, const ImuExtraErrors& extra) {
+  const Vector3 one_plus_k = Vector3::Ones() + parameters.accelerometer.scale_factor_error;
+  return extra.accel_quadratic_scale_factor.cwiseQuotient(one_plus_k.cwiseProduct(one_plus_k));
+}
+
 std::string psins_text(const ImuParameters& parameters, const ExportMetadata& metadata) {
   const PsinsCalibration p = to_psins(parameters);
+  const ImuExtraErrors& extra = metadata.extra;
   std::string text =
       "% sinscal export --format psins: " + header_source(metadata) +
       "\n"
       "% PSINS calibration in the clbtfile text layout (load with clbt = clbtfile('NAME.m')), applied by\n"
-      "% imuclbt on increments:  wm = Kg*wm - eb*ts,  vm = Ka*vm - db*ts  (body frame = sinscal body frame).\n"
-      "% Units as clbtfile writes them: eb in deg/h (glv.dph), db in ug with PSINS's glv.g0 = 9.7803267714;\n"
-      "% clbtfile's .m reader does not convert them back: after loading, clbt.eb = clbt.eb*glv.dph and\n"
-      "% clbt.db = clbt.db*glv.ug. The higher-order terms sinscal does not model are zero.\n";
+      "% imuclbt on increments (body frame = sinscal body frame):\n"
+      "%   vm = vm - Ka2 .* vm.^2 / ts;  wm = Kg*wm - eb*ts - gSens*vm;  vm = Ka*vm - db*ts;\n"
+      "%   fb = vm/ts - S(wb, dwb) [rx; ry; rz] - tGA * cross(wb, fb)   (imulvS: lever arms of the x, y, z\n"
+      "%   accelerometers in body axes; tGA > 0: the accelerometers lag the gyros).\n"
+      "% Units as clbtfile writes them, PSINS's glv with g0 = 9.7803267715 (base/glvf.m): eb deg/h, db ug,\n"
+      "% Ka2 ug/g^2, Kap ppm, rx ry rz cm, tGA ms, gSens deg/h/g. clbtfile's .m reader converts none of them\n"
+      "% back and does not read gSens: after loading, clbt.eb = clbt.eb*glv.dph; clbt.db = clbt.db*glv.ug;\n"
+      "% clbt.Ka2 = clbt.Ka2*glv.ugpg2; clbt.Kap = clbt.Kap*glv.ppm; clbt.rx = clbt.rx/100 (ry, rz alike);\n"
+      "% clbt.tGA = clbt.tGA/1000; clbt.gSens = gSens*glv.dphpg. Kap (a scale factor on |vm|) is not\n"
+      "% modelled by sinscal and is zero.\n";
   text += psins_matrix("Kg", p.Kg);
   text += psins_vector("eb", p.eb / kPsinsDph, "deg/h");
   text += psins_matrix("Ka", p.Ka);
   text += psins_vector("db", p.db / kPsinsUg, "ug");
-  text += psins_vector("Ka2", Vector3::Zero(), "ug/g^2");
+  text += psins_vector("Ka2", psins_ka2(parameters, extra) / kPsinsUgpg2, "ug/g^2");
   text += psins_vector("Kap", Vector3::Zero(), "ppm");
-  text += psins_vector("rx", Vector3::Zero(), "cm");
-  text += psins_vector("ry", Vector3::Zero(), "cm");
-  text += psins_vector("rz", Vector3::Zero(), "cm");
-  text += "tGA = [\n\t0\n\t]; \t% ms\n";
+  text += psins_vector("rx", extra.accel_lever_arm.col(0) * 100.0, "cm");
+  text += psins_vector("ry", extra.accel_lever_arm.col(1) * 100.0, "cm");
+  text += psins_vector("rz", extra.accel_lever_arm.col(2) * 100.0, "cm");
+  std::string tga;
+  append_double(tga, extra.time_offset * 1000.0 + 0.0);
+  text += "tGA = [\n\t" + tga + "\n\t]; \t% ms\n";
+  text += psins_matrix("gSens", extra.gyro_g_sensitivity / kPsinsDphpg);
   return text;
 }
 
@@ -269,10 +421,15 @@ nlohmann::json export_json(const ImuParameters& parameters, const ExportMetadata
   j["compensation"] = {{"gyro", map_json(parameters.gyro)}, {"accelerometer", map_json(parameters.accelerometer)}};
 
   const KalibrScaleMisalignment k = to_kalibr(parameters);
+  const Matrix3 C_gyro_b = k.C_gyro_i * k.C_i_b;
+  const Matrix3 A = k.M_gyro * C_gyro_b * metadata.extra.gyro_g_sensitivity * C_gyro_b.transpose();
   j["kalibr"] = {{"T_i_b", json_matrix(homogeneous(k.C_i_b))},
-                 {"accelerometers", {{"M", json_matrix(k.M_accel)}}},
+                 {"accelerometers", {{"M", json_matrix(k.M_accel)},
+                                     {"rx_i", json_vector(k.C_i_b * metadata.extra.accel_lever_arm.col(0))},
+                                     {"ry_i", json_vector(k.C_i_b * metadata.extra.accel_lever_arm.col(1))},
+                                     {"rz_i", json_vector(k.C_i_b * metadata.extra.accel_lever_arm.col(2))}}},
                  {"gyroscopes", {{"M", json_matrix(k.M_gyro)}, {"C_gyro_i", json_matrix(k.C_gyro_i)},
-                                 {"A", json_matrix(Matrix3::Zero())}}},
+                                 {"A", json_matrix(A)}}},
                  {"accelerometer_bias", json_vector(k.accel_bias)},
                  {"gyroscope_bias", json_vector(k.gyro_bias)}};
   for (const OpenVinsModel model : {OpenVinsModel::kalibr, OpenVinsModel::rpng}) {
@@ -283,7 +440,7 @@ nlohmann::json export_json(const ImuParameters& parameters, const ExportMetadata
         {"Ta", json_matrix(o.Ta)},
         {"R_IMUtoGYRO", json_matrix(o.R_IMUtoGYRO)},
         {"R_IMUtoACC", json_matrix(o.R_IMUtoACC)},
-        {"Tg", json_matrix(o.Tg)},
+        {"Tg", json_matrix(o.Tw * o.R_IMUtoGYRO * o.C_I_b * metadata.extra.gyro_g_sensitivity * o.C_I_b.transpose())},
         {"R_BODYtoIMU", json_matrix(o.C_I_b)},
         {"accelerometer_bias", json_vector(o.accel_bias)},
         {"gyroscope_bias", json_vector(o.gyro_bias)}};
@@ -298,7 +455,14 @@ nlohmann::json export_json(const ImuParameters& parameters, const ExportMetadata
                  {"C_t_b", json_matrix(t.C_t_b)}};
   const PsinsCalibration p = to_psins(parameters);
   j["psins"] = {{"Kg", json_matrix(p.Kg)}, {"eb_rad_per_s", json_vector(p.eb)},
-                {"Ka", json_matrix(p.Ka)}, {"db_mps2", json_vector(p.db)}};
+                {"Ka", json_matrix(p.Ka)}, {"db_mps2", json_vector(p.db)},
+                {"Ka2_per_mps2", json_vector(psins_ka2(parameters, metadata.extra))},
+                {"rx_m", json_vector(metadata.extra.accel_lever_arm.col(0))},
+                {"ry_m", json_vector(metadata.extra.accel_lever_arm.col(1))},
+                {"rz_m", json_vector(metadata.extra.accel_lever_arm.col(2))},
+                {"tGA_s", metadata.extra.time_offset},
+                {"gSens_rad_per_s_per_mps2", json_matrix(metadata.extra.gyro_g_sensitivity)}};
+  j["real_data_terms"] = imu_extra_to_json(metadata.extra);
   return j;
 }
 
@@ -375,6 +539,9 @@ std::string export_text(const ImuParameters& parameters, const ExportMetadata& m
   out << "\n  db [ug, PSINS g0]  ";
   for (int i = 0; i < 3; ++i) out << pad_left(format_fixed(p.db(i) / kPsinsUg, kBiasDecimals - 2), kNumberWidth);
   out << "\n";
+  const auto terms = present_terms(metadata.extra);
+  out << "\nReal-data terms (SI): " << (terms.empty() ? "none" : "") << "\n";
+  for (const auto& term : terms) out << "  " << term.second << "\n";
   return out.str();
 }
 
@@ -399,23 +566,31 @@ std::string yaml_number(double x) {
 ExportMetadata read_export_metadata(const JsonView& root) {
   ExportMetadata metadata;
   metadata.source = root.file();
+  const auto setting = [&](double value, const std::string& what) -> std::optional<NoiseSetting> {
+    if (!(value > 0.0)) return std::nullopt;
+    return NoiseSetting{value, "the filter setting " + what + " of " + root.file() +
+                                   " (calibrate's configuration or its default: not a measurement of this IMU), "
+                                   "largest axis"};
+  };
   if (const std::optional<JsonView> settings = root.find("settings")) {
     if (const std::optional<JsonView> rate = settings->find("imu_rate_hz")) {
       const double rate_hz = rate->number();
       if (rate_hz > 0.0) metadata.rate_hz = rate_hz;
     }
     if (const std::optional<JsonView> noise = settings->find("noise")) {
-      if (const auto arw = noise->find("gyro_arw_rad_per_sqrt_s")) metadata.gyro_noise_density = largest_axis(*arw);
-      if (const auto vrw = noise->find("accel_vrw_mps_per_sqrt_s")) metadata.accel_noise_density = largest_axis(*vrw);
+      if (const auto arw = noise->find("gyro_arw_rad_per_sqrt_s")) {
+        metadata.gyro_noise_density = setting(largest_axis(*arw), "settings.noise.gyro_arw_rad_per_sqrt_s");
+      }
+      if (const auto vrw = noise->find("accel_vrw_mps_per_sqrt_s")) {
+        metadata.accel_noise_density = setting(largest_axis(*vrw), "settings.noise.accel_vrw_mps_per_sqrt_s");
+      }
     }
     if (const std::optional<JsonView> walk = settings->find("bias_random_walk")) {
       if (const auto g = walk->find("gyro")) {
-        const double value = largest_axis(*g);
-        if (value > 0.0) metadata.gyro_random_walk = value;
+        metadata.gyro_random_walk = setting(largest_axis(*g), "settings.bias_random_walk.gyro");
       }
       if (const auto a = walk->find("accelerometer")) {
-        const double value = largest_axis(*a);
-        if (value > 0.0) metadata.accel_random_walk = value;
+        metadata.accel_random_walk = setting(largest_axis(*a), "settings.bias_random_walk.accelerometer");
       }
     }
   }
@@ -427,7 +602,38 @@ ExportMetadata read_export_metadata(const JsonView& root) {
       }
     }
   }
+  if (const std::optional<JsonView> extra = root.find("real_data_terms")) metadata.extra = read_imu_extra(*extra);
   return metadata;
+}
+
+void apply_noise_file(ExportMetadata& metadata, const JsonView& noise_root) {
+  std::vector<std::string> not_identified;
+  if (const std::optional<JsonView> list = noise_root.find("not_identified")) {
+    if (!list->is_array()) list->fail_expected("an array of term names");
+    for (std::size_t i = 0; i < list->size(); ++i) not_identified.push_back(list->at(i).string());
+  }
+  const auto term = [&](const char* sensor, const char* name) -> std::optional<NoiseSetting> {
+    const JsonView values = noise_root.at(sensor).at(name);
+    const Vector3 v = values.vector3();
+    if (!(v.minCoeff() >= 0.0)) values.fail_expected("non-negative values");
+    const double largest = v.maxCoeff();
+    if (!(largest > 0.0)) return std::nullopt;
+    std::string bounded;
+    for (int axis = 0; axis < 3; ++axis) {
+      const std::string entry = std::string(sensor) + "." + name + "[" + std::to_string(axis) + "]";
+      if (std::find(not_identified.begin(), not_identified.end(), entry) != not_identified.end()) {
+        bounded += (bounded.empty() ? "" : ", ") + std::to_string(axis);
+      }
+    }
+    const std::string file = noise_root.file();
+    if (bounded.empty()) return NoiseSetting{largest, "measured by sinscal noise (" + file + "), largest axis"};
+    return NoiseSetting{largest, "upper bound from the Allan curve of sinscal noise (" + file +
+                                     "): not identified in the data on axis " + bounded + "; largest axis"};
+  };
+  if (auto s = term("gyro", "angle_random_walk")) metadata.gyro_noise_density = s;
+  if (auto s = term("accelerometer", "velocity_random_walk")) metadata.accel_noise_density = s;
+  if (auto s = term("gyro", "rate_random_walk")) metadata.gyro_random_walk = s;
+  if (auto s = term("accelerometer", "acceleration_random_walk")) metadata.accel_random_walk = s;
 }
 
 std::optional<ExportFormat> export_format_from_name(std::string_view name) {
@@ -456,19 +662,21 @@ std::string export_format_names() {
 }
 
 std::vector<ExportFile> export_calibration(const ImuParameters& parameters, const ExportMetadata& metadata,
-                                           ExportFormat format) {
+                                           ExportFormat format, std::vector<std::string>* warnings) {
+  const Notes notes{std::string(export_format_name(format)), warnings};
   switch (format) {
     case ExportFormat::kalibr:
-      return {{"imu.yaml", kalibr_yaml(parameters, metadata)}};
+      return {{"imu.yaml", kalibr_input_yaml(metadata, notes)},
+              {"results-imu.yaml", kalibr_result_yaml(parameters, metadata, notes)}};
     case ExportFormat::openvins_kalibr:
-      return {{"kalibr_imu_chain.yaml", openvins_yaml(parameters, metadata, OpenVinsModel::kalibr)}};
+      return {{"kalibr_imu_chain.yaml", openvins_yaml(parameters, metadata, OpenVinsModel::kalibr, notes)}};
     case ExportFormat::openvins_rpng:
-      return {{"kalibr_imu_chain.yaml", openvins_yaml(parameters, metadata, OpenVinsModel::rpng)}};
+      return {{"kalibr_imu_chain.yaml", openvins_yaml(parameters, metadata, OpenVinsModel::rpng, notes)}};
     case ExportFormat::imu_tk: {
       const ImuTkCalibration calibration = to_imu_tk(parameters);
       return {{"acc.calib", imu_tk_triad(calibration.accelerometer)},
               {"gyro.calib", imu_tk_triad(calibration.gyro)},
-              {"body_to_imu_tk.txt", imu_tk_frame(calibration, metadata)}};
+              {"body_to_imu_tk.txt", imu_tk_frame(calibration, metadata, notes)}};
     }
     case ExportFormat::psins:
       return {{"clbt.m", psins_text(parameters, metadata)}};

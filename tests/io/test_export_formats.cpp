@@ -177,17 +177,27 @@ TEST_CASE("format names", "[export]") {
   CHECK_FALSE(export_format_from_name(""));
 }
 
-TEST_CASE("Kalibr imu.yaml read back reproduces the calibration", "[export]") {
+TEST_CASE("Kalibr results-imu.yaml read back reproduces the calibration", "[export]") {
   const ImuParameters p = example_parameters();
   ExportMetadata metadata;
   metadata.rate_hz = 100.0;
-  metadata.gyro_noise_density = 2.9e-7;
-  const std::string yaml = single_file(p, ExportFormat::kalibr, metadata);
+  metadata.gyro_noise_density = NoiseSetting{2.9e-7, "a test value"};
+  std::vector<std::string> warnings;
+  const std::vector<ExportFile> files = export_calibration(p, metadata, ExportFormat::kalibr, &warnings);
+  REQUIRE(files.size() == 2);
+  CHECK(files[0].name == "imu.yaml");
+  CHECK(files[1].name == "results-imu.yaml");
+  const std::string& yaml = files[1].content;
   INFO(yaml);
   CHECK(yaml.find("  model: scale-misalignment\n") != std::string::npos);
   CHECK(yaml.find("  update_rate: 100.0\n") != std::string::npos);
-  CHECK(yaml.find("  gyroscope_noise_density: 2.9e-07\n") != std::string::npos);
-  CHECK(yaml.find("# accelerometer_noise_density: not in") != std::string::npos);  // unknown: a comment
+  CHECK(yaml.find("  # gyroscope_noise_density [rad/s/sqrt(Hz)]: a test value\n  gyroscope_noise_density: 2.9e-07\n") !=
+        std::string::npos);
+  // Unknown values: a comment in the files and a warning each (three keys, once for imu.yaml).
+  CHECK(yaml.find("# accelerometer_noise_density [m/s^2/sqrt(Hz)]: no value") != std::string::npos);
+  CHECK(files[0].content.find("# accelerometer_noise_density [m/s^2/sqrt(Hz)]: no value") != std::string::npos);
+  REQUIRE(warnings.size() == 3);
+  CHECK_THAT(warnings[0], Catch::StartsWith("kalibr: accelerometer_noise_density has no value"));
 
   KalibrScaleMisalignment k;
   const Eigen::MatrixXd T_i_b = yaml_matrix(yaml, {"imu0:", "T_i_b:"});
@@ -257,15 +267,15 @@ TEST_CASE("PSINS clbt.m read back with PSINS's units reproduces the calibration"
   const ImuParameters p = example_parameters();
   const std::string text = single_file(p, ExportFormat::psins);
   INFO(text);
-  // psins glvs.m: glv.dph = pi/180/3600, glv.ug = 1e-6 * 9.7803267714 (not standard gravity).
+  // psins base/glvf.m: glv.dph = pi/180/3600, glv.ug = 1e-6 * 9.7803267715 (not standard gravity).
   constexpr double kPsinsDph = kPi / 180.0 / 3600.0;
-  constexpr double kPsinsUg = 1e-6 * 9.7803267714;
+  constexpr double kPsinsUg = 1e-6 * 9.7803267715;
   PsinsCalibration c;
   c.Kg = psins_variable(text, "Kg");
   c.Ka = psins_variable(text, "Ka");
   c.eb = Vector3(psins_variable(text, "eb").transpose()) * kPsinsDph;
   c.db = Vector3(psins_variable(text, "db").transpose()) * kPsinsUg;
-  for (const char* zero : {"Ka2", "Kap", "rx", "ry", "rz"}) {
+  for (const char* zero : {"Ka2", "Kap", "rx", "ry", "rz", "gSens"}) {
     CHECK(psins_variable(text, zero).isZero(0.0));  // every variable clbtfile's reader needs
   }
   CHECK(psins_variable(text, "tGA").isZero(0.0));
@@ -311,10 +321,15 @@ TEST_CASE("export metadata from a calibration result or a truth file", "[export]
     const ExportMetadata m = read_export_metadata(JsonView(doc, "result.json"));
     CHECK(m.source == "result.json");
     CHECK(m.rate_hz == 200.0);
-    CHECK(m.gyro_noise_density == 3e-6);  // the largest axis
-    CHECK(m.accel_noise_density == 5e-5);
+    REQUIRE(m.gyro_noise_density);
+    CHECK(m.gyro_noise_density->value == 3e-6);  // the largest axis
+    // A filter setting, said to be one (it may be calibrate's default, not this IMU's noise).
+    CHECK_THAT(m.gyro_noise_density->source, Catch::Contains("not a measurement"));
+    REQUIRE(m.accel_noise_density);
+    CHECK(m.accel_noise_density->value == 5e-5);
     CHECK_FALSE(m.gyro_random_walk);  // zero: unknown for the tools, which need a positive value
-    CHECK(m.accel_random_walk == 1e-7);
+    REQUIRE(m.accel_random_walk);
+    CHECK(m.accel_random_walk->value == 1e-7);
   }
   SECTION("simulator truth") {
     const json doc = json::parse(R"({"simulation": {"rate_hz": 100}})");

@@ -1,11 +1,14 @@
 // `sinscal export`: a calibration written in the file conventions of other tools (the mathematics of
 // each conversion is in mechanization/calibration_conventions.hpp and docs/conventions.md).
 //
-//   kalibr           Kalibr imu.yaml, "scale-misalignment" model (M, C_gyro_i, A, T_i_b)
-//   openvins-kalibr  OpenVINS kalibr_imu_chain.yaml, model "kalibr" (Tw, Ta lower triangular)
-//   openvins-rpng    OpenVINS kalibr_imu_chain.yaml, model "rpng"   (Tw, Ta upper triangular)
+//   kalibr           Kalibr's IMU input file imu.yaml (rostopic, update_rate, the four noise terms) and
+//                    its result layout results-imu.yaml ("scale-misalignment" model: M, C_gyro_i,
+//                    A, T_i_b; "scale-misalignment-size-effect" with rx_i, ry_i, rz_i)
+//   openvins-kalibr  OpenVINS kalibr_imu_chain.yaml, model "kalibr" (Tw, Ta lower triangular, Tg)
+//   openvins-rpng    OpenVINS kalibr_imu_chain.yaml, model "rpng"   (Tw, Ta upper triangular, Tg)
 //   imu_tk           imu_tk CalibratedTriad files acc.calib and gyro.calib (T, K, B), plus the frame
-//   psins            PSINS clbtfile text (.m): Kg, eb [deg/h], Ka, db [ug], zero higher-order terms
+//   psins            PSINS clbtfile text (.m): Kg, eb [deg/h], Ka, db [ug], Ka2, Kap, rx, ry, rz,
+//                    tGA, gSens
 //   json             every convention above and the SPEC compensation map, SI, one JSON document
 //   text             a human-readable summary in engineering units
 //
@@ -21,24 +24,40 @@
 
 #include "sinscal/io/json_view.hpp"
 #include "sinscal/mechanization/calibration_conventions.hpp"
+#include "sinscal/mechanization/imu_extra_errors.hpp"
 
 namespace sinscal::io {
 
-/// What the YAML formats need besides the parameters; optional members are left out of the files
-/// (with a comment) when the parameter file does not give them.
-struct ExportMetadata {
-  std::string source;                         // the parameter file, for the header comment
-  std::optional<double> rate_hz;              // IMU rate [Hz]
-  std::optional<double> gyro_noise_density;   // angle random walk [rad/s/sqrt(Hz)]
-  std::optional<double> accel_noise_density;  // velocity random walk [m/s^2/sqrt(Hz)]
-  std::optional<double> gyro_random_walk;     // bias random walk [rad/s^2/sqrt(Hz)], only if > 0
-  std::optional<double> accel_random_walk;    // bias random walk [m/s^3/sqrt(Hz)], only if > 0
+/// A noise value for the tools' files and where it comes from (written beside it as a comment).
+struct NoiseSetting {
+  double value = 0.0;   // SI, in the unit of the tools' key (> 0)
+  std::string source;   // e.g. "measured by sinscal noise (noise.json), largest axis"
 };
 
-/// From a calibration result ("settings": imu_rate_hz, noise, bias_random_walk) or a simulator
-/// truth file ("simulation": rate_hz); absent members stay empty, malformed ones are InputErrors.
-/// Noise densities given per axis are reduced to their largest axis (the tools take one number).
+/// What the formats need besides the triad parameters; an absent noise value is left out of the
+/// files (a comment says so and export_calibration warns).
+struct ExportMetadata {
+  std::string source;                              // the parameter file, for the header comment
+  std::optional<double> rate_hz;                   // IMU rate [Hz]
+  std::optional<NoiseSetting> gyro_noise_density;  // angle random walk [rad/s/sqrt(Hz)]
+  std::optional<NoiseSetting> accel_noise_density; // velocity random walk [m/s^2/sqrt(Hz)]
+  std::optional<NoiseSetting> gyro_random_walk;    // rate random walk [rad/s^2/sqrt(Hz)]
+  std::optional<NoiseSetting> accel_random_walk;   // acceleration random walk [m/s^3/sqrt(Hz)]
+  ImuExtraErrors extra;                            // real-data terms (zero: the SPEC model only)
+};
+
+/// From a calibration result ("settings": imu_rate_hz, noise, bias_random_walk, marked as the
+/// filter's settings, not a measurement) or a simulator truth file ("simulation": rate_hz), and
+/// the "real_data_terms" of either; absent members stay empty, malformed ones are InputErrors.
+/// Values given per axis are reduced to their largest axis (the tools take one number); zero
+/// values are left empty (the tools require positive ones).
 ExportMetadata read_export_metadata(const JsonView& root);
+
+/// Replaces the noise values with those of a `sinscal noise --json` file: white noise and random
+/// walks, largest axis, each marked as measured or, where a term is listed in "not_identified",
+/// as an upper bound from the Allan curve. Zero values leave the entry empty. InputError on a
+/// malformed file.
+void apply_noise_file(ExportMetadata& metadata, const JsonView& noise_root);
 
 enum class ExportFormat { kalibr, openvins_kalibr, openvins_rpng, imu_tk, psins, json, text };
 
@@ -54,11 +73,14 @@ struct ExportFile {
   std::string content;
 };
 
-/// The files of a format: one file for every format except imu_tk (acc.calib, gyro.calib and
-/// body_to_imu_tk.txt). Throws std::invalid_argument if the calibration cannot be factored (a
+/// The files of a format: one file for every format except kalibr (imu.yaml and results-imu.yaml)
+/// and imu_tk (acc.calib, gyro.calib and body_to_imu_tk.txt). Throws std::invalid_argument if the calibration cannot be factored (a
 /// compensation matrix with a non-positive determinant or diagonal).
+/// Terms the format has no place for, and noise values it requires but the metadata lacks, are
+/// named in a comment in the files and appended to `warnings` (one line each), never dropped
+/// silently.
 std::vector<ExportFile> export_calibration(const ImuParameters& parameters, const ExportMetadata& metadata,
-                                           ExportFormat format);
+                                           ExportFormat format, std::vector<std::string>* warnings = nullptr);
 
 /// The number form of the YAML files: format_double with ".0" added where it has no point.
 std::string yaml_number(double x);
