@@ -71,7 +71,8 @@ def load_json(path):
 
 
 def save_figure(figure, folder, name):
-    """Saves a PNG and prints its path (the notebook test looks for the files)."""
+    """Saves a PNG and prints its path (the notebook test looks for the files); with the inline
+    backend (%matplotlib inline) the figure is also shown below the cell."""
     path = Path(folder) / name
     figure.savefig(path, dpi=110, bbox_inches="tight")
     print(f"figure: {path}")

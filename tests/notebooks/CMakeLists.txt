@@ -27,6 +27,7 @@ sinscal_add_notebook_test(covariance_convergence FIGURES sigma_convergence.png e
 sinscal_add_notebook_test(decomposition FIGURES decomposition.png decomposition_norms.png)
 sinscal_add_notebook_test(navigation_errors FIGURES navigation_errors.png navigation_peaks.png)
 sinscal_add_notebook_test(observability FIGURES singular_values.png predicted_sigma.png)
+sinscal_add_notebook_test(allan_deviation FIGURES allan_gyro.png allan_accelerometer.png)
 
 # The committed notebooks carry no outputs (a test of the repository, not of a run).
 add_test(NAME "notebooks: committed without outputs"

@@ -1,4 +1,4 @@
-# Executes one notebook headless and checks that it wrote its figures as PNG files.
+# Executes one notebook headless and checks that it wrote its figures as PNG files and shows them inline.
 #   cmake -DJUPYTER=... -DNOTEBOOK=x.ipynb -DOUT_DIR=dir -DNAME=x -DSINSCAL_EXE=exe -DFIGURES=a.png,b.png
 #         -P run_notebook.cmake
 if(NOT JUPYTER OR JUPYTER MATCHES "NOTFOUND$")
@@ -40,4 +40,12 @@ foreach(figure ${figures})
     message(FATAL_ERROR "${path} is not a PNG image (${size} bytes, starts with ${magic})")
   endif()
 endforeach()
+# The figures are shown in the notebook too: the executed notebook has an image output for each.
+file(READ ${folder}/${NAME}.executed.ipynb executed)
+string(REGEX MATCHALL "\"image/png\"" images "${executed}")
+list(LENGTH images image_count)
+list(LENGTH figures figure_count)
+if(image_count LESS figure_count)
+  message(FATAL_ERROR "${NOTEBOOK} saved ${figure_count} figures but shows ${image_count} inline")
+endif()
 message(STATUS "${NAME}: ran in ${seconds} s, figures ${FIGURES} in ${folder}")
