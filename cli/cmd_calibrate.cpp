@@ -1,6 +1,6 @@
 // sinscal calibrate RUN.json --out RESULT.json [--history HISTORY.csv]
 //   [--observe velocity|velocity+attitude] [--model full|lower-triangular|misalignment]
-//   [--config CAL.json] [--terms LIST] [--truth TRUTH.json] [--allow-gaps] [--quiet]
+//   [--config CAL.json] [--terms LIST] [--truth TRUTH.json] [--noise NOISE.json|run] [--allow-gaps] [--quiet]
 // --terms size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm (or all: the
 // four IMU terms, none) turns on the real-data terms (issue 9, docs/calibration.md); it replaces the
 // config file's "terms".
@@ -15,6 +15,7 @@
 
 #include "commands.hpp"
 #include "engineering_units.hpp"
+#include "measured_noise.hpp"
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/no_reference.hpp"
 #include "sinscal/io/atomic_file.hpp"
@@ -39,6 +40,7 @@ struct CalibrateOptions {
   std::string config;
   std::string truth;
   std::string terms;  // empty: the config file's (default none)
+  std::string noise;  // NOISE.json of sinscal noise, or "run"; empty: the config's white noise
   bool allow_gaps = false;
   bool quiet = false;
 };
@@ -164,6 +166,12 @@ int run_calibrate(const CalibrateOptions& o) {
   config.observe = o.observe == "velocity" || no_reference ? Observation::velocity : Observation::velocity_attitude;
   config.site = manifest.site.position;
   config.gravity = manifest.site.gravity;
+  if (!o.noise.empty()) {
+    const MeasuredWhiteNoise white = measured_white_noise(o.noise, manifest.imu_path);
+    config.noise.gyro_arw = white.gyro_arw;
+    config.noise.accel_vrw = white.accel_vrw;
+    if (!o.quiet) std::cout << white.description << "\n";
+  }
   std::optional<ImuParameters> truth;
   std::optional<ImuExtraErrors> extra_truth;
   std::optional<Vector3> table_arm_truth;
@@ -333,6 +341,11 @@ void add_calibrate_command(CLI::App& app, CommandList& commands) {
           },
           "TERMS"));
   sub->add_option("--truth", options->truth, "True parameters (e.g. the simulator's truth.json) to compare with");
+  sub->add_option("--noise", options->noise,
+                  "filter white noise measured instead of configured: the JSON of sinscal noise, or \"run\" to "
+                  "estimate it from the run's dwells (overrides the config's noise.gyro_arw / accel_vrw; the result's "
+                  "settings.noise records the values used)")
+      ->type_name("NOISE.json|run");
   sub->add_flag("--allow-gaps", options->allow_gaps, "Bridge gaps in the IMU time stamps (with a warning)");
   sub->add_flag("--quiet", options->quiet, "Do not print the result table");
   commands.push_back({sub, [options] { return run_calibrate(*options); }});

@@ -138,3 +138,39 @@ TEST_CASE("noise: bad input and usage", "[cli][noise]") {
   CHECK(bad.exit_status == 1);
   CHECK_THAT(bad.err, Catch::Contains("bad.csv: line 2"));
 }
+
+TEST_CASE("calibrate --noise: the filter's white noise from sinscal noise or from the run's dwells", "[cli][noise]") {
+  const TemporaryDirectory dir;
+  write_text_file(dir.path() / "imu_spec.json",
+                  R"json({"gyro": {"angle_random_walk": "0.003 deg/sqrt(h)"},
+                      "accelerometer": {"velocity_random_walk": "15 ug/sqrt(Hz)"}})json");
+  const std::string sequence = std::string(SINSCAL_SOURCE_DIR) + "/data/sequences/short.json";
+  const CommandResult sim = run_command({kExe, "simulate", sequence, "--imu", dir.file("imu_spec.json"), "--out",
+                                         dir.file("run"), "--seed", "2", "--quiet"});
+  REQUIRE(sim.exit_status == 0);
+  const CommandResult noise = run_command({kExe, "noise", dir.file("run/run.json"), "--json", dir.file("noise.json")});
+  REQUIRE(noise.exit_status == 0);
+  const json measured = json::parse(read_text_file(dir.file("noise.json")));
+
+  for (const std::string& source : {dir.file("noise.json"), std::string("run")}) {
+    INFO(source);
+    const CommandResult cal = run_command({kExe, "calibrate", dir.file("run/run.json"), "--out", dir.file("result.json"),
+                                           "--noise", source});
+    INFO(cal.describe());
+    REQUIRE(cal.exit_status == 0);
+    CHECK_THAT(cal.out, Catch::Contains("filter white noise") && Catch::Contains("deg/sqrt(h)"));
+    const json result = json::parse(read_text_file(dir.file("result.json")));
+    // The result records what the filter used: the values sinscal noise measures on the same run.
+    CHECK(result["settings"]["noise"]["gyro_arw_rad_per_sqrt_s"] == measured["gyro"]["angle_random_walk"]);
+    CHECK(result["settings"]["noise"]["accel_vrw_mps_per_sqrt_s"] == measured["accelerometer"]["velocity_random_walk"]);
+  }
+  for (int axis = 0; axis < 3; ++axis) {
+    CHECK(std::abs(measured["gyro"]["angle_random_walk"][axis].get<double>() / kArw - 1.0) < 0.1);
+    CHECK(std::abs(measured["accelerometer"]["velocity_random_walk"][axis].get<double>() / kVrw - 1.0) < 0.1);
+  }
+  const CommandResult bad = run_command({kExe, "calibrate", dir.file("run/run.json"), "--out", dir.file("r2.json"),
+                                         "--noise", dir.file("missing.json")});
+  CHECK(bad.exit_status == 1);
+  CHECK_THAT(bad.err, Catch::Contains("missing.json"));
+  CHECK_FALSE(std::filesystem::exists(dir.file("r2.json")));
+}
