@@ -299,7 +299,7 @@ TEST_CASE("PSINS: clbt.m has every variable of clbtfile's layout, the real-data 
   }
 }
 
-TEST_CASE("Kalibr A and OpenVINS Tg reproduce the g-sensitivity model; Kalibr's rx_i, ry_i, rz_i the lever arms",
+TEST_CASE("Kalibr A and OpenVINS Tg reproduce the g-sensitivity model, Kalibr's rx_i, ry_i, rz_i the lever arms",
           "[export]") {
   const ImuParameters p = example_parameters();
   ExportMetadata metadata = full_metadata();
