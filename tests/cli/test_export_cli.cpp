@@ -129,7 +129,7 @@ TEST_CASE("export: Kalibr and OpenVINS files of a simulated run hold every key t
   constexpr double kPi = 3.14159265358979323846;
   const double arw = 0.003 * kPi / 180.0 / 60.0;  // [rad/s/sqrt(Hz)]
   const double vrw = 15.0 * 9.80665e-6;           // [m/s^2/sqrt(Hz)]
-  constexpr double kNoiseTolerance = 0.10;        // the issue's requirement: within 10 % of the simulated densities
+  constexpr double kNoiseTolerance = 0.10;        // required: within 10 % of the simulated densities
 
   const CommandResult kalibr = run_command({kExe, "export", dir.file("run/truth.json"), "--format", "kalibr", "--noise",
                                             dir.file("noise.json"), "--out", dir.file("kalibr")});

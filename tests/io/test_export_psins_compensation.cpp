@@ -29,7 +29,7 @@ constexpr double kPsinsUg = 1e-6 * kPsinsG0;
 constexpr double kPsinsUgpg2 = kPsinsUg / (kPsinsG0 * kPsinsG0);
 constexpr double kPsinsDph = kPi / 180.0 / 3600.0;
 constexpr double kPsinsDphpg = kPsinsDph / kPsinsG0;
-// The requirement of the issue: less than 1 ug of specific-force error in the turns.
+// Required: less than 1 ug of specific-force error in the turns (docs/conventions.md section 7).
 constexpr double kMaxAccelErrorUg = 1.0;
 // Gyro: G f is 0.02 deg/h at 1 g; what is left is the first-order treatment of gSens on raw vm.
 constexpr double kMaxGyroErrorDegPerHour = 1e-4;
