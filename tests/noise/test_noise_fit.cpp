@@ -184,3 +184,30 @@ TEST_CASE("a rate random walk alone: K recovered, white noise and bias instabili
   // The bounds hold the truth: N <= min AD sqrt(tau).
   CHECK(terms.white_noise.value >= N_white);
 }
+
+TEST_CASE("white noise hidden by quantisation in a short recording is not identified, its bound holds", "[noise]") {
+  // 1847 s at 100 Hz of an accelerometer channel: white noise N plus quantisation noise of the
+  // integrated output (IEEE Std 952 C.2: the velocity read out with a uniform error e_k, increments
+  // x_k = v_k + e_k - e_{k-1}, AVAR = 3 Q^2 / tau^2, Q = q / sqrt(12)) dominating up to 30 s. Beyond
+  // 30 s the white noise shows only in clusters too few to determine a slope.
+  const double dt = 0.01;
+  const double N = 5.0 * kMicroG;                 // [m/s^1.5]
+  const double crossing = 30.0;                   // [s] where 3 Q^2 / tau^2 = N^2 / tau
+  const double Q = N * std::sqrt(crossing / 3.0);  // [m/s]
+  const double q = Q * std::sqrt(12.0);           // read-out quantum [m/s]
+  NormalSampler normal(23, RandomStream::accelerometer_white);
+  std::vector<double> x(184700);
+  double previous_error = 0.0;
+  for (double& v : x) {
+    const double error = q * (normal.uniform() - 0.5);
+    v = N * std::sqrt(dt) * normal() + error - previous_error;
+    previous_error = error;
+  }
+  const std::vector<Dwell> dwells = {{0, x.size()}};
+  const std::vector<AllanPoint> curve = allan_deviation(x, dt, dwells, cluster_sizes(dwells, AllanConfig{}));
+  const ChannelNoise terms = fit_noise_terms(curve);
+  CHECK_FALSE(terms.white_noise.identified);
+  CHECK(terms.white_noise.value >= N);  // N <= min AD sqrt(tau)
+  CHECK_FALSE(terms.bias_instability.identified);
+  CHECK_FALSE(terms.random_walk.identified);
+}
