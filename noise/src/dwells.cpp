@@ -19,13 +19,13 @@ double median(std::vector<double> values) {
   return 0.5 * (lower + upper);
 }
 
-/// median + factor * 1.4826 MAD, at least floor.
-double robust_threshold(const std::vector<double>& values, double factor, double floor) {
+/// median + factor * 1.4826 MAD, within [floor, ceiling].
+double robust_threshold(const std::vector<double>& values, double factor, double floor, double ceiling) {
   const double centre = median(values);
   std::vector<double> deviations(values.size());
   for (std::size_t i = 0; i < values.size(); ++i) deviations[i] = std::abs(values[i] - centre);
   const double sigma = 1.4826 * median(deviations);
-  return std::max(centre + factor * sigma, floor);
+  return std::min(std::max(centre + factor * sigma, floor), ceiling);
 }
 
 }  // namespace
@@ -33,7 +33,8 @@ double robust_threshold(const std::vector<double>& values, double factor, double
 std::vector<Dwell> detect_dwells(const std::vector<ImuSample>& samples, double dt, const DwellDetectionConfig& config) {
   const bool config_ok = config.block_duration > 0.0 && std::isfinite(config.block_duration) &&
                          config.mad_factor > 0.0 && std::isfinite(config.mad_factor) && config.gyro_floor >= 0.0 &&
-                         config.accel_floor >= 0.0 && config.min_dwell_duration >= 0.0 &&
+                         config.accel_floor >= 0.0 && config.gyro_ceiling >= config.gyro_floor &&
+                         config.accel_ceiling >= config.accel_floor && config.min_dwell_duration >= 0.0 &&
                          std::isfinite(config.min_dwell_duration) && dt > 0.0 && std::isfinite(dt);
   if (!config_ok) throw std::invalid_argument("detect_dwells: bad configuration or sample interval");
   const std::size_t block = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(config.block_duration / dt)));
@@ -56,8 +57,8 @@ std::vector<Dwell> detect_dwells(const std::vector<ImuSample>& samples, double d
   const double gravity = median(force);
   std::vector<double> force_distance(blocks);
   for (std::size_t i = 0; i < blocks; ++i) force_distance[i] = std::abs(force[i] - gravity);
-  const double gyro_threshold = robust_threshold(rate_distance, config.mad_factor, config.gyro_floor);
-  const double accel_threshold = robust_threshold(force_distance, config.mad_factor, config.accel_floor);
+  const double gyro_threshold = robust_threshold(rate_distance, config.mad_factor, config.gyro_floor, config.gyro_ceiling);
+  const double accel_threshold = robust_threshold(force_distance, config.mad_factor, config.accel_floor, config.accel_ceiling);
 
   std::vector<Dwell> dwells;
   const std::size_t min_samples = static_cast<std::size_t>(std::ceil(config.min_dwell_duration / dt - 1e-9));

@@ -211,3 +211,20 @@ TEST_CASE("white noise hidden by quantisation in a short recording is not identi
   CHECK_FALSE(terms.bias_instability.identified);
   CHECK_FALSE(terms.random_walk.identified);
 }
+
+TEST_CASE("dwells found when the turns take most of the run", "[noise]") {
+  // 2 x 60 s of dwell around a 300 s turn at 1.2 deg/s: the median block turns, the ceiling of the
+  // data-derived threshold (1 deg/s) still keeps the turn out.
+  const double rate_hz = 20.0;
+  const TurntableSequence sequence = static_sequence(
+      rate_hz, {TurntableStep::dwell(60.0), TurntableStep::rotate(RotationAxis::z, RotationFrame::navigation, 360 * kDeg, 1.2 * kDeg),
+                TurntableStep::dwell(60.0)});
+  const std::vector<ImuSample> samples = simulate(sequence, test_spec(), 5);
+  const std::vector<Dwell> dwells = detect_dwells(samples, 1.0 / rate_hz);
+  REQUIRE(dwells.size() == 2);
+  CHECK(dwells[0].begin == 0);
+  CHECK(dwells[0].end <= static_cast<std::size_t>(60 * rate_hz));
+  CHECK(dwells[0].end + static_cast<std::size_t>(2 * rate_hz) >= static_cast<std::size_t>(60 * rate_hz));
+  CHECK(dwells[1].begin >= static_cast<std::size_t>(360 * rate_hz));
+  CHECK(dwells[1].end == samples.size());
+}

@@ -5,7 +5,8 @@
 //   r_i = | |omega_i| - Omega_ie |,     a_i = | |f_i| - g |,   g = median_i |f_i|,
 // are compared with thresholds derived from the data: median + k * 1.4826 MAD (a robust mean and
 // 1-sigma of the block values, which are at rest for most blocks of a static recording or of a
-// turntable run), but at least the floors. A block is still when both tests pass; runs of still
+// turntable run), but at least the floors and at most the ceilings (when the turns take more of
+// the run than the dwells, the median is a turning block: the ceiling still keeps the turns out). A block is still when both tests pass; runs of still
 // blocks are dwells, each shortened by `edge_blocks` blocks at every end where it meets motion (the
 // blocks that straddle the start or stop of a rotation), and kept if at least min_dwell_duration
 // long. A turn at a constant rate about an axis through the IMU keeps |f| unchanged: the gyro test
@@ -24,6 +25,8 @@ struct DwellDetectionConfig {
   double mad_factor = 10.0;          // threshold = median + mad_factor * 1.4826 MAD [-]
   double gyro_floor = 1.0e-5;        // smallest gyro threshold [rad/s] (2 deg/h; turns are >= 0.1 deg/s)
   double accel_floor = 1.0e-4;       // smallest accelerometer threshold [m/s^2] (10 ug)
+  double gyro_ceiling = 1.7453292519943295e-2;  // largest gyro threshold [rad/s] (1 deg/s: above a MEMS bias)
+  double accel_ceiling = 0.490332;   // largest accelerometer threshold [m/s^2] (0.05 g)
   std::size_t edge_blocks = 1;       // blocks dropped where a dwell meets motion [-]
   double min_dwell_duration = 10.0;  // shorter still runs are left out [s]
 };
