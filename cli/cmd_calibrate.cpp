@@ -17,6 +17,7 @@
 #include "engineering_units.hpp"
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/no_reference.hpp"
+#include "sinscal/filter/replay_errors.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/calibration_result.hpp"
@@ -207,12 +208,12 @@ int run_calibrate(const CalibrateOptions& o) {
     } else {
       result = calibrate(config, imu, *reference, on_history);
     }
+  } catch (const ReferenceCoverageError& e) {
+    // A reference that does not cover the IMU data is the reference file's fault.
+    throw io::InputError(manifest.reference_path + ": " + std::string(e.what()));
   } catch (const std::invalid_argument& e) {
-    // Data the filter cannot use; a reference that does not cover the IMU data is the reference
-    // file's fault (the calibrator's messages about it name "the reference attitude").
-    const std::string what = e.what();
-    const bool reference_fault = what.find("the reference attitude") != std::string::npos;
-    throw io::InputError((reference_fault ? manifest.reference_path : manifest.imu_path) + ": " + what);
+    // Data the filter cannot use.
+    throw io::InputError(manifest.imu_path + ": " + std::string(e.what()));
   } catch (const FilterDivergence& e) {
     std::string hint;
     if (imu.gaps().count > 0) {

@@ -2,7 +2,7 @@
 //   [--model full|lower-triangular|misalignment] [--config CAL.json] [--json OUT.json]
 //   [--rank-safety X] [--information-floor F] [--terms LIST]
 //
-// --terms (as calibrate: size-effect,quadratic-scale-factor,g-sensitivity,time-offset, all, none;
+// --terms (as calibrate: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm, all, none;
 // replaces the config's "terms") adds the real-data terms' states to the analysis (issue 9).
 //
 // The observability analysis of a turntable sequence for the calibration filter (docs/observability.md):
@@ -340,12 +340,6 @@ nlohmann::json report_json(const ObservabilityReport& r, const CalibrationConfig
   return j;
 }
 
-// The analysis has no columns for the table lever arm (it is seen in the zero velocity while the
-// table turns, calibrate's observation); it would report it at its prior: refused instead.
-constexpr const char* kNoTableLeverArm =
-    "the observability analysis does not model the table lever arm (term table-lever-arm): "
-    "expected the IMU terms only (calibrate estimates the table lever arm, docs/calibration.md)";
-
 int run_observability(const ObservabilityOptionsCli& o) {
   const TurntableTrajectory trajectory = io::load_trajectory(o.sequence_path);
   CalibrationConfig config;
@@ -353,7 +347,6 @@ int run_observability(const ObservabilityOptionsCli& o) {
   config.observe = o.observe == "velocity" ? Observation::velocity : Observation::velocity_attitude;
   config.model = *installation_model_from_name(o.model);
   if (!o.terms.empty()) config.extra_terms = parse_imu_extra_terms(o.terms);  // checked at parse time
-  if (config.extra_terms.table_lever_arm) io::throw_input_error(o.config_path, "terms", kNoTableLeverArm);
   config.site = trajectory.sequence().site;
   config.gravity = trajectory.sequence().gravity;
 
@@ -413,12 +406,12 @@ void add_observability_command(CLI::App& app, CommandList& commands) {
                   "unobservable (default 0.01)")
       ->check(non_negative_number());
   sub->add_option("--terms", options->terms,
-                  "Real-data terms in the analysis: size-effect,quadratic-scale-factor,g-sensitivity,time-offset "
-                  "(or all, none; replaces the config's \"terms\"), as calibrate")
+                  "Real-data terms in the analysis: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,"
+                  "table-lever-arm (or all: the four IMU terms, none; replaces the config's \"terms\"), as calibrate")
       ->check(CLI::Validator(
           [](const std::string& list) {
             try {
-              if (parse_imu_extra_terms(list).table_lever_arm) return std::string(kNoTableLeverArm);
+              parse_imu_extra_terms(list);
               return std::string();
             } catch (const std::invalid_argument& e) {
               return std::string(e.what());

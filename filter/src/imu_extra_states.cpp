@@ -4,12 +4,13 @@
 #include <stdexcept>
 #include <vector>
 
+#include "sinscal/mechanization/units.hpp"
+
 namespace sinscal {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kStandardGravity = 9.80665;                  // [m/s^2]
-constexpr double kDegPerHour = kPi / 180.0 / 3600.0;          // [rad/s]
+using units::kDegPerHour;
+using units::kStandardGravity;
 
 // Offsets of the terms in ImuExtraJacobian's 19 columns.
 constexpr int kLeverArmColumn = 0;

@@ -9,6 +9,7 @@
 #include "sinscal/filter/error_model.hpp"
 #include "sinscal/filter/imu_extra_states.hpp"
 #include "sinscal/filter/kalman.hpp"
+#include "sinscal/filter/replay.hpp"
 #include "sinscal/observability/coupling.hpp"
 #include "sinscal/observability/nominal_linearisation.hpp"
 
@@ -46,35 +47,37 @@ Eigen::MatrixXd dense_dynamics(const ErrorDynamics& F, int n) {
   return dense;
 }
 
-// The parameters a model can hold closest to `errors` (least squares in the 12 SPEC parameters; exact
-// for the modelled entries), as calibrate() projects its initial estimate.
-TriadErrors project_on_model(const TriadStateBlock& block, const TriadErrors& errors) {
-  const Eigen::VectorXd theta = block.J_param_state.colPivHouseholderQr().solve(pack(errors));
-  const TriadParamVector p = block.J_param_state * theta;
-  return unpack(p);
+// The replay's interval on the nominal trajectory: the point and, with the real-data terms, the
+// compensated sample of the nominal raw increments of the interval and its neighbours (`prev`,
+// `next`: the interval itself at the ends of the data, as calibrate() reads them); `span` the time
+// between the neighbours' centres. The navigation velocity is zero (the IMU is held at the site).
+ReplayInterval nominal_interval(const ErrorModelPoint& point, const ErrorModelPoint& prev, const ErrorModelPoint& next,
+                                double span, const ClosedLoopEstimate& estimate, bool extras) {
+  ReplayInterval interval;
+  interval.point = point;
+  if (extras) {
+    SampleWindow window;
+    window.dtheta = point.dtheta_meas;
+    window.dv = point.dv_meas;
+    window.dt = point.dt;
+    window.dtheta_prev = prev.dtheta_meas;
+    window.dv_prev = prev.dv_meas;
+    window.dtheta_next = next.dtheta_meas;
+    window.dv_next = next.dv_meas;
+    window.span = span;
+    interval.compensated = compensate_sample(estimate.gyro(), estimate.accelerometer(), estimate.extra(), window);
+    interval.dtheta_b = interval.compensated->dtheta_b;
+  } else {
+    interval.dtheta_b = compensate_increment(estimate.gyro(), point.dtheta_meas, point.dt);
+  }
+  return interval;
 }
 
-// The filter's error dynamics at one IMU interval, with the columns of the real-data terms the
-// layout holds (imu_extra_states.hpp) as calibrate() adds them: the compensated sample of the
-// nominal raw increments of the interval and its neighbours (`prev`, `next`: the interval itself
-// at the ends of the data, as in calibrate()); `span` the time between the neighbours' centres.
-ErrorDynamics dynamics_at(const StateLayout& layout, const ErrorModelPoint& point, const ErrorModelPoint& prev,
-                          const ErrorModelPoint& next, double span, const ImuParameters& nominal,
-                          const ImuExtraErrors& extra) {
-  ErrorDynamics F = error_dynamics(layout, point, nominal.gyro, nominal.accelerometer);
-  if (!has_imu_extra_groups(layout)) return F;
-  SampleWindow window;
-  window.dtheta = point.dtheta_meas;
-  window.dv = point.dv_meas;
-  window.dt = point.dt;
-  window.dtheta_prev = prev.dtheta_meas;
-  window.dv_prev = prev.dv_meas;
-  window.dtheta_next = next.dtheta_meas;
-  window.dv_next = next.dv_meas;
-  window.span = span;
-  const CompensatedSample compensated = compensate_sample(nominal.gyro, nominal.accelerometer, extra, window);
-  add_imu_extra_columns(layout, point.C_n_b, imu_extra_jacobian(nominal.accelerometer, extra, compensated, point.dt), F);
-  return F;
+ImuParameters nominal_parameters(const ClosedLoopEstimate& estimate) {
+  ImuParameters nominal;
+  nominal.gyro = estimate.gyro();
+  nominal.accelerometer = estimate.accelerometer();
+  return nominal;
 }
 
 struct CouplingBases {
@@ -146,8 +149,8 @@ SubspaceAnalysis analyse_factor(const Eigen::MatrixXd& T, double effective_rows,
 struct DwellContext {
   const TurntableTrajectory& trajectory;
   const StateLayout& layout;
-  const ImuParameters& nominal;            // IMU errors of the linearisation point
-  const ImuExtraErrors& extra;             // real-data terms of the linearisation point
+  const ClosedLoopEstimate& estimate;      // the linearisation point (the replay's estimate)
+  bool extras;                             // the layout holds real-data terms
   const Eigen::VectorXd& scale;            // S = sqrt(diag P0)
   const Eigen::MatrixXd& H_ws;             // R^-1/2 H S
   double filter_interval;                  // D [s]
@@ -159,10 +162,10 @@ SegmentObservability analyse_dwell(const DwellContext& c, std::size_t j, const E
                                    SquareRootInformation& gramian, SquareRootInformation& tom) {
   const int n = c.layout.size();
   const TurntableSegment& s = c.trajectory.segments()[j];
-  const ErrorModelPoint point = static_error_model_point(c.trajectory, j, c.nominal);
+  const ErrorModelPoint point = static_error_model_point(c.trajectory, j, nominal_parameters(c.estimate));
   // A dwell: the neighbouring intervals are the same (no angular acceleration).
-  const Eigen::MatrixXd F =
-      dense_dynamics(dynamics_at(c.layout, point, point, point, 2.0 * point.dt, c.nominal, c.extra), n);
+  const ReplayInterval interval = nominal_interval(point, point, point, 2.0 * point.dt, c.estimate, c.extras);
+  const Eigen::MatrixXd F = dense_dynamics(interval_dynamics(c.layout, interval, c.estimate), n);
   // Normalised coordinates x = S x_n: F_n = S^-1 F S; the exact transition of one filter interval.
   const Eigen::MatrixXd F_n = c.scale.cwiseInverse().asDiagonal() * F * c.scale.asDiagonal();
   const Eigen::MatrixXd Phi_step = (F_n * c.filter_interval).exp();
@@ -216,6 +219,104 @@ PwcsAnalysis analyse_dwells(const DwellContext& c, const std::vector<Eigen::Matr
   return pwcs;
 }
 
+// What the sweep over the nominal trajectory leaves for sections 1 and 2.
+struct Sweep {
+  SquareRootInformation information;
+  // Phi(t_start of segment j, t0), normalised (S^-1 Phi S), for the PWCS total observability matrix.
+  std::vector<Eigen::MatrixXd> segment_start_transition;
+};
+
+// Phi(t, t0) = [[A, B], [0, I]] from the epoch transitions: Phi <- Phi_step Phi.
+void chain_transition(const Matrix6& A_step, const NavParamMatrix& B_step, Matrix6& A, NavParamMatrix& B) {
+  const Matrix6 A_new = A_step * A;
+  NavParamMatrix B_new = B_step;
+  B_new.noalias() += A_step * B;
+  A = A_new;
+  B = B_new;
+}
+
+// Sections 1 and 4 in one sweep at the IMU rate: the filter's Replay (the calibration filter's
+// steps, observation models and closed loop) along the nominal trajectory with zero residuals, so
+// the covariance recursion is calibrate()'s for every layout; at each epoch the whitened rows
+// R^-1/2 H of the replay's observation models, mapped to t0 by Phi(t_k, t0), enter the information.
+Sweep sweep_trajectory(const TurntableTrajectory& trajectory, const CalibrationConfig& config,
+                       const ObservabilityOptions& options, ObservabilityReport& report) {
+  const StateLayout& layout = report.layout;
+  const int n = layout.size();
+  const Eigen::VectorXd& scale = report.scale;
+  Replay replay(config, layout);  // linearised at the config's initial estimate, as calibrate() starts
+  replay.begin_pass(1, prior_covariance(layout, config));
+  const ImuParameters nominal = nominal_parameters(replay.estimate());
+  const bool extras = has_imu_extra_groups(layout);
+  Matrix6 A_total = Matrix6::Identity();  // Phi(t_k, t_0) = [[A_total, B_total], [0, I]]
+  NavParamMatrix B_total = NavParamMatrix::Zero(NavIdx::size, layout.parameter_size());
+  Eigen::MatrixXd Phi_total = Eigen::MatrixXd::Identity(n, n);
+  const std::vector<TurntableSegment>& segments = trajectory.segments();
+  Sweep sweep{SquareRootInformation(n), std::vector<Eigen::MatrixXd>(segments.size())};
+  sweep.segment_start_transition[0] = Eigen::MatrixXd::Identity(n, n);
+  EpochMeasurements nominal_epoch;
+  nominal_epoch.zero_residuals = true;
+  const std::size_t samples = trajectory.sample_count();
+  // The real-data terms need the neighbouring intervals (calibrate() reads one sample ahead).
+  ErrorModelPoint point = nominal_error_model_point(trajectory, 1, nominal);
+  ErrorModelPoint previous = point;
+  ErrorModelPoint ahead;
+  for (std::size_t k = 1; k <= samples; ++k) {
+    if (k > 1) {
+      previous = point;
+      point = extras ? ahead : nominal_error_model_point(trajectory, k, nominal);
+    }
+    const bool have_ahead = extras && k < samples;
+    if (have_ahead) ahead = nominal_error_model_point(trajectory, k + 1, nominal);
+    const ErrorModelPoint& next = have_ahead ? ahead : point;
+    ReplayInterval interval = nominal_interval(point, previous, next, point.dt + (have_ahead ? ahead.dt : 0.0),
+                                               replay.estimate(), extras);
+    interval.t = trajectory.sample_time(k);
+    if (replay.step(interval)) {
+      ++report.epochs;
+      chain_transition(replay.epoch_A(), replay.epoch_B(), A_total, B_total);
+      fill_transition(A_total, B_total, Phi_total);
+      replay.observe(nominal_epoch);
+      Eigen::MatrixXd H_w(3 * static_cast<Eigen::Index>(replay.observations().size()), n);
+      for (std::size_t o = 0; o < replay.observations().size(); ++o) {
+        H_w.middleRows<3>(3 * static_cast<Eigen::Index>(o)) = replay.observations()[o].whitened_H(n);
+      }
+      sweep.information.add_rows(H_w * Phi_total * scale.asDiagonal());
+      replay.feed_back();  // x stays zero: zero residuals
+    }
+    const std::size_t segment = trajectory.segment_of_sample(k);
+    if (k != segments[segment].sample_end) continue;
+    if (options.pwcs && segment + 1 < segments.size()) {
+      // Phi(t_k, t0) = Phi(t_k, t_last_epoch) Phi(t_last_epoch, t0).
+      Matrix6 A_now = A_total;
+      NavParamMatrix B_now = B_total;
+      chain_transition(replay.transition().A(), replay.transition().B(), A_now, B_now);
+      Eigen::MatrixXd Phi_now = Eigen::MatrixXd::Identity(n, n);
+      fill_transition(A_now, B_now, Phi_now);
+      sweep.segment_start_transition[segment + 1] = scale.cwiseInverse().asDiagonal() * Phi_now * scale.asDiagonal();
+    }
+    if (options.covariance_analysis) {
+      SigmaRecord record;
+      record.step_index = segments[segment].step_index;
+      record.t = trajectory.sample_time(k);
+      record.sigma = replay.filter().P().diagonal().cwiseMax(0.0).cwiseSqrt();
+      report.covariance.history.push_back(record);
+    }
+  }
+  if (options.covariance_analysis) {
+    replay.filter().require_healthy("observability covariance analysis");
+    CovarianceAnalysis& c = report.covariance;
+    c.covariance = replay.filter().P();
+    c.prior_sigma = scale;
+    c.predicted_sigma = c.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+    c.degree_of_observability = c.prior_sigma.cwiseQuotient(c.predicted_sigma);
+    c.parameter_sigma.gyro = spec_sigma(layout.gyro(), c.covariance);
+    c.parameter_sigma.accelerometer = spec_sigma(layout.accelerometer(), c.covariance);
+    c.extra_sigma = imu_extra_from_state(layout, c.predicted_sigma, ImuExtraErrors{});
+  }
+  return sweep;
+}
+
 }  // namespace
 
 ObservabilityReport analyse_observability(const TurntableTrajectory& trajectory, const CalibrationConfig& config,
@@ -230,12 +331,9 @@ ObservabilityReport analyse_observability(const TurntableTrajectory& trajectory,
   }
 
   ObservabilityReport report;
-  // The calibrator's layout: the SPEC triads and the optional groups the config turns on
-  // (calibration_layout; the real-data terms of issue 9 with their F_np columns below).
+  // The calibrator's layout: the SPEC triads and the optional groups the config turns on.
   report.layout = calibration_layout(config);
   const StateLayout& layout = report.layout;
-  const int n = layout.size();
-  const int np = layout.parameter_size();
   report.observe = config.observe;
   report.filter_rate_hz = config.filter_rate_hz;
   report.duration = trajectory.duration();
@@ -262,133 +360,25 @@ ObservabilityReport analyse_observability(const TurntableTrajectory& trajectory,
     bases.si = orthonormal_basis(coupling.directions);
   }
 
-  // Whitened and normalised observation rows: R^-1/2 H S.
-  const Eigen::MatrixXd H_w = whitened_observation(layout, config);
-  const Eigen::MatrixXd H_ws = H_w * scale.asDiagonal();
-
-  // ---- 1 and 4: one sweep over the trajectory at the IMU rate ----
-  // The nominal IMU errors: the config's initial estimate projected on the model, as calibrate()
-  // starts from it (zero by default).
-  ImuParameters nominal;
-  nominal.gyro = project_on_model(layout.gyro(), config.gyro_initial);
-  nominal.accelerometer = project_on_model(layout.accelerometer(), config.accel_initial);
-  const ImuExtraErrors& extra = config.extra_initial;  // the terms' linearisation point (as calibrate())
-  TransitionAccumulator interval(np);
-  Matrix6 A_total = Matrix6::Identity();  // Phi(t_k, t_0) = [[A_total, B_total], [0, I]]
-  NavParamMatrix B_total = NavParamMatrix::Zero(NavIdx::size, np);
-  Eigen::MatrixXd Phi_total = Eigen::MatrixXd::Identity(n, n);
-  SquareRootInformation information(n);
-
-  ErrorStateKalman kf(n);
-  kf.set_covariance(P0);
-  const Matrix3 R_v = Matrix3::Identity() * (config.velocity_noise * config.velocity_noise);
-  const Matrix3 R_a = Matrix3::Identity() * (config.attitude_noise * config.attitude_noise);
-  Eigen::VectorXd q_param_rate = Eigen::VectorXd::Zero(np);  // as in calibrate()
-  for (int i = 0; i < 3; ++i) {
-    q_param_rate(layout.gyro().offset - NavIdx::size + i) = config.gyro_bias_random_walk * config.gyro_bias_random_walk;
-    q_param_rate(layout.accelerometer().offset - NavIdx::size + i) =
-        config.accel_bias_random_walk * config.accel_bias_random_walk;
-  }
-  Matrix6 Qd_nav = Matrix6::Zero();
-  const double filter_interval = 1.0 / config.filter_rate_hz;
-  double since_update = 0.0;
-
-  const std::vector<TurntableSegment>& segments = trajectory.segments();
-  // Phi(t_start of segment j, t0), normalised (S^-1 Phi S), for the PWCS total observability matrix.
-  std::vector<Eigen::MatrixXd> segment_start_transition(segments.size());
-  segment_start_transition[0] = Eigen::MatrixXd::Identity(n, n);
-  // The real-data terms need the neighbouring intervals (calibrate() reads one sample ahead).
-  const bool extras = has_imu_extra_groups(layout);
-  const std::size_t samples = trajectory.sample_count();
-  ErrorModelPoint point = nominal_error_model_point(trajectory, 1, nominal);
-  ErrorModelPoint previous = point;
-  ErrorModelPoint ahead;
-  for (std::size_t k = 1; k <= samples; ++k) {
-    if (k > 1) {
-      previous = point;
-      point = extras ? ahead : nominal_error_model_point(trajectory, k, nominal);
-    }
-    const bool have_ahead = extras && k < samples;
-    if (have_ahead) ahead = nominal_error_model_point(trajectory, k + 1, nominal);
-    if (extras) {
-      const ErrorModelPoint& next = have_ahead ? ahead : point;
-      const double span = point.dt + (have_ahead ? ahead.dt : 0.0);
-      interval.add_step(dynamics_at(layout, point, previous, next, span, nominal, extra), point.dt);
-    } else {
-      interval.add_step(error_dynamics(layout, point, nominal.gyro, nominal.accelerometer), point.dt);
-    }
-    if (options.covariance_analysis) Qd_nav.noalias() += nav_process_noise(point.C_n_b, config.noise) * point.dt;
-    since_update += point.dt;
-
-    // The calibrator's epoch rule (filter/calibrator.cpp).
-    if (since_update >= filter_interval - 0.5 * point.dt) {
-      ++report.epochs;
-      const Matrix6 A_new = interval.A() * A_total;
-      NavParamMatrix B_new = interval.B();
-      B_new.noalias() += interval.A() * B_total;
-      A_total = A_new;
-      B_total = B_new;
-      fill_transition(A_total, B_total, Phi_total);
-      information.add_rows(H_w * Phi_total * scale.asDiagonal());
-
-      if (options.covariance_analysis) {
-        kf.predict(interval.A(), interval.B(), Qd_nav, q_param_rate * since_update);
-        // As calibrate(): velocity, then attitude, selection-form Joseph updates. The residual is
-        // zero (no data) and no gate (nothing to reject).
-        kf.update_selected(NavIdx::dv, Vector3::Zero(), R_v, 0.0);
-        if (config.observe == Observation::velocity_attitude) {
-          kf.update_selected(NavIdx::att, Vector3::Zero(), R_a, 0.0);
-        }
-      }
-      interval.reset();
-      Qd_nav.setZero();
-      since_update = 0.0;
-    }
-    const std::size_t segment = trajectory.segment_of_sample(k);
-    if (options.pwcs && k == segments[segment].sample_end && segment + 1 < segments.size()) {
-      // Phi(t_k, t0) = Phi(t_k, t_last_epoch) Phi(t_last_epoch, t0).
-      const Matrix6 A_now = interval.A() * A_total;
-      NavParamMatrix B_now = interval.B();
-      B_now.noalias() += interval.A() * B_total;
-      Eigen::MatrixXd Phi_now = Eigen::MatrixXd::Identity(n, n);
-      fill_transition(A_now, B_now, Phi_now);
-      segment_start_transition[segment + 1] = scale.cwiseInverse().asDiagonal() * Phi_now * scale.asDiagonal();
-    }
-    if (options.covariance_analysis && k == segments[segment].sample_end) {
-      SigmaRecord record;
-      record.step_index = segments[segment].step_index;
-      record.t = trajectory.sample_time(k);
-      record.sigma = kf.P().diagonal().cwiseMax(0.0).cwiseSqrt();
-      report.covariance.history.push_back(record);
-    }
-  }
-  report.information = analyse_factor(information.factor(), static_cast<double>(information.rows()), scale,
-                                      coupling, bases, options);
-
-  if (options.covariance_analysis) {
-    kf.require_healthy("observability covariance analysis");
-    CovarianceAnalysis& c = report.covariance;
-    c.covariance = kf.P();
-    c.prior_sigma = scale;
-    c.predicted_sigma = c.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
-    c.degree_of_observability = c.prior_sigma.cwiseQuotient(c.predicted_sigma);
-    const auto spec_sigma = [&](const TriadStateBlock& block) {
-      const Eigen::MatrixXd P_block = c.covariance.block(block.offset, block.offset, block.size, block.size);
-      const TriadParamVector var = (block.J_param_state * P_block * block.J_param_state.transpose()).diagonal();
-      return unpack(var.cwiseMax(0.0).cwiseSqrt());
-    };
-    c.parameter_sigma.gyro = spec_sigma(layout.gyro());
-    c.parameter_sigma.accelerometer = spec_sigma(layout.accelerometer());
-    c.extra_sigma = imu_extra_from_state(layout, c.predicted_sigma, ImuExtraErrors{});
-  }
+  // ---- 1 and 4: the replay over the nominal trajectory (no data: zero residuals, no gate) ----
+  CalibrationConfig sweep_config = config;
+  sweep_config.gate_probability = 0.0;
+  const Sweep sweep = sweep_trajectory(trajectory, sweep_config, options, report);
+  report.information = analyse_factor(sweep.information.factor(), static_cast<double>(sweep.information.rows()),
+                                      scale, coupling, bases, options);
 
   // ---- 2: PWCS / SOM over the dwells ----
-  for (const TurntableSegment& s : segments) {
+  for (const TurntableSegment& s : trajectory.segments()) {
     if (!s.rotating) ++report.static_segments;
   }
   if (options.pwcs && report.static_segments > 0) {
-    const DwellContext context{trajectory, layout, nominal, extra, scale, H_ws, filter_interval, options};
-    report.pwcs = analyse_dwells(context, segment_start_transition, coupling, bases);
+    // In a dwell the table does not turn: the observation rows are constant (a table lever arm's
+    // block C_n_b [omega_nb_b x] is zero), R^-1/2 H S of whitened_observation.
+    const Eigen::MatrixXd H_ws = whitened_observation(layout, config) * scale.asDiagonal();
+    const ClosedLoopEstimate estimate(layout, config);
+    const DwellContext context{trajectory, layout, estimate, has_imu_extra_groups(layout), scale, H_ws,
+                               1.0 / config.filter_rate_hz, options};
+    report.pwcs = analyse_dwells(context, sweep.segment_start_transition, coupling, bases);
   }
   return report;
 }

@@ -1,10 +1,13 @@
 // sinscal simulate + calibrate with the table lever arm (issue 9) end to end: the IMU spec's
 // "table_lever_arm", truth.json, the config's known value, the term table-lever-arm, the result's
-// "table_lever_arm" and the table in mm, and the refusal with a useful message when it is left out.
+// "table_lever_arm" and the table in mm, the refusal with a useful message when it is left out, and
+// the observability analysis of the term.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "run_command.hpp"
 #include "scenario_files.hpp"
@@ -19,6 +22,10 @@ const std::string kExe = SINSCAL_EXE;
 const std::string kSource = SINSCAL_SOURCE_DIR;
 // The issue's acceptance criterion for a consistent filter.
 constexpr double kThreeSigma = 3.0;
+// The predicted sigma of the table lever arm against calibrate's on the same sequence and terms
+// (tests/observability/test_observability.cpp: the 1 % of every state; measured here 0.5 %, a
+// noisy run linearised at its estimate against the prediction at zero errors).
+constexpr double kSigmaAgreement = 0.01;
 // The lever arm written in the spec as "5 cm", "-8 cm", "12 cm" [m].
 const double kLeverArm[3] = {0.05, -0.08, 0.12};
 
@@ -85,16 +92,36 @@ TEST_CASE("simulate + calibrate: the table lever arm known, estimated and left o
   }
 }
 
-TEST_CASE("observability refuses the table lever arm it does not model", "[cli][observability][table_lever_arm]") {
+TEST_CASE("observability analyses the table lever arm and agrees with calibrate", "[cli][observability][table_lever_arm]") {
   const TemporaryDirectory dir;
-  const auto usage = run_command({kExe, "observability", kSource + "/data/sequences/short.json", "--terms",
-                                  "size-effect,table-lever-arm"});
-  CHECK(usage.exit_status == 2);
-  CHECK_THAT(usage.err, Catch::Contains("does not model the table lever arm"));
+  simulate_offset(dir);
+  const auto cal = run_command({kExe, "calibrate", dir.file("run/run.json"), "--out", dir.file("r.json"), "--terms",
+                                "table-lever-arm", "--quiet"});
+  INFO(cal.describe());
+  REQUIRE(cal.exit_status == 0);
+  const nlohmann::json r = nlohmann::json::parse(read_text_file(dir.file("r.json")));
+
+  const auto obs = run_command({kExe, "observability", dir.file("seq.json"), "--terms", "table-lever-arm", "--json",
+                                dir.file("obs.json")});
+  INFO(obs.describe());
+  REQUIRE(obs.exit_status == 0);
+  const nlohmann::json j = nlohmann::json::parse(read_text_file(dir.file("obs.json")));
+  const std::vector<std::string> states = j["states"].get<std::vector<std::string>>();
+  REQUIRE(states.size() == 30 + 3);  // the SPEC states and the table lever arm
+  for (std::size_t i = 0; i < 3; ++i) {
+    const std::size_t k = states.size() - 3 + i;
+    CHECK(states[k] == "table_lever_arm[" + std::to_string(i) + "]");
+    const double predicted = j["predicted_sigma"][k].get<double>();
+    const double actual = r["table_lever_arm"]["sigma_m"][i].get<double>();
+    INFO("table_lever_arm[" << i << "]: predicted " << predicted * 1e3 << " mm, calibrate " << actual * 1e3 << " mm");
+    CHECK(std::abs(predicted / actual - 1.0) < kSigmaAgreement);
+  }
+
+  // The config's "terms" turn it on as well.
   write_text_file(dir.file("cal.json"), R"({"terms": ["table-lever-arm"]})");
-  const auto config = run_command({kExe, "observability", kSource + "/data/sequences/short.json", "--config",
-                                   dir.file("cal.json")});
-  CHECK(config.exit_status == 1);
-  CHECK_THAT(config.err, Catch::Contains(dir.file("cal.json") + ": terms: "));
-  CHECK_THAT(config.err, Catch::Contains("does not model the table lever arm"));
+  const auto config = run_command({kExe, "observability", dir.file("seq.json"), "--config", dir.file("cal.json"),
+                                   "--json", dir.file("obs2.json")});
+  INFO(config.describe());
+  REQUIRE(config.exit_status == 0);
+  CHECK(nlohmann::json::parse(read_text_file(dir.file("obs2.json")))["states"].back() == "table_lever_arm[2]");
 }

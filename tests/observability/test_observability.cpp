@@ -23,8 +23,15 @@ constexpr double kCouplingAngleTolerance = 1e-3;  // [rad]
 // The rank decision must be clear-cut: the smallest kept singular value of the square-root
 // information at least 100 times the threshold's neighbours (measured gaps 1e5 and more).
 constexpr double kMinimumGap = 1e2;
-// Issue 6: the predicted sigma agree with calibrate's final sigma within 10 %.
-constexpr double kSigmaAgreement = 0.10;
+// The predicted sigma agree with calibrate's final sigma within 1 % (the analysis is calibrate's
+// replay along the nominal trajectory).
+constexpr double kSigmaAgreement = 0.01;
+// Velocity only, noise-free, both linearised at the truth: the states of the unobservable
+// common-misalignment subspace (attitude_error[0..1], the installation entries, sigma ~ prior) and
+// gyro.bias[1] differ by up to 2.0 % (measured; one pass of calibrate: 1.5 %, so not the passes
+// alone; calibrate's pass 1 moves its estimate by 0.41 sigma on noise-free data, along weakly
+// observable directions, and the sigma of a near-null direction follow the linearisation point).
+constexpr double kVelocityOnlySigmaAgreement = 0.025;
 // A direction lies in a null space when its component outside it is below this (normalised
 // coordinates, unit vector): the null basis is accurate to ~threshold / sigma_r ~ 1e-7.
 constexpr double kInNullSpace = 1e-6;
@@ -78,7 +85,7 @@ SimulatedRun simulate(const TurntableTrajectory& trajectory, bool noise) {
 // Runs calibrate() and the covariance analysis with the same config; returns the largest
 // |predicted / calibrate - 1| over all states (each state checked).
 double compare_with_calibrate(const TurntableTrajectory& trajectory, const SimulatedRun& run,
-                              const CalibrationConfig& config) {
+                              const CalibrationConfig& config, double tolerance) {
   VectorImuSource imu_source(run.imu);
   VectorReferenceSource reference_source(run.reference);
   const CalibrationResult result = calibrate(config, imu_source, reference_source);
@@ -93,7 +100,7 @@ double compare_with_calibrate(const TurntableTrajectory& trajectory, const Simul
     const double ratio = predicted(i) / actual(i);
     INFO(to_string(config.observe) << " " << report.layout.names()[static_cast<std::size_t>(i)] << ": predicted "
                                    << predicted(i) << ", calibrate " << actual(i) << ", ratio " << ratio);
-    CHECK(std::abs(ratio - 1.0) < kSigmaAgreement);
+    CHECK(std::abs(ratio - 1.0) < tolerance);
     worst = std::max(worst, std::abs(ratio - 1.0));
   }
   return worst;
@@ -107,8 +114,8 @@ TEST_CASE("predicted sigma agree with the final sigma of calibrate on simulated 
   const SimulatedRun noisy = simulate(trajectory, true);
   const TurntableSequence& sequence = trajectory.sequence();
   CHECK(compare_with_calibrate(trajectory, noisy,
-                               config_for(sequence, InstallationModel::full, Observation::velocity_attitude)) <
-        kSigmaAgreement);
+                               config_for(sequence, InstallationModel::full, Observation::velocity_attitude),
+                               kSigmaAgreement) < kSigmaAgreement);
 }
 
 TEST_CASE("velocity only, the predicted sigma agree with calibrate at the same linearisation point",
@@ -117,13 +124,16 @@ TEST_CASE("velocity only, the predicted sigma agree with calibrate at the same l
   // +-30 % from one noise seed to the next (docs/observability.md), because the unobservable
   // coupling direction has second-order scale-factor components ~ dC zeta and the estimate wanders
   // along it. The recursion itself is checked on a noise-free run with both linearised at the truth
-  // (the config's initial estimate = truth): measured agreement 1.5e-2.
+  // (the config's initial estimate = truth): measured agreement 2.0e-2 (kVelocityOnlySigmaAgreement).
   const TurntableTrajectory trajectory(io::load_sequence(sequence_path("short.json")));
   const SimulatedRun clean = simulate(trajectory, false);
   CalibrationConfig config = config_for(trajectory.sequence(), InstallationModel::full, Observation::velocity);
   config.gyro_initial = clean.truth.gyro;
   config.accel_initial = clean.truth.accelerometer;
-  CHECK(compare_with_calibrate(trajectory, clean, config) < kSigmaAgreement);
+  CHECK(compare_with_calibrate(trajectory, clean, config, kVelocityOnlySigmaAgreement) < kVelocityOnlySigmaAgreement);
+  // With the reference attitude every state is observable: the same noise-free run agrees to 1 %.
+  config.observe = Observation::velocity_attitude;
+  CHECK(compare_with_calibrate(trajectory, clean, config, kSigmaAgreement) < kSigmaAgreement);
 }
 
 namespace {

@@ -23,8 +23,8 @@ constexpr double kStandardGravity = 9.80665;
 // The rank decision must be clear-cut (as test_observability.cpp): smallest kept singular value at
 // least 100 times the largest dropped one.
 constexpr double kMinimumGap = 1e2;
-// Issue 6's agreement of predicted and calibrate sigma (test_observability.cpp) for every state.
-constexpr double kSigmaAgreement = 0.10;
+// The agreement of predicted and calibrate sigma (test_observability.cpp) for every state.
+constexpr double kSigmaAgreement = 0.01;
 // The terms, tighter: with attitude observations both are linearised within the sensor errors of
 // the truth (nominal zero vs calibrate's estimates), a relative change of the columns of ~1e-3;
 // measured 0.7 % (seed 11).

@@ -1,23 +1,18 @@
 // Observability analysis of a turntable sequence for the calibration filter (docs/observability.md).
 //
-// The error model is the filter's (filter/error_model.hpp): the same states (StateLayout), the same
-// linearised dynamics (error_dynamics), the same transition (TransitionAccumulator, second-order step
-// at the IMU rate), the same observation matrices, noise and prior (CalibrationConfig,
-// prior_covariance). The linearisation point is the nominal trajectory (nominal_linearisation.hpp)
-// of an IMU whose errors are the config's initial estimate (gyro_initial, accel_initial, projected
-// on the model as calibrate() does; zero by default), compensated exactly.
-//
-// The states are calibrate()'s: calibration_layout(config), the SPEC triads and the optional groups
-// the config turns on. The real-data terms (config.extra_terms, filter/imu_extra_states.hpp) enter
-// F_np with add_imu_extra_columns at each IMU interval, from compensate_sample of the interval's
-// nominal raw increments and its neighbours' (their angular acceleration, the size effect), at
-// config.extra_initial; the nominal raw increments do not contain the terms' own effect (second
-// order: the columns change by the terms times themselves). Terms that act on the observations
-// instead (e.g. a lever arm of the IMU from the table centre: v = C_n_b (omega_nb_b x r)) belong in
-// the observation rows (whitened_observation in the .cpp, the one place the information matrix and
-// the PWCS rows take them from; constant today, such a term makes them depend on the epoch's C_n_b
-// and omega, and the covariance recursion then needs ErrorStateKalman::update with the full H
-// instead of update_selected); none exists yet.
+// The error model is the filter's own: the analysis runs the calibration filter's Replay
+// (filter/replay.hpp: the same states, calibration_layout(config); the same error dynamics with the
+// real-data terms' columns; the same transition, process noise, observation models, prior and
+// closed loop) along the nominal trajectory (nominal_linearisation.hpp) of an IMU whose errors are
+// the config's initial estimate (gyro_initial, accel_initial projected on the model and
+// extra_initial, as calibrate() starts; zero by default), compensated exactly, with zero residuals.
+// The real-data terms' columns come from the compensated sample of each interval's nominal raw
+// increments and its neighbours' (their angular acceleration, the size effect); the nominal raw
+// increments do not contain the terms' own effect (second order: the columns change by the terms
+// times themselves). The table lever arm (term table-lever-arm) enters through the replay's
+// zero-velocity observation with its block -C_n_b [omega_nb_b x] (table_lever_arm.hpp), which
+// depends on the epoch's attitude and rate: the information rows are the whitened rows of the
+// replay's observation models at each epoch.
 //
 // 1. Information matrix over the whole trajectory, rotations included (deterministic observability:
 //    no process noise, no prior):
@@ -44,10 +39,9 @@
 //    matrix of the dwells (TOM): W = sum_j Phi(t_j, t0)^T W_j Phi(t_j, t0).
 // 3. Interpretation: principal angles between the null spaces and the analytic common-misalignment
 //    subspace (coupling.hpp), in normalised and in SI coordinates.
-// 4. Covariance analysis: the filter's covariance recursion (ErrorStateKalman predict/update with the
-//    config's Q, R, P0 at the filter rate, one pass, no gating) along the nominal trajectory: the
-//    predicted final 1-sigma of every state and the degree of observability
-//    prior sigma / predicted sigma (1: nothing learned).
+// 4. Covariance analysis: the replay's covariance recursion (the config's Q, R, P0 at the filter
+//    rate, one pass, no gating) along the nominal trajectory: the predicted final 1-sigma of every
+//    state and the degree of observability prior sigma / predicted sigma (1: nothing learned).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,0 +1,182 @@
+// The error-state replay shared by calibrate() (driven by the IMU data through the strapdown
+// mechanization) and the observability covariance analysis (driven by the nominal trajectory with
+// zero residuals, observability.hpp).
+//
+// One pass over the data is
+//   begin_pass(P_start)                         prior of the pass, state zero
+//   per IMU interval: step(interval)            F of the interval (error_dynamics, plus the columns
+//                                               of the real-data terms), transition and process
+//                                               noise accumulated; true at a filter epoch, after
+//                                               the prediction
+//   at an epoch:      observe(measurements)     the epoch's observation models (zero velocity,
+//                                               zero velocity with a table lever arm, reference
+//                                               attitude; observation_models.hpp), each through
+//                                               its Gate
+//                     feed_back()               closed loop: the estimate absorbs x, x = 0
+//   end_pass(previous)                          the PassSummary (NIS, change, linearisation bound)
+// The estimate is one vector over the whole layout (ClosedLoopEstimate), addressed through the
+// StateLayout blocks. PassControl decides from the summaries whether another pass is needed and
+// with which prior.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+#include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/observation_models.hpp"
+
+namespace sinscal {
+
+/// The least-squares state coordinates of `errors` in a triad block (exact for the modelled
+/// entries; the misalignment model takes the antisymmetric part of dC).
+Eigen::VectorXd project_on_model(const TriadStateBlock& block, const TriadErrors& errors);
+
+/// The closed-loop estimate over the whole layout. Navigation entries: the last correction fed
+/// back (phi, dv); parameter entries: the current estimate (state coordinates). The triads' SPEC
+/// parameters and the real-data terms follow from it.
+class ClosedLoopEstimate {
+ public:
+  ClosedLoopEstimate(const StateLayout& layout, const CalibrationConfig& config);
+
+  const Eigen::VectorXd& state() const { return state_; }
+  Eigen::VectorXd parameters() const { return state_.tail(layout_->parameter_size()); }
+  const TriadErrors& gyro() const { return gyro_; }
+  const TriadErrors& accelerometer() const { return accelerometer_; }
+  const ImuExtraErrors& extra() const { return extra_; }
+  /// The table lever arm in use: the group's estimate, else the config's known value [m].
+  Vector3 table_lever_arm() const;
+
+  /// Closed loop: the parameters become estimate - x, the navigation entries x's correction.
+  void feed_back(const Eigen::VectorXd& x);
+  /// Zeroes the navigation entries (no correction yet: the start of a pass).
+  void clear_correction() { state_.head<NavIdx::size>().setZero(); }
+
+ private:
+  void refresh();
+
+  const StateLayout* layout_;
+  ImuExtraErrors extra_initial_;
+  Vector3 known_table_lever_arm_;
+  const StateGroup* table_arm_group_;
+  Eigen::VectorXd state_;
+  TriadErrors gyro_;
+  TriadErrors accelerometer_;
+  ImuExtraErrors extra_;
+};
+
+/// One IMU interval as the replay needs it.
+struct ReplayInterval {
+  ErrorModelPoint point;                // linearisation point (mid-interval attitude, f_ib_n, v_n, raw increments)
+  std::optional<CompensatedSample> compensated;  // with the real-data terms: the compensated sample
+  Vector3 dtheta_b = Vector3::Zero();   // compensated angle increment [rad]
+  Vector3 v_mid_n = Vector3::Zero();    // navigation velocity at mid-interval [m/s]
+  double t = 0.0;                       // end of the interval [s]
+};
+
+/// The error dynamics of an interval at the estimate: error_dynamics, plus the columns of the
+/// real-data terms (add_imu_extra_columns) when the interval carries its compensated sample.
+ErrorDynamics interval_dynamics(const StateLayout& layout, const ReplayInterval& interval,
+                                const ClosedLoopEstimate& estimate);
+
+/// What the data say at a filter epoch.
+struct EpochMeasurements {
+  bool at_rest = true;                    // the zero-velocity observation applies
+  std::optional<Matrix3> C_n_b_reference;  // the reference attitude (velocity_attitude)
+  Matrix3 C_n_b_estimate = Matrix3::Identity();  // the navigation attitude at the epoch
+  bool zero_residuals = false;            // nominal trajectory: every residual zero
+};
+
+class Replay {
+ public:
+  Replay(const CalibrationConfig& config, const StateLayout& layout);
+
+  ClosedLoopEstimate& estimate() { return estimate_; }
+  const ClosedLoopEstimate& estimate() const { return estimate_; }
+  const ErrorStateKalman& filter() const { return kf_; }
+  /// The transition of the last completed epoch (Phi = [[A, B], [0, I]]) and of the current one so far.
+  const Matrix6& epoch_A() const { return epoch_A_; }
+  const NavParamMatrix& epoch_B() const { return epoch_B_; }
+  const TransitionAccumulator& transition() const { return transition_; }
+  /// The observations of the last epoch, in update order.
+  const std::vector<Observation3>& observations() const { return observations_; }
+
+  void begin_pass(int pass, const Eigen::MatrixXd& P_start);
+  /// Accumulates the interval; at a filter epoch predicts the covariance and returns true.
+  bool step(const ReplayInterval& interval);
+  /// The epoch's observations through their gates (after step() returned true).
+  void observe(const EpochMeasurements& measurements);
+  /// Feeds x back into the estimate and resets it; returns x's navigation part (phi, dv).
+  Vector6 feed_back();
+  /// Throws FilterDivergence (with the pass and time) every 256th epoch and at the end of a pass
+  /// if the covariance is unhealthy.
+  void check_health(bool end_of_pass) const;
+  /// The summary of the pass; `previous` is the parameter estimate at the end of the previous pass.
+  PassSummary end_pass(const Eigen::VectorXd& previous) const;
+  /// IMU intervals stepped in this pass.
+  std::size_t samples() const { return samples_; }
+  /// Largest NIS / dof of an update forced through after a lock-out in this pass.
+  double max_forced_nis() const;
+
+ private:
+  void record_velocity_nis(const UpdateResult& update);
+
+  const CalibrationConfig& config_;
+  const StateLayout& layout_;
+  ClosedLoopEstimate estimate_;
+  ErrorStateKalman kf_;
+  TransitionAccumulator transition_;
+  Matrix6 epoch_A_ = Matrix6::Identity();
+  NavParamMatrix epoch_B_;
+  Matrix6 Qd_nav_ = Matrix6::Zero();
+  Eigen::VectorXd q_param_rate_;  // parameter random-walk PSD per state of the layout (navigation 0)
+  double filter_interval_;
+  bool isotropic_noise_;
+  double since_update_ = 0.0;
+  ReplayInterval last_;            // the epoch's interval
+  Gate velocity_gate_;
+  Gate attitude_gate_;
+  std::vector<Observation3> observations_;
+  // Pass statistics.
+  int pass_ = 0;
+  std::size_t samples_ = 0;
+  std::size_t epochs_ = 0;
+  std::size_t skipped_moving_ = 0;
+  double nis_turning_ = 0.0;  // sums of the velocity NIS / dof, turning / still (PassSummary)
+  double nis_still_ = 0.0;
+  std::size_t count_turning_ = 0;
+  std::size_t count_still_ = 0;
+  double max_attitude_correction_ = 0.0;  // largest |phi| fed back in this pass [rad]
+  Eigen::VectorXd pass_start_;             // estimate at the start of the pass (over the layout)
+  Eigen::VectorXd excursion_;              // largest |estimate - pass start| per state (parameters)
+};
+
+/// How many passes and with which prior (CalibrationConfig: max_passes, pass_convergence,
+/// pass_prior_inflation).
+class PassControl {
+ public:
+  PassControl(const CalibrationConfig& config, const Eigen::MatrixXd& P0);
+  /// The prior of the next pass: the first pass P0, then pass_prior_inflation times the last
+  /// pass's sigma, capped by P0.
+  const Eigen::MatrixXd& prior() const { return prior_; }
+  /// Records a finished pass (its final covariance); true if it met the convergence criterion.
+  bool finish_pass(const PassSummary& summary, const Eigen::MatrixXd& P);
+
+ private:
+  const CalibrationConfig& config_;
+  Eigen::MatrixXd P0_;
+  Eigen::MatrixXd prior_;
+};
+
+/// The start covariance of a pass whose initial attitude comes from an alignment
+/// (CalibrationConfig::initial_alignment): P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.
+Eigen::MatrixXd aligned_prior(const StateLayout& layout, const Eigen::MatrixXd& P_pass, const AlignedAttitude& aligned);
+
+/// 1-sigma of the 12 SPEC parameters of a triad from a covariance over the layout (J P J^T).
+TriadErrors spec_sigma(const TriadStateBlock& block, const Eigen::MatrixXd& P);
+
+/// The result of the last pass (estimates, covariance, SPEC sigma, real-data terms).
+void assemble_result(const Replay& replay, CalibrationResult& result);
+
+}  // namespace sinscal

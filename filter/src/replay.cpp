@@ -1,0 +1,308 @@
+#include "sinscal/filter/replay.hpp"
+
+#include <Eigen/QR>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "sinscal/filter/imu_extra_states.hpp"
+#include "sinscal/filter/table_lever_arm.hpp"
+#include "sinscal/mechanization/so3.hpp"
+
+namespace sinscal {
+
+Eigen::VectorXd project_on_model(const TriadStateBlock& block, const TriadErrors& errors) {
+  const TriadParamVector p = pack(errors);
+  return block.J_param_state.colPivHouseholderQr().solve(p);
+}
+
+// ---- ClosedLoopEstimate ----
+
+ClosedLoopEstimate::ClosedLoopEstimate(const StateLayout& layout, const CalibrationConfig& config)
+    : layout_(&layout),
+      extra_initial_(config.extra_initial),
+      known_table_lever_arm_(config.table_lever_arm),
+      table_arm_group_(layout.find_group(kTableLeverArmGroup)),
+      state_(Eigen::VectorXd::Zero(layout.size())) {
+  const TriadStateBlock& gb = layout.gyro();
+  const TriadStateBlock& ab = layout.accelerometer();
+  state_.segment(gb.offset, gb.size) = project_on_model(gb, config.gyro_initial);
+  state_.segment(ab.offset, ab.size) = project_on_model(ab, config.accel_initial);
+  for (const StateGroup& group : layout.groups()) state_.segment(group.offset, group.size) = group.initial;
+  refresh();
+}
+
+Vector3 ClosedLoopEstimate::table_lever_arm() const {
+  if (table_arm_group_ == nullptr) return known_table_lever_arm_;
+  return state_.segment<3>(table_arm_group_->offset);
+}
+
+void ClosedLoopEstimate::feed_back(const Eigen::VectorXd& x) {
+  state_.head<NavIdx::size>() = x.head<NavIdx::size>();
+  const int p0 = layout_->parameter_offset();
+  const int np = layout_->parameter_size();
+  state_.segment(p0, np) -= x.segment(p0, np);
+  refresh();
+}
+
+void ClosedLoopEstimate::refresh() {
+  const auto errors = [&](const TriadStateBlock& block) {
+    const TriadParamVector p = block.J_param_state * state_.segment(block.offset, block.size);
+    return unpack(p);
+  };
+  gyro_ = errors(layout_->gyro());
+  accelerometer_ = errors(layout_->accelerometer());
+  extra_ = imu_extra_from_state(*layout_, state_, extra_initial_);
+}
+
+// ---- Replay ----
+
+ErrorDynamics interval_dynamics(const StateLayout& layout, const ReplayInterval& interval,
+                                const ClosedLoopEstimate& estimate) {
+  const ErrorModelPoint& point = interval.point;
+  ErrorDynamics F = error_dynamics(layout, point, estimate.gyro(), estimate.accelerometer());
+  if (interval.compensated) {
+    add_imu_extra_columns(layout, point.C_n_b,
+                          imu_extra_jacobian(estimate.accelerometer(), estimate.extra(), *interval.compensated, point.dt),
+                          F);
+  }
+  return F;
+}
+
+Replay::Replay(const CalibrationConfig& config, const StateLayout& layout)
+    : config_(config),
+      layout_(layout),
+      estimate_(layout, config),
+      kf_(layout.size()),
+      transition_(layout.parameter_size()),
+      epoch_B_(NavParamMatrix::Zero(NavIdx::size, layout.parameter_size())),
+      q_param_rate_(Eigen::VectorXd::Zero(layout.size())),
+      filter_interval_(1.0 / config.filter_rate_hz),
+      // Isotropic sensor noise (the default): Q_c = diag(q_g I, q_a I) whatever the attitude, so
+      // Qd is Q_c times the interval instead of a sum of C diag(q) C^T dt over the samples.
+      isotropic_noise_(is_isotropic(config.noise)),
+      velocity_gate_(config.gate_probability, config.max_consecutive_rejections),
+      attitude_gate_(config.gate_probability, config.max_consecutive_rejections) {
+  q_param_rate_.segment<3>(layout.gyro().offset).setConstant(config.gyro_bias_random_walk * config.gyro_bias_random_walk);
+  q_param_rate_.segment<3>(layout.accelerometer().offset)
+      .setConstant(config.accel_bias_random_walk * config.accel_bias_random_walk);
+  observations_.reserve(2);
+}
+
+void Replay::begin_pass(int pass, const Eigen::MatrixXd& P_start) {
+  pass_ = pass;
+  kf_.set_covariance(P_start);
+  kf_.reset_state();
+  transition_.reset();
+  Qd_nav_.setZero();
+  since_update_ = 0.0;
+  velocity_gate_.reset();
+  attitude_gate_.reset();
+  samples_ = 0;
+  epochs_ = 0;
+  skipped_moving_ = 0;
+  nis_turning_ = nis_still_ = 0.0;
+  count_turning_ = count_still_ = 0;
+  max_attitude_correction_ = 0.0;
+  estimate_.clear_correction();
+  pass_start_ = estimate_.state();
+  excursion_ = Eigen::VectorXd::Zero(layout_.size());
+}
+
+bool Replay::step(const ReplayInterval& interval) {
+  const ErrorModelPoint& point = interval.point;
+  const double dt = point.dt;
+  ++samples_;
+  transition_.add_step(interval_dynamics(layout_, interval, estimate_), dt);
+  if (!isotropic_noise_) Qd_nav_.noalias() += nav_process_noise(point.C_n_b, config_.noise) * dt;
+  since_update_ += dt;
+  if (since_update_ < filter_interval_ - 0.5 * dt) return false;
+
+  // ---- filter epoch ----
+  if (isotropic_noise_) Qd_nav_ = nav_process_noise(Matrix3::Identity(), config_.noise) * since_update_;
+  epoch_A_ = transition_.A();
+  epoch_B_ = transition_.B();
+  kf_.predict(epoch_A_, epoch_B_, Qd_nav_, q_param_rate_.tail(layout_.parameter_size()) * since_update_);
+  transition_.reset();
+  Qd_nav_.setZero();
+  since_update_ = 0.0;
+  last_ = interval;
+  return true;
+}
+
+void Replay::observe(const EpochMeasurements& m) {
+  observations_.clear();
+  const ErrorModelPoint& point = last_.point;
+  const Vector3 omega_nb_b = last_.dtheta_b / point.dt - point.C_n_b.transpose() * point.earth.omega_ie_n;
+  const Vector3 arm = estimate_.table_lever_arm();
+  const bool table_arm = layout_.find_group(kTableLeverArmGroup) != nullptr || !arm.isZero(0.0);
+  if (!m.at_rest) {
+    ++skipped_moving_;
+  } else {
+    // With a table lever arm the IMU point moves on the table (table_lever_arm.hpp): the
+    // observation at the middle of the epoch's sample, where the sample's mean rate (the
+    // compensated increment / dt) is the rate to O(dt^2) and exactly for a rate linear in the
+    // sample (a ramp, also when it starts or ends at the sample's edge, where a rate at the
+    // sample's end extrapolated from its neighbours is off by ~omega_dot dt / 8, 2e-4 m/s for
+    // 60 deg/s^2 and 0.15 m at 100 Hz). v_nav there: the mean of the sample's end velocities
+    // (error dt^2 / 8 |v''| ~ 1e-6 m/s); the navigation error dv changes by < 1e-6 m/s in half a sample.
+    observations_.push_back(table_arm ? table_zero_velocity_observation(last_.v_mid_n, point.C_n_b, omega_nb_b, arm,
+                                                                        layout_.find_group(kTableLeverArmGroup),
+                                                                        config_.velocity_noise)
+                                      : zero_velocity_observation(point.v_n, config_.velocity_noise));
+    if (m.zero_residuals) observations_.back().residual.setZero();
+    const UpdateResult update = apply_observation(kf_, observations_.back(), velocity_gate_.threshold());
+    velocity_gate_.record(update);
+    const bool turning = omega_nb_b.norm() > kTurningRate;
+    (turning ? nis_turning_ : nis_still_) += update.nis / 3.0;
+    ++(turning ? count_turning_ : count_still_);
+  }
+  if (config_.observe == Observation::velocity_attitude) {
+    observations_.push_back(reference_attitude_observation(m.C_n_b_reference.value_or(m.C_n_b_estimate),
+                                                           m.C_n_b_estimate, config_.attitude_noise));
+    if (m.zero_residuals) observations_.back().residual.setZero();
+    attitude_gate_.record(apply_observation(kf_, observations_.back(), attitude_gate_.threshold()));
+  }
+}
+
+Vector6 Replay::feed_back() {
+  const Eigen::VectorXd& x = kf_.x();
+  const Vector6 nav = x.head<NavIdx::size>();
+  const Vector3 phi = nav.head<3>();
+  max_attitude_correction_ = std::max(max_attitude_correction_, phi.cwiseAbs().maxCoeff());
+  if (config_.rotate_covariance_with_correction) {
+    // The attitude rows and columns of P turn with the correction C_n_b <- exp([phi x]) C_n_b
+    // (CalibrationConfig::rotate_covariance_with_correction): the direction (C_n_b delta, 0,
+    // common installation delta) stays the null space of the model at the new estimate.
+    const Matrix3 R = exp_so3(phi);
+    Eigen::MatrixXd P = kf_.P();
+    P.middleRows<3>(NavIdx::att) = R * P.middleRows<3>(NavIdx::att);
+    P.middleCols<3>(NavIdx::att) = P.middleCols<3>(NavIdx::att) * R.transpose();
+    kf_.set_covariance(P);
+  }
+  estimate_.feed_back(x);
+  kf_.reset_state();
+  excursion_ = excursion_.cwiseMax((estimate_.state() - pass_start_).cwiseAbs());
+  ++epochs_;
+  return nav;
+}
+
+void Replay::check_health(bool end_of_pass) const {
+  if (end_of_pass) {
+    kf_.require_healthy("end of pass " + std::to_string(pass_));
+  } else if (epochs_ % 256 == 0) {
+    kf_.require_healthy("pass " + std::to_string(pass_) + " at t = " + std::to_string(last_.t));
+  }
+}
+
+double Replay::max_forced_nis() const {
+  return std::max(velocity_gate_.max_forced_nis(), attitude_gate_.max_forced_nis());
+}
+
+PassSummary Replay::end_pass(const Eigen::VectorXd& previous) const {
+  PassSummary summary;
+  summary.pass = pass_;
+  summary.samples = samples_;
+  summary.velocity_updates = velocity_gate_.accepted();
+  summary.velocity_rejected = velocity_gate_.rejected();
+  summary.velocity_forced = velocity_gate_.forced();
+  summary.velocity_skipped_moving = skipped_moving_;
+  summary.attitude_updates = attitude_gate_.accepted();
+  summary.attitude_rejected = attitude_gate_.rejected();
+  summary.attitude_forced = attitude_gate_.forced();
+  summary.velocity_nis_mean = velocity_gate_.nis_mean();
+  summary.velocity_nis_turning = count_turning_ ? nis_turning_ / static_cast<double>(count_turning_) : 0.0;
+  summary.velocity_nis_still = count_still_ ? nis_still_ / static_cast<double>(count_still_) : 0.0;
+  summary.attitude_nis_mean = attitude_gate_.nis_mean();
+  const int np = layout_.parameter_size();
+  const Eigen::VectorXd sigma = kf_.P().diagonal().tail(np).cwiseSqrt();
+  const Eigen::VectorXd change = estimate_.parameters() - previous;
+  summary.max_change_sigma = change.cwiseAbs().cwiseQuotient(sigma).maxCoeff();
+  // Linearisation check: the error model is first order in the parameter and attitude errors,
+  // so a pass whose estimates strayed dx from its linearisation point (the largest excursion
+  // during the pass, not only the net change: a wide prior lets noisy early data swing poorly
+  // observed parameters far and back) carries errors of order dx^2 in the dimensionless
+  // parameters (scale factors, installation angles) and in the attitude.
+  double largest_dimensionless_change = max_attitude_correction_;
+  double smallest_dimensionless_sigma = std::numeric_limits<double>::infinity();
+  for (const TriadStateBlock* block : {&layout_.gyro(), &layout_.accelerometer()}) {
+    for (int c = 0; c < block->size; ++c) {
+      if (block->J_param_state.col(c).segment<3>(TriadParam::bias).cwiseAbs().maxCoeff() > 0.0) continue;
+      const int k = block->offset + c;
+      largest_dimensionless_change = std::max(largest_dimensionless_change, excursion_(k));
+      smallest_dimensionless_sigma = std::min(smallest_dimensionless_sigma, std::sqrt(kf_.P()(k, k)));
+    }
+  }
+  summary.nonlinearity_sigma =
+      largest_dimensionless_change * largest_dimensionless_change / smallest_dimensionless_sigma;
+  return summary;
+}
+
+// ---- PassControl ----
+
+PassControl::PassControl(const CalibrationConfig& config, const Eigen::MatrixXd& P0)
+    : config_(config), P0_(P0), prior_(P0) {}
+
+bool PassControl::finish_pass(const PassSummary& summary, const Eigen::MatrixXd& P) {
+  // The next pass starts from this estimate with the prior tightened to pass_prior_inflation
+  // times this pass's sigma (never wider than the original prior): a wide prior lets the first
+  // seconds of noisy data swing poorly observed parameters far from the estimate, and those
+  // excursions are outside the linear range even when the pass starts at the truth.
+  prior_ = P0_;
+  for (Eigen::Index i = NavIdx::size; i < P0_.rows(); ++i) {
+    const double inflated = config_.pass_prior_inflation * std::sqrt(P(i, i));
+    prior_(i, i) = std::min(P0_(i, i), inflated * inflated);
+  }
+  return summary.max_change_sigma <= config_.pass_convergence || summary.nonlinearity_sigma <= config_.pass_convergence;
+}
+
+// ---- prior and result ----
+
+Eigen::MatrixXd aligned_prior(const StateLayout& layout, const Eigen::MatrixXd& P_pass, const AlignedAttitude& aligned) {
+  // The alignment's error is a function of the parameter errors (no_reference.hpp): its prior
+  // block and cross-covariance follow from the parameters' prior of this pass.
+  const int n = layout.size();
+  const int p0 = layout.parameter_offset();
+  const int np = layout.parameter_size();
+  const TriadStateBlock& gb = layout.gyro();
+  const TriadStateBlock& ab = layout.accelerometer();
+  Eigen::MatrixXd J_att_state = Eigen::MatrixXd::Zero(3, n);  // d phi0 / d state
+  J_att_state.middleCols(gb.offset, gb.size) = aligned.J_att_param.leftCols<TriadParam::size>() * gb.J_param_state;
+  J_att_state.middleCols(ab.offset, ab.size) = aligned.J_att_param.rightCols<TriadParam::size>() * ab.J_param_state;
+  const Eigen::MatrixXd J_att_param = J_att_state.rightCols(np);
+  Eigen::MatrixXd P_start = P_pass;
+  const Eigen::MatrixXd P_pp = P_start.bottomRightCorner(np, np);
+  const Eigen::MatrixXd P_att_p = J_att_param * P_pp;
+  P_start.block(NavIdx::att, p0, 3, np) = P_att_p;
+  P_start.block(p0, NavIdx::att, np, 3) = P_att_p.transpose();
+  P_start.block<3, 3>(NavIdx::att, NavIdx::att) =
+      P_att_p * J_att_param.transpose() + Matrix3(aligned.noise_sigma_n.cwiseAbs2().asDiagonal());
+  return P_start;
+}
+
+TriadErrors spec_sigma(const TriadStateBlock& block, const Eigen::MatrixXd& P) {
+  const Eigen::MatrixXd P_block = P.block(block.offset, block.offset, block.size, block.size);
+  const TriadParamVector var = (block.J_param_state * P_block * block.J_param_state.transpose()).diagonal();
+  return unpack(var.cwiseMax(0.0).cwiseSqrt());
+}
+
+void assemble_result(const Replay& replay, CalibrationResult& result) {
+  const StateLayout& layout = result.layout;
+  const ClosedLoopEstimate& estimate = replay.estimate();
+  result.covariance = replay.filter().P();
+  result.state_estimate = estimate.state();
+  result.state_estimate.head<NavIdx::size>().setZero();
+  result.extra_estimate = estimate.extra();
+  result.table_lever_arm = estimate.table_lever_arm();
+  if (const StateGroup* arm = layout.find_group(kTableLeverArmGroup)) {
+    result.table_lever_arm_sigma = result.covariance.diagonal().segment<3>(arm->offset).cwiseMax(0.0).cwiseSqrt();
+  }
+  result.extra_sigma = imu_extra_from_state(layout, result.covariance.diagonal().cwiseMax(0.0).cwiseSqrt(), ImuExtraErrors{});
+  result.estimate.gyro = estimate.gyro();
+  result.estimate.accelerometer = estimate.accelerometer();
+  result.sigma.gyro = spec_sigma(layout.gyro(), result.covariance);
+  result.sigma.accelerometer = spec_sigma(layout.accelerometer(), result.covariance);
+}
+
+}  // namespace sinscal
