@@ -1,6 +1,7 @@
 // sinscal calibrate end to end on the shipped short sequence: outputs, determinism, bad input.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -48,7 +49,17 @@ TEST_CASE("calibrate writes the SPEC result, a history at 1 Hz, and is byte-for-
                                  "--history", dir.file("h1.csv"), "--truth", dir.file("run/truth.json")});
   INFO(run1.describe());
   REQUIRE(run1.exit_status == 0);
-  CHECK_THAT(run1.out, Catch::Contains("parameters within 3 sigma of the truth"));
+  // Every estimated parameter (full model: per triad 3 biases, 3 scale factors, 6 installation
+  // angles) within 3 sigma of the simulator's truth: the printed count must be "24 of 24".
+  constexpr int kFullModelParameters = 24;
+  const std::size_t summary = run1.out.find(" parameters within 3 sigma of the truth");
+  REQUIRE(summary != std::string::npos);
+  const std::size_t line_start = run1.out.rfind('\n', summary) + 1;  // npos + 1 = 0: the first line
+  int within = -1;
+  int total = -1;
+  REQUIRE(std::sscanf(run1.out.c_str() + line_start, "%d of %d parameters", &within, &total) == 2);
+  CHECK(total == kFullModelParameters);
+  CHECK(within == total);
   CHECK_THAT(run1.out, Catch::Contains("gyro bias x"));
   CHECK_THAT(run1.out, Catch::Contains("deg/h"));
 

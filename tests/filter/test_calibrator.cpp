@@ -1,5 +1,8 @@
 #include <catch2/catch.hpp>
 #include <boost/math/distributions/chi_squared.hpp>
+#include <memory>
+#include <thread>
+#include <vector>
 
 #include "calibration_scenario.hpp"
 
@@ -49,9 +52,16 @@ TEST_CASE("navigation-grade run: every parameter within 3 sigma, sigma within th
   CHECK(result.sigma.accelerometer.installation.maxCoeff() < 1.0 * kArcsec);
   // Not estimated: diagonal of dC has sigma 0.
   CHECK(result.sigma.gyro.installation.diagonal().isZero());
-  // Innovations consistent: attitude NIS per dof near 1 (white reference noise as modelled).
-  constexpr double kNisBand = 0.1;  // 6000 updates: the mean of chi2(3)/3 has std ~0.01
-  CHECK(std::abs(result.passes.back().attitude_nis_mean - 1.0) < kNisBand);
+  // Innovations consistent: attitude NIS per dof near 1 (white reference noise as modelled). The
+  // mean NIS per dof of N 3-dof updates of a consistent filter is chi2(3N) / (3N): mean 1, sd
+  // sqrt(2 / (3N)), 0.0095 for the 7319 updates here; a Kalman filter's innovations are white, so no
+  // correlation widens it. Measured once over seeds 1-40 of this scenario (closed-loop EKF, two
+  // passes): mean 0.997, sd 0.0088, as the theory says. Four sd: a false alarm for ~1 seed in 16 000.
+  constexpr double kNisSigmas = 4.0;
+  const PassSummary& last_pass = result.passes.back();
+  REQUIRE(last_pass.attitude_updates > 1000);
+  const double nis_mean_sd = std::sqrt(2.0 / (3.0 * static_cast<double>(last_pass.attitude_updates)));
+  CHECK(std::abs(last_pass.attitude_nis_mean - 1.0) < kNisSigmas * nis_mean_sd);
   CHECK(result.converged);
   // Errors of ~30 ppm / 30 arcsec are deep in the linear range: the second pass confirms the
   // first (it moves no parameter by more than a few thousandths of a sigma).
@@ -157,15 +167,65 @@ TEST_CASE("tactical grade with 1e-2 rad installation errors converges thanks to 
   CHECK(result.passes.front().nonlinearity_sigma > config.pass_convergence);
 }
 
-TEST_CASE("calibration is deterministic", "[calibrator]") {
+namespace {
+// A calibration with every history record (estimate and sigma of every state at 1 Hz).
+struct RecordedCalibration {
+  CalibrationResult result;
+  std::vector<HistoryRecord> history;
+};
+
+RecordedCalibration calibrate_recorded(const SimulatedRun& run, const CalibrationConfig& config) {
+  VectorImuSource imu(run.imu);
+  VectorReferenceSource reference(run.reference);
+  RecordedCalibration out;
+  out.result = calibrate(config, imu, reference, [&](const HistoryRecord& r) { out.history.push_back(r); });
+  return out;
+}
+
+bool same_history(const std::vector<HistoryRecord>& a, const std::vector<HistoryRecord>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    if (a[k].pass != b[k].pass || a[k].t != b[k].t || a[k].estimate != b[k].estimate || a[k].sigma != b[k].sigma) {
+      return false;
+    }
+  }
+  return true;
+}
+}  // namespace
+
+TEST_CASE("calibration is deterministic: the same bits in another thread, after another calibration, from a copy",
+          "[calibrator]") {
+  // What could make a single-threaded calibration depend on more than its inputs: state kept
+  // between calls (statics, caches), per-thread state (thread-locals, the floating-point
+  // environment), addresses or uninitialised memory. The second run differs in all of them: an
+  // unrelated calibration (another seed, velocity only) runs first, then the same calibration in a
+  // new thread from a deep copy of the data. Every history record and the result must have the same
+  // bits; a run of another seed must not (the comparison can fail).
   const TurntableSequence seq = multi_position_sequence(5.0);
   const SimulatedRun run = simulate_run(seq, navigation_grade_spec(), 3);
   CalibrationConfig config;
   config.site = seq.site;
-  const CalibrationResult a = calibrate_run(run, config);
-  const CalibrationResult b = calibrate_run(run, config);
-  CHECK(a.covariance == b.covariance);
-  CHECK(a.state_estimate == b.state_estimate);
+  const RecordedCalibration a = calibrate_recorded(run, config);
+  REQUIRE(a.history.size() > 100);
+
+  CalibrationConfig velocity_only = config;
+  velocity_only.observe = Observation::velocity;
+  calibrate_recorded(simulate_run(seq, navigation_grade_spec(), 4), velocity_only);  // in between, as above
+
+  RecordedCalibration b;
+  std::thread worker([&] {
+    const auto copy = std::make_unique<SimulatedRun>(run);
+    b = calibrate_recorded(*copy, config);
+  });
+  worker.join();
+  CHECK(a.result.covariance == b.result.covariance);
+  CHECK(a.result.state_estimate == b.result.state_estimate);
+  CHECK(a.result.passes.size() == b.result.passes.size());
+  CHECK(same_history(a.history, b.history));
+
+  const RecordedCalibration another_seed = calibrate_recorded(simulate_run(seq, navigation_grade_spec(), 4), config);
+  CHECK(another_seed.result.state_estimate != a.result.state_estimate);
+  CHECK_FALSE(same_history(another_seed.history, a.history));
 }
 
 TEST_CASE("unusable data are reported, not calibrated", "[calibrator]") {

@@ -61,6 +61,8 @@ constexpr double kVelocityNisHigh = 1.0;
 // reference; accelerometer: velocity and tilt): after 48 h its sigma must have dropped far below
 // the prior bias sigma (the run did filter something; expected ~1e-3 of it: ARW / sqrt(48 h)).
 constexpr double kObservableSigmaFraction = 0.01;
+// The same for a 1-hour run: that sigma falls as ARW / sqrt(T), so 48 h / 1 h gives sqrt(48) times more.
+const double kObservableSigmaFractionOneHour = kObservableSigmaFraction * std::sqrt(48.0);
 constexpr double kThreeSigma = 3.0;
 
 /// Exact increments of a body at rest on the Earth at `site` with attitude q_n_b, through the
@@ -85,11 +87,10 @@ class StaticImuSource : public ImuSource {
     f_ib_b_ = -(C_b_n * earth.g_n);
   }
 
-  /// Adds `jump` to the dtheta and dv of sample `index` (1-based): a corrupted record.
+  /// Adds `jump` to the dtheta and dv of sample `index` (1-based): a corrupted record (several calls
+  /// corrupt several samples).
   void corrupt(std::size_t index, const Vector3& dtheta_jump, const Vector3& dv_jump) {
-    corrupt_index_ = index;
-    dtheta_jump_ = dtheta_jump;
-    dv_jump_ = dv_jump;
+    corruptions_.push_back(Corruption{index, dtheta_jump, dv_jump});
   }
 
   bool next(ImuSample& s) override {
@@ -98,9 +99,11 @@ class StaticImuSource : public ImuSource {
     s.t = static_cast<double>(k_) / rate_hz_;
     s.dtheta = measure_increment(truth_.gyro, omega_ib_b_ * dt_, dt_) + gyro_sigma_ * noise();
     s.dv = measure_increment(truth_.accelerometer, f_ib_b_ * dt_, dt_) + accel_sigma_ * noise();
-    if (k_ == corrupt_index_) {
-      s.dtheta += dtheta_jump_;
-      s.dv += dv_jump_;
+    for (const Corruption& c : corruptions_) {
+      if (k_ == c.index) {
+        s.dtheta += c.dtheta_jump;
+        s.dv += c.dv_jump;
+      }
     }
     return true;
   }
@@ -125,9 +128,12 @@ class StaticImuSource : public ImuSource {
   Vector3 omega_ib_b_;
   Vector3 f_ib_b_;
   std::size_t k_ = 0;
-  std::size_t corrupt_index_ = 0;  // 0: none
-  Vector3 dtheta_jump_ = Vector3::Zero();
-  Vector3 dv_jump_ = Vector3::Zero();
+  struct Corruption {
+    std::size_t index;  // 1-based sample
+    Vector3 dtheta_jump;
+    Vector3 dv_jump;
+  };
+  std::vector<Corruption> corruptions_;
 };
 
 /// The turntable's reference attitude of the resting body, with white noise of `sigma` per axis.
@@ -237,8 +243,9 @@ void check_sigma(const Eigen::VectorXd& sigma, const Eigen::VectorXd& prior_sigm
 /// The statically observable part of the estimate: the total sensor error at the rest input,
 /// e = compensate(estimate, measure(truth, x_b)) - x_b (3 combinations per triad of bias, scale
 /// factor and installation), within 3 sigma of zero, sigma from the covariance through the
-/// compensation Jacobian, and that sigma far below the prior bias sigma.
-void check_observable_errors(const StaticRun& run, const CalibrationResult& result) {
+/// compensation Jacobian, and that sigma below `sigma_fraction` of the prior bias sigma.
+void check_observable_errors(const StaticRun& run, const CalibrationResult& result,
+                             double sigma_fraction = kObservableSigmaFraction) {
   const StateLayout& layout = result.layout;
   const auto check_observable = [&](const char* sensor, const TriadErrors& truth, const TriadErrors& estimate,
                                     const TriadStateBlock& block, const Vector3& x_b, double prior_bias_sigma) {
@@ -252,7 +259,7 @@ void check_observable_errors(const StaticRun& run, const CalibrationResult& resu
       INFO(sensor << " total error at rest, axis " << i << ": " << residual(i) << ", sigma "
                   << std::sqrt(P_residual(i, i)));
       CHECK(std::abs(residual(i)) <= kThreeSigma * std::sqrt(P_residual(i, i)));
-      CHECK(std::sqrt(P_residual(i, i)) < kObservableSigmaFraction * prior_bias_sigma);
+      CHECK(std::sqrt(P_residual(i, i)) < sigma_fraction * prior_bias_sigma);
     }
   };
   const EarthTerms earth = earth_terms(GravityModel{}, run.site, Vector3::Zero());
@@ -309,12 +316,22 @@ TEST_CASE("a 48-hour static run keeps the covariance healthy and the sigmas sane
   check_observable_errors(run, result);
 }
 
-TEST_CASE("a huge jump in the data is gated or stopped, never a diverged result", "[calibrator][trust][health]") {
-  // One hour at rest; at half time one sample carries a jump far beyond any sensor range. The
-  // velocity and the attitude stay off by the jump for the rest of the run, so the gate rejects
-  // every observation; the lock-out guard forces one through after max_consecutive_rejections,
-  // and those forced innovations, 1e2..1e7 sigma off, would drag the estimates away. The
-  // calibration must stop (FilterDivergence) or, if it writes a result, the result must be sane.
+TEST_CASE("a huge jump in the data is stopped, a short spike is gated, never a diverged result",
+          "[calibrator][trust][health]") {
+  // One hour at rest; at half time the data are corrupted far beyond any sensor range. The outcome
+  // each input must have follows from the filter's documented rule (calibrator.hpp): after
+  // max_consecutive_rejections gated observations in a row one is forced through, and a forced
+  // update with NIS per dof above 1e4 stops the calibration (FilterDivergence).
+  // - A jump (one corrupted sample) stays in the integrated velocity or attitude for the rest of
+  //   the run: every later observation is gated until one is forced, with a residual of the whole
+  //   jump against sigma of ~1e-4 m/s (zero velocity) or 2 arcsec (reference attitude): NIS per dof
+  //   of ~(1000 m/s / 1e-4 m/s)^2 / 3, ~(1 rad / 2 arcsec)^2 / 3 and ~(600 arcsec / 2 arcsec)^2 / 3
+  //   = 3e4, all above 1e4, so each must stop.
+  // - A spike (a horizontal velocity of 1 m/s added at one sample and removed two samples later) is
+  //   seen by exactly one filter epoch (1 Hz filter, 2 Hz data): that velocity observation is gated
+  //   (1e4 sigma), the next ones see the rest again (the 1 m position offset and a transport rate of
+  //   1.6e-7 rad/s for 1 s are far below the noise), nothing is forced: the result must be written,
+  //   with the rejection counted and every check of a healthy result passing.
   constexpr double kDuration = kHour;
   const StaticRun run;
   StaticReferenceSource reference = run.reference(kDuration);
@@ -323,9 +340,17 @@ TEST_CASE("a huge jump in the data is gated or stopped, never a diverged result"
   const StateLayout layout(run.config.model);
   const Eigen::VectorXd prior_sigma = prior_covariance(layout, run.config).diagonal().cwiseSqrt();
 
+  bool expect_stop = true;
   SECTION("a velocity jump of 1000 m/s") { imu.corrupt(middle, Vector3::Zero(), Vector3(1000.0, -500.0, 250.0)); }
   SECTION("an attitude jump of 1 rad") { imu.corrupt(middle, Vector3(1.0, 0.0, 0.0), Vector3::Zero()); }
   SECTION("an attitude jump of 10 arcmin") { imu.corrupt(middle, Vector3(0.0, 600.0 * kArcsec, 0.0), Vector3::Zero()); }
+  SECTION("a velocity spike of 1 m/s east for two samples") {
+    // n is East-North-Up: the east direction in body axes, so the spike has no vertical part.
+    const Vector3 east_b = run.q_n_b.conjugate() * Vector3(1.0, 0.0, 0.0);
+    imu.corrupt(middle, Vector3::Zero(), east_b);
+    imu.corrupt(middle + 2, Vector3::Zero(), -east_b);
+    expect_stop = false;
+  }
 
   CalibrationResult result;
   std::string stopped;
@@ -335,16 +360,18 @@ TEST_CASE("a huge jump in the data is gated or stopped, never a diverged result"
     stopped = e.what();
   }
   INFO("stopped: " << stopped);
-  if (stopped.empty()) {
-    // Gated: the rejections are in the result, and what it holds is healthy and not diverged.
+  if (expect_stop) {
+    REQUIRE_FALSE(stopped.empty());
+    CHECK_THAT(stopped, Catch::Contains("inconsistent") || Catch::Contains("positive definite"));
+  } else {
+    REQUIRE(stopped.empty());
     const PassSummary& pass = result.passes.back();
     INFO("rejected " << pass.velocity_rejected << " velocity / " << pass.attitude_rejected << " attitude updates");
-    CHECK(pass.velocity_rejected + pass.attitude_rejected > 0);
+    CHECK(pass.velocity_rejected >= 1);
+    CHECK(pass.velocity_forced + pass.attitude_forced == 0);
     check_healthy_covariance(result.covariance);
     check_sigma(result.covariance.diagonal().tail(layout.parameter_size()).cwiseSqrt(),
                 prior_sigma.tail(layout.parameter_size()), layout, result.t_end, NavIdx::size);
-    check_observable_errors(run, result);
-  } else {
-    CHECK_THAT(stopped, Catch::Contains("inconsistent") || Catch::Contains("positive definite"));
+    check_observable_errors(run, result, kObservableSigmaFractionOneHour);
   }
 }
