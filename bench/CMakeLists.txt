@@ -19,8 +19,3 @@ target_compile_definitions(bench_calibrate PRIVATE SINSCAL_SOURCE_DIR="${PROJECT
 add_executable(bench_observability bench_observability.cpp)
 target_link_libraries(bench_observability PRIVATE sinscal_io benchmark::benchmark sinscal_options)
 target_compile_definitions(bench_observability PRIVATE SINSCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-
-# A timed command, not a Google Benchmark: one reader pass or one plain read of a file in a fresh
-# process (scripts/bench_csv_read.sh compares the two, page cache dropped or warm).
-add_executable(csv_read_once csv_read_once.cpp)
-target_link_libraries(csv_read_once PRIVATE sinscal_io sinscal_options)

@@ -1,22 +1,16 @@
 // CSV reading speed: ImuCsvReader (parse + checks) against a plain read(2) of the same file, in
 // MB/s (bytes_per_second); also the writer. The file (200000 simulated-looking rows, ~28 MB) is
 // written once to the temporary folder; the page cache holds it, so both measure CPU cost.
-// BM_Convert*: the number conversion alone (issue 8) over the first 1e6 fields of that file, by
-// io::detail::parse_decimal, fast_float::from_chars and std::from_chars; time_per_field is the time of one.
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <vector>
 
-#include <fast_float/fast_float.h>
-
-#include "sinscal/io/detail/fast_decimal.hpp"
 #include "sinscal/io/imu_csv.hpp"
 
 using namespace sinscal;
@@ -74,13 +68,10 @@ void BM_RawReadNoTouch(benchmark::State& state) {
   state.SetBytesProcessed(state.iterations() * file_size());
 }
 
-// state.range(0): parse threads (CsvReadOptions::parse_threads; 0 = the caller's thread only).
 void BM_ImuCsvReader(benchmark::State& state) {
   const std::string& path = csv_file();
-  io::CsvReadOptions options;
-  options.parse_threads = static_cast<unsigned>(state.range(0));
   for (auto _ : state) {
-    io::ImuCsvReader reader(path, {}, options);
+    io::ImuCsvReader reader(path);
     ImuSample s;
     double checksum = 0.0;
     while (reader.next(s)) checksum += s.dv.z();
@@ -88,76 +79,6 @@ void BM_ImuCsvReader(benchmark::State& state) {
   }
   state.SetBytesProcessed(state.iterations() * file_size());
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(kRows));
-}
-
-// The first kFields fields of the file, each followed by its ',' or '\n' as in the file, in one buffer.
-constexpr std::size_t kFields = 1000000;
-struct FieldTexts {
-  std::string text;
-  std::vector<std::size_t> begin;  // offset of each field
-};
-
-const FieldTexts& field_texts() {
-  static const FieldTexts fields = [] {
-    std::ifstream in(csv_file(), std::ios::binary);
-    std::string line;
-    std::getline(in, line);  // the header
-    FieldTexts f;
-    f.begin.reserve(kFields);
-    while (f.begin.size() < kFields && std::getline(in, line)) {
-      std::size_t start = 0;
-      for (std::size_t comma; f.begin.size() < kFields; start = comma + 1) {
-        comma = line.find(',', start);
-        f.begin.push_back(f.text.size());
-        f.text.append(line, start, comma == std::string::npos ? std::string::npos : comma - start);
-        if (comma == std::string::npos) {
-          f.text += '\n';
-          break;
-        }
-        f.text += ',';
-      }
-    }
-    return f;
-  }();
-  return fields;
-}
-
-template <typename Parse>
-void convert_fields(benchmark::State& state, Parse parse) {
-  const FieldTexts& fields = field_texts();
-  const char* const base = fields.text.data();
-  const char* const last = base + fields.text.size();  // as the reader: the end of the buffer
-  for (auto _ : state) {
-    double sum = 0.0;
-    for (const std::size_t begin : fields.begin) {
-      double value = 0.0;
-      parse(base + begin, last, value);
-      sum += value;
-    }
-    benchmark::DoNotOptimize(sum);
-  }
-  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(fields.begin.size()));
-  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(fields.text.size()));
-  state.counters["time_per_field"] = benchmark::Counter(static_cast<double>(fields.begin.size()),
-                                                      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
-}
-
-void BM_ConvertParseDecimal(benchmark::State& state) {
-  convert_fields(state, [](const char* first, const char* last, double& value) {
-    return io::detail::parse_decimal(first, last, value);
-  });
-}
-
-void BM_ConvertFastFloat(benchmark::State& state) {
-  convert_fields(state, [](const char* first, const char* last, double& value) {
-    return fast_float::from_chars(first, last, value);
-  });
-}
-
-void BM_ConvertStdFromChars(benchmark::State& state) {
-  convert_fields(state, [](const char* first, const char* last, double& value) {
-    return std::from_chars(first, last, value);
-  });
 }
 
 void BM_ImuCsvWriter(benchmark::State& state) {
@@ -180,12 +101,8 @@ void BM_ImuCsvWriter(benchmark::State& state) {
 
 BENCHMARK(BM_RawReadNoTouch)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RawRead)->Unit(benchmark::kMillisecond);
-// Wall time (the workers' CPU time is not the main thread's) and the process's CPU time.
-BENCHMARK(BM_ImuCsvReader)->ArgName("threads")->Arg(0)->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ImuCsvReader)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ImuCsvWriter)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_ConvertParseDecimal)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_ConvertFastFloat)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_ConvertStdFromChars)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);

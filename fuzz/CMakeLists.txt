@@ -26,7 +26,7 @@ foreach(reader IN LISTS SINSCAL_FUZZ_READERS)
   add_dependencies(sinscal_fuzzers fuzz_${reader})
 endforeach()
 
-# The number parser of the CSV readers against std::from_chars (a differential target, no file).
+# The number conversion of the CSV readers against std::from_chars (a differential target, no file).
 # Header-only: it needs the io headers and fast_float, not the io library.
 add_executable(fuzz_decimal fuzz_decimal.cpp)
 target_include_directories(fuzz_decimal PRIVATE ${PROJECT_SOURCE_DIR}/io/include)

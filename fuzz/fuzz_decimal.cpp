@@ -1,7 +1,7 @@
-// Differential libFuzzer target of the CSV readers' number parser (issue 8): for any bytes,
-// sinscal::io::detail::parse_decimal must give what std::from_chars gives — the same error code, the
-// same end of the number and the same bits of the double (its contract,
-// io/include/sinscal/io/detail/fast_decimal.hpp). The input is copied into a heap block of exactly
+// Differential libFuzzer target of the CSV readers' number conversion: for any bytes,
+// sinscal::io::detail::parse_csv_number (fast_float, std::from_chars for zeros, non-finite values
+// and errors) must give what std::from_chars gives — the same error code, the same end of the number
+// and the same bits of the double (its contract, io/include/sinscal/io/detail/csv_number.hpp). The input is copied into a heap block of exactly
 // its size, so AddressSanitizer reports any read past the end. A mismatch aborts with both results.
 #include <charconv>
 #include <cstddef>
@@ -12,7 +12,7 @@
 #include <memory>
 #include <system_error>
 
-#include "sinscal/io/detail/fast_decimal.hpp"
+#include "sinscal/io/detail/csv_number.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::unique_ptr<char[]> text(new char[size == 0 ? 1 : size]);
@@ -22,14 +22,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   double expected = 0.25;  // from_chars leaves the value alone on an error: start both the same
   double parsed = 0.25;
   const std::from_chars_result want = std::from_chars(first, last, expected);
-  const std::from_chars_result got = sinscal::io::detail::parse_decimal(first, last, parsed);
+  const std::from_chars_result got = sinscal::io::detail::parse_csv_number(first, last, parsed);
   std::uint64_t want_bits = 0;
   std::uint64_t got_bits = 0;
   std::memcpy(&want_bits, &expected, sizeof want_bits);
   std::memcpy(&got_bits, &parsed, sizeof got_bits);
   if (want.ec != got.ec || want.ptr != got.ptr || want_bits != got_bits) {
     std::fprintf(stderr,
-                 "parse_decimal differs from std::from_chars on %zu bytes: ec %d vs %d, end %td vs %td, "
+                 "parse_csv_number differs from std::from_chars on %zu bytes: ec %d vs %d, end %td vs %td, "
                  "bits %016llx vs %016llx\n",
                  size, static_cast<int>(got.ec), static_cast<int>(want.ec), got.ptr - first, want.ptr - first,
                  static_cast<unsigned long long>(got_bits), static_cast<unsigned long long>(want_bits));

@@ -110,23 +110,6 @@ class Scratch {
 
 // ---- the readers, as the command line calls them ----
 
-// Everything an IMU CSV read produces: the bits of every value, then the error message if any.
-inline std::string imu_csv_trace(const std::string& path, const io::CsvReadOptions& read) {
-  std::string trace;
-  try {
-    io::ImuCsvReader reader(path, {}, read);
-    ImuSample s;
-    while (reader.next(s)) {
-      const double v[7] = {s.t, s.dtheta.x(), s.dtheta.y(), s.dtheta.z(), s.dv.x(), s.dv.y(), s.dv.z()};
-      trace.append(reinterpret_cast<const char*>(v), sizeof v);
-    }
-  } catch (const io::InputError& e) {
-    trace += "\nerror: ";
-    trace += e.what();
-  }
-  return trace;
-}
-
 inline Outcome read_imu_csv(const std::string& path) {
   // The options of calibrate (nominal step from the manifest, or bridged gaps) and the default.
   io::TimeSeriesOptions nominal;
@@ -149,15 +132,6 @@ inline Outcome read_imu_csv(const std::string& path) {
     } catch (const io::InputError&) {
     }
   }
-  // The parallel part (io/src/csv_blocks.hpp, normally for files of 4 MiB and more) on this input,
-  // with small blocks: the same rows, bits and message as the serial reader.
-  io::CsvReadOptions serial;
-  serial.parse_threads = 0u;
-  io::CsvReadOptions parallel;
-  parallel.parse_threads = 2u;
-  parallel.min_parallel_bytes = 0;
-  parallel.parallel_block_bytes = 61;
-  require(imu_csv_trace(path, serial) == imu_csv_trace(path, parallel), "parallel CSV parsing differs from the serial reader");
   return outcome;
 }
 

@@ -9,29 +9,20 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <new>
 #include <sstream>
 #include <stdexcept>
-#include <system_error>
-#include <thread>
 
-#include "sinscal/io/detail/fast_decimal.hpp"
+#include "sinscal/io/detail/csv_number.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
-
-#include "csv_blocks.hpp"
 
 namespace sinscal::io {
 
 namespace {
 
-constexpr std::size_t kBlockSize = 1 << 20;          // bytes per read(2)
-constexpr std::size_t kMinBufferSize = 4096;         // beyond a small file's size (room to see its end)
-// The header is read with small reads: a large file's parsing threads read the rest themselves, and
-// every page of the buffer read into is a page fault the first time.
-constexpr std::size_t kHeaderReadSize = 1 << 16;
-constexpr std::size_t kMaxShownField = 40;           // characters of a bad field quoted in messages
-constexpr std::size_t kWriterFlushSize = 1 << 16;    // bytes buffered by the writers
+constexpr std::size_t kReadBlockSize = 1 << 20;   // bytes per read(2)
+constexpr std::size_t kMaxShownField = 40;        // characters of a bad field quoted in messages
+constexpr std::size_t kWriterFlushSize = 1 << 16; // bytes buffered by the writers
 
 bool is_binary_byte(char c) {
   const auto u = static_cast<unsigned char>(c);
@@ -39,10 +30,7 @@ bool is_binary_byte(char c) {
 }
 
 bool has_binary(const char* begin, const char* end) {
-  for (const char* p = begin; p != end; ++p) {
-    if (is_binary_byte(*p)) return true;
-  }
-  return false;
+  return std::any_of(begin, end, is_binary_byte);
 }
 
 // A field for a message: printable characters only, truncated.
@@ -69,43 +57,16 @@ const char* skip_blanks(const char* p, const char* end) {
 
 }  // namespace
 
-namespace detail {
-
-const char* parse_complete_row(const char* row, const char* limit, std::size_t columns, double* values) {
-  // limit[-1] == '\n': no scan below passes it.
-  const char* p = row;
-  for (std::size_t c = 0; c < columns; ++c) {
-    p = skip_blanks(p, limit);
-    const std::from_chars_result result = parse_decimal(p, limit, values[c]);
-    if (result.ec != std::errc() || !std::isfinite(values[c])) return nullptr;
-    p = skip_blanks(result.ptr, limit);
-    if (c + 1 < columns) {
-      if (*p != ',') return nullptr;
-    } else {
-      if (*p == '\r') ++p;  // a CRLF line end
-      if (*p != '\n') return nullptr;
-    }
-    ++p;
-  }
-  // p is one past the newline; the line (without it) must not be longer than the limit.
-  if (static_cast<std::size_t>(p - 1 - row) > kMaxCsvLineLength) return nullptr;
-  return p;
-}
-
-}  // namespace detail
-
-NumericCsvReader::NumericCsvReader(std::string path, std::string header, std::vector<std::string> columns,
-                                   CsvReadOptions options)
+NumericCsvReader::NumericCsvReader(std::string path, std::string header, std::vector<std::string> columns)
     : path_(std::move(path)) {
-  open({CsvLayout{std::move(header), std::move(columns)}}, options);
+  open({CsvLayout{std::move(header), std::move(columns)}});
 }
 
-NumericCsvReader::NumericCsvReader(std::string path, std::vector<CsvLayout> layouts, CsvReadOptions options)
-    : path_(std::move(path)) {
-  open(layouts, options);
+NumericCsvReader::NumericCsvReader(std::string path, std::vector<CsvLayout> layouts) : path_(std::move(path)) {
+  open(layouts);
 }
 
-void NumericCsvReader::open(const std::vector<CsvLayout>& layouts, const CsvReadOptions& options) {
+void NumericCsvReader::open(const std::vector<CsvLayout>& layouts) {
   // The accepted headers for messages: "A" or "A" or "B".
   std::string expected_header = "\"" + layouts.front().header + "\"";
   for (std::size_t k = 1; k < layouts.size(); ++k) expected_header += " or \"" + layouts[k].header + "\"";
@@ -113,22 +74,13 @@ void NumericCsvReader::open(const std::vector<CsvLayout>& layouts, const CsvRead
   if (fd_ < 0) {
     throw_input_error(path_, "", std::string("cannot open file for reading (") + std::strerror(errno) + ")");
   }
-  // The destructor does not run when the constructor throws: close the file on every rejection
-  // here (a rejected header used to leak one descriptor per file; found by fuzzing).
+  // The destructor does not run when the constructor throws: close the file on every rejection.
   try {
     struct stat info {};
-    const bool have_info = ::fstat(fd_, &info) == 0;
-    if (have_info && S_ISDIR(info.st_mode)) {
+    if (::fstat(fd_, &info) == 0 && S_ISDIR(info.st_mode)) {
       throw_input_error(path_, "", "expected a CSV file, got a directory");
     }
-    // A small regular file gets a buffer of its size (next_line() grows it to the full size if
-    // the file grows while it is read).
-    capacity_ = kBlockSize + kMaxCsvLineLength;
-    if (have_info && S_ISREG(info.st_mode) && info.st_size >= 0 &&
-        static_cast<std::size_t>(info.st_size) < capacity_ - kMinBufferSize) {
-      capacity_ = static_cast<std::size_t>(info.st_size) + kMinBufferSize;
-    }
-    buffer_.reset(new char[capacity_]);
+    buffer_.reset(new char[kReadBlockSize + kMaxCsvLineLength]);
     const char* begin = nullptr;
     const char* end = nullptr;
     if (!next_line(begin, end)) {
@@ -140,20 +92,13 @@ void NumericCsvReader::open(const std::vector<CsvLayout>& layouts, const CsvRead
       fail("binary data: expected a text CSV file with the header line " + expected_header);
     }
     const std::string found(begin, end);
-    layout_ = layouts.size();
-    for (std::size_t k = 0; k < layouts.size() && layout_ == layouts.size(); ++k) {
-      if (found == layouts[k].header) layout_ = k;
-    }
-    if (layout_ == layouts.size()) {
+    const auto match = std::find_if(layouts.begin(), layouts.end(), [&](const CsvLayout& l) { return l.header == found; });
+    if (match == layouts.end()) {
       fail("expected the header line " + expected_header + ", got " + shown(begin, end));
     }
-    columns_ = layouts[layout_].columns;
-    header_read_ = true;
-    if (have_info && S_ISREG(info.st_mode) && info.st_size > 0) {
-      start_parallel(options, static_cast<std::uint64_t>(info.st_size));
-    }
+    layout_ = static_cast<std::size_t>(match - layouts.begin());
+    columns_ = match->columns;
   } catch (...) {
-    parallel_.reset();  // (nothing throws after the workers start today; if it did, join them first)
     ::close(fd_);
     fd_ = -1;
     throw;
@@ -161,51 +106,7 @@ void NumericCsvReader::open(const std::vector<CsvLayout>& layouts, const CsvRead
 }
 
 NumericCsvReader::~NumericCsvReader() {
-  parallel_.reset();  // joins the workers before their file is closed
   if (fd_ >= 0) ::close(fd_);
-}
-
-void NumericCsvReader::start_parallel(const CsvReadOptions& options, std::uint64_t file_size) {
-  // Default: a worker per hardware thread but one (the caller's thread parses too while it waits for
-  // a block); none on a single CPU, where a worker would only add switching.
-  const unsigned hardware = std::thread::hardware_concurrency();
-  const unsigned threads = std::min(
-      options.parse_threads ? *options.parse_threads : (hardware >= 2 ? hardware - 1 : 0u), kMaxCsvParseThreads);
-  const std::size_t block_bytes =
-      std::clamp<std::size_t>(options.parallel_block_bytes, 1, kMaxParallelCsvBlockBytes);
-  const std::uint64_t data_offset = position_;  // the first data line (the buffer holds the file's start)
-  if (threads == 0 || file_size < data_offset || file_size - data_offset < options.min_parallel_bytes) return;
-  // The workers read from the first data line on (read(2) moves the shared file offset). If the file
-  // cannot seek, nothing has changed yet: stay serial.
-  if (::lseek(fd_, static_cast<off_t>(data_offset), SEEK_SET) < 0) return;
-  try {
-    parallel_ = std::make_unique<detail::ParallelCsvBlocks>(fd_, data_offset, columns_.size(), threads, block_bytes);
-  } catch (const std::system_error&) {
-    restart_serial_at(data_offset);  // a thread could not be started: the serial reader parses (same results)
-    return;
-  } catch (const std::bad_alloc&) {
-    restart_serial_at(data_offset);  // no memory for the blocks: likewise
-    return;
-  }
-  // The serial buffer is not needed until a restart.
-  buffer_.reset();
-  capacity_ = position_ = filled_ = complete_ = 0;
-}
-
-void NumericCsvReader::restart_serial_at(std::uint64_t offset) {
-  parallel_.reset();
-  // Until the buffer and the file offset are both right, the reader delivers nothing more.
-  ended_ = true;
-  std::unique_ptr<char[]> buffer(new char[kBlockSize + kMaxCsvLineLength]);
-  if (::lseek(fd_, static_cast<off_t>(offset), SEEK_SET) < 0) {
-    throw_input_error(path_, "line " + std::to_string(line_ + 1),
-                      std::string("cannot seek in the file (") + std::strerror(errno) + ")");
-  }
-  buffer_ = std::move(buffer);
-  capacity_ = kBlockSize + kMaxCsvLineLength;
-  position_ = filled_ = complete_ = 0;
-  eof_ = false;
-  ended_ = false;
 }
 
 void NumericCsvReader::fail(const std::string& what) const {
@@ -223,6 +124,7 @@ void NumericCsvReader::fail_row(const char* begin, const char* end, const std::s
 }
 
 bool NumericCsvReader::next_line(const char*& begin, const char*& end) {
+  constexpr std::size_t capacity = kReadBlockSize + kMaxCsvLineLength;
   for (;;) {
     const char* data = buffer_.get();
     const void* newline = std::memchr(data + position_, '\n', filled_ - position_);
@@ -239,9 +141,9 @@ bool NumericCsvReader::next_line(const char*& begin, const char*& end) {
     }
     const std::size_t pending = filled_ - position_;
     // Too long without a newline, once no more of the line fits (or the file ends): where the buffer
-    // happens to start must not change the verdict (a line of 1.5 MiB that straddles the buffer's end
-    // is read on after a compaction, and then reported, or accepted, by its length alone).
-    if (pending > kMaxCsvLineLength && (eof_ || (position_ == 0 && filled_ == capacity_))) {
+    // happens to start must not change the verdict (a line that straddles the buffer's end is read on
+    // after the buffer is compacted, and then reported, or accepted, by its length alone).
+    if (pending > kMaxCsvLineLength && (eof_ || (position_ == 0 && filled_ == capacity))) {
       ++line_;
       fail("line longer than " + std::to_string(kMaxCsvLineLength) + " bytes (binary data or a missing newline?)");
     }
@@ -259,72 +161,19 @@ bool NumericCsvReader::next_line(const char*& begin, const char*& end) {
       std::memmove(buffer_.get(), buffer_.get() + position_, pending);
       position_ = 0;
       filled_ = pending;
-      complete_ = 0;
     }
-    if (filled_ == capacity_) {
-      // A small file's buffer is full of one partial line: the file grew since it was opened.
-      const std::size_t full = kBlockSize + kMaxCsvLineLength;
-      std::unique_ptr<char[]> larger(new char[full]);
-      std::memcpy(larger.get(), buffer_.get(), filled_);
-      buffer_ = std::move(larger);
-      capacity_ = full;
-    }
-    const std::size_t wanted = header_read_ ? capacity_ - filled_ : std::min(capacity_ - filled_, kHeaderReadSize);
-    const ssize_t got = ::read(fd_, buffer_.get() + filled_, wanted);
+    const ssize_t got = ::read(fd_, buffer_.get() + filled_, capacity - filled_);
     if (got < 0) {
       if (errno == EINTR) continue;
       throw_input_error(path_, "line " + std::to_string(line_ + 1),
                         std::string("read error (") + std::strerror(errno) + ")");
     }
-    if (got == 0) {
-      eof_ = true;
-    } else {
-      // The pending partial line has no newline: the last complete line ends in the new bytes.
-      const void* last_newline = ::memrchr(buffer_.get() + filled_, '\n', static_cast<std::size_t>(got));
-      filled_ += static_cast<std::size_t>(got);
-      if (last_newline != nullptr) {
-        complete_ = static_cast<std::size_t>(static_cast<const char*>(last_newline) - buffer_.get()) + 1;
-      }
-    }
+    eof_ = got == 0;
+    filled_ += static_cast<std::size_t>(got);
   }
 }
 
 bool NumericCsvReader::next_row(double* values) {
-  if (ended_) return false;
-  if (parallel_) {
-    std::uint64_t serial_offset = 0;
-    switch (parallel_->next(values, serial_offset)) {
-      case detail::ParallelCsvBlocks::Next::kRow:
-        ++line_;
-        return true;
-      case detail::ParallelCsvBlocks::Next::kEnd:
-        parallel_.reset();
-        ended_ = true;  // every later call returns false (the serial buffer is gone)
-        return false;
-      case detail::ParallelCsvBlocks::Next::kSerial:
-        restart_serial_at(serial_offset);
-        break;
-    }
-  }
-  if (position_ < complete_ && next_complete_row(values)) return true;
-  return next_row_checked(values);
-}
-
-// The fast path, a single pass over the buffer: the row at position_ ends with a newline before
-// complete_, so no search for the end of the line is needed before the fields are parsed. It accepts
-// the row only if every check of next_row_checked() passes (field count, numbers, finite values,
-// separators, blanks, the line length); otherwise it leaves position_ and line_ as they are and
-// next_row_checked() parses the row again and gives its located message.
-bool NumericCsvReader::next_complete_row(double* values) {
-  const char* const row = buffer_.get() + position_;
-  const char* const next = detail::parse_complete_row(row, buffer_.get() + complete_, columns_.size(), values);
-  if (next == nullptr) return false;
-  position_ = static_cast<std::size_t>(next - buffer_.get());
-  ++line_;
-  return true;
-}
-
-bool NumericCsvReader::next_row_checked(double* values) {
   const char* begin = nullptr;
   const char* end = nullptr;
   if (!next_line(begin, end)) return false;
@@ -336,7 +185,7 @@ bool NumericCsvReader::next_row_checked(double* values) {
   for (std::size_t c = 0; c < n; ++c) {
     p = skip_blanks(p, end);
     const char* field_begin = p;
-    const std::from_chars_result result = detail::parse_decimal(p, end, values[c]);
+    const std::from_chars_result result = detail::parse_csv_number(p, end, values[c]);
     const char* after = skip_blanks(result.ptr, end);
     const bool separator_ok = c + 1 < n ? (after != end && *after == ',') : after == end;
     if (result.ec == std::errc::result_out_of_range && separator_ok) {
@@ -347,14 +196,12 @@ bool NumericCsvReader::next_row_checked(double* values) {
     }
     if (result.ec != std::errc() || !separator_ok) {
       // Diagnose: wrong field count, or a field that is not a number.
-      std::size_t fields = 1;
-      for (const char* q = begin; q != end; ++q) fields += *q == ',' ? 1 : 0;
+      const std::size_t fields = 1 + static_cast<std::size_t>(std::count(begin, end, ','));
       if (fields != n) {
         fail_row(begin, end, "expected " + std::to_string(n) + " comma-separated numbers, got " +
                                  std::to_string(fields) + " fields");
       }
-      const char* field_end = static_cast<const char*>(std::memchr(field_begin, ',', static_cast<std::size_t>(end - field_begin)));
-      if (field_end == nullptr) field_end = end;
+      const char* field_end = std::find(field_begin, end, ',');
       fail_row(begin, end, "column " + std::to_string(c + 1) + " (" + columns_[c] + "): expected a number, got " +
                                shown(field_begin, field_end));
     }
@@ -388,12 +235,11 @@ void TimeSeriesChecker::check(const NumericCsvReader& reader, double t) {
   previous_ = t;
 }
 
-ImuCsvReader::ImuCsvReader(const std::string& path, TimeSeriesOptions options, CsvReadOptions read)
+ImuCsvReader::ImuCsvReader(const std::string& path, TimeSeriesOptions options)
     : reader_(path,
               {CsvLayout{kImuCsvHeader, {"t", "dtheta_x", "dtheta_y", "dtheta_z", "dv_x", "dv_y", "dv_z"}},
                CsvLayout{kImuCsvTemperatureHeader,
-                         {"t", "dtheta_x", "dtheta_y", "dtheta_z", "dv_x", "dv_y", "dv_z", "temp_c"}}},
-              read),
+                         {"t", "dtheta_x", "dtheta_y", "dtheta_z", "dv_x", "dv_y", "dv_z", "temp_c"}}}),
       checker_(options) {}
 
 bool ImuCsvReader::next(ImuSample& sample) {

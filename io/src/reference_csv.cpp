@@ -5,8 +5,8 @@
 
 namespace sinscal::io {
 
-ReferenceCsvReader::ReferenceCsvReader(const std::string& path, TimeSeriesOptions options, CsvReadOptions read)
-    : reader_(path, kReferenceCsvHeader, {"t", "qw", "qx", "qy", "qz"}, read), checker_(options) {}
+ReferenceCsvReader::ReferenceCsvReader(const std::string& path, TimeSeriesOptions options)
+    : reader_(path, kReferenceCsvHeader, {"t", "qw", "qx", "qy", "qz"}), checker_(options) {}
 
 bool ReferenceCsvReader::next(ReferenceSample& sample) {
   double v[5];

@@ -4,11 +4,13 @@
 #include <cstdio>
 #include <cstring>
 #include <random>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
 
 #include "../cli/run_command.hpp"
+#include "sinscal/io/detail/csv_number.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/imu_csv.hpp"
 #include "sinscal/io/reference_csv.hpp"
@@ -194,8 +196,48 @@ std::string random_number_text(std::mt19937_64& random) {
 }
 }  // namespace
 
+namespace {
+// Empty if parse_csv_number gives std::from_chars's ec, end and bits on `text`, else the difference.
+std::string conversion_mismatch(const std::string& text) {
+  const char* const first = text.data();
+  const char* const last = first + text.size();
+  double want = 0.25;  // from_chars leaves the value alone on an error: start both the same
+  double got = 0.25;
+  const std::from_chars_result a = std::from_chars(first, last, want);
+  const std::from_chars_result b = detail::parse_csv_number(first, last, got);
+  if (a.ec == b.ec && a.ptr == b.ptr && std::memcmp(&want, &got, sizeof want) == 0) return "";
+  return "\"" + text + "\": std ec " + std::to_string(static_cast<int>(a.ec)) + " end " + std::to_string(a.ptr - first) +
+         ", parse_csv_number ec " + std::to_string(static_cast<int>(b.ec)) + " end " + std::to_string(b.ptr - first);
+}
+}  // namespace
+
+TEST_CASE("the CSV number conversion gives std::from_chars's verdict on edge texts and the fuzz seeds", "[csv][fuzz]") {
+  // Where fast_float 3.9 and libstdc++ differ (out of range, underflow), zeros, non-finite and
+  // malformed texts, and every prefix of each (a number cut at the end of the buffer).
+  std::vector<std::string> texts = {"0", "-0", "0.0e5", "1e400", "-1e400", "1e-400", "4.9e-324", "2.4e-324",
+                                    "1.7976931348623157e308", "1.7976931348623159e308", "2.2250738585072011e-308",
+                                    "inf", "-infinity", "nan", "nan(123)", "+1", "-", ".5", "5.", "1e", "1e+", "0x1p3",
+                                    "00012.50", "1,5", " 1", "5.024458147852169e-07", "-0.0980665"};
+  const std::filesystem::path seeds = std::filesystem::path(SINSCAL_SOURCE_DIR) / "fuzz" / "corpus" / "decimal";
+  for (const auto& entry : std::filesystem::directory_iterator(seeds)) {
+    std::ifstream in(entry.path(), std::ios::binary);
+    texts.emplace_back(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  REQUIRE(texts.size() > 40);
+  std::size_t checked = 0;
+  for (const std::string& text : texts) {
+    for (std::size_t length = 0; length <= text.size(); ++length) {
+      const std::string mismatch = conversion_mismatch(text.substr(0, length));
+      INFO(mismatch);
+      CHECK(mismatch.empty());
+      ++checked;
+    }
+  }
+  CHECK(checked > texts.size());
+}
+
 TEST_CASE("IMU CSV numbers are the doubles of std::from_chars, bit for bit, over several read blocks", "[csv]") {
-  // The reader's parser (detail::parse_decimal, with fast_float and std::from_chars behind it)
+  // The reader's conversion (detail::parse_csv_number, fast_float with std::from_chars behind it)
   // against libstdc++'s std::from_chars of each field: both round correctly, so every bit must agree.
   // 30000 rows of about 150 bytes span several 1 MiB read blocks; CRLF and LF line ends alternate.
   const TemporaryDirectory dir;

@@ -1,11 +1,8 @@
-// Streaming data sources of the calibrator from the SPEC CSV files.
-//
-// The first pass parses the CSV (ImuCsvReader / ReferenceCsvReader: every row checked) and spools
-// the parsed samples into an anonymous temporary binary file; later passes read the spool, so the
-// text is parsed once while memory stays independent of the run length.
+// Streaming data sources of the calibrator from the SPEC CSV files (ImuCsvReader /
+// ReferenceCsvReader / GimbalReferenceCsvReader: every row checked). Each pass reads the file again.
 #pragma once
 
-#include <cstdio>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -23,48 +20,43 @@ struct GapReport {
   double longest_gap = 0.0;     // [s]
 };
 
-/// A CSV file read once and replayed from a binary spool: Reader is ImuCsvReader or
-/// ReferenceCsvReader, Sample its sample type, Record packs a sample into doubles and back.
-template <class Reader, class Sample, class Record>
-class SpooledCsv {
+/// A CSV file as a data source of the passes: Reader is ImuCsvReader, ReferenceCsvReader or
+/// GimbalReferenceCsvReader, made by `open`. rewind() reads the rest of the file (every row is
+/// checked in the first pass, whatever the calibrator reads) and opens it again: each pass parses
+/// the text, and memory stays independent of the run length.
+template <class Reader, class Sample>
+class CsvPasses {
  public:
-  SpooledCsv(std::string path, TimeSeriesOptions options);
-  /// With a reader made by the caller (readers that need more than the time options).
-  SpooledCsv(std::string path, std::unique_ptr<Reader> reader);
-  ~SpooledCsv();
-  SpooledCsv(const SpooledCsv&) = delete;
-  SpooledCsv& operator=(const SpooledCsv&) = delete;
-
-  /// Next sample (from the file on the first pass, from the spool afterwards).
-  bool next(Sample& sample);
-  /// Finishes the file if it was not read to the end (every row is still checked), then replays.
-  void rewind();
-  /// The CSV reader while the file is being read (null afterwards).
-  const Reader* reader() const { return csv_.get(); }
+  explicit CsvPasses(std::function<std::unique_ptr<Reader>()> open) : open_(std::move(open)), reader_(open_()) {}
+  /// The next sample of this pass; false at the end of the file.
+  bool next(Sample& sample) {
+    started_ = true;
+    return reader_->next(sample);
+  }
+  void rewind() {
+    if (!started_) return;  // nothing read yet
+    Sample rest;
+    while (reader_->next(rest)) {
+    }
+    reader_ = open_();
+    started_ = false;
+    first_pass_ = false;
+  }
+  const Reader& reader() const { return *reader_; }
+  /// True until the first rewind() after reading.
+  bool first_pass() const { return first_pass_; }
 
  private:
-  std::string path_;
-  std::unique_ptr<Reader> csv_;
-  std::FILE* spool_ = nullptr;
-  bool spool_complete_ = false;
-  bool reading_spool_ = false;
+  std::function<std::unique_ptr<Reader>()> open_;
+  std::unique_ptr<Reader> reader_;
   bool started_ = false;
-};
-
-struct ImuRecord {
-  static constexpr std::size_t size = 7;
-  static void pack(const ImuSample& s, double* r);
-  static void unpack(const double* r, ImuSample& s);
-};
-struct ReferenceRecord {
-  static constexpr std::size_t size = 5;
-  static void pack(const ReferenceSample& s, double* r);
-  static void unpack(const double* r, ReferenceSample& s);
+  bool first_pass_ = true;
 };
 
 class CsvImuSource : public ImuSource {
  public:
-  CsvImuSource(std::string path, TimeSeriesOptions options) : file_(std::move(path), options) {}
+  CsvImuSource(const std::string& path, TimeSeriesOptions options)
+      : file_([path, options] { return std::make_unique<ImuCsvReader>(path, options); }) {}
   bool next(ImuSample& sample) override;
   void rewind() override { file_.rewind(); }
   /// The nominal interval of the file (after the first two rows).
@@ -74,7 +66,7 @@ class CsvImuSource : public ImuSource {
   const std::optional<TemperatureStats>& temperature() const { return temperature_; }
 
  private:
-  SpooledCsv<ImuCsvReader, ImuSample, ImuRecord> file_;
+  CsvPasses<ImuCsvReader, ImuSample> file_;
   std::optional<TemperatureStats> temperature_;
   std::optional<double> nominal_;
   std::optional<double> previous_t_;
@@ -83,24 +75,25 @@ class CsvImuSource : public ImuSource {
 
 class CsvReferenceSource : public ReferenceSource {
  public:
-  CsvReferenceSource(std::string path, TimeSeriesOptions options) : file_(std::move(path), options) {}
+  CsvReferenceSource(const std::string& path, TimeSeriesOptions options)
+      : file_([path, options] { return std::make_unique<ReferenceCsvReader>(path, options); }) {}
   bool next(ReferenceSample& sample) override { return file_.next(sample); }
   void rewind() override { file_.rewind(); }
 
  private:
-  SpooledCsv<ReferenceCsvReader, ReferenceSample, ReferenceRecord> file_;
+  CsvPasses<ReferenceCsvReader, ReferenceSample> file_;
 };
 
-/// The gimbal-angle reference (GimbalReferenceCsvReader), converted to q_n_b on the first pass.
+/// The gimbal-angle reference (GimbalReferenceCsvReader), converted to q_n_b.
 class CsvGimbalReferenceSource : public ReferenceSource {
  public:
-  CsvGimbalReferenceSource(std::string path, TimeSeriesOptions options, const TurntableGeometry& geometry)
-      : file_(path, std::make_unique<GimbalReferenceCsvReader>(path, options, geometry)) {}
+  CsvGimbalReferenceSource(const std::string& path, TimeSeriesOptions options, const TurntableGeometry& geometry)
+      : file_([path, options, geometry] { return std::make_unique<GimbalReferenceCsvReader>(path, options, geometry); }) {}
   bool next(ReferenceSample& sample) override { return file_.next(sample); }
   void rewind() override { file_.rewind(); }
 
  private:
-  SpooledCsv<GimbalReferenceCsvReader, ReferenceSample, ReferenceRecord> file_;
+  CsvPasses<GimbalReferenceCsvReader, ReferenceSample> file_;
 };
 
 }  // namespace sinscal::io

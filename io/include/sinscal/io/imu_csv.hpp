@@ -7,17 +7,11 @@
 //   kelvin or fahrenheit is caught by the upper bound). The reader keeps its mean/min/max
 //   (TemperatureStats); the increments are unchanged.
 //
-// Reading: the file is read in blocks of 1 MiB with read(2) and parsed in place in one pass over
-// each block (the last newline of a block is found once; a row's fields are parsed up to its newline
-// without searching for the line end first), numbers with fast_float, giving the same correctly
-// rounded doubles as std::from_chars (no per-line allocation, no iostreams); a row that fails any
-// check is parsed again line by line for its message. A large file is parsed by worker threads, a
-// block each, ahead of the caller (CsvReadOptions; io/src/csv_blocks.hpp): rows still come out in
-// file order, and at the first row the parallel part does not accept the serial reader takes over,
-// so values, messages and line numbers are the same whatever the number of threads. Memory stays
+// Reading: the file is read in blocks of 1 MiB with read(2); each line is found with memchr and its
+// fields converted in place (detail::parse_csv_number: fast_float, the same correctly rounded doubles
+// and the same verdicts as std::from_chars), with no per-line allocation and no iostreams. Memory stays
 // bounded whatever the file size. Accepted: "\n" or "\r\n" line ends, a final line without newline,
-// a UTF-8 byte-order mark,
-// spaces or tabs around fields. Every rejection is an io::InputError "FILE: line N: ...":
+// a UTF-8 byte-order mark, spaces or tabs around fields. Every rejection is an io::InputError "FILE: line N: ...":
 //   - the header is not exactly the expected one (or the file is empty, a directory, missing);
 //   - a row with fewer or more fields than the header, an empty row, a field that is not a number,
 //     NaN or infinity, binary data (NUL or control bytes), a line longer than kMaxCsvLineLength;
@@ -56,33 +50,6 @@ struct TimeSeriesOptions {
   double gap_tolerance = 0.01;             // allowed |dt - nominal| / nominal [-]; infinity: no check
 };
 
-/// Smaller files are parsed in the caller's thread (starting threads would cost more than it saves).
-inline constexpr std::size_t kMinParallelCsvBytes = 4 << 20;
-/// New bytes a parsing thread reads per block: small enough that the blocks' buffers stay below a few
-/// MiB (fresh memory is paid in page faults, ~15 us a page on the project's VM, measured).
-inline constexpr std::size_t kParallelCsvBlockBytes = 1 << 18;
-/// Larger requested blocks are clamped to this.
-inline constexpr std::size_t kMaxParallelCsvBlockBytes = 64 << 20;
-/// More requested worker threads are clamped to this.
-inline constexpr unsigned kMaxCsvParseThreads = 4;
-
-/// How a CSV file is parsed. The results (values, messages, line numbers) do not depend on it.
-struct CsvReadOptions {
-  /// Worker threads that parse blocks of a large file ahead of the caller (whose thread parses blocks
-  /// too while it waits); 0: the caller's thread parses every row alone. Default: the hardware's
-  /// threads but one (at most kMaxCsvParseThreads), none on one CPU.
-  std::optional<unsigned> parse_threads;
-  /// Files with fewer bytes after the header are parsed in the caller's thread.
-  std::size_t min_parallel_bytes = kMinParallelCsvBytes;
-  /// New bytes read per block by a parsing thread, clamped to [1, kMaxParallelCsvBlockBytes] (tests
-  /// use small blocks to cross many boundaries).
-  std::size_t parallel_block_bytes = kParallelCsvBlockBytes;
-};
-
-namespace detail {
-class ParallelCsvBlocks;
-}
-
 /// One accepted header of a CSV file and the names of its fields (for messages).
 struct CsvLayout {
   std::string header;
@@ -93,10 +60,9 @@ struct CsvLayout {
 class NumericCsvReader {
  public:
   /// Opens the file and checks the header line; `columns` names the fields for messages.
-  NumericCsvReader(std::string path, std::string header, std::vector<std::string> columns,
-                   CsvReadOptions options = {});
+  NumericCsvReader(std::string path, std::string header, std::vector<std::string> columns);
   /// The same with several accepted headers (layout() says which one the file has).
-  NumericCsvReader(std::string path, std::vector<CsvLayout> layouts, CsvReadOptions options = {});
+  NumericCsvReader(std::string path, std::vector<CsvLayout> layouts);
   ~NumericCsvReader();
   NumericCsvReader(const NumericCsvReader&) = delete;
   NumericCsvReader& operator=(const NumericCsvReader&) = delete;
@@ -116,32 +82,19 @@ class NumericCsvReader {
 
  private:
   bool next_line(const char*& begin, const char*& end);
-  bool next_complete_row(double* values);
-  bool next_row_checked(double* values);
   [[noreturn]] void fail_row(const char* begin, const char* end, const std::string& what) const;
-
-  void open(const std::vector<CsvLayout>& layouts, const CsvReadOptions& options);
-  void start_parallel(const CsvReadOptions& options, std::uint64_t file_size);
-  /// Continues serially at a line that starts at file offset `offset` (after the parallel part).
-  void restart_serial_at(std::uint64_t offset);
+  void open(const std::vector<CsvLayout>& layouts);
 
   std::string path_;
   std::vector<std::string> columns_;
   std::size_t layout_ = 0;
   int fd_ = -1;
-  // kBlockSize + kMaxCsvLineLength bytes, left uninitialised (read(2) fills what is used): zeroing
-  // 2 MiB per file costs more than parsing a small file.
+  // kReadBlockSize + kMaxCsvLineLength bytes, left uninitialised (read(2) fills what is used).
   std::unique_ptr<char[]> buffer_;
-  std::size_t capacity_ = 0;  // bytes of buffer_
-  bool header_read_ = false;  // before: small reads (see kHeaderReadSize)
   std::size_t position_ = 0;  // next unread byte in buffer_
   std::size_t filled_ = 0;    // bytes of buffer_ holding file data
-  std::size_t complete_ = 0;  // one past the last newline in buffer_ (0: none since the last move)
   bool eof_ = false;
   std::size_t line_ = 0;
-  // Parses the rows ahead while it runs; empty: the serial reader above parses (see csv_blocks.hpp).
-  std::unique_ptr<detail::ParallelCsvBlocks> parallel_;
-  bool ended_ = false;  // the parallel part delivered the last row
 };
 
 /// Time checks of a series (increasing, no gaps).
@@ -172,7 +125,7 @@ struct TemperatureStats {
 ///   while (reader.next(s)) { ... s.t, s.dtheta, s.dv ... }
 class ImuCsvReader {
  public:
-  explicit ImuCsvReader(const std::string& path, TimeSeriesOptions options = {}, CsvReadOptions read = {});
+  explicit ImuCsvReader(const std::string& path, TimeSeriesOptions options = {});
   /// The next sample; false at the end of the file. Throws InputError on a bad row.
   bool next(ImuSample& sample);
   /// Line of the last row read (header = 1); rows read = line() - 1.

@@ -19,7 +19,7 @@ inline constexpr double kReferenceQuaternionTolerance = 1e-6;
 
 class ReferenceCsvReader {
  public:
-  explicit ReferenceCsvReader(const std::string& path, TimeSeriesOptions options = {}, CsvReadOptions read = {});
+  explicit ReferenceCsvReader(const std::string& path, TimeSeriesOptions options = {});
   bool next(ReferenceSample& sample);
   std::size_t line() const { return reader_.line(); }
   const std::string& path() const { return reader_.path(); }
