@@ -2,7 +2,7 @@
 # Builds every benchmark of bench/ (Release, Google Benchmark), runs them all and writes
 # docs/benchmarks.md: the figures, the machine they came from (CPU model, cores, load), and a memory
 # check: the peak resident memory of `sinscal calibrate` on the short run (264 s) and on the 40-min
-# imupos19 run, which must not grow with the run length (streaming readers, spooled passes).
+# imupos19 run, which must not grow with the run length (streaming readers, each pass reads the files again).
 #
 #   bash scripts/run_benchmarks.sh [BUILD_DIR]      (default build-bench; JOBS=2, OUT=docs/benchmarks.md)
 #
@@ -122,7 +122,7 @@ for bench in benches:
 lines.append("## Memory of `sinscal calibrate` against the run length\n")
 lines.append("Peak resident memory (`/usr/bin/time -v`, maximum resident set size) of `sinscal calibrate RUN --out "
              "RESULT --quiet` with the default settings, navigation-grade IMU, seed 1. The readers stream the CSV "
-             "files in 1 MiB blocks and later passes replay a temporary spool file, so the memory must not grow "
+             "files in 1 MiB blocks and each pass reads them again, so the memory must not grow "
              "with the run length.\n")
 lines.append("| run | duration | IMU samples | imu.csv + reference.csv | peak RSS | wall time |")
 lines.append("|---|---|---|---|---|---|")
