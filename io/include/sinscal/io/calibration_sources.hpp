@@ -23,7 +23,8 @@ struct GapReport {
 /// A CSV file as a data source of the passes: Reader is ImuCsvReader, ReferenceCsvReader or
 /// GimbalReferenceCsvReader, made by `open`. rewind() reads the rest of the file (every row is
 /// checked in the first pass, whatever the calibrator reads) and opens it again: each pass parses
-/// the text, and memory stays independent of the run length.
+/// the text, and memory stays independent of the run length (the run manifest admits regular files
+/// only, which read the same every time).
 template <class Reader, class Sample>
 class CsvPasses {
  public:
