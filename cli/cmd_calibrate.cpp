@@ -23,6 +23,7 @@
 #include "sinscal/io/calibration_sources.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/imu_layout.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/run_manifest.hpp"
 
@@ -53,7 +54,13 @@ struct Row {
 };
 
 std::vector<Row> table_rows(const ImuParameters& estimate, const ImuParameters& sigma,
-                            const std::optional<ImuParameters>& truth, InstallationModel model) {
+                            const std::optional<ImuParameters>& truth, InstallationModel model, const Matrix3& C_b_imu) {
+  // The b axis of IMU axis i (the lower-triangular model holds b's upper entries at zero).
+  const auto b_axis = [&](int i) {
+    int b = 0;
+    while (C_b_imu(b, i) == 0.0) ++b;
+    return b;
+  };
   std::vector<Row> rows;
   const char* axes = "xyz";
   const auto triad = [&](const std::string& sensor, const TriadErrors& e, const TriadErrors& s,
@@ -69,7 +76,7 @@ std::vector<Row> table_rows(const ImuParameters& estimate, const ImuParameters& 
                       t ? std::optional<double>(t->scale_factor_error(i)) : std::nullopt});
     }
     for (const auto& [i, j] : kInstallationEntries) {
-      if (model == InstallationModel::lower_triangular && i < j) continue;  // held at zero
+      if (model == InstallationModel::lower_triangular && b_axis(i) < b_axis(j)) continue;  // held at zero
       rows.push_back({sensor + " dC(" + std::to_string(i) + "," + std::to_string(j) + ")",
                       engineering_unit(prefix + "installation"), e.installation(i, j), s.installation(i, j),
                       t ? std::optional<double>(t->installation(i, j)) : std::nullopt});
@@ -143,6 +150,39 @@ void print_table(std::ostream& out, const std::vector<Row>& rows, bool with_trut
   }
 }
 
+// The lower-triangular model with reordered IMU axes: its states in the IMU's axes are other entries
+// than the layout's (io::calibration_result_in_imu_axes), so the result names them as they are.
+// The common and differential misalignment directions are then b's (the filter's states in b
+// order): renamed to the IMU axis along the same line.
+void rename_states(nlohmann::json& j, const std::vector<std::string>& from, const std::vector<std::string>& to,
+                   const Matrix3& C_b_imu) {
+  std::map<std::string, std::string> renamed;
+  for (std::size_t i = 0; i < from.size(); ++i) renamed[from[i]] = to[i];
+  const char* axes = "xyz";
+  for (int b = 0; b < 3; ++b) {
+    int i = 0;
+    while (C_b_imu(b, i) == 0.0) ++i;
+    for (const char* kind : {"common", "differential"}) {
+      renamed[std::string(kind) + " misalignment " + axes[b]] = std::string(kind) + " misalignment " + axes[i];
+    }
+  }
+  const auto rename = [&](nlohmann::json& name) {
+    const auto found = renamed.find(name.get<std::string>());
+    if (found != renamed.end()) name = found->second;
+  };
+  for (nlohmann::json& name : j["covariance"]["states"]) rename(name);
+  nlohmann::json states = nlohmann::json::object();
+  for (const auto& [name, value] : j["state_estimate"].items()) {
+    const auto found = renamed.find(name);
+    states[found != renamed.end() ? found->second : name] = value;
+  }
+  j["state_estimate"] = states;
+  nlohmann::json& observability = j["observability"];
+  for (nlohmann::json& d : observability["directions"]) rename(d["name"]);
+  for (nlohmann::json& name : observability["unobservable"]) rename(name);
+  for (nlohmann::json& name : observability["weak"]) rename(name);
+}
+
 int run_calibrate(const CalibrateOptions& o) {
   CalibrationConfig config;
   if (!o.config.empty()) io::load_calibration_config(o.config, config);
@@ -150,6 +190,9 @@ int run_calibrate(const CalibrateOptions& o) {
   if (!o.terms.empty()) config.extra_terms = parse_imu_extra_terms(o.terms);  // checked at parse time
 
   const io::RunManifest manifest = io::load_run_manifest(o.run);
+  // The filter works in b; a config's initial estimates are in the IMU's own axes (as results are).
+  const io::ImuLayout& imu_layout = manifest.imu_layout;
+  const Matrix3& C_b_imu = imu_layout.C_b_imu;
   const bool no_reference = manifest.reference_kind == io::ReferenceKind::none;
   if (no_reference && o.observe == "velocity+attitude") {
     io::throw_input_error(o.run, "reference_kind",
@@ -182,6 +225,15 @@ int run_calibrate(const CalibrateOptions& o) {
   // Open the outputs before the work so an unwritable path fails fast (nothing is left behind).
   std::unique_ptr<io::HistoryWriter> history;
   io::CsvImuSource imu(manifest.imu_path, imu_options);
+  io::BodyAxesImuSource imu_b(imu, imu_layout, manifest.rate_hz ? std::optional<double>(1.0 / *manifest.rate_hz) : std::nullopt,
+                              manifest.imu_path);
+  ImuSource& imu_source = imu_layout.is_default() ? static_cast<ImuSource&>(imu) : imu_b;
+  CalibrationConfig filter_config = config;
+  if (!imu_layout.default_axes()) {
+    filter_config.gyro_initial = triad_errors_in_body_axes(config.gyro_initial, C_b_imu);
+    filter_config.accel_initial = triad_errors_in_body_axes(config.accel_initial, C_b_imu);
+    filter_config.extra_initial = imu_extra_in_body_axes(config.extra_initial, C_b_imu);
+  }
   std::unique_ptr<ReferenceSource> reference;
   if (manifest.reference_kind == io::ReferenceKind::quaternion) {
     reference = std::make_unique<io::CsvReferenceSource>(manifest.reference_path, ref_options);
@@ -201,11 +253,11 @@ int run_calibrate(const CalibrateOptions& o) {
   try {
     if (no_reference) {
       NoReferenceAlignment found;
-      result = calibrate_without_reference(config, imu, &found, on_history);
+      result = calibrate_without_reference(filter_config, imu_source, &found, on_history);
       alignment = found;
       config = no_reference_filter_config(config, found);
     } else {
-      result = calibrate(config, imu, *reference, on_history);
+      result = calibrate(filter_config, imu_source, *reference, on_history);
     }
   } catch (const std::invalid_argument& e) {
     // Data the filter cannot use; a reference that does not cover the IMU data is the reference
@@ -230,6 +282,16 @@ int run_calibrate(const CalibrateOptions& o) {
               << " s, longest " << imu.gaps().longest_gap << " s)\n";
   }
 
+  // Parameters in the IMU's own axes (io/imu_layout.hpp), states renamed where their names change.
+  std::vector<std::string> imu_state_names = result.layout.names();
+  if (!imu_layout.default_axes()) {
+    try {
+      result = io::calibration_result_in_imu_axes(result, C_b_imu, imu_state_names);
+    } catch (const std::invalid_argument& e) {
+      io::throw_input_error(o.run, "imu_axes", e.what());
+    }
+  }
+
   io::RunInfo info;
   info.manifest = o.run;
   info.imu_file = manifest.imu;
@@ -238,7 +300,12 @@ int run_calibrate(const CalibrateOptions& o) {
   info.temperature = imu.temperature();
   info.reference_kind = io::to_string(manifest.reference_kind);
   info.alignment = alignment;
-  const nlohmann::json j = io::calibration_result_to_json(result, config, info);
+  nlohmann::json j = io::calibration_result_to_json(result, config, info);
+  if (imu_state_names != result.layout.names()) rename_states(j, result.layout.names(), imu_state_names, C_b_imu);
+  if (!imu_layout.is_default()) {
+    write_imu_layout(imu_layout, j["run"]);
+    j["run"]["parameter_axes"] = "imu";
+  }
   result_file.stream() << io::dump_json(j);
   result_file.commit();
   if (history) history->commit();
@@ -269,7 +336,7 @@ int run_calibrate(const CalibrateOptions& o) {
           << io::format_fixed(alignment->attitude_sigma_n.y() / kArcsec, 1) << " / "
           << io::format_fixed(alignment->attitude_sigma_n.z() / kArcsec, 1) << " arcsec\n\n";
     }
-    std::vector<Row> rows = table_rows(result.estimate, result.sigma, truth, config.model);
+    std::vector<Row> rows = table_rows(result.estimate, result.sigma, truth, config.model, C_b_imu);
     add_extra_rows(rows, result, extra_truth);
     add_table_lever_arm_rows(rows, result, table_arm_truth);
     print_table(out, rows, truth.has_value());

@@ -117,6 +117,12 @@ Outputs write_outputs(const CompensateOptions& options, const io::RunManifest& m
 int run_compensate(const CompensateOptions& options) {
   namespace fs = std::filesystem;
   const io::RunManifest manifest = io::load_run_manifest(options.run);
+  if (!manifest.imu_layout.is_default()) {
+    io::throw_input_error(options.run, manifest.imu_layout.default_axes() ? "imu_units" : "imu_axes",
+                          "sinscal compensate writes the compensated increments in the layout it reads and supports "
+                          "only the default one: expected a run without \"imu_axes\" and \"imu_units\" (rad and m/s "
+                          "increments along right-forward-up)");
+  }
   const ImuParameters parameters = io::load_imu_parameters(options.params);
 
   const fs::path dir(options.out_dir);

@@ -1,6 +1,10 @@
 // sinscal simulate SEQUENCE.json --imu IMU_SPEC.json --out DIR [--seed N] [--no-noise] [--quiet]
+//   [--imu-axes y,x,-z] [--imu-units gyro=deg/s,accelerometer=g]
 // The turntable simulator (docs/simulator.md): writes DIR/imu.csv, DIR/reference.csv,
 // DIR/truth.json (the true IMU errors, SPEC section 4 parameter file) and DIR/run.json (manifest).
+// With --imu-axes / --imu-units / a spec "quantisation", imu.csv is written in the IMU's own axes and
+// units (io/imu_layout.hpp, the manifest says which); the spec's errors and truth.json are in the
+// IMU's own axes, the simulation itself runs in b (noise drawn per b axis).
 //
 // Atomic outputs: the four files are streamed to temporary names in DIR and renamed into place only
 // after everything was written (run.json last, so a run.json always names complete data); an error
@@ -17,11 +21,13 @@
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/imu_csv.hpp"
+#include "sinscal/io/imu_layout.hpp"
 #include "sinscal/io/imu_spec_json.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/reference_csv.hpp"
 #include "sinscal/io/run_manifest.hpp"
 #include "sinscal/io/sequence_json.hpp"
+#include "sinscal/simulator/pulse_counter.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 
 namespace sinscal::cli {
@@ -41,6 +47,8 @@ struct SimulateOptions {
   bool quiet = false;
   std::string gimbal_config;  // CAL.json with a "turntable" geometry: write the reference as gimbal angles
   bool no_reference = false;  // write no reference at all (reference_kind "none")
+  std::string imu_axes;       // "y,x,-z": the IMU's own axes in b (empty: right-forward-up)
+  std::string imu_units;      // "gyro=deg/s,accelerometer=g" (empty: rad and m/s increments)
 };
 
 void prepare_output_folder(const std::string& dir) {
@@ -59,15 +67,51 @@ void prepare_output_folder(const std::string& dir) {
   }
 }
 
+// The layout of imu.csv from --imu-axes, --imu-units and the spec's quantisation (counts).
+io::ImuLayout output_layout(const SimulateOptions& options, const ImuSpec& spec) {
+  io::ImuLayout layout;
+  if (!options.imu_axes.empty()) {
+    layout.axes = io::parse_imu_axes_list(options.imu_axes);  // checked by the option's validator
+    layout.C_b_imu = io::imu_axes_matrix(layout.axes);
+    for (std::string& axis : layout.axes) {
+      if (axis[0] == '+') axis = axis.substr(1);
+    }
+  }
+  if (!options.imu_units.empty()) io::parse_imu_units_list(options.imu_units, layout);
+  const auto pulses = [&](double weight, io::ImuChannelUnit& unit, const char* triad) {
+    if (!(weight > 0.0)) return;
+    if (!(unit.kind == io::ImuOutputKind::increment && unit.si_per_unit == 1.0)) {
+      io::throw_input_error(options.imu_spec_path, std::string("quantisation.") + triad,
+                            std::string("the spec quantises the ") + triad + " (pulse counts): expected no " + triad +
+                                "= in --imu-units");
+    }
+    unit = io::imu_pulse_unit(weight);
+  };
+  pulses(spec.quantisation.gyro, layout.gyro, "gyro");
+  pulses(spec.quantisation.accelerometer, layout.accelerometer, "accelerometer");
+  if (!keeps_axis_order(layout.C_b_imu) && !spec.extra.accel_lever_arm.isZero(0.0)) {
+    io::throw_input_error(options.imu_spec_path, "accelerometer.lever_arm",
+                          "the size effect's lever arms are measured from the x accelerometer, which --imu-axes " +
+                              options.imu_axes + " moves off b's x axis: expected --imu-axes that keep the axis order "
+                              "(signs only) or no lever arms");
+  }
+  return layout;
+}
+
 int run_simulate(const SimulateOptions& options) {
   // Read and validate every input before touching the output folder.
   const TurntableTrajectory trajectory = io::load_trajectory(options.sequence_path);
   const ImuSpec spec = io::load_imu_spec(options.imu_spec_path);
+  const io::ImuLayout layout = output_layout(options, spec);
+  const Matrix3& C_b_imu = layout.C_b_imu;
+  // The spec and the truth are the IMU's, in its own axes; the simulation runs in b.
   const ImuParameters truth = draw_parameters(spec, options.seed);
+  ImuSpec spec_b = spec;
+  spec_b.extra = imu_extra_in_body_axes(spec.extra, C_b_imu);
   SimulationOptions simulation;
   simulation.noise = !options.no_noise;
   simulation.seed = options.seed;
-  const TurntableSimulator simulator(trajectory, truth, spec, simulation);
+  const TurntableSimulator simulator(trajectory, imu_parameters_in_body_axes(truth, C_b_imu), spec_b, simulation);
   std::optional<TurntableGeometry> geometry;
   if (!options.gimbal_config.empty()) {
     CalibrationConfig config;
@@ -98,7 +142,25 @@ int run_simulate(const SimulateOptions& options) {
   std::optional<GimbalAngles> previous_angles;  // continuity of the written angles
   const std::size_t total = trajectory.sample_count();
   const bool show_progress = !options.quiet && total >= kProgressMinimumSamples;
-  simulator.run([&](const ImuSample& s) { imu_writer.write(s); },
+  // imu.csv in the layout: increments or rates in the IMU's axes, or pulse counts with the residue
+  // carried (each row's interval is its own, t_k - t_{k-1}; t_0 = 0, the reader's 1 / rate_hz).
+  std::optional<PulseCounter> gyro_counter;
+  std::optional<PulseCounter> accelerometer_counter;
+  if (spec.quantisation.gyro > 0.0) gyro_counter.emplace(spec.quantisation.gyro);
+  if (spec.quantisation.accelerometer > 0.0) accelerometer_counter.emplace(spec.quantisation.accelerometer);
+  double previous_t = 0.0;
+  const auto write_imu = [&](const ImuSample& s) {
+    if (layout.is_default()) {
+      imu_writer.write(s);
+      return;
+    }
+    ImuSample row = io::layout_sample(layout, s, s.t - previous_t);
+    if (gyro_counter) row.dtheta = gyro_counter->count(C_b_imu.transpose() * s.dtheta);
+    if (accelerometer_counter) row.dv = accelerometer_counter->count(C_b_imu.transpose() * s.dv);
+    previous_t = s.t;
+    imu_writer.write(row);
+  };
+  simulator.run(write_imu,
                 [&](const ReferenceSample& s) {
                   if (reference_writer) reference_writer->write(s);
                   if (gimbal_writer) {
@@ -131,6 +193,10 @@ int run_simulate(const SimulateOptions& options) {
                               {"imu_spec", options.imu_spec_path},
                               {"rate_hz", trajectory.rate_hz()},
                               {"samples", total}};
+  if (!layout.is_default()) {
+    truth_json["simulation"]["parameter_axes"] = "imu";
+    io::write_imu_layout(layout, truth_json["simulation"]);
+  }
   truth_file.stream() << io::dump_json(truth_json);
 
   io::RunManifest manifest;
@@ -142,6 +208,7 @@ int run_simulate(const SimulateOptions& options) {
                             : geometry            ? io::ReferenceKind::gimbal_angles
                                                   : io::ReferenceKind::quaternion;
   manifest.rate_hz = trajectory.rate_hz();
+  manifest.imu_layout = layout;
   manifest_file.stream() << io::dump_json(io::run_manifest_to_json(manifest));
 
   imu_file.commit();
@@ -192,6 +259,37 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
   sub->add_flag("--no-reference", options->no_reference,
                 "write no reference attitude (reference_kind \"none\": calibrate from the zero velocity at rest)")
       ->excludes(gimbal);
+  sub->add_option("--imu-axes", options->imu_axes,
+                  "write imu.csv in the IMU's own axes: entry i is the axis of b (right-forward-up) along which "
+                  "IMU axis i points, e.g. y,x,-z for forward-right-down (a rotation: determinant +1); the spec's "
+                  "errors and truth.json are then in these axes")
+      ->type_name("AXES")
+      ->check(CLI::Validator(
+          [](const std::string& text) {
+            try {
+              (void)io::parse_imu_axes_list(text);
+              return std::string();
+            } catch (const std::invalid_argument& e) {
+              return std::string(e.what());
+            }
+          },
+          "AXES"));
+  sub->add_option("--imu-units", options->imu_units,
+                  "units of imu.csv's columns, e.g. gyro=deg/s,accelerometer=g: gyro rad|deg|arcsec (increments) "
+                  "or rad/s|deg/s|deg/h (rates), accelerometer m/s (increments) or m/s^2|g|mg (rates); pulse "
+                  "counts come from the spec's \"quantisation\"")
+      ->type_name("UNITS")
+      ->check(CLI::Validator(
+          [](const std::string& text) {
+            try {
+              io::ImuLayout layout;
+              io::parse_imu_units_list(text, layout);
+              return std::string();
+            } catch (const std::invalid_argument& e) {
+              return std::string(e.what());
+            }
+          },
+          "UNITS"));
   commands.push_back({sub, [options] { return run_simulate(*options); }});
 }
 

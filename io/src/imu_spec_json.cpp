@@ -152,7 +152,7 @@ ImuSpec read_imu_spec(const JsonView& root) {
     root.fail_expected("an IMU spec object {\"gyro\": {...}, \"accelerometer\": {...}, ...}");
   }
   reject_unknown_members(root, {"description", "gyro", "accelerometer", "reference_attitude_noise",
-                                "reference_decimation", "time_offset", "table_lever_arm"});
+                                "reference_decimation", "time_offset", "table_lever_arm", "quantisation"});
   if (const std::optional<JsonView> description = root.find("description")) {
     (void)description->string();
   }
@@ -178,6 +178,22 @@ ImuSpec read_imu_spec(const JsonView& root) {
     spec.reference_decimation = static_cast<std::size_t>(decimation->unsigned_integer());
     if (spec.reference_decimation == 0) {
       decimation->fail("expected a whole number >= 1");
+    }
+  }
+  if (const std::optional<JsonView> quantisation = root.find("quantisation")) {
+    // Pulse outputs in the IMU's own axes (simulator/pulse_counter.hpp): the weight of one count.
+    if (!quantisation->is_object()) {
+      quantisation->fail_expected("{\"gyro\": ANGLE, \"accelerometer\": VELOCITY} (e.g. \"1 arcsec\", \"1e-4 m/s\")");
+    }
+    reject_unknown_members(*quantisation, {"gyro", "accelerometer"});
+    const auto weight = [](const JsonView& value, Dimension dimension) {
+      const double w = read_quantity(value, dimension);
+      if (!(w > 0.0)) value.fail("expected a positive pulse weight, got " + value.raw().dump());
+      return w;
+    };
+    if (const std::optional<JsonView> g = quantisation->find("gyro")) spec.quantisation.gyro = weight(*g, Dimension::angle);
+    if (const std::optional<JsonView> a = quantisation->find("accelerometer")) {
+      spec.quantisation.accelerometer = weight(*a, Dimension::velocity);
     }
   }
   try {

@@ -42,7 +42,8 @@ RunManifest load_run_manifest(const std::string& path) {
   if (!root.is_object()) {
     root.fail_expected("a run manifest {\"site\", \"imu\", \"reference\"}");
   }
-  reject_unknown_members(root, {"site", "imu", "reference", "reference_kind", "rate_hz", "sequence", "description"});
+  reject_unknown_members(root, {"site", "imu", "reference", "reference_kind", "rate_hz", "sequence", "description",
+                                "imu_axes", "imu_units"});
   RunManifest manifest;
   manifest.site = read_site(root.at("site"));
   const std::filesystem::path folder = std::filesystem::path(path).parent_path();
@@ -78,6 +79,7 @@ RunManifest load_run_manifest(const std::string& path) {
       rate->fail("expected a positive rate, got " + rate->raw().dump());
     }
   }
+  manifest.imu_layout = read_imu_layout(root);
   if (const std::optional<JsonView> sequence = root.find("sequence")) {
     manifest.sequence = sequence->string();
   }
@@ -95,6 +97,7 @@ nlohmann::json run_manifest_to_json(const RunManifest& manifest) {
   j["reference_kind"] = to_string(manifest.reference_kind);
   if (manifest.rate_hz) j["rate_hz"] = *manifest.rate_hz;
   if (manifest.sequence) j["sequence"] = *manifest.sequence;
+  write_imu_layout(manifest.imu_layout, j);
   return j;
 }
 

@@ -41,6 +41,7 @@ const std::vector<UnitDefinition> kQuadraticScaleFactor = {
 const std::vector<UnitDefinition> kGSensitivity = {{"rad/s/(m/s^2)", 1.0, 1.0},
                                                    {"deg/h/g", kDeg / kStandardGravity, kHour},
                                                    {"deg/s/g", kDeg / kStandardGravity, 1.0}};
+const std::vector<UnitDefinition> kVelocity = {{"m/s", 1.0, 1.0}, {"mm/s", 1.0, 1e3}};
 const std::vector<UnitDefinition> kTime = {{"s", 1.0, 1.0}, {"ms", 1.0, 1e3}, {"min", 60.0, 1.0}, {"h", kHour, 1.0}};
 
 std::string trim(const std::string& text) {
@@ -91,6 +92,8 @@ std::string dimension_description(Dimension dimension) {
       return "a quadratic scale factor";
     case Dimension::g_sensitivity:
       return "a g-sensitivity";
+    case Dimension::velocity:
+      return "a velocity";
   }
   return "a quantity";
 }
@@ -117,6 +120,8 @@ const std::vector<UnitDefinition>& units_of(Dimension dimension) {
       return kQuadraticScaleFactor;
     case Dimension::g_sensitivity:
       return kGSensitivity;
+    case Dimension::velocity:
+      return kVelocity;
   }
   return kDimensionless;
 }

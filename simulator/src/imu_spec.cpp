@@ -51,6 +51,11 @@ TriadErrors draw(const TriadErrorSpec& spec, NormalSampler& normal) {
 }  // namespace
 
 void validate(const ImuSpec& spec) {
+  for (const double weight : {spec.quantisation.gyro, spec.quantisation.accelerometer}) {
+    if (!std::isfinite(weight) || weight < 0.0) {
+      throw std::invalid_argument("IMU spec: a quantisation pulse weight must be finite and non-negative");
+    }
+  }
   check_triad(spec.gyro.fixed, "gyro", false);
   check_triad(spec.gyro.sigma, "gyro sigma", true);
   check_triad(spec.accelerometer.fixed, "accelerometer", false);

@@ -9,11 +9,14 @@
 // reference.csv as t,qw,qx,qy,qz), "gimbal_angles" (the turntable's outer/middle/inner angles,
 // converted with the calibration config's "turntable" geometry) or "none" (no reference member:
 // the run is calibrated from the zero velocity at rest alone).
+// "imu_axes" and "imu_units" (optional, SPEC section 4) give the IMU's own axes and the units of
+// imu.csv's columns (imu_layout.hpp); absent: right-forward-up, rad and m/s increments.
 #pragma once
 
 #include <optional>
 #include <string>
 
+#include "sinscal/io/imu_layout.hpp"
 #include "sinscal/io/json_view.hpp"
 #include "sinscal/io/sequence_json.hpp"
 
@@ -30,6 +33,7 @@ struct RunManifest {
   ReferenceKind reference_kind = ReferenceKind::quaternion;
   std::optional<double> rate_hz;    // nominal IMU rate [Hz]
   std::optional<std::string> sequence;  // the sequence file, as written
+  ImuLayout imu_layout;             // the IMU's own axes and the units of imu.csv
   // Resolved paths (absolute or relative to the working directory), filled by the reader:
   std::string imu_path;
   std::string reference_path;

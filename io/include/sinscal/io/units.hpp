@@ -24,6 +24,7 @@ enum class Dimension {
   length,                // m (lever arms)
   quadratic_scale_factor,  // 1/(m/s^2) = s^2/m (accelerometer second-order scale factor)
   g_sensitivity,         // rad/s per m/s^2 = rad s/m (gyro g-sensitivity)
+  velocity,              // m/s (velocity increments, accelerometer pulse weights)
 };
 
 /// Standard gravity used by the units g, mg, ug (CGPM 1901): 9.80665 m/s^2.

@@ -25,6 +25,13 @@ struct TriadNoiseSpec {
   double bias_correlation_time = 0.0;  // its correlation time [s] (> 0 when bias_instability > 0)
 };
 
+/// Pulse outputs (pulse_counter.hpp): the weight of one count of each triad; 0: no quantisation.
+struct ImuQuantisation {
+  double gyro = 0.0;           // angle per count [rad]
+  double accelerometer = 0.0;  // velocity per count [m/s]
+  bool any() const { return gyro > 0.0 || accelerometer > 0.0; }
+};
+
 struct ImuSpec {
   TriadErrorSpec gyro;
   TriadErrorSpec accelerometer;
@@ -36,12 +43,13 @@ struct ImuSpec {
   Vector3 table_lever_arm = Vector3::Zero();
   double reference_attitude_noise = 0.0;  // 1-sigma per axis of the reference attitude [rad]
   std::size_t reference_decimation = 1;   // one reference row every N IMU samples (>= 1)
+  ImuQuantisation quantisation;           // pulse outputs in the IMU's own axes; zero: increments
 };
 
 /// Throws std::invalid_argument if a value is non-finite, the x accelerometer's lever arm
 /// (extra.accel_lever_arm column 0, the origin) is not zero, a sigma or density is negative, an
 /// installation diagonal is non-zero, a bias instability lacks a positive correlation time, or the
-/// decimation is 0.
+/// decimation is 0, or a pulse weight is negative or not finite.
 void validate(const ImuSpec& spec);
 
 /// The true errors of one simulated IMU: the fixed values plus the draws from the `parameters`
