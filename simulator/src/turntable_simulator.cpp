@@ -3,7 +3,12 @@
 #include <algorithm>
 #include <Eigen/LU>
 #include <array>
+// GCC 12 reports -Wmaybe-uninitialized inside odeint when it copies a default-constructed RKF78
+// stepper (its scratch arrays are filled before use): a false positive in the library's code.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <boost/numeric/odeint.hpp>
+#pragma GCC diagnostic pop
 #include <cmath>
 #include <optional>
 #include <vector>
@@ -92,22 +97,25 @@ class ExtraSensorIntegrator {
     lever_arm_from_centre_ = extra.accel_lever_arm.colwise() + table_lever_arm;
   }
 
-  Vector3 gyro(double t0, double t1) const {
+  // Windows (t0, t0 + length]: `length` is the sample's nominal interval, not a difference of
+  // absolute times (which would carry their rounding, ulp(t) / dt relative).
+  Vector3 gyro(double t0, double length) const {
     const Vector3 r_t = table_lever_arm_;
-    const std::array<double, 6> x = integrate<6>(t0, t1, [&r_t](const TurntableKinematics& k, std::array<double, 6>& d,
+    const std::array<double, 6> x = integrate<6>(t0, length, [&r_t](const TurntableKinematics& k, std::array<double, 6>& d,
                                                                const Vector3& omega, const Vector3& omega_dot) {
       // Specific force at the IMU point: f + omega x (omega x r_t) + omega_dot x r_t.
       const Vector3 f = k.f_ib_b + omega.cross(omega.cross(r_t)) + omega_dot.cross(r_t);
       d = {k.omega_ib_b.x(), k.omega_ib_b.y(), k.omega_ib_b.z(), f.x(), f.y(), f.z()};
     });
     const Vector3 dtheta_eff = Vector3(x[0], x[1], x[2]) + extra_.gyro_g_sensitivity * Vector3(x[3], x[4], x[5]);
-    return measure_increment(truth_.gyro, dtheta_eff, t1 - t0);
+    return measure_increment(truth_.gyro, dtheta_eff, length);
   }
 
-  Vector3 accelerometer(double t0, double t1) const {
+  Vector3 accelerometer(double t0, double length) const {
+    const double t1 = t0 + length;
     const Matrix3& r = lever_arm_from_centre_;
     const Matrix3 Ci = C_a_inverse_;
-    std::array<double, 6> x = integrate<6>(t0, t1, [&r, &Ci](const TurntableKinematics& k, std::array<double, 6>& d,
+    std::array<double, 6> x = integrate<6>(t0, length, [&r, &Ci](const TurntableKinematics& k, std::array<double, 6>& d,
                                                             const Vector3& omega, const Vector3& omega_dot) {
       const Vector3 u = Ci * (k.f_ib_b + size_effect(r, omega, omega_dot));
       d = {u.x(), u.y(), u.z(), u.x() * u.x(), u.y() * u.y(), u.z() * u.z()};
@@ -129,38 +137,39 @@ class ExtraSensorIntegrator {
     Vector3 dv;
     for (int a = 0; a < 3; ++a) {
       dv(a) = (1.0 + e.scale_factor_error(a)) * x[static_cast<std::size_t>(a)] +
-              extra_.accel_quadratic_scale_factor(a) * x[static_cast<std::size_t>(3 + a)] + e.bias(a) * (t1 - t0);
+              extra_.accel_quadratic_scale_factor(a) * x[static_cast<std::size_t>(3 + a)] + e.bias(a) * length;
     }
     return dv;
   }
 
  private:
-  // Integral over the absolute window [t0, t1] of the integrand, split at segment ends and kinks.
+  // Integral over the window [t0, t0 + length] of the integrand, split at segment ends and kinks.
+  // The pieces are offsets from t0 that end at exactly `length`.
   template <std::size_t N, typename Integrand>
-  std::array<double, N> integrate(double t0, double t1, const Integrand& integrand) const {
+  std::array<double, N> integrate(double t0, double length_total, const Integrand& integrand) const {
     namespace odeint = boost::numeric::odeint;
     using State = std::array<double, N>;
     const double T = trajectory_.duration();
-    std::vector<double> cuts{t0};
+    std::vector<double> cuts{0.0};
     for (std::size_t i = 0; i < trajectory_.segments().size(); ++i) {
       const TurntableSegment& s = trajectory_.segments()[i];
       std::vector<double> points{s.t_start};
       for (const double kink : trajectory_.breakpoints(i)) points.push_back(s.t_start + kink);
       for (const double p : points) {
-        if (p > t0 && p < t1) cuts.push_back(p);
+        if (p > t0 && p - t0 < length_total) cuts.push_back(p - t0);
       }
     }
     for (const double p : {0.0, T}) {
-      if (p > t0 && p < t1) cuts.push_back(p);
+      if (p > t0 && p - t0 < length_total) cuts.push_back(p - t0);
     }
     std::sort(cuts.begin(), cuts.end());
-    cuts.push_back(t1);
+    cuts.push_back(length_total);
     State total{};
     const auto stepper = odeint::make_controlled(tolerance_.absolute, tolerance_.relative,
                                                  odeint::runge_kutta_fehlberg78<State>());
     for (std::size_t p = 0; p + 1 < cuts.size(); ++p) {
-      const double a = cuts[p];
-      const double length = cuts[p + 1] - a;
+      const double a = t0 + cuts[p];
+      const double length = cuts[p + 1] - cuts[p];
       if (!(length > 0.0)) continue;
       const double mid = std::clamp(a + 0.5 * length, 0.0, T);
       const std::size_t index = trajectory_.segment_index(mid);
@@ -249,12 +258,12 @@ void TurntableSimulator::run(const ImuSink& imu_sink, const ReferenceSink& refer
   for (std::size_t k = 1; k <= total; ++k) {
     ImuSample sample;
     if (extra) {
+      // Sample k covers (t_{k-1}, t_{k-1} + dt]: the nominal interval, as the ideal increments.
       const double t0 = trajectory.sample_time(k - 1);
-      const double t1 = trajectory.sample_time(k);
       const double tau = spec_.extra.time_offset;
-      sample.t = t1;
-      sample.dtheta = extra_integrator.gyro(t0, t1) + gyro_noise.next();
-      sample.dv = extra_integrator.accelerometer(t0 - tau, t1 - tau) + accelerometer_noise.next();
+      sample.t = trajectory.sample_time(k);
+      sample.dtheta = extra_integrator.gyro(t0, dt) + gyro_noise.next();
+      sample.dv = extra_integrator.accelerometer(t0 - tau, dt) + accelerometer_noise.next();
     } else {
       const IdealIncrement ideal = integrator.sample(k);
       sample.t = ideal.t;
