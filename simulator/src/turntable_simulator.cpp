@@ -84,8 +84,9 @@ class TriadNoiseProcess {
 // kinematics, Groves 2013 sec. 2.5). Gravity is taken at the centre: the gradient over |r_t| = 0.1 m is
 // 2 g / R_e |r_t| = 3.1e-7 m/s^2 = 0.03 ug (neglected, as in the filter, which holds the position).
 // The gyros' g-sensitivity sees the specific force at the IMU point, f + W r_t. A rate
-// jump of an instant rotation start/stop inside a window adds the impulse (Delta omega x r_i) to
-// int u only (u^2 of an impulse is undefined; the quadratic term takes the smooth part). Outside
+// jump of an instant rotation start/stop inside a window is a Dirac of omega_dot: it adds the
+// impulse (Delta omega x r_i) to int u, and (Delta omega x r_t) to the gyros' int f (u^2 of an
+// impulse is undefined; the quadratic term takes the smooth part). Outside
 // [0, duration] the table holds the kinematics of the ends (at rest before the start).
 class ExtraSensorIntegrator {
  public:
@@ -107,7 +108,9 @@ class ExtraSensorIntegrator {
       const Vector3 f = k.f_ib_b + omega.cross(omega.cross(r_t)) + omega_dot.cross(r_t);
       d = {k.omega_ib_b.x(), k.omega_ib_b.y(), k.omega_ib_b.z(), f.x(), f.y(), f.z()};
     });
-    const Vector3 dtheta_eff = Vector3(x[0], x[1], x[2]) + extra_.gyro_g_sensitivity * Vector3(x[3], x[4], x[5]);
+    // The impulse of the rate jumps inside the window: int (omega_dot x r_t) = Delta omega x r_t.
+    const Vector3 f_integral = Vector3(x[3], x[4], x[5]) + rate_jumps(t0, t0 + length).cross(r_t);
+    const Vector3 dtheta_eff = Vector3(x[0], x[1], x[2]) + extra_.gyro_g_sensitivity * f_integral;
     return measure_increment(truth_.gyro, dtheta_eff, length);
   }
 
@@ -120,19 +123,12 @@ class ExtraSensorIntegrator {
       const Vector3 u = Ci * (k.f_ib_b + size_effect(r, omega, omega_dot));
       d = {u.x(), u.y(), u.z(), u.x() * u.x(), u.y() * u.y(), u.z() * u.z()};
     });
-    // Impulses of the rate jumps at segment ends inside (t0, t1].
-    const double eps = 1e-9 * trajectory_.sample_interval();
-    const std::vector<TurntableSegment>& segments = trajectory_.segments();
-    for (std::size_t i = 1; i < segments.size(); ++i) {
-      const double tb = segments[i].t_start;
-      if (!(tb > t0 + eps && tb <= t1 + eps)) continue;
-      const Vector3 jump = trajectory_.at_segment(i, 0.0).omega_ib_b -
-                           trajectory_.at_segment(i - 1, segments[i - 1].duration()).omega_ib_b;
-      Vector3 impulse;
-      for (int a = 0; a < 3; ++a) impulse(a) = jump.cross(r.col(a))(a);
-      const Vector3 du = Ci * impulse;
-      for (int a = 0; a < 3; ++a) x[static_cast<std::size_t>(a)] += du(a);
-    }
+    // Impulses of the rate jumps inside the window (linear in the jump: their sum at once).
+    const Vector3 jump = rate_jumps(t0, t1);
+    Vector3 impulse;
+    for (int a = 0; a < 3; ++a) impulse(a) = jump.cross(r.col(a))(a);
+    const Vector3 du = Ci * impulse;
+    for (int a = 0; a < 3; ++a) x[static_cast<std::size_t>(a)] += du(a);
     const TriadErrors& e = truth_.accelerometer;
     Vector3 dv;
     for (int a = 0; a < 3; ++a) {
@@ -143,6 +139,20 @@ class ExtraSensorIntegrator {
   }
 
  private:
+  // The sum of the jumps of omega_ib_b at the segment starts inside (t0, t1] (instant rotation
+  // starts and stops; zero for ramped ones).
+  Vector3 rate_jumps(double t0, double t1) const {
+    const double eps = 1e-9 * trajectory_.sample_interval();
+    const std::vector<TurntableSegment>& segments = trajectory_.segments();
+    Vector3 sum = Vector3::Zero();
+    for (std::size_t i = 1; i < segments.size(); ++i) {
+      const double tb = segments[i].t_start;
+      if (!(tb > t0 + eps && tb <= t1 + eps)) continue;
+      sum += trajectory_.at_segment(i, 0.0).omega_ib_b - trajectory_.at_segment(i - 1, segments[i - 1].duration()).omega_ib_b;
+    }
+    return sum;
+  }
+
   // Integral over the window [t0, t0 + length] of the integrand, split at segment ends and kinks.
   // The pieces are offsets from t0 that end at exactly `length`.
   template <std::size_t N, typename Integrand>
