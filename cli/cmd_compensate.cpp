@@ -93,10 +93,12 @@ Outputs write_outputs(const CompensateOptions& options, const io::RunManifest& m
   Outputs outputs;
   // A result's real-data terms (issue 9) are applied too (none: the SPEC compensation, unchanged).
   const ImuExtraErrors extra = io::load_imu_extra(options.params);
-  outputs.summary = io::compensate_imu_csv(manifest.imu_path, parameters, extra, imu_file.stream(), compensation);
+  outputs.summary = io::compensate_imu_csv(manifest.imu_path, manifest.imu_layout, parameters, extra, imu_file.stream(),
+                                           compensation);  // b-axis rad and m/s increments out
 
   io::RunManifest compensated = manifest;
   compensated.imu = "imu.csv";
+  compensated.imu_layout = io::ImuLayout{};
   // A run without a reference attitude (reference_kind "none") stays without one.
   if (manifest.reference_kind != io::ReferenceKind::none) {
     compensated.reference = relative_to(manifest.reference_path, options.out_dir);
@@ -117,12 +119,6 @@ Outputs write_outputs(const CompensateOptions& options, const io::RunManifest& m
 int run_compensate(const CompensateOptions& options) {
   namespace fs = std::filesystem;
   const io::RunManifest manifest = io::load_run_manifest(options.run);
-  if (!manifest.imu_layout.is_default()) {
-    io::throw_input_error(options.run, manifest.imu_layout.default_axes() ? "imu_units" : "imu_axes",
-                          "sinscal compensate writes the compensated increments in the layout it reads and supports "
-                          "only the default one: expected a run without \"imu_axes\" and \"imu_units\" (rad and m/s "
-                          "increments along right-forward-up)");
-  }
   const ImuParameters parameters = io::load_imu_parameters(options.params);
 
   const fs::path dir(options.out_dir);

@@ -22,6 +22,18 @@ CompensationSummary compensate_imu_csv(const std::string& imu_path, const ImuPar
 CompensationSummary compensate_imu_csv(const std::string& imu_path, const ImuParameters& parameters,
                                        const ImuExtraErrors& extra, std::ostream& out,
                                        const CompensationOptions& options) {
+  return compensate_imu_csv(imu_path, ImuLayout{}, parameters, extra, out, options);
+}
+
+CompensationSummary compensate_imu_csv(const std::string& imu_path, const ImuLayout& layout,
+                                       const ImuParameters& parameters_imu, const ImuExtraErrors& extra_imu,
+                                       std::ostream& out, const CompensationOptions& options) {
+  const ImuParameters parameters = imu_parameters_in_body_axes(parameters_imu, layout.C_b_imu);
+  const ImuExtraErrors extra = imu_extra_in_body_axes(extra_imu, layout.C_b_imu);
+  // A raw row as b-axis increments over its interval (the identity for the default layout).
+  const auto to_body = [&layout](ImuSample& row, double dt) {
+    if (!layout.is_default()) row = body_axes_sample(layout, row, dt);
+  };
   if (options.first_interval && !(*options.first_interval > 0.0)) {
     throw std::invalid_argument("compensate_imu_csv: the first interval must be positive");
   }
@@ -46,6 +58,8 @@ CompensationSummary compensate_imu_csv(const std::string& imu_path, const ImuPar
                       "row is unknown");
   }
   summary.t_first = current.t;
+  to_body(current, summary.first_interval);
+  if (have_next) to_body(next, next.t - current.t);
   const bool with_extra = extra.any();
   ImuSample previous = current;
   bool have_previous = false;
@@ -76,6 +90,7 @@ CompensationSummary compensate_imu_csv(const std::string& imu_path, const ImuPar
     have_previous = true;
     current = next;
     have_next = reader.next(next);
+    if (have_next) to_body(next, next.t - current.t);
   }
   writer.flush();
   return summary;

@@ -2,6 +2,7 @@
 // reads them and reports the parameters in the IMU's own axes.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "run_command.hpp"
@@ -33,6 +34,9 @@ constexpr double kStandardGravity = 9.80665;  // [m/s^2], the unit g of SPEC sec
 // The added NIS against w^2 / 12: the residues of a slowly varying input (a static IMU's sawtooth)
 // are neither exactly uniform nor independent; measured within 3 %, allowed 25 %.
 constexpr double kQuantisationNisTolerance = 0.25;
+// Compensated rows of the same data read from two layouts: the unit conversion's round-off (a few ulp
+// of the raw value) through the exact inverse model.
+constexpr double kCompensatedRoundOff = 1e-14;
 // chi-square with 24 degrees of freedom, P = 0.999.
 constexpr double kChiSquare24 = 51.18;
 
@@ -263,9 +267,51 @@ TEST_CASE("lower-triangular in b with forward-right-down axes: the IMU-axis entr
   CHECK(std::count(states.begin(), states.end(), "gyro.installation[1][0]") == 0);
   CHECK(lt["state_estimate"].contains("accelerometer.installation[2][1]"));
   CHECK_FALSE(lt["state_estimate"].contains("accelerometer.installation[1][0]"));
-  // sinscal compensate does not rewrite a layout: refused with the reason.
-  const auto compensate = run_command({kExe, "compensate", dir.file("frd/run.json"), "--params", dir.file("lt.json"),
-                                       "--out", dir.file("compensated")});
-  CHECK(compensate.exit_status == 1);
-  CHECK_THAT(compensate.err, Catch::Contains("imu_axes"));
+}
+
+TEST_CASE("compensate reads a run in the IMU's axes and units and writes b-axis increments", "[cli][imu_axes]") {
+  const TemporaryDirectory dir;
+  const Matrix3 T = forward_right_down();
+  write_text_file(dir.file("frd_spec.json"), spec_in_imu_axes(T));
+  simulate({"--imu", kSpec, "--out", dir.file("rfu")});
+  simulate({"--imu", dir.file("frd_spec.json"), "--out", dir.file("frd"), "--imu-axes", "y,x,-z", "--imu-units",
+            "gyro=deg/h,accelerometer=mg"});
+  for (const char* run : {"rfu", "frd"}) {
+    const std::string folder = dir.file(run);
+    const auto r = run_command({kExe, "compensate", folder + "/run.json", "--params", folder + "/truth.json", "--out",
+                                dir.file(std::string(run) + "_compensated"), "--quiet"});
+    INFO(r.describe());
+    REQUIRE(r.exit_status == 0);
+  }
+  const nlohmann::json manifest = read_json(dir.file("frd_compensated/run.json"));
+  CHECK_FALSE(manifest.contains("imu_axes"));
+  CHECK_FALSE(manifest.contains("imu_units"));
+  // The same physical data compensated with the same (mapped) truth: the same b-axis increments.
+  const std::string a = read_text_file(dir.file("rfu_compensated/imu.csv"));
+  const std::string b = read_text_file(dir.file("frd_compensated/imu.csv"));
+  std::size_t pa = a.find('\n') + 1;
+  std::size_t pb = b.find('\n') + 1;
+  double worst = 0.0;
+  std::size_t rows = 0;
+  while (pa < a.size() && pb < b.size()) {
+    const std::size_t ea = a.find('\n', pa);
+    const std::size_t eb = b.find('\n', pb);
+    std::stringstream la(a.substr(pa, ea - pa));
+    std::stringstream lb(b.substr(pb, eb - pb));
+    std::string fa;
+    std::string fb;
+    for (int c = 0; std::getline(la, fa, ',') && std::getline(lb, fb, ','); ++c) {
+      const double x = std::stod(fa);
+      const double y = std::stod(fb);
+      // Relative to the value, or to a static sample's size where it is smaller ([s], [rad], [m/s]).
+      const double floor = c == 0 ? 1.0 : c <= 3 ? 1e-6 : 0.1;
+      worst = std::max(worst, std::abs(x - y) / std::max(std::abs(x), floor));
+    }
+    ++rows;
+    pa = ea + 1;
+    pb = eb + 1;
+  }
+  INFO("largest relative difference " << worst << ", " << rows << " rows");
+  CHECK(rows == 26400);
+  CHECK(worst < kCompensatedRoundOff);
 }

@@ -3,6 +3,10 @@
 // with dt from the time stamps, streamed row by row (memory independent of the run length). With
 // real-data terms (issue 9; a result's "real_data_terms") compensate_sample instead, with the
 // neighbouring rows (one row read ahead; one-sided differences at the first and the last row).
+// A file written in the IMU's own axes and units (the overload with a layout: run.json's imu_axes /
+// imu_units) is converted row by row into b-axis increments first (imu_layout.hpp), the parameters
+// (in the IMU's axes, as results are) mapped into b, and the output is b-axis rad and m/s
+// increments: the default layout.
 #pragma once
 
 #include <optional>
@@ -10,6 +14,7 @@
 #include <string>
 
 #include "sinscal/io/imu_csv.hpp"
+#include "sinscal/io/imu_layout.hpp"
 #include "sinscal/mechanization/imu_extra_errors.hpp"
 #include "sinscal/mechanization/triad_error_model.hpp"
 
@@ -36,5 +41,9 @@ CompensationSummary compensate_imu_csv(const std::string& imu_path, const ImuPar
 CompensationSummary compensate_imu_csv(const std::string& imu_path, const ImuParameters& parameters,
                                        const ImuExtraErrors& extra, std::ostream& out,
                                        const CompensationOptions& options = {});
+/// The same for a file written in `layout` (parameters and extra terms in the IMU's own axes).
+CompensationSummary compensate_imu_csv(const std::string& imu_path, const ImuLayout& layout,
+                                       const ImuParameters& parameters, const ImuExtraErrors& extra,
+                                       std::ostream& out, const CompensationOptions& options = {});
 
 }  // namespace sinscal::io
