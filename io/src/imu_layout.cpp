@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <stdexcept>
+#include <tuple>
 
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/sequence_json.hpp"

@@ -1,6 +1,7 @@
 // The IMU's own axes and units (io/imu_layout.hpp): parsing, errors by JSON path, the conversion of
 // raw rows into b-axis increments, and a result's map into the IMU's axes.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
