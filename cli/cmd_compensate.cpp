@@ -93,10 +93,12 @@ Outputs write_outputs(const CompensateOptions& options, const io::RunManifest& m
   Outputs outputs;
   // A result's real-data terms (issue 9) are applied too (none: the SPEC compensation, unchanged).
   const ImuExtraErrors extra = io::load_imu_extra(options.params);
-  outputs.summary = io::compensate_imu_csv(manifest.imu_path, parameters, extra, imu_file.stream(), compensation);
+  outputs.summary = io::compensate_imu_csv(manifest.imu_path, manifest.imu_layout, parameters, extra, imu_file.stream(),
+                                           compensation);  // b-axis rad and m/s increments out
 
   io::RunManifest compensated = manifest;
   compensated.imu = "imu.csv";
+  compensated.imu_layout = io::ImuLayout{};
   // A run without a reference attitude (reference_kind "none") stays without one.
   if (manifest.reference_kind != io::ReferenceKind::none) {
     compensated.reference = relative_to(manifest.reference_path, options.out_dir);
