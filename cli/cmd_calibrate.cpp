@@ -211,7 +211,7 @@ int run_calibrate(const CalibrateOptions& o) {
   config.site = manifest.site.position;
   config.gravity = manifest.site.gravity;
   if (!o.noise.empty()) {
-    const MeasuredWhiteNoise white = measured_white_noise(o.noise, manifest.imu_path);
+    const MeasuredWhiteNoise white = measured_white_noise(o.noise, o.run);
     config.noise.gyro_arw = white.gyro_arw;
     config.noise.accel_vrw = white.accel_vrw;
     if (!o.quiet) std::cout << white.description << "\n";

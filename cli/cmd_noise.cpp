@@ -14,6 +14,7 @@
 
 #include "commands.hpp"
 #include "engineering_units.hpp"
+#include "measured_noise.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
@@ -53,10 +54,6 @@ const TermName kAccelTerms[3] = {
     {noise::NoiseTerm::random_walk, "acceleration_random_walk", "acceleration random walk", "ug/sqrt(h)",
      kMicroG * kPerSqrtHour}};
 
-bool ends_with(const std::string& text, const std::string& suffix) {
-  return text.size() >= suffix.size() && text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 std::string significant(double x, int digits) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%.*g", digits, x);
@@ -71,26 +68,7 @@ std::string pad_right(const std::string& text, std::size_t width) {
   return text.size() >= width ? text + " " : text + std::string(width - text.size(), ' ');
 }
 
-struct Recording {
-  std::string imu_path;
-  std::vector<ImuSample> samples;
-  double dt = 0.0;
-};
-
-Recording read_recording(const std::string& input) {
-  Recording r;
-  r.imu_path = input;
-  if (ends_with(input, ".json")) r.imu_path = io::load_run_manifest(input).imu_path;
-  io::ImuCsvReader reader(r.imu_path);
-  ImuSample sample;
-  while (reader.next(sample)) r.samples.push_back(sample);
-  if (r.samples.size() < 2 || !reader.nominal_interval()) {
-    io::throw_input_error(r.imu_path, "", "expected at least two samples for an Allan deviation, got " +
-                                              std::to_string(r.samples.size()));
-  }
-  r.dt = *reader.nominal_interval();
-  return r;
-}
+using Recording = ImuRecording;
 
 nlohmann::json triad_json(const noise::ImuNoise& result, std::size_t first_channel, const TermName (&names)[3]) {
   nlohmann::json triad = nlohmann::json::object();
@@ -185,7 +163,7 @@ void print_triad(std::ostream& out, const noise::ImuNoise& result, std::size_t f
 }
 
 int run_noise(const NoiseOptions& options) {
-  const Recording recording = read_recording(options.input);
+  const Recording recording = read_imu_recording(options.input);
   noise::ImuNoise result;
   try {
     result = noise::analyse_imu_noise(recording.samples, recording.dt);

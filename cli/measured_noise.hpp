@@ -4,6 +4,9 @@
 #pragma once
 
 #include <string>
+#include <vector>
+
+#include "sinscal/mechanization/imu_sample.hpp"
 
 #include "sinscal/mechanization/so3.hpp"
 
@@ -15,8 +18,20 @@ struct MeasuredWhiteNoise {
   std::string description;              // one line for the user: values, units, source, bounds
 };
 
-/// `source` is a NOISE.json path or "run" (then imu_path, the run's imu.csv, is analysed). Throws
-/// io::InputError naming the file on bad input or when a value is not positive.
-MeasuredWhiteNoise measured_white_noise(const std::string& source, const std::string& imu_path);
+/// A recording for the noise analysis: every sample as increments in rad and m/s along the IMU's own
+/// axes (a run manifest's imu_units applied, its imu_axes not: noise is reported per IMU axis).
+struct ImuRecording {
+  std::string imu_path;             // the imu.csv read
+  std::vector<ImuSample> samples;
+  double dt = 0.0;                  // nominal sample interval [s]
+};
+
+/// Reads IMU.csv (increments in rad and m/s) or RUN.json (its imu.csv in the manifest's layout). Throws
+/// io::InputError naming the file on bad input or with fewer than two samples.
+ImuRecording read_imu_recording(const std::string& input);
+
+/// `source` is a NOISE.json path or "run" (then the run manifest `run`'s recording is analysed).
+/// Throws io::InputError naming the file on bad input or when a value is not positive.
+MeasuredWhiteNoise measured_white_noise(const std::string& source, const std::string& run);
 
 }  // namespace sinscal::cli

@@ -315,3 +315,32 @@ TEST_CASE("compensate reads a run in the IMU's axes and units and writes b-axis 
   CHECK(rows == 26400);
   CHECK(worst < kCompensatedRoundOff);
 }
+
+TEST_CASE("noise reads a run in its own units and reports per IMU axis", "[cli][imu_axes][noise]") {
+  const TemporaryDirectory dir;
+  const Matrix3 T = forward_right_down();
+  write_text_file(dir.file("frd_spec.json"), spec_in_imu_axes(T));
+  simulate({"--imu", kSpec, "--out", dir.file("rfu")});
+  simulate({"--imu", dir.file("frd_spec.json"), "--out", dir.file("frd"), "--imu-axes", "y,x,-z", "--imu-units",
+            "gyro=deg/s,accelerometer=g"});
+  const auto noise = [&](const std::string& name) {
+    const auto r = run_command({kExe, "noise", dir.file(name + "/run.json"), "--json", dir.file(name + ".json")});
+    INFO(r.describe());
+    REQUIRE(r.exit_status == 0);
+    return read_json(dir.file(name + ".json"));
+  };
+  const nlohmann::json rfu = noise("rfu");
+  const nlohmann::json frd = noise("frd");
+  // The same noise samples (same seed, simulated in b) seen along permuted axes: IMU axis i of the
+  // forward-right-down run is b axis perm[i] of the right-forward-up one.
+  const int perm[3] = {1, 0, 2};
+  for (int i = 0; i < 3; ++i) {
+    const double g_frd = frd["gyro"]["angle_random_walk"][i].get<double>();
+    const double g_rfu = rfu["gyro"]["angle_random_walk"][perm[i]].get<double>();
+    const double a_frd = frd["accelerometer"]["velocity_random_walk"][i].get<double>();
+    const double a_rfu = rfu["accelerometer"]["velocity_random_walk"][perm[i]].get<double>();
+    CHECK(g_frd > 0.0);
+    CHECK(std::abs(g_frd - g_rfu) <= kSameCalibration * g_rfu);
+    CHECK(std::abs(a_frd - a_rfu) <= kSameCalibration * a_rfu);
+  }
+}
