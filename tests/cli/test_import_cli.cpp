@@ -77,3 +77,62 @@ TEST_CASE("import psins: bad rows exit 1 naming the line, nothing written, usage
   CHECK(run_command({kExe, "import", "psins", dir.file("bad.txt"), "--out", dir.file("imu.csv"), "--rate-hz", "-5"})
             .exit_status == 2);
 }
+
+TEST_CASE("import psins --binary: a binfile32 (float32) run is detected, rebuilt on its time grid, and refused as "
+          "float64 with the hint", "[cli][import]") {
+  const TemporaryDirectory dir;
+  const std::string sim = dir.file("sim");
+  REQUIRE(run_command({kExe, "simulate", kShort, "--imu", kNavigation, "--out", sim, "--seed", "5", "--quiet"})
+              .exit_status == 0);
+  // The run as PSINS binfile32 writes it: fwrite(fid, imu', 'float').
+  std::vector<ImuSample> original;
+  {
+    io::ImuCsvReader reader(sim + "/imu.csv");
+    std::ofstream binary(dir.path() / "imu32.bin", std::ios::binary);
+    ImuSample s;
+    while (reader.next(s)) {
+      original.push_back(s);
+      const float row[7] = {static_cast<float>(s.dtheta.x()), static_cast<float>(s.dtheta.y()),
+                            static_cast<float>(s.dtheta.z()), static_cast<float>(s.dv.x()),
+                            static_cast<float>(s.dv.y()), static_cast<float>(s.dv.z()),
+                            static_cast<float>(s.t)};
+      binary.write(reinterpret_cast<const char*>(row), sizeof(row));
+    }
+  }
+  const CommandResult detected = run_command({kExe, "import", "psins", dir.file("imu32.bin"), "--binary", "--out",
+                                              dir.file("imu.csv"), "--rate", "100", "--rebuild-time"});
+  INFO(detected.describe());
+  REQUIRE(detected.exit_status == 0);
+  CHECK_THAT(detected.out, Catch::Contains("26400 rows") && Catch::Contains("read as float32") &&
+                               Catch::Contains("as float64") && Catch::Contains("time stamps rebuilt"));
+  io::ImuCsvReader reader(dir.file("imu.csv"));
+  ImuSample s;
+  std::size_t k = 0;
+  while (reader.next(s)) {
+    REQUIRE(k < original.size());
+    CHECK(s.t == original[k].t);  // the simulator's grid k / 100 Hz exactly
+    CHECK(s.dv.z() == static_cast<double>(static_cast<float>(original[k].dv.z())));
+    ++k;
+  }
+  CHECK(k == original.size());
+
+  for (const std::vector<std::string>& wrong :
+       {std::vector<std::string>{"--float64"}, {"--precision", "64"}, {"--precision", "64", "--allow-gaps"}}) {
+    std::vector<std::string> args = {kExe, "import", "psins", dir.file("imu32.bin"), "--out", dir.file("bad.csv")};
+    args.insert(args.end(), wrong.begin(), wrong.end());
+    const CommandResult refused = run_command(args);
+    INFO(refused.describe());
+    CHECK(refused.exit_status == 1);
+    CHECK_THAT(refused.err, Catch::Contains("imu32.bin: record") && Catch::Contains("try --precision 32"));
+  }
+  CHECK_FALSE(std::filesystem::exists(dir.file("bad.csv")));
+  // Usage: rebuilding needs the rate; one precision at a time.
+  CHECK(run_command({kExe, "import", "psins", dir.file("imu32.bin"), "--binary", "--rebuild-time", "--out",
+                     dir.file("x.csv")})
+            .exit_status == 2);
+  CHECK(run_command({kExe, "import", "psins", dir.file("imu32.bin"), "--float32", "--float64", "--out",
+                     dir.file("x.csv")})
+            .exit_status == 2);
+  CHECK(run_command({kExe, "import", "psins", dir.file("imu32.bin"), "--precision", "16", "--out", dir.file("x.csv")})
+            .exit_status == 2);
+}
