@@ -262,6 +262,11 @@ int run_calibrate(const CalibrateOptions& o) {
     }
     out << "\n";
     if (alignment) {
+      const RestDetection& d = alignment->detection;
+      out << "  rest detection (" << (d.thresholds_from_data ? "thresholds from the data" : "the config's thresholds")
+          << "): | |omega| - Omega_ie | <= " << io::format_fixed(d.gyro_level_threshold / kDegPerHour, 1)
+          << " deg/h, change of f <= " << io::format_fixed(d.accel_change_threshold / kMicroG, 1)
+          << " ug; ends trimmed by " << io::format_fixed(d.trim, 2) << " s (intervals in RESULT.json reference.rest_intervals)\n";
       out << "  no reference attitude: " << alignment->rest.size() << " rest intervals detected; coarse alignment over ["
           << io::format_fixed(alignment->alignment_interval.t_begin, 2) << ", "
           << io::format_fixed(alignment->alignment_interval.t_end, 2) << "] s, attitude prior E/N/U "

@@ -36,13 +36,16 @@ NoReferenceAlignment align_without_reference(const CalibrationConfig& config, Im
   NoReferenceAlignment alignment;
   const EarthTerms earth = earth_terms(config.gravity, config.site, Vector3::Zero());
   const double g = earth.g_n.norm();
-  alignment.rest = detect_rest_intervals(imu, g, detection);
+  alignment.detection = detect_rest(imu, g, detection);
+  alignment.rest = alignment.detection.intervals;
   if (alignment.rest.empty()) {
+    const RestDetection& d = alignment.detection;
     std::ostringstream what;
     what << "no rest interval of at least " << detection.min_rest_duration
-         << " s found in the IMU data (static detection: | |omega| - Omega_ie | <= " << detection.gyro_threshold
-         << " rad/s and | |f| - g | <= " << detection.accel_threshold
-         << " m/s^2 over " << detection.window << " s): a run without a reference attitude needs dwells";
+         << " s found in the IMU data (rest detection over " << d.window_samples << "-sample windows: | |omega| - "
+         << "Omega_ie | <= " << d.gyro_level_threshold << " rad/s, the change of omega <= " << d.gyro_change_threshold
+         << " rad/s and of f <= " << d.accel_change_threshold
+         << " m/s^2, ends trimmed by " << d.trim << " s): a run without a reference attitude needs dwells";
     throw std::invalid_argument(what.str());
   }
   imu.rewind();

@@ -2,96 +2,133 @@
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
 #include <stdexcept>
 
 #include "sinscal/mechanization/earth.hpp"
 
 namespace sinscal {
 
-std::vector<RestInterval> detect_rest_intervals(ImuSource& imu, double gravity, const RestDetectionConfig& config) {
-  if (!(config.window > 0.0) || !(config.gyro_threshold > 0.0) || !(config.accel_threshold > 0.0) ||
+namespace {
+
+constexpr double kGyroChangeFloor = 1e-3 * wgs84::kEarthRate;  // [rad/s]
+constexpr double kAccelChangeFloorPerG = 1e-6;                // [-] times g
+
+/// Prefix sums of the increments: the window means in O(1) each.
+class PrefixSums {
+ public:
+  void push(const ImuSample& s) {
+    dtheta_.push_back(dtheta_.back() + s.dtheta);
+    dv_.push_back(dv_.back() + s.dv);
+  }
+  std::size_t size() const { return dtheta_.size() - 1; }
+  /// Mean rate and specific force over samples [a, b] (inclusive, clipped to the data).
+  Vector3 mean_rate(std::ptrdiff_t a, std::ptrdiff_t b, double dt) const { return mean(dtheta_, a, b, dt); }
+  Vector3 mean_force(std::ptrdiff_t a, std::ptrdiff_t b, double dt) const { return mean(dv_, a, b, dt); }
+
+ private:
+  Vector3 mean(const std::vector<Vector3>& sums, std::ptrdiff_t a, std::ptrdiff_t b, double dt) const {
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(size());
+    a = std::clamp<std::ptrdiff_t>(a, 0, n - 1);
+    b = std::clamp<std::ptrdiff_t>(b, 0, n - 1);
+    if (b < a) std::swap(a, b);
+    return (sums[static_cast<std::size_t>(b + 1)] - sums[static_cast<std::size_t>(a)]) /
+           (static_cast<double>(b - a + 1) * dt);
+  }
+  std::vector<Vector3> dtheta_{Vector3::Zero()};
+  std::vector<Vector3> dv_{Vector3::Zero()};
+};
+
+double median_of(std::vector<double> values) {
+  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  return *middle;
+}
+
+}  // namespace
+
+RestDetection detect_rest(ImuSource& imu, double gravity, const RestDetectionConfig& config) {
+  if (!(config.window > 0.0) || !(config.gyro_threshold >= 0.0) || !(config.accel_threshold >= 0.0) ||
       !(config.min_rest_duration >= 0.0)) {
-    throw std::invalid_argument("rest detection: window and thresholds must be positive");
+    throw std::invalid_argument("rest detection: the window must be positive, thresholds and the minimum duration "
+                                "not negative");
   }
-  struct Item {
-    double t;
-    double dt;
-    Vector3 dtheta;
-    Vector3 dv;
-  };
   imu.rewind();
-  ImuSample first;
+  PrefixSums sums;
+  std::vector<double> times;
   ImuSample sample;
-  if (!imu.next(first) || !imu.next(sample)) throw std::invalid_argument("rest detection: fewer than two IMU samples");
-  const double dt0 = sample.t - first.t;
-  if (!(dt0 > 0.0)) throw std::invalid_argument("IMU time stamps are not increasing");
-  const std::size_t h = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(0.5 * config.window / dt0)));
-
-  std::vector<RestInterval> intervals;
-  bool in_run = false;
-  RestInterval run;
-  const auto emit = [&](double t, bool rest) {
-    if (rest) {
-      if (!in_run) run.t_begin = t;
-      in_run = true;
-      run.t_end = t;
-    } else if (in_run) {
-      in_run = false;
-      if (run.duration() >= config.min_rest_duration) intervals.push_back(run);
-    }
-  };
-
-  std::deque<Item> buffer;  // samples center - h .. center + h (fewer at the ends)
-  std::size_t center = 0;
-  const auto classify = [&](std::size_t c) {
-    const std::size_t begin = c >= h ? c - h : 0;
-    const std::size_t end = std::min(c + h, buffer.size() - 1);
-    Vector3 dtheta = Vector3::Zero();
-    Vector3 dv = Vector3::Zero();
-    double span = 0.0;
-    for (std::size_t i = begin; i <= end; ++i) {
-      dtheta += buffer[i].dtheta;
-      dv += buffer[i].dv;
-      span += buffer[i].dt;
-    }
-    const Vector3 omega_bar = dtheta / span;
-    const Vector3 f_bar = dv / span;
-    return std::abs(omega_bar.norm() - wgs84::kEarthRate) <= config.gyro_threshold &&
-           std::abs(f_bar.norm() - gravity) <= config.accel_threshold;
-  };
-  bool first_emitted = false;
-  double t_prev = first.t;
-  do {
-    const double dt = sample.t - t_prev;
-    if (!(dt > 0.0)) throw std::invalid_argument("IMU time stamps are not increasing");
-    buffer.push_back(Item{sample.t, dt, sample.dtheta, sample.dv});
-    t_prev = sample.t;
-    while (center + h < buffer.size()) {
-      const bool rest = classify(center);
-      if (!first_emitted) {
-        emit(first.t, rest);  // the first sample (no interval of its own) goes with the second
-        first_emitted = true;
-      }
-      emit(buffer[center].t, rest);
-      ++center;
-      while (center > h) {
-        buffer.pop_front();
-        --center;
-      }
-    }
-  } while (imu.next(sample));
-  for (; center < buffer.size(); ++center) {
-    const bool rest = classify(center);
-    if (!first_emitted) {
-      emit(first.t, rest);
-      first_emitted = true;
-    }
-    emit(buffer[center].t, rest);
+  while (imu.next(sample)) {
+    if (!times.empty() && !(sample.t > times.back())) throw std::invalid_argument("IMU time stamps are not increasing");
+    times.push_back(sample.t);
+    sums.push(sample);
   }
-  emit(0.0, false);  // close the last run
   imu.rewind();
-  return intervals;
+  if (times.size() < 2) throw std::invalid_argument("rest detection: fewer than two IMU samples");
+  const std::size_t n = times.size();
+
+  RestDetection result;
+  const double dt = (times.back() - times.front()) / static_cast<double>(n - 1);
+  const std::ptrdiff_t h = std::max<std::ptrdiff_t>(1, std::lround(0.5 * config.window / dt));
+  const std::ptrdiff_t W = 2 * h + 1;
+  result.sample_interval = dt;
+  result.window_samples = static_cast<std::size_t>(W);
+  result.trim = static_cast<double>(W) * dt;
+
+  std::vector<double> level(n);
+  std::vector<double> gyro_change(n);
+  std::vector<double> accel_change(n);
+  const std::ptrdiff_t last = static_cast<std::ptrdiff_t>(n) - 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(i);
+    // Near the ends of the data the windows are those of the nearest sample that has full ones
+    // (a shorter window would be noisier than the thresholds assume).
+    const std::ptrdiff_t centre = last >= 2 * h ? std::clamp(k, h, last - h) : k;
+    level[i] = std::abs(sums.mean_rate(centre - h, centre + h, dt).norm() - wgs84::kEarthRate);
+    const std::ptrdiff_t boundary = last + 1 >= 2 * W ? std::clamp(k, W, last + 1 - W) : std::clamp<std::ptrdiff_t>(k, 1, last);
+    gyro_change[i] = (sums.mean_rate(boundary, boundary + W - 1, dt) - sums.mean_rate(boundary - W, boundary - 1, dt)).norm();
+    accel_change[i] =
+        (sums.mean_force(boundary, boundary + W - 1, dt) - sums.mean_force(boundary - W, boundary - 1, dt)).norm();
+  }
+  result.gyro_noise = median_of(gyro_change) / kMaxwellMedian;
+  result.accel_noise = median_of(accel_change) / kMaxwellMedian;
+  result.thresholds_from_data = !(config.gyro_threshold > 0.0) && !(config.accel_threshold > 0.0);
+  if (config.gyro_threshold > 0.0) {
+    result.gyro_level_threshold = config.gyro_threshold;
+    result.gyro_change_threshold = config.gyro_threshold;
+  } else {
+    // The level's noise per axis: sigma_mean = sigma_d / sqrt(2), times sqrt(3) for a norm whose
+    // direction is unknown (the noise of |omega_bar| exceeds one axis's when Omega_ie + bias is small).
+    result.gyro_level_threshold = wgs84::kEarthRate + kRestNoiseFactor * std::sqrt(1.5) * result.gyro_noise;
+    result.gyro_change_threshold = kRestNoiseFactor * result.gyro_noise + kGyroChangeFloor;
+  }
+  result.accel_change_threshold = config.accel_threshold > 0.0
+                                      ? config.accel_threshold
+                                      : kRestNoiseFactor * result.accel_noise + kAccelChangeFloorPerG * gravity;
+
+  const auto at_rest = [&](std::size_t i) {
+    return level[i] <= result.gyro_level_threshold && gyro_change[i] <= result.gyro_change_threshold &&
+           accel_change[i] <= result.accel_change_threshold;
+  };
+  const std::size_t trim = static_cast<std::size_t>(W);
+  std::size_t i = 0;
+  while (i < n) {
+    if (!at_rest(i)) {
+      ++i;
+      continue;
+    }
+    std::size_t begin = i;
+    while (i < n && at_rest(i)) ++i;
+    std::size_t end = i - 1;  // last rest sample of the run
+    if (begin > 0) begin += trim;
+    if (end + 1 < n) end = end >= trim ? end - trim : 0;
+    if (begin <= end && end < n && times[end] - times[begin] >= config.min_rest_duration) {
+      result.intervals.push_back(RestInterval{times[begin], times[end]});
+    }
+  }
+  return result;
+}
+
+std::vector<RestInterval> detect_rest_intervals(ImuSource& imu, double gravity, const RestDetectionConfig& config) {
+  return detect_rest(imu, gravity, config).intervals;
 }
 
 bool inside_rest(const std::vector<RestInterval>& intervals, double t, std::size_t& hint) {

@@ -1,7 +1,11 @@
-// Static detection against the exact dwell boundaries of a simulated sequence.
+// Rest detection against the exact dwell boundaries of simulated sequences, with the thresholds
+// from the data (no tuning): PSINS's 19-position demo (smoothed turns), the compact 19-position
+// sequence (turns that start instantly), navigation and tactical grade, with and without noise.
 #include <catch2/catch.hpp>
 
 #include "calibration_scenario.hpp"
+#include "psins19_scenario.hpp"
+#include "sinscal/filter/no_reference.hpp"
 #include "sinscal/filter/rest_detection.hpp"
 
 using namespace sinscal;
@@ -26,54 +30,110 @@ ImuSpec tactical_grade_spec() {
   return spec;
 }
 
-// Checks the detected intervals against the dwell segments of the sequence: one interval per
-// dwell, each inside its dwell and short of its ends by at most the stated tolerance.
-void check_against_dwells(const TurntableSequence& sequence, const ImuSpec& spec, std::uint64_t seed,
-                          const RestDetectionConfig& config) {
+/// The error terms of PSINS's demo plus navigation-grade noise (ARW 0.001 deg/sqrt(h), VRW 5 ug/sqrt(Hz)).
+ImuSpec psins_demo_with_noise() {
+  ImuSpec spec = psins_demo_spec();
+  spec.gyro_noise.white_noise_density = 0.001 * kDeg / 60.0;
+  spec.accelerometer_noise.white_noise_density = 5 * kMicroG;
+  return spec;
+}
+
+// The part of a ramp below the noise-derived thresholds, added to the margin of two windows
+// (rest_detection.hpp): a 20 deg/s^2 ramp's window mean exceeds the change threshold of a
+// tactical-grade gyro (8 sqrt(2) 6.3e-5 rad/s over 0.21 s) 0.03 s into the ramp; an instant start
+// at once. 0.05 s bounds both with room.
+constexpr double kRampBelowThreshold = 0.05;  // [s]
+
+struct Margins {
+  double largest = 0.0;   // largest distance of a detected boundary from its dwell's boundary [s]
+  double smallest = 1e9;  // smallest such distance at a boundary next to a turn [s]
+};
+
+// One detected interval per dwell, each inside its dwell (no turn sample in a rest interval) and
+// short of the dwell's ends next to a turn by at most two windows plus kRampBelowThreshold; the
+// ends of the data are not trimmed.
+Margins check_against_dwells(const TurntableSequence& sequence, const ImuSpec& spec, std::uint64_t seed, bool noise,
+                             const RestDetectionConfig& config = {}) {
   const TurntableTrajectory trajectory(sequence);
-  const SimulatedRun run = simulate_run(sequence, spec, seed);
+  const SimulatedRun run = simulate_run(sequence, spec, seed, noise);
   VectorImuSource imu(run.imu);
-  const double g = trajectory.earth().g_n.norm();
-  const std::vector<RestInterval> rest = detect_rest_intervals(imu, g, config);
+  const RestDetection detection = detect_rest(imu, trajectory.earth().g_n.norm(), config);
+  const std::vector<RestInterval>& rest = detection.intervals;
   const double dt = trajectory.sample_interval();
-  // rest_detection.hpp: boundaries within window/2 + 1 sample of the dwell's, on the inside; the
-  // first sample t = dt (the data start at t = dt) and the last sample end the outer dwells.
-  const double tolerance = 0.5 * config.window + 1.5 * dt;
+  const double max_margin = 2.0 * detection.trim + kRampBelowThreshold;
   std::vector<const TurntableSegment*> dwells;
   for (const TurntableSegment& s : trajectory.segments()) {
     if (!s.rotating) dwells.push_back(&s);
   }
   REQUIRE(rest.size() == dwells.size());
-  double worst = 0.0;
+  Margins margins;
   for (std::size_t k = 0; k < rest.size(); ++k) {
-    const double begin = std::max(dwells[k]->t_start, dt);  // first sample of the data
+    const double begin = std::max(dwells[k]->t_start, dt);  // the data start at t = dt
     const double end = dwells[k]->t_end;
-    INFO("dwell " << k << " [" << begin << ", " << end << "] detected [" << rest[k].t_begin << ", " << rest[k].t_end << "]");
+    INFO("dwell " << k << " [" << begin << ", " << end << "] detected [" << rest[k].t_begin << ", " << rest[k].t_end
+                  << "], thresholds L " << detection.gyro_level_threshold << " G " << detection.gyro_change_threshold
+                  << " A " << detection.accel_change_threshold);
     CHECK(rest[k].t_begin >= begin - 1e-9);
     CHECK(rest[k].t_end <= end + 1e-9);
-    CHECK(rest[k].t_begin - begin <= tolerance);
-    CHECK(end - rest[k].t_end <= tolerance);
-    worst = std::max({worst, rest[k].t_begin - begin, end - rest[k].t_end});
+    if (k == 0) {
+      CHECK(rest[k].t_begin == Approx(begin));
+    } else {
+      CHECK(rest[k].t_begin - begin <= max_margin);
+      margins.smallest = std::min(margins.smallest, rest[k].t_begin - begin);
+    }
+    if (k + 1 == rest.size()) {
+      CHECK(rest[k].t_end == Approx(end));
+    } else {
+      CHECK(end - rest[k].t_end <= max_margin);
+      margins.smallest = std::min(margins.smallest, end - rest[k].t_end);
+    }
+    margins.largest = std::max({margins.largest, rest[k].t_begin - begin, end - rest[k].t_end});
   }
-  WARN("largest distance of a detected boundary from the dwell's: " << worst << " s (tolerance " << tolerance << " s)");
+  // Every end next to a turn lost at least the trim window.
+  CHECK(margins.smallest >= detection.trim - 1e-9);
   // A new pass may ask from the start again.
   std::size_t hint = 0;
   CHECK(inside_rest(rest, rest[1].t_begin, hint));
   CHECK_FALSE(inside_rest(rest, rest[1].t_end + 0.5 * (rest[2].t_begin - rest[1].t_end), hint));
   CHECK(inside_rest(rest, rest[0].t_end, hint));
+  return margins;
 }
 
 }  // namespace
 
-TEST_CASE("static detection finds the 19 dwells of the multi-position sequence: navigation grade", "[rest_detection]") {
-  check_against_dwells(multi_position_sequence(10.0), navigation_grade_spec(), 5, RestDetectionConfig{});
+TEST_CASE("rest detection: PSINS's 19-position demo, every dwell found inside and covered up to the trim",
+          "[rest_detection]") {
+  const ImuSpec error_free;
+  const Margins exact = check_against_dwells(psins19_sequence(), error_free, 1, false);
+  const Margins with_terms = check_against_dwells(psins19_sequence(), psins_demo_spec(), 1, false);
+  const Margins with_noise = check_against_dwells(psins19_sequence(), psins_demo_with_noise(), 3, true);
+  const Margins tactical = check_against_dwells(psins19_sequence(), tactical_grade_spec(), 4, true);
+  WARN("PSINS 19-position: margins at the turns " << exact.smallest << " to " << exact.largest << " s (error-free), "
+       << with_terms.smallest << " to " << with_terms.largest << " s (PSINS terms), " << with_noise.smallest << " to "
+       << with_noise.largest << " s (navigation-grade noise), " << tactical.smallest << " to " << tactical.largest
+       << " s (tactical grade)");
 }
 
-TEST_CASE("static detection finds the 19 dwells of the multi-position sequence: tactical grade", "[rest_detection]") {
-  check_against_dwells(multi_position_sequence(10.0), tactical_grade_spec(), 6, RestDetectionConfig{});
+TEST_CASE("rest detection: turns that start instantly, navigation and tactical grade", "[rest_detection]") {
+  (void)check_against_dwells(multi_position_sequence(10.0), navigation_grade_spec(), 5, true);
+  (void)check_against_dwells(multi_position_sequence(10.0), tactical_grade_spec(), 6, true);
 }
 
-TEST_CASE("static detection: trapezoidal turns about the vertical, short dwells dropped", "[rest_detection]") {
+TEST_CASE("rest detection: given thresholds replace the data's", "[rest_detection]") {
+  RestDetectionConfig config;
+  config.gyro_threshold = 0.1 * kDeg;  // 0.1 deg/s
+  config.accel_threshold = 0.01 * 9.80665;
+  const TurntableSequence sequence = multi_position_sequence(10.0);
+  const SimulatedRun run = simulate_run(sequence, navigation_grade_spec(), 5);
+  VectorImuSource imu(run.imu);
+  const RestDetection detection = detect_rest(imu, TurntableTrajectory(sequence).earth().g_n.norm(), config);
+  CHECK_FALSE(detection.thresholds_from_data);
+  CHECK(detection.gyro_level_threshold == config.gyro_threshold);
+  CHECK(detection.accel_change_threshold == config.accel_threshold);
+  CHECK(detection.intervals.size() == 19);
+}
+
+TEST_CASE("rest detection: trapezoidal turns about the vertical, short dwells dropped", "[rest_detection]") {
   TurntableSequence seq;
   seq.site = Geodetic{45.75 * kDeg, 126.63 * kDeg, 150.0};
   seq.rate_hz = 100.0;
@@ -85,13 +145,45 @@ TEST_CASE("static detection: trapezoidal turns about the vertical, short dwells 
   const TurntableTrajectory trajectory(seq);
   const SimulatedRun run = simulate_run(seq, tactical_grade_spec(), 8);
   VectorImuSource imu(run.imu);
-  const std::vector<RestInterval> rest = detect_rest_intervals(imu, trajectory.earth().g_n.norm(), RestDetectionConfig{});
+  const RestDetection detection = detect_rest(imu, trajectory.earth().g_n.norm(), RestDetectionConfig{});
+  const std::vector<RestInterval>& rest = detection.intervals;
   REQUIRE(rest.size() == 2);
-  // A ramp at 40 deg/s^2 reaches the 0.1 deg/s threshold after 2.5 ms: the window dominates.
-  const double tolerance = 0.5 * RestDetectionConfig{}.window + 1.5 / seq.rate_hz;
-  CHECK(trajectory.segments()[0].t_end - rest[0].t_end <= tolerance);
-  CHECK(rest[0].t_end <= trajectory.segments()[0].t_end);
-  CHECK(rest[1].t_begin - trajectory.segments()[4].t_start <= tolerance);
-  CHECK(rest[1].t_begin >= trajectory.segments()[4].t_start);
+  const double max_margin = 2.0 * detection.trim + kRampBelowThreshold;
+  CHECK(trajectory.segments()[0].t_end - rest[0].t_end <= max_margin);
+  CHECK(rest[0].t_end <= trajectory.segments()[0].t_end - detection.trim);
+  CHECK(rest[1].t_begin - trajectory.segments()[4].t_start <= max_margin);
+  CHECK(rest[1].t_begin >= trajectory.segments()[4].t_start + detection.trim);
   CHECK(rest[1].t_end == Approx(trajectory.duration()));
+}
+
+TEST_CASE("rest detection: the coarse alignment over PSINS's first dwell is as good as error-free data allow",
+          "[rest_detection]") {
+  // PSINS's ramps (20 deg/s^2) and slow ones (2 deg/s^2, 5 s to full rate): a fixed 0.1 deg/s rate
+  // threshold took the slow ramp's first 0.04 s into the first interval, and the alignment over it
+  // was 1365 arcsec off in heading on error-free data.
+  for (const double ramp : {kPsinsRampAccel, 2.0 * kDeg}) {
+    const TurntableSequence sequence = psins19_sequence(ramp);
+    const TurntableTrajectory trajectory(sequence);
+    CalibrationConfig config;
+    config.site = sequence.site;
+    config.gravity = sequence.gravity;
+    const ImuSpec error_free;
+    const SimulatedRun run = simulate_run(sequence, error_free, 1, false);
+    VectorImuSource imu(run.imu);
+    const NoReferenceAlignment alignment = align_without_reference(config, imu);
+    // The attitude error of the coarse alignment, per n axis: C_est = (I - [phi x]) C_true.
+    const Matrix3 C_true = sequence.q_n_b0.toRotationMatrix();
+    const Vector3 phi = -log_so3(alignment.q_n_b0.toRotationMatrix() * C_true.transpose());
+    // Error-free increments of a still IMU: the TRIAD of f and omega is exact up to the
+    // simulator's integration and the round-off of the sums of 6934 increments (measured 2e-10
+    // arcsec). 1e-6 arcsec (5e-12 rad) bounds that.
+    constexpr double kErrorFreeAlignment = 1e-6 * kArcsec;
+    WARN("ramps of " << ramp / kDeg << " deg/s^2: coarse alignment over [" << alignment.alignment_interval.t_begin
+         << ", " << alignment.alignment_interval.t_end << "] s on error-free PSINS data: attitude error E/N/U "
+         << phi.x() / kArcsec << " / " << phi.y() / kArcsec << " / " << phi.z() / kArcsec << " arcsec");
+    CHECK(std::abs(phi.z()) <= kErrorFreeAlignment);
+    CHECK(std::abs(phi.x()) <= kErrorFreeAlignment);
+    CHECK(std::abs(phi.y()) <= kErrorFreeAlignment);
+    CHECK(alignment.alignment_interval.t_end <= trajectory.segments()[0].t_end - alignment.detection.trim);
+  }
 }

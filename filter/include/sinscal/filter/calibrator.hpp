@@ -70,8 +70,8 @@ struct RestInterval {
 /// Static detection of runs without a reference attitude (rest_detection.hpp explains the test).
 struct RestDetectionConfig {
   double window = 0.2;                            // averaging window [s]
-  double gyro_threshold = 1.7453292519943295e-3;  // | |omega| - Omega_ie | at rest [rad/s] (0.1 deg/s)
-  double accel_threshold = 0.0980665;             // | |f| - g | at rest [m/s^2] (0.01 g)
+  double gyro_threshold = 0.0;   // on | |omega| - Omega_ie | and the change of omega at rest [rad/s]; 0: from the data
+  double accel_threshold = 0.0;  // on the change of f over a window at rest [m/s^2]; 0: from the data
   double min_rest_duration = 2.0;                 // shorter runs of rest samples are not rest intervals [s]
 };
 

@@ -33,6 +33,7 @@ namespace sinscal {
 /// What the no-reference preparation found.
 struct NoReferenceAlignment {
   std::vector<RestInterval> rest;           // detected rest intervals
+  RestDetection detection;                  // the detection's thresholds and trim (detection.intervals = rest)
   RestInterval alignment_interval;          // the one the coarse alignment used (the first)
   Quaternion q_n_b0 = Quaternion::Identity();  // coarse attitude at the first sample
   Vector3 attitude_sigma_n = Vector3::Zero();  // the attitude prior of the first pass, per E, N, U [rad]
