@@ -69,7 +69,9 @@ std::vector<Row> table_rows(const ImuParameters& estimate, const ImuParameters& 
                       t ? std::optional<double>(t->scale_factor_error(i)) : std::nullopt});
     }
     for (const auto& [i, j] : kInstallationEntries) {
-      if (model == InstallationModel::lower_triangular && i < j) continue;  // held at zero
+      if (triad_installation_model(model, sensor != "gyro") == InstallationModel::lower_triangular && i < j) {
+        continue;  // held at zero
+      }
       rows.push_back({sensor + " dC(" + std::to_string(i) + "," + std::to_string(j) + ")",
                       engineering_unit(prefix + "installation"), e.installation(i, j), s.installation(i, j),
                       t ? std::optional<double>(t->installation(i, j)) : std::nullopt});
@@ -321,8 +323,8 @@ void add_calibrate_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--observe", options->observe,
                   "Observations (default velocity+attitude; velocity for a run without a reference)")
       ->check(CLI::IsMember({"velocity", "velocity+attitude"}));
-  sub->add_option("--model", options->model, "Installation model (default full)")
-      ->check(CLI::IsMember({"full", "lower-triangular", "misalignment"}));
+  sub->add_option("--model", options->model, "Installation model (default full; gyro-full-accel-lower, alias psins: the gyro full, the accelerometer lower-triangular)")
+      ->check(CLI::IsMember({"full", "lower-triangular", "misalignment", "gyro-full-accel-lower", "psins"}));
   sub->add_option("--config", options->config, "Calibration config (noise, priors, passes; JSON)");
   sub->add_option("--terms", options->terms,
                   "Real-data terms to estimate: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,"

@@ -397,7 +397,7 @@ void add_observability_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--observe", options->observe, "observations (default velocity+attitude)")
       ->check(CLI::IsMember({"velocity", "velocity+attitude"}));
   sub->add_option("--model", options->model, "installation model (default full)")
-      ->check(CLI::IsMember({"full", "lower-triangular", "misalignment"}));
+      ->check(CLI::IsMember({"full", "lower-triangular", "misalignment", "gyro-full-accel-lower", "psins"}));
   sub->add_option("--config", options->config_path, "calibration config: noise, priors, filter rate (as calibrate)")
       ->type_name("CAL.json");
   sub->add_option("--json", options->json_path,

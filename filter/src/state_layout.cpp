@@ -36,7 +36,9 @@ TriadStateBlock make_block(const std::string& sensor, InstallationModel model, i
   };
   for (int i = 0; i < 3; ++i) add("bias" + index_name(i), TriadParam::bias + i, 1.0);
   for (int i = 0; i < 3; ++i) add("scale_factor_error" + index_name(i), TriadParam::scale_factor_error + i, 1.0);
-  switch (model) {
+  switch (triad_installation_model(model, sensor == "accelerometer")) {
+    case InstallationModel::gyro_full_accel_lower:
+      throw std::logic_error("a per-triad model resolves to one of the triad models");
     case InstallationModel::full:
       for (const auto& [i, j] : kInstallationEntries) {
         add("installation" + index_name(i) + index_name(j), installation_param_index(i, j), 1.0);

@@ -93,8 +93,15 @@ std::string_view installation_model_name(InstallationModel model) {
       return "misalignment";
     case InstallationModel::lower_triangular:
       return "lower-triangular";
+    case InstallationModel::gyro_full_accel_lower:
+      return "gyro-full-accel-lower";
   }
   throw std::invalid_argument("installation_model_name: unknown model");
+}
+
+InstallationModel triad_installation_model(InstallationModel model, bool accelerometer) {
+  if (model != InstallationModel::gyro_full_accel_lower) return model;
+  return accelerometer ? InstallationModel::lower_triangular : InstallationModel::full;
 }
 
 std::optional<InstallationModel> installation_model_from_name(std::string_view name) {
@@ -102,6 +109,9 @@ std::optional<InstallationModel> installation_model_from_name(std::string_view n
     if (installation_model_name(model) == name) {
       return model;
     }
+  }
+  if (name == "psins" || name == installation_model_name(InstallationModel::gyro_full_accel_lower)) {
+    return InstallationModel::gyro_full_accel_lower;
   }
   return std::nullopt;
 }
@@ -119,6 +129,9 @@ Matrix3 installation_model_matrix(const Matrix3& dC, InstallationModel model) {
       lower.triangularView<Eigen::StrictlyLower>() = dC;
       return lower;
     }
+    case InstallationModel::gyro_full_accel_lower:
+      throw std::invalid_argument("installation_model_matrix: gyro-full-accel-lower is a model per triad "
+                                  "(triad_installation_model)");
   }
   throw std::invalid_argument("installation_model_matrix: unknown model");
 }

@@ -72,8 +72,8 @@ constexpr double kFunctionalRoundOff = 1e-15;
 
 TEST_CASE("misalignment functionals: c . dx equals the first-order misalignment angles of the states",
           "[state_layout][misalignment]") {
-  for (const InstallationModel model :
-       {InstallationModel::full, InstallationModel::lower_triangular, InstallationModel::misalignment}) {
+  for (const InstallationModel model : {InstallationModel::full, InstallationModel::lower_triangular,
+                                       InstallationModel::misalignment, InstallationModel::gyro_full_accel_lower}) {
     const StateLayout layout(model);
     // A state vector with distinct entries of the order of installation errors (1e-4 rad).
     Eigen::VectorXd dx(layout.size());
@@ -93,4 +93,54 @@ TEST_CASE("misalignment functionals: c . dx equals the first-order misalignment 
       CHECK(std::abs(differential - (eta_g(k) - eta_a(k))) < kFunctionalRoundOff);
     }
   }
+}
+
+TEST_CASE("state layout: the PSINS model, gyro full and accelerometer lower-triangular", "[state_layout]") {
+  const StateLayout layout(InstallationModel::gyro_full_accel_lower);
+  const StateLayout full(InstallationModel::full);
+  const StateLayout lower(InstallationModel::lower_triangular);
+  CHECK(layout.model() == InstallationModel::gyro_full_accel_lower);
+  CHECK(layout.size() == NavIdx::size + TriadParam::size + 9);  // 27: 12 gyro states, 9 accelerometer states
+  // Each triad is the block of its own model, with the SPEC state names.
+  CHECK(layout.gyro().names == full.gyro().names);
+  CHECK(layout.gyro().J_param_state == full.gyro().J_param_state);
+  CHECK(layout.accelerometer().offset == NavIdx::size + TriadParam::size);
+  CHECK(layout.accelerometer().J_param_state == lower.accelerometer().J_param_state);
+  CHECK(layout.accelerometer().names == lower.accelerometer().names);
+  CHECK(layout.names().back() == "accelerometer.installation[2][1]");
+  for (const std::string& name : layout.accelerometer().names) {
+    INFO(name);
+    CHECK(name.find("installation[0][") == std::string::npos);  // nothing above the diagonal
+    CHECK(name.find("installation[1][2]") == std::string::npos);
+  }
+  // The accelerometer block maps onto the lower entries of dC only: the upper rows of J are zero.
+  const TriadStateMap& J = layout.accelerometer().J_param_state;
+  for (std::size_t n = 0; n < kInstallationEntries.size(); ++n) {
+    const auto [i, j] = kInstallationEntries[n];
+    const double column_sum = J.row(TriadParam::installation + static_cast<int>(n)).cwiseAbs().sum();
+    INFO("dC(" << i << "," << j << ")");
+    CHECK(column_sum == (i > j ? 1.0 : 0.0));
+  }
+  // Groups still append after the triads.
+  StateLayout with_group(InstallationModel::gyro_full_accel_lower);
+  CHECK(with_group.add_group("g", {"g[0]"}, Eigen::VectorXd::Ones(1)) == 27);
+}
+
+TEST_CASE("installation models: names, the per-triad resolution and the SPEC compensation models",
+          "[state_layout]") {
+  CHECK(installation_model_from_name("psins") == InstallationModel::gyro_full_accel_lower);
+  CHECK(installation_model_from_name("gyro-full-accel-lower") == InstallationModel::gyro_full_accel_lower);
+  CHECK(installation_model_name(InstallationModel::gyro_full_accel_lower) == "gyro-full-accel-lower");
+  CHECK_FALSE(installation_model_from_name("PSINS").has_value());
+  CHECK(triad_installation_model(InstallationModel::gyro_full_accel_lower, false) == InstallationModel::full);
+  CHECK(triad_installation_model(InstallationModel::gyro_full_accel_lower, true) == InstallationModel::lower_triangular);
+  for (const InstallationModel model : kInstallationModels) {
+    CHECK(triad_installation_model(model, false) == model);
+    CHECK(triad_installation_model(model, true) == model);
+  }
+  // A model per triad is not a compensation model of one matrix.
+  CHECK_THROWS_AS(installation_model_matrix(Matrix3::Zero(), InstallationModel::gyro_full_accel_lower),
+                  std::invalid_argument);
+  // The SPEC section 3 models stay the three.
+  CHECK(kInstallationModels.size() == 3);
 }

@@ -33,7 +33,9 @@ namespace sinscal {
 // polar_decomposition.hpp: the filter estimates, per triad,
 //   full:             all six off-diagonal entries of dC;
 //   lower_triangular: dC(1,0), dC(2,0), dC(2,1) (the upper entries held at zero);
-//   misalignment:     the three misalignment angles eta, dC = [eta x].
+//   misalignment:     the three misalignment angles eta, dC = [eta x];
+//   gyro_full_accel_lower: the gyro's six entries and the accelerometer's lower three (PSINS's
+//                     model: the state names are the SPEC names of the entries estimated).
 
 /// Observations used by the filter (SPEC section 5 --observe).
 enum class Observation { velocity, velocity_attitude };

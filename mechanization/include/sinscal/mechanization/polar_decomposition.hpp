@@ -73,18 +73,29 @@ enum class InstallationModel {
   full,              // dC_model = dC (all six angles)
   misalignment,      // dC_model = [eta x] with the first-order eta = (dC - dC^T)/2 (three angles)
   lower_triangular,  // dC_model = the entries of dC below the diagonal (three angles)
+  // Per triad (a filter model): the gyro triad full, the accelerometer triad lower-triangular.
+  // PSINS's model (sysclbt.m: Kg full, Ka lower triangular): the accelerometer triad's x axis and
+  // xy plane define the body frame, the natural choice when no reference attitude fixes it.
+  gyro_full_accel_lower,
 };
+
+/// The model of one triad under `model`: gyro_full_accel_lower resolves to full for the gyro and
+/// lower_triangular for the accelerometer; the others apply to both triads.
+InstallationModel triad_installation_model(InstallationModel model, bool accelerometer);
 
 inline constexpr std::array<InstallationModel, 3> kInstallationModels = {
     InstallationModel::full, InstallationModel::misalignment, InstallationModel::lower_triangular};
 
-/// The name used on the command line and in files: "full", "misalignment", "lower-triangular".
+/// The name used on the command line and in files: "full", "misalignment", "lower-triangular",
+/// "gyro-full-accel-lower".
 std::string_view installation_model_name(InstallationModel model);
-/// Inverse of installation_model_name (empty for an unknown name).
+/// Inverse of installation_model_name, also accepting "psins" for gyro-full-accel-lower (empty for
+/// an unknown name).
 std::optional<InstallationModel> installation_model_from_name(std::string_view name);
 
 /// dC_model: the installation matrix a user compensating with `model` would apply. Its diagonal is
-/// zero except for `full`, which returns dC unchanged.
+/// zero except for `full`, which returns dC unchanged. A per-triad model (gyro_full_accel_lower)
+/// throws std::invalid_argument: resolve it with triad_installation_model first.
 Matrix3 installation_model_matrix(const Matrix3& dC, InstallationModel model);
 
 /// The residual installation error after compensating with `model`: dC - dC_model (first order).
