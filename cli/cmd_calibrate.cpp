@@ -277,6 +277,13 @@ int run_calibrate(const CalibrateOptions& o) {
           << io::format_fixed(alignment->attitude_sigma_n.z() / kArcsec, 1) << " arcsec\n\n";
     }
     std::vector<Row> rows = table_rows(result.estimate, result.sigma, truth, config.model);
+    if (no_reference) {
+      // No data without a reference fix the rotation common to both triads: compare in the
+      // accelerometer frame (no_reference.hpp, to_accelerometer_frame).
+      const AccelerometerFrameComparison frame = in_accelerometer_frame(result, truth);
+      rows = table_rows(frame.estimate, frame.sigma, frame.truth, InstallationModel::gyro_full_accel_lower);
+      out << "  installation in the accelerometer frame (Ka lower triangular; estimate, sigma and truth each rotated)\n\n";
+    }
     add_extra_rows(rows, result, extra_truth);
     add_table_lever_arm_rows(rows, result, table_arm_truth);
     print_table(out, rows, truth.has_value());

@@ -171,4 +171,54 @@ CalibrationResult calibrate_without_reference(const CalibrationConfig& config, I
   return calibrate(no_reference_filter_config(config, aligned), filter_imu, reference, on_history);
 }
 
+Vector3 accelerometer_frame_rotation(const Matrix3& dC_accelerometer) {
+  return Vector3(-dC_accelerometer(1, 2), dC_accelerometer(0, 2), -dC_accelerometer(0, 1));
+}
+
+ImuParamMatrix accelerometer_frame_map() {
+  // Column by column: T e_k for each unit parameter vector (the map is linear).
+  ImuParamMatrix T = ImuParamMatrix::Zero();
+  for (int k = 0; k < 2 * TriadParam::size; ++k) {
+    ImuParamVector p = ImuParamVector::Zero();
+    p(k) = 1.0;
+    ImuParameters params;
+    params.gyro = unpack(p.head<TriadParam::size>());
+    params.accelerometer = unpack(p.tail<TriadParam::size>());
+    const ImuParameters rotated = to_accelerometer_frame(params);
+    T.col(k) << pack(rotated.gyro), pack(rotated.accelerometer);
+  }
+  return T;
+}
+
+ImuParameters to_accelerometer_frame(const ImuParameters& parameters) {
+  const Matrix3 rho_x = skew(accelerometer_frame_rotation(parameters.accelerometer.installation));
+  ImuParameters rotated = parameters;
+  rotated.gyro.installation -= rho_x;
+  rotated.accelerometer.installation -= rho_x;
+  return rotated;
+}
+
+ImuParamMatrix parameter_covariance(const CalibrationResult& result) {
+  const StateLayout& layout = result.layout;
+  Eigen::Matrix<double, 2 * TriadParam::size, Eigen::Dynamic> J =
+      Eigen::Matrix<double, 2 * TriadParam::size, Eigen::Dynamic>::Zero(2 * TriadParam::size, layout.size());
+  J.block(0, layout.gyro().offset, TriadParam::size, layout.gyro().size) = layout.gyro().J_param_state;
+  J.block(TriadParam::size, layout.accelerometer().offset, TriadParam::size, layout.accelerometer().size) =
+      layout.accelerometer().J_param_state;
+  return J * result.covariance * J.transpose();
+}
+
+AccelerometerFrameComparison in_accelerometer_frame(const CalibrationResult& result,
+                                                    const std::optional<ImuParameters>& truth) {
+  AccelerometerFrameComparison frame;
+  frame.estimate = to_accelerometer_frame(result.estimate);
+  if (truth) frame.truth = to_accelerometer_frame(*truth);
+  const ImuParamMatrix T = accelerometer_frame_map();
+  const ImuParamVector sigma = (T * parameter_covariance(result) * T.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();
+  frame.sigma.gyro = unpack(sigma.head<TriadParam::size>());
+  frame.sigma.accelerometer = unpack(sigma.tail<TriadParam::size>());
+  for (TriadErrors* t : {&frame.sigma.gyro, &frame.sigma.accelerometer}) t->installation.diagonal().setZero();
+  return frame;
+}
+
 }  // namespace sinscal

@@ -98,7 +98,10 @@ TEST_CASE("a run without a reference attitude: coarse alignment, rest detection,
   REQUIRE(cal.exit_status == 0);
   CHECK_THAT(cal.out, Catch::Contains("no reference attitude: 19 rest intervals detected"));
   CHECK_THAT(cal.out, Catch::Contains("unobservable (> 0.5 or in the null space): common misalignment x ("));
-  CHECK_THAT(cal.out, Catch::Contains("24 of 24 parameters within 3 sigma of the truth"));
+  // Compared in the accelerometer frame (the common rotation removed): the accelerometer's three
+  // upper installation entries are zero there and not compared.
+  CHECK_THAT(cal.out, Catch::Contains("installation in the accelerometer frame"));
+  CHECK_THAT(cal.out, Catch::Contains("21 of 21 parameters within 3 sigma of the truth"));
   const nlohmann::json r = load(dir.file("r.json"));
   CHECK(r["settings"]["observe"] == "velocity");
   CHECK(r["reference"]["kind"] == "none");

@@ -23,6 +23,7 @@
 // triads, the biases and the scale factors are observable from the rotations.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "sinscal/filter/calibrator.hpp"
@@ -62,6 +63,37 @@ CalibrationResult calibrate_without_reference(const CalibrationConfig& config, I
 /// The filter configuration of step 3: velocity only, the alignment's attitude prior, velocity
 /// updates inside the rest intervals.
 CalibrationConfig no_reference_filter_config(const CalibrationConfig& config, const NoReferenceAlignment& alignment);
+
+/// The SPEC parameters of both triads, [gyro 12 | accelerometer 12] in TriadParam order.
+using ImuParamVector = Eigen::Matrix<double, 2 * TriadParam::size, 1>;
+using ImuParamMatrix = Eigen::Matrix<double, 2 * TriadParam::size, 2 * TriadParam::size>;
+
+/// The accelerometer frame (PSINS's convention: Ka lower triangular). Without a reference attitude
+/// the body frame is defined only up to a small rotation rho common to both triads: b' = (I - [rho x]) b
+/// turns each installation into dC' = dC - [rho x] (first order; biases and scale factors, in sensor
+/// axes, do not change). The rho that makes the accelerometer's dC' lower triangular is
+///   rho = (-dC_a(1,2), dC_a(0,2), -dC_a(0,1)),
+/// so p' = T p with T linear and constant: T = I - (the gyro's and the accelerometer's installation
+/// entries) x (the accelerometer's upper entries). Comparing p' of an estimate with p' of the truth
+/// removes the rotation no data without a reference determine; the covariance is T P T^T.
+ImuParamMatrix accelerometer_frame_map();
+/// rho of the accelerometer installation `dC_accelerometer` [rad].
+Vector3 accelerometer_frame_rotation(const Matrix3& dC_accelerometer);
+/// The parameters in the accelerometer frame (T p).
+ImuParameters to_accelerometer_frame(const ImuParameters& parameters);
+
+/// The covariance of the SPEC parameters of a result, J P J^T over the triads' states
+/// (J = StateLayout's J_param_state of each triad).
+ImuParamMatrix parameter_covariance(const CalibrationResult& result);
+
+/// A result's estimate and 1-sigma (from T P T^T) and a truth, each in its own accelerometer frame.
+struct AccelerometerFrameComparison {
+  ImuParameters estimate;
+  ImuParameters sigma;
+  std::optional<ImuParameters> truth;
+};
+AccelerometerFrameComparison in_accelerometer_frame(const CalibrationResult& result,
+                                                    const std::optional<ImuParameters>& truth);
 
 /// The samples of a source from time t_from on (the filter of a run without a reference starts
 /// after the alignment interval).
