@@ -97,6 +97,8 @@ TEST_CASE("a run without a reference attitude: coarse alignment, rest detection,
   INFO(cal.describe());
   REQUIRE(cal.exit_status == 0);
   CHECK_THAT(cal.out, Catch::Contains("no reference attitude: 19 rest intervals detected"));
+  CHECK_THAT(cal.out, Catch::Contains("rest detection (thresholds from the data)") &&
+                          Catch::Contains("ends trimmed by 0.21 s"));
   CHECK_THAT(cal.out, Catch::Contains("unobservable (> 0.5 or in the null space): common misalignment x ("));
   // Compared in the accelerometer frame (the common rotation removed): the accelerometer's three
   // upper installation entries are zero there and not compared.
