@@ -79,7 +79,10 @@ std::vector<Row> table_rows(const ImuParameters& estimate, const ImuParameters& 
                       t ? std::optional<double>(t->scale_factor_error(i)) : std::nullopt});
     }
     for (const auto& [i, j] : kInstallationEntries) {
-      if (model == InstallationModel::lower_triangular && b_axis(i) < b_axis(j)) continue;  // held at zero
+      if (triad_installation_model(model, sensor != "gyro") == InstallationModel::lower_triangular &&
+          b_axis(i) < b_axis(j)) {
+        continue;  // held at zero
+      }
       rows.push_back({sensor + " dC(" + std::to_string(i) + "," + std::to_string(j) + ")",
                       engineering_unit(prefix + "installation"), e.installation(i, j), s.installation(i, j),
                       t ? std::optional<double>(t->installation(i, j)) : std::nullopt});
@@ -338,6 +341,11 @@ int run_calibrate(const CalibrateOptions& o) {
     }
     out << "\n";
     if (alignment) {
+      const RestDetection& d = alignment->detection;
+      out << "  rest detection (" << (d.thresholds_from_data ? "thresholds from the data" : "the config's thresholds")
+          << "): | |omega| - Omega_ie | <= " << io::format_fixed(d.gyro_level_threshold / kDegPerHour, 1)
+          << " deg/h, change of f <= " << io::format_fixed(d.accel_change_threshold / kMicroG, 1)
+          << " ug; ends trimmed by " << io::format_fixed(d.trim, 2) << " s (intervals in RESULT.json reference.rest_intervals)\n";
       out << "  no reference attitude: " << alignment->rest.size() << " rest intervals detected; coarse alignment over ["
           << io::format_fixed(alignment->alignment_interval.t_begin, 2) << ", "
           << io::format_fixed(alignment->alignment_interval.t_end, 2) << "] s, attitude prior E/N/U "
@@ -346,6 +354,14 @@ int run_calibrate(const CalibrateOptions& o) {
           << io::format_fixed(alignment->attitude_sigma_n.z() / kArcsec, 1) << " arcsec\n\n";
     }
     std::vector<Row> rows = table_rows(result.estimate, result.sigma, truth, config.model, C_b_imu);
+    if (no_reference) {
+      // No data without a reference fix the rotation common to both triads: compare in the
+      // accelerometer frame (no_reference.hpp, to_accelerometer_frame), lower triangular in the IMU's axes.
+      const AccelerometerFrameComparison frame = in_accelerometer_frame(result, truth);
+      rows = table_rows(frame.estimate, frame.sigma, frame.truth, InstallationModel::gyro_full_accel_lower,
+                        Matrix3::Identity());
+      out << "  installation in the accelerometer frame (Ka lower triangular; estimate, sigma and truth each rotated)\n\n";
+    }
     add_extra_rows(rows, result, extra_truth);
     add_table_lever_arm_rows(rows, result, table_arm_truth);
     print_table(out, rows, truth.has_value());
@@ -392,8 +408,8 @@ void add_calibrate_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--observe", options->observe,
                   "Observations (default velocity+attitude; velocity for a run without a reference)")
       ->check(CLI::IsMember({"velocity", "velocity+attitude"}));
-  sub->add_option("--model", options->model, "Installation model (default full)")
-      ->check(CLI::IsMember({"full", "lower-triangular", "misalignment"}));
+  sub->add_option("--model", options->model, "Installation model (default full; gyro-full-accel-lower, alias psins: the gyro full, the accelerometer lower-triangular)")
+      ->check(CLI::IsMember({"full", "lower-triangular", "misalignment", "gyro-full-accel-lower", "psins"}));
   sub->add_option("--config", options->config, "Calibration config (noise, priors, passes; JSON)");
   sub->add_option("--terms", options->terms,
                   "Real-data terms to estimate: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,"
