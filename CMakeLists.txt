@@ -45,6 +45,7 @@ add_subdirectory(filter)
 add_subdirectory(observability)
 add_subdirectory(io)
 add_subdirectory(cli)
+include(SinscalInstall)     # install rules, CMake package (cmake/SinscalInstall.cmake)
 
 if(SINSCAL_BUILD_TESTS)
   enable_testing()

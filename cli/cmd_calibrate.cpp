@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "shipped_files.hpp"
 #include "engineering_units.hpp"
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/no_reference.hpp"
@@ -318,7 +319,8 @@ void add_calibrate_command(CLI::App& app, CommandList& commands) {
       ->check(CLI::IsMember({"velocity", "velocity+attitude"}));
   sub->add_option("--model", options->model, "Installation model (default full)")
       ->check(CLI::IsMember({"full", "lower-triangular", "misalignment"}));
-  sub->add_option("--config", options->config, "Calibration config (noise, priors, passes; JSON)");
+  sub->add_option("--config", options->config, "Calibration config (noise, priors, passes; JSON)")
+      ->transform(shipped_file("configs"));
   sub->add_option("--terms", options->terms,
                   "Real-data terms to estimate: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,"
                   "table-lever-arm (or all: the four IMU terms, none; replaces the config's \"terms\")")

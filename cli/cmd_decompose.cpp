@@ -8,6 +8,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "shipped_files.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
@@ -154,7 +155,8 @@ void add_decompose_command(CLI::App& app, CommandList& commands) {
       "and the residual of each simplified installation model");
   sub->add_option("params", options->params_path, "parameter file (gyro and accelerometer, SI units)")
       ->required()
-      ->type_name("PARAMS.json");
+      ->type_name("PARAMS.json")
+      ->transform(shipped_file("params"));
   sub->add_option("--json", options->json_path,
                   "also write {\"gyro\": {\"exact\": D, \"first_order\": D}, \"accelerometer\": ...} "
                   "(angles in rad) to this file, atomically")

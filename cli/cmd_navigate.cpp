@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "shipped_files.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
@@ -280,7 +281,8 @@ void add_navigate_command(CLI::App& app, CommandList& commands) {
       "and by the linearised static error model; prints the largest absolute errors per model");
   sub->add_option("params", options->params_path, "parameter file (SPEC section 4; only the installation matrices are used)")
       ->required()
-      ->type_name("PARAMS.json");
+      ->type_name("PARAMS.json")
+      ->transform(shipped_file("params"));
   sub->add_option("--latitude", options->latitude_deg, "site latitude in degrees, north positive (default 45.75)")
       ->type_name("DEG")
       ->check([](const std::string& text) {

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "shipped_files.hpp"
 #include "engineering_units.hpp"
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/io/atomic_file.hpp"
@@ -393,13 +394,15 @@ void add_observability_command(CLI::App& app, CommandList& commands) {
       "1-sigma of every state from a covariance analysis (no data needed)");
   sub->add_option("sequence", options->sequence_path, "turntable sequence (SPEC section 4)")
       ->required()
-      ->type_name("SEQUENCE.json");
+      ->type_name("SEQUENCE.json")
+      ->transform(shipped_file("sequences"));
   sub->add_option("--observe", options->observe, "observations (default velocity+attitude)")
       ->check(CLI::IsMember({"velocity", "velocity+attitude"}));
   sub->add_option("--model", options->model, "installation model (default full)")
       ->check(CLI::IsMember({"full", "lower-triangular", "misalignment"}));
   sub->add_option("--config", options->config_path, "calibration config: noise, priors, filter rate (as calibrate)")
-      ->type_name("CAL.json");
+      ->type_name("CAL.json")
+      ->transform(shipped_file("configs"));
   sub->add_option("--json", options->json_path,
                   "also write {\"states\", \"rank\", \"singular_values\", \"unobservable\", ...} (SI units) to "
                   "this file, atomically")

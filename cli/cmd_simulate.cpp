@@ -12,6 +12,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "shipped_files.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/errors.hpp"
@@ -170,10 +171,12 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
       "and noise; writes DIR/imu.csv, DIR/reference.csv, DIR/truth.json and DIR/run.json");
   sub->add_option("sequence", options->sequence_path, "turntable sequence (SPEC section 4)")
       ->required()
-      ->type_name("SEQUENCE.json");
+      ->type_name("SEQUENCE.json")
+      ->transform(shipped_file("sequences"));
   sub->add_option("--imu", options->imu_spec_path, "IMU spec: error terms, noise (docs/simulator.md)")
       ->required()
-      ->type_name("IMU_SPEC.json");
+      ->type_name("IMU_SPEC.json")
+      ->transform(shipped_file("imus"));
   sub->add_option("--out", options->out_dir, "output folder (created if missing)")->required()->type_name("DIR");
   sub->add_option("--seed", options->seed, "seed of every random draw and noise process (default 1)")
       ->type_name("N")
@@ -188,7 +191,8 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
       sub->add_option("--gimbal-angles", options->gimbal_config,
                       "write the reference as the turntable's gimbal angles (t,outer,middle,inner in rad) for the "
                       "\"turntable\" geometry of this calibration config")
-          ->type_name("CAL.json");
+          ->type_name("CAL.json")
+          ->transform(shipped_file("configs"));
   sub->add_flag("--no-reference", options->no_reference,
                 "write no reference attitude (reference_kind \"none\": calibrate from the zero velocity at rest)")
       ->excludes(gimbal);

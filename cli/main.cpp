@@ -8,7 +8,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"sinscal: system-level calibration of strapdown inertial navigation systems"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "sinscal 0.1.0");
+  app.set_version_flag("--version", "sinscal " SINSCAL_VERSION);
 
   sinscal::cli::CommandList commands;
   sinscal::cli::add_decompose_command(app, commands);

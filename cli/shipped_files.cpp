@@ -1,0 +1,67 @@
+#include "shipped_files.hpp"
+
+#include <dlfcn.h>
+
+#include <filesystem>
+#include <system_error>
+
+namespace sinscal::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// The file this function's code was loaded from: the executable, or the Python module's shared object.
+fs::path own_binary() {
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&own_binary), &info) == 0 || info.dli_fname == nullptr) return {};
+  std::error_code ec;
+  const fs::path path = fs::canonical(fs::path(info.dli_fname), ec);
+  return ec ? fs::path() : path;
+}
+
+bool is_within(const fs::path& path, const fs::path& folder) {
+  auto p = path.begin();
+  for (auto f = folder.begin(); f != folder.end(); ++f, ++p) {
+    if (p == path.end() || *p != *f) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::vector<std::string> shipped_data_folders() {
+  // Up to four levels: bin/sinscal -> PREFIX, lib/python3/dist-packages/sinscal/_sinscal.so -> PREFIX.
+  constexpr int kMaxLevelsUp = 4;
+  std::vector<std::string> folders;
+  const fs::path binary = own_binary();
+  if (binary.empty()) return folders;
+  std::error_code ec;
+  fs::path prefix = binary.parent_path();
+  for (int level = 0; level < kMaxLevelsUp && !prefix.empty(); ++level) {
+    prefix = prefix.parent_path();
+    const fs::path share = prefix / "share" / "sinscal";
+    if (fs::is_directory(share, ec)) {
+      folders.push_back(share.string());
+      break;
+    }
+  }
+  const fs::path build_dir = fs::weakly_canonical(fs::path(SINSCAL_BUILD_DIR), ec);
+  if (!ec && is_within(binary, build_dir)) folders.push_back(SINSCAL_SOURCE_DATA_DIR);
+  return folders;
+}
+
+std::string resolve_shipped_file(const std::string& name, const std::string& kind) {
+  std::error_code ec;
+  if (name.empty() || fs::exists(fs::path(name), ec)) return name;
+  if (fs::path(name).has_parent_path()) return name;  // a path, not a short name
+  for (const std::string& folder : shipped_data_folders()) {
+    for (const std::string& file : {name + ".json", name}) {
+      const fs::path candidate = fs::path(folder) / kind / file;
+      if (fs::is_regular_file(candidate, ec)) return candidate.string();
+    }
+  }
+  return name;
+}
+
+}  // namespace sinscal::cli

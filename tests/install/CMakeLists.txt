@@ -1,0 +1,13 @@
+# The install tree (cmake/SinscalInstall.cmake) exercised from a temporary prefix: "install: prefix"
+# installs the build (the fixture), then the executable runs with the shipped data by short names
+# and a C++ consumer builds against the CMake package (a cmake configure and build: [slow]).
+set(sinscal_test_prefix ${CMAKE_CURRENT_BINARY_DIR}/installed)
+foreach(mode prefix cli consumer)
+  add_test(NAME "install: ${mode}"
+    COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DPREFIX=${sinscal_test_prefix}
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/${mode} -DMODE=${mode} "-DGENERATOR=${CMAKE_GENERATOR}"
+      -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_installed.cmake)
+endforeach()
+set_tests_properties("install: prefix" PROPERTIES TIMEOUT 120 LABELS install FIXTURES_SETUP sinscal_prefix)
+set_tests_properties("install: cli" PROPERTIES TIMEOUT 300 LABELS install FIXTURES_REQUIRED sinscal_prefix)
+set_tests_properties("install: consumer" PROPERTIES TIMEOUT 300 LABELS "install;slow" FIXTURES_REQUIRED sinscal_prefix)
