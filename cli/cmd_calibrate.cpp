@@ -17,6 +17,7 @@
 #include "shipped_files.hpp"
 #include "engineering_units.hpp"
 #include "sinscal/filter/calibrator.hpp"
+#include "sinscal/io/calibrate_run.hpp"
 #include "sinscal/filter/no_reference.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/calibration_config.hpp"
@@ -145,26 +146,7 @@ void print_table(std::ostream& out, const std::vector<Row>& rows, bool with_trut
 }
 
 int run_calibrate(const CalibrateOptions& o) {
-  CalibrationConfig config;
-  if (!o.config.empty()) io::load_calibration_config(o.config, config);
-  config.model = *installation_model_from_name(o.model);
-  if (!o.terms.empty()) config.extra_terms = parse_imu_extra_terms(o.terms);  // checked at parse time
-
-  const io::RunManifest manifest = io::load_run_manifest(o.run);
-  const bool no_reference = manifest.reference_kind == io::ReferenceKind::none;
-  if (no_reference && o.observe == "velocity+attitude") {
-    io::throw_input_error(o.run, "reference_kind",
-                          "the run has no reference attitude (\"none\"): --observe velocity+attitude needs one; "
-                          "expected --observe velocity or a reference");
-  }
-  if (manifest.reference_kind == io::ReferenceKind::gimbal_angles && !config.turntable) {
-    io::throw_input_error(o.config.empty() ? o.run : o.config, o.config.empty() ? "reference_kind" : "turntable",
-                          "the run's reference is gimbal angles: expected a calibration config (--config) with a "
-                          "\"turntable\" geometry");
-  }
-  config.observe = o.observe == "velocity" || no_reference ? Observation::velocity : Observation::velocity_attitude;
-  config.site = manifest.site.position;
-  config.gravity = manifest.site.gravity;
+  // Read the truth first: a bad truth file fails before the work.
   std::optional<ImuParameters> truth;
   std::optional<ImuExtraErrors> extra_truth;
   std::optional<Vector3> table_arm_truth;
@@ -174,75 +156,26 @@ int run_calibrate(const CalibrateOptions& o) {
     table_arm_truth = io::load_table_lever_arm(o.truth);
   }
 
-  io::TimeSeriesOptions imu_options;
-  if (manifest.rate_hz) imu_options.nominal_interval = 1.0 / *manifest.rate_hz;
-  if (o.allow_gaps) imu_options.gap_tolerance = std::numeric_limits<double>::infinity();
-  io::TimeSeriesOptions ref_options;
-  ref_options.gap_tolerance = std::numeric_limits<double>::infinity();  // reference may be decimated / irregular
-
-  // Open the outputs before the work so an unwritable path fails fast (nothing is left behind).
-  std::unique_ptr<io::HistoryWriter> history;
-  io::CsvImuSource imu(manifest.imu_path, imu_options);
-  std::unique_ptr<ReferenceSource> reference;
-  if (manifest.reference_kind == io::ReferenceKind::quaternion) {
-    reference = std::make_unique<io::CsvReferenceSource>(manifest.reference_path, ref_options);
-  } else if (manifest.reference_kind == io::ReferenceKind::gimbal_angles) {
-    validate(*config.turntable);
-    reference = std::make_unique<io::CsvGimbalReferenceSource>(manifest.reference_path, ref_options, *config.turntable);
+  io::CalibrateRequest request;
+  request.run = o.run;
+  request.out = o.out;
+  request.history = o.history;
+  request.observe = o.observe;
+  request.model = o.model;
+  request.config = o.config;
+  request.terms = o.terms;
+  request.allow_gaps = o.allow_gaps;
+  const io::CalibrateOutcome outcome = io::calibrate_run(request);
+  const CalibrationConfig& config = outcome.config;
+  const CalibrationResult& result = outcome.result;
+  const std::optional<NoReferenceAlignment>& alignment = outcome.alignment;
+  const io::RunInfo& info = outcome.info;
+  const bool no_reference = outcome.no_reference;
+  if (outcome.gaps.count > 0) {
+    std::cerr << "sinscal: warning: " << outcome.imu_path << ": bridged " << outcome.gaps.count
+              << " gap(s) in the time stamps (first ending at t = " << outcome.gaps.first_gap_time
+              << " s, longest " << outcome.gaps.longest_gap << " s)\n";
   }
-  const StateLayout layout = calibration_layout(config);
-  if (!o.history.empty()) history = std::make_unique<io::HistoryWriter>(o.history, layout);
-  io::AtomicFileWriter result_file(o.out);
-
-  CalibrationResult result;
-  std::optional<NoReferenceAlignment> alignment;
-  const auto on_history = [&](const HistoryRecord& h) {
-    if (history) history->write(h);
-  };
-  try {
-    if (no_reference) {
-      NoReferenceAlignment found;
-      result = calibrate_without_reference(config, imu, &found, on_history);
-      alignment = found;
-      config = no_reference_filter_config(config, found);
-    } else {
-      result = calibrate(config, imu, *reference, on_history);
-    }
-  } catch (const std::invalid_argument& e) {
-    // Data the filter cannot use; a reference that does not cover the IMU data is the reference
-    // file's fault (the calibrator's messages about it name "the reference attitude").
-    const std::string what = e.what();
-    const bool reference_fault = what.find("the reference attitude") != std::string::npos;
-    throw io::InputError((reference_fault ? manifest.reference_path : manifest.imu_path) + ": " + what);
-  } catch (const FilterDivergence& e) {
-    std::string hint;
-    if (imu.gaps().count > 0) {
-      // A bridged gap of missing samples loses their increments: a velocity jump of g * gap.
-      std::ostringstream gaps;
-      gaps << " (the IMU data have " << imu.gaps().count << " bridged gap(s), the first ending at t = "
-           << imu.gaps().first_gap_time << " s: the increments of missing samples are lost)";
-      hint = gaps.str();
-    }
-    throw io::InputError(o.run + ": calibration failed, nothing written: " + std::string(e.what()) + hint);
-  }
-  if (imu.gaps().count > 0) {
-    std::cerr << "sinscal: warning: " << manifest.imu_path << ": bridged " << imu.gaps().count
-              << " gap(s) in the time stamps (first ending at t = " << imu.gaps().first_gap_time
-              << " s, longest " << imu.gaps().longest_gap << " s)\n";
-  }
-
-  io::RunInfo info;
-  info.manifest = o.run;
-  info.imu_file = manifest.imu;
-  info.reference_file = manifest.reference;
-  info.imu_rate_hz = imu.nominal_interval() ? 1.0 / *imu.nominal_interval() : 0.0;
-  info.temperature = imu.temperature();
-  info.reference_kind = io::to_string(manifest.reference_kind);
-  info.alignment = alignment;
-  const nlohmann::json j = io::calibration_result_to_json(result, config, info);
-  result_file.stream() << io::dump_json(j);
-  result_file.commit();
-  if (history) history->commit();
 
   if (!o.quiet) {
     std::ostream& out = std::cout;
@@ -300,7 +233,7 @@ int run_calibrate(const CalibrateOptions& o) {
       }
     }
     out << "\nwrote " << o.out;
-    if (history) out << " and " << o.history;
+    if (!o.history.empty()) out << " and " << o.history;
     out << "\n";
   }
   return 0;

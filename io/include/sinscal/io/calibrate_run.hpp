@@ -1,0 +1,48 @@
+// The calibration of a run manifest, from the files to the result JSON: what `sinscal calibrate`
+// and the Python module's sinscal.calibrate() both call, so that both write the same bytes.
+#pragma once
+
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/no_reference.hpp"
+#include "sinscal/io/calibration_result.hpp"
+#include "sinscal/io/calibration_sources.hpp"
+
+namespace sinscal::io {
+
+/// The options of `sinscal calibrate` (docs/formats.md "calibrate").
+struct CalibrateRequest {
+  std::string run;          // RUN.json
+  std::string out;          // RESULT.json, written atomically; empty: not written
+  std::string history;      // HISTORY.csv, written atomically; empty: not written
+  std::string observe;      // "velocity", "velocity+attitude"; empty: velocity+attitude, or velocity without a reference
+  std::string model = "full";  // "full", "lower-triangular", "misalignment"
+  std::string config;       // CAL.json; empty: the defaults
+  std::string terms;        // real-data terms (parse_imu_extra_terms); empty: the config's
+  bool allow_gaps = false;  // bridge gaps in the IMU time stamps
+  std::function<void(const HistoryRecord&)> on_history;  // also called with every history record, if set
+};
+
+/// Everything a caller reports about a calibration.
+struct CalibrateOutcome {
+  CalibrationConfig config;                       // the configuration the filter ran with
+  CalibrationResult result;
+  std::optional<NoReferenceAlignment> alignment;  // runs without a reference
+  RunInfo info;
+  bool no_reference = false;
+  std::string imu_path;                           // the IMU file the manifest names
+  GapReport gaps;                                 // bridged gaps of the IMU time stamps (allow_gaps)
+  nlohmann::json json;                            // the result file's content
+};
+
+/// Reads the manifest, its IMU and reference files and the config, runs the calibration and writes
+/// the result (and history) files if asked. The outputs are opened before the work, so an
+/// unwritable path fails fast. Throws InputError (naming the file, line or JSON path) on bad input
+/// and when the filter fails; nothing is written then.
+CalibrateOutcome calibrate_run(const CalibrateRequest& request);
+
+}  // namespace sinscal::io
