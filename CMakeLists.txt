@@ -65,3 +65,5 @@ if(SINSCAL_BUILD_BENCH)
     message(STATUS "Google Benchmark not found: bench/ targets are skipped")
   endif()
 endif()
+
+include(SinscalPackage)      # cpack -G DEB (cmake/SinscalPackage.cmake)
