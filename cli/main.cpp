@@ -1,12 +1,13 @@
 #include <exception>
 #include <iostream>
+#include <map>
 #include <string>
 
 #include "commands.hpp"
 #include "sinscal/io/errors.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"sinscal: system-level calibration of strapdown inertial navigation systems"};
+  CLI::App app{"sinscal: system-level calibration of strapdown inertial navigation systems", "sinscal"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "sinscal " SINSCAL_VERSION);
 
@@ -19,6 +20,28 @@ int main(int argc, char** argv) {
   sinscal::cli::add_compensate_command(app, commands);
   sinscal::cli::add_export_command(app, commands);
   sinscal::cli::add_import_command(app, commands);
+
+  // `sinscal --help` lists each command in one line; the command's own paragraph moves to the end of
+  // its `sinscal COMMAND --help` (after the options). A command without a line here keeps its text.
+  const std::map<std::string, std::string> summaries = {
+      {"simulate", "Simulate a turntable run: IMU data, reference attitude and truth of a sequence"},
+      {"calibrate", "Estimate the IMU errors of a turntable run (Kalman filter replay)"},
+      {"decompose", "Misalignment and non-orthogonal angles of the installation matrices"},
+      {"observability", "Rank, unobservable directions and predicted 1-sigma of a sequence"},
+      {"navigate", "Static navigation errors left by each simplified installation model"},
+      {"compensate", "Apply a calibration to a run's IMU data"},
+      {"export", "Write a calibration in the conventions of other tools"},
+      {"import", "Convert another tool's IMU data into imu.csv"},
+      {"noise", "Allan deviation and noise-term fits of IMU data"},
+  };
+  for (const auto& command : commands) {
+    const auto summary = summaries.find(command.app->get_name());
+    if (summary == summaries.end()) continue;
+    command.app->footer("\n" + command.app->get_description());
+    command.app->description(summary->second);
+  }
+  app.footer("\nRun 'sinscal COMMAND --help' for a command's options; file formats, exit statuses and the\n"
+             "conventions: docs/formats.md (installed in share/doc/sinscal), man sinscal.");
 
   // A first argument that is neither an option nor a command is most likely a misspelt command:
   // CLI11 alone would only say that a subcommand is required.

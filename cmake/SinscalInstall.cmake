@@ -20,3 +20,7 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/sinscalConfigVersion.cmak
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/sinscalConfig.cmake ${PROJECT_BINARY_DIR}/sinscalConfigVersion.cmake
   DESTINATION ${sinscal_cmake_dir} COMPONENT development)
+
+# The man page (docs/man/sinscal.1.in, roff), with the project version.
+configure_file(${PROJECT_SOURCE_DIR}/docs/man/sinscal.1.in ${PROJECT_BINARY_DIR}/sinscal.1 @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/sinscal.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
