@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "sinscal/io/observability_run.hpp"
 #include "shipped_files.hpp"
 #include "engineering_units.hpp"
 #include "sinscal/filter/calibrator.hpp"
@@ -262,120 +263,28 @@ void print_report(std::ostream& out, const ObservabilityOptionsCli& o, const Obs
   }
 }
 
-nlohmann::json vector_json(const Eigen::VectorXd& v) {
-  nlohmann::json j = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) j.push_back(v(i));
-  return j;
-}
-
-nlohmann::json columns_json(const Eigen::MatrixXd& M) {
-  nlohmann::json j = nlohmann::json::array();
-  for (Eigen::Index c = 0; c < M.cols(); ++c) j.push_back(vector_json(M.col(c)));
-  return j;
-}
-
-nlohmann::json matrix_json(const Eigen::MatrixXd& M) {
-  nlohmann::json j = nlohmann::json::array();
-  for (Eigen::Index r = 0; r < M.rows(); ++r) j.push_back(vector_json(M.row(r).transpose()));
-  return j;
-}
-
-nlohmann::json subspace_json(const SubspaceAnalysis& a) {
-  nlohmann::json j;
-  j["rank"] = a.rank;
-  j["singular_values"] = vector_json(a.singular_values);
-  j["threshold"] = a.decision.threshold * a.decision.threshold;
-  j["round_off_floor"] = a.decision.round_off_floor * a.decision.round_off_floor;
-  // gap: sigma_r / sigma_{r+1} of the information (null when nothing is dropped or sigma_{r+1} = 0).
-  j["gap"] = std::isfinite(a.decision.gap) ? nlohmann::json(a.decision.gap * a.decision.gap) : nlohmann::json();
-  j["unobservable"] = columns_json(a.unobservable);
-  j["null_basis_normalised"] = columns_json(a.null_normalised);
-  j["pivot_states"] = a.pivot_states;
-  j["participation"] = vector_json(a.participation);
-  j["coupling_principal_angles_normalised_rad"] = vector_json(a.coupling_angles_normalised);
-  j["coupling_principal_angles_si_rad"] = vector_json(a.coupling_angles_si);
-  j["matches_coupling"] = a.matches_coupling;
-  j["aligned_to_coupling"] = a.aligned_to_coupling;
-  return j;
-}
-
-nlohmann::json report_json(const ObservabilityReport& r, const CalibrationConfig& config,
-                           const ObservabilityOptionsCli& options) {
-  // SPEC section 6: states, rank, singular_values, unobservable of the whole-trajectory analysis.
-  nlohmann::json j = subspace_json(r.information);
-  j["states"] = r.layout.names();
-  j["coupling"] = {{"representable", r.coupling_representable},
-                   {"directions", columns_json(r.coupling_directions)}};
-  nlohmann::json segments = nlohmann::json::array();
-  for (const SegmentObservability& s : r.pwcs.segments) {
-    segments.push_back({{"step", s.step_index},
-                        {"t_start_s", s.t_start},
-                        {"t_end_s", s.t_end},
-                        {"epochs", s.epochs},
-                        {"rank", s.rank},
-                        {"condition_residual", s.condition_residual},
-                        {"condition_holds", s.condition_holds}});
-  }
-  j["pwcs"] = {{"som", subspace_json(r.pwcs.som)},
-               {"tom", subspace_json(r.pwcs.tom)},
-               {"condition_holds", r.pwcs.condition_holds},
-               {"segments", segments}};
-  const CovarianceAnalysis& c = r.covariance;
-  j["prior_sigma"] = vector_json(c.prior_sigma);
-  j["predicted_sigma"] = vector_json(c.predicted_sigma);
-  j["degree_of_observability"] = vector_json(c.degree_of_observability);
-  j["predicted_parameter_sigma"] = io::imu_parameters_to_json(c.parameter_sigma);
-  j["predicted_covariance"] = {{"states", r.layout.names()}, {"matrix", matrix_json(c.covariance)}};
-  nlohmann::json history = nlohmann::json::array();
-  for (const SigmaRecord& h : c.history) {
-    history.push_back({{"step", h.step_index}, {"t_s", h.t}, {"sigma", vector_json(h.sigma)}});
-  }
-  j["sigma_after_step"] = history;
-  j["settings"] = {{"sequence", options.sequence_path},
-                   {"rank_safety", options.rank_safety},
-                   {"information_floor", options.information_floor},
-                   {"duration_s", r.duration},
-                   {"samples", r.samples},
-                   {"epochs", r.epochs},
-                   {"calibration", io::calibration_settings_to_json(config)}};
-  return j;
-}
-
-// The analysis has no columns for the table lever arm (it is seen in the zero velocity while the
-// table turns, calibrate's observation); it would report it at its prior: refused instead.
-constexpr const char* kNoTableLeverArm =
-    "the observability analysis does not model the table lever arm (term table-lever-arm): "
-    "expected the IMU terms only (calibrate estimates the table lever arm, docs/calibration.md)";
+// The analysis has no columns for the table lever arm: refused (io/observability_run.hpp).
+constexpr const char* kNoTableLeverArm = io::kObservabilityNoTableLeverArm;
 
 int run_observability(const ObservabilityOptionsCli& o) {
-  const TurntableTrajectory trajectory = io::load_trajectory(o.sequence_path);
-  CalibrationConfig config;
-  if (!o.config_path.empty()) io::load_calibration_config(o.config_path, config);
-  config.observe = o.observe == "velocity" ? Observation::velocity : Observation::velocity_attitude;
-  config.model = *installation_model_from_name(o.model);
-  if (!o.terms.empty()) config.extra_terms = parse_imu_extra_terms(o.terms);  // checked at parse time
-  if (config.extra_terms.table_lever_arm) io::throw_input_error(o.config_path, "terms", kNoTableLeverArm);
-  config.site = trajectory.sequence().site;
-  config.gravity = trajectory.sequence().gravity;
-
-  ObservabilityOptions options;
-  options.rank_safety = o.rank_safety;
-  options.information_floor = o.information_floor;
-  ObservabilityReport report;
-  try {
-    report = analyse_observability(trajectory, config, options);
-  } catch (const std::invalid_argument& e) {
-    const std::string source = o.config_path.empty() ? o.sequence_path : o.config_path;
-    throw io::InputError(source + ": " + e.what());
-  } catch (const FilterDivergence& e) {
-    throw io::InputError(o.sequence_path + ": covariance analysis failed: " + std::string(e.what()));
-  }
+  io::ObservabilityRequest request;
+  request.sequence_path = o.sequence_path;
+  request.observe = o.observe;
+  request.model = o.model;
+  request.config_path = o.config_path;
+  request.terms = o.terms;
+  request.rank_safety = o.rank_safety;
+  request.information_floor = o.information_floor;
+  const io::ObservabilityOutcome outcome = io::observability_run(request);
+  const TurntableTrajectory& trajectory = outcome.trajectory;
+  const CalibrationConfig& config = outcome.config;
+  const ObservabilityReport& report = outcome.report;
 
   // Everything is computed before anything is written: an error leaves no output behind.
   std::ostringstream text;
   print_report(text, o, report, config, trajectory);
   if (!o.json_path.empty()) {
-    io::write_file_atomically(o.json_path, io::dump_json(report_json(report, config, o)));
+    io::write_file_atomically(o.json_path, io::dump_json(outcome.json));
     text << "\nanalysis written to " << o.json_path << "\n";
   }
   std::cout << text.str() << std::flush;

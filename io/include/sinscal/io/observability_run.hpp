@@ -1,0 +1,47 @@
+// The observability analysis of a sequence file, from the files to the report JSON: what
+// `sinscal observability` and the Python module's sinscal.observability() both call.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "sinscal/filter/calibrator.hpp"
+#include "sinscal/mechanization/turntable.hpp"
+#include "sinscal/observability/observability.hpp"
+
+namespace sinscal::io {
+
+/// The analysis has no columns for the table lever arm (it is seen in the zero velocity while the
+/// table turns, calibrate's observation); it would report it at its prior: refused instead.
+inline constexpr const char* kObservabilityNoTableLeverArm =
+    "the observability analysis does not model the table lever arm (term table-lever-arm): "
+    "expected the IMU terms only (calibrate estimates the table lever arm, docs/calibration.md)";
+
+/// The options of `sinscal observability` (docs/formats.md "observability").
+struct ObservabilityRequest {
+  std::string sequence_path;                 // SEQUENCE.json
+  std::string observe = "velocity+attitude";  // or "velocity"
+  std::string model = "full";                // "full", "lower-triangular", "misalignment"
+  std::string config_path;                   // CAL.json, empty: defaults
+  std::string terms;                         // empty: the config file's (default none)
+  double rank_safety = ObservabilityOptions{}.rank_safety;
+  double information_floor = ObservabilityOptions{}.information_floor;
+};
+
+struct ObservabilityOutcome {
+  TurntableTrajectory trajectory;
+  CalibrationConfig config;  // the configuration analysed
+  ObservabilityReport report;
+  nlohmann::json json;       // the --json file's content
+};
+
+/// The report as written by --json: states, rank, singular_values, unobservable (SI) of the
+/// whole-trajectory analysis, the PWCS analysis, the coupling, the predicted sigma, the settings.
+nlohmann::json observability_report_to_json(const ObservabilityReport& report, const CalibrationConfig& config,
+                                            const ObservabilityRequest& request);
+
+/// Reads the sequence and the config and runs the analysis. Throws InputError naming the file (and
+/// JSON path) on bad input and when the covariance analysis fails.
+ObservabilityOutcome observability_run(const ObservabilityRequest& request);
+
+}  // namespace sinscal::io

@@ -1,0 +1,41 @@
+// A simulated turntable run written to a folder: what `sinscal simulate` and the Python module's
+// sinscal.simulate() both call. Writes DIR/imu.csv, DIR/reference.csv (unless no_reference),
+// DIR/truth.json and DIR/run.json, each streamed to a temporary name and renamed into place only
+// after everything was written (run.json last, so a run.json always names complete data).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+namespace sinscal::io {
+
+/// The options of `sinscal simulate` (docs/formats.md "simulate").
+struct SimulateRequest {
+  std::string sequence_path;  // SEQUENCE.json
+  std::string imu_spec_path;  // IMU_SPEC.json
+  std::string out_dir;        // DIR (created if missing)
+  std::uint64_t seed = 1;
+  bool no_noise = false;
+  std::string gimbal_config;  // CAL.json with a "turntable" geometry: write the reference as gimbal angles
+  bool no_reference = false;  // write no reference at all (reference_kind "none")
+  std::size_t progress_steps = 0;                               // on_progress calls over the run (0: at the end only)
+  std::function<void(std::size_t done, std::size_t total)> on_progress;  // samples done, samples in all
+};
+
+struct SimulateOutcome {
+  std::size_t samples = 0;
+  double duration = 0.0;  // [s]
+  double rate_hz = 0.0;
+  std::size_t steps = 0;  // segments of the sequence
+  bool noise = true;
+  std::string imu, reference, truth, manifest;  // the files written (reference empty without one)
+};
+
+/// Reads and validates every input before touching the output folder. Throws InputError naming the
+/// file and JSON path on bad input; an error on the way removes the temporaries and leaves earlier
+/// files of DIR untouched.
+SimulateOutcome simulate_run(const SimulateRequest& request);
+
+}  // namespace sinscal::io

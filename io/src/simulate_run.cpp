@@ -1,0 +1,141 @@
+#include "sinscal/io/simulate_run.hpp"
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include "sinscal/io/atomic_file.hpp"
+#include "sinscal/io/calibration_config.hpp"
+#include "sinscal/io/errors.hpp"
+#include "sinscal/io/format.hpp"
+#include "sinscal/io/imu_csv.hpp"
+#include "sinscal/io/imu_spec_json.hpp"
+#include "sinscal/io/params_json.hpp"
+#include "sinscal/io/reference_csv.hpp"
+#include "sinscal/io/run_manifest.hpp"
+#include "sinscal/io/sequence_json.hpp"
+#include "sinscal/simulator/turntable_simulator.hpp"
+
+namespace sinscal::io {
+
+namespace {
+
+void prepare_output_folder(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status status = fs::status(dir, ec);
+  if (fs::exists(status)) {
+    if (!fs::is_directory(status)) {
+      throw_input_error(dir, "", "cannot write the output folder: it exists and is not a folder");
+    }
+    return;
+  }
+  fs::create_directories(dir, ec);
+  if (ec) {
+    throw_input_error(dir, "", "cannot create the output folder (" + ec.message() + ")");
+  }
+}
+
+}  // namespace
+
+SimulateOutcome simulate_run(const SimulateRequest& options) {
+  // Read and validate every input before touching the output folder.
+  const TurntableTrajectory trajectory = load_trajectory(options.sequence_path);
+  const ImuSpec spec = load_imu_spec(options.imu_spec_path);
+  const ImuParameters truth = draw_parameters(spec, options.seed);
+  SimulationOptions simulation;
+  simulation.noise = !options.no_noise;
+  simulation.seed = options.seed;
+  const TurntableSimulator simulator(trajectory, truth, spec, simulation);
+  std::optional<TurntableGeometry> geometry;
+  if (!options.gimbal_config.empty()) {
+    CalibrationConfig config;
+    load_calibration_config(options.gimbal_config, config);
+    if (!config.turntable) {
+      throw_input_error(options.gimbal_config, "turntable",
+                            "missing member: expected the turntable geometry the gimbal angles are written for");
+    }
+    geometry = config.turntable;
+  }
+
+  prepare_output_folder(options.out_dir);
+  const std::filesystem::path dir(options.out_dir);
+  AtomicFileWriter imu_file((dir / "imu.csv").string());
+  std::unique_ptr<AtomicFileWriter> reference_file;
+  if (!options.no_reference) reference_file = std::make_unique<AtomicFileWriter>((dir / "reference.csv").string());
+  AtomicFileWriter truth_file((dir / "truth.json").string());
+  AtomicFileWriter manifest_file((dir / "run.json").string());
+
+  ImuCsvWriter imu_writer(imu_file.stream());
+  std::unique_ptr<ReferenceCsvWriter> reference_writer;
+  std::unique_ptr<GimbalReferenceCsvWriter> gimbal_writer;
+  if (reference_file && geometry) {
+    gimbal_writer = std::make_unique<GimbalReferenceCsvWriter>(reference_file->stream());
+  } else if (reference_file) {
+    reference_writer = std::make_unique<ReferenceCsvWriter>(reference_file->stream());
+  }
+  std::optional<GimbalAngles> previous_angles;  // continuity of the written angles
+  const std::size_t total = trajectory.sample_count();
+  simulator.run([&](const ImuSample& s) { imu_writer.write(s); },
+                [&](const ReferenceSample& s) {
+                  if (reference_writer) reference_writer->write(s);
+                  if (gimbal_writer) {
+                    const GimbalSolution angles = C_n_b_to_gimbal(*geometry, s.q_n_b.toRotationMatrix(), previous_angles);
+                    gimbal_writer->write(s.t, angles.angles);
+                    previous_angles = angles.angles;
+                  }
+                },
+                [&](std::size_t done, std::size_t all) {
+                  if (options.on_progress) options.on_progress(done, all);
+                },
+                options.progress_steps > 0 ? total / options.progress_steps : 0);
+  imu_writer.flush();
+  if (reference_writer) reference_writer->flush();
+  if (gimbal_writer) gimbal_writer->flush();
+
+  nlohmann::json truth_json = imu_parameters_to_json(truth);
+  // The real-data terms of the spec (issue 9), only when present (SPEC-model truth files unchanged).
+  if (spec.extra.any()) truth_json["real_data_terms"] = imu_extra_to_json(spec.extra);
+  // The mounting's table lever arm [m] (issue 9), only when not zero.
+  if (!spec.table_lever_arm.isZero(0.0)) {
+    truth_json["table_lever_arm"] = {spec.table_lever_arm.x(), spec.table_lever_arm.y(), spec.table_lever_arm.z()};
+  }
+  truth_json["simulation"] = {{"seed", options.seed},
+                              {"noise", simulation.noise},
+                              {"sequence", options.sequence_path},
+                              {"imu_spec", options.imu_spec_path},
+                              {"rate_hz", trajectory.rate_hz()},
+                              {"samples", total}};
+  truth_file.stream() << dump_json(truth_json);
+
+  RunManifest manifest;
+  manifest.site.position = trajectory.sequence().site;
+  manifest.site.gravity = trajectory.sequence().gravity;
+  manifest.imu = "imu.csv";
+  manifest.reference = options.no_reference ? "" : "reference.csv";
+  manifest.reference_kind = options.no_reference ? ReferenceKind::none
+                            : geometry            ? ReferenceKind::gimbal_angles
+                                                  : ReferenceKind::quaternion;
+  manifest.rate_hz = trajectory.rate_hz();
+  manifest_file.stream() << dump_json(run_manifest_to_json(manifest));
+
+  imu_file.commit();
+  if (reference_file) reference_file->commit();
+  truth_file.commit();
+  manifest_file.commit();
+
+
+  SimulateOutcome outcome;
+  outcome.samples = total;
+  outcome.duration = trajectory.duration();
+  outcome.rate_hz = trajectory.rate_hz();
+  outcome.steps = trajectory.segments().size();
+  outcome.noise = simulation.noise;
+  outcome.imu = imu_file.path();
+  outcome.reference = reference_file ? reference_file->path() : std::string();
+  outcome.truth = truth_file.path();
+  outcome.manifest = manifest_file.path();
+  return outcome;
+}
+
+}  // namespace sinscal::io
