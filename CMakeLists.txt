@@ -14,6 +14,7 @@ option(SINSCAL_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
 option(SINSCAL_WERROR "Treat warnings as errors" OFF)
 option(SINSCAL_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(SINSCAL_FUZZ "Build the libFuzzer targets of fuzz/ (needs clang++)" OFF)
+option(SINSCAL_BUILD_PYTHON "Build the Python module (needs python3-dev, python3-numpy, pybind11-dev)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.71 REQUIRED)            # Odeint is header-only
@@ -46,6 +47,9 @@ add_subdirectory(observability)
 add_subdirectory(io)
 add_subdirectory(cli)
 include(SinscalInstall)     # install rules, CMake package (cmake/SinscalInstall.cmake)
+if(SINSCAL_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(SINSCAL_BUILD_TESTS)
   enable_testing()

@@ -4,8 +4,8 @@ add_executable(sinscal ${cli_sources})
 target_include_directories(sinscal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sinscal PRIVATE sinscal_io CLI11::CLI11 sinscal_options)
 # Short names of shipped files (shipped_files.cpp): the binary's own location finds the installed
-# share/sinscal; a binary of this build tree also finds the source tree's data/.
+# share/sinscal; the binary where the build wrote it also finds the source tree's data/.
 target_compile_definitions(sinscal PRIVATE SINSCAL_VERSION="${PROJECT_VERSION}"
-  SINSCAL_BUILD_DIR="${PROJECT_BINARY_DIR}" SINSCAL_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  SINSCAL_BUILD_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}" SINSCAL_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_link_libraries(sinscal PRIVATE ${CMAKE_DL_LIBS})
 install(TARGETS sinscal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -20,14 +20,6 @@ fs::path own_binary() {
   return ec ? fs::path() : path;
 }
 
-bool is_within(const fs::path& path, const fs::path& folder) {
-  auto p = path.begin();
-  for (auto f = folder.begin(); f != folder.end(); ++f, ++p) {
-    if (p == path.end() || *p != *f) return false;
-  }
-  return true;
-}
-
 }  // namespace
 
 std::vector<std::string> shipped_data_folders() {
@@ -46,8 +38,9 @@ std::vector<std::string> shipped_data_folders() {
       break;
     }
   }
-  const fs::path build_dir = fs::weakly_canonical(fs::path(SINSCAL_BUILD_DIR), ec);
-  if (!ec && is_within(binary, build_dir)) folders.push_back(SINSCAL_SOURCE_DATA_DIR);
+  // The binary where the build put it (not an installed copy, wherever that is).
+  const fs::path build_folder = fs::weakly_canonical(fs::path(SINSCAL_BUILD_BINARY_DIR), ec);
+  if (!ec && binary.parent_path() == build_folder) folders.push_back(SINSCAL_SOURCE_DATA_DIR);
   return folders;
 }
 

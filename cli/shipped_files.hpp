@@ -11,8 +11,8 @@ namespace sinscal::cli {
 
 /// The folders searched for shipped files, in order: share/sinscal of the installation that holds
 /// the running binary (found from the binary's own location, up to four folders up, so the same
-/// code serves bin/sinscal and the Python module under lib/), then, for a binary inside the build
-/// tree, the source tree's data/.
+/// code serves bin/sinscal and the Python module under lib/), then, for the binary in the folder the
+/// build wrote it to, the source tree's data/.
 std::vector<std::string> shipped_data_folders();
 
 /// `name` itself when it names an existing file; otherwise the first <folder>/<kind>/<name>.json

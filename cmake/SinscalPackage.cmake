@@ -22,6 +22,8 @@ set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS "libeigen3-dev, libboost-dev, nlohmann-json3-dev")
 set(CPACK_STRIP_FILES ON)
 if(SINSCAL_PYTHON_MODULE)
-  set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-numpy")
+  # The extension is built for one Python minor version (its ABI): python3 of that version.
+  set(CPACK_DEBIAN_PACKAGE_DEPENDS
+    "python3 (>= ${SINSCAL_PYTHON_VERSION}), python3 (<< ${SINSCAL_PYTHON_NEXT_VERSION}), python3-numpy")
 endif()
 include(CPack)

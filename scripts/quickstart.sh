@@ -7,6 +7,8 @@ cd "$(dirname "$0")/.."
 PACKAGES=(cmake g++ make libeigen3-dev libboost-dev nlohmann-json3-dev catch2 libcli11-dev libfast-float-dev libbenchmark-dev)
 # The Debian package (cpack -G DEB; tests/install): dpkg-shlibdeps and file find its dependencies.
 PACKAGES+=(dpkg-dev file)
+# The Python module (python/, pybind11) and its tests (tests/python, pytest).
+PACKAGES+=(python3-dev python3-numpy pybind11-dev python3-pytest)
 # Python 3 for the notebooks (notebooks/, run by the test suite with jupyter nbconvert --execute).
 PACKAGES+=(jupyter-nbconvert python3-nbformat python3-ipykernel python3-matplotlib python3-numpy python3-pandas)
 SUDO=""

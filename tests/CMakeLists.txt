@@ -13,7 +13,6 @@ function(sinscal_add_test_folder name)
   target_include_directories(tests_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(tests_${name} PRIVATE
     SINSCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    SINSCAL_PROJECT_VERSION="${PROJECT_VERSION}"
     SINSCAL_EXE="$<TARGET_FILE:sinscal>")
   add_dependencies(tests_${name} sinscal)
   # --warn NoTests: a test whose name CTest cannot pass back to Catch (a ";" splits it) fails
@@ -29,3 +28,4 @@ add_subdirectory(io)
 add_subdirectory(cli)
 add_subdirectory(notebooks)
 add_subdirectory(install)
+add_subdirectory(python)

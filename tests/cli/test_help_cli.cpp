@@ -57,7 +57,13 @@ TEST_CASE("sinscal --help: one short line a command, the detail in each command'
 }
 
 TEST_CASE("sinscal --version prints the project version", "[help]") {
+  // The version of the top-level CMakeLists.txt's project() line.
+  const std::string cmake = sinscal::test::read_text_file(std::string(SINSCAL_SOURCE_DIR) + "/CMakeLists.txt");
+  const std::string key = "project(sinscal VERSION ";
+  const std::size_t at = cmake.find(key);
+  REQUIRE(at != std::string::npos);
+  const std::string project_version = cmake.substr(at + key.size(), cmake.find_first_of(" )", at + key.size()) - at - key.size());
   const auto version = run_command({kExe, "--version"});
   CHECK(version.exit_status == 0);
-  CHECK(version.out == std::string("sinscal ") + SINSCAL_PROJECT_VERSION + "\n");
+  CHECK(version.out == "sinscal " + project_version + "\n");
 }

@@ -14,6 +14,10 @@ set_tests_properties("install: consumer" PROPERTIES TIMEOUT 300 LABELS "install;
 
 # The Debian package (cmake/SinscalPackage.cmake), checked with dpkg-deb (cpack's own install: [slow]).
 find_program(SINSCAL_DPKG_DEB dpkg-deb)
+if(SINSCAL_PYTHON_MODULE)
+  set(SINSCAL_PACKAGE_EXPECTED_DEPENDS "python3-numpy")
+  set(SINSCAL_PACKAGE_EXPECTED_FILES "./usr/${SINSCAL_PYTHON_INSTALL_DIR}/sinscal/__init__.py")
+endif()
 if(SINSCAL_DPKG_DEB)
   add_test(NAME "install: debian package"
     COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/deb

@@ -1,0 +1,123 @@
+"""sinscal: system-level calibration of strapdown inertial navigation systems, from Python.
+
+A thin layer over the sinscal libraries (the same functions the ``sinscal`` command line calls, no
+subprocess). Every file format is described in docs/formats.md (installed in share/doc/sinscal).
+
+    import sinscal
+    sinscal.simulate("imupos19", "navigation_grade", "run")       # shipped files by short name
+    r = sinscal.calibrate("run/run.json", out="result.json")      # the same bytes as sinscal calibrate
+    print(r["sigma"]["gyro"]["bias"], r["covariance"]["matrix"].shape)
+
+Errors in the inputs raise sinscal.InputError (a ValueError) with the command line's message: the
+file, the line or JSON path, and what was expected. The calculations release the interpreter lock,
+so calibrations of several runs run in parallel from a thread pool.
+"""
+
+import json as _json
+import os as _os
+
+import numpy as _np
+
+from ._sinscal import InputError, __version__
+from . import _sinscal
+
+__all__ = ["InputError", "simulate", "calibrate", "decompose", "observability", "shipped_file", "__version__"]
+
+
+def _path(value, what):
+    if isinstance(value, _os.PathLike):
+        return _os.fspath(value)
+    if not isinstance(value, str):
+        raise TypeError(f"{what}: expected a path (str or os.PathLike), got {type(value).__name__}")
+    return value
+
+
+def shipped_file(name, kind):
+    """The file a short name stands for: `name` itself if it exists, else the shipped
+    share/sinscal/<kind>/<name>.json (kind: sequences, imus, configs, params), else `name`."""
+    return _sinscal.resolve_shipped_file(_path(name, "name"), kind)
+
+
+def simulate(sequence, imu, out_dir, seed=1, noise=True, gimbal_angles=None, reference=True):
+    """Simulate a turntable run, as ``sinscal simulate SEQUENCE --imu IMU --out OUT_DIR --seed SEED``.
+
+    sequence, imu: files or short names of shipped ones ("imupos19", "navigation_grade").
+    noise=False is --no-noise; gimbal_angles=CAL is --gimbal-angles CAL; reference=False is
+    --no-reference. Writes OUT_DIR/imu.csv, reference.csv, truth.json, run.json and returns
+    {"imu", "reference", "truth", "run": paths, "samples", "duration_s"}.
+    """
+    return _sinscal.simulate(_path(sequence, "sequence"), _path(imu, "imu"), _path(out_dir, "out_dir"),
+                             int(seed), bool(noise), "" if gimbal_angles is None else _path(gimbal_angles, "gimbal_angles"),
+                             bool(reference))
+
+
+_CALIBRATE_OPTIONS = {"out", "history", "observe", "model", "config", "terms", "allow_gaps"}
+
+
+def calibrate(run, **options):
+    """Calibrate a run, as ``sinscal calibrate RUN --out ...``; returns the result as a dict.
+
+    Options (the command's, by the same names): out=RESULT.json (written, byte for byte what the
+    command writes), history=HISTORY.csv (written) or history=True (returned), observe="velocity" or
+    "velocity+attitude", model="full", "lower-triangular" or "misalignment", config=CAL.json (or a
+    shipped config's short name), terms="size-effect,...", allow_gaps=False.
+
+    The dict has the keys of the result JSON (docs/formats.md "Calibration result"), with
+    r["covariance"]["matrix"] a NumPy array (states x states); with history=True also
+    r["history"] = {"states": names, "t", "pass": arrays (records), "estimate", "sigma": arrays
+    (records x states)}.
+    """
+    unknown = set(options) - _CALIBRATE_OPTIONS
+    if unknown:
+        raise TypeError(f"calibrate: unknown option(s) {', '.join(sorted(unknown))} "
+                        f"(expected {', '.join(sorted(_CALIBRATE_OPTIONS))})")
+    history = options.get("history")
+    collect = history is True
+    history_csv = "" if history in (None, False, True) else _path(history, "history")
+    text, records = _sinscal.calibrate(
+        _path(run, "run"), "" if options.get("out") is None else _path(options["out"], "out"), history_csv,
+        options.get("observe") or "", options.get("model") or "full",
+        "" if options.get("config") is None else _path(options["config"], "config"),
+        options.get("terms") or "", bool(options.get("allow_gaps", False)), collect)
+    result = _json.loads(text)
+    result["covariance"]["matrix"] = _np.array(result["covariance"]["matrix"], dtype=float)
+    if collect:
+        result["history"] = records
+    return result
+
+
+def decompose(params):
+    """Polar decomposition of both installation matrices, as ``sinscal decompose PARAMS --json``.
+
+    params: a parameter file (a calibration result, a truth.json, a shipped example by short name)
+    or a dict of the same shape. Returns {"gyro": {"exact": D, "first_order": D}, "accelerometer": ...}
+    with D = {"mu", "eta", "mu_inf", "mu_l2", "eta_inf", "eta_l2"} in rad.
+    """
+    if isinstance(params, dict):
+        text = _json.dumps(params, default=lambda v: v.tolist() if isinstance(v, _np.ndarray) else str(v))
+        return _json.loads(_sinscal.decompose_text(text, "<dict>"))
+    return _json.loads(_sinscal.decompose_file(_path(params, "params")))
+
+
+_OBSERVABILITY_OPTIONS = {"observe", "model", "config", "terms", "rank_safety", "information_floor"}
+
+
+def observability(sequence, **options):
+    """Observability analysis of a sequence, as ``sinscal observability SEQUENCE --json OUT``.
+
+    sequence: a file or a shipped sequence's short name. Options (the command's): observe=
+    "velocity+attitude" (default) or "velocity", model="full", config=CAL.json (or a short name),
+    terms="size-effect,...", rank_safety=1000, information_floor=0.01. Returns the --json content as a
+    dict (docs/formats.md, observability.md), with predicted_covariance["matrix"] a NumPy array.
+    """
+    unknown = set(options) - _OBSERVABILITY_OPTIONS
+    if unknown:
+        raise TypeError(f"observability: unknown option(s) {', '.join(sorted(unknown))} "
+                        f"(expected {', '.join(sorted(_OBSERVABILITY_OPTIONS))})")
+    text = _sinscal.observability(
+        _path(sequence, "sequence"), options.get("observe") or "velocity+attitude", options.get("model") or "full",
+        "" if options.get("config") is None else _path(options["config"], "config"), options.get("terms") or "",
+        options.get("rank_safety"), options.get("information_floor"))
+    result = _json.loads(text)
+    result["predicted_covariance"]["matrix"] = _np.array(result["predicted_covariance"]["matrix"], dtype=float)
+    return result

@@ -1,0 +1,157 @@
+// _sinscal: the C++ side of the Python module sinscal (python/sinscal/__init__.py). Each function
+// calls the library function the matching command calls (io::simulate_run, io::calibrate_run,
+// io::observability_run, io::decomposition_to_json), with the Python interpreter's lock released while it works, and returns
+// the JSON text the command writes; io::InputError becomes sinscal.InputError (a ValueError) with the
+// command line's message (file, line or JSON path, what was expected).
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "shipped_files.hpp"
+#include "sinscal/io/calibrate_run.hpp"
+#include "sinscal/io/errors.hpp"
+#include "sinscal/io/format.hpp"
+#include "sinscal/io/json_view.hpp"
+#include "sinscal/io/params_json.hpp"
+#include "sinscal/io/observability_run.hpp"
+#include "sinscal/io/simulate_run.hpp"
+
+namespace py = pybind11;
+using namespace sinscal;
+
+namespace {
+
+py::dict py_simulate(const std::string& sequence, const std::string& imu, const std::string& out_dir, std::uint64_t seed,
+                  bool noise, const std::string& gimbal_angles, bool reference) {
+  io::SimulateRequest request;
+  request.sequence_path = cli::resolve_shipped_file(sequence, "sequences");
+  request.imu_spec_path = cli::resolve_shipped_file(imu, "imus");
+  request.out_dir = out_dir;
+  request.seed = seed;
+  request.no_noise = !noise;
+  request.gimbal_config = gimbal_angles.empty() ? std::string() : cli::resolve_shipped_file(gimbal_angles, "configs");
+  request.no_reference = !reference;
+  io::SimulateOutcome outcome;
+  {
+    py::gil_scoped_release release;
+    outcome = io::simulate_run(request);
+  }
+  py::dict files;
+  files["imu"] = outcome.imu;
+  if (!outcome.reference.empty()) files["reference"] = outcome.reference;
+  files["truth"] = outcome.truth;
+  files["run"] = outcome.manifest;
+  files["samples"] = outcome.samples;
+  files["duration_s"] = outcome.duration;
+  return files;
+}
+
+// The history records of a calibration, collected while the lock is released.
+struct History {
+  std::vector<double> t;
+  std::vector<int> pass;
+  std::vector<double> estimate;  // row-major, records x states
+  std::vector<double> sigma;
+  Eigen::Index states = 0;
+};
+
+py::tuple py_calibrate(const std::string& run, const std::string& out, const std::string& history_csv,
+                    const std::string& observe, const std::string& model, const std::string& config,
+                    const std::string& terms, bool allow_gaps, bool collect_history) {
+  io::CalibrateRequest request;
+  request.run = run;
+  request.out = out;
+  request.history = history_csv;
+  request.observe = observe;
+  request.model = model;
+  request.config = config.empty() ? std::string() : cli::resolve_shipped_file(config, "configs");
+  request.terms = terms;
+  request.allow_gaps = allow_gaps;
+  History history;
+  if (collect_history) {
+    request.on_history = [&history](const HistoryRecord& h) {
+      history.states = h.estimate.size();
+      history.t.push_back(h.t);
+      history.pass.push_back(h.pass);
+      history.estimate.insert(history.estimate.end(), h.estimate.data(), h.estimate.data() + h.estimate.size());
+      history.sigma.insert(history.sigma.end(), h.sigma.data(), h.sigma.data() + h.sigma.size());
+    };
+  }
+  std::string text;
+  std::vector<std::string> names;
+  {
+    py::gil_scoped_release release;
+    const io::CalibrateOutcome outcome = io::calibrate_run(request);
+    text = io::dump_json(outcome.json);
+    names = outcome.result.layout.names();
+  }
+  if (!collect_history) return py::make_tuple(text, py::none());
+  const auto rows = static_cast<py::ssize_t>(history.t.size());
+  const auto columns = static_cast<py::ssize_t>(history.states);
+  py::dict h;
+  h["states"] = names;
+  h["t"] = py::array_t<double>(rows, history.t.data());
+  h["pass"] = py::array_t<int>(rows, history.pass.data());
+  h["estimate"] = py::array_t<double>({rows, columns}, history.estimate.data());
+  h["sigma"] = py::array_t<double>({rows, columns}, history.sigma.data());
+  return py::make_tuple(text, h);
+}
+
+std::string decompose_file(const std::string& params) {
+  const ImuParameters parameters = io::load_imu_parameters(cli::resolve_shipped_file(params, "params"));
+  return io::dump_json(io::decomposition_to_json(parameters));
+}
+
+std::string decompose_text(const std::string& text, const std::string& name) {
+  nlohmann::json value;
+  try {
+    value = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    io::throw_input_error(name, "", std::string("not JSON: ") + e.what());
+  }
+  const ImuParameters parameters = io::read_imu_parameters(io::JsonView(value, name));
+  return io::dump_json(io::decomposition_to_json(parameters));
+}
+
+std::string py_observability(const std::string& sequence, const std::string& observe, const std::string& model,
+                             const std::string& config, const std::string& terms, std::optional<double> rank_safety,
+                             std::optional<double> information_floor) {
+  io::ObservabilityRequest request;
+  request.sequence_path = cli::resolve_shipped_file(sequence, "sequences");
+  request.observe = observe;
+  request.model = model;
+  request.config_path = config.empty() ? std::string() : cli::resolve_shipped_file(config, "configs");
+  request.terms = terms;
+  if (rank_safety) request.rank_safety = *rank_safety;
+  if (information_floor) request.information_floor = *information_floor;
+  if (!(request.rank_safety > 0.0) || !std::isfinite(request.rank_safety)) {
+    throw io::InputError("rank_safety: expected a finite number > 0");
+  }
+  if (!(request.information_floor >= 0.0) || !std::isfinite(request.information_floor)) {
+    throw io::InputError("information_floor: expected a finite number >= 0");
+  }
+  py::gil_scoped_release release;
+  return io::dump_json(io::observability_run(request).json);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_sinscal, m) {
+  m.doc() = "C++ side of the sinscal module (use the functions of the sinscal package)";
+  m.attr("__version__") = SINSCAL_VERSION;
+  py::register_exception<io::InputError>(m, "InputError", PyExc_ValueError);
+  m.def("simulate", &py_simulate, py::arg("sequence"), py::arg("imu"), py::arg("out_dir"), py::arg("seed"),
+        py::arg("noise"), py::arg("gimbal_angles"), py::arg("reference"));
+  m.def("calibrate", &py_calibrate, py::arg("run"), py::arg("out"), py::arg("history_csv"), py::arg("observe"),
+        py::arg("model"), py::arg("config"), py::arg("terms"), py::arg("allow_gaps"), py::arg("collect_history"));
+  m.def("observability", &py_observability, py::arg("sequence"), py::arg("observe"), py::arg("model"),
+        py::arg("config"), py::arg("terms"), py::arg("rank_safety"), py::arg("information_floor"));
+  m.def("decompose_file", &decompose_file, py::arg("params"));
+  m.def("decompose_text", &decompose_text, py::arg("text"), py::arg("name"));
+  m.def("resolve_shipped_file", &cli::resolve_shipped_file, py::arg("name"), py::arg("kind"));
+}

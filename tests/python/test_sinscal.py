@@ -1,0 +1,189 @@
+"""Tests of the Python module sinscal against the sinscal executable (run with python3 -m pytest).
+
+Environment: SINSCAL_EXE, the executable to compare with (the build's or the installed one);
+PYTHONPATH pointing at the module to test; SINSCAL_EXPECT_MODULE_UNDER, if set, a folder the
+imported module must come from (the installed prefix).
+"""
+
+import concurrent.futures
+import json
+import os
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import sinscal
+
+EXE = os.environ["SINSCAL_EXE"]
+# The GIL test: while a calibration runs in a thread, the main thread's longest wait for the
+# interpreter must stay well below the calibration's duration (held for the whole replay, the wait
+# would be all of it); half leaves room for a busy machine's scheduling delays.
+GIL_WAIT_FRACTION = 0.5
+# Both cores: CPU time over wall time of 8 calibrations from a pool of 8 threads (1.0: one core).
+PARALLEL_RATIO = 1.5
+
+
+def run_cli(*args, cwd):
+    return subprocess.run([EXE, *args], cwd=cwd, capture_output=True, text=True, check=False)
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """Two short simulated runs (seeds 1 and 2) made by the module."""
+    folder = tmp_path_factory.mktemp("runs")
+    made = {}
+    for seed in (1, 2):
+        files = sinscal.simulate("short", "navigation_grade", folder / f"seed{seed}", seed=seed)
+        made[seed] = files["run"]
+    return folder, made
+
+
+def test_module_location():
+    expected = os.environ.get("SINSCAL_EXPECT_MODULE_UNDER")
+    if expected:
+        assert os.path.realpath(sinscal.__file__).startswith(os.path.realpath(expected)), sinscal.__file__
+
+
+def test_simulate_writes_the_executables_bytes(runs, tmp_path):
+    folder, _ = runs
+    result = run_cli("simulate", "short", "--imu", "navigation_grade", "--out", "cli", "--seed", "1", "--quiet",
+                     cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    for name in ("imu.csv", "reference.csv", "truth.json", "run.json"):
+        assert (tmp_path / "cli" / name).read_bytes() == (folder / "seed1" / name).read_bytes(), name
+
+
+def test_calibrate_equals_the_executable_byte_for_byte(runs, tmp_path):
+    _, made = runs
+    result = run_cli("calibrate", made[1], "--config", "navigation_grade", "--out", "cli.json", "--quiet", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    r = sinscal.calibrate(made[1], config="navigation_grade", out=tmp_path / "py.json")
+    assert (tmp_path / "py.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
+    # The dict holds the file's content: the same keys and values, the covariance as an array.
+    written = json.loads((tmp_path / "cli.json").read_text())
+    assert set(r) == set(written)
+    assert isinstance(r["covariance"]["matrix"], np.ndarray)
+    n = len(written["covariance"]["states"])
+    assert r["covariance"]["matrix"].shape == (n, n)
+    assert np.array_equal(r["covariance"]["matrix"], np.array(written["covariance"]["matrix"]))
+    for key in set(written) - {"covariance"}:
+        assert r[key] == written[key], key
+    assert r["sigma"]["gyro"]["bias"] == written["sigma"]["gyro"]["bias"]
+
+
+def test_calibrate_options_and_history(runs, tmp_path):
+    _, made = runs
+    result = run_cli("calibrate", made[2], "--observe", "velocity", "--model", "lower-triangular", "--out", "cli.json",
+                     "--history", "cli.csv", "--quiet", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    r = sinscal.calibrate(made[2], observe="velocity", model="lower-triangular", out=tmp_path / "py.json",
+                          history=True)
+    assert (tmp_path / "py.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
+    csv = np.genfromtxt(tmp_path / "cli.csv", delimiter=",", names=True)
+    h = r["history"]
+    assert h["states"] == r["covariance"]["states"]
+    assert h["t"].shape == (len(csv),)
+    assert h["estimate"].shape == h["sigma"].shape == (len(csv), len(h["states"]))
+    # The CSV holds the same records (printed with round-trip precision).
+    assert np.array_equal(h["t"], csv["t"])
+    assert np.array_equal(h["pass"], csv["pass"].astype(int))
+    first = h["states"][6].replace(".", "").replace("[", "").replace("]", "")
+    assert np.array_equal(h["sigma"][:, 6], csv[first + "sigma"])
+
+
+def test_decompose_equals_the_executable(tmp_path):
+    result = run_cli("decompose", "navigation_grade_example", "--json", "cli.json", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    written = json.loads((tmp_path / "cli.json").read_text())
+    assert sinscal.decompose("navigation_grade_example") == written
+    params = json.loads(open(sinscal.shipped_file("navigation_grade_example", "params")).read())
+    assert sinscal.decompose(params) == written
+
+
+def test_observability_equals_the_executable(tmp_path):
+    result = run_cli("observability", "short", "--observe", "velocity", "--config", "navigation_grade", "--json",
+                     "cli.json", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    written = json.loads((tmp_path / "cli.json").read_text())
+    r = sinscal.observability("short", observe="velocity", config="navigation_grade")
+    assert set(r) == set(written)
+    assert np.array_equal(r["predicted_covariance"]["matrix"], np.array(written["predicted_covariance"]["matrix"]))
+    for key in set(written) - {"predicted_covariance"}:
+        assert r[key] == written[key], key
+    # Velocity only, full model: the three directions of the common misalignment are unobservable.
+    assert r["rank"] == len(r["states"]) - 3
+    with pytest.raises(sinscal.InputError, match="table lever arm"):
+        sinscal.observability("short", terms="table-lever-arm")
+
+
+def test_errors_name_the_file_and_json_path(runs, tmp_path):
+    _, made = runs
+    bad = tmp_path / "run.json"
+    manifest = json.loads(open(made[1]).read())
+    manifest["imu"] = 5
+    bad.write_text(json.dumps(manifest))
+    with pytest.raises(sinscal.InputError) as error:
+        sinscal.calibrate(bad)
+    cli = run_cli("calibrate", str(bad), "--out", "x.json", cwd=tmp_path)
+    assert cli.returncode == 1
+    assert str(error.value) in cli.stderr
+    assert str(bad) in str(error.value) and "imu" in str(error.value)
+    assert isinstance(error.value, ValueError)
+
+    with pytest.raises(sinscal.InputError, match=r"<dict>: gyro\.installation"):
+        sinscal.decompose({"gyro": {"bias": [0, 0, 0], "scale_factor_error": [0, 0, 0], "installation": [[1]]},
+                           "accelerometer": {"bias": [0, 0, 0], "scale_factor_error": [0, 0, 0],
+                                             "installation": [[0, 0, 0], [0, 0, 0], [0, 0, 0]]}})
+    with pytest.raises(sinscal.InputError, match="no_such_file.json"):
+        sinscal.calibrate(tmp_path / "no_such_file.json")
+    with pytest.raises(sinscal.InputError, match="model"):
+        sinscal.calibrate(made[1], model="upper-triangular")
+    with pytest.raises(TypeError, match="unknown option"):
+        sinscal.calibrate(made[1], modle="full")
+
+
+def test_the_replay_releases_the_interpreter_lock(runs):
+    _, made = runs
+    done = threading.Event()
+    span = {}
+
+    def work():
+        start = time.perf_counter()
+        sinscal.calibrate(made[1])
+        span["calibration"] = time.perf_counter() - start
+        done.set()
+
+    worker = threading.Thread(target=work)
+    last = time.perf_counter()
+    longest_wait = 0.0
+    worker.start()
+    while not done.is_set():
+        now = time.perf_counter()
+        longest_wait = max(longest_wait, now - last)
+        last = now
+    worker.join()
+    print(f"calibration {span['calibration']:.3f} s, longest wait of the main thread {longest_wait:.4f} s")
+    assert longest_wait < GIL_WAIT_FRACTION * span["calibration"]
+
+
+def test_a_thread_pool_of_calibrations(runs):
+    _, made = runs
+    serial = {seed: sinscal.calibrate(path) for seed, path in made.items()}
+    jobs = [made[1 + k % 2] for k in range(8)]
+    wall_start, cpu_start = time.perf_counter(), time.process_time()
+    with concurrent.futures.ThreadPoolExecutor(max_workers=8) as pool:
+        results = list(pool.map(sinscal.calibrate, jobs))
+    wall, cpu = time.perf_counter() - wall_start, time.process_time() - cpu_start
+    ratio = cpu / wall
+    print(f"8 calibrations: wall {wall:.3f} s, process CPU {cpu:.3f} s, CPU/wall {ratio:.2f} on {os.cpu_count()} cores")
+    for k, r in enumerate(results):
+        expected = serial[1 + k % 2]
+        assert r["sigma"] == expected["sigma"] and r["gyro"] == expected["gyro"]
+        assert np.array_equal(r["covariance"]["matrix"], expected["covariance"]["matrix"])
+    # On a machine shared with other jobs the ratio shows the share of the cores this process got,
+    # not what the module can do: asserted only when asked (SINSCAL_REQUIRE_PARALLEL=1).
+    if os.environ.get("SINSCAL_REQUIRE_PARALLEL") == "1" and (os.cpu_count() or 1) >= 2:
+        assert ratio > PARALLEL_RATIO
