@@ -14,18 +14,18 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "shipped_files.hpp"
 #include "engineering_units.hpp"
 #include "measured_noise.hpp"
 #include "sinscal/filter/calibrator.hpp"
+#include "sinscal/io/calibrate_run.hpp"
 #include "sinscal/filter/no_reference.hpp"
-#include "sinscal/filter/replay_errors.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/calibration_result.hpp"
 #include "sinscal/io/calibration_sources.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
-#include "sinscal/io/imu_layout.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/run_manifest.hpp"
 
@@ -156,69 +156,8 @@ void print_table(std::ostream& out, const std::vector<Row>& rows, bool with_trut
   }
 }
 
-// The lower-triangular model with reordered IMU axes: its states in the IMU's axes are other entries
-// than the layout's (io::calibration_result_in_imu_axes), so the result names them as they are.
-// The common and differential misalignment directions are then b's (the filter's states in b
-// order): renamed to the IMU axis along the same line.
-void rename_states(nlohmann::json& j, const std::vector<std::string>& from, const std::vector<std::string>& to,
-                   const Matrix3& C_b_imu) {
-  std::map<std::string, std::string> renamed;
-  for (std::size_t i = 0; i < from.size(); ++i) renamed[from[i]] = to[i];
-  const char* axes = "xyz";
-  for (int b = 0; b < 3; ++b) {
-    int i = 0;
-    while (C_b_imu(b, i) == 0.0) ++i;
-    for (const char* kind : {"common", "differential"}) {
-      renamed[std::string(kind) + " misalignment " + axes[b]] = std::string(kind) + " misalignment " + axes[i];
-    }
-  }
-  const auto rename = [&](nlohmann::json& name) {
-    const auto found = renamed.find(name.get<std::string>());
-    if (found != renamed.end()) name = found->second;
-  };
-  for (nlohmann::json& name : j["covariance"]["states"]) rename(name);
-  nlohmann::json states = nlohmann::json::object();
-  for (const auto& [name, value] : j["state_estimate"].items()) {
-    const auto found = renamed.find(name);
-    states[found != renamed.end() ? found->second : name] = value;
-  }
-  j["state_estimate"] = states;
-  nlohmann::json& observability = j["observability"];
-  for (nlohmann::json& d : observability["directions"]) rename(d["name"]);
-  for (nlohmann::json& name : observability["unobservable"]) rename(name);
-  for (nlohmann::json& name : observability["weak"]) rename(name);
-}
-
 int run_calibrate(const CalibrateOptions& o) {
-  CalibrationConfig config;
-  if (!o.config.empty()) io::load_calibration_config(o.config, config);
-  config.model = *installation_model_from_name(o.model);
-  if (!o.terms.empty()) config.extra_terms = parse_imu_extra_terms(o.terms);  // checked at parse time
-
-  const io::RunManifest manifest = io::load_run_manifest(o.run);
-  // The filter works in b; a config's initial estimates are in the IMU's own axes (as results are).
-  const io::ImuLayout& imu_layout = manifest.imu_layout;
-  const Matrix3& C_b_imu = imu_layout.C_b_imu;
-  const bool no_reference = manifest.reference_kind == io::ReferenceKind::none;
-  if (no_reference && o.observe == "velocity+attitude") {
-    io::throw_input_error(o.run, "reference_kind",
-                          "the run has no reference attitude (\"none\"): --observe velocity+attitude needs one; "
-                          "expected --observe velocity or a reference");
-  }
-  if (manifest.reference_kind == io::ReferenceKind::gimbal_angles && !config.turntable) {
-    io::throw_input_error(o.config.empty() ? o.run : o.config, o.config.empty() ? "reference_kind" : "turntable",
-                          "the run's reference is gimbal angles: expected a calibration config (--config) with a "
-                          "\"turntable\" geometry");
-  }
-  config.observe = o.observe == "velocity" || no_reference ? Observation::velocity : Observation::velocity_attitude;
-  config.site = manifest.site.position;
-  config.gravity = manifest.site.gravity;
-  if (!o.noise.empty()) {
-    const MeasuredWhiteNoise white = measured_white_noise(o.noise, o.run);
-    config.noise.gyro_arw = white.gyro_arw;
-    config.noise.accel_vrw = white.accel_vrw;
-    if (!o.quiet) std::cout << white.description << "\n";
-  }
+  // Read the truth first: a bad truth file fails before the work.
   std::optional<ImuParameters> truth;
   std::optional<ImuExtraErrors> extra_truth;
   std::optional<Vector3> table_arm_truth;
@@ -228,99 +167,31 @@ int run_calibrate(const CalibrateOptions& o) {
     table_arm_truth = io::load_table_lever_arm(o.truth);
   }
 
-  io::TimeSeriesOptions imu_options;
-  if (manifest.rate_hz) imu_options.nominal_interval = 1.0 / *manifest.rate_hz;
-  if (o.allow_gaps) imu_options.gap_tolerance = std::numeric_limits<double>::infinity();
-  io::TimeSeriesOptions ref_options;
-  ref_options.gap_tolerance = std::numeric_limits<double>::infinity();  // reference may be decimated / irregular
-
-  // Open the outputs before the work so an unwritable path fails fast (nothing is left behind).
-  std::unique_ptr<io::HistoryWriter> history;
-  io::CsvImuSource imu(manifest.imu_path, imu_options);
-  io::BodyAxesImuSource imu_b(imu, imu_layout, manifest.rate_hz ? std::optional<double>(1.0 / *manifest.rate_hz) : std::nullopt,
-                              manifest.imu_path);
-  ImuSource& imu_source = imu_layout.is_default() ? static_cast<ImuSource&>(imu) : imu_b;
-  CalibrationConfig filter_config = config;
-  if (!imu_layout.default_axes()) {
-    filter_config.gyro_initial = triad_errors_in_body_axes(config.gyro_initial, C_b_imu);
-    filter_config.accel_initial = triad_errors_in_body_axes(config.accel_initial, C_b_imu);
-    filter_config.extra_initial = imu_extra_in_body_axes(config.extra_initial, C_b_imu);
+  io::CalibrateRequest request;
+  if (!o.noise.empty()) {
+    const MeasuredWhiteNoise white = measured_white_noise(o.noise, o.run);
+    request.white_noise = NavProcessNoise{white.gyro_arw, white.accel_vrw};
+    if (!o.quiet) std::cout << white.description << "\n";
   }
-  std::unique_ptr<ReferenceSource> reference;
-  if (manifest.reference_kind == io::ReferenceKind::quaternion) {
-    reference = std::make_unique<io::CsvReferenceSource>(manifest.reference_path, ref_options);
-  } else if (manifest.reference_kind == io::ReferenceKind::gimbal_angles) {
-    validate(*config.turntable);
-    reference = std::make_unique<io::CsvGimbalReferenceSource>(manifest.reference_path, ref_options, *config.turntable);
+  request.run = o.run;
+  request.out = o.out;
+  request.history = o.history;
+  request.observe = o.observe;
+  request.model = o.model;
+  request.config = o.config;
+  request.terms = o.terms;
+  request.allow_gaps = o.allow_gaps;
+  const io::CalibrateOutcome outcome = io::calibrate_run(request);
+  const CalibrationConfig& config = outcome.config;
+  const CalibrationResult& result = outcome.result;
+  const std::optional<NoReferenceAlignment>& alignment = outcome.alignment;
+  const io::RunInfo& info = outcome.info;
+  const bool no_reference = outcome.no_reference;
+  if (outcome.gaps.count > 0) {
+    std::cerr << "sinscal: warning: " << outcome.imu_path << ": bridged " << outcome.gaps.count
+              << " gap(s) in the time stamps (first ending at t = " << outcome.gaps.first_gap_time
+              << " s, longest " << outcome.gaps.longest_gap << " s)\n";
   }
-  const StateLayout layout = calibration_layout(config);
-  if (!o.history.empty()) history = std::make_unique<io::HistoryWriter>(o.history, layout);
-  io::AtomicFileWriter result_file(o.out);
-
-  CalibrationResult result;
-  std::optional<NoReferenceAlignment> alignment;
-  const auto on_history = [&](const HistoryRecord& h) {
-    if (history) history->write(h);
-  };
-  try {
-    if (no_reference) {
-      NoReferenceAlignment found;
-      result = calibrate_without_reference(filter_config, imu_source, &found, on_history);
-      alignment = found;
-      config = no_reference_filter_config(config, found);
-    } else {
-      result = calibrate(filter_config, imu_source, *reference, on_history);
-    }
-  } catch (const ReferenceCoverageError& e) {
-    // A reference that does not cover the IMU data is the reference file's fault.
-    throw io::InputError(manifest.reference_path + ": " + std::string(e.what()));
-  } catch (const std::invalid_argument& e) {
-    // Data the filter cannot use.
-    throw io::InputError(manifest.imu_path + ": " + std::string(e.what()));
-  } catch (const FilterDivergence& e) {
-    std::string hint;
-    if (imu.gaps().count > 0) {
-      // A bridged gap of missing samples loses their increments: a velocity jump of g * gap.
-      std::ostringstream gaps;
-      gaps << " (the IMU data have " << imu.gaps().count << " bridged gap(s), the first ending at t = "
-           << imu.gaps().first_gap_time << " s: the increments of missing samples are lost)";
-      hint = gaps.str();
-    }
-    throw io::InputError(o.run + ": calibration failed, nothing written: " + std::string(e.what()) + hint);
-  }
-  if (imu.gaps().count > 0) {
-    std::cerr << "sinscal: warning: " << manifest.imu_path << ": bridged " << imu.gaps().count
-              << " gap(s) in the time stamps (first ending at t = " << imu.gaps().first_gap_time
-              << " s, longest " << imu.gaps().longest_gap << " s)\n";
-  }
-
-  // Parameters in the IMU's own axes (io/imu_layout.hpp), states renamed where their names change.
-  std::vector<std::string> imu_state_names = result.layout.names();
-  if (!imu_layout.default_axes()) {
-    try {
-      result = io::calibration_result_in_imu_axes(result, C_b_imu, imu_state_names);
-    } catch (const std::invalid_argument& e) {
-      io::throw_input_error(o.run, "imu_axes", e.what());
-    }
-  }
-
-  io::RunInfo info;
-  info.manifest = o.run;
-  info.imu_file = manifest.imu;
-  info.reference_file = manifest.reference;
-  info.imu_rate_hz = imu.nominal_interval() ? 1.0 / *imu.nominal_interval() : 0.0;
-  info.temperature = imu.temperature();
-  info.reference_kind = io::to_string(manifest.reference_kind);
-  info.alignment = alignment;
-  nlohmann::json j = io::calibration_result_to_json(result, config, info);
-  if (imu_state_names != result.layout.names()) rename_states(j, result.layout.names(), imu_state_names, C_b_imu);
-  if (!imu_layout.is_default()) {
-    write_imu_layout(imu_layout, j["run"]);
-    j["run"]["parameter_axes"] = "imu";
-  }
-  result_file.stream() << io::dump_json(j);
-  result_file.commit();
-  if (history) history->commit();
 
   if (!o.quiet) {
     std::ostream& out = std::cout;
@@ -353,6 +224,7 @@ int run_calibrate(const CalibrateOptions& o) {
           << io::format_fixed(alignment->attitude_sigma_n.y() / kArcsec, 1) << " / "
           << io::format_fixed(alignment->attitude_sigma_n.z() / kArcsec, 1) << " arcsec\n\n";
     }
+    const Matrix3& C_b_imu = outcome.imu_layout.C_b_imu;
     std::vector<Row> rows = table_rows(result.estimate, result.sigma, truth, config.model, C_b_imu);
     if (no_reference) {
       // No data without a reference fix the rotation common to both triads: compare in the
@@ -391,7 +263,7 @@ int run_calibrate(const CalibrateOptions& o) {
       }
     }
     out << "\nwrote " << o.out;
-    if (history) out << " and " << o.history;
+    if (!o.history.empty()) out << " and " << o.history;
     out << "\n";
   }
   return 0;
@@ -410,7 +282,8 @@ void add_calibrate_command(CLI::App& app, CommandList& commands) {
       ->check(CLI::IsMember({"velocity", "velocity+attitude"}));
   sub->add_option("--model", options->model, "Installation model (default full; gyro-full-accel-lower, alias psins: the gyro full, the accelerometer lower-triangular)")
       ->check(CLI::IsMember({"full", "lower-triangular", "misalignment", "gyro-full-accel-lower", "psins"}));
-  sub->add_option("--config", options->config, "Calibration config (noise, priors, passes; JSON)");
+  sub->add_option("--config", options->config, "Calibration config (noise, priors, passes; JSON)")
+      ->transform(shipped_file("configs"));
   sub->add_option("--terms", options->terms,
                   "Real-data terms to estimate: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,"
                   "table-lever-arm (or all: the four IMU terms, none; replaces the config's \"terms\")")

@@ -2,9 +2,6 @@
 //   [--imu-axes y,x,-z] [--imu-units gyro=deg/s,accelerometer=g]
 // The turntable simulator (docs/simulator.md): writes DIR/imu.csv, DIR/reference.csv,
 // DIR/truth.json (the true IMU errors, SPEC section 4 parameter file) and DIR/run.json (manifest).
-// With --imu-axes / --imu-units / a spec "quantisation", imu.csv is written in the IMU's own axes and
-// units (io/imu_layout.hpp, the manifest says which); the spec's errors and truth.json are in the
-// IMU's own axes, the simulation itself runs in b (noise drawn per b axis).
 //
 // Atomic outputs: the four files are streamed to temporary names in DIR and renamed into place only
 // after everything was written (run.json last, so a run.json always names complete data); an error
@@ -16,18 +13,19 @@
 #include <string>
 
 #include "commands.hpp"
+#include "sinscal/io/imu_layout.hpp"
+#include "sinscal/io/simulate_run.hpp"
+#include "shipped_files.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/imu_csv.hpp"
-#include "sinscal/io/imu_layout.hpp"
 #include "sinscal/io/imu_spec_json.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/reference_csv.hpp"
 #include "sinscal/io/run_manifest.hpp"
 #include "sinscal/io/sequence_json.hpp"
-#include "sinscal/simulator/pulse_counter.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 
 namespace sinscal::cli {
@@ -51,178 +49,31 @@ struct SimulateOptions {
   std::string imu_units;      // "gyro=deg/s,accelerometer=g" (empty: rad and m/s increments)
 };
 
-void prepare_output_folder(const std::string& dir) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::file_status status = fs::status(dir, ec);
-  if (fs::exists(status)) {
-    if (!fs::is_directory(status)) {
-      io::throw_input_error(dir, "", "cannot write the output folder: it exists and is not a folder");
-    }
-    return;
-  }
-  fs::create_directories(dir, ec);
-  if (ec) {
-    io::throw_input_error(dir, "", "cannot create the output folder (" + ec.message() + ")");
-  }
-}
-
-// The layout of imu.csv from --imu-axes, --imu-units and the spec's quantisation (counts).
-io::ImuLayout output_layout(const SimulateOptions& options, const ImuSpec& spec) {
-  io::ImuLayout layout;
-  if (!options.imu_axes.empty()) {
-    layout.axes = io::parse_imu_axes_list(options.imu_axes);  // checked by the option's validator
-    layout.C_b_imu = io::imu_axes_matrix(layout.axes);
-    for (std::string& axis : layout.axes) {
-      if (axis[0] == '+') axis = axis.substr(1);
-    }
-  }
-  if (!options.imu_units.empty()) io::parse_imu_units_list(options.imu_units, layout);
-  const auto pulses = [&](double weight, io::ImuChannelUnit& unit, const char* triad) {
-    if (!(weight > 0.0)) return;
-    if (!(unit.kind == io::ImuOutputKind::increment && unit.si_per_unit == 1.0)) {
-      io::throw_input_error(options.imu_spec_path, std::string("quantisation.") + triad,
-                            std::string("the spec quantises the ") + triad + " (pulse counts): expected no " + triad +
-                                "= in --imu-units");
-    }
-    unit = io::imu_pulse_unit(weight);
-  };
-  pulses(spec.quantisation.gyro, layout.gyro, "gyro");
-  pulses(spec.quantisation.accelerometer, layout.accelerometer, "accelerometer");
-  if (!keeps_axis_order(layout.C_b_imu) && !spec.extra.accel_lever_arm.isZero(0.0)) {
-    io::throw_input_error(options.imu_spec_path, "accelerometer.lever_arm",
-                          "the size effect's lever arms are measured from the x accelerometer, which --imu-axes " +
-                              options.imu_axes + " moves off b's x axis: expected --imu-axes that keep the axis order "
-                              "(signs only) or no lever arms");
-  }
-  return layout;
-}
-
 int run_simulate(const SimulateOptions& options) {
-  // Read and validate every input before touching the output folder.
-  const TurntableTrajectory trajectory = io::load_trajectory(options.sequence_path);
-  const ImuSpec spec = io::load_imu_spec(options.imu_spec_path);
-  const io::ImuLayout layout = output_layout(options, spec);
-  const Matrix3& C_b_imu = layout.C_b_imu;
-  // The spec and the truth are the IMU's, in its own axes; the simulation runs in b.
-  const ImuParameters truth = draw_parameters(spec, options.seed);
-  ImuSpec spec_b = spec;
-  spec_b.extra = imu_extra_in_body_axes(spec.extra, C_b_imu);
-  SimulationOptions simulation;
-  simulation.noise = !options.no_noise;
-  simulation.seed = options.seed;
-  const TurntableSimulator simulator(trajectory, imu_parameters_in_body_axes(truth, C_b_imu), spec_b, simulation);
-  std::optional<TurntableGeometry> geometry;
-  if (!options.gimbal_config.empty()) {
-    CalibrationConfig config;
-    io::load_calibration_config(options.gimbal_config, config);
-    if (!config.turntable) {
-      io::throw_input_error(options.gimbal_config, "turntable",
-                            "missing member: expected the turntable geometry the gimbal angles are written for");
-    }
-    geometry = config.turntable;
-  }
-
-  prepare_output_folder(options.out_dir);
-  const std::filesystem::path dir(options.out_dir);
-  io::AtomicFileWriter imu_file((dir / "imu.csv").string());
-  std::unique_ptr<io::AtomicFileWriter> reference_file;
-  if (!options.no_reference) reference_file = std::make_unique<io::AtomicFileWriter>((dir / "reference.csv").string());
-  io::AtomicFileWriter truth_file((dir / "truth.json").string());
-  io::AtomicFileWriter manifest_file((dir / "run.json").string());
-
-  io::ImuCsvWriter imu_writer(imu_file.stream());
-  std::unique_ptr<io::ReferenceCsvWriter> reference_writer;
-  std::unique_ptr<io::GimbalReferenceCsvWriter> gimbal_writer;
-  if (reference_file && geometry) {
-    gimbal_writer = std::make_unique<io::GimbalReferenceCsvWriter>(reference_file->stream());
-  } else if (reference_file) {
-    reference_writer = std::make_unique<io::ReferenceCsvWriter>(reference_file->stream());
-  }
-  std::optional<GimbalAngles> previous_angles;  // continuity of the written angles
-  const std::size_t total = trajectory.sample_count();
-  const bool show_progress = !options.quiet && total >= kProgressMinimumSamples;
-  // imu.csv in the layout: increments or rates in the IMU's axes, or pulse counts with the residue
-  // carried (each row's interval is its own, t_k - t_{k-1}; t_0 = 0, the reader's 1 / rate_hz).
-  std::optional<PulseCounter> gyro_counter;
-  std::optional<PulseCounter> accelerometer_counter;
-  if (spec.quantisation.gyro > 0.0) gyro_counter.emplace(spec.quantisation.gyro);
-  if (spec.quantisation.accelerometer > 0.0) accelerometer_counter.emplace(spec.quantisation.accelerometer);
-  double previous_t = 0.0;
-  const auto write_imu = [&](const ImuSample& s) {
-    if (layout.is_default()) {
-      imu_writer.write(s);
-      return;
-    }
-    ImuSample row = io::layout_sample(layout, s, s.t - previous_t);
-    if (gyro_counter) row.dtheta = gyro_counter->count(C_b_imu.transpose() * s.dtheta);
-    if (accelerometer_counter) row.dv = accelerometer_counter->count(C_b_imu.transpose() * s.dv);
-    previous_t = s.t;
-    imu_writer.write(row);
-  };
-  simulator.run(write_imu,
-                [&](const ReferenceSample& s) {
-                  if (reference_writer) reference_writer->write(s);
-                  if (gimbal_writer) {
-                    const GimbalSolution angles = C_n_b_to_gimbal(*geometry, s.q_n_b.toRotationMatrix(), previous_angles);
-                    gimbal_writer->write(s.t, angles.angles);
-                    previous_angles = angles.angles;
-                  }
-                },
-                [&](std::size_t done, std::size_t all) {
-                  if (show_progress) {
-                    std::cerr << "sinscal simulate: " << (100 * done / all) << " % (" << done << " / " << all
-                              << " samples)\n";
-                  }
-                },
-                total / kProgressSteps);
-  imu_writer.flush();
-  if (reference_writer) reference_writer->flush();
-  if (gimbal_writer) gimbal_writer->flush();
-
-  nlohmann::json truth_json = io::imu_parameters_to_json(truth);
-  // The real-data terms of the spec (issue 9), only when present (SPEC-model truth files unchanged).
-  if (spec.extra.any()) truth_json["real_data_terms"] = io::imu_extra_to_json(spec.extra);
-  // The mounting's table lever arm [m] (issue 9), only when not zero.
-  if (!spec.table_lever_arm.isZero(0.0)) {
-    truth_json["table_lever_arm"] = {spec.table_lever_arm.x(), spec.table_lever_arm.y(), spec.table_lever_arm.z()};
-  }
-  truth_json["simulation"] = {{"seed", options.seed},
-                              {"noise", simulation.noise},
-                              {"sequence", options.sequence_path},
-                              {"imu_spec", options.imu_spec_path},
-                              {"rate_hz", trajectory.rate_hz()},
-                              {"samples", total}};
-  if (!layout.is_default()) {
-    truth_json["simulation"]["parameter_axes"] = "imu";
-    io::write_imu_layout(layout, truth_json["simulation"]);
-  }
-  truth_file.stream() << io::dump_json(truth_json);
-
-  io::RunManifest manifest;
-  manifest.site.position = trajectory.sequence().site;
-  manifest.site.gravity = trajectory.sequence().gravity;
-  manifest.imu = "imu.csv";
-  manifest.reference = options.no_reference ? "" : "reference.csv";
-  manifest.reference_kind = options.no_reference ? io::ReferenceKind::none
-                            : geometry            ? io::ReferenceKind::gimbal_angles
-                                                  : io::ReferenceKind::quaternion;
-  manifest.rate_hz = trajectory.rate_hz();
-  manifest.imu_layout = layout;
-  manifest_file.stream() << io::dump_json(io::run_manifest_to_json(manifest));
-
-  imu_file.commit();
-  if (reference_file) reference_file->commit();
-  truth_file.commit();
-  manifest_file.commit();
-
+  io::SimulateRequest request;
+  request.sequence_path = options.sequence_path;
+  request.imu_spec_path = options.imu_spec_path;
+  request.out_dir = options.out_dir;
+  request.seed = options.seed;
+  request.no_noise = options.no_noise;
+  request.gimbal_config = options.gimbal_config;
+  request.no_reference = options.no_reference;
+  request.imu_axes = options.imu_axes;
+  request.imu_units = options.imu_units;
   if (!options.quiet) {
-    std::cout << "sinscal simulate: " << total << " samples (" << io::format_fixed(trajectory.duration(), 2) << " s at "
-              << io::format_double(trajectory.rate_hz()) << " Hz, " << trajectory.segments().size() << " steps, seed "
-              << options.seed << (simulation.noise ? "" : ", no noise") << ")\n"
-              << "  " << imu_file.path() << "\n  " << (reference_file ? reference_file->path() + "\n  " : std::string())
-              << truth_file.path() << "\n  "
-              << manifest_file.path() << "\n";
+    request.progress_steps = kProgressSteps;
+    request.on_progress = [](std::size_t done, std::size_t all) {
+      if (all < kProgressMinimumSamples) return;
+      std::cerr << "sinscal simulate: " << (100 * done / all) << " % (" << done << " / " << all << " samples)\n";
+    };
+  }
+  const io::SimulateOutcome outcome = io::simulate_run(request);
+  if (!options.quiet) {
+    std::cout << "sinscal simulate: " << outcome.samples << " samples (" << io::format_fixed(outcome.duration, 2)
+              << " s at " << io::format_double(outcome.rate_hz) << " Hz, " << outcome.steps << " steps, seed "
+              << options.seed << (outcome.noise ? "" : ", no noise") << ")\n"
+              << "  " << outcome.imu << "\n  " << (outcome.reference.empty() ? std::string() : outcome.reference + "\n  ")
+              << outcome.truth << "\n  " << outcome.manifest << "\n";
   }
   return 0;
 }
@@ -237,10 +88,12 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
       "and noise; writes DIR/imu.csv, DIR/reference.csv, DIR/truth.json and DIR/run.json");
   sub->add_option("sequence", options->sequence_path, "turntable sequence (SPEC section 4)")
       ->required()
-      ->type_name("SEQUENCE.json");
+      ->type_name("SEQUENCE.json")
+      ->transform(shipped_file("sequences"));
   sub->add_option("--imu", options->imu_spec_path, "IMU spec: error terms, noise (docs/simulator.md)")
       ->required()
-      ->type_name("IMU_SPEC.json");
+      ->type_name("IMU_SPEC.json")
+      ->transform(shipped_file("imus"));
   sub->add_option("--out", options->out_dir, "output folder (created if missing)")->required()->type_name("DIR");
   sub->add_option("--seed", options->seed, "seed of every random draw and noise process (default 1)")
       ->type_name("N")
@@ -255,7 +108,8 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
       sub->add_option("--gimbal-angles", options->gimbal_config,
                       "write the reference as the turntable's gimbal angles (t,outer,middle,inner in rad) for the "
                       "\"turntable\" geometry of this calibration config")
-          ->type_name("CAL.json");
+          ->type_name("CAL.json")
+          ->transform(shipped_file("configs"));
   sub->add_flag("--no-reference", options->no_reference,
                 "write no reference attitude (reference_kind \"none\": calibrate from the zero velocity at rest)")
       ->excludes(gimbal);

@@ -2,4 +2,4 @@
 sinscal_add_library(sinscal_io PUBLIC_DEPS sinscal_mechanization sinscal_simulator sinscal_filter
   sinscal_observability nlohmann_json::nlohmann_json)
 # fast_float (header-only) converts the CSV numbers (include/sinscal/io/detail/csv_number.hpp).
-target_link_libraries(sinscal_io PRIVATE FastFloat::fast_float)
+target_link_libraries(sinscal_io PRIVATE $<BUILD_INTERFACE:FastFloat::fast_float>)

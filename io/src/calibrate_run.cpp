@@ -1,0 +1,200 @@
+#include "sinscal/io/calibrate_run.hpp"
+
+#include <limits>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sinscal/io/atomic_file.hpp"
+#include "sinscal/io/calibration_config.hpp"
+#include "sinscal/io/errors.hpp"
+#include "sinscal/io/format.hpp"
+#include "sinscal/filter/replay_errors.hpp"
+#include "sinscal/io/run_manifest.hpp"
+
+namespace sinscal::io {
+
+namespace {
+
+// The lower-triangular model with reordered IMU axes: its states in the IMU's axes are other entries
+// than the layout's (calibration_result_in_imu_axes), so the result names them as they are.
+// The common and differential misalignment directions are then b's (the filter's states in b
+// order): renamed to the IMU axis along the same line.
+void rename_states(nlohmann::json& j, const std::vector<std::string>& from, const std::vector<std::string>& to,
+                   const Matrix3& C_b_imu) {
+  std::map<std::string, std::string> renamed;
+  for (std::size_t i = 0; i < from.size(); ++i) renamed[from[i]] = to[i];
+  const char* axes = "xyz";
+  for (int b = 0; b < 3; ++b) {
+    int i = 0;
+    while (C_b_imu(b, i) == 0.0) ++i;
+    for (const char* kind : {"common", "differential"}) {
+      renamed[std::string(kind) + " misalignment " + axes[b]] = std::string(kind) + " misalignment " + axes[i];
+    }
+  }
+  const auto rename = [&](nlohmann::json& name) {
+    const auto found = renamed.find(name.get<std::string>());
+    if (found != renamed.end()) name = found->second;
+  };
+  for (nlohmann::json& name : j["covariance"]["states"]) rename(name);
+  nlohmann::json states = nlohmann::json::object();
+  for (const auto& [name, value] : j["state_estimate"].items()) {
+    const auto found = renamed.find(name);
+    states[found != renamed.end() ? found->second : name] = value;
+  }
+  j["state_estimate"] = states;
+  nlohmann::json& observability = j["observability"];
+  for (nlohmann::json& d : observability["directions"]) rename(d["name"]);
+  for (nlohmann::json& name : observability["unobservable"]) rename(name);
+  for (nlohmann::json& name : observability["weak"]) rename(name);
+}
+
+}  // namespace
+
+CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
+  CalibrationConfig config;
+  if (!o.config.empty()) io::load_calibration_config(o.config, config);
+  const std::optional<InstallationModel> model = installation_model_from_name(o.model);
+  if (!model) {
+    throw InputError("model: expected full, lower-triangular, misalignment or gyro-full-accel-lower (psins), got '" +
+                     o.model + "'");
+  }
+  config.model = *model;
+  if (!o.terms.empty()) {
+    try {
+      config.extra_terms = parse_imu_extra_terms(o.terms);
+    } catch (const std::invalid_argument& e) {
+      throw InputError("terms: " + std::string(e.what()));
+    }
+  }
+  if (!o.observe.empty() && o.observe != "velocity" && o.observe != "velocity+attitude") {
+    throw InputError("observe: expected velocity or velocity+attitude, got '" + o.observe + "'");
+  }
+
+  const io::RunManifest manifest = io::load_run_manifest(o.run);
+  // The filter works in b; a config's initial estimates are in the IMU's own axes (as results are).
+  const io::ImuLayout& imu_layout = manifest.imu_layout;
+  const Matrix3& C_b_imu = imu_layout.C_b_imu;
+  const bool no_reference = manifest.reference_kind == io::ReferenceKind::none;
+  if (no_reference && o.observe == "velocity+attitude") {
+    io::throw_input_error(o.run, "reference_kind",
+                          "the run has no reference attitude (\"none\"): --observe velocity+attitude needs one; "
+                          "expected --observe velocity or a reference");
+  }
+  if (manifest.reference_kind == io::ReferenceKind::gimbal_angles && !config.turntable) {
+    io::throw_input_error(o.config.empty() ? o.run : o.config, o.config.empty() ? "reference_kind" : "turntable",
+                          "the run's reference is gimbal angles: expected a calibration config (--config) with a "
+                          "\"turntable\" geometry");
+  }
+  config.observe = o.observe == "velocity" || no_reference ? Observation::velocity : Observation::velocity_attitude;
+  config.site = manifest.site.position;
+  config.gravity = manifest.site.gravity;
+  if (o.white_noise) config.noise = *o.white_noise;
+
+  io::TimeSeriesOptions imu_options;
+  if (manifest.rate_hz) imu_options.nominal_interval = 1.0 / *manifest.rate_hz;
+  if (o.allow_gaps) imu_options.gap_tolerance = std::numeric_limits<double>::infinity();
+  io::TimeSeriesOptions ref_options;
+  ref_options.gap_tolerance = std::numeric_limits<double>::infinity();  // reference may be decimated / irregular
+
+  // Open the outputs before the work so an unwritable path fails fast (nothing is left behind).
+  std::unique_ptr<io::HistoryWriter> history;
+  io::CsvImuSource imu(manifest.imu_path, imu_options);
+  io::BodyAxesImuSource imu_b(imu, imu_layout, manifest.rate_hz ? std::optional<double>(1.0 / *manifest.rate_hz) : std::nullopt,
+                              manifest.imu_path);
+  ImuSource& imu_source = imu_layout.is_default() ? static_cast<ImuSource&>(imu) : imu_b;
+  CalibrationConfig filter_config = config;
+  if (!imu_layout.default_axes()) {
+    filter_config.gyro_initial = triad_errors_in_body_axes(config.gyro_initial, C_b_imu);
+    filter_config.accel_initial = triad_errors_in_body_axes(config.accel_initial, C_b_imu);
+    filter_config.extra_initial = imu_extra_in_body_axes(config.extra_initial, C_b_imu);
+  }
+  std::unique_ptr<ReferenceSource> reference;
+  if (manifest.reference_kind == io::ReferenceKind::quaternion) {
+    reference = std::make_unique<io::CsvReferenceSource>(manifest.reference_path, ref_options);
+  } else if (manifest.reference_kind == io::ReferenceKind::gimbal_angles) {
+    validate(*config.turntable);
+    reference = std::make_unique<io::CsvGimbalReferenceSource>(manifest.reference_path, ref_options, *config.turntable);
+  }
+  const StateLayout layout = calibration_layout(config);
+  if (!o.history.empty()) history = std::make_unique<io::HistoryWriter>(o.history, layout);
+  std::optional<io::AtomicFileWriter> result_file;
+  if (!o.out.empty()) result_file.emplace(o.out);
+
+  CalibrationResult result;
+  std::optional<NoReferenceAlignment> alignment;
+  const auto on_history = [&](const HistoryRecord& h) {
+    if (history) history->write(h);
+    if (o.on_history) o.on_history(h);
+  };
+  try {
+    if (no_reference) {
+      NoReferenceAlignment found;
+      result = calibrate_without_reference(filter_config, imu_source, &found, on_history);
+      alignment = found;
+      config = no_reference_filter_config(config, found);
+    } else {
+      result = calibrate(filter_config, imu_source, *reference, on_history);
+    }
+  } catch (const ReferenceCoverageError& e) {
+    // A reference that does not cover the IMU data is the reference file's fault.
+    throw io::InputError(manifest.reference_path + ": " + std::string(e.what()));
+  } catch (const std::invalid_argument& e) {
+    // Data the filter cannot use.
+    throw io::InputError(manifest.imu_path + ": " + std::string(e.what()));
+  } catch (const FilterDivergence& e) {
+    std::string hint;
+    if (imu.gaps().count > 0) {
+      // A bridged gap of missing samples loses their increments: a velocity jump of g * gap.
+      std::ostringstream gaps;
+      gaps << " (the IMU data have " << imu.gaps().count << " bridged gap(s), the first ending at t = "
+           << imu.gaps().first_gap_time << " s: the increments of missing samples are lost)";
+      hint = gaps.str();
+    }
+    throw io::InputError(o.run + ": calibration failed, nothing written: " + std::string(e.what()) + hint);
+  }
+
+  // Parameters in the IMU's own axes (io/imu_layout.hpp), states renamed where their names change.
+  std::vector<std::string> imu_state_names = result.layout.names();
+  if (!imu_layout.default_axes()) {
+    try {
+      result = io::calibration_result_in_imu_axes(result, C_b_imu, imu_state_names);
+    } catch (const std::invalid_argument& e) {
+      io::throw_input_error(o.run, "imu_axes", e.what());
+    }
+  }
+
+  CalibrateOutcome outcome;
+  outcome.info.manifest = o.run;
+  outcome.info.imu_file = manifest.imu;
+  outcome.info.reference_file = manifest.reference;
+  outcome.info.imu_rate_hz = imu.nominal_interval() ? 1.0 / *imu.nominal_interval() : 0.0;
+  outcome.info.temperature = imu.temperature();
+  outcome.info.reference_kind = io::to_string(manifest.reference_kind);
+  outcome.info.alignment = alignment;
+  outcome.json = io::calibration_result_to_json(result, config, outcome.info);
+  if (imu_state_names != result.layout.names()) rename_states(outcome.json, result.layout.names(), imu_state_names, C_b_imu);
+  if (!imu_layout.is_default()) {
+    write_imu_layout(imu_layout, outcome.json["run"]);
+    outcome.json["run"]["parameter_axes"] = "imu";
+  }
+  if (result_file) {
+    result_file->stream() << io::dump_json(outcome.json);
+    result_file->commit();
+  }
+  if (history) history->commit();
+
+  outcome.config = config;
+  outcome.result = std::move(result);
+  outcome.alignment = alignment;
+  outcome.no_reference = no_reference;
+  outcome.imu_path = manifest.imu_path;
+  outcome.imu_layout = imu_layout;
+  outcome.gaps = imu.gaps();
+  return outcome;
+}
+
+}  // namespace sinscal::io
