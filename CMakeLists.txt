@@ -43,6 +43,7 @@ add_subdirectory(mechanization)
 add_subdirectory(simulator)
 add_subdirectory(filter)
 add_subdirectory(observability)
+add_subdirectory(design)
 add_subdirectory(io)
 add_subdirectory(cli)
 

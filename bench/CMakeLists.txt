@@ -24,3 +24,7 @@ target_compile_definitions(bench_observability PRIVATE SINSCAL_SOURCE_DIR="${PRO
 # process (scripts/bench_csv_read.sh compares the two, page cache dropped or warm).
 add_executable(csv_read_once csv_read_once.cpp)
 target_link_libraries(csv_read_once PRIVATE sinscal_io sinscal_options)
+
+add_executable(bench_design bench_design.cpp)
+target_link_libraries(bench_design PRIVATE sinscal_design sinscal_io benchmark::benchmark sinscal_options)
+target_compile_definitions(bench_design PRIVATE SINSCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,90 @@
+// The predicted covariance of a turntable sequence, fast enough to score thousands of candidate
+// programs: the calibration filter's covariance recursion (ErrorStateKalman predict / update with the
+// config's Q, R and P0, no data) along the nominal trajectory (nominal_linearisation.hpp), computed
+//
+//   in dwells, exactly and in closed form: F is constant, so the transition of one filter interval D
+//     is Phi = exp(F D) (Van Loan 1978: exp([[F_nn, I], [0, 0]] D) gives exp(F_nn D) and
+//     int_0^D exp(F_nn s) ds, and B = (that integral) F_np) and the process noise Qd = Q_c D (the
+//     filter's sum of Q_c dt over the interval). The N epochs of a dwell (predict, then the velocity
+//     and attitude updates with the information G = H^T R^-1 H) are the N-fold composition of one
+//     Riccati map, done by doubling in O(log N) compositions: the map
+//         X -> Q + A X (I + G X)^-1 A^T        (update, then predict)
+//     is closed under composition, (A2, G2, Q2) after (A1, G1, Q1) being
+//         A = A2 W A1,  G = G1 + A1^T G2 W A1,  Q = Q2 + A2 W Q1 A2^T,  W = (I + Q1 G2)^-1
+//     (the structure-preserving doubling algorithm, Chu, Fan & Lin 2005, Linear Algebra Appl. 396;
+//     Anderson & Moore 1979 sec. 6.7 for the Riccati doubling), so X after N - 1 maps is N - 1 in
+//     binary: ~2 log2 N compositions of n x n matrices instead of N predicts and updates;
+//   in rotations, with a coarser step: F at the midpoint sample of sub-intervals of at most
+//     `rotation_substep` seconds or `rotation_substep_angle` of table rotation, accumulated with the
+//     filter's TransitionAccumulator, and the updates of `rotation_update_epochs` filter epochs
+//     lumped into one with R divided by their number (the same information; the error of lumping
+//     is second order in the state's change over the group). tests/design/test_scorer.cpp checks
+//     the whole against analyse_observability's covariance analysis at the full rate.
+//
+// Everything is in normalised coordinates x_n = S^-1 x (S = sqrt(diag P0)), where the information
+// of a velocity observation (1e8 per (m/s)^2) and the prior of a gyro bias (1e-13 (rad/s)^2) meet
+// at order one.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/error_model.hpp"
+#include "sinscal/filter/state_layout.hpp"
+#include "sinscal/mechanization/turntable.hpp"
+
+namespace sinscal::design {
+
+/// What the scorer takes from the filter settings: the states, the prior, the noise, the rate.
+struct ScoringModel {
+  StateLayout layout{InstallationModel::full};
+  Eigen::VectorXd prior_sigma;               // sqrt(diag P0) per state, SI
+  NavProcessNoise noise;                     // ARW / VRW
+  Observation observe = Observation::velocity_attitude;
+  double velocity_noise = 0.0;               // zero-velocity observation 1-sigma [m/s]
+  double attitude_noise = 0.0;               // reference attitude 1-sigma [rad]
+  double filter_rate_hz = 10.0;              // [Hz]
+  Eigen::VectorXd q_param_rate;              // random-walk PSD per parameter state (SI per s)
+  ImuExtraErrors extra;                      // linearisation point of the real-data terms
+};
+
+/// The scoring model of the calibration filter `config` describes (calibration_layout,
+/// prior_covariance, noise, R, rate, bias random walks). Throws std::invalid_argument on a
+/// non-positive rate or noise, a non-positive or non-diagonal prior, a table lever arm (the
+/// zero-velocity observation then depends on the rate, not modelled here) or an initial estimate
+/// other than zero (the scorer linearises about zero sensor errors).
+ScoringModel scoring_model(const CalibrationConfig& config);
+
+/// The coarser step of rotations (see the file comment).
+struct ScoringOptions {
+  double rotation_substep = 0.1;              // longest sub-interval of a rotation [s]
+  double rotation_substep_angle = 0.0349066;  // ... or of at most this table rotation [rad] (2 deg)
+  int rotation_update_epochs = 5;             // filter epochs lumped into one update in a rotation
+};
+
+/// The predicted covariance at the end of the sequence (after the last filter epoch).
+struct Prediction {
+  Eigen::MatrixXd covariance;   // n x n, SI
+  Eigen::VectorXd sigma;        // sqrt of its diagonal, SI
+  std::size_t epochs = 0;       // filter epochs of the full-rate filter
+};
+
+/// The covariance recursion over `trajectory`. Throws std::invalid_argument if the filter rate
+/// exceeds the IMU rate, FilterDivergence if the covariance stops being positive definite.
+Prediction predict_covariance(const ScoringModel& model, const TurntableTrajectory& trajectory,
+                              const ScoringOptions& options = {});
+
+/// One triple (A, G, Q) of the Riccati map X -> Q + A X (I + G X)^-1 A^T (exposed for the tests).
+struct RiccatiMap {
+  Eigen::MatrixXd A;
+  Eigen::MatrixXd G;
+  Eigen::MatrixXd Q;
+  Eigen::MatrixXd apply(const Eigen::MatrixXd& X) const;
+};
+
+/// `second` after `first` (see the file comment).
+RiccatiMap compose(const RiccatiMap& first, const RiccatiMap& second);
+/// The map applied `count` >= 1 times, by doubling.
+RiccatiMap power(const RiccatiMap& map, std::size_t count);
+
+}  // namespace sinscal::design
