@@ -47,5 +47,6 @@ void add_navigate_command(CLI::App& app, CommandList& commands);
 void add_compensate_command(CLI::App& app, CommandList& commands);
 void add_export_command(CLI::App& app, CommandList& commands);
 void add_import_command(CLI::App& app, CommandList& commands);
+void add_design_command(CLI::App& app, CommandList& commands);
 
 }  // namespace sinscal::cli

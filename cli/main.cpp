@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   sinscal::cli::add_compensate_command(app, commands);
   sinscal::cli::add_export_command(app, commands);
   sinscal::cli::add_import_command(app, commands);
+  sinscal::cli::add_design_command(app, commands);
 
   // A first argument that is neither an option nor a command is most likely a misspelt command:
   // CLI11 alone would only say that a subcommand is required.

@@ -6,3 +6,4 @@ target_link_libraries(sinscal_io PRIVATE FastFloat::fast_float)
 # Worker threads parse large CSV files ahead of the reader (io/src/csv_blocks.cpp).
 find_package(Threads REQUIRED)
 target_link_libraries(sinscal_io PRIVATE Threads::Threads)
+target_link_libraries(sinscal_io PUBLIC sinscal_design)

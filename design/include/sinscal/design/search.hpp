@@ -1,0 +1,106 @@
+// The search for a rotation program: what a turntable can do (Table), a program in the search's
+// own coordinates (Program: a mounting, then steps of one rotation followed by a dwell, the dwell
+// lengths as weights of the time left after the rotations), its turntable sequence (to_sequence),
+// and simulated annealing over programs (Kirkpatrick, Gelatt & Vecchi 1983) scored by
+// score_trajectory (objective.hpp), seeded and reproducible.
+//
+// Moves (one per candidate, chosen uniformly among those that apply): another table rotation for
+// one step, another angle (+-90, +-180 deg, a whole turn), the angle's sign flipped, a step inserted
+// or removed, a dwell weight scaled by exp(N(0, 0.5^2)), two steps swapped, another mounting. The
+// acceptance test is Metropolis' on the energy E = log of the power mean (p = 8) of the ratios
+// sigma / target (a smooth stand-in for the largest ratio that still rewards improving the second
+// worst), at a temperature falling geometrically from 0.05 to 0.001 over the evaluations; half way
+// the chain restarts from the best program found. The best program is the one of smallest largest
+// ratio (the objective), ties to the earlier.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "sinscal/design/objective.hpp"
+#include "sinscal/mechanization/turntable.hpp"
+
+namespace sinscal::design {
+
+/// One rotation the table can make: about a coordinate axis fixed in the body or in n.
+struct TableRotation {
+  RotationAxis axis = RotationAxis::x;
+  RotationFrame frame = RotationFrame::body;
+};
+
+/// What the turntable can do, SI.
+struct Table {
+  std::vector<TableRotation> rotations;          // at least one
+  double max_rate = 0.17453292519943295;         // cruise rate of every rotation [rad/s] (10 deg/s)
+  std::optional<double> max_accel;               // angular acceleration [rad/s^2]; empty: instant start/stop
+  double min_dwell = 10.0;                       // shortest dwell [s]
+  std::vector<Quaternion> mountings{Quaternion::Identity()};  // initial attitudes q_n_b the fixture allows
+  Geodetic site;                                 // the table's site
+  GravityModel gravity;                          // normal gravity unless surveyed
+  double rate_hz = 100.0;                        // IMU sample rate of the sequence [Hz]
+};
+
+/// One step of a program: a table rotation by quarter_turns * 90 deg, then a dwell.
+struct ProgramStep {
+  int rotation = 0;            // index into Table::rotations
+  int quarter_turns = 1;       // +-1, +-2, +-4
+  double dwell_weight = 1.0;   // share of the dwell time (> 0)
+};
+
+/// A program: a first dwell at the mounting's attitude, then the steps.
+struct Program {
+  int mounting = 0;                 // index into Table::mountings
+  double first_dwell_weight = 1.0;  // share of the dwell time (> 0)
+  std::vector<ProgramStep> steps;
+};
+
+/// The duration of one rotation of the table [s], whole samples (the cruise rate is lowered when
+/// needed so that the rotation lasts a whole number of samples).
+double table_rotation_duration(const Table& table, int quarter_turns);
+
+/// The turntable sequence of a program within `duration` [s]: every dwell at least the table's
+/// shortest dwell rounded up to whole seconds, the rest of the time after the rotations shared by
+/// the weights in whole seconds (largest remainders). Empty if the program does not fit.
+std::optional<TurntableSequence> to_sequence(const Table& table, const Program& program, double duration);
+
+/// The program of a sequence whose rotations the table can make, each a multiple of 90 deg (its
+/// dwell lengths as weights); empty otherwise. Used to start the search from a known program.
+std::optional<Program> program_of(const Table& table, const TurntableSequence& sequence);
+
+struct SearchOptions {
+  double duration = 2400.0;       // time budget [s]
+  std::uint64_t seed = 1;         // random seed of the search
+  int evaluations = 2000;         // candidate programs scored
+  int max_steps = 40;             // longest program (rotations)
+  std::optional<Program> start;   // program to start from (default: a random one)
+  ScoringOptions scoring;         // the scorer's rotation step
+};
+
+struct SearchProgress {
+  int evaluation = 0;             // candidates scored so far
+  int evaluations = 0;            // of this many
+  double best_ratio = 0.0;        // objective of the best program so far
+  double current_ratio = 0.0;     // objective of the chain's program
+  double temperature = 0.0;
+};
+
+struct SearchResult {
+  Program program;
+  TurntableSequence sequence;
+  Score score;
+  int evaluations = 0;            // candidates scored
+  bool interrupted = false;       // stopped by `stop` before the budget of evaluations
+};
+
+/// Runs the search. `progress` (optional) is called after every candidate; `stop` (optional) ends
+/// the search early with the best program so far. Throws std::invalid_argument if the table has no
+/// rotation or mounting, or if not even a one-step program fits in the duration.
+SearchResult search_program(const Table& table, const ScoringModel& model, const Targets& targets,
+                            const SearchOptions& options,
+                            const std::function<void(const SearchProgress&)>& progress = nullptr,
+                            const std::atomic<bool>* stop = nullptr);
+
+}  // namespace sinscal::design

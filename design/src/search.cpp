@@ -1,0 +1,312 @@
+#include "sinscal/design/search.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+namespace sinscal::design {
+
+namespace {
+
+constexpr double kHalfPi = 1.57079632679489662;
+// Angles within this of a multiple of 90 deg are that multiple [rad] (the deg -> rad round-off of a file).
+constexpr double kQuarterTurnTolerance = 1e-9;
+// Quaternions whose |dot product| is above this are the same mounting.
+constexpr double kSameMounting = 1.0 - 1e-9;
+// Dwell weights stay in this range (a zero weight would make the dwell the shortest one for good).
+constexpr double kMinWeight = 1e-3;
+constexpr double kMaxWeight = 1e3;
+// The annealing schedule and energy (search.hpp).
+constexpr double kStartTemperature = 0.05;
+constexpr double kEndTemperature = 0.001;
+constexpr double kEnergyPower = 8.0;
+constexpr double kWeightStep = 0.5;
+// Attempts at a feasible neighbour before the candidate is counted as rejected.
+constexpr int kNeighbourAttempts = 20;
+// Seconds of program per rotation of a random starting program (imupos19: 2442 s for 18).
+constexpr double kStartSecondsPerStep = 135.0;
+
+const int kQuarterTurnChoices[] = {1, -1, 2, -2, 4, -4};
+
+// The rotation step of a table rotation by quarter_turns * 90 deg, lasting whole samples.
+TurntableStep rotation_step(const Table& table, int rotation, int quarter_turns) {
+  const TableRotation& r = table.rotations.at(static_cast<std::size_t>(rotation));
+  const double angle = quarter_turns * kHalfPi;
+  TurntableStep step = TurntableStep::rotate(r.axis, r.frame, angle, table.max_rate, table.max_accel);
+  const double duration = rotation_duration(step);
+  if (whole_samples(duration, table.rate_hz)) return step;
+  const double whole = std::ceil(duration * table.rate_hz) / table.rate_hz;
+  const double a = std::abs(angle);
+  if (!table.max_accel) {
+    step.rate = a / whole;
+  } else if (a < table.max_rate * table.max_rate / *table.max_accel) {
+    step.accel = 4.0 * a / (whole * whole);  // a triangle profile: 2 sqrt(a / accel) = whole
+  } else {
+    // |angle| / rate + rate / accel = whole, the smaller root (the rate below max_rate).
+    const double k = *table.max_accel * whole;
+    step.rate = 0.5 * (k - std::sqrt(k * k - 4.0 * *table.max_accel * a));
+  }
+  return step;
+}
+
+double power_mean_energy(const Score& score) {
+  double sum = 0.0;
+  int count = 0;
+  for (Eigen::Index i = NavIdx::size; i < score.ratio.size(); ++i) {
+    sum += std::pow(score.ratio(i), kEnergyPower);
+    ++count;
+  }
+  return std::log(sum / count) / kEnergyPower;
+}
+
+class Annealer {
+ public:
+  Annealer(const Table& table, const ScoringModel& model, const Targets& targets, const SearchOptions& options)
+      : table_(table), model_(model), targets_(targets), options_(options), rng_(options.seed) {}
+
+  std::optional<Score> evaluate(const Program& program) {
+    const std::optional<TurntableSequence> sequence = to_sequence(table_, program, options_.duration);
+    if (!sequence) return std::nullopt;
+    const TurntableTrajectory trajectory(*sequence);
+    return score_trajectory(model_, trajectory, targets_, options_.scoring);
+  }
+
+  Program random_program() {
+    Program p;
+    p.mounting = uniform(static_cast<int>(table_.mountings.size()));
+    p.first_dwell_weight = 2.0;
+    const int steps = std::clamp(static_cast<int>(options_.duration / kStartSecondsPerStep), 1, options_.max_steps);
+    for (int k = 0; k < steps; ++k) {
+      ProgramStep s;
+      s.rotation = uniform(static_cast<int>(table_.rotations.size()));
+      s.quarter_turns = uniform(2) ? 1 : -1;
+      p.steps.push_back(s);
+    }
+    while (p.steps.size() > 1 && !to_sequence(table_, p, options_.duration)) p.steps.pop_back();
+    return p;
+  }
+
+  Program neighbour(const Program& from) {
+    Program p = from;
+    const int steps = static_cast<int>(p.steps.size());
+    while (true) {
+      switch (uniform(8)) {
+        case 0:  // another rotation
+          if (table_.rotations.size() < 2) continue;
+          p.steps[static_cast<std::size_t>(uniform(steps))].rotation = uniform(static_cast<int>(table_.rotations.size()));
+          return p;
+        case 1:  // another angle
+          p.steps[static_cast<std::size_t>(uniform(steps))].quarter_turns = kQuarterTurnChoices[uniform(6)];
+          return p;
+        case 2:  // the sign flipped
+          p.steps[static_cast<std::size_t>(uniform(steps))].quarter_turns *= -1;
+          return p;
+        case 3: {  // a step inserted
+          if (steps >= options_.max_steps) continue;
+          ProgramStep s;
+          s.rotation = uniform(static_cast<int>(table_.rotations.size()));
+          s.quarter_turns = uniform(2) ? 1 : -1;
+          p.steps.insert(p.steps.begin() + uniform(steps + 1), s);
+          return p;
+        }
+        case 4:  // a step removed
+          if (steps < 2) continue;
+          p.steps.erase(p.steps.begin() + uniform(steps));
+          return p;
+        case 5: {  // a dwell weight scaled
+          const int which = uniform(steps + 1);
+          double& w = which == steps ? p.first_dwell_weight : p.steps[static_cast<std::size_t>(which)].dwell_weight;
+          w = std::clamp(w * std::exp(kWeightStep * normal_(rng_)), kMinWeight, kMaxWeight);
+          return p;
+        }
+        case 6: {  // two steps swapped (their rotations; the dwells stay in place)
+          if (steps < 2) continue;
+          const int i = uniform(steps);
+          const int j = uniform(steps);
+          if (i == j) continue;
+          std::swap(p.steps[static_cast<std::size_t>(i)].rotation, p.steps[static_cast<std::size_t>(j)].rotation);
+          std::swap(p.steps[static_cast<std::size_t>(i)].quarter_turns,
+                    p.steps[static_cast<std::size_t>(j)].quarter_turns);
+          return p;
+        }
+        default:  // another mounting
+          if (table_.mountings.size() < 2) continue;
+          p.mounting = uniform(static_cast<int>(table_.mountings.size()));
+          return p;
+      }
+    }
+  }
+
+  double uniform01() { return std::uniform_real_distribution<double>(0.0, 1.0)(rng_); }
+
+ private:
+  int uniform(int count) { return std::uniform_int_distribution<int>(0, count - 1)(rng_); }
+
+  const Table& table_;
+  const ScoringModel& model_;
+  const Targets& targets_;
+  const SearchOptions& options_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+};
+
+}  // namespace
+
+double table_rotation_duration(const Table& table, int quarter_turns) {
+  const TurntableStep step = rotation_step(table, 0, quarter_turns);
+  const std::optional<std::size_t> samples = whole_samples(rotation_duration(step), table.rate_hz);
+  if (!samples) throw std::invalid_argument("design: a rotation does not last whole samples");
+  return static_cast<double>(*samples) / table.rate_hz;
+}
+
+std::optional<TurntableSequence> to_sequence(const Table& table, const Program& program, double duration) {
+  TurntableSequence sequence;
+  sequence.site = table.site;
+  sequence.gravity = table.gravity;
+  sequence.rate_hz = table.rate_hz;
+  sequence.q_n_b0 = table.mountings.at(static_cast<std::size_t>(program.mounting));
+  std::vector<TurntableStep> rotations;
+  double rotation_time = 0.0;
+  for (const ProgramStep& s : program.steps) {
+    rotations.push_back(rotation_step(table, s.rotation, s.quarter_turns));
+    rotation_time += static_cast<double>(*whole_samples(rotation_duration(rotations.back()), table.rate_hz)) /
+                     table.rate_hz;
+  }
+  const std::size_t dwells = program.steps.size() + 1;
+  const double shortest = std::ceil(table.min_dwell - 1e-9);
+  const double spare = std::floor(duration - rotation_time - static_cast<double>(dwells) * shortest + 1e-9);
+  if (spare < 0.0) return std::nullopt;
+  // The spare whole seconds shared by the weights, largest remainders first (ties to the earlier dwell).
+  std::vector<double> weights{program.first_dwell_weight};
+  for (const ProgramStep& s : program.steps) weights.push_back(s.dwell_weight);
+  double total_weight = 0.0;
+  for (const double w : weights) total_weight += w;
+  std::vector<double> seconds(dwells);
+  std::vector<std::pair<double, std::size_t>> remainders;
+  double given = 0.0;
+  for (std::size_t i = 0; i < dwells; ++i) {
+    const double exact = spare * weights[i] / total_weight;
+    seconds[i] = std::floor(exact);
+    given += seconds[i];
+    remainders.emplace_back(exact - seconds[i], i);
+  }
+  std::stable_sort(remainders.begin(), remainders.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (std::size_t r = 0; r < remainders.size() && given + 0.5 < spare; ++r, given += 1.0) {
+    seconds[remainders[r].second] += 1.0;
+  }
+  sequence.steps.push_back(TurntableStep::dwell(shortest + seconds[0]));
+  for (std::size_t i = 0; i < rotations.size(); ++i) {
+    sequence.steps.push_back(rotations[i]);
+    sequence.steps.push_back(TurntableStep::dwell(shortest + seconds[i + 1]));
+  }
+  for (const TurntableStep& step : sequence.steps) {
+    if (step.kind == TurntableStep::Kind::dwell && !whole_samples(step.duration, table.rate_hz)) return std::nullopt;
+  }
+  return sequence;
+}
+
+std::optional<Program> program_of(const Table& table, const TurntableSequence& sequence) {
+  Program program;
+  bool mounted = false;
+  for (std::size_t m = 0; m < table.mountings.size(); ++m) {
+    if (std::abs(table.mountings[m].dot(sequence.q_n_b0)) > kSameMounting) {
+      program.mounting = static_cast<int>(m);
+      mounted = true;
+      break;
+    }
+  }
+  if (!mounted) return std::nullopt;
+  const double shortest = std::ceil(table.min_dwell - 1e-9);
+  const auto weight = [&](double dwell) { return std::clamp(dwell - shortest, kMinWeight, kMaxWeight); };
+  const std::vector<TurntableStep>& steps = sequence.steps;
+  if (steps.empty() || steps.front().kind != TurntableStep::Kind::dwell) return std::nullopt;
+  program.first_dwell_weight = weight(steps.front().duration);
+  for (std::size_t i = 1; i < steps.size(); i += 2) {
+    if (i + 1 >= steps.size()) return std::nullopt;
+    const TurntableStep& r = steps[i];
+    const TurntableStep& d = steps[i + 1];
+    if (r.kind != TurntableStep::Kind::rotate || d.kind != TurntableStep::Kind::dwell) return std::nullopt;
+    const double quarters = r.angle / kHalfPi;
+    const int q = static_cast<int>(std::lround(quarters));
+    if (std::abs(quarters - q) * kHalfPi > kQuarterTurnTolerance || q == 0 || std::abs(q) > 4) return std::nullopt;
+    ProgramStep s;
+    s.quarter_turns = q;
+    s.dwell_weight = weight(d.duration);
+    s.rotation = -1;
+    for (std::size_t k = 0; k < table.rotations.size(); ++k) {
+      if (table.rotations[k].axis == r.axis && table.rotations[k].frame == r.frame) s.rotation = static_cast<int>(k);
+    }
+    if (s.rotation < 0) return std::nullopt;
+    program.steps.push_back(s);
+  }
+  return program;
+}
+
+SearchResult search_program(const Table& table, const ScoringModel& model, const Targets& targets,
+                            const SearchOptions& options, const std::function<void(const SearchProgress&)>& progress,
+                            const std::atomic<bool>* stop) {
+  if (table.rotations.empty()) throw std::invalid_argument("design: the table has no rotation");
+  if (table.mountings.empty()) throw std::invalid_argument("design: the table has no mounting");
+  Annealer annealer(table, model, targets, options);
+  Program current = options.start && to_sequence(table, *options.start, options.duration) ? *options.start
+                                                                                          : annealer.random_program();
+  std::optional<Score> current_score = annealer.evaluate(current);
+  if (!current_score) {
+    throw std::invalid_argument("design: not even a one-rotation program fits in the duration with the table's "
+                                "shortest dwell");
+  }
+  SearchResult result;
+  result.program = current;
+  result.score = *current_score;
+  result.evaluations = 1;
+  double current_energy = power_mean_energy(*current_score);
+  double best_energy = current_energy;
+  const int total = std::max(1, options.evaluations);
+  for (int e = 1; e < total; ++e) {
+    if (stop != nullptr && stop->load()) {
+      result.interrupted = true;
+      break;
+    }
+    const double temperature =
+        kStartTemperature * std::pow(kEndTemperature / kStartTemperature, static_cast<double>(e) / total);
+    if (e == total / 2) {
+      current = result.program;  // restart from the best
+      current_energy = best_energy;
+    }
+    std::optional<Score> score;
+    Program candidate;
+    for (int attempt = 0; attempt < kNeighbourAttempts && !score; ++attempt) {
+      candidate = annealer.neighbour(current);
+      score = annealer.evaluate(candidate);
+    }
+    ++result.evaluations;
+    if (score) {
+      const double energy = power_mean_energy(*score);
+      if (energy <= current_energy || annealer.uniform01() < std::exp(-(energy - current_energy) / temperature)) {
+        current = candidate;
+        current_energy = energy;
+        current_score = score;
+      }
+      if (score->worst_ratio < result.score.worst_ratio) {
+        result.program = candidate;
+        result.score = *score;
+        best_energy = energy;
+      }
+    }
+    if (progress) {
+      SearchProgress p;
+      p.evaluation = result.evaluations;
+      p.evaluations = total;
+      p.best_ratio = result.score.worst_ratio;
+      p.current_ratio = current_score->worst_ratio;
+      p.temperature = temperature;
+      progress(p);
+    }
+  }
+  result.sequence = *to_sequence(table, result.program, options.duration);
+  return result;
+}
+
+}  // namespace sinscal::design

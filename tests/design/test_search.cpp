@@ -1,0 +1,114 @@
+// The program <-> sequence maps of the search and the search's contract (budget, reproducibility,
+// never worse than its start, interruptible).
+#include <atomic>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <string>
+
+#include "sinscal/design/search.hpp"
+#include "sinscal/io/sequence_json.hpp"
+#include "sinscal/io/table_json.hpp"
+
+using namespace sinscal;
+using namespace sinscal::design;
+
+namespace {
+
+std::string data_path(const std::string& name) { return std::string(SINSCAL_SOURCE_DIR) + "/data/" + name; }
+
+Table shipped_table(const std::string& name, const TurntableSequence& baseline) {
+  Table table = io::load_table(data_path("tables/" + name)).table;
+  table.site = baseline.site;
+  table.gravity = baseline.gravity;
+  table.rate_hz = baseline.rate_hz;
+  return table;
+}
+
+CalibrationConfig config_at(const TurntableSequence& sequence, Observation observe) {
+  CalibrationConfig config;
+  config.site = sequence.site;
+  config.observe = observe;
+  return config;
+}
+
+}  // namespace
+
+TEST_CASE("the program of imupos19 gives imupos19 back on the three-axis table") {
+  const TurntableSequence baseline = io::load_sequence(data_path("sequences/imupos19.json"));
+  const Table table = shipped_table("three_axis.json", baseline);
+  const std::optional<Program> program = program_of(table, baseline);
+  REQUIRE(program);
+  CHECK(program->steps.size() == 18);
+  const double duration = TurntableTrajectory(baseline).duration();
+  const std::optional<TurntableSequence> again = to_sequence(table, *program, duration);
+  REQUIRE(again);
+  REQUIRE(again->steps.size() == baseline.steps.size());
+  for (std::size_t i = 0; i < baseline.steps.size(); ++i) {
+    INFO("step " << i);
+    const TurntableStep& a = baseline.steps[i];
+    const TurntableStep& b = again->steps[i];
+    CHECK(a.kind == b.kind);
+    CHECK(a.duration == b.duration);
+    CHECK(a.axis == b.axis);
+    CHECK(a.frame == b.frame);
+    CHECK(a.angle == Approx(b.angle).epsilon(1e-15));
+    CHECK(a.rate == Approx(b.rate).epsilon(1e-15));
+  }
+  // The two-axis table cannot turn about body y: no program.
+  CHECK_FALSE(program_of(shipped_table("two_axis.json", baseline), baseline));
+}
+
+TEST_CASE("a program's sequence keeps the budget, the shortest dwell and whole samples") {
+  const TurntableSequence baseline = io::load_sequence(data_path("sequences/imupos19.json"));
+  Table table = shipped_table("two_axis.json", baseline);
+  table.max_rate = 7.0 * 3.14159265358979323846 / 180.0;  // 90 deg / 7 deg/s + 7 / 5 s is not whole samples
+  Program program;
+  program.first_dwell_weight = 3.0;
+  for (int k = 0; k < 6; ++k) program.steps.push_back(ProgramStep{k % 2, k % 3 == 0 ? 2 : -1, 0.5 + k});
+  const double budget = 917.3;
+  const std::optional<TurntableSequence> sequence = to_sequence(table, program, budget);
+  REQUIRE(sequence);
+  const TurntableTrajectory trajectory(*sequence);  // throws unless every step lasts whole samples
+  CHECK(trajectory.duration() <= budget);
+  CHECK(trajectory.duration() > budget - 1.0);  // only the fraction of a second is left over
+  for (const TurntableStep& step : sequence->steps) {
+    if (step.kind == TurntableStep::Kind::dwell) {
+      CHECK(step.duration >= table.min_dwell);
+    } else {
+      CHECK(step.rate <= table.max_rate);
+      CHECK(*step.accel <= *table.max_accel);
+    }
+  }
+  // Too many steps for the budget: no sequence.
+  CHECK_FALSE(to_sequence(table, program, 6 * 30.0));
+}
+
+TEST_CASE("the search is reproducible, never worse than its start and interruptible") {
+  const TurntableSequence baseline = io::load_sequence(data_path("sequences/short.json"));
+  const Table table = shipped_table("two_axis.json", baseline);
+  const ScoringModel model = scoring_model(config_at(baseline, Observation::velocity_attitude));
+  SearchOptions options;
+  options.duration = 600.0;
+  options.evaluations = 25;
+  options.seed = 11;
+  const SearchResult a = search_program(table, model, Targets{}, options);
+  const SearchResult b = search_program(table, model, Targets{}, options);
+  CHECK(a.evaluations == 25);
+  CHECK(a.score.worst_ratio == b.score.worst_ratio);
+  CHECK(a.program.steps.size() == b.program.steps.size());
+
+  // Started from a's program, the search can only keep or improve it.
+  options.start = a.program;
+  options.seed = 12;
+  const SearchResult c = search_program(table, model, Targets{}, options);
+  CHECK(c.score.worst_ratio <= a.score.worst_ratio);
+
+  // The best sequence is what was scored.
+  const Score rescored = score_trajectory(model, TurntableTrajectory(c.sequence), Targets{});
+  CHECK(rescored.worst_ratio == c.score.worst_ratio);
+
+  const std::atomic<bool> stop{true};
+  const SearchResult stopped = search_program(table, model, Targets{}, options, nullptr, &stop);
+  CHECK(stopped.interrupted);
+  CHECK(stopped.evaluations == 1);
+}
