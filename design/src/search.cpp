@@ -24,7 +24,7 @@ constexpr double kEnergyPower = 8.0;
 constexpr double kWeightStep = 0.5;
 // Attempts at a feasible neighbour before the candidate is counted as rejected.
 constexpr int kNeighbourAttempts = 20;
-// Seconds of program per rotation of a random starting program (imupos19: 2442 s for 18).
+// Seconds of program per rotation of the greedy starting program (imupos19: 2442 s for 18).
 constexpr double kStartSecondsPerStep = 135.0;
 
 const int kQuarterTurnChoices[] = {1, -1, 2, -2, 4, -4};
@@ -72,17 +72,36 @@ class Annealer {
     return score_trajectory(model_, trajectory, targets_, options_.scoring);
   }
 
-  Program random_program() {
+  // A greedy construction: the steps appended one at a time, each the rotation and angle (+90,
+  // -90, 180 deg) whose program, over its share of the budget, has the lowest energy. Counts its
+  // evaluations in `evaluations`.
+  Program greedy_program(int& evaluations) {
     Program p;
-    p.mounting = uniform(static_cast<int>(table_.mountings.size()));
     p.first_dwell_weight = 2.0;
     const int steps = std::clamp(static_cast<int>(options_.duration / kStartSecondsPerStep), 1, options_.max_steps);
     for (int k = 0; k < steps; ++k) {
-      ProgramStep s;
-      s.rotation = uniform(static_cast<int>(table_.rotations.size()));
-      s.quarter_turns = uniform(2) ? 1 : -1;
-      p.steps.push_back(s);
+      const double share = options_.duration * (k + 2) / (steps + 1);
+      std::optional<ProgramStep> chosen;
+      double chosen_energy = 0.0;
+      for (int r = 0; r < static_cast<int>(table_.rotations.size()); ++r) {
+        for (const int q : {1, -1, 2}) {
+          Program candidate = p;
+          candidate.steps.push_back(ProgramStep{r, q, 1.0});
+          const std::optional<TurntableSequence> sequence = to_sequence(table_, candidate, share);
+          if (!sequence) continue;
+          ++evaluations;
+          const double energy = power_mean_energy(score_trajectory(model_, TurntableTrajectory(*sequence), targets_,
+                                                                   options_.scoring));
+          if (!chosen || energy < chosen_energy) {
+            chosen = candidate.steps.back();
+            chosen_energy = energy;
+          }
+        }
+      }
+      if (!chosen) break;
+      p.steps.push_back(*chosen);
     }
+    if (p.steps.empty()) p.steps.push_back(ProgramStep{});
     while (p.steps.size() > 1 && !to_sequence(table_, p, options_.duration)) p.steps.pop_back();
     return p;
   }
@@ -250,8 +269,10 @@ SearchResult search_program(const Table& table, const ScoringModel& model, const
   if (table.rotations.empty()) throw std::invalid_argument("design: the table has no rotation");
   if (table.mountings.empty()) throw std::invalid_argument("design: the table has no mounting");
   Annealer annealer(table, model, targets, options);
-  Program current = options.start && to_sequence(table, *options.start, options.duration) ? *options.start
-                                                                                          : annealer.random_program();
+  int greedy_evaluations = 0;
+  Program current = options.start && to_sequence(table, *options.start, options.duration)
+                        ? *options.start
+                        : annealer.greedy_program(greedy_evaluations);
   std::optional<Score> current_score = annealer.evaluate(current);
   if (!current_score) {
     throw std::invalid_argument("design: not even a one-rotation program fits in the duration with the table's "
@@ -260,11 +281,11 @@ SearchResult search_program(const Table& table, const ScoringModel& model, const
   SearchResult result;
   result.program = current;
   result.score = *current_score;
-  result.evaluations = 1;
+  result.evaluations = 1 + greedy_evaluations;
   double current_energy = power_mean_energy(*current_score);
   double best_energy = current_energy;
   const int total = std::max(1, options.evaluations);
-  for (int e = 1; e < total; ++e) {
+  for (int e = result.evaluations; e < total; ++e) {
     if (stop != nullptr && stop->load()) {
       result.interrupted = true;
       break;

@@ -1,4 +1,6 @@
 #include <catch2/catch.hpp>
+#include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -92,7 +94,7 @@ TEST_CASE("design on a two-axis table writes a sequence the other commands accep
   CHECK(cal.exit_status == 0);
 }
 
-TEST_CASE("design is reproducible: the same seed gives the same files", "[design_cli]") {
+TEST_CASE("design is reproducible (the same seed gives the same files)", "[design_cli]") {
   const TemporaryDirectory dir;
   for (const std::string name : {"a", "b"}) {
     const CommandResult r = run_command({kExe, "design", "--duration", "8 min", "--out", dir.file(name + ".json"),
@@ -152,4 +154,104 @@ TEST_CASE("design rejects bad input with the file, the place and what was expect
   const CommandResult usage = design({});
   CHECK(usage.exit_status == 2);  // --duration is required
   CHECK(dir.entries().size() == 3);  // the three table files only: nothing written
+}
+
+namespace {
+
+// The calibrator's final sigma of every parameter within this fraction of the design's predicted
+// sigma (the issue's criterion; the calibrator's passes and its linearisation at the estimate are
+// what the prediction leaves out).
+constexpr double kSigmaAgreement = 0.10;
+// Two-sided 99.9 % chi-square bounds of a mean of squared normalised errors with `dof` degrees of
+// freedom (Wilson & Hilferty 1931: chi2_p(k) / k ~ (1 - 2/(9k) + z_p sqrt(2/(9k)))^3).
+constexpr double kNormalQuantile = 3.2905;  // z of 0.9995
+double chi_square_mean_bound(double dof, double sign) {
+  const double c = 2.0 / (9.0 * dof);
+  return std::pow(1.0 - c + sign * kNormalQuantile * std::sqrt(c), 3);
+}
+
+double parameter_value(const json& triads, const std::string& state) {
+  // "gyro.bias[1]", "accelerometer.installation[2][0]"
+  const std::size_t dot = state.find('.');
+  const std::size_t bracket = state.find('[');
+  const json& group = triads.at(state.substr(0, dot)).at(state.substr(dot + 1, bracket - dot - 1));
+  const int i = state[bracket + 1] - '0';
+  if (state.size() > bracket + 3 && state[bracket + 3] == '[') return group.at(i).at(state[bracket + 4] - '0').get<double>();
+  return group.at(i).get<double>();
+}
+
+// Designs a program, then simulates and calibrates it for `seeds` seeds and compares.
+void check_prediction_is_honest(const std::string& duration, int seeds, const std::string& evaluations) {
+  const TemporaryDirectory dir;
+  const CommandResult design = run_command({kExe, "design", "--duration", duration, "--out", dir.file("seq.json"),
+                                            "--json", dir.file("report.json"), "--evaluations", evaluations,
+                                            "--frontier", "none"});
+  INFO(design.describe());
+  REQUIRE(design.exit_status == 0);
+  const json report = json::parse(test::read_text_file(dir.file("report.json")));
+  const std::vector<std::string> states = report.at("design").at("states").get<std::vector<std::string>>();
+  const std::vector<double> predicted = to_vector(report.at("design").at("predicted_sigma"));
+  double sum_z2 = 0.0;
+  double sum_nees = 0.0;
+  double worst_sigma_difference = 0.0;
+  int count = 0;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const std::string run = dir.file("run" + std::to_string(seed));
+    const CommandResult sim = run_command({kExe, "simulate", dir.file("seq.json"), "--imu",
+                                           kSource + "/data/imus/navigation_grade.json", "--out", run, "--seed",
+                                           std::to_string(seed)});
+    INFO(sim.describe());
+    REQUIRE(sim.exit_status == 0);
+    const CommandResult cal = run_command({kExe, "calibrate", run + "/run.json", "--out", run + "/result.json"});
+    INFO(cal.describe());
+    REQUIRE(cal.exit_status == 0);
+    const json result = json::parse(test::read_text_file(run + "/result.json"));
+    const json truth = json::parse(test::read_text_file(run + "/truth.json"));
+    const std::vector<std::string> cov_states = result.at("covariance").at("states").get<std::vector<std::string>>();
+    const json& matrix = result.at("covariance").at("matrix");
+    Eigen::VectorXd error(24);
+    Eigen::MatrixXd P(24, 24);
+    std::vector<std::size_t> index;
+    for (std::size_t i = 6; i < states.size(); ++i) {
+      const std::size_t k = static_cast<std::size_t>(
+          std::find(cov_states.begin(), cov_states.end(), states[i]) - cov_states.begin());
+      REQUIRE(k < cov_states.size());
+      index.push_back(k);
+      const double e = parameter_value(result, states[i]) - parameter_value(truth, states[i]);
+      const double sigma = parameter_value(result.at("sigma"), states[i]);
+      worst_sigma_difference = std::max(worst_sigma_difference, std::abs(sigma / predicted[i] - 1.0));
+      INFO(states[i] << ": calibrate sigma " << sigma << ", predicted " << predicted[i]);
+      CHECK(std::abs(sigma / predicted[i] - 1.0) < kSigmaAgreement);
+      error(static_cast<Eigen::Index>(i - 6)) = e;
+      sum_z2 += (e / predicted[i]) * (e / predicted[i]);
+      ++count;
+    }
+    for (std::size_t r = 0; r < index.size(); ++r) {
+      for (std::size_t c = 0; c < index.size(); ++c) {
+        P(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = matrix.at(index[r]).at(index[c]).get<double>();
+      }
+    }
+    sum_nees += error.dot(P.ldlt().solve(error));
+  }
+  const double dof = static_cast<double>(count);
+  const double mean_z2 = sum_z2 / dof;
+  const double mean_nees = sum_nees / dof;
+  WARN(seeds << " seeds: largest |calibrate sigma / predicted - 1| " << worst_sigma_difference
+             << ", mean squared normalised error (predicted sigma) " << mean_z2 << ", mean NEES per dof " << mean_nees
+             << ", 99.9 % bounds [" << chi_square_mean_bound(dof, -1.0) << ", " << chi_square_mean_bound(dof, 1.0)
+             << "]");
+  CHECK(mean_z2 > chi_square_mean_bound(dof, -1.0));
+  CHECK(mean_z2 < chi_square_mean_bound(dof, 1.0));
+  CHECK(mean_nees > chi_square_mean_bound(dof, -1.0));
+  CHECK(mean_nees < chi_square_mean_bound(dof, 1.0));
+}
+
+}  // namespace
+
+TEST_CASE("the design's prediction is honest: simulated and calibrated with 4 seeds", "[design_cli]") {
+  check_prediction_is_honest("10 min", 4, "30");
+}
+
+TEST_CASE("the design's prediction is honest: simulated and calibrated with 20 seeds over 2442 s", "[.slow][design_cli]") {
+  check_prediction_is_honest("2442 s", 20, "300");
 }

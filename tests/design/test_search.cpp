@@ -89,11 +89,11 @@ TEST_CASE("the search is reproducible, never worse than its start and interrupti
   const ScoringModel model = scoring_model(config_at(baseline, Observation::velocity_attitude));
   SearchOptions options;
   options.duration = 600.0;
-  options.evaluations = 25;
+  options.evaluations = 40;
   options.seed = 11;
   const SearchResult a = search_program(table, model, Targets{}, options);
   const SearchResult b = search_program(table, model, Targets{}, options);
-  CHECK(a.evaluations == 25);
+  CHECK(a.evaluations == 40);
   CHECK(a.score.worst_ratio == b.score.worst_ratio);
   CHECK(a.program.steps.size() == b.program.steps.size());
 

@@ -4,6 +4,9 @@
 // and simulated annealing over programs (Kirkpatrick, Gelatt & Vecchi 1983) scored by
 // score_trajectory (objective.hpp), seeded and reproducible.
 //
+// The chain starts from `SearchOptions::start` or else from a greedy construction: one step
+// (rotation, +90 / -90 / 180 deg) at a time, the one of lowest energy over its share of the budget,
+// about duration / 135 s steps (imupos19's density), its candidates counted as evaluations.
 // Moves (one per candidate, chosen uniformly among those that apply): another table rotation for
 // one step, another angle (+-90, +-180 deg, a whole turn), the angle's sign flipped, a step inserted
 // or removed, a dwell weight scaled by exp(N(0, 0.5^2)), two steps swapped, another mounting. The
@@ -75,7 +78,7 @@ struct SearchOptions {
   std::uint64_t seed = 1;         // random seed of the search
   int evaluations = 2000;         // candidate programs scored
   int max_steps = 40;             // longest program (rotations)
-  std::optional<Program> start;   // program to start from (default: a random one)
+  std::optional<Program> start;   // program to start from (default: the greedy construction)
   ScoringOptions scoring;         // the scorer's rotation step
 };
 
