@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <random>
 #include <stdexcept>
 
@@ -48,6 +49,37 @@ TurntableStep rotation_step(const Table& table, int rotation, int quarter_turns)
     step.rate = 0.5 * (k - std::sqrt(k * k - 4.0 * *table.max_accel * a));
   }
   return step;
+}
+
+// Largest ratios of two programs closer than this (relative) count as equal in the ordering below.
+constexpr double kRatioTie = 1e-3;
+
+// The largest ratio of each target group, in descending order.
+std::vector<double> group_maxima(const Score& score, const std::vector<TargetGroup>& groups) {
+  std::vector<double> maxima;
+  for (const TargetGroup g : {TargetGroup::gyro_bias, TargetGroup::gyro_scale_factor, TargetGroup::gyro_installation,
+                              TargetGroup::accelerometer_bias, TargetGroup::accelerometer_scale_factor,
+                              TargetGroup::accelerometer_installation, TargetGroup::real_data_term}) {
+    double m = -1.0;
+    for (std::size_t i = 0; i < groups.size(); ++i) {
+      if (groups[i] == g) m = std::max(m, score.ratio(static_cast<Eigen::Index>(i)));
+    }
+    if (m >= 0.0) maxima.push_back(m);
+  }
+  std::sort(maxima.begin(), maxima.end(), std::greater<double>());
+  return maxima;
+}
+
+// True if `a` is better than `b` in the leximax order of the group maxima (the largest ratio first,
+// then the next largest, ...; ties within kRatioTie): among programs whose largest ratio is held at
+// the same floor (the gyro bias at ARW / sqrt(T) with attitude observations) the one with the
+// smaller second largest wins, instead of the first one found.
+bool leximax_better(const std::vector<double>& a, const std::vector<double>& b) {
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) {
+    if (a[i] < b[i] * (1.0 - kRatioTie)) return true;
+    if (a[i] > b[i] * (1.0 + kRatioTie)) return false;
+  }
+  return false;
 }
 
 double power_mean_energy(const Score& score) {
@@ -282,6 +314,8 @@ SearchResult search_program(const Table& table, const ScoringModel& model, const
   result.program = current;
   result.score = *current_score;
   result.evaluations = 1 + greedy_evaluations;
+  const std::vector<TargetGroup> groups = target_groups(model.layout);
+  std::vector<double> best_maxima = group_maxima(*current_score, groups);
   double current_energy = power_mean_energy(*current_score);
   double best_energy = current_energy;
   const int total = std::max(1, options.evaluations);
@@ -310,10 +344,12 @@ SearchResult search_program(const Table& table, const ScoringModel& model, const
         current_energy = energy;
         current_score = score;
       }
-      if (score->worst_ratio < result.score.worst_ratio) {
+      const std::vector<double> maxima = group_maxima(*score, groups);
+      if (leximax_better(maxima, best_maxima)) {
         result.program = candidate;
         result.score = *score;
         best_energy = energy;
+        best_maxima = maxima;
       }
     }
     if (progress) {

@@ -101,7 +101,7 @@ TEST_CASE("the search is reproducible, never worse than its start and interrupti
   options.start = a.program;
   options.seed = 12;
   const SearchResult c = search_program(table, model, Targets{}, options);
-  CHECK(c.score.worst_ratio <= a.score.worst_ratio);
+  CHECK(c.score.worst_ratio <= a.score.worst_ratio * (1.0 + 1e-3));  // leximax ties within 0.1 % (search.hpp)
 
   // The best sequence is what was scored.
   const Score rescored = score_trajectory(model, TurntableTrajectory(c.sequence), Targets{});
@@ -111,4 +111,29 @@ TEST_CASE("the search is reproducible, never worse than its start and interrupti
   const SearchResult stopped = search_program(table, model, Targets{}, options, nullptr, &stop);
   CHECK(stopped.interrupted);
   CHECK(stopped.evaluations == 1);
+}
+
+TEST_CASE("with attitude observations the gyro bias is held at the angle-random-walk floor") {
+  // Each filter epoch observes the attitude, so the attitude increments measure C_n_b b with the
+  // gyro's white noise: sigma_b >= ARW / sqrt(T) per axis, whatever the program (the bound of a
+  // perfectly known attitude). No program can make the largest ratio smaller at the same duration
+  // when the gyro bias is the largest. imupos19 sits within this fraction of the bound (measured
+  // 2.4 %: the reference's 2 arcsec noise blurs the attitude over its time constant
+  // sigma_a / (ARW sqrt(rate)) = 11 s, and the turns share the information with the scale factors
+  // and installation).
+  constexpr double kFloorTolerance = 0.03;
+  const TurntableSequence baseline = io::load_sequence(data_path("sequences/imupos19.json"));
+  const TurntableTrajectory trajectory(baseline);
+  const CalibrationConfig config = config_at(baseline, Observation::velocity_attitude);
+  const ScoringModel model = scoring_model(config);
+  const Score score = score_trajectory(model, trajectory, Targets{});
+  for (int i = 0; i < 3; ++i) {
+    const double floor = config.noise.gyro_arw(i) / std::sqrt(trajectory.duration());
+    const double sigma = score.sigma(model.layout.gyro().offset + TriadParam::bias + i);
+    INFO("axis " << i << ": sigma " << sigma << " rad/s, floor " << floor);
+    CHECK(sigma >= floor);
+    CHECK(sigma / floor - 1.0 < kFloorTolerance);
+  }
+  CHECK(score.worst_state >= model.layout.gyro().offset);
+  CHECK(score.worst_state < model.layout.gyro().offset + 3);
 }

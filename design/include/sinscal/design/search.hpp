@@ -13,8 +13,9 @@
 // acceptance test is Metropolis' on the energy E = log of the power mean (p = 8) of the ratios
 // sigma / target (a smooth stand-in for the largest ratio that still rewards improving the second
 // worst), at a temperature falling geometrically from 0.05 to 0.001 over the evaluations; half way
-// the chain restarts from the best program found. The best program is the one of smallest largest
-// ratio (the objective), ties to the earlier.
+// the chain restarts from the best program found. The best program is the first in the leximax order
+// of the per-group largest ratios: the smallest largest ratio (the objective), then among those
+// within 0.1 % of it the smallest second largest group ratio, and so on; ties to the earlier.
 #pragma once
 
 #include <atomic>
