@@ -16,6 +16,9 @@ namespace {
 
 using Matrix12 = Eigen::Matrix<double, 12, 12>;
 
+// Samples on either side of a kink of a rotation's rate profile that the scorer takes one by one.
+constexpr std::size_t kKinkSamples = 3;
+
 // The filter's error dynamics at one IMU interval with the columns of the real-data terms
 // (imu_extra_states.hpp) from the nominal raw increments of the interval and its neighbours, the
 // linearisation of observability.cpp's covariance analysis (zero sensor errors).
@@ -232,12 +235,33 @@ class Recursion {
     const std::size_t m = epoch_samples_;
     const std::size_t last_epoch = (s.sample_end / m) * m;
     const std::size_t group = static_cast<std::size_t>(std::max(1, options_.rotation_update_epochs));
+    // The samples next to a kink of the rate profile (the segment's ends, the ramp ends) one by one:
+    // there the angular acceleration, which the size effect of the real-data terms sees through the
+    // neighbouring increments, changes from one sample to the next.
+    std::vector<std::size_t> single;
+    std::vector<double> kinks = trajectory_.breakpoints(j);
+    kinks.push_back(0.0);
+    kinks.push_back(s.duration());
+    for (const double tau : kinks) {
+      const std::size_t k = s.sample_begin + static_cast<std::size_t>(std::llround(tau / dt));
+      for (std::size_t d = 0; d + 1 < 2 * kKinkSamples; ++d) {
+        if (k + d >= kKinkSamples && k + d - kKinkSamples >= s.sample_begin) single.push_back(k + d - kKinkSamples);
+      }
+    }
+    std::sort(single.begin(), single.end());
     std::size_t lumped = 0;
     TransitionAccumulator accumulator(np_);
     std::size_t a = s.sample_begin;
     while (a < s.sample_end) {
       const std::size_t next_epoch = (a / m + 1) * m;
-      const std::size_t b = std::min({a + sub_samples, next_epoch, s.sample_end});
+      std::size_t b = std::min({a + sub_samples, next_epoch, s.sample_end});
+      // A sub-interval that would reach a sample taken singly stops before it, or is that sample.
+      const auto next_single = std::upper_bound(single.begin(), single.end(), a);
+      if (std::binary_search(single.begin(), single.end(), a + 1)) {
+        b = a + 1;
+      } else if (next_single != single.end() && *next_single <= b) {
+        b = *next_single - 1;
+      }
       // F at the middle of (a, b]: the middle sample's, or the mean of the two middle samples' when
       // the count is even (the midpoint to second order, as F is linear in C_n_b and the increments).
       const std::size_t k = a + (b - a + 1) / 2;
@@ -256,7 +280,12 @@ class Recursion {
       a = b;
       if (is_epoch(b)) {
         ++lumped;
-        if (lumped == group || b == last_epoch) {
+        // An epoch next to a kink is not lumped with others: its information is placed in time.
+        const auto has_kink = [&](std::size_t end) {
+          const auto it = std::upper_bound(single.begin(), single.end(), end >= m ? end - m : 0);
+          return it != single.end() && *it <= end;
+        };
+        if (lumped == group || b == last_epoch || has_kink(b) || has_kink(b + m)) {
           epoch(lumped);
           lumped = 0;
         }

@@ -159,3 +159,18 @@ TEST_CASE("with one-sample rotation steps and no lumping the scorer is the filte
     CHECK(largest_parameter_difference(trajectory, config, fine) < kExactTolerance);
   }
 }
+
+TEST_CASE("the scorer agrees with the full covariance analysis with the real-data terms") {
+  const TurntableTrajectory trajectory(io::load_sequence(sequence_path("imupos19_ramped.json")));
+  CalibrationConfig config;
+  config.site = trajectory.sequence().site;
+  config.extra_terms = parse_imu_extra_terms("all");
+  config.observe = Observation::velocity_attitude;
+  // The lever arm of the size effect is seen only in the angular accelerations of the ramps and of
+  // the instant starts and stops; the scorer takes the samples there one by one and does not lump
+  // their epochs, but the first samples of a dwell, whose neighbour window still holds the turn's
+  // last increment, are in the dwell's closed form. Measured 9.2e-3 (accelerometer.lever_arm[2][0]),
+  // 4.1e-3 with one-sample rotation steps.
+  constexpr double kTermsTolerance = 0.02;
+  CHECK(largest_parameter_difference(trajectory, config) < kTermsTolerance);
+}
