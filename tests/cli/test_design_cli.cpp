@@ -52,8 +52,8 @@ TEST_CASE("design on a two-axis table writes a sequence the other commands accep
   CHECK(trajectory.duration() <= 600.0);
   for (const TurntableStep& step : sequence.steps) {
     if (step.kind != TurntableStep::Kind::rotate) continue;
-    const bool inner = step.axis == RotationAxis::x && step.frame == RotationFrame::body;
-    const bool outer = step.axis == RotationAxis::z && step.frame == RotationFrame::navigation;
+    const bool inner = step.axis == RotationAxis::z && step.frame == RotationFrame::body;
+    const bool outer = step.axis == RotationAxis::x && step.frame == RotationFrame::navigation;
     CHECK((inner || outer));
     CHECK(step.accel.has_value());  // the table's 5 deg/s^2
   }
