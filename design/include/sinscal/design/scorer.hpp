@@ -14,11 +14,14 @@
 //     (the structure-preserving doubling algorithm, Chu, Fan & Lin 2005, Linear Algebra Appl. 396;
 //     Anderson & Moore 1979 sec. 6.7 for the Riccati doubling), so X after N - 1 maps is N - 1 in
 //     binary: ~2 log2 N compositions of n x n matrices instead of N predicts and updates;
-//   in rotations, with a coarser step: F at the midpoint sample of sub-intervals of at most
-//     `rotation_substep` seconds or `rotation_substep_angle` of table rotation, accumulated with the
-//     filter's TransitionAccumulator, and the updates of `rotation_update_epochs` filter epochs
-//     lumped into one with R divided by their number (the same information; the error of lumping
-//     is second order in the state's change over the group). tests/design/test_scorer.cpp checks
+//   in rotations, with a coarser step: F at the middle of sub-intervals of at most
+//     `rotation_substep` seconds or `rotation_substep_angle` of table rotation (the middle sample's,
+//     or the mean of the two middle samples'), accumulated with the filter's TransitionAccumulator,
+//     and the updates of `rotation_update_epochs` filter epochs lumped into one with R divided by
+//     their number (the same information; the error of lumping is second order in the state's
+//     change over the group). The samples next to a kink of the rate profile (start, stop, ramp
+//     ends) are taken one by one and their epochs are not lumped: the angular acceleration there
+//     is what the size effect of the real-data terms sees. tests/design/test_scorer.cpp checks
 //     the whole against analyse_observability's covariance analysis at the full rate.
 //
 // Everything is in normalised coordinates x_n = S^-1 x (S = sqrt(diag P0)), where the information
