@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   sinscal::cli::add_export_command(app, commands);
   sinscal::cli::add_import_command(app, commands);
   sinscal::cli::add_noise_command(app, commands);
+  sinscal::cli::add_design_command(app, commands);
 
   // `sinscal --help` lists each command in one line; the command's own paragraph moves to the end of
   // its `sinscal COMMAND --help` (after the options). A command without a line here keeps its text.
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
       {"export", "Write a calibration in the conventions of other tools"},
       {"import", "Convert another tool's IMU data into imu.csv"},
       {"noise", "Allan deviation and noise-term fits of IMU data"},
+      {"design", "Search the best rotation program for a table and a time budget"},
   };
   for (const auto& command : commands) {
     const auto summary = summaries.find(command.app->get_name());

@@ -1,13 +1,13 @@
 # Installation layout (cmake --install build --prefix P):
 #   P/bin/sinscal
-#   P/share/sinscal/{sequences,imus,configs,params}/   the shipped data (short names, cli/shipped_files.hpp)
+#   P/share/sinscal/{sequences,imus,configs,params,tables}/   the shipped data (short names, cli/shipped_files.hpp)
 #   P/share/doc/sinscal/                                README.md and docs/
 #   P/include/sinscal/, P/lib/libsinscal_*.a            the libraries (cmake/SinscalLibrary.cmake)
 #   P/lib/cmake/sinscal/                                the CMake package: find_package(sinscal)
 include(CMakePackageConfigHelpers)
 
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/sequences ${PROJECT_SOURCE_DIR}/data/imus
-  ${PROJECT_SOURCE_DIR}/data/configs ${PROJECT_SOURCE_DIR}/data/params
+  ${PROJECT_SOURCE_DIR}/data/configs ${PROJECT_SOURCE_DIR}/data/params ${PROJECT_SOURCE_DIR}/data/tables
   DESTINATION ${CMAKE_INSTALL_DATADIR}/sinscal)
 install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} FILES_MATCHING PATTERN "*.md")

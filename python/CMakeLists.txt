@@ -29,7 +29,8 @@ set(SINSCAL_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
 
 # The extension links the static libraries: they are compiled position-independent (with
 # -fno-semantic-interposition, GCC keeps the inlining a PIE build has).
-foreach(library sinscal_mechanization sinscal_simulator sinscal_filter sinscal_observability sinscal_io)
+foreach(library sinscal_mechanization sinscal_simulator sinscal_filter sinscal_observability sinscal_design
+    sinscal_noise sinscal_io)
   set_target_properties(${library} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   target_compile_options(${library} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
 endforeach()
