@@ -102,7 +102,7 @@ MeasuredWhiteNoise measured_white_noise(const std::string& source, const std::st
     origin = "from " + source + " (sinscal noise)";
   }
   if (!(w.gyro_arw.minCoeff() > 0.0) || !(w.accel_vrw.minCoeff() > 0.0)) {
-    io::throw_input_error(source == "run" ? imu_path : source, "",
+    io::throw_input_error(source == "run" ? run : source, "",
                           "expected positive white-noise densities for the filter (noise-free data?)");
   }
   w.description = "filter white noise " + origin + ": ARW " + triad_text(w.gyro_arw, kDegPerSqrtHour, "deg/sqrt(h)") +
