@@ -115,8 +115,11 @@ def test_observability_equals_the_executable(tmp_path):
         assert r[key] == written[key], key
     # Velocity only, full model: the three directions of the common misalignment are unobservable.
     assert r["rank"] == len(r["states"]) - 3
-    with pytest.raises(sinscal.InputError, match="table lever arm"):
-        sinscal.observability("short", terms="table-lever-arm")
+    # The table lever arm is analysed like every state calibrate can estimate.
+    arm = sinscal.observability("short", terms="table-lever-arm")
+    assert "table_lever_arm[0]" in arm["states"]
+    with pytest.raises(sinscal.InputError, match="terms"):
+        sinscal.observability("short", terms="no-such-term")
 
 
 def test_errors_name_the_file_and_json_path(runs, tmp_path):
