@@ -87,6 +87,11 @@ TurntableGeometry read_turntable(const JsonView& object) {
   return g;
 }
 
+// A rest-detection threshold in the settings: null when it is taken from the data (0 in the config).
+nlohmann::json threshold_json(double threshold) {
+  return threshold > 0.0 ? nlohmann::json(threshold) : nlohmann::json(nullptr);
+}
+
 }  // namespace
 
 void apply_calibration_config(const JsonView& root, const std::string& base_folder, CalibrationConfig& config) {
@@ -258,8 +263,9 @@ nlohmann::json calibration_settings_to_json(const CalibrationConfig& config) {
   j["pass_convergence_sigma"] = config.pass_convergence;
   j["pass_prior_inflation"] = config.pass_prior_inflation;
   j["rest_detection"] = {{"window_s", config.rest_detection.window},
-                         {"gyro_threshold_radps", config.rest_detection.gyro_threshold},
-                         {"accel_threshold_mps2", config.rest_detection.accel_threshold},
+                         // null: the threshold is taken from the data
+                         {"gyro_threshold_radps", threshold_json(config.rest_detection.gyro_threshold)},
+                         {"accel_threshold_mps2", threshold_json(config.rest_detection.accel_threshold)},
                          {"min_rest_s", config.rest_detection.min_rest_duration}};
   if (config.turntable) {
     const TurntableGeometry& g = *config.turntable;
