@@ -55,21 +55,7 @@ void rename_states(nlohmann::json& j, const std::vector<std::string>& from, cons
 }  // namespace
 
 CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
-  CalibrationConfig config;
-  if (!o.config.empty()) io::load_calibration_config(o.config, config);
-  const std::optional<InstallationModel> model = installation_model_from_name(o.model);
-  if (!model) {
-    throw InputError("model: expected full, lower-triangular, misalignment or gyro-full-accel-lower (psins), got '" +
-                     o.model + "'");
-  }
-  config.model = *model;
-  if (!o.terms.empty()) {
-    try {
-      config.extra_terms = parse_imu_extra_terms(o.terms);
-    } catch (const std::invalid_argument& e) {
-      throw InputError("terms: " + std::string(e.what()));
-    }
-  }
+  CalibrationConfig config = command_config(o.config, o.model, o.terms);
   if (!o.observe.empty() && o.observe != "velocity" && o.observe != "velocity+attitude") {
     throw InputError("observe: expected velocity or velocity+attitude, got '" + o.observe + "'");
   }

@@ -225,6 +225,26 @@ void load_calibration_config(const std::string& path, CalibrationConfig& config)
   apply_calibration_config(JsonView(doc, path), folder.empty() ? "." : folder, config);
 }
 
+CalibrationConfig command_config(const std::string& config_path, const std::string& model_name,
+                                 const std::string& terms) {
+  CalibrationConfig config;
+  if (!config_path.empty()) load_calibration_config(config_path, config);
+  const std::optional<InstallationModel> model = installation_model_from_name(model_name);
+  if (!model) {
+    throw InputError("model: expected full, lower-triangular, misalignment or gyro-full-accel-lower (psins), got '" +
+                     model_name + "'");
+  }
+  config.model = *model;
+  if (!terms.empty()) {
+    try {
+      config.extra_terms = parse_imu_extra_terms(terms);
+    } catch (const std::invalid_argument& e) {
+      throw InputError("terms: " + std::string(e.what()));
+    }
+  }
+  return config;
+}
+
 nlohmann::json calibration_settings_to_json(const CalibrationConfig& config) {
   nlohmann::json j;
   j["observe"] = to_string(config.observe);

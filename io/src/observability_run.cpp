@@ -98,25 +98,11 @@ nlohmann::json observability_report_to_json(const ObservabilityReport& r, const 
 
 ObservabilityOutcome observability_run(const ObservabilityRequest& o) {
   const TurntableTrajectory trajectory = load_trajectory(o.sequence_path);
-  CalibrationConfig config;
-  if (!o.config_path.empty()) load_calibration_config(o.config_path, config);
+  CalibrationConfig config = command_config(o.config_path, o.model, o.terms);
   if (o.observe != "velocity" && o.observe != "velocity+attitude") {
     throw InputError("observe: expected velocity or velocity+attitude, got '" + o.observe + "'");
   }
   config.observe = o.observe == "velocity" ? Observation::velocity : Observation::velocity_attitude;
-  const std::optional<InstallationModel> model = installation_model_from_name(o.model);
-  if (!model) {
-    throw InputError("model: expected full, lower-triangular, misalignment or gyro-full-accel-lower (psins), got '" +
-                     o.model + "'");
-  }
-  config.model = *model;
-  if (!o.terms.empty()) {
-    try {
-      config.extra_terms = parse_imu_extra_terms(o.terms);  // the CLI checks it at parse time
-    } catch (const std::invalid_argument& e) {
-      throw InputError("terms: " + std::string(e.what()));
-    }
-  }
   config.site = trajectory.sequence().site;
   config.gravity = trajectory.sequence().gravity;
 

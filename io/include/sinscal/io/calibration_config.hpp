@@ -38,6 +38,10 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
 /// Loads CAL.json and applies it to `config`.
 void load_calibration_config(const std::string& path, CalibrationConfig& config);
 
+/// The config of a command: the file (if any) with the command's --model and --terms applied (terms
+/// empty: the file's). Throws InputError naming the option and what was expected.
+CalibrationConfig command_config(const std::string& config_path, const std::string& model, const std::string& terms);
+
 /// The settings actually used, for the result file (SI units, with unit names in the keys).
 nlohmann::json calibration_settings_to_json(const CalibrationConfig& config);
 
