@@ -12,12 +12,13 @@
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
+#include "sinscal/mechanization/units.hpp"
 #include "sinscal/mechanization/polar_decomposition.hpp"
 
 namespace sinscal::cli {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using units::kPi;
 constexpr double kArcsecPerRad = 180.0 * 3600.0 / kPi;
 constexpr double kMilliradPerRad = 1e3;  // the table's "1e-3 rad" columns
 

@@ -19,13 +19,14 @@
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
+#include "sinscal/mechanization/units.hpp"
 #include "sinscal/simulator/navigate_experiment.hpp"
 
 namespace sinscal::cli {
 
 namespace {
+using units::kPi;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kRadPerDeg = kPi / 180.0;
 constexpr double kArcminPerRad = 180.0 * 60.0 / kPi;
 constexpr double kMetersPerNauticalMile = 1852.0;  // international nautical mile

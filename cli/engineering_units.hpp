@@ -6,14 +6,17 @@
 
 #include <string>
 
+#include "sinscal/mechanization/units.hpp"
+
 namespace sinscal::cli {
 
-inline constexpr double kPi = 3.14159265358979323846;
-inline constexpr double kArcsec = kPi / 180.0 / 3600.0;      // [rad]
-inline constexpr double kDegPerHour = kPi / 180.0 / 3600.0;  // [rad/s]
-inline constexpr double kMicroG = 9.80665e-6;                // [m/s^2]
-inline constexpr double kPpm = 1e-6;                         // [-]
-inline constexpr double kStandardGravity = 9.80665;          // [m/s^2] (g of ug/g^2, deg/h/g)
+using units::kArcsec;
+using units::kDegPerHour;
+using units::kDegPerSqrtHour;
+using units::kMicroG;
+using units::kPi;
+using units::kPpm;
+using units::kStandardGravity;  // g of ug/g^2, deg/h/g
 
 struct EngineeringUnit {
   std::string name;    // e.g. "deg/h"

@@ -23,8 +23,6 @@ std::string triad_text(const Vector3& v, double si_per_unit, const char* unit) {
   return buffer;
 }
 
-constexpr double kDegPerSqrtHour = kPi / 180.0 / 60.0;  // [rad/sqrt(s)]
-
 }  // namespace
 
 MeasuredWhiteNoise measured_white_noise(const std::string& source, const std::string& imu_path) {

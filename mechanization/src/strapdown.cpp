@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "sinscal/mechanization/units.hpp"
+
 namespace sinscal {
 
 namespace {
@@ -53,7 +55,7 @@ void Strapdown::set_state(const NavState& s) {
       !std::isfinite(s.position.longitude) || !std::isfinite(s.position.height)) {
     throw std::invalid_argument("Strapdown: the navigation state must be finite");
   }
-  if (std::abs(s.position.latitude) >= 0.5 * 3.14159265358979323846) {
+  if (std::abs(s.position.latitude) >= 0.5 * units::kPi) {
     throw std::invalid_argument("Strapdown: latitude must be inside (-90, 90) deg");
   }
   state_ = s;

@@ -6,13 +6,15 @@
 #include <stdexcept>
 #include <string>
 
+#include "sinscal/mechanization/units.hpp"
+
 namespace sinscal {
 
 namespace {
 
 // Tolerance on |q| of the initial attitude: quaternions typed with 7-8 significant digits pass.
 constexpr double kUnitQuaternionTolerance = 1e-6;
-constexpr double kHalfPi = 1.57079632679489661923;
+constexpr double kHalfPi = 0.5 * units::kPi;
 
 std::string step_name(std::size_t index, const TurntableStep& step) {
   return "step " + std::to_string(index) + (step.kind == TurntableStep::Kind::dwell ? " (dwell)" : " (rotate)");

@@ -3,10 +3,12 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "sinscal/mechanization/units.hpp"
+
 namespace sinscal {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using units::kPi;
 // Gimbal lock: |sin| of the angle between the outer axis and the turned inner axis below this (the
 // angles of one sample then split arbitrarily; 1e-9 rad keeps the remaining solve well conditioned).
 constexpr double kGimbalLockSin = 1e-9;

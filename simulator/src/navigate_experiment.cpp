@@ -8,12 +8,13 @@
 
 #include "sinscal/mechanization/static_error_model.hpp"
 #include "sinscal/mechanization/strapdown.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 namespace sinscal {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using units::kPi;
 // A ratio of intervals closer than this to a whole number counts as whole (decimal inputs).
 constexpr double kWholeTolerance = 1e-9;
 

@@ -8,6 +8,7 @@
 #include "run_command.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 using nlohmann::json;
@@ -16,7 +17,7 @@ using test::run_command;
 using test::TemporaryDirectory;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using sinscal::units::kPi;
 constexpr double kArcsecPerRad = 180.0 * 3600.0 / kPi;
 
 const std::string kExe = SINSCAL_EXE;

@@ -14,6 +14,7 @@
 #include "run_command.hpp"
 #include "sinscal/io/export_formats.hpp"
 #include "sinscal/io/params_json.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 using test::CommandResult;
@@ -126,7 +127,7 @@ TEST_CASE("export: Kalibr and OpenVINS files of a simulated run hold every key t
   INFO(noise.describe());
   REQUIRE(noise.exit_status == 0);
 
-  constexpr double kPi = 3.14159265358979323846;
+  using sinscal::units::kPi;
   const double arw = 0.003 * kPi / 180.0 / 60.0;  // [rad/s/sqrt(Hz)]
   const double vrw = 15.0 * 9.80665e-6;           // [m/s^2/sqrt(Hz)]
   constexpr double kNoiseTolerance = 0.10;        // required: within 10 % of the simulated densities

@@ -12,6 +12,7 @@
 
 #include "run_command.hpp"
 #include "sinscal/io/params_json.hpp"
+#include "sinscal/mechanization/units.hpp"
 #include "sinscal/simulator/navigate_experiment.hpp"
 
 using namespace sinscal;
@@ -22,7 +23,7 @@ using test::TemporaryDirectory;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using sinscal::units::kPi;
 constexpr double kArcminPerRad = 180.0 * 60.0 / kPi;
 constexpr double kMetersPerNmi = 1852.0;
 

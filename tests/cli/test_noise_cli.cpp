@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "run_command.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using sinscal::test::CommandResult;
 using sinscal::test::read_text_file;
@@ -20,7 +21,7 @@ using nlohmann::json;
 
 namespace {
 const std::string kExe = SINSCAL_EXE;
-constexpr double kPi = 3.14159265358979323846;
+using sinscal::units::kPi;
 constexpr double kArw = 0.003 * kPi / 180.0 / 60.0;  // 0.003 deg/sqrt(h) [rad/sqrt(s)]
 constexpr double kVrw = 15.0 * 9.80665e-6;           // 15 ug/sqrt(Hz) [m/s^1.5]
 // A correct estimate lies within 3 of its stated 1-sigma with probability 99.7 % (fixed seed).

@@ -8,16 +8,17 @@
 
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/vector_sources.hpp"
+#include "sinscal/mechanization/units.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 
 namespace sinscal::test {
 
-inline constexpr double kPi = 3.14159265358979323846;
-inline constexpr double kDeg = kPi / 180.0;
-inline constexpr double kArcsec = kDeg / 3600.0;
-inline constexpr double kDegPerHour = kDeg / 3600.0;
-inline constexpr double kMicroG = 9.80665e-6;
-inline constexpr double kPpm = 1e-6;
+using sinscal::units::kPi;
+using sinscal::units::kDeg;
+using sinscal::units::kArcsec;
+using sinscal::units::kDegPerHour;
+using sinscal::units::kMicroG;
+using sinscal::units::kPpm;
 
 /// A compact multi-position sequence: 18 rotations of 90 deg at 10 deg/s about body axes (x, y and
 /// z in turn, each axis flipped through +-g), `dwell_s` at each of the 19 positions.

@@ -9,12 +9,13 @@
 #include "sinscal/filter/error_model.hpp"
 #include "sinscal/filter/state_layout.hpp"
 #include "sinscal/mechanization/strapdown.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using sinscal::units::kPi;
+using sinscal::units::kDeg;
 
 // A stationary IMU turning about a body axis: C_n_b(t) = C0 exp(theta(t) [u x]).
 struct RotationScenario {

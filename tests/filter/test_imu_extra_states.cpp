@@ -5,12 +5,13 @@
 #include <random>
 
 #include "sinscal/filter/imu_extra_states.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using sinscal::units::kPi;
+using sinscal::units::kDeg;
 constexpr double kG = 9.80665;
 
 // Perturbation of the finite differences per term (about 1e-3 of the term's prior, g-sensitivity

@@ -8,12 +8,13 @@
 #include "sinscal/filter/error_model.hpp"
 #include "sinscal/filter/state_layout.hpp"
 #include "sinscal/mechanization/strapdown.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using sinscal::units::kPi;
+using sinscal::units::kDeg;
 
 // exp(F T) of the full (6 + n) x (6 + n) F = [[F_nn, F_np], [0, 0]] by scaling and squaring of a
 // Taylor series to order 20 (truncation below 1e-30 after scaling |F T| below 1/8).

@@ -24,17 +24,18 @@
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/kalman.hpp"
 #include "sinscal/mechanization/earth.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
-constexpr double kArcsec = kDeg / 3600.0;
-constexpr double kDegPerHour = kDeg / 3600.0;
-constexpr double kMicroG = 9.80665e-6;
-constexpr double kPpm = 1e-6;
+using sinscal::units::kPi;
+using sinscal::units::kDeg;
+using sinscal::units::kArcsec;
+using sinscal::units::kDegPerHour;
+using sinscal::units::kMicroG;
+using sinscal::units::kPpm;
 constexpr double kHour = 3600.0;
 
 // Rates of the long run (see the file comment).

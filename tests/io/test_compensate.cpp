@@ -10,6 +10,7 @@
 #include "sinscal/io/compensate.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/imu_csv.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 using namespace sinscal::io;
@@ -17,8 +18,8 @@ using sinscal::test::TemporaryDirectory;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kArcsec = kPi / (180.0 * 3600.0);
+using sinscal::units::kPi;
+using sinscal::units::kArcsec;
 // measure_increment then compensate_increment on O(0.01-0.1) increments: an LU solve and a product
 // of matrices near I, a few ulps of the increment (1e-17 to 1e-16 absolute).
 constexpr double kRoundOff = 1e-15;

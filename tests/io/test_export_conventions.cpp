@@ -10,15 +10,16 @@
 #include <vector>
 
 #include "sinscal/mechanization/calibration_conventions.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kArcsec = kPi / (180.0 * 3600.0);
-constexpr double kDegPerHour = kPi / (180.0 * 3600.0);
-constexpr double kMicroG = 9.80665e-6;
+using sinscal::units::kPi;
+using sinscal::units::kArcsec;
+using sinscal::units::kDegPerHour;
+using sinscal::units::kMicroG;
 
 // The requirement for a round trip through another convention: the SPEC compensation map
 // (N and the bias) back within 1e-12 (N entries are O(1); the bias relative to its size).

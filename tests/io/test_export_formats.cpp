@@ -14,6 +14,7 @@
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/export_formats.hpp"
 #include "sinscal/io/json_view.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 using namespace sinscal::io;
@@ -21,10 +22,10 @@ using nlohmann::json;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kArcsec = kPi / (180.0 * 3600.0);
-constexpr double kDegPerHour = kPi / (180.0 * 3600.0);
-constexpr double kMicroG = 9.80665e-6;
+using sinscal::units::kPi;
+using sinscal::units::kArcsec;
+using sinscal::units::kDegPerHour;
+using sinscal::units::kMicroG;
 // Issue 7: converting back reproduces the SPEC compensation map within 1e-12.
 constexpr double kRoundTrip = 1e-12;
 

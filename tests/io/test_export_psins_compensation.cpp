@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "sinscal/io/export_formats.hpp"
+#include "sinscal/mechanization/units.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 
 using namespace sinscal;
@@ -17,9 +18,9 @@ using namespace sinscal::io;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
-constexpr double kDegPerHour = kDeg / 3600.0;
+using sinscal::units::kPi;
+using sinscal::units::kDeg;
+using sinscal::units::kDegPerHour;
 constexpr double kG = 9.80665;
 constexpr double kMicroG = 1e-6 * kG;
 // PSINS base/glvf.m: glv.g0 = 9.7803267715; glv.ug = 1e-6 g0; glv.ugpg2 = glv.ug / g0^2;

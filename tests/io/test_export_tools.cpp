@@ -14,16 +14,17 @@
 
 #include "sinscal/io/export_formats.hpp"
 #include "sinscal/mechanization/triad_error_model.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 using namespace sinscal::io;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kArcsec = kPi / (180.0 * 3600.0);
-constexpr double kDegPerHour = kPi / (180.0 * 3600.0);
-constexpr double kMicroG = 9.80665e-6;
+using sinscal::units::kPi;
+using sinscal::units::kArcsec;
+using sinscal::units::kDegPerHour;
+using sinscal::units::kMicroG;
 // Exact algebra through shortest round-trip numbers: round-off of a few products of O(1) matrices.
 constexpr double kRoundOff = 1e-12;
 

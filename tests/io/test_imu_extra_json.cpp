@@ -8,6 +8,7 @@
 #include "imu_spec_checks.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/units.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 using namespace sinscal::io;
@@ -15,7 +16,7 @@ using sinscal::test::imu_spec_error_of;
 using sinscal::test::near;
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using sinscal::units::kDeg;
 constexpr double kG = 9.80665;
 }  // namespace
 

@@ -4,6 +4,7 @@
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/imu_spec_json.hpp"
 #include "imu_spec_checks.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 using namespace sinscal::io;
@@ -11,8 +12,8 @@ using sinscal::test::imu_spec_error_of;
 using sinscal::test::near;
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
-constexpr double kArcsec = kDeg / 3600.0;
+using sinscal::units::kDeg;
+using sinscal::units::kArcsec;
 }  // namespace
 
 TEST_CASE("IMU spec: fixed values, draws, noise, units", "[imu_spec]") {

@@ -14,12 +14,13 @@
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 using nlohmann::json;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using sinscal::units::kPi;
 constexpr double kArcmin = kPi / (180.0 * 60.0);
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }

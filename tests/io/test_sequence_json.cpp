@@ -5,12 +5,13 @@
 
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/sequence_json.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 using namespace sinscal::io;
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using sinscal::units::kDeg;
 // Axes of a shipped sequence are horizontal/vertical up to the round-off of rotation products.
 constexpr double kAxisRoundOff = 1e-12;
 

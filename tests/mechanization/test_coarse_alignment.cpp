@@ -3,12 +3,13 @@
 #include <random>
 
 #include "sinscal/mechanization/coarse_alignment.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using sinscal::units::kPi;
+using sinscal::units::kDeg;
 // Exact inputs: the TRIAD reproduces the attitude to the round-off of a few normalisations.
 constexpr double kExactAttitude = 1e-12;  // [rad]
 // The first-order heading error b_E / (Omega cos L): its second-order remainder is (b_E / Omega)^2 ~ 1e-4 relative here.

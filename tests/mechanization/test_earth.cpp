@@ -4,11 +4,12 @@
 #include <random>
 
 #include "sinscal/mechanization/earth.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using sinscal::units::kDeg;
 }
 
 TEST_CASE("normal gravity matches published WGS-84 values", "[earth]") {

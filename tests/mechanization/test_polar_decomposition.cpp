@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "sinscal/mechanization/polar_decomposition.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 
@@ -24,7 +25,7 @@ constexpr double kQuadraticRatioTolerance = 0.05;
 // Third-order remainder of the second-order expansion, for angle entries <= a: the worst of 1e4 random
 // samples is 1.3 a^3 (products of three zero-diagonal matrices with coefficients <= 1); 4 a^3 bounds it.
 constexpr double kThirdOrderFactor = 4.0;
-constexpr double kPi = 3.14159265358979323846;
+using sinscal::units::kPi;
 constexpr double kArcmin = kPi / (180.0 * 60.0);
 
 Vector3 random_unit(std::mt19937_64& rng) {

@@ -3,6 +3,7 @@
 #include <random>
 
 #include "sinscal/mechanization/so3.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 
@@ -11,7 +12,7 @@ namespace {
 constexpr double kRoundOff = 1e-14;
 // Near pi the axis comes from a square root of (1 - cos t) ~ 2: still round-off, but a few ulps more.
 constexpr double kNearPiTolerance = 1e-12;
-constexpr double kPi = 3.14159265358979323846;
+using sinscal::units::kPi;
 
 Vector3 random_unit(std::mt19937_64& rng) {
   std::normal_distribution<double> n(0.0, 1.0);

@@ -8,15 +8,16 @@
 #include <vector>
 
 #include "sinscal/mechanization/static_error_model.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
-constexpr double kMicroG = 9.80665e-6;
-constexpr double kDegPerHour = kDeg / 3600.0;
+using sinscal::units::kPi;
+using sinscal::units::kDeg;
+using sinscal::units::kMicroG;
+using sinscal::units::kDegPerHour;
 using I = StaticErrorIdx;
 
 StaticErrorSite wgs84_site(double latitude) {

@@ -6,16 +6,17 @@
 #include <vector>
 
 #include "sinscal/mechanization/strapdown.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
-constexpr double kArcsec = kDeg / 3600.0;
-constexpr double kDegPerHour = kDeg / 3600.0;
-constexpr double kMicroG = 9.80665e-6;
+using sinscal::units::kPi;
+using sinscal::units::kDeg;
+using sinscal::units::kArcsec;
+using sinscal::units::kDegPerHour;
+using sinscal::units::kMicroG;
 constexpr double kRateHz = 100.0;
 constexpr double kDt = 1.0 / kRateHz;
 

@@ -18,13 +18,14 @@
 #include <cmath>
 
 #include "sinscal/mechanization/strapdown.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using sinscal::units::kPi;
+using sinscal::units::kDeg;
 
 struct ConingTrajectory {
   double half_angle = 1.0 * kDeg;           // a [rad]

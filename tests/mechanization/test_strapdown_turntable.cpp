@@ -8,14 +8,15 @@
 
 #include "sinscal/mechanization/strapdown.hpp"
 #include "sinscal/mechanization/turntable.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
-constexpr double kArcsec = kDeg / 3600.0;
+using sinscal::units::kPi;
+using sinscal::units::kDeg;
+using sinscal::units::kArcsec;
 
 struct Increments {
   Vector3 dtheta = Vector3::Zero();

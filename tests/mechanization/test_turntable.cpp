@@ -2,11 +2,12 @@
 #include <cmath>
 
 #include "sinscal/mechanization/turntable.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using sinscal::units::kDeg;
 // Attitudes built from quaternion products and exp: a few ulp of O(1) entries.
 constexpr double kRoundOff = 1e-15;
 // Central differences of the attitude with h = 1e-5 s: truncation ~h^2 |omega|^3 ~ 1e-12, round-off

@@ -3,12 +3,13 @@
 #include <random>
 
 #include "sinscal/mechanization/turntable_geometry.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using sinscal::units::kPi;
+using sinscal::units::kDeg;
 // Round trips through a few rotations, atan2 and acos: a few ulps of pi.
 constexpr double kRoundOff = 1e-12;  // [rad]
 // 1e-6 rad from the lock the outer/inner split is conditioned by 1 / sin(1e-6): eps * 1e6 ~ 2e-10 rad on the angles.

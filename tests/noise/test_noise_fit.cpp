@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "sinscal/mechanization/units.hpp"
 #include "sinscal/noise/imu_noise.hpp"
 #include "sinscal/simulator/random.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
@@ -14,10 +15,10 @@ using namespace sinscal::noise;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
-constexpr double kDegPerHour = kDeg / 3600.0;
-constexpr double kMicroG = 9.80665e-6;
+using sinscal::units::kPi;
+using sinscal::units::kDeg;
+using sinscal::units::kDegPerHour;
+using sinscal::units::kMicroG;
 // A correct estimate lies within 3 of its stated 1-sigma with probability 99.7 % (fixed seeds).
 constexpr double kSigmas = 3.0;
 

@@ -2,14 +2,15 @@
 #include <cmath>
 
 #include "sinscal/filter/error_model.hpp"
+#include "sinscal/mechanization/units.hpp"
 #include "sinscal/observability/nominal_linearisation.hpp"
 #include "sinscal/simulator/ideal_increments.hpp"
 
 using namespace sinscal;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using sinscal::units::kPi;
+using sinscal::units::kDeg;
 // Simpson's rule on kink-free pieces vs odeint RKF78 (both ~1e-15 of the increment): the sum of
 // both errors and the round-off of a 1.7e-3 rad / 0.1 m/s increment, with margin.
 constexpr double kIncrementAngle = 1e-14;     // [rad]

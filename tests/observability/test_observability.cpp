@@ -8,14 +8,15 @@
 #include "sinscal/filter/vector_sources.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/sequence_json.hpp"
+#include "sinscal/mechanization/units.hpp"
 #include "sinscal/observability/observability.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 
 using namespace sinscal;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using sinscal::units::kPi;
+using sinscal::units::kDeg;
 
 // Issue 6: the numerical null space equals the analytic coupling subspace to 1e-3 rad
 // (measured on imupos19: below 2e-5 rad in both coordinates).

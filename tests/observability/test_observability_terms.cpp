@@ -10,16 +10,17 @@
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/vector_sources.hpp"
 #include "sinscal/io/sequence_json.hpp"
+#include "sinscal/mechanization/units.hpp"
 #include "sinscal/observability/observability.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 
 using namespace sinscal;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
-constexpr double kDegPerHour = kDeg / 3600.0;
-constexpr double kStandardGravity = 9.80665;
+using sinscal::units::kPi;
+using sinscal::units::kDeg;
+using sinscal::units::kDegPerHour;
+using sinscal::units::kStandardGravity;
 // The rank decision must be clear-cut (as test_observability.cpp): smallest kept singular value at
 // least 100 times the largest dropped one.
 constexpr double kMinimumGap = 1e2;

@@ -2,12 +2,13 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "sinscal/mechanization/units.hpp"
 #include "sinscal/simulator/ideal_increments.hpp"
 
 using namespace sinscal;
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using sinscal::units::kDeg;
 // The requirement of issue 3: a 1e-9 rad error per sample at 100 Hz is already a 0.02 deg/h fake
 // bias; the increments must be good to 1e-12 rad and 1e-11 m/s per sample.
 constexpr double kRequiredAngle = 1e-12;     // [rad]

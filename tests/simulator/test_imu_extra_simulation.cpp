@@ -4,12 +4,13 @@
 #include <cmath>
 #include <vector>
 
+#include "sinscal/mechanization/units.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 
 using namespace sinscal;
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using sinscal::units::kDeg;
 constexpr double kG = 9.80665;
 // Gauss-Legendre rule of the size effect over a 10 ms sample: exact for the quadratic-in-time
 // [omega x]^2 of a ramp but for the Earth-rate part (1e-13 m/s); RKF78 increments ~1e-15.

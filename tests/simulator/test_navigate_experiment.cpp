@@ -5,14 +5,15 @@
 #include <cmath>
 #include <sstream>
 
+#include "sinscal/mechanization/units.hpp"
 #include "sinscal/simulator/navigate_experiment.hpp"
 
 using namespace sinscal;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using sinscal::units::kPi;
+using sinscal::units::kDeg;
 constexpr double kArcmin = kDeg / 60.0;
 
 /// The installation matrices of data/params/navigation_grade_example.json [arcmin]: realistic

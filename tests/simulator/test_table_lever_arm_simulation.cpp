@@ -11,12 +11,13 @@
 #include <vector>
 
 #include "sinscal/mechanization/so3.hpp"
+#include "sinscal/mechanization/units.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 
 using namespace sinscal;
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using sinscal::units::kDeg;
 // 5-point Gauss-Legendre over a 10 ms sample: exact for the polynomial rate of a ramp inside a
 // piece, the Earth-rate part's trigonometric terms ~1e-13 m/s; RKF78 increments ~1e-15.
 constexpr double kVelocityTolerance = 1e-12;  // [m/s]

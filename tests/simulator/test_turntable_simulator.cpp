@@ -3,13 +3,14 @@
 #include <cmath>
 #include <vector>
 
+#include "sinscal/mechanization/units.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 
 using namespace sinscal;
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
-constexpr double kDegPerHour = kDeg / 3600.0;
+using sinscal::units::kDeg;
+using sinscal::units::kDegPerHour;
 // measure_increment() of the same ideal increment: identical code path, so bit-identical.
 constexpr double kExact = 0.0;
 // compensate(measure(x)) = x up to round-off of the O(1e-3 rad) / O(0.1 m/s) increments (a few ulp).

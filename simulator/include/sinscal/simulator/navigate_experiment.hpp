@@ -26,11 +26,12 @@
 
 #include "sinscal/mechanization/earth.hpp"
 #include "sinscal/mechanization/polar_decomposition.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 namespace sinscal {
 
 struct NavigateConfig {
-  Geodetic site{45.75 * 3.14159265358979323846 / 180.0, 0.0, 0.0};  // [rad, rad, m]: 45.75 deg N, h = 0
+  Geodetic site{45.75 * units::kPi / 180.0, 0.0, 0.0};  // [rad, rad, m]: 45.75 deg N, h = 0
   double duration = 48.0 * 3600.0;                       // [s], rounded to whole samples of the mechanization
   double rate_hz = 100.0;                                // nonlinear mechanization rate [Hz]
   double evaluation_interval = 1.0;                      // errors (and peaks) evaluated every [s]
