@@ -287,9 +287,9 @@ int run_calibrate(const CalibrateOptions& o) {
     std::string weak;
     for (const io::DirectionObservability& d : io::observability_of_result(result, config)) {
       const std::string item =
-          d.name + " (" + io::format_fixed(d.ratio, 2) + (std::string(d.basis) == "analytic" ? ", null space" : "") + ")";
-      if (std::string(d.verdict) == "unobservable") unobservable += (unobservable.empty() ? "" : ", ") + item;
-      if (std::string(d.verdict) == "weak") weak += (weak.empty() ? "" : ", ") + item;
+          d.name + " (" + io::format_fixed(d.ratio, 2) + (d.basis == io::ObservabilityBasis::analytic ? ", null space" : "") + ")";
+      if (d.verdict == io::Verdict::unobservable) unobservable += (unobservable.empty() ? "" : ", ") + item;
+      if (d.verdict == io::Verdict::weak) weak += (weak.empty() ? "" : ", ") + item;
     }
     out << "\nobservability (posterior/prior sigma): ";
     if (unobservable.empty() && weak.empty()) {

@@ -10,6 +10,19 @@
 
 namespace sinscal::io {
 
+const char* to_string(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::observable: return "observable";
+    case Verdict::weak: return "weak";
+    case Verdict::unobservable: return "unobservable";
+  }
+  return "unobservable";  // not reached: every verdict is listed
+}
+
+const char* to_string(ObservabilityBasis basis) {
+  return basis == ObservabilityBasis::analytic ? "analytic" : "posterior/prior";
+}
+
 std::vector<DirectionObservability> observability_of_result(const CalibrationResult& result,
                                                             const CalibrationConfig& config) {
   const StateLayout& layout = result.layout;
@@ -23,10 +36,12 @@ std::vector<DirectionObservability> observability_of_result(const CalibrationRes
     d.posterior_sigma = std::sqrt(std::max(0.0, c.dot(result.covariance * c)));
     if (!(d.prior_sigma > 0.0)) return;
     d.ratio = d.posterior_sigma / d.prior_sigma;
-    d.verdict = d.ratio > kUnobservableRatio ? "unobservable" : d.ratio > kWeakRatio ? "weak" : "observable";
+    d.verdict = d.ratio > kUnobservableRatio ? Verdict::unobservable
+                : d.ratio > kWeakRatio     ? Verdict::weak
+                                           : Verdict::observable;
     if (null_space) {
-      d.verdict = "unobservable";
-      d.basis = "analytic";
+      d.verdict = Verdict::unobservable;
+      d.basis = ObservabilityBasis::analytic;
     }
     list.push_back(d);
   };
@@ -126,10 +141,10 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
                             {"prior_sigma", d.prior_sigma},
                             {"posterior_sigma", d.posterior_sigma},
                             {"posterior_over_prior", d.ratio},
-                            {"verdict", d.verdict},
-                            {"basis", d.basis}});
-      if (std::string(d.verdict) == "unobservable") unobservable.push_back(d.name);
-      if (std::string(d.verdict) == "weak") weak.push_back(d.name);
+                            {"verdict", to_string(d.verdict)},
+                            {"basis", to_string(d.basis)}});
+      if (d.verdict == Verdict::unobservable) unobservable.push_back(d.name);
+      if (d.verdict == Verdict::weak) weak.push_back(d.name);
     }
     j["observability"] = {{"reference_kind", run.reference_kind},
                           {"observe", to_string(config.observe)},

@@ -41,6 +41,15 @@ struct RunInfo {
   std::optional<NoReferenceAlignment> alignment;  // runs without a reference: detection and coarse alignment
 };
 
+/// The verdict on a direction: its posterior/prior ratio against kWeakRatio and kUnobservableRatio.
+enum class Verdict { observable, weak, unobservable };
+/// "observable", "weak", "unobservable" (RESULT.json's observability.directions[].verdict).
+const char* to_string(Verdict verdict);
+/// What the verdict rests on: the ratio, or the null space of the observations (analytic).
+enum class ObservabilityBasis { posterior_over_prior, analytic };
+/// "posterior/prior", "analytic" (RESULT.json's observability.directions[].basis).
+const char* to_string(ObservabilityBasis basis);
+
 /// How much the data told about a direction of the state: posterior over prior 1-sigma (1: nothing,
 /// the prior alone; the filter's own covariance, the observability analysis's numbers in the
 /// linear-Gaussian case).
@@ -49,8 +58,8 @@ struct DirectionObservability {
   double prior_sigma = 0.0;    // SI
   double posterior_sigma = 0.0;
   double ratio = 0.0;          // posterior / prior
-  const char* verdict = "";    // "observable", "weak" (ratio > kWeakRatio), "unobservable" (> kUnobservableRatio)
-  const char* basis = "posterior/prior";  // or "analytic": in the null space of the observations
+  Verdict verdict = Verdict::observable;  // weak: ratio > kWeakRatio, unobservable: > kUnobservableRatio
+  ObservabilityBasis basis = ObservabilityBasis::posterior_over_prior;  // analytic: in the null space
 };
 inline constexpr double kUnobservableRatio = 0.5;  // the data halved the prior sigma at most
 inline constexpr double kWeakRatio = 0.1;          // the data shrank it less than tenfold
