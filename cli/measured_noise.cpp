@@ -26,8 +26,6 @@ std::string triad_text(const Vector3& v, double si_per_unit, const char* unit) {
   return buffer;
 }
 
-constexpr double kDegPerSqrtHour = kPi / 180.0 / 60.0;  // [rad/sqrt(s)]
-
 }  // namespace
 
 ImuRecording read_imu_recording(const std::string& input) {
