@@ -61,20 +61,20 @@ std::vector<Row> table_rows(const ImuParameters& estimate, const ImuParameters& 
   const char* axes = "xyz";
   const auto triad = [&](const std::string& sensor, const TriadErrors& e, const TriadErrors& s,
                          const TriadErrors* t) {
-    const std::string prefix = sensor == "gyro" ? "gyro." : "accelerometer.";
+    const Quantity bias = sensor == "gyro" ? Quantity::gyro_bias : Quantity::accelerometer_bias;
     for (int i = 0; i < 3; ++i) {
-      rows.push_back({sensor + " bias " + axes[i], engineering_unit(prefix + "bias"), e.bias(i), s.bias(i),
+      rows.push_back({sensor + " bias " + axes[i], engineering_unit(bias), e.bias(i), s.bias(i),
                       t ? std::optional<double>(t->bias(i)) : std::nullopt});
     }
     for (int i = 0; i < 3; ++i) {
-      rows.push_back({sensor + " scale factor " + axes[i], engineering_unit(prefix + "scale_factor_error"),
+      rows.push_back({sensor + " scale factor " + axes[i], engineering_unit(Quantity::scale_factor),
                       e.scale_factor_error(i), s.scale_factor_error(i),
                       t ? std::optional<double>(t->scale_factor_error(i)) : std::nullopt});
     }
     for (const auto& [i, j] : kInstallationEntries) {
       if (model == InstallationModel::lower_triangular && i < j) continue;  // held at zero
       rows.push_back({sensor + " dC(" + std::to_string(i) + "," + std::to_string(j) + ")",
-                      engineering_unit(prefix + "installation"), e.installation(i, j), s.installation(i, j),
+                      engineering_unit(Quantity::installation), e.installation(i, j), s.installation(i, j),
                       t ? std::optional<double>(t->installation(i, j)) : std::nullopt});
     }
   };
@@ -101,7 +101,7 @@ void add_extra_rows(std::vector<Row>& rows, const CalibrationResult& result, con
       const int i = group.offset + c;
       const std::string& name = group.names[static_cast<std::size_t>(c)];
       const std::size_t dot = name.find('.');
-      rows.push_back({dot == std::string::npos ? name : name.substr(dot + 1), engineering_unit(name), estimate(i), sigma(i),
+      rows.push_back({dot == std::string::npos ? name : name.substr(dot + 1), engineering_unit(group.quantity), estimate(i), sigma(i),
                       truth ? std::optional<double>(truth_state(i)) : std::nullopt});
     }
   }
@@ -113,7 +113,7 @@ void add_table_lever_arm_rows(std::vector<Row>& rows, const CalibrationResult& r
   if (group == nullptr) return;
   for (int i = 0; i < 3; ++i) {
     const std::string& name = group->names[static_cast<std::size_t>(i)];
-    rows.push_back({name, engineering_unit(name), result.table_lever_arm(i), result.table_lever_arm_sigma(i),
+    rows.push_back({name, engineering_unit(group->quantity), result.table_lever_arm(i), result.table_lever_arm_sigma(i),
                     truth ? std::optional<double>((*truth)(i)) : std::nullopt});
   }
 }

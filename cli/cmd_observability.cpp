@@ -252,7 +252,7 @@ void print_report(std::ostream& out, const ObservabilityOptionsCli& o, const Obs
       << pad_left("predicted", 14) << pad_left("prior/pred.", 13) << "\n";
   for (int i = 0; i < n; ++i) {
     const std::string& name = r.layout.names()[static_cast<std::size_t>(i)];
-    const EngineeringUnit unit = engineering_unit(name);
+    const EngineeringUnit unit = engineering_unit(r.layout.quantities()[static_cast<std::size_t>(i)]);
     const double k = 1.0 / unit.si_per_unit;
     out << "    " << pad_right(name, kNameWidth) << pad_right(unit.name, 8)
         << pad_left(io::format_fixed(c.prior_sigma(i) * k, 4), 12)

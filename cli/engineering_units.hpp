@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "sinscal/filter/state_layout.hpp"
 #include "sinscal/mechanization/units.hpp"
 
 namespace sinscal::cli {
@@ -23,20 +24,21 @@ struct EngineeringUnit {
   double si_per_unit;  // SI value of one unit
 };
 
-/// The unit a state (SPEC section 6 name) is shown in.
-inline EngineeringUnit engineering_unit(const std::string& state_name) {
-  const bool gyro = state_name.rfind("gyro.", 0) == 0;
-  // Real-data terms (issue 9): lever arms in mm, ug/g^2, deg/h/g, ms.
-  if (state_name.find("lever_arm") != std::string::npos) return {"mm", 1e-3};
-  if (state_name.find("quadratic_scale_factor") != std::string::npos) return {"ug/g^2", kMicroG / (kStandardGravity * kStandardGravity)};
-  if (state_name.find("g_sensitivity") != std::string::npos) return {"deg/h/g", kDegPerHour / kStandardGravity};
-  if (state_name.rfind("time_offset", 0) == 0) return {"ms", 1e-3};
-  if (state_name.find(".bias") != std::string::npos) {
-    return gyro ? EngineeringUnit{"deg/h", kDegPerHour} : EngineeringUnit{"ug", kMicroG};
+/// The unit a state of that quantity is shown in.
+inline EngineeringUnit engineering_unit(Quantity quantity) {
+  switch (quantity) {
+    case Quantity::attitude:
+    case Quantity::installation: return {"arcsec", kArcsec};
+    case Quantity::velocity: return {"mm/s", 1e-3};
+    case Quantity::gyro_bias: return {"deg/h", kDegPerHour};
+    case Quantity::accelerometer_bias: return {"ug", kMicroG};
+    case Quantity::scale_factor: return {"ppm", kPpm};
+    case Quantity::lever_arm: return {"mm", 1e-3};
+    case Quantity::quadratic_scale_factor: return {"ug/g^2", kMicroG / (kStandardGravity * kStandardGravity)};
+    case Quantity::g_sensitivity: return {"deg/h/g", kDegPerHour / kStandardGravity};
+    case Quantity::time_offset: return {"ms", 1e-3};
   }
-  if (state_name.find("scale_factor") != std::string::npos) return {"ppm", kPpm};
-  if (state_name.rfind("velocity_error", 0) == 0) return {"mm/s", 1e-3};
-  return {"arcsec", kArcsec};  // installation, misalignment, attitude
+  return {"arcsec", kArcsec};  // not reached: every quantity is listed
 }
 
 }  // namespace sinscal::cli

@@ -112,12 +112,12 @@ void add_imu_extra_groups(StateLayout& layout, const ImuExtraTerms& terms, const
     for (int i = 1; i < 3; ++i) {
       for (int j = 0; j < 3; ++j) names.push_back(std::string(kLeverArmGroup) + ij(i, j));
     }
-    layout.add_group(kLeverArmGroup, names, Eigen::VectorXd::Constant(6, prior.lever_arm), v.segment<6>(kLeverArmColumn));
+    layout.add_group(kLeverArmGroup, Quantity::lever_arm, names, Eigen::VectorXd::Constant(6, prior.lever_arm), v.segment<6>(kLeverArmColumn));
   }
   if (terms.quadratic_scale_factor) {
     std::vector<std::string> names;
     for (int i = 0; i < 3; ++i) names.push_back(std::string(kQuadraticScaleFactorGroup) + "[" + std::to_string(i) + "]");
-    layout.add_group(kQuadraticScaleFactorGroup, names, Eigen::VectorXd::Constant(3, prior.quadratic_scale_factor),
+    layout.add_group(kQuadraticScaleFactorGroup, Quantity::quadratic_scale_factor, names, Eigen::VectorXd::Constant(3, prior.quadratic_scale_factor),
                      v.segment<3>(kQuadraticColumn));
   }
   if (terms.g_sensitivity) {
@@ -125,11 +125,11 @@ void add_imu_extra_groups(StateLayout& layout, const ImuExtraTerms& terms, const
     for (int i = 0; i < 3; ++i) {
       for (int j = 0; j < 3; ++j) names.push_back(std::string(kGSensitivityGroup) + ij(i, j));
     }
-    layout.add_group(kGSensitivityGroup, names, Eigen::VectorXd::Constant(9, prior.g_sensitivity),
+    layout.add_group(kGSensitivityGroup, Quantity::g_sensitivity, names, Eigen::VectorXd::Constant(9, prior.g_sensitivity),
                      v.segment<9>(kGSensitivityColumn));
   }
   if (terms.time_offset) {
-    layout.add_group(kTimeOffsetGroup, {kTimeOffsetGroup}, Eigen::VectorXd::Constant(1, prior.time_offset),
+    layout.add_group(kTimeOffsetGroup, Quantity::time_offset, {kTimeOffsetGroup}, Eigen::VectorXd::Constant(1, prior.time_offset),
                      v.segment<1>(kTimeOffsetColumn));
   }
 }

@@ -28,23 +28,29 @@ TriadStateBlock make_block(const std::string& sensor, InstallationModel model, i
   TriadStateBlock block;
   block.offset = offset;
   std::vector<Eigen::Matrix<double, TriadParam::size, 1>> columns;
-  auto add = [&](const std::string& name, int param_index, double weight) {
+  auto add = [&](const std::string& name, Quantity quantity, int param_index, double weight) {
     Eigen::Matrix<double, TriadParam::size, 1> column = Eigen::Matrix<double, TriadParam::size, 1>::Zero();
     column(param_index) = weight;
     columns.push_back(column);
     block.names.push_back(sensor + "." + name);
+    block.quantities.push_back(quantity);
   };
-  for (int i = 0; i < 3; ++i) add("bias" + index_name(i), TriadParam::bias + i, 1.0);
-  for (int i = 0; i < 3; ++i) add("scale_factor_error" + index_name(i), TriadParam::scale_factor_error + i, 1.0);
+  const Quantity bias = sensor == "gyro" ? Quantity::gyro_bias : Quantity::accelerometer_bias;
+  for (int i = 0; i < 3; ++i) add("bias" + index_name(i), bias, TriadParam::bias + i, 1.0);
+  for (int i = 0; i < 3; ++i) {
+    add("scale_factor_error" + index_name(i), Quantity::scale_factor, TriadParam::scale_factor_error + i, 1.0);
+  }
   switch (model) {
     case InstallationModel::full:
       for (const auto& [i, j] : kInstallationEntries) {
-        add("installation" + index_name(i) + index_name(j), installation_param_index(i, j), 1.0);
+        add("installation" + index_name(i) + index_name(j), Quantity::installation, installation_param_index(i, j), 1.0);
       }
       break;
     case InstallationModel::lower_triangular:
       for (const auto& [i, j] : kInstallationEntries) {
-        if (i > j) add("installation" + index_name(i) + index_name(j), installation_param_index(i, j), 1.0);
+        if (i > j) {
+          add("installation" + index_name(i) + index_name(j), Quantity::installation, installation_param_index(i, j), 1.0);
+        }
       }
       break;
     case InstallationModel::misalignment: {
@@ -58,6 +64,7 @@ TriadStateBlock make_block(const std::string& sensor, InstallationModel model, i
         }
         columns.push_back(column);
         block.names.push_back(sensor + ".misalignment" + index_name(k));
+        block.quantities.push_back(Quantity::installation);
       }
       break;
     }
@@ -79,10 +86,14 @@ StateLayout::StateLayout(InstallationModel model) : model_(model) {
   accelerometer_ = make_block("accelerometer", model, gyro_.offset + gyro_.size);
   names_.insert(names_.end(), gyro_.names.begin(), gyro_.names.end());
   names_.insert(names_.end(), accelerometer_.names.begin(), accelerometer_.names.end());
+  quantities_.assign(3, Quantity::attitude);
+  quantities_.insert(quantities_.end(), 3, Quantity::velocity);
+  quantities_.insert(quantities_.end(), gyro_.quantities.begin(), gyro_.quantities.end());
+  quantities_.insert(quantities_.end(), accelerometer_.quantities.begin(), accelerometer_.quantities.end());
   size_ = accelerometer_.offset + accelerometer_.size;
 }
 
-int StateLayout::add_group(const std::string& name, const std::vector<std::string>& state_names,
+int StateLayout::add_group(const std::string& name, Quantity quantity, const std::vector<std::string>& state_names,
                            const Eigen::VectorXd& prior_sigma, const Eigen::VectorXd& initial) {
   if (name.empty()) throw std::invalid_argument("state group: empty name");
   if (find_group(name) != nullptr) throw std::invalid_argument("state group " + name + ": added twice");
@@ -109,12 +120,14 @@ int StateLayout::add_group(const std::string& name, const std::vector<std::strin
   }
   StateGroup group;
   group.name = name;
+  group.quantity = quantity;
   group.offset = size_;
   group.size = size;
   group.names = state_names;
   group.prior_sigma = prior_sigma;
   group.initial = initial.size() == 0 ? Eigen::VectorXd::Zero(size) : initial;
   names_.insert(names_.end(), state_names.begin(), state_names.end());
+  quantities_.insert(quantities_.end(), static_cast<std::size_t>(size), quantity);
   size_ += size;
   groups_.push_back(std::move(group));
   return groups_.back().offset;

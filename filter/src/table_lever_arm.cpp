@@ -8,7 +8,7 @@ namespace sinscal {
 void add_table_lever_arm_group(StateLayout& layout, double sigma, const Vector3& initial) {
   std::vector<std::string> names;
   for (int i = 0; i < 3; ++i) names.push_back(std::string(kTableLeverArmGroup) + "[" + std::to_string(i) + "]");
-  layout.add_group(kTableLeverArmGroup, names, Eigen::VectorXd::Constant(3, sigma), initial);
+  layout.add_group(kTableLeverArmGroup, Quantity::lever_arm, names, Eigen::VectorXd::Constant(3, sigma), initial);
 }
 
 Vector3 table_lever_arm_velocity(const Matrix3& C_n_b, const Vector3& omega_nb_b, const Vector3& r) {

@@ -26,8 +26,9 @@ TEST_CASE("state layout: the SPEC layouts have no optional groups", "[state_layo
 
 TEST_CASE("state layout: groups are appended with names, offsets and priors", "[state_layout]") {
   StateLayout layout(InstallationModel::misalignment);
-  const int first = layout.add_group("a", {"a[0]", "a[1]"}, Eigen::Vector2d(1.0, 2.0));
-  const int second = layout.add_group("b", {"b"}, Eigen::VectorXd::Constant(1, 3.0), Eigen::VectorXd::Constant(1, 0.5));
+  const int first = layout.add_group("a", Quantity::lever_arm, {"a[0]", "a[1]"}, Eigen::Vector2d(1.0, 2.0));
+  const int second = layout.add_group("b", Quantity::time_offset, {"b"}, Eigen::VectorXd::Constant(1, 3.0),
+                                      Eigen::VectorXd::Constant(1, 0.5));
   CHECK(first == 24);
   CHECK(second == 26);
   CHECK(layout.size() == 27);
@@ -52,17 +53,43 @@ TEST_CASE("state layout: groups are appended with names, offsets and priors", "[
 
 TEST_CASE("state layout: bad groups are rejected", "[state_layout]") {
   StateLayout layout(InstallationModel::full);
-  layout.add_group("a", {"a"}, Eigen::VectorXd::Ones(1));
-  CHECK_THROWS_AS(layout.add_group("a", {"x"}, Eigen::VectorXd::Ones(1)), std::invalid_argument);
-  CHECK_THROWS_AS(layout.add_group("", {"x"}, Eigen::VectorXd::Ones(1)), std::invalid_argument);
-  CHECK_THROWS_AS(layout.add_group("c", {"gyro.bias[0]"}, Eigen::VectorXd::Ones(1)), std::invalid_argument);
-  CHECK_THROWS_AS(layout.add_group("d", {"d0", "d1"}, Eigen::VectorXd::Ones(1)), std::invalid_argument);
-  CHECK_THROWS_AS(layout.add_group("e", {"e"}, Eigen::VectorXd::Zero(1)), std::invalid_argument);
-  CHECK_THROWS_AS(layout.add_group("f", {}, Eigen::VectorXd()), std::invalid_argument);
+  layout.add_group("a", Quantity::lever_arm, {"a"}, Eigen::VectorXd::Ones(1));
+  CHECK_THROWS_AS(layout.add_group("a", Quantity::lever_arm, {"x"}, Eigen::VectorXd::Ones(1)), std::invalid_argument);
+  CHECK_THROWS_AS(layout.add_group("", Quantity::lever_arm, {"x"}, Eigen::VectorXd::Ones(1)), std::invalid_argument);
+  CHECK_THROWS_AS(layout.add_group("c", Quantity::lever_arm, {"gyro.bias[0]"}, Eigen::VectorXd::Ones(1)), std::invalid_argument);
+  CHECK_THROWS_AS(layout.add_group("d", Quantity::lever_arm, {"d0", "d1"}, Eigen::VectorXd::Ones(1)), std::invalid_argument);
+  CHECK_THROWS_AS(layout.add_group("e", Quantity::lever_arm, {"e"}, Eigen::VectorXd::Zero(1)), std::invalid_argument);
+  CHECK_THROWS_AS(layout.add_group("f", Quantity::lever_arm, {}, Eigen::VectorXd()), std::invalid_argument);
   std::vector<std::string> many;
   for (int i = 0; i < kMaxStates; ++i) many.push_back("m" + std::to_string(i));
-  CHECK_THROWS_AS(layout.add_group("m", many, Eigen::VectorXd::Ones(kMaxStates)), std::invalid_argument);
+  CHECK_THROWS_AS(layout.add_group("m", Quantity::lever_arm, many, Eigen::VectorXd::Ones(kMaxStates)), std::invalid_argument);
   CHECK(layout.size() == kSpecFullModelStates + 1);  // the failed additions left no trace
+  CHECK(layout.quantities().size() == layout.names().size());
+}
+
+TEST_CASE("state layout: every state has the quantity its name says", "[state_layout]") {
+  for (const InstallationModel model :
+       {InstallationModel::full, InstallationModel::lower_triangular, InstallationModel::misalignment}) {
+    StateLayout layout(model);
+    layout.add_group("table_lever_arm", Quantity::lever_arm, {"t[0]", "t[1]"}, Eigen::Vector2d(1.0, 1.0));
+    layout.add_group("time_offset", Quantity::time_offset, {"time_offset"}, Eigen::VectorXd::Ones(1));
+    REQUIRE(layout.quantities().size() == layout.names().size());
+    CHECK(layout.find_group("time_offset")->quantity == Quantity::time_offset);
+    for (std::size_t i = 0; i < layout.names().size(); ++i) {
+      const std::string& name = layout.names()[i];
+      const auto starts = [&](const char* prefix) { return name.rfind(prefix, 0) == 0; };
+      Quantity expected = Quantity::installation;  // installation entries, misalignment angles
+      if (starts("attitude_error")) expected = Quantity::attitude;
+      if (starts("velocity_error")) expected = Quantity::velocity;
+      if (starts("gyro.bias")) expected = Quantity::gyro_bias;
+      if (starts("accelerometer.bias")) expected = Quantity::accelerometer_bias;
+      if (name.find(".scale_factor_error") != std::string::npos) expected = Quantity::scale_factor;
+      if (starts("t[")) expected = Quantity::lever_arm;
+      if (starts("time_offset")) expected = Quantity::time_offset;
+      INFO(name);
+      CHECK(layout.quantities()[i] == expected);
+    }
+  }
 }
 
 namespace {

@@ -40,6 +40,20 @@ enum class Observation { velocity, velocity_attitude };
 
 const char* to_string(Observation observation);
 
+/// What a state is: the physical quantity, which fixes its SI unit and the unit it is shown in.
+enum class Quantity {
+  attitude,                // attitude_error [rad]
+  velocity,                // velocity_error [m/s]
+  gyro_bias,               // [rad/s]
+  accelerometer_bias,      // [m/s^2]
+  scale_factor,            // scale_factor_error [-]
+  installation,            // installation entries and misalignment angles [rad]
+  lever_arm,               // [m]
+  quadratic_scale_factor,  // [1/(m/s^2)]
+  g_sensitivity,           // [rad/s per m/s^2]
+  time_offset,             // [s]
+};
+
 /// Fixed offsets of the navigation error states.
 struct NavIdx {
   static constexpr int att = 0;  // attitude_error[0..2]
@@ -55,11 +69,13 @@ struct TriadStateBlock {
   int size = 0;                      // number of states of this triad
   TriadStateMap J_param_state;       // 12 x size: dp (SPEC parameters) = J_param_state * dx
   std::vector<std::string> names;    // full state names, e.g. "gyro.bias[0]"
+  std::vector<Quantity> quantities;  // per state, parallel to names
 };
 
 /// An optional group of parameter states appended after the triads (random constants).
 struct StateGroup {
   std::string name;                  // group name, e.g. "accelerometer.lever_arm"
+  Quantity quantity = Quantity::lever_arm;  // of every state of the group
   int offset = 0;                    // index of its first state in the full state
   int size = 0;                      // number of states
   std::vector<std::string> names;    // full state names, e.g. "accelerometer.lever_arm[1][0]"
@@ -74,7 +90,7 @@ class StateLayout {
   /// Appends a group; returns its offset. Throws std::invalid_argument if the name is empty or
   /// already used, a state name repeats an existing one, the sizes differ, a prior is not
   /// positive and finite, or the layout would exceed kMaxStates. `initial` empty: zero.
-  int add_group(const std::string& name, const std::vector<std::string>& state_names,
+  int add_group(const std::string& name, Quantity quantity, const std::vector<std::string>& state_names,
                 const Eigen::VectorXd& prior_sigma, const Eigen::VectorXd& initial = Eigen::VectorXd());
   /// The appended groups in order (empty for the SPEC layouts).
   const std::vector<StateGroup>& groups() const { return groups_; }
@@ -92,6 +108,8 @@ class StateLayout {
   const TriadStateBlock& accelerometer() const { return accelerometer_; }
   /// All state names in order.
   const std::vector<std::string>& names() const { return names_; }
+  /// The quantity of every state in order (parallel to names()).
+  const std::vector<Quantity>& quantities() const { return quantities_; }
 
  private:
   InstallationModel model_;
@@ -99,6 +117,7 @@ class StateLayout {
   TriadStateBlock accelerometer_;
   std::vector<StateGroup> groups_;
   std::vector<std::string> names_;
+  std::vector<Quantity> quantities_;
   int size_ = 0;
 };
 
