@@ -133,7 +133,7 @@ void print_side_by_side(std::ostream& out, const StateLayout& layout, const Scor
       << pad_left("design", 12) << pad_left("baseline", 12) << pad_left("design/base", 13) << "\n";
   for (int i = NavIdx::size; i < layout.size(); ++i) {
     const std::string& name = layout.names()[static_cast<std::size_t>(i)];
-    const EngineeringUnit unit = engineering_unit(name);
+    const EngineeringUnit unit = engineering_unit(layout.quantities()[static_cast<std::size_t>(i)]);
     const double k = 1.0 / unit.si_per_unit;
     out << "  " << pad_right(name, kNameWidth) << pad_right(unit.name, 8)
         << pad_left(io::format_fixed(design.score.target(i) * k, 4), 10)
