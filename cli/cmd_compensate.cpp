@@ -105,7 +105,7 @@ Outputs write_outputs(const CompensateOptions& options, const io::RunManifest& m
   }
   nlohmann::json manifest_json = io::run_manifest_to_json(compensated);
   manifest_json["description"] = "IMU data of " + options.run + " compensated with " + options.params +
-                                 " (sinscal compensate: exact inverse of the SPEC sensor model)";
+                                 " (sinscal compensate: exact inverse of the sensor model)";
   manifest_file.stream() << io::dump_json(manifest_json);
 
   imu_file.commit();
@@ -155,9 +155,9 @@ void add_compensate_command(CLI::App& app, CommandList& commands) {
   auto options = std::make_shared<CompensateOptions>();
   CLI::App* sub = app.add_subcommand(
       "compensate",
-      "Apply a calibration to a run: DIR/imu.csv with the SPEC sensor model exactly inverted (both triads, dt from "
+      "Apply a calibration to a run: DIR/imu.csv with the sensor model exactly inverted (both triads, dt from "
       "the time stamps) and DIR/run.json naming it and the original reference");
-  sub->add_option("run", options->run, "run manifest (SPEC section 4)")->required()->type_name("RUN.json");
+  sub->add_option("run", options->run, "run manifest (docs/formats.md section 4)")->required()->type_name("RUN.json");
   sub->add_option("--params", options->params, "parameter file: a calibration result or a truth.json")
       ->required()
       ->type_name("PARAMS.json");

@@ -351,7 +351,7 @@ void add_design_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--duration", options->duration, "time budget with a unit, e.g. \"40 min\"")
       ->required()
       ->type_name("D");
-  sub->add_option("--out", options->out_path, "designed sequence (SPEC section 4), written atomically")
+  sub->add_option("--out", options->out_path, "designed sequence (docs/formats.md section 4), written atomically")
       ->required()
       ->type_name("SEQUENCE.json")
       ->check(non_empty_path());

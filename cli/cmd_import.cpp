@@ -68,13 +68,13 @@ int run_import(const ImportOptions& options) {
 void add_import_command(CLI::App& app, CommandList& commands) {
   auto options = std::make_shared<ImportOptions>();
   CLI::App* sub = app.add_subcommand(
-      "import", "Convert IMU data of another tool into the SPEC imu.csv (psins: rows of wm(3) vm(3) t, rad, m/s, s)");
+      "import", "Convert IMU data of another tool into imu.csv (docs/formats.md section 4) (psins: rows of wm(3) vm(3) t, rad, m/s, s)");
   sub->add_option("format", options->format, "input layout")
       ->required()
       ->check(CLI::IsMember({"psins"}))
       ->type_name("psins");
   sub->add_option("file", options->input, "input data file")->required()->type_name("FILE");
-  sub->add_option("--out", options->out, "output imu.csv (SPEC section 4)")->required()->type_name("imu.csv");
+  sub->add_option("--out", options->out, "output imu.csv (docs/formats.md section 4)")->required()->type_name("imu.csv");
   sub->add_option("--rate-hz,--rate", options->rate_hz,
                   "nominal sample rate: checks the time steps; required for 6-column files (then t = k / rate)")
       ->check(positive_number())

@@ -280,7 +280,7 @@ void add_navigate_command(CLI::App& app, CommandList& commands) {
       "lower-triangular): the residual dC - dC_model of both triads is the only error of an otherwise "
       "perfect IMU at rest, level, axes East-North-Up. Computed by the nonlinear mechanization at 100 Hz "
       "and by the linearised static error model; prints the largest absolute errors per model");
-  sub->add_option("params", options->params_path, "parameter file (SPEC section 4; only the installation matrices are used)")
+  sub->add_option("params", options->params_path, "parameter file (docs/formats.md section 4; only the installation matrices are used)")
       ->required()
       ->type_name("PARAMS.json")
       ->transform(shipped_file("params"));

@@ -212,7 +212,7 @@ void add_noise_command(CLI::App& app, CommandList& commands) {
       ->type_name("IMU.csv|RUN.json");
   const auto non_empty = [](const std::string& path) { return path.empty() ? std::string("empty file name") : std::string(); };
   sub->add_option("--json", options->json_path,
-                  "write the noise terms (SI units, SPEC section 5) and not_identified to this file, atomically")
+                  "write the noise terms (SI units, docs/formats.md section 6) and not_identified to this file, atomically")
       ->type_name("OUT.json")
       ->check(non_empty);
   sub->add_option("--csv", options->csv_path,

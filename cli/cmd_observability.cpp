@@ -298,7 +298,7 @@ void add_observability_command(CLI::App& app, CommandList& commands) {
       "of the normalised information matrix (whole trajectory) and of the PWCS stripped observability "
       "matrix (dwells), their interpretation as the common-misalignment coupling, and the predicted "
       "1-sigma of every state from a covariance analysis (no data needed)");
-  sub->add_option("sequence", options->sequence_path, "turntable sequence (SPEC section 4)")
+  sub->add_option("sequence", options->sequence_path, "turntable sequence (docs/formats.md section 4)")
       ->required()
       ->type_name("SEQUENCE.json")
       ->transform(shipped_file("sequences"));

@@ -84,9 +84,9 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
   auto options = std::make_shared<SimulateOptions>();
   CLI::App* sub = app.add_subcommand(
       "simulate",
-      "Simulate a turntable calibration run: exact IMU increments of a sequence, the SPEC sensor model "
+      "Simulate a turntable calibration run: exact IMU increments of a sequence, the sensor model (docs/formats.md section 2) "
       "and noise; writes DIR/imu.csv, DIR/reference.csv, DIR/truth.json and DIR/run.json");
-  sub->add_option("sequence", options->sequence_path, "turntable sequence (SPEC section 4)")
+  sub->add_option("sequence", options->sequence_path, "turntable sequence (docs/formats.md section 4)")
       ->required()
       ->type_name("SEQUENCE.json")
       ->transform(shipped_file("sequences"));
