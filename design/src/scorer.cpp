@@ -27,16 +27,8 @@ ErrorDynamics dynamics_at(const ScoringModel& model, const ErrorModelPoint& poin
   const ImuParameters zero;
   ErrorDynamics F = error_dynamics(model.layout, point, zero.gyro, zero.accelerometer);
   if (!has_imu_extra_groups(model.layout)) return F;
-  SampleWindow window;
-  window.dtheta = point.dtheta_meas;
-  window.dv = point.dv_meas;
-  window.dt = point.dt;
-  window.dtheta_prev = prev.dtheta_meas;
-  window.dv_prev = prev.dv_meas;
-  window.dtheta_next = next.dtheta_meas;
-  window.dv_next = next.dv_meas;
-  window.span = span;
-  const CompensatedSample compensated = compensate_sample(zero.gyro, zero.accelerometer, model.extra, window);
+  const CompensatedSample compensated =
+      compensate_sample(zero.gyro, zero.accelerometer, model.extra, nominal_sample_window(prev, point, next, span));
   add_imu_extra_columns(model.layout, point.C_n_b, imu_extra_jacobian(zero.accelerometer, model.extra, compensated,
                                                                       point.dt), F);
   return F;

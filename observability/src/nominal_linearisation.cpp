@@ -77,4 +77,18 @@ ErrorModelPoint static_error_model_point(const TurntableTrajectory& trajectory, 
   return point;
 }
 
+SampleWindow nominal_sample_window(const ErrorModelPoint& prev, const ErrorModelPoint& point,
+                                   const ErrorModelPoint& next, double span) {
+  SampleWindow window;
+  window.dtheta = point.dtheta_meas;
+  window.dv = point.dv_meas;
+  window.dt = point.dt;
+  window.dtheta_prev = prev.dtheta_meas;
+  window.dv_prev = prev.dv_meas;
+  window.dtheta_next = next.dtheta_meas;
+  window.dv_next = next.dv_meas;
+  window.span = span;
+  return window;
+}
+
 }  // namespace sinscal

@@ -56,16 +56,8 @@ ReplayInterval nominal_interval(const ErrorModelPoint& point, const ErrorModelPo
   ReplayInterval interval;
   interval.point = point;
   if (extras) {
-    SampleWindow window;
-    window.dtheta = point.dtheta_meas;
-    window.dv = point.dv_meas;
-    window.dt = point.dt;
-    window.dtheta_prev = prev.dtheta_meas;
-    window.dv_prev = prev.dv_meas;
-    window.dtheta_next = next.dtheta_meas;
-    window.dv_next = next.dv_meas;
-    window.span = span;
-    interval.compensated = compensate_sample(estimate.gyro(), estimate.accelerometer(), estimate.extra(), window);
+    interval.compensated = compensate_sample(estimate.gyro(), estimate.accelerometer(), estimate.extra(),
+                                             nominal_sample_window(prev, point, next, span));
     interval.dtheta_b = interval.compensated->dtheta_b;
   } else {
     interval.dtheta_b = compensate_increment(estimate.gyro(), point.dtheta_meas, point.dt);

@@ -24,6 +24,7 @@
 #include <cstddef>
 
 #include "sinscal/filter/error_model.hpp"
+#include "sinscal/mechanization/imu_extra_errors.hpp"
 #include "sinscal/mechanization/turntable.hpp"
 
 namespace sinscal {
@@ -47,5 +48,10 @@ ErrorModelPoint nominal_error_model_point(const TurntableTrajectory& trajectory,
 /// segment rotates.
 ErrorModelPoint static_error_model_point(const TurntableTrajectory& trajectory, std::size_t segment,
                                          const ImuParameters& nominal = {});
+
+/// The raw increments of interval `point` and its neighbours as compensate_sample reads them (`prev`,
+/// `next`: the interval itself at the ends of the data); `span`: the time between the neighbours' centres.
+SampleWindow nominal_sample_window(const ErrorModelPoint& prev, const ErrorModelPoint& point,
+                                   const ErrorModelPoint& next, double span);
 
 }  // namespace sinscal
