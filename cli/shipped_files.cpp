@@ -46,7 +46,8 @@ std::vector<std::string> shipped_data_folders() {
 
 std::string resolve_shipped_file(const std::string& name, const std::string& kind) {
   std::error_code ec;
-  if (name.empty() || fs::exists(fs::path(name), ec)) return name;
+  // An existing file wins; a folder of that name (e.g. a run simulated with --out short) does not.
+  if (name.empty() || (fs::exists(fs::path(name), ec) && !fs::is_directory(fs::path(name), ec))) return name;
   if (fs::path(name).has_parent_path()) return name;  // a path, not a short name
   for (const std::string& folder : shipped_data_folders()) {
     for (const std::string& file : {name + ".json", name}) {

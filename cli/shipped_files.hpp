@@ -15,7 +15,7 @@ namespace sinscal::cli {
 /// build wrote it to, the source tree's data/.
 std::vector<std::string> shipped_data_folders();
 
-/// `name` itself when it names an existing file; otherwise the first <folder>/<kind>/<name>.json
+/// `name` itself when it names an existing file (not a folder); otherwise the first <folder>/<kind>/<name>.json
 /// (or <folder>/<kind>/<name>) of shipped_data_folders(); otherwise `name` unchanged, so that the
 /// reader reports the missing file by the name the user gave. kind: sequences, imus, configs, params.
 std::string resolve_shipped_file(const std::string& name, const std::string& kind);

@@ -60,3 +60,15 @@ TEST_CASE("short names: an existing file wins, an unknown name is reported as gi
   CHECK(unknown.exit_status == 1);
   CHECK_THAT(unknown.err, Catch::Contains("no_such_sequence"));
 }
+
+TEST_CASE("short names: a folder of the same name does not shadow the shipped file", "[shipped]") {
+  const TemporaryDirectory dir;
+  // The worked example's habit: a run simulated into a folder named like the sequence.
+  const auto simulated =
+      run_command({kExe, "simulate", "short", "--imu", "navigation_grade", "--out", "short", "--quiet"}, {dir.path().string(), ""});
+  INFO(simulated.describe());
+  REQUIRE(simulated.exit_status == 0);
+  const auto observability = run_command({kExe, "observability", "short"}, {dir.path().string(), ""});
+  INFO(observability.describe());
+  CHECK(observability.exit_status == 0);
+}
