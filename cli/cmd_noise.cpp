@@ -1,25 +1,17 @@
 // sinscal noise IMU.csv|RUN.json [--json OUT.json] [--csv ALLAN.csv]: the overlapping Allan deviation
 // of every gyro and accelerometer channel over the still segments of the recording and the IEEE Std
-// 952 noise terms fitted to it (noise/imu_noise.hpp). The table shows engineering units; the JSON
-// (SPEC section 5) and the CSV are SI. A term whose slope region the data does not show is listed in
-// "not_identified" and its number is an upper bound.
-#include <cmath>
+// 952 noise terms fitted to it (noise/imu_noise.hpp), computed and written by io::noise_run. The table
+// shows engineering units; the JSON (docs/formats.md "noise") and the CSV are SI. A term whose slope
+// region the data does not show is listed in "not_identified" and its number is an upper bound.
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <sstream>
-#include <stdexcept>
 #include <string>
-#include <vector>
 
 #include "commands.hpp"
 #include "engineering_units.hpp"
-#include "measured_noise.hpp"
-#include "sinscal/io/atomic_file.hpp"
-#include "sinscal/io/errors.hpp"
-#include "sinscal/io/format.hpp"
-#include "sinscal/io/imu_csv.hpp"
-#include "sinscal/io/run_manifest.hpp"
+#include "sinscal/io/noise_run.hpp"
 #include "sinscal/noise/imu_noise.hpp"
 
 namespace sinscal::cli {
@@ -32,10 +24,9 @@ struct NoiseOptions {
   std::string csv_path;   // empty: no CSV
 };
 
-/// A term as the JSON and the table name it.
+/// A term as the table names it.
 struct TermName {
   noise::NoiseTerm term;
-  const char* json;          // SPEC section 5 key
   const char* label;         // table label
   const char* unit;          // table unit
   double si_per_unit;        // SI value of one table unit
@@ -44,15 +35,14 @@ struct TermName {
 constexpr double kPerSqrtHour = 1.0 / 60.0;  // 1/sqrt(h) = (1/60) 1/sqrt(s)
 // [rad/sqrt(s)] per deg/sqrt(h); [rad/s] per deg/h; [rad/s^1.5] per deg/h/sqrt(h).
 const TermName kGyroTerms[3] = {
-    {noise::NoiseTerm::white_noise, "angle_random_walk", "angle random walk", "deg/sqrt(h)", kPi / 180.0 * kPerSqrtHour},
-    {noise::NoiseTerm::bias_instability, "bias_instability", "bias instability", "deg/h", kDegPerHour},
-    {noise::NoiseTerm::random_walk, "rate_random_walk", "rate random walk", "deg/h/sqrt(h)", kDegPerHour * kPerSqrtHour}};
+    {noise::NoiseTerm::white_noise, "angle random walk", "deg/sqrt(h)", kPi / 180.0 * kPerSqrtHour},
+    {noise::NoiseTerm::bias_instability, "bias instability", "deg/h", kDegPerHour},
+    {noise::NoiseTerm::random_walk, "rate random walk", "deg/h/sqrt(h)", kDegPerHour * kPerSqrtHour}};
 // [m/s^1.5] per ug/sqrt(Hz); [m/s^2] per ug; [m/s^2.5] per ug/sqrt(h).
 const TermName kAccelTerms[3] = {
-    {noise::NoiseTerm::white_noise, "velocity_random_walk", "velocity random walk", "ug/sqrt(Hz)", kMicroG},
-    {noise::NoiseTerm::bias_instability, "bias_instability", "bias instability", "ug", kMicroG},
-    {noise::NoiseTerm::random_walk, "acceleration_random_walk", "acceleration random walk", "ug/sqrt(h)",
-     kMicroG * kPerSqrtHour}};
+    {noise::NoiseTerm::white_noise, "velocity random walk", "ug/sqrt(Hz)", kMicroG},
+    {noise::NoiseTerm::bias_instability, "bias instability", "ug", kMicroG},
+    {noise::NoiseTerm::random_walk, "acceleration random walk", "ug/sqrt(h)", kMicroG * kPerSqrtHour}};
 
 std::string significant(double x, int digits) {
   char buffer[64];
@@ -66,82 +56,6 @@ std::string pad_left(const std::string& text, std::size_t width) {
 
 std::string pad_right(const std::string& text, std::size_t width) {
   return text.size() >= width ? text + " " : text + std::string(width - text.size(), ' ');
-}
-
-using Recording = ImuRecording;
-
-nlohmann::json triad_json(const noise::ImuNoise& result, std::size_t first_channel, const TermName (&names)[3]) {
-  nlohmann::json triad = nlohmann::json::object();
-  for (const TermName& name : names) {
-    nlohmann::json values = nlohmann::json::array();
-    nlohmann::json sigmas = nlohmann::json::array();
-    nlohmann::json regions = nlohmann::json::array();
-    for (std::size_t axis = 0; axis < 3; ++axis) {
-      const noise::TermEstimate& e = result.terms[first_channel + axis].term(name.term);
-      values.push_back(e.value);
-      sigmas.push_back(e.identified ? nlohmann::json(e.value * e.relative_sigma) : nlohmann::json(nullptr));
-      nlohmann::json region = {{"tau_read_s", e.tau_read}};
-      if (e.identified) {
-        region["tau_begin_s"] = e.tau_begin;
-        region["tau_end_s"] = e.tau_end;
-      }
-      regions.push_back(region);
-    }
-    triad[name.json] = values;
-    triad["sigma"][name.json] = sigmas;
-    triad["region"][name.json] = regions;
-  }
-  return triad;
-}
-
-nlohmann::json noise_json(const Recording& recording, const noise::ImuNoise& result) {
-  nlohmann::json doc;
-  doc["source"] = {{"imu", recording.imu_path},
-                   {"samples", recording.samples.size()},
-                   {"sample_interval_s", recording.dt}};
-  nlohmann::json dwells = nlohmann::json::array();
-  for (const noise::Dwell& d : result.dwells) {
-    dwells.push_back({{"t_begin", recording.samples[d.begin].t - recording.dt},
-                      {"t_end", recording.samples[d.end - 1].t},
-                      {"samples", d.size()}});
-  }
-  doc["dwells"] = dwells;
-  doc["gyro"] = triad_json(result, 0, kGyroTerms);
-  doc["accelerometer"] = triad_json(result, 3, kAccelTerms);
-  nlohmann::json missing = nlohmann::json::array();
-  for (std::size_t c = 0; c < noise::kChannels; ++c) {
-    const TermName(&names)[3] = c < 3 ? kGyroTerms : kAccelTerms;
-    for (const TermName& name : names) {
-      if (!result.terms[c].term(name.term).identified) {
-        missing.push_back(std::string(c < 3 ? "gyro." : "accelerometer.") + name.json + "[" +
-                          std::to_string(c % 3) + "]");
-      }
-    }
-  }
-  doc["not_identified"] = missing;
-  doc["method"] =
-      "overlapping Allan deviation over the dwells (IEEE Std 952-1997 annex C); white noise read at tau = 1 s, "
-      "bias instability = flat deviation / 0.664, random walk read at tau = 3 s; sigma: 1-sigma from the "
-      "independent clusters (Lesage & Audoin 1973); a term in not_identified has no slope region in the data "
-      "and its number is an upper bound (SI units)";
-  return doc;
-}
-
-std::string allan_csv(const noise::ImuNoise& result) {
-  std::ostringstream out;
-  {
-    io::NumericCsvWriter writer(out,
-                                "tau_s,independent_clusters,relative_sigma,gyro_x,gyro_y,gyro_z,"
-                                "accelerometer_x,accelerometer_y,accelerometer_z");
-    for (std::size_t i = 0; i < result.curves[0].size(); ++i) {
-      const noise::AllanPoint& p = result.curves[0][i];
-      double row[9] = {p.tau, p.independent_clusters, p.relative_sigma};
-      for (std::size_t c = 0; c < noise::kChannels; ++c) row[3 + c] = result.curves[c][i].deviation;
-      writer.write_row(row, 9);
-    }
-    writer.flush();
-  }
-  return out.str();
 }
 
 void print_triad(std::ostream& out, const noise::ImuNoise& result, std::size_t first_channel, const char* sensor,
@@ -163,17 +77,9 @@ void print_triad(std::ostream& out, const noise::ImuNoise& result, std::size_t f
 }
 
 int run_noise(const NoiseOptions& options) {
-  const Recording recording = read_imu_recording(options.input);
-  noise::ImuNoise result;
-  try {
-    result = noise::analyse_imu_noise(recording.samples, recording.dt);
-  } catch (const std::invalid_argument& e) {
-    io::throw_input_error(recording.imu_path, "", e.what());
-  }
-  // Everything is computed before anything is written.
-  const std::string json_text = options.json_path.empty() ? std::string() : io::dump_json(noise_json(recording, result));
-  const std::string csv_text = options.csv_path.empty() ? std::string() : allan_csv(result);
-
+  const io::NoiseOutcome outcome = io::noise_run({options.input, options.json_path, options.csv_path});
+  const io::ImuRecording& recording = outcome.recording;
+  const noise::ImuNoise& result = outcome.result;
   std::size_t still = 0;
   for (const noise::Dwell& d : result.dwells) still += d.size();
   std::ostringstream table;
@@ -186,14 +92,8 @@ int run_noise(const NoiseOptions& options) {
         << "'< x': not identified (no slope region in the data), x is an upper bound\n\n";
   print_triad(table, result, 0, "gyro", kGyroTerms);
   print_triad(table, result, 3, "accelerometer", kAccelTerms);
-  if (!options.json_path.empty()) {
-    io::write_file_atomically(options.json_path, json_text);
-    table << "\nnoise terms written to " << options.json_path << "\n";
-  }
-  if (!options.csv_path.empty()) {
-    io::write_file_atomically(options.csv_path, csv_text);
-    table << "Allan curves written to " << options.csv_path << "\n";
-  }
+  if (!options.json_path.empty()) table << "\nnoise terms written to " << options.json_path << "\n";
+  if (!options.csv_path.empty()) table << "Allan curves written to " << options.csv_path << "\n";
   std::cout << table.str() << std::flush;
   return 0;
 }

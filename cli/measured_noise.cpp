@@ -8,10 +8,8 @@
 
 #include "engineering_units.hpp"
 #include "sinscal/io/errors.hpp"
-#include "sinscal/io/calibration_sources.hpp"
-#include "sinscal/io/imu_layout.hpp"
-#include "sinscal/io/run_manifest.hpp"
 #include "sinscal/io/json_view.hpp"
+#include "sinscal/io/noise_run.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/noise/imu_noise.hpp"
 
@@ -28,46 +26,12 @@ std::string triad_text(const Vector3& v, double si_per_unit, const char* unit) {
 
 }  // namespace
 
-ImuRecording read_imu_recording(const std::string& input) {
-  ImuRecording r;
-  r.imu_path = input;
-  io::ImuLayout layout;
-  std::optional<double> first_interval;
-  io::TimeSeriesOptions options;
-  const bool manifest = input.size() >= 5 && input.compare(input.size() - 5, 5, ".json") == 0;
-  if (manifest) {
-    const io::RunManifest run = io::load_run_manifest(input);
-    r.imu_path = run.imu_path;
-    layout = run.imu_layout;
-    if (run.rate_hz) first_interval = options.nominal_interval = 1.0 / *run.rate_hz;
-  }
-  io::CsvImuSource raw(r.imu_path, options);
-  io::BodyAxesImuSource body(raw, layout, first_interval, r.imu_path);
-  ImuSource& source = layout.is_default() ? static_cast<ImuSource&>(raw) : body;
-  // Back from b into the IMU's own axes: the analysis is per IMU channel, in SI increments.
-  const Matrix3 C_imu_b = layout.C_b_imu.transpose();
-  ImuSample sample;
-  while (source.next(sample)) {
-    if (!layout.is_default()) {
-      sample.dtheta = C_imu_b * sample.dtheta;
-      sample.dv = C_imu_b * sample.dv;
-    }
-    r.samples.push_back(sample);
-  }
-  if (r.samples.size() < 2 || !raw.nominal_interval()) {
-    io::throw_input_error(r.imu_path, "", "expected at least two samples for a noise analysis, got " +
-                                              std::to_string(r.samples.size()));
-  }
-  r.dt = *raw.nominal_interval();
-  return r;
-}
-
 MeasuredWhiteNoise measured_white_noise(const std::string& source, const std::string& run) {
   MeasuredWhiteNoise w;
   std::string bounds;
   std::string origin;
   if (source == "run") {
-    const ImuRecording recording = read_imu_recording(run);
+    const io::ImuRecording recording = io::read_imu_recording(run);
     const std::string& imu_path = recording.imu_path;
     noise::ImuNoise result;
     try {

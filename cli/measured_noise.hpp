@@ -4,9 +4,6 @@
 #pragma once
 
 #include <string>
-#include <vector>
-
-#include "sinscal/mechanization/imu_sample.hpp"
 
 #include "sinscal/mechanization/so3.hpp"
 
@@ -17,18 +14,6 @@ struct MeasuredWhiteNoise {
   Vector3 accel_vrw = Vector3::Zero();  // [m/s/sqrt(s)] per accelerometer axis
   std::string description;              // one line for the user: values, units, source, bounds
 };
-
-/// A recording for the noise analysis: every sample as increments in rad and m/s along the IMU's own
-/// axes (a run manifest's imu_units applied, its imu_axes not: noise is reported per IMU axis).
-struct ImuRecording {
-  std::string imu_path;             // the imu.csv read
-  std::vector<ImuSample> samples;
-  double dt = 0.0;                  // nominal sample interval [s]
-};
-
-/// Reads IMU.csv (increments in rad and m/s) or RUN.json (its imu.csv in the manifest's layout). Throws
-/// io::InputError naming the file on bad input or with fewer than two samples.
-ImuRecording read_imu_recording(const std::string& input);
 
 /// `source` is a NOISE.json path or "run" (then the run manifest `run`'s recording is analysed).
 /// Throws io::InputError naming the file on bad input or when a value is not positive.

@@ -1,0 +1,70 @@
+// The design of a rotation program, from the options to the sequence file and the report JSON: what
+// `sinscal design` and the Python module's sinscal.design() both call, so that both write the same
+// bytes. The search itself is design/search.hpp; the report's shape is docs/formats.md "design".
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "sinscal/design/objective.hpp"
+#include "sinscal/design/search.hpp"
+#include "sinscal/filter/calibrator.hpp"
+#include "sinscal/io/table_json.hpp"
+
+namespace sinscal::io {
+
+/// The options of `sinscal design` (docs/formats.md "design"); file names are paths (the callers
+/// resolve the short names of shipped files).
+struct DesignRequest {
+  std::string duration;                       // time budget with a unit, e.g. "40 min"
+  std::string out_path;                       // SEQUENCE.json, written atomically (required)
+  std::string json_path;                      // REPORT.json, written atomically; empty: not written
+  std::string observe = "velocity+attitude";  // or "velocity"
+  std::string model = "full";                 // installation model name (installation_model_from_name)
+  std::string terms;                          // real-data terms; empty: the config's
+  std::string config_path;                    // CAL.json; empty: the defaults
+  std::string table_path;                     // TABLE.json
+  std::string baseline_path;                  // SEQUENCE.json of the baseline
+  std::uint64_t seed = 1;                     // random seed of the search
+  int evaluations = 2000;                     // candidates of the main search (>= 1)
+  std::string frontier;                       // durations, e.g. "20 min,60 min"; empty: 0.5, 0.75 and 1.5
+                                              // times the budget; "none": no frontier
+  /// Called after every candidate with the budget [s] of the search it belongs to (optional).
+  std::function<void(const design::SearchProgress&, double budget)> on_progress;
+  /// Called when each search ends (the main one, then one per frontier duration) with a notice, empty
+  /// when there is none: the search was interrupted, or a frontier duration was skipped and why.
+  std::function<void(const std::string& notice)> on_search_end;
+  const std::atomic<bool>* stop = nullptr;    // when set: the search stops and keeps the best so far
+};
+
+/// A sequence and its predicted accuracy.
+struct ScoredSequence {
+  std::string path;            // its file
+  double duration = 0.0;       // [s]
+  design::Score score;
+  Eigen::VectorXd raw_sigma;   // predicted 1-sigma before removing the common misalignment (SI)
+};
+
+struct DesignOutcome {
+  TableFile table;                   // as read; site and rate from the baseline when the file has none
+  CalibrationConfig config;          // the calibration the design is scored for
+  design::ScoringModel model;
+  double budget = 0.0;               // [s]
+  design::SearchResult search;       // the main search
+  ScoredSequence designed;           // the written sequence, scored as it reads back
+  ScoredSequence baseline;
+  std::vector<std::string> notices;  // the non-empty notices passed to on_search_end
+  nlohmann::json sequence;           // the --out file's content
+  nlohmann::json report;             // the --json file's content: design, baseline, frontier, search
+};
+
+/// Reads the table, the baseline and the config, searches, scores the design and the baseline and
+/// writes the sequence (and the report if asked) once everything is computed. Throws InputError
+/// naming the option or the file (and JSON path) on bad input, or when no program fits the budget.
+DesignOutcome design_run(const DesignRequest& request);
+
+}  // namespace sinscal::io

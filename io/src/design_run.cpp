@@ -1,0 +1,222 @@
+#include "sinscal/io/design_run.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "sinscal/io/atomic_file.hpp"
+#include "sinscal/io/calibration_config.hpp"
+#include "sinscal/io/errors.hpp"
+#include "sinscal/io/format.hpp"
+#include "sinscal/io/sequence_json.hpp"
+#include "sinscal/io/units.hpp"
+
+namespace sinscal::io {
+
+namespace {
+
+// Frontier durations by default, as fractions of the budget, and the share of the evaluations each gets.
+constexpr double kFrontierFractions[] = {0.5, 0.75, 1.5};
+constexpr int kFrontierEvaluationDivisor = 4;
+constexpr int kFrontierMinEvaluations = 20;
+
+std::string minutes(double seconds) { return format_fixed(seconds / 60.0, 1) + " min"; }
+
+double duration_of(const TurntableSequence& sequence) { return TurntableTrajectory(sequence).duration(); }
+
+nlohmann::json vector_json(const Eigen::VectorXd& v) {
+  nlohmann::json j = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) j.push_back(v(i));
+  return j;
+}
+
+nlohmann::json scored_json(const ScoredSequence& s, const StateLayout& layout) {
+  return {{"sequence", s.path},
+          {"duration_s", s.duration},
+          {"states", layout.names()},
+          {"predicted_sigma", vector_json(s.score.sigma)},
+          {"predicted_sigma_before_common_misalignment_removal", vector_json(s.raw_sigma)},
+          {"target", vector_json(s.score.target)},
+          {"ratio", vector_json(s.score.ratio)},
+          {"worst_ratio", s.score.worst_ratio},
+          {"worst_state", layout.names()[static_cast<std::size_t>(s.score.worst_state)]},
+          {"common_misalignment_removed", s.score.common_misalignment_removed}};
+}
+
+ScoredSequence score_sequence(const design::ScoringModel& model, const design::Targets& targets,
+                              const TurntableSequence& sequence, const std::string& path) {
+  const TurntableTrajectory trajectory(sequence);
+  const design::Prediction prediction = design::predict_covariance(model, trajectory);
+  ScoredSequence s;
+  s.path = path;
+  s.duration = trajectory.duration();
+  s.score = design::score_prediction(model, prediction, targets, trajectory.at(0.0).C_n_b);
+  s.raw_sigma = prediction.sigma;
+  return s;
+}
+
+double parse_budget(const std::string& text) {
+  double duration = 0.0;
+  try {
+    duration = parse_quantity(text, Dimension::time);
+  } catch (const std::invalid_argument& e) {
+    throw InputError("--duration: " + std::string(e.what()));
+  }
+  if (!(duration > 0.0)) throw InputError("--duration: expected a positive duration, got \"" + text + "\"");
+  return duration;
+}
+
+std::vector<double> frontier_durations(const std::string& frontier, double duration) {
+  std::vector<double> durations;
+  if (frontier == "none") return durations;
+  if (frontier.empty()) {
+    for (const double f : kFrontierFractions) durations.push_back(std::round(f * duration));
+    return durations;
+  }
+  std::stringstream list(frontier);
+  std::string item;
+  while (std::getline(list, item, ',')) {
+    try {
+      const double d = parse_quantity(item, Dimension::time);
+      if (!(d > 0.0)) throw std::invalid_argument("expected a positive duration");
+      durations.push_back(d);
+    } catch (const std::invalid_argument& e) {
+      throw InputError("--frontier: \"" + item + "\": " + e.what());
+    }
+  }
+  return durations;
+}
+
+/// The calibration the design is scored for: the config file, the command's options, the table's site.
+CalibrationConfig design_config(const DesignRequest& o, const design::Table& table) {
+  CalibrationConfig config = command_config(o.config_path, o.model, o.terms);
+  if (o.observe != "velocity" && o.observe != "velocity+attitude") {
+    throw InputError("observe: expected velocity or velocity+attitude, got '" + o.observe + "'");
+  }
+  if (!o.terms.empty() && config.extra_terms.table_lever_arm) {
+    throw InputError("terms: the design scorer does not model the table lever arm");
+  }
+  config.observe = o.observe == "velocity" ? Observation::velocity : Observation::velocity_attitude;
+  config.site = table.site;
+  config.gravity = table.gravity;
+  return config;
+}
+
+nlohmann::json frontier_point(const design::SearchResult& r, double budget) {
+  return {{"duration_s", duration_of(r.sequence)},
+          {"budget_s", budget},
+          {"worst_ratio", r.score.worst_ratio},
+          {"evaluations", r.evaluations}};
+}
+
+bool stopped(const DesignRequest& o) { return o.stop != nullptr && o.stop->load(); }
+
+void notify(const DesignRequest& o, DesignOutcome& outcome, const std::string& notice) {
+  if (!notice.empty()) outcome.notices.push_back(notice);
+  if (o.on_search_end) o.on_search_end(notice);
+}
+
+/// The main search, then the frontier: the best largest ratio for the other durations (shorter searches).
+nlohmann::json run_searches(const DesignRequest& o, const TurntableSequence& baseline, const design::Targets& targets,
+                            DesignOutcome& outcome) {
+  const design::Table& table = outcome.table.table;
+  design::SearchOptions options;
+  options.duration = outcome.budget;
+  options.seed = o.seed;
+  options.evaluations = o.evaluations;
+  // From the baseline's program when the table can run it, otherwise from the greedy construction.
+  options.start = design::program_of(table, baseline);
+  const auto progress_for = [&o](double budget) {
+    return o.on_progress ? std::function<void(const design::SearchProgress&)>(
+                               [&o, budget](const design::SearchProgress& p) { o.on_progress(p, budget); })
+                         : nullptr;
+  };
+  try {
+    outcome.search = design::search_program(table, outcome.model, targets, options, progress_for(options.duration), o.stop);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(o.table_path + ": " + e.what());
+  }
+  notify(o, outcome,
+         outcome.search.interrupted ? "design: interrupted after " + std::to_string(outcome.search.evaluations) +
+                                          " candidates: writing the best so far"
+                                    : std::string());
+
+  nlohmann::json frontier = nlohmann::json::array();
+  frontier.push_back(frontier_point(outcome.search, outcome.budget));
+  for (const double d : frontier_durations(o.frontier, outcome.budget)) {
+    if (stopped(o)) break;
+    design::SearchOptions f = options;
+    f.duration = d;
+    f.evaluations = std::max(kFrontierMinEvaluations, o.evaluations / kFrontierEvaluationDivisor);
+    f.start.reset();
+    try {
+      const design::SearchResult r = design::search_program(table, outcome.model, targets, f, progress_for(d), o.stop);
+      notify(o, outcome, "");
+      frontier.push_back(frontier_point(r, d));
+    } catch (const std::invalid_argument& e) {
+      notify(o, outcome, "design: frontier " + minutes(d) + " skipped: " + e.what());
+    }
+  }
+  std::sort(frontier.begin(), frontier.end(), [](const nlohmann::json& a, const nlohmann::json& b) {
+    return a["budget_s"].get<double>() < b["budget_s"].get<double>();
+  });
+  return frontier;
+}
+
+}  // namespace
+
+DesignOutcome design_run(const DesignRequest& o) {
+  DesignOutcome outcome;
+  outcome.budget = parse_budget(o.duration);
+  (void)frontier_durations(o.frontier, outcome.budget);  // bad durations fail before the work
+  if (o.out_path.empty()) throw InputError("--out: expected a file name for the designed sequence");
+  if (o.evaluations < 1) throw InputError("--evaluations: expected at least 1, got " + std::to_string(o.evaluations));
+
+  const TurntableSequence baseline = load_sequence(o.baseline_path);
+  outcome.table = load_table(o.table_path);
+  design::Table& table = outcome.table.table;
+  if (!outcome.table.has_site) {
+    table.site = baseline.site;
+    table.gravity = baseline.gravity;
+  }
+  if (!outcome.table.has_rate) table.rate_hz = baseline.rate_hz;
+  outcome.config = design_config(o, table);
+  try {
+    outcome.model = design::scoring_model(outcome.config);
+    (void)design::table_rotation_duration(table, 1);
+  } catch (const std::invalid_argument& e) {
+    throw InputError((o.config_path.empty() ? o.table_path : o.config_path) + ": " + e.what());
+  }
+  const design::Targets targets;
+  const nlohmann::json frontier = run_searches(o, baseline, targets, outcome);
+
+  const CalibrationConfig& config = outcome.config;
+  const std::string description = "designed by sinscal design for a " + std::string(to_string(outcome.table.kind)) +
+                                  " table within " + minutes(outcome.budget) + ", observe " + to_string(config.observe) +
+                                  ", model " + std::string(installation_model_name(config.model)) + ", seed " +
+                                  std::to_string(o.seed) + ": worst predicted sigma/target " +
+                                  format_fixed(outcome.search.score.worst_ratio, 4);
+  outcome.sequence = sequence_to_json(outcome.search.sequence, description);
+  // The file must read back as the sequence that was scored.
+  const TurntableSequence reread = read_sequence(JsonView(outcome.sequence, o.out_path));
+  outcome.designed = score_sequence(outcome.model, targets, reread, o.out_path);
+  outcome.baseline = score_sequence(outcome.model, targets, baseline, o.baseline_path);
+
+  nlohmann::json& report = outcome.report;
+  report["design"] = scored_json(outcome.designed, outcome.model.layout);
+  report["baseline"] = scored_json(outcome.baseline, outcome.model.layout);
+  report["frontier"] = frontier;
+  report["search"] = {{"seed", o.seed},
+                      {"evaluations", outcome.search.evaluations},
+                      {"interrupted", outcome.search.interrupted},
+                      {"budget_s", outcome.budget},
+                      {"table", o.table_path},
+                      {"table_kind", to_string(outcome.table.kind)},
+                      {"calibration", calibration_settings_to_json(config)}};
+  write_file_atomically(o.out_path, dump_json(outcome.sequence));
+  if (!o.json_path.empty()) write_file_atomically(o.json_path, dump_json(report));
+  return outcome;
+}
+
+}  // namespace sinscal::io
