@@ -43,8 +43,8 @@ target_include_directories(sinscal_python PRIVATE ${PROJECT_SOURCE_DIR}/cli)
 target_compile_definitions(sinscal_python PRIVATE SINSCAL_VERSION="${PROJECT_VERSION}"
   SINSCAL_BUILD_BINARY_DIR="${package_dir}" SINSCAL_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_link_libraries(sinscal_python PRIVATE sinscal_io CLI11::CLI11 sinscal_options ${CMAKE_DL_LIBS})
-# The pure-Python part next to the extension, so that build/python is importable as it is installed.
-add_custom_command(TARGET sinscal_python POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/sinscal/__init__.py ${package_dir}/__init__.py)
+# The pure-Python part next to the extension, so that build/python is importable as it is installed
+# (configure_file: an edit of __init__.py re-runs the copy at the next build).
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/sinscal/__init__.py ${package_dir}/__init__.py COPYONLY)
 install(TARGETS sinscal_python LIBRARY DESTINATION ${SINSCAL_PYTHON_INSTALL_DIR}/sinscal)
 install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/sinscal/__init__.py DESTINATION ${SINSCAL_PYTHON_INSTALL_DIR}/sinscal)

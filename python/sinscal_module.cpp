@@ -1,12 +1,15 @@
 // _sinscal: the C++ side of the Python module sinscal (python/sinscal/__init__.py). Each function
 // calls the library function the matching command calls (io::simulate_run, io::calibrate_run,
-// io::observability_run, io::decomposition_to_json), with the Python interpreter's lock released while it works, and returns
-// the JSON text the command writes; io::InputError becomes sinscal.InputError (a ValueError) with the
-// command line's message (file, line or JSON path, what was expected).
+// io::observability_run, io::decomposition_to_json, io::noise_run, io::design_run), with the Python
+// interpreter's lock released while it works, and returns the JSON text the command writes;
+// io::InputError becomes sinscal.InputError (a ValueError) with the command line's message (file,
+// line or JSON path, what was expected).
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -14,9 +17,11 @@
 
 #include "shipped_files.hpp"
 #include "sinscal/io/calibrate_run.hpp"
+#include "sinscal/io/design_run.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/json_view.hpp"
+#include "sinscal/io/noise_run.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/observability_run.hpp"
 #include "sinscal/io/simulate_run.hpp"
@@ -139,6 +144,107 @@ std::string py_observability(const std::string& sequence, const std::string& obs
   return io::dump_json(io::observability_run(request).json);
 }
 
+// The Allan curves of a noise analysis as arrays: tau_s, independent_clusters, relative_sigma (points),
+// gyro [rad/s] and accelerometer [m/s^2] (points x 3 axes).
+py::dict allan_arrays(const noise::ImuNoise& result) {
+  const std::size_t points = result.curves[0].size();
+  std::vector<double> tau(points);
+  std::vector<double> clusters(points);
+  std::vector<double> relative_sigma(points);
+  std::vector<double> deviation[2] = {std::vector<double>(3 * points), std::vector<double>(3 * points)};
+  for (std::size_t i = 0; i < points; ++i) {
+    const noise::AllanPoint& p = result.curves[0][i];
+    tau[i] = p.tau;
+    clusters[i] = p.independent_clusters;
+    relative_sigma[i] = p.relative_sigma;
+    for (std::size_t c = 0; c < noise::kChannels; ++c) deviation[c / 3][3 * i + c % 3] = result.curves[c][i].deviation;
+  }
+  const auto n = static_cast<py::ssize_t>(points);
+  py::dict curves;
+  curves["tau_s"] = py::array_t<double>(n, tau.data());
+  curves["independent_clusters"] = py::array_t<double>(n, clusters.data());
+  curves["relative_sigma"] = py::array_t<double>(n, relative_sigma.data());
+  curves["gyro"] = py::array_t<double>({n, py::ssize_t{3}}, deviation[0].data());
+  curves["accelerometer"] = py::array_t<double>({n, py::ssize_t{3}}, deviation[1].data());
+  return curves;
+}
+
+py::tuple py_noise(const std::string& input, const std::string& json, const std::string& csv, bool curves) {
+  std::string text;
+  io::NoiseOutcome outcome;
+  {
+    py::gil_scoped_release release;
+    outcome = io::noise_run({input, json, csv});
+    text = io::dump_json(outcome.json);
+  }
+  return py::make_tuple(text, curves ? py::object(allan_arrays(outcome.result)) : py::object(py::none()));
+}
+
+// How often a design search, running without the lock, takes it to run the interpreter's signal
+// handlers (Ctrl-C): often enough to feel immediate, rarely enough to cost nothing next to a score.
+constexpr double kSignalCheckInterval = 0.1;  // [s]
+
+/// Stops a search when the interpreter's signal handlers raise (KeyboardInterrupt), keeping the
+/// exception to re-raise once the best program so far is written.
+class SignalWatch {
+ public:
+  void check() {
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last_).count() < kSignalCheckInterval) return;
+    last_ = now;
+    py::gil_scoped_acquire acquire;
+    if (PyErr_CheckSignals() == 0) return;
+    PyObject* type = nullptr;
+    PyObject* value = nullptr;
+    PyObject* traceback = nullptr;
+    PyErr_Fetch(&type, &value, &traceback);
+    PyErr_NormalizeException(&type, &value, &traceback);
+    if (traceback != nullptr) PyException_SetTraceback(value, traceback);
+    pending_ = py::reinterpret_steal<py::object>(value);
+    Py_XDECREF(type);
+    Py_XDECREF(traceback);
+    stop_.store(true);
+  }
+  const std::atomic<bool>* stop() const { return &stop_; }
+  py::object pending() const { return pending_ ? pending_ : py::object(py::none()); }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+  std::atomic<bool> stop_{false};
+  py::object pending_;  // written with the lock held
+};
+
+py::tuple py_design(const std::string& duration, const std::string& out, const std::string& json,
+                    const std::string& observe, const std::string& model, const std::string& terms,
+                    const std::string& config, const std::string& table, const std::string& baseline,
+                    std::uint64_t seed, int evaluations, const std::string& frontier) {
+  io::DesignRequest request;
+  request.duration = duration;
+  request.out_path = out;
+  request.json_path = json;
+  request.observe = observe;
+  request.model = model;
+  request.terms = terms;
+  request.config_path = config.empty() ? std::string() : cli::resolve_shipped_file(config, "configs");
+  request.table_path = cli::resolve_shipped_file(table, "tables");
+  request.baseline_path = cli::resolve_shipped_file(baseline, "sequences");
+  request.seed = seed;
+  request.evaluations = evaluations;
+  request.frontier = frontier;
+  SignalWatch watch;
+  request.stop = watch.stop();
+  request.on_progress = [&watch](const design::SearchProgress&, double) { watch.check(); };
+  std::string text;
+  std::vector<std::string> notices;
+  {
+    py::gil_scoped_release release;
+    io::DesignOutcome outcome = io::design_run(request);
+    text = io::dump_json(outcome.report);
+    notices = std::move(outcome.notices);
+  }
+  return py::make_tuple(text, notices, watch.pending());
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_sinscal, m) {
@@ -151,6 +257,10 @@ PYBIND11_MODULE(_sinscal, m) {
         py::arg("model"), py::arg("config"), py::arg("terms"), py::arg("allow_gaps"), py::arg("collect_history"));
   m.def("observability", &py_observability, py::arg("sequence"), py::arg("observe"), py::arg("model"),
         py::arg("config"), py::arg("terms"), py::arg("rank_safety"), py::arg("information_floor"));
+  m.def("noise", &py_noise, py::arg("input"), py::arg("json"), py::arg("csv"), py::arg("curves"));
+  m.def("design", &py_design, py::arg("duration"), py::arg("out"), py::arg("json"), py::arg("observe"),
+        py::arg("model"), py::arg("terms"), py::arg("config"), py::arg("table"), py::arg("baseline"), py::arg("seed"),
+        py::arg("evaluations"), py::arg("frontier"));
   m.def("decompose_file", &decompose_file, py::arg("params"));
   m.def("decompose_text", &decompose_text, py::arg("text"), py::arg("name"));
   m.def("resolve_shipped_file", &cli::resolve_shipped_file, py::arg("name"), py::arg("kind"));

@@ -11,17 +11,22 @@ subprocess). Every file format is described in docs/formats.md (installed in sha
 Errors in the inputs raise sinscal.InputError (a ValueError) with the command line's message: the
 file, the line or JSON path, and what was expected. The calculations release the interpreter lock,
 so calibrations of several runs run in parallel from a thread pool.
+
+Functions: simulate, calibrate, decompose, observability, noise, design (the commands of the same
+names), shipped_file (the file a short name stands for).
 """
 
 import json as _json
 import os as _os
+import warnings as _warnings
 
 import numpy as _np
 
 from ._sinscal import InputError, __version__
 from . import _sinscal
 
-__all__ = ["InputError", "simulate", "calibrate", "decompose", "observability", "shipped_file", "__version__"]
+__all__ = ["InputError", "simulate", "calibrate", "decompose", "observability", "noise", "design", "shipped_file",
+           "__version__"]
 
 
 def _path(value, what):
@@ -121,3 +126,66 @@ def observability(sequence, **options):
     result = _json.loads(text)
     result["predicted_covariance"]["matrix"] = _np.array(result["predicted_covariance"]["matrix"], dtype=float)
     return result
+
+
+def noise(recording, json=None, csv=None, allan=False):
+    """Allan deviation and noise terms of a recording, as ``sinscal noise RECORDING --json ... --csv ...``.
+
+    recording: an imu.csv (increments in rad and m/s) or a run.json (its imu.csv in the manifest's
+    units; terms per IMU axis). json=OUT.json and csv=ALLAN.csv are written, byte for byte what the
+    command writes. Returns the --json content as a dict (docs/formats.md "noise"): per triad
+    gyro.angle_random_walk [rad/sqrt(s)], bias_instability [rad/s], rate_random_walk [rad/s^1.5],
+    accelerometer.velocity_random_walk [m/s^1.5], bias_instability [m/s^2],
+    acceleration_random_walk [m/s^2.5] (lists of 3), their "sigma" and "region", "not_identified",
+    "dwells", "source". With allan=True also r["allan"] = {"tau_s", "independent_clusters",
+    "relative_sigma": arrays (points), "gyro" [rad/s], "accelerometer" [m/s^2]: arrays (points x 3)},
+    the curves the --csv file holds.
+    """
+    text, curves = _sinscal.noise(_path(recording, "recording"), "" if json is None else _path(json, "json"),
+                                  "" if csv is None else _path(csv, "csv"), bool(allan))
+    result = _json.loads(text)
+    if allan:
+        result["allan"] = curves
+    return result
+
+
+def _frontier_option(frontier):
+    if frontier is None:
+        return ""
+    if isinstance(frontier, str):
+        return frontier
+    durations = [d if isinstance(d, str) else f"{float(d)!r} s" for d in frontier]
+    return ",".join(durations) if durations else "none"
+
+
+def design(duration, out, json=None, observe="velocity+attitude", model="full", terms=None, config=None,
+           table="three_axis", baseline="imupos19", seed=1, evaluations=2000, frontier=None):
+    """Design a rotation program, as ``sinscal design --duration DURATION --out OUT --json ...``.
+
+    duration: the time budget with a unit ("40 min"). out=SEQUENCE.json: the designed sequence,
+    written (byte for byte what the command writes) and accepted by simulate, observability and
+    calibrate. json=REPORT.json: the report, written. The options are the command's: observe, model,
+    terms, config (a file or a shipped config's short name), table (default the shipped three_axis),
+    baseline (default imupos19), seed, evaluations (candidates of the main search), frontier
+    (durations of the frontier: "20 min,60 min", a list such as ["20 min", 3600], "none" or [] for
+    none; default 0.5, 0.75 and 1.5 times the budget).
+
+    Returns the report as a dict (docs/formats.md "design"): "design" and "baseline" with "states",
+    "predicted_sigma", "target", "ratio" (lists over the states, SI), "worst_ratio", "worst_state",
+    "duration_s", "sequence"; "frontier" (per budget "budget_s", "duration_s", "worst_ratio",
+    "evaluations"); "search" (seed, evaluations, interrupted, table, calibration settings). A skipped
+    frontier duration is reported as a warning. The search runs without the interpreter lock; an
+    interrupt (Ctrl-C, a notebook's interrupt) stops it, writes the best program found so far (as the
+    command does) and raises KeyboardInterrupt with that report as its ``result`` attribute.
+    """
+    text, notices, interrupt = _sinscal.design(
+        str(duration), _path(out, "out"), "" if json is None else _path(json, "json"), observe, model, terms or "",
+        "" if config is None else _path(config, "config"), _path(table, "table"), _path(baseline, "baseline"),
+        int(seed), int(evaluations), _frontier_option(frontier))
+    report = _json.loads(text)
+    if interrupt is not None:
+        interrupt.result = report
+        raise interrupt
+    for notice in notices:
+        _warnings.warn(notice, RuntimeWarning, stacklevel=2)
+    return report

@@ -5,6 +5,7 @@ PYTHONPATH pointing at the module to test; SINSCAL_EXPECT_MODULE_UNDER, if set, 
 imported module must come from (the installed prefix).
 """
 
+import _thread
 import concurrent.futures
 import json
 import os
@@ -190,3 +191,114 @@ def test_a_thread_pool_of_calibrations(runs):
     # not what the module can do: asserted only when asked (SINSCAL_REQUIRE_PARALLEL=1).
     if os.environ.get("SINSCAL_REQUIRE_PARALLEL") == "1" and (os.cpu_count() or 1) >= 2:
         assert ratio > PARALLEL_RATIO
+
+
+def test_noise_equals_the_executable_byte_for_byte(runs, tmp_path):
+    _, made = runs
+    result = run_cli("noise", made[1], "--json", "cli.json", "--csv", "cli.csv", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    r = sinscal.noise(made[1], json=tmp_path / "py.json", csv=tmp_path / "py.csv", allan=True)
+    assert (tmp_path / "py.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
+    assert (tmp_path / "py.csv").read_bytes() == (tmp_path / "cli.csv").read_bytes()
+    written = json.loads((tmp_path / "cli.json").read_text())
+    assert set(r) == set(written) | {"allan"}
+    for key in written:
+        assert r[key] == written[key], key
+    # The curves are the CSV's columns (printed with round-trip precision).
+    csv = np.genfromtxt(tmp_path / "cli.csv", delimiter=",", names=True)
+    curves = r["allan"]
+    for column in ("tau_s", "independent_clusters", "relative_sigma"):
+        assert np.array_equal(curves[column], csv[column]), column
+    for sensor in ("gyro", "accelerometer"):
+        assert curves[sensor].shape == (len(csv), 3)
+        for axis, name in enumerate("xyz"):
+            assert np.array_equal(curves[sensor][:, axis], csv[f"{sensor}_{name}"]), (sensor, name)
+    # Without allan=True the dict is the file's content alone; an imu.csv reads like its manifest.
+    assert sinscal.noise(os.path.join(os.path.dirname(made[1]), "imu.csv")).keys() == written.keys()
+
+
+def test_noise_errors_name_the_file_and_line(runs, tmp_path):
+    _, made = runs
+    reference = os.path.join(os.path.dirname(made[1]), "reference.csv")
+    with pytest.raises(sinscal.InputError) as error:
+        sinscal.noise(reference)
+    cli = run_cli("noise", reference, cwd=tmp_path)
+    assert cli.returncode == 1
+    assert str(error.value) in cli.stderr
+    assert str(error.value).startswith(f"{reference}: line 1: expected the header line")
+    with pytest.raises(sinscal.InputError, match="no_such_run.json"):
+        sinscal.noise(tmp_path / "no_such_run.json")
+
+
+# A design budget that takes about a second: a 6-minute program, a dozen candidates, a 4-minute
+# frontier point (its search gets the minimum of 20) and one too short for any program (skipped).
+DESIGN_ARGS = {"duration": "6 min", "evaluations": 12, "frontier": "4 min,1 s", "seed": 3}
+
+
+def test_design_equals_the_executable_byte_for_byte(tmp_path, monkeypatch):
+    (tmp_path / "cli").mkdir()
+    (tmp_path / "py").mkdir()
+    result = run_cli("design", "--duration", DESIGN_ARGS["duration"], "--evaluations", str(DESIGN_ARGS["evaluations"]),
+                     "--frontier", DESIGN_ARGS["frontier"], "--seed", str(DESIGN_ARGS["seed"]), "--out", "seq.json",
+                     "--json", "report.json", cwd=tmp_path / "cli")
+    assert result.returncode == 0, result.stderr
+    monkeypatch.chdir(tmp_path / "py")  # the report names the sequence file as given
+    with pytest.warns(RuntimeWarning, match=r"frontier 0\.0 min skipped") as warned:
+        r = sinscal.design(out="seq.json", json="report.json", **DESIGN_ARGS)
+    assert str(warned[0].message) in result.stderr
+    for name in ("seq.json", "report.json"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    assert r == json.loads((tmp_path / "cli" / "report.json").read_text())
+    assert [f["budget_s"] for f in r["frontier"]] == [240, 360]
+    assert r["design"]["states"] == r["baseline"]["states"]
+    assert r["design"]["worst_ratio"] == max(r["design"]["ratio"])
+    # The designed program is a sequence the other functions accept.
+    assert sinscal.observability("seq.json")["states"] == r["design"]["states"]
+    # A list of durations (text with a unit, or seconds) is the same option as the comma-separated text.
+    listed = sinscal.design(out="seq2.json", **{**DESIGN_ARGS, "frontier": [240]})
+    assert listed["frontier"] == r["frontier"]
+
+
+def test_design_errors_name_the_option_or_file(tmp_path):
+    out = tmp_path / "seq.json"
+    with pytest.raises(sinscal.InputError, match=r'^--duration: cannot parse "6 parsecs"'):
+        sinscal.design("6 parsecs", out)
+    table = tmp_path / "table.json"
+    table.write_text(json.dumps({"kind": "four-axis", "rotations": [{"axis": "x", "frame": "body"}]}))
+    with pytest.raises(sinscal.InputError) as error:
+        sinscal.design("6 min", out, table=table, evaluations=1, frontier="none")
+    cli = run_cli("design", "--duration", "6 min", "--out", str(out), "--table", str(table), cwd=tmp_path)
+    assert cli.returncode == 1
+    assert str(error.value) in cli.stderr
+    assert str(error.value).startswith(f"{table}: kind: expected")
+    # What the command line's parser rejects is rejected here too.
+    with pytest.raises(sinscal.InputError, match="observe"):
+        sinscal.design("6 min", out, observe="attitude")
+    with pytest.raises(sinscal.InputError, match="model"):
+        sinscal.design("6 min", out, model="upper-triangular")
+    with pytest.raises(sinscal.InputError, match="table lever arm"):
+        sinscal.design("6 min", out, terms="table-lever-arm")
+    with pytest.raises(sinscal.InputError, match="evaluations"):
+        sinscal.design("6 min", out, evaluations=0)
+    assert not out.exists()
+
+
+def test_design_interrupted_keeps_the_best_so_far(tmp_path):
+    """An interrupt (here _thread.interrupt_main, as Ctrl-C) stops the search: the best program so far
+    is written and KeyboardInterrupt carries its report."""
+    out = tmp_path / "seq.json"
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    started = time.perf_counter()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt) as interrupt:
+            sinscal.design("8 min", out, evaluations=1_000_000, frontier="none")
+    finally:
+        timer.cancel()
+    elapsed = time.perf_counter() - started
+    report = interrupt.value.result
+    print(f"interrupted after {report['search']['evaluations']} candidates, {elapsed:.2f} s")
+    assert report["search"]["interrupted"] is True
+    assert 0 < report["search"]["evaluations"] < 1_000_000
+    assert out.exists()
+    assert sinscal.observability(out)["states"] == report["design"]["states"]
