@@ -1,14 +1,19 @@
 """Helpers shared by the sinscal notebooks (docs/notebooks.md).
 
-Every notebook generates its own data with the sinscal executable, so a fresh clone works:
+Every notebook generates its own data, so a fresh clone works once the project is built: with the
+Python module sinscal (the libraries, no subprocess) where it offers the command, with the sinscal
+executable otherwise.
 
+  SINSCAL_PYTHON       the folder holding the module's package sinscal/ (default: the module already
+                       importable, installed or on PYTHONPATH, else build/python under the repository root)
   SINSCAL_EXE          the executable (default: build/cli/sinscal under the repository root)
   SINSCAL_NOTEBOOK_OUT the folder for generated data and figures (default: out/notebooks under the
                        repository root); each notebook writes into its own sub-folder
 
-The test suite (tests/notebooks) sets both and checks the PNG files a notebook reports.
+The test suite (tests/notebooks) sets all three and checks the PNG files a notebook reports.
 """
 
+import importlib
 import json
 import math
 import os
@@ -38,6 +43,28 @@ def sinscal_exe():
     return exe
 
 
+def sinscal_module():
+    """The Python module sinscal: from $SINSCAL_PYTHON if set, else the one importable, else build/python;
+    an ImportError saying how to build it."""
+    folder = os.environ.get("SINSCAL_PYTHON")
+    if folder:
+        sys.path.insert(0, str(folder))
+    try:
+        return importlib.import_module("sinscal")
+    except ImportError:
+        if folder:
+            raise
+    build = REPO_ROOT / "build" / "python"
+    sys.path.insert(0, str(build))
+    try:
+        return importlib.import_module("sinscal")
+    except ImportError as error:
+        raise ImportError(
+            f"the Python module sinscal is not importable (nor from {build}): build it (bash scripts/quickstart.sh, "
+            f"or cmake -S . -B build && cmake --build build; it needs python3-dev, python3-numpy, pybind11-dev) "
+            f"or set SINSCAL_PYTHON") from error
+
+
 def output_folder(name):
     """A fresh-enough folder for one notebook's data and figures."""
     base = Path(os.environ.get("SINSCAL_NOTEBOOK_OUT", REPO_ROOT / "out" / "notebooks"))
@@ -63,6 +90,16 @@ def run(*args):
     if result.returncode != 0:
         raise RuntimeError(f"sinscal {args[0]} failed with exit status {result.returncode}:\n{result.stderr}")
     return result.stdout
+
+
+def call(function, *args, **kwargs):
+    """Calls a function of the module sinscal, echoes the call with its run time, returns its result."""
+    started = time.monotonic()
+    result = function(*args, **kwargs)
+    shown = [repr(str(a)) if isinstance(a, Path) else repr(a) for a in args]
+    shown += [f"{k}={str(v)!r}" if isinstance(v, Path) else f"{k}={v!r}" for k, v in kwargs.items()]
+    print(f"sinscal.{function.__name__}({', '.join(shown)})   ({time.monotonic() - started:.1f} s)")
+    return result
 
 
 def load_json(path):
@@ -114,5 +151,11 @@ def truth_value(truth, state):
     return value
 
 
-def environment_report():
-    print(f"python {sys.version.split()[0]}, sinscal {sinscal_exe()}")
+def environment_report(module=None, executable=True):
+    """One line: the Python version, the sinscal module used (if given) and the executable (if used)."""
+    parts = [f"python {sys.version.split()[0]}"]
+    if module is not None:
+        parts.append(f"module sinscal {module.__version__} from {Path(module.__file__).parent}")
+    if executable:
+        parts.append(f"executable {sinscal_exe()}")
+    print(", ".join(parts))

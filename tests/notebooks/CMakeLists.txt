@@ -1,7 +1,7 @@
 # The notebooks of notebooks/ run top to bottom headless (jupyter nbconvert --execute) on data they
-# generate with the sinscal executable, and must produce their figures (docs/notebooks.md). CI
-# installs Jupyter (scripts/quickstart.sh), so a missing jupyter fails these tests; it does not
-# skip them.
+# generate with the Python module sinscal (build/python) or the executable, and must produce their
+# figures (docs/notebooks.md). CI installs Jupyter (scripts/quickstart.sh), so a missing jupyter
+# fails these tests; it does not skip them (nor does a missing module: the notebooks say how to build it).
 find_program(SINSCAL_JUPYTER jupyter DOC "jupyter (Debian: jupyter-nbconvert python3-ipykernel)")
 
 set(notebook_dir ${PROJECT_SOURCE_DIR}/notebooks)
@@ -18,6 +18,7 @@ function(sinscal_add_notebook_test name)
       -DOUT_DIR=${notebook_out}
       -DNAME=${name}
       -DSINSCAL_EXE=$<TARGET_FILE:sinscal>
+      -DSINSCAL_PYTHON=${PROJECT_BINARY_DIR}/python
       -DFIGURES=${figures}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/run_notebook.cmake)
   set_tests_properties("notebooks: ${name}" PROPERTIES TIMEOUT 600 LABELS notebooks)
@@ -28,6 +29,7 @@ sinscal_add_notebook_test(decomposition FIGURES decomposition.png decomposition_
 sinscal_add_notebook_test(navigation_errors FIGURES navigation_errors.png navigation_peaks.png)
 sinscal_add_notebook_test(observability FIGURES singular_values.png predicted_sigma.png)
 sinscal_add_notebook_test(allan_deviation FIGURES allan_gyro.png allan_accelerometer.png)
+sinscal_add_notebook_test(design FIGURES design_frontier.png design_sigma.png)
 
 # The committed notebooks carry no outputs (a test of the repository, not of a run).
 add_test(NAME "notebooks: committed without outputs"

@@ -1,6 +1,6 @@
 # Executes one notebook headless and checks that it wrote its figures as PNG files and shows them inline.
-#   cmake -DJUPYTER=... -DNOTEBOOK=x.ipynb -DOUT_DIR=dir -DNAME=x -DSINSCAL_EXE=exe -DFIGURES=a.png,b.png
-#         -P run_notebook.cmake
+#   cmake -DJUPYTER=... -DNOTEBOOK=x.ipynb -DOUT_DIR=dir -DNAME=x -DSINSCAL_EXE=exe -DSINSCAL_PYTHON=dir
+#         -DFIGURES=a.png,b.png -P run_notebook.cmake
 if(NOT JUPYTER OR JUPYTER MATCHES "NOTFOUND$")
   message(FATAL_ERROR "jupyter not found: the notebook tests need Jupyter and the Python packages of "
     "scripts/quickstart.sh (Debian: jupyter-nbconvert python3-ipykernel python3-matplotlib python3-numpy "
@@ -11,6 +11,7 @@ set(folder ${OUT_DIR}/${NAME})
 file(REMOVE_RECURSE ${folder})
 file(MAKE_DIRECTORY ${folder})
 set(ENV{SINSCAL_EXE} ${SINSCAL_EXE})
+set(ENV{SINSCAL_PYTHON} ${SINSCAL_PYTHON})
 set(ENV{SINSCAL_NOTEBOOK_OUT} ${OUT_DIR})
 set(ENV{MPLBACKEND} Agg)
 
