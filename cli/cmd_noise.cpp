@@ -1,8 +1,9 @@
 // sinscal noise IMU.csv|RUN.json [--json OUT.json] [--csv ALLAN.csv]: the overlapping Allan deviation
 // of every gyro and accelerometer channel over the still segments of the recording and the IEEE Std
 // 952 noise terms fitted to it (noise/imu_noise.hpp), computed and written by io::noise_run. The table
-// shows engineering units; the JSON (docs/formats.md "noise") and the CSV are SI. A term whose slope
-// region the data does not show is listed in "not_identified" and its number is an upper bound.
+// shows engineering units; the JSON (docs/formats.md section 6, docs/noise.md) and the CSV are SI. A
+// term whose slope region the data does not show is listed in "not_identified"; its number is an
+// upper bound.
 #include <cstdio>
 #include <iostream>
 #include <memory>

@@ -133,7 +133,8 @@ nlohmann::json run_searches(const DesignRequest& o, const TurntableSequence& bas
                          : nullptr;
   };
   try {
-    outcome.search = design::search_program(table, outcome.model, targets, options, progress_for(options.duration), o.stop);
+    outcome.search =
+        design::search_program(table, outcome.model, targets, options, progress_for(options.duration), o.stop);
   } catch (const std::invalid_argument& e) {
     throw InputError(o.table_path + ": " + e.what());
   }
@@ -192,11 +193,11 @@ DesignOutcome design_run(const DesignRequest& o) {
   const nlohmann::json frontier = run_searches(o, baseline, targets, outcome);
 
   const CalibrationConfig& config = outcome.config;
-  const std::string description = "designed by sinscal design for a " + std::string(to_string(outcome.table.kind)) +
-                                  " table within " + minutes(outcome.budget) + ", observe " + to_string(config.observe) +
-                                  ", model " + std::string(installation_model_name(config.model)) + ", seed " +
-                                  std::to_string(o.seed) + ": worst predicted sigma/target " +
-                                  format_fixed(outcome.search.score.worst_ratio, 4);
+  const std::string description =
+      "designed by sinscal design for a " + std::string(to_string(outcome.table.kind)) + " table within " +
+      minutes(outcome.budget) + ", observe " + to_string(config.observe) + ", model " +
+      std::string(installation_model_name(config.model)) + ", seed " + std::to_string(o.seed) +
+      ": worst predicted sigma/target " + format_fixed(outcome.search.score.worst_ratio, 4);
   outcome.sequence = sequence_to_json(outcome.search.sequence, description);
   // The file must read back as the sequence that was scored.
   const TurntableSequence reread = read_sequence(JsonView(outcome.sequence, o.out_path));

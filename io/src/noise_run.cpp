@@ -16,7 +16,7 @@ namespace sinscal::io {
 
 namespace {
 
-/// A term as the JSON names it (docs/formats.md "noise").
+/// A term as the JSON names it (docs/formats.md section 6, docs/noise.md).
 struct TermKey {
   noise::NoiseTerm term;
   const char* json;

@@ -133,9 +133,9 @@ def noise(recording, json=None, csv=None, allan=False):
 
     recording: an imu.csv (increments in rad and m/s) or a run.json (its imu.csv in the manifest's
     units; terms per IMU axis). json=OUT.json and csv=ALLAN.csv are written, byte for byte what the
-    command writes. Returns the --json content as a dict (docs/formats.md "noise"): per triad
-    gyro.angle_random_walk [rad/sqrt(s)], bias_instability [rad/s], rate_random_walk [rad/s^1.5],
-    accelerometer.velocity_random_walk [m/s^1.5], bias_instability [m/s^2],
+    command writes. Returns the --json content as a dict (docs/formats.md section 6, docs/noise.md):
+    per triad gyro.angle_random_walk [rad/sqrt(s)], bias_instability [rad/s], rate_random_walk
+    [rad/s^1.5], accelerometer.velocity_random_walk [m/s^1.5], bias_instability [m/s^2],
     acceleration_random_walk [m/s^2.5] (lists of 3), their "sigma" and "region", "not_identified",
     "dwells", "source". With allan=True also r["allan"] = {"tau_s", "independent_clusters",
     "relative_sigma": arrays (points), "gyro" [rad/s], "accelerometer" [m/s^2]: arrays (points x 3)},
@@ -170,11 +170,11 @@ def design(duration, out, json=None, observe="velocity+attitude", model="full", 
     (durations of the frontier: "20 min,60 min", a list such as ["20 min", 3600], "none" or [] for
     none; default 0.5, 0.75 and 1.5 times the budget).
 
-    Returns the report as a dict (docs/formats.md "design"): "design" and "baseline" with "states",
-    "predicted_sigma", "target", "ratio" (lists over the states, SI), "worst_ratio", "worst_state",
-    "duration_s", "sequence"; "frontier" (per budget "budget_s", "duration_s", "worst_ratio",
-    "evaluations"); "search" (seed, evaluations, interrupted, table, calibration settings). A skipped
-    frontier duration is reported as a warning. The search runs without the interpreter lock; an
+    Returns the report as a dict (docs/formats.md section 6, docs/design.md): "design" and
+    "baseline" with "states", "predicted_sigma", "target", "ratio" (lists over the states, SI),
+    "worst_ratio", "worst_state", "duration_s", "sequence"; "frontier" (per budget "budget_s",
+    "duration_s", "worst_ratio", "evaluations"); "search" (seed, evaluations, interrupted, table,
+    calibration settings). A skipped frontier duration is reported as a warning. The search runs without the interpreter lock; an
     interrupt (Ctrl-C, a notebook's interrupt) stops it, writes the best program found so far (as the
     command does) and raises KeyboardInterrupt with that report as its ``result`` attribute.
     """

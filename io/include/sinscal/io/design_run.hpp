@@ -1,6 +1,7 @@
 // The design of a rotation program, from the options to the sequence file and the report JSON: what
 // `sinscal design` and the Python module's sinscal.design() both call, so that both write the same
-// bytes. The search itself is design/search.hpp; the report's shape is docs/formats.md "design".
+// bytes. The search itself is design/search.hpp; the report's shape is docs/formats.md section 6 and
+// docs/design.md.
 #pragma once
 
 #include <atomic>
@@ -17,8 +18,8 @@
 
 namespace sinscal::io {
 
-/// The options of `sinscal design` (docs/formats.md "design"); file names are paths (the callers
-/// resolve the short names of shipped files).
+/// The options of `sinscal design` (docs/formats.md section 6, docs/design.md); file names are paths
+/// (the callers resolve the short names of shipped files).
 struct DesignRequest {
   std::string duration;                       // time budget with a unit, e.g. "40 min"
   std::string out_path;                       // SEQUENCE.json, written atomically (required)

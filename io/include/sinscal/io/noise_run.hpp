@@ -23,7 +23,7 @@ struct ImuRecording {
 /// InputError naming the file on bad input or with fewer than two samples.
 ImuRecording read_imu_recording(const std::string& input);
 
-/// The options of `sinscal noise` (docs/formats.md "noise").
+/// The options of `sinscal noise` (docs/formats.md section 6, docs/noise.md).
 struct NoiseRequest {
   std::string input;      // IMU.csv or RUN.json
   std::string json_path;  // the noise terms, written atomically; empty: not written
