@@ -35,15 +35,6 @@ constexpr double kMaxForcedNisPerDof = 1e4;
 constexpr double kLeverArmHintRatio = 3.0;
 }  // namespace
 
-CalibrationConfig::CalibrationConfig() {
-  noise.gyro_arw = Vector3::Constant(0.001 * kDegPerSqrtHour);
-  noise.accel_vrw = Vector3::Constant(5.0 * kMicroG);  // 5 ug/sqrt(Hz) = 5 ug * sqrt(s)
-  attitude_noise = 2.0 * kArcsec;
-  initial_attitude_sigma = 10.0 * kArcsec;
-  gyro_prior = TriadSigma{0.1 * kDegPerHour, 300.0 * kPpm, 300.0 * kArcsec};
-  accel_prior = TriadSigma{500.0 * kMicroG, 300.0 * kPpm, 300.0 * kArcsec};
-}
-
 StateLayout calibration_layout(const CalibrationConfig& config) {
   StateLayout layout(config.model);
   add_imu_extra_groups(layout, config.extra_terms, config.extra_prior, config.extra_initial);

@@ -58,11 +58,6 @@ ImuExtraErrors unpack_extra(const Eigen::Matrix<double, 19, 1>& v) {
 }
 }  // namespace
 
-ImuExtraSigma::ImuExtraSigma() {
-  quadratic_scale_factor = 100e-6 / kStandardGravity;     // 100 ug/g^2
-  g_sensitivity = 1.0 * kDegPerHour / kStandardGravity;   // 1 deg/h/g
-}
-
 ImuExtraTerms parse_imu_extra_terms(const std::string& list) {
   ImuExtraTerms terms;
   std::stringstream stream(list);

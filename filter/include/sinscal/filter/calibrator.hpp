@@ -32,6 +32,7 @@
 #include "sinscal/mechanization/imu_sample.hpp"
 #include "sinscal/mechanization/triad_error_model.hpp"
 #include "sinscal/mechanization/turntable_geometry.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 namespace sinscal {
 
@@ -94,11 +95,12 @@ struct CalibrationConfig {
   GravityModel gravity;                 // normal gravity unless surveyed
   double filter_rate_hz = 10.0;         // covariance propagation and update rate [Hz]
 
-  NavProcessNoise noise;                // ARW / VRW (defaults in the constructor: 0.001 deg/sqrt(h), 5 ug/sqrt(Hz))
+  NavProcessNoise noise{Vector3::Constant(0.001 * units::kDegPerSqrtHour),  // ARW per gyro axis [rad/sqrt(s)]
+                        Vector3::Constant(5.0 * units::kMicroG)};           // VRW per accelerometer axis: 5 ug/sqrt(Hz) [m/s/sqrt(s)]
   double velocity_noise = 1e-4;         // zero-velocity observation 1-sigma per axis [m/s] (table micro-motion)
-  double attitude_noise = 0.0;          // reference attitude 1-sigma per axis [rad] (default 2 arcsec)
+  double attitude_noise = 2.0 * units::kArcsec;  // reference attitude 1-sigma per axis [rad]
 
-  double initial_attitude_sigma = 0.0;  // prior on phi per axis [rad] (default 10 arcsec)
+  double initial_attitude_sigma = 10.0 * units::kArcsec;  // prior on phi per axis [rad]
   std::optional<Vector3> initial_attitude_sigma_n;  // if set: prior on phi per n axis (E, N, U) [rad], replaces the above
   // If set: zero-velocity observations only at epochs inside these (sorted, disjoint) intervals
   // (runs without a reference attitude, issue 9); empty: at every epoch (the table holds the IMU still).
@@ -119,8 +121,8 @@ struct CalibrationConfig {
   bool rotate_covariance_with_correction = false;
   std::optional<TurntableGeometry> turntable;  // geometry of a gimbal-angle reference (the io layer converts it)
   double initial_velocity_sigma = 1e-3; // prior on dv per axis [m/s]
-  TriadSigma gyro_prior;                // prior 1-sigma of the gyro parameters (0.1 deg/h, 300 ppm, 5 arcmin)
-  TriadSigma accel_prior;               // prior 1-sigma of the accelerometer parameters (500 ug, 300 ppm, 5 arcmin)
+  TriadSigma gyro_prior{0.1 * units::kDegPerHour, 300.0 * units::kPpm, 300.0 * units::kArcsec};  // prior 1-sigma of the gyro parameters
+  TriadSigma accel_prior{500.0 * units::kMicroG, 300.0 * units::kPpm, 300.0 * units::kArcsec};   // prior 1-sigma of the accelerometer parameters
   TriadErrors gyro_initial;             // initial estimate (default: zero)
   TriadErrors accel_initial;            // initial estimate (default: zero)
   double gyro_bias_random_walk = 0.0;   // parameter random walk [rad/s/sqrt(s)]
@@ -144,8 +146,6 @@ struct CalibrationConfig {
   double pass_convergence = 0.1;        // convergence threshold of the passes [sigma]
   double pass_prior_inflation = 10.0;   // prior of pass k > 1: this times pass k-1's sigma, capped by the prior [-]
   double history_interval = 1.0;        // history record interval [s]
-
-  CalibrationConfig();
 };
 
 /// Summary of one pass over the data.

@@ -26,6 +26,7 @@
 #include "sinscal/filter/error_model.hpp"
 #include "sinscal/filter/state_layout.hpp"
 #include "sinscal/mechanization/imu_extra_errors.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 namespace sinscal {
 
@@ -46,14 +47,13 @@ struct ImuExtraTerms {
   bool any() const { return size_effect || quadratic_scale_factor || g_sensitivity || time_offset || table_lever_arm; }
 };
 
-/// Prior 1-sigma of the real-data terms (SI; defaults for a navigation-grade IMU, see the .cpp).
+/// Prior 1-sigma of the real-data terms (SI; defaults for a navigation-grade IMU).
 struct ImuExtraSigma {
   double lever_arm = 0.1;               // [m] (10 cm)
-  double quadratic_scale_factor = 0.0;  // [1/(m/s^2)] (default 100 ug/g^2, set in the constructor)
-  double g_sensitivity = 0.0;           // [rad/s / (m/s^2)] (default 1 deg/h/g)
+  double quadratic_scale_factor = 100e-6 / units::kStandardGravity;  // [1/(m/s^2)]: 100 ug/g^2
+  double g_sensitivity = 1.0 * units::kDegPerHour / units::kStandardGravity;  // [rad/s / (m/s^2)]: 1 deg/h/g
   double time_offset = 0.01;            // [s] (10 ms)
   double table_lever_arm = 0.1;         // [m] (10 cm: an IMU mounted near, not at, the table centre)
-  ImuExtraSigma();
 };
 
 /// Parses "size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm" (any
