@@ -11,15 +11,26 @@ PACKAGES+=(dpkg-dev file)
 PACKAGES+=(python3-dev python3-numpy pybind11-dev python3-pytest)
 # Python 3 for the notebooks (notebooks/, run by the test suite with jupyter nbconvert --execute).
 PACKAGES+=(jupyter-nbconvert python3-nbformat python3-ipykernel python3-matplotlib python3-numpy python3-pandas)
+# The target tools' own readers of the exports, used by the tests: OpenCV's FileStorage (OpenVINS)
+# and PyYAML (Kalibr). Installed without their recommendations (OpenCV's pull in a desktop stack).
+READER_PACKAGES=(libopencv-core-dev python3-yaml)
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-missing=()
-for p in "${PACKAGES[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ "${#missing[@]}" -gt 0 ]; then
+missing() {
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || echo "$p"
+  done
+}
+missing_packages=($(missing "${PACKAGES[@]}"))
+missing_readers=($(missing "${READER_PACKAGES[@]}"))
+if [ "${#missing_packages[@]}" -gt 0 ] || [ "${#missing_readers[@]}" -gt 0 ]; then
   $SUDO apt-get update -q
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q "${missing[@]}"
+fi
+if [ "${#missing_packages[@]}" -gt 0 ]; then
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q "${missing_packages[@]}"
+fi
+if [ "${#missing_readers[@]}" -gt 0 ]; then
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing_readers[@]}"
 fi
 
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
