@@ -30,18 +30,23 @@ constexpr double kStartSecondsPerStep = 135.0;
 
 const int kQuarterTurnChoices[] = {1, -1, 2, -2, 4, -4};
 
-// The rotation step of a table rotation by quarter_turns * 90 deg, lasting whole samples.
-TurntableStep rotation_step(const Table& table, int rotation, int quarter_turns) {
+// Slowest cruise rate the search tries: Table::max_rate / 2^kMaxRateHalvings.
+constexpr int kMaxRateHalvings = 2;
+
+// The rotation step of a table rotation by quarter_turns * 90 deg at max_rate / 2^rate_halvings,
+// lasting whole samples.
+TurntableStep rotation_step(const Table& table, int rotation, int quarter_turns, int rate_halvings = 0) {
   const TableRotation& r = table.rotations.at(static_cast<std::size_t>(rotation));
   const double angle = quarter_turns * kHalfPi;
-  TurntableStep step = TurntableStep::rotate(r.axis, r.frame, angle, table.max_rate, table.max_accel);
+  const double max_rate = std::ldexp(table.max_rate, -rate_halvings);
+  TurntableStep step = TurntableStep::rotate(r.axis, r.frame, angle, max_rate, table.max_accel);
   const double duration = rotation_duration(step);
   if (whole_samples(duration, table.rate_hz)) return step;
   const double whole = std::ceil(duration * table.rate_hz) / table.rate_hz;
   const double a = std::abs(angle);
   if (!table.max_accel) {
     step.rate = a / whole;
-  } else if (a < table.max_rate * table.max_rate / *table.max_accel) {
+  } else if (a < max_rate * max_rate / *table.max_accel) {
     step.accel = 4.0 * a / (whole * whole);  // a triangle profile: 2 sqrt(a / accel) = whole
   } else {
     // |angle| / rate + rate / accel = whole, the smaller root (the rate below max_rate).
@@ -142,7 +147,7 @@ class Annealer {
     Program p = from;
     const int steps = static_cast<int>(p.steps.size());
     while (true) {
-      switch (uniform(8)) {
+      switch (uniform(9)) {
         case 0:  // another rotation
           if (table_.rotations.size() < 2) continue;
           p.steps[static_cast<std::size_t>(uniform(steps))].rotation = uniform(static_cast<int>(table_.rotations.size()));
@@ -179,8 +184,13 @@ class Annealer {
           std::swap(p.steps[static_cast<std::size_t>(i)].rotation, p.steps[static_cast<std::size_t>(j)].rotation);
           std::swap(p.steps[static_cast<std::size_t>(i)].quarter_turns,
                     p.steps[static_cast<std::size_t>(j)].quarter_turns);
+          std::swap(p.steps[static_cast<std::size_t>(i)].rate_halvings,
+                    p.steps[static_cast<std::size_t>(j)].rate_halvings);
           return p;
         }
+        case 7:  // another cruise rate
+          p.steps[static_cast<std::size_t>(uniform(steps))].rate_halvings = uniform(kMaxRateHalvings + 1);
+          return p;
         default:  // another mounting
           if (table_.mountings.size() < 2) continue;
           p.mounting = uniform(static_cast<int>(table_.mountings.size()));
@@ -220,7 +230,7 @@ std::optional<TurntableSequence> to_sequence(const Table& table, const Program& 
   std::vector<TurntableStep> rotations;
   double rotation_time = 0.0;
   for (const ProgramStep& s : program.steps) {
-    rotations.push_back(rotation_step(table, s.rotation, s.quarter_turns));
+    rotations.push_back(rotation_step(table, s.rotation, s.quarter_turns, s.rate_halvings));
     rotation_time += static_cast<double>(*whole_samples(rotation_duration(rotations.back()), table.rate_hz)) /
                      table.rate_hz;
   }
@@ -285,6 +295,11 @@ std::optional<Program> program_of(const Table& table, const TurntableSequence& s
     ProgramStep s;
     s.quarter_turns = q;
     s.dwell_weight = weight(d.duration);
+    // The cruise rate level nearest to the step's rate (in octaves; rotation_step lowers a rate slightly
+    // to make a rotation last whole samples).
+    if (r.rate > 0.0) {
+      s.rate_halvings = std::clamp(static_cast<int>(std::lround(std::log2(table.max_rate / r.rate))), 0, kMaxRateHalvings);
+    }
     s.rotation = -1;
     for (std::size_t k = 0; k < table.rotations.size(); ++k) {
       if (table.rotations[k].axis == r.axis && table.rotations[k].frame == r.frame) s.rotation = static_cast<int>(k);

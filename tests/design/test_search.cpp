@@ -83,6 +83,25 @@ TEST_CASE("a program's sequence keeps the budget, the shortest dwell and whole s
   CHECK_FALSE(to_sequence(table, program, 6 * 30.0));
 }
 
+TEST_CASE("a step's cruise rate is the table's maximum halved rate_halvings times, and program_of reads it back") {
+  const TurntableSequence baseline = io::load_sequence(data_path("sequences/imupos19.json"));
+  const Table table = shipped_table("three_axis.json", baseline);
+  Program program;
+  for (int h = 0; h <= 2; ++h) program.steps.push_back(ProgramStep{h, 1, 1.0, h});
+  const std::optional<TurntableSequence> sequence = to_sequence(table, program, 600.0);
+  REQUIRE(sequence);
+  const TurntableTrajectory trajectory(*sequence);  // throws unless every step lasts whole samples
+  for (int h = 0; h <= 2; ++h) {
+    INFO("rate_halvings " << h);
+    const TurntableStep& rotation = sequence->steps[static_cast<std::size_t>(2 * h + 1)];
+    CHECK(rotation.rate == Approx(table.max_rate / (1 << h)).epsilon(1e-12));
+  }
+  const std::optional<Program> back = program_of(table, *sequence);
+  REQUIRE(back);
+  REQUIRE(back->steps.size() == 3);
+  for (int h = 0; h <= 2; ++h) CHECK(back->steps[static_cast<std::size_t>(h)].rate_halvings == h);
+}
+
 TEST_CASE("the search is reproducible, never worse than its start and interruptible") {
   const TurntableSequence baseline = io::load_sequence(data_path("sequences/short.json"));
   const Table table = shipped_table("two_axis.json", baseline);

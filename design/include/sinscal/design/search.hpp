@@ -9,7 +9,9 @@
 // about duration / 135 s steps (imupos19's density), its candidates counted as evaluations.
 // Moves (one per candidate, chosen uniformly among those that apply): another table rotation for
 // one step, another angle (+-90, +-180 deg, a whole turn), the angle's sign flipped, a step inserted
-// or removed, a dwell weight scaled by exp(N(0, 0.5^2)), two steps swapped, another mounting. The
+// or removed, a dwell weight scaled by exp(N(0, 0.5^2)), two steps swapped, another cruise rate for
+// one step (the table's maximum, half or a quarter of it; the ramps are the table's acceleration),
+// another mounting. The
 // acceptance test is Metropolis' on the energy E = log of the power mean (p = 8) of the ratios
 // sigma / target (a smooth stand-in for the largest ratio that still rewards improving the second
 // worst), at a temperature falling geometrically from 0.05 to 0.001 over the evaluations; half way
@@ -52,6 +54,7 @@ struct ProgramStep {
   int rotation = 0;            // index into Table::rotations
   int quarter_turns = 1;       // +-1, +-2, +-4
   double dwell_weight = 1.0;   // share of the dwell time (> 0)
+  int rate_halvings = 0;       // cruise rate Table::max_rate / 2^rate_halvings (0, 1 or 2)
 };
 
 /// A program: a first dwell at the mounting's attitude, then the steps.
