@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <utility>
 
 namespace sinscal {
 
@@ -52,6 +53,8 @@ ErrorDynamics error_dynamics(const StateLayout& layout, const ErrorModelPoint& p
   const TriadStateBlock& a = layout.accelerometer();
   const int p0 = layout.parameter_offset();
   F.F_np.setZero(6, layout.parameter_size());
+  F.att_zero_columns = ZeroColumns{a.offset - p0, a.offset - p0 + a.size};
+  F.dv_zero_columns = ZeroColumns{g.offset - p0, g.offset - p0 + g.size};
   // phi_dot = ... - C_n_b domega_ib_b;  dv_dot = ... + C_n_b df_ib_b.
   const TriadJacobian C_J_g = rotated_compensation_jacobian(point.C_n_b, gyro_estimate, point.dtheta_meas, point.dt, -inv_dt);
   const TriadJacobian C_J_a = rotated_compensation_jacobian(point.C_n_b, accel_estimate, point.dv_meas, point.dt, inv_dt);
@@ -138,12 +141,33 @@ void TransitionAccumulator::add_step(const ErrorDynamics& F, double dt) {
   // Variation of the specific-force block about the first step's: E at the step midpoint.
   const Matrix3 df_dt = (F.F_nn.block<3, 3>(dv, att) - F_nn_first_.block<3, 3>(dv, att)) * dt;
   const Matrix3 E_mid = E_f_end_ + 0.5 * df_dt;
-  // S_j += s^j F_np dt; W += E_mid F_np(att rows) dt.
-  S0_ += dt * F.F_np;
-  S1_ += (s * dt) * F.F_np;
-  S2_ += (s * s * dt) * F.F_np;
+  // S_j += s^j F_np dt; W += E_mid F_np(att rows) dt, over the columns of each row block that
+  // F declares possibly nonzero (a zero column adds nothing).
+  const double w0 = dt;
+  const double w1 = s * dt;
+  const double w2 = s * s * dt;
   const Matrix3 E_mid_dt = E_mid * dt;
-  W_.noalias() += E_mid_dt.lazyProduct(F.F_np.topRows<3>());
+  const Eigen::Index np = S0_.cols();
+  const double* E = E_mid_dt.data();
+  for (const auto& [row, zero] : {std::pair<int, ZeroColumns>{att, F.att_zero_columns}, {dv, F.dv_zero_columns}}) {
+    for (const auto& [begin, end] : {std::pair<Eigen::Index, Eigen::Index>{0, zero.begin}, {std::max(zero.begin, zero.end), np}}) {
+      for (Eigen::Index c = begin; c < end; ++c) {
+        const double* f = F.F_np.data() + 6 * c + row;
+        double* s0 = S0_.data() + 6 * c + row;
+        double* s1 = S1_.data() + 6 * c + row;
+        double* s2 = S2_.data() + 6 * c + row;
+        for (int i = 0; i < 3; ++i) {
+          s0[i] += w0 * f[i];
+          s1[i] += w1 * f[i];
+          s2[i] += w2 * f[i];
+        }
+        if (row == att) {
+          double* w = W_.data() + 3 * c;
+          for (int i = 0; i < 3; ++i) w[i] += E[i] * f[0] + E[3 + i] * f[1] + E[6 + i] * f[2];
+        }
+      }
+    }
+  }
   E_f_end_ += df_dt;
   integral_F_nn_ += F.F_nn * dt;
   segment_span_ += dt;

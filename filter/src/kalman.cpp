@@ -120,14 +120,22 @@ UpdateResult joseph_update_3(Eigen::MatrixXd& P_, Eigen::VectorXd& x_, const Col
   // factored Joseph update Y (I - K H)^T + K R K^T, Y = (I - K H) P, gives the same matrix.)
   ColumnsN3 G = 2.0 * PHt;
   G.noalias() -= K * S;
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const Eigen::Index m = n - j;
-    const double a0 = 0.5 * G(j, 0), a1 = 0.5 * G(j, 1), a2 = 0.5 * G(j, 2);
-    const double b0 = 0.5 * K(j, 0), b1 = 0.5 * K(j, 1), b2 = 0.5 * K(j, 2);
-    P_.col(j).tail(m) -= K.col(0).tail(m) * a0 + K.col(1).tail(m) * a1 + K.col(2).tail(m) * a2 +
-                         G.col(0).tail(m) * b0 + G.col(1).tail(m) * b1 + G.col(2).tail(m) * b2;
-  }
+  // Column j, rows i >= j: P_ij -= sum_c K_ic G_jc / 2 + G_ic K_jc / 2.
   double* P = P_.data();
+  const double* __restrict K0 = K.col(0).data();
+  const double* __restrict K1 = K.col(1).data();
+  const double* __restrict K2 = K.col(2).data();
+  const double* __restrict G0 = G.col(0).data();
+  const double* __restrict G1 = G.col(1).data();
+  const double* __restrict G2 = G.col(2).data();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double a0 = 0.5 * G0[j], a1 = 0.5 * G1[j], a2 = 0.5 * G2[j];
+    const double b0 = 0.5 * K0[j], b1 = 0.5 * K1[j], b2 = 0.5 * K2[j];
+    double* __restrict P_j = P + j * n;
+    for (Eigen::Index i = j; i < n; ++i) {
+      P_j[i] -= K0[i] * a0 + K1[i] * a1 + K2[i] * a2 + G0[i] * b0 + G1[i] * b1 + G2[i] * b2;
+    }
+  }
   for (Eigen::Index j = 0; j < n; ++j) {
     for (Eigen::Index i = j + 1; i < n; ++i) P[i * n + j] = P[j * n + i];
   }

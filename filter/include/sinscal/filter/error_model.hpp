@@ -42,10 +42,21 @@ struct ErrorModelPoint {
   double dt = 0.0;                         // interval [s]
 };
 
+/// Columns [begin, end) of F_np (counted from the first parameter state) that are zero by
+/// construction in one row block; begin == end: none.
+struct ZeroColumns {
+  int begin = 0;
+  int end = 0;
+};
+
 /// F = [[F_nn, F_np], [0, 0]] (parameters are random constants).
 struct ErrorDynamics {
   Matrix6 F_nn = Matrix6::Zero();
   NavParamMatrix F_np;  // 6 x parameter_size
+  // The structure of F_np that error_dynamics guarantees: the accelerometer states do not drive
+  // the attitude error, the gyro states not the velocity error (TransitionAccumulator skips them).
+  ZeroColumns att_zero_columns;  // zero in the attitude rows
+  ZeroColumns dv_zero_columns;   // zero in the velocity rows
 };
 
 /// M = d omega_en_n / d v_n in ENU (from the transport-rate formula of sinscal::earth_terms).
