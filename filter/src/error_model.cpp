@@ -148,22 +148,31 @@ void TransitionAccumulator::add_step(const ErrorDynamics& F, double dt) {
   const double w2 = s * s * dt;
   const Matrix3 E_mid_dt = E_mid * dt;
   const Eigen::Index np = S0_.cols();
-  const double* E = E_mid_dt.data();
+  const double* E = E_mid_dt.data();  // column-major
+  // The specific-force block is [f_n x] (error_dynamics): E_mid has a zero diagonal.
+  const bool E_diagonal_zero = E[0] == 0.0 && E[4] == 0.0 && E[8] == 0.0;
   for (const auto& [row, zero] : {std::pair<int, ZeroColumns>{att, F.att_zero_columns}, {dv, F.dv_zero_columns}}) {
     for (const auto& [begin, end] : {std::pair<Eigen::Index, Eigen::Index>{0, zero.begin}, {std::max(zero.begin, zero.end), np}}) {
       for (Eigen::Index c = begin; c < end; ++c) {
+        // The block's three rows as a pair and a single (SIMD width two).
         const double* f = F.F_np.data() + 6 * c + row;
-        double* s0 = S0_.data() + 6 * c + row;
-        double* s1 = S1_.data() + 6 * c + row;
-        double* s2 = S2_.data() + 6 * c + row;
-        for (int i = 0; i < 3; ++i) {
-          s0[i] += w0 * f[i];
-          s1[i] += w1 * f[i];
-          s2[i] += w2 * f[i];
+        const Eigen::Vector2d f01 = Eigen::Map<const Eigen::Vector2d>(f);
+        const double f2 = f[2];
+        for (const auto& [S, w_j] : {std::pair<NavParamMatrix*, double>{&S0_, w0}, {&S1_, w1}, {&S2_, w2}}) {
+          double* s_j = S->data() + 6 * c + row;
+          Eigen::Map<Eigen::Vector2d>(s_j) += w_j * f01;
+          s_j[2] += w_j * f2;
         }
         if (row == att) {
           double* w = W_.data() + 3 * c;
-          for (int i = 0; i < 3; ++i) w[i] += E[i] * f[0] + E[3 + i] * f[1] + E[6 + i] * f[2];
+          if (E_diagonal_zero) {
+            // The products with the zero diagonal left out (the same sums).
+            w[0] += E[3] * f[1] + E[6] * f[2];
+            w[1] += E[1] * f[0] + E[7] * f[2];
+            w[2] += E[2] * f[0] + E[5] * f[1];
+          } else {
+            for (int i = 0; i < 3; ++i) w[i] += E[i] * f[0] + E[3 + i] * f[1] + E[6 + i] * f[2];
+          }
         }
       }
     }

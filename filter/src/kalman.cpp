@@ -27,12 +27,44 @@ void ErrorStateKalman::predict(const Matrix6& A, const NavParamMatrix& B, const 
   // blocked GEMM; Ppp's columns are contiguous).
   const NavParamMatrix Pnp = P_.topRightCorner(nav, np);
   NavParamMatrix Pnp_new(nav, np);
-  for (Eigen::Index c = 0; c < np; ++c) {
-    Vector6 column = A * Pnp.col(c);
-    const double* Ppp_c = P_.data() + (nav + c) * P_.rows() + nav;  // Ppp(:, c)
-    for (Eigen::Index k = 0; k < np; ++k) column += B.col(k) * Ppp_c[k];
-    Pnp_new.col(c) = column;
-  }
+  using Pair = Eigen::Vector2d;
+  using PairMap = Eigen::Map<const Pair>;
+  // column c = A Pnp(:, c) + sum_k B(:, k) Ppp(k, c) in k order, as three pairs of rows held in
+  // registers, two columns at a time (each B(:, k) loaded once for both).
+  const auto accumulate = [&](Eigen::Index c, Eigen::Index columns) {
+    Pair acc[2][3];
+    const double* Ppp[2];
+    for (Eigen::Index m = 0; m < columns; ++m) {
+      const Vector6 APnp_c = A * Pnp.col(c + m);
+      for (int r = 0; r < 3; ++r) acc[m][r] = APnp_c.segment<2>(2 * r);
+      Ppp[m] = P_.data() + (nav + c + m) * P_.rows() + nav;  // Ppp(:, c + m)
+    }
+    if (columns == 2) {
+      for (Eigen::Index k = 0; k < np; ++k) {
+        const double* B_k = B.data() + nav * k;
+        const Pair B01 = PairMap(B_k), B23 = PairMap(B_k + 2), B45 = PairMap(B_k + 4);
+        const double p0 = Ppp[0][k], p1 = Ppp[1][k];
+        acc[0][0] += B01 * p0;
+        acc[0][1] += B23 * p0;
+        acc[0][2] += B45 * p0;
+        acc[1][0] += B01 * p1;
+        acc[1][1] += B23 * p1;
+        acc[1][2] += B45 * p1;
+      }
+    } else {
+      for (Eigen::Index k = 0; k < np; ++k) {
+        const double* B_k = B.data() + nav * k;
+        const double p0 = Ppp[0][k];
+        acc[0][0] += PairMap(B_k) * p0;
+        acc[0][1] += PairMap(B_k + 2) * p0;
+        acc[0][2] += PairMap(B_k + 4) * p0;
+      }
+    }
+    for (Eigen::Index m = 0; m < columns; ++m) Pnp_new.col(c + m) << acc[m][0], acc[m][1], acc[m][2];
+  };
+  Eigen::Index c = 0;
+  for (; c + 1 < np; c += 2) accumulate(c, 2);
+  if (c < np) accumulate(c, 1);
   Matrix6 APnn_BPpn = A * P_.topLeftCorner<nav, nav>();
   Matrix6 PnpB_new = Matrix6::Zero();  // Pnp' B^T
   for (Eigen::Index k = 0; k < np; ++k) {
@@ -128,16 +160,29 @@ UpdateResult joseph_update_3(Eigen::MatrixXd& P_, Eigen::VectorXd& x_, const Col
   const double* __restrict G0 = G.col(0).data();
   const double* __restrict G1 = G.col(1).data();
   const double* __restrict G2 = G.col(2).data();
+  // In pairs of rows from an even row (aligned): an odd diagonal row j takes the element above it
+  // along, which the mirror overwrites (it is not read: column j is read from row j on).
+  using Pair = Eigen::Vector2d;
+  using PairMap = Eigen::Map<const Pair>;
   for (Eigen::Index j = 0; j < n; ++j) {
     const double a0 = 0.5 * G0[j], a1 = 0.5 * G1[j], a2 = 0.5 * G2[j];
     const double b0 = 0.5 * K0[j], b1 = 0.5 * K1[j], b2 = 0.5 * K2[j];
     double* __restrict P_j = P + j * n;
-    for (Eigen::Index i = j; i < n; ++i) {
-      P_j[i] -= K0[i] * a0 + K1[i] * a1 + K2[i] * a2 + G0[i] * b0 + G1[i] * b1 + G2[i] * b2;
+    Eigen::Index i = j - j % 2;
+    for (; i + 1 < n; i += 2) {
+      Eigen::Map<Pair>(P_j + i) -= PairMap(K0 + i) * a0 + PairMap(K1 + i) * a1 + PairMap(K2 + i) * a2 +
+                                   PairMap(G0 + i) * b0 + PairMap(G1 + i) * b1 + PairMap(G2 + i) * b2;
     }
+    if (i < n) P_j[i] -= K0[i] * a0 + K1[i] * a1 + K2[i] * a2 + G0[i] * b0 + G1[i] * b1 + G2[i] * b2;
   }
   for (Eigen::Index j = 0; j < n; ++j) {
-    for (Eigen::Index i = j + 1; i < n; ++i) P[i * n + j] = P[j * n + i];
+    Eigen::Index i = j + 1;
+    for (; i + 1 < n; i += 2) {
+      const Pair below = PairMap(P + j * n + i);
+      P[i * n + j] = below(0);
+      P[(i + 1) * n + j] = below(1);
+    }
+    if (i < n) P[i * n + j] = P[j * n + i];
   }
   result.accepted = true;
   return result;
