@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sinscal/filter/prefetching_source.hpp"
 #include "sinscal/filter/replay.hpp"
 #include "sinscal/filter/replay_errors.hpp"
 #include "sinscal/filter/rest_detection.hpp"
@@ -393,8 +394,11 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
 
   Replay replay(config, layout);
   PassControl control(config, prior_covariance(layout, config));
-  DataFrontEnd data(config, imu, windows);
-  ReferenceInterpolator interpolator(reference);
+  // Worker threads read both streams ahead (parsing a file overlaps the filter).
+  PrefetchingImuSource imu_ahead(imu);
+  PrefetchingReferenceSource reference_ahead(reference);
+  DataFrontEnd data(config, imu_ahead, windows);
+  ReferenceInterpolator interpolator(reference_ahead);
   HistoryWriter history(on_history, config.history_interval);
   const PassContext context{config, data, interpolator, replay, history, result};
   Eigen::VectorXd previous = replay.estimate().parameters();
