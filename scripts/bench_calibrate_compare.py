@@ -8,14 +8,19 @@ start's run, 244,200 samples at 100 Hz) is simulated once with OLD_BIN. Both bin
 `calibrate RUN --out RESULT --quiet` alternately (old, new, old, new, ...), so that a changing
 load on a shared machine affects both alike. Printed: the median and the minimum of the wall time
 and of the CPU time (user + system of the child) of each binary, and new/old ratios of the
-medians. Exit status 0, 1 if a run fails, 2 on bad usage.
+medians. With --callgrind, each binary also runs once under `valgrind --tool=callgrind
+--separate-threads=yes` (instruction counts are repeatable on a shared machine): printed are the
+instructions of all threads and of the main thread (the critical path when the readers' threads
+have a core of their own), and the new/old ratios. Exit status 0, 1 if a run fails, 2 on bad usage.
 """
 import argparse
+import glob
 import os
 import resource
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -35,12 +40,33 @@ def run_timed(command):
     return wall, cpu
 
 
+def callgrind_instructions(command):
+    """(all threads, main thread) instructions of one run under callgrind."""
+    with tempfile.TemporaryDirectory() as folder:
+        out = os.path.join(folder, "callgrind.out")
+        completed = subprocess.run(["valgrind", "--tool=callgrind", "--separate-threads=yes",
+                                    f"--callgrind-out-file={out}"] + command,
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        if completed.returncode != 0:
+            sys.stderr.write(completed.stderr.decode(errors="replace"))
+            sys.exit(f"bench_calibrate_compare: callgrind of {' '.join(command)} failed")
+        per_thread = {}
+        for path in glob.glob(out + "*"):
+            with open(path) as f:
+                for line in f:
+                    if line.startswith("totals:"):
+                        per_thread[path] = int(line.split()[1])
+        main_thread = per_thread.get(out + "-01", per_thread.get(out, 0))
+        return sum(per_thread.values()), main_thread
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("old_bin")
     parser.add_argument("new_bin")
     parser.add_argument("--repeats", type=int, default=15)
     parser.add_argument("--work", default="/tmp/sinscal_bench_calibrate")
+    parser.add_argument("--callgrind", action="store_true", help="also count instructions (valgrind)")
     args = parser.parse_args()
     if args.repeats < 1:
         parser.error("--repeats must be at least 1")
@@ -77,6 +103,14 @@ def main():
         print(f"{name:8}{medians[name][0]:12.3f}s{min(t['wall']):9.3f}s{medians[name][1]:11.3f}s"
               f"{min(t['cpu']):8.3f}s{RUN_SECONDS / medians[name][0]:13.0f}")
     print(f"new/old: wall {medians['new'][0] / medians['old'][0]:.3f}, cpu {medians['new'][1] / medians['old'][1]:.3f}")
+    if args.callgrind:
+        counts = {name: callgrind_instructions([path, "calibrate", os.path.join(run_dir, "run.json"), "--out",
+                                                os.path.join(args.work, f"result_{name}.json"), "--quiet"])
+                  for name, path in binaries.items()}
+        for name, (total, main_thread) in counts.items():
+            print(f"{name:8}instructions {total:.4g} (all threads), {main_thread:.4g} (main thread)")
+        print(f"new/old: instructions {counts['new'][0] / counts['old'][0]:.3f} (all threads), "
+              f"{counts['new'][1] / counts['old'][1]:.3f} (main thread)")
     return 0
 
 

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "sinscal/filter/prefetching_source.hpp"
 #include "sinscal/filter/replay.hpp"
@@ -34,6 +36,10 @@ constexpr double kMaxForcedNisPerDof = 1e4;
 // ramped run with r = 0.16 m, where the forced updates corrupt the still epochs too; a jump in the
 // data persists into the still epochs, ratio ~1).
 constexpr double kLeverArmHintRatio = 3.0;
+// CPUs (std::thread::hardware_concurrency) from which a worker thread reads the IMU data ahead, and
+// the reference data too: one thread per CPU, the filter's included.
+constexpr unsigned kCpusToPrefetchImu = 2;
+constexpr unsigned kCpusToPrefetchReference = 3;
 }  // namespace
 
 CalibrationConfig::CalibrationConfig() {
@@ -394,11 +400,16 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
 
   Replay replay(config, layout);
   PassControl control(config, prior_covariance(layout, config));
-  // Worker threads read both streams ahead (parsing a file overlaps the filter).
-  PrefetchingImuSource imu_ahead(imu);
-  PrefetchingReferenceSource reference_ahead(reference);
-  DataFrontEnd data(config, imu_ahead, windows);
-  ReferenceInterpolator interpolator(reference_ahead);
+  // Worker threads read the streams ahead, so that parsing the files overlaps the filter: the IMU
+  // stream given a second CPU, the reference too given a third (on two CPUs a third busy thread
+  // takes turns with the filter's: slower, docs/benchmarks.md).
+  const unsigned cpus = std::thread::hardware_concurrency();
+  std::optional<PrefetchingImuSource> imu_ahead;
+  std::optional<PrefetchingReferenceSource> reference_ahead;
+  if (cpus >= kCpusToPrefetchImu) imu_ahead.emplace(imu);
+  if (cpus >= kCpusToPrefetchReference) reference_ahead.emplace(reference);
+  DataFrontEnd data(config, imu_ahead ? static_cast<ImuSource&>(*imu_ahead) : imu, windows);
+  ReferenceInterpolator interpolator(reference_ahead ? static_cast<ReferenceSource&>(*reference_ahead) : reference);
   HistoryWriter history(on_history, config.history_interval);
   const PassContext context{config, data, interpolator, replay, history, result};
   Eigen::VectorXd previous = replay.estimate().parameters();

@@ -24,7 +24,7 @@ namespace sinscal {
 /// Samples per chunk handed from the worker to the consumer (one lock per chunk; 64 KiB of IMU samples).
 inline constexpr std::size_t kPrefetchChunk = 1024;
 /// Chunks the worker may be ahead of the consumer.
-inline constexpr std::size_t kPrefetchChunks = 4;
+inline constexpr std::size_t kPrefetchChunks = 16;
 
 template <class Source, class Sample>
 class PrefetchingSource : public Source {
