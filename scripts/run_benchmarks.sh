@@ -8,6 +8,9 @@
 #
 # It takes a few minutes (navigate 3 x 48 h alone is ~5 s per repetition). Figures from a shared
 # machine vary with the other load on it; the file records the load average before and after.
+# Everything in the existing file from the line
+#   <!-- kept by scripts/run_benchmarks.sh: the sections below are measured by hand -->
+# on (figures measured by hand, e.g. with scripts/bench_calibrate_compare.py) is kept after the generated part.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR="${1:-build-bench}"
@@ -143,7 +146,17 @@ lines.append("")
 lines.append(f"The 40-min run holds {count['imupos19'] / count['short']:.1f}x the samples of the short one; its peak memory is "
              f"{rss['imupos19'] / rss['short']:.2f}x the short run's.\n")
 
+# The hand-measured part of the existing file, from the marker line on, is kept.
+KEEP_MARKER = "<!-- kept by scripts/run_benchmarks.sh: the sections below are measured by hand -->"
+kept = ""
+if os.path.exists(out):
+    with open(out) as f:
+        existing = f.read()
+    if KEEP_MARKER in existing:
+        kept = existing[existing.index(KEEP_MARKER):]
 with open(out, "w") as f:
     f.write("\n".join(lines))
+    if kept:
+        f.write("\n" + kept)
 print(f"run_benchmarks: wrote {out}")
 PYTHON
