@@ -31,7 +31,9 @@ constexpr double kSigmaAgreement = 0.01;
 // common-misalignment subspace (attitude_error[0..1], the installation entries, sigma ~ prior) and
 // gyro.bias[1] differ by up to 2.0 % (measured; one pass of calibrate: 1.5 %, so not the passes
 // alone; calibrate's pass 1 moves its estimate by 0.41 sigma on noise-free data, along weakly
-// observable directions, and the sigma of a near-null direction follow the linearisation point).
+// observable directions, and the sigma of a near-null direction follow the linearisation point:
+// calibrate with every residual zeroed, its estimate held at the truth on the same mechanized
+// trajectory, agrees to 5.5e-4).
 constexpr double kVelocityOnlySigmaAgreement = 0.025;
 // A direction lies in a null space when its component outside it is below this (normalised
 // coordinates, unit vector): the null basis is accurate to ~threshold / sigma_r ~ 1e-7.
