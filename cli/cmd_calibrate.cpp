@@ -200,7 +200,7 @@ int run_calibrate(const CalibrateOptions& o) {
         << installation_model_name(config.model) << ")\n";
     out << "  " << last.samples + 1 << " IMU samples, " << io::format_fixed(result.t_end - result.t_start, 1)
         << " s; " << result.passes.size() << " pass(es), "
-        << (no_reference ? "one pass without a reference" : result.converged ? "converged" : "NOT converged")
+        << (result.converged ? "converged" : "NOT converged")
         << "; last pass: " << last.velocity_updates << " velocity / " << last.attitude_updates
         << " attitude updates, rejected " << last.velocity_rejected << " / " << last.attitude_rejected
         << ", NIS per dof " << io::format_fixed(last.velocity_nis_mean, 3) << " / "

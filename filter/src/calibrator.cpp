@@ -287,6 +287,34 @@ class HistoryWriter {
   double next_ = 0.0;
 };
 
+// The common rotation of both installations (coupling.hpp): column k the parameter-state shift of
+// zeta = e_k (both triads' dC + [e_k x]), zero outside the triads; empty if a triad's model cannot
+// hold it (then the layout has no such unobservable direction).
+std::optional<Eigen::MatrixXd> common_rotation_shift(const StateLayout& layout) {
+  // project_on_model is a least-squares solve: a representable skew comes back to round-off.
+  constexpr double kRepresentable = 1e-12;
+  Eigen::MatrixXd U = Eigen::MatrixXd::Zero(layout.size(), 3);
+  for (int k = 0; k < 3; ++k) {
+    TriadErrors rotation;
+    rotation.installation = skew(Vector3::Unit(k));
+    for (const TriadStateBlock* block : {&layout.gyro(), &layout.accelerometer()}) {
+      const Eigen::VectorXd x = project_on_model(*block, rotation);
+      if ((block->J_param_state * x - pack(rotation)).cwiseAbs().maxCoeff() > kRepresentable) return std::nullopt;
+      U.block(block->offset, k, block->size, 1) = x;
+    }
+  }
+  return U;
+}
+
+// The common misalignment zeta of a state vector (state_layout.hpp misalignment_functional).
+Vector3 common_misalignment(const StateLayout& layout, const Eigen::VectorXd& state) {
+  Vector3 zeta;
+  for (int k = 0; k < 3; ++k) {
+    zeta(k) = misalignment_functional(layout, MisalignmentCombination::common, k).dot(state);
+  }
+  return zeta;
+}
+
 // Everything one pass over the data uses.
 struct PassContext {
   const CalibrationConfig& config;
@@ -295,7 +323,23 @@ struct PassContext {
   Replay& replay;
   HistoryWriter& history;
   CalibrationResult& result;
+  std::optional<Eigen::MatrixXd> common_shift;  // common_rotation_shift, if held (hold_common_misalignment)
+  std::optional<Vector3> held_common;            // zeta after the first pass
 };
+
+// CalibrationConfig::hold_common_misalignment at the end of a pass: the first pass records zeta,
+// later ones move the estimate back along the unobservable direction (the data fit it alike).
+void hold_common_misalignment(PassContext& c) {
+  if (!c.common_shift) return;
+  ClosedLoopEstimate& estimate = c.replay.estimate();
+  const Vector3 zeta = common_misalignment(c.result.layout, estimate.state());
+  if (!c.held_common) {
+    c.held_common = zeta;
+    return;
+  }
+  const Eigen::VectorXd x = *c.common_shift * (zeta - *c.held_common);  // feed_back subtracts x
+  estimate.feed_back(x);
+}
 
 // The initial attitude of a pass (the reference at the first sample, or the alignment) and the
 // replay's start covariance.
@@ -336,7 +380,7 @@ EpochMeasurements epoch_measurements(const PassContext& c, double t, std::size_t
 }
 
 // One pass over the data; returns its summary (`previous`: the estimate at the end of the last pass).
-PassSummary run_pass(const PassContext& c, int pass, const Eigen::MatrixXd& prior, const Eigen::VectorXd& previous) {
+PassSummary run_pass(PassContext& c, int pass, const Eigen::MatrixXd& prior, const Eigen::VectorXd& previous) {
   start_pass(c, pass, prior);
   std::size_t rest_hint = 0;  // search position in velocity_rest_intervals
   ReplayInterval interval;
@@ -350,6 +394,7 @@ PassSummary run_pass(const PassContext& c, int pass, const Eigen::MatrixXd& prio
   if (c.replay.samples() < 2) throw std::invalid_argument("the IMU data hold too few samples to calibrate");
   c.replay.check_health(true);
   c.result.t_end = c.data.t();
+  hold_common_misalignment(c);
   c.history.record(c.data.t(), c.replay);
   return c.replay.end_pass(previous);
 }
@@ -396,7 +441,8 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   DataFrontEnd data(config, imu, windows);
   ReferenceInterpolator interpolator(reference);
   HistoryWriter history(on_history, config.history_interval);
-  const PassContext context{config, data, interpolator, replay, history, result};
+  PassContext context{config, data, interpolator, replay, history, result, std::nullopt, std::nullopt};
+  if (config.hold_common_misalignment) context.common_shift = common_rotation_shift(layout);
   Eigen::VectorXd previous = replay.estimate().parameters();
   for (int pass = 1; pass <= config.max_passes; ++pass) {
     result.passes.push_back(run_pass(context, pass, control.prior(), previous));

@@ -134,10 +134,10 @@ CalibrationConfig no_reference_filter_config(const CalibrationConfig& config, co
   filter_config.observe = Observation::velocity;
   filter_config.initial_attitude_sigma_n = alignment.attitude_sigma_n;
   filter_config.velocity_rest_intervals = alignment.rest;
-  // One pass: a further pass would re-align over the same first interval and count its data
-  // twice; along the unobservable common misalignment nothing pulls the estimate back, and it
-  // drifts by the same step every pass (measured on data/sequences/short.json: 120 arcsec per pass).
-  filter_config.max_passes = 1;
+  // Every pass re-aligns with its starting estimates (initial_alignment below), so the passes
+  // converge like PSINS's iterations; the common misalignment, which the data cannot see, is held
+  // at the first pass's value.
+  filter_config.hold_common_misalignment = true;
   // The covariance turns with the attitude corrections (calibrator.hpp): without it the filter
   // gained spurious information along the unobservable common misalignment (measured on the
   // short 19-position run, seeds 1-8: posterior sigma 48-110 arcsec of a 150 arcsec prior, error/sigma

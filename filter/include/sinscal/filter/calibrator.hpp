@@ -117,6 +117,13 @@ struct CalibrationConfig {
   // "Observability-based rules for designing consistent EKF SLAM estimators", IJRR 29(5); the
   // rotation is their observability constraint for this null space). Off: the reference runs.
   bool rotate_covariance_with_correction = false;
+  // If true and the layout holds the common rotation of both installations (coupling.hpp: both
+  // triads' dC + [zeta x], not representable when one triad is lower-triangular): from the second
+  // pass on, the common misalignment zeta (state_layout.hpp) is held at its value after the first.
+  // Runs without a reference set it: each pass re-aligns over the same first dwell and
+  // re-attributes the same alignment noise to zeta, which nothing observes, so zeta would walk
+  // by the same step every pass (measured on data/sequences/short.json: 120 arcsec per pass).
+  bool hold_common_misalignment = false;
   std::optional<TurntableGeometry> turntable;  // geometry of a gimbal-angle reference (the io layer converts it)
   double initial_velocity_sigma = 1e-3; // prior on dv per axis [m/s]
   TriadSigma gyro_prior;                // prior 1-sigma of the gyro parameters (0.1 deg/h, 300 ppm, 5 arcmin)

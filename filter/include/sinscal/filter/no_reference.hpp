@@ -6,10 +6,13 @@
 //      first rest interval, which must start with the data (within one detection window), using the
 //      increments compensated with the config's initial estimate;
 //   3. the filter (calibrate) starts at the end of the alignment interval (its data are in the
-//      alignment; using them again would count them twice) and runs one pass with Observation::velocity, velocity updates only inside
-//      the rest intervals (a second pass would re-align over the same interval, count its data twice
-//      and drift along the unobservable direction below); the pass aligns with its starting
-//      estimates (CalibrationConfig::initial_alignment), and the alignment error enters the prior with its correlation to the
+//      alignment; using them again would count them twice) and runs its passes with
+//      Observation::velocity, velocity updates only inside the rest intervals. Each pass re-aligns
+//      with its starting estimates (CalibrationConfig::initial_alignment; PSINS's sysclbt
+//      re-aligns on each iteration alike), so the linearisation point improves from pass to pass
+//      and the passes converge; the common misalignment below is held at the first pass's value
+//      (CalibrationConfig::hold_common_misalignment: every pass re-uses the same alignment data).
+//      The alignment error enters each pass's prior with its correlation to the
 //      parameter errors: phi0 = J dp + w, J by central differences of the TRIAD with respect to the
 //      compensation parameters (a bias or installation error of the triads is an attitude error of
 //      the alignment), w the noise of the mean over the interval T:
