@@ -180,6 +180,9 @@ int run_calibrate(const CalibrateOptions& o) {
   request.model = o.model;
   request.config = o.config;
   request.terms = o.terms;
+  for (const char* name : {"navigation_grade", "tactical_grade"}) {
+    request.candidate_configs.push_back(resolve_shipped_file(name, "configs"));
+  }
   request.allow_gaps = o.allow_gaps;
   const io::CalibrateOutcome outcome = io::calibrate_run(request);
   const CalibrationConfig& config = outcome.config;
@@ -193,6 +196,12 @@ int run_calibrate(const CalibrateOptions& o) {
               << " s, longest " << outcome.gaps.longest_gap << " s)\n";
   }
 
+  if (!result.converged) {
+    std::cerr << "sinscal: warning: " << o.run << ": NOT converged after " << result.passes.size()
+              << " pass(es) (the last moved an estimate by " << result.passes.back().max_change_sigma
+              << " sigma, linearisation bound " << result.passes.back().nonlinearity_sigma
+              << "; \"converged\": false in the result): " << result.misfit_explanation << "\n";
+  }
   if (!o.quiet) {
     std::ostream& out = std::cout;
     const PassSummary& last = result.passes.back();

@@ -33,7 +33,28 @@ constexpr double kMaxForcedNisPerDof = 1e4;
 // ramped run with r = 0.16 m, where the forced updates corrupt the still epochs too; a jump in the
 // data persists into the still epochs, ratio ~1).
 constexpr double kLeverArmHintRatio = 3.0;
+// An estimate this many prior sigma from its initial value: the odds under a true prior are below
+// 1e-6 per parameter (Gaussian tail), so the prior, not the data, is at fault.
+constexpr double kPriorTooTightSigma = 5.0;
+// A last pass whose gate rejected more than this fraction of the innovations does not fit the data:
+// a consistent filter rejects 1 - gate_probability = 1e-5 of them (default gate), this is 100 times that.
+constexpr double kMaxRejectedFraction = 1e-3;
 }  // namespace
+
+double largest_prior_excursion(const ImuParameters& change, const TriadSigma& gyro_prior, const TriadSigma& accel_prior) {
+  double largest = 0.0;
+  for (int k = 0; k < 2; ++k) {
+    const TriadParamVector p = pack(k == 0 ? change.gyro : change.accelerometer);
+    const TriadSigma& s = k == 0 ? gyro_prior : accel_prior;
+    for (int i = 0; i < TriadParam::size; ++i) {
+      const double sigma = i < TriadParam::scale_factor_error ? s.bias
+                           : i < TriadParam::installation       ? s.scale_factor_error
+                                                                : s.installation;
+      if (sigma > 0.0) largest = std::max(largest, std::abs(p(i)) / sigma);
+    }
+  }
+  return largest;
+}
 
 CalibrationConfig::CalibrationConfig() {
   noise.gyro_arw = Vector3::Constant(0.001 * kDegPerSqrtHour);
@@ -95,6 +116,14 @@ namespace {
 std::string number_text(double x) {
   std::ostringstream text;
   text.precision(12);
+  text << x;
+  return text.str();
+}
+
+// A number for messages to 3 significant digits (1e-05, not 9.99999999995e-06).
+std::string short_number_text(double x) {
+  std::ostringstream text;
+  text.precision(3);
   text << x;
   return text.str();
 }
@@ -399,27 +428,86 @@ PassSummary run_pass(PassContext& c, int pass, const Eigen::MatrixXd& prior, con
   return c.replay.end_pass(previous);
 }
 
+// The --terms that fit velocity errors appearing with each turn, among those not yet estimated,
+// largest effect first on a turntable: inner lever arms (|omega|^2 r while turning), a time offset
+// between the triads (omega x f while turning), the quadratic scale factor (a new bias in each
+// orientation).
+std::string motion_terms_hint(const ImuExtraTerms& terms) {
+  std::string missing;
+  const auto add = [&missing](bool on, const char* name) {
+    if (!on) missing += std::string(missing.empty() ? "" : ",") + name;
+  };
+  add(terms.size_effect, "size-effect");
+  add(terms.time_offset, "time-offset");
+  add(terms.quadratic_scale_factor, "quadratic-scale-factor");
+  if (missing.empty()) {
+    return ": the IMU terms are estimated already - a table lever arm (term table-lever-arm) or a table that "
+           "does not stop where the rest detection says";
+  }
+  return " (inner lever arms of the accelerometers, a time offset between the triads, a quadratic scale "
+         "factor): estimate them with --terms " + missing;
+}
+
+// The likely cause of an inconsistent last pass and its message.
+std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config, const PassSummary& last,
+                                                 const ImuParameters& change, bool table_arm) {
+  const double consistent = std::max(last.velocity_nis_still, kMaxMeanNisPerDof);
+  if (last.velocity_nis_turning > kLeverArmHintRatio * consistent) {
+    // As large a jump in the data at a turning epoch looks the same: both are named.
+    return {MisfitCause::table_lever_arm,
+            "a jump in the data or a diverged filter; the velocity innovations are largest while the table turns "
+            "(NIS per dof " +
+                number_text(last.velocity_nis_turning) + " turning, " + number_text(last.velocity_nis_still) +
+                " still): the IMU point moves with the table" +
+                (table_arm ? ", more than the table lever arm given explains"
+                           : " - if it is off the table's rotation centre, give its lever arm (config "
+                             "\"table_lever_arm\": {\"value_m\": [x, y, z]}) or estimate it (term table-lever-arm)")};
+  }
+  const double excursion = largest_prior_excursion(change, config.gyro_prior, config.accel_prior);
+  if (excursion > kPriorTooTightSigma) {
+    return {MisfitCause::prior_too_tight,
+            "an estimate ended " + number_text(excursion) +
+                " prior sigma from its initial value: the priors are too tight for this IMU (config \"prior\"; "
+                "the defaults are for a navigation-grade IMU)"};
+  }
+  if (last.velocity_nis_after_motion > kLeverArmHintRatio * std::max(last.velocity_nis_still, 1.0)) {
+    return {MisfitCause::motion_term, "the velocity innovations are largest right after the turns (NIS per dof " +
+                                          number_text(last.velocity_nis_after_motion) + " in the first " +
+                                          number_text(kAfterMotionWindow) + " s after motion, " +
+                                          number_text(last.velocity_nis_still) + " at rest): a term acting while "
+                                          "the table turns is not modelled" + motion_terms_hint(config.extra_terms)};
+  }
+  if (config.initial_alignment) {
+    return {MisfitCause::alignment,
+            "without a reference attitude the likely cause is the initial attitude: the coarse alignment over the "
+            "first rest interval, or rest intervals that take in motion (check reference.rest_intervals of a "
+            "result, give config \"rest_detection\" thresholds)"};
+  }
+  return {MisfitCause::data_jump, "a jump in the data or a diverged filter"};
+}
+
 // The result comes from the last pass: returned only if that pass stayed consistent with the data.
-void require_consistent(const PassSummary& last, double max_forced_nis, bool table_arm) {
+void require_consistent(const CalibrationConfig& config, const PassSummary& last, double max_forced_nis,
+                        const ImuParameters& change, bool table_arm) {
+  const double updates = static_cast<double>(last.velocity_updates + last.velocity_rejected + last.attitude_updates +
+                                             last.attitude_rejected);
+  const double rejected = static_cast<double>(last.velocity_rejected + last.attitude_rejected);
+  // Without a reference (initial_alignment) the rest intervals are all the data say: gated-out
+  // innovations there are a model that does not fit, not outliers.
+  const bool rejecting = config.initial_alignment && rejected > kMaxRejectedFraction * updates;
   if (last.velocity_nis_mean <= kMaxMeanNisPerDof && last.attitude_nis_mean <= kMaxMeanNisPerDof &&
-      max_forced_nis <= kMaxForcedNisPerDof) {
+      max_forced_nis <= kMaxForcedNisPerDof && !rejecting) {
     return;
   }
-  // The IMU point moving only while the table turns: the signature of a table lever arm.
-  std::string lever_arm_hint;
-  if (last.velocity_nis_turning > kLeverArmHintRatio * std::max(last.velocity_nis_still, kMaxMeanNisPerDof)) {
-    lever_arm_hint = "; the velocity innovations are largest while the table turns (NIS per dof " +
-                     number_text(last.velocity_nis_turning) + " turning, " + number_text(last.velocity_nis_still) +
-                     " still): the IMU point moves with the table" +
-                     (table_arm ? ", more than the table lever arm given explains"
-                                : " - if it is off the table's rotation centre, give its lever arm (config "
-                                  "\"table_lever_arm\": {\"value_m\": [x, y, z]}) or estimate it (term table-lever-arm)");
-  }
-  throw FilterDivergence("pass " + std::to_string(last.pass) +
-                         ": the innovations are inconsistent with the covariance (NIS per dof: velocity " +
-                         number_text(last.velocity_nis_mean) + ", attitude " + number_text(last.attitude_nis_mean) +
-                         ", largest forced update " + number_text(max_forced_nis) +
-                         "; expected about 1): a jump in the data or a diverged filter" + lever_arm_hint);
+  const auto [cause, hint] = misfit_cause(config, last, change, table_arm);
+  const std::string symptom =
+      rejecting ? "the gate rejected " + number_text(rejected) + " of " + number_text(updates) +
+                      " innovations (a model that fits the data rejects a fraction 1 - gate_probability = " +
+                      short_number_text(1.0 - config.gate_probability) + " of them)"
+                : "the innovations are inconsistent with the covariance (NIS per dof: velocity " +
+                      number_text(last.velocity_nis_mean) + ", attitude " + number_text(last.attitude_nis_mean) +
+                      ", largest forced update " + number_text(max_forced_nis) + "; expected about 1)";
+  throw CalibrationMisfit("pass " + std::to_string(last.pass) + ": " + symptom + ": " + hint, cause, change);
 }
 
 }  // namespace
@@ -452,7 +540,15 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
       break;
     }
   }
-  require_consistent(result.passes.back(), replay.max_forced_nis(), table_arm);
+  ImuParameters change;
+  change.gyro = unpack(pack(replay.estimate().gyro()) - pack(config.gyro_initial));
+  change.accelerometer = unpack(pack(replay.estimate().accelerometer()) - pack(config.accel_initial));
+  require_consistent(config, result.passes.back(), replay.max_forced_nis(), change, table_arm);
+  if (!result.converged) {
+    const auto [cause, hint] = misfit_cause(config, result.passes.back(), change, table_arm);
+    result.likely_misfit = cause;
+    result.misfit_explanation = hint;
+  }
   assemble_result(replay, result);
   return result;
 }

@@ -102,8 +102,9 @@ void Replay::begin_pass(int pass, const Eigen::MatrixXd& P_start) {
   samples_ = 0;
   epochs_ = 0;
   skipped_moving_ = 0;
-  nis_turning_ = nis_still_ = 0.0;
-  count_turning_ = count_still_ = 0;
+  nis_turning_ = nis_still_ = nis_after_motion_ = 0.0;
+  count_turning_ = count_still_ = count_after_motion_ = 0;
+  last_motion_t_ = -std::numeric_limits<double>::infinity();
   max_attitude_correction_ = 0.0;
   estimate_.clear_correction();
   pass_start_ = estimate_.state();
@@ -137,6 +138,7 @@ void Replay::observe(const EpochMeasurements& m) {
   const Vector3 omega_nb_b = last_.dtheta_b / point.dt - point.C_n_b.transpose() * point.earth.omega_ie_n;
   const Vector3 arm = estimate_.table_lever_arm();
   const bool table_arm = layout_.find_group(kTableLeverArmGroup) != nullptr || !arm.isZero(0.0);
+  if (!m.at_rest || omega_nb_b.norm() > kTurningRate) last_motion_t_ = last_.t;
   if (!m.at_rest) {
     ++skipped_moving_;
   } else {
@@ -157,6 +159,10 @@ void Replay::observe(const EpochMeasurements& m) {
     const bool turning = omega_nb_b.norm() > kTurningRate;
     (turning ? nis_turning_ : nis_still_) += update.nis / 3.0;
     ++(turning ? count_turning_ : count_still_);
+    if (!turning && last_.t - last_motion_t_ <= kAfterMotionWindow) {
+      nis_after_motion_ += update.nis / 3.0;
+      ++count_after_motion_;
+    }
   }
   if (config_.observe == Observation::velocity_attitude) {
     observations_.push_back(reference_attitude_observation(m.C_n_b_reference.value_or(m.C_n_b_estimate),
@@ -214,6 +220,8 @@ PassSummary Replay::end_pass(const Eigen::VectorXd& previous) const {
   summary.velocity_nis_mean = velocity_gate_.nis_mean();
   summary.velocity_nis_turning = count_turning_ ? nis_turning_ / static_cast<double>(count_turning_) : 0.0;
   summary.velocity_nis_still = count_still_ ? nis_still_ / static_cast<double>(count_still_) : 0.0;
+  summary.velocity_nis_after_motion =
+      count_after_motion_ ? nis_after_motion_ / static_cast<double>(count_after_motion_) : 0.0;
   summary.attitude_nis_mean = attitude_gate_.nis_mean();
   const int np = layout_.parameter_size();
   const Eigen::VectorXd sigma = kf_.P().diagonal().tail(np).cwiseSqrt();

@@ -54,6 +54,34 @@ void rename_states(nlohmann::json& j, const std::vector<std::string>& from, cons
 
 }  // namespace
 
+namespace {
+
+// For priors too tight: the first candidate config whose priors hold the estimates the run reached
+// within kFittingPriorSigma (a lower bound of what the IMU needs: tight priors hold the estimates back).
+std::string fitting_config_hint(const CalibrationMisfit& misfit, const std::vector<std::string>& candidates) {
+  constexpr double kFittingPriorSigma = 3.0;  // [sigma] inside the prior's 3-sigma range
+  if (misfit.cause() != MisfitCause::prior_too_tight) return "";
+  for (const std::string& path : candidates) {
+    CalibrationConfig candidate;
+    try {
+      load_calibration_config(path, candidate);
+    } catch (const std::exception&) {
+      continue;  // an unreadable candidate is no suggestion
+    }
+    const double excursion = largest_prior_excursion(misfit.change(), candidate.gyro_prior, candidate.accel_prior);
+    if (excursion <= kFittingPriorSigma) {
+      std::ostringstream hint;
+      hint.precision(3);
+      hint << "; the priors of " << path << " hold this run's estimates within " << excursion
+           << " sigma: try --config " << path;
+      return hint.str();
+    }
+  }
+  return "; none of the shipped configs' priors hold this run's estimates: widen the config's \"prior\"";
+}
+
+}  // namespace
+
 CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   CalibrationConfig config = command_config(o.config, o.model, o.terms);
   if (!o.observe.empty() && o.observe != "velocity" && o.observe != "velocity+attitude") {
@@ -131,6 +159,9 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   } catch (const std::invalid_argument& e) {
     // Data the filter cannot use.
     throw io::InputError(manifest.imu_path + ": " + std::string(e.what()));
+  } catch (const CalibrationMisfit& e) {
+    throw io::InputError(o.run + ": calibration failed, nothing written: " + std::string(e.what()) +
+                         fitting_config_hint(e, o.candidate_configs));
   } catch (const FilterDivergence& e) {
     std::string hint;
     if (imu.gaps().count > 0) {

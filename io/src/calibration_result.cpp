@@ -59,6 +59,22 @@ std::vector<DirectionObservability> observability_of_result(const CalibrationRes
   return list;
 }
 
+namespace {
+
+// The JSON name of a MisfitCause (result "not_converged.likely_cause").
+const char* misfit_cause_name(MisfitCause cause) {
+  switch (cause) {
+    case MisfitCause::prior_too_tight: return "prior_too_tight";
+    case MisfitCause::table_lever_arm: return "table_lever_arm";
+    case MisfitCause::motion_term: return "unmodelled_term_while_turning";
+    case MisfitCause::alignment: return "alignment_or_rest_detection";
+    case MisfitCause::data_jump: return "jump_in_data_or_diverged";
+  }
+  return "unknown";
+}
+
+}  // namespace
+
 nlohmann::json calibration_result_to_json(const CalibrationResult& result, const CalibrationConfig& config,
                                           const RunInfo& run) {
   nlohmann::json j = imu_parameters_to_json(result.estimate);
@@ -113,6 +129,9 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
                       {"attitude_forced_after_rejections", p.attitude_forced},
                       {"velocity_nis_per_dof", p.velocity_nis_mean},
                       {"attitude_nis_per_dof", p.attitude_nis_mean},
+                      {"velocity_nis_per_dof_turning", p.velocity_nis_turning},
+                      {"velocity_nis_per_dof_after_motion", p.velocity_nis_after_motion},
+                      {"velocity_nis_per_dof_still", p.velocity_nis_still},
                       {"max_change_sigma", p.max_change_sigma},
                       {"nonlinearity_sigma", p.nonlinearity_sigma}});
     v_rej = p.velocity_rejected;
@@ -121,6 +140,10 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
   j["passes"] = passes;
   j["pass_count"] = result.passes.size();
   j["converged"] = result.converged;
+  if (result.likely_misfit) {
+    j["not_converged"] = {{"likely_cause", misfit_cause_name(*result.likely_misfit)},
+                          {"explanation", result.misfit_explanation}};
+  }
   // Of the final pass (the one the result comes from).
   j["rejected_innovations"] = {{"velocity", v_rej}, {"attitude", a_rej}};
   const PassSummary& last = result.passes.back();

@@ -155,6 +155,17 @@ struct CalibrationConfig {
   CalibrationConfig();
 };
 
+/// Why the innovations of a result's last pass do not fit its covariance (the likely cause, in
+/// the order calibrate() tests them).
+enum class MisfitCause {
+  prior_too_tight,  // an estimate ended far outside its prior: the priors are for a better IMU
+  table_lever_arm,  // the velocity innovations are largest while the table turns
+  motion_term,      // ... largest at the first still epochs after each turn: an unmodelled term
+                    // acting while turning (inner lever arms: size-effect; time-offset)
+  alignment,        // a run without a reference, none of the above: the coarse alignment or the rest detection
+  data_jump,        // a run with a reference, none of the above: a jump in the data or a diverged filter
+};
+
 /// Summary of one pass over the data.
 struct PassSummary {
   int pass = 0;                          // 1-based
@@ -172,6 +183,11 @@ struct PassSummary {
   // table turns (an unmodelled table lever arm) shows in the first alone.
   double velocity_nis_turning = 0.0;
   double velocity_nis_still = 0.0;
+  // Mean NIS / dof of the velocity innovations at still epochs within kAfterMotionWindow of the
+  // table's last motion: a velocity error built up only while turning (inner lever arms, a time
+  // offset between the triads) shows at the first rest epochs after each turn, when runs without
+  // a reference observe no velocity during the turn itself.
+  double velocity_nis_after_motion = 0.0;
   double attitude_nis_mean = 0.0;
   double max_change_sigma = 0.0;         // largest |parameter change in this pass| / sigma
   double nonlinearity_sigma = 0.0;       // (largest dimensionless change)^2 / smallest such sigma
@@ -197,12 +213,36 @@ struct CalibrationResult {
   Vector3 table_lever_arm_sigma = Vector3::Zero();  // [m] (0 where not estimated)
   std::vector<PassSummary> passes;
   bool converged = false;                 // the last pass met the convergence criterion
+  // Not converged: the likely cause (MisfitCause, the tests of CalibrationMisfit) and its explanation.
+  std::optional<MisfitCause> likely_misfit;
+  std::string misfit_explanation;
   double t_start = 0.0;                   // [s]
   double t_end = 0.0;                     // [s]
 };
 
 /// The table turns at an epoch when |omega_nb_b| exceeds this [rad/s] (0.1 deg/s, as the rest detection).
 inline constexpr double kTurningRate = 1.7453292519943295e-3;
+/// The still epochs up to this long after the table's last motion are "after motion" (PassSummary)
+/// [s]: a few filter epochs, before the first updates have absorbed the velocity error of the turn.
+inline constexpr double kAfterMotionWindow = 1.0;
+
+/// The FilterDivergence of a result whose last pass does not fit the data, with its likely cause.
+class CalibrationMisfit : public FilterDivergence {
+ public:
+  CalibrationMisfit(const std::string& what, MisfitCause cause, const ImuParameters& change)
+      : FilterDivergence(what), cause_(cause), change_(change) {}
+  MisfitCause cause() const { return cause_; }
+  /// The estimate at the end minus the initial estimate (SI): what a prior must allow.
+  const ImuParameters& change() const { return change_; }
+
+ private:
+  MisfitCause cause_;
+  ImuParameters change_;
+};
+
+/// Largest |change| / prior sigma over the SPEC parameters of both triads (a prior sigma of zero
+/// counts as not estimated).
+double largest_prior_excursion(const ImuParameters& change, const TriadSigma& gyro_prior, const TriadSigma& accel_prior);
 
 /// Replays the run. `reference` is required for velocity_attitude and provides the initial
 /// attitude in both modes. `on_history` (optional) receives records every history_interval.
@@ -210,8 +250,8 @@ inline constexpr double kTurningRate = 1.7453292519943295e-3;
 /// run) and FilterDivergence when the covariance loses positive definiteness or when the
 /// innovations of the last pass are inconsistent with it (mean NIS per dof above 10, or an update
 /// forced through after a gate lock-out with NIS per dof above 1e4: a jump in the data), so that
-/// a diverged result is never returned; its message hints at an unmodelled table lever arm when
-/// the velocity innovations are largest while the table turns.
+/// a diverged result is never returned; then a CalibrationMisfit whose message and cause name
+/// what most likely does not fit (MisfitCause).
 CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, ReferenceSource& reference,
                             const std::function<void(const HistoryRecord&)>& on_history = nullptr);
 

@@ -147,6 +147,9 @@ class Replay {
   double nis_still_ = 0.0;
   std::size_t count_turning_ = 0;
   std::size_t count_still_ = 0;
+  double nis_after_motion_ = 0.0;  // sum of the velocity NIS / dof at still epochs just after motion
+  std::size_t count_after_motion_ = 0;
+  double last_motion_t_ = 0.0;     // last epoch the table turned or was outside the rest intervals [s]
   double max_attitude_correction_ = 0.0;  // largest |phi| fed back in this pass [rad]
   Eigen::VectorXd pass_start_;             // estimate at the start of the pass (over the layout)
   Eigen::VectorXd excursion_;              // largest |estimate - pass start| per state (parameters)

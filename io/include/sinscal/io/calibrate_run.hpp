@@ -27,6 +27,9 @@ struct CalibrateRequest {
   bool allow_gaps = false;  // bridge gaps in the IMU time stamps
   std::optional<NavProcessNoise> white_noise;  // if set: the filter's white noise instead of the config's (measured)
   std::function<void(const HistoryRecord&)> on_history;  // also called with every history record, if set
+  // Configs to name when the priors are too tight (MisfitCause::prior_too_tight): the first whose
+  // priors hold the run's estimates (the CLI: the shipped configs).
+  std::vector<std::string> candidate_configs;
 };
 
 /// Everything a caller reports about a calibration.
