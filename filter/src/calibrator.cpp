@@ -39,6 +39,10 @@ constexpr double kPriorTooTightSigma = 5.0;
 // A last pass whose gate rejected more than this fraction of the innovations does not fit the data:
 // a consistent filter rejects 1 - gate_probability = 1e-5 of them (default gate), this is 100 times that.
 constexpr double kMaxRejectedFraction = 1e-3;
+constexpr const char* kAlignmentHint =
+    "without a reference attitude the likely cause is the initial attitude: the coarse alignment over the first "
+    "rest interval, or rest intervals that take in motion (check reference.rest_intervals of a result, give "
+    "config \"rest_detection\" thresholds)";
 }  // namespace
 
 double largest_prior_excursion(const ImuParameters& change, const TriadSigma& gyro_prior, const TriadSigma& accel_prior) {
@@ -451,6 +455,13 @@ std::string motion_terms_hint(const ImuExtraTerms& terms) {
 // The likely cause of an inconsistent last pass and its message.
 std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config, const PassSummary& last,
                                                  const ImuParameters& change, bool table_arm) {
+  // Without a reference the zero velocity is observed only inside the rest intervals: a turning
+  // epoch there means the intervals (and the alignment over the first) take in motion.
+  if (config.initial_alignment && last.velocity_turning_epochs > 0) {
+    return {MisfitCause::alignment, std::to_string(last.velocity_turning_epochs) +
+                                        " zero-velocity epochs inside the rest intervals have the table turning "
+                                        "(rate above 0.1 deg/s); " + kAlignmentHint};
+  }
   const double consistent = std::max(last.velocity_nis_still, kMaxMeanNisPerDof);
   if (last.velocity_nis_turning > kLeverArmHintRatio * consistent) {
     // As large a jump in the data at a turning epoch looks the same: both are named.
@@ -468,7 +479,8 @@ std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config
     return {MisfitCause::prior_too_tight,
             "an estimate ended " + number_text(excursion) +
                 " prior sigma from its initial value: the priors are too tight for this IMU (config \"prior\"; "
-                "the defaults are for a navigation-grade IMU)"};
+                "the defaults are for a navigation-grade IMU)" +
+                (config.initial_alignment ? std::string(", or ") + kAlignmentHint : std::string())};
   }
   if (last.velocity_nis_after_motion > kLeverArmHintRatio * std::max(last.velocity_nis_still, 1.0)) {
     return {MisfitCause::motion_term, "the velocity innovations are largest right after the turns (NIS per dof " +
@@ -478,10 +490,7 @@ std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config
                                           "the table turns is not modelled" + motion_terms_hint(config.extra_terms)};
   }
   if (config.initial_alignment) {
-    return {MisfitCause::alignment,
-            "without a reference attitude the likely cause is the initial attitude: the coarse alignment over the "
-            "first rest interval, or rest intervals that take in motion (check reference.rest_intervals of a "
-            "result, give config \"rest_detection\" thresholds)"};
+    return {MisfitCause::alignment, kAlignmentHint};
   }
   return {MisfitCause::data_jump, "a jump in the data or a diverged filter"};
 }
@@ -533,7 +542,17 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   if (config.hold_common_misalignment) context.common_shift = common_rotation_shift(layout);
   Eigen::VectorXd previous = replay.estimate().parameters();
   for (int pass = 1; pass <= config.max_passes; ++pass) {
-    result.passes.push_back(run_pass(context, pass, control.prior(), previous));
+    try {
+      result.passes.push_back(run_pass(context, pass, control.prior(), previous));
+    } catch (const FilterDivergence& e) {
+      // A covariance that breaks down in a run without a reference: the initial attitude is the
+      // one input the data do not check before the filter runs.
+      if (!config.initial_alignment) throw;
+      const ImuParameters change{unpack(pack(replay.estimate().gyro()) - pack(config.gyro_initial)),
+                                 unpack(pack(replay.estimate().accelerometer()) - pack(config.accel_initial))};
+      throw CalibrationMisfit("pass " + std::to_string(pass) + ": " + e.what() + ": " + kAlignmentHint,
+                              MisfitCause::alignment, change);
+    }
     previous = replay.estimate().parameters();
     if (control.finish_pass(result.passes.back(), replay.filter().P())) {
       result.converged = true;

@@ -219,6 +219,7 @@ PassSummary Replay::end_pass(const Eigen::VectorXd& previous) const {
   summary.attitude_forced = attitude_gate_.forced();
   summary.velocity_nis_mean = velocity_gate_.nis_mean();
   summary.velocity_nis_turning = count_turning_ ? nis_turning_ / static_cast<double>(count_turning_) : 0.0;
+  summary.velocity_turning_epochs = count_turning_;
   summary.velocity_nis_still = count_still_ ? nis_still_ / static_cast<double>(count_still_) : 0.0;
   summary.velocity_nis_after_motion =
       count_after_motion_ ? nis_after_motion_ / static_cast<double>(count_after_motion_) : 0.0;

@@ -182,6 +182,7 @@ struct PassSummary {
   // (|omega_nb_b| > kTurningRate) and where it is still: an IMU point that moves only while the
   // table turns (an unmodelled table lever arm) shows in the first alone.
   double velocity_nis_turning = 0.0;
+  std::size_t velocity_turning_epochs = 0;  // velocity innovations at turning epochs (none if rest intervals hold no motion)
   double velocity_nis_still = 0.0;
   // Mean NIS / dof of the velocity innovations at still epochs within kAfterMotionWindow of the
   // table's last motion: a velocity error built up only while turning (inner lever arms, a time
