@@ -376,14 +376,49 @@ Vector3 psins_ka2(const ImuParameters& parameters, const ImuExtraErrors& extra) 
   return extra.accel_quadratic_scale_factor.cwiseQuotient(one_plus_k.cwiseProduct(one_plus_k));
 }
 
+}  // namespace
+
+PsinsFrameCalibration to_psins_frame(const ImuParameters& parameters, const ImuExtraErrors& extra) {
+  // Ka = C_p_b^T L with L lower triangular: with J the exchange matrix (J = J^T = J^-1), the QR
+  // factorisation J Ka J = Q U (U upper triangular) gives Ka = (J Q J)(J U J), J U J lower
+  // triangular; signs fixed so that U has a positive diagonal (Q then near I, det +1).
+  const PsinsCalibration body = to_psins(parameters);
+  Matrix3 J = Matrix3::Zero();
+  J(0, 2) = J(1, 1) = J(2, 0) = 1.0;
+  const Eigen::HouseholderQR<Matrix3> qr(J * body.Ka * J);
+  Matrix3 Q = qr.householderQ();
+  Matrix3 U = qr.matrixQR().triangularView<Eigen::Upper>();
+  const Matrix3 D = U.diagonal().cwiseSign().asDiagonal();
+  Q = Q * D;
+  const Matrix3 C_b_p = J * Q * J;
+  PsinsFrameCalibration frame;
+  frame.C_p_b = C_b_p.transpose();
+  frame.calibration.Kg = frame.C_p_b * body.Kg;
+  frame.calibration.eb = frame.C_p_b * body.eb;
+  frame.calibration.Ka = frame.C_p_b * body.Ka;
+  frame.calibration.Ka.triangularView<Eigen::StrictlyUpper>().setZero();  // zero to round-off by construction
+  frame.calibration.db = frame.C_p_b * body.db;
+  frame.extra = extra;
+  frame.extra.accel_lever_arm = frame.C_p_b * extra.accel_lever_arm;
+  frame.extra.gyro_g_sensitivity = frame.C_p_b * extra.gyro_g_sensitivity;
+  return frame;
+}
+
+namespace {
+
 std::string psins_text(const ImuParameters& parameters, const ExportMetadata& metadata) {
-  const PsinsCalibration p = to_psins(parameters);
-  const ImuExtraErrors& extra = metadata.extra;
+  const PsinsFrameCalibration frame = to_psins_frame(parameters, metadata.extra);
+  const PsinsCalibration& p = frame.calibration;
+  const ImuExtraErrors& extra = frame.extra;
+  const Vector3 rotation = log_so3(frame.C_p_b) * kArcsecPerRad;
   std::string text =
       "% sinscal export --format psins: " + header_source(metadata) +
       "\n"
       "% PSINS calibration in the clbtfile text layout (load with clbt = clbtfile('NAME.m')), applied by\n"
-      "% imuclbt on increments (body frame = sinscal body frame):\n"
+      "% imuclbt on increments, in PSINS's frame p, which the accelerometer triad defines (Ka lower triangular,\n"
+      "% as sysclbt estimates it; no run without a reference attitude determines the rotation to the table):\n"
+      "% p = C_p_b b from the sinscal body frame b, C_p_b = exp([rho x]), rho = [" +
+      plain_row(rotation.transpose(), " ") + "] arcsec\n"
       "%   vm = vm - Ka2 .* vm.^2 / ts;  wm = Kg*wm - eb*ts - gSens*vm;  vm = Ka*vm - db*ts;\n"
       "%   fb = vm/ts - S(wb, dwb) [rx; ry; rz] - tGA * cross(wb, fb)   (imulvS: lever arms of the x, y, z\n"
       "%   accelerometers in body axes; tGA > 0: the accelerometers lag the gyros).\n"
@@ -453,15 +488,17 @@ nlohmann::json export_json(const ImuParameters& parameters, const ExportMetadata
   };
   j["imu_tk"] = {{"accelerometer", tk_triad(t.accelerometer)}, {"gyro", tk_triad(t.gyro)},
                  {"C_t_b", json_matrix(t.C_t_b)}};
-  const PsinsCalibration p = to_psins(parameters);
-  j["psins"] = {{"Kg", json_matrix(p.Kg)}, {"eb_rad_per_s", json_vector(p.eb)},
+  const PsinsFrameCalibration frame = to_psins_frame(parameters, metadata.extra);
+  const PsinsCalibration& p = frame.calibration;
+  j["psins"] = {{"C_p_b", json_matrix(frame.C_p_b)},
+                {"Kg", json_matrix(p.Kg)}, {"eb_rad_per_s", json_vector(p.eb)},
                 {"Ka", json_matrix(p.Ka)}, {"db_mps2", json_vector(p.db)},
                 {"Ka2_per_mps2", json_vector(psins_ka2(parameters, metadata.extra))},
-                {"rx_m", json_vector(metadata.extra.accel_lever_arm.col(0))},
-                {"ry_m", json_vector(metadata.extra.accel_lever_arm.col(1))},
-                {"rz_m", json_vector(metadata.extra.accel_lever_arm.col(2))},
+                {"rx_m", json_vector(frame.extra.accel_lever_arm.col(0))},
+                {"ry_m", json_vector(frame.extra.accel_lever_arm.col(1))},
+                {"rz_m", json_vector(frame.extra.accel_lever_arm.col(2))},
                 {"tGA_s", metadata.extra.time_offset},
-                {"gSens_rad_per_s_per_mps2", json_matrix(metadata.extra.gyro_g_sensitivity)}};
+                {"gSens_rad_per_s_per_mps2", json_matrix(frame.extra.gyro_g_sensitivity)}};
   j["real_data_terms"] = imu_extra_to_json(metadata.extra);
   return j;
 }
@@ -530,8 +567,8 @@ std::string export_text(const ImuParameters& parameters, const ExportMetadata& m
   text_matrix_ppm(out, "gyro K", Matrix3(t.gyro.scale.asDiagonal()));
   text_matrix_ppm(out, "accelerometer T", t.accelerometer.T);
   text_matrix_ppm(out, "accelerometer K", Matrix3(t.accelerometer.scale.asDiagonal()));
-  const PsinsCalibration p = to_psins(parameters);
-  out << "\nPSINS wm = Kg wm - eb ts, vm = Ka vm - db ts\n";
+  const PsinsCalibration p = to_psins_frame(parameters, metadata.extra).calibration;
+  out << "\nPSINS wm = Kg wm - eb ts, vm = Ka vm - db ts (PSINS's frame: Ka lower triangular)\n";
   text_matrix_ppm(out, "Kg", p.Kg);
   text_matrix_ppm(out, "Ka", p.Ka);
   out << "  eb [deg/h]         ";

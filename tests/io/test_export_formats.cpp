@@ -55,6 +55,17 @@ double imu_map_difference(const ImuParameters& a, const ImuParameters& b) {
   return std::max(map_difference(a.gyro, b.gyro), map_difference(a.accelerometer, b.accelerometer));
 }
 
+/// The parameters in PSINS's frame (to_psins_frame): both compensation maps turned by C_p_b.
+ImuParameters in_psins_frame(const ImuParameters& p) {
+  const Matrix3 C_p_b = to_psins_frame(p, {}).C_p_b;
+  const auto turned = [&](const TriadErrors& e) {
+    CompensationMap map = compensation_map(e);
+    map.N = C_p_b * map.N;
+    return triad_errors_from_map(map);
+  };
+  return {turned(p.gyro), turned(p.accelerometer)};
+}
+
 std::string single_file(const ImuParameters& p, ExportFormat format, const ExportMetadata& metadata = {}) {
   const std::vector<ExportFile> files = export_calibration(p, metadata, format);
   REQUIRE(files.size() == 1);
@@ -280,7 +291,11 @@ TEST_CASE("PSINS clbt.m read back with PSINS's units reproduces the calibration"
     CHECK(psins_variable(text, zero).isZero(0.0));  // every variable clbtfile's reader needs
   }
   CHECK(psins_variable(text, "tGA").isZero(0.0));
-  CHECK(imu_map_difference(p, from_psins(c)) < kRoundTrip);
+  // In PSINS's frame: Ka lower triangular, the calibration the body-frame one turned by C_p_b.
+  CHECK(c.Ka(0, 1) == 0.0);
+  CHECK(c.Ka(0, 2) == 0.0);
+  CHECK(c.Ka(1, 2) == 0.0);
+  CHECK(imu_map_difference(in_psins_frame(p), from_psins(c)) < kRoundTrip);
 }
 
 TEST_CASE("json export holds every convention and the compensation map", "[export]") {
@@ -299,7 +314,7 @@ TEST_CASE("json export holds every convention and the compensation map", "[expor
   c.eb = root.at("psins").at("eb_rad_per_s").vector3();
   c.Ka = root.at("psins").at("Ka").matrix3();
   c.db = root.at("psins").at("db_mps2").vector3();
-  CHECK(imu_map_difference(p, from_psins(c)) < kRoundTrip);
+  CHECK(imu_map_difference(in_psins_frame(p), from_psins(c)) < kRoundTrip);
 }
 
 TEST_CASE("text export is human-readable in engineering units", "[export]") {

@@ -183,6 +183,8 @@ TEST_CASE("PSINS export with the real-data terms, applied as imuclbt does, leave
   const std::vector<ExportFile> spec_only = export_calibration(truth, without_terms, ExportFormat::psins);
 
   const double ts = 1.0 / q.rate_hz;
+  // imuclbt's output is in PSINS's frame p (Ka lower triangular): the ideal increments turned into it.
+  const Matrix3 C_p_b = to_psins_frame(truth, spec.extra).C_p_b;
   const auto errors_of = [&](const Clbt& c) {
     Errors e;
     Vector3 wm_previous = imuclbt_sample(c, raw[0], Vector3::Zero(), ts).wm;
@@ -190,8 +192,8 @@ TEST_CASE("PSINS export with the real-data terms, applied as imuclbt does, leave
       const Compensated out = imuclbt_sample(c, raw[k], wm_previous, ts);
       wm_previous = out.wm;
       if (!compared[k]) continue;
-      const Vector3 f_true = ideal[k].dv / ts;
-      const Vector3 w_true = ideal[k].dtheta / ts;
+      const Vector3 f_true = C_p_b * ideal[k].dv / ts;
+      const Vector3 w_true = C_p_b * ideal[k].dtheta / ts;
       e.accel_ug = std::max(e.accel_ug, (out.fb - f_true).cwiseAbs().maxCoeff() / kMicroG);
       e.gyro_deg_per_h = std::max(e.gyro_deg_per_h, (out.wm / ts - w_true).cwiseAbs().maxCoeff() / kDegPerHour);
       ++e.samples;

@@ -285,7 +285,9 @@ TEST_CASE("PSINS: clbt.m has every variable of clbtfile's layout, the real-data 
   std::istringstream rz_line(text.substr(text.find("\nrz = [\n") + 9));
   Vector3 rz;
   rz_line >> rz.x() >> rz.y() >> rz.z();
-  CHECK((rz / 100.0 - metadata.extra.accel_lever_arm.col(2)).norm() < kRoundOff);
+  // The lever arms in PSINS's frame (to_psins_frame).
+  const Matrix3 C_p_b = to_psins_frame(p, metadata.extra).C_p_b;
+  CHECK((rz / 100.0 - C_p_b * metadata.extra.accel_lever_arm.col(2)).norm() < kRoundOff);
   std::istringstream tga_line(text.substr(text.find("\ntGA = [\n") + 10));
   double tga = 0.0;
   tga_line >> tga;

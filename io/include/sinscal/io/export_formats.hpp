@@ -7,7 +7,8 @@
 //   openvins-kalibr  OpenVINS kalibr_imu_chain.yaml, model "kalibr" (Tw, Ta lower triangular, Tg)
 //   openvins-rpng    OpenVINS kalibr_imu_chain.yaml, model "rpng"   (Tw, Ta upper triangular, Tg)
 //   imu_tk           imu_tk CalibratedTriad files acc.calib and gyro.calib (T, K, B), plus the frame
-//   psins            PSINS clbtfile text (.m): Kg, eb [deg/h], Ka, db [ug], Ka2, Kap, rx, ry, rz,
+//   psins            PSINS clbtfile text (.m) in PSINS's frame (Ka lower triangular, to_psins_frame):
+//                    Kg, eb [deg/h], Ka, db [ug], Ka2, Kap, rx, ry, rz,
 //                    tGA, gSens
 //   json             every convention above and the SPEC compensation map, SI, one JSON document
 //   text             a human-readable summary in engineering units
@@ -58,6 +59,18 @@ ExportMetadata read_export_metadata(const JsonView& root);
 /// as an upper bound from the Allan curve. Zero values leave the entry empty. InputError on a
 /// malformed file.
 void apply_noise_file(ExportMetadata& metadata, const JsonView& noise_root);
+
+/// PSINS's frame p: the accelerometer triad defines it, as in sysclbt, whose Ka is lower
+/// triangular (a run without a reference attitude determines the body frame only up to such a
+/// rotation). C_p_b rotates sinscal's body frame into it: C_p_b Ka lower triangular with a
+/// positive diagonal. In p: Kg' = C_p_b Kg, eb' = C_p_b eb, Ka' = C_p_b Ka, db' = C_p_b db, the
+/// lever arms C_p_b r, gSens' = C_p_b gSens (imuclbt applies it to the raw vm); Ka2 and tGA stay.
+struct PsinsFrameCalibration {
+  PsinsCalibration calibration;          // in p
+  Matrix3 C_p_b = Matrix3::Identity();   // sinscal body frame b -> PSINS's frame p
+  ImuExtraErrors extra;                  // the real-data terms in p (lever arms, g-sensitivity)
+};
+PsinsFrameCalibration to_psins_frame(const ImuParameters& parameters, const ImuExtraErrors& extra);
 
 enum class ExportFormat { kalibr, openvins_kalibr, openvins_rpng, imu_tk, psins, json, text };
 
