@@ -159,9 +159,6 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   } catch (const std::invalid_argument& e) {
     // Data the filter cannot use.
     throw io::InputError(manifest.imu_path + ": " + std::string(e.what()));
-  } catch (const CalibrationMisfit& e) {
-    throw io::InputError(o.run + ": calibration failed, nothing written: " + std::string(e.what()) +
-                         fitting_config_hint(e, o.candidate_configs));
   } catch (const FilterDivergence& e) {
     std::string hint;
     if (imu.gaps().count > 0) {
@@ -171,6 +168,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
            << imu.gaps().first_gap_time << " s: the increments of missing samples are lost)";
       hint = gaps.str();
     }
+    if (const auto* misfit = dynamic_cast<const CalibrationMisfit*>(&e)) hint += fitting_config_hint(*misfit, o.candidate_configs);
     throw io::InputError(o.run + ": calibration failed, nothing written: " + std::string(e.what()) + hint);
   }
 
