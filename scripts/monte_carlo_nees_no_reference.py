@@ -8,7 +8,11 @@ accelerometer's dC' lower triangular; first order, P' = T P T^T, the acceleromet
 entries dropped).
 
     python3 scripts/monte_carlo_nees_no_reference.py SINSCAL N [--arw DEG_PER_SQRT_H] [--vrw UG_PER_SQRT_HZ]
-        [--terms TERMS] [--work DIR]
+        [--terms TERMS] [--sequence SEQUENCE.json --imu IMU_SPEC.json] [--config CAL.json] [--work DIR]
+
+--sequence and --imu replace the demo (e.g. data/sequences/short.json with
+data/imus/navigation_grade.json and --terms none); --arw and --vrw then replace the spec's noise only
+when given.
 
 Prints the mean NEES per degree of freedom with the 95 % band of a consistent filter
 (chi2(N k) / (N k), normal approximation), the RMS error/sigma per parameter group, and how many runs
@@ -69,19 +73,29 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("sinscal")
     ap.add_argument("n", type=int)
-    ap.add_argument("--arw", type=float, default=0.001, help="angle random walk [deg/sqrt(h)]")
-    ap.add_argument("--vrw", type=float, default=5.0, help="velocity random walk [ug/sqrt(Hz)]")
+    ap.add_argument("--arw", type=float, help="angle random walk [deg/sqrt(h)] (demo default 0.001)")
+    ap.add_argument("--vrw", type=float, help="velocity random walk [ug/sqrt(Hz)] (demo default 5)")
+    ap.add_argument("--sequence", default=os.path.join(ROOT, "data/sequences/psins19.json"))
+    ap.add_argument("--imu", default=os.path.join(ROOT, "data/imus/psins_demo.json"))
     ap.add_argument("--terms", default="size-effect,quadratic-scale-factor,time-offset")
+    ap.add_argument("--config", help="calibration config passed to calibrate")
     ap.add_argument("--work")
     args = ap.parse_args()
     work = args.work or tempfile.mkdtemp(prefix="sinscal_mc_noref_")
     os.makedirs(work, exist_ok=True)
-    spec = json.load(open(os.path.join(ROOT, "data/imus/psins_demo.json")))
-    spec["gyro"]["angle_random_walk"] = f"{args.arw} deg/sqrt(h)"
-    spec["accelerometer"]["velocity_random_walk"] = f"{args.vrw} ug/sqrt(Hz)"
+    spec = json.load(open(args.imu))
+    demo = os.path.basename(args.imu) == "psins_demo.json"
+    if args.arw is None and demo:
+        args.arw = 0.001
+    if args.vrw is None and demo:
+        args.vrw = 5.0
+    if args.arw is not None:
+        spec["gyro"]["angle_random_walk"] = f"{args.arw} deg/sqrt(h)"
+    if args.vrw is not None:
+        spec["accelerometer"]["velocity_random_walk"] = f"{args.vrw} ug/sqrt(Hz)"
     spec_path = os.path.join(work, "imu.json")
     json.dump(spec, open(spec_path, "w"))
-    sequence = os.path.join(ROOT, "data/sequences/psins19.json")
+    sequence = args.sequence
     nees, dof, converged, z = [], None, 0, {}
     for seed in range(1, args.n + 1):
         run = os.path.join(work, f"run{seed}")
@@ -92,8 +106,9 @@ def main():
         manifest.pop("reference", None)
         manifest["reference_kind"] = "none"
         json.dump(manifest, open(os.path.join(run, "none.json"), "w"))
+        config = ["--config", args.config] if args.config else []
         subprocess.run([args.sinscal, "calibrate", os.path.join(run, "none.json"), "--out", out, "--terms", args.terms,
-                        "--quiet"], check=True)
+                        "--quiet"] + config, check=True)
         r = json.load(open(out))
         converged += bool(r["converged"])
         truth = truth_by_state(json.load(open(os.path.join(run, "truth.json"))))
@@ -118,7 +133,8 @@ def main():
     n = args.n
     mean = sum(nees) / n
     half = 1.96 * math.sqrt(2.0 / (n * dof))
-    print(f"{n} seeds, ARW {args.arw} deg/sqrt(h), VRW {args.vrw} ug/sqrt(Hz), terms {args.terms}: "
+    print(f"{n} seeds of {os.path.basename(sequence)} with {os.path.basename(args.imu)}, ARW {args.arw} deg/sqrt(h), "
+          f"VRW {args.vrw} ug/sqrt(Hz) (None: the spec's), terms {args.terms}: "
           f"{converged} converged")
     print(f"mean NEES {mean:.2f} of {dof} dof, per dof {mean / dof:.3f} (95 % band [{1 - half:.3f}, {1 + half:.3f}])")
     for group, values in z.items():
