@@ -567,6 +567,15 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
     const auto [cause, hint] = misfit_cause(config, result.passes.back(), change, table_arm);
     result.likely_misfit = cause;
     result.misfit_explanation = hint;
+    // The last pass fits the data and shows no signature: the passes ran out while still moving.
+    const bool fallback = cause == MisfitCause::data_jump ||
+                          (cause == MisfitCause::alignment && result.passes.back().velocity_turning_epochs == 0);
+    if (fallback) {
+      result.likely_misfit = MisfitCause::passes_exhausted;
+      result.misfit_explanation = "the innovations fit the data, the estimates were still moving when the " +
+                                  std::to_string(config.max_passes) +
+                                  " passes allowed ran out: allow more (config \"passes\": {\"max\": N})";
+    }
   }
   assemble_result(replay, result);
   return result;

@@ -69,6 +69,7 @@ const char* misfit_cause_name(MisfitCause cause) {
     case MisfitCause::motion_term: return "unmodelled_term_while_turning";
     case MisfitCause::alignment: return "alignment_or_rest_detection";
     case MisfitCause::data_jump: return "jump_in_data_or_diverged";
+    case MisfitCause::passes_exhausted: return "passes_exhausted";
   }
   return "unknown";
 }

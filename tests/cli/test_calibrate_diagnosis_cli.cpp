@@ -61,6 +61,19 @@ TEST_CASE("calibrate without a reference, PSINS's demo: converged with its terms
   CHECK(result["converged"] == true);
   CHECK_FALSE(result.contains("not_converged"));
 
+  // One pass only: the result fits but has not converged, written with a warning and its cause.
+  write_text_file(dir.file("one_pass.json"), R"({"passes": {"max": 1}})");
+  const CommandResult one = run_command({kExe, "calibrate", dir.file("run/none.json"), "--out", dir.file("one.json"),
+                                         "--terms", "size-effect,quadratic-scale-factor,time-offset", "--config",
+                                         dir.file("one_pass.json"), "--quiet"});
+  INFO(one.describe());
+  REQUIRE(one.exit_status == 0);
+  CHECK_THAT(one.err, Catch::Contains("warning") && Catch::Contains("NOT converged after 1 pass(es)") &&
+                          Catch::Contains("allow more"));
+  const nlohmann::json partial = nlohmann::json::parse(read_text_file(dir.file("one.json")));
+  CHECK(partial["converged"] == false);
+  CHECK(partial["not_converged"]["likely_cause"] == "passes_exhausted");
+
   const CommandResult bad = run_command({kExe, "calibrate", dir.file("run/none.json"), "--out", dir.file("bad.json")});
   INFO(bad.describe());
   CHECK(bad.exit_status == 1);

@@ -164,6 +164,7 @@ enum class MisfitCause {
                     // acting while turning (inner lever arms: size-effect; time-offset)
   alignment,        // a run without a reference, none of the above: the coarse alignment or the rest detection
   data_jump,        // a run with a reference, none of the above: a jump in the data or a diverged filter
+  passes_exhausted, // not converged, the innovations fit and none of the above: max_passes too few
 };
 
 /// Summary of one pass over the data.
