@@ -40,7 +40,32 @@ constexpr double kLeverArmHintRatio = 3.0;
 // the reference data too: one thread per CPU, the filter's included.
 constexpr unsigned kCpusToPrefetchImu = 2;
 constexpr unsigned kCpusToPrefetchReference = 3;
+// An estimate this many prior sigma from its initial value: the odds under a true prior are below
+// 1e-6 per parameter (Gaussian tail), so the prior, not the data, is at fault.
+constexpr double kPriorTooTightSigma = 5.0;
+// A last pass whose gate rejected more than this fraction of the innovations does not fit the data:
+// a consistent filter rejects 1 - gate_probability = 1e-5 of them (default gate), this is 100 times that.
+constexpr double kMaxRejectedFraction = 1e-3;
+constexpr const char* kAlignmentHint =
+    "without a reference attitude the likely cause is the initial attitude: the coarse alignment over the first "
+    "rest interval, or rest intervals that take in motion (check reference.rest_intervals of a result, give "
+    "config \"rest_detection\" thresholds)";
 }  // namespace
+
+double largest_prior_excursion(const ImuParameters& change, const TriadSigma& gyro_prior, const TriadSigma& accel_prior) {
+  double largest = 0.0;
+  for (int k = 0; k < 2; ++k) {
+    const TriadParamVector p = pack(k == 0 ? change.gyro : change.accelerometer);
+    const TriadSigma& s = k == 0 ? gyro_prior : accel_prior;
+    for (int i = 0; i < TriadParam::size; ++i) {
+      const double sigma = i < TriadParam::scale_factor_error ? s.bias
+                           : i < TriadParam::installation       ? s.scale_factor_error
+                                                                : s.installation;
+      if (sigma > 0.0) largest = std::max(largest, std::abs(p(i)) / sigma);
+    }
+  }
+  return largest;
+}
 
 StateLayout calibration_layout(const CalibrationConfig& config) {
   StateLayout layout(config.model);
@@ -93,6 +118,14 @@ namespace {
 std::string number_text(double x) {
   std::ostringstream text;
   text.precision(12);
+  text << x;
+  return text.str();
+}
+
+// A number for messages to 3 significant digits (1e-05, not 9.99999999995e-06).
+std::string short_number_text(double x) {
+  std::ostringstream text;
+  text.precision(3);
   text << x;
   return text.str();
 }
@@ -285,6 +318,34 @@ class HistoryWriter {
   double next_ = 0.0;
 };
 
+// The common rotation of both installations (coupling.hpp): column k the parameter-state shift of
+// zeta = e_k (both triads' dC + [e_k x]), zero outside the triads; empty if a triad's model cannot
+// hold it (then the layout has no such unobservable direction).
+std::optional<Eigen::MatrixXd> common_rotation_shift(const StateLayout& layout) {
+  // project_on_model is a least-squares solve: a representable skew comes back to round-off.
+  constexpr double kRepresentable = 1e-12;
+  Eigen::MatrixXd U = Eigen::MatrixXd::Zero(layout.size(), 3);
+  for (int k = 0; k < 3; ++k) {
+    TriadErrors rotation;
+    rotation.installation = skew(Vector3::Unit(k));
+    for (const TriadStateBlock* block : {&layout.gyro(), &layout.accelerometer()}) {
+      const Eigen::VectorXd x = project_on_model(*block, rotation);
+      if ((block->J_param_state * x - pack(rotation)).cwiseAbs().maxCoeff() > kRepresentable) return std::nullopt;
+      U.block(block->offset, k, block->size, 1) = x;
+    }
+  }
+  return U;
+}
+
+// The common misalignment zeta of a state vector (state_layout.hpp misalignment_functional).
+Vector3 common_misalignment(const StateLayout& layout, const Eigen::VectorXd& state) {
+  Vector3 zeta;
+  for (int k = 0; k < 3; ++k) {
+    zeta(k) = misalignment_functional(layout, MisalignmentCombination::common, k).dot(state);
+  }
+  return zeta;
+}
+
 // Everything one pass over the data uses.
 struct PassContext {
   const CalibrationConfig& config;
@@ -293,7 +354,23 @@ struct PassContext {
   Replay& replay;
   HistoryWriter& history;
   CalibrationResult& result;
+  std::optional<Eigen::MatrixXd> common_shift;  // common_rotation_shift, if held (hold_common_misalignment)
+  std::optional<Vector3> held_common;            // zeta after the first pass
 };
+
+// CalibrationConfig::hold_common_misalignment at the end of a pass: the first pass records zeta,
+// later ones move the estimate back along the unobservable direction (the data fit it alike).
+void hold_common_misalignment(PassContext& c) {
+  if (!c.common_shift) return;
+  ClosedLoopEstimate& estimate = c.replay.estimate();
+  const Vector3 zeta = common_misalignment(c.result.layout, estimate.state());
+  if (!c.held_common) {
+    c.held_common = zeta;
+    return;
+  }
+  const Eigen::VectorXd x = *c.common_shift * (zeta - *c.held_common);  // feed_back subtracts x
+  estimate.feed_back(x);
+}
 
 // The initial attitude of a pass (the reference at the first sample, or the alignment) and the
 // replay's start covariance.
@@ -334,7 +411,7 @@ EpochMeasurements epoch_measurements(const PassContext& c, double t, std::size_t
 }
 
 // One pass over the data; returns its summary (`previous`: the estimate at the end of the last pass).
-PassSummary run_pass(const PassContext& c, int pass, const Eigen::MatrixXd& prior, const Eigen::VectorXd& previous) {
+PassSummary run_pass(PassContext& c, int pass, const Eigen::MatrixXd& prior, const Eigen::VectorXd& previous) {
   start_pass(c, pass, prior);
   std::size_t rest_hint = 0;  // search position in velocity_rest_intervals
   ReplayInterval interval;
@@ -348,31 +425,96 @@ PassSummary run_pass(const PassContext& c, int pass, const Eigen::MatrixXd& prio
   if (c.replay.samples() < 2) throw std::invalid_argument("the IMU data hold too few samples to calibrate");
   c.replay.check_health(true);
   c.result.t_end = c.data.t();
+  hold_common_misalignment(c);
   c.history.record(c.data.t(), c.replay);
   return c.replay.end_pass(previous);
 }
 
+// The --terms that fit velocity errors appearing with each turn, among those not yet estimated,
+// largest effect first on a turntable: inner lever arms (|omega|^2 r while turning), a time offset
+// between the triads (omega x f while turning), the quadratic scale factor (a new bias in each
+// orientation).
+std::string motion_terms_hint(const ImuExtraTerms& terms) {
+  std::string missing;
+  const auto add = [&missing](bool on, const char* name) {
+    if (!on) missing += std::string(missing.empty() ? "" : ",") + name;
+  };
+  add(terms.size_effect, "size-effect");
+  add(terms.time_offset, "time-offset");
+  add(terms.quadratic_scale_factor, "quadratic-scale-factor");
+  if (missing.empty()) {
+    return ": the IMU terms are estimated already - a table lever arm (term table-lever-arm) or a table that "
+           "does not stop where the rest detection says";
+  }
+  return " (inner lever arms of the accelerometers, a time offset between the triads, a quadratic scale "
+         "factor): estimate them with --terms " + missing;
+}
+
+// The likely cause of an inconsistent last pass and its message.
+std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config, const PassSummary& last,
+                                                 const ImuParameters& change, bool table_arm) {
+  // Without a reference the zero velocity is observed only inside the rest intervals: a turning
+  // epoch there means the intervals (and the alignment over the first) take in motion.
+  if (config.initial_alignment && last.velocity_turning_epochs > 0) {
+    return {MisfitCause::alignment, std::to_string(last.velocity_turning_epochs) +
+                                        " zero-velocity epochs inside the rest intervals have the table turning "
+                                        "(rate above 0.1 deg/s); " + kAlignmentHint};
+  }
+  const double consistent = std::max(last.velocity_nis_still, kMaxMeanNisPerDof);
+  if (last.velocity_nis_turning > kLeverArmHintRatio * consistent) {
+    // As large a jump in the data at a turning epoch looks the same: both are named.
+    return {MisfitCause::table_lever_arm,
+            "a jump in the data or a diverged filter; the velocity innovations are largest while the table turns "
+            "(NIS per dof " +
+                number_text(last.velocity_nis_turning) + " turning, " + number_text(last.velocity_nis_still) +
+                " still): the IMU point moves with the table" +
+                (table_arm ? ", more than the table lever arm given explains"
+                           : " - if it is off the table's rotation centre, give its lever arm (config "
+                             "\"table_lever_arm\": {\"value_m\": [x, y, z]}) or estimate it (term table-lever-arm)")};
+  }
+  const double excursion = largest_prior_excursion(change, config.gyro_prior, config.accel_prior);
+  if (excursion > kPriorTooTightSigma) {
+    return {MisfitCause::prior_too_tight,
+            "an estimate ended " + number_text(excursion) +
+                " prior sigma from its initial value: the priors are too tight for this IMU (config \"prior\"; "
+                "the defaults are for a navigation-grade IMU)" +
+                (config.initial_alignment ? std::string(", or ") + kAlignmentHint : std::string())};
+  }
+  if (last.velocity_nis_after_motion > kLeverArmHintRatio * std::max(last.velocity_nis_still, 1.0)) {
+    return {MisfitCause::motion_term, "the velocity innovations are largest right after the turns (NIS per dof " +
+                                          number_text(last.velocity_nis_after_motion) + " in the first " +
+                                          number_text(kAfterMotionWindow) + " s after motion, " +
+                                          number_text(last.velocity_nis_still) + " at rest): a term acting while "
+                                          "the table turns is not modelled" + motion_terms_hint(config.extra_terms)};
+  }
+  if (config.initial_alignment) {
+    return {MisfitCause::alignment, kAlignmentHint};
+  }
+  return {MisfitCause::data_jump, "a jump in the data or a diverged filter"};
+}
+
 // The result comes from the last pass: returned only if that pass stayed consistent with the data.
-void require_consistent(const PassSummary& last, double max_forced_nis, bool table_arm) {
+void require_consistent(const CalibrationConfig& config, const PassSummary& last, double max_forced_nis,
+                        const ImuParameters& change, bool table_arm) {
+  const double updates = static_cast<double>(last.velocity_updates + last.velocity_rejected + last.attitude_updates +
+                                             last.attitude_rejected);
+  const double rejected = static_cast<double>(last.velocity_rejected + last.attitude_rejected);
+  // Without a reference (initial_alignment) the rest intervals are all the data say: gated-out
+  // innovations there are a model that does not fit, not outliers.
+  const bool rejecting = config.initial_alignment && rejected > kMaxRejectedFraction * updates;
   if (last.velocity_nis_mean <= kMaxMeanNisPerDof && last.attitude_nis_mean <= kMaxMeanNisPerDof &&
-      max_forced_nis <= kMaxForcedNisPerDof) {
+      max_forced_nis <= kMaxForcedNisPerDof && !rejecting) {
     return;
   }
-  // The IMU point moving only while the table turns: the signature of a table lever arm.
-  std::string lever_arm_hint;
-  if (last.velocity_nis_turning > kLeverArmHintRatio * std::max(last.velocity_nis_still, kMaxMeanNisPerDof)) {
-    lever_arm_hint = "; the velocity innovations are largest while the table turns (NIS per dof " +
-                     number_text(last.velocity_nis_turning) + " turning, " + number_text(last.velocity_nis_still) +
-                     " still): the IMU point moves with the table" +
-                     (table_arm ? ", more than the table lever arm given explains"
-                                : " - if it is off the table's rotation centre, give its lever arm (config "
-                                  "\"table_lever_arm\": {\"value_m\": [x, y, z]}) or estimate it (term table-lever-arm)");
-  }
-  throw FilterDivergence("pass " + std::to_string(last.pass) +
-                         ": the innovations are inconsistent with the covariance (NIS per dof: velocity " +
-                         number_text(last.velocity_nis_mean) + ", attitude " + number_text(last.attitude_nis_mean) +
-                         ", largest forced update " + number_text(max_forced_nis) +
-                         "; expected about 1): a jump in the data or a diverged filter" + lever_arm_hint);
+  const auto [cause, hint] = misfit_cause(config, last, change, table_arm);
+  const std::string symptom =
+      rejecting ? "the gate rejected " + number_text(rejected) + " of " + number_text(updates) +
+                      " innovations (a model that fits the data rejects a fraction 1 - gate_probability = " +
+                      short_number_text(1.0 - config.gate_probability) + " of them)"
+                : "the innovations are inconsistent with the covariance (NIS per dof: velocity " +
+                      number_text(last.velocity_nis_mean) + ", attitude " + number_text(last.attitude_nis_mean) +
+                      ", largest forced update " + number_text(max_forced_nis) + "; expected about 1)";
+  throw CalibrationMisfit("pass " + std::to_string(last.pass) + ": " + symptom + ": " + hint, cause, change);
 }
 
 }  // namespace
@@ -402,17 +544,45 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   DataFrontEnd data(config, imu_ahead ? static_cast<ImuSource&>(*imu_ahead) : imu, windows);
   ReferenceInterpolator interpolator(reference_ahead ? static_cast<ReferenceSource&>(*reference_ahead) : reference);
   HistoryWriter history(on_history, config.history_interval);
-  const PassContext context{config, data, interpolator, replay, history, result};
+  PassContext context{config, data, interpolator, replay, history, result, std::nullopt, std::nullopt};
+  if (config.hold_common_misalignment) context.common_shift = common_rotation_shift(layout);
   Eigen::VectorXd previous = replay.estimate().parameters();
   for (int pass = 1; pass <= config.max_passes; ++pass) {
-    result.passes.push_back(run_pass(context, pass, control.prior(), previous));
+    try {
+      result.passes.push_back(run_pass(context, pass, control.prior(), previous));
+    } catch (const FilterDivergence& e) {
+      // A covariance that breaks down in a run without a reference: the initial attitude is the
+      // one input the data do not check before the filter runs.
+      if (!config.initial_alignment) throw;
+      const ImuParameters change{unpack(pack(replay.estimate().gyro()) - pack(config.gyro_initial)),
+                                 unpack(pack(replay.estimate().accelerometer()) - pack(config.accel_initial))};
+      throw CalibrationMisfit("pass " + std::to_string(pass) + ": " + e.what() + ": " + kAlignmentHint,
+                              MisfitCause::alignment, change);
+    }
     previous = replay.estimate().parameters();
     if (control.finish_pass(result.passes.back(), replay.filter().P())) {
       result.converged = true;
       break;
     }
   }
-  require_consistent(result.passes.back(), replay.max_forced_nis(), table_arm);
+  ImuParameters change;
+  change.gyro = unpack(pack(replay.estimate().gyro()) - pack(config.gyro_initial));
+  change.accelerometer = unpack(pack(replay.estimate().accelerometer()) - pack(config.accel_initial));
+  require_consistent(config, result.passes.back(), replay.max_forced_nis(), change, table_arm);
+  if (!result.converged) {
+    const auto [cause, hint] = misfit_cause(config, result.passes.back(), change, table_arm);
+    result.likely_misfit = cause;
+    result.misfit_explanation = hint;
+    // The last pass fits the data and shows no signature: the passes ran out while still moving.
+    const bool fallback = cause == MisfitCause::data_jump ||
+                          (cause == MisfitCause::alignment && result.passes.back().velocity_turning_epochs == 0);
+    if (fallback) {
+      result.likely_misfit = MisfitCause::passes_exhausted;
+      result.misfit_explanation = "the innovations fit the data, the estimates were still moving when the " +
+                                  std::to_string(config.max_passes) +
+                                  " passes allowed ran out: allow more (config \"passes\": {\"max\": N})";
+    }
+  }
   assemble_result(replay, result);
   return result;
 }

@@ -54,6 +54,34 @@ void rename_states(nlohmann::json& j, const std::vector<std::string>& from, cons
 
 }  // namespace
 
+namespace {
+
+// For priors too tight: the first candidate config whose priors hold the estimates the run reached
+// within kFittingPriorSigma (a lower bound of what the IMU needs: tight priors hold the estimates back).
+std::string fitting_config_hint(const CalibrationMisfit& misfit, const std::vector<std::string>& candidates) {
+  constexpr double kFittingPriorSigma = 3.0;  // [sigma] inside the prior's 3-sigma range
+  if (misfit.cause() != MisfitCause::prior_too_tight) return "";
+  for (const std::string& path : candidates) {
+    CalibrationConfig candidate;
+    try {
+      load_calibration_config(path, candidate);
+    } catch (const std::exception&) {
+      continue;  // an unreadable candidate is no suggestion
+    }
+    const double excursion = largest_prior_excursion(misfit.change(), candidate.gyro_prior, candidate.accel_prior);
+    if (excursion <= kFittingPriorSigma) {
+      std::ostringstream hint;
+      hint.precision(3);
+      hint << "; the priors of " << path << " hold this run's estimates within " << excursion
+           << " sigma: try --config " << path;
+      return hint.str();
+    }
+  }
+  return "; none of the shipped configs' priors hold this run's estimates: widen the config's \"prior\"";
+}
+
+}  // namespace
+
 CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   CalibrationConfig config = command_config(o.config, o.model, o.terms);
   if (!o.observe.empty() && o.observe != "velocity" && o.observe != "velocity+attitude") {
@@ -140,6 +168,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
            << imu.gaps().first_gap_time << " s: the increments of missing samples are lost)";
       hint = gaps.str();
     }
+    if (const auto* misfit = dynamic_cast<const CalibrationMisfit*>(&e)) hint += fitting_config_hint(*misfit, o.candidate_configs);
     throw io::InputError(o.run + ": calibration failed, nothing written: " + std::string(e.what()) + hint);
   }
 

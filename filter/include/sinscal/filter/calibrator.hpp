@@ -119,6 +119,13 @@ struct CalibrationConfig {
   // "Observability-based rules for designing consistent EKF SLAM estimators", IJRR 29(5); the
   // rotation is their observability constraint for this null space). Off: the reference runs.
   bool rotate_covariance_with_correction = false;
+  // If true and the layout holds the common rotation of both installations (coupling.hpp: both
+  // triads' dC + [zeta x], not representable when one triad is lower-triangular): from the second
+  // pass on, the common misalignment zeta (state_layout.hpp) is held at its value after the first.
+  // Runs without a reference set it: each pass re-aligns over the same first dwell and
+  // re-attributes the same alignment noise to zeta, which nothing observes, so zeta would walk
+  // by the same step every pass (measured on data/sequences/short.json: 120 arcsec per pass).
+  bool hold_common_misalignment = false;
   std::optional<TurntableGeometry> turntable;  // geometry of a gimbal-angle reference (the io layer converts it)
   double initial_velocity_sigma = 1e-3; // prior on dv per axis [m/s]
   TriadSigma gyro_prior{0.1 * units::kDegPerHour, 300.0 * units::kPpm, 300.0 * units::kArcsec};  // prior 1-sigma of the gyro parameters
@@ -148,6 +155,18 @@ struct CalibrationConfig {
   double history_interval = 1.0;        // history record interval [s]
 };
 
+/// Why the innovations of a result's last pass do not fit its covariance (the likely cause, in
+/// the order calibrate() tests them).
+enum class MisfitCause {
+  prior_too_tight,  // an estimate ended far outside its prior: the priors are for a better IMU
+  table_lever_arm,  // the velocity innovations are largest while the table turns
+  motion_term,      // ... largest at the first still epochs after each turn: an unmodelled term
+                    // acting while turning (inner lever arms: size-effect; time-offset)
+  alignment,        // a run without a reference, none of the above: the coarse alignment or the rest detection
+  data_jump,        // a run with a reference, none of the above: a jump in the data or a diverged filter
+  passes_exhausted, // not converged, the innovations fit and none of the above: max_passes too few
+};
+
 /// Summary of one pass over the data.
 struct PassSummary {
   int pass = 0;                          // 1-based
@@ -164,7 +183,13 @@ struct PassSummary {
   // (|omega_nb_b| > kTurningRate) and where it is still: an IMU point that moves only while the
   // table turns (an unmodelled table lever arm) shows in the first alone.
   double velocity_nis_turning = 0.0;
+  std::size_t velocity_turning_epochs = 0;  // velocity innovations at turning epochs (none if rest intervals hold no motion)
   double velocity_nis_still = 0.0;
+  // Mean NIS / dof of the velocity innovations at still epochs within kAfterMotionWindow of the
+  // table's last motion: a velocity error built up only while turning (inner lever arms, a time
+  // offset between the triads) shows at the first rest epochs after each turn, when runs without
+  // a reference observe no velocity during the turn itself.
+  double velocity_nis_after_motion = 0.0;
   double attitude_nis_mean = 0.0;
   double max_change_sigma = 0.0;         // largest |parameter change in this pass| / sigma
   double nonlinearity_sigma = 0.0;       // (largest dimensionless change)^2 / smallest such sigma
@@ -190,12 +215,36 @@ struct CalibrationResult {
   Vector3 table_lever_arm_sigma = Vector3::Zero();  // [m] (0 where not estimated)
   std::vector<PassSummary> passes;
   bool converged = false;                 // the last pass met the convergence criterion
+  // Not converged: the likely cause (MisfitCause, the tests of CalibrationMisfit) and its explanation.
+  std::optional<MisfitCause> likely_misfit;
+  std::string misfit_explanation;
   double t_start = 0.0;                   // [s]
   double t_end = 0.0;                     // [s]
 };
 
 /// The table turns at an epoch when |omega_nb_b| exceeds this [rad/s] (0.1 deg/s, as the rest detection).
 inline constexpr double kTurningRate = 1.7453292519943295e-3;
+/// The still epochs up to this long after the table's last motion are "after motion" (PassSummary)
+/// [s]: a few filter epochs, before the first updates have absorbed the velocity error of the turn.
+inline constexpr double kAfterMotionWindow = 1.0;
+
+/// The FilterDivergence of a result whose last pass does not fit the data, with its likely cause.
+class CalibrationMisfit : public FilterDivergence {
+ public:
+  CalibrationMisfit(const std::string& what, MisfitCause cause, const ImuParameters& change)
+      : FilterDivergence(what), cause_(cause), change_(change) {}
+  MisfitCause cause() const { return cause_; }
+  /// The estimate at the end minus the initial estimate (SI): what a prior must allow.
+  const ImuParameters& change() const { return change_; }
+
+ private:
+  MisfitCause cause_;
+  ImuParameters change_;
+};
+
+/// Largest |change| / prior sigma over the SPEC parameters of both triads (a prior sigma of zero
+/// counts as not estimated).
+double largest_prior_excursion(const ImuParameters& change, const TriadSigma& gyro_prior, const TriadSigma& accel_prior);
 
 /// Replays the run. `reference` is required for velocity_attitude and provides the initial
 /// attitude in both modes. `on_history` (optional) receives records every history_interval.
@@ -203,8 +252,8 @@ inline constexpr double kTurningRate = 1.7453292519943295e-3;
 /// run) and FilterDivergence when the covariance loses positive definiteness or when the
 /// innovations of the last pass are inconsistent with it (mean NIS per dof above 10, or an update
 /// forced through after a gate lock-out with NIS per dof above 1e4: a jump in the data), so that
-/// a diverged result is never returned; its message hints at an unmodelled table lever arm when
-/// the velocity innovations are largest while the table turns.
+/// a diverged result is never returned; then a CalibrationMisfit whose message and cause name
+/// what most likely does not fit (MisfitCause).
 CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, ReferenceSource& reference,
                             const std::function<void(const HistoryRecord&)>& on_history = nullptr);
 
