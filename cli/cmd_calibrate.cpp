@@ -181,6 +181,10 @@ int run_calibrate(const CalibrateOptions& o) {
   request.config = o.config;
   request.terms = o.terms;
   request.allow_gaps = o.allow_gaps;
+  // Every glitch on stderr as it is found (also with --quiet: the data were changed).
+  request.on_glitch = [](const io::GlitchReport& glitch) {
+    std::cerr << "sinscal: glitch: " << io::glitch_message(glitch) << "\n";
+  };
   const io::CalibrateOutcome outcome = io::calibrate_run(request);
   const CalibrationConfig& config = outcome.config;
   const CalibrationResult& result = outcome.result;

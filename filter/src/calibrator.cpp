@@ -23,10 +23,8 @@ using units::kPpm;
 // Consistency of the pass a result comes from (NIS / dof of a consistent filter ~ 1). The mean of
 // the accepted updates: gated ones cannot exceed chi2_3(0.99999) / 3 = 8.6, so a mean above 10
 // needs updates forced through after a lock-out with innovations far outside the gate. One
-// forced update: 1e4 is an innovation 100 sigma off, a jump in the data (a corrupted record, a
-// slipped table), not a transient of the linearisation.
+// forced update: kMaxForcedNisPerDof (calibrator.hpp).
 constexpr double kMaxMeanNisPerDof = 10.0;
-constexpr double kMaxForcedNisPerDof = 1e4;
 // The divergence message points at the table lever arm when the velocity NIS of turning epochs
 // exceeds this times that of still epochs (or the consistency limit, whichever is larger): a
 // lever-arm velocity |omega x r| is there only while the table turns (measured: 7.7 on the short
@@ -213,6 +211,13 @@ class DataFrontEnd {
   }
 
   void correct(const Vector6& x_nav) { strapdown_->correct(x_nav.head<3>(), x_nav.tail<3>()); }
+  /// The navigation solution restarted at rest with attitude C_n_b (position held at the site).
+  void reinitialise(const Matrix3& C_n_b) {
+    NavState nav = strapdown_->state();
+    nav.q_n_b = Quaternion(C_n_b).normalized();
+    nav.v_n.setZero();
+    strapdown_->set_state(nav);
+  }
   const NavState& state() const { return strapdown_->state(); }
   /// Time of the last sample read [s].
   double t() const { return t_prev_; }
@@ -343,6 +348,7 @@ PassSummary run_pass(const PassContext& c, int pass, const Eigen::MatrixXd& prio
   while (c.data.next(c.replay.estimate(), interval)) {
     if (!c.replay.step(interval)) continue;
     c.replay.observe(epoch_measurements(c, interval.t, rest_hint));
+    if (const std::optional<Matrix3> C_n_b = c.replay.take_reinitialisation()) c.data.reinitialise(*C_n_b);
     c.data.correct(c.replay.feed_back());
     c.replay.check_health(false);
     c.history.at_epoch(interval.t, c.replay);
@@ -408,6 +414,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   }
   require_consistent(result.passes.back(), replay.max_forced_nis(), table_arm);
   assemble_result(replay, result);
+  result.navigation_resets = replay.resets();
   return result;
 }
 

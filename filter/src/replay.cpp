@@ -105,6 +105,8 @@ void Replay::begin_pass(int pass, const Eigen::MatrixXd& P_start) {
   nis_turning_ = nis_still_ = 0.0;
   count_turning_ = count_still_ = 0;
   max_attitude_correction_ = 0.0;
+  reinitialisation_.reset();
+  resets_.clear();
   estimate_.clear_correction();
   pass_start_ = estimate_.state();
   excursion_ = Eigen::VectorXd::Zero(layout_.size());
@@ -152,18 +154,60 @@ void Replay::observe(const EpochMeasurements& m) {
                                                                         config_.velocity_noise)
                                       : zero_velocity_observation(point.v_n, config_.velocity_noise));
     if (m.zero_residuals) observations_.back().residual.setZero();
-    const UpdateResult update = apply_observation(kf_, observations_.back(), velocity_gate_.threshold());
-    velocity_gate_.record(update);
+    const UpdateResult update = gated_update(observations_.back(), velocity_gate_, true, m);
     const bool turning = omega_nb_b.norm() > kTurningRate;
     (turning ? nis_turning_ : nis_still_) += update.nis / 3.0;
     ++(turning ? count_turning_ : count_still_);
   }
-  if (config_.observe == Observation::velocity_attitude) {
+  // After a reinitialisation the estimate's attitude is the reference's: nothing left to observe.
+  if (config_.observe == Observation::velocity_attitude && !reinitialisation_) {
     observations_.push_back(reference_attitude_observation(m.C_n_b_reference.value_or(m.C_n_b_estimate),
                                                            m.C_n_b_estimate, config_.attitude_noise));
     if (m.zero_residuals) observations_.back().residual.setZero();
-    attitude_gate_.record(apply_observation(kf_, observations_.back(), attitude_gate_.threshold()));
+    gated_update(observations_.back(), attitude_gate_, false, m);
   }
+}
+
+UpdateResult Replay::gated_update(const Observation3& o, Gate& gate, bool velocity, const EpochMeasurements& m) {
+  if (!gate.locked_out() || !m.C_n_b_reference) {
+    const UpdateResult update = apply_observation(kf_, o, gate.threshold());
+    gate.record(update);
+    return update;
+  }
+  // The update would be forced through: applied only if it is no jump.
+  const UpdateResult update = apply_observation(kf_, o, 3.0 * kMaxForcedNisPerDof);
+  gate.record(update);
+  if (!update.accepted) {
+    gate.end_streak();
+    reinitialise(*m.C_n_b_reference, update.nis / 3.0, velocity);
+  }
+  return update;
+}
+
+void Replay::reinitialise(const Matrix3& C_n_b_reference, double nis_per_dof, bool velocity) {
+  Eigen::MatrixXd P = kf_.P();
+  P.topRows<NavIdx::size>().setZero();
+  P.leftCols<NavIdx::size>().setZero();
+  P.topLeftCorner<NavIdx::size, NavIdx::size>() =
+      prior_covariance(layout_, config_).topLeftCorner<NavIdx::size, NavIdx::size>();
+  kf_.set_covariance(P);
+  kf_.reset_state();
+  reinitialisation_ = C_n_b_reference;
+  Glitch reset;
+  reset.kind = GlitchKind::navigation_reset;
+  reset.action = GlitchAction::reinitialised;
+  reset.index = samples_;  // the epoch's sample (the first sample, index 0, starts the pass)
+  reset.t = last_.t;
+  reset.size = nis_per_dof;
+  reset.pass = pass_;
+  reset.velocity = velocity;
+  resets_.push_back(reset);
+}
+
+std::optional<Matrix3> Replay::take_reinitialisation() {
+  std::optional<Matrix3> taken = reinitialisation_;
+  reinitialisation_.reset();
+  return taken;
 }
 
 Vector6 Replay::feed_back() {

@@ -12,6 +12,8 @@
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/glitch_scan.hpp"
+#include "sinscal/mechanization/earth.hpp"
 #include "sinscal/filter/replay_errors.hpp"
 #include "sinscal/io/run_manifest.hpp"
 
@@ -105,6 +107,23 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
     validate(*config.turntable);
     reference = std::make_unique<io::CsvGimbalReferenceSource>(manifest.reference_path, ref_options, *config.turntable);
   }
+  // The glitch pre-scan (io/glitch_scan.hpp): the passes read the spikes replaced and the bad
+  // reference rows excluded.
+  GlitchScanFiles glitch_files{manifest.imu_path, manifest.reference_path, manifest.imu, manifest.reference, imu_layout,
+                               manifest.rate_hz ? std::optional<double>(1.0 / *manifest.rate_hz) : std::nullopt};
+  const EarthTerms earth = earth_terms(config.gravity, config.site, Vector3::Zero());
+  const std::vector<Glitch> glitches =
+      scan_glitches(imu_source, reference.get(), glitch_files, GlitchScanSite{-earth.g_n.z(), earth.omega_ie_n},
+                    config.glitches);
+  std::vector<GlitchReport> glitch_reports;
+  for (const Glitch& g : glitches) glitch_reports.push_back(glitch_report(g, glitch_files));
+  if (o.on_glitch) {
+    for (const GlitchReport& r : glitch_reports) o.on_glitch(r);
+  }
+  RepairedImuSource repaired_imu(imu_source, glitches);
+  std::unique_ptr<ReferenceSource> kept_reference;
+  if (reference) kept_reference = std::make_unique<ExcludingReferenceSource>(*reference, glitches);
+
   const StateLayout layout = calibration_layout(config);
   if (!o.history.empty()) history = std::make_unique<io::HistoryWriter>(o.history, layout);
   std::optional<io::AtomicFileWriter> result_file;
@@ -119,11 +138,11 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   try {
     if (no_reference) {
       NoReferenceAlignment found;
-      result = calibrate_without_reference(filter_config, imu_source, &found, on_history);
+      result = calibrate_without_reference(filter_config, repaired_imu, &found, on_history);
       alignment = found;
       config = no_reference_filter_config(config, found);
     } else {
-      result = calibrate(filter_config, imu_source, *reference, on_history);
+      result = calibrate(filter_config, repaired_imu, *kept_reference, on_history);
     }
   } catch (const ReferenceCoverageError& e) {
     // A reference that does not cover the IMU data is the reference file's fault.
@@ -162,6 +181,11 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   outcome.info.reference_kind = io::to_string(manifest.reference_kind);
   outcome.info.alignment = alignment;
   outcome.json = io::calibration_result_to_json(result, config, outcome.info);
+  for (const Glitch& reset : result.navigation_resets) {
+    glitch_reports.push_back(glitch_report(reset, glitch_files));
+    if (o.on_glitch) o.on_glitch(glitch_reports.back());
+  }
+  outcome.json["glitches"] = glitches_to_json(glitch_reports);
   if (imu_state_names != result.layout.names()) rename_states(outcome.json, result.layout.names(), imu_state_names, C_b_imu);
   if (!imu_layout.is_default()) {
     write_imu_layout(imu_layout, outcome.json["run"]);
@@ -180,6 +204,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   outcome.imu_path = manifest.imu_path;
   outcome.imu_layout = imu_layout;
   outcome.gaps = imu.gaps();
+  outcome.glitches = std::move(glitch_reports);
   return outcome;
 }
 

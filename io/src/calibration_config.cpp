@@ -1,4 +1,5 @@
 #include "sinscal/io/calibration_config.hpp"
+#include "sinscal/io/glitch_scan.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -97,7 +98,9 @@ nlohmann::json threshold_json(double threshold) {
 void apply_calibration_config(const JsonView& root, const std::string& base_folder, CalibrationConfig& config) {
   reject_unknown_members(root, {"filter_rate_hz", "noise", "prior", "initial_estimate", "bias_random_walk",
                                 "gate_probability", "max_consecutive_rejections", "passes", "history_interval_s",
-                                "terms", "turntable", "rest_detection", "table_lever_arm"});
+                                "terms", "turntable", "rest_detection", "table_lever_arm", "imu_range",
+                                "glitch_detection"});
+  apply_glitch_config(root, config.glitches);
   if (auto v = root.find("terms")) {
     // The real-data terms to estimate (issue 9): ["size-effect", ...] or "size-effect,time-offset".
     std::string list;
@@ -279,6 +282,8 @@ nlohmann::json calibration_settings_to_json(const CalibrationConfig& config) {
     j["prior_sigma"]["table_lever_arm_m"] = config.extra_prior.table_lever_arm;
   }
   j["gate_probability"] = config.gate_probability;
+  j["imu_range"] = {{"gyro_radps", config.glitches.range.max_rate},
+                    {"accelerometer_mps2", config.glitches.range.max_specific_force}};
   j["max_passes"] = config.max_passes;
   j["pass_convergence_sigma"] = config.pass_convergence;
   j["pass_prior_inflation"] = config.pass_prior_inflation;

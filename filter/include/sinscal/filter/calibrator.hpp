@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "sinscal/filter/error_model.hpp"
+#include "sinscal/filter/glitch_detection.hpp"
 #include "sinscal/filter/imu_extra_states.hpp"
 #include "sinscal/filter/kalman.hpp"
 #include "sinscal/filter/state_layout.hpp"
@@ -144,6 +145,7 @@ struct CalibrationConfig {
   double pass_convergence = 0.1;        // convergence threshold of the passes [sigma]
   double pass_prior_inflation = 10.0;   // prior of pass k > 1: this times pass k-1's sigma, capped by the prior [-]
   double history_interval = 1.0;        // history record interval [s]
+  GlitchConfig glitches;                // range and glitch detection of the data (the io layer's pre-scan)
 
   CalibrationConfig();
 };
@@ -190,9 +192,17 @@ struct CalibrationResult {
   Vector3 table_lever_arm_sigma = Vector3::Zero();  // [m] (0 where not estimated)
   std::vector<PassSummary> passes;
   bool converged = false;                 // the last pass met the convergence criterion
+  // Navigation states reinitialised from the reference in the last pass: a streak of gated
+  // observations whose forced update would have been a jump (NIS per dof above kMaxForcedNisPerDof).
+  std::vector<Glitch> navigation_resets;
   double t_start = 0.0;                   // [s]
   double t_end = 0.0;                     // [s]
 };
+
+/// An update forced through after a gate lock-out with a larger NIS per dof is a jump in the data
+/// (an innovation 100 sigma off: a corrupted record, a slipped table), not a transient of the
+/// linearisation: the replay reinitialises the navigation states from the reference instead.
+inline constexpr double kMaxForcedNisPerDof = 1e4;
 
 /// The table turns at an epoch when |omega_nb_b| exceeds this [rad/s] (0.1 deg/s, as the rest detection).
 inline constexpr double kTurningRate = 1.7453292519943295e-3;

@@ -52,6 +52,10 @@ class Gate {
   double threshold() const;
   void record(const UpdateResult& update);
   void reset();
+  /// Ends a streak of rejections without an update (the state was reinitialised instead).
+  void end_streak() { streak_ = 0; }
+  /// True if the next update is forced through (the streak reached its limit).
+  bool locked_out() const { return streak_ >= max_consecutive_; }
 
   std::size_t accepted() const { return accepted_; }
   std::size_t rejected() const { return rejected_; }

@@ -118,9 +118,21 @@ class Replay {
   std::size_t samples() const { return samples_; }
   /// Largest NIS / dof of an update forced through after a lock-out in this pass.
   double max_forced_nis() const;
+  /// The attitude the navigation solution restarts from if the last observe() reinitialised the
+  /// navigation states (a gate lock-out whose forced update would have been a jump,
+  /// kMaxForcedNisPerDof), once; the caller sets the solution to it at rest (velocity zero).
+  std::optional<Matrix3> take_reinitialisation();
+  /// The reinitialisations of this pass.
+  const std::vector<Glitch>& resets() const { return resets_; }
 
  private:
   void record_velocity_nis(const UpdateResult& update);
+  // The observation through its gate; a forced update that would be a jump reinitialises instead
+  // (with the reference attitude of `m`; without one the update is forced as usual).
+  UpdateResult gated_update(const Observation3& o, Gate& gate, bool velocity, const EpochMeasurements& m);
+  // Navigation states from the reference at rest: x = 0, the navigation block of P its prior,
+  // uncorrelated with the parameters (what the filter knew of them came from the lost solution).
+  void reinitialise(const Matrix3& C_n_b_reference, double nis_per_dof, bool velocity);
 
   const CalibrationConfig& config_;
   const StateLayout& layout_;
@@ -150,6 +162,8 @@ class Replay {
   double max_attitude_correction_ = 0.0;  // largest |phi| fed back in this pass [rad]
   Eigen::VectorXd pass_start_;             // estimate at the start of the pass (over the layout)
   Eigen::VectorXd excursion_;              // largest |estimate - pass start| per state (parameters)
+  std::optional<Matrix3> reinitialisation_;  // pending for the caller (take_reinitialisation)
+  std::vector<Glitch> resets_;
 };
 
 /// How many passes and with which prior (CalibrationConfig: max_passes, pass_convergence,

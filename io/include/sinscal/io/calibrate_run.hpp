@@ -11,6 +11,7 @@
 #include "sinscal/filter/no_reference.hpp"
 #include "sinscal/io/calibration_result.hpp"
 #include "sinscal/io/calibration_sources.hpp"
+#include "sinscal/io/glitch_scan.hpp"
 #include "sinscal/io/imu_layout.hpp"
 
 namespace sinscal::io {
@@ -27,6 +28,7 @@ struct CalibrateRequest {
   bool allow_gaps = false;  // bridge gaps in the IMU time stamps
   std::optional<NavProcessNoise> white_noise;  // if set: the filter's white noise instead of the config's (measured)
   std::function<void(const HistoryRecord&)> on_history;  // also called with every history record, if set
+  std::function<void(const GlitchReport&)> on_glitch;    // called with every glitch when found, if set
 };
 
 /// Everything a caller reports about a calibration.
@@ -39,6 +41,7 @@ struct CalibrateOutcome {
   std::string imu_path;                           // the IMU file the manifest names
   ImuLayout imu_layout;                           // the IMU's own axes and units (parameters are in its axes)
   GapReport gaps;                                 // bridged gaps of the IMU time stamps (allow_gaps)
+  std::vector<GlitchReport> glitches;             // the result's "glitches" (io/glitch_scan.hpp)
   nlohmann::json json;                            // the result file's content
 };
 

@@ -1,0 +1,151 @@
+// Bad samples in a recording, found before the calibration passes (docs/formats.md "Glitches").
+//
+// Range: a sample whose rate |dtheta_i| / dt or specific force |dv_i| / dt on any axis exceeds the
+// sensor's range (ImuRange) is no measurement at all: the caller rejects the file.
+//
+// IMU spike: one increment that leaves its neighbours and comes back. For channel x at sample k,
+//   a = x_k - x_{k-1},  b = x_k - x_{k+1},  spike statistic s_k = sign(a) min(|a|, |b|) if a b > 0, else 0.
+// A step of the rate (a rotation starting or stopping instantly, the SPEC's turntable) or a ramp
+// gives s = 0 whatever its size: one of a, b is zero or they have opposite signs. A spike of size
+// X gives s = X. The threshold per channel is the larger of
+//   spike_threshold_sigma * sigma_c, sigma_c the robust scale (median absolute value / 0.6745) of the
+//     second difference e_k = x_k - (x_{k-1} + x_{k+1}) / 2 over the whole file (the data's own noise,
+//     quantisation included; rate steps are too few to move the median), and
+//   the largest s the table's dynamics make in one sample: a rate reversal at the table's angular
+//     acceleration alpha gives s = alpha dt^2 (gyro), the specific force's curvature
+//     (alpha + omega_max^2) g dt^3 (accelerometer); spike_dynamics_margin times these.
+// An accelerometer spike at a sample where the gyros step (|dtheta_{k+1} - dtheta_{k-1}| above the
+// gyro threshold) is the impulse of a lever arm (omega x r at an instant start), not a glitch.
+// A spike is replaced by the mean of its neighbours: a bit error carries no information about the
+// motion, and the neighbours' mean is the increment of a rate smooth over the three samples.
+//
+// Reference row: the relative rotation between consecutive reference rows against the gyros'
+// integrated increments over the same interval (with the Earth rate the reference frame n turns at):
+//   d_j = log( C_n_b(j)^T exp(-[omega_ie_n x] (t_j - t_{j-1})) C_n_b(j-1) dC_gyro(j) )   [rad, in b(j)]
+// A row rotated by delta gives d_j ~ -delta and d_{j+1} ~ +delta: two inconsistent intervals of
+// opposite sign. Row j is flagged when |d_j| and |d_{j+1}| both exceed the threshold and their sum
+// is less than half the smaller (a rotation the gyros did not see and then undid). The threshold:
+// the larger of reference_threshold_sigma times the robust scale of the components of d,
+// reference_floor, and reference_relative times the rotation over the intervals (the uncalibrated
+// gyro's scale-factor and installation errors). A flagged row is excluded from the observations.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+#include "sinscal/mechanization/imu_sample.hpp"
+
+namespace sinscal {
+
+/// The measurement range of the sensors, per axis.
+struct ImuRange {
+  double max_rate = 0.0;            // [rad/s] (default 1000 deg/s)
+  double max_specific_force = 0.0;  // [m/s^2] (default 50 g)
+  ImuRange();
+};
+
+/// Settings of the glitch detection (docs/formats.md "Glitches" justifies the defaults).
+struct GlitchConfig {
+  bool enabled = true;                    // false: range checks only
+  ImuRange range;
+  double spike_threshold_sigma = 20.0;    // [-] spike threshold in robust sigma of the second difference
+  double table_angular_acceleration = 0.0;  // [rad/s^2] the table's largest (default 100 deg/s^2)
+  double table_rate = 0.0;                // [rad/s] the table's largest rate (default 100 deg/s)
+  double spike_dynamics_margin = 3.0;     // [-] times the largest s the table's dynamics make
+  double reference_threshold_sigma = 20.0;  // [-] in robust sigma of the reference-gyro residual
+  double reference_floor = 0.0;           // [rad] (default 10 arcsec)
+  double reference_relative = 0.01;       // [-] of the rotation over the interval
+  double max_glitch_fraction = 1e-3;      // more glitches per sample than this: the data are rejected [-]
+  GlitchConfig();
+};
+
+enum class GlitchKind { imu_spike, reference_row, navigation_reset };
+enum class GlitchAction { replaced, excluded, reinitialised };
+
+/// One glitch found (or one navigation reset of the replay).
+struct Glitch {
+  GlitchKind kind = GlitchKind::imu_spike;
+  GlitchAction action = GlitchAction::replaced;
+  std::size_t index = 0;  // 0-based IMU sample (spike, reset) or reference row
+  double t = 0.0;         // [s]
+  int channel = 0;        // spike: 0-2 dtheta x, y, z, 3-5 dv x, y, z (the source's axes); else unused
+  double size = 0.0;      // spike: x_k - (x_{k-1} + x_{k+1}) / 2 [rad or m/s]; row: |delta| [rad]; reset: NIS/dof
+  double replacement = 0.0;  // spike: the value used instead [rad or m/s]
+  int pass = 0;           // reset: the pass (1-based)
+  bool velocity = false;  // reset: the velocity observation's streak (else the attitude's)
+};
+
+/// The channel of a sample (0-2 dtheta, 3-5 dv).
+inline double& channel_value(ImuSample& s, int c) { return c < 3 ? s.dtheta(c) : s.dv(c - 3); }
+inline double channel_value(const ImuSample& s, int c) { return c < 3 ? s.dtheta(c) : s.dv(c - 3); }
+
+/// The first channel of `sample` (interval dt) beyond the range, if any.
+std::optional<int> out_of_range_channel(const ImuSample& sample, double dt, const ImuRange& range);
+
+/// Median of |x| over a stream, to 1.2 % (a histogram of log10 |x| with 200 bins per decade over
+/// [1e-20, 1e10]): memory independent of the stream's length.
+class RobustScale {
+ public:
+  RobustScale();
+  void add(double x);
+  /// Median |x| / 0.6745: the standard deviation of Gaussian x (0 without data).
+  double sigma() const;
+
+ private:
+  std::vector<std::size_t> bins_;
+  std::size_t zeros_ = 0;
+  std::size_t count_ = 0;
+};
+
+using ChannelThresholds = Eigen::Matrix<double, 6, 1>;
+
+/// The spike thresholds of the six channels from their robust scales and the nominal interval.
+ChannelThresholds spike_thresholds(const std::array<RobustScale, 6>& scales, double dt, double gravity,
+                                   const GlitchConfig& config);
+
+/// Streaming spike detection over a sequence of samples (one look-ahead sample).
+class SpikeDetector {
+ public:
+  explicit SpikeDetector(const ChannelThresholds& thresholds) : thresholds_(thresholds) {}
+  /// Feeds the next sample; appends the spikes of the sample before it to `found`.
+  void push(const ImuSample& sample, std::vector<Glitch>& found);
+
+ private:
+  ChannelThresholds thresholds_;
+  std::size_t count_ = 0;
+  ImuSample before_;  // sample count_-2 (repaired)
+  ImuSample middle_;  // sample count_-1
+};
+
+/// The second difference of each channel at the middle of three samples (for RobustScale).
+Eigen::Matrix<double, 6, 1> second_difference(const ImuSample& before, const ImuSample& middle, const ImuSample& after);
+
+/// One interval between consecutive reference rows with the gyros' rotation over it.
+struct ReferenceInterval {
+  std::size_t row = 0;       // index of the row ending the interval
+  double t = 0.0;            // time of that row [s]
+  Vector3 residual = Vector3::Zero();  // d_j [rad]
+  double rotation = 0.0;     // |log dC_gyro| [rad]
+};
+
+/// d_j of the interval from row (t0, C_n_b0) to row (t1, C_n_b1) with the gyros' rotation dC_gyro (b0 to b1).
+Vector3 reference_residual(const Matrix3& C_n_b0, const Matrix3& C_n_b1, const Matrix3& C_b0_b1_gyro, double dt,
+                           const Vector3& omega_ie_n);
+
+/// Streaming detection of bad reference rows from consecutive intervals.
+class ReferenceRowDetector {
+ public:
+  ReferenceRowDetector(double sigma, const GlitchConfig& config);
+  /// Feeds the next interval; appends the row between it and the previous interval if bad.
+  void push(const ReferenceInterval& interval, std::vector<Glitch>& found);
+
+ private:
+  double sigma_threshold_;
+  const GlitchConfig& config_;
+  std::optional<ReferenceInterval> previous_;
+};
+
+}  // namespace sinscal

@@ -1,0 +1,157 @@
+#include "sinscal/filter/glitch_detection.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sinscal/mechanization/so3.hpp"
+#include "sinscal/mechanization/units.hpp"
+
+namespace sinscal {
+
+namespace {
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kStandardGravity = 9.80665;  // [m/s^2] the unit g of sensor ranges
+// RobustScale's histogram: log10 |x| in [kLogMin, kLogMax) at kBinsPerDecade (10^(1/200) = 1.2 %).
+constexpr double kLogMin = -20.0;
+constexpr double kLogMax = 10.0;
+constexpr int kBinsPerDecade = 200;
+constexpr double kMadToSigma = 1.0 / 0.6744897501960817;  // Gaussian: median |x| = 0.6745 sigma
+// A bad row's two residuals cancel to within (I - dC_gyro) delta; more than this fraction of the
+// smaller one left over is a rotation the gyros saw (a systematic error), not one row's.
+constexpr double kMaxCancellationResidue = 0.5;
+}  // namespace
+
+ImuRange::ImuRange() : max_rate(1000.0 * kDeg), max_specific_force(50.0 * kStandardGravity) {}
+
+GlitchConfig::GlitchConfig()
+    : table_angular_acceleration(100.0 * kDeg), table_rate(100.0 * kDeg), reference_floor(10.0 * units::kArcsec) {}
+
+std::optional<int> out_of_range_channel(const ImuSample& sample, double dt, const ImuRange& range) {
+  for (int c = 0; c < 6; ++c) {
+    const double limit = (c < 3 ? range.max_rate : range.max_specific_force) * dt;
+    // Written so that NaN is out of range too.
+    if (!(std::abs(channel_value(sample, c)) <= limit)) return c;
+  }
+  return std::nullopt;
+}
+
+RobustScale::RobustScale() : bins_(static_cast<std::size_t>((kLogMax - kLogMin) * kBinsPerDecade), 0) {}
+
+void RobustScale::add(double x) {
+  ++count_;
+  const double a = std::abs(x);
+  if (!(a > 0.0)) {
+    ++zeros_;
+    return;
+  }
+  const double position = (std::log10(a) - kLogMin) * kBinsPerDecade;
+  const auto last = static_cast<double>(bins_.size() - 1);
+  ++bins_[static_cast<std::size_t>(std::clamp(position, 0.0, last))];
+}
+
+double RobustScale::sigma() const {
+  if (count_ == 0) return 0.0;
+  const std::size_t half = count_ / 2;
+  std::size_t seen = zeros_;
+  if (seen > half) return 0.0;
+  for (std::size_t b = 0; b < bins_.size(); ++b) {
+    seen += bins_[b];
+    if (seen > half) {
+      // The bin's geometric centre.
+      const double log_abs = kLogMin + (static_cast<double>(b) + 0.5) / kBinsPerDecade;
+      return std::pow(10.0, log_abs) * kMadToSigma;
+    }
+  }
+  return std::pow(10.0, kLogMax) * kMadToSigma;
+}
+
+ChannelThresholds spike_thresholds(const std::array<RobustScale, 6>& scales, double dt, double gravity,
+                                   const GlitchConfig& config) {
+  // The largest spike statistic the table's motion makes in one sample (see the header).
+  const double alpha = config.table_angular_acceleration;
+  const double omega = config.table_rate;
+  const double gyro_dynamics = alpha * dt * dt;
+  const double accel_dynamics = (alpha + omega * omega) * gravity * dt * dt * dt;
+  ChannelThresholds thresholds;
+  for (int c = 0; c < 6; ++c) {
+    const double dynamics = c < 3 ? gyro_dynamics : accel_dynamics;
+    thresholds(c) = std::max(config.spike_threshold_sigma * scales[static_cast<std::size_t>(c)].sigma(),
+                             config.spike_dynamics_margin * dynamics);
+  }
+  return thresholds;
+}
+
+Eigen::Matrix<double, 6, 1> second_difference(const ImuSample& before, const ImuSample& middle, const ImuSample& after) {
+  Eigen::Matrix<double, 6, 1> e;
+  for (int c = 0; c < 6; ++c) {
+    e(c) = channel_value(middle, c) - 0.5 * (channel_value(before, c) + channel_value(after, c));
+  }
+  return e;
+}
+
+void SpikeDetector::push(const ImuSample& sample, std::vector<Glitch>& found) {
+  ++count_;
+  if (count_ >= 3) {
+    // The gyros step at the middle sample: the table started or stopped turning there.
+    const Vector3 gyro_step = sample.dtheta - before_.dtheta;
+    const bool gyro_steps = (gyro_step.cwiseAbs() - thresholds_.head<3>()).maxCoeff() > 0.0;
+    for (int c = 0; c < 6; ++c) {
+      const double x = channel_value(middle_, c);
+      const double a = x - channel_value(before_, c);
+      const double b = x - channel_value(sample, c);
+      if (!(a * b > 0.0) || std::min(std::abs(a), std::abs(b)) <= thresholds_(c)) continue;
+      if (c >= 3 && gyro_steps) continue;
+      Glitch g;
+      g.kind = GlitchKind::imu_spike;
+      g.action = GlitchAction::replaced;
+      g.index = count_ - 2;
+      g.t = middle_.t;
+      g.channel = c;
+      g.replacement = 0.5 * (channel_value(before_, c) + channel_value(sample, c));
+      g.size = x - g.replacement;
+      found.push_back(g);
+      // The next sample's neighbour is the repaired value.
+      channel_value(middle_, c) = g.replacement;
+    }
+  }
+  if (count_ >= 2) before_ = middle_;
+  middle_ = sample;
+}
+
+Vector3 reference_residual(const Matrix3& C_n_b0, const Matrix3& C_n_b1, const Matrix3& C_b0_b1_gyro, double dt,
+                           const Vector3& omega_ie_n) {
+  // n turns at omega_ie_n with respect to i (position held): C_n1_n0 = exp(-[omega_ie_n x] dt).
+  const Matrix3 C_n1_n0 = exp_so3(-omega_ie_n * dt);
+  const Matrix3 C_b1ref_b1gyro = C_n_b1.transpose() * C_n1_n0 * C_n_b0 * C_b0_b1_gyro;
+  return log_so3(C_b1ref_b1gyro);
+}
+
+ReferenceRowDetector::ReferenceRowDetector(double sigma, const GlitchConfig& config)
+    : sigma_threshold_(config.reference_threshold_sigma * sigma), config_(config) {}
+
+void ReferenceRowDetector::push(const ReferenceInterval& interval, std::vector<Glitch>& found) {
+  if (previous_) {
+    const ReferenceInterval& p = *previous_;
+    const double threshold = std::max({sigma_threshold_, config_.reference_floor,
+                                       config_.reference_relative * std::max(p.rotation, interval.rotation)});
+    const double first = p.residual.norm();
+    const double second = interval.residual.norm();
+    const double residue = (p.residual + interval.residual).norm();
+    if (first > threshold && second > threshold && residue < kMaxCancellationResidue * std::min(first, second)) {
+      Glitch g;
+      g.kind = GlitchKind::reference_row;
+      g.action = GlitchAction::excluded;
+      g.index = p.row;
+      g.t = p.t;
+      g.size = 0.5 * (interval.residual - p.residual).norm();
+      found.push_back(g);
+      // The row is excluded: the next interval starts at the row before it. The caller pushes
+      // intervals between the rows it keeps, so nothing pairs with this one.
+      previous_.reset();
+      return;
+    }
+  }
+  previous_ = interval;
+}
+
+}  // namespace sinscal
