@@ -95,12 +95,15 @@ void SpikeDetector::push(const ImuSample& sample, std::vector<Glitch>& found) {
     // The gyros step at the middle sample: the table started or stopped turning there.
     const Vector3 gyro_step = sample.dtheta - before_.dtheta;
     const bool gyro_steps = (gyro_step.cwiseAbs() - thresholds_.head<3>()).maxCoeff() > 0.0;
+    // The sample after a kept lever-arm impulse has it for a neighbour: not testable either.
+    const bool accel_exempt = gyro_steps || impulse_before_;
+    impulse_before_ = gyro_steps;
     for (int c = 0; c < 6; ++c) {
       const double x = channel_value(middle_, c);
       const double a = x - channel_value(before_, c);
       const double b = x - channel_value(sample, c);
       if (!(a * b > 0.0) || std::min(std::abs(a), std::abs(b)) <= thresholds_(c)) continue;
-      if (c >= 3 && gyro_steps) continue;
+      if (c >= 3 && accel_exempt) continue;
       Glitch g;
       g.kind = GlitchKind::imu_spike;
       g.action = GlitchAction::replaced;

@@ -15,7 +15,8 @@
 //     acceleration alpha gives s = alpha dt^2 (gyro), the specific force's curvature
 //     (alpha + omega_max^2) g dt^3 (accelerometer); spike_dynamics_margin times these.
 // An accelerometer spike at a sample where the gyros step (|dtheta_{k+1} - dtheta_{k-1}| above the
-// gyro threshold) is the impulse of a lever arm (omega x r at an instant start), not a glitch.
+// gyro threshold) is the impulse of a lever arm (omega x r at an instant start), not a glitch; the
+// sample after it, whose neighbour the impulse is, is not tested either.
 // A spike is replaced by the mean of its neighbours: a bit error carries no information about the
 // motion, and the neighbours' mean is the increment of a rate smooth over the three samples.
 //
@@ -118,6 +119,7 @@ class SpikeDetector {
   std::size_t count_ = 0;
   ImuSample before_;  // sample count_-2 (repaired)
   ImuSample middle_;  // sample count_-1
+  bool impulse_before_ = false;  // the gyros stepped at the sample before the middle one
 };
 
 /// The second difference of each channel at the middle of three samples (for RobustScale).
