@@ -95,15 +95,19 @@ void SpikeDetector::push(const ImuSample& sample, std::vector<Glitch>& found) {
     // The gyros step at the middle sample: the table started or stopped turning there.
     const Vector3 gyro_step = sample.dtheta - before_.dtheta;
     const bool gyro_steps = (gyro_step.cwiseAbs() - thresholds_.head<3>()).maxCoeff() > 0.0;
-    // The sample after a kept lever-arm impulse has it for a neighbour: not testable either.
-    const bool accel_exempt = gyro_steps || impulse_before_;
-    impulse_before_ = gyro_steps;
+    // The largest impulse omega x r of the rate step, r up to max_lever_arm (0 without a step).
+    const double span = sample.t - before_.t;
+    const double impulse = gyro_steps && span > 0.0 ? 2.0 * gyro_step.norm() / span * max_lever_arm_ : 0.0;
+    // The sample after a kept impulse has it for a neighbour: it is tested against that bound too.
+    const double accel_exempt = std::max(impulse, impulse_before_);
+    impulse_before_ = impulse;
     for (int c = 0; c < 6; ++c) {
       const double x = channel_value(middle_, c);
       const double a = x - channel_value(before_, c);
       const double b = x - channel_value(sample, c);
-      if (!(a * b > 0.0) || std::min(std::abs(a), std::abs(b)) <= thresholds_(c)) continue;
-      if (c >= 3 && accel_exempt) continue;
+      const double statistic = std::min(std::abs(a), std::abs(b));
+      if (!(a * b > 0.0) || statistic <= thresholds_(c)) continue;
+      if (c >= 3 && statistic <= accel_exempt) continue;
       Glitch g;
       g.kind = GlitchKind::imu_spike;
       g.action = GlitchAction::replaced;

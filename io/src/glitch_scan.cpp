@@ -99,9 +99,9 @@ std::array<RobustScale, 6> range_and_scales(ImuSource& imu, const GlitchScanFile
 }
 
 // Pass 2: the spikes.
-std::vector<Glitch> imu_spikes(ImuSource& imu, const ChannelThresholds& thresholds) {
+std::vector<Glitch> imu_spikes(ImuSource& imu, const ChannelThresholds& thresholds, double max_lever_arm) {
   std::vector<Glitch> found;
-  SpikeDetector detector(thresholds);
+  SpikeDetector detector(thresholds, max_lever_arm);
   imu.rewind();
   ImuSample s;
   while (imu.next(s)) detector.push(s, found);
@@ -199,7 +199,7 @@ std::vector<Glitch> scan_glitches(ImuSource& imu, ReferenceSource* reference, co
   const std::array<RobustScale, 6> scales = range_and_scales(imu, files, config, nominal_dt, samples);
   imu.rewind();
   if (!config.enabled || samples < 3) return {};
-  std::vector<Glitch> glitches = imu_spikes(imu, spike_thresholds(scales, nominal_dt, site.gravity, config));
+  std::vector<Glitch> glitches = imu_spikes(imu, spike_thresholds(scales, nominal_dt, site.gravity, config), config.max_lever_arm);
   if (reference != nullptr) {
     RepairedImuSource repaired(imu, glitches);
     const std::vector<Glitch> rows = reference_rows(repaired, *reference, site, config);
@@ -350,7 +350,7 @@ void apply_glitch_config(const JsonView& root, GlitchConfig& config) {
   }
   if (auto detection = root.find("glitch_detection")) {
     reject_unknown_members(*detection, {"enabled", "threshold_sigma", "table_angular_acceleration", "table_rate",
-                                        "reference_floor", "reference_relative", "max_fraction"});
+                                        "max_lever_arm_m", "reference_floor", "reference_relative", "max_fraction"});
     if (auto v = detection->find("enabled")) config.enabled = v->boolean();
     if (auto v = detection->find("threshold_sigma")) {
       config.spike_threshold_sigma = v->number_in(3.0, 1e6);
@@ -358,6 +358,7 @@ void apply_glitch_config(const JsonView& root, GlitchConfig& config) {
     }
     // [rad/s^2] (no unit strings: the unit tables have no angular acceleration).
     if (auto v = detection->find("table_angular_acceleration")) config.table_angular_acceleration = v->number_in(0.0, 1e6);
+    if (auto v = detection->find("max_lever_arm_m")) config.max_lever_arm = v->number_in(0.0, 100.0);
     if (auto v = detection->find("table_rate")) config.table_rate = read_non_negative_quantity(*v, Dimension::angular_rate);
     if (auto v = detection->find("reference_floor")) config.reference_floor = read_non_negative_quantity(*v, Dimension::angle);
     if (auto v = detection->find("reference_relative")) config.reference_relative = v->number_in(0.0, 1.0);

@@ -15,8 +15,11 @@
 //     acceleration alpha gives s = alpha dt^2 (gyro), the specific force's curvature
 //     (alpha + omega_max^2) g dt^3 (accelerometer); spike_dynamics_margin times these.
 // An accelerometer spike at a sample where the gyros step (|dtheta_{k+1} - dtheta_{k-1}| above the
-// gyro threshold) is the impulse of a lever arm (omega x r at an instant start), not a glitch; the
-// sample after it, whose neighbour the impulse is, is not tested either.
+// gyro threshold) and no larger than the impulse omega x r of that step for r up to max_lever_arm
+// (an accelerometer off the table's rotation centre, an instant start) is the table's motion,
+// not a glitch; so is one of that size at the sample after it, whose neighbour the impulse is.
+// (The rate step over the two intervals about the sample is bounded by twice its increment
+// difference over their span, which is what the bound uses.)
 // A spike is replaced by the mean of its neighbours: a bit error carries no information about the
 // motion, and the neighbours' mean is the increment of a rate smooth over the three samples.
 //
@@ -56,6 +59,7 @@ struct GlitchConfig {
   double table_angular_acceleration = 0.0;  // [rad/s^2] the table's largest (default 100 deg/s^2)
   double table_rate = 0.0;                // [rad/s] the table's largest rate (default 100 deg/s)
   double spike_dynamics_margin = 3.0;     // [-] times the largest s the table's dynamics make
+  double max_lever_arm = 0.5;             // [m] largest distance of an accelerometer from the table's axes
   double reference_threshold_sigma = 20.0;  // [-] in robust sigma of the reference-gyro residual
   double reference_floor = 0.0;           // [rad] (default 10 arcsec)
   double reference_relative = 0.01;       // [-] of the rotation over the interval
@@ -110,16 +114,18 @@ ChannelThresholds spike_thresholds(const std::array<RobustScale, 6>& scales, dou
 /// Streaming spike detection over a sequence of samples (one look-ahead sample).
 class SpikeDetector {
  public:
-  explicit SpikeDetector(const ChannelThresholds& thresholds) : thresholds_(thresholds) {}
+  SpikeDetector(const ChannelThresholds& thresholds, double max_lever_arm)
+      : thresholds_(thresholds), max_lever_arm_(max_lever_arm) {}
   /// Feeds the next sample; appends the spikes of the sample before it to `found`.
   void push(const ImuSample& sample, std::vector<Glitch>& found);
 
  private:
   ChannelThresholds thresholds_;
+  double max_lever_arm_;  // [m]
   std::size_t count_ = 0;
   ImuSample before_;  // sample count_-2 (repaired)
   ImuSample middle_;  // sample count_-1
-  bool impulse_before_ = false;  // the gyros stepped at the sample before the middle one
+  double impulse_before_ = 0.0;  // [m/s] the impulse bound of the sample before the middle one
 };
 
 /// The second difference of each channel at the middle of three samples (for RobustScale).

@@ -1,0 +1,189 @@
+// The glitch tests of filter/glitch_detection.hpp on synthetic streams with a known answer: rate
+// steps at every fractional position (never a spike), single spikes (found, exact size and
+// replacement), a lever-arm impulse at a rate step (not a glitch), a rotated reference row
+// (found, its angle) and a systematic gyro error (not a glitch).
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "sinscal/filter/glitch_detection.hpp"
+#include "sinscal/mechanization/so3.hpp"
+
+using namespace sinscal;
+
+namespace {
+constexpr double kDt = 0.01;              // [s] 100 Hz
+constexpr double kGyroNoise = 3e-8;       // [rad] per sample (navigation grade ARW at 100 Hz)
+constexpr double kAccelNoise = 5e-6;      // [m/s] per sample
+constexpr double kTurnRate = 0.5;         // [rad/s] a fast table turn (29 deg/s)
+// The reported size is x_k minus the mean of its noisy neighbours: exact to a few noise sigma
+// (sigma of the size: 1.22 times the sample's noise).
+constexpr double kSizeNoiseSigmas = 6.0;
+
+// A turntable record: at rest, then a turn about z starting and stopping instantly at times that
+// fall inside samples (fraction of the step's sample), gravity rotating in the accelerometers.
+std::vector<ImuSample> turn_record(int samples, double start_fraction, std::mt19937& rng) {
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::vector<ImuSample> out;
+  const double t_on = 1.0 + start_fraction * kDt;
+  const double t_off = 3.0 + 0.37 * kDt;
+  for (int k = 0; k < samples; ++k) {
+    ImuSample s;
+    s.t = (k + 1) * kDt;
+    const double t0 = s.t - kDt;
+    const double turning = std::max(0.0, std::min(s.t, t_off) - std::max(t0, t_on));
+    s.dtheta = Vector3(gauss(rng), gauss(rng), gauss(rng)) * kGyroNoise;
+    s.dtheta.z() += kTurnRate * turning;
+    s.dv = Vector3(0.0, 0.0, 9.8 * kDt) + Vector3(gauss(rng), gauss(rng), gauss(rng)) * kAccelNoise;
+    out.push_back(s);
+  }
+  return out;
+}
+
+ChannelThresholds thresholds_of(const std::vector<ImuSample>& data, const GlitchConfig& config) {
+  std::array<RobustScale, 6> scales;
+  for (std::size_t k = 1; k + 1 < data.size(); ++k) {
+    const Eigen::Matrix<double, 6, 1> e = second_difference(data[k - 1], data[k], data[k + 1]);
+    for (std::size_t c = 0; c < 6; ++c) scales[c].add(e(static_cast<Eigen::Index>(c)));
+  }
+  return spike_thresholds(scales, kDt, 9.8, config);
+}
+
+std::vector<Glitch> spikes_of(const std::vector<ImuSample>& data, const GlitchConfig& config) {
+  SpikeDetector detector(thresholds_of(data, config), config.max_lever_arm);
+  std::vector<Glitch> found;
+  for (const ImuSample& s : data) detector.push(s, found);
+  return found;
+}
+}  // namespace
+
+TEST_CASE("RobustScale gives the sigma of Gaussian data from its median", "[filter][glitch]") {
+  // The median of 20000 samples: sampling error 1.25 / sqrt(20000) = 0.9 %, the bins 1.2 %.
+  constexpr double kRelativeTolerance = 0.03;
+  std::mt19937 rng(5);
+  for (const double sigma : {1e-9, 3e-6, 0.2}) {
+    std::normal_distribution<double> gauss(0.0, sigma);
+    RobustScale scale;
+    for (int i = 0; i < 20000; ++i) scale.add(gauss(rng));
+    CHECK(std::abs(scale.sigma() / sigma - 1.0) < kRelativeTolerance);
+  }
+  RobustScale empty;
+  CHECK(empty.sigma() == 0.0);
+}
+
+TEST_CASE("rate steps at every position inside a sample are no spikes; single spikes are found exactly",
+          "[filter][glitch]") {
+  const GlitchConfig config;
+  std::mt19937 rng(11);
+  for (const double fraction : {0.0, 0.1, 0.5, 0.93}) {
+    INFO("turn starting at fraction " << fraction << " of a sample");
+    const std::vector<ImuSample> clean = turn_record(500, fraction, rng);
+    CHECK(spikes_of(clean, config).empty());
+
+    std::vector<ImuSample> corrupted = clean;
+    corrupted[50].dtheta.x() += 0.003;  // at rest
+    corrupted[200].dtheta.z() -= 0.01;  // while turning
+    corrupted[350].dv.y() += 0.05;
+    const std::vector<Glitch> found = spikes_of(corrupted, config);
+    REQUIRE(found.size() == 3);
+    const int channels[3] = {0, 2, 4};
+    const std::size_t indices[3] = {50, 200, 350};
+    const double sizes[3] = {0.003, -0.01, 0.05};
+    for (int g = 0; g < 3; ++g) {
+      CHECK(found[g].index == indices[g]);
+      CHECK(found[g].channel == channels[g]);
+      CHECK(found[g].action == GlitchAction::replaced);
+      const double noise = channels[g] < 3 ? kGyroNoise : kAccelNoise;
+      CHECK(found[g].size == Approx(sizes[g]).margin(kSizeNoiseSigmas * 1.22 * noise));
+      CHECK(found[g].t == clean[indices[g]].t);
+      const double mean = 0.5 * (channel_value(clean[indices[g] - 1], channels[g]) +
+                                 channel_value(clean[indices[g] + 1], channels[g]));
+      CHECK(found[g].replacement == mean);
+    }
+  }
+}
+
+TEST_CASE("a velocity impulse where the gyros step is the table's motion, not a glitch", "[filter][glitch]") {
+  std::mt19937 rng(12);
+  std::vector<ImuSample> data = turn_record(500, 0.0, rng);
+  // omega x r for r = 0.1 m at the instant start (sample 100 holds the start at t = 1.0 s).
+  data[100].dv.y() += kTurnRate * 0.1;
+  CHECK(spikes_of(data, GlitchConfig()).empty());
+  // 1 m/s is more than any lever arm's impulse (0.5 rad/s * max_lever_arm 0.5 m): a glitch.
+  data[100].dv.x() += 1.0;
+  const std::vector<Glitch> found = spikes_of(data, GlitchConfig());
+  REQUIRE(found.size() == 1);
+  CHECK(found[0].index == 100);
+  CHECK(found[0].channel == 3);
+}
+
+TEST_CASE("a sample beyond the range is found on any axis, NaN included", "[filter][glitch]") {
+  const ImuRange range;
+  ImuSample s;
+  s.dtheta = Vector3::Constant(range.max_rate * kDt);
+  s.dv = Vector3::Constant(range.max_specific_force * kDt);
+  CHECK_FALSE(out_of_range_channel(s, kDt, range));
+  s.dv.z() = 1e308;
+  CHECK(out_of_range_channel(s, kDt, range) == 5);
+  s.dtheta.y() = std::numeric_limits<double>::quiet_NaN();
+  CHECK(out_of_range_channel(s, kDt, range) == 1);
+}
+
+namespace {
+// Reference rows of a turn about a tilted axis with the gyros' exact increments (Earth rate off).
+struct ReferenceRecord {
+  std::vector<Matrix3> C_n_b;
+  std::vector<Matrix3> C_gyro;  // interval j: from row j-1 to row j
+};
+
+ReferenceRecord reference_record(int rows, double gyro_scale_error) {
+  ReferenceRecord r;
+  const Vector3 axis = Vector3(0.3, -0.5, 0.8).normalized();
+  Matrix3 C = Matrix3::Identity();
+  r.C_n_b.push_back(C);
+  r.C_gyro.push_back(Matrix3::Identity());
+  for (int j = 1; j < rows; ++j) {
+    // Forward for the first half, back for the second: a systematic error changes sign with the turn.
+    const double sign = j < rows / 2 ? 1.0 : -1.0;
+    const Vector3 dtheta = axis * (sign * kTurnRate * kDt);
+    C = C * exp_so3(dtheta);
+    r.C_n_b.push_back(C);
+    r.C_gyro.push_back(exp_so3(dtheta * (1.0 + gyro_scale_error)));
+  }
+  return r;
+}
+
+std::vector<Glitch> bad_rows(const ReferenceRecord& r, const GlitchConfig& config) {
+  std::vector<Glitch> found;
+  ReferenceRowDetector detector(0.0, config);  // no noise: the floors decide
+  for (std::size_t j = 1; j < r.C_n_b.size(); ++j) {
+    ReferenceInterval interval;
+    interval.row = j;
+    interval.t = static_cast<double>(j) * kDt;
+    interval.rotation = log_so3(r.C_gyro[j]).norm();
+    interval.residual = reference_residual(r.C_n_b[j - 1], r.C_n_b[j], r.C_gyro[j], kDt, Vector3::Zero());
+    detector.push(interval, found);
+  }
+  return found;
+}
+}  // namespace
+
+TEST_CASE("a reference row rotated away from its neighbours and the gyros is found with its angle", "[filter][glitch]") {
+  // The angle is half the difference of the two residuals, exact to the rotation over one
+  // interval times the angle (5e-3 rad * 0.5 deg).
+  constexpr double kAngleTolerance = 1e-4;  // [rad]
+  const GlitchConfig config;
+  // A scale-factor error below reference_relative, reversing with the turn: not a glitch.
+  ReferenceRecord record = reference_record(200, 0.005);
+  CHECK(bad_rows(record, config).empty());
+  const double angle = 0.5 * 3.14159265358979323846 / 180.0;
+  record.C_n_b[77] = record.C_n_b[77] * exp_so3(Vector3(0.0, angle, 0.0));
+  const std::vector<Glitch> found = bad_rows(record, config);
+  REQUIRE(found.size() == 1);
+  CHECK(found[0].index == 77);
+  CHECK(found[0].kind == GlitchKind::reference_row);
+  CHECK(found[0].action == GlitchAction::excluded);
+  CHECK(found[0].size == Approx(angle).margin(kAngleTolerance));
+}
