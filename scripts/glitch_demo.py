@@ -3,7 +3,7 @@
 (docs/formats.md "Glitches"; the figures there come from this script).
 
     python3 scripts/glitch_demo.py SINSCAL [--sequence S.json] [--imu I.json] [--seed N]
-                                   [--spikes K] [--rows K] [--work DIR]
+                                   [--spikes K] [--rows K] [--config CAL.json] [--work DIR]
 
 Corrupts K/2 gyro increments (0.003-0.02 rad), K/2 accelerometer increments (0.05-0.5 m/s), one
 sample each, and K reference rows (rotated by 0.3-2 deg about a random axis), at random rows at
@@ -82,9 +82,10 @@ def corrupt(folder, rng, spikes, bad_rows):
     return injected
 
 
-def calibrate(sinscal, folder):
+def calibrate(sinscal, folder, config):
     out = os.path.join(folder, "result.json")
-    run = subprocess.run([sinscal, "calibrate", os.path.join(folder, "run.json"), "--out", out, "--quiet"],
+    extra = ["--config", config] if config else []
+    run = subprocess.run([sinscal, "calibrate", os.path.join(folder, "run.json"), "--out", out, "--quiet"] + extra,
                          capture_output=True, text=True)
     result = json.load(open(out)) if run.returncode == 0 else None
     return run, result
@@ -106,6 +107,7 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--spikes", type=int, default=6)
     ap.add_argument("--rows", type=int, default=6)
+    ap.add_argument("--config", help="calibration config (e.g. data/configs/tactical_grade.json)")
     ap.add_argument("--work")
     a = ap.parse_args()
     work = a.work or tempfile.mkdtemp(prefix="sinscal_glitch_")
@@ -115,7 +117,7 @@ def main():
         subprocess.run([a.sinscal, "simulate", a.sequence, "--imu", a.imu, "--out", folder, "--seed", str(a.seed)],
                        check=True, capture_output=True)
         injected = corrupt(folder, random.Random(a.seed), a.spikes, a.rows) if corrupted else []
-        run, result = calibrate(a.sinscal, folder)
+        run, result = calibrate(a.sinscal, folder, a.config)
         print(f"{name}: exit {run.returncode}")
         if result is None:
             print(run.stderr.strip()[:3000])
