@@ -275,3 +275,24 @@ TEST_CASE("no glitch on the clean shipped sequences with a tactical-grade IMU", 
     CHECK(r["glitches"].empty());
   }
 }
+
+TEST_CASE("a spike in a file in the IMU's own axes and units is named by the file's column, in its sign",
+          "[cli][calibrate][glitch]") {
+  const TemporaryDirectory dir;
+  const auto sim = run_command({kExe, "simulate", kSource + "/data/sequences/short.json", "--imu",
+                                kSource + "/data/imus/navigation_grade.json", "--out", dir.file("run"), "--seed", "3",
+                                "--imu-axes", "y,x,-z", "--imu-units", "gyro=deg/s,accelerometer=g", "--quiet"});
+  INFO(sim.describe());
+  REQUIRE(sim.exit_status == 0);
+  CsvRows imu = read_rows(dir.file("run/imu.csv"));
+  // Column 4 is the IMU's z gyro (b's -z), in deg/s: 0.01 rad over 0.01 s is 57.3 deg/s for one sample.
+  constexpr double kSpikeRad = 0.01;
+  imu.rows[8000][3] += kSpikeRad / 0.01 * 180.0 / kPi;
+  write_rows(dir.file("run/imu.csv"), imu);
+  const nlohmann::json r = calibrate_ok(dir, "run");
+  REQUIRE(r["glitches"].size() == 1);
+  CHECK(r["glitches"][0]["line"] == line_of(8000));
+  CHECK(r["glitches"][0]["channel"] == "dtheta_z");
+  // In rad along the IMU's own z axis (the file's sign), to the neighbours' noise.
+  CHECK(r["glitches"][0]["size"].get<double>() == Approx(kSpikeRad).margin(1e-6));
+}
