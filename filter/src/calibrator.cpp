@@ -323,8 +323,17 @@ void start_pass(const PassContext& c, int pass, const Eigen::MatrixXd& prior) {
   c.history.begin_pass(pass, t0, c.replay);
 }
 
+// True if t lies inside one of the sorted open spans; `hint` as in inside_rest.
+bool inside_exclusion(const std::vector<TimeSpan>& spans, double t, std::size_t& hint) {
+  hint = std::min(hint, spans.size());
+  while (hint > 0 && spans[hint - 1].t_end > t) --hint;  // t went backwards (a new pass)
+  while (hint < spans.size() && spans[hint].t_end <= t) ++hint;
+  return hint < spans.size() && spans[hint].t_begin < t;
+}
+
 // What the data say at the epoch ending at t: at rest or not, the reference attitude.
-EpochMeasurements epoch_measurements(const PassContext& c, double t, std::size_t& rest_hint) {
+EpochMeasurements epoch_measurements(const PassContext& c, double t, std::size_t& rest_hint,
+                                     std::size_t& exclusion_hint) {
   EpochMeasurements m;
   m.at_rest = !c.config.velocity_rest_intervals || inside_rest(*c.config.velocity_rest_intervals, t, rest_hint);
   m.C_n_b_estimate = c.data.state().q_n_b.toRotationMatrix();
@@ -335,7 +344,9 @@ EpochMeasurements epoch_measurements(const PassContext& c, double t, std::size_t
                                   " s, before the IMU data (filter epoch at t = " + number_text(t) +
                                   " s): expected reference rows up to the last IMU row");
     }
-    m.C_n_b_reference = q_ref->toRotationMatrix();
+    // Next to an excluded row the interpolated reference is no observation (nor a reset's attitude).
+    m.attitude_excluded = inside_exclusion(c.config.attitude_exclusions, t, exclusion_hint);
+    if (!m.attitude_excluded) m.C_n_b_reference = q_ref->toRotationMatrix();
   }
   return m;
 }
@@ -344,10 +355,11 @@ EpochMeasurements epoch_measurements(const PassContext& c, double t, std::size_t
 PassSummary run_pass(const PassContext& c, int pass, const Eigen::MatrixXd& prior, const Eigen::VectorXd& previous) {
   start_pass(c, pass, prior);
   std::size_t rest_hint = 0;  // search position in velocity_rest_intervals
+  std::size_t exclusion_hint = 0;  // in attitude_exclusions
   ReplayInterval interval;
   while (c.data.next(c.replay.estimate(), interval)) {
     if (!c.replay.step(interval)) continue;
-    c.replay.observe(epoch_measurements(c, interval.t, rest_hint));
+    c.replay.observe(epoch_measurements(c, interval.t, rest_hint, exclusion_hint));
     if (const std::optional<Matrix3> C_n_b = c.replay.take_reinitialisation()) c.data.reinitialise(*C_n_b);
     c.data.correct(c.replay.feed_back());
     c.replay.check_health(false);
@@ -361,14 +373,15 @@ PassSummary run_pass(const PassContext& c, int pass, const Eigen::MatrixXd& prio
 }
 
 // The result comes from the last pass: returned only if that pass stayed consistent with the data.
-void require_consistent(const PassSummary& last, double max_forced_nis, bool table_arm) {
+void require_consistent(const PassSummary& last, double max_forced_nis, bool table_arm, bool held_while_turning) {
   if (last.velocity_nis_mean <= kMaxMeanNisPerDof && last.attitude_nis_mean <= kMaxMeanNisPerDof &&
       max_forced_nis <= kMaxForcedNisPerDof) {
     return;
   }
   // The IMU point moving only while the table turns: the signature of a table lever arm.
   std::string lever_arm_hint;
-  if (last.velocity_nis_turning > kLeverArmHintRatio * std::max(last.velocity_nis_still, kMaxMeanNisPerDof)) {
+  if (held_while_turning ||
+      last.velocity_nis_turning > kLeverArmHintRatio * std::max(last.velocity_nis_still, kMaxMeanNisPerDof)) {
     lever_arm_hint = "; the velocity innovations are largest while the table turns (NIS per dof " +
                      number_text(last.velocity_nis_turning) + " turning, " + number_text(last.velocity_nis_still) +
                      " still): the IMU point moves with the table" +
@@ -412,7 +425,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
       break;
     }
   }
-  require_consistent(result.passes.back(), replay.max_forced_nis(), table_arm);
+  require_consistent(result.passes.back(), replay.max_forced_nis(), table_arm, replay.held_while_turning());
   assemble_result(replay, result);
   result.navigation_resets = replay.resets();
   return result;

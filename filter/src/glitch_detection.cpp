@@ -19,6 +19,9 @@ constexpr double kMadToSigma = 1.0 / 0.6744897501960817;  // Gaussian: median |x
 // A bad row's two residuals cancel to within (I - dC_gyro) delta; more than this fraction of the
 // smaller one left over is a rotation the gyros saw (a systematic error), not one row's.
 constexpr double kMaxCancellationResidue = 0.5;
+// Quantised data (pulse counts) flicker by a count or two from sample to sample with the residue
+// carried: a spike must exceed this many quanta.
+constexpr double kQuantumMargin = 5.0;
 }  // namespace
 
 ImuRange::ImuRange() : max_rate(1000.0 * kDeg), max_specific_force(50.0 * kStandardGravity) {}
@@ -65,18 +68,19 @@ double RobustScale::sigma() const {
   return std::pow(10.0, kLogMax) * kMadToSigma;
 }
 
-ChannelThresholds spike_thresholds(const std::array<RobustScale, 6>& scales, double dt, double gravity,
-                                   const GlitchConfig& config) {
+ChannelThresholds spike_thresholds(const std::array<RobustScale, 6>& scales, const ChannelThresholds& quanta, double dt,
+                                   double gravity, const GlitchConfig& config) {
   // The largest spike statistic the table's motion makes in one sample (see the header).
   const double alpha = config.table_angular_acceleration;
   const double omega = config.table_rate;
   const double gyro_dynamics = alpha * dt * dt;
-  const double accel_dynamics = (alpha + omega * omega) * gravity * dt * dt * dt;
+  const double accel_dynamics = (omega * gravity + alpha * config.max_lever_arm) * dt * dt;
   ChannelThresholds thresholds;
   for (int c = 0; c < 6; ++c) {
+    const auto k = static_cast<std::size_t>(c);
     const double dynamics = c < 3 ? gyro_dynamics : accel_dynamics;
-    thresholds(c) = std::max(config.spike_threshold_sigma * scales[static_cast<std::size_t>(c)].sigma(),
-                             config.spike_dynamics_margin * dynamics);
+    thresholds(c) = std::max({config.spike_threshold_sigma * scales[k].sigma(), config.spike_dynamics_margin * dynamics,
+                              kQuantumMargin * quanta[k]});
   }
   return thresholds;
 }
@@ -150,6 +154,8 @@ void ReferenceRowDetector::push(const ReferenceInterval& interval, std::vector<G
       g.action = GlitchAction::excluded;
       g.index = p.row;
       g.t = p.t;
+      g.t_before = p.t_start;
+      g.t_after = interval.t;
       g.size = 0.5 * (interval.residual - p.residual).norm();
       found.push_back(g);
       // The row is excluded: the next interval starts at the row before it. The caller pushes

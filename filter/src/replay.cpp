@@ -107,6 +107,8 @@ void Replay::begin_pass(int pass, const Eigen::MatrixXd& P_start) {
   max_attitude_correction_ = 0.0;
   reinitialisation_.reset();
   resets_.clear();
+  held_nis_ = held_streak_nis_ = 0.0;
+  held_while_turning_ = false;
   estimate_.clear_correction();
   pass_start_ = estimate_.state();
   excursion_ = Eigen::VectorXd::Zero(layout_.size());
@@ -139,6 +141,7 @@ void Replay::observe(const EpochMeasurements& m) {
   const Vector3 omega_nb_b = last_.dtheta_b / point.dt - point.C_n_b.transpose() * point.earth.omega_ie_n;
   const Vector3 arm = estimate_.table_lever_arm();
   const bool table_arm = layout_.find_group(kTableLeverArmGroup) != nullptr || !arm.isZero(0.0);
+  const bool turning = omega_nb_b.norm() > kTurningRate;
   if (!m.at_rest) {
     ++skipped_moving_;
   } else {
@@ -154,21 +157,21 @@ void Replay::observe(const EpochMeasurements& m) {
                                                                         config_.velocity_noise)
                                       : zero_velocity_observation(point.v_n, config_.velocity_noise));
     if (m.zero_residuals) observations_.back().residual.setZero();
-    const UpdateResult update = gated_update(observations_.back(), velocity_gate_, true, m);
-    const bool turning = omega_nb_b.norm() > kTurningRate;
+    const UpdateResult update = gated_update(observations_.back(), velocity_gate_, true, m, turning);
     (turning ? nis_turning_ : nis_still_) += update.nis / 3.0;
     ++(turning ? count_turning_ : count_still_);
   }
   // After a reinitialisation the estimate's attitude is the reference's: nothing left to observe.
-  if (config_.observe == Observation::velocity_attitude && !reinitialisation_) {
+  if (config_.observe == Observation::velocity_attitude && !reinitialisation_ && !m.attitude_excluded) {
     observations_.push_back(reference_attitude_observation(m.C_n_b_reference.value_or(m.C_n_b_estimate),
                                                            m.C_n_b_estimate, config_.attitude_noise));
     if (m.zero_residuals) observations_.back().residual.setZero();
-    gated_update(observations_.back(), attitude_gate_, false, m);
+    gated_update(observations_.back(), attitude_gate_, false, m, turning);
   }
 }
 
-UpdateResult Replay::gated_update(const Observation3& o, Gate& gate, bool velocity, const EpochMeasurements& m) {
+UpdateResult Replay::gated_update(const Observation3& o, Gate& gate, bool velocity, const EpochMeasurements& m,
+                                  bool turning) {
   if (!gate.locked_out() || !m.C_n_b_reference) {
     const UpdateResult update = apply_observation(kf_, o, gate.threshold());
     gate.record(update);
@@ -177,8 +180,16 @@ UpdateResult Replay::gated_update(const Observation3& o, Gate& gate, bool veloci
   // The update would be forced through: applied only if it is no jump.
   const UpdateResult update = apply_observation(kf_, o, 3.0 * kMaxForcedNisPerDof);
   gate.record(update);
-  if (!update.accepted) {
-    gate.end_streak();
+  if (update.accepted) {
+    // The streak ended in an update: what was held while the table turned was no jump (it went
+    // away at rest, e.g. an unmodelled table lever arm) but an inconsistency, counted as forced.
+    held_nis_ = std::max(held_nis_, held_streak_nis_);
+    held_streak_nis_ = 0.0;
+  } else if (turning) {
+    // A reset puts the solution at rest on the reference: held until the table is still.
+    held_streak_nis_ = std::max(held_streak_nis_, update.nis / 3.0);
+    held_while_turning_ = true;
+  } else {
     reinitialise(*m.C_n_b_reference, update.nis / 3.0, velocity);
   }
   return update;
@@ -192,6 +203,10 @@ void Replay::reinitialise(const Matrix3& C_n_b_reference, double nis_per_dof, bo
       prior_covariance(layout_, config_).topLeftCorner<NavIdx::size, NavIdx::size>();
   kf_.set_covariance(P);
   kf_.reset_state();
+  // The rejections were of the lost solution: both gates start afresh.
+  velocity_gate_.end_streak();
+  attitude_gate_.end_streak();
+  held_streak_nis_ = 0.0;
   reinitialisation_ = C_n_b_reference;
   Glitch reset;
   reset.kind = GlitchKind::navigation_reset;
@@ -241,7 +256,8 @@ void Replay::check_health(bool end_of_pass) const {
 }
 
 double Replay::max_forced_nis() const {
-  return std::max(velocity_gate_.max_forced_nis(), attitude_gate_.max_forced_nis());
+  return std::max({velocity_gate_.max_forced_nis(), attitude_gate_.max_forced_nis(), held_nis_,
+                   held_streak_nis_});
 }
 
 PassSummary Replay::end_pass(const Eigen::VectorXd& previous) const {

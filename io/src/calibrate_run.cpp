@@ -121,6 +121,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
     for (const GlitchReport& r : glitch_reports) o.on_glitch(r);
   }
   RepairedImuSource repaired_imu(imu_source, glitches);
+  filter_config.attitude_exclusions = attitude_exclusions(glitches);
   std::unique_ptr<ReferenceSource> kept_reference;
   if (reference) kept_reference = std::make_unique<ExcludingReferenceSource>(*reference, glitches);
 

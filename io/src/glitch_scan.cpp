@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "sinscal/io/errors.hpp"
@@ -63,8 +64,9 @@ std::pair<int, double> imu_channel_of_b(const Matrix3& C_b_imu, int b_channel) {
 
 // Pass 1: every sample against the range; the robust scale of each channel's second difference.
 std::array<RobustScale, 6> range_and_scales(ImuSource& imu, const GlitchScanFiles& files, const GlitchConfig& config,
-                                            double& nominal_dt, std::size_t& count) {
+                                            double& nominal_dt, std::size_t& count, ChannelThresholds& quanta) {
   std::array<RobustScale, 6> scales;
+  quanta.setConstant(std::numeric_limits<double>::infinity());
   imu.rewind();
   ImuSample before;
   ImuSample middle;
@@ -80,6 +82,10 @@ std::array<RobustScale, 6> range_and_scales(ImuSource& imu, const GlitchScanFile
     if (count >= 1) {
       const double dt = s.t - middle.t;
       if (const auto c = out_of_range_channel(s, dt, config.range)) fail_range(files, count, s, dt, *c, config.range);
+      for (int c = 0; c < 6; ++c) {
+        const double change = std::abs(channel_value(s, c) - channel_value(middle, c));
+        if (change > 0.0) quanta(c) = std::min(quanta(c), change);
+      }
     }
     if (count >= 2) {
       const Eigen::Matrix<double, 6, 1> e = second_difference(before, middle, s);
@@ -167,6 +173,7 @@ void for_each_reference_interval(ImuSource& imu, ReferenceSource& reference, con
     if (previous) {
       ReferenceInterval interval;
       interval.row = index;
+      interval.t_start = previous->t;
       interval.t = row.t;
       interval.rotation = log_so3(C_gyro).norm();
       interval.residual = reference_residual(previous->q_n_b.toRotationMatrix(), row.q_n_b.toRotationMatrix(), C_gyro,
@@ -196,10 +203,12 @@ std::vector<Glitch> scan_glitches(ImuSource& imu, ReferenceSource* reference, co
                                   const GlitchScanSite& site, const GlitchConfig& config) {
   double nominal_dt = 0.0;
   std::size_t samples = 0;
-  const std::array<RobustScale, 6> scales = range_and_scales(imu, files, config, nominal_dt, samples);
+  ChannelThresholds quanta;
+  const std::array<RobustScale, 6> scales = range_and_scales(imu, files, config, nominal_dt, samples, quanta);
+  quanta = quanta.unaryExpr([](double q) { return std::isfinite(q) ? q : 0.0; });
   imu.rewind();
   if (!config.enabled || samples < 3) return {};
-  std::vector<Glitch> glitches = imu_spikes(imu, spike_thresholds(scales, nominal_dt, site.gravity, config), config.max_lever_arm);
+  std::vector<Glitch> glitches = imu_spikes(imu, spike_thresholds(scales, quanta, nominal_dt, site.gravity, config), config.max_lever_arm);
   if (reference != nullptr) {
     RepairedImuSource repaired(imu, glitches);
     const std::vector<Glitch> rows = reference_rows(repaired, *reference, site, config);
@@ -223,6 +232,19 @@ std::vector<Glitch> scan_glitches(ImuSource& imu, ReferenceSource* reference, co
                      "): expected a recording with isolated bad samples; found:" + list);
   }
   return glitches;
+}
+
+std::vector<TimeSpan> attitude_exclusions(const std::vector<Glitch>& glitches) {
+  std::vector<TimeSpan> spans;
+  for (const Glitch& g : glitches) {
+    if (g.kind != GlitchKind::reference_row) continue;
+    if (!spans.empty() && g.t_before <= spans.back().t_end) {
+      spans.back().t_end = std::max(spans.back().t_end, g.t_after);
+    } else {
+      spans.push_back({g.t_before, g.t_after});
+    }
+  }
+  return spans;
 }
 
 // ---- the repaired sources ----

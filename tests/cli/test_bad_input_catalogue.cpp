@@ -579,8 +579,9 @@ std::vector<Case> catalogue() {
       },
       1,
       [](const CaseFolder& f) {
-        return Args{f.in("run.json") + ": calibration failed, nothing written: ", "the innovations are inconsistent",
-                    "a jump in the data or a diverged filter"};
+        // 1000 m/s in 0.01 s is 1e4 g: beyond the accelerometer's range, named where it is.
+        return Args{f.in("imu.csv") + ": line 600: column 5 (dv_x): expected a specific force within +-50 g",
+                    "got an increment of"};
       });
   add("calibrate", "IMU: header only, no samples",
       [=](const CaseFolder& f) { return calibrate(f, f.run_with_imu(first_lines(f.workspace().imu, 1))); }, 1,

@@ -169,12 +169,15 @@ TEST_CASE("calibrate rejects bad input with a located message and leaves no outp
     CHECK(r.exit_status == 1);
     CHECK_THAT(r.err, Catch::Contains("imu.csv: line 501"));  // the row after the removed one
     // Bridged, a missing sample loses its increments (a velocity jump of g * 0.01 s, 1000 sigma of
-    // the zero-velocity observation): the filter cannot stay consistent, nothing is written.
-    const auto lost = run_command({kExe, "calibrate", dir.file("run/run.json"), "--out", dir.file("bad.json"),
+    // the zero-velocity observation): the velocity observations are gated until the lock-out, then
+    // the navigation states are reinitialised from the reference (docs/formats.md section 12),
+    // reported with the gap's warning.
+    const auto lost = run_command({kExe, "calibrate", dir.file("run/run.json"), "--out", dir.file("bridged.json"),
                                    "--allow-gaps", "--quiet"});
     INFO(lost.describe());
-    CHECK(lost.exit_status == 1);
-    CHECK_THAT(lost.err, Catch::Contains("calibration failed, nothing written") && Catch::Contains("1 bridged gap"));
+    CHECK(lost.exit_status == 0);
+    CHECK_THAT(lost.err, Catch::Contains("1 gap(s)") && Catch::Contains("velocity observations rejected in a streak") &&
+                             Catch::Contains("navigation states reinitialised"));
     // An irregular step whose row holds the increments of the whole interval (a logger that merged
     // two samples) is what --allow-gaps is for: calibrated, with a warning.
     std::vector<std::string> merged = split_line(text.substr(begin, text.find('\n', begin) - begin));

@@ -152,12 +152,14 @@ TEST_CASE("a gyro spike, a velocity spike, a bad reference row and a gyro burst 
   CHECK(glitches[2]["line"] == line_of(12000));
   CHECK(glitches[2]["action"] == "excluded");
   CHECK(glitches[2]["size"].get<double>() == Approx(kPi / 180.0).margin(1e-4));
-  // The burst: the attitude gate's streak ends in a reinitialisation within the lock-out (10
-  // epochs at 10 Hz) after the jump.
+  // The burst, 1 s into the turn of 199-202 s (a 30 s dwell, then 3 s turns and 10 s dwells): the
+  // streak of gated observations is held while the table turns and reinitialises the navigation
+  // states at the first still epoch after it, at most the lock-out (10 epochs at 10 Hz) later.
+  constexpr double kTurnEnd = 202.0;  // [s]
+  constexpr double kLockout = 1.1;    // [s]
   CHECK(glitches[3]["action"] == "reinitialised");
-  CHECK(glitches[3]["channel"] == "attitude");
-  CHECK(glitches[3]["t"].get<double>() > imu.rows[20004][0]);
-  CHECK(glitches[3]["t"].get<double>() < imu.rows[20004][0] + 1.2);
+  CHECK(glitches[3]["t"].get<double>() > kTurnEnd);
+  CHECK(glitches[3]["t"].get<double>() <= kTurnEnd + kLockout);
   // Each on stderr.
   std::size_t lines = 0;
   for (std::size_t p = calibrated.err.find("sinscal: glitch: "); p != std::string::npos;

@@ -48,7 +48,7 @@ ChannelThresholds thresholds_of(const std::vector<ImuSample>& data, const Glitch
     const Eigen::Matrix<double, 6, 1> e = second_difference(data[k - 1], data[k], data[k + 1]);
     for (std::size_t c = 0; c < 6; ++c) scales[c].add(e(static_cast<Eigen::Index>(c)));
   }
-  return spike_thresholds(scales, kDt, 9.8, config);
+  return spike_thresholds(scales, ChannelThresholds::Zero(), kDt, 9.8, config);
 }
 
 std::vector<Glitch> spikes_of(const std::vector<ImuSample>& data, const GlitchConfig& config) {
@@ -73,7 +73,7 @@ TEST_CASE("RobustScale gives the sigma of Gaussian data from its median", "[filt
   CHECK(empty.sigma() == 0.0);
 }
 
-TEST_CASE("rate steps at every position inside a sample are no spikes; single spikes are found exactly",
+TEST_CASE("rate steps at every position inside a sample are no spikes, single spikes are found exactly",
           "[filter][glitch]") {
   const GlitchConfig config;
   std::mt19937 rng(11);

@@ -317,31 +317,37 @@ TEST_CASE("a 48-hour static run keeps the covariance healthy and the sigmas sane
   check_observable_errors(run, result);
 }
 
-TEST_CASE("a huge jump in the data is stopped, a short spike is gated, never a diverged result",
+TEST_CASE("a huge jump in the data reinitialises the navigation states, a short spike is gated, never a diverged result",
           "[calibrator][trust][health]") {
   // One hour at rest; at half time the data are corrupted far beyond any sensor range. The outcome
   // each input must have follows from the filter's documented rule (calibrator.hpp): after
-  // max_consecutive_rejections gated observations in a row one is forced through, and a forced
-  // update with NIS per dof above 1e4 stops the calibration (FilterDivergence).
+  // max_consecutive_rejections gated observations in a row the next would be forced through; if
+  // its NIS per dof exceeds kMaxForcedNisPerDof (1e4) the navigation states are reinitialised from
+  // the reference instead (CalibrationResult::navigation_resets) and the parameters keep what the
+  // data before and after the jump say.
   // - A jump (one corrupted sample) stays in the integrated velocity or attitude for the rest of
-  //   the run: every later observation is gated until one is forced, with a residual of the whole
+  //   the run: every later observation is gated until the lock-out, with a residual of the whole
   //   jump against sigma of ~1e-4 m/s (zero velocity) or 2 arcsec (reference attitude): NIS per dof
   //   of ~(1000 m/s / 1e-4 m/s)^2 / 3, ~(1 rad / 2 arcsec)^2 / 3 and ~(600 arcsec / 2 arcsec)^2 / 3
-  //   = 3e4, all above 1e4, so each must stop.
+  //   = 3e4, all above 1e4, so each must reinitialise, within the lock-out after the jump.
   // - A spike (a horizontal velocity of 1 m/s added at one sample and removed two samples later) is
   //   seen by exactly one filter epoch (1 Hz filter, 2 Hz data): that velocity observation is gated
   //   (1e4 sigma), the next ones see the rest again (the 1 m position offset and a transport rate of
-  //   1.6e-7 rad/s for 1 s are far below the noise), nothing is forced: the result must be written,
-  //   with the rejection counted and every check of a healthy result passing.
+  //   1.6e-7 rad/s for 1 s are far below the noise), nothing is forced or reset.
+  // Either way the result must be written with every check of a healthy result passing.
   constexpr double kDuration = kHour;
   const StaticRun run;
   StaticReferenceSource reference = run.reference(kDuration);
   StaticImuSource imu = run.imu(kDuration);
   const std::size_t middle = static_cast<std::size_t>(kDuration * kStaticImuRateHz / 2);
+  const double t_jump = static_cast<double>(middle) / kStaticImuRateHz;
   const StateLayout layout(run.config.model);
   const Eigen::VectorXd prior_sigma = prior_covariance(layout, run.config).diagonal().cwiseSqrt();
+  // The lock-out: max_consecutive_rejections gated epochs, then the one that resets (+1 for the
+  // epoch boundary).
+  const double lockout = (run.config.max_consecutive_rejections + 2) / run.config.filter_rate_hz;
 
-  bool expect_stop = true;
+  bool expect_reset = true;
   SECTION("a velocity jump of 1000 m/s") { imu.corrupt(middle, Vector3::Zero(), Vector3(1000.0, -500.0, 250.0)); }
   SECTION("an attitude jump of 1 rad") { imu.corrupt(middle, Vector3(1.0, 0.0, 0.0), Vector3::Zero()); }
   SECTION("an attitude jump of 10 arcmin") { imu.corrupt(middle, Vector3(0.0, 600.0 * kArcsec, 0.0), Vector3::Zero()); }
@@ -350,7 +356,7 @@ TEST_CASE("a huge jump in the data is stopped, a short spike is gated, never a d
     const Vector3 east_b = run.q_n_b.conjugate() * Vector3(1.0, 0.0, 0.0);
     imu.corrupt(middle, Vector3::Zero(), east_b);
     imu.corrupt(middle + 2, Vector3::Zero(), -east_b);
-    expect_stop = false;
+    expect_reset = false;
   }
 
   CalibrationResult result;
@@ -361,18 +367,23 @@ TEST_CASE("a huge jump in the data is stopped, a short spike is gated, never a d
     stopped = e.what();
   }
   INFO("stopped: " << stopped);
-  if (expect_stop) {
-    REQUIRE_FALSE(stopped.empty());
-    CHECK_THAT(stopped, Catch::Contains("inconsistent") || Catch::Contains("positive definite"));
+  REQUIRE(stopped.empty());
+  const PassSummary& pass = result.passes.back();
+  INFO("rejected " << pass.velocity_rejected << " velocity / " << pass.attitude_rejected << " attitude updates");
+  if (expect_reset) {
+    REQUIRE(result.navigation_resets.size() == 1);
+    const Glitch& reset = result.navigation_resets.front();
+    CHECK(reset.action == GlitchAction::reinitialised);
+    CHECK(reset.size > kMaxForcedNisPerDof);
+    CHECK(reset.t > t_jump);
+    CHECK(reset.t <= t_jump + lockout);
   } else {
-    REQUIRE(stopped.empty());
-    const PassSummary& pass = result.passes.back();
-    INFO("rejected " << pass.velocity_rejected << " velocity / " << pass.attitude_rejected << " attitude updates");
+    CHECK(result.navigation_resets.empty());
     CHECK(pass.velocity_rejected >= 1);
-    CHECK(pass.velocity_forced + pass.attitude_forced == 0);
-    check_healthy_covariance(result.covariance);
-    check_sigma(result.covariance.diagonal().tail(layout.parameter_size()).cwiseSqrt(),
-                prior_sigma.tail(layout.parameter_size()), layout, result.t_end, NavIdx::size);
-    check_observable_errors(run, result, kObservableSigmaFractionOneHour);
   }
+  CHECK(pass.velocity_forced + pass.attitude_forced == 0);
+  check_healthy_covariance(result.covariance);
+  check_sigma(result.covariance.diagonal().tail(layout.parameter_size()).cwiseSqrt(),
+              prior_sigma.tail(layout.parameter_size()), layout, result.t_end, NavIdx::size);
+  check_observable_errors(run, result, kObservableSigmaFractionOneHour);
 }

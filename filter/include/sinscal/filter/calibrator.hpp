@@ -87,6 +87,12 @@ struct AlignedAttitude {
 };
 using InitialAlignment = std::function<AlignedAttitude(const TriadErrors& gyro, const TriadErrors& accel)>;
 
+/// A span of time [s].
+struct TimeSpan {
+  double t_begin = 0.0;
+  double t_end = 0.0;
+};
+
 /// Filter settings; defaults are for a navigation-grade IMU on a precision turntable.
 struct CalibrationConfig {
   InstallationModel model = InstallationModel::full;
@@ -104,6 +110,9 @@ struct CalibrationConfig {
   // If set: zero-velocity observations only at epochs inside these (sorted, disjoint) intervals
   // (runs without a reference attitude, issue 9); empty: at every epoch (the table holds the IMU still).
   std::optional<std::vector<RestInterval>> velocity_rest_intervals;
+  // Open spans (t_begin, t_end), sorted and disjoint, without attitude observations: the
+  // neighbourhood of a reference row excluded as a glitch (glitch_detection.hpp).
+  std::vector<TimeSpan> attitude_exclusions;
   RestDetectionConfig rest_detection;   // used by runs without a reference attitude (no_reference.hpp)
   // If set: each pass's initial attitude and the attitude block of its prior come from this (the
   // reference is not read): P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.

@@ -11,9 +11,11 @@
 //   spike_threshold_sigma * sigma_c, sigma_c the robust scale (median absolute value / 0.6745) of the
 //     second difference e_k = x_k - (x_{k-1} + x_{k+1}) / 2 over the whole file (the data's own noise,
 //     quantisation included; rate steps are too few to move the median), and
-//   the largest s the table's dynamics make in one sample: a rate reversal at the table's angular
-//     acceleration alpha gives s = alpha dt^2 (gyro), the specific force's curvature
-//     (alpha + omega_max^2) g dt^3 (accelerometer); spike_dynamics_margin times these.
+//   the largest s the table's dynamics make in one sample, spike_dynamics_margin times: a rate
+//     reversal at the table's angular acceleration alpha gives s = alpha dt^2 (gyro); a step of the
+//     specific force against its trend (a ramp starting with an accelerometer off the axes) gives
+//     up to the trend's change per sample, (omega_max g + alpha r_max) dt^2 (accelerometer), and
+//   5 quanta of quantised data (counts flicker by one or two with the residue carried).
 // An accelerometer spike at a sample where the gyros step (|dtheta_{k+1} - dtheta_{k-1}| above the
 // gyro threshold) and no larger than the impulse omega x r of that step for r up to max_lever_arm
 // (an accelerometer off the table's rotation centre, an instant start) is the table's motion,
@@ -31,7 +33,9 @@
 // is less than half the smaller (a rotation the gyros did not see and then undid). The threshold:
 // the larger of reference_threshold_sigma times the robust scale of the components of d,
 // reference_floor, and reference_relative times the rotation over the intervals (the uncalibrated
-// gyro's scale-factor and installation errors). A flagged row is excluded from the observations.
+// gyro's scale-factor and installation errors). A flagged row is excluded from the observations:
+// no attitude observation between its neighbours (an interpolation across both intervals would
+// assume one rate over them, wrong where a turn starts or stops inside them).
 #pragma once
 
 #include <Eigen/Core>
@@ -79,6 +83,8 @@ struct Glitch {
   int channel = 0;        // spike: 0-2 dtheta x, y, z, 3-5 dv x, y, z (the source's axes); else unused
   double size = 0.0;      // spike: x_k - (x_{k-1} + x_{k+1}) / 2 [rad or m/s]; row: |delta| [rad]; reset: NIS/dof
   double replacement = 0.0;  // spike: the value used instead [rad or m/s]
+  double t_before = 0.0;  // row: time of the row before it [s]
+  double t_after = 0.0;   // row: time of the row after it [s]
   int pass = 0;           // reset: the pass (1-based)
   bool velocity = false;  // reset: the velocity observation's streak (else the attitude's)
 };
@@ -107,9 +113,10 @@ class RobustScale {
 
 using ChannelThresholds = Eigen::Matrix<double, 6, 1>;
 
-/// The spike thresholds of the six channels from their robust scales and the nominal interval.
-ChannelThresholds spike_thresholds(const std::array<RobustScale, 6>& scales, double dt, double gravity,
-                                   const GlitchConfig& config);
+/// The spike thresholds of the six channels from their robust scales, their quanta (the smallest
+/// nonzero change between consecutive samples: the pulse weight of counts) and the nominal interval.
+ChannelThresholds spike_thresholds(const std::array<RobustScale, 6>& scales, const ChannelThresholds& quanta, double dt,
+                                   double gravity, const GlitchConfig& config);
 
 /// Streaming spike detection over a sequence of samples (one look-ahead sample).
 class SpikeDetector {
@@ -134,7 +141,8 @@ Eigen::Matrix<double, 6, 1> second_difference(const ImuSample& before, const Imu
 /// One interval between consecutive reference rows with the gyros' rotation over it.
 struct ReferenceInterval {
   std::size_t row = 0;       // index of the row ending the interval
-  double t = 0.0;            // time of that row [s]
+  double t_start = 0.0;      // time of the row starting it [s]
+  double t = 0.0;            // time of the row ending it [s]
   Vector3 residual = Vector3::Zero();  // d_j [rad]
   double rotation = 0.0;     // |log dC_gyro| [rad]
 };

@@ -84,6 +84,7 @@ ErrorDynamics interval_dynamics(const StateLayout& layout, const ReplayInterval&
 struct EpochMeasurements {
   bool at_rest = true;                    // the zero-velocity observation applies
   std::optional<Matrix3> C_n_b_reference;  // the reference attitude (velocity_attitude)
+  bool attitude_excluded = false;         // no attitude observation (next to a bad reference row)
   Matrix3 C_n_b_estimate = Matrix3::Identity();  // the navigation attitude at the epoch
   bool zero_residuals = false;            // nominal trajectory: every residual zero
 };
@@ -116,8 +117,13 @@ class Replay {
   PassSummary end_pass(const Eigen::VectorXd& previous) const;
   /// IMU intervals stepped in this pass.
   std::size_t samples() const { return samples_; }
-  /// Largest NIS / dof of an update forced through after a lock-out in this pass.
+  /// Largest NIS / dof of an update forced through after a lock-out in this pass (or held back
+  /// while the table turned, in a streak that did not end in a reinitialisation).
   double max_forced_nis() const;
+  /// True if a streak of jumps was held back while the table turned in this pass: innovations
+  /// beyond a forced update's limit while turning (an unmodelled table lever arm's signature when
+  /// the pass is inconsistent).
+  bool held_while_turning() const { return held_while_turning_; }
   /// The attitude the navigation solution restarts from if the last observe() reinitialised the
   /// navigation states (a gate lock-out whose forced update would have been a jump,
   /// kMaxForcedNisPerDof), once; the caller sets the solution to it at rest (velocity zero).
@@ -128,8 +134,10 @@ class Replay {
  private:
   void record_velocity_nis(const UpdateResult& update);
   // The observation through its gate; a forced update that would be a jump reinitialises instead
-  // (with the reference attitude of `m`; without one the update is forced as usual).
-  UpdateResult gated_update(const Observation3& o, Gate& gate, bool velocity, const EpochMeasurements& m);
+  // (with the reference attitude of `m`, at an epoch where the table is still; otherwise the
+  // update is forced as usual).
+  UpdateResult gated_update(const Observation3& o, Gate& gate, bool velocity, const EpochMeasurements& m,
+                            bool turning);
   // Navigation states from the reference at rest: x = 0, the navigation block of P its prior,
   // uncorrelated with the parameters (what the filter knew of them came from the lost solution).
   void reinitialise(const Matrix3& C_n_b_reference, double nis_per_dof, bool velocity);
@@ -163,6 +171,9 @@ class Replay {
   Eigen::VectorXd pass_start_;             // estimate at the start of the pass (over the layout)
   Eigen::VectorXd excursion_;              // largest |estimate - pass start| per state (parameters)
   std::optional<Matrix3> reinitialisation_;  // pending for the caller (take_reinitialisation)
+  double held_streak_nis_ = 0.0;  // largest NIS / dof held back while turning in the current streak
+  double held_nis_ = 0.0;         // of the streaks that ended in an update (counted as forced)
+  bool held_while_turning_ = false;
   std::vector<Glitch> resets_;
 };
 

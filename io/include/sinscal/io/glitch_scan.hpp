@@ -39,6 +39,9 @@ struct GlitchScanSite {
 std::vector<Glitch> scan_glitches(ImuSource& imu, ReferenceSource* reference, const GlitchScanFiles& files,
                                   const GlitchScanSite& site, const GlitchConfig& config);
 
+/// The spans between the neighbours of the excluded reference rows, merged, in time order.
+std::vector<TimeSpan> attitude_exclusions(const std::vector<Glitch>& glitches);
+
 /// The IMU source with the spikes of `glitches` replaced (the others ignored).
 class RepairedImuSource : public ImuSource {
  public:
