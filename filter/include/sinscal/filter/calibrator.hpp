@@ -221,9 +221,12 @@ inline constexpr double kTurningRate = 1.7453292519943295e-3;
 /// Throws std::invalid_argument on unusable data (too few samples, reference not covering the
 /// run) and FilterDivergence when the covariance loses positive definiteness or when the
 /// innovations of the last pass are inconsistent with it (mean NIS per dof above 10, or an update
-/// forced through after a gate lock-out with NIS per dof above 1e4: a jump in the data), so that
-/// a diverged result is never returned; its message hints at an unmodelled table lever arm when
-/// the velocity innovations are largest while the table turns.
+/// forced through after a gate lock-out with NIS per dof above kMaxForcedNisPerDof), so that a
+/// diverged result is never returned; its message hints at an unmodelled table lever arm when
+/// the velocity innovations are largest while the table turns. A lock-out whose forced update
+/// would exceed kMaxForcedNisPerDof (a jump in the data) reinitialises the navigation states from
+/// the reference at the first epoch where the table is still (Replay::gated_update), listed in
+/// CalibrationResult::navigation_resets; without a reference attitude at the epoch it is forced.
 CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, ReferenceSource& reference,
                             const std::function<void(const HistoryRecord&)>& on_history = nullptr);
 
