@@ -26,10 +26,8 @@ using units::kPpm;
 // Consistency of the pass a result comes from (NIS / dof of a consistent filter ~ 1). The mean of
 // the accepted updates: gated ones cannot exceed chi2_3(0.99999) / 3 = 8.6, so a mean above 10
 // needs updates forced through after a lock-out with innovations far outside the gate. One
-// forced update: 1e4 is an innovation 100 sigma off, a jump in the data (a corrupted record, a
-// slipped table), not a transient of the linearisation.
+// forced update: kMaxForcedNisPerDof (calibrator.hpp).
 constexpr double kMaxMeanNisPerDof = 10.0;
-constexpr double kMaxForcedNisPerDof = 1e4;
 // The divergence message points at the table lever arm when the velocity NIS of turning epochs
 // exceeds this times that of still epochs (or the consistency limit, whichever is larger): a
 // lever-arm velocity |omega x r| is there only while the table turns (measured: 7.7 on the short
@@ -244,6 +242,13 @@ class DataFrontEnd {
   }
 
   void correct(const Vector6& x_nav) { strapdown_->correct(x_nav.head<3>(), x_nav.tail<3>()); }
+  /// The navigation solution restarted at rest with attitude C_n_b (position held at the site).
+  void reinitialise(const Matrix3& C_n_b) {
+    NavState nav = strapdown_->state();
+    nav.q_n_b = Quaternion(C_n_b).normalized();
+    nav.v_n.setZero();
+    strapdown_->set_state(nav);
+  }
   const NavState& state() const { return strapdown_->state(); }
   /// Time of the last sample read [s].
   double t() const { return t_prev_; }
@@ -393,8 +398,17 @@ void start_pass(const PassContext& c, int pass, const Eigen::MatrixXd& prior) {
   c.history.begin_pass(pass, t0, c.replay);
 }
 
+// True if t lies inside one of the sorted open spans; `hint` as in inside_rest.
+bool inside_exclusion(const std::vector<TimeSpan>& spans, double t, std::size_t& hint) {
+  hint = std::min(hint, spans.size());
+  while (hint > 0 && spans[hint - 1].t_end > t) --hint;  // t went backwards (a new pass)
+  while (hint < spans.size() && spans[hint].t_end <= t) ++hint;
+  return hint < spans.size() && spans[hint].t_begin < t;
+}
+
 // What the data say at the epoch ending at t: at rest or not, the reference attitude.
-EpochMeasurements epoch_measurements(const PassContext& c, double t, std::size_t& rest_hint) {
+EpochMeasurements epoch_measurements(const PassContext& c, double t, std::size_t& rest_hint,
+                                     std::size_t& exclusion_hint) {
   EpochMeasurements m;
   m.at_rest = !c.config.velocity_rest_intervals || inside_rest(*c.config.velocity_rest_intervals, t, rest_hint);
   m.C_n_b_estimate = c.data.state().q_n_b.toRotationMatrix();
@@ -405,7 +419,9 @@ EpochMeasurements epoch_measurements(const PassContext& c, double t, std::size_t
                                   " s, before the IMU data (filter epoch at t = " + number_text(t) +
                                   " s): expected reference rows up to the last IMU row");
     }
-    m.C_n_b_reference = q_ref->toRotationMatrix();
+    // Next to an excluded row the interpolated reference is no observation (nor a reset's attitude).
+    m.attitude_excluded = inside_exclusion(c.config.attitude_exclusions, t, exclusion_hint);
+    if (!m.attitude_excluded) m.C_n_b_reference = q_ref->toRotationMatrix();
   }
   return m;
 }
@@ -414,10 +430,12 @@ EpochMeasurements epoch_measurements(const PassContext& c, double t, std::size_t
 PassSummary run_pass(PassContext& c, int pass, const Eigen::MatrixXd& prior, const Eigen::VectorXd& previous) {
   start_pass(c, pass, prior);
   std::size_t rest_hint = 0;  // search position in velocity_rest_intervals
+  std::size_t exclusion_hint = 0;  // in attitude_exclusions
   ReplayInterval interval;
   while (c.data.next(c.replay.estimate(), interval)) {
     if (!c.replay.step(interval)) continue;
-    c.replay.observe(epoch_measurements(c, interval.t, rest_hint));
+    c.replay.observe(epoch_measurements(c, interval.t, rest_hint, exclusion_hint));
+    if (const std::optional<Matrix3> C_n_b = c.replay.take_reinitialisation()) c.data.reinitialise(*C_n_b);
     c.data.correct(c.replay.feed_back());
     c.replay.check_health(false);
     c.history.at_epoch(interval.t, c.replay);
@@ -451,8 +469,10 @@ std::string motion_terms_hint(const ImuExtraTerms& terms) {
 }
 
 // The likely cause of an inconsistent last pass and its message.
+// `held_while_turning`: a lock-out held while the table turned ended in an update (Replay::held_while_turning).
 std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config, const PassSummary& last,
-                                                 const ImuParameters& change, bool table_arm) {
+                                                 const ImuParameters& change, bool table_arm,
+                                                 bool held_while_turning) {
   // Without a reference the zero velocity is observed only inside the rest intervals: a turning
   // epoch there means the intervals (and the alignment over the first) take in motion.
   if (config.initial_alignment && last.velocity_turning_epochs > 0) {
@@ -461,7 +481,7 @@ std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config
                                         "(rate above 0.1 deg/s); " + kAlignmentHint};
   }
   const double consistent = std::max(last.velocity_nis_still, kMaxMeanNisPerDof);
-  if (last.velocity_nis_turning > kLeverArmHintRatio * consistent) {
+  if (held_while_turning || last.velocity_nis_turning > kLeverArmHintRatio * consistent) {
     // As large a jump in the data at a turning epoch looks the same: both are named.
     return {MisfitCause::table_lever_arm,
             "a jump in the data or a diverged filter; the velocity innovations are largest while the table turns "
@@ -495,7 +515,7 @@ std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config
 
 // The result comes from the last pass: returned only if that pass stayed consistent with the data.
 void require_consistent(const CalibrationConfig& config, const PassSummary& last, double max_forced_nis,
-                        const ImuParameters& change, bool table_arm) {
+                        const ImuParameters& change, bool table_arm, bool held_while_turning) {
   const double updates = static_cast<double>(last.velocity_updates + last.velocity_rejected + last.attitude_updates +
                                              last.attitude_rejected);
   const double rejected = static_cast<double>(last.velocity_rejected + last.attitude_rejected);
@@ -506,7 +526,7 @@ void require_consistent(const CalibrationConfig& config, const PassSummary& last
       max_forced_nis <= kMaxForcedNisPerDof && !rejecting) {
     return;
   }
-  const auto [cause, hint] = misfit_cause(config, last, change, table_arm);
+  const auto [cause, hint] = misfit_cause(config, last, change, table_arm, held_while_turning);
   const std::string symptom =
       rejecting ? "the gate rejected " + number_text(rejected) + " of " + number_text(updates) +
                       " innovations (a model that fits the data rejects a fraction 1 - gate_probability = " +
@@ -568,9 +588,10 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   ImuParameters change;
   change.gyro = unpack(pack(replay.estimate().gyro()) - pack(config.gyro_initial));
   change.accelerometer = unpack(pack(replay.estimate().accelerometer()) - pack(config.accel_initial));
-  require_consistent(config, result.passes.back(), replay.max_forced_nis(), change, table_arm);
+  require_consistent(config, result.passes.back(), replay.max_forced_nis(), change, table_arm,
+                     replay.held_while_turning());
   if (!result.converged) {
-    const auto [cause, hint] = misfit_cause(config, result.passes.back(), change, table_arm);
+    const auto [cause, hint] = misfit_cause(config, result.passes.back(), change, table_arm, replay.held_while_turning());
     result.likely_misfit = cause;
     result.misfit_explanation = hint;
     // The last pass fits the data and shows no signature: the passes ran out while still moving.
@@ -584,6 +605,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
     }
   }
   assemble_result(replay, result);
+  result.navigation_resets = replay.resets();
   return result;
 }
 

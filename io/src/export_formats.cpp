@@ -8,12 +8,13 @@
 
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 namespace sinscal::io {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using sinscal::units::kPi;
 constexpr double kArcsecPerRad = 180.0 * 3600.0 / kPi;
 constexpr double kPpmPerUnit = 1e6;
 constexpr double kDegPerHourPerRadPerS = 180.0 / kPi * 3600.0;

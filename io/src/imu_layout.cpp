@@ -9,13 +9,14 @@
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/sequence_json.hpp"
 #include "sinscal/io/units.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 namespace sinscal::io {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using sinscal::units::kDeg;
+using sinscal::units::kPi;
 
 struct NamedUnit {
   const char* name;

@@ -7,12 +7,13 @@
 #include <stdexcept>
 
 #include "sinscal/io/errors.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 namespace sinscal::io {
 
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using sinscal::units::kDeg;
 // Plausible surveyed gravity on the Earth's surface [m/s^2] (normal gravity spans 9.78-9.83).
 constexpr double kGravityMin = 9.7;
 constexpr double kGravityMax = 9.9;

@@ -5,12 +5,13 @@
 #include <cstdlib>
 
 #include "sinscal/io/errors.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 namespace sinscal::io {
 
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using sinscal::units::kDeg;
 // Limits of a plausible turntable: rate up to 1000 deg/s, acceleration up to 10000 deg/s^2, dwell
 // up to a day.
 constexpr double kMaxRateDps = 1000.0;

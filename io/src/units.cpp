@@ -1,4 +1,5 @@
 #include "sinscal/io/units.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -9,8 +10,8 @@ namespace sinscal::io {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using sinscal::units::kDeg;
+using sinscal::units::kPi;
 constexpr double kHour = 3600.0;
 constexpr double kSqrtHour = 60.0;  // sqrt(3600 s)
 

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "sinscal/filter/error_model.hpp"
+#include "sinscal/filter/glitch_detection.hpp"
 #include "sinscal/filter/imu_extra_states.hpp"
 #include "sinscal/filter/kalman.hpp"
 #include "sinscal/filter/state_layout.hpp"
@@ -87,6 +88,12 @@ struct AlignedAttitude {
 };
 using InitialAlignment = std::function<AlignedAttitude(const TriadErrors& gyro, const TriadErrors& accel)>;
 
+/// A span of time [s].
+struct TimeSpan {
+  double t_begin = 0.0;
+  double t_end = 0.0;
+};
+
 /// Filter settings; defaults are for a navigation-grade IMU on a precision turntable.
 struct CalibrationConfig {
   InstallationModel model = InstallationModel::full;
@@ -105,6 +112,9 @@ struct CalibrationConfig {
   // If set: zero-velocity observations only at epochs inside these (sorted, disjoint) intervals
   // (runs without a reference attitude, issue 9); empty: at every epoch (the table holds the IMU still).
   std::optional<std::vector<RestInterval>> velocity_rest_intervals;
+  // Open spans (t_begin, t_end), sorted and disjoint, without attitude observations: the
+  // neighbourhood of a reference row excluded as a glitch (glitch_detection.hpp).
+  std::vector<TimeSpan> attitude_exclusions;
   RestDetectionConfig rest_detection;   // used by runs without a reference attitude (no_reference.hpp)
   // If set: each pass's initial attitude and the attitude block of its prior come from this (the
   // reference is not read): P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.
@@ -153,6 +163,7 @@ struct CalibrationConfig {
   double pass_convergence = 0.1;        // convergence threshold of the passes [sigma]
   double pass_prior_inflation = 10.0;   // prior of pass k > 1: this times pass k-1's sigma, capped by the prior [-]
   double history_interval = 1.0;        // history record interval [s]
+  GlitchConfig glitches;                // range and glitch detection of the data (the io layer's pre-scan)
 };
 
 /// Why the innovations of a result's last pass do not fit its covariance (the likely cause, in
@@ -218,9 +229,17 @@ struct CalibrationResult {
   // Not converged: the likely cause (MisfitCause, the tests of CalibrationMisfit) and its explanation.
   std::optional<MisfitCause> likely_misfit;
   std::string misfit_explanation;
+  // Navigation states reinitialised from the reference in the last pass: a streak of gated
+  // observations whose forced update would have been a jump (NIS per dof above kMaxForcedNisPerDof).
+  std::vector<Glitch> navigation_resets;
   double t_start = 0.0;                   // [s]
   double t_end = 0.0;                     // [s]
 };
+
+/// An update forced through after a gate lock-out with a larger NIS per dof is a jump in the data
+/// (an innovation 100 sigma off: a corrupted record, a slipped table), not a transient of the
+/// linearisation: the replay reinitialises the navigation states from the reference instead.
+inline constexpr double kMaxForcedNisPerDof = 1e4;
 
 /// The table turns at an epoch when |omega_nb_b| exceeds this [rad/s] (0.1 deg/s, as the rest detection).
 inline constexpr double kTurningRate = 1.7453292519943295e-3;
@@ -251,9 +270,12 @@ double largest_prior_excursion(const ImuParameters& change, const TriadSigma& gy
 /// Throws std::invalid_argument on unusable data (too few samples, reference not covering the
 /// run) and FilterDivergence when the covariance loses positive definiteness or when the
 /// innovations of the last pass are inconsistent with it (mean NIS per dof above 10, or an update
-/// forced through after a gate lock-out with NIS per dof above 1e4: a jump in the data), so that
-/// a diverged result is never returned; then a CalibrationMisfit whose message and cause name
-/// what most likely does not fit (MisfitCause).
+/// forced through after a gate lock-out with NIS per dof above kMaxForcedNisPerDof), so that a
+/// diverged result is never returned: a CalibrationMisfit whose message and cause name what most
+/// likely does not fit (MisfitCause). A lock-out whose forced update would exceed
+/// kMaxForcedNisPerDof (a jump in the data) reinitialises the navigation states from the reference
+/// at the first epoch where the table is still (Replay::gated_update), listed in
+/// CalibrationResult::navigation_resets; without a reference attitude at the epoch it is forced.
 CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, ReferenceSource& reference,
                             const std::function<void(const HistoryRecord&)>& on_history = nullptr);
 

@@ -11,6 +11,7 @@
 #include "sinscal/filter/no_reference.hpp"
 #include "sinscal/io/calibration_result.hpp"
 #include "sinscal/io/calibration_sources.hpp"
+#include "sinscal/io/glitch_scan.hpp"
 #include "sinscal/io/imu_layout.hpp"
 
 namespace sinscal::io {
@@ -30,6 +31,7 @@ struct CalibrateRequest {
   // Configs to name when the priors are too tight (MisfitCause::prior_too_tight): the first whose
   // priors hold the run's estimates (the CLI: the shipped configs).
   std::vector<std::string> candidate_configs;
+  std::function<void(const GlitchReport&)> on_glitch;    // called with every glitch when found, if set
 };
 
 /// Everything a caller reports about a calibration.
@@ -42,6 +44,7 @@ struct CalibrateOutcome {
   std::string imu_path;                           // the IMU file the manifest names
   ImuLayout imu_layout;                           // the IMU's own axes and units (parameters are in its axes)
   GapReport gaps;                                 // bridged gaps of the IMU time stamps (allow_gaps)
+  std::vector<GlitchReport> glitches;             // the result's "glitches" (io/glitch_scan.hpp)
   nlohmann::json json;                            // the result file's content
 };
 

@@ -11,6 +11,8 @@
 
 #include "sinscal/io/json_view.hpp"
 
+#include "sinscal/mechanization/units.hpp"
+
 namespace sinscal::io {
 
 enum class Dimension {
@@ -28,7 +30,7 @@ enum class Dimension {
 };
 
 /// Standard gravity used by the units g, mg, ug (CGPM 1901): 9.80665 m/s^2.
-inline constexpr double kStandardGravity = 9.80665;
+using sinscal::units::kStandardGravity;
 
 /// SI value = value * multiplier / divisor (an exact power-of-ten divisor keeps "20 ppm" = 2e-05
 /// exactly, where multiplying by 1e-6 would give 1.9999999999999998e-05).
