@@ -218,7 +218,7 @@ void print_report(std::ostream& out, const ObservabilityOptionsCli& o, const Obs
       << to_string(r.observe) << ", model " << installation_model_name(r.layout.model()) << " (" << n
       << " states)\n";
   if (config.extra_terms.any()) out << "  real-data terms: " << to_string(config.extra_terms) << "\n";
-  const bool zero_nominal = pack(config.gyro_initial).isZero(0.0) && pack(config.accel_initial).isZero(0.0);
+  const bool zero_nominal = pack(config.initial.gyro).isZero(0.0) && pack(config.initial.accel).isZero(0.0);
   out << "  linearised on the nominal trajectory with "
       << (zero_nominal ? "zero sensor errors" : "the config's initial estimate as the sensor errors") << "\n\n";
 

@@ -346,14 +346,14 @@ RiccatiMap power(const RiccatiMap& map, std::size_t count) {
 
 ScoringModel scoring_model(const CalibrationConfig& config) {
   if (!(config.filter_rate_hz > 0.0)) throw std::invalid_argument("design: the filter rate must be positive");
-  if (!(config.velocity_noise > 0.0) ||
-      (config.observe == Observation::velocity_attitude && !(config.attitude_noise > 0.0))) {
+  if (!(config.noise.velocity_observation > 0.0) ||
+      (config.observe == Observation::velocity_attitude && !(config.noise.attitude_observation > 0.0))) {
     throw std::invalid_argument("design: the observation noise must be positive");
   }
   if (config.extra_terms.table_lever_arm) {
     throw std::invalid_argument("design: the table lever arm (term table-lever-arm) is not modelled by the scorer");
   }
-  if (!pack(config.gyro_initial).isZero(0.0) || !pack(config.accel_initial).isZero(0.0)) {
+  if (!pack(config.initial.gyro).isZero(0.0) || !pack(config.initial.accel).isZero(0.0)) {
     throw std::invalid_argument("design: the scorer linearises about zero sensor errors (no initial estimate)");
   }
   ScoringModel model;
@@ -363,19 +363,19 @@ ScoringModel scoring_model(const CalibrationConfig& config) {
     throw std::invalid_argument("design: every prior sigma must be positive");
   }
   model.prior_sigma = P0.diagonal().cwiseSqrt();
-  model.noise = config.noise;
+  model.noise = config.noise.white_noise();
   model.observe = config.observe;
-  model.velocity_noise = config.velocity_noise;
-  model.attitude_noise = config.attitude_noise;
+  model.velocity_noise = config.noise.velocity_observation;
+  model.attitude_noise = config.noise.attitude_observation;
   model.filter_rate_hz = config.filter_rate_hz;
-  model.extra = config.extra_initial;
+  model.extra = config.initial.extra;
   const int np = model.layout.parameter_size();
   model.q_param_rate = Eigen::VectorXd::Zero(np);
   for (int i = 0; i < 3; ++i) {
     model.q_param_rate(model.layout.gyro().offset - NavIdx::size + i) =
-        config.gyro_bias_random_walk * config.gyro_bias_random_walk;
+        config.noise.gyro_bias_random_walk * config.noise.gyro_bias_random_walk;
     model.q_param_rate(model.layout.accelerometer().offset - NavIdx::size + i) =
-        config.accel_bias_random_walk * config.accel_bias_random_walk;
+        config.noise.accel_bias_random_walk * config.noise.accel_bias_random_walk;
   }
   return model;
 }

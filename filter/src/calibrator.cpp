@@ -67,9 +67,9 @@ double largest_prior_excursion(const ImuParameters& change, const TriadSigma& gy
 
 StateLayout calibration_layout(const CalibrationConfig& config) {
   StateLayout layout(config.model);
-  add_imu_extra_groups(layout, config.extra_terms, config.extra_prior, config.extra_initial);
+  add_imu_extra_groups(layout, config.extra_terms, config.prior.extra, config.initial.extra);
   if (config.extra_terms.table_lever_arm) {
-    add_table_lever_arm_group(layout, config.extra_prior.table_lever_arm, config.table_lever_arm);
+    add_table_lever_arm_group(layout, config.prior.extra.table_lever_arm, config.table_lever_arm);
   }
   return layout;
 }
@@ -88,9 +88,9 @@ Eigen::VectorXd group_sigma(const CalibrationResult& result, const std::string& 
 
 Eigen::MatrixXd prior_covariance(const StateLayout& layout, const CalibrationConfig& config) {
   Eigen::VectorXd sigma = Eigen::VectorXd::Zero(layout.size());
-  sigma.segment<3>(NavIdx::att).setConstant(config.initial_attitude_sigma);
-  if (config.initial_attitude_sigma_n) sigma.segment<3>(NavIdx::att) = *config.initial_attitude_sigma_n;
-  sigma.segment<3>(NavIdx::dv).setConstant(config.initial_velocity_sigma);
+  sigma.segment<3>(NavIdx::att).setConstant(config.prior.attitude_sigma);
+  if (config.prior.attitude_sigma_n) sigma.segment<3>(NavIdx::att) = *config.prior.attitude_sigma_n;
+  sigma.segment<3>(NavIdx::dv).setConstant(config.prior.velocity_sigma);
   const auto fill = [&](const TriadStateBlock& block, const TriadSigma& prior) {
     // Every state of a block maps onto one kind of SPEC parameter (a column of J_param_state
     // touches only bias, only scale factor or only installation entries).
@@ -104,8 +104,8 @@ Eigen::MatrixXd prior_covariance(const StateLayout& layout, const CalibrationCon
       sigma(block.offset + c) = s;
     }
   };
-  fill(layout.gyro(), config.gyro_prior);
-  fill(layout.accelerometer(), config.accel_prior);
+  fill(layout.gyro(), config.prior.gyro);
+  fill(layout.accelerometer(), config.prior.accel);
   for (const StateGroup& group : layout.groups()) sigma.segment(group.offset, group.size) = group.prior_sigma;
   return sigma.cwiseProduct(sigma).asDiagonal();
 }
@@ -363,7 +363,7 @@ struct PassContext {
   std::optional<Vector3> held_common;            // zeta after the first pass
 };
 
-// CalibrationConfig::hold_common_misalignment at the end of a pass: the first pass records zeta,
+// CalibrationConfig::no_reference.hold_common_misalignment at the end of a pass: the first pass records zeta,
 // later ones move the estimate back along the unobservable direction (the data fit it alike).
 void hold_common_misalignment(PassContext& c) {
   if (!c.common_shift) return;
@@ -384,7 +384,7 @@ void start_pass(const PassContext& c, int pass, const Eigen::MatrixXd& prior) {
   c.reference.rewind();
   std::optional<AlignedAttitude> aligned;
   const ClosedLoopEstimate& estimate = c.replay.estimate();
-  if (c.config.initial_alignment) aligned = c.config.initial_alignment(estimate.gyro(), estimate.accelerometer());
+  if (c.config.no_reference.initial_alignment) aligned = c.config.no_reference.initial_alignment(estimate.gyro(), estimate.accelerometer());
   const std::optional<Quaternion> q0 = aligned ? std::optional<Quaternion>(aligned->q_n_b) : c.reference.at(first.t);
   if (!q0) {
     throw ReferenceCoverageError("the reference attitude (from t = " + number_text(c.reference.first_time()) +
@@ -410,7 +410,7 @@ bool inside_exclusion(const std::vector<TimeSpan>& spans, double t, std::size_t&
 EpochMeasurements epoch_measurements(const PassContext& c, double t, std::size_t& rest_hint,
                                      std::size_t& exclusion_hint) {
   EpochMeasurements m;
-  m.at_rest = !c.config.velocity_rest_intervals || inside_rest(*c.config.velocity_rest_intervals, t, rest_hint);
+  m.at_rest = !c.config.no_reference.velocity_rest_intervals || inside_rest(*c.config.no_reference.velocity_rest_intervals, t, rest_hint);
   m.C_n_b_estimate = c.data.state().q_n_b.toRotationMatrix();
   if (c.config.observe == Observation::velocity_attitude) {
     const std::optional<Quaternion> q_ref = c.reference.at(t);
@@ -475,7 +475,7 @@ std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config
                                                  bool held_while_turning) {
   // Without a reference the zero velocity is observed only inside the rest intervals: a turning
   // epoch there means the intervals (and the alignment over the first) take in motion.
-  if (config.initial_alignment && last.velocity_turning_epochs > 0) {
+  if (config.no_reference.initial_alignment && last.velocity_turning_epochs > 0) {
     return {MisfitCause::alignment, std::to_string(last.velocity_turning_epochs) +
                                         " zero-velocity epochs inside the rest intervals have the table turning "
                                         "(rate above 0.1 deg/s); " + kAlignmentHint};
@@ -492,13 +492,13 @@ std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config
                            : " - if it is off the table's rotation centre, give its lever arm (config "
                              "\"table_lever_arm\": {\"value_m\": [x, y, z]}) or estimate it (term table-lever-arm)")};
   }
-  const double excursion = largest_prior_excursion(change, config.gyro_prior, config.accel_prior);
+  const double excursion = largest_prior_excursion(change, config.prior.gyro, config.prior.accel);
   if (excursion > kPriorTooTightSigma) {
     return {MisfitCause::prior_too_tight,
             "an estimate ended " + number_text(excursion) +
                 " prior sigma from its initial value: the priors are too tight for this IMU (config \"prior\"; "
                 "the defaults are for a navigation-grade IMU)" +
-                (config.initial_alignment ? std::string(", or ") + kAlignmentHint : std::string())};
+                (config.no_reference.initial_alignment ? std::string(", or ") + kAlignmentHint : std::string())};
   }
   if (last.velocity_nis_after_motion > kLeverArmHintRatio * std::max(last.velocity_nis_still, 1.0)) {
     return {MisfitCause::motion_term, "the velocity innovations are largest right after the turns (NIS per dof " +
@@ -507,7 +507,7 @@ std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config
                                           number_text(last.velocity_nis_still) + " at rest): a term acting while "
                                           "the table turns is not modelled" + motion_terms_hint(config.extra_terms)};
   }
-  if (config.initial_alignment) {
+  if (config.no_reference.initial_alignment) {
     return {MisfitCause::alignment, kAlignmentHint};
   }
   return {MisfitCause::data_jump, "a jump in the data or a diverged filter"};
@@ -521,7 +521,7 @@ void require_consistent(const CalibrationConfig& config, const PassSummary& last
   const double rejected = static_cast<double>(last.velocity_rejected + last.attitude_rejected);
   // Without a reference (initial_alignment) the rest intervals are all the data say: gated-out
   // innovations there are a model that does not fit, not outliers.
-  const bool rejecting = config.initial_alignment && rejected > kMaxRejectedFraction * updates;
+  const bool rejecting = config.no_reference.initial_alignment && rejected > kMaxRejectedFraction * updates;
   if (last.velocity_nis_mean <= kMaxMeanNisPerDof && last.attitude_nis_mean <= kMaxMeanNisPerDof &&
       max_forced_nis <= kMaxForcedNisPerDof && !rejecting) {
     return;
@@ -530,7 +530,7 @@ void require_consistent(const CalibrationConfig& config, const PassSummary& last
   const std::string symptom =
       rejecting ? "the gate rejected " + number_text(rejected) + " of " + number_text(updates) +
                       " innovations (a model that fits the data rejects a fraction 1 - gate_probability = " +
-                      short_number_text(1.0 - config.gate_probability) + " of them)"
+                      short_number_text(1.0 - config.gate.probability) + " of them)"
                 : "the innovations are inconsistent with the covariance (NIS per dof: velocity " +
                       number_text(last.velocity_nis_mean) + ", attitude " + number_text(last.attitude_nis_mean) +
                       ", largest forced update " + number_text(max_forced_nis) + "; expected about 1)";
@@ -542,14 +542,14 @@ void require_consistent(const CalibrationConfig& config, const PassSummary& last
 CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, ReferenceSource& reference,
                             const std::function<void(const HistoryRecord&)>& on_history) {
   if (!(config.filter_rate_hz > 0.0)) throw std::invalid_argument("filter rate must be positive");
-  if (config.max_passes < 1) throw std::invalid_argument("at least one pass is needed");
+  if (config.passes.max < 1) throw std::invalid_argument("at least one pass is needed");
   CalibrationResult result;
   result.layout = calibration_layout(config);
   const StateLayout& layout = result.layout;
   if (!config.table_lever_arm.allFinite()) throw std::invalid_argument("the table lever arm is not finite");
   const bool table_arm = layout.find_group(kTableLeverArmGroup) != nullptr || !config.table_lever_arm.isZero(0.0);
   // The real-data terms need the neighbouring samples; without them the SPEC compensation.
-  const bool windows = has_imu_extra_groups(layout) || config.extra_initial.any();
+  const bool windows = has_imu_extra_groups(layout) || config.initial.extra.any();
 
   Replay replay(config, layout);
   PassControl control(config, prior_covariance(layout, config));
@@ -565,17 +565,17 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   ReferenceInterpolator interpolator(reference_ahead ? static_cast<ReferenceSource&>(*reference_ahead) : reference);
   HistoryWriter history(on_history, config.history_interval);
   PassContext context{config, data, interpolator, replay, history, result, std::nullopt, std::nullopt};
-  if (config.hold_common_misalignment) context.common_shift = common_rotation_shift(layout);
+  if (config.no_reference.hold_common_misalignment) context.common_shift = common_rotation_shift(layout);
   Eigen::VectorXd previous = replay.estimate().parameters();
-  for (int pass = 1; pass <= config.max_passes; ++pass) {
+  for (int pass = 1; pass <= config.passes.max; ++pass) {
     try {
       result.passes.push_back(run_pass(context, pass, control.prior(), previous));
     } catch (const FilterDivergence& e) {
       // A covariance that breaks down in a run without a reference: the initial attitude is the
       // one input the data do not check before the filter runs.
-      if (!config.initial_alignment) throw;
-      const ImuParameters change{unpack(pack(replay.estimate().gyro()) - pack(config.gyro_initial)),
-                                 unpack(pack(replay.estimate().accelerometer()) - pack(config.accel_initial))};
+      if (!config.no_reference.initial_alignment) throw;
+      const ImuParameters change{unpack(pack(replay.estimate().gyro()) - pack(config.initial.gyro)),
+                                 unpack(pack(replay.estimate().accelerometer()) - pack(config.initial.accel))};
       throw CalibrationMisfit("pass " + std::to_string(pass) + ": " + e.what() + ": " + kAlignmentHint,
                               MisfitCause::alignment, change);
     }
@@ -586,8 +586,8 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
     }
   }
   ImuParameters change;
-  change.gyro = unpack(pack(replay.estimate().gyro()) - pack(config.gyro_initial));
-  change.accelerometer = unpack(pack(replay.estimate().accelerometer()) - pack(config.accel_initial));
+  change.gyro = unpack(pack(replay.estimate().gyro()) - pack(config.initial.gyro));
+  change.accelerometer = unpack(pack(replay.estimate().accelerometer()) - pack(config.initial.accel));
   require_consistent(config, result.passes.back(), replay.max_forced_nis(), change, table_arm,
                      replay.held_while_turning());
   if (!result.converged) {
@@ -600,7 +600,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
     if (fallback) {
       result.likely_misfit = MisfitCause::passes_exhausted;
       result.misfit_explanation = "the innovations fit the data, the estimates were still moving when the " +
-                                  std::to_string(config.max_passes) +
+                                  std::to_string(config.passes.max) +
                                   " passes allowed ran out: allow more (config \"passes\": {\"max\": N})";
     }
   }

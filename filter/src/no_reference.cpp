@@ -32,7 +32,7 @@ bool SingleAttitudeSource::next(ReferenceSample& s) {
 }
 
 NoReferenceAlignment align_without_reference(const CalibrationConfig& config, ImuSource& imu) {
-  const RestDetectionConfig& detection = config.rest_detection;
+  const RestDetectionConfig& detection = config.no_reference.rest_detection;
   NoReferenceAlignment alignment;
   const EarthTerms earth = earth_terms(config.gravity, config.site, Vector3::Zero());
   const double g = earth.g_n.norm();
@@ -78,12 +78,12 @@ NoReferenceAlignment align_without_reference(const CalibrationConfig& config, Im
   const double heading = std::hypot(config.noise.gyro_arw.maxCoeff() / (omega_h * sqrt_T), level * std::abs(earth.tan_lat));
   alignment.noise_sigma_n = Vector3(level, level, heading);
 
-  const AlignedAttitude first_pass = align_at(config, alignment, config.gyro_initial, config.accel_initial);
+  const AlignedAttitude first_pass = align_at(config, alignment, config.initial.gyro, config.initial.accel);
   alignment.q_n_b0 = first_pass.q_n_b;
   // The first pass's attitude prior per axis: J P_param J^T + noise (diagonal parameter prior).
   Eigen::Matrix<double, 2 * TriadParam::size, 1> prior = Eigen::Matrix<double, 2 * TriadParam::size, 1>::Zero();
   for (int k = 0; k < 2; ++k) {
-    const TriadSigma& s = k == 0 ? config.gyro_prior : config.accel_prior;
+    const TriadSigma& s = k == 0 ? config.prior.gyro : config.prior.accel;
     const int o = k * TriadParam::size;
     prior.segment<3>(o + TriadParam::bias).setConstant(s.bias * s.bias);
     prior.segment<3>(o + TriadParam::scale_factor_error).setConstant(s.scale_factor_error * s.scale_factor_error);
@@ -132,18 +132,18 @@ AlignedAttitude align_at(const CalibrationConfig& config, const NoReferenceAlign
 CalibrationConfig no_reference_filter_config(const CalibrationConfig& config, const NoReferenceAlignment& alignment) {
   CalibrationConfig filter_config = config;
   filter_config.observe = Observation::velocity;
-  filter_config.initial_attitude_sigma_n = alignment.attitude_sigma_n;
-  filter_config.velocity_rest_intervals = alignment.rest;
+  filter_config.prior.attitude_sigma_n = alignment.attitude_sigma_n;
+  filter_config.no_reference.velocity_rest_intervals = alignment.rest;
   // Every pass re-aligns with its starting estimates (initial_alignment below), so the passes
   // converge like PSINS's iterations; the common misalignment, which the data cannot see, is held
   // at the first pass's value.
-  filter_config.hold_common_misalignment = true;
+  filter_config.no_reference.hold_common_misalignment = true;
   // The covariance turns with the attitude corrections (calibrator.hpp): without it the filter
   // gained spurious information along the unobservable common misalignment (measured on the
   // short 19-position run, seeds 1-8: posterior sigma 48-110 arcsec of a 150 arcsec prior, error/sigma
   // RMS 1.2-1.4; with it 108-146 arcsec and error/sigma consistent, docs/reference_formats.md).
-  filter_config.rotate_covariance_with_correction = true;
-  filter_config.initial_alignment = [config, alignment](const TriadErrors& gyro, const TriadErrors& accel) {
+  filter_config.no_reference.rotate_covariance_with_correction = true;
+  filter_config.no_reference.initial_alignment = [config, alignment](const TriadErrors& gyro, const TriadErrors& accel) {
     return align_at(config, alignment, gyro, accel);
   };
   return filter_config;

@@ -21,14 +21,14 @@ Eigen::VectorXd project_on_model(const TriadStateBlock& block, const TriadErrors
 
 ClosedLoopEstimate::ClosedLoopEstimate(const StateLayout& layout, const CalibrationConfig& config)
     : layout_(&layout),
-      extra_initial_(config.extra_initial),
+      extra_initial_(config.initial.extra),
       known_table_lever_arm_(config.table_lever_arm),
       table_arm_group_(layout.find_group(kTableLeverArmGroup)),
       state_(Eigen::VectorXd::Zero(layout.size())) {
   const TriadStateBlock& gb = layout.gyro();
   const TriadStateBlock& ab = layout.accelerometer();
-  state_.segment(gb.offset, gb.size) = project_on_model(gb, config.gyro_initial);
-  state_.segment(ab.offset, ab.size) = project_on_model(ab, config.accel_initial);
+  state_.segment(gb.offset, gb.size) = project_on_model(gb, config.initial.gyro);
+  state_.segment(ab.offset, ab.size) = project_on_model(ab, config.initial.accel);
   for (const StateGroup& group : layout.groups()) state_.segment(group.offset, group.size) = group.initial;
   refresh();
 }
@@ -81,12 +81,12 @@ Replay::Replay(const CalibrationConfig& config, const StateLayout& layout)
       filter_interval_(1.0 / config.filter_rate_hz),
       // Isotropic sensor noise (the default): Q_c = diag(q_g I, q_a I) whatever the attitude, so
       // Qd is Q_c times the interval instead of a sum of C diag(q) C^T dt over the samples.
-      isotropic_noise_(is_isotropic(config.noise)),
-      velocity_gate_(config.gate_probability, config.max_consecutive_rejections),
-      attitude_gate_(config.gate_probability, config.max_consecutive_rejections) {
-  q_param_rate_.segment<3>(layout.gyro().offset).setConstant(config.gyro_bias_random_walk * config.gyro_bias_random_walk);
+      isotropic_noise_(is_isotropic(config.noise.white_noise())),
+      velocity_gate_(config.gate.probability, config.gate.max_consecutive_rejections),
+      attitude_gate_(config.gate.probability, config.gate.max_consecutive_rejections) {
+  q_param_rate_.segment<3>(layout.gyro().offset).setConstant(config.noise.gyro_bias_random_walk * config.noise.gyro_bias_random_walk);
   q_param_rate_.segment<3>(layout.accelerometer().offset)
-      .setConstant(config.accel_bias_random_walk * config.accel_bias_random_walk);
+      .setConstant(config.noise.accel_bias_random_walk * config.noise.accel_bias_random_walk);
   observations_.reserve(2);
 }
 
@@ -120,12 +120,12 @@ bool Replay::step(const ReplayInterval& interval) {
   const double dt = point.dt;
   ++samples_;
   transition_.add_step(interval_dynamics(layout_, interval, estimate_), dt);
-  if (!isotropic_noise_) Qd_nav_.noalias() += nav_process_noise(point.C_n_b, config_.noise) * dt;
+  if (!isotropic_noise_) Qd_nav_.noalias() += nav_process_noise(point.C_n_b, config_.noise.white_noise()) * dt;
   since_update_ += dt;
   if (since_update_ < filter_interval_ - 0.5 * dt) return false;
 
   // ---- filter epoch ----
-  if (isotropic_noise_) Qd_nav_ = nav_process_noise(Matrix3::Identity(), config_.noise) * since_update_;
+  if (isotropic_noise_) Qd_nav_ = nav_process_noise(Matrix3::Identity(), config_.noise.white_noise()) * since_update_;
   epoch_A_ = transition_.A();
   epoch_B_ = transition_.B();
   kf_.predict(epoch_A_, epoch_B_, Qd_nav_, q_param_rate_.tail(layout_.parameter_size()) * since_update_);
@@ -156,8 +156,8 @@ void Replay::observe(const EpochMeasurements& m) {
     // (error dt^2 / 8 |v''| ~ 1e-6 m/s); the navigation error dv changes by < 1e-6 m/s in half a sample.
     observations_.push_back(table_arm ? table_zero_velocity_observation(last_.v_mid_n, point.C_n_b, omega_nb_b, arm,
                                                                         layout_.find_group(kTableLeverArmGroup),
-                                                                        config_.velocity_noise)
-                                      : zero_velocity_observation(point.v_n, config_.velocity_noise));
+                                                                        config_.noise.velocity_observation)
+                                      : zero_velocity_observation(point.v_n, config_.noise.velocity_observation));
     if (m.zero_residuals) observations_.back().residual.setZero();
     const UpdateResult update = gated_update(observations_.back(), velocity_gate_, true, m, turning);
     (turning ? nis_turning_ : nis_still_) += update.nis / 3.0;
@@ -170,7 +170,7 @@ void Replay::observe(const EpochMeasurements& m) {
   // After a reinitialisation the estimate's attitude is the reference's: nothing left to observe.
   if (config_.observe == Observation::velocity_attitude && !reinitialisation_ && !m.attitude_excluded) {
     observations_.push_back(reference_attitude_observation(m.C_n_b_reference.value_or(m.C_n_b_estimate),
-                                                           m.C_n_b_estimate, config_.attitude_noise));
+                                                           m.C_n_b_estimate, config_.noise.attitude_observation));
     if (m.zero_residuals) observations_.back().residual.setZero();
     gated_update(observations_.back(), attitude_gate_, false, m, turning);
   }
@@ -236,9 +236,9 @@ Vector6 Replay::feed_back() {
   const Vector6 nav = x.head<NavIdx::size>();
   const Vector3 phi = nav.head<3>();
   max_attitude_correction_ = std::max(max_attitude_correction_, phi.cwiseAbs().maxCoeff());
-  if (config_.rotate_covariance_with_correction) {
+  if (config_.no_reference.rotate_covariance_with_correction) {
     // The attitude rows and columns of P turn with the correction C_n_b <- exp([phi x]) C_n_b
-    // (CalibrationConfig::rotate_covariance_with_correction): the direction (C_n_b delta, 0,
+    // (CalibrationConfig::no_reference.rotate_covariance_with_correction): the direction (C_n_b delta, 0,
     // common installation delta) stays the null space of the model at the new estimate.
     const Matrix3 R = exp_so3(phi);
     Eigen::MatrixXd P = kf_.P();
@@ -314,16 +314,16 @@ PassControl::PassControl(const CalibrationConfig& config, const Eigen::MatrixXd&
     : config_(config), P0_(P0), prior_(P0) {}
 
 bool PassControl::finish_pass(const PassSummary& summary, const Eigen::MatrixXd& P) {
-  // The next pass starts from this estimate with the prior tightened to pass_prior_inflation
+  // The next pass starts from this estimate with the prior tightened to passes.prior_inflation
   // times this pass's sigma (never wider than the original prior): a wide prior lets the first
   // seconds of noisy data swing poorly observed parameters far from the estimate, and those
   // excursions are outside the linear range even when the pass starts at the truth.
   prior_ = P0_;
   for (Eigen::Index i = NavIdx::size; i < P0_.rows(); ++i) {
-    const double inflated = config_.pass_prior_inflation * std::sqrt(P(i, i));
+    const double inflated = config_.passes.prior_inflation * std::sqrt(P(i, i));
     prior_(i, i) = std::min(P0_(i, i), inflated * inflated);
   }
-  return summary.max_change_sigma <= config_.pass_convergence || summary.nonlinearity_sigma <= config_.pass_convergence;
+  return summary.max_change_sigma <= config_.passes.convergence || summary.nonlinearity_sigma <= config_.passes.convergence;
 }
 
 // ---- prior and result ----

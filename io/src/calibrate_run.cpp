@@ -70,7 +70,7 @@ std::string fitting_config_hint(const CalibrationMisfit& misfit, const std::vect
     } catch (const std::exception&) {
       continue;  // an unreadable candidate is no suggestion
     }
-    const double excursion = largest_prior_excursion(misfit.change(), candidate.gyro_prior, candidate.accel_prior);
+    const double excursion = largest_prior_excursion(misfit.change(), candidate.prior.gyro, candidate.prior.accel);
     if (excursion <= kFittingPriorSigma) {
       std::ostringstream hint;
       hint.precision(3);
@@ -108,7 +108,10 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   config.observe = o.observe == "velocity" || no_reference ? Observation::velocity : Observation::velocity_attitude;
   config.site = manifest.site.position;
   config.gravity = manifest.site.gravity;
-  if (o.white_noise) config.noise = *o.white_noise;
+  if (o.white_noise) {
+    config.noise.gyro_arw = o.white_noise->gyro_arw;
+    config.noise.accel_vrw = o.white_noise->accel_vrw;
+  }
 
   io::TimeSeriesOptions imu_options;
   if (manifest.rate_hz) imu_options.nominal_interval = 1.0 / *manifest.rate_hz;
@@ -124,9 +127,9 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   ImuSource& imu_source = imu_layout.is_default() ? static_cast<ImuSource&>(imu) : imu_b;
   CalibrationConfig filter_config = config;
   if (!imu_layout.default_axes()) {
-    filter_config.gyro_initial = triad_errors_in_body_axes(config.gyro_initial, C_b_imu);
-    filter_config.accel_initial = triad_errors_in_body_axes(config.accel_initial, C_b_imu);
-    filter_config.extra_initial = imu_extra_in_body_axes(config.extra_initial, C_b_imu);
+    filter_config.initial.gyro = triad_errors_in_body_axes(config.initial.gyro, C_b_imu);
+    filter_config.initial.accel = triad_errors_in_body_axes(config.initial.accel, C_b_imu);
+    filter_config.initial.extra = imu_extra_in_body_axes(config.initial.extra, C_b_imu);
   }
   std::unique_ptr<ReferenceSource> reference;
   if (manifest.reference_kind == io::ReferenceKind::quaternion) {

@@ -135,16 +135,16 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
   if (auto v = root.find("turntable")) config.turntable = read_turntable(*v);
   if (auto rest = root.find("rest_detection")) {
     reject_unknown_members(*rest, {"window_s", "gyro_threshold", "accel_threshold", "min_rest_s"});
-    if (auto v = rest->find("window_s")) config.rest_detection.window = positive_number(*v);
+    if (auto v = rest->find("window_s")) config.no_reference.rest_detection.window = positive_number(*v);
     if (auto v = rest->find("gyro_threshold")) {
-      config.rest_detection.gyro_threshold = read_non_negative_quantity(*v, Dimension::angular_rate);
-      if (!(config.rest_detection.gyro_threshold > 0.0)) v->fail("expected a positive angular rate");
+      config.no_reference.rest_detection.gyro_threshold = read_non_negative_quantity(*v, Dimension::angular_rate);
+      if (!(config.no_reference.rest_detection.gyro_threshold > 0.0)) v->fail("expected a positive angular rate");
     }
     if (auto v = rest->find("accel_threshold")) {
-      config.rest_detection.accel_threshold = read_non_negative_quantity(*v, Dimension::acceleration);
-      if (!(config.rest_detection.accel_threshold > 0.0)) v->fail("expected a positive acceleration");
+      config.no_reference.rest_detection.accel_threshold = read_non_negative_quantity(*v, Dimension::acceleration);
+      if (!(config.no_reference.rest_detection.accel_threshold > 0.0)) v->fail("expected a positive acceleration");
     }
-    if (auto v = rest->find("min_rest_s")) config.rest_detection.min_rest_duration = read_non_negative_quantity(*v, Dimension::time);
+    if (auto v = rest->find("min_rest_s")) config.no_reference.rest_detection.min_rest_duration = read_non_negative_quantity(*v, Dimension::time);
   }
   if (auto v = root.find("filter_rate_hz")) config.filter_rate_hz = positive_number(*v);
   if (auto noise = root.find("noise")) {
@@ -155,10 +155,10 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
     if (auto v = noise->find("accel_vrw")) {
       config.noise.accel_vrw = Vector3::Constant(read_non_negative_quantity(*v, Dimension::velocity_random_walk));
     }
-    if (auto v = noise->find("velocity_observation_mps")) config.velocity_noise = positive_number(*v);
+    if (auto v = noise->find("velocity_observation_mps")) config.noise.velocity_observation = positive_number(*v);
     if (auto v = noise->find("attitude_observation")) {
-      config.attitude_noise = read_non_negative_quantity(*v, Dimension::angle);
-      if (!(config.attitude_noise > 0.0)) v->fail("expected a positive angle");
+      config.noise.attitude_observation = read_non_negative_quantity(*v, Dimension::angle);
+      if (!(config.noise.attitude_observation > 0.0)) v->fail("expected a positive angle");
     }
   }
   if (auto prior = root.find("prior")) {
@@ -169,17 +169,17 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
       if (!(x > 0.0)) v.fail("expected a positive prior 1-sigma");
       return x;
     };
-    if (auto v = prior->find("lever_arm")) config.extra_prior.lever_arm = positive_quantity(*v, Dimension::length);
+    if (auto v = prior->find("lever_arm")) config.prior.extra.lever_arm = positive_quantity(*v, Dimension::length);
     if (auto v = prior->find("quadratic_scale_factor")) {
-      config.extra_prior.quadratic_scale_factor = positive_quantity(*v, Dimension::quadratic_scale_factor);
+      config.prior.extra.quadratic_scale_factor = positive_quantity(*v, Dimension::quadratic_scale_factor);
     }
-    if (auto v = prior->find("g_sensitivity")) config.extra_prior.g_sensitivity = positive_quantity(*v, Dimension::g_sensitivity);
-    if (auto v = prior->find("time_offset")) config.extra_prior.time_offset = positive_quantity(*v, Dimension::time);
-    if (auto v = prior->find("table_lever_arm")) config.extra_prior.table_lever_arm = positive_quantity(*v, Dimension::length);
-    if (auto v = prior->find("attitude")) config.initial_attitude_sigma = read_non_negative_quantity(*v, Dimension::angle);
-    if (auto v = prior->find("velocity_mps")) config.initial_velocity_sigma = positive_number(*v);
-    if (auto v = prior->find("gyro")) read_triad_prior(*v, Dimension::angular_rate, config.gyro_prior);
-    if (auto v = prior->find("accelerometer")) read_triad_prior(*v, Dimension::acceleration, config.accel_prior);
+    if (auto v = prior->find("g_sensitivity")) config.prior.extra.g_sensitivity = positive_quantity(*v, Dimension::g_sensitivity);
+    if (auto v = prior->find("time_offset")) config.prior.extra.time_offset = positive_quantity(*v, Dimension::time);
+    if (auto v = prior->find("table_lever_arm")) config.prior.extra.table_lever_arm = positive_quantity(*v, Dimension::length);
+    if (auto v = prior->find("attitude")) config.prior.attitude_sigma = read_non_negative_quantity(*v, Dimension::angle);
+    if (auto v = prior->find("velocity_mps")) config.prior.velocity_sigma = positive_number(*v);
+    if (auto v = prior->find("gyro")) read_triad_prior(*v, Dimension::angular_rate, config.prior.gyro);
+    if (auto v = prior->find("accelerometer")) read_triad_prior(*v, Dimension::acceleration, config.prior.accel);
   }
   if (auto v = root.find("initial_estimate")) {
     ImuParameters initial;
@@ -187,37 +187,37 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
       std::filesystem::path p(v->string());
       if (p.is_relative()) p = std::filesystem::path(base_folder) / p;
       initial = load_imu_parameters(p.string());
-      config.extra_initial = load_imu_extra(p.string());
+      config.initial.extra = load_imu_extra(p.string());
     } else {
       initial = read_imu_parameters(*v);
-      if (auto extra = v->find("real_data_terms")) config.extra_initial = read_imu_extra(*extra);
+      if (auto extra = v->find("real_data_terms")) config.initial.extra = read_imu_extra(*extra);
     }
-    config.gyro_initial = initial.gyro;
-    config.accel_initial = initial.accelerometer;
+    config.initial.gyro = initial.gyro;
+    config.initial.accel = initial.accelerometer;
   }
   if (auto rw = root.find("bias_random_walk")) {
     reject_unknown_members(*rw, {"gyro", "accelerometer"});
-    if (auto v = rw->find("gyro")) config.gyro_bias_random_walk = v->number_in(0.0, 1.0);
-    if (auto v = rw->find("accelerometer")) config.accel_bias_random_walk = v->number_in(0.0, 1.0);
+    if (auto v = rw->find("gyro")) config.noise.gyro_bias_random_walk = v->number_in(0.0, 1.0);
+    if (auto v = rw->find("accelerometer")) config.noise.accel_bias_random_walk = v->number_in(0.0, 1.0);
   }
   if (auto v = root.find("gate_probability")) {
-    config.gate_probability = v->number_in(0.0, 1.0);
-    if (config.gate_probability >= 1.0) v->fail("expected a probability below 1 (0 disables the gate)");
+    config.gate.probability = v->number_in(0.0, 1.0);
+    if (config.gate.probability >= 1.0) v->fail("expected a probability below 1 (0 disables the gate)");
   }
   if (auto v = root.find("max_consecutive_rejections")) {
     const std::uint64_t n = v->unsigned_integer();
     if (n < 1 || n > 1000000) v->fail("expected a whole number in [1, 1000000]");
-    config.max_consecutive_rejections = static_cast<int>(n);
+    config.gate.max_consecutive_rejections = static_cast<int>(n);
   }
   if (auto passes = root.find("passes")) {
     reject_unknown_members(*passes, {"max", "convergence_sigma", "prior_inflation"});
-    if (auto v = passes->find("prior_inflation")) config.pass_prior_inflation = positive_number(*v);
+    if (auto v = passes->find("prior_inflation")) config.passes.prior_inflation = positive_number(*v);
     if (auto v = passes->find("max")) {
       const std::uint64_t n = v->unsigned_integer();
       if (n < 1 || n > 100) v->fail("expected a whole number of passes in [1, 100]");
-      config.max_passes = static_cast<int>(n);
+      config.passes.max = static_cast<int>(n);
     }
-    if (auto v = passes->find("convergence_sigma")) config.pass_convergence = positive_number(*v);
+    if (auto v = passes->find("convergence_sigma")) config.passes.convergence = positive_number(*v);
   }
   if (auto v = root.find("history_interval_s")) config.history_interval = positive_number(*v);
 }
@@ -255,43 +255,43 @@ nlohmann::json calibration_settings_to_json(const CalibrationConfig& config) {
   j["filter_rate_hz"] = config.filter_rate_hz;
   j["noise"] = {{"gyro_arw_rad_per_sqrt_s", {config.noise.gyro_arw.x(), config.noise.gyro_arw.y(), config.noise.gyro_arw.z()}},
                 {"accel_vrw_mps_per_sqrt_s", {config.noise.accel_vrw.x(), config.noise.accel_vrw.y(), config.noise.accel_vrw.z()}},
-                {"velocity_observation_mps", config.velocity_noise},
-                {"attitude_observation_rad", config.attitude_noise}};
+                {"velocity_observation_mps", config.noise.velocity_observation},
+                {"attitude_observation_rad", config.noise.attitude_observation}};
   const auto triad = [](const TriadSigma& s) {
     return nlohmann::json{{"bias", s.bias}, {"scale_factor_error", s.scale_factor_error}, {"installation", s.installation}};
   };
-  j["prior_sigma"] = {{"attitude_rad", config.initial_attitude_sigma},
-                      {"velocity_mps", config.initial_velocity_sigma},
-                      {"gyro", triad(config.gyro_prior)},
-                      {"accelerometer", triad(config.accel_prior)}};
-  j["initial_estimate"] = imu_parameters_to_json(ImuParameters{config.gyro_initial, config.accel_initial});
-  j["bias_random_walk"] = {{"gyro", config.gyro_bias_random_walk}, {"accelerometer", config.accel_bias_random_walk}};
+  j["prior_sigma"] = {{"attitude_rad", config.prior.attitude_sigma},
+                      {"velocity_mps", config.prior.velocity_sigma},
+                      {"gyro", triad(config.prior.gyro)},
+                      {"accelerometer", triad(config.prior.accel)}};
+  j["initial_estimate"] = imu_parameters_to_json(ImuParameters{config.initial.gyro, config.initial.accel});
+  j["bias_random_walk"] = {{"gyro", config.noise.gyro_bias_random_walk}, {"accelerometer", config.noise.accel_bias_random_walk}};
   // Real-data terms (issue 9): only when used, so that SPEC-model results are unchanged.
-  if (config.extra_terms.any() || config.extra_initial.any()) {
+  if (config.extra_terms.any() || config.initial.extra.any()) {
     j["terms"] = to_string(config.extra_terms);
-    j["prior_sigma"]["lever_arm_m"] = config.extra_prior.lever_arm;
-    j["prior_sigma"]["quadratic_scale_factor_per_mps2"] = config.extra_prior.quadratic_scale_factor;
-    j["prior_sigma"]["g_sensitivity_radps_per_mps2"] = config.extra_prior.g_sensitivity;
-    j["prior_sigma"]["time_offset_s"] = config.extra_prior.time_offset;
-    j["initial_estimate"]["real_data_terms"] = imu_extra_to_json(config.extra_initial);
+    j["prior_sigma"]["lever_arm_m"] = config.prior.extra.lever_arm;
+    j["prior_sigma"]["quadratic_scale_factor_per_mps2"] = config.prior.extra.quadratic_scale_factor;
+    j["prior_sigma"]["g_sensitivity_radps_per_mps2"] = config.prior.extra.g_sensitivity;
+    j["prior_sigma"]["time_offset_s"] = config.prior.extra.time_offset;
+    j["initial_estimate"]["real_data_terms"] = imu_extra_to_json(config.initial.extra);
   }
   if (config.extra_terms.table_lever_arm || !config.table_lever_arm.isZero(0.0)) {
     // Known value (term off) or initial estimate (term on) of the table lever arm.
     j["table_lever_arm"] = {{"value_m", {config.table_lever_arm.x(), config.table_lever_arm.y(), config.table_lever_arm.z()}},
                             {"estimated", config.extra_terms.table_lever_arm}};
-    j["prior_sigma"]["table_lever_arm_m"] = config.extra_prior.table_lever_arm;
+    j["prior_sigma"]["table_lever_arm_m"] = config.prior.extra.table_lever_arm;
   }
-  j["gate_probability"] = config.gate_probability;
+  j["gate_probability"] = config.gate.probability;
   j["imu_range"] = {{"gyro_radps", config.glitches.range.max_rate},
                     {"accelerometer_mps2", config.glitches.range.max_specific_force}};
-  j["max_passes"] = config.max_passes;
-  j["pass_convergence_sigma"] = config.pass_convergence;
-  j["pass_prior_inflation"] = config.pass_prior_inflation;
-  j["rest_detection"] = {{"window_s", config.rest_detection.window},
+  j["max_passes"] = config.passes.max;
+  j["pass_convergence_sigma"] = config.passes.convergence;
+  j["pass_prior_inflation"] = config.passes.prior_inflation;
+  j["rest_detection"] = {{"window_s", config.no_reference.rest_detection.window},
                          // null: the threshold is taken from the data
-                         {"gyro_threshold_radps", threshold_json(config.rest_detection.gyro_threshold)},
-                         {"accel_threshold_mps2", threshold_json(config.rest_detection.accel_threshold)},
-                         {"min_rest_s", config.rest_detection.min_rest_duration}};
+                         {"gyro_threshold_radps", threshold_json(config.no_reference.rest_detection.gyro_threshold)},
+                         {"accel_threshold_mps2", threshold_json(config.no_reference.rest_detection.accel_threshold)},
+                         {"min_rest_s", config.no_reference.rest_detection.min_rest_duration}};
   if (config.turntable) {
     const TurntableGeometry& g = *config.turntable;
     const auto axis = [](const GimbalAxis& a) { return std::string(a.sign < 0.0 ? "-" : "+") + "xyz"[a.index]; };
@@ -300,9 +300,9 @@ nlohmann::json calibration_settings_to_json(const CalibrationConfig& config) {
                       {"azimuth_rad", g.azimuth},
                       {"level_rad", {g.level_x, g.level_y}}};
   }
-  if (config.initial_attitude_sigma_n) {
-    j["prior_sigma"]["attitude_enu_rad"] = {config.initial_attitude_sigma_n->x(), config.initial_attitude_sigma_n->y(),
-                                            config.initial_attitude_sigma_n->z()};
+  if (config.prior.attitude_sigma_n) {
+    j["prior_sigma"]["attitude_enu_rad"] = {config.prior.attitude_sigma_n->x(), config.prior.attitude_sigma_n->y(),
+                                            config.prior.attitude_sigma_n->z()};
   }
   j["site"] = {{"latitude_rad", config.site.latitude}, {"longitude_rad", config.site.longitude}, {"height_m", config.site.height}};
   if (config.gravity.surveyed_gravity) {

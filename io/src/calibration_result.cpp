@@ -85,7 +85,7 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
   j["decomposition"] = decomposition_to_json(result.estimate);
   // Real-data terms (issue 9): only when used (SPEC-model results unchanged). Read back by
   // `calibrate --config` "initial_estimate" and load_imu_extra.
-  if (config.extra_terms.any() || config.extra_initial.any()) {
+  if (config.extra_terms.any() || config.initial.extra.any()) {
     j["real_data_terms"] = imu_extra_to_json(result.extra_estimate);
     j["real_data_terms_sigma"] = imu_extra_to_json(result.extra_sigma);
   }
@@ -113,7 +113,7 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
   j["state_estimate"] = states;
   j["settings"] = calibration_settings_to_json(config);
   j["settings"]["imu_rate_hz"] = run.imu_rate_hz;
-  j["settings"]["max_consecutive_rejections"] = config.max_consecutive_rejections;
+  j["settings"]["max_consecutive_rejections"] = config.gate.max_consecutive_rejections;
 
   nlohmann::json passes = nlohmann::json::array();
   std::size_t v_rej = 0;

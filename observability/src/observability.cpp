@@ -25,9 +25,9 @@ constexpr double kPwcsConditionTolerance = 1e-6;
 
 // The observations of one filter epoch, whitened: R^-1/2 H (m x n), in the filter's update order.
 Eigen::MatrixXd whitened_observation(const StateLayout& layout, const CalibrationConfig& config) {
-  const Eigen::MatrixXd H_v = velocity_observation_matrix(layout) / config.velocity_noise;
+  const Eigen::MatrixXd H_v = velocity_observation_matrix(layout) / config.noise.velocity_observation;
   if (config.observe == Observation::velocity) return H_v;
-  const Eigen::MatrixXd H_a = attitude_observation_matrix(layout) / config.attitude_noise;
+  const Eigen::MatrixXd H_a = attitude_observation_matrix(layout) / config.noise.attitude_observation;
   Eigen::MatrixXd H(H_v.rows() + H_a.rows(), layout.size());
   H << H_v, H_a;
   return H;
@@ -317,8 +317,8 @@ ObservabilityReport analyse_observability(const TurntableTrajectory& trajectory,
   if (config.filter_rate_hz > trajectory.rate_hz() * (1.0 + 1e-12)) {
     throw std::invalid_argument("observability: the filter rate exceeds the IMU rate");
   }
-  if (!(config.velocity_noise > 0.0) ||
-      (config.observe == Observation::velocity_attitude && !(config.attitude_noise > 0.0))) {
+  if (!(config.noise.velocity_observation > 0.0) ||
+      (config.observe == Observation::velocity_attitude && !(config.noise.attitude_observation > 0.0))) {
     throw std::invalid_argument("observability: the observation noise must be positive");
   }
 
@@ -354,7 +354,7 @@ ObservabilityReport analyse_observability(const TurntableTrajectory& trajectory,
 
   // ---- 1 and 4: the replay over the nominal trajectory (no data: zero residuals, no gate) ----
   CalibrationConfig sweep_config = config;
-  sweep_config.gate_probability = 0.0;
+  sweep_config.gate.probability = 0.0;
   const Sweep sweep = sweep_trajectory(trajectory, sweep_config, options, report);
   report.information = analyse_factor(sweep.information.factor(), static_cast<double>(sweep.information.rows()),
                                       scale, coupling, bases, options);

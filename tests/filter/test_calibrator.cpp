@@ -106,14 +106,14 @@ TEST_CASE("velocity only: the common misalignment cannot beat the initial-attitu
     const Vector3 s = common_misalignment_sigma(result);
     INFO("common misalignment sigma [arcsec] " << (s / kArcsec).transpose());
     constexpr double kNoFalseConfidence = 0.9;  // at least 90 % of the initial-attitude prior
-    CHECK(s.minCoeff() > kNoFalseConfidence * config.initial_attitude_sigma);
+    CHECK(s.minCoeff() > kNoFalseConfidence * config.prior.attitude_sigma);
   }
   SECTION("velocity + attitude, full model: converges") {
     const CalibrationResult result = calibrate_run(run, config);
     const Vector3 s = common_misalignment_sigma(result);
     INFO("common misalignment sigma [arcsec] " << (s / kArcsec).transpose());
     constexpr double kConverged = 0.1;  // an order of magnitude below the prior
-    CHECK(s.maxCoeff() < kConverged * config.initial_attitude_sigma);
+    CHECK(s.maxCoeff() < kConverged * config.prior.attitude_sigma);
   }
   SECTION("velocity, lower-triangular model: everything converges") {
     config.observe = Observation::velocity;
@@ -149,11 +149,11 @@ TEST_CASE("tactical grade with 1e-2 rad installation errors converges thanks to 
   config.site = seq.site;
   config.noise.gyro_arw = Vector3::Constant(0.05 * kDeg / 60.0);
   config.noise.accel_vrw = Vector3::Constant(50 * kMicroG);
-  config.attitude_noise = 5 * kArcsec;
-  config.velocity_noise = 1e-3;
-  config.initial_attitude_sigma = 30 * kArcsec;
-  config.gyro_prior = TriadSigma{5.0 * kDegPerHour, 5e-3, 3e-2};
-  config.accel_prior = TriadSigma{5e-3 * 9.80665, 5e-3, 3e-2};
+  config.noise.attitude_observation = 5 * kArcsec;
+  config.noise.velocity_observation = 1e-3;
+  config.prior.attitude_sigma = 30 * kArcsec;
+  config.prior.gyro = TriadSigma{5.0 * kDegPerHour, 5e-3, 3e-2};
+  config.prior.accel = TriadSigma{5e-3 * 9.80665, 5e-3, 3e-2};
   const CalibrationResult result = calibrate_run(run, config);
   const Eigen::VectorXd err = parameter_error(result, run.truth);
   const Eigen::VectorXd sigma = parameter_sigma(result);
@@ -164,7 +164,7 @@ TEST_CASE("tactical grade with 1e-2 rad installation errors converges thanks to 
   INFO("passes " << result.passes.size());
   CHECK(result.converged);
   CHECK(result.passes.size() >= 2);  // the first pass alone is not enough at 1e-2 rad
-  CHECK(result.passes.front().nonlinearity_sigma > config.pass_convergence);
+  CHECK(result.passes.front().nonlinearity_sigma > config.passes.convergence);
 }
 
 namespace {

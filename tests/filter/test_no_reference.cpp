@@ -41,7 +41,7 @@ TEST_CASE("no reference attitude: 19 positions, observable terms within 3 sigma,
   for (int i = 0; i < 3; ++i) CHECK(std::abs(phi0(i)) < kThreeSigma * alignment.attitude_sigma_n(i));
   // The linearised alignment error J dp (dp = initial estimate 0 - truth) predicts the actual one
   // up to the alignment noise.
-  const AlignedAttitude aligned = align_at(config, alignment, config.gyro_initial, config.accel_initial);
+  const AlignedAttitude aligned = align_at(config, alignment, config.initial.gyro, config.initial.accel);
   Eigen::Matrix<double, 2 * TriadParam::size, 1> dp;
   dp << -pack(run.truth.gyro), -pack(run.truth.accelerometer);
   const Vector3 predicted = aligned.J_att_param * dp;

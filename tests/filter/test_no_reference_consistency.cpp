@@ -5,7 +5,7 @@
 // Cause of the former 1.3x optimism (docs/reference_formats.md): the attitude corrections fed back
 // into C_n_b turn the model's null direction (C_n_b delta, 0, common installation delta) while the
 // covariance stayed put; the filter then gained information along the unobservable direction.
-// CalibrationConfig::rotate_covariance_with_correction turns the covariance with the corrections.
+// CalibrationConfig::no_reference.rotate_covariance_with_correction turns the covariance with the corrections.
 #include <boost/math/distributions/chi_squared.hpp>
 #include <catch2/catch.hpp>
 
@@ -64,13 +64,13 @@ RunStatistics run_once(const TurntableSequence& seq, const ImuSpec& spec, std::u
   config.site = seq.site;
   if (matched_prior) {
     // The prior the truth is drawn from (navigation_grade_spec): error/sigma is then N(0, 1).
-    config.gyro_prior = TriadSigma{0.01 * kDegPerHour, 30 * kPpm, 30 * kArcsec};
-    config.accel_prior = TriadSigma{50 * kMicroG, 30 * kPpm, 30 * kArcsec};
+    config.prior.gyro = TriadSigma{0.01 * kDegPerHour, 30 * kPpm, 30 * kArcsec};
+    config.prior.accel = TriadSigma{50 * kMicroG, 30 * kPpm, 30 * kArcsec};
   }
   VectorImuSource imu(run.imu);
   const NoReferenceAlignment aligned = align_without_reference(config, imu);
   CalibrationConfig filter_config = no_reference_filter_config(config, aligned);
-  filter_config.rotate_covariance_with_correction = rotate;
+  filter_config.no_reference.rotate_covariance_with_correction = rotate;
   ImuSourceFrom filter_imu(imu, aligned.alignment_interval.t_end);
   filter_imu.rewind();
   ImuSample first;
@@ -177,8 +177,8 @@ TEST_CASE("no reference: the alignment Jacobian (central differences of the TRIA
   const SimulatedRun run = simulate_run(seq, spec, 3, false);
   CalibrationConfig config;
   config.site = seq.site;
-  config.gyro_initial = run.truth.gyro;
-  config.accel_initial = run.truth.accelerometer;
+  config.initial.gyro = run.truth.gyro;
+  config.initial.accel = run.truth.accelerometer;
   VectorImuSource imu(run.imu);
   const NoReferenceAlignment alignment = align_without_reference(config, imu);
   const AlignedAttitude aligned = align_at(config, alignment, run.truth.gyro, run.truth.accelerometer);

@@ -142,7 +142,7 @@ TEST_CASE("no reference, PSINS's demo aligned over data that run into the first 
       aligned.dv_sum += run.imu[k].dv;
     }
     aligned.span = t_end - run.imu.front().t;
-    aligned.q_n_b0 = align_at(config, aligned, config.gyro_initial, config.accel_initial).q_n_b;
+    aligned.q_n_b0 = align_at(config, aligned, config.initial.gyro, config.initial.accel).q_n_b;
     ImuSourceFrom filter_imu(imu, t_end);
     filter_imu.rewind();
     ImuSample first;

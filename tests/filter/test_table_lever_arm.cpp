@@ -110,7 +110,7 @@ TEST_CASE("table lever arm: the term's group and its names", "[filter][table_lev
   REQUIRE(g != nullptr);
   CHECK(g->size == 3);
   CHECK(g->names[2] == "table_lever_arm[2]");
-  CHECK(g->prior_sigma(0) == config.extra_prior.table_lever_arm);
+  CHECK(g->prior_sigma(0) == config.prior.extra.table_lever_arm);
   CHECK(g->initial.isApprox(kLeverArm));
 }
 

@@ -196,7 +196,7 @@ struct StaticRun {
   StaticRun() {
     config.site = site;
     config.filter_rate_hz = kStaticFilterRateHz;
-    config.max_passes = 1;
+    config.passes.max = 1;
     config.history_interval = kHour;
   }
   StaticImuSource imu(double duration) const {
@@ -204,7 +204,7 @@ struct StaticRun {
                            config.noise.accel_vrw.x(), 1);
   }
   StaticReferenceSource reference(double duration) const {
-    return StaticReferenceSource(q_n_b, kStaticImuRateHz, duration, config.attitude_noise, 2);
+    return StaticReferenceSource(q_n_b, kStaticImuRateHz, duration, config.noise.attitude_observation, 2);
   }
 };
 
@@ -266,9 +266,9 @@ void check_observable_errors(const StaticRun& run, const CalibrationResult& resu
   const EarthTerms earth = earth_terms(GravityModel{}, run.site, Vector3::Zero());
   const Matrix3 C_b_n = run.q_n_b.toRotationMatrix().transpose();
   check_observable("gyro", run.truth.gyro, result.estimate.gyro, layout.gyro(), C_b_n * earth.omega_ie_n,
-                   run.config.gyro_prior.bias);
+                   run.config.prior.gyro.bias);
   check_observable("accelerometer", run.truth.accelerometer, result.estimate.accelerometer, layout.accelerometer(),
-                   -(C_b_n * earth.g_n), run.config.accel_prior.bias);
+                   -(C_b_n * earth.g_n), run.config.prior.accel.bias);
 }
 
 }  // namespace
@@ -345,7 +345,7 @@ TEST_CASE("a huge jump in the data reinitialises the navigation states, a short 
   const Eigen::VectorXd prior_sigma = prior_covariance(layout, run.config).diagonal().cwiseSqrt();
   // The lock-out: max_consecutive_rejections gated epochs, then the one that resets (+1 for the
   // epoch boundary).
-  const double lockout = (run.config.max_consecutive_rejections + 2) / run.config.filter_rate_hz;
+  const double lockout = (run.config.gate.max_consecutive_rejections + 2) / run.config.filter_rate_hz;
 
   bool expect_reset = true;
   SECTION("a velocity jump of 1000 m/s") { imu.corrupt(middle, Vector3::Zero(), Vector3(1000.0, -500.0, 250.0)); }

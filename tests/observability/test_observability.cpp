@@ -72,7 +72,7 @@ SimulatedRun simulate(const TurntableTrajectory& trajectory, bool noise) {
   const CalibrationConfig defaults;
   spec.gyro_noise.white_noise_density = defaults.noise.gyro_arw(0);
   spec.accelerometer_noise.white_noise_density = defaults.noise.accel_vrw(0);
-  spec.reference_attitude_noise = defaults.attitude_noise;
+  spec.reference_attitude_noise = defaults.noise.attitude_observation;
   SimulationOptions options;
   options.seed = 6;
   options.noise = noise;
@@ -131,8 +131,8 @@ TEST_CASE("velocity only, the predicted sigma agree with calibrate at the same l
   const TurntableTrajectory trajectory(io::load_sequence(sequence_path("short.json")));
   const SimulatedRun clean = simulate(trajectory, false);
   CalibrationConfig config = config_for(trajectory.sequence(), InstallationModel::full, Observation::velocity);
-  config.gyro_initial = clean.truth.gyro;
-  config.accel_initial = clean.truth.accelerometer;
+  config.initial.gyro = clean.truth.gyro;
+  config.initial.accel = clean.truth.accelerometer;
   CHECK(compare_with_calibrate(trajectory, clean, config, kVelocityOnlySigmaAgreement) < kVelocityOnlySigmaAgreement);
   // With the reference attitude every state is observable: the same noise-free run agrees to 1 %.
   config.observe = Observation::velocity_attitude;
@@ -298,6 +298,6 @@ TEST_CASE("observability rejects unusable settings", "[observability]") {
   config.filter_rate_hz = 0.0;
   CHECK_THROWS_AS(analyse_observability(trajectory, config), std::invalid_argument);
   config.filter_rate_hz = 10.0;
-  config.gyro_prior.bias = 0.0;  // a state with no prior cannot be normalised
+  config.prior.gyro.bias = 0.0;  // a state with no prior cannot be normalised
   CHECK_THROWS_AS(analyse_observability(trajectory, config), std::invalid_argument);
 }

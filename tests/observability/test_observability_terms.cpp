@@ -135,7 +135,7 @@ TEST_CASE("predicted sigma of the real-data terms agree with calibrate's", "[obs
   spec.accelerometer.sigma.bias = Vector3::Constant(50e-6 * kStandardGravity);
   spec.gyro_noise.white_noise_density = config.noise.gyro_arw(0);
   spec.accelerometer_noise.white_noise_density = config.noise.accel_vrw(0);
-  spec.reference_attitude_noise = config.attitude_noise;
+  spec.reference_attitude_noise = config.noise.attitude_observation;
   spec.extra = extra_truth();
   SimulationOptions options;
   options.seed = 11;

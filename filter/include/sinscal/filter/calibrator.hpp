@@ -9,9 +9,9 @@
 // back into the navigation solution and the compensation (closed loop) and reset it to zero.
 // Several passes over the data, each starting from the previous pass's estimate with the prior
 // covariance (PSINS does the same), until a pass is known to be inside the linear range: either
-// it moved no parameter by more than pass_convergence sigma, or the second-order bound of its
+// it moved no parameter by more than passes.convergence sigma, or the second-order bound of its
 // linearisation, (largest change of a dimensionless parameter or attitude correction)^2, is
-// below pass_convergence times the smallest sigma of a dimensionless parameter.
+// below passes.convergence times the smallest sigma of a dimensionless parameter.
 //
 // Data come from streaming sources (memory does not grow with the run length).
 #pragma once
@@ -94,76 +94,107 @@ struct TimeSpan {
   double t_end = 0.0;
 };
 
-/// Filter settings; defaults are for a navigation-grade IMU on a precision turntable.
-struct CalibrationConfig {
-  InstallationModel model = InstallationModel::full;
-  Observation observe = Observation::velocity_attitude;
-  Geodetic site;                        // turntable site (the IMU is held there)
-  GravityModel gravity;                 // normal gravity unless surveyed
-  double filter_rate_hz = 10.0;         // covariance propagation and update rate [Hz]
+/// White noise of the sensors and the observations, random walk of the biases.
+struct NoiseSettings {
+  Vector3 gyro_arw = Vector3::Constant(0.001 * units::kDegPerSqrtHour);  // ARW per gyro axis [rad/sqrt(s)]
+  Vector3 accel_vrw = Vector3::Constant(5.0 * units::kMicroG);  // VRW per accelerometer axis, 5 ug/sqrt(Hz) [m/s/sqrt(s)]
+  double velocity_observation = 1e-4;   // zero-velocity observation 1-sigma per axis (table micro-motion) [m/s]
+  double attitude_observation = 2.0 * units::kArcsec;  // reference attitude observation 1-sigma per axis [rad]
+  double gyro_bias_random_walk = 0.0;   // parameter random walk of the gyro biases [rad/s/sqrt(s)]
+  double accel_bias_random_walk = 0.0;  // parameter random walk of the accelerometer biases [m/s^2/sqrt(s)]
 
-  NavProcessNoise noise{Vector3::Constant(0.001 * units::kDegPerSqrtHour),  // ARW per gyro axis [rad/sqrt(s)]
-                        Vector3::Constant(5.0 * units::kMicroG)};           // VRW per accelerometer axis: 5 ug/sqrt(Hz) [m/s/sqrt(s)]
-  double velocity_noise = 1e-4;         // zero-velocity observation 1-sigma per axis [m/s] (table micro-motion)
-  double attitude_noise = 2.0 * units::kArcsec;  // reference attitude 1-sigma per axis [rad]
+  /// The sensors' white noise as the navigation block's process noise takes it.
+  NavProcessNoise white_noise() const { return {gyro_arw, accel_vrw}; }
+};
 
-  double initial_attitude_sigma = 10.0 * units::kArcsec;  // prior on phi per axis [rad]
-  std::optional<Vector3> initial_attitude_sigma_n;  // if set: prior on phi per n axis (E, N, U) [rad], replaces the above
-  // If set: zero-velocity observations only at epochs inside these (sorted, disjoint) intervals
-  // (runs without a reference attitude, issue 9); empty: at every epoch (the table holds the IMU still).
+/// Prior 1-sigma of the states.
+struct PriorSettings {
+  double attitude_sigma = 10.0 * units::kArcsec;  // on phi per axis [rad]
+  std::optional<Vector3> attitude_sigma_n;  // if set: on phi per n axis (E, N, U), replaces the above [rad]
+  double velocity_sigma = 1e-3;             // on dv per axis [m/s]
+  TriadSigma gyro{0.1 * units::kDegPerHour, 300.0 * units::kPpm, 300.0 * units::kArcsec};  // gyro [rad/s, -, rad]
+  TriadSigma accel{500.0 * units::kMicroG, 300.0 * units::kPpm, 300.0 * units::kArcsec};  // accelerometer [m/s^2, -, rad]
+  ImuExtraSigma extra;                      // real-data terms turned on (units per term, imu_extra_states.hpp)
+};
+
+/// Initial estimates of the parameters (default: zero). `extra` is applied (and is the initial
+/// estimate of the terms turned on) either way, so that known terms can be compensated without
+/// estimating them.
+struct InitialEstimate {
+  TriadErrors gyro;     // gyro parameters [rad/s, -, rad]
+  TriadErrors accel;    // accelerometer parameters [m/s^2, -, rad]
+  ImuExtraErrors extra; // real-data terms (units per term, imu_extra_states.hpp)
+};
+
+/// Chi-square gate of the observations.
+struct GateSettings {
+  double probability = 0.99999;         // gate probability per observation; 0 disables gating [-]
+  int max_consecutive_rejections = 10;  // then the next observation is applied regardless [-]
+};
+
+/// Passes over the data.
+struct PassSettings {
+  int max = 5;                  // most passes [-]
+  double convergence = 0.1;     // convergence threshold of the passes [sigma]
+  double prior_inflation = 10.0;  // prior of pass k > 1: this times pass k-1's sigma, capped by the prior [-]
+};
+
+/// Runs without a reference attitude (no_reference.hpp sets these; off for the reference runs).
+struct NoReferenceSettings {
+  // If set: zero-velocity observations only at epochs inside these (sorted, disjoint) intervals [s];
+  // empty: at every epoch (the table holds the IMU still).
   std::optional<std::vector<RestInterval>> velocity_rest_intervals;
-  // Open spans (t_begin, t_end), sorted and disjoint, without attitude observations: the
-  // neighbourhood of a reference row excluded as a glitch (glitch_detection.hpp).
-  std::vector<TimeSpan> attitude_exclusions;
-  RestDetectionConfig rest_detection;   // used by runs without a reference attitude (no_reference.hpp)
+  RestDetectionConfig rest_detection;   // static detection of the rest intervals (rest_detection.hpp)
   // If set: each pass's initial attitude and the attitude block of its prior come from this (the
   // reference is not read): P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.
   InitialAlignment initial_alignment;
   // If true: after each feedback of an attitude correction phi (C_n_b <- exp([phi x]) C_n_b) the
-  // attitude rows and columns of the covariance are rotated by exp([phi x]) as well. Runs without
+  // attitude rows and columns of the covariance are rotated by exp([phi x]) as well [-]. Runs without
   // a reference (no_reference.hpp) set it: their common misalignment is unobservable, its null
   // direction in the model linearised at the estimate is (C_n_b delta, 0, [delta x] in both
   // installations), and a covariance left unrotated while C_n_b moves no longer has the model's
   // null direction: the filter then "observes" the mismatch and shrinks the sigma of the
   // unobservable direction (the EKF inconsistency of Huang, Mourikis & Roumeliotis 2010,
   // "Observability-based rules for designing consistent EKF SLAM estimators", IJRR 29(5); the
-  // rotation is their observability constraint for this null space). Off: the reference runs.
+  // rotation is their observability constraint for this null space).
   bool rotate_covariance_with_correction = false;
   // If true and the layout holds the common rotation of both installations (coupling.hpp: both
   // triads' dC + [zeta x], not representable when one triad is lower-triangular): from the second
-  // pass on, the common misalignment zeta (state_layout.hpp) is held at its value after the first.
+  // pass on, the common misalignment zeta (state_layout.hpp) is held at its value after the first [-].
   // Runs without a reference set it: each pass re-aligns over the same first dwell and
   // re-attributes the same alignment noise to zeta, which nothing observes, so zeta would walk
   // by the same step every pass (measured on data/sequences/short.json: 120 arcsec per pass).
   bool hold_common_misalignment = false;
-  std::optional<TurntableGeometry> turntable;  // geometry of a gimbal-angle reference (the io layer converts it)
-  double initial_velocity_sigma = 1e-3; // prior on dv per axis [m/s]
-  TriadSigma gyro_prior{0.1 * units::kDegPerHour, 300.0 * units::kPpm, 300.0 * units::kArcsec};  // prior 1-sigma of the gyro parameters
-  TriadSigma accel_prior{500.0 * units::kMicroG, 300.0 * units::kPpm, 300.0 * units::kArcsec};   // prior 1-sigma of the accelerometer parameters
-  TriadErrors gyro_initial;             // initial estimate (default: zero)
-  TriadErrors accel_initial;            // initial estimate (default: zero)
-  double gyro_bias_random_walk = 0.0;   // parameter random walk [rad/s/sqrt(s)]
-  double accel_bias_random_walk = 0.0;  // [m/s^2/sqrt(s)]
+};
 
-  // Real-data terms (issue 9, imu_extra_states.hpp): estimated when turned on; `extra_initial`
-  // is applied (and is the initial estimate of the terms turned on) either way, so that known
-  // terms can be compensated without estimating them.
-  ImuExtraTerms extra_terms;            // all off by default (the SPEC layouts)
-  ImuExtraSigma extra_prior;            // prior 1-sigma of the terms turned on
-  ImuExtraErrors extra_initial;         // default: zero
+/// Filter settings; defaults are for a navigation-grade IMU on a precision turntable.
+struct CalibrationConfig {
+  InstallationModel model = InstallationModel::full;     // installation model of the layout [-]
+  Observation observe = Observation::velocity_attitude;  // observations used [-]
+  Geodetic site;                        // turntable site (the IMU is held there) [rad, rad, m]
+  GravityModel gravity;                 // normal gravity unless surveyed [m/s^2]
+  double filter_rate_hz = 10.0;         // covariance propagation and update rate [Hz]
+
+  NoiseSettings noise;                  // sensor and observation noise
+  PriorSettings prior;                  // prior 1-sigma
+  InitialEstimate initial;              // initial estimates
+  GateSettings gate;                    // chi-square gate
+  PassSettings passes;                  // passes over the data
+  NoReferenceSettings no_reference;     // runs without a reference attitude
+
+  // Real-data terms (imu_extra_states.hpp): estimated when turned on (prior.extra, initial.extra).
+  ImuExtraTerms extra_terms;            // all off by default (the SPEC layouts) [-]
   // The IMU's lever arm from the table's rotation centre (table_lever_arm.hpp), in b [m]: the
   // zero-velocity observation becomes v_n = C_n_b (omega_nb_b x r). The known value when
-  // extra_terms.table_lever_arm is off, the initial estimate when it is on (prior
-  // extra_prior.table_lever_arm). Zero and off: the SPEC observation v_n = 0.
+  // extra_terms.table_lever_arm is off, the initial estimate when it is on (its prior:
+  // prior.extra.table_lever_arm). Zero and off: the SPEC observation v_n = 0.
   Vector3 table_lever_arm = Vector3::Zero();
-
-  double gate_probability = 0.99999;    // chi-square gate per observation; 0 disables gating
-  int max_consecutive_rejections = 10;  // then the next observation is applied regardless [-]
-  int max_passes = 5;                   // [-]
-  double pass_convergence = 0.1;        // convergence threshold of the passes [sigma]
-  double pass_prior_inflation = 10.0;   // prior of pass k > 1: this times pass k-1's sigma, capped by the prior [-]
-  double history_interval = 1.0;        // history record interval [s]
+  std::optional<TurntableGeometry> turntable;  // gimbal-angle reference geometry (units in turntable_geometry.hpp)
+  // Open spans (t_begin, t_end), sorted and disjoint, without attitude observations: the
+  // neighbourhood of a reference row excluded as a glitch (glitch_detection.hpp) [s].
+  std::vector<TimeSpan> attitude_exclusions;
   GlitchConfig glitches;                // range and glitch detection of the data (the io layer's pre-scan)
+  double history_interval = 1.0;        // history record interval [s]
 };
 
 /// Why the innovations of a result's last pass do not fit its covariance (the likely cause, in
@@ -175,7 +206,7 @@ enum class MisfitCause {
                     // acting while turning (inner lever arms: size-effect; time-offset)
   alignment,        // a run without a reference, none of the above: the coarse alignment or the rest detection
   data_jump,        // a run with a reference, none of the above: a jump in the data or a diverged filter
-  passes_exhausted, // not converged, the innovations fit and none of the above: max_passes too few
+  passes_exhausted, // not converged, the innovations fit and none of the above: passes.max too few
 };
 
 /// Summary of one pass over the data.
@@ -186,8 +217,8 @@ struct PassSummary {
   std::size_t attitude_updates = 0;      // accepted
   std::size_t velocity_rejected = 0;     // rejected by the gate
   std::size_t attitude_rejected = 0;
-  std::size_t velocity_skipped_moving = 0;  // epochs outside velocity_rest_intervals (no observation)
-  std::size_t velocity_forced = 0;       // applied after max_consecutive_rejections rejections
+  std::size_t velocity_skipped_moving = 0;  // epochs outside no_reference.velocity_rest_intervals (no observation)
+  std::size_t velocity_forced = 0;       // applied after gate.max_consecutive_rejections rejections
   std::size_t attitude_forced = 0;
   double velocity_nis_mean = 0.0;        // mean NIS / dof of accepted velocity updates (~1)
   // Mean NIS / dof of every velocity innovation (accepted or not) at epochs where the table turns
@@ -220,7 +251,7 @@ struct CalibrationResult {
   ImuParameters sigma;                    // 1-sigma of every SPEC parameter (0 where not estimated)
   Eigen::VectorXd state_estimate;         // parameters in state coordinates, optional groups included (nav entries 0)
   Eigen::MatrixXd covariance;             // final covariance over layout.names()
-  ImuExtraErrors extra_estimate;          // real-data terms (the config's extra_initial where not estimated)
+  ImuExtraErrors extra_estimate;          // real-data terms (the config's initial.extra where not estimated)
   ImuExtraErrors extra_sigma;             // their 1-sigma (0 where not estimated)
   Vector3 table_lever_arm = Vector3::Zero();        // [m] (the config's known value where not estimated)
   Vector3 table_lever_arm_sigma = Vector3::Zero();  // [m] (0 where not estimated)

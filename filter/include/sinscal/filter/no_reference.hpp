@@ -8,10 +8,10 @@
 //   3. the filter (calibrate) starts at the end of the alignment interval (its data are in the
 //      alignment; using them again would count them twice) and runs its passes with
 //      Observation::velocity, velocity updates only inside the rest intervals. Each pass re-aligns
-//      with its starting estimates (CalibrationConfig::initial_alignment; PSINS's sysclbt
+//      with its starting estimates (CalibrationConfig::no_reference.initial_alignment; PSINS's sysclbt
 //      re-aligns on each iteration alike), so the linearisation point improves from pass to pass
 //      and the passes converge; the common misalignment below is held at the first pass's value
-//      (CalibrationConfig::hold_common_misalignment: every pass re-uses the same alignment data).
+//      (CalibrationConfig::no_reference.hold_common_misalignment: every pass re-uses the same alignment data).
 //      The alignment error enters each pass's prior with its correlation to the
 //      parameter errors: phi0 = J dp + w, J by central differences of the TRIAD with respect to the
 //      compensation parameters (a bias or installation error of the triads is an attitude error of
@@ -54,7 +54,7 @@ AlignedAttitude align_at(const CalibrationConfig& config, const NoReferenceAlign
 
 /// Detection and coarse alignment only (step 1 and 2). Throws std::invalid_argument when no rest
 /// interval is found, when the data do not start at rest, or the alignment is undefined.
-/// The detection settings are config.rest_detection.
+/// The detection settings are config.no_reference.rest_detection.
 NoReferenceAlignment align_without_reference(const CalibrationConfig& config, ImuSource& imu);
 
 /// Steps 1-3. `alignment` (optional) receives what step 1-2 found. `config.observe` is ignored

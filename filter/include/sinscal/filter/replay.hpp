@@ -180,12 +180,12 @@ class Replay {
   std::vector<Glitch> resets_;
 };
 
-/// How many passes and with which prior (CalibrationConfig: max_passes, pass_convergence,
-/// pass_prior_inflation).
+/// How many passes and with which prior (CalibrationConfig::passes: max, convergence,
+/// prior_inflation).
 class PassControl {
  public:
   PassControl(const CalibrationConfig& config, const Eigen::MatrixXd& P0);
-  /// The prior of the next pass: the first pass P0, then pass_prior_inflation times the last
+  /// The prior of the next pass: the first pass P0, then passes.prior_inflation times the last
   /// pass's sigma, capped by P0.
   const Eigen::MatrixXd& prior() const { return prior_; }
   /// Records a finished pass (its final covariance); true if it met the convergence criterion.
@@ -198,7 +198,7 @@ class PassControl {
 };
 
 /// The start covariance of a pass whose initial attitude comes from an alignment
-/// (CalibrationConfig::initial_alignment): P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.
+/// (CalibrationConfig::no_reference.initial_alignment): P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.
 Eigen::MatrixXd aligned_prior(const StateLayout& layout, const Eigen::MatrixXd& P_pass, const AlignedAttitude& aligned);
 
 /// 1-sigma of the 12 SPEC parameters of a triad from a covariance over the layout (J P J^T).

@@ -4,8 +4,8 @@
 // (filter/replay.hpp: the same states, calibration_layout(config); the same error dynamics with the
 // real-data terms' columns; the same transition, process noise, observation models, prior and
 // closed loop) along the nominal trajectory (nominal_linearisation.hpp) of an IMU whose errors are
-// the config's initial estimate (gyro_initial, accel_initial projected on the model and
-// extra_initial, as calibrate() starts; zero by default), compensated exactly, with zero residuals.
+// the config's initial estimate (initial.gyro, initial.accel projected on the model and
+// initial.extra, as calibrate() starts; zero by default), compensated exactly, with zero residuals.
 // The real-data terms' columns come from the compensated sample of each interval's nominal raw
 // increments and its neighbours' (their angular acceleration, the size effect); the nominal raw
 // increments do not contain the terms' own effect (second order: the columns change by the terms
