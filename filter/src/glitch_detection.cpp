@@ -138,12 +138,23 @@ ReferenceRowDetector::ReferenceRowDetector(double sigma, const GlitchConfig& con
 void ReferenceRowDetector::push(const ReferenceInterval& interval, std::vector<Glitch>& found) {
   if (previous_) {
     const ReferenceInterval& p = *previous_;
-    const double threshold = std::max({sigma_threshold_, config_.reference_floor,
-                                       config_.reference_relative * std::max(p.rotation, interval.rotation)});
+    const double other_terms =
+        std::max(config_.reference_floor, config_.reference_relative * std::max(p.rotation, interval.rotation));
+    const double threshold = std::max(sigma_threshold_, other_terms);
     const double first = p.residual.norm();
     const double second = interval.residual.norm();
+    const double smaller = std::min(first, second);
     const double residue = (p.residual + interval.residual).norm();
-    if (first > threshold && second > threshold && residue < kMaxCancellationResidue * std::min(first, second)) {
+    // With the residue test passed and `smaller` above the other terms, the row is flagged iff
+    // smaller > the sigma term: `smaller` is where the decision flips.
+    if (residue < kMaxCancellationResidue * smaller && smaller > other_terms) {
+      if (smaller > sigma_threshold_) {
+        critical_above_ = std::min(critical_above_, smaller);
+      } else {
+        critical_below_ = std::max(critical_below_, smaller);
+      }
+    }
+    if (first > threshold && second > threshold && residue < kMaxCancellationResidue * smaller) {
       Glitch g;
       g.kind = GlitchKind::reference_row;
       g.action = GlitchAction::excluded;
@@ -160,6 +171,11 @@ void ReferenceRowDetector::push(const ReferenceInterval& interval, std::vector<G
     }
   }
   previous_ = interval;
+}
+
+bool ReferenceRowDetector::same_decisions(double sigma) const {
+  const double sigma_threshold = config_.reference_threshold_sigma * sigma;
+  return !(critical_above_ <= sigma_threshold) && !(critical_below_ > sigma_threshold);
 }
 
 }  // namespace sinscal

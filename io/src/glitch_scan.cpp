@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <sstream>
 
@@ -62,22 +63,122 @@ std::pair<int, double> imu_channel_of_b(const Matrix3& C_b_imu, int b_channel) {
   throw_input_error(files.imu_path, "line " + std::to_string(index + 2), what.str());
 }
 
-// Pass 1: every sample against the range; the robust scale of each channel's second difference.
-std::array<RobustScale, 6> range_and_scales(ImuSource& imu, const GlitchScanFiles& files, const GlitchConfig& config,
-                                            double& nominal_dt, std::size_t& count, ChannelThresholds& quanta) {
-  std::array<RobustScale, 6> scales;
+// The intervals between consecutive reference rows inside the IMU data, each with the gyros'
+// rotation over it and its residual d_j, from the IMU samples pushed in time order: a sample
+// straddling a row is split in proportion to time (the rate constant over the sample); the first
+// sample's increment precedes the data (its time is the start epoch). The rows are read as the
+// samples reach them, so the reference file is read alongside the IMU file.
+class ReferenceIntervals {
+ public:
+  using Visit = std::function<void(const ReferenceInterval&)>;
+  ReferenceIntervals(ReferenceSource& reference, const Vector3& omega_ie_n, Visit visit)
+      : reference_(reference), omega_ie_n_(omega_ie_n), visit_(std::move(visit)) {}
+
+  void push(const ImuSample& s) {
+    if (!started_) {
+      started_ = true;
+      start_ = consumed_ = t_before_ = s.t;
+      reference_.rewind();
+      have_row_ = reference_.next(row_);
+      take_rows_up_to(s.t);
+      return;
+    }
+    const double length = s.t - t_before_;
+    // A row inside the sample's interval takes the sample's share up to it.
+    while (have_row_ && row_.t < s.t) {
+      if (row_.t > consumed_) {
+        C_gyro_ = C_gyro_ * exp_so3(s.dtheta * ((row_.t - consumed_) / length));
+        consumed_ = row_.t;
+      }
+      take_row();
+    }
+    C_gyro_ = C_gyro_ * exp_so3(s.dtheta * ((s.t - consumed_) / length));
+    consumed_ = s.t;
+    t_before_ = s.t;
+    take_rows_up_to(s.t);
+  }
+
+  /// The end of the data: rows at the last sample's time (to rounding) still close an interval.
+  void finish() {
+    while (have_row_ && (row_.t < start_ || std::abs(row_.t - consumed_) <= 1e-9 * std::max(1.0, std::abs(row_.t)))) {
+      take_row();
+    }
+  }
+
+ private:
+  // Every row up to t, the data being integrated to t.
+  void take_rows_up_to(double t) {
+    while (have_row_ && row_.t <= t) take_row();
+  }
+  // Closes the interval ending at row_ (rows before the data are skipped) and reads the next row.
+  void take_row() {
+    if (row_.t >= start_) {
+      if (previous_) {
+        ReferenceInterval interval;
+        interval.row = index_;
+        interval.t_start = previous_->t;
+        interval.t = row_.t;
+        interval.rotation = log_so3(C_gyro_).norm();
+        interval.residual = reference_residual(previous_->q_n_b.toRotationMatrix(), row_.q_n_b.toRotationMatrix(),
+                                               C_gyro_, row_.t - previous_->t, omega_ie_n_);
+        visit_(interval);
+      }
+      previous_ = row_;
+      C_gyro_.setIdentity();
+    }
+    ++index_;
+    have_row_ = reference_.next(row_);
+  }
+
+  ReferenceSource& reference_;
+  Vector3 omega_ie_n_;
+  Visit visit_;
+  bool started_ = false;
+  double start_ = 0.0;     // time of the first sample [s]
+  double consumed_ = 0.0;  // time up to which the increments are integrated [s]
+  double t_before_ = 0.0;  // time of the last sample pushed [s]
+  Matrix3 C_gyro_ = Matrix3::Identity();  // C_b(previous row)_b(consumed)
+  ReferenceSample row_;    // the next row not yet taken (if have_row_)
+  bool have_row_ = false;
+  std::size_t index_ = 0;  // of row_
+  std::optional<ReferenceSample> previous_;
+};
+
+// What pass 1 finds.
+struct ScanStatistics {
+  std::size_t count = 0;     // samples
+  double nominal_dt = 0.0;   // [s]
+  std::array<RobustScale, 6> scales;  // of each channel's second difference
+  ChannelThresholds quanta;  // smallest nonzero change between consecutive samples (0: none)
+  // Of the components of d_j over the raw gyros: the repaired ones differ in the few intervals with a
+  // spike, which do not move a median; pass 2 checks that its decisions hold with the repaired scale.
+  RobustScale reference_scale;
+};
+
+// Pass 1: every sample against the range; the robust scales of each channel's second difference and
+// (reading `reference`, if not null, alongside) of the reference residuals.
+ScanStatistics statistics(ImuSource& imu, ReferenceSource* reference, const GlitchScanFiles& files,
+                          const GlitchScanSite& site, const GlitchConfig& config) {
+  ScanStatistics out;
+  ChannelThresholds& quanta = out.quanta;
   quanta.setConstant(std::numeric_limits<double>::infinity());
+  std::optional<ReferenceIntervals> intervals;
+  if (reference != nullptr) {
+    intervals.emplace(*reference, site.omega_ie_n, [&out](const ReferenceInterval& interval) {
+      for (int i = 0; i < 3; ++i) out.reference_scale.add(interval.residual(i));
+    });
+  }
   imu.rewind();
   ImuSample before;
   ImuSample middle;
   ImuSample s;
-  count = 0;
+  std::size_t& count = out.count;
   std::optional<double> first_dt = files.nominal_interval;
   while (imu.next(s)) {
     if (count == 1) {
       if (!first_dt) first_dt = s.t - middle.t;
       if (const auto c = out_of_range_channel(middle, *first_dt, config.range)) fail_range(files, 0, middle, *first_dt, *c, config.range);
-      nominal_dt = *first_dt;
+      out.nominal_dt = *first_dt;
     }
     if (count >= 1) {
       const double dt = s.t - middle.t;
@@ -89,8 +190,9 @@ std::array<RobustScale, 6> range_and_scales(ImuSource& imu, const GlitchScanFile
     }
     if (count >= 2) {
       const Eigen::Matrix<double, 6, 1> e = second_difference(before, middle, s);
-      for (std::size_t c = 0; c < 6; ++c) scales[c].add(e(static_cast<Eigen::Index>(c)));
+      for (std::size_t c = 0; c < 6; ++c) out.scales[c].add(e(static_cast<Eigen::Index>(c)));
     }
+    if (intervals) intervals->push(s);
     before = middle;
     middle = s;
     ++count;
@@ -101,99 +203,62 @@ std::array<RobustScale, 6> range_and_scales(ImuSource& imu, const GlitchScanFile
       if (dt > 0.0) fail_range(files, 0, middle, dt, *c, config.range);
     }
   }
-  return scales;
+  if (intervals) intervals->finish();
+  quanta = quanta.unaryExpr([](double q) { return std::isfinite(q) ? q : 0.0; });
+  return out;
 }
 
-// Pass 2: the spikes.
-std::vector<Glitch> imu_spikes(ImuSource& imu, const ChannelThresholds& thresholds, double max_lever_arm) {
-  std::vector<Glitch> found;
-  SpikeDetector detector(thresholds, max_lever_arm);
-  imu.rewind();
-  ImuSample s;
-  while (imu.next(s)) detector.push(s, found);
-  return found;
-}
-
-// The gyros' rotation over (t_a, t_b] from a stream of samples, a sample straddling a bound split
-// in proportion to time (the rate constant over the sample).
-class GyroIntegrator {
- public:
-  explicit GyroIntegrator(ImuSource& imu) : imu_(imu) {
-    imu_.rewind();
-    have_ = imu_.next(current_);
-    start_ = current_.t;  // the first sample's increment precedes the data (the start epoch)
-    consumed_ = current_.t;
-    if (have_) advance();
-  }
-  double first_time() const { return start_; }
-  /// C_b(from)_b(to) over (consumed, t]; false if the data end before t.
-  bool rotate_to(double t, Matrix3& C) {
-    C.setIdentity();
-    while (have_ && current_.t <= t) {
-      C = C * exp_so3(current_.dtheta * remaining_fraction());
-      consumed_ = current_.t;
-      advance();
-    }
-    if (!have_) return std::abs(t - consumed_) <= 1e-9 * std::max(1.0, std::abs(t));
-    if (t > consumed_) {
-      const double share = (t - consumed_) / (current_.t - t_before_);
-      C = C * exp_so3(current_.dtheta * share);
-      consumed_ = t;
-    }
-    return true;
-  }
-
- private:
-  double remaining_fraction() const { return (current_.t - consumed_) / (current_.t - t_before_); }
-  void advance() {
-    t_before_ = current_.t;
-    have_ = imu_.next(current_);
-  }
-
-  ImuSource& imu_;
-  ImuSample current_;
-  bool have_ = false;
-  double start_ = 0.0;
-  double consumed_ = 0.0;  // time up to which the increments are used
-  double t_before_ = 0.0;  // start of current_'s interval
+// What pass 2 finds.
+struct ScanFindings {
+  std::vector<Glitch> spikes;
+  std::vector<Glitch> rows;
+  double repaired_sigma = 0.0;  // robust scale of d_j over the repaired gyros [rad]
+  bool rows_hold = true;        // the rows' decisions are the same with repaired_sigma
 };
 
-// Every interval between consecutive reference rows inside the IMU data, with its residual.
-template <class Visit>
-void for_each_reference_interval(ImuSource& imu, ReferenceSource& reference, const Vector3& omega_ie_n, Visit visit) {
-  GyroIntegrator gyro(imu);
-  reference.rewind();
-  ReferenceSample row;
-  std::optional<ReferenceSample> previous;
-  std::size_t index = 0;
-  Matrix3 C_gyro;
-  for (; reference.next(row); ++index) {
-    if (row.t < gyro.first_time()) continue;
-    if (!gyro.rotate_to(row.t, C_gyro)) break;
-    if (previous) {
-      ReferenceInterval interval;
-      interval.row = index;
-      interval.t_start = previous->t;
-      interval.t = row.t;
-      interval.rotation = log_so3(C_gyro).norm();
-      interval.residual = reference_residual(previous->q_n_b.toRotationMatrix(), row.q_n_b.toRotationMatrix(), C_gyro,
-                                             row.t - previous->t, omega_ie_n);
-      visit(interval);
-    }
-    previous = row;
+// Pass 2: the spikes; the bad reference rows (reading `reference`, if not null, alongside) from
+// the samples as the spike detector releases them repaired, one sample behind.
+ScanFindings spikes_and_rows(ImuSource& imu, ReferenceSource* reference, const ChannelThresholds& thresholds,
+                             double reference_sigma, const GlitchScanSite& site, const GlitchConfig& config) {
+  ScanFindings out;
+  SpikeDetector spikes(thresholds, config.max_lever_arm);
+  ReferenceRowDetector rows(reference_sigma, config);
+  RobustScale repaired_scale;
+  std::optional<ReferenceIntervals> intervals;
+  if (reference != nullptr) {
+    intervals.emplace(*reference, site.omega_ie_n, [&](const ReferenceInterval& interval) {
+      for (int i = 0; i < 3; ++i) repaired_scale.add(interval.residual(i));
+      rows.push(interval, out.rows);
+    });
   }
+  imu.rewind();
+  ImuSample s;
+  std::size_t count = 0;
+  while (imu.next(s)) {
+    spikes.push(s, out.spikes);
+    if (intervals && ++count >= 2) intervals->push(spikes.repaired());
+  }
+  if (intervals && count >= 1) {
+    intervals->push(spikes.last());
+    intervals->finish();
+  }
+  out.repaired_sigma = repaired_scale.sigma();
+  out.rows_hold = rows.same_decisions(out.repaired_sigma);
+  return out;
 }
 
-std::vector<Glitch> reference_rows(ImuSource& imu, ReferenceSource& reference, const GlitchScanSite& site,
-                                   const GlitchConfig& config) {
-  RobustScale scale;
-  for_each_reference_interval(imu, reference, site.omega_ie_n, [&](const ReferenceInterval& interval) {
-    for (int i = 0; i < 3; ++i) scale.add(interval.residual(i));
-  });
+// The bad reference rows from the repaired samples with the repaired robust scale (pass 3, only
+// when a row's decision in pass 2 depended on which scale).
+std::vector<Glitch> reference_rows(ImuSource& repaired, ReferenceSource& reference, double sigma,
+                                   const GlitchScanSite& site, const GlitchConfig& config) {
   std::vector<Glitch> found;
-  ReferenceRowDetector detector(scale.sigma(), config);
-  for_each_reference_interval(imu, reference, site.omega_ie_n,
-                              [&](const ReferenceInterval& interval) { detector.push(interval, found); });
+  ReferenceRowDetector detector(sigma, config);
+  ReferenceIntervals intervals(reference, site.omega_ie_n,
+                               [&](const ReferenceInterval& interval) { detector.push(interval, found); });
+  repaired.rewind();
+  ImuSample s;
+  while (repaired.next(s)) intervals.push(s);
+  intervals.finish();
   return found;
 }
 
@@ -201,23 +266,27 @@ std::vector<Glitch> reference_rows(ImuSource& imu, ReferenceSource& reference, c
 
 std::vector<Glitch> scan_glitches(ImuSource& imu, ReferenceSource* reference, const GlitchScanFiles& files,
                                   const GlitchScanSite& site, const GlitchConfig& config) {
-  double nominal_dt = 0.0;
-  std::size_t samples = 0;
-  ChannelThresholds quanta;
-  const std::array<RobustScale, 6> scales = range_and_scales(imu, files, config, nominal_dt, samples, quanta);
-  quanta = quanta.unaryExpr([](double q) { return std::isfinite(q) ? q : 0.0; });
+  // Without detection the reference is not read: the range checks only.
+  ReferenceSource* scanned_reference = config.enabled ? reference : nullptr;
+  const ScanStatistics stats = statistics(imu, scanned_reference, files, site, config);
   imu.rewind();
-  if (!config.enabled || samples < 3) return {};
-  std::vector<Glitch> glitches = imu_spikes(imu, spike_thresholds(scales, quanta, nominal_dt, site.gravity, config), config.max_lever_arm);
-  if (reference != nullptr) {
-    RepairedImuSource repaired(imu, glitches);
-    const std::vector<Glitch> rows = reference_rows(repaired, *reference, site, config);
-    glitches.insert(glitches.end(), rows.begin(), rows.end());
-    reference->rewind();
+  if (scanned_reference != nullptr) scanned_reference->rewind();
+  if (!config.enabled || stats.count < 3) return {};
+  const ChannelThresholds thresholds = spike_thresholds(stats.scales, stats.quanta, stats.nominal_dt, site.gravity, config);
+  ScanFindings found =
+      spikes_and_rows(imu, scanned_reference, thresholds, stats.reference_scale.sigma(), site, config);
+  std::vector<Glitch> glitches = std::move(found.spikes);
+  if (scanned_reference != nullptr) {
+    if (!found.rows_hold) {
+      RepairedImuSource repaired(imu, glitches);
+      found.rows = reference_rows(repaired, *scanned_reference, found.repaired_sigma, site, config);
+    }
+    glitches.insert(glitches.end(), found.rows.begin(), found.rows.end());
+    scanned_reference->rewind();
   }
   imu.rewind();
   const auto allowed = std::max(kMinAllowedGlitches,
-                                static_cast<std::size_t>(config.max_glitch_fraction * static_cast<double>(samples)));
+                                static_cast<std::size_t>(config.max_glitch_fraction * static_cast<double>(stats.count)));
   if (glitches.size() > allowed) {
     std::string list;
     for (std::size_t k = 0; k < std::min(glitches.size(), kMaxListedGlitches); ++k) {
@@ -226,7 +295,7 @@ std::vector<Glitch> scan_glitches(ImuSource& imu, ReferenceSource* reference, co
     if (glitches.size() > kMaxListedGlitches) {
       list += "\n  ... and " + std::to_string(glitches.size() - kMaxListedGlitches) + " more";
     }
-    throw InputError(files.imu_path + ": " + std::to_string(glitches.size()) + " glitches in " + std::to_string(samples) +
+    throw InputError(files.imu_path + ": " + std::to_string(glitches.size()) + " glitches in " + std::to_string(stats.count) +
                      " samples, more than " + std::to_string(allowed) + " (calibration config \"glitch_detection\": "
                      "\"max_fraction\" " + number_text(config.max_glitch_fraction) +
                      "): expected a recording with isolated bad samples; found:" + list);

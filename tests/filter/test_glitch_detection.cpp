@@ -187,3 +187,48 @@ TEST_CASE("a reference row rotated away from its neighbours and the gyros is fou
   CHECK(found[0].action == GlitchAction::excluded);
   CHECK(found[0].size == Approx(angle).margin(kAngleTolerance));
 }
+
+namespace {
+std::vector<Glitch> push_rows(const ReferenceRecord& r, ReferenceRowDetector& detector) {
+  std::vector<Glitch> found;
+  for (std::size_t j = 1; j < r.C_n_b.size(); ++j) {
+    ReferenceInterval interval;
+    interval.row = j;
+    interval.t = static_cast<double>(j) * kDt;
+    interval.rotation = log_so3(r.C_gyro[j]).norm();
+    interval.residual = reference_residual(r.C_n_b[j - 1], r.C_n_b[j], r.C_gyro[j], kDt, Vector3::Zero());
+    detector.push(interval, found);
+  }
+  return found;
+}
+}  // namespace
+
+TEST_CASE("a reference row's decision holds for exactly the scales on its side of the flip", "[filter][glitch]") {
+  // Row 77 rotated by 0.5 deg: both its residuals are 8.7e-3 rad, so with threshold_sigma 20 it
+  // is flagged iff sigma < 8.7e-3 / 20 = 4.4e-4 rad (the floors are near 5e-5 rad).
+  const GlitchConfig config;
+  ReferenceRecord record = reference_record(200, 0.0);
+  const double angle = 0.5 * 3.14159265358979323846 / 180.0;
+  record.C_n_b[77] = record.C_n_b[77] * exp_so3(Vector3(0.0, angle, 0.0));
+  const double flip = angle / config.reference_threshold_sigma;
+  {
+    ReferenceRowDetector detector(0.5 * flip, config);
+    CHECK(push_rows(record, detector).size() == 1);
+    CHECK(detector.same_decisions(0.5 * flip));
+    CHECK(detector.same_decisions(0.9 * flip));
+    CHECK(detector.same_decisions(0.0));
+    CHECK_FALSE(detector.same_decisions(1.1 * flip));
+  }
+  {
+    ReferenceRowDetector detector(2.0 * flip, config);
+    CHECK(push_rows(record, detector).empty());
+    CHECK(detector.same_decisions(1.1 * flip));
+    CHECK(detector.same_decisions(100.0 * flip));
+    CHECK_FALSE(detector.same_decisions(0.9 * flip));
+  }
+  // Clean rows never come near the sigma term: any scale decides them the same.
+  ReferenceRowDetector clean(0.5 * flip, config);
+  CHECK(push_rows(reference_record(200, 0.0), clean).empty());
+  CHECK(clean.same_decisions(0.0));
+  CHECK(clean.same_decisions(1e3 * flip));
+}

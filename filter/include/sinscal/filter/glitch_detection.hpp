@@ -41,6 +41,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -124,6 +125,10 @@ class SpikeDetector {
       : thresholds_(thresholds), max_lever_arm_(max_lever_arm) {}
   /// Feeds the next sample; appends the spikes of the sample before it to `found`.
   void push(const ImuSample& sample, std::vector<Glitch>& found);
+  /// After two pushes or more: the sample before the last one pushed, its spikes replaced (final).
+  const ImuSample& repaired() const { return before_; }
+  /// The last sample pushed (the last of the data is never a spike: it has no look-ahead).
+  const ImuSample& last() const { return middle_; }
 
  private:
   ChannelThresholds thresholds_;
@@ -156,11 +161,17 @@ class ReferenceRowDetector {
   ReferenceRowDetector(double sigma, const GlitchConfig& config);
   /// Feeds the next interval; appends the row between it and the previous interval if bad.
   void push(const ReferenceInterval& interval, std::vector<Glitch>& found);
+  /// Whether every row pushed so far would have been decided the same with robust scale `sigma`
+  /// (a row is flagged iff the smaller of its two |d| exceeds the sigma term, given the other terms).
+  bool same_decisions(double sigma) const;
 
  private:
   double sigma_threshold_;
   const GlitchConfig& config_;
   std::optional<ReferenceInterval> previous_;
+  // The rows' critical sigma terms nearest to sigma_threshold_: the largest at or below it, the smallest above.
+  double critical_below_ = -std::numeric_limits<double>::infinity();
+  double critical_above_ = std::numeric_limits<double>::infinity();
 };
 
 }  // namespace sinscal
