@@ -1,14 +1,108 @@
-// The glitch pre-scan's sources and config (io/glitch_scan.hpp): spikes replaced at their samples
-// only, bad rows skipped, every rewind the same; config members checked.
+// The glitch pre-scan (io/glitch_scan.hpp): on a synthetic turn, a spike and a bad reference row
+// next to it found in two reads of each stream; the sources: spikes replaced at their samples only,
+// bad rows skipped, every rewind the same; config members checked.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <vector>
 
 #include "sinscal/filter/vector_sources.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/glitch_scan.hpp"
+#include "sinscal/mechanization/so3.hpp"
 
 using namespace sinscal;
+
+namespace {
+constexpr double kDt = 0.01;           // [s] IMU at 100 Hz
+constexpr double kRate = 0.5;          // [rad/s] the turn about z, from 1 s to 4 s
+constexpr double kTurnStart = 1.0;     // [s] (at a sample's end: every sample has one rate)
+constexpr double kTurnLength = 3.0;    // [s]
+constexpr double kRowOffset = 0.0037;  // [s] reference rows at 10 Hz, inside the samples
+
+double turned(double t) { return kRate * std::clamp(t - kTurnStart, 0.0, kTurnLength); }
+
+// Counts the reads of a stream to its end.
+template <class Source, class Sample>
+class CountingSource : public Source {
+ public:
+  explicit CountingSource(Source& source) : source_(source) {}
+  bool next(Sample& sample) override {
+    const bool more = source_.next(sample);
+    if (!more) ++reads;
+    return more;
+  }
+  void rewind() override { source_.rewind(); }
+  int reads = 0;
+
+ private:
+  Source& source_;
+};
+}  // namespace
+
+TEST_CASE("the scan finds a spike and the bad reference row beside it, reading each stream twice", "[io][glitch]") {
+  // White noise of a navigation-grade IMU at 100 Hz (without it the spike would be the data's quantum).
+  constexpr double kGyroNoise = 3e-8;   // [rad] per sample
+  constexpr double kAccelNoise = 5e-6;  // [m/s] per sample
+  std::mt19937 rng(7);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::vector<ImuSample> samples(501);
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    samples[k].t = kDt * static_cast<double>(k);
+    samples[k].dtheta = Vector3(0.0, 0.0, turned(samples[k].t) - turned(samples[k].t - kDt));
+    samples[k].dv = Vector3(0.0, 0.0, 9.8 * kDt);
+    for (int i = 0; i < 3; ++i) {
+      samples[k].dtheta(i) += kGyroNoise * gauss(rng);
+      samples[k].dv(i) += kAccelNoise * gauss(rng);
+    }
+  }
+  std::vector<ReferenceSample> rows(50);
+  for (std::size_t j = 0; j < rows.size(); ++j) {
+    rows[j].t = kRowOffset + 0.1 * static_cast<double>(j);
+    rows[j].q_n_b = Quaternion(exp_so3(Vector3(0.0, 0.0, turned(rows[j].t))));
+  }
+  // Sample 150 (t 1.49-1.50 s) lies in the interval ending at row 15 (1.5037 s), which is rotated:
+  // d_15 is the spike minus the rotation, d_16 the rotation. Only with the spike replaced do the two
+  // cancel (residue 0.01 rad against half the rotation, 4.4e-3 rad, otherwise).
+  constexpr double kSpike = 0.01;  // [rad]
+  const double kRowAngle = 0.5 * 3.14159265358979323846 / 180.0;  // [rad]
+  samples[150].dtheta.x() += kSpike;
+  rows[15].q_n_b = rows[15].q_n_b * Quaternion(exp_so3(Vector3(0.0, kRowAngle, 0.0)));
+  // The row's angle is half the difference of its residuals: exact to the rotation over one interval
+  // times the angle (0.05 rad * 8.7e-3 rad).
+  constexpr double kAngleTolerance = 1e-3 * 0.5;  // [rad]
+
+  VectorImuSource imu_vector(samples);
+  VectorReferenceSource reference_vector(rows);
+  CountingSource<ImuSource, ImuSample> imu(imu_vector);
+  CountingSource<ReferenceSource, ReferenceSample> reference(reference_vector);
+  io::GlitchScanFiles files;
+  files.imu_name = "imu.csv";
+  files.reference_name = "reference.csv";
+  files.nominal_interval = kDt;
+  const std::vector<Glitch> found = io::scan_glitches(imu, &reference, files, io::GlitchScanSite{}, GlitchConfig{});
+  REQUIRE(found.size() == 2);
+  CHECK(found[0].kind == GlitchKind::imu_spike);
+  CHECK(found[0].index == 150);
+  CHECK(found[0].channel == 0);
+  CHECK(found[0].replacement == 0.5 * (samples[149].dtheta.x() + samples[151].dtheta.x()));
+  CHECK(found[0].size == samples[150].dtheta.x() - found[0].replacement);
+  CHECK(found[1].kind == GlitchKind::reference_row);
+  CHECK(found[1].index == 15);
+  CHECK(found[1].t_before == rows[14].t);
+  CHECK(found[1].t_after == rows[16].t);
+  CHECK(found[1].size == Approx(kRowAngle).margin(kAngleTolerance));
+  CHECK(imu.reads == 2);
+  CHECK(reference.reads == 2);
+
+  // Without the glitches: nothing found, in the same reads.
+  samples[150].dtheta.x() -= kSpike;
+  rows[15].q_n_b = Quaternion(exp_so3(Vector3(0.0, 0.0, turned(rows[15].t))));
+  VectorImuSource clean_imu(samples);
+  VectorReferenceSource clean_reference(rows);
+  CHECK(io::scan_glitches(clean_imu, &clean_reference, files, io::GlitchScanSite{}, GlitchConfig{}).empty());
+}
 
 TEST_CASE("RepairedImuSource replaces the spikes at their samples on every pass", "[io][glitch]") {
   std::vector<ImuSample> samples(6);
