@@ -514,23 +514,38 @@ std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config
 }
 
 // The result comes from the last pass: returned only if that pass stayed consistent with the data.
+// The gate's rejections in a pass: more than kMaxRejectedFraction of the innovations.
+struct Rejections {
+  double rejected = 0.0;
+  double innovations = 0.0;
+  bool too_many() const { return rejected > kMaxRejectedFraction * innovations; }
+  std::string symptom(const CalibrationConfig& config) const {
+    return "the gate rejected " + number_text(rejected) + " of " + number_text(innovations) +
+           " innovations (a model that fits the data rejects a fraction 1 - gate_probability = " +
+           short_number_text(1.0 - config.gate.probability) + " of them)";
+  }
+};
+
+Rejections rejections(const PassSummary& last) {
+  return {static_cast<double>(last.velocity_rejected + last.attitude_rejected),
+          static_cast<double>(last.velocity_updates + last.velocity_rejected + last.attitude_updates +
+                              last.attitude_rejected)};
+}
+
 void require_consistent(const CalibrationConfig& config, const PassSummary& last, double max_forced_nis,
                         const ImuParameters& change, bool table_arm, bool held_while_turning) {
-  const double updates = static_cast<double>(last.velocity_updates + last.velocity_rejected + last.attitude_updates +
-                                             last.attitude_rejected);
-  const double rejected = static_cast<double>(last.velocity_rejected + last.attitude_rejected);
   // Without a reference (initial_alignment) the rest intervals are all the data say: gated-out
-  // innovations there are a model that does not fit, not outliers.
-  const bool rejecting = config.no_reference.initial_alignment && rejected > kMaxRejectedFraction * updates;
+  // innovations there are a model that does not fit, not outliers. (With a reference the result is
+  // returned as not converged: calibrate().)
+  const Rejections gated = rejections(last);
+  const bool rejecting = config.no_reference.initial_alignment && gated.too_many();
   if (last.velocity_nis_mean <= kMaxMeanNisPerDof && last.attitude_nis_mean <= kMaxMeanNisPerDof &&
       max_forced_nis <= kMaxForcedNisPerDof && !rejecting) {
     return;
   }
   const auto [cause, hint] = misfit_cause(config, last, change, table_arm, held_while_turning);
   const std::string symptom =
-      rejecting ? "the gate rejected " + number_text(rejected) + " of " + number_text(updates) +
-                      " innovations (a model that fits the data rejects a fraction 1 - gate_probability = " +
-                      short_number_text(1.0 - config.gate.probability) + " of them)"
+      rejecting ? gated.symptom(config)
                 : "the innovations are inconsistent with the covariance (NIS per dof: velocity " +
                       number_text(last.velocity_nis_mean) + ", attitude " + number_text(last.attitude_nis_mean) +
                       ", largest forced update " + number_text(max_forced_nis) + "; expected about 1)";
@@ -590,6 +605,11 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   change.accelerometer = unpack(pack(replay.estimate().accelerometer()) - pack(config.initial.accel));
   require_consistent(config, result.passes.back(), replay.max_forced_nis(), change, table_arm,
                      replay.held_while_turning());
+  // A run with a reference whose last pass rejected many innovations: the estimates are returned, but
+  // as not converged, with the likely cause (a left-out table lever arm or term, an installation model
+  // that cannot represent the installation, outliers).
+  const Rejections gated = rejections(result.passes.back());
+  if (gated.too_many()) result.converged = false;
   if (!result.converged) {
     const auto [cause, hint] = misfit_cause(config, result.passes.back(), change, table_arm, replay.held_while_turning());
     result.likely_misfit = cause;
@@ -597,7 +617,16 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
     // The last pass fits the data and shows no signature: the passes ran out while still moving.
     const bool fallback = cause == MisfitCause::data_jump ||
                           (cause == MisfitCause::alignment && result.passes.back().velocity_turning_epochs == 0);
-    if (fallback) {
+    if (gated.too_many()) {
+      result.misfit_explanation =
+          gated.symptom(config) + ": " +
+          (cause != MisfitCause::data_jump
+               ? hint
+               : std::string("outliers in the data, or a model that does not fit: a real-data term left out (--terms)") +
+                     (config.model == InstallationModel::full
+                          ? std::string()
+                          : ", or an installation model that cannot represent the installation (--model full)"));
+    } else if (fallback) {
       result.likely_misfit = MisfitCause::passes_exhausted;
       result.misfit_explanation = "the innovations fit the data, the estimates were still moving when the " +
                                   std::to_string(config.passes.max) +

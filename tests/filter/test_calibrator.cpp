@@ -126,6 +126,11 @@ TEST_CASE("velocity only: the common misalignment cannot beat the initial-attitu
     // run brings them to ~15 % of the 0.1 deg/h prior, every other parameter below 1 %.
     constexpr double kConvergedRatio = 0.25;
     CHECK(ratio.maxCoeff() < kConvergedRatio);
+    // The truth's upper installation entries are not in the model: the gate rejects far more than
+    // 1 - gate_probability of the innovations, so the result is not converged and says why.
+    INFO(result.misfit_explanation);
+    CHECK_FALSE(result.converged);
+    CHECK_THAT(result.misfit_explanation, Catch::Contains("--model full"));
   }
 }
 

@@ -165,6 +165,12 @@ TEST_CASE("calibrator: a small table lever arm left out biases the accelerometer
   const Worst off = worst_triad_error(without, run);
   INFO("left out: worst " << off.name << " at " << off.error_sigma << " sigma");
   CHECK(off.error_sigma > kVisibleBias);
+  // The gate rejects the turning epochs' innovations (far more than 1 - gate_probability of them):
+  // the biased result is returned as not converged, naming the table lever arm.
+  INFO(without.misfit_explanation);
+  CHECK_FALSE(without.converged);
+  REQUIRE(without.likely_misfit);
+  CHECK(*without.likely_misfit == MisfitCause::table_lever_arm);
   CalibrationConfig known = base_config();
   known.table_lever_arm = r;
   const Worst on = worst_triad_error(calibrate_run(run, known), run);
