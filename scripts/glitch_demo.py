@@ -129,8 +129,9 @@ def main():
         max_z, chi2_n = score(folder, result)
         print(f"  glitches reported {len(result['glitches'])}, injected {len(injected)} of which named {named}, "
               f"false positives {false_positives}")
-        print(f"  largest |error|/sigma {max_z:.2f}, chi2/n {chi2_n:.2f}, passes {result['pass_count']}")
-        ok = ok and max_z <= MAX_Z and chi2_n <= MAX_CHI2_PER_N and false_positives == 0
+        print(f"  largest |error|/sigma {max_z:.2f}, chi2/n {chi2_n:.2f}, passes {result['pass_count']}, "
+              f"converged {result['converged']}")
+        ok = ok and max_z <= MAX_Z and chi2_n <= MAX_CHI2_PER_N and false_positives == 0 and result["converged"]
         if corrupted:
             ok = ok and named >= MIN_NAMED_FRACTION * len(injected)
     print("criteria met" if ok else "criteria NOT met")
