@@ -3,11 +3,14 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "sinscal/filter/prefetching_source.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/errors.hpp"
@@ -143,9 +146,13 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   GlitchScanFiles glitch_files{manifest.imu_path, manifest.reference_path, manifest.imu, manifest.reference, imu_layout,
                                manifest.rate_hz ? std::optional<double>(1.0 / *manifest.rate_hz) : std::nullopt};
   const EarthTerms earth = earth_terms(config.gravity, config.site, Vector3::Zero());
-  const std::vector<Glitch> glitches =
-      scan_glitches(imu_source, reference.get(), glitch_files, GlitchScanSite{-earth.g_n.z(), earth.omega_ie_n},
-                    config.glitches);
+  const std::vector<Glitch> glitches = [&] {
+    // Given a second CPU a worker thread parses the IMU file ahead of the scan (as in the passes).
+    std::optional<PrefetchingImuSource> imu_ahead;
+    if (std::thread::hardware_concurrency() >= 2) imu_ahead.emplace(imu_source);
+    return scan_glitches(imu_ahead ? static_cast<ImuSource&>(*imu_ahead) : imu_source, reference.get(), glitch_files,
+                         GlitchScanSite{-earth.g_n.z(), earth.omega_ie_n}, config.glitches);
+  }();
   std::vector<GlitchReport> glitch_reports;
   for (const Glitch& g : glitches) glitch_reports.push_back(glitch_report(g, glitch_files));
   if (o.on_glitch) {
