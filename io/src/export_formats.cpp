@@ -380,20 +380,10 @@ Vector3 psins_ka2(const ImuParameters& parameters, const ImuExtraErrors& extra) 
 }  // namespace
 
 PsinsFrameCalibration to_psins_frame(const ImuParameters& parameters, const ImuExtraErrors& extra) {
-  // Ka = C_p_b^T L with L lower triangular: with J the exchange matrix (J = J^T = J^-1), the QR
-  // factorisation J Ka J = Q U (U upper triangular) gives Ka = (J Q J)(J U J), J U J lower
-  // triangular; signs fixed so that U has a positive diagonal (Q then near I, det +1).
+  // Ka = C_p_b^T L with L lower triangular with a positive diagonal: the QL factorisation.
   const PsinsCalibration body = to_psins(parameters);
-  Matrix3 J = Matrix3::Zero();
-  J(0, 2) = J(1, 1) = J(2, 0) = 1.0;
-  const Eigen::HouseholderQR<Matrix3> qr(J * body.Ka * J);
-  Matrix3 Q = qr.householderQ();
-  Matrix3 U = qr.matrixQR().triangularView<Eigen::Upper>();
-  const Matrix3 D = U.diagonal().cwiseSign().asDiagonal();
-  Q = Q * D;
-  const Matrix3 C_b_p = J * Q * J;
   PsinsFrameCalibration frame;
-  frame.C_p_b = C_b_p.transpose();
+  frame.C_p_b = ql_positive(body.Ka).Q.transpose();
   frame.calibration.Kg = frame.C_p_b * body.Kg;
   frame.calibration.eb = frame.C_p_b * body.eb;
   frame.calibration.Ka = frame.C_p_b * body.Ka;
