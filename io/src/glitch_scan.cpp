@@ -10,13 +10,15 @@
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/sequence_json.hpp"
 #include "sinscal/io/units.hpp"
+#include "sinscal/mechanization/imu_axes.hpp"
 #include "sinscal/mechanization/so3.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 namespace sinscal::io {
 
 namespace {
 
-constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
+using sinscal::units::kDeg;
 // The message of too many glitches lists at most this many.
 constexpr std::size_t kMaxListedGlitches = 20;
 // Fewer glitches than this are always accepted, whatever the fraction (a short run with one spike).
@@ -29,11 +31,14 @@ std::string number_text(double x) {
   return out.str();
 }
 
-// The IMU axis (and sign) of b axis `b`: C_b_imu is a signed permutation.
-std::pair<int, double> imu_axis_of_b(const Matrix3& C_b_imu, int b) {
-  int i = 0;
-  while (C_b_imu(b, i) == 0.0) ++i;
-  return {i, C_b_imu(b, i)};
+// The result's "action" of a glitch.
+const char* action_name(GlitchAction action) {
+  switch (action) {
+    case GlitchAction::replaced: return "replaced";
+    case GlitchAction::excluded: return "excluded";
+    case GlitchAction::reinitialised: return "reinitialised";
+  }
+  return "unknown";
 }
 
 std::string channel_name(int imu_channel) {
@@ -43,7 +48,7 @@ std::string channel_name(int imu_channel) {
 
 // The IMU channel of a b channel, and the sign that maps a b value to it.
 std::pair<int, double> imu_channel_of_b(const Matrix3& C_b_imu, int b_channel) {
-  const auto [axis, sign] = imu_axis_of_b(C_b_imu, b_channel % 3);
+  const auto [axis, sign] = imu_axis_along_b(C_b_imu, b_channel % 3);
   return {(b_channel < 3 ? 0 : 3) + axis, sign};
 }
 
@@ -56,7 +61,7 @@ std::pair<int, double> imu_channel_of_b(const Matrix3& C_b_imu, int b_channel) {
   what.precision(6);
   what << "column " << imu_channel + 2 << " (" << channel_name(imu_channel) << "): expected "
        << (gyro ? "an angular rate within +-" : "a specific force within +-")
-       << (gyro ? range.max_rate / kRadPerDeg : range.max_specific_force / kStandardGravity)
+       << (gyro ? range.max_rate / kDeg : range.max_specific_force / kStandardGravity)
        << (gyro ? " deg/s" : " g") << " (the sensor's range, calibration config \"imu_range\"), got an increment of "
        << value << (gyro ? " rad" : " m/s") << " over " << dt << " s";
   if (!files.layout.default_units()) what << " (converted from the file's units)";
@@ -393,11 +398,7 @@ GlitchReport glitch_report(const Glitch& g, const GlitchScanFiles& files) {
       r.channel = g.velocity ? "velocity" : "attitude";
       break;
   }
-  switch (g.action) {
-    case GlitchAction::replaced: r.action = "replaced"; break;
-    case GlitchAction::excluded: r.action = "excluded"; break;
-    case GlitchAction::reinitialised: r.action = "reinitialised"; break;
-  }
+  r.action = g.action;
   return r;
 }
 
@@ -405,11 +406,11 @@ std::string glitch_message(const GlitchReport& r) {
   std::ostringstream out;
   out.precision(6);
   out << r.file << " line " << r.line << " (t = " << r.t << " s): ";
-  if (r.action == "replaced") {
+  if (r.action == GlitchAction::replaced) {
     out << r.channel << " spike of " << r.size << (r.channel.rfind("dtheta", 0) == 0 ? " rad" : " m/s")
         << " against its neighbours, replaced by their mean";
-  } else if (r.action == "excluded") {
-    out << "reference attitude inconsistent with its neighbours and the gyros by " << r.size / kRadPerDeg
+  } else if (r.action == GlitchAction::excluded) {
+    out << "reference attitude inconsistent with its neighbours and the gyros by " << r.size / kDeg
         << " deg, excluded";
   } else {
     out << "the " << r.channel << " observations rejected in a streak (NIS per dof " << r.size
@@ -422,7 +423,7 @@ nlohmann::json glitches_to_json(const std::vector<GlitchReport>& reports) {
   nlohmann::json list = nlohmann::json::array();
   for (const GlitchReport& r : reports) {
     list.push_back({{"file", r.file}, {"line", r.line}, {"t", r.t}, {"channel", r.channel}, {"size", r.size},
-                    {"action", r.action}});
+                    {"action", action_name(r.action)}});
   }
   return list;
 }

@@ -28,6 +28,12 @@ bool is_proper_signed_permutation(const Matrix3& C_b_imu) {
 
 bool keeps_axis_order(const Matrix3& C_b_imu) { return C_b_imu.isDiagonal(0.0); }
 
+SignedAxis imu_axis_along_b(const Matrix3& C_b_imu, int b_axis) {
+  int i = 0;
+  while (i < 2 && C_b_imu(b_axis, i) == 0.0) ++i;
+  return {i, C_b_imu(b_axis, i)};
+}
+
 TriadErrors triad_errors_in_imu_axes(const TriadErrors& errors_b, const Matrix3& C_b_imu) {
   const Matrix3& T = C_b_imu;
   TriadErrors e;

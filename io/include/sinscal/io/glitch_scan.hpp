@@ -78,7 +78,7 @@ struct GlitchReport {
   double t = 0.0;          // [s]
   std::string channel;     // "dtheta_x" .. "dv_z"; "attitude" (reference row); "velocity"/"attitude" streak
   double size = 0.0;       // [rad], [m/s]; a reset: NIS per degree of freedom
-  std::string action;      // "replaced", "excluded", "reinitialised"
+  GlitchAction action = GlitchAction::replaced;  // the result's "action": "replaced", "excluded", "reinitialised"
 };
 
 GlitchReport glitch_report(const Glitch& glitch, const GlitchScanFiles& files);

@@ -30,6 +30,13 @@ bool is_proper_signed_permutation(const Matrix3& C_b_imu);
 /// True if T is diagonal (axes kept in order, at most their signs flipped).
 bool keeps_axis_order(const Matrix3& C_b_imu);
 
+/// The IMU axis along b axis `b_axis` (0-2) and its sign: the non-zero entry of row b_axis of T.
+struct SignedAxis {
+  int axis = 0;
+  double sign = 1.0;
+};
+SignedAxis imu_axis_along_b(const Matrix3& C_b_imu, int b_axis);
+
 /// The triad's parameters expressed in the IMU's axes, from those in b (and back).
 TriadErrors triad_errors_in_imu_axes(const TriadErrors& errors_b, const Matrix3& C_b_imu);
 TriadErrors triad_errors_in_body_axes(const TriadErrors& errors_imu, const Matrix3& C_b_imu);
