@@ -6,7 +6,6 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 #include "sinscal/filter/prefetching_source.hpp"
 #include "sinscal/filter/replay.hpp"
@@ -34,10 +33,6 @@ constexpr double kMaxMeanNisPerDof = 10.0;
 // ramped run with r = 0.16 m, where the forced updates corrupt the still epochs too; a jump in the
 // data persists into the still epochs, ratio ~1).
 constexpr double kLeverArmHintRatio = 3.0;
-// CPUs (std::thread::hardware_concurrency) from which a worker thread reads the IMU data ahead, and
-// the reference data too: one thread per CPU, the filter's included.
-constexpr unsigned kCpusToPrefetchImu = 2;
-constexpr unsigned kCpusToPrefetchReference = 3;
 // An estimate this many prior sigma from its initial value: the odds under a true prior are below
 // 1e-6 per parameter (Gaussian tail), so the prior, not the data, is at fault.
 constexpr double kPriorTooTightSigma = 5.0;
@@ -571,11 +566,10 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   // Worker threads read the streams ahead, so that parsing the files overlaps the filter: the IMU
   // stream given a second CPU, the reference too given a third (on two CPUs a third busy thread
   // takes turns with the filter's: slower, docs/benchmarks.md).
-  const unsigned cpus = std::thread::hardware_concurrency();
   std::optional<PrefetchingImuSource> imu_ahead;
   std::optional<PrefetchingReferenceSource> reference_ahead;
-  if (cpus >= kCpusToPrefetchImu) imu_ahead.emplace(imu);
-  if (cpus >= kCpusToPrefetchReference) reference_ahead.emplace(reference);
+  if (prefetch_imu()) imu_ahead.emplace(imu);
+  if (prefetch_reference()) reference_ahead.emplace(reference);
   DataFrontEnd data(config, imu_ahead ? static_cast<ImuSource&>(*imu_ahead) : imu, windows);
   ReferenceInterpolator interpolator(reference_ahead ? static_cast<ReferenceSource&>(*reference_ahead) : reference);
   HistoryWriter history(on_history, config.history_interval);

@@ -7,7 +7,6 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "sinscal/filter/prefetching_source.hpp"
@@ -17,6 +16,7 @@
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/glitch_scan.hpp"
 #include "sinscal/mechanization/earth.hpp"
+#include "sinscal/mechanization/imu_axes.hpp"
 #include "sinscal/filter/replay_errors.hpp"
 #include "sinscal/io/run_manifest.hpp"
 
@@ -34,8 +34,7 @@ void rename_states(nlohmann::json& j, const std::vector<std::string>& from, cons
   for (std::size_t i = 0; i < from.size(); ++i) renamed[from[i]] = to[i];
   const char* axes = "xyz";
   for (int b = 0; b < 3; ++b) {
-    int i = 0;
-    while (C_b_imu(b, i) == 0.0) ++i;
+    const int i = imu_axis_along_b(C_b_imu, b).axis;
     for (const char* kind : {"common", "differential"}) {
       renamed[std::string(kind) + " misalignment " + axes[b]] = std::string(kind) + " misalignment " + axes[i];
     }
@@ -56,10 +55,6 @@ void rename_states(nlohmann::json& j, const std::vector<std::string>& from, cons
   for (nlohmann::json& name : observability["unobservable"]) rename(name);
   for (nlohmann::json& name : observability["weak"]) rename(name);
 }
-
-}  // namespace
-
-namespace {
 
 // For priors too tight: the first candidate config whose priors hold the estimates the run reached
 // within kFittingPriorSigma (a lower bound of what the IMU needs: tight priors hold the estimates back).
@@ -147,9 +142,9 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
                                manifest.rate_hz ? std::optional<double>(1.0 / *manifest.rate_hz) : std::nullopt};
   const EarthTerms earth = earth_terms(config.gravity, config.site, Vector3::Zero());
   const std::vector<Glitch> glitches = [&] {
-    // Given a second CPU a worker thread parses the IMU file ahead of the scan (as in the passes).
+    // A worker thread parses the IMU file ahead of the scan, as in the passes.
     std::optional<PrefetchingImuSource> imu_ahead;
-    if (std::thread::hardware_concurrency() >= 2) imu_ahead.emplace(imu_source);
+    if (prefetch_imu()) imu_ahead.emplace(imu_source);
     return scan_glitches(imu_ahead ? static_cast<ImuSource&>(*imu_ahead) : imu_source, reference.get(), glitch_files,
                          GlitchScanSite{-earth.g_n.z(), earth.omega_ie_n}, config.glitches);
   }();

@@ -143,4 +143,12 @@ class PrefetchingSource : public Source {
 using PrefetchingImuSource = PrefetchingSource<ImuSource, ImuSample>;
 using PrefetchingReferenceSource = PrefetchingSource<ReferenceSource, ReferenceSample>;
 
+/// CPUs (std::thread::hardware_concurrency) from which a worker thread reads the IMU data ahead,
+/// and the reference data too: one busy thread per CPU, the caller's included (on two CPUs a third
+/// busy thread takes turns with the filter's: slower, docs/benchmarks.md).
+inline constexpr unsigned kCpusToPrefetchImu = 2;
+inline constexpr unsigned kCpusToPrefetchReference = 3;
+inline bool prefetch_imu() { return std::thread::hardware_concurrency() >= kCpusToPrefetchImu; }
+inline bool prefetch_reference() { return std::thread::hardware_concurrency() >= kCpusToPrefetchReference; }
+
 }  // namespace sinscal
