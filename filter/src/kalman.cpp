@@ -15,6 +15,37 @@ void ErrorStateKalman::set_covariance(const Eigen::MatrixXd& P0) {
   P_ = 0.5 * (P0 + P0.transpose());
 }
 
+namespace {
+
+// Columns c .. c + Columns - 1 of Pnp' = A Pnp + B Ppp, the sum over k in k order, each column's
+// six rows as three pairs held in registers (each B(:, k) loaded once for all the columns).
+template <int Columns>
+void accumulate_Pnp(const Matrix6& A, const NavParamMatrix& B, const NavParamMatrix& Pnp, const Eigen::MatrixXd& P,
+                    Eigen::Index c, NavParamMatrix& Pnp_new) {
+  using Pair = Eigen::Vector2d;
+  using PairMap = Eigen::Map<const Pair>;
+  constexpr int nav = NavIdx::size;
+  const Eigen::Index np = Pnp.cols();
+  Pair acc[Columns][3];
+  const double* Ppp[Columns];
+  for (int m = 0; m < Columns; ++m) {
+    const Vector6 APnp_c = A * Pnp.col(c + m);
+    for (int r = 0; r < 3; ++r) acc[m][r] = APnp_c.segment<2>(2 * r);
+    Ppp[m] = P.data() + (nav + c + m) * P.rows() + nav;  // Ppp(:, c + m)
+  }
+  for (Eigen::Index k = 0; k < np; ++k) {
+    const double* B_k = B.data() + nav * k;
+    const Pair B_k_rows[3] = {PairMap(B_k), PairMap(B_k + 2), PairMap(B_k + 4)};
+    for (int m = 0; m < Columns; ++m) {
+      const double p = Ppp[m][k];
+      for (int r = 0; r < 3; ++r) acc[m][r] += B_k_rows[r] * p;
+    }
+  }
+  for (int m = 0; m < Columns; ++m) Pnp_new.col(c + m) << acc[m][0], acc[m][1], acc[m][2];
+}
+
+}  // namespace
+
 void ErrorStateKalman::predict(const Matrix6& A, const NavParamMatrix& B, const Matrix6& Qd_nav,
                                const Eigen::VectorXd& q_param) {
   constexpr int nav = NavIdx::size;
@@ -27,44 +58,9 @@ void ErrorStateKalman::predict(const Matrix6& A, const NavParamMatrix& B, const 
   // blocked GEMM; Ppp's columns are contiguous).
   const NavParamMatrix Pnp = P_.topRightCorner(nav, np);
   NavParamMatrix Pnp_new(nav, np);
-  using Pair = Eigen::Vector2d;
-  using PairMap = Eigen::Map<const Pair>;
-  // column c = A Pnp(:, c) + sum_k B(:, k) Ppp(k, c) in k order, as three pairs of rows held in
-  // registers, two columns at a time (each B(:, k) loaded once for both).
-  const auto accumulate = [&](Eigen::Index c, Eigen::Index columns) {
-    Pair acc[2][3];
-    const double* Ppp[2];
-    for (Eigen::Index m = 0; m < columns; ++m) {
-      const Vector6 APnp_c = A * Pnp.col(c + m);
-      for (int r = 0; r < 3; ++r) acc[m][r] = APnp_c.segment<2>(2 * r);
-      Ppp[m] = P_.data() + (nav + c + m) * P_.rows() + nav;  // Ppp(:, c + m)
-    }
-    if (columns == 2) {
-      for (Eigen::Index k = 0; k < np; ++k) {
-        const double* B_k = B.data() + nav * k;
-        const Pair B01 = PairMap(B_k), B23 = PairMap(B_k + 2), B45 = PairMap(B_k + 4);
-        const double p0 = Ppp[0][k], p1 = Ppp[1][k];
-        acc[0][0] += B01 * p0;
-        acc[0][1] += B23 * p0;
-        acc[0][2] += B45 * p0;
-        acc[1][0] += B01 * p1;
-        acc[1][1] += B23 * p1;
-        acc[1][2] += B45 * p1;
-      }
-    } else {
-      for (Eigen::Index k = 0; k < np; ++k) {
-        const double* B_k = B.data() + nav * k;
-        const double p0 = Ppp[0][k];
-        acc[0][0] += PairMap(B_k) * p0;
-        acc[0][1] += PairMap(B_k + 2) * p0;
-        acc[0][2] += PairMap(B_k + 4) * p0;
-      }
-    }
-    for (Eigen::Index m = 0; m < columns; ++m) Pnp_new.col(c + m) << acc[m][0], acc[m][1], acc[m][2];
-  };
   Eigen::Index c = 0;
-  for (; c + 1 < np; c += 2) accumulate(c, 2);
-  if (c < np) accumulate(c, 1);
+  for (; c + 1 < np; c += 2) accumulate_Pnp<2>(A, B, Pnp, P_, c, Pnp_new);
+  if (c < np) accumulate_Pnp<1>(A, B, Pnp, P_, c, Pnp_new);
   Matrix6 APnn_BPpn = A * P_.topLeftCorner<nav, nav>();
   Matrix6 PnpB_new = Matrix6::Zero();  // Pnp' B^T
   for (Eigen::Index k = 0; k < np; ++k) {
