@@ -155,9 +155,9 @@ ReferenceRecord reference_record(int rows, double gyro_scale_error) {
   return r;
 }
 
-std::vector<Glitch> bad_rows(const ReferenceRecord& r, const GlitchConfig& config) {
+// The record's intervals through `detector`: the rows it flags.
+std::vector<Glitch> push_rows(const ReferenceRecord& r, ReferenceRowDetector& detector) {
   std::vector<Glitch> found;
-  ReferenceRowDetector detector(0.0, config);  // no noise: the floors decide
   for (std::size_t j = 1; j < r.C_n_b.size(); ++j) {
     ReferenceInterval interval;
     interval.row = j;
@@ -167,6 +167,11 @@ std::vector<Glitch> bad_rows(const ReferenceRecord& r, const GlitchConfig& confi
     detector.push(interval, found);
   }
   return found;
+}
+
+std::vector<Glitch> bad_rows(const ReferenceRecord& r, const GlitchConfig& config) {
+  ReferenceRowDetector detector(0.0, config);  // no noise: the floors decide
+  return push_rows(r, detector);
 }
 }  // namespace
 
@@ -187,21 +192,6 @@ TEST_CASE("a reference row rotated away from its neighbours and the gyros is fou
   CHECK(found[0].action == GlitchAction::excluded);
   CHECK(found[0].size == Approx(angle).margin(kAngleTolerance));
 }
-
-namespace {
-std::vector<Glitch> push_rows(const ReferenceRecord& r, ReferenceRowDetector& detector) {
-  std::vector<Glitch> found;
-  for (std::size_t j = 1; j < r.C_n_b.size(); ++j) {
-    ReferenceInterval interval;
-    interval.row = j;
-    interval.t = static_cast<double>(j) * kDt;
-    interval.rotation = log_so3(r.C_gyro[j]).norm();
-    interval.residual = reference_residual(r.C_n_b[j - 1], r.C_n_b[j], r.C_gyro[j], kDt, Vector3::Zero());
-    detector.push(interval, found);
-  }
-  return found;
-}
-}  // namespace
 
 TEST_CASE("a reference row's decision holds for exactly the scales on its side of the flip", "[filter][glitch]") {
   // Row 77 rotated by 0.5 deg: both its residuals are 8.7e-3 rad, so with threshold_sigma 20 it

@@ -9,10 +9,12 @@
 #include <stdexcept>
 #include <vector>
 
+#include "random_triad.hpp"
 #include "sinscal/mechanization/calibration_conventions.hpp"
 #include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
+using sinscal::test::random_triad;
 
 namespace {
 
@@ -35,15 +37,6 @@ struct Case {
   const char* name;
   ImuParameters parameters;
 };
-
-TriadErrors random_triad(std::mt19937_64& rng, double bias, double scale, double angle) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  TriadErrors t;
-  t.bias = Vector3(n(rng), n(rng), n(rng)) * bias;
-  t.scale_factor_error = Vector3(n(rng), n(rng), n(rng)) * scale;
-  for (const auto& [i, j] : kInstallationEntries) t.installation(i, j) = n(rng) * angle;
-  return t;
-}
 
 std::vector<Case> cases() {
   std::mt19937_64 rng(20240607);

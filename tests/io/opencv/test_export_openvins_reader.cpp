@@ -15,11 +15,13 @@
 #include <string>
 #include <vector>
 
+#include "random_triad.hpp"
 #include "sinscal/io/export_formats.hpp"
 #include "sinscal/mechanization/triad_error_model.hpp"
 #include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
+using sinscal::test::random_triad;
 using namespace sinscal::io;
 
 namespace {
@@ -75,15 +77,6 @@ Vector3 read_vector(const cv::FileNode& sensor, const std::string& key) {
   REQUIRE(v.isSeq());
   REQUIRE(v.size() == 3);
   return Vector3(static_cast<double>(v[0]), static_cast<double>(v[1]), static_cast<double>(v[2]));
-}
-
-TriadErrors random_triad(std::mt19937_64& rng, double bias, double scale, double angle) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  TriadErrors t;
-  t.bias = Vector3(n(rng), n(rng), n(rng)) * bias;
-  t.scale_factor_error = Vector3(n(rng), n(rng), n(rng)) * scale;
-  for (const auto& [i, j] : kInstallationEntries) t.installation(i, j) = n(rng) * angle;
-  return t;
 }
 
 NoiseSetting noise(double value) { return NoiseSetting{value, "test value"}; }
