@@ -224,8 +224,8 @@ Vector3 raw_from_increment(const ImuChannelUnit& unit, const Vector3& increment_
 ImuSample body_axes_sample(const ImuLayout& layout, const ImuSample& raw, double dt) {
   ImuSample s;
   s.t = raw.t;
-  s.dtheta = layout.C_b_imu * increment_from_raw(layout.gyro, raw.dtheta, dt);
-  s.dv = layout.C_b_imu * increment_from_raw(layout.accelerometer, raw.dv, dt);
+  s.dtheta = in_body_axes(layout.C_b_imu, increment_from_raw(layout.gyro, raw.dtheta, dt));
+  s.dv = in_body_axes(layout.C_b_imu, increment_from_raw(layout.accelerometer, raw.dv, dt));
   return s;
 }
 

@@ -34,6 +34,15 @@ SignedAxis imu_axis_along_b(const Matrix3& C_b_imu, int b_axis) {
   return {i, C_b_imu(b_axis, i)};
 }
 
+Vector3 in_body_axes(const Matrix3& C_b_imu, const Vector3& v_imu) {
+  Vector3 v_b;
+  for (int b = 0; b < 3; ++b) {
+    const SignedAxis along = imu_axis_along_b(C_b_imu, b);
+    v_b(b) = along.sign * v_imu(along.axis);
+  }
+  return v_b;
+}
+
 TriadErrors triad_errors_in_imu_axes(const TriadErrors& errors_b, const Matrix3& C_b_imu) {
   const Matrix3& T = C_b_imu;
   TriadErrors e;

@@ -139,6 +139,20 @@ TEST_CASE("imu layout: rows in deg/s and g become b-axis increments, and back", 
   CHECK_THROWS_AS(parse_imu_axes_list("y,x,z"), std::invalid_argument);
 }
 
+TEST_CASE("imu layout: a value that overflows in the unit conversion stays in its own axis", "[imu_layout]") {
+  // 1e308 g is infinite in m/s^2: the range check must still name the IMU column it came from,
+  // so the other b axes stay finite (no 0 * inf from the axes' zero entries).
+  ImuLayout layout;
+  layout.C_b_imu = forward_right_down();
+  parse_imu_units_list("gyro=deg/s,accelerometer=g", layout);
+  const ImuSample raw{1.0, Vector3(1.0, 2.0, 3.0), Vector3(1e308 / 0.01, 0.2, -1.0)};
+  const ImuSample b = body_axes_sample(layout, raw, 0.01);
+  CHECK(std::isinf(b.dv.y()));  // b y = IMU x
+  CHECK(std::isfinite(b.dv.x()));
+  CHECK(std::isfinite(b.dv.z()));
+  CHECK(b.dtheta.allFinite());
+}
+
 TEST_CASE("imu layout: each row of rates uses its own interval, the first one the nominal", "[imu_layout]") {
   ImuLayout layout;
   parse_imu_units_list("gyro=rad/s,accelerometer=m/s^2", layout);

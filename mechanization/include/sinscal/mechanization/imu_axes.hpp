@@ -37,6 +37,10 @@ struct SignedAxis {
 };
 SignedAxis imu_axis_along_b(const Matrix3& C_b_imu, int b_axis);
 
+/// v_b = C_b_imu v_imu by permuting and signing the entries (no products with the zero entries: an
+/// infinite or NaN entry stays in its own axis instead of turning the others into NaN).
+Vector3 in_body_axes(const Matrix3& C_b_imu, const Vector3& v_imu);
+
 /// The triad's parameters expressed in the IMU's axes, from those in b (and back).
 TriadErrors triad_errors_in_imu_axes(const TriadErrors& errors_b, const Matrix3& C_b_imu);
 TriadErrors triad_errors_in_body_axes(const TriadErrors& errors_imu, const Matrix3& C_b_imu);
