@@ -2,7 +2,8 @@
 # Builds every benchmark of bench/ (Release, Google Benchmark), runs them all and writes
 # docs/benchmarks.md: the figures, the machine they came from (CPU model, cores, load), and a memory
 # check: the peak resident memory of `sinscal calibrate` on the short run (264 s) and on the 40-min
-# imupos19 run, which must not grow with the run length (streaming readers, each pass reads the files again).
+# imupos19 run (the samples of the first read are kept for the later passes, up to 256 MiB per file:
+# the memory grows with the run up to that bound, docs/calibration.md "Passes").
 #
 #   bash scripts/run_benchmarks.sh [BUILD_DIR]      (default build-bench; JOBS=2, OUT=docs/benchmarks.md)
 #
@@ -124,9 +125,10 @@ for bench in benches:
 
 lines.append("## Memory of `sinscal calibrate` against the run length\n")
 lines.append("Peak resident memory (`/usr/bin/time -v`, maximum resident set size) of `sinscal calibrate RUN --out "
-             "RESULT --quiet` with the default settings, navigation-grade IMU, seed 1. The readers stream the CSV "
-             "files in 1 MiB blocks and each pass reads them again, so the memory must not grow "
-             "with the run length.\n")
+             "RESULT --quiet` with the default settings, navigation-grade IMU, seed 1. The readers parse the CSV "
+             "files in 1 MiB blocks; the samples of the first read are kept for the later reads, up to 256 MiB "
+             "per file (a longer file is parsed again in every pass), so the memory grows with the run length "
+             "up to that bound (about 104 bytes per IMU sample with its reference row).\n")
 lines.append("| run | duration | IMU samples | imu.csv + reference.csv | peak RSS | wall time |")
 lines.append("|---|---|---|---|---|---|")
 rss = {}

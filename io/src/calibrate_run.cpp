@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "sinscal/filter/memoized_source.hpp"
 #include "sinscal/filter/prefetching_source.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/calibration_config.hpp"
@@ -23,6 +24,11 @@
 namespace sinscal::io {
 
 namespace {
+
+// Memory for the samples of one file kept after the first read (MemoizedSource): 256 MiB, 4.8
+// million IMU samples (13 hours at 100 Hz, 80 min at 1 kHz); a longer file is parsed in every pass,
+// so the memory of calibrate is bounded whatever the run length.
+constexpr std::size_t kMemoizedBytes = std::size_t{256} << 20;
 
 // The lower-triangular model with reordered IMU axes: its states in the IMU's axes are other entries
 // than the layout's (calibration_result_in_imu_axes), so the result names them as they are.
@@ -122,7 +128,10 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   io::CsvImuSource imu(manifest.imu_path, imu_options);
   io::BodyAxesImuSource imu_b(imu, imu_layout, manifest.rate_hz ? std::optional<double>(1.0 / *manifest.rate_hz) : std::nullopt,
                               manifest.imu_path);
-  ImuSource& imu_source = imu_layout.is_default() ? static_cast<ImuSource&>(imu) : imu_b;
+  // Each file is parsed once: the scan's first read keeps the samples for the scan's second read
+  // and the passes (filter/memoized_source.hpp), within kMemoizedBytes per file.
+  MemoizedImuSource imu_source(imu_layout.is_default() ? static_cast<ImuSource&>(imu) : imu_b,
+                               kMemoizedBytes / sizeof(ImuSample));
   CalibrationConfig filter_config = config;
   if (!imu_layout.default_axes()) {
     filter_config.initial.gyro = triad_errors_in_body_axes(config.initial.gyro, C_b_imu);
@@ -136,6 +145,9 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
     validate(*config.turntable);
     reference = std::make_unique<io::CsvGimbalReferenceSource>(manifest.reference_path, ref_options, *config.turntable);
   }
+  std::optional<MemoizedReferenceSource> memoized_reference;
+  if (reference) memoized_reference.emplace(*reference, kMemoizedBytes / sizeof(ReferenceSample));
+  ReferenceSource* reference_source = memoized_reference ? &*memoized_reference : nullptr;
   // The glitch pre-scan (io/glitch_scan.hpp): the passes read the spikes replaced and the bad
   // reference rows excluded.
   GlitchScanFiles glitch_files{manifest.imu_path, manifest.reference_path, manifest.imu, manifest.reference, imu_layout,
@@ -145,7 +157,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
     // A worker thread parses the IMU file ahead of the scan, as in the passes.
     std::optional<PrefetchingImuSource> imu_ahead;
     if (prefetch_imu()) imu_ahead.emplace(imu_source);
-    return scan_glitches(imu_ahead ? static_cast<ImuSource&>(*imu_ahead) : imu_source, reference.get(), glitch_files,
+    return scan_glitches(imu_ahead ? static_cast<ImuSource&>(*imu_ahead) : imu_source, reference_source, glitch_files,
                          GlitchScanSite{-earth.g_n.z(), earth.omega_ie_n}, config.glitches);
   }();
   std::vector<GlitchReport> glitch_reports;
@@ -156,7 +168,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   RepairedImuSource repaired_imu(imu_source, glitches);
   filter_config.attitude_exclusions = attitude_exclusions(glitches);
   std::unique_ptr<ReferenceSource> kept_reference;
-  if (reference) kept_reference = std::make_unique<ExcludingReferenceSource>(*reference, glitches);
+  if (reference_source) kept_reference = std::make_unique<ExcludingReferenceSource>(*reference_source, glitches);
 
   const StateLayout layout = calibration_layout(config);
   if (!o.history.empty()) history = std::make_unique<io::HistoryWriter>(o.history, layout);

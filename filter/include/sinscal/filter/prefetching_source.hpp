@@ -16,6 +16,9 @@
 #include <mutex>
 #include <thread>
 #include <vector>
+#ifdef __linux__
+#include <sched.h>
+#endif
 
 #include "sinscal/filter/calibrator.hpp"
 
@@ -143,12 +146,22 @@ class PrefetchingSource : public Source {
 using PrefetchingImuSource = PrefetchingSource<ImuSource, ImuSample>;
 using PrefetchingReferenceSource = PrefetchingSource<ReferenceSource, ReferenceSample>;
 
-/// CPUs (std::thread::hardware_concurrency) from which a worker thread reads the IMU data ahead,
+/// CPUs (usable_cpus) from which a worker thread reads the IMU data ahead,
 /// and the reference data too: one busy thread per CPU, the caller's included (on two CPUs a third
 /// busy thread takes turns with the filter's: slower, docs/benchmarks.md).
 inline constexpr unsigned kCpusToPrefetchImu = 2;
 inline constexpr unsigned kCpusToPrefetchReference = 3;
-inline bool prefetch_imu() { return std::thread::hardware_concurrency() >= kCpusToPrefetchImu; }
-inline bool prefetch_reference() { return std::thread::hardware_concurrency() >= kCpusToPrefetchReference; }
+/// The CPUs this process may run on: its affinity mask (taskset, a container's cpuset), which
+/// std::thread::hardware_concurrency ignores (it counts the machine's).
+inline unsigned usable_cpus() {
+#ifdef __linux__
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof(set), &set) == 0) return static_cast<unsigned>(CPU_COUNT(&set));
+#endif
+  return std::thread::hardware_concurrency();
+}
+inline bool prefetch_imu() { return usable_cpus() >= kCpusToPrefetchImu; }
+inline bool prefetch_reference() { return usable_cpus() >= kCpusToPrefetchReference; }
 
 }  // namespace sinscal
