@@ -73,6 +73,8 @@ TEST_CASE("memoized source: data within the bound are read from the wrapped sour
   const std::vector<ImuSample> samples = numbered_samples(kSamples);
   CountingImuSource raw(samples);
   MemoizedImuSource source(raw, kSamples);
+  source.rewind();  // before any read: nothing is read
+  CHECK(raw.given == 0);
   for (int pass = 0; pass < 3; ++pass) {
     INFO("pass " << pass);
     CHECK(reads_prefix(source, samples, kSamples + 1));

@@ -6,7 +6,8 @@
 // streams from the wrapped source in every pass, as without it. The samples replayed are those the
 // wrapped source gave, bit for bit, so the results do not depend on which of the two happened.
 // rewind() in the middle of the first read finishes that read first (the CSV sources read the
-// rest of the file at a rewind too, to check every row), so the data are checked exactly once.
+// rest of the file at a rewind too, to check every row), so the data are checked exactly once;
+// rewind() before any read does nothing (it would parse the whole file on the caller's thread).
 #pragma once
 
 #include <cstddef>
@@ -32,6 +33,7 @@ class MemoizedSource : public Source {
       case State::complete:
         return false;
       case State::recording:
+        started_ = true;
         if (!source_.next(sample)) {
           state_ = State::complete;
           return false;
@@ -45,6 +47,7 @@ class MemoizedSource : public Source {
   }
 
   void rewind() override {
+    if (state_ == State::recording && !started_) return;  // nothing read yet
     if (state_ == State::recording) {
       Sample sample;
       while (state_ == State::recording && source_.next(sample)) record(sample);
@@ -83,6 +86,7 @@ class MemoizedSource : public Source {
   std::vector<Sample> samples_;
   std::size_t position_ = 0;
   State state_ = State::recording;
+  bool started_ = false;  // next() called in the first read
 };
 
 using MemoizedImuSource = MemoizedSource<ImuSource, ImuSample>;
