@@ -158,15 +158,16 @@ def _frontier_option(frontier):
     return ",".join(durations) if durations else "none"
 
 
-def design(duration, out, json=None, observe="velocity+attitude", model="full", terms=None, config=None,
-           table="three_axis", baseline="imupos19", seed=1, evaluations=2000, frontier=None):
+def design(duration, out, json=None, observe=None, model=None, terms=None, config=None,
+           table=None, baseline=None, seed=1, evaluations=2000, frontier=None):
     """Design a rotation program, as ``sinscal design --duration DURATION --out OUT --json ...``.
 
     duration: the time budget with a unit ("40 min"). out=SEQUENCE.json: the designed sequence,
     written (byte for byte what the command writes) and accepted by simulate, observability and
-    calibrate. json=REPORT.json: the report, written. The options are the command's: observe, model,
-    terms, config (a file or a shipped config's short name), table (default the shipped three_axis),
-    baseline (default imupos19), seed, evaluations (candidates of the main search), frontier
+    calibrate. json=REPORT.json: the report, written. The options are the command's (None: the
+    command's default): observe (default "velocity+attitude"), model (default "full"), terms, config
+    (a file or a shipped config's short name), table (default the shipped three_axis), baseline
+    (default imupos19), seed, evaluations (candidates of the main search), frontier
     (durations of the frontier: "20 min,60 min", a list such as ["20 min", 3600], "none" or [] for
     none; default 0.5, 0.75 and 1.5 times the budget).
 
@@ -179,8 +180,9 @@ def design(duration, out, json=None, observe="velocity+attitude", model="full", 
     command does) and raises KeyboardInterrupt with that report as its ``result`` attribute.
     """
     text, notices, interrupt = _sinscal.design(
-        str(duration), _path(out, "out"), "" if json is None else _path(json, "json"), observe, model, terms or "",
-        "" if config is None else _path(config, "config"), _path(table, "table"), _path(baseline, "baseline"),
+        str(duration), _path(out, "out"), "" if json is None else _path(json, "json"), observe or "velocity+attitude",
+        model or "full", terms or "", "" if config is None else _path(config, "config"),
+        _path(table or "three_axis", "table"), _path(baseline or "imupos19", "baseline"),
         int(seed), int(evaluations), _frontier_option(frontier))
     report = _json.loads(text)
     if interrupt is not None:

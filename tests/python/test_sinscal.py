@@ -257,6 +257,10 @@ def test_design_equals_the_executable_byte_for_byte(tmp_path, monkeypatch):
     # A list of durations (text with a unit, or seconds) is the same option as the comma-separated text.
     listed = sinscal.design(out="seq2.json", **{**DESIGN_ARGS, "frontier": [240]})
     assert listed["frontier"] == r["frontier"]
+    # None is the command's default, as in calibrate and observability.
+    defaults = sinscal.design(out="seq3.json", observe=None, model=None, table=None, baseline=None,
+                              **{**DESIGN_ARGS, "frontier": "none"})
+    assert {**defaults["design"], "sequence": "seq.json"} == r["design"]
 
 
 def test_design_errors_name_the_option_or_file(tmp_path):
