@@ -27,13 +27,18 @@ constexpr double kMinimumGap = 1e2;
 // The predicted sigma agree with calibrate's final sigma within 1 % (the analysis is calibrate's
 // replay along the nominal trajectory).
 constexpr double kSigmaAgreement = 0.01;
-// Velocity only, noise-free, both linearised at the truth: the states of the unobservable
-// common-misalignment subspace (attitude_error[0..1], the installation entries, sigma ~ prior) and
-// gyro.bias[1] differ by up to 2.0 % (measured; one pass of calibrate: 1.5 %, so not the passes
-// alone; calibrate's pass 1 moves its estimate by 0.41 sigma on noise-free data, along weakly
-// observable directions, and the sigma of a near-null direction follow the linearisation point:
-// calibrate with every residual zeroed, its estimate held at the truth on the same mechanized
-// trajectory, agrees to 5.5e-4).
+// Velocity only, noise-free, both linearised at the truth, short.json's instant turns: the states of
+// the unobservable common-misalignment subspace (attitude_error[0..1], the installation entries, sigma
+// ~ prior) and gyro.bias[1] differ by up to 1.98e-2 (measured). The residuals that move calibrate's
+// linearisation point are the mechanization's one-plus-previous sculling term at each instant start
+// and stop (strapdown.hpp, test_strapdown_turntable.cpp): it reads the rate jump as a rate ramp and
+// adds (1/12) g omega dt^2 = 4.3e-5 m/s horizontal velocity error (measured with the truth
+// compensation, open loop) for the whole of every 30 deg/s turn, 0.43 of the zero-velocity
+// observation's 1e-4 m/s; calibrate's pass 1 moves by 0.41 sigma (gyro.scale_factor_error[2] ends
+// 0.42 sigma, 0.23 ppm, off the truth), and the sigma of near-null directions follow the linearisation
+// point. The shift and the disagreement scale with the floor: at 400 Hz (dt^2 / 16) 0.026 sigma and
+// 1.1e-3; calibrate with every residual zeroed agrees to 5.5e-4. Real tables turn with finite
+// angular acceleration: the ramped check below is held to kSigmaAgreement.
 constexpr double kVelocityOnlySigmaAgreement = 0.025;
 // A direction lies in a null space when its component outside it is below this (normalised
 // coordinates, unit vector): the null basis is accurate to ~threshold / sigma_r ~ 1e-7.
@@ -126,13 +131,31 @@ TEST_CASE("velocity only, the predicted sigma agree with calibrate at the same l
   // With velocity only, calibrate's final sigma depend on the data: the scale-factor sigma move by
   // +-30 % from one noise seed to the next (docs/observability.md), because the unobservable
   // coupling direction has second-order scale-factor components ~ dC zeta and the estimate wanders
-  // along it. The recursion itself is checked on a noise-free run with both linearised at the truth
-  // (the config's initial estimate = truth): measured agreement 2.0e-2 (kVelocityOnlySigmaAgreement).
-  const TurntableTrajectory trajectory(io::load_sequence(sequence_path("short.json")));
+  // along it. The recursion itself is checked on noise-free runs with both linearised at the truth
+  // (the config's initial estimate = truth).
+  const TurntableSequence instant = io::load_sequence(sequence_path("short.json"));
+  const auto truth_config = [](const TurntableSequence& sequence, const SimulatedRun& run) {
+    CalibrationConfig config = config_for(sequence, InstallationModel::full, Observation::velocity);
+    config.initial.gyro = run.truth.gyro;
+    config.initial.accel = run.truth.accelerometer;
+    return config;
+  };
+  {
+    // The same turns with 20 deg/s^2 ramps: the sculling floor is 1.4e-7 m/s per ramp end, calibrate
+    // moves by 3e-4 sigma; measured agreement 4.8e-4.
+    TurntableSequence ramped = instant;
+    for (TurntableStep& step : ramped.steps) {
+      if (step.kind == TurntableStep::Kind::rotate) step.accel = 20.0 * kDeg;
+    }
+    const TurntableTrajectory trajectory(ramped);
+    const SimulatedRun clean = simulate(trajectory, false);
+    const CalibrationConfig config = truth_config(ramped, clean);
+    CHECK(compare_with_calibrate(trajectory, clean, config, kSigmaAgreement) < kSigmaAgreement);
+  }
+  const TurntableTrajectory trajectory(instant);
   const SimulatedRun clean = simulate(trajectory, false);
-  CalibrationConfig config = config_for(trajectory.sequence(), InstallationModel::full, Observation::velocity);
-  config.initial.gyro = clean.truth.gyro;
-  config.initial.accel = clean.truth.accelerometer;
+  CalibrationConfig config = truth_config(instant, clean);
+  // Instant turns: the sculling floor moves calibrate's linearisation point (kVelocityOnlySigmaAgreement).
   CHECK(compare_with_calibrate(trajectory, clean, config, kVelocityOnlySigmaAgreement) < kVelocityOnlySigmaAgreement);
   // With the reference attitude every state is observable: the same noise-free run agrees to 1 %.
   config.observe = Observation::velocity_attitude;
