@@ -39,7 +39,8 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(SinscalLibrary)
 
 # Dependencies run one way: mechanization -> simulator, mechanization -> filter -> observability;
-# io (files, JSON, units) sits on top of the math libraries; cli on top of io.
+# io (files, JSON, units) sits on top of the math libraries; runs (the commands as library calls) on
+# top of io; cli and the Python module on top of runs.
 add_subdirectory(mechanization)
 add_subdirectory(simulator)
 add_subdirectory(filter)
@@ -47,6 +48,7 @@ add_subdirectory(observability)
 add_subdirectory(noise)
 add_subdirectory(design)
 add_subdirectory(io)
+add_subdirectory(runs)
 add_subdirectory(cli)
 include(SinscalInstall)     # install rules, CMake package (cmake/SinscalInstall.cmake)
 if(SINSCAL_BUILD_PYTHON)

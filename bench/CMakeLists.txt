@@ -13,11 +13,11 @@ add_executable(bench_csv bench_csv.cpp)
 target_link_libraries(bench_csv PRIVATE sinscal_io benchmark::benchmark sinscal_options)
 
 add_executable(bench_calibrate bench_calibrate.cpp)
-target_link_libraries(bench_calibrate PRIVATE sinscal_io benchmark::benchmark sinscal_options)
+target_link_libraries(bench_calibrate PRIVATE sinscal_runs benchmark::benchmark sinscal_options)
 target_compile_definitions(bench_calibrate PRIVATE SINSCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench_observability bench_observability.cpp)
-target_link_libraries(bench_observability PRIVATE sinscal_io benchmark::benchmark sinscal_options)
+target_link_libraries(bench_observability PRIVATE sinscal_observability sinscal_io benchmark::benchmark sinscal_options)
 target_compile_definitions(bench_observability PRIVATE SINSCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench_design bench_design.cpp)

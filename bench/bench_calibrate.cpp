@@ -9,13 +9,13 @@
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/calibration_result.hpp"
-#include "sinscal/io/calibration_sources.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/imu_csv.hpp"
 #include "sinscal/io/imu_spec_json.hpp"
 #include "sinscal/io/reference_csv.hpp"
 #include "sinscal/io/run_manifest.hpp"
 #include "sinscal/io/sequence_json.hpp"
+#include "sinscal/runs/calibration_sources.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 
 namespace {
@@ -58,8 +58,8 @@ void BM_CalibrateEndToEnd19Position(benchmark::State& state) {
     options.nominal_interval = 0.01;
     sinscal::io::TimeSeriesOptions ref_options;
     ref_options.gap_tolerance = std::numeric_limits<double>::infinity();
-    sinscal::io::CsvImuSource imu((dir / "imu.csv").string(), options);
-    sinscal::io::CsvReferenceSource reference((dir / "reference.csv").string(), ref_options);
+    sinscal::runs::CsvImuSource imu((dir / "imu.csv").string(), options);
+    sinscal::runs::CsvReferenceSource reference((dir / "reference.csv").string(), ref_options);
     const sinscal::CalibrationResult result = sinscal::calibrate(config, imu, reference);
     const std::string text = sinscal::io::dump_json(sinscal::io::calibration_result_to_json(result, config, {}));
     benchmark::DoNotOptimize(text.data());

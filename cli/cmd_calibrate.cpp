@@ -18,16 +18,16 @@
 #include "engineering_units.hpp"
 #include "measured_noise.hpp"
 #include "sinscal/filter/calibrator.hpp"
-#include "sinscal/io/calibrate_run.hpp"
 #include "sinscal/filter/no_reference.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/calibration_result.hpp"
-#include "sinscal/io/calibration_sources.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/run_manifest.hpp"
+#include "sinscal/runs/calibrate_run.hpp"
+#include "sinscal/runs/calibration_sources.hpp"
 
 namespace sinscal::cli {
 
@@ -167,7 +167,7 @@ int run_calibrate(const CalibrateOptions& o) {
     table_arm_truth = io::load_table_lever_arm(o.truth);
   }
 
-  io::CalibrateRequest request;
+  runs::CalibrateRequest request;
   if (!o.noise.empty()) {
     const MeasuredWhiteNoise white = measured_white_noise(o.noise, o.run);
     request.white_noise = NavProcessNoise{white.gyro_arw, white.accel_vrw};
@@ -185,10 +185,10 @@ int run_calibrate(const CalibrateOptions& o) {
   }
   request.allow_gaps = o.allow_gaps;
   // Every glitch on stderr as it is found (also with --quiet: the data were changed).
-  request.on_glitch = [](const io::GlitchReport& glitch) {
-    std::cerr << "sinscal: glitch: " << io::glitch_message(glitch) << "\n";
+  request.on_glitch = [](const runs::GlitchReport& glitch) {
+    std::cerr << "sinscal: glitch: " << runs::glitch_message(glitch) << "\n";
   };
-  const io::CalibrateOutcome outcome = io::calibrate_run(request);
+  const runs::CalibrateOutcome outcome = runs::calibrate_run(request);
   const CalibrationConfig& config = outcome.config;
   const CalibrationResult& result = outcome.result;
   const std::optional<NoReferenceAlignment>& alignment = outcome.alignment;

@@ -13,11 +13,11 @@
 
 #include "commands.hpp"
 #include "sinscal/io/atomic_file.hpp"
-#include "sinscal/io/compensate.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/run_manifest.hpp"
+#include "sinscal/runs/compensate.hpp"
 
 namespace sinscal::cli {
 
@@ -71,7 +71,7 @@ std::string relative_to(const std::string& target, const std::string& folder) {
 }
 
 struct Outputs {
-  io::CompensationSummary summary;
+  runs::CompensationSummary summary;
   std::string imu_path;
   std::string manifest_path;
   std::string reference;  // as written in the new run.json
@@ -81,7 +81,7 @@ struct Outputs {
 Outputs write_outputs(const CompensateOptions& options, const io::RunManifest& manifest,
                       const ImuParameters& parameters) {
   const std::filesystem::path dir(options.out_dir);
-  io::CompensationOptions compensation;
+  runs::CompensationOptions compensation;
   if (manifest.rate_hz) {
     compensation.time.nominal_interval = 1.0 / *manifest.rate_hz;
     compensation.first_interval = 1.0 / *manifest.rate_hz;
@@ -93,7 +93,7 @@ Outputs write_outputs(const CompensateOptions& options, const io::RunManifest& m
   Outputs outputs;
   // A result's real-data terms (issue 9) are applied too (none: the SPEC compensation, unchanged).
   const ImuExtraErrors extra = io::load_imu_extra(options.params);
-  outputs.summary = io::compensate_imu_csv(manifest.imu_path, manifest.imu_layout, parameters, extra, imu_file.stream(),
+  outputs.summary = runs::compensate_imu_csv(manifest.imu_path, manifest.imu_layout, parameters, extra, imu_file.stream(),
                                            compensation);  // b-axis rad and m/s increments out
 
   io::RunManifest compensated = manifest;

@@ -4,7 +4,7 @@
 //
 // Searches rotation programs the table can run within the duration for the smallest largest
 // predicted 1-sigma / target over the parameters (design/objective.hpp; docs/design.md), writes the
-// best one as a sequence file (io::design_run) and prints its predicted sigma next to the baseline's
+// best one as a sequence file (runs::design_run) and prints its predicted sigma next to the baseline's
 // (default the shipped 19-position program as it is) in engineering units. --json adds the report
 // {"design": {"states", "predicted_sigma", ...}, "baseline": {...}, "frontier": [...]} (SI).
 // Ctrl-C stops the search and writes the best program found so far.
@@ -23,8 +23,8 @@
 #include "shipped_files.hpp"
 #include "sinscal/design/objective.hpp"
 #include "sinscal/io/calibration_config.hpp"
-#include "sinscal/io/design_run.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/runs/design_run.hpp"
 
 namespace sinscal::cli {
 
@@ -75,8 +75,8 @@ std::string pad_left(const std::string& text, std::size_t width) {
 
 std::string minutes(double seconds) { return io::format_fixed(seconds / 60.0, 1) + " min"; }
 
-void print_side_by_side(std::ostream& out, const StateLayout& layout, const io::ScoredSequence& design,
-                        const io::ScoredSequence& baseline) {
+void print_side_by_side(std::ostream& out, const StateLayout& layout, const runs::ScoredSequence& design,
+                        const runs::ScoredSequence& baseline) {
   out << "  " << pad_right("state", kNameWidth) << pad_right("unit", 8) << pad_left("target", 10)
       << pad_left("design", 12) << pad_left("baseline", 12) << pad_left("design/base", 13) << "\n";
   for (int i = NavIdx::size; i < layout.size(); ++i) {
@@ -111,11 +111,11 @@ void print_side_by_side(std::ostream& out, const StateLayout& layout, const io::
   }
 }
 
-void print_report(std::ostream& text, const io::DesignRequest& o, const io::DesignOutcome& outcome) {
+void print_report(std::ostream& text, const runs::DesignRequest& o, const runs::DesignOutcome& outcome) {
   const StateLayout& layout = outcome.model.layout;
-  const io::ScoredSequence& designed = outcome.designed;
-  const io::ScoredSequence& base = outcome.baseline;
-  text << "sinscal design: " << io::to_string(outcome.table.kind) << " table " << o.table_path << ", budget "
+  const runs::ScoredSequence& designed = outcome.designed;
+  const runs::ScoredSequence& base = outcome.baseline;
+  text << "sinscal design: " << runs::to_string(outcome.table.kind) << " table " << o.table_path << ", budget "
        << minutes(outcome.budget) << ", observe " << to_string(outcome.config.observe) << ", model "
        << installation_model_name(outcome.config.model) << " (" << layout.size() << " states)\n"
        << "  design:   " << designed.duration << " s, " << outcome.search.program.steps.size() << " rotations, "
@@ -141,7 +141,7 @@ void print_report(std::ostream& text, const io::DesignRequest& o, const io::Desi
 
 int run_design(const DesignOptionsCli& o) {
   // The defaults and short names are shipped files (cli/shipped_files.hpp).
-  io::DesignRequest request;
+  runs::DesignRequest request;
   request.duration = o.duration;
   request.out_path = o.out_path;
   request.json_path = o.json_path;
@@ -171,7 +171,7 @@ int run_design(const DesignOptionsCli& o) {
     std::cerr << "\n";
     if (!notice.empty()) std::cerr << notice << "\n";
   };
-  const io::DesignOutcome outcome = io::design_run(request);
+  const runs::DesignOutcome outcome = runs::design_run(request);
 
   std::ostringstream text;
   print_report(text, request, outcome);

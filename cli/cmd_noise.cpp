@@ -1,6 +1,6 @@
 // sinscal noise IMU.csv|RUN.json [--json OUT.json] [--csv ALLAN.csv]: the overlapping Allan deviation
 // of every gyro and accelerometer channel over the still segments of the recording and the IEEE Std
-// 952 noise terms fitted to it (noise/imu_noise.hpp), computed and written by io::noise_run. The table
+// 952 noise terms fitted to it (noise/imu_noise.hpp), computed and written by runs::noise_run. The table
 // shows engineering units; the JSON (docs/formats.md section 6, docs/noise.md) and the CSV are SI. A
 // term whose slope region the data does not show is listed in "not_identified"; its number is an
 // upper bound.
@@ -12,8 +12,8 @@
 
 #include "commands.hpp"
 #include "engineering_units.hpp"
-#include "sinscal/io/noise_run.hpp"
 #include "sinscal/noise/imu_noise.hpp"
+#include "sinscal/runs/noise_run.hpp"
 
 namespace sinscal::cli {
 
@@ -78,8 +78,8 @@ void print_triad(std::ostream& out, const noise::ImuNoise& result, std::size_t f
 }
 
 int run_noise(const NoiseOptions& options) {
-  const io::NoiseOutcome outcome = io::noise_run({options.input, options.json_path, options.csv_path});
-  const io::ImuRecording& recording = outcome.recording;
+  const runs::NoiseOutcome outcome = runs::noise_run({options.input, options.json_path, options.csv_path});
+  const runs::ImuRecording& recording = outcome.recording;
   const noise::ImuNoise& result = outcome.result;
   std::size_t still = 0;
   for (const noise::Dwell& d : result.dwells) still += d.size();

@@ -20,7 +20,6 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "sinscal/io/observability_run.hpp"
 #include "shipped_files.hpp"
 #include "engineering_units.hpp"
 #include "sinscal/filter/calibrator.hpp"
@@ -31,6 +30,7 @@
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/sequence_json.hpp"
 #include "sinscal/observability/observability.hpp"
+#include "sinscal/runs/observability_run.hpp"
 
 namespace sinscal::cli {
 
@@ -264,7 +264,7 @@ void print_report(std::ostream& out, const ObservabilityOptionsCli& o, const Obs
 }
 
 int run_observability(const ObservabilityOptionsCli& o) {
-  io::ObservabilityRequest request;
+  runs::ObservabilityRequest request;
   request.sequence_path = o.sequence_path;
   request.observe = o.observe;
   request.model = o.model;
@@ -272,7 +272,7 @@ int run_observability(const ObservabilityOptionsCli& o) {
   request.terms = o.terms;
   request.rank_safety = o.rank_safety;
   request.information_floor = o.information_floor;
-  const io::ObservabilityOutcome outcome = io::observability_run(request);
+  const runs::ObservabilityOutcome outcome = runs::observability_run(request);
   const TurntableTrajectory& trajectory = outcome.trajectory;
   const CalibrationConfig& config = outcome.config;
   const ObservabilityReport& report = outcome.report;

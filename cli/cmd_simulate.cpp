@@ -13,19 +13,19 @@
 #include <string>
 
 #include "commands.hpp"
-#include "sinscal/io/imu_layout.hpp"
-#include "sinscal/io/simulate_run.hpp"
 #include "shipped_files.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/imu_csv.hpp"
+#include "sinscal/io/imu_layout.hpp"
 #include "sinscal/io/imu_spec_json.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/reference_csv.hpp"
 #include "sinscal/io/run_manifest.hpp"
 #include "sinscal/io/sequence_json.hpp"
+#include "sinscal/runs/simulate_run.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 
 namespace sinscal::cli {
@@ -50,7 +50,7 @@ struct SimulateOptions {
 };
 
 int run_simulate(const SimulateOptions& options) {
-  io::SimulateRequest request;
+  runs::SimulateRequest request;
   request.sequence_path = options.sequence_path;
   request.imu_spec_path = options.imu_spec_path;
   request.out_dir = options.out_dir;
@@ -67,7 +67,7 @@ int run_simulate(const SimulateOptions& options) {
       std::cerr << "sinscal simulate: " << (100 * done / all) << " % (" << done << " / " << all << " samples)\n";
     };
   }
-  const io::SimulateOutcome outcome = io::simulate_run(request);
+  const runs::SimulateOutcome outcome = runs::simulate_run(request);
   if (!options.quiet) {
     std::cout << "sinscal simulate: " << outcome.samples << " samples (" << io::format_fixed(outcome.duration, 2)
               << " s at " << io::format_double(outcome.rate_hz) << " Hz, " << outcome.steps << " steps, seed "

@@ -9,9 +9,9 @@
 #include "engineering_units.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/json_view.hpp"
-#include "sinscal/io/noise_run.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/noise/imu_noise.hpp"
+#include "sinscal/runs/noise_run.hpp"
 
 namespace sinscal::cli {
 
@@ -31,7 +31,7 @@ MeasuredWhiteNoise measured_white_noise(const std::string& source, const std::st
   std::string bounds;
   std::string origin;
   if (source == "run") {
-    const io::ImuRecording recording = io::read_imu_recording(run);
+    const runs::ImuRecording recording = runs::read_imu_recording(run);
     const std::string& imu_path = recording.imu_path;
     noise::ImuNoise result;
     try {

@@ -1,6 +1,6 @@
 // _sinscal: the C++ side of the Python module sinscal (python/sinscal/__init__.py). Each function
-// calls the library function the matching command calls (io::simulate_run, io::calibrate_run,
-// io::observability_run, io::decomposition_to_json, io::noise_run, io::design_run), with the Python
+// calls the library function the matching command calls (runs::simulate_run, runs::calibrate_run,
+// runs::observability_run, io::decomposition_to_json, runs::noise_run, runs::design_run), with the Python
 // interpreter's lock released while it works, and returns the JSON text the command writes;
 // io::InputError becomes sinscal.InputError (a ValueError) with the command line's message (file,
 // line or JSON path, what was expected).
@@ -16,15 +16,15 @@
 #include <vector>
 
 #include "shipped_files.hpp"
-#include "sinscal/io/calibrate_run.hpp"
-#include "sinscal/io/design_run.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/json_view.hpp"
-#include "sinscal/io/noise_run.hpp"
 #include "sinscal/io/params_json.hpp"
-#include "sinscal/io/observability_run.hpp"
-#include "sinscal/io/simulate_run.hpp"
+#include "sinscal/runs/calibrate_run.hpp"
+#include "sinscal/runs/design_run.hpp"
+#include "sinscal/runs/noise_run.hpp"
+#include "sinscal/runs/observability_run.hpp"
+#include "sinscal/runs/simulate_run.hpp"
 
 namespace py = pybind11;
 using namespace sinscal;
@@ -33,7 +33,7 @@ namespace {
 
 py::dict py_simulate(const std::string& sequence, const std::string& imu, const std::string& out_dir, std::uint64_t seed,
                   bool noise, const std::string& gimbal_angles, bool reference) {
-  io::SimulateRequest request;
+  runs::SimulateRequest request;
   request.sequence_path = cli::resolve_shipped_file(sequence, "sequences");
   request.imu_spec_path = cli::resolve_shipped_file(imu, "imus");
   request.out_dir = out_dir;
@@ -41,10 +41,10 @@ py::dict py_simulate(const std::string& sequence, const std::string& imu, const 
   request.no_noise = !noise;
   request.gimbal_config = gimbal_angles.empty() ? std::string() : cli::resolve_shipped_file(gimbal_angles, "configs");
   request.no_reference = !reference;
-  io::SimulateOutcome outcome;
+  runs::SimulateOutcome outcome;
   {
     py::gil_scoped_release release;
-    outcome = io::simulate_run(request);
+    outcome = runs::simulate_run(request);
   }
   py::dict files;
   files["imu"] = outcome.imu;
@@ -68,7 +68,7 @@ struct History {
 py::tuple py_calibrate(const std::string& run, const std::string& out, const std::string& history_csv,
                     const std::string& observe, const std::string& model, const std::string& config,
                     const std::string& terms, bool allow_gaps, bool collect_history) {
-  io::CalibrateRequest request;
+  runs::CalibrateRequest request;
   request.run = run;
   request.out = out;
   request.history = history_csv;
@@ -91,7 +91,7 @@ py::tuple py_calibrate(const std::string& run, const std::string& out, const std
   std::vector<std::string> names;
   {
     py::gil_scoped_release release;
-    const io::CalibrateOutcome outcome = io::calibrate_run(request);
+    const runs::CalibrateOutcome outcome = runs::calibrate_run(request);
     text = io::dump_json(outcome.json);
     names = outcome.result.layout.names();
   }
@@ -126,7 +126,7 @@ std::string decompose_text(const std::string& text, const std::string& name) {
 std::string py_observability(const std::string& sequence, const std::string& observe, const std::string& model,
                              const std::string& config, const std::string& terms, std::optional<double> rank_safety,
                              std::optional<double> information_floor) {
-  io::ObservabilityRequest request;
+  runs::ObservabilityRequest request;
   request.sequence_path = cli::resolve_shipped_file(sequence, "sequences");
   request.observe = observe;
   request.model = model;
@@ -141,7 +141,7 @@ std::string py_observability(const std::string& sequence, const std::string& obs
     throw io::InputError("information_floor: expected a finite number >= 0");
   }
   py::gil_scoped_release release;
-  return io::dump_json(io::observability_run(request).json);
+  return io::dump_json(runs::observability_run(request).json);
 }
 
 // The Allan curves of a noise analysis as arrays: tau_s, independent_clusters, relative_sigma (points),
@@ -171,10 +171,10 @@ py::dict allan_arrays(const noise::ImuNoise& result) {
 
 py::tuple py_noise(const std::string& input, const std::string& json, const std::string& csv, bool curves) {
   std::string text;
-  io::NoiseOutcome outcome;
+  runs::NoiseOutcome outcome;
   {
     py::gil_scoped_release release;
-    outcome = io::noise_run({input, json, csv});
+    outcome = runs::noise_run({input, json, csv});
     text = io::dump_json(outcome.json);
   }
   return py::make_tuple(text, curves ? py::object(allan_arrays(outcome.result)) : py::object(py::none()));
@@ -218,7 +218,7 @@ py::tuple py_design(const std::string& duration, const std::string& out, const s
                     const std::string& observe, const std::string& model, const std::string& terms,
                     const std::string& config, const std::string& table, const std::string& baseline,
                     std::uint64_t seed, int evaluations, const std::string& frontier) {
-  io::DesignRequest request;
+  runs::DesignRequest request;
   request.duration = duration;
   request.out_path = out;
   request.json_path = json;
@@ -238,7 +238,7 @@ py::tuple py_design(const std::string& duration, const std::string& out, const s
   std::vector<std::string> notices;
   {
     py::gil_scoped_release release;
-    io::DesignOutcome outcome = io::design_run(request);
+    runs::DesignOutcome outcome = runs::design_run(request);
     text = io::dump_json(outcome.report);
     notices = std::move(outcome.notices);
   }

@@ -1,5 +1,4 @@
 #include "sinscal/io/calibration_config.hpp"
-#include "sinscal/io/glitch_scan.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -7,6 +6,7 @@
 
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/params_json.hpp"
+#include "sinscal/io/sequence_json.hpp"
 #include "sinscal/io/units.hpp"
 
 namespace sinscal::io {
@@ -16,7 +16,9 @@ namespace {
 // A table lever arm beyond this is a unit mistake (mm or cm written as m), not a turntable [m].
 constexpr double kMaxTableLeverArm = 10.0;
 
-void reject_unknown_members(const JsonView& object, const std::set<std::string>& known) {
+// An unknown member names the known ones sorted and unquoted ("expected one of: a, b"); the range and
+// glitch members use sequence_json.hpp's reject_unknown_members (quoted, in the order listed).
+void reject_unknown_config_members(const JsonView& object, const std::set<std::string>& known) {
   if (!object.is_object()) object.fail_expected("an object");
   for (const auto& item : object.raw().items()) {
     if (known.count(item.key()) == 0) {
@@ -35,7 +37,7 @@ double positive_number(const JsonView& v) {
 }
 
 void read_triad_prior(const JsonView& object, Dimension bias_dimension, TriadSigma& prior) {
-  reject_unknown_members(object, {"bias", "scale_factor_error", "installation"});
+  reject_unknown_config_members(object, {"bias", "scale_factor_error", "installation"});
   if (auto v = object.find("bias")) prior.bias = read_non_negative_quantity(*v, bias_dimension);
   if (auto v = object.find("scale_factor_error")) prior.scale_factor_error = read_non_negative_quantity(*v, Dimension::dimensionless);
   if (auto v = object.find("installation")) prior.installation = read_non_negative_quantity(*v, Dimension::angle);
@@ -62,10 +64,10 @@ GimbalAxis read_gimbal_axis(const JsonView& v) {
 }
 
 TurntableGeometry read_turntable(const JsonView& object) {
-  reject_unknown_members(object, {"axes", "zero_offsets", "azimuth", "level"});
+  reject_unknown_config_members(object, {"axes", "zero_offsets", "azimuth", "level"});
   TurntableGeometry g;
   if (auto axes = object.find("axes")) {
-    reject_unknown_members(*axes, {"outer", "middle", "inner"});
+    reject_unknown_config_members(*axes, {"outer", "middle", "inner"});
     if (auto v = axes->find("outer")) g.outer = read_gimbal_axis(*v);
     if (auto v = axes->find("middle")) g.middle = read_gimbal_axis(*v);
     if (auto v = axes->find("inner")) g.inner = read_gimbal_axis(*v);
@@ -74,14 +76,14 @@ TurntableGeometry read_turntable(const JsonView& object) {
     }
   }
   if (auto offsets = object.find("zero_offsets")) {
-    reject_unknown_members(*offsets, {"outer", "middle", "inner"});
+    reject_unknown_config_members(*offsets, {"outer", "middle", "inner"});
     if (auto v = offsets->find("outer")) g.zero_offset(0) = read_quantity(*v, Dimension::angle);
     if (auto v = offsets->find("middle")) g.zero_offset(1) = read_quantity(*v, Dimension::angle);
     if (auto v = offsets->find("inner")) g.zero_offset(2) = read_quantity(*v, Dimension::angle);
   }
   if (auto v = object.find("azimuth")) g.azimuth = read_quantity(*v, Dimension::angle);
   if (auto level = object.find("level")) {
-    reject_unknown_members(*level, {"x", "y"});
+    reject_unknown_config_members(*level, {"x", "y"});
     if (auto v = level->find("x")) g.level_x = read_quantity(*v, Dimension::angle);
     if (auto v = level->find("y")) g.level_y = read_quantity(*v, Dimension::angle);
   }
@@ -95,8 +97,38 @@ nlohmann::json threshold_json(double threshold) {
 
 }  // namespace
 
+void apply_glitch_config(const JsonView& root, GlitchConfig& config) {
+  if (auto range = root.find("imu_range")) {
+    // {"gyro": "1000 deg/s", "accelerometer": "50 g"}: the sensors' measurement range per axis.
+    reject_unknown_members(*range, {"gyro", "accelerometer"});
+    if (auto v = range->find("gyro")) config.range.max_rate = read_non_negative_quantity(*v, Dimension::angular_rate);
+    if (auto v = range->find("accelerometer")) {
+      config.range.max_specific_force = read_non_negative_quantity(*v, Dimension::acceleration);
+    }
+    if (!(config.range.max_rate > 0.0) || !(config.range.max_specific_force > 0.0)) {
+      range->fail("expected positive ranges");
+    }
+  }
+  if (auto detection = root.find("glitch_detection")) {
+    reject_unknown_members(*detection, {"enabled", "threshold_sigma", "table_angular_acceleration", "table_rate",
+                                        "max_lever_arm_m", "reference_floor", "reference_relative", "max_fraction"});
+    if (auto v = detection->find("enabled")) config.enabled = v->boolean();
+    if (auto v = detection->find("threshold_sigma")) {
+      config.spike_threshold_sigma = v->number_in(3.0, 1e6);
+      config.reference_threshold_sigma = config.spike_threshold_sigma;
+    }
+    // [rad/s^2] (no unit strings: the unit tables have no angular acceleration).
+    if (auto v = detection->find("table_angular_acceleration")) config.table_angular_acceleration = v->number_in(0.0, 1e6);
+    if (auto v = detection->find("max_lever_arm_m")) config.max_lever_arm = v->number_in(0.0, 100.0);
+    if (auto v = detection->find("table_rate")) config.table_rate = read_non_negative_quantity(*v, Dimension::angular_rate);
+    if (auto v = detection->find("reference_floor")) config.reference_floor = read_non_negative_quantity(*v, Dimension::angle);
+    if (auto v = detection->find("reference_relative")) config.reference_relative = v->number_in(0.0, 1.0);
+    if (auto v = detection->find("max_fraction")) config.max_glitch_fraction = v->number_in(0.0, 1.0);
+  }
+}
+
 void apply_calibration_config(const JsonView& root, const std::string& base_folder, CalibrationConfig& config) {
-  reject_unknown_members(root, {"filter_rate_hz", "noise", "prior", "initial_estimate", "bias_random_walk",
+  reject_unknown_config_members(root, {"filter_rate_hz", "noise", "prior", "initial_estimate", "bias_random_walk",
                                 "gate_probability", "max_consecutive_rejections", "passes", "history_interval_s",
                                 "terms", "turntable", "rest_detection", "table_lever_arm", "imu_range",
                                 "glitch_detection"});
@@ -119,7 +151,7 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
   }
   if (auto arm = root.find("table_lever_arm")) {
     // {"value_m": [x, y, z]}: the IMU reference point from the table's rotation centre, in b (issue 9).
-    reject_unknown_members(*arm, {"value_m"});
+    reject_unknown_config_members(*arm, {"value_m"});
     const JsonView value = arm->at("value_m");
     if (!value.is_array() || value.size() != 3) value.fail_expected("an array of 3 numbers [x, y, z] in m");
     for (std::size_t i = 0; i < 3; ++i) {
@@ -134,7 +166,7 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
   }
   if (auto v = root.find("turntable")) config.turntable = read_turntable(*v);
   if (auto rest = root.find("rest_detection")) {
-    reject_unknown_members(*rest, {"window_s", "gyro_threshold", "accel_threshold", "min_rest_s"});
+    reject_unknown_config_members(*rest, {"window_s", "gyro_threshold", "accel_threshold", "min_rest_s"});
     if (auto v = rest->find("window_s")) config.no_reference.rest_detection.window = positive_number(*v);
     if (auto v = rest->find("gyro_threshold")) {
       config.no_reference.rest_detection.gyro_threshold = read_non_negative_quantity(*v, Dimension::angular_rate);
@@ -148,7 +180,7 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
   }
   if (auto v = root.find("filter_rate_hz")) config.filter_rate_hz = positive_number(*v);
   if (auto noise = root.find("noise")) {
-    reject_unknown_members(*noise, {"gyro_arw", "accel_vrw", "velocity_observation_mps", "attitude_observation"});
+    reject_unknown_config_members(*noise, {"gyro_arw", "accel_vrw", "velocity_observation_mps", "attitude_observation"});
     if (auto v = noise->find("gyro_arw")) {
       config.noise.gyro_arw = Vector3::Constant(read_non_negative_quantity(*v, Dimension::angle_random_walk));
     }
@@ -162,7 +194,7 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
     }
   }
   if (auto prior = root.find("prior")) {
-    reject_unknown_members(*prior, {"attitude", "velocity_mps", "gyro", "accelerometer", "lever_arm",
+    reject_unknown_config_members(*prior, {"attitude", "velocity_mps", "gyro", "accelerometer", "lever_arm",
                                     "quadratic_scale_factor", "g_sensitivity", "time_offset", "table_lever_arm"});
     const auto positive_quantity = [](const JsonView& v, Dimension dimension) {
       const double x = read_non_negative_quantity(v, dimension);
@@ -196,7 +228,7 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
     config.initial.accel = initial.accelerometer;
   }
   if (auto rw = root.find("bias_random_walk")) {
-    reject_unknown_members(*rw, {"gyro", "accelerometer"});
+    reject_unknown_config_members(*rw, {"gyro", "accelerometer"});
     if (auto v = rw->find("gyro")) config.noise.gyro_bias_random_walk = v->number_in(0.0, 1.0);
     if (auto v = rw->find("accelerometer")) config.noise.accel_bias_random_walk = v->number_in(0.0, 1.0);
   }
@@ -210,7 +242,7 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
     config.gate.max_consecutive_rejections = static_cast<int>(n);
   }
   if (auto passes = root.find("passes")) {
-    reject_unknown_members(*passes, {"max", "convergence_sigma", "prior_inflation"});
+    reject_unknown_config_members(*passes, {"max", "convergence_sigma", "prior_inflation"});
     if (auto v = passes->find("prior_inflation")) config.passes.prior_inflation = positive_number(*v);
     if (auto v = passes->find("max")) {
       const std::uint64_t n = v->unsigned_integer();

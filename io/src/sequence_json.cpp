@@ -42,6 +42,15 @@ double degrees_for_file(double rad) {
   return degrees;
 }
 
+const char* axis_name(RotationAxis axis) {
+  switch (axis) {
+    case RotationAxis::x: return "x";
+    case RotationAxis::y: return "y";
+    case RotationAxis::z: return "z";
+  }
+  return "x";
+}
+
 double positive(const JsonView& value) {
   const double x = value.number();
   if (!(x > 0.0)) {
@@ -205,6 +214,30 @@ TurntableTrajectory load_trajectory(const std::string& path) {
   } catch (const std::invalid_argument& e) {
     throw_input_error(path, "", e.what());
   }
+}
+
+nlohmann::json sequence_to_json(const TurntableSequence& sequence, const std::string& description) {
+  nlohmann::json j;
+  if (!description.empty()) j["description"] = description;
+  j["site"] = site_to_json(Site{sequence.site, sequence.gravity});
+  j["rate_hz"] = sequence.rate_hz;
+  const Quaternion& q = sequence.q_n_b0;
+  j["initial_attitude"] = {{"q_n_b", {q.w(), q.x(), q.y(), q.z()}}};
+  nlohmann::json steps = nlohmann::json::array();
+  for (const TurntableStep& step : sequence.steps) {
+    if (step.kind == TurntableStep::Kind::dwell) {
+      steps.push_back({{"dwell_s", step.duration}});
+      continue;
+    }
+    nlohmann::json rotate = {{"axis", axis_name(step.axis)},
+                             {"frame", step.frame == RotationFrame::body ? "body" : "navigation"},
+                             {"angle_deg", degrees_for_file(step.angle)},
+                             {"rate_dps", degrees_for_file(step.rate)}};
+    if (step.accel) rotate["accel_dps2"] = degrees_for_file(*step.accel);
+    steps.push_back({{"rotate", rotate}});
+  }
+  j["steps"] = steps;
+  return j;
 }
 
 }  // namespace sinscal::io

@@ -1,1 +1,1 @@
-sinscal_add_test_folder(design LIBS sinscal_design sinscal_observability sinscal_simulator sinscal_io)
+sinscal_add_test_folder(design LIBS sinscal_design sinscal_observability sinscal_simulator sinscal_io sinscal_runs)

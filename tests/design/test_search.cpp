@@ -7,7 +7,7 @@
 
 #include "sinscal/design/search.hpp"
 #include "sinscal/io/sequence_json.hpp"
-#include "sinscal/io/table_json.hpp"
+#include "sinscal/runs/table_json.hpp"
 
 using namespace sinscal;
 using namespace sinscal::design;
@@ -17,7 +17,7 @@ namespace {
 std::string data_path(const std::string& name) { return std::string(SINSCAL_SOURCE_DIR) + "/data/" + name; }
 
 Table shipped_table(const std::string& name, const TurntableSequence& baseline) {
-  Table table = io::load_table(data_path("tables/" + name)).table;
+  Table table = runs::load_table(data_path("tables/" + name)).table;
   table.site = baseline.site;
   table.gravity = baseline.gravity;
   table.rate_hz = baseline.rate_hz;

@@ -37,7 +37,7 @@
 
 namespace sinscal {
 
-/// A rewindable stream of IMU samples (the io layer reads CSV files into it).
+/// A rewindable stream of IMU samples (runs/calibration_sources.hpp reads CSV files into it).
 class ImuSource {
  public:
   virtual ~ImuSource() = default;
@@ -193,7 +193,7 @@ struct CalibrationConfig {
   // Open spans (t_begin, t_end), sorted and disjoint, without attitude observations: the
   // neighbourhood of a reference row excluded as a glitch (glitch_detection.hpp) [s].
   std::vector<TimeSpan> attitude_exclusions;
-  GlitchConfig glitches;                // range and glitch detection of the data (the io layer's pre-scan)
+  GlitchConfig glitches;                // range and glitch detection of the data (the pre-scan of runs/glitch_scan.hpp)
   double history_interval = 1.0;        // history record interval [s]
 };
 

@@ -1,5 +1,5 @@
 // Calibration sources over samples held in memory (e.g. the simulator library's output): the
-// calibrator and the observability analysis read them like the CSV sources of the io layer.
+// calibrator and the observability analysis read them like the CSV sources of runs/calibration_sources.hpp.
 #pragma once
 
 #include <cstddef>

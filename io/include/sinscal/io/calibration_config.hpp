@@ -32,6 +32,9 @@
 
 namespace sinscal::io {
 
+/// The "imu_range" and "glitch_detection" members of a calibration config.
+void apply_glitch_config(const JsonView& root, GlitchConfig& config);
+
 /// Applies the members of a config document to `config` (which holds the defaults).
 void apply_calibration_config(const JsonView& root, const std::string& base_folder, CalibrationConfig& config);
 

@@ -1,5 +1,5 @@
-// The sequence JSON of SPEC section 4 (a turntable program) and the "site" object it shares with the
-// run manifest:
+// The sequence JSON of SPEC section 4 (a turntable program; read and written) and the "site" object
+// it shares with the run manifest:
 //   { "site": {"latitude_deg": 45.75, "longitude_deg": 126.63, "height_m": 150.0, "gravity_mps2": null},
 //     "rate_hz": 100,
 //     "initial_attitude": {"q_n_b": [1, 0, 0, 0]},
@@ -47,5 +47,10 @@ TurntableTrajectory load_trajectory(const std::string& path);
 
 /// Throws InputError naming the member if `object` has a member not in `allowed`.
 void reject_unknown_members(const JsonView& object, const std::vector<std::string>& allowed);
+
+/// A sequence as a SPEC section 4 document (angles and rates in the shortest decimal degrees that
+/// read back to the same radians; `description` omitted when empty). read_sequence(sequence_to_json(s))
+/// gives back s.
+nlohmann::json sequence_to_json(const TurntableSequence& sequence, const std::string& description = "");
 
 }  // namespace sinscal::io

@@ -1,4 +1,4 @@
-// io::compensate_imu_csv: the SPEC model exactly inverted row by row, dt from the time stamps, the
+// runs::compensate_imu_csv: the SPEC model exactly inverted row by row, dt from the time stamps, the
 // first row's interval from the caller or the file.
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -7,13 +7,14 @@
 #include <vector>
 
 #include "../cli/run_command.hpp"
-#include "sinscal/io/compensate.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/imu_csv.hpp"
 #include "sinscal/mechanization/units.hpp"
+#include "sinscal/runs/compensate.hpp"
 
 using namespace sinscal;
 using namespace sinscal::io;
+using namespace sinscal::runs;
 using sinscal::test::TemporaryDirectory;
 
 namespace {

@@ -1,4 +1,4 @@
-#include "sinscal/io/design_run.hpp"
+#include "sinscal/runs/design_run.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +12,7 @@
 #include "sinscal/io/sequence_json.hpp"
 #include "sinscal/io/units.hpp"
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 namespace {
 
@@ -21,7 +21,7 @@ constexpr double kFrontierFractions[] = {0.5, 0.75, 1.5};
 constexpr int kFrontierEvaluationDivisor = 4;
 constexpr int kFrontierMinEvaluations = 20;
 
-std::string minutes(double seconds) { return format_fixed(seconds / 60.0, 1) + " min"; }
+std::string minutes(double seconds) { return io::format_fixed(seconds / 60.0, 1) + " min"; }
 
 double duration_of(const TurntableSequence& sequence) { return TurntableTrajectory(sequence).duration(); }
 
@@ -59,11 +59,11 @@ ScoredSequence score_sequence(const design::ScoringModel& model, const design::T
 double parse_budget(const std::string& text) {
   double duration = 0.0;
   try {
-    duration = parse_quantity(text, Dimension::time);
+    duration = io::parse_quantity(text, io::Dimension::time);
   } catch (const std::invalid_argument& e) {
-    throw InputError("--duration: " + std::string(e.what()));
+    throw io::InputError("--duration: " + std::string(e.what()));
   }
-  if (!(duration > 0.0)) throw InputError("--duration: expected a positive duration, got \"" + text + "\"");
+  if (!(duration > 0.0)) throw io::InputError("--duration: expected a positive duration, got \"" + text + "\"");
   return duration;
 }
 
@@ -78,11 +78,11 @@ std::vector<double> frontier_durations(const std::string& frontier, double durat
   std::string item;
   while (std::getline(list, item, ',')) {
     try {
-      const double d = parse_quantity(item, Dimension::time);
+      const double d = io::parse_quantity(item, io::Dimension::time);
       if (!(d > 0.0)) throw std::invalid_argument("expected a positive duration");
       durations.push_back(d);
     } catch (const std::invalid_argument& e) {
-      throw InputError("--frontier: \"" + item + "\": " + e.what());
+      throw io::InputError("--frontier: \"" + item + "\": " + e.what());
     }
   }
   return durations;
@@ -90,12 +90,12 @@ std::vector<double> frontier_durations(const std::string& frontier, double durat
 
 /// The calibration the design is scored for: the config file, the command's options, the table's site.
 CalibrationConfig design_config(const DesignRequest& o, const design::Table& table) {
-  CalibrationConfig config = command_config(o.config_path, o.model, o.terms);
+  CalibrationConfig config = io::command_config(o.config_path, o.model, o.terms);
   if (o.observe != "velocity" && o.observe != "velocity+attitude") {
-    throw InputError("observe: expected velocity or velocity+attitude, got '" + o.observe + "'");
+    throw io::InputError("observe: expected velocity or velocity+attitude, got '" + o.observe + "'");
   }
   if (!o.terms.empty() && config.extra_terms.table_lever_arm) {
-    throw InputError("terms: the design scorer does not model the table lever arm");
+    throw io::InputError("terms: the design scorer does not model the table lever arm");
   }
   config.observe = o.observe == "velocity" ? Observation::velocity : Observation::velocity_attitude;
   config.site = table.site;
@@ -136,7 +136,7 @@ nlohmann::json run_searches(const DesignRequest& o, const TurntableSequence& bas
     outcome.search =
         design::search_program(table, outcome.model, targets, options, progress_for(options.duration), o.stop);
   } catch (const std::invalid_argument& e) {
-    throw InputError(o.table_path + ": " + e.what());
+    throw io::InputError(o.table_path + ": " + e.what());
   }
   notify(o, outcome,
          outcome.search.interrupted ? "design: interrupted after " + std::to_string(outcome.search.evaluations) +
@@ -171,10 +171,10 @@ DesignOutcome design_run(const DesignRequest& o) {
   DesignOutcome outcome;
   outcome.budget = parse_budget(o.duration);
   (void)frontier_durations(o.frontier, outcome.budget);  // bad durations fail before the work
-  if (o.out_path.empty()) throw InputError("--out: expected a file name for the designed sequence");
-  if (o.evaluations < 1) throw InputError("--evaluations: expected at least 1, got " + std::to_string(o.evaluations));
+  if (o.out_path.empty()) throw io::InputError("--out: expected a file name for the designed sequence");
+  if (o.evaluations < 1) throw io::InputError("--evaluations: expected at least 1, got " + std::to_string(o.evaluations));
 
-  const TurntableSequence baseline = load_sequence(o.baseline_path);
+  const TurntableSequence baseline = io::load_sequence(o.baseline_path);
   outcome.table = load_table(o.table_path);
   design::Table& table = outcome.table.table;
   if (!outcome.table.has_site) {
@@ -187,7 +187,7 @@ DesignOutcome design_run(const DesignRequest& o) {
     outcome.model = design::scoring_model(outcome.config);
     (void)design::table_rotation_duration(table, 1);
   } catch (const std::invalid_argument& e) {
-    throw InputError((o.config_path.empty() ? o.table_path : o.config_path) + ": " + e.what());
+    throw io::InputError((o.config_path.empty() ? o.table_path : o.config_path) + ": " + e.what());
   }
   const design::Targets targets;
   const nlohmann::json frontier = run_searches(o, baseline, targets, outcome);
@@ -197,10 +197,10 @@ DesignOutcome design_run(const DesignRequest& o) {
       "designed by sinscal design for a " + std::string(to_string(outcome.table.kind)) + " table within " +
       minutes(outcome.budget) + ", observe " + to_string(config.observe) + ", model " +
       std::string(installation_model_name(config.model)) + ", seed " + std::to_string(o.seed) +
-      ": worst predicted sigma/target " + format_fixed(outcome.search.score.worst_ratio, 4);
-  outcome.sequence = sequence_to_json(outcome.search.sequence, description);
+      ": worst predicted sigma/target " + io::format_fixed(outcome.search.score.worst_ratio, 4);
+  outcome.sequence = io::sequence_to_json(outcome.search.sequence, description);
   // The file must read back as the sequence that was scored.
-  const TurntableSequence reread = read_sequence(JsonView(outcome.sequence, o.out_path));
+  const TurntableSequence reread = io::read_sequence(io::JsonView(outcome.sequence, o.out_path));
   outcome.designed = score_sequence(outcome.model, targets, reread, o.out_path);
   outcome.baseline = score_sequence(outcome.model, targets, baseline, o.baseline_path);
 
@@ -214,10 +214,10 @@ DesignOutcome design_run(const DesignRequest& o) {
                       {"budget_s", outcome.budget},
                       {"table", o.table_path},
                       {"table_kind", to_string(outcome.table.kind)},
-                      {"calibration", calibration_settings_to_json(config)}};
-  write_file_atomically(o.out_path, dump_json(outcome.sequence));
-  if (!o.json_path.empty()) write_file_atomically(o.json_path, dump_json(report));
+                      {"calibration", io::calibration_settings_to_json(config)}};
+  io::write_file_atomically(o.out_path, io::dump_json(outcome.sequence));
+  if (!o.json_path.empty()) io::write_file_atomically(o.json_path, io::dump_json(report));
   return outcome;
 }
 
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

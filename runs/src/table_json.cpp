@@ -1,13 +1,11 @@
-#include "sinscal/io/table_json.hpp"
+#include "sinscal/runs/table_json.hpp"
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "sinscal/io/errors.hpp"
 #include "sinscal/mechanization/units.hpp"
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 namespace {
 
@@ -20,32 +18,11 @@ constexpr double kMaxDwellS = 86400.0;
 // |q| of a mounting: as the initial attitude of a sequence.
 constexpr double kUnitQuaternionTolerance = 1e-6;
 
-// The shortest decimal (in degrees) that reads back, times kDeg, to exactly `rad`.
-double degrees_for_file(double rad) {
-  const double degrees = rad / kDeg;
-  for (int digits = 6; digits <= 17; ++digits) {
-    char text[40];
-    std::snprintf(text, sizeof text, "%.*g", digits, degrees);
-    const double candidate = std::strtod(text, nullptr);
-    if (candidate * kDeg == rad) return candidate;
-  }
-  return degrees;
-}
-
-const char* axis_name(RotationAxis axis) {
-  switch (axis) {
-    case RotationAxis::x: return "x";
-    case RotationAxis::y: return "y";
-    case RotationAxis::z: return "z";
-  }
-  return "x";
-}
-
-design::TableRotation read_rotation(const JsonView& value) {
+design::TableRotation read_rotation(const io::JsonView& value) {
   if (!value.is_object()) value.fail_expected("an object {\"axis\": \"x\", \"frame\": \"body\"}");
-  reject_unknown_members(value, {"axis", "frame"});
+  io::reject_unknown_members(value, {"axis", "frame"});
   design::TableRotation r;
-  const JsonView axis = value.at("axis");
+  const io::JsonView axis = value.at("axis");
   const std::string a = axis.is_string() ? axis.string() : "";
   if (a == "x") {
     r.axis = RotationAxis::x;
@@ -56,7 +33,7 @@ design::TableRotation read_rotation(const JsonView& value) {
   } else {
     axis.fail_expected("\"x\", \"y\" or \"z\"");
   }
-  const JsonView frame = value.at("frame");
+  const io::JsonView frame = value.at("frame");
   const std::string f = frame.is_string() ? frame.string() : "";
   if (f == "body") {
     r.frame = RotationFrame::body;
@@ -68,10 +45,10 @@ design::TableRotation read_rotation(const JsonView& value) {
   return r;
 }
 
-Quaternion read_mounting(const JsonView& value) {
+Quaternion read_mounting(const io::JsonView& value) {
   if (!value.is_object()) value.fail_expected("an object {\"q_n_b\": [qw, qx, qy, qz]}");
-  reject_unknown_members(value, {"q_n_b"});
-  const JsonView q = value.at("q_n_b");
+  io::reject_unknown_members(value, {"q_n_b"});
+  const io::JsonView q = value.at("q_n_b");
   if (!q.is_array() || q.size() != 4) q.fail_expected("an array of 4 numbers [qw, qx, qy, qz]");
   Quaternion quaternion(q.at(std::size_t{0}).number(), q.at(std::size_t{1}).number(), q.at(std::size_t{2}).number(),
                         q.at(std::size_t{3}).number());
@@ -91,13 +68,13 @@ const char* to_string(TableKind kind) {
   return "three-axis";
 }
 
-TableFile read_table(const JsonView& root) {
+TableFile read_table(const io::JsonView& root) {
   if (!root.is_object()) root.fail_expected("a table object {\"kind\", \"rotations\", \"max_rate_dps\", ...}");
-  reject_unknown_members(root, {"description", "kind", "rotations", "max_rate_dps", "max_accel_dps2", "min_dwell_s",
+  io::reject_unknown_members(root, {"description", "kind", "rotations", "max_rate_dps", "max_accel_dps2", "min_dwell_s",
                                 "mountings", "site", "rate_hz"});
   TableFile file;
-  if (const std::optional<JsonView> description = root.find("description")) file.description = description->string();
-  const JsonView kind = root.at("kind");
+  if (const std::optional<io::JsonView> description = root.find("description")) file.description = description->string();
+  const io::JsonView kind = root.at("kind");
   const std::string k = kind.is_string() ? kind.string() : "";
   if (k == "three-axis") {
     file.kind = TableKind::three_axis;
@@ -108,7 +85,7 @@ TableFile read_table(const JsonView& root) {
   } else {
     kind.fail_expected("\"three-axis\", \"two-axis\" or \"single-axis\"");
   }
-  const JsonView rotations = root.at("rotations");
+  const io::JsonView rotations = root.at("rotations");
   if (!rotations.is_array() || rotations.size() == 0) rotations.fail_expected("a non-empty array of rotations");
   for (std::size_t i = 0; i < rotations.size(); ++i) {
     const design::TableRotation r = read_rotation(rotations.at(i));
@@ -122,32 +99,32 @@ TableFile read_table(const JsonView& root) {
     rotations.fail("a " + std::string(to_string(file.kind)) + " table makes at most " + std::to_string(allowed) +
                    " distinct rotation(s), got " + std::to_string(file.table.rotations.size()));
   }
-  const JsonView rate = root.at("max_rate_dps");
+  const io::JsonView rate = root.at("max_rate_dps");
   const double rate_dps = rate.number();
   if (!(rate_dps > 0.0 && rate_dps <= kMaxRateDps)) rate.fail_expected("a rate in (0, 1000] deg/s");
   file.table.max_rate = rate_dps * kDeg;
-  if (const std::optional<JsonView> accel = root.find("max_accel_dps2")) {
+  if (const std::optional<io::JsonView> accel = root.find("max_accel_dps2")) {
     const double a = accel->number();
     if (!(a > 0.0 && a <= kMaxAccelDps2)) accel->fail_expected("an angular acceleration in (0, 10000] deg/s^2 or null");
     file.table.max_accel = a * kDeg;
   }
-  const JsonView dwell = root.at("min_dwell_s");
+  const io::JsonView dwell = root.at("min_dwell_s");
   file.table.min_dwell = dwell.number();
   if (!(file.table.min_dwell >= 1.0 && file.table.min_dwell <= kMaxDwellS)) {
     dwell.fail_expected("a shortest dwell in [1, 86400] s");
   }
-  if (const std::optional<JsonView> mountings = root.find("mountings")) {
+  if (const std::optional<io::JsonView> mountings = root.find("mountings")) {
     if (!mountings->is_array() || mountings->size() == 0) mountings->fail_expected("a non-empty array of mountings");
     file.table.mountings.clear();
     for (std::size_t i = 0; i < mountings->size(); ++i) file.table.mountings.push_back(read_mounting(mountings->at(i)));
   }
-  if (const std::optional<JsonView> site = root.find("site")) {
-    const Site s = read_site(*site);
+  if (const std::optional<io::JsonView> site = root.find("site")) {
+    const io::Site s = io::read_site(*site);
     file.table.site = s.position;
     file.table.gravity = s.gravity;
     file.has_site = true;
   }
-  if (const std::optional<JsonView> rate_hz = root.find("rate_hz")) {
+  if (const std::optional<io::JsonView> rate_hz = root.find("rate_hz")) {
     file.table.rate_hz = rate_hz->number();
     if (!(file.table.rate_hz > 0.0 && file.table.rate_hz <= 1.0e5)) rate_hz->fail_expected("an IMU rate in (0, 1e5] Hz");
     file.has_rate = true;
@@ -156,32 +133,8 @@ TableFile read_table(const JsonView& root) {
 }
 
 TableFile load_table(const std::string& path) {
-  const nlohmann::json document = load_json_file(path);
-  return read_table(JsonView(document, path));
+  const nlohmann::json document = io::load_json_file(path);
+  return read_table(io::JsonView(document, path));
 }
 
-nlohmann::json sequence_to_json(const TurntableSequence& sequence, const std::string& description) {
-  nlohmann::json j;
-  if (!description.empty()) j["description"] = description;
-  j["site"] = site_to_json(Site{sequence.site, sequence.gravity});
-  j["rate_hz"] = sequence.rate_hz;
-  const Quaternion& q = sequence.q_n_b0;
-  j["initial_attitude"] = {{"q_n_b", {q.w(), q.x(), q.y(), q.z()}}};
-  nlohmann::json steps = nlohmann::json::array();
-  for (const TurntableStep& step : sequence.steps) {
-    if (step.kind == TurntableStep::Kind::dwell) {
-      steps.push_back({{"dwell_s", step.duration}});
-      continue;
-    }
-    nlohmann::json rotate = {{"axis", axis_name(step.axis)},
-                             {"frame", step.frame == RotationFrame::body ? "body" : "navigation"},
-                             {"angle_deg", degrees_for_file(step.angle)},
-                             {"rate_dps", degrees_for_file(step.rate)}};
-    if (step.accel) rotate["accel_dps2"] = degrees_for_file(*step.accel);
-    steps.push_back({{"rotate", rotate}});
-  }
-  j["steps"] = steps;
-  return j;
-}
-
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

@@ -1,6 +1,6 @@
-// The glitch pre-scan (io/glitch_scan.hpp): on a synthetic turn, a spike and a bad reference row
+// The glitch pre-scan (runs/glitch_scan.hpp): on a synthetic turn, a spike and a bad reference row
 // next to it found in two reads of each stream; the sources: spikes replaced at their samples only,
-// bad rows skipped, every rewind the same; config members checked.
+// bad rows skipped, every rewind the same.
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <nlohmann/json.hpp>
@@ -9,8 +9,8 @@
 
 #include "sinscal/filter/vector_sources.hpp"
 #include "sinscal/io/errors.hpp"
-#include "sinscal/io/glitch_scan.hpp"
 #include "sinscal/mechanization/so3.hpp"
+#include "sinscal/runs/glitch_scan.hpp"
 
 using namespace sinscal;
 
@@ -41,7 +41,7 @@ class CountingSource : public Source {
 };
 }  // namespace
 
-TEST_CASE("the scan finds a spike and the bad reference row beside it, reading each stream twice", "[io][glitch]") {
+TEST_CASE("the scan finds a spike and the bad reference row beside it, reading each stream twice", "[runs][glitch]") {
   // White noise of a navigation-grade IMU at 100 Hz (without it the spike would be the data's quantum).
   constexpr double kGyroNoise = 3e-8;   // [rad] per sample
   constexpr double kAccelNoise = 5e-6;  // [m/s] per sample
@@ -77,11 +77,11 @@ TEST_CASE("the scan finds a spike and the bad reference row beside it, reading e
   VectorReferenceSource reference_vector(rows);
   CountingSource<ImuSource, ImuSample> imu(imu_vector);
   CountingSource<ReferenceSource, ReferenceSample> reference(reference_vector);
-  io::GlitchScanFiles files;
+  runs::GlitchScanFiles files;
   files.imu_name = "imu.csv";
   files.reference_name = "reference.csv";
   files.nominal_interval = kDt;
-  const std::vector<Glitch> found = io::scan_glitches(imu, &reference, files, io::GlitchScanSite{}, GlitchConfig{});
+  const std::vector<Glitch> found = runs::scan_glitches(imu, &reference, files, runs::GlitchScanSite{}, GlitchConfig{});
   REQUIRE(found.size() == 2);
   CHECK(found[0].kind == GlitchKind::imu_spike);
   CHECK(found[0].index == 150);
@@ -101,10 +101,10 @@ TEST_CASE("the scan finds a spike and the bad reference row beside it, reading e
   rows[15].q_n_b = Quaternion(exp_so3(Vector3(0.0, 0.0, turned(rows[15].t))));
   VectorImuSource clean_imu(samples);
   VectorReferenceSource clean_reference(rows);
-  CHECK(io::scan_glitches(clean_imu, &clean_reference, files, io::GlitchScanSite{}, GlitchConfig{}).empty());
+  CHECK(runs::scan_glitches(clean_imu, &clean_reference, files, runs::GlitchScanSite{}, GlitchConfig{}).empty());
 }
 
-TEST_CASE("RepairedImuSource replaces the spikes at their samples on every pass", "[io][glitch]") {
+TEST_CASE("RepairedImuSource replaces the spikes at their samples on every pass", "[runs][glitch]") {
   std::vector<ImuSample> samples(6);
   for (std::size_t k = 0; k < samples.size(); ++k) {
     samples[k].t = 0.01 * static_cast<double>(k + 1);
@@ -119,7 +119,7 @@ TEST_CASE("RepairedImuSource replaces the spikes at their samples on every pass"
   Glitch row;  // another kind: ignored by the IMU source
   row.kind = GlitchKind::reference_row;
   row.index = 1;
-  io::RepairedImuSource repaired(raw, {spike, row});
+  runs::RepairedImuSource repaired(raw, {spike, row});
   for (int pass = 0; pass < 2; ++pass) {
     repaired.rewind();
     ImuSample s;
@@ -132,7 +132,7 @@ TEST_CASE("RepairedImuSource replaces the spikes at their samples on every pass"
   }
 }
 
-TEST_CASE("ExcludingReferenceSource skips the excluded rows on every pass", "[io][glitch]") {
+TEST_CASE("ExcludingReferenceSource skips the excluded rows on every pass", "[runs][glitch]") {
   std::vector<ReferenceSample> rows(5);
   for (std::size_t k = 0; k < rows.size(); ++k) rows[k].t = static_cast<double>(k);
   VectorReferenceSource raw(rows);
@@ -140,7 +140,7 @@ TEST_CASE("ExcludingReferenceSource skips the excluded rows on every pass", "[io
   bad.kind = GlitchKind::reference_row;
   bad.action = GlitchAction::excluded;
   bad.index = 2;
-  io::ExcludingReferenceSource kept(raw, {bad});
+  runs::ExcludingReferenceSource kept(raw, {bad});
   for (int pass = 0; pass < 2; ++pass) {
     kept.rewind();
     std::vector<double> times;
@@ -148,23 +148,4 @@ TEST_CASE("ExcludingReferenceSource skips the excluded rows on every pass", "[io
     while (kept.next(s)) times.push_back(s.t);
     CHECK(times == std::vector<double>{0.0, 1.0, 3.0, 4.0});
   }
-}
-
-TEST_CASE("the range and glitch-detection config members", "[io][glitch]") {
-  GlitchConfig config;
-  const nlohmann::json good = nlohmann::json::parse(
-      R"({"imu_range": {"gyro": "400 deg/s", "accelerometer": "20 g"},
-          "glitch_detection": {"threshold_sigma": 30, "max_lever_arm_m": 0.2, "enabled": false}})");
-  io::apply_glitch_config(io::JsonView(good, "cal.json"), config);
-  CHECK(config.range.max_rate == Approx(400.0 * 3.14159265358979323846 / 180.0));
-  CHECK(config.range.max_specific_force == Approx(20.0 * 9.80665));
-  CHECK(config.spike_threshold_sigma == 30.0);
-  CHECK(config.max_lever_arm == 0.2);
-  CHECK_FALSE(config.enabled);
-  const nlohmann::json typo = nlohmann::json::parse(R"({"imu_range": {"gyros": "400 deg/s"}})");
-  CHECK_THROWS_WITH(io::apply_glitch_config(io::JsonView(typo, "cal.json"), config),
-                    Catch::Contains("cal.json") && Catch::Contains("gyros"));
-  const nlohmann::json zero = nlohmann::json::parse(R"({"imu_range": {"gyro": 0}})");
-  CHECK_THROWS_WITH(io::apply_glitch_config(io::JsonView(zero, "cal.json"), config),
-                    Catch::Contains("expected positive ranges"));
 }

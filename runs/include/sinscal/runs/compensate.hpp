@@ -18,10 +18,10 @@
 #include "sinscal/mechanization/imu_extra_errors.hpp"
 #include "sinscal/mechanization/triad_error_model.hpp"
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 struct CompensationOptions {
-  TimeSeriesOptions time;                  // checks of the input time column
+  io::TimeSeriesOptions time;                  // checks of the input time column
   std::optional<double> first_interval;    // dt of the first row [s]; empty: the file's first interval
 };
 
@@ -42,8 +42,8 @@ CompensationSummary compensate_imu_csv(const std::string& imu_path, const ImuPar
                                        const ImuExtraErrors& extra, std::ostream& out,
                                        const CompensationOptions& options = {});
 /// The same for a file written in `layout` (parameters and extra terms in the IMU's own axes).
-CompensationSummary compensate_imu_csv(const std::string& imu_path, const ImuLayout& layout,
+CompensationSummary compensate_imu_csv(const std::string& imu_path, const io::ImuLayout& layout,
                                        const ImuParameters& parameters, const ImuExtraErrors& extra,
                                        std::ostream& out, const CompensationOptions& options = {});
 
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

@@ -14,9 +14,9 @@
 #include "sinscal/design/objective.hpp"
 #include "sinscal/design/search.hpp"
 #include "sinscal/filter/calibrator.hpp"
-#include "sinscal/io/table_json.hpp"
+#include "sinscal/runs/table_json.hpp"
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 /// The options of `sinscal design` (docs/formats.md section 6, docs/design.md); file names are paths
 /// (the callers resolve the short names of shipped files).
@@ -68,4 +68,4 @@ struct DesignOutcome {
 /// naming the option or the file (and JSON path) on bad input, or when no program fits the budget.
 DesignOutcome design_run(const DesignRequest& request);
 
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

@@ -1,4 +1,4 @@
-#include "sinscal/io/calibrate_run.hpp"
+#include "sinscal/runs/calibrate_run.hpp"
 
 #include <limits>
 #include <map>
@@ -10,17 +10,17 @@
 #include <vector>
 
 #include "sinscal/filter/prefetching_source.hpp"
+#include "sinscal/filter/replay_errors.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
-#include "sinscal/io/glitch_scan.hpp"
+#include "sinscal/io/run_manifest.hpp"
 #include "sinscal/mechanization/earth.hpp"
 #include "sinscal/mechanization/imu_axes.hpp"
-#include "sinscal/filter/replay_errors.hpp"
-#include "sinscal/io/run_manifest.hpp"
+#include "sinscal/runs/glitch_scan.hpp"
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 namespace {
 
@@ -64,7 +64,7 @@ std::string fitting_config_hint(const CalibrationMisfit& misfit, const std::vect
   for (const std::string& path : candidates) {
     CalibrationConfig candidate;
     try {
-      load_calibration_config(path, candidate);
+      io::load_calibration_config(path, candidate);
     } catch (const std::exception&) {
       continue;  // an unreadable candidate is no suggestion
     }
@@ -83,9 +83,9 @@ std::string fitting_config_hint(const CalibrationMisfit& misfit, const std::vect
 }  // namespace
 
 CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
-  CalibrationConfig config = command_config(o.config, o.model, o.terms);
+  CalibrationConfig config = io::command_config(o.config, o.model, o.terms);
   if (!o.observe.empty() && o.observe != "velocity" && o.observe != "velocity+attitude") {
-    throw InputError("observe: expected velocity or velocity+attitude, got '" + o.observe + "'");
+    throw io::InputError("observe: expected velocity or velocity+attitude, got '" + o.observe + "'");
   }
 
   const io::RunManifest manifest = io::load_run_manifest(o.run);
@@ -119,7 +119,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
 
   // Open the outputs before the work so an unwritable path fails fast (nothing is left behind).
   std::unique_ptr<io::HistoryWriter> history;
-  io::CsvImuSource imu(manifest.imu_path, imu_options);
+  CsvImuSource imu(manifest.imu_path, imu_options);
   io::BodyAxesImuSource imu_b(imu, imu_layout, manifest.rate_hz ? std::optional<double>(1.0 / *manifest.rate_hz) : std::nullopt,
                               manifest.imu_path);
   ImuSource& imu_source = imu_layout.is_default() ? static_cast<ImuSource&>(imu) : imu_b;
@@ -131,12 +131,12 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   }
   std::unique_ptr<ReferenceSource> reference;
   if (manifest.reference_kind == io::ReferenceKind::quaternion) {
-    reference = std::make_unique<io::CsvReferenceSource>(manifest.reference_path, ref_options);
+    reference = std::make_unique<CsvReferenceSource>(manifest.reference_path, ref_options);
   } else if (manifest.reference_kind == io::ReferenceKind::gimbal_angles) {
     validate(*config.turntable);
-    reference = std::make_unique<io::CsvGimbalReferenceSource>(manifest.reference_path, ref_options, *config.turntable);
+    reference = std::make_unique<CsvGimbalReferenceSource>(manifest.reference_path, ref_options, *config.turntable);
   }
-  // The glitch pre-scan (io/glitch_scan.hpp): the passes read the spikes replaced and the bad
+  // The glitch pre-scan (runs/glitch_scan.hpp): the passes read the spikes replaced and the bad
   // reference rows excluded.
   GlitchScanFiles glitch_files{manifest.imu_path, manifest.reference_path, manifest.imu, manifest.reference, imu_layout,
                                manifest.rate_hz ? std::optional<double>(1.0 / *manifest.rate_hz) : std::nullopt};
@@ -223,7 +223,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   outcome.json["glitches"] = glitches_to_json(glitch_reports);
   if (imu_state_names != result.layout.names()) rename_states(outcome.json, result.layout.names(), imu_state_names, C_b_imu);
   if (!imu_layout.is_default()) {
-    write_imu_layout(imu_layout, outcome.json["run"]);
+    io::write_imu_layout(imu_layout, outcome.json["run"]);
     outcome.json["run"]["parameter_axes"] = "imu";
   }
   if (result_file) {
@@ -243,4 +243,4 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   return outcome;
 }
 
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

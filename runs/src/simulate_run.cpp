@@ -1,4 +1,4 @@
-#include "sinscal/io/simulate_run.hpp"
+#include "sinscal/runs/simulate_run.hpp"
 
 #include <filesystem>
 #include <memory>
@@ -19,7 +19,7 @@
 #include "sinscal/simulator/pulse_counter.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 namespace {
 
@@ -29,40 +29,40 @@ void prepare_output_folder(const std::string& dir) {
   const fs::file_status status = fs::status(dir, ec);
   if (fs::exists(status)) {
     if (!fs::is_directory(status)) {
-      throw_input_error(dir, "", "cannot write the output folder: it exists and is not a folder");
+      io::throw_input_error(dir, "", "cannot write the output folder: it exists and is not a folder");
     }
     return;
   }
   fs::create_directories(dir, ec);
   if (ec) {
-    throw_input_error(dir, "", "cannot create the output folder (" + ec.message() + ")");
+    io::throw_input_error(dir, "", "cannot create the output folder (" + ec.message() + ")");
   }
 }
 
 // The layout of imu.csv from imu_axes, imu_units and the spec's quantisation (counts).
-ImuLayout output_layout(const SimulateRequest& options, const ImuSpec& spec) {
-  ImuLayout layout;
+io::ImuLayout output_layout(const SimulateRequest& options, const ImuSpec& spec) {
+  io::ImuLayout layout;
   if (!options.imu_axes.empty()) {
-    layout.axes = parse_imu_axes_list(options.imu_axes);
-    layout.C_b_imu = imu_axes_matrix(layout.axes);
+    layout.axes = io::parse_imu_axes_list(options.imu_axes);
+    layout.C_b_imu = io::imu_axes_matrix(layout.axes);
     for (std::string& axis : layout.axes) {
       if (axis[0] == '+') axis = axis.substr(1);
     }
   }
-  if (!options.imu_units.empty()) parse_imu_units_list(options.imu_units, layout);
-  const auto pulses = [&](double weight, ImuChannelUnit& unit, const char* triad) {
+  if (!options.imu_units.empty()) io::parse_imu_units_list(options.imu_units, layout);
+  const auto pulses = [&](double weight, io::ImuChannelUnit& unit, const char* triad) {
     if (!(weight > 0.0)) return;
-    if (!(unit.kind == ImuOutputKind::increment && unit.si_per_unit == 1.0)) {
-      throw_input_error(options.imu_spec_path, std::string("quantisation.") + triad,
+    if (!(unit.kind == io::ImuOutputKind::increment && unit.si_per_unit == 1.0)) {
+      io::throw_input_error(options.imu_spec_path, std::string("quantisation.") + triad,
                         std::string("the spec quantises the ") + triad + " (pulse counts): expected no " + triad +
                             "= in --imu-units");
     }
-    unit = imu_pulse_unit(weight);
+    unit = io::imu_pulse_unit(weight);
   };
   pulses(spec.quantisation.gyro, layout.gyro, "gyro");
   pulses(spec.quantisation.accelerometer, layout.accelerometer, "accelerometer");
   if (!keeps_axis_order(layout.C_b_imu) && !spec.extra.accel_lever_arm.isZero(0.0)) {
-    throw_input_error(options.imu_spec_path, "accelerometer.lever_arm",
+    io::throw_input_error(options.imu_spec_path, "accelerometer.lever_arm",
                       "the size effect's lever arms are measured from the x accelerometer, which --imu-axes " +
                           options.imu_axes + " moves off b's x axis: expected --imu-axes that keep the axis order "
                           "(signs only) or no lever arms");
@@ -74,9 +74,9 @@ ImuLayout output_layout(const SimulateRequest& options, const ImuSpec& spec) {
 
 SimulateOutcome simulate_run(const SimulateRequest& options) {
   // Read and validate every input before touching the output folder.
-  const TurntableTrajectory trajectory = load_trajectory(options.sequence_path);
-  const ImuSpec spec = load_imu_spec(options.imu_spec_path);
-  const ImuLayout layout = output_layout(options, spec);
+  const TurntableTrajectory trajectory = io::load_trajectory(options.sequence_path);
+  const ImuSpec spec = io::load_imu_spec(options.imu_spec_path);
+  const io::ImuLayout layout = output_layout(options, spec);
   const Matrix3& C_b_imu = layout.C_b_imu;
   // The spec and the truth are the IMU's, in its own axes; the simulation runs in b.
   const ImuParameters truth = draw_parameters(spec, options.seed);
@@ -89,9 +89,9 @@ SimulateOutcome simulate_run(const SimulateRequest& options) {
   std::optional<TurntableGeometry> geometry;
   if (!options.gimbal_config.empty()) {
     CalibrationConfig config;
-    load_calibration_config(options.gimbal_config, config);
+    io::load_calibration_config(options.gimbal_config, config);
     if (!config.turntable) {
-      throw_input_error(options.gimbal_config, "turntable",
+      io::throw_input_error(options.gimbal_config, "turntable",
                             "missing member: expected the turntable geometry the gimbal angles are written for");
     }
     geometry = config.turntable;
@@ -99,19 +99,19 @@ SimulateOutcome simulate_run(const SimulateRequest& options) {
 
   prepare_output_folder(options.out_dir);
   const std::filesystem::path dir(options.out_dir);
-  AtomicFileWriter imu_file((dir / "imu.csv").string());
-  std::unique_ptr<AtomicFileWriter> reference_file;
-  if (!options.no_reference) reference_file = std::make_unique<AtomicFileWriter>((dir / "reference.csv").string());
-  AtomicFileWriter truth_file((dir / "truth.json").string());
-  AtomicFileWriter manifest_file((dir / "run.json").string());
+  io::AtomicFileWriter imu_file((dir / "imu.csv").string());
+  std::unique_ptr<io::AtomicFileWriter> reference_file;
+  if (!options.no_reference) reference_file = std::make_unique<io::AtomicFileWriter>((dir / "reference.csv").string());
+  io::AtomicFileWriter truth_file((dir / "truth.json").string());
+  io::AtomicFileWriter manifest_file((dir / "run.json").string());
 
-  ImuCsvWriter imu_writer(imu_file.stream());
-  std::unique_ptr<ReferenceCsvWriter> reference_writer;
-  std::unique_ptr<GimbalReferenceCsvWriter> gimbal_writer;
+  io::ImuCsvWriter imu_writer(imu_file.stream());
+  std::unique_ptr<io::ReferenceCsvWriter> reference_writer;
+  std::unique_ptr<io::GimbalReferenceCsvWriter> gimbal_writer;
   if (reference_file && geometry) {
-    gimbal_writer = std::make_unique<GimbalReferenceCsvWriter>(reference_file->stream());
+    gimbal_writer = std::make_unique<io::GimbalReferenceCsvWriter>(reference_file->stream());
   } else if (reference_file) {
-    reference_writer = std::make_unique<ReferenceCsvWriter>(reference_file->stream());
+    reference_writer = std::make_unique<io::ReferenceCsvWriter>(reference_file->stream());
   }
   std::optional<GimbalAngles> previous_angles;  // continuity of the written angles
   const std::size_t total = trajectory.sample_count();
@@ -127,7 +127,7 @@ SimulateOutcome simulate_run(const SimulateRequest& options) {
       imu_writer.write(s);
       return;
     }
-    ImuSample row = layout_sample(layout, s, s.t - previous_t);
+    ImuSample row = io::layout_sample(layout, s, s.t - previous_t);
     if (gyro_counter) row.dtheta = gyro_counter->count(C_b_imu.transpose() * s.dtheta);
     if (accelerometer_counter) row.dv = accelerometer_counter->count(C_b_imu.transpose() * s.dv);
     previous_t = s.t;
@@ -150,9 +150,9 @@ SimulateOutcome simulate_run(const SimulateRequest& options) {
   if (reference_writer) reference_writer->flush();
   if (gimbal_writer) gimbal_writer->flush();
 
-  nlohmann::json truth_json = imu_parameters_to_json(truth);
+  nlohmann::json truth_json = io::imu_parameters_to_json(truth);
   // The real-data terms of the spec (issue 9), only when present (SPEC-model truth files unchanged).
-  if (spec.extra.any()) truth_json["real_data_terms"] = imu_extra_to_json(spec.extra);
+  if (spec.extra.any()) truth_json["real_data_terms"] = io::imu_extra_to_json(spec.extra);
   // The mounting's table lever arm [m] (issue 9), only when not zero.
   if (!spec.table_lever_arm.isZero(0.0)) {
     truth_json["table_lever_arm"] = {spec.table_lever_arm.x(), spec.table_lever_arm.y(), spec.table_lever_arm.z()};
@@ -165,21 +165,21 @@ SimulateOutcome simulate_run(const SimulateRequest& options) {
                               {"samples", total}};
   if (!layout.is_default()) {
     truth_json["simulation"]["parameter_axes"] = "imu";
-    write_imu_layout(layout, truth_json["simulation"]);
+    io::write_imu_layout(layout, truth_json["simulation"]);
   }
-  truth_file.stream() << dump_json(truth_json);
+  truth_file.stream() << io::dump_json(truth_json);
 
-  RunManifest manifest;
+  io::RunManifest manifest;
   manifest.site.position = trajectory.sequence().site;
   manifest.site.gravity = trajectory.sequence().gravity;
   manifest.imu = "imu.csv";
   manifest.reference = options.no_reference ? "" : "reference.csv";
-  manifest.reference_kind = options.no_reference ? ReferenceKind::none
-                            : geometry            ? ReferenceKind::gimbal_angles
-                                                  : ReferenceKind::quaternion;
+  manifest.reference_kind = options.no_reference ? io::ReferenceKind::none
+                            : geometry            ? io::ReferenceKind::gimbal_angles
+                                                  : io::ReferenceKind::quaternion;
   manifest.rate_hz = trajectory.rate_hz();
   manifest.imu_layout = layout;
-  manifest_file.stream() << dump_json(run_manifest_to_json(manifest));
+  manifest_file.stream() << io::dump_json(io::run_manifest_to_json(manifest));
 
   imu_file.commit();
   if (reference_file) reference_file->commit();
@@ -200,4 +200,4 @@ SimulateOutcome simulate_run(const SimulateRequest& options) {
   return outcome;
 }
 
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

@@ -11,7 +11,7 @@
 #include "sinscal/io/imu_csv.hpp"
 #include "sinscal/io/reference_csv.hpp"
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 /// Gaps bridged when the reader was told to accept them (TimeSeriesOptions::gap_tolerance = inf).
 struct GapReport {
@@ -56,19 +56,19 @@ class CsvPasses {
 
 class CsvImuSource : public ImuSource {
  public:
-  CsvImuSource(const std::string& path, TimeSeriesOptions options)
-      : file_([path, options] { return std::make_unique<ImuCsvReader>(path, options); }) {}
+  CsvImuSource(const std::string& path, io::TimeSeriesOptions options)
+      : file_([path, options] { return std::make_unique<io::ImuCsvReader>(path, options); }) {}
   bool next(ImuSample& sample) override;
   void rewind() override { file_.rewind(); }
   /// The nominal interval of the file (after the first two rows).
   std::optional<double> nominal_interval() const { return nominal_; }
   const GapReport& gaps() const { return gaps_; }
   /// The temperature column of the file (empty without one), complete after the first pass.
-  const std::optional<TemperatureStats>& temperature() const { return temperature_; }
+  const std::optional<io::TemperatureStats>& temperature() const { return temperature_; }
 
  private:
-  CsvPasses<ImuCsvReader, ImuSample> file_;
-  std::optional<TemperatureStats> temperature_;
+  CsvPasses<io::ImuCsvReader, ImuSample> file_;
+  std::optional<io::TemperatureStats> temperature_;
   std::optional<double> nominal_;
   std::optional<double> previous_t_;
   GapReport gaps_;
@@ -76,25 +76,25 @@ class CsvImuSource : public ImuSource {
 
 class CsvReferenceSource : public ReferenceSource {
  public:
-  CsvReferenceSource(const std::string& path, TimeSeriesOptions options)
-      : file_([path, options] { return std::make_unique<ReferenceCsvReader>(path, options); }) {}
+  CsvReferenceSource(const std::string& path, io::TimeSeriesOptions options)
+      : file_([path, options] { return std::make_unique<io::ReferenceCsvReader>(path, options); }) {}
   bool next(ReferenceSample& sample) override { return file_.next(sample); }
   void rewind() override { file_.rewind(); }
 
  private:
-  CsvPasses<ReferenceCsvReader, ReferenceSample> file_;
+  CsvPasses<io::ReferenceCsvReader, ReferenceSample> file_;
 };
 
 /// The gimbal-angle reference (GimbalReferenceCsvReader), converted to q_n_b.
 class CsvGimbalReferenceSource : public ReferenceSource {
  public:
-  CsvGimbalReferenceSource(const std::string& path, TimeSeriesOptions options, const TurntableGeometry& geometry)
-      : file_([path, options, geometry] { return std::make_unique<GimbalReferenceCsvReader>(path, options, geometry); }) {}
+  CsvGimbalReferenceSource(const std::string& path, io::TimeSeriesOptions options, const TurntableGeometry& geometry)
+      : file_([path, options, geometry] { return std::make_unique<io::GimbalReferenceCsvReader>(path, options, geometry); }) {}
   bool next(ReferenceSample& sample) override { return file_.next(sample); }
   void rewind() override { file_.rewind(); }
 
  private:
-  CsvPasses<GimbalReferenceCsvReader, ReferenceSample> file_;
+  CsvPasses<io::GimbalReferenceCsvReader, ReferenceSample> file_;
 };
 
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

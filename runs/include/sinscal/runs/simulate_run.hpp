@@ -12,7 +12,7 @@
 #include <functional>
 #include <string>
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 /// The options of `sinscal simulate` (docs/formats.md "simulate").
 struct SimulateRequest {
@@ -43,4 +43,4 @@ struct SimulateOutcome {
 /// files of DIR untouched.
 SimulateOutcome simulate_run(const SimulateRequest& request);
 
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

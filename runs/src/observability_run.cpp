@@ -1,4 +1,4 @@
-#include "sinscal/io/observability_run.hpp"
+#include "sinscal/runs/observability_run.hpp"
 
 #include <cmath>
 #include <optional>
@@ -10,7 +10,7 @@
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/sequence_json.hpp"
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 namespace {
 
@@ -78,7 +78,7 @@ nlohmann::json observability_report_to_json(const ObservabilityReport& r, const 
   j["prior_sigma"] = vector_json(c.prior_sigma);
   j["predicted_sigma"] = vector_json(c.predicted_sigma);
   j["degree_of_observability"] = vector_json(c.degree_of_observability);
-  j["predicted_parameter_sigma"] = imu_parameters_to_json(c.parameter_sigma);
+  j["predicted_parameter_sigma"] = io::imu_parameters_to_json(c.parameter_sigma);
   j["predicted_covariance"] = {{"states", r.layout.names()}, {"matrix", matrix_json(c.covariance)}};
   nlohmann::json history = nlohmann::json::array();
   for (const SigmaRecord& h : c.history) {
@@ -91,16 +91,16 @@ nlohmann::json observability_report_to_json(const ObservabilityReport& r, const 
                    {"duration_s", r.duration},
                    {"samples", r.samples},
                    {"epochs", r.epochs},
-                   {"calibration", calibration_settings_to_json(config)}};
+                   {"calibration", io::calibration_settings_to_json(config)}};
   return j;
 }
 
 
 ObservabilityOutcome observability_run(const ObservabilityRequest& o) {
-  const TurntableTrajectory trajectory = load_trajectory(o.sequence_path);
-  CalibrationConfig config = command_config(o.config_path, o.model, o.terms);
+  const TurntableTrajectory trajectory = io::load_trajectory(o.sequence_path);
+  CalibrationConfig config = io::command_config(o.config_path, o.model, o.terms);
   if (o.observe != "velocity" && o.observe != "velocity+attitude") {
-    throw InputError("observe: expected velocity or velocity+attitude, got '" + o.observe + "'");
+    throw io::InputError("observe: expected velocity or velocity+attitude, got '" + o.observe + "'");
   }
   config.observe = o.observe == "velocity" ? Observation::velocity : Observation::velocity_attitude;
   config.site = trajectory.sequence().site;
@@ -114,13 +114,13 @@ ObservabilityOutcome observability_run(const ObservabilityRequest& o) {
     report = analyse_observability(trajectory, config, options);
   } catch (const std::invalid_argument& e) {
     const std::string source = o.config_path.empty() ? o.sequence_path : o.config_path;
-    throw InputError(source + ": " + e.what());
+    throw io::InputError(source + ": " + e.what());
   } catch (const FilterDivergence& e) {
-    throw InputError(o.sequence_path + ": covariance analysis failed: " + std::string(e.what()));
+    throw io::InputError(o.sequence_path + ": covariance analysis failed: " + std::string(e.what()));
   }
 
   nlohmann::json json = observability_report_to_json(report, config, o);
   return ObservabilityOutcome{trajectory, config, std::move(report), std::move(json)};
 }
 
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

@@ -10,11 +10,11 @@
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/no_reference.hpp"
 #include "sinscal/io/calibration_result.hpp"
-#include "sinscal/io/calibration_sources.hpp"
-#include "sinscal/io/glitch_scan.hpp"
 #include "sinscal/io/imu_layout.hpp"
+#include "sinscal/runs/calibration_sources.hpp"
+#include "sinscal/runs/glitch_scan.hpp"
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 /// The options of `sinscal calibrate` (docs/formats.md "calibrate").
 struct CalibrateRequest {
@@ -39,12 +39,12 @@ struct CalibrateOutcome {
   CalibrationConfig config;                       // the configuration the filter ran with
   CalibrationResult result;
   std::optional<NoReferenceAlignment> alignment;  // runs without a reference
-  RunInfo info;
+  io::RunInfo info;
   bool no_reference = false;
   std::string imu_path;                           // the IMU file the manifest names
-  ImuLayout imu_layout;                           // the IMU's own axes and units (parameters are in its axes)
+  io::ImuLayout imu_layout;                           // the IMU's own axes and units (parameters are in its axes)
   GapReport gaps;                                 // bridged gaps of the IMU time stamps (allow_gaps)
-  std::vector<GlitchReport> glitches;             // the result's "glitches" (io/glitch_scan.hpp)
+  std::vector<GlitchReport> glitches;             // the result's "glitches" (runs/glitch_scan.hpp)
   nlohmann::json json;                            // the result file's content
 };
 
@@ -54,4 +54,4 @@ struct CalibrateOutcome {
 /// and when the filter fails; nothing is written then.
 CalibrateOutcome calibrate_run(const CalibrateRequest& request);
 
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

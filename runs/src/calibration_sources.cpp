@@ -1,13 +1,13 @@
-#include "sinscal/io/calibration_sources.hpp"
+#include "sinscal/runs/calibration_sources.hpp"
 
 #include <algorithm>
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 bool CsvImuSource::next(ImuSample& s) {
   if (!file_.next(s)) return false;
   if (!file_.first_pass()) return true;  // the file's properties are those of the first pass
-  const ImuCsvReader& reader = file_.reader();
+  const io::ImuCsvReader& reader = file_.reader();
   if (!nominal_ && reader.nominal_interval()) nominal_ = reader.nominal_interval();
   if (reader.has_temperature()) temperature_ = reader.temperature();
   if (previous_t_ && nominal_) {
@@ -22,4 +22,4 @@ bool CsvImuSource::next(ImuSample& s) {
   return true;
 }
 
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

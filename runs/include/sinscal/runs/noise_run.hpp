@@ -9,7 +9,7 @@
 #include "sinscal/mechanization/imu_sample.hpp"
 #include "sinscal/noise/imu_noise.hpp"
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 /// A recording for the noise analysis: every sample as increments in rad and m/s along the IMU's own
 /// axes (a run manifest's imu_units applied, its imu_axes not: noise is reported per IMU axis).
@@ -48,4 +48,4 @@ std::string allan_to_csv(const noise::ImuNoise& result);
 /// Throws InputError naming the file on bad input and when no still segment is long enough.
 NoiseOutcome noise_run(const NoiseRequest& request);
 
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

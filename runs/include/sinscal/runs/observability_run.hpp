@@ -9,7 +9,7 @@
 #include "sinscal/mechanization/turntable.hpp"
 #include "sinscal/observability/observability.hpp"
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 /// The options of `sinscal observability` (docs/formats.md "observability").
 struct ObservabilityRequest {
@@ -38,4 +38,4 @@ nlohmann::json observability_report_to_json(const ObservabilityReport& report, c
 /// JSON path) on bad input and when the covariance analysis fails.
 ObservabilityOutcome observability_run(const ObservabilityRequest& request);
 
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

@@ -15,7 +15,7 @@
 #include "sinscal/filter/glitch_detection.hpp"
 #include "sinscal/io/imu_layout.hpp"
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 /// What the scan needs besides the data.
 struct GlitchScanFiles {
@@ -23,7 +23,7 @@ struct GlitchScanFiles {
   std::string reference_path;  // for messages (empty: no reference)
   std::string imu_name;        // as the manifest names them (the result's "file")
   std::string reference_name;
-  ImuLayout layout;            // the file's axes and units (channels are named in the IMU's axes)
+  io::ImuLayout layout;            // the file's axes and units (channels are named in the IMU's axes)
   std::optional<double> nominal_interval;  // [s] 1 / rate_hz of the manifest
 };
 
@@ -87,7 +87,4 @@ std::string glitch_message(const GlitchReport& report);
 /// The result's "glitches" member (SPEC section 4).
 nlohmann::json glitches_to_json(const std::vector<GlitchReport>& reports);
 
-/// The "imu_range" and "glitch_detection" members of a calibration config.
-void apply_glitch_config(const JsonView& root, GlitchConfig& config);
-
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

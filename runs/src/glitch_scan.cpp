@@ -1,4 +1,4 @@
-#include "sinscal/io/glitch_scan.hpp"
+#include "sinscal/runs/glitch_scan.hpp"
 
 #include <algorithm>
 #include <array>
@@ -8,17 +8,16 @@
 #include <sstream>
 
 #include "sinscal/io/errors.hpp"
-#include "sinscal/io/sequence_json.hpp"
-#include "sinscal/io/units.hpp"
 #include "sinscal/mechanization/imu_axes.hpp"
 #include "sinscal/mechanization/so3.hpp"
 #include "sinscal/mechanization/units.hpp"
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 namespace {
 
 using sinscal::units::kDeg;
+using sinscal::units::kStandardGravity;
 // The message of too many glitches lists at most this many.
 constexpr std::size_t kMaxListedGlitches = 20;
 // Fewer glitches than this are always accepted, whatever the fraction (a short run with one spike).
@@ -65,7 +64,7 @@ std::pair<int, double> imu_channel_of_b(const Matrix3& C_b_imu, int b_channel) {
        << (gyro ? " deg/s" : " g") << " (the sensor's range, calibration config \"imu_range\"), got an increment of "
        << value << (gyro ? " rad" : " m/s") << " over " << dt << " s";
   if (!files.layout.default_units()) what << " (converted from the file's units)";
-  throw_input_error(files.imu_path, "line " + std::to_string(index + 2), what.str());
+  io::throw_input_error(files.imu_path, "line " + std::to_string(index + 2), what.str());
 }
 
 // The intervals between consecutive reference rows inside the IMU data, each with the gyros'
@@ -300,7 +299,7 @@ std::vector<Glitch> scan_glitches(ImuSource& imu, ReferenceSource* reference, co
     if (glitches.size() > kMaxListedGlitches) {
       list += "\n  ... and " + std::to_string(glitches.size() - kMaxListedGlitches) + " more";
     }
-    throw InputError(files.imu_path + ": " + std::to_string(glitches.size()) + " glitches in " + std::to_string(stats.count) +
+    throw io::InputError(files.imu_path + ": " + std::to_string(glitches.size()) + " glitches in " + std::to_string(stats.count) +
                      " samples, more than " + std::to_string(allowed) + " (calibration config \"glitch_detection\": "
                      "\"max_fraction\" " + number_text(config.max_glitch_fraction) +
                      "): expected a recording with isolated bad samples; found:" + list);
@@ -428,34 +427,4 @@ nlohmann::json glitches_to_json(const std::vector<GlitchReport>& reports) {
   return list;
 }
 
-void apply_glitch_config(const JsonView& root, GlitchConfig& config) {
-  if (auto range = root.find("imu_range")) {
-    // {"gyro": "1000 deg/s", "accelerometer": "50 g"}: the sensors' measurement range per axis.
-    reject_unknown_members(*range, {"gyro", "accelerometer"});
-    if (auto v = range->find("gyro")) config.range.max_rate = read_non_negative_quantity(*v, Dimension::angular_rate);
-    if (auto v = range->find("accelerometer")) {
-      config.range.max_specific_force = read_non_negative_quantity(*v, Dimension::acceleration);
-    }
-    if (!(config.range.max_rate > 0.0) || !(config.range.max_specific_force > 0.0)) {
-      range->fail("expected positive ranges");
-    }
-  }
-  if (auto detection = root.find("glitch_detection")) {
-    reject_unknown_members(*detection, {"enabled", "threshold_sigma", "table_angular_acceleration", "table_rate",
-                                        "max_lever_arm_m", "reference_floor", "reference_relative", "max_fraction"});
-    if (auto v = detection->find("enabled")) config.enabled = v->boolean();
-    if (auto v = detection->find("threshold_sigma")) {
-      config.spike_threshold_sigma = v->number_in(3.0, 1e6);
-      config.reference_threshold_sigma = config.spike_threshold_sigma;
-    }
-    // [rad/s^2] (no unit strings: the unit tables have no angular acceleration).
-    if (auto v = detection->find("table_angular_acceleration")) config.table_angular_acceleration = v->number_in(0.0, 1e6);
-    if (auto v = detection->find("max_lever_arm_m")) config.max_lever_arm = v->number_in(0.0, 100.0);
-    if (auto v = detection->find("table_rate")) config.table_rate = read_non_negative_quantity(*v, Dimension::angular_rate);
-    if (auto v = detection->find("reference_floor")) config.reference_floor = read_non_negative_quantity(*v, Dimension::angle);
-    if (auto v = detection->find("reference_relative")) config.reference_relative = v->number_in(0.0, 1.0);
-    if (auto v = detection->find("max_fraction")) config.max_glitch_fraction = v->number_in(0.0, 1.0);
-  }
-}
-
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

@@ -1,5 +1,5 @@
-// The turntable file of `sinscal design --table TABLE.json` (what the table can do) and the writer
-// of the sequence file the design produces (SPEC section 4).
+// The turntable file of `sinscal design --table TABLE.json` (what the table can do); the design's
+// sequence file is written by io::sequence_to_json (io/sequence_json.hpp).
 //
 //   { "description": "two-axis rate table, vertical outer axis",      (optional)
 //     "kind": "two-axis",                       "three-axis", "two-axis" or "single-axis"
@@ -23,7 +23,7 @@
 #include "sinscal/io/json_view.hpp"
 #include "sinscal/io/sequence_json.hpp"
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 enum class TableKind { three_axis, two_axis, single_axis };
 
@@ -39,13 +39,8 @@ struct TableFile {
 };
 
 /// Reads and validates a table document (see above).
-TableFile read_table(const JsonView& root);
+TableFile read_table(const io::JsonView& root);
 /// Loads a table file and reads it.
 TableFile load_table(const std::string& path);
 
-/// A sequence as a SPEC section 4 document (angles and rates in the shortest decimal degrees that
-/// read back to the same radians; `description` omitted when empty). read_sequence(sequence_to_json(s))
-/// gives back s.
-nlohmann::json sequence_to_json(const TurntableSequence& sequence, const std::string& description = "");
-
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

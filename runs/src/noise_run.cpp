@@ -1,18 +1,18 @@
-#include "sinscal/io/noise_run.hpp"
+#include "sinscal/runs/noise_run.hpp"
 
 #include <optional>
 #include <sstream>
 #include <stdexcept>
 
 #include "sinscal/io/atomic_file.hpp"
-#include "sinscal/io/calibration_sources.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/imu_csv.hpp"
 #include "sinscal/io/imu_layout.hpp"
 #include "sinscal/io/run_manifest.hpp"
+#include "sinscal/runs/calibration_sources.hpp"
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 namespace {
 
@@ -58,18 +58,18 @@ nlohmann::json triad_json(const noise::ImuNoise& result, std::size_t first_chann
 ImuRecording read_imu_recording(const std::string& input) {
   ImuRecording r;
   r.imu_path = input;
-  ImuLayout layout;
+  io::ImuLayout layout;
   std::optional<double> first_interval;
-  TimeSeriesOptions options;
+  io::TimeSeriesOptions options;
   const bool manifest = input.size() >= 5 && input.compare(input.size() - 5, 5, ".json") == 0;
   if (manifest) {
-    const RunManifest run = load_run_manifest(input);
+    const io::RunManifest run = io::load_run_manifest(input);
     r.imu_path = run.imu_path;
     layout = run.imu_layout;
     if (run.rate_hz) first_interval = options.nominal_interval = 1.0 / *run.rate_hz;
   }
   CsvImuSource raw(r.imu_path, options);
-  BodyAxesImuSource body(raw, layout, first_interval, r.imu_path);
+  io::BodyAxesImuSource body(raw, layout, first_interval, r.imu_path);
   ImuSource& source = layout.is_default() ? static_cast<ImuSource&>(raw) : body;
   // Back from b into the IMU's own axes: the analysis is per IMU channel, in SI increments.
   const Matrix3 C_imu_b = layout.C_b_imu.transpose();
@@ -82,7 +82,7 @@ ImuRecording read_imu_recording(const std::string& input) {
     r.samples.push_back(sample);
   }
   if (r.samples.size() < 2 || !raw.nominal_interval()) {
-    throw_input_error(r.imu_path, "", "expected at least two samples for a noise analysis, got " +
+    io::throw_input_error(r.imu_path, "", "expected at least two samples for a noise analysis, got " +
                                           std::to_string(r.samples.size()));
   }
   r.dt = *raw.nominal_interval();
@@ -125,7 +125,7 @@ nlohmann::json noise_to_json(const ImuRecording& recording, const noise::ImuNois
 std::string allan_to_csv(const noise::ImuNoise& result) {
   std::ostringstream out;
   {
-    NumericCsvWriter writer(out,
+    io::NumericCsvWriter writer(out,
                             "tau_s,independent_clusters,relative_sigma,gyro_x,gyro_y,gyro_z,"
                             "accelerometer_x,accelerometer_y,accelerometer_z");
     for (std::size_t i = 0; i < result.curves[0].size(); ++i) {
@@ -145,15 +145,15 @@ NoiseOutcome noise_run(const NoiseRequest& request) {
   try {
     outcome.result = noise::analyse_imu_noise(outcome.recording.samples, outcome.recording.dt);
   } catch (const std::invalid_argument& e) {
-    throw_input_error(outcome.recording.imu_path, "", e.what());
+    io::throw_input_error(outcome.recording.imu_path, "", e.what());
   }
   // Everything is computed before anything is written.
   outcome.json = noise_to_json(outcome.recording, outcome.result);
-  const std::string json_text = request.json_path.empty() ? std::string() : dump_json(outcome.json);
+  const std::string json_text = request.json_path.empty() ? std::string() : io::dump_json(outcome.json);
   if (!request.csv_path.empty()) outcome.allan_csv = allan_to_csv(outcome.result);
-  if (!request.json_path.empty()) write_file_atomically(request.json_path, json_text);
-  if (!request.csv_path.empty()) write_file_atomically(request.csv_path, outcome.allan_csv);
+  if (!request.json_path.empty()) io::write_file_atomically(request.json_path, json_text);
+  if (!request.csv_path.empty()) io::write_file_atomically(request.csv_path, outcome.allan_csv);
   return outcome;
 }
 
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

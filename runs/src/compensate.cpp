@@ -1,8 +1,8 @@
-#include "sinscal/io/compensate.hpp"
+#include "sinscal/runs/compensate.hpp"
 
 #include "sinscal/io/errors.hpp"
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 namespace {
 ImuSample compensated(const ImuParameters& parameters, const ImuSample& raw, double dt) {
@@ -22,29 +22,29 @@ CompensationSummary compensate_imu_csv(const std::string& imu_path, const ImuPar
 CompensationSummary compensate_imu_csv(const std::string& imu_path, const ImuParameters& parameters,
                                        const ImuExtraErrors& extra, std::ostream& out,
                                        const CompensationOptions& options) {
-  return compensate_imu_csv(imu_path, ImuLayout{}, parameters, extra, out, options);
+  return compensate_imu_csv(imu_path, io::ImuLayout{}, parameters, extra, out, options);
 }
 
-CompensationSummary compensate_imu_csv(const std::string& imu_path, const ImuLayout& layout,
+CompensationSummary compensate_imu_csv(const std::string& imu_path, const io::ImuLayout& layout,
                                        const ImuParameters& parameters_imu, const ImuExtraErrors& extra_imu,
                                        std::ostream& out, const CompensationOptions& options) {
   const ImuParameters parameters = imu_parameters_in_body_axes(parameters_imu, layout.C_b_imu);
   const ImuExtraErrors extra = imu_extra_in_body_axes(extra_imu, layout.C_b_imu);
   // A raw row as b-axis increments over its interval (the identity for the default layout).
   const auto to_body = [&layout](ImuSample& row, double dt) {
-    if (!layout.is_default()) row = body_axes_sample(layout, row, dt);
+    if (!layout.is_default()) row = io::body_axes_sample(layout, row, dt);
   };
   if (options.first_interval && !(*options.first_interval > 0.0)) {
     throw std::invalid_argument("compensate_imu_csv: the first interval must be positive");
   }
-  ImuCsvReader reader(imu_path, options.time);
-  ImuCsvWriter writer(out);
+  io::ImuCsvReader reader(imu_path, options.time);
+  io::ImuCsvWriter writer(out);
   CompensationSummary summary;
   // One row read ahead: the real-data terms need the neighbouring rows, and the first row's
   // interval comes from the second row's time stamp unless it is given.
   ImuSample current;
   if (!reader.next(current)) {
-    throw_input_error(imu_path, "", "no data rows after the header: nothing to compensate");
+    io::throw_input_error(imu_path, "", "no data rows after the header: nothing to compensate");
   }
   ImuSample next;
   bool have_next = reader.next(next);
@@ -53,7 +53,7 @@ CompensationSummary compensate_imu_csv(const std::string& imu_path, const ImuLay
   } else if (have_next) {
     summary.first_interval = next.t - current.t;  // the reader checked that it is positive
   } else {
-    throw_input_error(imu_path, "line 2",
+    io::throw_input_error(imu_path, "line 2",
                       "a single data row and no sample rate (run.json \"rate_hz\"): the interval of the first "
                       "row is unknown");
   }
@@ -96,4 +96,4 @@ CompensationSummary compensate_imu_csv(const std::string& imu_path, const ImuLay
   return summary;
 }
 
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

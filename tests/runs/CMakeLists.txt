@@ -1,0 +1,1 @@
+sinscal_add_test_folder(runs LIBS sinscal_runs)
