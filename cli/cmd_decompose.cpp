@@ -35,18 +35,13 @@ struct DecomposeOptions {
   std::string json_path;    // OUT.json, empty: no JSON output
 };
 
-std::string pad_left(const std::string& text, std::size_t width) {
-  return text.size() >= width ? " " + text : std::string(width - text.size(), ' ') + text;
-}
+using io::pad_left;
+using io::pad_right;
 
 std::string center(const std::string& text, std::size_t width) {
   if (text.size() >= width) return " " + text;
   const std::size_t left = (width - text.size() + 1) / 2;
   return std::string(left, ' ') + text + std::string(width - text.size() - left, ' ');
-}
-
-std::string pad_right(const std::string& text, std::size_t width) {
-  return text.size() >= width ? text + " " : text + std::string(width - text.size(), ' ');
 }
 
 std::string arcsec(double rad, int decimals = kArcsecDecimals) {

@@ -65,13 +65,8 @@ class InterruptScope {
   void (*previous_)(int) = SIG_DFL;
 };
 
-std::string pad_right(const std::string& text, std::size_t width) {
-  return text.size() >= width ? text + " " : text + std::string(width - text.size(), ' ');
-}
-
-std::string pad_left(const std::string& text, std::size_t width) {
-  return text.size() >= width ? " " + text : std::string(width - text.size(), ' ') + text;
-}
+using io::pad_left;
+using io::pad_right;
 
 std::string minutes(double seconds) { return io::format_fixed(seconds / 60.0, 1) + " min"; }
 

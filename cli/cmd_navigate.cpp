@@ -28,7 +28,6 @@ namespace sinscal::cli {
 namespace {
 using units::kPi;
 
-constexpr double kRadPerDeg = kPi / 180.0;
 constexpr double kArcminPerRad = 180.0 * 60.0 / kPi;
 constexpr double kMetersPerNauticalMile = 1852.0;  // international nautical mile
 constexpr double kSecondsPerHour = 3600.0;
@@ -81,13 +80,8 @@ double display_value(const NavigationErrors& errors, const FigureFormat& format)
   return figure_value(errors, format.figure) * format.scale;
 }
 
-std::string pad_left(const std::string& text, std::size_t width) {
-  return text.size() >= width ? " " + text : std::string(width - text.size(), ' ') + text;
-}
-
-std::string pad_right(const std::string& text, std::size_t width) {
-  return text.size() >= width ? text + " " : text + std::string(width - text.size(), ' ');
-}
+using io::pad_left;
+using io::pad_right;
 
 /// A whole-string decimal number (CLI11 validators see the text before its conversion).
 bool parse_number(const std::string& text, double& value) {
@@ -197,7 +191,7 @@ int run_navigate(const NavigateOptions& options) {
   }
 
   NavigateConfig config;
-  config.site = Geodetic{options.latitude_deg * kRadPerDeg, 0.0, 0.0};
+  config.site = Geodetic{options.latitude_deg * units::kDeg, 0.0, 0.0};
   config.duration = options.hours * kSecondsPerHour;
   const std::vector<NavigateModelResult> results =
       run_navigate_experiment(config, parameters.gyro.installation, parameters.accelerometer.installation);

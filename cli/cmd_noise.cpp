@@ -4,7 +4,6 @@
 // shows engineering units; the JSON (docs/formats.md section 6, docs/noise.md) and the CSV are SI. A
 // term whose slope region the data does not show is listed in "not_identified"; its number is an
 // upper bound.
-#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -12,6 +11,7 @@
 
 #include "commands.hpp"
 #include "engineering_units.hpp"
+#include "sinscal/io/format.hpp"
 #include "sinscal/noise/imu_noise.hpp"
 #include "sinscal/runs/noise_run.hpp"
 
@@ -45,19 +45,8 @@ const TermName kAccelTerms[3] = {
     {noise::NoiseTerm::bias_instability, "bias instability", "ug", kMicroG},
     {noise::NoiseTerm::random_walk, "acceleration random walk", "ug/sqrt(h)", kMicroG * kPerSqrtHour}};
 
-std::string significant(double x, int digits) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*g", digits, x);
-  return buffer;
-}
-
-std::string pad_left(const std::string& text, std::size_t width) {
-  return text.size() >= width ? " " + text : std::string(width - text.size(), ' ') + text;
-}
-
-std::string pad_right(const std::string& text, std::size_t width) {
-  return text.size() >= width ? text + " " : text + std::string(width - text.size(), ' ');
-}
+using io::pad_left;
+using io::pad_right;
 
 void print_triad(std::ostream& out, const noise::ImuNoise& result, std::size_t first_channel, const char* sensor,
                  const TermName (&names)[3]) {
@@ -68,8 +57,8 @@ void print_triad(std::ostream& out, const noise::ImuNoise& result, std::size_t f
     out << "  " << pad_right(std::string(name.label) + " [" + name.unit + "]", kLabel - 2);
     for (std::size_t axis = 0; axis < 3; ++axis) {
       const noise::TermEstimate& e = result.terms[first_channel + axis].term(name.term);
-      const std::string value = significant(e.value / name.si_per_unit, 4);
-      const std::string cell = e.identified ? value + " +-" + significant(100.0 * e.relative_sigma, 2) + "%"
+      const std::string value = io::format_significant(e.value / name.si_per_unit, 4);
+      const std::string cell = e.identified ? value + " +-" + io::format_significant(100.0 * e.relative_sigma, 2) + "%"
                                             : "< " + value;
       out << pad_left(cell, kCell);
     }
@@ -85,10 +74,10 @@ int run_noise(const NoiseOptions& options) {
   for (const noise::Dwell& d : result.dwells) still += d.size();
   std::ostringstream table;
   table << "sinscal noise: " << recording.imu_path << "\n"
-        << recording.samples.size() << " samples at " << significant(1.0 / recording.dt, 6) << " Hz; "
+        << recording.samples.size() << " samples at " << io::format_significant(1.0 / recording.dt, 6) << " Hz; "
         << result.dwells.size() << (result.dwells.size() == 1 ? " still segment, " : " still segments, ")
-        << significant(static_cast<double>(still) * recording.dt, 6) << " s used; longest cluster "
-        << significant(result.curves[0].back().tau, 4) << " s\n"
+        << io::format_significant(static_cast<double>(still) * recording.dt, 6) << " s used; longest cluster "
+        << io::format_significant(result.curves[0].back().tau, 4) << " s\n"
         << "overlapping Allan deviation (IEEE Std 952); +-: 1-sigma from the independent clusters;\n"
         << "'< x': not identified (no slope region in the data), x is an upper bound\n\n";
   print_triad(table, result, 0, "gyro", kGyroTerms);

@@ -69,13 +69,8 @@ std::string scientific(double x, int digits = 2) {
 
 std::string signed_scientific(double x) { return (x >= 0.0 ? "+" : "") + scientific(x, 3); }
 
-std::string pad_right(const std::string& text, std::size_t width) {
-  return text.size() >= width ? text + " " : text + std::string(width - text.size(), ' ');
-}
-
-std::string pad_left(const std::string& text, std::size_t width) {
-  return text.size() >= width ? " " + text : std::string(width - text.size(), ' ') + text;
-}
+using io::pad_left;
+using io::pad_right;
 
 std::string join_angles(const Eigen::VectorXd& angles) {
   std::string text;

@@ -2,11 +2,9 @@
 
 #include <cmath>
 #include <filesystem>
-#include <set>
 
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/params_json.hpp"
-#include "sinscal/io/sequence_json.hpp"
 #include "sinscal/io/units.hpp"
 
 namespace sinscal::io {
@@ -16,18 +14,9 @@ namespace {
 // A table lever arm beyond this is a unit mistake (mm or cm written as m), not a turntable [m].
 constexpr double kMaxTableLeverArm = 10.0;
 
-// An unknown member names the known ones sorted and unquoted ("expected one of: a, b"); the range and
-// glitch members use sequence_json.hpp's reject_unknown_members (quoted, in the order listed).
-void reject_unknown_config_members(const JsonView& object, const std::set<std::string>& known) {
-  if (!object.is_object()) object.fail_expected("an object");
-  for (const auto& item : object.raw().items()) {
-    if (known.count(item.key()) == 0) {
-      std::string list;
-      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw_input_error(object.file(), object.path().empty() ? item.key() : object.path() + "." + item.key(),
-                        "unknown member (expected one of: " + list + ")");
-    }
-  }
+// The config's unknown members are listed sorted (the range and glitch members: quoted, as written).
+void reject_unknown_config_members(const JsonView& object, const std::vector<std::string>& known) {
+  reject_unknown_members(object, known, MemberList::sorted);
 }
 
 double positive_number(const JsonView& v) {

@@ -3,6 +3,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <system_error>
 
@@ -14,6 +15,8 @@ constexpr std::size_t kShortestBufferSize = 32;
 // Fixed-point of the largest double (309 integer digits) plus sign, point and decimals.
 constexpr std::size_t kFixedBufferSize = 400;
 constexpr int kMaxFixedDecimals = 30;
+// Characters of a bad field quoted in messages.
+constexpr std::size_t kMaxQuotedField = 40;
 
 void throw_if_not_finite(const nlohmann::json& value, const std::string& path) {
   if (value.is_number_float()) {
@@ -67,6 +70,32 @@ std::string format_fixed(double x, int decimals) {
     text.erase(0, 1);
   }
   return text;
+}
+
+std::string format_significant(double x, int digits) {
+  std::ostringstream out;
+  out.precision(digits);
+  out << x;
+  return out.str();
+}
+
+std::string pad_left(const std::string& text, std::size_t width) {
+  return text.size() >= width ? " " + text : std::string(width - text.size(), ' ') + text;
+}
+
+std::string pad_right(const std::string& text, std::size_t width) {
+  return text.size() >= width ? text + " " : text + std::string(width - text.size(), ' ');
+}
+
+std::string quoted_field(std::string_view field) {
+  std::string text;
+  for (const char c : field.substr(0, kMaxQuotedField)) {
+    const auto u = static_cast<unsigned char>(c);
+    const bool control = u < 0x20 && c != '\t' && c != '\r' && c != '\n';
+    text += control || u >= 0x7f ? '?' : c;
+  }
+  if (field.size() > kMaxQuotedField) text += "...";
+  return "\"" + text + "\"";
 }
 
 std::string dump_json(const nlohmann::json& value) {

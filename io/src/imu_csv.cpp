@@ -9,7 +9,6 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <sstream>
 #include <stdexcept>
 
 #include "sinscal/io/detail/csv_number.hpp"
@@ -21,7 +20,6 @@ namespace sinscal::io {
 namespace {
 
 constexpr std::size_t kReadBlockSize = 1 << 20;   // bytes per read(2)
-constexpr std::size_t kMaxShownField = 40;        // characters of a bad field quoted in messages
 constexpr std::size_t kWriterFlushSize = 1 << 16; // bytes buffered by the writers
 
 bool is_binary_byte(char c) {
@@ -33,22 +31,11 @@ bool has_binary(const char* begin, const char* end) {
   return std::any_of(begin, end, is_binary_byte);
 }
 
-// A field for a message: printable characters only, truncated.
 std::string shown(const char* begin, const char* end) {
-  std::string text;
-  for (const char* p = begin; p != end && text.size() < kMaxShownField; ++p) {
-    text += is_binary_byte(*p) || static_cast<unsigned char>(*p) >= 0x7f ? '?' : *p;
-  }
-  if (static_cast<std::size_t>(end - begin) > kMaxShownField) text += "...";
-  return "\"" + text + "\"";
+  return quoted_field(std::string_view(begin, static_cast<std::size_t>(end - begin)));
 }
 
-std::string number_text(double x) {
-  std::ostringstream out;
-  out.precision(12);
-  out << x;
-  return out.str();
-}
+std::string number_text(double x) { return format_significant(x, 12); }
 
 const char* skip_blanks(const char* p, const char* end) {
   while (p != end && (*p == ' ' || *p == '\t')) ++p;

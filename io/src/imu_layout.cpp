@@ -7,7 +7,6 @@
 #include <tuple>
 
 #include "sinscal/io/errors.hpp"
-#include "sinscal/io/sequence_json.hpp"
 #include "sinscal/io/units.hpp"
 #include "sinscal/mechanization/units.hpp"
 

@@ -3,7 +3,6 @@
 #include <stdexcept>
 
 #include "sinscal/io/errors.hpp"
-#include "sinscal/io/sequence_json.hpp"
 #include "sinscal/io/units.hpp"
 
 namespace sinscal::io {

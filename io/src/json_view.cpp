@@ -146,6 +146,22 @@ void JsonView::fail(const std::string& message) const {
   throw_input_error(file_, path_.empty() ? "(document root)" : path_, message);
 }
 
+void reject_unknown_members(const JsonView& object, const std::vector<std::string>& allowed, MemberList list) {
+  if (!object.is_object()) object.fail_expected("an object");
+  for (const auto& item : object.raw().items()) {
+    if (std::find(allowed.begin(), allowed.end(), item.key()) != allowed.end()) continue;
+    std::vector<std::string> names = allowed;
+    if (list == MemberList::sorted) std::sort(names.begin(), names.end());
+    std::string text;
+    for (const std::string& name : names) {
+      text += (text.empty() ? "" : ", ") + (list == MemberList::quoted ? "\"" + name + "\"" : name);
+    }
+    throw_input_error(object.file(), object.path().empty() ? item.key() : object.path() + "." + item.key(),
+                      std::string("unknown member (expected one of") + (list == MemberList::sorted ? ": " : " ") +
+                          text + ")");
+  }
+}
+
 JsonView JsonView::at(const std::string& key) const {
   if (!value_->is_object()) {
     fail_expected("an object with member \"" + key + "\"");

@@ -9,12 +9,13 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <sstream>
 #include <system_error>
 #include <vector>
 
 #include "sinscal/io/errors.hpp"
+#include "sinscal/io/format.hpp"
 #include "sinscal/io/imu_csv.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 namespace sinscal::io {
 
@@ -22,26 +23,10 @@ namespace {
 
 constexpr std::size_t kPsinsColumns = 7;        // wm(3) vm(3) t
 constexpr std::size_t kColumnsWithoutTime = 6;  // wm(3) vm(3)
-constexpr std::size_t kMaxShownField = 40;
 constexpr std::size_t kMaxLineLength = 1 << 16;  // a PSINS row is below 200 characters
 const std::array<const char*, kPsinsColumns> kColumnNames = {"wm_x", "wm_y", "wm_z", "vm_x", "vm_y", "vm_z", "t"};
 
-std::string number_text(double x) {
-  std::ostringstream out;
-  out.precision(12);
-  out << x;
-  return out.str();
-}
-
-std::string shown(std::string_view field) {
-  std::string text;
-  for (const char c : field.substr(0, kMaxShownField)) {
-    const auto u = static_cast<unsigned char>(c);
-    text += (u < 0x20 || u >= 0x7f) ? '?' : c;
-  }
-  if (field.size() > kMaxShownField) text += "...";
-  return "\"" + text + "\"";
-}
+std::string number_text(double x) { return format_significant(x, 12); }
 
 bool is_separator(char c) { return c == ' ' || c == '\t' || c == ',' || c == ';' || c == '\r'; }
 
@@ -267,11 +252,11 @@ PsinsImportSummary import_text(const std::string& path, const PsinsImportOptions
       if (!field.empty() && *first == '+') ++first;  // from_chars does not take a leading '+'
       const std::from_chars_result result = std::from_chars(first, last, value);
       if (result.ec == std::errc::result_out_of_range) {
-        throw_input_error(path, where, "field " + std::to_string(count + 1) + " " + shown(field) +
+        throw_input_error(path, where, "field " + std::to_string(count + 1) + " " + quoted_field(field) +
                                            " is out of the range of a double");
       }
       if (result.ec != std::errc() || result.ptr != last) {
-        throw_input_error(path, where, "field " + std::to_string(count + 1) + " " + shown(field) + " is not a number");
+        throw_input_error(path, where, "field " + std::to_string(count + 1) + " " + quoted_field(field) + " is not a number");
       }
       values[count++] = value;
       p = end;
@@ -329,7 +314,7 @@ std::string implausibility(const std::string& path, std::uintmax_t size, PsinsPr
   if (size % bytes != 0) {
     return std::to_string(size) + " bytes is not a whole number of " + std::to_string(bytes) + "-byte records";
   }
-  constexpr double kMaxIncrementAngle = 3.141592653589793;  // [rad] half a turn in one sample
+  constexpr double kMaxIncrementAngle = units::kPi;  // [rad] half a turn in one sample
   constexpr double kMaxIncrementVelocity = 1e3;              // [m/s] in one sample
   std::ifstream in = open_input(path, true);
   std::array<double, kPsinsColumns> values{};

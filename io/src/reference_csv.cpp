@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "sinscal/mechanization/units.hpp"
+
 namespace sinscal::io {
 
 ReferenceCsvReader::ReferenceCsvReader(const std::string& path, TimeSeriesOptions options)
@@ -30,10 +32,6 @@ void ReferenceCsvWriter::write(const ReferenceSample& s) {
   writer_.write_row(v, 5);
 }
 
-namespace {
-constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
-}  // namespace
-
 GimbalReferenceCsvReader::GimbalReferenceCsvReader(const std::string& path, TimeSeriesOptions options,
                                                    const TurntableGeometry& geometry)
     : reader_(path, {CsvLayout{kGimbalCsvHeader, {"t", "outer", "middle", "inner"}},
@@ -46,7 +44,7 @@ bool GimbalReferenceCsvReader::next(ReferenceSample& sample) {
   if (!reader_.next_row(v)) return false;
   checker_.check(reader_, v[0]);
   const bool degrees = reader_.layout() == 1;
-  const double unit = degrees ? kRadPerDeg : 1.0;
+  const double unit = degrees ? units::kDeg : 1.0;
   for (int axis = 0; axis < 3; ++axis) {
     // A multi-turn axis counts on, but an angle beyond kMaxGimbalAngleRad is no table's (1e200 rad
     // made the attitude NaN: found by fuzzing).
@@ -54,7 +52,7 @@ bool GimbalReferenceCsvReader::next(ReferenceSample& sample) {
       std::ostringstream what;
       what.precision(12);
       what << "column " << axis + 2 << " (" << reader_.column_name(axis + 1) << "): expected a gimbal angle within +-"
-           << (degrees ? kMaxGimbalAngleRad / kRadPerDeg : kMaxGimbalAngleRad) << (degrees ? " deg" : " rad") << ", got "
+           << (degrees ? kMaxGimbalAngleRad / units::kDeg : kMaxGimbalAngleRad) << (degrees ? " deg" : " rad") << ", got "
            << v[axis + 1];
       reader_.fail(what.str());
     }

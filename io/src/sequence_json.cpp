@@ -3,10 +3,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <sstream>
 #include <stdexcept>
 
 #include "sinscal/io/errors.hpp"
+#include "sinscal/io/format.hpp"
 #include "sinscal/mechanization/units.hpp"
 
 namespace sinscal::io {
@@ -20,12 +20,7 @@ constexpr double kGravityMax = 9.9;
 // |q| of the initial attitude: 7-8 significant digits typed by hand pass.
 constexpr double kUnitQuaternionTolerance = 1e-6;
 
-std::string number_text(double x) {
-  std::ostringstream out;
-  out.precision(10);
-  out << x;
-  return out.str();
-}
+std::string number_text(double x) { return format_significant(x, 10); }
 
 // The shortest decimal degrees that read back (times kDeg) to exactly `rad`: a site typed as
 // 126.63 deg is written back as 126.63, not 126.62999999999998.
@@ -125,26 +120,6 @@ TurntableStep read_step(const JsonView& step, double rate_hz) {
 }
 
 }  // namespace
-
-void reject_unknown_members(const JsonView& object, const std::vector<std::string>& allowed) {
-  if (!object.is_object()) {
-    object.fail_expected("an object");
-  }
-  for (auto it = object.raw().begin(); it != object.raw().end(); ++it) {
-    bool known = false;
-    for (const std::string& name : allowed) {
-      known = known || it.key() == name;
-    }
-    if (!known) {
-      std::string list;
-      for (const std::string& name : allowed) {
-        list += (list.empty() ? "" : ", ") + ("\"" + name + "\"");
-      }
-      const std::string path = object.path().empty() ? it.key() : object.path() + "." + it.key();
-      throw_input_error(object.file(), path, "unknown member (expected one of " + list + ")");
-    }
-  }
-}
 
 Site read_site(const JsonView& site) {
   reject_unknown_members(site, {"latitude_deg", "longitude_deg", "height_m", "gravity_mps2"});

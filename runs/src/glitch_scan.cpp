@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "sinscal/io/errors.hpp"
+#include "sinscal/io/format.hpp"
 #include "sinscal/mechanization/imu_axes.hpp"
 #include "sinscal/mechanization/so3.hpp"
 #include "sinscal/mechanization/units.hpp"
@@ -23,12 +24,7 @@ constexpr std::size_t kMaxListedGlitches = 20;
 // Fewer glitches than this are always accepted, whatever the fraction (a short run with one spike).
 constexpr std::size_t kMinAllowedGlitches = 10;
 
-std::string number_text(double x) {
-  std::ostringstream out;
-  out.precision(6);
-  out << x;
-  return out.str();
-}
+std::string number_text(double x) { return io::format_significant(x, 6); }
 
 // The result's "action" of a glitch.
 const char* action_name(GlitchAction action) {

@@ -1,9 +1,12 @@
-// Number formatting shared by every writer: round-trip decimal strings for files (CSV, JSON) and
-// fixed-point strings for human-readable tables, and one deterministic JSON text form.
+// Number formatting shared by every writer: round-trip decimal strings for files (CSV, JSON),
+// fixed-point and significant-digit strings for messages and human-readable tables, and one
+// deterministic JSON text form.
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <cstddef>
 #include <string>
+#include <string_view>
 
 namespace sinscal::io {
 
@@ -18,6 +21,20 @@ void append_double(std::string& out, double x);
 /// Fixed-point with `decimals` digits after the point for human-readable tables, e.g.
 /// format_fixed(12.3456, 2) = "12.35". A result that rounds to zero is printed without a minus sign.
 std::string format_fixed(double x, int decimals);
+
+/// x with at most `digits` significant digits, as printf's %.*g (std::ostream's default float
+/// format), for messages and tables: format_significant(0.1 + 0.2, 12) = "0.3",
+/// format_significant(1234567.0, 4) = "1.235e+06".
+std::string format_significant(double x, int digits);
+
+/// `text` padded with spaces to `width` on the left (right-aligned) or on the right; text at least
+/// as wide gets one space of separation instead.
+std::string pad_left(const std::string& text, std::size_t width);
+std::string pad_right(const std::string& text, std::size_t width);
+
+/// A field of an input file for a message: quoted, its first 40 characters, control bytes other
+/// than tab, CR and LF and bytes from 0x7f up shown as '?', "..." after a longer field.
+std::string quoted_field(std::string_view field);
 
 /// The JSON text of a document, always the same for the same value: 2-space indentation, object
 /// keys in sorted order (nlohmann::json keeps members in a std::map), a trailing newline, and

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "sinscal/mechanization/so3.hpp"
 
@@ -25,7 +26,6 @@ class JsonView {
 
   bool is_object() const { return value_->is_object(); }
   bool is_array() const { return value_->is_array(); }
-  bool is_null() const { return value_->is_null(); }
   bool is_string() const { return value_->is_string(); }
   bool is_number() const { return value_->is_number(); }
 
@@ -67,5 +67,15 @@ class JsonView {
   std::string file_;
   std::string path_;
 };
+
+/// How an unknown-member error lists the known members: quoted in the order given
+/// ("expected one of \"a\", \"b\""), or sorted and unquoted ("expected one of: a, b"; the
+/// calibration config).
+enum class MemberList { quoted, sorted };
+
+/// Throws InputError naming the member if `object` (an error if not an object) has a member not
+/// in `allowed`.
+void reject_unknown_members(const JsonView& object, const std::vector<std::string>& allowed,
+                            MemberList list = MemberList::quoted);
 
 }  // namespace sinscal::io

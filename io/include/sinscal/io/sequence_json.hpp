@@ -45,9 +45,6 @@ TurntableSequence load_sequence(const std::string& path);
 /// should already have caught) is reported as an InputError naming the file.
 TurntableTrajectory load_trajectory(const std::string& path);
 
-/// Throws InputError naming the member if `object` has a member not in `allowed`.
-void reject_unknown_members(const JsonView& object, const std::vector<std::string>& allowed);
-
 /// A sequence as a SPEC section 4 document (angles and rates in the shortest decimal degrees that
 /// read back to the same radians; `description` omitted when empty). read_sequence(sequence_to_json(s))
 /// gives back s.
