@@ -82,18 +82,6 @@ std::string plain_row(const Eigen::RowVector3d& row, const char* separator) {
   return text;
 }
 
-nlohmann::json json_matrix(const Eigen::MatrixXd& M) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < M.rows(); ++i) {
-    nlohmann::json row = nlohmann::json::array();
-    for (Eigen::Index j = 0; j < M.cols(); ++j) row.push_back(M(i, j));
-    rows.push_back(row);
-  }
-  return rows;
-}
-
-nlohmann::json json_vector(const Vector3& v) { return {v.x(), v.y(), v.z()}; }
-
 // ---- metadata --------------------------------------------------------------------------------
 
 double largest_axis(const JsonView& value) {
@@ -442,54 +430,54 @@ nlohmann::json export_json(const ImuParameters& parameters, const ExportMetadata
   j["source"] = metadata.source;
   const auto map_json = [](const TriadErrors& e) {
     const CompensationMap map = compensation_map(e);
-    return nlohmann::json{{"N", json_matrix(map.N)}, {"bias", json_vector(map.bias)}};
+    return nlohmann::json{{"N", matrix_json(map.N)}, {"bias", vector_json(map.bias)}};
   };
   j["compensation"] = {{"gyro", map_json(parameters.gyro)}, {"accelerometer", map_json(parameters.accelerometer)}};
 
   const KalibrScaleMisalignment k = to_kalibr(parameters);
   const Matrix3 C_gyro_b = k.C_gyro_i * k.C_i_b;
   const Matrix3 A = k.M_gyro * C_gyro_b * metadata.extra.gyro_g_sensitivity * C_gyro_b.transpose();
-  j["kalibr"] = {{"T_i_b", json_matrix(homogeneous(k.C_i_b))},
-                 {"accelerometers", {{"M", json_matrix(k.M_accel)},
-                                     {"rx_i", json_vector(k.C_i_b * metadata.extra.accel_lever_arm.col(0))},
-                                     {"ry_i", json_vector(k.C_i_b * metadata.extra.accel_lever_arm.col(1))},
-                                     {"rz_i", json_vector(k.C_i_b * metadata.extra.accel_lever_arm.col(2))}}},
-                 {"gyroscopes", {{"M", json_matrix(k.M_gyro)}, {"C_gyro_i", json_matrix(k.C_gyro_i)},
-                                 {"A", json_matrix(A)}}},
-                 {"accelerometer_bias", json_vector(k.accel_bias)},
-                 {"gyroscope_bias", json_vector(k.gyro_bias)}};
+  j["kalibr"] = {{"T_i_b", matrix_json(homogeneous(k.C_i_b))},
+                 {"accelerometers", {{"M", matrix_json(k.M_accel)},
+                                     {"rx_i", vector_json(k.C_i_b * metadata.extra.accel_lever_arm.col(0))},
+                                     {"ry_i", vector_json(k.C_i_b * metadata.extra.accel_lever_arm.col(1))},
+                                     {"rz_i", vector_json(k.C_i_b * metadata.extra.accel_lever_arm.col(2))}}},
+                 {"gyroscopes", {{"M", matrix_json(k.M_gyro)}, {"C_gyro_i", matrix_json(k.C_gyro_i)},
+                                 {"A", matrix_json(A)}}},
+                 {"accelerometer_bias", vector_json(k.accel_bias)},
+                 {"gyroscope_bias", vector_json(k.gyro_bias)}};
   for (const OpenVinsModel model : {OpenVinsModel::kalibr, OpenVinsModel::rpng}) {
     const OpenVinsIntrinsics o = to_openvins(parameters, model);
     j[model == OpenVinsModel::kalibr ? "openvins_kalibr" : "openvins_rpng"] = {
         {"model", model == OpenVinsModel::kalibr ? "kalibr" : "rpng"},
-        {"Tw", json_matrix(o.Tw)},
-        {"Ta", json_matrix(o.Ta)},
-        {"R_IMUtoGYRO", json_matrix(o.R_IMUtoGYRO)},
-        {"R_IMUtoACC", json_matrix(o.R_IMUtoACC)},
-        {"Tg", json_matrix(o.Tw * o.R_IMUtoGYRO * o.C_I_b * metadata.extra.gyro_g_sensitivity * o.C_I_b.transpose())},
-        {"R_BODYtoIMU", json_matrix(o.C_I_b)},
-        {"accelerometer_bias", json_vector(o.accel_bias)},
-        {"gyroscope_bias", json_vector(o.gyro_bias)}};
+        {"Tw", matrix_json(o.Tw)},
+        {"Ta", matrix_json(o.Ta)},
+        {"R_IMUtoGYRO", matrix_json(o.R_IMUtoGYRO)},
+        {"R_IMUtoACC", matrix_json(o.R_IMUtoACC)},
+        {"Tg", matrix_json(o.Tw * o.R_IMUtoGYRO * o.C_I_b * metadata.extra.gyro_g_sensitivity * o.C_I_b.transpose())},
+        {"R_BODYtoIMU", matrix_json(o.C_I_b)},
+        {"accelerometer_bias", vector_json(o.accel_bias)},
+        {"gyroscope_bias", vector_json(o.gyro_bias)}};
   }
   const ImuTkCalibration t = to_imu_tk(parameters);
   const auto tk_triad = [](const ImuTkTriad& triad) {
-    return nlohmann::json{{"T", json_matrix(triad.T)},
-                          {"K", json_matrix(Matrix3(triad.scale.asDiagonal()))},
-                          {"B", json_vector(triad.bias)}};
+    return nlohmann::json{{"T", matrix_json(triad.T)},
+                          {"K", matrix_json(Matrix3(triad.scale.asDiagonal()))},
+                          {"B", vector_json(triad.bias)}};
   };
   j["imu_tk"] = {{"accelerometer", tk_triad(t.accelerometer)}, {"gyro", tk_triad(t.gyro)},
-                 {"C_t_b", json_matrix(t.C_t_b)}};
+                 {"C_t_b", matrix_json(t.C_t_b)}};
   const PsinsFrameCalibration frame = to_psins_frame(parameters, metadata.extra);
   const PsinsCalibration& p = frame.calibration;
-  j["psins"] = {{"C_p_b", json_matrix(frame.C_p_b)},
-                {"Kg", json_matrix(p.Kg)}, {"eb_rad_per_s", json_vector(p.eb)},
-                {"Ka", json_matrix(p.Ka)}, {"db_mps2", json_vector(p.db)},
-                {"Ka2_per_mps2", json_vector(psins_ka2(parameters, metadata.extra))},
-                {"rx_m", json_vector(frame.extra.accel_lever_arm.col(0))},
-                {"ry_m", json_vector(frame.extra.accel_lever_arm.col(1))},
-                {"rz_m", json_vector(frame.extra.accel_lever_arm.col(2))},
+  j["psins"] = {{"C_p_b", matrix_json(frame.C_p_b)},
+                {"Kg", matrix_json(p.Kg)}, {"eb_rad_per_s", vector_json(p.eb)},
+                {"Ka", matrix_json(p.Ka)}, {"db_mps2", vector_json(p.db)},
+                {"Ka2_per_mps2", vector_json(psins_ka2(parameters, metadata.extra))},
+                {"rx_m", vector_json(frame.extra.accel_lever_arm.col(0))},
+                {"ry_m", vector_json(frame.extra.accel_lever_arm.col(1))},
+                {"rz_m", vector_json(frame.extra.accel_lever_arm.col(2))},
                 {"tGA_s", metadata.extra.time_offset},
-                {"gSens_rad_per_s_per_mps2", json_matrix(frame.extra.gyro_g_sensitivity)}};
+                {"gSens_rad_per_s_per_mps2", matrix_json(frame.extra.gyro_g_sensitivity)}};
   j["real_data_terms"] = imu_extra_to_json(metadata.extra);
   return j;
 }

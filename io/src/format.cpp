@@ -98,6 +98,18 @@ std::string quoted_field(std::string_view field) {
   return "\"" + text + "\"";
 }
 
+nlohmann::json vector_json(const Eigen::VectorXd& v) {
+  nlohmann::json j = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) j.push_back(v(i));
+  return j;
+}
+
+nlohmann::json matrix_json(const Eigen::MatrixXd& M) {
+  nlohmann::json j = nlohmann::json::array();
+  for (Eigen::Index r = 0; r < M.rows(); ++r) j.push_back(vector_json(M.row(r).transpose()));
+  return j;
+}
+
 std::string dump_json(const nlohmann::json& value) {
   throw_if_not_finite(value, "");
   return value.dump(2) + "\n";

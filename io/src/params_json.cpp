@@ -7,18 +7,6 @@
 
 namespace sinscal::io {
 
-namespace {
-nlohmann::json vector_to_json(const Vector3& v) { return nlohmann::json::array({v(0), v(1), v(2)}); }
-
-nlohmann::json matrix_to_json(const Matrix3& M) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (int i = 0; i < 3; ++i) {
-    rows.push_back(nlohmann::json::array({M(i, 0), M(i, 1), M(i, 2)}));
-  }
-  return rows;
-}
-}  // namespace
-
 TriadErrors read_triad_errors(const JsonView& triad) {
   if (!triad.is_object()) {
     triad.fail_expected("an object with members \"bias\", \"scale_factor_error\", \"installation\"");
@@ -72,9 +60,9 @@ ImuParameters load_imu_parameters(const std::string& path) {
 
 nlohmann::json imu_extra_to_json(const ImuExtraErrors& extra) {
   nlohmann::json out = nlohmann::json::object();
-  out["accelerometer.lever_arm"] = matrix_to_json(extra.accel_lever_arm.transpose());  // row i = r_i
-  out["accelerometer.quadratic_scale_factor"] = vector_to_json(extra.accel_quadratic_scale_factor);
-  out["gyro.g_sensitivity"] = matrix_to_json(extra.gyro_g_sensitivity);
+  out["accelerometer.lever_arm"] = matrix_json(extra.accel_lever_arm.transpose());  // row i = r_i
+  out["accelerometer.quadratic_scale_factor"] = vector_json(extra.accel_quadratic_scale_factor);
+  out["gyro.g_sensitivity"] = matrix_json(extra.gyro_g_sensitivity);
   out["time_offset"] = extra.time_offset;
   return out;
 }
@@ -136,9 +124,9 @@ nlohmann::json triad_errors_to_json(const TriadErrors& triad) {
     throw std::invalid_argument("triad_errors_to_json: the installation matrix dC must have a zero diagonal");
   }
   nlohmann::json out = nlohmann::json::object();
-  out["bias"] = vector_to_json(triad.bias);
-  out["scale_factor_error"] = vector_to_json(triad.scale_factor_error);
-  out["installation"] = matrix_to_json(triad.installation);
+  out["bias"] = vector_json(triad.bias);
+  out["scale_factor_error"] = vector_json(triad.scale_factor_error);
+  out["installation"] = matrix_json(triad.installation);
   return out;
 }
 
@@ -151,8 +139,8 @@ nlohmann::json imu_parameters_to_json(const ImuParameters& parameters) {
 
 nlohmann::json decomposition_angles_to_json(const DecompositionAngles& angles) {
   nlohmann::json out = nlohmann::json::object();
-  out["mu"] = vector_to_json(angles.mu);
-  out["eta"] = vector_to_json(angles.eta);
+  out["mu"] = vector_json(angles.mu);
+  out["eta"] = vector_json(angles.eta);
   out["mu_inf"] = angles.mu_inf;
   out["mu_l2"] = angles.mu_l2;
   out["eta_inf"] = angles.eta_inf;

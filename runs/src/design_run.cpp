@@ -25,11 +25,7 @@ std::string minutes(double seconds) { return io::format_fixed(seconds / 60.0, 1)
 
 double duration_of(const TurntableSequence& sequence) { return TurntableTrajectory(sequence).duration(); }
 
-nlohmann::json vector_json(const Eigen::VectorXd& v) {
-  nlohmann::json j = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) j.push_back(v(i));
-  return j;
-}
+using io::vector_json;
 
 nlohmann::json scored_json(const ScoredSequence& s, const StateLayout& layout) {
   return {{"sequence", s.path},

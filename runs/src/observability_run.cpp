@@ -7,6 +7,7 @@
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/errors.hpp"
+#include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/sequence_json.hpp"
 
@@ -14,23 +15,11 @@ namespace sinscal::runs {
 
 namespace {
 
-nlohmann::json vector_json(const Eigen::VectorXd& v) {
-  nlohmann::json j = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) j.push_back(v(i));
-  return j;
-}
+using io::matrix_json;
+using io::vector_json;
 
-nlohmann::json columns_json(const Eigen::MatrixXd& M) {
-  nlohmann::json j = nlohmann::json::array();
-  for (Eigen::Index c = 0; c < M.cols(); ++c) j.push_back(vector_json(M.col(c)));
-  return j;
-}
-
-nlohmann::json matrix_json(const Eigen::MatrixXd& M) {
-  nlohmann::json j = nlohmann::json::array();
-  for (Eigen::Index r = 0; r < M.rows(); ++r) j.push_back(vector_json(M.row(r).transpose()));
-  return j;
-}
+// A matrix as an array of its columns (each a direction in the state space).
+nlohmann::json columns_json(const Eigen::MatrixXd& M) { return matrix_json(M.transpose()); }
 
 nlohmann::json subspace_json(const SubspaceAnalysis& a) {
   nlohmann::json j;

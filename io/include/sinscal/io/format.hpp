@@ -3,8 +3,9 @@
 // deterministic JSON text form.
 #pragma once
 
-#include <nlohmann/json.hpp>
+#include <Eigen/Core>
 #include <cstddef>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 
@@ -35,6 +36,10 @@ std::string pad_right(const std::string& text, std::size_t width);
 /// A field of an input file for a message: quoted, its first 40 characters, control bytes other
 /// than tab, CR and LF and bytes from 0x7f up shown as '?', "..." after a longer field.
 std::string quoted_field(std::string_view field);
+
+/// A vector as a JSON array of its entries; a matrix as an array of its rows.
+nlohmann::json vector_json(const Eigen::VectorXd& v);
+nlohmann::json matrix_json(const Eigen::MatrixXd& M);
 
 /// The JSON text of a document, always the same for the same value: 2-space indentation, object
 /// keys in sorted order (nlohmann::json keeps members in a std::map), a trailing newline, and
