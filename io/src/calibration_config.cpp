@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "sinscal/io/errors.hpp"
+#include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/units.hpp"
 
@@ -269,13 +270,19 @@ CalibrationConfig command_config(const std::string& config_path, const std::stri
   return config;
 }
 
+Observation observation_from_name(const std::string& name) {
+  if (name == "velocity") return Observation::velocity;
+  if (name == "velocity+attitude") return Observation::velocity_attitude;
+  throw InputError("observe: expected velocity or velocity+attitude, got '" + name + "'");
+}
+
 nlohmann::json calibration_settings_to_json(const CalibrationConfig& config) {
   nlohmann::json j;
   j["observe"] = to_string(config.observe);
   j["model"] = std::string(installation_model_name(config.model));
   j["filter_rate_hz"] = config.filter_rate_hz;
-  j["noise"] = {{"gyro_arw_rad_per_sqrt_s", {config.noise.gyro_arw.x(), config.noise.gyro_arw.y(), config.noise.gyro_arw.z()}},
-                {"accel_vrw_mps_per_sqrt_s", {config.noise.accel_vrw.x(), config.noise.accel_vrw.y(), config.noise.accel_vrw.z()}},
+  j["noise"] = {{"gyro_arw_rad_per_sqrt_s", vector_json(config.noise.gyro_arw)},
+                {"accel_vrw_mps_per_sqrt_s", vector_json(config.noise.accel_vrw)},
                 {"velocity_observation_mps", config.noise.velocity_observation},
                 {"attitude_observation_rad", config.noise.attitude_observation}};
   const auto triad = [](const TriadSigma& s) {

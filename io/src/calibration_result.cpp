@@ -91,10 +91,8 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
   }
   // The table lever arm (issue 9), only when used; "value_m" reads back as the config's member.
   if (config.extra_terms.table_lever_arm || !config.table_lever_arm.isZero(0.0)) {
-    const Vector3& r = result.table_lever_arm;
-    const Vector3& s = result.table_lever_arm_sigma;
-    j["table_lever_arm"] = {{"value_m", {r.x(), r.y(), r.z()}},
-                            {"sigma_m", {s.x(), s.y(), s.z()}},
+    j["table_lever_arm"] = {{"value_m", vector_json(result.table_lever_arm)},
+                            {"sigma_m", vector_json(result.table_lever_arm_sigma)},
                             {"estimated", config.extra_terms.table_lever_arm}};
   }
 
@@ -193,7 +191,7 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
     j["reference"]["coarse_alignment"] = {
         {"interval", {a.alignment_interval.t_begin, a.alignment_interval.t_end}},
         {"q_n_b0", {a.q_n_b0.w(), a.q_n_b0.x(), a.q_n_b0.y(), a.q_n_b0.z()}},
-        {"attitude_prior_sigma_enu_rad", {a.attitude_sigma_n.x(), a.attitude_sigma_n.y(), a.attitude_sigma_n.z()}}};
+        {"attitude_prior_sigma_enu_rad", vector_json(a.attitude_sigma_n)}};
   }
   if (run.temperature && run.temperature->samples > 0) {
     j["run"]["temperature_c"] = {{"mean", run.temperature->mean},

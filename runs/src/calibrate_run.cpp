@@ -84,16 +84,16 @@ std::string fitting_config_hint(const CalibrationMisfit& misfit, const std::vect
 
 CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   CalibrationConfig config = io::command_config(o.config, o.model, o.terms);
-  if (!o.observe.empty() && o.observe != "velocity" && o.observe != "velocity+attitude") {
-    throw io::InputError("observe: expected velocity or velocity+attitude, got '" + o.observe + "'");
-  }
+  // An empty --observe: velocity+attitude, or velocity for a run without a reference.
+  const bool observe_given = !o.observe.empty();
+  const Observation observe = observe_given ? io::observation_from_name(o.observe) : Observation::velocity_attitude;
 
   const io::RunManifest manifest = io::load_run_manifest(o.run);
   // The filter works in b; a config's initial estimates are in the IMU's own axes (as results are).
   const io::ImuLayout& imu_layout = manifest.imu_layout;
   const Matrix3& C_b_imu = imu_layout.C_b_imu;
   const bool no_reference = manifest.reference_kind == io::ReferenceKind::none;
-  if (no_reference && o.observe == "velocity+attitude") {
+  if (no_reference && observe_given && observe == Observation::velocity_attitude) {
     io::throw_input_error(o.run, "reference_kind",
                           "the run has no reference attitude (\"none\"): --observe velocity+attitude needs one; "
                           "expected --observe velocity or a reference");
@@ -103,7 +103,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
                           "the run's reference is gimbal angles: expected a calibration config (--config) with a "
                           "\"turntable\" geometry");
   }
-  config.observe = o.observe == "velocity" || no_reference ? Observation::velocity : Observation::velocity_attitude;
+  config.observe = no_reference ? Observation::velocity : observe;
   config.site = manifest.site.position;
   config.gravity = manifest.site.gravity;
   if (o.white_noise) {

@@ -87,13 +87,10 @@ std::vector<double> frontier_durations(const std::string& frontier, double durat
 /// The calibration the design is scored for: the config file, the command's options, the table's site.
 CalibrationConfig design_config(const DesignRequest& o, const design::Table& table) {
   CalibrationConfig config = io::command_config(o.config_path, o.model, o.terms);
-  if (o.observe != "velocity" && o.observe != "velocity+attitude") {
-    throw io::InputError("observe: expected velocity or velocity+attitude, got '" + o.observe + "'");
-  }
+  config.observe = io::observation_from_name(o.observe);
   if (!o.terms.empty() && config.extra_terms.table_lever_arm) {
     throw io::InputError("terms: the design scorer does not model the table lever arm");
   }
-  config.observe = o.observe == "velocity" ? Observation::velocity : Observation::velocity_attitude;
   config.site = table.site;
   config.gravity = table.gravity;
   return config;

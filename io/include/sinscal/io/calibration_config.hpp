@@ -45,6 +45,10 @@ void load_calibration_config(const std::string& path, CalibrationConfig& config)
 /// empty: the file's). Throws InputError naming the option and what was expected.
 CalibrationConfig command_config(const std::string& config_path, const std::string& model, const std::string& terms);
 
+/// The observations named by a command's --observe: "velocity" or "velocity+attitude"; an
+/// InputError naming the option otherwise.
+Observation observation_from_name(const std::string& name);
+
 /// The settings actually used, for the result file (SI units, with unit names in the keys).
 nlohmann::json calibration_settings_to_json(const CalibrationConfig& config);
 
