@@ -2,6 +2,7 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -13,6 +14,7 @@
 
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/json_view.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/mechanization/units.hpp"
 
@@ -114,6 +116,52 @@ TEST_CASE("format_fixed rounds to the given decimals and prints no negative zero
   CHECK(io::format_fixed(7.0, 0) == "7");
   CHECK(io::format_fixed(-0.0006, 3) == "-0.001");
   CHECK_THROWS_AS(io::format_fixed(1.0, -1), std::invalid_argument);
+}
+
+TEST_CASE("format_significant is printf's %.*g", "[format]") {
+  CHECK(io::format_significant(0.1 + 0.2, 12) == "0.3");
+  CHECK(io::format_significant(1234567.0, 4) == "1.235e+06");
+  CHECK(io::format_significant(-0.000012345, 3) == "-1.23e-05");
+  CHECK(io::format_significant(100.0, 6) == "100");
+  std::mt19937_64 rng(303);
+  std::uniform_int_distribution<int> digits(1, 17);
+  for (int trial = 0; trial < 20000; ++trial) {
+    const double x = random_finite_double(rng);
+    const int n = digits(rng);
+    char expected[64];
+    std::snprintf(expected, sizeof expected, "%.*g", n, x);
+    REQUIRE(io::format_significant(x, n) == expected);
+  }
+}
+
+TEST_CASE("quoted_field and the table padding", "[format]") {
+  CHECK(io::quoted_field("1.5e") == "\"1.5e\"");
+  CHECK(io::quoted_field(std::string("a\x01\tb\x7f\xc3") + "c") == "\"a?\tb??c\"");
+  CHECK(io::quoted_field(std::string(45, 'x')) == "\"" + std::string(40, 'x') + "...\"");
+  CHECK(io::pad_left("ab", 5) == "   ab");
+  CHECK(io::pad_right("ab", 5) == "ab   ");
+  CHECK(io::pad_left("abcdef", 5) == " abcdef");
+  CHECK(io::pad_right("abcdef", 5) == "abcdef ");
+}
+
+TEST_CASE("vector_json and matrix_json: entries, and rows of entries", "[format]") {
+  CHECK(io::vector_json(Vector3(1.0, -2.5, 0.1)) == json::array({1.0, -2.5, 0.1}));
+  Eigen::MatrixXd M(2, 3);
+  M << 1, 2, 3, 4, 5, 6;
+  CHECK(io::matrix_json(M) == json::array({json::array({1.0, 2.0, 3.0}), json::array({4.0, 5.0, 6.0})}));
+  CHECK(io::matrix_json(Eigen::MatrixXd(0, 3)) == json::array());
+}
+
+TEST_CASE("reject_unknown_members names the member and lists the known ones", "[json]") {
+  const json doc = json::parse(R"({"site": {"latitude_deg": 1, "lattitude": 2}})");
+  const io::JsonView site = io::JsonView(doc, "seq.json").at("site");
+  CHECK_NOTHROW(io::reject_unknown_members(site, {"longitude_deg", "latitude_deg", "lattitude"}));
+  CHECK_THROWS_WITH(io::reject_unknown_members(site, {"longitude_deg", "latitude_deg"}),
+                    "seq.json: site.lattitude: unknown member (expected one of \"longitude_deg\", \"latitude_deg\")");
+  CHECK_THROWS_WITH(io::reject_unknown_members(site, {"longitude_deg", "latitude_deg"}, io::MemberList::sorted),
+                    "seq.json: site.lattitude: unknown member (expected one of: latitude_deg, longitude_deg)");
+  CHECK_THROWS_WITH(io::reject_unknown_members(io::JsonView(doc, "seq.json").at("site").at("latitude_deg"), {"a"}),
+                    Catch::Contains("expected an object"));
 }
 
 TEST_CASE("dump_json is deterministic and round-trips every double bit for bit", "[format]") {
