@@ -146,14 +146,7 @@ void rate_line(std::ostringstream& out, const ExportMetadata& metadata, const st
 
 enum class ExtraTerm { lever_arm, quadratic_scale_factor, g_sensitivity, time_offset };
 
-std::string vector_text(const Vector3& v) {
-  std::string text = "[";
-  for (int i = 0; i < 3; ++i) {
-    if (i > 0) text += ", ";
-    append_double(text, v(i) + 0.0);
-  }
-  return text + "]";
-}
+std::string vector_text(const Vector3& v) { return "[" + plain_row(v.transpose(), ", ") + "]"; }
 
 std::string matrix_text(const Matrix3& M) {
   return "[" + vector_text(M.row(0).transpose()) + ", " + vector_text(M.row(1).transpose()) + ", " +
