@@ -3,10 +3,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <sstream>
 #include <stdexcept>
 
 #include "sinscal/io/errors.hpp"
+#include "sinscal/io/format.hpp"
 #include "sinscal/mechanization/units.hpp"
 
 namespace sinscal::io {
@@ -20,12 +20,7 @@ constexpr double kGravityMax = 9.9;
 // |q| of the initial attitude: 7-8 significant digits typed by hand pass.
 constexpr double kUnitQuaternionTolerance = 1e-6;
 
-std::string number_text(double x) {
-  std::ostringstream out;
-  out.precision(10);
-  out << x;
-  return out.str();
-}
+std::string number_text(double x) { return format_significant(x, 10); }
 
 // The shortest decimal degrees that read back (times kDeg) to exactly `rad`: a site typed as
 // 126.63 deg is written back as 126.63, not 126.62999999999998.
@@ -40,6 +35,15 @@ double degrees_for_file(double rad) {
     }
   }
   return degrees;
+}
+
+const char* axis_name(RotationAxis axis) {
+  switch (axis) {
+    case RotationAxis::x: return "x";
+    case RotationAxis::y: return "y";
+    case RotationAxis::z: return "z";
+  }
+  return "x";
 }
 
 double positive(const JsonView& value) {
@@ -117,26 +121,6 @@ TurntableStep read_step(const JsonView& step, double rate_hz) {
 
 }  // namespace
 
-void reject_unknown_members(const JsonView& object, const std::vector<std::string>& allowed) {
-  if (!object.is_object()) {
-    object.fail_expected("an object");
-  }
-  for (auto it = object.raw().begin(); it != object.raw().end(); ++it) {
-    bool known = false;
-    for (const std::string& name : allowed) {
-      known = known || it.key() == name;
-    }
-    if (!known) {
-      std::string list;
-      for (const std::string& name : allowed) {
-        list += (list.empty() ? "" : ", ") + ("\"" + name + "\"");
-      }
-      const std::string path = object.path().empty() ? it.key() : object.path() + "." + it.key();
-      throw_input_error(object.file(), path, "unknown member (expected one of " + list + ")");
-    }
-  }
-}
-
 Site read_site(const JsonView& site) {
   reject_unknown_members(site, {"latitude_deg", "longitude_deg", "height_m", "gravity_mps2"});
   Site result;
@@ -205,6 +189,30 @@ TurntableTrajectory load_trajectory(const std::string& path) {
   } catch (const std::invalid_argument& e) {
     throw_input_error(path, "", e.what());
   }
+}
+
+nlohmann::json sequence_to_json(const TurntableSequence& sequence, const std::string& description) {
+  nlohmann::json j;
+  if (!description.empty()) j["description"] = description;
+  j["site"] = site_to_json(Site{sequence.site, sequence.gravity});
+  j["rate_hz"] = sequence.rate_hz;
+  const Quaternion& q = sequence.q_n_b0;
+  j["initial_attitude"] = {{"q_n_b", {q.w(), q.x(), q.y(), q.z()}}};
+  nlohmann::json steps = nlohmann::json::array();
+  for (const TurntableStep& step : sequence.steps) {
+    if (step.kind == TurntableStep::Kind::dwell) {
+      steps.push_back({{"dwell_s", step.duration}});
+      continue;
+    }
+    nlohmann::json rotate = {{"axis", axis_name(step.axis)},
+                             {"frame", step.frame == RotationFrame::body ? "body" : "navigation"},
+                             {"angle_deg", degrees_for_file(step.angle)},
+                             {"rate_dps", degrees_for_file(step.rate)}};
+    if (step.accel) rotate["accel_dps2"] = degrees_for_file(*step.accel);
+    steps.push_back({{"rotate", rotate}});
+  }
+  j["steps"] = steps;
+  return j;
 }
 
 }  // namespace sinscal::io

@@ -32,6 +32,9 @@
 
 namespace sinscal::io {
 
+/// The "imu_range" and "glitch_detection" members of a calibration config.
+void apply_glitch_config(const JsonView& root, GlitchConfig& config);
+
 /// Applies the members of a config document to `config` (which holds the defaults).
 void apply_calibration_config(const JsonView& root, const std::string& base_folder, CalibrationConfig& config);
 
@@ -41,6 +44,10 @@ void load_calibration_config(const std::string& path, CalibrationConfig& config)
 /// The config of a command: the file (if any) with the command's --model and --terms applied (terms
 /// empty: the file's). Throws InputError naming the option and what was expected.
 CalibrationConfig command_config(const std::string& config_path, const std::string& model, const std::string& terms);
+
+/// The observations named by a command's --observe: "velocity" or "velocity+attitude"; an
+/// InputError naming the option otherwise.
+Observation observation_from_name(const std::string& name);
 
 /// The settings actually used, for the result file (SI units, with unit names in the keys).
 nlohmann::json calibration_settings_to_json(const CalibrationConfig& config);

@@ -1,4 +1,4 @@
-#include "sinscal/io/calibrate_run.hpp"
+#include "sinscal/runs/calibrate_run.hpp"
 
 #include <limits>
 #include <map>
@@ -11,17 +11,17 @@
 
 #include "sinscal/filter/memoized_source.hpp"
 #include "sinscal/filter/prefetching_source.hpp"
+#include "sinscal/filter/replay_errors.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
-#include "sinscal/io/glitch_scan.hpp"
+#include "sinscal/io/run_manifest.hpp"
 #include "sinscal/mechanization/earth.hpp"
 #include "sinscal/mechanization/imu_axes.hpp"
-#include "sinscal/filter/replay_errors.hpp"
-#include "sinscal/io/run_manifest.hpp"
+#include "sinscal/runs/glitch_scan.hpp"
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 namespace {
 
@@ -70,7 +70,7 @@ std::string fitting_config_hint(const CalibrationMisfit& misfit, const std::vect
   for (const std::string& path : candidates) {
     CalibrationConfig candidate;
     try {
-      load_calibration_config(path, candidate);
+      io::load_calibration_config(path, candidate);
     } catch (const std::exception&) {
       continue;  // an unreadable candidate is no suggestion
     }
@@ -89,17 +89,17 @@ std::string fitting_config_hint(const CalibrationMisfit& misfit, const std::vect
 }  // namespace
 
 CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
-  CalibrationConfig config = command_config(o.config, o.model, o.terms);
-  if (!o.observe.empty() && o.observe != "velocity" && o.observe != "velocity+attitude") {
-    throw InputError("observe: expected velocity or velocity+attitude, got '" + o.observe + "'");
-  }
+  CalibrationConfig config = io::command_config(o.config, o.model, o.terms);
+  // An empty --observe: velocity+attitude, or velocity for a run without a reference.
+  const bool observe_given = !o.observe.empty();
+  const Observation observe = observe_given ? io::observation_from_name(o.observe) : Observation::velocity_attitude;
 
   const io::RunManifest manifest = io::load_run_manifest(o.run);
   // The filter works in b; a config's initial estimates are in the IMU's own axes (as results are).
   const io::ImuLayout& imu_layout = manifest.imu_layout;
   const Matrix3& C_b_imu = imu_layout.C_b_imu;
   const bool no_reference = manifest.reference_kind == io::ReferenceKind::none;
-  if (no_reference && o.observe == "velocity+attitude") {
+  if (no_reference && observe_given && observe == Observation::velocity_attitude) {
     io::throw_input_error(o.run, "reference_kind",
                           "the run has no reference attitude (\"none\"): --observe velocity+attitude needs one; "
                           "expected --observe velocity or a reference");
@@ -109,7 +109,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
                           "the run's reference is gimbal angles: expected a calibration config (--config) with a "
                           "\"turntable\" geometry");
   }
-  config.observe = o.observe == "velocity" || no_reference ? Observation::velocity : Observation::velocity_attitude;
+  config.observe = no_reference ? Observation::velocity : observe;
   config.site = manifest.site.position;
   config.gravity = manifest.site.gravity;
   if (o.white_noise) {
@@ -125,7 +125,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
 
   // Open the outputs before the work so an unwritable path fails fast (nothing is left behind).
   std::unique_ptr<io::HistoryWriter> history;
-  io::CsvImuSource imu(manifest.imu_path, imu_options);
+  CsvImuSource imu(manifest.imu_path, imu_options);
   io::BodyAxesImuSource imu_b(imu, imu_layout, manifest.rate_hz ? std::optional<double>(1.0 / *manifest.rate_hz) : std::nullopt,
                               manifest.imu_path);
   // Each file is parsed once: the scan's first read keeps the samples for the scan's second read
@@ -140,15 +140,15 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   }
   std::unique_ptr<ReferenceSource> reference;
   if (manifest.reference_kind == io::ReferenceKind::quaternion) {
-    reference = std::make_unique<io::CsvReferenceSource>(manifest.reference_path, ref_options);
+    reference = std::make_unique<CsvReferenceSource>(manifest.reference_path, ref_options);
   } else if (manifest.reference_kind == io::ReferenceKind::gimbal_angles) {
     validate(*config.turntable);
-    reference = std::make_unique<io::CsvGimbalReferenceSource>(manifest.reference_path, ref_options, *config.turntable);
+    reference = std::make_unique<CsvGimbalReferenceSource>(manifest.reference_path, ref_options, *config.turntable);
   }
   std::optional<MemoizedReferenceSource> memoized_reference;
   if (reference) memoized_reference.emplace(*reference, kMemoizedBytes / sizeof(ReferenceSample));
   ReferenceSource* reference_source = memoized_reference ? &*memoized_reference : nullptr;
-  // The glitch pre-scan (io/glitch_scan.hpp): the passes read the spikes replaced and the bad
+  // The glitch pre-scan (runs/glitch_scan.hpp): the passes read the spikes replaced and the bad
   // reference rows excluded.
   GlitchScanFiles glitch_files{manifest.imu_path, manifest.reference_path, manifest.imu, manifest.reference, imu_layout,
                                manifest.rate_hz ? std::optional<double>(1.0 / *manifest.rate_hz) : std::nullopt};
@@ -235,7 +235,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   outcome.json["glitches"] = glitches_to_json(glitch_reports);
   if (imu_state_names != result.layout.names()) rename_states(outcome.json, result.layout.names(), imu_state_names, C_b_imu);
   if (!imu_layout.is_default()) {
-    write_imu_layout(imu_layout, outcome.json["run"]);
+    io::write_imu_layout(imu_layout, outcome.json["run"]);
     outcome.json["run"]["parameter_axes"] = "imu";
   }
   if (result_file) {
@@ -255,4 +255,4 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   return outcome;
 }
 
-}  // namespace sinscal::io
+}  // namespace sinscal::runs

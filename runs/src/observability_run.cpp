@@ -1,4 +1,4 @@
-#include "sinscal/io/observability_run.hpp"
+#include "sinscal/runs/observability_run.hpp"
 
 #include <cmath>
 #include <optional>
@@ -7,30 +7,19 @@
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/errors.hpp"
+#include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/sequence_json.hpp"
 
-namespace sinscal::io {
+namespace sinscal::runs {
 
 namespace {
 
-nlohmann::json vector_json(const Eigen::VectorXd& v) {
-  nlohmann::json j = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) j.push_back(v(i));
-  return j;
-}
+using io::matrix_json;
+using io::vector_json;
 
-nlohmann::json columns_json(const Eigen::MatrixXd& M) {
-  nlohmann::json j = nlohmann::json::array();
-  for (Eigen::Index c = 0; c < M.cols(); ++c) j.push_back(vector_json(M.col(c)));
-  return j;
-}
-
-nlohmann::json matrix_json(const Eigen::MatrixXd& M) {
-  nlohmann::json j = nlohmann::json::array();
-  for (Eigen::Index r = 0; r < M.rows(); ++r) j.push_back(vector_json(M.row(r).transpose()));
-  return j;
-}
+// A matrix as an array of its columns (each a direction in the state space).
+nlohmann::json columns_json(const Eigen::MatrixXd& M) { return matrix_json(M.transpose()); }
 
 nlohmann::json subspace_json(const SubspaceAnalysis& a) {
   nlohmann::json j;
@@ -78,7 +67,7 @@ nlohmann::json observability_report_to_json(const ObservabilityReport& r, const 
   j["prior_sigma"] = vector_json(c.prior_sigma);
   j["predicted_sigma"] = vector_json(c.predicted_sigma);
   j["degree_of_observability"] = vector_json(c.degree_of_observability);
-  j["predicted_parameter_sigma"] = imu_parameters_to_json(c.parameter_sigma);
+  j["predicted_parameter_sigma"] = io::imu_parameters_to_json(c.parameter_sigma);
   j["predicted_covariance"] = {{"states", r.layout.names()}, {"matrix", matrix_json(c.covariance)}};
   nlohmann::json history = nlohmann::json::array();
   for (const SigmaRecord& h : c.history) {
@@ -91,18 +80,15 @@ nlohmann::json observability_report_to_json(const ObservabilityReport& r, const 
                    {"duration_s", r.duration},
                    {"samples", r.samples},
                    {"epochs", r.epochs},
-                   {"calibration", calibration_settings_to_json(config)}};
+                   {"calibration", io::calibration_settings_to_json(config)}};
   return j;
 }
 
 
 ObservabilityOutcome observability_run(const ObservabilityRequest& o) {
-  const TurntableTrajectory trajectory = load_trajectory(o.sequence_path);
-  CalibrationConfig config = command_config(o.config_path, o.model, o.terms);
-  if (o.observe != "velocity" && o.observe != "velocity+attitude") {
-    throw InputError("observe: expected velocity or velocity+attitude, got '" + o.observe + "'");
-  }
-  config.observe = o.observe == "velocity" ? Observation::velocity : Observation::velocity_attitude;
+  const TurntableTrajectory trajectory = io::load_trajectory(o.sequence_path);
+  CalibrationConfig config = io::command_config(o.config_path, o.model, o.terms);
+  config.observe = io::observation_from_name(o.observe);
   config.site = trajectory.sequence().site;
   config.gravity = trajectory.sequence().gravity;
 
@@ -114,13 +100,13 @@ ObservabilityOutcome observability_run(const ObservabilityRequest& o) {
     report = analyse_observability(trajectory, config, options);
   } catch (const std::invalid_argument& e) {
     const std::string source = o.config_path.empty() ? o.sequence_path : o.config_path;
-    throw InputError(source + ": " + e.what());
+    throw io::InputError(source + ": " + e.what());
   } catch (const FilterDivergence& e) {
-    throw InputError(o.sequence_path + ": covariance analysis failed: " + std::string(e.what()));
+    throw io::InputError(o.sequence_path + ": covariance analysis failed: " + std::string(e.what()));
   }
 
   nlohmann::json json = observability_report_to_json(report, config, o);
   return ObservabilityOutcome{trajectory, config, std::move(report), std::move(json)};
 }
 
-}  // namespace sinscal::io
+}  // namespace sinscal::runs
