@@ -18,7 +18,7 @@
 #include "commands.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/errors.hpp"
-#include "sinscal/io/export_formats.hpp"
+#include "sinscal/interop/export_formats.hpp"
 #include "sinscal/io/params_json.hpp"
 
 namespace sinscal::cli {
@@ -36,41 +36,41 @@ struct ExportOptions {
   std::optional<double> accel_random_walk;    // [m/s^3/sqrt(Hz)]
 };
 
-void apply_user_value(std::optional<io::NoiseSetting>& setting, const std::optional<double>& value, const char* option) {
-  if (value) setting = io::NoiseSetting{*value, std::string("given by the user (") + option + ")"};
+void apply_user_value(std::optional<interop::NoiseSetting>& setting, const std::optional<double>& value, const char* option) {
+  if (value) setting = interop::NoiseSetting{*value, std::string("given by the user (") + option + ")"};
 }
 
 int run_export(const ExportOptions& options) {
-  const std::optional<io::ExportFormat> format = io::export_format_from_name(options.format);
+  const std::optional<interop::ExportFormat> format = interop::export_format_from_name(options.format);
   if (!format) {
     std::cerr << "sinscal export: unknown --format \"" << options.format << "\" (expected one of "
-              << io::export_format_names() << ")\n";
+              << interop::export_format_names() << ")\n";
     return 2;
   }
   const nlohmann::json document = io::load_json_file(options.params);
   const io::JsonView root(document, options.params);
   const ImuParameters parameters = io::read_imu_parameters(root);
-  io::ExportMetadata metadata = io::read_export_metadata(root);
+  interop::ExportMetadata metadata = interop::read_export_metadata(root);
   if (!options.noise.empty()) {
     const nlohmann::json noise_document = io::load_json_file(options.noise);
-    io::apply_noise_file(metadata, io::JsonView(noise_document, options.noise));
+    interop::apply_noise_file(metadata, io::JsonView(noise_document, options.noise));
   }
   apply_user_value(metadata.gyro_noise_density, options.gyro_noise_density, "--gyro-noise-density");
   apply_user_value(metadata.accel_noise_density, options.accel_noise_density, "--accel-noise-density");
   apply_user_value(metadata.gyro_random_walk, options.gyro_random_walk, "--gyro-random-walk");
   apply_user_value(metadata.accel_random_walk, options.accel_random_walk, "--accel-random-walk");
 
-  std::vector<io::ExportFile> files;
+  std::vector<interop::ExportFile> files;
   std::vector<std::string> warnings;
   try {
-    files = io::export_calibration(parameters, metadata, *format, &warnings);
+    files = interop::export_calibration(parameters, metadata, *format, &warnings);
   } catch (const std::invalid_argument& e) {
     io::throw_input_error(options.params, "", std::string("cannot convert the calibration: ") + e.what());
   }
   for (const std::string& warning : warnings) std::cerr << "sinscal export: warning: " << warning << "\n";
 
   if (options.out.empty()) {
-    for (const io::ExportFile& file : files) {
+    for (const interop::ExportFile& file : files) {
       if (files.size() > 1) std::cout << "# ==> " << file.name << " <==\n";
       std::cout << file.content;
     }
@@ -88,12 +88,12 @@ int run_export(const ExportOptions& options) {
   fs::create_directories(options.out, ec);
   if (ec || !fs::is_directory(options.out)) {
     io::throw_input_error(options.out, "",
-                          "cannot create the output folder for the " + std::string(io::export_format_name(*format)) +
+                          "cannot create the output folder for the " + std::string(interop::export_format_name(*format)) +
                               " files" + (ec ? " (" + ec.message() + ")" : std::string()));
   }
   try {
     std::vector<std::unique_ptr<io::AtomicFileWriter>> writers;
-    for (const io::ExportFile& file : files) {
+    for (const interop::ExportFile& file : files) {
       writers.push_back(std::make_unique<io::AtomicFileWriter>((fs::path(options.out) / file.name).string()));
       writers.back()->stream() << file.content;
     }
@@ -115,7 +115,7 @@ void add_export_command(CLI::App& app, CommandList& commands) {
   sub->add_option("params", options->params, "parameter file: a calibration result or a truth.json")
       ->required()
       ->type_name("PARAMS.json");
-  sub->add_option("--format", options->format, "target convention: " + io::export_format_names())
+  sub->add_option("--format", options->format, "target convention: " + interop::export_format_names())
       ->required()
       ->type_name("FMT");
   sub->add_option("--out", options->out, "output file (a folder for kalibr and imu_tk); default: stdout")

@@ -10,7 +10,7 @@
 #include "commands.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/format.hpp"
-#include "sinscal/io/psins_import.hpp"
+#include "sinscal/interop/psins_import.hpp"
 
 namespace sinscal::cli {
 
@@ -31,16 +31,16 @@ struct ImportOptions {
 };
 
 int run_import(const ImportOptions& options) {
-  io::PsinsImportOptions psins;
+  interop::PsinsImportOptions psins;
   if (options.rate_hz > 0.0) psins.rate_hz = options.rate_hz;
   psins.binary = options.binary || options.precision != 0 || options.float32 || options.float64;
-  if (options.precision == 32 || options.float32) psins.precision = io::PsinsPrecision::float32;
-  if (options.precision == 64 || options.float64) psins.precision = io::PsinsPrecision::float64;
+  if (options.precision == 32 || options.float32) psins.precision = interop::PsinsPrecision::float32;
+  if (options.precision == 64 || options.float64) psins.precision = interop::PsinsPrecision::float64;
   psins.allow_gaps = options.allow_gaps;
   psins.rebuild_time = options.rebuild_time;
 
   io::AtomicFileWriter out(options.out);
-  const io::PsinsImportSummary summary = io::import_psins(options.input, psins, out.stream());
+  const interop::PsinsImportSummary summary = interop::import_psins(options.input, psins, out.stream());
   out.commit();
   if (!options.quiet) {
     std::cout << "sinscal import: " << summary.rows << " rows of " << options.input << " ("

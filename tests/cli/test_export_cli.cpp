@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "run_command.hpp"
-#include "sinscal/io/export_formats.hpp"
+#include "sinscal/interop/export_formats.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/mechanization/units.hpp"
 
@@ -80,8 +80,8 @@ TEST_CASE("export: every single-file format, stdout and --out agree", "[cli][exp
     // The library writes the same thing (the CLI adds nothing of its own).
     const nlohmann::json document = io::load_json_file(kExample);
     const io::JsonView root(document, kExample);
-    const auto files = io::export_calibration(io::read_imu_parameters(root), io::read_export_metadata(root),
-                                              *io::export_format_from_name(format));
+    const auto files = interop::export_calibration(io::read_imu_parameters(root), interop::read_export_metadata(root),
+                                              *interop::export_format_from_name(format));
     CHECK(files.front().content == to_stdout.out);
   }
 }

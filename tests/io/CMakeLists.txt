@@ -1,30 +1,3 @@
 sinscal_add_test_folder(io LIBS sinscal_io)
 # test_csv.cpp checks the readers' number conversion (io/include/sinscal/io/detail/csv_number.hpp).
 target_link_libraries(tests_io PRIVATE FastFloat::fast_float)
-
-# The OpenVINS export read by OpenVINS's own parser, OpenCV's cv::FileStorage (opencv/). Debian's
-# libopencv-core-dev has the library and headers but no CMake package file, hence find_path/find_library.
-find_path(SINSCAL_OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4)
-find_library(SINSCAL_OPENCV_CORE_LIBRARY opencv_core)
-if(SINSCAL_OPENCV_INCLUDE_DIR AND SINSCAL_OPENCV_CORE_LIBRARY)
-  target_sources(tests_io PRIVATE opencv/test_export_openvins_reader.cpp)
-  target_include_directories(tests_io SYSTEM PRIVATE ${SINSCAL_OPENCV_INCLUDE_DIR})
-  target_link_libraries(tests_io PRIVATE ${SINSCAL_OPENCV_CORE_LIBRARY})
-else()
-  message(STATUS "OpenCV core not found: the OpenVINS reader test (tests/io/opencv) is not built "
-                 "(apt-get install libopencv-core-dev)")
-endif()
-
-# The Kalibr export read by Kalibr's own parser, PyYAML (scripts/quickstart.sh installs python3-yaml
-# and python3-numpy; a missing module fails the test, it does not skip it). Debian's python3, not an
-# earlier one on PATH that may lack them.
-if(SINSCAL_PYTHON_EXECUTABLE)
-  set(reader_python ${SINSCAL_PYTHON_EXECUTABLE})
-elseif(EXISTS /usr/bin/python3)
-  set(reader_python /usr/bin/python3)
-else()
-  set(reader_python python3)
-endif()
-add_test(NAME "io: Kalibr export read by PyYAML into Kalibr's measurement equation"
-  COMMAND ${reader_python} ${CMAKE_CURRENT_SOURCE_DIR}/test_export_kalibr_pyyaml.py $<TARGET_FILE:sinscal>)
-set_tests_properties("io: Kalibr export read by PyYAML into Kalibr's measurement equation" PROPERTIES TIMEOUT 120)

@@ -7,11 +7,12 @@
 #include <random>
 
 #include "sinscal/filter/no_reference.hpp"
-#include "sinscal/io/export_formats.hpp"
+#include "sinscal/interop/export_formats.hpp"
 #include "sinscal/mechanization/so3.hpp"
 
 using namespace sinscal;
 using namespace sinscal::io;
+using namespace sinscal::interop;
 
 namespace {
 

@@ -31,7 +31,7 @@
 #include <ostream>
 #include <string>
 
-namespace sinscal::io {
+namespace sinscal::interop {
 
 enum class PsinsPrecision { automatic, float32, float64 };
 
@@ -64,4 +64,4 @@ struct PsinsImportSummary {
 /// and std::invalid_argument on contradictory options.
 PsinsImportSummary import_psins(const std::string& path, const PsinsImportOptions& options, std::ostream& out);
 
-}  // namespace sinscal::io
+}  // namespace sinscal::interop

@@ -12,12 +12,13 @@
 #include <vector>
 
 #include "sinscal/io/errors.hpp"
-#include "sinscal/io/export_formats.hpp"
+#include "sinscal/interop/export_formats.hpp"
 #include "sinscal/io/json_view.hpp"
 #include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 using namespace sinscal::io;
+using namespace sinscal::interop;
 using nlohmann::json;
 
 namespace {

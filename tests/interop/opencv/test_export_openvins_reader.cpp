@@ -15,14 +15,15 @@
 #include <string>
 #include <vector>
 
-#include "random_triad.hpp"
-#include "sinscal/io/export_formats.hpp"
+#include "../io/random_triad.hpp"
+#include "sinscal/interop/export_formats.hpp"
 #include "sinscal/mechanization/triad_error_model.hpp"
 #include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 using sinscal::test::random_triad;
 using namespace sinscal::io;
+using namespace sinscal::interop;
 
 namespace {
 

@@ -1,4 +1,4 @@
-// io::import_psins: PSINS [wm vm t] rows (text and binfile) into the SPEC imu.csv, with the checks
+// interop::import_psins: PSINS [wm vm t] rows (text and binfile) into the SPEC imu.csv, with the checks
 // of the CSV readers.
 #include <catch2/catch.hpp>
 #include <cstring>
@@ -11,10 +11,11 @@
 #include "../cli/run_command.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/imu_csv.hpp"
-#include "sinscal/io/psins_import.hpp"
+#include "sinscal/interop/psins_import.hpp"
 
 using namespace sinscal;
 using namespace sinscal::io;
+using namespace sinscal::interop;
 using sinscal::test::TemporaryDirectory;
 
 namespace {

@@ -1,4 +1,4 @@
-#include "sinscal/io/psins_import.hpp"
+#include "sinscal/interop/psins_import.hpp"
 
 #include <algorithm>
 #include <array>
@@ -17,7 +17,9 @@
 #include "sinscal/io/imu_csv.hpp"
 #include "sinscal/mechanization/units.hpp"
 
-namespace sinscal::io {
+namespace sinscal::interop {
+
+using namespace sinscal::io;  // the readers, writers and number formats these formats are made of
 
 namespace {
 
@@ -427,4 +429,4 @@ PsinsImportSummary import_psins(const std::string& path, const PsinsImportOption
   return options.binary ? import_binary(path, options, out) : import_text(path, options, out);
 }
 
-}  // namespace sinscal::io
+}  // namespace sinscal::interop

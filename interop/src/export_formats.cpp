@@ -1,4 +1,4 @@
-#include "sinscal/io/export_formats.hpp"
+#include "sinscal/interop/export_formats.hpp"
 
 #include <algorithm>
 #include <array>
@@ -10,7 +10,9 @@
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/mechanization/units.hpp"
 
-namespace sinscal::io {
+namespace sinscal::interop {
+
+using namespace sinscal::io;  // the readers, writers and number formats these formats are made of
 
 namespace {
 
@@ -697,4 +699,4 @@ std::vector<ExportFile> export_calibration(const ImuParameters& parameters, cons
   throw std::invalid_argument("export_calibration: unknown format");
 }
 
-}  // namespace sinscal::io
+}  // namespace sinscal::interop

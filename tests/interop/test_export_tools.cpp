@@ -1,4 +1,4 @@
-// The export files against the layouts the target tools write and read (tests/io/golden/, sources in
+// The export files against the layouts the target tools write and read (tests/interop/golden/, sources in
 // its README): the same keys with the same nesting and matrix shapes, the YAML dialect of each reader,
 // the numbers-only files imu_tk reads with operator>>, PSINS's clbtfile variables. And the real-data
 // terms where a format has a place for them: Kalibr's A and OpenVINS's Tg reproduce the sinscal
@@ -12,12 +12,13 @@
 #include <string>
 #include <vector>
 
-#include "sinscal/io/export_formats.hpp"
+#include "sinscal/interop/export_formats.hpp"
 #include "sinscal/mechanization/triad_error_model.hpp"
 #include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;
 using namespace sinscal::io;
+using namespace sinscal::interop;
 
 namespace {
 
@@ -28,7 +29,7 @@ using sinscal::units::kMicroG;
 // Exact algebra through shortest round-trip numbers: round-off of a few products of O(1) matrices.
 constexpr double kRoundOff = 1e-12;
 
-const std::string kGolden = std::string(SINSCAL_SOURCE_DIR) + "/tests/io/golden/";
+const std::string kGolden = std::string(SINSCAL_SOURCE_DIR) + "/tests/interop/golden/";
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

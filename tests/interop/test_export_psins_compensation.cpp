@@ -9,12 +9,13 @@
 #include <string>
 #include <vector>
 
-#include "sinscal/io/export_formats.hpp"
+#include "sinscal/interop/export_formats.hpp"
 #include "sinscal/mechanization/units.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 
 using namespace sinscal;
 using namespace sinscal::io;
+using namespace sinscal::interop;
 
 namespace {
 

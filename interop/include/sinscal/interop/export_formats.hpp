@@ -14,7 +14,7 @@
 //   text             a human-readable summary in engineering units
 //
 // Numbers are written in the shortest form that reads back to the same double, so every file
-// converts back exactly (tests/io/test_export_formats.cpp). YAML numbers always carry a decimal
+// converts back exactly (tests/interop/test_export_formats.cpp). YAML numbers always carry a decimal
 // point and a signed exponent ("1.0e-05"): PyYAML (Kalibr) reads "1e-05" as a string.
 #pragma once
 
@@ -27,7 +27,7 @@
 #include "sinscal/mechanization/calibration_conventions.hpp"
 #include "sinscal/mechanization/imu_extra_errors.hpp"
 
-namespace sinscal::io {
+namespace sinscal::interop {
 
 /// A noise value for the tools' files and where it comes from (written beside it as a comment).
 struct NoiseSetting {
@@ -52,13 +52,13 @@ struct ExportMetadata {
 /// the "real_data_terms" of either; absent members stay empty, malformed ones are InputErrors.
 /// Values given per axis are reduced to their largest axis (the tools take one number); zero
 /// values are left empty (the tools require positive ones).
-ExportMetadata read_export_metadata(const JsonView& root);
+ExportMetadata read_export_metadata(const io::JsonView& root);
 
 /// Replaces the noise values with those of a `sinscal noise --json` file: white noise and random
 /// walks, largest axis, each marked as measured or, where a term is listed in "not_identified",
 /// as an upper bound from the Allan curve. Zero values leave the entry empty. InputError on a
 /// malformed file.
-void apply_noise_file(ExportMetadata& metadata, const JsonView& noise_root);
+void apply_noise_file(ExportMetadata& metadata, const io::JsonView& noise_root);
 
 /// PSINS's frame p: the accelerometer triad defines it, as in sysclbt, whose Ka is lower
 /// triangular (a run without a reference attitude determines the body frame only up to such a
@@ -98,4 +98,4 @@ std::vector<ExportFile> export_calibration(const ImuParameters& parameters, cons
 /// The number form of the YAML files: format_double with ".0" added where it has no point.
 std::string yaml_number(double x);
 
-}  // namespace sinscal::io
+}  // namespace sinscal::interop
