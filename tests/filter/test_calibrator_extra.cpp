@@ -1,4 +1,4 @@
-// The calibrator with the real-data terms (issue 9 part A): each term simulated with a known value
+// The calibrator with the real-data terms: each term simulated with a known value
 // is recovered within 3 sigma with every other parameter; left out of the filter it visibly
 // biases the other estimates.
 #include <catch2/catch.hpp>

@@ -1,4 +1,4 @@
-// The real-data terms' states (issue 9 part A): the Jacobian of the compensation against central
+// The real-data terms' states: the Jacobian of the compensation against central
 // finite differences of the nonlinear compensate_sample, its mapping into F_np, the groups' names,
 // and the round trip between ImuExtraErrors and the state vector.
 #include <catch2/catch.hpp>

@@ -1,4 +1,4 @@
-// Calibration without a reference attitude (issue 9): static detection, coarse alignment, the
+// Calibration without a reference attitude: static detection, coarse alignment, the
 // zero velocity only at rest. What is observable comes back within 3 sigma; the common
 // misalignment stays at its prior.
 #include <catch2/catch.hpp>

@@ -1,4 +1,4 @@
-// Runs without a reference attitude (issue 9): is the sigma honest? Monte Carlo over seeds on a
+// Runs without a reference attitude: is the sigma honest? Monte Carlo over seeds on a
 // short 19-position run (the rotations of data/sequences/short.json: 30 deg/s, 10 s dwells, 30 s
 // alignment dwell), the common misalignment of both triads unobservable.
 //

@@ -1,4 +1,4 @@
-// StateLayout: the SPEC layouts and the optional state groups appended after the triads (issue 9).
+// StateLayout: the SPEC layouts and the optional state groups appended after the triads.
 #include <catch2/catch.hpp>
 
 #include "sinscal/filter/calibrator.hpp"

@@ -1,4 +1,4 @@
-// The table lever arm (issue 9): the zero-velocity observation of an IMU off the table's rotation
+// The table lever arm: the zero-velocity observation of an IMU off the table's rotation
 // centre, v_n = C_n_b (omega_nb_b x r). Its H columns against central differences of the
 // nonlinear observation; simulated with a known r, the calibrator with r known recovers every
 // parameter within 3 sigma, with r estimated recovers r within 3 sigma; left out, a large r stops

@@ -1,4 +1,4 @@
-// Numerical health of the calibration filter over long and corrupted runs (issue 8, docs/trust.md).
+// Numerical health of the calibration filter over long and corrupted runs (docs/trust.md).
 //
 // (a) A 48-hour static run keeps the covariance finite, symmetric and positive definite, with
 //     every sigma positive and never above its prior, the innovations consistent.

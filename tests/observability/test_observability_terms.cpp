@@ -1,4 +1,4 @@
-// The observability analysis with the real-data terms of issue 9 (calibration_layout with
+// The observability analysis with the real-data terms (calibration_layout with
 // config.extra_terms, their F_np columns from add_imu_extra_columns): which terms a sequence makes
 // observable, and the predicted sigma of the terms against calibrate's.
 #include <catch2/catch.hpp>

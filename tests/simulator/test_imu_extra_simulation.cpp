@@ -1,4 +1,4 @@
-// The simulator's real-data terms (issue 9 part A) against independent truth: the SPEC outputs of
+// The simulator's real-data terms against independent truth: the SPEC outputs of
 // the ideal increments (IdealIncrementIntegrator) plus closed forms of each term, sample by sample.
 #include <catch2/catch.hpp>
 #include <cmath>

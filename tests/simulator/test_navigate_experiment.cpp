@@ -1,4 +1,4 @@
-// The navigate experiment (issue 4): the nonlinear mechanization and the linear error model agree,
+// The navigate experiment: the nonlinear mechanization and the linear error model agree,
 // `full` leaves no error, and the sensor errors are the exact residual of the compensation.
 #include <catch2/catch.hpp>
 #include <Eigen/LU>

@@ -1,4 +1,4 @@
-// The simulator's table lever arm (issue 9) against closed forms: an IMU at r from the table's
+// The simulator's table lever arm against closed forms: an IMU at r from the table's
 // rotation centre senses the extra specific force W r, W = [omega x]^2 + [omega_dot x]
 // (omega = omega_ib_b), on top of the centre's; its gyros are unaffected. Independent checks:
 //   1. sample by sample, dv(r) - dv(0) against a Gauss-Legendre quadrature of W r from the

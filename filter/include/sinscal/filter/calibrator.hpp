@@ -7,10 +7,12 @@
 // the table and, with Observation::velocity_attitude, the turntable's reference attitude
 // (interpolated to the epoch); gate each observation with a chi-square test; feed the estimate
 // back into the navigation solution and the compensation (closed loop) and reset it to zero.
-// Several passes over the data, each starting from the previous pass's estimate with the prior
-// covariance (PSINS does the same), until a pass is known to be inside the linear range: either
+// Several passes over the data (PSINS does the same), each starting from the previous pass's
+// estimate with a prior of passes.prior_inflation times the previous pass's sigma, capped by the
+// configured prior (PassControl, replay.hpp), until a pass is known to be inside the linear range: either
 // it moved no parameter by more than passes.convergence sigma, or the second-order bound of its
-// linearisation, (largest change of a dimensionless parameter or attitude correction)^2, is
+// linearisation, (largest excursion of a dimensionless parameter from the pass's start, or
+// largest attitude correction)^2, is
 // below passes.convergence times the smallest sigma of a dimensionless parameter.
 //
 // Data come from streaming sources (memory does not grow with the run length).
@@ -234,7 +236,7 @@ struct PassSummary {
   double velocity_nis_after_motion = 0.0;
   double attitude_nis_mean = 0.0;
   double max_change_sigma = 0.0;         // largest |parameter change in this pass| / sigma
-  double nonlinearity_sigma = 0.0;       // (largest dimensionless change)^2 / smallest such sigma
+  double nonlinearity_sigma = 0.0;       // (largest dimensionless excursion or attitude correction)^2 / smallest such sigma
 };
 
 /// One history record (the convergence users inspect).

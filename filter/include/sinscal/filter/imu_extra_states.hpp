@@ -1,4 +1,4 @@
-// The optional state groups of the IMU real-data terms (issue 9 part A; model and compensation in
+// The optional state groups of the IMU real-data terms (model and compensation in
 // mechanization/imu_extra_errors.hpp). Each term is one StateGroup appended after the triads, in
 // this order, only when turned on (ImuExtraTerms, default all off: the SPEC layouts):
 //

@@ -1,4 +1,4 @@
-// Calibration without any reference attitude (PSINS-style, issue 9).
+// Calibration without any reference attitude (PSINS-style).
 //
 // Only the zero velocity of the table at rest is observed:
 //   1. the rest intervals are detected from the data (rest_detection.hpp);

@@ -5,8 +5,8 @@
 // The navigation block sits at fixed offsets (NavIdx). The parameter states of each triad depend on
 // the installation model and are described by one TriadStateBlock per triad, which also carries
 // J_param_state: the map from the triad's estimated states to its 12 SPEC parameters
-// (bias, scale_factor_error, installation entries; see TriadParam). Optional state groups (issue 9:
-// the real-data terms, e.g. accelerometer.lever_arm, table_lever_arm) are appended after the
+// (bias, scale_factor_error, installation entries; see TriadParam). Optional state groups (the
+// real-data terms, e.g. accelerometer.lever_arm, table_lever_arm) are appended after the
 // triads with add_group(): each has a name, its state names, offset and prior 1-sigma. The SPEC
 // layouts (no group) are unchanged. Everything that needs an offset gets it from here.
 //
@@ -137,8 +137,8 @@ Eigen::VectorXd misalignment_functional(const StateLayout& layout, MisalignmentC
 /// Number of states of the SPEC's full model (SPEC section 6: 30 states for --model full).
 inline constexpr int kSpecFullModelStates = NavIdx::size + 2 * TriadParam::size;
 static_assert(kSpecFullModelStates == 30, "SPEC: 30 states for --model full");
-/// Maximum number of states of any layout: the full model plus the optional groups (issue 9: 19
-/// IMU real-data states and the table lever arm's 3 leave room for more).
+/// Maximum number of states of any layout: the full model plus the optional groups (the 19 IMU
+/// real-data states and the table lever arm's 3 leave room for more).
 inline constexpr int kMaxStates = 64;
 static_assert(kMaxStates >= kSpecFullModelStates, "the full model must fit");
 

@@ -1,4 +1,4 @@
-// The IMU's lever arm from the turntable's rotation centre (issue 9): the IMU reference point (the
+// The IMU's lever arm from the turntable's rotation centre: the IMU reference point (the
 // x accelerometer) sits at r (in b) from the point of the table that does not move, so the IMU
 // point is not at rest while the table turns. In the ENU frame at the centre (Earth-fixed):
 //   v_n = C_n_b (omega_nb_b x r)       (the lever-arm velocity of a rigid body whose centre is at

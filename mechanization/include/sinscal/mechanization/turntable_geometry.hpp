@@ -1,4 +1,4 @@
-// A three-axis turntable's geometry and the gimbal-angle <-> attitude chain (issue 9).
+// A three-axis turntable's geometry and the gimbal-angle <-> attitude chain.
 //
 // Frames: n = ENU at the site; t = the table's base (its zero azimuth and its level); o, m, i = the
 // outer, middle and inner gimbal frames; b = the IMU body frame, fixed to the inner frame and equal

@@ -37,9 +37,9 @@ struct ImuSpec {
   TriadErrorSpec accelerometer;
   TriadNoiseSpec gyro_noise;
   TriadNoiseSpec accelerometer_noise;
-  ImuExtraErrors extra;                   // real-data terms (issue 9), fixed values; zero: the SPEC model
+  ImuExtraErrors extra;                   // real-data terms, fixed values; zero: the SPEC model
   // The mounting: the IMU reference point (the x accelerometer) sits at r from the table's rotation
-  // centre (the point of the table that does not move), in b [m] (issue 9). Zero: at the centre.
+  // centre (the point of the table that does not move), in b [m]. Zero: at the centre.
   Vector3 table_lever_arm = Vector3::Zero();
   double reference_attitude_noise = 0.0;  // 1-sigma per axis of the reference attitude [rad]
   std::size_t reference_decimation = 1;   // one reference row every N IMU samples (>= 1)

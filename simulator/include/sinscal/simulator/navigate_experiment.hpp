@@ -1,4 +1,4 @@
-// The navigation experiment of the simplified installation models (issue 4, `sinscal navigate`).
+// The navigation experiment of the simplified installation models (`sinscal navigate`).
 //
 // For each model of SPEC section 3 the residual installation error is the only error of an otherwise
 // perfect IMU. A triad compensated with dC_model while its true installation matrix is dC outputs
