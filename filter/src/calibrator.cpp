@@ -169,7 +169,6 @@ class ReferenceInterpolator {
   double first_t_ = 0.0;
 };
 
-
 // The replay's front-end for the data: reads the IMU stream, compensates each sample with the
 // current estimate (SPEC section 2; with the real-data terms the sample and its neighbours,
 // imu_extra_errors.hpp: the stream is then read one sample ahead) and runs the strapdown
@@ -508,8 +507,7 @@ std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config
   return {MisfitCause::data_jump, "a jump in the data or a diverged filter"};
 }
 
-// The result comes from the last pass: returned only if that pass stayed consistent with the data.
-// The gate's rejections in a pass: more than kMaxRejectedFraction of the innovations.
+// The gate's rejections in a pass; too many: more than kMaxRejectedFraction of the innovations.
 struct Rejections {
   double rejected = 0.0;
   double innovations = 0.0;
@@ -527,6 +525,8 @@ Rejections rejections(const PassSummary& last) {
                               last.attitude_rejected)};
 }
 
+// The result comes from the last pass: returned only if that pass stayed consistent with the data,
+// else a CalibrationMisfit naming the likely cause.
 void require_consistent(const CalibrationConfig& config, const PassSummary& last, double max_forced_nis,
                         const ImuParameters& change, bool table_arm, bool held_while_turning) {
   // Without a reference (initial_alignment) the rest intervals are all the data say: gated-out
@@ -545,6 +545,12 @@ void require_consistent(const CalibrationConfig& config, const PassSummary& last
                       number_text(last.velocity_nis_mean) + ", attitude " + number_text(last.attitude_nis_mean) +
                       ", largest forced update " + number_text(max_forced_nis) + "; expected about 1)";
   throw CalibrationMisfit("pass " + std::to_string(last.pass) + ": " + symptom + ": " + hint, cause, change);
+}
+
+// The estimate at the end minus the initial estimate (SI): what a prior must allow (CalibrationMisfit::change).
+ImuParameters estimate_change(const ClosedLoopEstimate& estimate, const CalibrationConfig& config) {
+  return {unpack(pack(estimate.gyro()) - pack(config.initial.gyro)),
+          unpack(pack(estimate.accelerometer()) - pack(config.initial.accel))};
 }
 
 }  // namespace
@@ -583,10 +589,8 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
       // A covariance that breaks down in a run without a reference: the initial attitude is the
       // one input the data do not check before the filter runs.
       if (!config.no_reference.initial_alignment) throw;
-      const ImuParameters change{unpack(pack(replay.estimate().gyro()) - pack(config.initial.gyro)),
-                                 unpack(pack(replay.estimate().accelerometer()) - pack(config.initial.accel))};
       throw CalibrationMisfit("pass " + std::to_string(pass) + ": " + e.what() + ": " + kAlignmentHint,
-                              MisfitCause::alignment, change);
+                              MisfitCause::alignment, estimate_change(replay.estimate(), config));
     }
     previous = replay.estimate().parameters();
     if (control.finish_pass(result.passes.back(), replay.filter().P())) {
@@ -594,9 +598,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
       break;
     }
   }
-  ImuParameters change;
-  change.gyro = unpack(pack(replay.estimate().gyro()) - pack(config.initial.gyro));
-  change.accelerometer = unpack(pack(replay.estimate().accelerometer()) - pack(config.initial.accel));
+  const ImuParameters change = estimate_change(replay.estimate(), config);
   require_consistent(config, result.passes.back(), replay.max_forced_nis(), change, table_arm,
                      replay.held_while_turning());
   // A run with a reference whose last pass rejected many innovations: the estimates are returned, but

@@ -12,6 +12,9 @@ namespace {
 using units::kDegPerHour;
 using units::kStandardGravity;
 
+// ImuExtraJacobian's rows: the compensated rate omega_ib_b, then the specific force dv_b / dt.
+constexpr int kRateRow = 0;
+constexpr int kForceRow = 3;
 // Offsets of the terms in ImuExtraJacobian's 19 columns.
 constexpr int kLeverArmColumn = 0;
 constexpr int kQuadraticColumn = 6;
@@ -160,11 +163,11 @@ ImuExtraJacobian imu_extra_jacobian(const TriadErrors& accel, const ImuExtraErro
   const Matrix3 S = skew(s.omega_ib_b);
   const Matrix3 W = S * S + skew(s.omega_dot_ib_b);
   for (int i = 1; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) J(3 + i, kLeverArmColumn + 3 * (i - 1) + j) = -W(i, j);
+    for (int j = 0; j < 3; ++j) J(kForceRow + i, kLeverArmColumn + 3 * (i - 1) + j) = -W(i, j);
   }
   // Quadratic scale factor: u_i = z_i - q_i z_i^2 / ((1 + k_i) dt), dv_eff = C_a u.
   for (int i = 0; i < 3; ++i) {
-    J.block<3, 1>(3, kQuadraticColumn + i) = -C_a.col(i) * (s.z(i) * s.z(i) / (one_plus_k(i) * dt * dt));
+    J.block<3, 1>(kForceRow, kQuadraticColumn + i) = -C_a.col(i) * (s.z(i) * s.z(i) / (one_plus_k(i) * dt * dt));
   }
   // g-sensitivity: omega = omega_eff - G f_eff, and through omega the size effect:
   //   d s_i / d omega = omega_i r_i^T + (omega . r_i) e_i^T - 2 r_i(i) omega^T
@@ -177,8 +180,8 @@ ImuExtraJacobian imu_extra_jacobian(const TriadErrors& accel, const ImuExtraErro
   }
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) {
-      J(i, kGSensitivityColumn + 3 * i + j) = -s.f_eff_b(j);
-      J.block<3, 1>(3, kGSensitivityColumn + 3 * i + j) = J_s_omega.col(i) * s.f_eff_b(j);
+      J(kRateRow + i, kGSensitivityColumn + 3 * i + j) = -s.f_eff_b(j);
+      J.block<3, 1>(kForceRow, kGSensitivityColumn + 3 * i + j) = J_s_omega.col(i) * s.f_eff_b(j);
     }
   }
   // Time offset: dz/dtau = D ./ (1 + k), du_i/dz_i = 1 - 2 q_i z_i / ((1 + k_i) dt).
@@ -187,7 +190,7 @@ ImuExtraJacobian imu_extra_jacobian(const TriadErrors& accel, const ImuExtraErro
     const double du_dz = 1.0 - 2.0 * extra.accel_quadratic_scale_factor(i) * s.z(i) / (one_plus_k(i) * dt);
     du_dtau(i) = du_dz * s.D(i) / one_plus_k(i);
   }
-  J.block<3, 1>(3, kTimeOffsetColumn) = C_a * du_dtau / dt;
+  J.block<3, 1>(kForceRow, kTimeOffsetColumn) = C_a * du_dtau / dt;
   return J;
 }
 
@@ -197,8 +200,8 @@ void add_imu_extra_columns(const StateLayout& layout, const Matrix3& C_n_b, cons
     const StateGroup* g = layout.find_group(term.name);
     if (g == nullptr) continue;
     // phi_dot = ... - C_n_b domega;  dv_dot = ... + C_n_b df.
-    F.F_np.block(NavIdx::att, g->offset - p0, 3, g->size).noalias() = -C_n_b * J.block(0, term.column, 3, term.size);
-    F.F_np.block(NavIdx::dv, g->offset - p0, 3, g->size).noalias() = C_n_b * J.block(3, term.column, 3, term.size);
+    F.F_np.block(NavIdx::att, g->offset - p0, 3, g->size).noalias() = -C_n_b * J.block(kRateRow, term.column, 3, term.size);
+    F.F_np.block(NavIdx::dv, g->offset - p0, 3, g->size).noalias() = C_n_b * J.block(kForceRow, term.column, 3, term.size);
   }
 }
 

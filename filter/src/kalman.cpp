@@ -207,7 +207,6 @@ FilterHealth ErrorStateKalman::health() const {
   FilterHealth h;
   h.finite = P_.allFinite() && x_.allFinite();
   h.min_diagonal = P_.diagonal().minCoeff();
-  h.asymmetry = (P_ - P_.transpose()).cwiseAbs().maxCoeff();
   if (h.finite) {
     const Eigen::LLT<Eigen::MatrixXd> llt(P_);
     h.positive_definite = llt.info() == Eigen::Success && h.min_diagonal > 0.0;

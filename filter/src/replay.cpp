@@ -73,6 +73,7 @@ ErrorDynamics interval_dynamics(const StateLayout& layout, const ReplayInterval&
 Replay::Replay(const CalibrationConfig& config, const StateLayout& layout)
     : config_(config),
       layout_(layout),
+      table_arm_group_(layout.find_group(kTableLeverArmGroup)),
       estimate_(layout, config),
       kf_(layout.size()),
       transition_(layout.parameter_size()),
@@ -84,8 +85,9 @@ Replay::Replay(const CalibrationConfig& config, const StateLayout& layout)
       isotropic_noise_(is_isotropic(config.noise.white_noise())),
       velocity_gate_(config.gate.probability, config.gate.max_consecutive_rejections),
       attitude_gate_(config.gate.probability, config.gate.max_consecutive_rejections) {
-  q_param_rate_.segment<3>(layout.gyro().offset).setConstant(config.noise.gyro_bias_random_walk * config.noise.gyro_bias_random_walk);
-  q_param_rate_.segment<3>(layout.accelerometer().offset)
+  q_param_rate_.segment<3>(layout.gyro().bias_offset())
+      .setConstant(config.noise.gyro_bias_random_walk * config.noise.gyro_bias_random_walk);
+  q_param_rate_.segment<3>(layout.accelerometer().bias_offset())
       .setConstant(config.noise.accel_bias_random_walk * config.noise.accel_bias_random_walk);
   observations_.reserve(2);
 }
@@ -141,7 +143,7 @@ void Replay::observe(const EpochMeasurements& m) {
   const ErrorModelPoint& point = last_.point;
   const Vector3 omega_nb_b = last_.dtheta_b / point.dt - point.C_n_b.transpose() * point.earth.omega_ie_n;
   const Vector3 arm = estimate_.table_lever_arm();
-  const bool table_arm = layout_.find_group(kTableLeverArmGroup) != nullptr || !arm.isZero(0.0);
+  const bool table_arm = table_arm_group_ != nullptr || !arm.isZero(0.0);
   const bool turning = omega_nb_b.norm() > kTurningRate;
   if (!m.at_rest || turning) last_motion_t_ = last_.t;
   if (!m.at_rest) {
@@ -155,7 +157,7 @@ void Replay::observe(const EpochMeasurements& m) {
     // 60 deg/s^2 and 0.15 m at 100 Hz). v_nav there: the mean of the sample's end velocities
     // (error dt^2 / 8 |v''| ~ 1e-6 m/s); the navigation error dv changes by < 1e-6 m/s in half a sample.
     observations_.push_back(table_arm ? table_zero_velocity_observation(last_.v_mid_n, point.C_n_b, omega_nb_b, arm,
-                                                                        layout_.find_group(kTableLeverArmGroup),
+                                                                        table_arm_group_,
                                                                         config_.noise.velocity_observation)
                                       : zero_velocity_observation(point.v_n, config_.noise.velocity_observation));
     if (m.zero_residuals) observations_.back().residual.setZero();

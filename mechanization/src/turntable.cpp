@@ -122,8 +122,10 @@ Vector3 axis_vector(RotationAxis axis) {
   return Vector3::UnitX();
 }
 
-TurntableTrajectory::TurntableTrajectory(const TurntableSequence& sequence) : sequence_(sequence) {
-  const TurntableSequence& q = sequence_;
+namespace {
+
+// The checks of the whole sequence: rate, site, gravity, initial attitude, at least one step.
+void check_sequence(const TurntableSequence& q) {
   if (!std::isfinite(q.rate_hz) || q.rate_hz <= 0.0) {
     fail("rate_hz must be a positive finite number, got " + number(q.rate_hz));
   }
@@ -140,10 +142,61 @@ TurntableTrajectory::TurntableTrajectory(const TurntableSequence& sequence) : se
   if (!std::isfinite(q_norm) || std::abs(q_norm - 1.0) > kUnitQuaternionTolerance) {
     fail("initial attitude must be a unit quaternion, got norm " + number(q_norm));
   }
-  sequence_.q_n_b0.normalize();
   if (q.steps.empty()) {
     fail("at least one step is required");
   }
+}
+
+// The nominal duration of step i, after the checks of its fields [s].
+double checked_step_duration(std::size_t i, const TurntableStep& step) {
+  if (step.kind == TurntableStep::Kind::dwell) {
+    if (!std::isfinite(step.duration) || step.duration <= 0.0) {
+      fail(step_name(i, step) + ": duration must be positive and finite, got " + number(step.duration) + " s");
+    }
+    return step.duration;
+  }
+  if (!std::isfinite(step.angle) || step.angle == 0.0) {
+    fail(step_name(i, step) + ": angle must be non-zero and finite, got " + number(step.angle) + " rad");
+  }
+  if (!std::isfinite(step.rate) || step.rate <= 0.0) {
+    fail(step_name(i, step) + ": rate must be positive and finite, got " + number(step.rate) + " rad/s");
+  }
+  if (step.accel && (!std::isfinite(*step.accel) || *step.accel <= 0.0)) {
+    fail(step_name(i, step) + ": accel must be positive and finite, got " + number(*step.accel) + " rad/s^2");
+  }
+  return rotation_duration(step);
+}
+
+// The rate profile of a rotating segment run in exactly its whole number of samples (see the
+// header): peak_rate, and with a ramp accel and t_accel, from the step's angle and accel.
+void fit_rotation_profile(const TurntableStep& step, TurntableSegment& s) {
+  const double T = s.duration();
+  const double angle = std::abs(step.angle);
+  if (!step.accel) {
+    s.peak_rate = angle / T;
+    return;
+  }
+  const double a = *step.accel;
+  const bool triangle = angle < step.rate * step.rate / a;
+  const double discriminant = T * T - 4.0 * angle / a;
+  if (triangle || discriminant <= 0.0) {
+    s.accel = 4.0 * angle / (T * T);
+    s.t_accel = 0.5 * T;
+    s.peak_rate = s.accel * s.t_accel;
+  } else {
+    // angle = w (T - w / a): the smaller root, in the cancellation-free form.
+    s.accel = a;
+    s.peak_rate = 2.0 * angle / (T + std::sqrt(discriminant));
+    s.t_accel = s.peak_rate / a;
+  }
+}
+
+}  // namespace
+
+TurntableTrajectory::TurntableTrajectory(const TurntableSequence& sequence) : sequence_(sequence) {
+  const TurntableSequence& q = sequence_;
+  check_sequence(q);
+  sequence_.q_n_b0.normalize();
   earth_ = earth_terms(q.gravity, q.site, Vector3::Zero());
 
   Quaternion q_n_b = sequence_.q_n_b0;
@@ -154,24 +207,7 @@ TurntableTrajectory::TurntableTrajectory(const TurntableSequence& sequence) : se
     TurntableSegment s;
     s.step_index = i;
     s.q_n_b_start = q_n_b;
-    double nominal = 0.0;
-    if (step.kind == TurntableStep::Kind::dwell) {
-      if (!std::isfinite(step.duration) || step.duration <= 0.0) {
-        fail(step_name(i, step) + ": duration must be positive and finite, got " + number(step.duration) + " s");
-      }
-      nominal = step.duration;
-    } else {
-      if (!std::isfinite(step.angle) || step.angle == 0.0) {
-        fail(step_name(i, step) + ": angle must be non-zero and finite, got " + number(step.angle) + " rad");
-      }
-      if (!std::isfinite(step.rate) || step.rate <= 0.0) {
-        fail(step_name(i, step) + ": rate must be positive and finite, got " + number(step.rate) + " rad/s");
-      }
-      if (step.accel && (!std::isfinite(*step.accel) || *step.accel <= 0.0)) {
-        fail(step_name(i, step) + ": accel must be positive and finite, got " + number(*step.accel) + " rad/s^2");
-      }
-      nominal = rotation_duration(step);
-    }
+    const double nominal = checked_step_duration(i, step);
     const std::optional<std::size_t> n = whole_samples(nominal, q.rate_hz);
     if (!n) {
       fail(step_name(i, step) + ": duration " + number(nominal) + " s is not a whole number of samples at " +
@@ -194,26 +230,7 @@ TurntableTrajectory::TurntableTrajectory(const TurntableSequence& sequence) : se
         s.axis_n = axis_vector(step.axis);
         s.axis_b = (C_n_b.transpose() * s.axis_n).normalized();
       }
-      // Run the profile in exactly the whole number of samples (see the header).
-      const double T = s.duration();
-      const double angle = std::abs(step.angle);
-      if (!step.accel) {
-        s.peak_rate = angle / T;
-      } else {
-        const double a = *step.accel;
-        const bool triangle = angle < step.rate * step.rate / a;
-        const double discriminant = T * T - 4.0 * angle / a;
-        if (triangle || discriminant <= 0.0) {
-          s.accel = 4.0 * angle / (T * T);
-          s.t_accel = 0.5 * T;
-          s.peak_rate = s.accel * s.t_accel;
-        } else {
-          // angle = w (T - w / a): the smaller root, in the cancellation-free form.
-          s.accel = a;
-          s.peak_rate = 2.0 * angle / (T + std::sqrt(discriminant));
-          s.t_accel = s.peak_rate / a;
-        }
-      }
+      fit_rotation_profile(step, s);
       q_n_b = (q_n_b * quat_exp(s.axis_b * step.angle)).normalized();
     }
     s.q_n_b_end = q_n_b;

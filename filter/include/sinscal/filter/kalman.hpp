@@ -27,8 +27,7 @@ struct UpdateResult {
 struct FilterHealth {
   bool finite = true;
   bool positive_definite = true;
-  double min_diagonal = 0.0;
-  double asymmetry = 0.0;  // max |P - P^T| before symmetrisation
+  double min_diagonal = 0.0;  // smallest variance on P's diagonal
 };
 
 class ErrorStateKalman {

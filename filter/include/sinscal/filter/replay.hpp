@@ -144,6 +144,7 @@ class Replay {
 
   const CalibrationConfig& config_;
   const StateLayout& layout_;
+  const StateGroup* table_arm_group_;  // the estimated table lever arm's group, or nullptr
   ClosedLoopEstimate estimate_;
   ErrorStateKalman kf_;
   TransitionAccumulator transition_;

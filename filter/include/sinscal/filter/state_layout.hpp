@@ -65,10 +65,12 @@ struct NavIdx {
 
 using TriadStateMap = Eigen::Matrix<double, TriadParam::size, Eigen::Dynamic>;
 
-/// The states of one triad.
+/// The states of one triad, in the order bias[0..2], scale_factor_error[0..2], then the states of
+/// the installation model.
 struct TriadStateBlock {
   int offset = 0;                    // index of the first state of this triad in the full state
   int size = 0;                      // number of states of this triad
+  int bias_offset() const { return offset; }  // index of bias[0] in the full state (the biases lead)
   TriadStateMap J_param_state;       // 12 x size: dp (SPEC parameters) = J_param_state * dx
   std::vector<std::string> names;    // full state names, e.g. "gyro.bias[0]"
   std::vector<Quantity> quantities;  // per state, parallel to names
