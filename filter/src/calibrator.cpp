@@ -69,12 +69,6 @@ StateLayout calibration_layout(const CalibrationConfig& config) {
   return layout;
 }
 
-Eigen::VectorXd group_estimate(const CalibrationResult& result, const std::string& name) {
-  const StateGroup* group = result.layout.find_group(name);
-  if (group == nullptr) throw std::invalid_argument("no state group " + name + " in the calibration result");
-  return result.state_estimate.segment(group->offset, group->size);
-}
-
 Eigen::VectorXd group_sigma(const CalibrationResult& result, const std::string& name) {
   const StateGroup* group = result.layout.find_group(name);
   if (group == nullptr) throw std::invalid_argument("no state group " + name + " in the calibration result");

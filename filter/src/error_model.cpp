@@ -52,7 +52,7 @@ ErrorDynamics error_dynamics(const StateLayout& layout, const ErrorModelPoint& p
   const TriadStateBlock& g = layout.gyro();
   const TriadStateBlock& a = layout.accelerometer();
   const int p0 = layout.parameter_offset();
-  F.F_np.setZero(6, layout.parameter_size());
+  F.F_np.setZero(NavIdx::size, layout.parameter_size());
   F.att_zero_columns = ZeroColumns{a.offset - p0, a.offset - p0 + a.size};
   F.dv_zero_columns = ZeroColumns{g.offset - p0, g.offset - p0 + g.size};
   // phi_dot = ... - C_n_b domega_ib_b;  dv_dot = ... + C_n_b df_ib_b.
@@ -90,10 +90,10 @@ constexpr double kMomentSegmentSpan = 0.25;
 }  // namespace
 
 TransitionAccumulator::TransitionAccumulator(int parameter_size) {
-  B_.resize(6, parameter_size);
-  S0_.resize(6, parameter_size);
-  S1_.resize(6, parameter_size);
-  S2_.resize(6, parameter_size);
+  B_.resize(NavIdx::size, parameter_size);
+  S0_.resize(NavIdx::size, parameter_size);
+  S1_.resize(NavIdx::size, parameter_size);
+  S2_.resize(NavIdx::size, parameter_size);
   W_.resize(3, parameter_size);
   reset();
 }
@@ -155,11 +155,11 @@ void TransitionAccumulator::add_step(const ErrorDynamics& F, double dt) {
     for (const auto& [begin, end] : {std::pair<Eigen::Index, Eigen::Index>{0, zero.begin}, {std::max(zero.begin, zero.end), np}}) {
       for (Eigen::Index c = begin; c < end; ++c) {
         // The block's three rows as a pair and a single (SIMD width two).
-        const double* f = F.F_np.data() + 6 * c + row;
+        const double* f = F.F_np.data() + NavIdx::size * c + row;
         const Eigen::Vector2d f01 = Eigen::Map<const Eigen::Vector2d>(f);
         const double f2 = f[2];
         for (const auto& [S, w_j] : {std::pair<NavParamMatrix*, double>{&S0_, w0}, {&S1_, w1}, {&S2_, w2}}) {
-          double* s_j = S->data() + 6 * c + row;
+          double* s_j = S->data() + NavIdx::size * c + row;
           Eigen::Map<Eigen::Vector2d>(s_j) += w_j * f01;
           s_j[2] += w_j * f2;
         }
@@ -200,7 +200,7 @@ void TransitionAccumulator::close_segment() const {
   // E_k about the mean: E_k(first) - (mean - first) s_k, so the last sum is W - D S1(att rows).
   const Eigen::Index np = S0_.cols();
   const Matrix3 D = E_f_end_ / T;  // mean minus first of the specific-force block
-  NavParamMatrix B_seg(6, np);
+  NavParamMatrix B_seg(NavIdx::size, np);
   for (Eigen::Index c = 0; c < np; ++c) {
     const Vector6 S0_c = S0_.col(c);
     const Vector6 S1_c = S1_.col(c);
@@ -241,7 +241,7 @@ const NavParamMatrix& TransitionAccumulator::B() const {
 }
 
 StepwiseTransitionAccumulator::StepwiseTransitionAccumulator(int parameter_size) {
-  B_.resize(6, parameter_size);
+  B_.resize(NavIdx::size, parameter_size);
   reset();
 }
 

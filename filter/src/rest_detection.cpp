@@ -127,10 +127,6 @@ RestDetection detect_rest(ImuSource& imu, double gravity, const RestDetectionCon
   return result;
 }
 
-std::vector<RestInterval> detect_rest_intervals(ImuSource& imu, double gravity, const RestDetectionConfig& config) {
-  return detect_rest(imu, gravity, config).intervals;
-}
-
 bool inside_rest(const std::vector<RestInterval>& intervals, double t, std::size_t& hint) {
   // Invariant: every interval before `hint` ends before t.
   hint = std::min(hint, intervals.size());

@@ -23,10 +23,6 @@ double normal_gravity(double latitude, double height) {
   return normal_gravity_from_sin(std::sin(latitude), height);
 }
 
-double gravity_magnitude(const GravityModel& model, double latitude, double height) {
-  return model.surveyed_gravity ? *model.surveyed_gravity : normal_gravity(latitude, height);
-}
-
 EarthTerms earth_terms(const GravityModel& model, const Geodetic& position, const Vector3& v_n) {
   return earth_terms(model, position, v_n, std::sin(position.latitude), std::cos(position.latitude));
 }

@@ -319,9 +319,9 @@ Eigen::MatrixXd prior_covariance(const StateLayout& layout, const CalibrationCon
 /// groups the config turns on appended (none by default: the SPEC layouts).
 StateLayout calibration_layout(const CalibrationConfig& config);
 
-/// Estimate and 1-sigma of an optional state group of a result (SI, in the group's state order).
-/// Throws std::invalid_argument if the result has no such group.
-Eigen::VectorXd group_estimate(const CalibrationResult& result, const std::string& name);
+/// 1-sigma of an optional state group of a result (SI, in the group's state order; the estimate
+/// is CalibrationResult::state_estimate's segment). Throws std::invalid_argument if the result has
+/// no such group.
 Eigen::VectorXd group_sigma(const CalibrationResult& result, const std::string& name);
 
 }  // namespace sinscal

@@ -24,10 +24,11 @@
 
 namespace sinscal {
 
-using Matrix6 = Eigen::Matrix<double, 6, 6>;
-using Vector6 = Eigen::Matrix<double, 6, 1>;
-/// 6 x (number of parameter states), no heap allocation.
-using NavParamMatrix = Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::ColMajor, 6, kMaxStates>;
+/// The navigation block (attitude, velocity errors: NavIdx).
+using Matrix6 = Eigen::Matrix<double, NavIdx::size, NavIdx::size>;
+using Vector6 = Eigen::Matrix<double, NavIdx::size, 1>;
+/// 6 (NavIdx::size) x (number of parameter states), no heap allocation.
+using NavParamMatrix = Eigen::Matrix<double, NavIdx::size, Eigen::Dynamic, Eigen::ColMajor, NavIdx::size, kMaxStates>;
 /// 3 x (number of parameter states), no heap allocation.
 using Nav3ParamMatrix = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::ColMajor, 3, kMaxStates>;
 

@@ -132,7 +132,6 @@ class Replay {
   const std::vector<Glitch>& resets() const { return resets_; }
 
  private:
-  void record_velocity_nis(const UpdateResult& update);
   // The observation through its gate; a forced update that would be a jump reinitialises instead
   // (with the reference attitude of `m`, at an epoch where the table is still; otherwise the
   // update is forced as usual).

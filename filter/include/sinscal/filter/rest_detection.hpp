@@ -61,9 +61,6 @@ struct RestDetection {
 /// or time stamps that do not increase.
 RestDetection detect_rest(ImuSource& imu, double gravity, const RestDetectionConfig& config);
 
-/// detect_rest(...).intervals.
-std::vector<RestInterval> detect_rest_intervals(ImuSource& imu, double gravity, const RestDetectionConfig& config);
-
 /// True if t lies in one of the (sorted, disjoint) intervals; `hint` speeds up increasing t.
 bool inside_rest(const std::vector<RestInterval>& intervals, double t, std::size_t& hint);
 

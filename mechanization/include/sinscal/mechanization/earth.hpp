@@ -50,9 +50,6 @@ struct EarthTerms {
 /// eq. 2.134) with the ellipsoidal height correction (Groves 2013 eq. 2.139).
 double normal_gravity(double latitude, double height);
 
-/// Gravity magnitude of the model at a position (surveyed value if given).
-double gravity_magnitude(const GravityModel& model, double latitude, double height);
-
 /// Earth terms at a position and velocity (ENU): radii of curvature (Groves 2013 eqs. 2.105,
 /// 2.106), omega_ie_n (Groves eq. 5.41 in ENU axes), transport rate omega_en_n = (-v_N/(R_M+h),
 /// v_E/(R_N+h), v_E tan(L)/(R_N+h)) (Groves eq. 5.44 in ENU axes), gravity.
