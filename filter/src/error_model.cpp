@@ -283,18 +283,6 @@ Matrix6 nav_process_noise(const Matrix3& C_n_b, const NavProcessNoise& noise) {
   return Q;
 }
 
-Eigen::MatrixXd velocity_observation_matrix(const StateLayout& layout) {
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3, layout.size());
-  H.block<3, 3>(0, NavIdx::dv).setIdentity();
-  return H;
-}
-
-Eigen::MatrixXd attitude_observation_matrix(const StateLayout& layout) {
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3, layout.size());
-  H.block<3, 3>(0, NavIdx::att).setIdentity();
-  return H;
-}
-
 Vector3 attitude_residual(const Matrix3& C_n_b_ref, const Matrix3& C_n_b_est) {
   return log_so3(C_n_b_ref * C_n_b_est.transpose());
 }

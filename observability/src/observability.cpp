@@ -9,6 +9,7 @@
 #include "sinscal/filter/error_model.hpp"
 #include "sinscal/filter/imu_extra_states.hpp"
 #include "sinscal/filter/kalman.hpp"
+#include "sinscal/filter/observation_models.hpp"
 #include "sinscal/filter/replay.hpp"
 #include "sinscal/observability/coupling.hpp"
 #include "sinscal/observability/nominal_linearisation.hpp"
@@ -23,12 +24,16 @@ namespace {
 // 4e-11 (short.json's 10 s dwells). A violated condition gives residuals of order 1.
 constexpr double kPwcsConditionTolerance = 1e-6;
 
-// The observations of one filter epoch, whitened: R^-1/2 H (m x n), in the filter's update order.
+// The observations of one filter epoch at rest on a dwell, whitened: R^-1/2 H (m x n), in the
+// filter's update order (observation_models.hpp; the residuals do not enter).
 Eigen::MatrixXd whitened_observation(const StateLayout& layout, const CalibrationConfig& config) {
-  const Eigen::MatrixXd H_v = velocity_observation_matrix(layout) / config.noise.velocity_observation;
+  const int n = layout.size();
+  const Eigen::MatrixXd H_v = zero_velocity_observation(Vector3::Zero(), config.noise.velocity_observation).whitened_H(n);
   if (config.observe == Observation::velocity) return H_v;
-  const Eigen::MatrixXd H_a = attitude_observation_matrix(layout) / config.noise.attitude_observation;
-  Eigen::MatrixXd H(H_v.rows() + H_a.rows(), layout.size());
+  const Eigen::MatrixXd H_a =
+      reference_attitude_observation(Matrix3::Identity(), Matrix3::Identity(), config.noise.attitude_observation)
+          .whitened_H(n);
+  Eigen::MatrixXd H(H_v.rows() + H_a.rows(), n);
   H << H_v, H_a;
   return H;
 }

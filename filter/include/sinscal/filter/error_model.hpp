@@ -1,4 +1,5 @@
-// Linearised error dynamics of the strapdown solution on a turntable, and the observation models.
+// Linearised error dynamics of the strapdown solution on a turntable, and the attitude residual of
+// the reference-attitude observation (the observation models: observation_models.hpp).
 // Shared by the calibration filter and the observability analysis (one linearisation, not two).
 //
 // Error state x = [phi, dv, dp_gyro, dp_accel] (StateLayout), every error estimate minus truth,
@@ -155,11 +156,6 @@ Matrix6 nav_process_noise(const Matrix3& C_n_b, const NavProcessNoise& noise);
 /// True if every axis of each triad has the same density: then C diag(q) C^T = q I for any
 /// attitude and Q_c does not depend on C_n_b.
 bool is_isotropic(const NavProcessNoise& noise);
-
-/// Observation matrices: velocity (z = v_n_est, the table at rest) and attitude
-/// (z = log(C_ref C_est^T) = phi).
-Eigen::MatrixXd velocity_observation_matrix(const StateLayout& layout);
-Eigen::MatrixXd attitude_observation_matrix(const StateLayout& layout);
 
 /// Attitude residual against a reference: z = vee(log(C_n_b_ref * C_n_b_est^T)) = phi + noise.
 Vector3 attitude_residual(const Matrix3& C_n_b_ref, const Matrix3& C_n_b_est);
