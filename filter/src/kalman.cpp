@@ -118,10 +118,10 @@ using ColumnsN3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::ColMajor, kMax
 
 // The Joseph-form update of a 3-dof observation from P H^T and H P H^T (update_selected and
 // update_selected_with_block share it).
-UpdateResult joseph_update_3(Eigen::MatrixXd& P_, Eigen::VectorXd& x_, const ColumnsN3& PHt, const Matrix3& HPHt,
+UpdateResult joseph_update_3(Eigen::MatrixXd& P_full, Eigen::VectorXd& x, const ColumnsN3& PHt, const Matrix3& HPHt,
                              const Vector3& Hx, const Vector3& r, const Matrix3& R, double gate) {
   UpdateResult result;
-  const Eigen::Index n = P_.rows();
+  const Eigen::Index n = P_full.rows();
   Matrix3 S = HPHt + R;
   S = 0.5 * (S + S.transpose()).eval();
   const Eigen::LDLT<Matrix3> S_ldlt(S);
@@ -141,7 +141,7 @@ UpdateResult joseph_update_3(Eigen::MatrixXd& P_, Eigen::VectorXd& x_, const Col
   Matrix3 S_inv;
   for (int c = 0; c < 3; ++c) S_inv.col(c) = S_ldlt.solve(Vector3::Unit(c));
   const ColumnsN3 K = PHt * S_inv;
-  x_.noalias() += K * innovation;
+  x.noalias() += K * innovation;
   // Joseph form (I - K H) P (I - K H)^T + K R K^T = P - K (P H^T)^T - (P H^T) K^T + K S K^T for
   // any K (S = H P H^T + R), written as the symmetric rank-6 update P - (K G^T + G K^T) / 2 with
   // G = 2 P H^T - K S: only the lower triangle is computed, then mirrored. (Symmetrising the
@@ -149,7 +149,7 @@ UpdateResult joseph_update_3(Eigen::MatrixXd& P_, Eigen::VectorXd& x_, const Col
   ColumnsN3 G = 2.0 * PHt;
   G.noalias() -= K * S;
   // Column j, rows i >= j: P_ij -= sum_c K_ic G_jc / 2 + G_ic K_jc / 2.
-  double* P = P_.data();
+  double* P = P_full.data();
   const double* __restrict K0 = K.col(0).data();
   const double* __restrict K1 = K.col(1).data();
   const double* __restrict K2 = K.col(2).data();
