@@ -101,7 +101,7 @@ void Strapdown::step(const Vector3& dtheta_b, const Vector3& dv_b, double dt) {
     }
   }
   // sin/cos of the latitude by angle addition from an anchor (LatitudeSineCosine): the latitude moves
-  // by ~1e-10 rad a step, and a sincos was a third of earth_terms().
+  // by ~1e-10 rad a step, and a sincos costs a third of earth_terms().
   double sin_lat = 0.0;
   double cos_lat = 1.0;
   latitude_sin_cos_.at(position_mid.latitude, sin_lat, cos_lat);

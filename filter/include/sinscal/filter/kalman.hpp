@@ -2,7 +2,8 @@
 // and whose remaining states (sensor parameters) are random constants, so that the transition
 // matrix is Phi = [[A, B], [0, I]] (TransitionAccumulator). Two verbs: predict and update.
 // The update is in Joseph form, P is symmetrised after every step, and health is reported as
-// values (FilterHealth), never by exiting.
+// values (FilterHealth), never by exiting. The discrete Kalman filter, the Joseph form and the NIS
+// of the innovations: Bar-Shalom, Li & Kirubarajan 2001 ch. 5 (README reference 6).
 #pragma once
 
 #include <Eigen/Core>
@@ -48,7 +49,8 @@ class ErrorStateKalman {
   /// Joseph-form update with the measured error r (r = H x_true + noise, noise ~ N(0, R)):
   /// innovation nu = r - H x, S = H P H^T + R, K = P H^T S^-1, x <- x + K nu,
   /// P <- (I - K H) P (I - K H)^T + K R K^T. If gate > 0 and nu^T S^-1 nu > gate the update is
-  /// skipped (accepted = false).
+  /// skipped (accepted = false). The general form: the calibration filter's observations select
+  /// states and use the two forms below; the tests hold them equal to this one.
   UpdateResult update(const Eigen::MatrixXd& H, const Eigen::VectorXd& r, const Eigen::MatrixXd& R,
                       double gate);
 
