@@ -311,23 +311,14 @@ class HistoryWriter {
   double next_ = 0.0;
 };
 
-// The common rotation of both installations (coupling.hpp): column k the parameter-state shift of
-// zeta = e_k (both triads' dC + [e_k x]), zero outside the triads; empty if a triad's model cannot
-// hold it (then the layout has no such unobservable direction).
+// The common rotation of both installations (common_misalignment_directions): column k the
+// parameter-state shift of zeta = e_k (both triads' dC + [e_k x]), zero outside the triads; empty
+// if a triad's model cannot hold it (then the layout has no such unobservable direction).
 std::optional<Eigen::MatrixXd> common_rotation_shift(const StateLayout& layout) {
-  // project_on_model is a least-squares solve: a representable skew comes back to round-off.
-  constexpr double kRepresentable = 1e-12;
-  Eigen::MatrixXd U = Eigen::MatrixXd::Zero(layout.size(), 3);
-  for (int k = 0; k < 3; ++k) {
-    TriadErrors rotation;
-    rotation.installation = skew(Vector3::Unit(k));
-    for (const TriadStateBlock* block : {&layout.gyro(), &layout.accelerometer()}) {
-      const Eigen::VectorXd x = project_on_model(*block, rotation);
-      if ((block->J_param_state * x - pack(rotation)).cwiseAbs().maxCoeff() > kRepresentable) return std::nullopt;
-      U.block(block->offset, k, block->size, 1) = x;
-    }
-  }
-  return U;
+  CouplingSubspace coupling = common_misalignment_directions(layout, Matrix3::Identity());
+  if (!coupling.representable) return std::nullopt;
+  coupling.directions.topRows<NavIdx::size>().setZero();
+  return coupling.directions;
 }
 
 // The common misalignment zeta of a state vector (state_layout.hpp misalignment_functional).

@@ -136,6 +136,20 @@ enum class MisalignmentCombination { common, differential };
 Eigen::VectorXd misalignment_functional(const StateLayout& layout, MisalignmentCombination combination,
                                         int axis);
 
+/// The directions of the common rotation zeta of both installations (dC_g + [zeta x], dC_a + [zeta x],
+/// attitude error C_n_b(t0) zeta): what no zero-velocity observation sees (derivation in
+/// observability/coupling.hpp and docs/observability.md).
+struct CouplingSubspace {
+  /// False when the installation model cannot represent [zeta x] in both triads (lower-triangular:
+  /// the upper entries are held at zero); then `directions` has no columns.
+  bool representable = false;
+  /// n x 3 in SI state coordinates (per unit zeta [rad]); column k is zeta = e_k.
+  Eigen::MatrixXd directions;
+};
+
+/// The analytic coupling directions of a layout at the attitude C_n_b(t0).
+CouplingSubspace common_misalignment_directions(const StateLayout& layout, const Matrix3& C_n_b0);
+
 /// Number of states of the SPEC's full model (SPEC section 6: 30 states for --model full).
 inline constexpr int kSpecFullModelStates = NavIdx::size + 2 * TriadParam::size;
 static_assert(kSpecFullModelStates == 30, "SPEC: 30 states for --model full");

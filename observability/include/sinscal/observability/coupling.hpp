@@ -20,17 +20,7 @@
 #include "sinscal/filter/state_layout.hpp"
 #include "sinscal/mechanization/so3.hpp"
 
-namespace sinscal {
-
-struct CouplingSubspace {
-  /// False when the installation model cannot represent [zeta x] in both triads (lower-triangular:
-  /// the upper entries are held at zero); then `directions` has no columns.
-  bool representable = false;
-  /// n x 3 in SI state coordinates (per unit zeta [rad]); column k is zeta = e_k.
-  Eigen::MatrixXd directions;
-};
-
-/// The analytic coupling directions of a layout at the attitude C_n_b(t0).
-CouplingSubspace common_misalignment_directions(const StateLayout& layout, const Matrix3& C_n_b0);
-
-}  // namespace sinscal
+//
+// CouplingSubspace and common_misalignment_directions, which compute these directions, are
+// declared in filter/state_layout.hpp: the calibrator holds the same direction in runs without a
+// reference (CalibrationConfig::no_reference.hold_common_misalignment).
