@@ -41,7 +41,7 @@ inline TurntableSequence multi_position_sequence(double dwell_s) {
   return seq;
 }
 
-/// A navigation-grade IMU (issue 5 numbers): truth drawn from 1-sigma values.
+/// A navigation-grade IMU: truth drawn from 1-sigma values.
 inline ImuSpec navigation_grade_spec() {
   ImuSpec spec;
   const auto triad = [](double bias, double scale, double installation) {

@@ -10,7 +10,7 @@ using namespace sinscal;
 using namespace sinscal::test;
 
 namespace {
-// Everything within 3 sigma: the issue's acceptance criterion for a consistent filter.
+// Everything within 3 sigma: the acceptance criterion for a consistent filter.
 constexpr double kThreeSigma = 3.0;
 
 Eigen::VectorXd parameter_sigma(const CalibrationResult& r) {
@@ -30,7 +30,7 @@ Vector3 common_misalignment_sigma(const CalibrationResult& r) {
 }
 }  // namespace
 
-TEST_CASE("navigation-grade run: every parameter within 3 sigma, sigma within the issue's targets",
+TEST_CASE("navigation-grade run: every parameter within 3 sigma, sigma within the targets",
           "[calibrator][slow]") {
   const TurntableSequence seq = multi_position_sequence(30.0);
   const SimulatedRun run = simulate_run(seq, navigation_grade_spec(), 7);
@@ -43,7 +43,7 @@ TEST_CASE("navigation-grade run: every parameter within 3 sigma, sigma within th
     INFO(result.layout.names()[static_cast<std::size_t>(i + NavIdx::size)] << " error/sigma " << err(i) / sigma(i));
     CHECK(std::abs(err(i)) < kThreeSigma * sigma(i));
   }
-  // Issue 5 targets (for the ~40 min 19-position run; this 10 min run already meets them).
+  // The required sigma (for the ~40 min 19-position run; this 10 min run already meets them).
   CHECK(result.sigma.gyro.bias.maxCoeff() < 0.005 * kDegPerHour);
   CHECK(result.sigma.accelerometer.bias.maxCoeff() < 3.0 * kMicroG);
   CHECK(result.sigma.gyro.scale_factor_error.maxCoeff() < 2.0 * kPpm);
@@ -73,7 +73,7 @@ TEST_CASE("Monte Carlo over 30 seeds: mean NEES inside the chi-square 95 % band"
   const TurntableSequence seq = multi_position_sequence(10.0);
   CalibrationConfig config;
   config.site = seq.site;
-  constexpr int kRuns = 30;  // the issue asks for at least 20; 30 narrows the band to +-11 %
+  constexpr int kRuns = 30;  // at least 20 required; 30 narrows the band to +-11 %
   double nees_sum = 0.0;
   int dof = 0;
   for (int seed = 1; seed <= kRuns; ++seed) {

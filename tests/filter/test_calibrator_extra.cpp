@@ -9,7 +9,7 @@ using namespace sinscal;
 using namespace sinscal::test;
 
 namespace {
-// The acceptance criterion for a consistent filter.
+// The acceptance criterion for a consistent filter.
 constexpr double kThreeSigma = 3.0;
 // "Visibly biased": some other parameter more than 5 sigma off when the term is left out.
 constexpr double kVisibleBias = 5.0;

@@ -15,7 +15,7 @@ using namespace sinscal;
 using namespace sinscal::test;
 
 namespace {
-// The acceptance criterion for a consistent filter.
+// The acceptance criterion for a consistent filter.
 constexpr double kThreeSigma = 3.0;
 // "Visibly biased": some other parameter more than 5 sigma off when the lever arm is left out.
 constexpr double kVisibleBias = 5.0;
@@ -24,7 +24,7 @@ constexpr double kJacobianTolerance = 1e-12;  // [m/s per m]
 // Step of the central differences [m].
 constexpr double kStep = 1e-3;
 
-// The lever arm of the example [m].
+// The example lever arm of docs/calibration.md [m].
 const Vector3 kLeverArm(0.05, -0.08, 0.12);
 
 /// The 19 positions of multi_position_sequence, 10 s dwells, 30 deg/s rotations with 60 deg/s^2

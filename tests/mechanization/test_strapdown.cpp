@@ -75,9 +75,9 @@ std::vector<double> zero_crossings(const std::vector<double>& t, const std::vect
 }  // namespace
 
 TEST_CASE("error-free data at a static site keep the solution over 1 h", "[strapdown][slow]") {
-  // Issue 3 (a): position below 1 m and attitude below 0.01 arcsec over 1 h (fixed height).
-  constexpr double kPositionTolerance = 1.0;              // [m], issue 3
-  constexpr double kAttitudeTolerance = 0.01 * kArcsec;   // [rad], issue 3
+  // Required: position below 1 m and attitude below 0.01 arcsec over 1 h (fixed height).
+  constexpr double kPositionTolerance = 1.0;              // [m], required
+  constexpr double kAttitudeTolerance = 0.01 * kArcsec;   // [rad], required
   // Velocity: only round-off drives it; 1 um/s is a thousand times below a 0.01 deg/h effect.
   constexpr double kVelocityTolerance = 1e-6;             // [m/s]
   constexpr int kSteps = static_cast<int>(3600 * kRateHz);
@@ -107,7 +107,7 @@ TEST_CASE("error-free data at a static site keep the solution over 1 h", "[strap
 
 TEST_CASE("fixed position mode integrates the full velocity and holds the position", "[strapdown]") {
   constexpr double kVelocityTolerance = 1e-6;            // [m/s], round-off only (see above)
-  constexpr double kAttitudeTolerance = 0.01 * kArcsec;  // [rad], issue 3
+  constexpr double kAttitudeTolerance = 0.01 * kArcsec;  // [rad], required
   StaticSite site{Geodetic{45.75 * kDeg, 126.63 * kDeg, 150.0}, attitude_from_euler(10.0 * kDeg, 5.0 * kDeg, -3.0 * kDeg)};
   StrapdownConfig config;
   config.position_mode = PositionMode::fixed;
@@ -151,14 +151,14 @@ TEST_CASE("fixed position mode integrates the full velocity and holds the positi
 }
 
 TEST_CASE("a constant accelerometer bias gives the Schuler oscillation", "[strapdown][schuler][slow]") {
-  // Issue 3 (b). At the equator the Foucault coupling 2 Omega sin(L) vanishes and an east bias
+  // At the equator the Foucault coupling 2 Omega sin(L) vanishes and an east bias
   // nabla_E drives a clean Schuler loop (Titterton & Weston 2004 sect. 12.3.2, Britting 1971):
   //   dv_E = (nabla/omega_s) sin(omega_s t),  phi_N = (nabla/g)(1 - cos(omega_s t)),
   //   omega_s^2 = g / (R_N + h)  (the east channel closes through the prime-vertical radius).
   constexpr double kTextbookPeriod = 84.4 * 60.0;       // [s], 2 pi sqrt(R/g)
-  constexpr double kTextbookPeriodTolerance = 0.005;    // issue 3: within 0.5 %
+  constexpr double kTextbookPeriodTolerance = 0.005;    // required: within 0.5 %
   constexpr double kExactPeriodTolerance = 2e-4;        // the exact-radius formula, zero crossings over 4 periods
-  constexpr double kAmplitudeTolerance = 0.02;          // issue 3: within 2 %
+  constexpr double kAmplitudeTolerance = 0.02;          // required: within 2 %
   constexpr double kBias = 50.0 * kMicroG;              // [m/s^2], a navigation-grade accelerometer
   constexpr double kHours = 6.0;
 
@@ -198,7 +198,7 @@ TEST_CASE("a constant accelerometer bias gives the Schuler oscillation", "[strap
 }
 
 TEST_CASE("a constant east gyro drift gives the static error growth of the closed form", "[strapdown][drift][slow]") {
-  // Issue 3 (c). At the equator an east drift eps drives the north channel and the azimuth
+  // At the equator an east drift eps drives the north channel and the azimuth
   // (Titterton & Weston 2004 sect. 12.3.2 and table 12.1; Britting 1971), with
   // s = phi_E + dL, s'' = -Omega^2 s (Omega = omega_ie, cos L = 1):
   //   phi_U(t) = -(eps/Omega) (1 - cos Omega t)

@@ -113,7 +113,7 @@ TEST_CASE("the increments of the coning trajectory are the integral of its body 
 }
 
 TEST_CASE("coning compensation beats the uncompensated attitude by the expected order", "[strapdown][coning]") {
-  // Issue 3 (d). Orders: halving the step divides the uncompensated error by 4 (second order) and
+  // Orders: halving the step divides the uncompensated error by 4 (second order) and
   // the compensated one by 16 (fourth order). The closed-form coefficients are the leading terms
   // in lambda (next terms O(lambda^2) ~ 0.4 % at 100 Hz) for a small cone angle (a = 1 deg).
   constexpr double kRatioTolerance = 0.01;        // relative, on the step-halving ratios

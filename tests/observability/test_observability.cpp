@@ -18,7 +18,7 @@ namespace {
 using sinscal::units::kPi;
 using sinscal::units::kDeg;
 
-// Issue 6: the numerical null space equals the analytic coupling subspace to 1e-3 rad
+// Required: the numerical null space equals the analytic coupling subspace to 1e-3 rad
 // (measured on imupos19: below 2e-5 rad in both coordinates).
 constexpr double kCouplingAngleTolerance = 1e-3;  // [rad]
 // The rank decision must be clear-cut: the smallest kept singular value of the square-root

@@ -9,7 +9,7 @@ using namespace sinscal;
 
 namespace {
 using sinscal::units::kDeg;
-// The requirement of issue 3: a 1e-9 rad error per sample at 100 Hz is already a 0.02 deg/h fake
+// The requirement: a 1e-9 rad error per sample at 100 Hz is already a 0.02 deg/h fake
 // bias; the increments must be good to 1e-12 rad and 1e-11 m/s per sample.
 constexpr double kRequiredAngle = 1e-12;     // [rad]
 constexpr double kRequiredVelocity = 1e-11;  // [m/s]

@@ -62,7 +62,7 @@ TEST_CASE("the compensation error is the exact residual (I + dC_model)(I + dC)^-
 
 TEST_CASE("full compensation leaves no navigation error", "[navigate][slow]") {
   // The nonlinear run is then fed the exact increments of a body at rest: what remains is the
-  // mechanization's own error (issue 3 (a): below 0.01 arcsec and 1 m per hour) and round-off.
+  // mechanization's own error (required: below 0.01 arcsec and 1 m per hour) and round-off.
   constexpr double kAttitudeZero = 1e-3 * kArcmin / 60.0;  // [rad] 1e-3 arcsec
   constexpr double kVelocityZero = 1e-5;                   // [m/s]
   constexpr double kPositionZero = 0.1;                    // [m]
@@ -84,7 +84,7 @@ TEST_CASE("full compensation leaves no navigation error", "[navigate][slow]") {
 }
 
 TEST_CASE("the nonlinear mechanization and the linear error model agree within 1 %", "[navigate][agreement][slow]") {
-  // Issue 4: every reported figure within 1 % for realistic (arcminute) errors. Measured agreement
+  // Required: every reported figure within 1 % for realistic (arcminute) errors. Measured agreement
   // is ~1e-3: the linearisation neglects terms of relative size |phi| ~ 1e-4 and v^2/(g R) ~ 1e-7,
   // and the transport-rate/Coriolis terms of the nonlinear velocity (|v| / (Omega R) ~ 3e-3).
   constexpr double kAgreement = 0.01;
