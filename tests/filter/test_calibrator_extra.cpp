@@ -1,4 +1,4 @@
-// The calibrator with the real-data terms (issue 9 part A): each term simulated with a known value
+// The calibrator with the real-data terms: each term simulated with a known value
 // is recovered within 3 sigma with every other parameter; left out of the filter it visibly
 // biases the other estimates.
 #include <catch2/catch.hpp>
@@ -9,7 +9,7 @@ using namespace sinscal;
 using namespace sinscal::test;
 
 namespace {
-// The issue's acceptance criterion for a consistent filter.
+// The acceptance criterion for a consistent filter.
 constexpr double kThreeSigma = 3.0;
 // "Visibly biased": some other parameter more than 5 sigma off when the term is left out.
 constexpr double kVisibleBias = 5.0;

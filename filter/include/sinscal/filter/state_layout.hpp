@@ -5,8 +5,8 @@
 // The navigation block sits at fixed offsets (NavIdx). The parameter states of each triad depend on
 // the installation model and are described by one TriadStateBlock per triad, which also carries
 // J_param_state: the map from the triad's estimated states to its 12 SPEC parameters
-// (bias, scale_factor_error, installation entries; see TriadParam). Optional state groups (issue 9:
-// the real-data terms, e.g. accelerometer.lever_arm, table_lever_arm) are appended after the
+// (bias, scale_factor_error, installation entries; see TriadParam). Optional state groups (the
+// real-data terms, e.g. accelerometer.lever_arm, table_lever_arm) are appended after the
 // triads with add_group(): each has a name, its state names, offset and prior 1-sigma. The SPEC
 // layouts (no group) are unchanged. Everything that needs an offset gets it from here.
 //
@@ -65,10 +65,12 @@ struct NavIdx {
 
 using TriadStateMap = Eigen::Matrix<double, TriadParam::size, Eigen::Dynamic>;
 
-/// The states of one triad.
+/// The states of one triad, in the order bias[0..2], scale_factor_error[0..2], then the states of
+/// the installation model.
 struct TriadStateBlock {
   int offset = 0;                    // index of the first state of this triad in the full state
   int size = 0;                      // number of states of this triad
+  int bias_offset() const { return offset; }  // index of bias[0] in the full state (the biases lead)
   TriadStateMap J_param_state;       // 12 x size: dp (SPEC parameters) = J_param_state * dx
   std::vector<std::string> names;    // full state names, e.g. "gyro.bias[0]"
   std::vector<Quantity> quantities;  // per state, parallel to names
@@ -134,11 +136,25 @@ enum class MisalignmentCombination { common, differential };
 Eigen::VectorXd misalignment_functional(const StateLayout& layout, MisalignmentCombination combination,
                                         int axis);
 
+/// The directions of the common rotation zeta of both installations (dC_g + [zeta x], dC_a + [zeta x],
+/// attitude error C_n_b(t0) zeta): what no zero-velocity observation sees (derivation in
+/// observability/coupling.hpp and docs/observability.md).
+struct CouplingSubspace {
+  /// False when the installation model cannot represent [zeta x] in both triads (lower-triangular:
+  /// the upper entries are held at zero); then `directions` has no columns.
+  bool representable = false;
+  /// n x 3 in SI state coordinates (per unit zeta [rad]); column k is zeta = e_k.
+  Eigen::MatrixXd directions;
+};
+
+/// The analytic coupling directions of a layout at the attitude C_n_b(t0).
+CouplingSubspace common_misalignment_directions(const StateLayout& layout, const Matrix3& C_n_b0);
+
 /// Number of states of the SPEC's full model (SPEC section 6: 30 states for --model full).
 inline constexpr int kSpecFullModelStates = NavIdx::size + 2 * TriadParam::size;
 static_assert(kSpecFullModelStates == 30, "SPEC: 30 states for --model full");
-/// Maximum number of states of any layout: the full model plus the optional groups (issue 9: 19
-/// IMU real-data states and the table lever arm's 3 leave room for more).
+/// Maximum number of states of any layout: the full model plus the optional groups (the 19 IMU
+/// real-data states and the table lever arm's 3 leave room for more).
 inline constexpr int kMaxStates = 64;
 static_assert(kMaxStates >= kSpecFullModelStates, "the full model must fit");
 
