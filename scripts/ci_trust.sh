@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The trust CI job (docs/trust.md): the whole test suite under AddressSanitizer +
-# UndefinedBehaviorSanitizer (scripts/ci_sanitize.sh, [slow] tests and notebooks skipped), then a
-# short libFuzzer run of every file reader (scripts/fuzz_smoke.sh). Run it from a clean clone after
+# UndefinedBehaviorSanitizer (scripts/ci_sanitize.sh, [slow] tests and notebooks skipped), the threads
+# of calibrate under ThreadSanitizer (scripts/ci_tsan.sh), then a short libFuzzer run of every file reader (scripts/fuzz_smoke.sh). Run it from a clean clone after
 # `bash scripts/quickstart.sh` (which installs the packages; clang and its runtime come with
 # clang / libclang-rt-dev). It prints the time of every step.
 set -euo pipefail
@@ -22,5 +22,7 @@ fi
 
 bash scripts/ci_sanitize.sh build-asan
 step "sanitizer build and test suite"
+bash scripts/ci_tsan.sh build-tsan
+step "thread sanitizer build, read-ahead tests and calibrate runs"
 bash scripts/fuzz_smoke.sh build-fuzz
 step "fuzz smoke run"
