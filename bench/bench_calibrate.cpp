@@ -1,4 +1,4 @@
-// End-to-end calibration benchmark (issue 5): the shipped ~40 min 100 Hz 19-position run,
+// End-to-end calibration benchmark: the shipped ~40 min 100 Hz 19-position run,
 // simulated once into a temporary folder, then calibrated from the files (CSV parsing, spooling,
 // every pass, the result JSON) per iteration. Also the filter's two verbs on their own.
 #include <benchmark/benchmark.h>

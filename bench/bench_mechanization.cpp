@@ -1,5 +1,5 @@
-// Strapdown mechanization speed: steps per second (issue 3), and the pieces of one step.
-// Target (issue 4): 3 x 48 h at 100 Hz = 51.8 M steps in under 5 s on one core, ~96 ns per step.
+// Strapdown mechanization speed: steps per second, and the pieces of one step.
+// Target: 3 x 48 h at 100 Hz = 51.8 M steps in under 5 s on one core, ~96 ns per step.
 #include <benchmark/benchmark.h>
 
 #include <cmath>

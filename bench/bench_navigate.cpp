@@ -1,4 +1,4 @@
-// `sinscal navigate` speed (issue 4): all three installation models over 48 h with the nonlinear
+// `sinscal navigate` speed: all three installation models over 48 h with the nonlinear
 // mechanization at 100 Hz (3 x 17.28 M steps) in under 5 s on one core; and the linear error model.
 #include <benchmark/benchmark.h>
 

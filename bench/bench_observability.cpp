@@ -1,4 +1,4 @@
-// Observability analysis benchmarks (issue 6): the full analysis of the shipped 19-position
+// Observability analysis benchmarks: the full analysis of the shipped 19-position
 // sequence (information matrix, PWCS / SOM, covariance analysis) must take under 2 s; also its
 // parts, to see where the time goes.
 #include <benchmark/benchmark.h>

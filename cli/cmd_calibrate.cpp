@@ -2,7 +2,7 @@
 //   [--observe velocity|velocity+attitude] [--model full|lower-triangular|misalignment]
 //   [--config CAL.json] [--terms LIST] [--truth TRUTH.json] [--noise NOISE.json|run] [--allow-gaps] [--quiet]
 // --terms size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm (or all: the
-// four IMU terms, none) turns on the real-data terms (issue 9, docs/calibration.md); it replaces the
+// four IMU terms, none) turns on the real-data terms (docs/calibration.md); it replaces the
 // config file's "terms".
 #include <algorithm>
 #include <cmath>
@@ -93,7 +93,7 @@ std::vector<Row> table_rows(const ImuParameters& estimate, const ImuParameters& 
   return rows;
 }
 
-// Rows of the real-data terms of the layout (issue 9), named as their states.
+// Rows of the real-data terms of the layout, named as their states.
 void add_extra_rows(std::vector<Row>& rows, const CalibrationResult& result, const std::optional<ImuExtraErrors>& truth) {
   const StateLayout& layout = result.layout;
   Eigen::VectorXd estimate = Eigen::VectorXd::Zero(layout.size());

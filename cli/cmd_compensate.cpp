@@ -91,7 +91,7 @@ Outputs write_outputs(const CompensateOptions& options, const io::RunManifest& m
   io::AtomicFileWriter imu_file((dir / "imu.csv").string());
   io::AtomicFileWriter manifest_file((dir / "run.json").string());
   Outputs outputs;
-  // A result's real-data terms (issue 9) are applied too (none: the SPEC compensation, unchanged).
+  // A result's real-data terms are applied too (none: the SPEC compensation, unchanged).
   const ImuExtraErrors extra = io::load_imu_extra(options.params);
   outputs.summary = runs::compensate_imu_csv(manifest.imu_path, manifest.imu_layout, parameters, extra, imu_file.stream(),
                                            compensation);  // b-axis rad and m/s increments out

@@ -1,6 +1,6 @@
 // sinscal navigate PARAMS.json [--latitude DEG] [--hours H] [--json OUT.json] [--series DIR]:
-// static navigation with the residual installation error of each simplified model (issue 4,
-// simulator/navigate_experiment.hpp), computed by the nonlinear mechanization and by the linear
+// static navigation with the residual installation error of each simplified model
+// (simulator/navigate_experiment.hpp), computed by the nonlinear mechanization and by the linear
 // error model. Prints a table (one row per figure, one column per model, the better simplified
 // model of each row); --json writes SPEC section 6 (arcmin, m/s, nmi); --series one CSV per model (SI).
 #include <algorithm>

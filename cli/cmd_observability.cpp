@@ -3,7 +3,7 @@
 //   [--rank-safety X] [--information-floor F] [--terms LIST]
 //
 // --terms (as calibrate: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm, all, none;
-// replaces the config's "terms") adds the real-data terms' states to the analysis (issue 9).
+// replaces the config's "terms") adds the real-data terms' states to the analysis.
 //
 // The observability analysis of a turntable sequence for the calibration filter (docs/observability.md):
 // the rank of the normalised information matrix over the whole trajectory and of the PWCS stripped

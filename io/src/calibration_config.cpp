@@ -124,7 +124,7 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
                                 "glitch_detection"});
   apply_glitch_config(root, config.glitches);
   if (auto v = root.find("terms")) {
-    // The real-data terms to estimate (issue 9): ["size-effect", ...] or "size-effect,time-offset".
+    // The real-data terms to estimate: ["size-effect", ...] or "size-effect,time-offset".
     std::string list;
     if (v->is_string()) {
       list = v->string();
@@ -140,7 +140,7 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
     }
   }
   if (auto arm = root.find("table_lever_arm")) {
-    // {"value_m": [x, y, z]}: the IMU reference point from the table's rotation centre, in b (issue 9).
+    // {"value_m": [x, y, z]}: the IMU reference point from the table's rotation centre, in b.
     reject_unknown_config_members(*arm, {"value_m"});
     const JsonView value = arm->at("value_m");
     if (!value.is_array() || value.size() != 3) value.fail_expected("an array of 3 numbers [x, y, z] in m");
@@ -294,7 +294,7 @@ nlohmann::json calibration_settings_to_json(const CalibrationConfig& config) {
                       {"accelerometer", triad(config.prior.accel)}};
   j["initial_estimate"] = imu_parameters_to_json(ImuParameters{config.initial.gyro, config.initial.accel});
   j["bias_random_walk"] = {{"gyro", config.noise.gyro_bias_random_walk}, {"accelerometer", config.noise.accel_bias_random_walk}};
-  // Real-data terms (issue 9): only when used, so that SPEC-model results are unchanged.
+  // Real-data terms: only when used, so that SPEC-model results are unchanged.
   if (config.extra_terms.any() || config.initial.extra.any()) {
     j["terms"] = to_string(config.extra_terms);
     j["prior_sigma"]["lever_arm_m"] = config.prior.extra.lever_arm;

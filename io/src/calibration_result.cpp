@@ -83,13 +83,13 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
   j["format_version"] = kCalibrationFormatVersion;
   j["sigma"] = imu_parameters_to_json(result.sigma);
   j["decomposition"] = decomposition_to_json(result.estimate);
-  // Real-data terms (issue 9): only when used (SPEC-model results unchanged). Read back by
+  // Real-data terms: only when used (SPEC-model results unchanged). Read back by
   // `calibrate --config` "initial_estimate" and load_imu_extra.
   if (config.extra_terms.any() || config.initial.extra.any()) {
     j["real_data_terms"] = imu_extra_to_json(result.extra_estimate);
     j["real_data_terms_sigma"] = imu_extra_to_json(result.extra_sigma);
   }
-  // The table lever arm (issue 9), only when used; "value_m" reads back as the config's member.
+  // The table lever arm, only when used; "value_m" reads back as the config's member.
   if (config.extra_terms.table_lever_arm || !config.table_lever_arm.isZero(0.0)) {
     j["table_lever_arm"] = {{"value_m", vector_json(result.table_lever_arm)},
                             {"sigma_m", vector_json(result.table_lever_arm_sigma)},

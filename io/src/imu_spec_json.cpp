@@ -169,7 +169,7 @@ ImuSpec read_imu_spec(const JsonView& root) {
     spec.extra.time_offset = read_quantity(*offset, Dimension::time);  // accelerometer lag behind the gyro
   }
   if (const std::optional<JsonView> arm = root.find("table_lever_arm")) {
-    // The mounting (issue 9): the IMU reference point from the table's rotation centre, in b.
+    // The mounting: the IMU reference point from the table's rotation centre, in b.
     if (!arm->is_array()) arm->fail_expected("an array of 3 lengths [x, y, z] (m, or e.g. \"5 cm\")");
     spec.table_lever_arm = read_vector(*arm, Dimension::length, false);
   }

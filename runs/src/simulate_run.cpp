@@ -151,9 +151,9 @@ SimulateOutcome simulate_run(const SimulateRequest& options) {
   if (gimbal_writer) gimbal_writer->flush();
 
   nlohmann::json truth_json = io::imu_parameters_to_json(truth);
-  // The real-data terms of the spec (issue 9), only when present (SPEC-model truth files unchanged).
+  // The real-data terms of the spec, only when present (SPEC-model truth files unchanged).
   if (spec.extra.any()) truth_json["real_data_terms"] = io::imu_extra_to_json(spec.extra);
-  // The mounting's table lever arm [m] (issue 9), only when not zero.
+  // The mounting's table lever arm [m], only when not zero.
   if (!spec.table_lever_arm.isZero(0.0)) {
     truth_json["table_lever_arm"] = {spec.table_lever_arm.x(), spec.table_lever_arm.y(), spec.table_lever_arm.z()};
   }

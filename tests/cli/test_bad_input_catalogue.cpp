@@ -1,4 +1,4 @@
-// The bad-input catalogue (issue 8, docs/trust.md): malformed inputs for every command, each run
+// The bad-input catalogue (docs/trust.md): malformed inputs for every command, each run
 // through the real executable, each checked against the whole error contract of SPEC section 5:
 //   - exit status 1 for bad input, 2 for bad usage; never a signal (a crash, a sanitizer abort);
 //   - ONE message on stderr: for bad input exactly one line "sinscal: error: FILE: WHERE: WHAT",
@@ -61,7 +61,7 @@ const char* const kConfig = R"json({"filter_rate_hz": 10, "passes": {"max": 2},
   "noise": {"gyro_arw": "0.001 deg/sqrt(h)", "attitude_observation": "2 arcsec"}}
 )json";
 
-// A turntable geometry for the gimbal-angle reference (issue 9).
+// A turntable geometry for the gimbal-angle reference.
 const char* const kGimbalConfig = R"json({"turntable": {"axes": {"outer": "z", "middle": "x", "inner": "y"},
   "azimuth": "10 deg"}, "passes": {"max": 2}}
 )json";
@@ -517,7 +517,7 @@ std::vector<Case> catalogue() {
                     "expected the header line \"t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z\" or "
                     "\"t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z,temp_c\", got \"time,gx,gy,gz,ax,ay,az\""};
       });
-  // IMU files with the optional temp_c column (issue 9): the valid run plus a column of 21.5 degC.
+  // IMU files with the optional temp_c column: the valid run plus a column of 21.5 degC.
   const auto with_temperature = [](const std::string& imu) {
     std::vector<std::string> lines = split_lines(imu);
     lines[0] += ",temp_c";
@@ -690,7 +690,7 @@ std::vector<Case> catalogue() {
         return args;
       },
       1, [](const CaseFolder& f) { return Args{f.in("cal.json") + ": gate_probability: ", "expected a probability below 1"}; });
-  // ---- issue 9: reference kinds, the turntable geometry, static detection ----
+  // ---- reference kinds, the turntable geometry, static detection ----
   const auto gimbal_run = [](const CaseFolder& f, const std::string& reference, const std::string& manifest) {
     f.input("imu.csv", f.workspace().imu);
     f.input("reference.csv", reference);
@@ -792,7 +792,7 @@ std::vector<Case> catalogue() {
       1, [](const CaseFolder& f) {
         return Args{f.in("cal.json") + ": rest_detection.gyro_threshold: ", "expected a positive angular rate"};
       });
-  // ---- issue 9: the table lever arm ----
+  // ---- the table lever arm ----
   add("calibrate", "config: table lever arm with 2 components",
       [=](const CaseFolder& f) { return with_config(f, f.valid_run(), R"({"table_lever_arm": {"value_m": [0.05, 0.1]}})"); },
       1, [](const CaseFolder& f) {
@@ -1241,7 +1241,7 @@ void run_catalogue_of(const std::string& command) {
 
 TEST_CASE("catalogue: the whole catalogue has at least 20 cases and every command", "[cli][trust][catalogue]") {
   const std::vector<Case> cases = catalogue();
-  constexpr std::size_t kMinimumCases = 20;  // issue 8
+  constexpr std::size_t kMinimumCases = 20;  // required
   CHECK(cases.size() >= kMinimumCases);
   for (const char* command :
        {"simulate", "calibrate", "decompose", "navigate", "observability", "compensate", "export", "import"}) {

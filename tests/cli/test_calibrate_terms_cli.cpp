@@ -1,4 +1,4 @@
-// sinscal simulate + calibrate with the real-data terms (issue 9 part A) end to end: the truth in
+// sinscal simulate + calibrate with the real-data terms end to end: the truth in
 // truth.json, --terms and the config's "terms", the result's real_data_terms, bad usage.
 #include <catch2/catch.hpp>
 #include <algorithm>
@@ -131,7 +131,7 @@ TEST_CASE("calibrate --terms and the config's terms reject unknown terms", "[cli
 
 TEST_CASE("imupos19_ramped with every real-data term and the table lever arm: all within 3 sigma and the issue-5 targets",
           "[cli][calibrate][imu_extra][table_lever_arm][slow]") {
-  // Issue 9: "the 19-position result with every term on is still within the accuracy of the
+  // Required: "the 19-position result with every term on is still within the accuracy of the
   // calibrate issue" -- here with the table lever arm estimated as well (46 parameters).
   const TemporaryDirectory dir;
   nlohmann::json spec =
@@ -148,7 +148,7 @@ TEST_CASE("imupos19_ramped with every real-data term and the table lever arm: al
   REQUIRE(run.exit_status == 0);
   CHECK_THAT(run.out, Catch::Contains("46 of 46 parameters within 3 sigma of the truth"));
   CHECK_THAT(run.out, Catch::Contains("table_lever_arm[2]"));
-  // The accuracy targets of issue 5 (SI): gyro bias 0.005 deg/h, accelerometer bias 3 ug, scale
+  // The accuracy targets (SI): gyro bias 0.005 deg/h, accelerometer bias 3 ug, scale
   // factors 2 ppm, installation 1 arcsec (measured: 0.0013 deg/h, 0.16 ug, 0.37/0.20 ppm,
   // 0.086/0.046 arcsec).
   const double kPi = 3.14159265358979323846;

@@ -151,7 +151,7 @@ TEST_CASE("navigate a short run: JSON equal to the library, series one row a min
 }
 
 TEST_CASE("navigate with the defaults: 45.75 deg N, 48 h, full is zero, both methods within 1 %", "[navigate_cli][slow]") {
-  constexpr double kAgreement = 0.01;  // issue 4
+  constexpr double kAgreement = 0.01;  // required
   // `full` leaves only the mechanization's round-off: 1e-6 of each display unit is far below it.
   constexpr double kNumericallyZero = 1e-6;
   const TemporaryDirectory dir;

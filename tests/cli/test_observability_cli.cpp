@@ -20,7 +20,7 @@ const std::string kExe = SINSCAL_EXE;
 const std::string kSequences = std::string(SINSCAL_SOURCE_DIR) + "/data/sequences/";
 // Unit vectors written with round-trip precision have unit norm to a few ulps.
 constexpr double kUnitNorm = 1e-12;
-// Issue 6: the unobservable directions equal the analytic coupling directions to 1e-3 rad.
+// The unobservable directions equal the analytic coupling directions to 1e-3 rad.
 constexpr double kCouplingAngleTolerance = 1e-3;
 
 std::vector<double> to_vector(const json& array) {

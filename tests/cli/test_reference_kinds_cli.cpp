@@ -1,4 +1,4 @@
-// Reference kinds of a run (issue 9): quaternions, the turntable's gimbal angles, none.
+// Reference kinds of a run: quaternions, the turntable's gimbal angles, none.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <nlohmann/json.hpp>

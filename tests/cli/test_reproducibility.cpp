@@ -1,4 +1,4 @@
-// Reproducibility (issue 8): the same inputs and seed give byte-identical outputs, for every
+// Reproducibility: the same inputs and seed give byte-identical outputs, for every
 // command that writes files. Each command runs twice into two folders; every output file and
 // stdout are compared byte for byte. A different seed must change the simulated data (the
 // comparison is able to fail).

@@ -1,4 +1,4 @@
-// sinscal simulate + calibrate with the table lever arm (issue 9) end to end: the IMU spec's
+// sinscal simulate + calibrate with the table lever arm end to end: the IMU spec's
 // "table_lever_arm", truth.json, the config's known value, the term table-lever-arm, the result's
 // "table_lever_arm" and the table in mm, the refusal with a useful message when it is left out, and
 // the observability analysis of the term.

@@ -27,7 +27,7 @@ using sinscal::units::kPi;
 using sinscal::units::kArcsec;
 using sinscal::units::kDegPerHour;
 using sinscal::units::kMicroG;
-// Issue 7: converting back reproduces the SPEC compensation map within 1e-12.
+// Converting back reproduces the SPEC compensation map within 1e-12.
 constexpr double kRoundTrip = 1e-12;
 
 ImuParameters example_parameters() {

@@ -1,6 +1,6 @@
 // The conversions of mechanization/calibration_conventions.hpp: each tool's own equation, applied
 // in its own direction, must reproduce the SPEC model, and converting back must reproduce the SPEC
-// compensation map x_meas -> x_b within 1e-12 (issue 7).
+// compensation map x_meas -> x_b within 1e-12.
 #include <Eigen/LU>
 #include <catch2/catch.hpp>
 #include <cmath>

@@ -1,4 +1,4 @@
-// The real-data terms in the files (issue 9 part A): IMU spec fields with units, the SI
+// The real-data terms in the files: IMU spec fields with units, the SI
 // real_data_terms object of truth.json / results (round trip), and their errors.
 #include <catch2/catch.hpp>
 #include <cmath>

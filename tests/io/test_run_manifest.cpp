@@ -64,7 +64,7 @@ TEST_CASE("run manifest validation", "[manifest]") {
   CHECK_THAT(manifest_error(dir, "{" + kSite + R"(, "imu": "imu.csv", "reference": "reference.csv", "imu2": 1})"),
              Catch::Contains("run.json: imu2: unknown member"));
   CHECK_THAT(manifest_error(dir, "{"), Catch::Contains("run.json: line 1 column 2: malformed JSON"));
-  // reference_kind (issue 9).
+  // reference_kind.
   CHECK_THAT(manifest_error(dir, "{" + kSite + R"(, "imu": "imu.csv", "reference": "reference.csv", "reference_kind": "euler"})"),
              Catch::Contains("run.json: reference_kind: expected one of \"quaternion\", \"gimbal_angles\", \"none\""));
   CHECK_THAT(manifest_error(dir, "{" + kSite + R"(, "imu": "imu.csv", "reference": "reference.csv", "reference_kind": "none"})"),

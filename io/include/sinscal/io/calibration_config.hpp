@@ -16,7 +16,7 @@
 //     "passes": {"max": 5, "convergence_sigma": 0.1},
 //     "history_interval_s": 1.0,
 //     "terms": ["size-effect", "quadratic-scale-factor", "g-sensitivity", "time-offset"] }
-// "terms" turns on the real-data terms (issue 9, docs/calibration.md; default none); their priors
+// "terms" turns on the real-data terms (docs/calibration.md; default none); their priors
 // go in "prior": {"lever_arm": "10 cm", "quadratic_scale_factor": "100 ug/g^2",
 // "g_sensitivity": "1 deg/h/g", "time_offset": "10 ms"}; an "initial_estimate" file's
 // "real_data_terms" (a calibration result's) is their initial estimate and is compensated even

@@ -2,7 +2,7 @@
 //
 // IMU data (imu.csv), header line exactly:  t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z
 //   t = end of the sample interval [s]; increments over (t_prev, t] in rad and m/s, sensor axes.
-// or, with the IMU's temperature sensor (issue 9), exactly: t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z,temp_c
+// or, with the IMU's temperature sensor, exactly: t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z,temp_c
 //   temp_c = the IMU temperature at t [degC], within [kMinTemperatureC, kMaxTemperatureC] (a value in
 //   kelvin or fahrenheit is caught by the upper bound). The reader keeps its mean/min/max
 //   (TemperatureStats); the increments are unchanged.

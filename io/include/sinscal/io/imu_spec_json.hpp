@@ -8,7 +8,7 @@
 //     "reference_attitude_noise": "2 arcsec",
 //     "reference_decimation": 1,
 //     "time_offset": "1 ms" }
-// Real-data terms (issue 9; fixed values, SI or with units; absent = zero, the SPEC model):
+// Real-data terms (fixed values, SI or with units; absent = zero, the SPEC model):
 //   gyro.g_sensitivity: 3 x 3 [[..],[..],[..]], row i = gyro i, column j = specific force j, "deg/h/g";
 //   accelerometer.lever_arm: {"y": [x, y, z], "z": [x, y, z]} positions of the y and z accelerometers
 //     from the x accelerometer (the origin) in body axes, "mm"/"cm"/"m";

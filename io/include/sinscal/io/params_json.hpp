@@ -36,7 +36,7 @@ nlohmann::json triad_errors_to_json(const TriadErrors& triad);
 /// {"gyro": triad, "accelerometer": triad}: the file read_imu_parameters() reads back exactly.
 nlohmann::json imu_parameters_to_json(const ImuParameters& parameters);
 
-/// The real-data terms (issue 9), SI, keyed by their state-group names (docs/calibration.md):
+/// The real-data terms, SI, keyed by their state-group names (docs/calibration.md):
 ///   {"accelerometer.lever_arm": [[3],[3],[3]] (row i = accelerometer i's position r_i [m]; row 0,
 ///    the x accelerometer, is the origin and zero), "accelerometer.quadratic_scale_factor": [3]
 ///    [1/(m/s^2)], "gyro.g_sensitivity": [[3],[3],[3]] [rad/s per m/s^2], "time_offset": s [s]}

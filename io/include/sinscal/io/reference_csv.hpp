@@ -41,7 +41,7 @@ class ReferenceCsvWriter {
   NumericCsvWriter writer_;
 };
 
-// Gimbal-angle reference (issue 9, docs/reference_formats.md): the angles of the turntable's outer,
+// Gimbal-angle reference (docs/reference_formats.md): the angles of the turntable's outer,
 // middle and inner axes as the table reports them, header exactly one of
 //   t,outer,middle,inner                    [s, rad, rad, rad]
 //   t,outer_deg,middle_deg,inner_deg        [s, deg, deg, deg]

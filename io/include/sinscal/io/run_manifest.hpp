@@ -5,7 +5,7 @@
 // (optional, written by the simulator) is the nominal IMU sample rate; "sequence" (optional) names
 // the sequence file the run was made from, "description" is free text. Reading checks the types,
 // the site (as in a sequence), and that both data files exist and are regular files.
-// "reference_kind" (issue 9) names the kind of reference attitude: "quaternion" (the default:
+// "reference_kind" names the kind of reference attitude: "quaternion" (the default:
 // reference.csv as t,qw,qx,qy,qz), "gimbal_angles" (the turntable's outer/middle/inner angles,
 // converted with the calibration config's "turntable" geometry) or "none" (no reference member:
 // the run is calibrated from the zero velocity at rest alone).

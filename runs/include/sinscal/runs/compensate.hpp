@@ -1,7 +1,7 @@
 // `sinscal compensate`: an imu.csv passed through the exact inverse of the SPEC section 2 model,
 //   dtheta_b = compensate_increment(gyro, dtheta_meas, dt),  dv_b = compensate_increment(accel, dv_meas, dt)
 // with dt from the time stamps, streamed row by row (memory independent of the run length). With
-// real-data terms (issue 9; a result's "real_data_terms") compensate_sample instead, with the
+// real-data terms (a result's "real_data_terms") compensate_sample instead, with the
 // neighbouring rows (one row read ahead; one-sided differences at the first and the last row).
 // A file written in the IMU's own axes and units (the overload with a layout: run.json's imu_axes /
 // imu_units) is converted row by row into b-axis increments first (imu_layout.hpp), the parameters
