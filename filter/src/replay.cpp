@@ -140,6 +140,7 @@ bool Replay::step(const ReplayInterval& interval) {
 
 void Replay::observe(const EpochMeasurements& m) {
   observations_.clear();
+  C_n_b_estimate_ = m.C_n_b_estimate;
   const ErrorModelPoint& point = last_.point;
   const Vector3 omega_nb_b = last_.dtheta_b / point.dt - point.C_n_b.transpose() * point.earth.omega_ie_n;
   const Vector3 arm = estimate_.table_lever_arm();
@@ -239,13 +240,12 @@ Vector6 Replay::feed_back() {
   const Vector3 phi = nav.head<3>();
   max_attitude_correction_ = std::max(max_attitude_correction_, phi.cwiseAbs().maxCoeff());
   if (config_.no_reference.rotate_covariance_with_correction) {
-    // The attitude rows and columns of P turn with the correction C_n_b <- exp([phi x]) C_n_b
-    // (CalibrationConfig::no_reference.rotate_covariance_with_correction): the direction (C_n_b delta, 0,
-    // common installation delta) stays the null space of the model at the new estimate.
-    const Matrix3 R = exp_so3(phi);
+    // The attitude rows and columns of P follow the correction C_n_b <- exp([phi x]) C_n_b: the
+    // error-state reset (CalibrationConfig::no_reference.rotate_covariance_with_correction).
+    const Eigen::MatrixXd G_att = observability_constrained_reset(layout_, C_n_b_estimate_, phi);
     Eigen::MatrixXd P = kf_.P();
-    P.middleRows<3>(NavIdx::att) = R * P.middleRows<3>(NavIdx::att);
-    P.middleCols<3>(NavIdx::att) = P.middleCols<3>(NavIdx::att) * R.transpose();
+    P.middleRows<3>(NavIdx::att) = G_att * P;
+    P.middleCols<3>(NavIdx::att) = P * G_att.transpose();
     kf_.set_covariance(P);
   }
   estimate_.feed_back(x);
@@ -308,6 +308,28 @@ PassSummary Replay::end_pass(const Eigen::VectorXd& previous) const {
   summary.nonlinearity_sigma =
       largest_dimensionless_change * largest_dimensionless_change / smallest_dimensionless_sigma;
   return summary;
+}
+
+Matrix3 attitude_reset_jacobian(const Vector3& phi_hat) {
+  // C_true = exp([(phi_hat + e) x]) C_n_b, C_new = exp([phi_hat x]) C_n_b, and exp(phi + d) ~
+  // exp(J_l(phi) d) exp(phi) with J_l(phi) = J_r(-phi) (Sola, Deray & Atchuthan 2018, "A micro Lie
+  // theory", the SO(3) Jacobians): the error after the correction, log(C_true C_new^T), is J_l(phi_hat) e.
+  return right_jacobian_so3(-phi_hat);
+}
+
+Eigen::MatrixXd observability_constrained_reset(const StateLayout& layout, const Matrix3& C_n_b, const Vector3& phi_hat) {
+  const int n = layout.size();
+  Eigen::MatrixXd G_att = Eigen::MatrixXd::Zero(3, n);
+  G_att.middleCols<3>(NavIdx::att) = attitude_reset_jacobian(phi_hat);
+  const CouplingSubspace before = common_misalignment_directions(layout, C_n_b);
+  if (!before.representable) return G_att;
+  const Eigen::MatrixXd& N = before.directions;
+  const Eigen::MatrixXd N_after = common_misalignment_directions(layout, exp_so3(phi_hat) * C_n_b).directions;
+  // G* = G - (G N - N+) (N^T N)^-1 N^T; G N - N+ is zero outside the attitude rows.
+  const Eigen::MatrixXd D_att = G_att * N - N_after.middleRows<3>(NavIdx::att);
+  const Matrix3 NtN = N.transpose() * N;
+  G_att -= D_att * NtN.ldlt().solve(N.transpose());
+  return G_att;
 }
 
 // ---- PassControl ----

@@ -11,6 +11,8 @@
 
 #include "calibration_scenario.hpp"
 #include "sinscal/filter/no_reference.hpp"
+#include "sinscal/filter/replay.hpp"
+#include "sinscal/mechanization/so3.hpp"
 
 using namespace sinscal;
 using namespace sinscal::test;
@@ -199,4 +201,60 @@ TEST_CASE("no reference: the alignment Jacobian (central differences of the TRIA
   close(aligned.J_att_param.block<1, 3>(1, kAccelBias), level_n);
   close(aligned.J_att_param.block<1, 3>(2, kGyroBias), heading);
   CHECK(aligned.J_att_param.block<2, 3>(0, kGyroBias).norm() < kRelative * heading.norm());
+}
+
+TEST_CASE("no reference: the attitude reset Jacobian maps the error before a correction onto the error after it",
+          "[calibrator][no_reference]") {
+  // Independent truth: the rotations themselves. C_true = exp([(phi_hat + e) x]) C_est, the correction
+  // C_new = exp([phi_hat x]) C_est; the error after it is log(C_true C_new^T), to O(|e|^2).
+  // e = 1e-6 rad: the neglected second order is |e| / 2 ~ 5e-7 relative and log_so3's round-off
+  // near the identity ~1e-10 relative; 1e-5 leaves room and is far below the |phi_hat| / 2 (>= 5e-3
+  // here) by which a rotation by the whole correction misses.
+  constexpr double kRelative = 1e-5;
+  constexpr double kError = 1e-6;  // [rad]
+  constexpr double kWellAbove = 100.0;
+  constexpr double kMissFraction = 0.5;
+  const Matrix3 C_est = exp_so3(Vector3(0.3, -1.1, 2.0));
+  for (const Vector3& phi_hat : {Vector3(1e-2, 0.0, 0.0), Vector3(-3e-3, 2e-2, 8e-3), Vector3(0.2, -0.4, 0.3)}) {
+    for (const Vector3& direction : {Vector3(1.0, 0.0, 0.0), Vector3(0.0, 0.0, 1.0), Vector3(0.6, -0.48, 0.64)}) {
+      const Vector3 e = kError * direction;
+      const Matrix3 C_true = exp_so3(phi_hat + e) * C_est;
+      const Matrix3 C_new = exp_so3(phi_hat) * C_est;
+      const Vector3 after = log_so3(C_true * C_new.transpose());
+      const Vector3 mapped = attitude_reset_jacobian(phi_hat) * e;
+      const Vector3 turned = exp_so3(phi_hat) * e;  // the whole correction's rotation
+      INFO("phi_hat " << phi_hat.transpose() << ", e " << e.transpose() << ": after " << after.transpose()
+                      << ", J_l e " << mapped.transpose() << ", exp(phi_hat) e " << turned.transpose());
+      CHECK((mapped - after).norm() < kRelative * e.norm());
+      // The whole rotation misses by |phi_hat x e| / 2 to first order (checked where that is well
+      // above the tolerance; half of it separates the miss from the neglected orders).
+      const double miss = 0.5 * phi_hat.cross(e).norm();
+      if (miss > kWellAbove * kRelative * e.norm()) CHECK((turned - after).norm() > kMissFraction * miss);
+    }
+  }
+}
+
+TEST_CASE("no reference: the observability-constrained reset maps the common-misalignment null direction onto the new one",
+          "[calibrator][no_reference]") {
+  // Independent truth: the analytic null direction (common_misalignment_directions) at the attitude
+  // before and after the correction. Round-off of 3 x n products of O(1) entries: 1e-12 leaves room.
+  constexpr double kRoundOff = 1e-12;
+  // The unconstrained reset misses by |[phi_hat x]|_F / 2 = |phi_hat| / sqrt(2) (first order); a
+  // quarter of |phi_hat| separates a miss from a hit.
+  constexpr double kMissBelow = 0.25;
+  const Matrix3 C_n_b = exp_so3(Vector3(0.3, -1.1, 2.0));
+  const Vector3 phi_hat(-3e-3, 2e-2, 8e-3);
+  const StateLayout full(InstallationModel::full);
+  const Eigen::MatrixXd G_att = observability_constrained_reset(full, C_n_b, phi_hat);
+  const Eigen::MatrixXd N = common_misalignment_directions(full, C_n_b).directions;
+  const Eigen::MatrixXd N_after = common_misalignment_directions(full, exp_so3(phi_hat) * C_n_b).directions;
+  CHECK((G_att * N - N_after.middleRows<3>(NavIdx::att)).norm() < kRoundOff);
+  // The unconstrained reset misses it.
+  const Matrix3 G = attitude_reset_jacobian(phi_hat);
+  CHECK((G * N.middleRows<3>(NavIdx::att) - N_after.middleRows<3>(NavIdx::att)).norm() > kMissBelow * phi_hat.norm());
+  // A layout without that direction (the accelerometer triad lower-triangular) keeps G.
+  const StateLayout lower(InstallationModel::gyro_full_accel_lower);
+  const Eigen::MatrixXd G_lower = observability_constrained_reset(lower, C_n_b, phi_hat);
+  CHECK((G_lower.middleCols<3>(NavIdx::att) - G).norm() < kRoundOff);
+  CHECK(G_lower.rightCols(lower.size() - NavIdx::size).norm() == 0.0);
 }

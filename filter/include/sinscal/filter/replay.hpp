@@ -155,6 +155,7 @@ class Replay {
   bool isotropic_noise_;
   double since_update_ = 0.0;
   ReplayInterval last_;            // the epoch's interval
+  Matrix3 C_n_b_estimate_ = Matrix3::Identity();  // the attitude the epoch's correction is fed back into
   Gate velocity_gate_;
   Gate attitude_gate_;
   std::vector<Observation3> observations_;
@@ -196,6 +197,21 @@ class PassControl {
   Eigen::MatrixXd P0_;
   Eigen::MatrixXd prior_;
 };
+
+/// The error-state reset of the attitude after the correction phi_hat is fed back (C_n_b <- exp([phi_hat x]) C_n_b,
+/// the error phi global: C_true = exp([phi x]) C_n_b): the error after it is G (phi - phi_hat), G = J_l(phi_hat) =
+/// I + [phi_hat x] / 2 + O(|phi_hat|^2), the covariance's attitude rows and columns G P G^T (Sola 2017,
+/// "Quaternion kinematics for the error-state Kalman filter", sec. 7, global angular errors, the reset; Mueller, Hehn &
+/// D'Andrea 2017, "Covariance correction step for Kalman filtering with an attitude", JGCD 40(9)).
+Matrix3 attitude_reset_jacobian(const Vector3& phi_hat);
+
+/// The attitude rows (3 x n) of the covariance reset after the correction phi_hat: the reset G =
+/// diag(attitude_reset_jacobian(phi_hat), I) changed the least (Frobenius) such that it maps the
+/// common-misalignment null direction N at C_n_b onto N at exp([phi_hat x]) C_n_b, G* = G - (G N - N+)
+/// (N^T N)^-1 N^T (the observability constraint of Hesch, Kottas, Bowman & Roumeliotis 2014,
+/// "Consistency analysis and improvement of vision-aided inertial navigation", IEEE T-RO 30(1), for
+/// their transition matrix); G itself if the layout cannot hold that direction.
+Eigen::MatrixXd observability_constrained_reset(const StateLayout& layout, const Matrix3& C_n_b, const Vector3& phi_hat);
 
 /// The start covariance of a pass whose initial attitude comes from an alignment
 /// (CalibrationConfig::no_reference.initial_alignment): P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.
