@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sinscal/filter/no_reference.hpp"
 #include "sinscal/filter/prefetching_source.hpp"
 #include "sinscal/filter/replay.hpp"
 #include "sinscal/filter/replay_errors.hpp"
@@ -471,7 +472,11 @@ std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config
                            : " - if it is off the table's rotation centre, give its lever arm (config "
                              "\"table_lever_arm\": {\"value_m\": [x, y, z]}) or estimate it (term table-lever-arm)")};
   }
-  const double excursion = largest_prior_excursion(change, config.prior.gyro, config.prior.accel);
+  // Without a reference the rotation common to both triads is not in the data (no_reference.hpp): its
+  // change says nothing of the priors, so the excursion is taken in the accelerometer frame.
+  const bool common_free = config.no_reference.initial_alignment && config.model == InstallationModel::full;
+  const double excursion = largest_prior_excursion(common_free ? to_accelerometer_frame(change) : change,
+                                                   config.prior.gyro, config.prior.accel);
   if (excursion > kPriorTooTightSigma) {
     return {MisfitCause::prior_too_tight,
             "an estimate ended " + number_text(excursion) +
