@@ -151,14 +151,15 @@ struct NoReferenceSettings {
   // reference is not read): P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.
   InitialAlignment initial_alignment;
   // If true: after each feedback of an attitude correction phi (C_n_b <- exp([phi x]) C_n_b) the
-  // attitude rows and columns of the covariance are rotated by exp([phi x]) as well [-]. Runs without
+  // attitude rows of the covariance are reset, P <- G* P G*^T with G* the error-state reset
+  // constrained to keep the null direction below (replay.hpp observability_constrained_reset) [-]. Runs without
   // a reference (no_reference.hpp) set it: their common misalignment is unobservable, its null
   // direction in the model linearised at the estimate is (C_n_b delta, 0, [delta x] in both
   // installations), and a covariance left unrotated while C_n_b moves no longer has the model's
   // null direction: the filter then "observes" the mismatch and shrinks the sigma of the
   // unobservable direction (the EKF inconsistency of Huang, Mourikis & Roumeliotis 2010,
   // "Observability-based rules for designing consistent EKF SLAM estimators", IJRR 29(5); the
-  // rotation is their observability constraint for this null space).
+  // constraint is their remedy for this null space).
   bool rotate_covariance_with_correction = false;
   // If true and the layout holds the common rotation of both installations (coupling.hpp: both
   // triads' dC + [zeta x], not representable when one triad is lower-triangular): from the second
