@@ -477,14 +477,22 @@ std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config
   const bool common_free = config.no_reference.initial_alignment && config.model == InstallationModel::full;
   const double excursion = largest_prior_excursion(common_free ? to_accelerometer_frame(change) : change,
                                                    config.prior.gyro, config.prior.accel);
-  if (excursion > kPriorTooTightSigma) {
+  const double after_motion_ratio = last.velocity_nis_after_motion / std::max(last.velocity_nis_still, 1.0);
+  // Both signatures past their thresholds: an unmodelled motion term also pulls the estimates away
+  // from their priors, and an estimate far off leaves residuals after the turns, so the cause named
+  // is the one whose signature exceeds its threshold by the larger factor.
+  const bool motion_signature = after_motion_ratio > kLeverArmHintRatio;
+  const bool prior_signature = excursion > kPriorTooTightSigma;
+  const bool motion_first = motion_signature && (!prior_signature || after_motion_ratio / kLeverArmHintRatio >
+                                                                         excursion / kPriorTooTightSigma);
+  if (prior_signature && !motion_first) {
     return {MisfitCause::prior_too_tight,
             "an estimate ended " + number_text(excursion) +
                 " prior sigma from its initial value: the priors are too tight for this IMU (config \"prior\"; "
                 "the defaults are for a navigation-grade IMU)" +
                 (config.no_reference.initial_alignment ? std::string(", or ") + kAlignmentHint : std::string())};
   }
-  if (last.velocity_nis_after_motion > kLeverArmHintRatio * std::max(last.velocity_nis_still, 1.0)) {
+  if (motion_signature) {
     return {MisfitCause::motion_term, "the velocity innovations are largest right after the turns (NIS per dof " +
                                           number_text(last.velocity_nis_after_motion) + " in the first " +
                                           number_text(kAfterMotionWindow) + " s after motion, " +
