@@ -113,12 +113,7 @@ std::string decompose_file(const std::string& params) {
 }
 
 std::string decompose_text(const std::string& text, const std::string& name) {
-  nlohmann::json value;
-  try {
-    value = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    io::throw_input_error(name, "", std::string("not JSON: ") + e.what());
-  }
+  const nlohmann::json value = io::parse_json_text(text, name);
   const ImuParameters parameters = io::read_imu_parameters(io::JsonView(value, name));
   return io::dump_json(io::decomposition_to_json(parameters));
 }

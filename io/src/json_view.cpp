@@ -5,7 +5,9 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <set>
 #include <sstream>
+#include <vector>
 
 #include "sinscal/io/errors.hpp"
 
@@ -53,6 +55,70 @@ class ErrorLocator : public nlohmann::json_sax<nlohmann::json> {
   }
 };
 
+// A member name that occurs twice in one object: the DOM parser keeps the last value silently
+// (RFC 8259 section 4 leaves it to the reader), so a second parse records the first repeated name
+// and the JSON path of its object, in JsonView's spelling ("a.b[2].c").
+class DuplicateFinder : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  std::optional<std::string> path;  // path of the repeated member
+  std::string name;                 // its name
+
+  bool null() override { return value(); }
+  bool boolean(bool) override { return value(); }
+  bool number_integer(number_integer_t) override { return value(); }
+  bool number_unsigned(number_unsigned_t) override { return value(); }
+  bool number_float(number_float_t, const string_t&) override { return value(); }
+  bool string(string_t&) override { return value(); }
+  bool binary(binary_t&) override { return value(); }
+  bool start_object(std::size_t) override {
+    value();
+    frames_.push_back(Frame{true, {}, 0, {}});
+    return true;
+  }
+  bool key(string_t& k) override {
+    Frame& frame = frames_.back();
+    if (!frame.keys.insert(k).second) {
+      std::string p;
+      for (std::size_t i = 0; i + 1 < frames_.size(); ++i) p += segment(frames_[i], p.empty());
+      path = p + (p.empty() ? "" : ".") + k;
+      name = k;
+      return false;
+    }
+    frame.key = k;
+    return true;
+  }
+  bool end_object() override { return pop(); }
+  bool start_array(std::size_t) override {
+    value();
+    frames_.push_back(Frame{false, {}, 0, {}});
+    return true;
+  }
+  bool end_array() override { return pop(); }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::json::exception&) override { return false; }
+
+ private:
+  struct Frame {
+    bool object;
+    std::string key;        // an object's member being read
+    std::size_t count;      // an array's elements started so far
+    std::set<std::string> keys;
+  };
+  std::vector<Frame> frames_;
+
+  bool value() {
+    if (!frames_.empty() && !frames_.back().object) ++frames_.back().count;
+    return true;
+  }
+  bool pop() {
+    frames_.pop_back();
+    return true;
+  }
+  static std::string segment(const Frame& frame, bool first) {
+    if (frame.object) return (first ? "" : ".") + frame.key;
+    return "[" + std::to_string(frame.count - 1) + "]";
+  }
+};
+
 }  // namespace
 
 nlohmann::json load_json_file(const std::string& path) {
@@ -66,7 +132,10 @@ nlohmann::json load_json_file(const std::string& path) {
   }
   std::ostringstream buffer;
   buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  return parse_json_text(buffer.str(), path);
+}
+
+nlohmann::json parse_json_text(const std::string& text, const std::string& path) {
   if (text.empty()) {
     throw_input_error(path, "", "expected a JSON document, got an empty file");
   }
@@ -75,8 +144,9 @@ nlohmann::json load_json_file(const std::string& path) {
   if (nul != std::string::npos) {
     throw_input_error(path, text_location(text, nul), "binary data (a NUL byte): expected a JSON text file");
   }
+  nlohmann::json document;
   try {
-    return nlohmann::json::parse(text);
+    document = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     // Translate the byte offset into line and column.
     std::string what = e.what();
@@ -102,6 +172,13 @@ nlohmann::json load_json_file(const std::string& path) {
     throw_input_error(path, locator.offset ? text_location(text, *locator.offset) : "",
                       "expected finite numbers (" + what + ")");
   }
+  DuplicateFinder duplicates;
+  nlohmann::json::sax_parse(text, &duplicates);
+  if (duplicates.path) {
+    throw_input_error(path, *duplicates.path,
+                      "expected each member name once in an object, got \"" + duplicates.name + "\" twice");
+  }
+  return document;
 }
 
 JsonView::JsonView(const nlohmann::json& value, std::string file, std::string path)

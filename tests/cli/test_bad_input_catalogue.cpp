@@ -374,6 +374,16 @@ std::vector<Case> catalogue() {
       [](const CaseFolder& f) {
         return Args{f.in("sequence.json") + ": steps[0]: ", "expected exactly one of \"dwell_s\" and \"rotate\""};
       });
+  add("simulate", "sequence: a member given twice (the parser would keep the last)",
+      [=](const CaseFolder& f) {
+        return simulate(f.sequence(replaced(kSequence, "\"dwell_s\": 1}", "\"dwell_s\": 1, \"dwell_s\": 2}")),
+                        kNavigationImu, f.out("run"));
+      },
+      1,
+      [](const CaseFolder& f) {
+        return Args{f.in("sequence.json") + ": steps[0].dwell_s: ",
+                    "expected each member name once in an object, got \"dwell_s\" twice"};
+      });
   add("simulate", "IMU spec: unknown unit",
       [=](const CaseFolder& f) {
         return simulate(f.sequence(), f.input("imu.json", R"({"gyro": {"bias": "0.01 deg/hr"}})"), f.out("run"));
@@ -669,6 +679,16 @@ std::vector<Case> catalogue() {
         return args;
       },
       1, [](const CaseFolder& f) { return Args{f.in("cal.json") + ": filter_rate_hz: ", "expected a number, got a string"}; });
+  add("calibrate", "manifest: a member given twice",
+      [=](const CaseFolder& f) {
+        f.valid_run();
+        return calibrate(f, f.input("run.json", replaced(f.workspace().manifest, "\"rate_hz\"",
+                                                         "\"rate_hz\": 50, \"rate_hz\"")));
+      },
+      1,
+      [](const CaseFolder& f) {
+        return Args{f.in("run.json") + ": rate_hz: ", "expected each member name once in an object, got \"rate_hz\" twice"};
+      });
   add("calibrate", "config: unknown member",
       [=](const CaseFolder& f) {
         Args args = calibrate(f, f.valid_run());

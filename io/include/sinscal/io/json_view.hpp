@@ -14,6 +14,10 @@ namespace sinscal::io {
 /// Reads and parses a JSON file; parse errors name the file, line and column.
 nlohmann::json load_json_file(const std::string& path);
 
+/// Parses JSON text read from `path` (named in the errors) like load_json_file; a member name
+/// repeated in one object is an error naming its JSON path.
+nlohmann::json parse_json_text(const std::string& text, const std::string& path);
+
 /// A JSON value together with where it came from.
 class JsonView {
  public:
