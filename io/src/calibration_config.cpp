@@ -228,7 +228,7 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
   }
   if (auto v = root.find("max_consecutive_rejections")) {
     const std::uint64_t n = v->unsigned_integer();
-    if (n < 1 || n > 1000000) v->fail("expected a whole number in [1, 1000000]");
+    if (n < 1 || n > 1000000) v->fail("expected a whole number in [1, 1000000], got " + std::to_string(n));
     config.gate.max_consecutive_rejections = static_cast<int>(n);
   }
   if (auto passes = root.find("passes")) {
@@ -236,7 +236,7 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
     if (auto v = passes->find("prior_inflation")) config.passes.prior_inflation = positive_number(*v);
     if (auto v = passes->find("max")) {
       const std::uint64_t n = v->unsigned_integer();
-      if (n < 1 || n > 100) v->fail("expected a whole number of passes in [1, 100]");
+      if (n < 1 || n > 100) v->fail("expected a whole number of passes in [1, 100], got " + std::to_string(n));
       config.passes.max = static_cast<int>(n);
     }
     if (auto v = passes->find("convergence_sigma")) config.passes.convergence = positive_number(*v);

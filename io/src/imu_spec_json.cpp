@@ -176,7 +176,7 @@ ImuSpec read_imu_spec(const JsonView& root) {
   if (const std::optional<JsonView> decimation = root.find("reference_decimation")) {
     spec.reference_decimation = static_cast<std::size_t>(decimation->unsigned_integer());
     if (spec.reference_decimation == 0) {
-      decimation->fail("expected a whole number >= 1");
+      decimation->fail("expected a whole number >= 1, got 0");
     }
   }
   if (const std::optional<JsonView> quantisation = root.find("quantisation")) {

@@ -312,6 +312,7 @@ std::uint64_t JsonView::unsigned_integer() const {
       return static_cast<std::uint64_t>(x);
     }
   }
+  if (value_->is_number()) fail("expected a non-negative whole number, got " + value_->dump());
   fail_expected("a non-negative whole number");
 }
 

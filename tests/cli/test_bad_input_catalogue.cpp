@@ -702,7 +702,20 @@ std::vector<Case> catalogue() {
         args.insert(args.end(), {"--config", f.input("cal.json", R"({"passes": {"max": 0}})")});
         return args;
       },
-      1, [](const CaseFolder& f) { return Args{f.in("cal.json") + ": passes.max: ", "expected a whole number of passes in [1, 100]"}; });
+      1,
+      [](const CaseFolder& f) {
+        return Args{f.in("cal.json") + ": passes.max: ", "expected a whole number of passes in [1, 100], got 0"};
+      });
+  add("calibrate", "config: a fractional number of passes",
+      [=](const CaseFolder& f) {
+        Args args = calibrate(f, f.valid_run());
+        args.insert(args.end(), {"--config", f.input("cal.json", R"({"passes": {"max": 2.5}})")});
+        return args;
+      },
+      1,
+      [](const CaseFolder& f) {
+        return Args{f.in("cal.json") + ": passes.max: ", "expected a non-negative whole number, got 2.5"};
+      });
   add("calibrate", "config: a gate probability of 1",
       [=](const CaseFolder& f) {
         Args args = calibrate(f, f.valid_run());

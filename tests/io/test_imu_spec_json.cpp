@@ -73,7 +73,7 @@ TEST_CASE("IMU spec errors name the path and the expected dimension", "[imu_spec
   CHECK_THAT(imu_spec_error_of(R"({"gyro": {"scale_factor_error": -1}})"), Catch::Contains("gyro.scale_factor_error: expected scale-factor errors above -1"));
   CHECK_THAT(imu_spec_error_of(R"({"reference_attitude_noise": "2 ppm"})"), Catch::Contains("reference_attitude_noise: cannot parse"));
   CHECK_THAT(imu_spec_error_of(R"({"reference_decimation": 0})"), Catch::Contains("reference_decimation: expected a whole number >= 1"));
-  CHECK_THAT(imu_spec_error_of(R"({"reference_decimation": 1.5})"), Catch::Contains("reference_decimation: expected a non-negative whole number"));
+  CHECK_THAT(imu_spec_error_of(R"({"reference_decimation": 1.5})"), Catch::Contains("reference_decimation: expected a non-negative whole number, got 1.5"));
   CHECK_THAT(imu_spec_error_of(R"({"gyros": {}})"), Catch::Contains("imu.json: gyros: unknown member"));
   CHECK_THAT(imu_spec_error_of(R"([1, 2])"), Catch::Contains("imu.json: (document root): expected an IMU spec object"));
   CHECK_THAT(imu_spec_error_of(R"({"gyro": {"bias": true}})"), Catch::Contains("gyro.bias: expected an array of 3 values"));
