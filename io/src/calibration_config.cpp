@@ -22,7 +22,7 @@ void reject_unknown_config_members(const JsonView& object, const std::vector<std
 
 double positive_number(const JsonView& v) {
   const double x = v.number();
-  if (!(x > 0.0)) v.fail("expected a positive number, got " + std::to_string(x));
+  if (!(x > 0.0)) v.fail("expected a positive number, got " + format_double(x));
   return x;
 }
 

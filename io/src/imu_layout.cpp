@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "sinscal/io/errors.hpp"
+#include "sinscal/io/format.hpp"
 #include "sinscal/io/units.hpp"
 #include "sinscal/mechanization/units.hpp"
 
@@ -111,7 +112,7 @@ ImuChannelUnit imu_unit(const std::string& name, ImuTriad triad) {
 
 ImuChannelUnit imu_pulse_unit(double pulse_weight) {
   if (!(pulse_weight > 0.0) || !std::isfinite(pulse_weight)) {
-    throw std::invalid_argument("expected a positive pulse weight, got " + std::to_string(pulse_weight));
+    throw std::invalid_argument("expected a positive pulse weight, got " + format_double(pulse_weight));
   }
   return {ImuOutputKind::count, pulse_weight, ""};
 }

@@ -716,6 +716,16 @@ std::vector<Case> catalogue() {
       [](const CaseFolder& f) {
         return Args{f.in("cal.json") + ": passes.max: ", "expected a non-negative whole number, got 2.5"};
       });
+  add("calibrate", "config: a tiny negative prior inflation (-1e-9, not to be printed as -0.000000)",
+      [=](const CaseFolder& f) {
+        Args args = calibrate(f, f.valid_run());
+        args.insert(args.end(), {"--config", f.input("cal.json", R"({"passes": {"prior_inflation": -1e-9}})")});
+        return args;
+      },
+      1,
+      [](const CaseFolder& f) {
+        return Args{f.in("cal.json") + ": passes.prior_inflation: ", "expected a positive number, got -1e-09"};
+      });
   add("calibrate", "config: a gate probability of 1",
       [=](const CaseFolder& f) {
         Args args = calibrate(f, f.valid_run());
