@@ -75,7 +75,9 @@ class RowConverter {
   void convert(const double* values, std::size_t columns, const std::string& where) {
     for (std::size_t c = 0; c < columns; ++c) {
       if (!std::isfinite(values[c])) {
-        throw_input_error(path_, where, std::string("column ") + kColumnNames[c] + " is not a finite number");
+        throw_input_error(path_, where,
+                          std::string("column ") + kColumnNames[c] + ": expected a finite number, got " +
+                              format_double(values[c]));
       }
     }
     Row row;
@@ -254,11 +256,12 @@ PsinsImportSummary import_text(const std::string& path, const PsinsImportOptions
       if (!field.empty() && *first == '+') ++first;  // from_chars does not take a leading '+'
       const std::from_chars_result result = std::from_chars(first, last, value);
       if (result.ec == std::errc::result_out_of_range) {
-        throw_input_error(path, where, "field " + std::to_string(count + 1) + " " + quoted_field(field) +
-                                           " is out of the range of a double");
+        throw_input_error(path, where,
+                          "field " + std::to_string(count + 1) + ": expected a number within the range of a double, got " +
+                              quoted_field(field));
       }
       if (result.ec != std::errc() || result.ptr != last) {
-        throw_input_error(path, where, "field " + std::to_string(count + 1) + " " + quoted_field(field) + " is not a number");
+        throw_input_error(path, where, "field " + std::to_string(count + 1) + ": expected a number, got " + quoted_field(field));
       }
       values[count++] = value;
       p = end;
@@ -276,7 +279,8 @@ PsinsImportSummary import_text(const std::string& path, const PsinsImportOptions
       columns = count;
     } else if (count != columns) {
       throw_input_error(path, where,
-                        std::to_string(count) + " fields, but the first data row has " + std::to_string(columns));
+                        "expected " + std::to_string(columns) + " fields like the first data row, got " +
+                            std::to_string(count));
     }
     converter.convert(values.data(), columns, where);
   }

@@ -1150,13 +1150,13 @@ std::vector<Case> catalogue() {
                     f.input("imu.txt", "0 0 0 0 0 0.098 0.01\n0 0 0 0 0 0.098 0.02\n0 0 0 0 0 x 0.03\n"), "--out",
                     f.out("imu.csv")};
       },
-      1, [](const CaseFolder& f) { return Args{f.in("imu.txt") + ": line 3", "not a number"}; });
+      1, [](const CaseFolder& f) { return Args{f.in("imu.txt") + ": line 3: ", "field 6: expected a number, got \"x\""}; });
   add("import", "PSINS text: an infinite value",
       [=](const CaseFolder& f) {
         return Args{"import", "psins",
                     f.input("imu.txt", "0 0 0 0 0 0.098 0.01\n0 0 inf 0 0 0.098 0.02\n"), "--out", f.out("imu.csv")};
       },
-      1, [](const CaseFolder& f) { return Args{f.in("imu.txt") + ": line 2", "finite"}; });
+      1, [](const CaseFolder& f) { return Args{f.in("imu.txt") + ": line 2: ", "column wm_z: expected a finite number, got inf"}; });
 
   // ======================= the executable =======================
   add("sinscal", "usage: no subcommand", [](const CaseFolder&) { return Args{}; }, 2,

@@ -69,7 +69,7 @@ TEST_CASE("import psins: bad rows exit 1 naming the line, nothing written, usage
   write_text_file(dir.path() / "bad.txt", "0 0 0 0 0 0.098 0.01\n0 0 0 0 0 0.098 0.02\n0 0 0 0 0 x 0.03\n");
   const CommandResult bad = run_command({kExe, "import", "psins", dir.file("bad.txt"), "--out", dir.file("imu.csv")});
   CHECK(bad.exit_status == 1);
-  CHECK_THAT(bad.err, Catch::Contains("bad.txt: line 3") && Catch::Contains("not a number"));
+  CHECK_THAT(bad.err, Catch::Contains("bad.txt: line 3") && Catch::Contains("field 6: expected a number, got \"x\""));
   CHECK(dir.entries() == std::vector<std::string>{"bad.txt"});  // no imu.csv, no temporary
 
   CHECK(run_command({kExe, "import", "kalibr", dir.file("bad.txt"), "--out", dir.file("imu.csv")}).exit_status == 2);

@@ -91,12 +91,12 @@ TEST_CASE("PSINS text rows are checked like the CSV readers", "[psins]") {
   CHECK_THAT(import_error(dir, "0 0 0 0 0.01\n"), Catch::Contains("line 1") && Catch::Contains("5 fields"));
   CHECK_THAT(import_error(dir, "0 0 0 0 0 0 0 0.01\n"), Catch::Contains("line 1") && Catch::Contains("more than 7"));
   CHECK_THAT(import_error(dir, row1 + "0 0 0 0 0 0.02\n"),
-             Catch::Contains("line 2") && Catch::Contains("6 fields, but the first data row has 7"));
+             Catch::Contains("line 2") && Catch::Contains("expected 7 fields like the first data row, got 6"));
   CHECK_THAT(import_error(dir, row1 + "0 0 0 0 0 abc 0.02\n"),
-             Catch::Contains("line 2") && Catch::Contains("field 6 \"abc\" is not a number"));
+             Catch::Contains("line 2") && Catch::Contains("field 6: expected a number, got \"abc\""));
   CHECK_THAT(import_error(dir, row1 + "0 0 0 0 0 1e999 0.02\n"), Catch::Contains("line 2") && Catch::Contains("range"));
   CHECK_THAT(import_error(dir, row1 + "0 0 0 NaN 0 0 0.02\n"),
-             Catch::Contains("line 2") && Catch::Contains("vm_x is not a finite number"));
+             Catch::Contains("line 2") && Catch::Contains("column vm_x: expected a finite number, got nan"));
   CHECK_THAT(import_error(dir, row1 + "0 0 0 0 0 0 0.01\n"),
              Catch::Contains("line 2") && Catch::Contains("not after the previous"));
   CHECK_THAT(import_error(dir, row1 + "0 0 0 0 0 0 0.02\n0 0 0 0 0 0 0.04\n"),
