@@ -209,7 +209,15 @@ std::string JsonView::describe(const nlohmann::json& value) {
       }
     }
     if (all_arrays) return std::to_string(value.size()) + "x" + std::to_string(inner) + " array";
-    return "an array of " + std::to_string(value.size());
+    const std::string text = "an array of " + std::to_string(value.size());
+    if (!value.front().is_array()) return text;
+    // Rows of a matrix: say which row breaks the shape ("got an array of 3" alone reads as right).
+    std::string lengths;
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      if (!value[i].is_array()) return text + " (element [" + std::to_string(i) + "] is " + describe(value[i]) + ")";
+      lengths += (i == 0 ? "" : ", ") + std::to_string(value[i].size());
+    }
+    return text + " (rows of " + lengths + " elements)";
   }
   return "an unsupported value";
 }
