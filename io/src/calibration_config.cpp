@@ -117,106 +117,126 @@ void apply_glitch_config(const JsonView& root, GlitchConfig& config) {
   }
 }
 
+namespace {
+
+// "terms": the real-data terms to estimate, ["size-effect", ...] or "size-effect,time-offset".
+ImuExtraTerms read_extra_terms(const JsonView& v) {
+  std::string list;
+  if (v.is_string()) {
+    list = v.string();
+  } else if (v.is_array()) {
+    for (std::size_t i = 0; i < v.size(); ++i) list += (i ? "," : "") + v.at(i).string();
+  } else {
+    v.fail_expected("a list of terms [\"size-effect\", \"quadratic-scale-factor\", \"g-sensitivity\", \"time-offset\"]");
+  }
+  try {
+    return parse_imu_extra_terms(list);
+  } catch (const std::invalid_argument& e) {
+    v.fail(e.what());
+  }
+}
+
+// "table_lever_arm": {"value_m": [x, y, z]}, the IMU reference point from the table's rotation
+// centre, in b [m].
+Vector3 read_table_lever_arm(const JsonView& arm) {
+  reject_unknown_config_members(arm, {"value_m"});
+  const JsonView value = arm.at("value_m");
+  if (!value.is_array() || value.size() != 3) value.fail_expected("an array of 3 numbers [x, y, z] in m");
+  Vector3 r = Vector3::Zero();
+  for (std::size_t i = 0; i < 3; ++i) {
+    const JsonView entry = value.at(i);
+    const double x = entry.number();
+    if (std::abs(x) > kMaxTableLeverArm) {
+      entry.fail("expected a length in m within +-" + std::to_string(static_cast<int>(kMaxTableLeverArm)) +
+                 " m (the IMU's offset from the table's rotation centre), got " + format_double(x));
+    }
+    r(static_cast<int>(i)) = x;
+  }
+  return r;
+}
+
+void read_rest_detection(const JsonView& rest, RestDetectionConfig& detection) {
+  reject_unknown_config_members(rest, {"window_s", "gyro_threshold", "accel_threshold", "min_rest_s"});
+  if (auto v = rest.find("window_s")) detection.window = positive_number(*v);
+  if (auto v = rest.find("gyro_threshold")) {
+    detection.gyro_threshold = read_non_negative_quantity(*v, Dimension::angular_rate);
+    if (!(detection.gyro_threshold > 0.0)) v->fail("expected a positive angular rate");
+  }
+  if (auto v = rest.find("accel_threshold")) {
+    detection.accel_threshold = read_non_negative_quantity(*v, Dimension::acceleration);
+    if (!(detection.accel_threshold > 0.0)) v->fail("expected a positive acceleration");
+  }
+  if (auto v = rest.find("min_rest_s")) detection.min_rest_duration = read_non_negative_quantity(*v, Dimension::time);
+}
+
+void read_noise(const JsonView& noise, NoiseSettings& settings) {
+  reject_unknown_config_members(noise, {"gyro_arw", "accel_vrw", "velocity_observation_mps", "attitude_observation"});
+  if (auto v = noise.find("gyro_arw")) {
+    settings.gyro_arw = Vector3::Constant(read_non_negative_quantity(*v, Dimension::angle_random_walk));
+  }
+  if (auto v = noise.find("accel_vrw")) {
+    settings.accel_vrw = Vector3::Constant(read_non_negative_quantity(*v, Dimension::velocity_random_walk));
+  }
+  if (auto v = noise.find("velocity_observation_mps")) settings.velocity_observation = positive_number(*v);
+  if (auto v = noise.find("attitude_observation")) {
+    settings.attitude_observation = read_non_negative_quantity(*v, Dimension::angle);
+    if (!(settings.attitude_observation > 0.0)) v->fail("expected a positive angle");
+  }
+}
+
+void read_prior(const JsonView& prior, PriorSettings& settings) {
+  reject_unknown_config_members(prior, {"attitude", "velocity_mps", "gyro", "accelerometer", "lever_arm",
+                                        "quadratic_scale_factor", "g_sensitivity", "time_offset", "table_lever_arm"});
+  const auto positive_quantity = [](const JsonView& v, Dimension dimension) {
+    const double x = read_non_negative_quantity(v, dimension);
+    if (!(x > 0.0)) v.fail("expected a positive prior 1-sigma");
+    return x;
+  };
+  if (auto v = prior.find("lever_arm")) settings.extra.lever_arm = positive_quantity(*v, Dimension::length);
+  if (auto v = prior.find("quadratic_scale_factor")) {
+    settings.extra.quadratic_scale_factor = positive_quantity(*v, Dimension::quadratic_scale_factor);
+  }
+  if (auto v = prior.find("g_sensitivity")) settings.extra.g_sensitivity = positive_quantity(*v, Dimension::g_sensitivity);
+  if (auto v = prior.find("time_offset")) settings.extra.time_offset = positive_quantity(*v, Dimension::time);
+  if (auto v = prior.find("table_lever_arm")) settings.extra.table_lever_arm = positive_quantity(*v, Dimension::length);
+  if (auto v = prior.find("attitude")) settings.attitude_sigma = read_non_negative_quantity(*v, Dimension::angle);
+  if (auto v = prior.find("velocity_mps")) settings.velocity_sigma = positive_number(*v);
+  if (auto v = prior.find("gyro")) read_triad_prior(*v, Dimension::angular_rate, settings.gyro);
+  if (auto v = prior.find("accelerometer")) read_triad_prior(*v, Dimension::acceleration, settings.accel);
+}
+
+// "initial_estimate": a parameter file (relative to the config's folder) or the parameters inline.
+void read_initial_estimate(const JsonView& v, const std::string& base_folder, InitialEstimate& initial) {
+  ImuParameters parameters;
+  if (v.is_string()) {
+    std::filesystem::path p(v.string());
+    if (p.is_relative()) p = std::filesystem::path(base_folder) / p;
+    parameters = load_imu_parameters(p.string());
+    initial.extra = load_imu_extra(p.string());
+  } else {
+    parameters = read_imu_parameters(v);
+    if (auto extra = v.find("real_data_terms")) initial.extra = read_imu_extra(*extra);
+  }
+  initial.gyro = parameters.gyro;
+  initial.accel = parameters.accelerometer;
+}
+
+}  // namespace
+
 void apply_calibration_config(const JsonView& root, const std::string& base_folder, CalibrationConfig& config) {
   reject_unknown_config_members(root, {"filter_rate_hz", "noise", "prior", "initial_estimate", "bias_random_walk",
                                 "gate_probability", "max_consecutive_rejections", "passes", "history_interval_s",
                                 "terms", "turntable", "rest_detection", "table_lever_arm", "imu_range",
                                 "glitch_detection"});
   apply_glitch_config(root, config.glitches);
-  if (auto v = root.find("terms")) {
-    // The real-data terms to estimate: ["size-effect", ...] or "size-effect,time-offset".
-    std::string list;
-    if (v->is_string()) {
-      list = v->string();
-    } else if (v->is_array()) {
-      for (std::size_t i = 0; i < v->size(); ++i) list += (i ? "," : "") + v->at(i).string();
-    } else {
-      v->fail_expected("a list of terms [\"size-effect\", \"quadratic-scale-factor\", \"g-sensitivity\", \"time-offset\"]");
-    }
-    try {
-      config.extra_terms = parse_imu_extra_terms(list);
-    } catch (const std::invalid_argument& e) {
-      v->fail(e.what());
-    }
-  }
-  if (auto arm = root.find("table_lever_arm")) {
-    // {"value_m": [x, y, z]}: the IMU reference point from the table's rotation centre, in b.
-    reject_unknown_config_members(*arm, {"value_m"});
-    const JsonView value = arm->at("value_m");
-    if (!value.is_array() || value.size() != 3) value.fail_expected("an array of 3 numbers [x, y, z] in m");
-    for (std::size_t i = 0; i < 3; ++i) {
-      const JsonView entry = value.at(i);
-      const double x = entry.number();
-      if (!std::isfinite(x) || std::abs(x) > kMaxTableLeverArm) {
-        entry.fail("expected a length in m within +-" + std::to_string(static_cast<int>(kMaxTableLeverArm)) +
-                   " m (the IMU's offset from the table's rotation centre)");
-      }
-      config.table_lever_arm(static_cast<int>(i)) = x;
-    }
-  }
+  if (auto v = root.find("terms")) config.extra_terms = read_extra_terms(*v);
+  if (auto v = root.find("table_lever_arm")) config.table_lever_arm = read_table_lever_arm(*v);
   if (auto v = root.find("turntable")) config.turntable = read_turntable(*v);
-  if (auto rest = root.find("rest_detection")) {
-    reject_unknown_config_members(*rest, {"window_s", "gyro_threshold", "accel_threshold", "min_rest_s"});
-    if (auto v = rest->find("window_s")) config.no_reference.rest_detection.window = positive_number(*v);
-    if (auto v = rest->find("gyro_threshold")) {
-      config.no_reference.rest_detection.gyro_threshold = read_non_negative_quantity(*v, Dimension::angular_rate);
-      if (!(config.no_reference.rest_detection.gyro_threshold > 0.0)) v->fail("expected a positive angular rate");
-    }
-    if (auto v = rest->find("accel_threshold")) {
-      config.no_reference.rest_detection.accel_threshold = read_non_negative_quantity(*v, Dimension::acceleration);
-      if (!(config.no_reference.rest_detection.accel_threshold > 0.0)) v->fail("expected a positive acceleration");
-    }
-    if (auto v = rest->find("min_rest_s")) config.no_reference.rest_detection.min_rest_duration = read_non_negative_quantity(*v, Dimension::time);
-  }
+  if (auto v = root.find("rest_detection")) read_rest_detection(*v, config.no_reference.rest_detection);
   if (auto v = root.find("filter_rate_hz")) config.filter_rate_hz = positive_number(*v);
-  if (auto noise = root.find("noise")) {
-    reject_unknown_config_members(*noise, {"gyro_arw", "accel_vrw", "velocity_observation_mps", "attitude_observation"});
-    if (auto v = noise->find("gyro_arw")) {
-      config.noise.gyro_arw = Vector3::Constant(read_non_negative_quantity(*v, Dimension::angle_random_walk));
-    }
-    if (auto v = noise->find("accel_vrw")) {
-      config.noise.accel_vrw = Vector3::Constant(read_non_negative_quantity(*v, Dimension::velocity_random_walk));
-    }
-    if (auto v = noise->find("velocity_observation_mps")) config.noise.velocity_observation = positive_number(*v);
-    if (auto v = noise->find("attitude_observation")) {
-      config.noise.attitude_observation = read_non_negative_quantity(*v, Dimension::angle);
-      if (!(config.noise.attitude_observation > 0.0)) v->fail("expected a positive angle");
-    }
-  }
-  if (auto prior = root.find("prior")) {
-    reject_unknown_config_members(*prior, {"attitude", "velocity_mps", "gyro", "accelerometer", "lever_arm",
-                                    "quadratic_scale_factor", "g_sensitivity", "time_offset", "table_lever_arm"});
-    const auto positive_quantity = [](const JsonView& v, Dimension dimension) {
-      const double x = read_non_negative_quantity(v, dimension);
-      if (!(x > 0.0)) v.fail("expected a positive prior 1-sigma");
-      return x;
-    };
-    if (auto v = prior->find("lever_arm")) config.prior.extra.lever_arm = positive_quantity(*v, Dimension::length);
-    if (auto v = prior->find("quadratic_scale_factor")) {
-      config.prior.extra.quadratic_scale_factor = positive_quantity(*v, Dimension::quadratic_scale_factor);
-    }
-    if (auto v = prior->find("g_sensitivity")) config.prior.extra.g_sensitivity = positive_quantity(*v, Dimension::g_sensitivity);
-    if (auto v = prior->find("time_offset")) config.prior.extra.time_offset = positive_quantity(*v, Dimension::time);
-    if (auto v = prior->find("table_lever_arm")) config.prior.extra.table_lever_arm = positive_quantity(*v, Dimension::length);
-    if (auto v = prior->find("attitude")) config.prior.attitude_sigma = read_non_negative_quantity(*v, Dimension::angle);
-    if (auto v = prior->find("velocity_mps")) config.prior.velocity_sigma = positive_number(*v);
-    if (auto v = prior->find("gyro")) read_triad_prior(*v, Dimension::angular_rate, config.prior.gyro);
-    if (auto v = prior->find("accelerometer")) read_triad_prior(*v, Dimension::acceleration, config.prior.accel);
-  }
-  if (auto v = root.find("initial_estimate")) {
-    ImuParameters initial;
-    if (v->is_string()) {
-      std::filesystem::path p(v->string());
-      if (p.is_relative()) p = std::filesystem::path(base_folder) / p;
-      initial = load_imu_parameters(p.string());
-      config.initial.extra = load_imu_extra(p.string());
-    } else {
-      initial = read_imu_parameters(*v);
-      if (auto extra = v->find("real_data_terms")) config.initial.extra = read_imu_extra(*extra);
-    }
-    config.initial.gyro = initial.gyro;
-    config.initial.accel = initial.accelerometer;
-  }
+  if (auto v = root.find("noise")) read_noise(*v, config.noise);
+  if (auto v = root.find("prior")) read_prior(*v, config.prior);
+  if (auto v = root.find("initial_estimate")) read_initial_estimate(*v, base_folder, config.initial);
   if (auto rw = root.find("bias_random_walk")) {
     reject_unknown_config_members(*rw, {"gyro", "accelerometer"});
     if (auto v = rw->find("gyro")) config.noise.gyro_bias_random_walk = v->number_in(0.0, 1.0);

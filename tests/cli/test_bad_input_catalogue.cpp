@@ -851,7 +851,7 @@ std::vector<Case> catalogue() {
         return with_config(f, f.valid_run(), R"({"table_lever_arm": {"value_m": [50, -80, 120]}})");
       },
       1, [](const CaseFolder& f) {
-        return Args{f.in("cal.json") + ": table_lever_arm.value_m[0]: ", "expected a length in m within +-10 m"};
+        return Args{f.in("cal.json") + ": table_lever_arm.value_m[0]: ", "expected a length in m within +-10 m", "got 50"};
       });
   add("calibrate", "config: table lever arm without units in the key",
       [=](const CaseFolder& f) { return with_config(f, f.valid_run(), R"({"table_lever_arm": {"value": [0.05, 0, 0]}})"); },
