@@ -123,8 +123,14 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   io::TimeSeriesOptions ref_options;
   ref_options.gap_tolerance = std::numeric_limits<double>::infinity();  // reference may be decimated / irregular
 
-  // Open the outputs before the work so an unwritable path fails fast (nothing is left behind).
+  // Open the outputs before the work (the glitch scan reads the whole run) so an unwritable path
+  // fails fast; nothing is left behind on failure.
+  const StateLayout layout = calibration_layout(config);
   std::unique_ptr<io::HistoryWriter> history;
+  if (!o.history.empty()) history = std::make_unique<io::HistoryWriter>(o.history, layout);
+  std::optional<io::AtomicFileWriter> result_file;
+  if (!o.out.empty()) result_file.emplace(o.out);
+
   CsvImuSource imu(manifest.imu_path, imu_options);
   io::BodyAxesImuSource imu_b(imu, imu_layout, manifest.rate_hz ? std::optional<double>(1.0 / *manifest.rate_hz) : std::nullopt,
                               manifest.imu_path);
@@ -169,11 +175,6 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   filter_config.attitude_exclusions = attitude_exclusions(glitches);
   std::unique_ptr<ReferenceSource> kept_reference;
   if (reference_source) kept_reference = std::make_unique<ExcludingReferenceSource>(*reference_source, glitches);
-
-  const StateLayout layout = calibration_layout(config);
-  if (!o.history.empty()) history = std::make_unique<io::HistoryWriter>(o.history, layout);
-  std::optional<io::AtomicFileWriter> result_file;
-  if (!o.out.empty()) result_file.emplace(o.out);
 
   CalibrationResult result;
   std::optional<NoReferenceAlignment> alignment;

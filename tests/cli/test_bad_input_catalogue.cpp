@@ -892,6 +892,15 @@ std::vector<Case> catalogue() {
       [](const CaseFolder& f) {
         return Args{f.unwritable_folder() + "/result.json: ", "cannot open output for writing"};
       });
+  add("calibrate", "--out in an unwritable folder and a NaN sample (the output is checked before the data are read)",
+      [=](const CaseFolder& f) {
+        return Args{"calibrate", f.run_with_imu(with_field(f.workspace().imu, 5, 2, "nan")), "--out",
+                    f.unwritable_folder() + "/result.json", "--quiet"};
+      },
+      1,
+      [](const CaseFolder& f) {
+        return Args{f.unwritable_folder() + "/result.json: ", "cannot open output for writing"};
+      });
   add("calibrate", "--history in an unwritable folder",
       [=](const CaseFolder& f) {
         return Args{"calibrate", f.valid_run(), "--out", f.out("result.json"), "--history",
