@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "sinscal/io/errors.hpp"
 
@@ -52,6 +53,18 @@ void write_file_atomically(const std::string& path, const std::string& content) 
   AtomicFileWriter writer(path);
   writer.stream() << content;
   writer.commit();
+}
+
+void write_files_atomically(const std::vector<std::pair<std::string, std::string>>& files) {
+  std::vector<std::unique_ptr<AtomicFileWriter>> writers;
+  for (const auto& file : files) writers.push_back(std::make_unique<AtomicFileWriter>(file.first));
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    std::ofstream& stream = writers[i]->stream();
+    stream << files[i].second;
+    stream.flush();
+    if (!stream) throw_input_error(files[i].first, "", "write error (disk full?)");
+  }
+  for (const auto& writer : writers) writer->commit();
 }
 
 }  // namespace sinscal::io

@@ -208,8 +208,9 @@ DesignOutcome design_run(const DesignRequest& o) {
                       {"table", o.table_path},
                       {"table_kind", to_string(outcome.table.kind)},
                       {"calibration", io::calibration_settings_to_json(config)}};
-  io::write_file_atomically(o.out_path, io::dump_json(outcome.sequence));
-  if (!o.json_path.empty()) io::write_file_atomically(o.json_path, io::dump_json(report));
+  std::vector<std::pair<std::string, std::string>> files{{o.out_path, io::dump_json(outcome.sequence)}};
+  if (!o.json_path.empty()) files.emplace_back(o.json_path, io::dump_json(report));
+  io::write_files_atomically(files);
   return outcome;
 }
 

@@ -151,8 +151,10 @@ NoiseOutcome noise_run(const NoiseRequest& request) {
   outcome.json = noise_to_json(outcome.recording, outcome.result);
   const std::string json_text = request.json_path.empty() ? std::string() : io::dump_json(outcome.json);
   if (!request.csv_path.empty()) outcome.allan_csv = allan_to_csv(outcome.result);
-  if (!request.json_path.empty()) io::write_file_atomically(request.json_path, json_text);
-  if (!request.csv_path.empty()) io::write_file_atomically(request.csv_path, outcome.allan_csv);
+  std::vector<std::pair<std::string, std::string>> files;
+  if (!request.json_path.empty()) files.emplace_back(request.json_path, json_text);
+  if (!request.csv_path.empty()) files.emplace_back(request.csv_path, outcome.allan_csv);
+  io::write_files_atomically(files);
   return outcome;
 }
 

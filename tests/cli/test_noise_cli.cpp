@@ -140,6 +140,16 @@ TEST_CASE("noise: bad input and usage", "[cli][noise]") {
   CHECK_THAT(bad.err, Catch::Contains("bad.csv: line 2"));
 }
 
+TEST_CASE("noise: an unwritable --csv leaves no --json behind (both outputs or neither)", "[cli][noise]") {
+  const TemporaryDirectory dir;
+  const std::string run = simulate_static(dir, 60.0, 100.0);
+  const std::string unwritable = "/proc/sinscal_noise_test_unwritable/allan.csv";  // /proc takes no new files
+  const CommandResult r = run_command({kExe, "noise", run, "--json", dir.file("noise.json"), "--csv", unwritable});
+  CHECK(r.exit_status == 1);
+  CHECK_THAT(r.err, Catch::Contains(unwritable + ": cannot open output for writing"));
+  CHECK_FALSE(std::filesystem::exists(dir.file("noise.json")));
+}
+
 TEST_CASE("calibrate --noise: the filter's white noise from sinscal noise or from the run's dwells", "[cli][noise]") {
   const TemporaryDirectory dir;
   write_text_file(dir.path() / "imu_spec.json",

@@ -78,3 +78,21 @@ TEST_CASE("run manifest validation", "[manifest]") {
   write_text_file(dir.file("run.json"), "{" + kSite + R"(, "imu": "imu.csv", "reference": "reference.csv", "reference_kind": "gimbal_angles"})");
   CHECK(load_run_manifest(dir.file("run.json")).reference_kind == ReferenceKind::gimbal_angles);
 }
+
+TEST_CASE("write_files_atomically: all files or none", "[atomic]") {
+  const TemporaryDirectory dir;
+  write_files_atomically({{dir.file("a.json"), "{}"}, {dir.file("b.csv"), "t\n"}});
+  CHECK(sinscal::test::read_text_file(dir.file("a.json")) == "{}");
+  CHECK(sinscal::test::read_text_file(dir.file("b.csv")) == "t\n");
+  // The second path cannot be opened: the first file is not written either, nothing is left in dir.
+  const std::string unwritable = dir.file("no_such_folder/b.csv");
+  CHECK_THROWS_WITH(write_files_atomically({{dir.file("c.json"), "{}"}, {unwritable, "t\n"}}),
+                    Catch::Contains(unwritable) && Catch::Contains("cannot open output for writing"));
+  CHECK_FALSE(std::filesystem::exists(dir.file("c.json")));
+  std::size_t entries = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+    (void)entry;
+    ++entries;
+  }
+  CHECK(entries == 2);  // a.json and b.csv: no temporary
+}

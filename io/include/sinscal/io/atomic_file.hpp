@@ -4,11 +4,17 @@
 
 #include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace sinscal::io {
 
 /// Writes `content` to `path` atomically (throws InputError naming the path on failure).
 void write_file_atomically(const std::string& path, const std::string& content);
+
+/// Writes each (path, content) atomically, every file opened and written before the first is
+/// renamed into place: an unwritable path or a full disk leaves none of them behind.
+void write_files_atomically(const std::vector<std::pair<std::string, std::string>>& files);
 
 /// A file being written: stream into it, then commit() renames it into place. Destroyed without
 /// commit() (an exception on the way), the temporary file is removed.
