@@ -9,7 +9,6 @@
 // its source. What a format cannot hold is named on stderr ("sinscal export: warning: ...").
 #include <filesystem>
 #include <iostream>
-#include <memory>
 #include <optional>
 #include <string>
 #include <system_error>
@@ -80,8 +79,8 @@ int run_export(const ExportOptions& options) {
     io::write_file_atomically(options.out, files.front().content);
     return 0;
   }
-  // A folder of files: all written to temporaries first, renamed only when every one succeeded; a
-  // folder made for them is removed again on a failure.
+  // A folder of files, written by write_files_atomically (all or none); a folder made for them is
+  // removed again on a failure.
   namespace fs = std::filesystem;
   std::error_code ec;
   const bool existed = fs::exists(options.out, ec);
@@ -92,12 +91,9 @@ int run_export(const ExportOptions& options) {
                               " files" + (ec ? " (" + ec.message() + ")" : std::string()));
   }
   try {
-    std::vector<std::unique_ptr<io::AtomicFileWriter>> writers;
-    for (const interop::ExportFile& file : files) {
-      writers.push_back(std::make_unique<io::AtomicFileWriter>((fs::path(options.out) / file.name).string()));
-      writers.back()->stream() << file.content;
-    }
-    for (const auto& writer : writers) writer->commit();
+    std::vector<std::pair<std::string, std::string>> outputs;
+    for (const interop::ExportFile& file : files) outputs.emplace_back((fs::path(options.out) / file.name).string(), file.content);
+    io::write_files_atomically(outputs);
   } catch (...) {
     if (!existed) fs::remove(options.out, ec);
     throw;
