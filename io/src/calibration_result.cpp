@@ -74,6 +74,61 @@ const char* misfit_cause_name(MisfitCause cause) {
   return "unknown";
 }
 
+// One object per filter pass: its updates, rejections and innovation consistency.
+nlohmann::json passes_json(const std::vector<PassSummary>& passes) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const PassSummary& p : passes) {
+    out.push_back({{"pass", p.pass},
+                   {"samples", p.samples},
+                   {"velocity_updates", p.velocity_updates},
+                   {"attitude_updates", p.attitude_updates},
+                   {"velocity_rejected", p.velocity_rejected},
+                   {"velocity_skipped_moving", p.velocity_skipped_moving},
+                   {"attitude_rejected", p.attitude_rejected},
+                   {"velocity_forced_after_rejections", p.velocity_forced},
+                   {"attitude_forced_after_rejections", p.attitude_forced},
+                   {"velocity_nis_per_dof", p.velocity_nis_mean},
+                   {"attitude_nis_per_dof", p.attitude_nis_mean},
+                   {"velocity_nis_per_dof_turning", p.velocity_nis_turning},
+                   {"velocity_nis_per_dof_after_motion", p.velocity_nis_after_motion},
+                   {"velocity_nis_per_dof_still", p.velocity_nis_still},
+                   {"max_change_sigma", p.max_change_sigma},
+                   {"nonlinearity_sigma", p.nonlinearity_sigma}});
+  }
+  return out;
+}
+
+// The result's "observability": each direction's posterior over prior 1-sigma and its verdict.
+nlohmann::json observability_json(const CalibrationResult& result, const CalibrationConfig& config, const RunInfo& run) {
+  nlohmann::json directions = nlohmann::json::array();
+  nlohmann::json unobservable = nlohmann::json::array();
+  nlohmann::json weak = nlohmann::json::array();
+  for (const DirectionObservability& d : observability_of_result(result, config)) {
+    directions.push_back({{"name", d.name},
+                          {"prior_sigma", d.prior_sigma},
+                          {"posterior_sigma", d.posterior_sigma},
+                          {"posterior_over_prior", d.ratio},
+                          {"verdict", to_string(d.verdict)},
+                          {"basis", to_string(d.basis)}});
+    if (d.verdict == Verdict::unobservable) unobservable.push_back(d.name);
+    if (d.verdict == Verdict::weak) weak.push_back(d.name);
+  }
+  nlohmann::json j = {{"reference_kind", run.reference_kind},
+                      {"observe", to_string(config.observe)},
+                      {"unobservable_above", kUnobservableRatio},
+                      {"weak_above", kWeakRatio},
+                      {"unobservable", unobservable},
+                      {"weak", weak},
+                      {"directions", directions}};
+  if (run.reference_kind == "none") {
+    j["note"] =
+        "no reference attitude: the common misalignment of both triads (a rotation of the body frame) is not "
+        "observable from the zero velocity; it and the attitude (heading above all) keep the coarse alignment's "
+        "prior, and each triad's installation matrix is known only relative to the other's";
+  }
+  return j;
+}
+
 }  // namespace
 
 nlohmann::json calibration_result_to_json(const CalibrationResult& result, const CalibrationConfig& config,
@@ -113,30 +168,7 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
   j["settings"]["imu_rate_hz"] = run.imu_rate_hz;
   j["settings"]["max_consecutive_rejections"] = config.gate.max_consecutive_rejections;
 
-  nlohmann::json passes = nlohmann::json::array();
-  std::size_t v_rej = 0;
-  std::size_t a_rej = 0;
-  for (const PassSummary& p : result.passes) {
-    passes.push_back({{"pass", p.pass},
-                      {"samples", p.samples},
-                      {"velocity_updates", p.velocity_updates},
-                      {"attitude_updates", p.attitude_updates},
-                      {"velocity_rejected", p.velocity_rejected},
-                      {"velocity_skipped_moving", p.velocity_skipped_moving},
-                      {"attitude_rejected", p.attitude_rejected},
-                      {"velocity_forced_after_rejections", p.velocity_forced},
-                      {"attitude_forced_after_rejections", p.attitude_forced},
-                      {"velocity_nis_per_dof", p.velocity_nis_mean},
-                      {"attitude_nis_per_dof", p.attitude_nis_mean},
-                      {"velocity_nis_per_dof_turning", p.velocity_nis_turning},
-                      {"velocity_nis_per_dof_after_motion", p.velocity_nis_after_motion},
-                      {"velocity_nis_per_dof_still", p.velocity_nis_still},
-                      {"max_change_sigma", p.max_change_sigma},
-                      {"nonlinearity_sigma", p.nonlinearity_sigma}});
-    v_rej = p.velocity_rejected;
-    a_rej = p.attitude_rejected;
-  }
-  j["passes"] = passes;
+  j["passes"] = passes_json(result.passes);
   j["pass_count"] = result.passes.size();
   j["converged"] = result.converged;
   if (result.likely_misfit) {
@@ -144,8 +176,8 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
                           {"explanation", result.misfit_explanation}};
   }
   // Of the final pass (the one the result comes from).
-  j["rejected_innovations"] = {{"velocity", v_rej}, {"attitude", a_rej}};
   const PassSummary& last = result.passes.back();
+  j["rejected_innovations"] = {{"velocity", last.velocity_rejected}, {"attitude", last.attitude_rejected}};
   j["innovation_consistency"] = {{"velocity_nis_per_dof", last.velocity_nis_mean},
                                  {"attitude_nis_per_dof", last.attitude_nis_mean}};
   j["run"] = {{"manifest", run.manifest},
@@ -154,34 +186,7 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
               {"t_start", result.t_start},
               {"t_end", result.t_end},
               {"samples", last.samples + 1}};
-  {
-    nlohmann::json directions = nlohmann::json::array();
-    nlohmann::json unobservable = nlohmann::json::array();
-    nlohmann::json weak = nlohmann::json::array();
-    for (const DirectionObservability& d : observability_of_result(result, config)) {
-      directions.push_back({{"name", d.name},
-                            {"prior_sigma", d.prior_sigma},
-                            {"posterior_sigma", d.posterior_sigma},
-                            {"posterior_over_prior", d.ratio},
-                            {"verdict", to_string(d.verdict)},
-                            {"basis", to_string(d.basis)}});
-      if (d.verdict == Verdict::unobservable) unobservable.push_back(d.name);
-      if (d.verdict == Verdict::weak) weak.push_back(d.name);
-    }
-    j["observability"] = {{"reference_kind", run.reference_kind},
-                          {"observe", to_string(config.observe)},
-                          {"unobservable_above", kUnobservableRatio},
-                          {"weak_above", kWeakRatio},
-                          {"unobservable", unobservable},
-                          {"weak", weak},
-                          {"directions", directions}};
-    if (run.reference_kind == "none") {
-      j["observability"]["note"] =
-          "no reference attitude: the common misalignment of both triads (a rotation of the body frame) is not "
-          "observable from the zero velocity; it and the attitude (heading above all) keep the coarse alignment's "
-          "prior, and each triad's installation matrix is known only relative to the other's";
-    }
-  }
+  j["observability"] = observability_json(result, config, run);
   j["reference"] = {{"kind", run.reference_kind}};
   if (run.alignment) {
     const NoReferenceAlignment& a = *run.alignment;
