@@ -70,6 +70,46 @@ io::ImuLayout output_layout(const SimulateRequest& options, const ImuSpec& spec)
   return layout;
 }
 
+// truth.json: the drawn parameters in the IMU's axes, the spec's real-data terms and table lever
+// arm when present, and how the run was simulated.
+nlohmann::json truth_to_json(const ImuParameters& truth, const ImuSpec& spec, const SimulateRequest& options, bool noise,
+                             const TurntableTrajectory& trajectory, const io::ImuLayout& layout) {
+  nlohmann::json truth_json = io::imu_parameters_to_json(truth);
+  // The real-data terms of the spec, only when present (SPEC-model truth files unchanged).
+  if (spec.extra.any()) truth_json["real_data_terms"] = io::imu_extra_to_json(spec.extra);
+  // The mounting's table lever arm [m], only when not zero.
+  if (!spec.table_lever_arm.isZero(0.0)) {
+    truth_json["table_lever_arm"] = {spec.table_lever_arm.x(), spec.table_lever_arm.y(), spec.table_lever_arm.z()};
+  }
+  truth_json["simulation"] = {{"seed", options.seed},
+                              {"noise", noise},
+                              {"sequence", options.sequence_path},
+                              {"imu_spec", options.imu_spec_path},
+                              {"rate_hz", trajectory.rate_hz()},
+                              {"samples", trajectory.sample_count()}};
+  if (!layout.is_default()) {
+    truth_json["simulation"]["parameter_axes"] = "imu";
+    io::write_imu_layout(layout, truth_json["simulation"]);
+  }
+  return truth_json;
+}
+
+// run.json of the simulated run: the sequence's site and rate, the files written beside it.
+io::RunManifest run_manifest(const TurntableTrajectory& trajectory, const SimulateRequest& options, bool gimbal_angles,
+                             const io::ImuLayout& layout) {
+  io::RunManifest manifest;
+  manifest.site.position = trajectory.sequence().site;
+  manifest.site.gravity = trajectory.sequence().gravity;
+  manifest.imu = "imu.csv";
+  manifest.reference = options.no_reference ? "" : "reference.csv";
+  manifest.reference_kind = options.no_reference ? io::ReferenceKind::none
+                            : gimbal_angles       ? io::ReferenceKind::gimbal_angles
+                                                  : io::ReferenceKind::quaternion;
+  manifest.rate_hz = trajectory.rate_hz();
+  manifest.imu_layout = layout;
+  return manifest;
+}
+
 }  // namespace
 
 SimulateOutcome simulate_run(const SimulateRequest& options) {
@@ -150,42 +190,15 @@ SimulateOutcome simulate_run(const SimulateRequest& options) {
   if (reference_writer) reference_writer->flush();
   if (gimbal_writer) gimbal_writer->flush();
 
-  nlohmann::json truth_json = io::imu_parameters_to_json(truth);
-  // The real-data terms of the spec, only when present (SPEC-model truth files unchanged).
-  if (spec.extra.any()) truth_json["real_data_terms"] = io::imu_extra_to_json(spec.extra);
-  // The mounting's table lever arm [m], only when not zero.
-  if (!spec.table_lever_arm.isZero(0.0)) {
-    truth_json["table_lever_arm"] = {spec.table_lever_arm.x(), spec.table_lever_arm.y(), spec.table_lever_arm.z()};
-  }
-  truth_json["simulation"] = {{"seed", options.seed},
-                              {"noise", simulation.noise},
-                              {"sequence", options.sequence_path},
-                              {"imu_spec", options.imu_spec_path},
-                              {"rate_hz", trajectory.rate_hz()},
-                              {"samples", total}};
-  if (!layout.is_default()) {
-    truth_json["simulation"]["parameter_axes"] = "imu";
-    io::write_imu_layout(layout, truth_json["simulation"]);
-  }
-  truth_file.stream() << io::dump_json(truth_json);
+  truth_file.stream() << io::dump_json(truth_to_json(truth, spec, options, simulation.noise, trajectory, layout));
 
-  io::RunManifest manifest;
-  manifest.site.position = trajectory.sequence().site;
-  manifest.site.gravity = trajectory.sequence().gravity;
-  manifest.imu = "imu.csv";
-  manifest.reference = options.no_reference ? "" : "reference.csv";
-  manifest.reference_kind = options.no_reference ? io::ReferenceKind::none
-                            : geometry            ? io::ReferenceKind::gimbal_angles
-                                                  : io::ReferenceKind::quaternion;
-  manifest.rate_hz = trajectory.rate_hz();
-  manifest.imu_layout = layout;
+  const io::RunManifest manifest = run_manifest(trajectory, options, geometry.has_value(), layout);
   manifest_file.stream() << io::dump_json(io::run_manifest_to_json(manifest));
 
   imu_file.commit();
   if (reference_file) reference_file->commit();
   truth_file.commit();
   manifest_file.commit();
-
 
   SimulateOutcome outcome;
   outcome.samples = total;
