@@ -374,6 +374,16 @@ std::vector<Case> catalogue() {
       [](const CaseFolder& f) {
         return Args{f.in("sequence.json") + ": steps[0]: ", "expected exactly one of \"dwell_s\" and \"rotate\""};
       });
+  add("simulate", "sequence: a member given twice (the parser would keep the last)",
+      [=](const CaseFolder& f) {
+        return simulate(f.sequence(replaced(kSequence, "\"dwell_s\": 1}", "\"dwell_s\": 1, \"dwell_s\": 2}")),
+                        kNavigationImu, f.out("run"));
+      },
+      1,
+      [](const CaseFolder& f) {
+        return Args{f.in("sequence.json") + ": steps[0].dwell_s: ",
+                    "expected each member name once in an object, got \"dwell_s\" twice"};
+      });
   add("simulate", "IMU spec: unknown unit",
       [=](const CaseFolder& f) {
         return simulate(f.sequence(), f.input("imu.json", R"({"gyro": {"bias": "0.01 deg/hr"}})"), f.out("run"));
@@ -669,6 +679,16 @@ std::vector<Case> catalogue() {
         return args;
       },
       1, [](const CaseFolder& f) { return Args{f.in("cal.json") + ": filter_rate_hz: ", "expected a number, got a string"}; });
+  add("calibrate", "manifest: a member given twice",
+      [=](const CaseFolder& f) {
+        f.valid_run();
+        return calibrate(f, f.input("run.json", replaced(f.workspace().manifest, "\"rate_hz\"",
+                                                         "\"rate_hz\": 50, \"rate_hz\"")));
+      },
+      1,
+      [](const CaseFolder& f) {
+        return Args{f.in("run.json") + ": rate_hz: ", "expected each member name once in an object, got \"rate_hz\" twice"};
+      });
   add("calibrate", "config: unknown member",
       [=](const CaseFolder& f) {
         Args args = calibrate(f, f.valid_run());
@@ -682,7 +702,30 @@ std::vector<Case> catalogue() {
         args.insert(args.end(), {"--config", f.input("cal.json", R"({"passes": {"max": 0}})")});
         return args;
       },
-      1, [](const CaseFolder& f) { return Args{f.in("cal.json") + ": passes.max: ", "expected a whole number of passes in [1, 100]"}; });
+      1,
+      [](const CaseFolder& f) {
+        return Args{f.in("cal.json") + ": passes.max: ", "expected a whole number of passes in [1, 100], got 0"};
+      });
+  add("calibrate", "config: a fractional number of passes",
+      [=](const CaseFolder& f) {
+        Args args = calibrate(f, f.valid_run());
+        args.insert(args.end(), {"--config", f.input("cal.json", R"({"passes": {"max": 2.5}})")});
+        return args;
+      },
+      1,
+      [](const CaseFolder& f) {
+        return Args{f.in("cal.json") + ": passes.max: ", "expected a non-negative whole number, got 2.5"};
+      });
+  add("calibrate", "config: a tiny negative prior inflation (-1e-9, not to be printed as -0.000000)",
+      [=](const CaseFolder& f) {
+        Args args = calibrate(f, f.valid_run());
+        args.insert(args.end(), {"--config", f.input("cal.json", R"({"passes": {"prior_inflation": -1e-9}})")});
+        return args;
+      },
+      1,
+      [](const CaseFolder& f) {
+        return Args{f.in("cal.json") + ": passes.prior_inflation: ", "expected a positive number, got -1e-09"};
+      });
   add("calibrate", "config: a gate probability of 1",
       [=](const CaseFolder& f) {
         Args args = calibrate(f, f.valid_run());
@@ -808,7 +851,7 @@ std::vector<Case> catalogue() {
         return with_config(f, f.valid_run(), R"({"table_lever_arm": {"value_m": [50, -80, 120]}})");
       },
       1, [](const CaseFolder& f) {
-        return Args{f.in("cal.json") + ": table_lever_arm.value_m[0]: ", "expected a length in m within +-10 m"};
+        return Args{f.in("cal.json") + ": table_lever_arm.value_m[0]: ", "expected a length in m within +-10 m", "got 50"};
       });
   add("calibrate", "config: table lever arm without units in the key",
       [=](const CaseFolder& f) { return with_config(f, f.valid_run(), R"({"table_lever_arm": {"value": [0.05, 0, 0]}})"); },
@@ -844,6 +887,15 @@ std::vector<Case> catalogue() {
       [=](const CaseFolder& f) {
         return Args{"calibrate", f.valid_run(), "--out", f.unwritable_folder() + "/result.json", "--history",
                     f.out("history.csv"), "--quiet"};
+      },
+      1,
+      [](const CaseFolder& f) {
+        return Args{f.unwritable_folder() + "/result.json: ", "cannot open output for writing"};
+      });
+  add("calibrate", "--out in an unwritable folder and a NaN sample (the output is checked before the data are read)",
+      [=](const CaseFolder& f) {
+        return Args{"calibrate", f.run_with_imu(with_field(f.workspace().imu, 5, 2, "nan")), "--out",
+                    f.unwritable_folder() + "/result.json", "--quiet"};
       },
       1,
       [](const CaseFolder& f) {
@@ -1107,13 +1159,13 @@ std::vector<Case> catalogue() {
                     f.input("imu.txt", "0 0 0 0 0 0.098 0.01\n0 0 0 0 0 0.098 0.02\n0 0 0 0 0 x 0.03\n"), "--out",
                     f.out("imu.csv")};
       },
-      1, [](const CaseFolder& f) { return Args{f.in("imu.txt") + ": line 3", "not a number"}; });
+      1, [](const CaseFolder& f) { return Args{f.in("imu.txt") + ": line 3: ", "field 6: expected a number, got \"x\""}; });
   add("import", "PSINS text: an infinite value",
       [=](const CaseFolder& f) {
         return Args{"import", "psins",
                     f.input("imu.txt", "0 0 0 0 0 0.098 0.01\n0 0 inf 0 0 0.098 0.02\n"), "--out", f.out("imu.csv")};
       },
-      1, [](const CaseFolder& f) { return Args{f.in("imu.txt") + ": line 2", "finite"}; });
+      1, [](const CaseFolder& f) { return Args{f.in("imu.txt") + ": line 2: ", "column wm_z: expected a finite number, got inf"}; });
 
   // ======================= the executable =======================
   add("sinscal", "usage: no subcommand", [](const CaseFolder&) { return Args{}; }, 2,
