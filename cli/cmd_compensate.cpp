@@ -31,24 +31,6 @@ struct CompensateOptions {
   bool quiet = false;
 };
 
-/// Makes the output folder if missing; true if it was made (and is to be removed on failure).
-bool prepare_output_folder(const std::string& dir) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::file_status status = fs::status(dir, ec);
-  if (fs::exists(status)) {
-    if (!fs::is_directory(status)) {
-      io::throw_input_error(dir, "", "cannot write the output folder: it exists and is not a folder");
-    }
-    return false;
-  }
-  fs::create_directories(dir, ec);
-  if (ec) {
-    io::throw_input_error(dir, "", "cannot create the output folder (" + ec.message() + ")");
-  }
-  return true;
-}
-
 /// Refuses to replace an input: compensating a run into its own folder would overwrite the raw data.
 void refuse_overwrite(const std::filesystem::path& output, const std::string& input, const char* what) {
   std::error_code ec;
@@ -124,7 +106,7 @@ int run_compensate(const CompensateOptions& options) {
   const fs::path dir(options.out_dir);
   refuse_overwrite(dir / "imu.csv", manifest.imu_path, "IMU data file");
   refuse_overwrite(dir / "run.json", options.run, "run manifest");
-  const bool created = prepare_output_folder(options.out_dir);
+  const bool created = io::prepare_output_folder(options.out_dir);
   Outputs outputs;
   try {
     outputs = write_outputs(options, manifest, parameters);

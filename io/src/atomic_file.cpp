@@ -67,4 +67,21 @@ void write_files_atomically(const std::vector<std::pair<std::string, std::string
   for (const auto& writer : writers) writer->commit();
 }
 
+bool prepare_output_folder(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status status = fs::status(dir, ec);
+  if (fs::exists(status)) {
+    if (!fs::is_directory(status)) {
+      throw_input_error(dir, "", "cannot write the output folder: it exists and is not a folder");
+    }
+    return false;
+  }
+  fs::create_directories(dir, ec);
+  if (ec) {
+    throw_input_error(dir, "", "cannot create the output folder (" + ec.message() + ")");
+  }
+  return true;
+}
+
 }  // namespace sinscal::io

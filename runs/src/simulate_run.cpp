@@ -23,22 +23,6 @@ namespace sinscal::runs {
 
 namespace {
 
-void prepare_output_folder(const std::string& dir) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::file_status status = fs::status(dir, ec);
-  if (fs::exists(status)) {
-    if (!fs::is_directory(status)) {
-      io::throw_input_error(dir, "", "cannot write the output folder: it exists and is not a folder");
-    }
-    return;
-  }
-  fs::create_directories(dir, ec);
-  if (ec) {
-    io::throw_input_error(dir, "", "cannot create the output folder (" + ec.message() + ")");
-  }
-}
-
 // The layout of imu.csv from imu_axes, imu_units and the spec's quantisation (counts).
 io::ImuLayout output_layout(const SimulateRequest& options, const ImuSpec& spec) {
   io::ImuLayout layout;
@@ -137,7 +121,7 @@ SimulateOutcome simulate_run(const SimulateRequest& options) {
     geometry = config.turntable;
   }
 
-  prepare_output_folder(options.out_dir);
+  (void)io::prepare_output_folder(options.out_dir);
   const std::filesystem::path dir(options.out_dir);
   io::AtomicFileWriter imu_file((dir / "imu.csv").string());
   std::unique_ptr<io::AtomicFileWriter> reference_file;

@@ -9,6 +9,11 @@
 
 namespace sinscal::io {
 
+/// Makes the output folder `dir` (and its parents) if missing; true if it was made (a caller that
+/// fails later removes it). Throws InputError naming `dir` if it exists and is not a folder, or
+/// cannot be made.
+bool prepare_output_folder(const std::string& dir);
+
 /// Writes `content` to `path` atomically (throws InputError naming the path on failure).
 void write_file_atomically(const std::string& path, const std::string& content);
 
