@@ -8,7 +8,10 @@
 # budget where -O0 roughly triples it). Run: every test that is not tagged [slow]; the [slow] ones
 # (long Monte Carlo and multi-hour runs that the Release suite covers) are listed by Catch itself,
 # so the tag in the test source is the only place that decides. The notebooks (CTest label
-# notebooks: Python plotting around sinscal commands the other tests already run) are skipped too.
+# notebooks: Python plotting around sinscal commands the other tests already run) are skipped too,
+# and so are the CTest tests labelled slow (the install consumer: a CMake project built against the
+# instrumented static libraries without the sanitizer flags cannot link). The Python module is not
+# built: an instrumented extension cannot load into an uninstrumented interpreter.
 # A sanitizer report aborts the process (abort_on_error), so a command-line test sees a signal
 # rather than an exit status 1 that could pass for "bad input".
 set -euo pipefail
@@ -17,7 +20,7 @@ BUILD_DIR="${1:-build-asan}"
 JOBS="${JOBS:-2}"
 
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
-  -DSINSCAL_SANITIZE=ON -DSINSCAL_BUILD_BENCH=OFF -DSINSCAL_BUILD_TESTS=ON
+  -DSINSCAL_SANITIZE=ON -DSINSCAL_BUILD_BENCH=OFF -DSINSCAL_BUILD_TESTS=ON -DSINSCAL_BUILD_PYTHON=OFF
 cmake --build "$BUILD_DIR" -j"$JOBS"
 
 export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:strict_string_checks=1:check_initialization_order=1:detect_stack_use_after_return=1"
@@ -38,7 +41,7 @@ for exe in "$BUILD_DIR"/tests/*/tests_*; do
 done
 if [ -n "$exclude" ]; then
   echo "ci_sanitize: skipping the [slow] tests: ${exclude//|/ }"
-  ctest --test-dir "$BUILD_DIR" -j"$JOBS" --output-on-failure -LE notebooks -E "$exclude"
+  ctest --test-dir "$BUILD_DIR" -j"$JOBS" --output-on-failure -LE "notebooks|slow" -E "$exclude"
 else
-  ctest --test-dir "$BUILD_DIR" -j"$JOBS" --output-on-failure -LE notebooks
+  ctest --test-dir "$BUILD_DIR" -j"$JOBS" --output-on-failure -LE "notebooks|slow"
 fi

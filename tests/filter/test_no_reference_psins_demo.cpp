@@ -100,8 +100,9 @@ TEST_CASE("no reference, PSINS's 19-position demo: converged, within 3 sigma, ev
   CHECK(std::abs(e.time_offset - truth.time_offset) <= kPsinsTga);
 }
 
+// [slow]: four calibrations of the 40-min demo, beyond the 600 s test timeout under the sanitizers.
 TEST_CASE("no reference, PSINS's demo with a term left out: the run fails and names the --terms that fit",
-          "[calibrator][no_reference][psins]") {
+          "[calibrator][no_reference][psins][slow]") {
   const SimulatedRun run = simulate_run(psins19_sequence(), psins_demo_spec(), kSeed, false);
   struct Case {
     const char* terms;
