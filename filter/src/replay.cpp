@@ -74,6 +74,9 @@ Replay::Replay(const CalibrationConfig& config, const StateLayout& layout)
     : config_(config),
       layout_(layout),
       table_arm_group_(layout.find_group(kTableLeverArmGroup)),
+      common_directions_(config.no_reference.rotate_covariance_with_correction
+                             ? common_misalignment_directions(layout, Matrix3::Identity())
+                             : CouplingSubspace{}),
       estimate_(layout, config),
       kf_(layout.size()),
       transition_(layout.parameter_size()),
@@ -242,7 +245,7 @@ Vector6 Replay::feed_back() {
   if (config_.no_reference.rotate_covariance_with_correction) {
     // The attitude rows and columns of P follow the correction C_n_b <- exp([phi x]) C_n_b: the
     // error-state reset (CalibrationConfig::no_reference.rotate_covariance_with_correction).
-    const Eigen::MatrixXd G_att = observability_constrained_reset(layout_, C_n_b_estimate_, phi);
+    const Eigen::MatrixXd G_att = observability_constrained_reset(common_directions_, C_n_b_estimate_, phi);
     Eigen::MatrixXd P = kf_.P();
     P.middleRows<3>(NavIdx::att) = G_att * P;
     P.middleCols<3>(NavIdx::att) = P * G_att.transpose();
@@ -317,16 +320,19 @@ Matrix3 attitude_reset_jacobian(const Vector3& phi_hat) {
   return right_jacobian_so3(-phi_hat);
 }
 
-Eigen::MatrixXd observability_constrained_reset(const StateLayout& layout, const Matrix3& C_n_b, const Vector3& phi_hat) {
-  const int n = layout.size();
+Eigen::MatrixXd observability_constrained_reset(const CouplingSubspace& directions, const Matrix3& C_n_b,
+                                                const Vector3& phi_hat) {
+  const Eigen::Index n = directions.directions.rows();
   Eigen::MatrixXd G_att = Eigen::MatrixXd::Zero(3, n);
   G_att.middleCols<3>(NavIdx::att) = attitude_reset_jacobian(phi_hat);
-  const CouplingSubspace before = common_misalignment_directions(layout, C_n_b);
-  if (!before.representable) return G_att;
-  const Eigen::MatrixXd& N = before.directions;
-  const Eigen::MatrixXd N_after = common_misalignment_directions(layout, exp_so3(phi_hat) * C_n_b).directions;
+  if (!directions.representable) return G_att;
+  // N at C_n_b: column k has C_n_b e_k in the attitude rows (common_misalignment_directions); N+
+  // differs from N only there, by the corrected attitude.
+  Eigen::MatrixXd N = directions.directions;
+  N.middleRows<3>(NavIdx::att) = C_n_b;
+  const Matrix3 N_after_att = exp_so3(phi_hat) * C_n_b;
   // G* = G - (G N - N+) (N^T N)^-1 N^T; G N - N+ is zero outside the attitude rows.
-  const Eigen::MatrixXd D_att = G_att * N - N_after.middleRows<3>(NavIdx::att);
+  const Eigen::MatrixXd D_att = G_att * N - N_after_att;
   const Matrix3 NtN = N.transpose() * N;
   G_att -= D_att * NtN.ldlt().solve(N.transpose());
   return G_att;

@@ -245,7 +245,8 @@ TEST_CASE("no reference: the observability-constrained reset maps the common-mis
   const Matrix3 C_n_b = exp_so3(Vector3(0.3, -1.1, 2.0));
   const Vector3 phi_hat(-3e-3, 2e-2, 8e-3);
   const StateLayout full(InstallationModel::full);
-  const Eigen::MatrixXd G_att = observability_constrained_reset(full, C_n_b, phi_hat);
+  const Eigen::MatrixXd G_att =
+      observability_constrained_reset(common_misalignment_directions(full, Matrix3::Identity()), C_n_b, phi_hat);
   const Eigen::MatrixXd N = common_misalignment_directions(full, C_n_b).directions;
   const Eigen::MatrixXd N_after = common_misalignment_directions(full, exp_so3(phi_hat) * C_n_b).directions;
   CHECK((G_att * N - N_after.middleRows<3>(NavIdx::att)).norm() < kRoundOff);
@@ -254,7 +255,8 @@ TEST_CASE("no reference: the observability-constrained reset maps the common-mis
   CHECK((G * N.middleRows<3>(NavIdx::att) - N_after.middleRows<3>(NavIdx::att)).norm() > kMissBelow * phi_hat.norm());
   // A layout without that direction (the accelerometer triad lower-triangular) keeps G.
   const StateLayout lower(InstallationModel::gyro_full_accel_lower);
-  const Eigen::MatrixXd G_lower = observability_constrained_reset(lower, C_n_b, phi_hat);
+  const Eigen::MatrixXd G_lower =
+      observability_constrained_reset(common_misalignment_directions(lower, Matrix3::Identity()), C_n_b, phi_hat);
   CHECK((G_lower.middleCols<3>(NavIdx::att) - G).norm() < kRoundOff);
   CHECK(G_lower.rightCols(lower.size() - NavIdx::size).norm() == 0.0);
 }

@@ -144,6 +144,9 @@ class Replay {
   const CalibrationConfig& config_;
   const StateLayout& layout_;
   const StateGroup* table_arm_group_;  // the estimated table lever arm's group, or nullptr
+  // The common-misalignment directions of the layout for the constrained covariance reset
+  // (no_reference.rotate_covariance_with_correction; empty otherwise).
+  CouplingSubspace common_directions_;
   ClosedLoopEstimate estimate_;
   ErrorStateKalman kf_;
   TransitionAccumulator transition_;
@@ -210,8 +213,11 @@ Matrix3 attitude_reset_jacobian(const Vector3& phi_hat);
 /// common-misalignment null direction N at C_n_b onto N at exp([phi_hat x]) C_n_b, G* = G - (G N - N+)
 /// (N^T N)^-1 N^T (the observability constraint of Hesch, Kottas, Bowman & Roumeliotis 2014,
 /// "Consistency analysis and improvement of vision-aided inertial navigation", IEEE T-RO 30(1), for
-/// their transition matrix); G itself if the layout cannot hold that direction.
-Eigen::MatrixXd observability_constrained_reset(const StateLayout& layout, const Matrix3& C_n_b, const Vector3& phi_hat);
+/// their transition matrix); G itself if the layout cannot hold that direction. `directions` is
+/// common_misalignment_directions(layout, any attitude): only its parameter rows are used (they do
+/// not depend on the attitude; the attitude rows are C_n_b's), so a caller computes it once.
+Eigen::MatrixXd observability_constrained_reset(const CouplingSubspace& directions, const Matrix3& C_n_b,
+                                                const Vector3& phi_hat);
 
 /// The start covariance of a pass whose initial attitude comes from an alignment
 /// (CalibrationConfig::no_reference.initial_alignment): P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.
