@@ -26,16 +26,13 @@ class MemoizedSource : public Source {
 
   bool next(Sample& sample) override {
     switch (state_) {
-      case State::replaying:
+      case State::in_memory:
         if (position_ == samples_.size()) return false;
         sample = samples_[position_++];
         return true;
-      case State::complete:
-        return false;
       case State::recording:
-        started_ = true;
         if (!source_.next(sample)) {
-          state_ = State::complete;
+          finish_recording();
           return false;
         }
         record(sample);
@@ -47,28 +44,26 @@ class MemoizedSource : public Source {
   }
 
   void rewind() override {
-    if (state_ == State::recording && !started_) return;  // nothing read yet
     if (state_ == State::recording) {
+      if (samples_.empty()) return;  // nothing read yet
       Sample sample;
       while (state_ == State::recording && source_.next(sample)) record(sample);
-      if (state_ == State::recording) state_ = State::complete;
+      if (state_ == State::recording) finish_recording();
     }
     if (state_ == State::streaming) {
       source_.rewind();
       return;
     }
-    state_ = State::replaying;
     position_ = 0;
   }
 
   /// True once the data are held in memory (after the first complete read within the bound).
-  bool in_memory() const { return state_ == State::complete || state_ == State::replaying; }
+  bool in_memory() const { return state_ == State::in_memory; }
 
  private:
   enum class State {
-    recording,  // first read, keeping every sample
-    complete,   // first read finished, all of it kept
-    replaying,  // later reads, from memory
+    recording,  // first read, keeping every sample (none kept yet: nothing read)
+    in_memory,  // the first read finished within max_samples: every later read from memory
     streaming,  // the data exceeded max_samples: every read from the wrapped source
   };
 
@@ -81,12 +76,17 @@ class MemoizedSource : public Source {
     std::vector<Sample>().swap(samples_);
   }
 
+  // At the end of the data: the rest of this pass is empty, the next pass reads from memory.
+  void finish_recording() {
+    state_ = State::in_memory;
+    position_ = samples_.size();
+  }
+
   Source& source_;
   std::size_t max_samples_;
   std::vector<Sample> samples_;
   std::size_t position_ = 0;
   State state_ = State::recording;
-  bool started_ = false;  // next() called in the first read
 };
 
 using MemoizedImuSource = MemoizedSource<ImuSource, ImuSample>;
