@@ -117,8 +117,11 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
     config.noise.accel_vrw = o.white_noise->accel_vrw;
   }
 
+  // The manifest's rate as the IMU's nominal interval [s] (none: the file's first interval).
+  const std::optional<double> nominal_interval =
+      manifest.rate_hz ? std::optional<double>(1.0 / *manifest.rate_hz) : std::nullopt;
   io::TimeSeriesOptions imu_options;
-  if (manifest.rate_hz) imu_options.nominal_interval = 1.0 / *manifest.rate_hz;
+  imu_options.nominal_interval = nominal_interval;
   if (o.allow_gaps) imu_options.gap_tolerance = std::numeric_limits<double>::infinity();
   io::TimeSeriesOptions ref_options;
   ref_options.gap_tolerance = std::numeric_limits<double>::infinity();  // reference may be decimated / irregular
@@ -132,8 +135,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   if (!o.out.empty()) result_file.emplace(o.out);
 
   CsvImuSource imu(manifest.imu_path, imu_options);
-  io::BodyAxesImuSource imu_b(imu, imu_layout, manifest.rate_hz ? std::optional<double>(1.0 / *manifest.rate_hz) : std::nullopt,
-                              manifest.imu_path);
+  io::BodyAxesImuSource imu_b(imu, imu_layout, nominal_interval, manifest.imu_path);
   // Each file is parsed once: the scan's first read keeps the samples for the scan's second read
   // and the passes (filter/memoized_source.hpp), within kMemoizedBytes per file.
   MemoizedImuSource imu_source(imu_layout.is_default() ? static_cast<ImuSource&>(imu) : imu_b,
@@ -157,7 +159,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   // The glitch pre-scan (runs/glitch_scan.hpp): the passes read the spikes replaced and the bad
   // reference rows excluded.
   GlitchScanFiles glitch_files{manifest.imu_path, manifest.reference_path, manifest.imu, manifest.reference, imu_layout,
-                               manifest.rate_hz ? std::optional<double>(1.0 / *manifest.rate_hz) : std::nullopt};
+                               nominal_interval};
   const EarthTerms earth = earth_terms(config.gravity, config.site, Vector3::Zero());
   const std::vector<Glitch> glitches = [&] {
     // A worker thread parses the IMU file ahead of the scan, as in the passes.
