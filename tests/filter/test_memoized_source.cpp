@@ -8,53 +8,14 @@
 #include <string>
 #include <vector>
 
+#include "imu_test_sources.hpp"
 #include "sinscal/filter/memoized_source.hpp"
 
 using namespace sinscal;
+using namespace sinscal::test;
 
 namespace {
 constexpr std::size_t kSamples = 1000;
-
-std::vector<ImuSample> numbered_samples(std::size_t count) {
-  std::vector<ImuSample> samples(count);
-  for (std::size_t k = 0; k < count; ++k) {
-    samples[k].t = 0.01 * static_cast<double>(k + 1);
-    samples[k].dtheta = Vector3(static_cast<double>(k), 1.0, 2.0);
-    samples[k].dv = Vector3(3.0, static_cast<double>(k), 4.0);
-  }
-  return samples;
-}
-
-// Counts the samples it gives and its rewinds; throws at sample `bad` (like a CSV reader at a
-// malformed row); rewind() reads the rest of the pass first, like CsvPasses::rewind.
-class CountingImuSource : public ImuSource {
- public:
-  explicit CountingImuSource(const std::vector<ImuSample>& samples, std::size_t bad = SIZE_MAX)
-      : samples_(samples), bad_(bad) {}
-  bool next(ImuSample& sample) override {
-    if (index_ == bad_) throw std::runtime_error("bad row " + std::to_string(bad_));
-    if (index_ >= samples_.size()) return false;
-    sample = samples_[index_++];
-    ++given;
-    return true;
-  }
-  void rewind() override {
-    ImuSample rest;
-    while (next(rest)) {
-    }
-    index_ = 0;
-    ++rewinds;
-  }
-  std::size_t given = 0;
-  int rewinds = 0;
-
- private:
-  const std::vector<ImuSample>& samples_;
-  std::size_t bad_;
-  std::size_t index_ = 0;
-};
-
-bool same_sample(const ImuSample& a, const ImuSample& b) { return a.t == b.t && a.dtheta == b.dtheta && a.dv == b.dv; }
 
 // Reads up to `count` samples; true if they are samples[0..] in order and the pass ends where the data end.
 bool reads_prefix(ImuSource& source, const std::vector<ImuSample>& samples, std::size_t count) {

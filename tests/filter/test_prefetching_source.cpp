@@ -6,50 +6,16 @@
 #include <string>
 #include <vector>
 
+#include "imu_test_sources.hpp"
 #include "sinscal/filter/prefetching_source.hpp"
 #include "sinscal/filter/vector_sources.hpp"
 
 using namespace sinscal;
+using namespace sinscal::test;
 
 namespace {
 // More samples than the worker may hold ahead (kPrefetchChunks chunks), not a whole number of chunks.
 const std::size_t kSamples = kPrefetchChunk * (kPrefetchChunks + 3) + 17;
-
-std::vector<ImuSample> numbered_samples(std::size_t count) {
-  std::vector<ImuSample> samples(count);
-  for (std::size_t k = 0; k < count; ++k) {
-    samples[k].t = 0.01 * static_cast<double>(k + 1);
-    samples[k].dtheta = Vector3(static_cast<double>(k), 1.0, 2.0);
-    samples[k].dv = Vector3(3.0, static_cast<double>(k), 4.0);
-  }
-  return samples;
-}
-
-// A source that throws at sample `bad` of every pass, like a CSV reader at a malformed row.
-class FailingImuSource : public ImuSource {
- public:
-  FailingImuSource(const std::vector<ImuSample>& samples, std::size_t bad) : samples_(samples), bad_(bad) {}
-  bool next(ImuSample& sample) override {
-    if (index_ == bad_) throw std::runtime_error("bad row " + std::to_string(bad_));
-    if (index_ >= samples_.size()) return false;
-    sample = samples_[index_++];
-    return true;
-  }
-  // Like CsvPasses::rewind: the rest of the pass is read (and checked) first.
-  void rewind() override {
-    ImuSample rest;
-    while (next(rest)) {
-    }
-    index_ = 0;
-  }
-
- private:
-  const std::vector<ImuSample>& samples_;
-  std::size_t bad_;
-  std::size_t index_ = 0;
-};
-
-bool same_sample(const ImuSample& a, const ImuSample& b) { return a.t == b.t && a.dtheta == b.dtheta && a.dv == b.dv; }
 
 // Reads up to `count` samples from both sources; true if they agree sample by sample and end together.
 bool same_stream(ImuSource& a, ImuSource& b, std::size_t count) {
@@ -87,7 +53,7 @@ TEST_CASE("prefetching source throws where the serial source throws", "[prefetch
   const std::vector<ImuSample> samples = numbered_samples(kSamples);
   const std::size_t bad = kPrefetchChunk + 10;
   SECTION("at the sample the wrapped source fails on, after the samples before it") {
-    FailingImuSource wrapped(samples, bad);
+    CountingImuSource wrapped(samples, bad);
     PrefetchingImuSource ahead(wrapped);
     ImuSample s;
     std::size_t delivered = 0;
@@ -100,8 +66,8 @@ TEST_CASE("prefetching source throws where the serial source throws", "[prefetch
     CHECK(s.t == samples[bad - 1].t);
   }
   SECTION("in rewind when the consumer stopped before it (the serial rewind reads on to it)") {
-    FailingImuSource serial(samples, bad);
-    FailingImuSource wrapped(samples, bad);
+    CountingImuSource serial(samples, bad);
+    CountingImuSource wrapped(samples, bad);
     PrefetchingImuSource ahead(wrapped);
     CHECK(same_stream(serial, ahead, 3));
     CHECK_THROWS_WITH(serial.rewind(), "bad row " + std::to_string(bad));
