@@ -201,6 +201,25 @@ bool NumericCsvReader::next_row(double* values) {
   return true;
 }
 
+std::optional<std::string> time_step_problem(double previous, double t, double nominal, double tolerance) {
+  const double step = t - previous;
+  const auto step_text = [&] {
+    return "time step " + number_text(step) + " s (from " + number_text(previous) + " s to " + number_text(t) + " s)";
+  };
+  // docs/formats.md "Gaps and clock jitter": within the tolerance a step is clock jitter (the
+  // increments are over the row's own interval); longer is a gap, shorter a time jump.
+  if (step - nominal > tolerance * nominal) {
+    return step_text() + " is more than " + number_text(1.0 + tolerance) + " times the nominal step " +
+           number_text(nominal) + " s: a gap of about " + number_text(std::round(step / nominal) - 1.0) +
+           " missing sample(s) (missing samples or a time jump?)";
+  }
+  if (nominal - step > tolerance * nominal) {
+    return step_text() + " is less than " + number_text(1.0 - tolerance) + " times the nominal step " +
+           number_text(nominal) + " s: a time jump (a clock reset or a duplicated sample?)";
+  }
+  return std::nullopt;
+}
+
 void TimeSeriesChecker::check(const NumericCsvReader& reader, double t) {
   if (previous_) {
     const double step = t - *previous_;
@@ -211,10 +230,8 @@ void TimeSeriesChecker::check(const NumericCsvReader& reader, double t) {
     if (!nominal_) {
       nominal_ = options_.nominal_interval ? *options_.nominal_interval : step;
     }
-    if (std::abs(step - *nominal_) > options_.gap_tolerance * *nominal_) {
-      reader.fail("time step " + number_text(step) + " s (from " + number_text(*previous_) + " s to " + number_text(t) +
-                  " s) deviates from the nominal step " + number_text(*nominal_) + " s by more than " +
-                  number_text(100.0 * options_.gap_tolerance) + " % (missing samples or a time jump?)");
+    if (const std::optional<std::string> problem = time_step_problem(*previous_, t, *nominal_, options_.gap_tolerance)) {
+      reader.fail(*problem);
     }
   } else if (options_.nominal_interval) {
     nominal_ = options_.nominal_interval;

@@ -144,6 +144,37 @@ class ReferenceIntervals {
   std::optional<ReferenceSample> previous_;
 };
 
+// docs/formats.md "Gaps and clock jitter": the spike tests read each sample's increments as over
+// the nominal interval (x dt_nominal / dt_k, the rate times the nominal step), so that a host clock's
+// short or long rows (a 0.009 s row in a 0.01 s stream: 10 % less increment) are no spike. Steps
+// within kIntervalRoundOff of the nominal (time stamps k / rate in floating point) are left as they are.
+constexpr double kIntervalRoundOff = 1e-6;
+
+class NominalIntervals {
+ public:
+  /// The factor nominal / dt_k of the sample at t (1 for the first sample).
+  double next(double t, double nominal) {
+    double factor = 1.0;
+    if (previous_t_ && nominal > 0.0) {
+      const double dt = t - *previous_t_;
+      if (dt > 0.0 && std::abs(dt - nominal) > kIntervalRoundOff * nominal) factor = nominal / dt;
+    }
+    previous_t_ = t;
+    return factor;
+  }
+
+ private:
+  std::optional<double> previous_t_;
+};
+
+ImuSample scaled_sample(const ImuSample& s, double factor) {
+  if (factor == 1.0) return s;
+  ImuSample out = s;
+  out.dtheta *= factor;
+  out.dv *= factor;
+  return out;
+}
+
 // What pass 1 finds.
 struct ScanStatistics {
   std::size_t count = 0;     // samples
@@ -169,11 +200,13 @@ ScanStatistics statistics(ImuSource& imu, ReferenceSource* reference, const Glit
     });
   }
   imu.rewind();
-  ImuSample before;
-  ImuSample middle;
+  ImuSample before;        // scaled to the nominal interval
+  ImuSample middle;        // raw
+  ImuSample middle_scaled;
   ImuSample s;
   std::size_t& count = out.count;
   std::optional<double> first_dt = files.nominal_interval;
+  NominalIntervals intervals_to_nominal;
   while (imu.next(s)) {
     if (count == 1) {
       if (!first_dt) first_dt = s.t - middle.t;
@@ -188,13 +221,15 @@ ScanStatistics statistics(ImuSource& imu, ReferenceSource* reference, const Glit
         if (change > 0.0) quanta(c) = std::min(quanta(c), change);
       }
     }
+    const ImuSample s_scaled = scaled_sample(s, intervals_to_nominal.next(s.t, first_dt.value_or(0.0)));
     if (count >= 2) {
-      const Eigen::Matrix<double, 6, 1> e = second_difference(before, middle, s);
+      const Eigen::Matrix<double, 6, 1> e = second_difference(before, middle_scaled, s_scaled);
       for (std::size_t c = 0; c < 6; ++c) out.scales[c].add(e(static_cast<Eigen::Index>(c)));
     }
     if (intervals) intervals->push(s);
-    before = middle;
+    before = middle_scaled;
     middle = s;
+    middle_scaled = s_scaled;
     ++count;
   }
   if (count == 1) {
@@ -219,7 +254,8 @@ struct ScanFindings {
 // Pass 2: the spikes; the bad reference rows (reading `reference`, if not null, alongside) from
 // the samples as the spike detector releases them repaired, one sample behind.
 ScanFindings spikes_and_rows(ImuSource& imu, ReferenceSource* reference, const ChannelThresholds& thresholds,
-                             double reference_sigma, const GlitchScanSite& site, const GlitchConfig& config) {
+                             double nominal_dt, double reference_sigma, const GlitchScanSite& site,
+                             const GlitchConfig& config) {
   ScanFindings out;
   SpikeDetector spikes(thresholds, config.max_lever_arm);
   ReferenceRowDetector rows(reference_sigma, config);
@@ -234,12 +270,23 @@ ScanFindings spikes_and_rows(ImuSource& imu, ReferenceSource* reference, const C
   imu.rewind();
   ImuSample s;
   std::size_t count = 0;
+  NominalIntervals intervals_to_nominal;
+  // The factors of the last two samples pushed: [0] the one before the last, [1] the last.
+  std::array<double, 2> factors{1.0, 1.0};
   while (imu.next(s)) {
-    spikes.push(s, out.spikes);
-    if (intervals && ++count >= 2) intervals->push(spikes.repaired());
+    const double factor = intervals_to_nominal.next(s.t, nominal_dt);
+    const std::size_t found_before = out.spikes.size();
+    spikes.push(scaled_sample(s, factor), out.spikes);
+    factors = {factors[1], factor};
+    // The spikes found are of the sample before this one: back to its own interval.
+    for (std::size_t k = found_before; k < out.spikes.size(); ++k) {
+      out.spikes[k].size /= factors[0];
+      out.spikes[k].replacement /= factors[0];
+    }
+    if (intervals && ++count >= 2) intervals->push(scaled_sample(spikes.repaired(), 1.0 / factors[0]));
   }
   if (intervals && count >= 1) {
-    intervals->push(spikes.last());
+    intervals->push(scaled_sample(spikes.last(), 1.0 / factors[1]));
     intervals->finish();
   }
   out.repaired_sigma = repaired_scale.sigma();
@@ -274,7 +321,7 @@ std::vector<Glitch> scan_glitches(ImuSource& imu, ReferenceSource* reference, co
   if (!config.enabled || stats.count < 3) return {};
   const ChannelThresholds thresholds = spike_thresholds(stats.scales, stats.quanta, stats.nominal_dt, site.gravity, config);
   ScanFindings found =
-      spikes_and_rows(imu, scanned_reference, thresholds, stats.reference_scale.sigma(), site, config);
+      spikes_and_rows(imu, scanned_reference, thresholds, stats.nominal_dt, stats.reference_scale.sigma(), site, config);
   std::vector<Glitch> glitches = std::move(found.spikes);
   if (scanned_reference != nullptr) {
     if (!found.rows_hold) {

@@ -474,15 +474,15 @@ std::vector<Case> catalogue() {
         return calibrate(f, f.run_with_imu(with_line(imu, 12, split_lines(imu)[10])));
       },
       1, [=](const CaseFolder& f) { return Args{imu_line(12)(f)[0], "is not after the previous row's", "(times must increase)"}; });
-  add("calibrate", "IMU: jittered time (one stamp 3 % of a step late)",
+  add("calibrate", "IMU: a time jump (one stamp 0.6 of a step early)",
       [=](const CaseFolder& f) {
         const std::string& imu = f.workspace().imu;
-        const double t = std::stod(field(imu, 20, 1)) + 0.0003;
+        const double t = std::stod(field(imu, 20, 1)) - 0.006;
         return calibrate(f, f.run_with_imu(with_field(imu, 20, 1, std::to_string(t))));
       },
       1,
       [=](const CaseFolder& f) {
-        return Args{imu_line(20)(f)[0], "deviates from the nominal step 0.01 s by more than 1 %"};
+        return Args{imu_line(20)(f)[0], "is less than 0.5 times the nominal step 0.01 s: a time jump"};
       });
   add("calibrate", "IMU: a gap (one row missing)",
       [=](const CaseFolder& f) { return calibrate(f, f.run_with_imu(without_line(f.workspace().imu, 300))); }, 1,

@@ -128,8 +128,12 @@ TEST_CASE("IMU CSV rejections name the file, the line and what was expected", "[
   CHECK(imu_error(dir, kHeader + row1 + "0.005,0,0,0,0,0,0\n") ==
         "line 3: time 0.005 s is not after the previous row's 0.01 s (times must increase)");
   CHECK(imu_error(dir, kHeader + row1 + "0.02,0,0,0,0,0,0\n0.04,0,0,0,0,0,0\n") ==
-        "line 4: time step 0.02 s (from 0.02 s to 0.04 s) deviates from the nominal step 0.01 s by more than 1 % "
-        "(missing samples or a time jump?)");
+        "line 4: time step 0.02 s (from 0.02 s to 0.04 s) is more than 1.5 times the nominal step 0.01 s: a gap of "
+        "about 1 missing sample(s) (missing samples or a time jump?)");
+  // A step under half the nominal: a time jump, named as such.
+  CHECK(imu_error(dir, kHeader + row1 + "0.02,0,0,0,0,0,0\n0.024,0,0,0,0,0,0\n") ==
+        "line 4: time step 0.004 s (from 0.02 s to 0.024 s) is less than 0.5 times the nominal step 0.01 s: a time "
+        "jump (a clock reset or a duplicated sample?)");
   CHECK_THAT(imu_error(dir, kHeader + row1 + "0.02,0,0,0,0,0,0\n", TimeSeriesOptions{0.005, 0.01}),
              Catch::StartsWith("line 3: time step 0.01 s") && Catch::Contains("nominal step 0.005 s"));
   CHECK(imu_error(dir, kHeader + row1 + "0.04,0,0,0,0,0,0\n", TimeSeriesOptions{std::nullopt, std::numeric_limits<double>::infinity()}) ==
@@ -210,6 +214,28 @@ std::string conversion_mismatch(const std::string& text) {
          ", parse_csv_number ec " + std::to_string(static_cast<int>(b.ec)) + " end " + std::to_string(b.ptr - first);
 }
 }  // namespace
+
+TEST_CASE("IMU CSV: a host clock's jitter is accepted, gaps and time jumps are named", "[csv][clock]") {
+  // imu_tk's xsens clock (docs/formats.md "Gaps and clock jitter"): steps of 0.01 s, 0.0099 s once a
+  // second and 0.009 s every ten seconds; nothing is missing.
+  const TemporaryDirectory dir;
+  std::string text = kHeader;
+  double t = 0.02984;
+  constexpr int kRows = 2500;
+  for (int k = 1; k <= kRows; ++k) {
+    t += k % 1000 == 0 ? 0.009 : k % 100 == 0 ? 0.0099 : 0.01;
+    text += std::to_string(t) + ",0,0,0,0,0,0\n";
+  }
+  write_text_file(dir.file("imu.csv"), text);
+  CHECK(read_all(dir.file("imu.csv"), TimeSeriesOptions{0.01}) == static_cast<std::size_t>(kRows));
+  CHECK(read_all(dir.file("imu.csv")) == static_cast<std::size_t>(kRows));
+  // A step of 1.6 nominal (one sample lost, with jitter) is still a gap; the line is the row after it.
+  const std::string row = "0.01,0,0,0,0,0,0\n";
+  CHECK_THAT(imu_error(dir, kHeader + row + "0.02,0,0,0,0,0,0\n0.036,0,0,0,0,0,0\n", TimeSeriesOptions{0.01}),
+             Catch::StartsWith("line 4: time step 0.016 s") && Catch::Contains("a gap of about 1 missing sample"));
+  // 1.45 nominal is jitter at the default tolerance.
+  CHECK(imu_error(dir, kHeader + row + "0.02,0,0,0,0,0,0\n0.0345,0,0,0,0,0,0\n", TimeSeriesOptions{0.01}) == "no error");
+}
 
 TEST_CASE("the CSV number conversion gives std::from_chars's verdict on edge texts and the fuzz seeds", "[csv][fuzz]") {
   // Where fast_float 3.9 and libstdc++ differ (out of range, underflow), zeros, non-finite and

@@ -149,3 +149,47 @@ TEST_CASE("ExcludingReferenceSource skips the excluded rows on every pass", "[ru
     CHECK(times == std::vector<double>{0.0, 1.0, 3.0, 4.0});
   }
 }
+
+TEST_CASE("a host clock's jitter is no spike; a spike in a jittered stream is found and sized in its own row",
+          "[runs][glitch][clock]") {
+  // imu_tk's xsens clock (docs/formats.md "Gaps and clock jitter"): 0.01 s steps, 0.0099 s once a
+  // second, 0.009 s every ten; a MEMS gyro at rest reading 3 deg/s, each increment the rate times the
+  // row's own interval (what io::BodyAxesImuSource makes of rates).
+  constexpr double kGyroNoise = 4e-6;   // [rad] per sample (ARW 1.5 deg/sqrt(h) at 100 Hz)
+  constexpr double kAccelNoise = 1e-4;  // [m/s] per sample
+  const Vector3 rate(0.05, -0.03, 0.04);  // [rad/s]
+  const Vector3 force(0.3, -0.2, 9.8);    // [m/s^2]
+  std::mt19937 rng(11);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::vector<ImuSample> samples(3000);
+  double t = 0.0;
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const double dt = k % 1000 == 999 ? 0.009 : k % 100 == 99 ? 0.0099 : 0.01;
+    t += dt;
+    samples[k].t = t;
+    samples[k].dtheta = rate * dt;
+    samples[k].dv = force * dt;
+    for (int i = 0; i < 3; ++i) {
+      samples[k].dtheta(i) += kGyroNoise * gauss(rng);
+      samples[k].dv(i) += kAccelNoise * gauss(rng);
+    }
+  }
+  runs::GlitchScanFiles files;
+  files.imu_name = "imu.csv";
+  files.nominal_interval = kDt;
+  VectorImuSource clean(samples);
+  CHECK(runs::scan_glitches(clean, nullptr, files, runs::GlitchScanSite{}, GlitchConfig{}).empty());
+
+  // A bit error in a short row (0.009 s, k = 1999): found, sized and replaced in that row's units.
+  constexpr double kSpike = 0.05;  // [m/s]
+  samples[1999].dv.y() += kSpike;
+  VectorImuSource spiked(samples);
+  const std::vector<Glitch> found = runs::scan_glitches(spiked, nullptr, files, runs::GlitchScanSite{}, GlitchConfig{});
+  REQUIRE(found.size() == 1);
+  CHECK(found[0].index == 1999);
+  CHECK(found[0].channel == 4);
+  // The neighbours' mean rate over the row's own 0.009 s: within the noise of the two neighbours.
+  constexpr double kNoiseMargin = 5.0 * kAccelNoise;
+  CHECK(found[0].replacement == Approx(force.y() * 0.009).margin(kNoiseMargin));
+  CHECK(found[0].size == Approx(kSpike).margin(kNoiseMargin));
+}

@@ -15,9 +15,11 @@
 //   - the header is not exactly the expected one (or the file is empty, a directory, missing);
 //   - a row with fewer or more fields than the header, an empty row, a field that is not a number,
 //     NaN or infinity, binary data (NUL or control bytes), a line longer than kMaxCsvLineLength;
-//   - a time not after the previous row's; a time step that deviates from the nominal step by more
-//     than gap_tolerance * nominal (default 1 %: a missing sample is a 100 % deviation, timestamp
-//     round-off is 1e-13). The nominal step is the caller's, or else the first interval of the file.
+//   - a time not after the previous row's; a time step longer than (1 + gap_tolerance) * nominal
+//     (a gap: default 1.5 times, one missing sample makes 2) or shorter than (1 - gap_tolerance) *
+//     nominal (a time jump). Steps in between are clock jitter (a host clock's steps of a few per
+//     cent) and are accepted: increments are over each row's own interval, rates are integrated over
+//     it (io/imu_layout.hpp). The nominal step is the caller's, or else the first interval of the file.
 // Writing: one row per sample, numbers in the shortest form that reads back to the same double
 // (std::to_chars), so files are deterministic and round-trip exactly.
 #pragma once
@@ -47,7 +49,9 @@ inline constexpr std::size_t kMaxCsvLineLength = 1 << 20;
 /// Checks of the time column shared by the IMU and the reference readers.
 struct TimeSeriesOptions {
   std::optional<double> nominal_interval;  // [s]; empty: the first interval of the file
-  double gap_tolerance = 0.01;             // allowed |dt - nominal| / nominal [-]; infinity: no check
+  // allowed |dt - nominal| / nominal [-] (clock jitter); infinity: no check. 0.5: a missing sample
+  // (a step of 2 nominal) is a gap, a host clock's 10 % steps are jitter.
+  double gap_tolerance = 0.5;
 };
 
 /// One accepted header of a CSV file and the names of its fields (for messages).
@@ -96,6 +100,11 @@ class NumericCsvReader {
   bool eof_ = false;
   std::size_t line_ = 0;
 };
+
+/// The message of a step from `previous` to `t` that is a gap or a time jump against `nominal` with
+/// the allowed |dt - nominal| / nominal `tolerance` (docs/formats.md "Gaps and clock jitter"); none
+/// for clock jitter. Times that do not increase are the caller's check.
+std::optional<std::string> time_step_problem(double previous, double t, double nominal, double tolerance);
 
 /// Time checks of a series (increasing, no gaps).
 class TimeSeriesChecker {
