@@ -103,7 +103,7 @@ Matrix3 imu_axes_matrix(const std::array<std::string, 3>& axes, std::size_t* bad
 
 ImuChannelUnit imu_unit(const std::string& name, ImuTriad triad) {
   for (const NamedUnit& u : units_of(triad)) {
-    if (name == u.name) return {u.kind, u.si_per_unit, u.name};
+    if (name == u.name) return {u.kind, u.si_per_unit, u.name, std::nullopt};
   }
   throw std::invalid_argument("unknown " + std::string(triad_name(triad)) + " unit \"" + name + "\": expected one of " +
                               unit_names(triad) + " or {\"pulse_weight\": " +
@@ -114,8 +114,48 @@ ImuChannelUnit imu_pulse_unit(double pulse_weight) {
   if (!(pulse_weight > 0.0) || !std::isfinite(pulse_weight)) {
     throw std::invalid_argument("expected a positive pulse weight, got " + format_double(pulse_weight));
   }
-  return {ImuOutputKind::count, pulse_weight, ""};
+  return {ImuOutputKind::count, pulse_weight, "", std::nullopt};
 }
+
+ImuChannelUnit imu_adc_count_unit(double count_weight, const Vector3& count_zero) {
+  if (!(count_weight > 0.0) || !std::isfinite(count_weight)) {
+    throw std::invalid_argument("expected a positive count weight, got " + format_double(count_weight));
+  }
+  if (!count_zero.allFinite()) throw std::invalid_argument("expected a finite count_zero");
+  ImuChannelUnit unit{ImuOutputKind::rate, count_weight, "", std::nullopt};
+  unit.count_zero = count_zero;
+  return unit;
+}
+
+namespace {
+
+// {"count_weight": QUANTITY, "count_zero": N or [N, N, N]} of a triad (errors by JSON path).
+ImuChannelUnit read_adc_count_unit(const JsonView& unit, ImuTriad triad) {
+  const bool gyro = triad == ImuTriad::gyro;
+  const JsonView weight = unit.at("count_weight");
+  const double w = read_quantity(weight, gyro ? Dimension::angular_rate : Dimension::acceleration);
+  if (!(w > 0.0)) {
+    weight.fail("expected a positive count weight (" + std::string(gyro ? "an angular rate" : "a specific force") +
+                " per count), got " + weight.raw().dump());
+  }
+  const JsonView zero = unit.at("count_zero");
+  Vector3 count_zero;
+  if (zero.is_number()) {
+    count_zero.setConstant(zero.number());
+  } else if (zero.is_array() && zero.size() == 3) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      const JsonView entry = zero.at(i);
+      if (!entry.is_number()) entry.fail_expected("a count (a number)");
+      count_zero(static_cast<Eigen::Index>(i)) = entry.number();
+    }
+  } else {
+    zero.fail_expected("the count of zero " + std::string(gyro ? "rate" : "specific force") +
+                       ": a number or an array of 3 numbers (one per axis)");
+  }
+  return imu_adc_count_unit(w, count_zero);
+}
+
+}  // namespace
 
 ImuLayout read_imu_layout(const JsonView& manifest) {
   ImuLayout layout;
@@ -150,6 +190,9 @@ ImuLayout read_imu_layout(const JsonView& manifest) {
         } catch (const std::invalid_argument& e) {
           unit->fail(e.what());
         }
+      } else if (unit->is_object() && (unit->find("count_weight") || unit->find("count_zero"))) {
+        reject_unknown_members(*unit, {"count_weight", "count_zero"});
+        target = read_adc_count_unit(*unit, triad);
       } else if (unit->is_object()) {
         reject_unknown_members(*unit, {"pulse_weight"});
         const JsonView weight = unit->at("pulse_weight");
@@ -160,7 +203,8 @@ ImuLayout read_imu_layout(const JsonView& manifest) {
         }
         target = imu_pulse_unit(w);
       } else {
-        unit->fail_expected("a unit name (" + unit_names(triad) + ") or {\"pulse_weight\": QUANTITY}");
+        unit->fail_expected("a unit name (" + unit_names(triad) +
+                            "), {\"pulse_weight\": QUANTITY} or {\"count_weight\": QUANTITY, \"count_zero\": N}");
       }
     }
   }
@@ -172,6 +216,12 @@ void write_imu_layout(const ImuLayout& layout, nlohmann::json& manifest) {
   if (layout.default_units()) return;
   nlohmann::json units = nlohmann::json::object();
   const auto unit_json = [](const ImuChannelUnit& unit) {
+    if (unit.count_zero) {
+      const Vector3& z = *unit.count_zero;
+      const nlohmann::json zero = z.x() == z.y() && z.y() == z.z() ? nlohmann::json(z.x())
+                                                                   : nlohmann::json{z.x(), z.y(), z.z()};
+      return nlohmann::json{{"count_weight", unit.si_per_unit}, {"count_zero", zero}};
+    }
     return unit.kind == ImuOutputKind::count ? nlohmann::json{{"pulse_weight", unit.si_per_unit}}
                                              : nlohmann::json(unit.name);
   };
@@ -213,10 +263,12 @@ void parse_imu_units_list(const std::string& text, ImuLayout& layout) {
 }
 
 Vector3 increment_from_raw(const ImuChannelUnit& unit, const Vector3& raw, double dt) {
+  if (unit.count_zero) return Vector3((raw - *unit.count_zero) * unit.si_per_unit * dt);
   return unit.kind == ImuOutputKind::rate ? Vector3(raw * unit.si_per_unit * dt) : Vector3(raw * unit.si_per_unit);
 }
 
 Vector3 raw_from_increment(const ImuChannelUnit& unit, const Vector3& increment_imu, double dt) {
+  if (unit.count_zero) return Vector3(increment_imu / (unit.si_per_unit * dt) + *unit.count_zero);
   return unit.kind == ImuOutputKind::rate ? Vector3(increment_imu / (unit.si_per_unit * dt))
                                           : Vector3(increment_imu / unit.si_per_unit);
 }

@@ -139,6 +139,52 @@ TEST_CASE("imu layout: rows in deg/s and g become b-axis increments, and back", 
   CHECK_THROWS_AS(parse_imu_axes_list("y,x,z"), std::invalid_argument);
 }
 
+TEST_CASE("imu layout: raw ADC counts, (count - count_zero) * count_weight over the row's own interval", "[imu_layout][counts]") {
+  const TemporaryDirectory dir;
+  write_text_file(dir.file("imu.csv"), "t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z\n");
+  write_text_file(dir.file("reference.csv"), "t,qw,qx,qy,qz\n");
+  write_text_file(dir.file("run.json"), "{" + kSite + R"(, "imu": "imu.csv", "reference": "reference.csv",
+      "imu_units": {"gyro": {"count_weight": "1.598e-4 rad/s", "count_zero": 32768},
+                    "accelerometer": {"count_weight": "0.5 mg", "count_zero": [32768, 32000, 33000]}}})");
+  const RunManifest m = load_run_manifest(dir.file("run.json"));
+  REQUIRE(m.imu_layout.gyro.count_zero);
+  CHECK(m.imu_layout.gyro.kind == ImuOutputKind::rate);
+  CHECK(*m.imu_layout.gyro.count_zero == Vector3::Constant(32768.0));
+  CHECK(m.imu_layout.accelerometer.si_per_unit == Approx(0.5e-3 * 9.80665).epsilon(kRoundOff));
+  // By hand: gyro x = (32868 - 32768) * 1.598e-4 rad/s over a 0.0099 s row; accelerometer z the third zero.
+  const double dt = 0.0099;
+  const ImuSample raw{1.0, Vector3(32868, 32768, 32668), Vector3(32768, 32000, 35000)};
+  const ImuSample b = body_axes_sample(m.imu_layout, raw, dt);
+  CHECK(b.dtheta.x() == Approx(100 * 1.598e-4 * dt).epsilon(kRoundOff));
+  CHECK(b.dtheta.y() == 0.0);
+  CHECK(b.dtheta.z() == Approx(-100 * 1.598e-4 * dt).epsilon(kRoundOff));
+  CHECK(b.dv.x() == Approx(0.0).margin(kRoundOff));
+  CHECK(b.dv.z() == Approx(2000 * 0.5e-3 * 9.80665 * dt).epsilon(kRoundOff));
+  const ImuSample again = layout_sample(m.imu_layout, b, dt);
+  CHECK((again.dtheta - raw.dtheta).norm() < 1e-9);  // counts of 3e4: an ulp of 32768 is 7e-12
+  CHECK((again.dv - raw.dv).norm() < 1e-9);
+  // Written back: the same weight, a scalar zero stays a number and three zeros an array.
+  const nlohmann::json j = run_manifest_to_json(m);
+  CHECK(j["imu_units"]["gyro"]["count_zero"] == 32768.0);
+  CHECK(j["imu_units"]["accelerometer"]["count_zero"].size() == 3);
+  write_text_file(dir.file("run2.json"), j.dump());
+  const RunManifest back = load_run_manifest(dir.file("run2.json"));
+  CHECK(back.imu_layout.gyro.si_per_unit == m.imu_layout.gyro.si_per_unit);
+  CHECK(*back.imu_layout.accelerometer.count_zero == *m.imu_layout.accelerometer.count_zero);
+
+  CHECK_THAT(manifest_error(R"("imu_units": {"gyro": {"count_weight": "1e-4 rad", "count_zero": 0}})"),
+             Catch::Contains("imu_units.gyro.count_weight") && Catch::Contains("angular rate"));
+  CHECK_THAT(manifest_error(R"("imu_units": {"gyro": {"count_weight": "1e-4 m/s^2", "count_zero": 0}})"),
+             Catch::Contains("imu_units.gyro.count_weight"));
+  CHECK_THAT(manifest_error(R"("imu_units": {"gyro": {"count_weight": "1e-4 rad/s"}})"),
+             Catch::Contains("imu_units.gyro") && Catch::Contains("count_zero"));
+  CHECK_THAT(manifest_error(R"("imu_units": {"gyro": {"count_weight": 0, "count_zero": 0}})"), Catch::Contains("positive"));
+  CHECK_THAT(manifest_error(R"("imu_units": {"gyro": {"count_weight": 1e-4, "count_zero": [1, 2]}})"),
+             Catch::Contains("imu_units.gyro.count_zero") && Catch::Contains("an array of 3"));
+  CHECK_THAT(manifest_error(R"("imu_units": {"gyro": {"count_weight": 1e-4, "count_zero": 0, "offset": 1}})"),
+             Catch::Contains("offset"));
+}
+
 TEST_CASE("imu layout: a value that overflows in the unit conversion stays in its own axis", "[imu_layout]") {
   // 1e308 g is infinite in m/s^2: the range check must still name the IMU column it came from,
   // so the other b axes stay finite (no 0 * inf from the axes' zero entries).

@@ -9,11 +9,15 @@
 //        increments: "rad", "deg", "arcsec" | "m/s"
 //        rates:      "rad/s", "deg/s", "deg/h" | "m/s^2", "g", "mg" (g = 9.80665 m/s^2)
 //        counts:     {"pulse_weight": "0.5 arcsec"} | {"pulse_weight": "1e-4 m/s"} (a quantity, > 0)
+//        ADC counts: {"count_weight": "1.598e-4 rad/s", "count_zero": 32768} (a rate or a specific force
+//                    per count, > 0; count_zero a number or an array of 3): a rate of
+//                    (count - count_zero) * count_weight
 // Defaults: ["x", "y", "z"], "rad" and "m/s" increments (the SPEC file as it always was).
 //
 // One row of imu.csv (columns dtheta_* and dv_*, whatever they hold) becomes, with T = C_b_imu,
 //   increment_imu = value * unit               (increments)
 //                 = value * unit * dt_k        (rates: dt_k = t_k - t_{k-1}, the row's own interval)
+//                 = (value - count_zero) * count_weight * dt_k   (ADC counts: a rate)
 //                 = value * pulse_weight       (counts)
 //   increment_b   = T increment_imu
 // The first row has no previous time stamp: its interval is the nominal one, 1 / "rate_hz" of the
@@ -46,13 +50,16 @@ struct ImuChannelUnit {
   /// the pulse weight [rad] or [m/s] per count (count).
   double si_per_unit = 1.0;
   std::string name;  // as written in run.json ("deg/s"; empty for counts)
+  /// ADC counts (kind rate, si_per_unit the count weight [rad/s] or [m/s^2] per count): the count of
+  /// zero rate per axis. Empty for every other unit.
+  std::optional<Vector3> count_zero;
 };
 
 struct ImuLayout {
   std::array<std::string, 3> axes{"x", "y", "z"};  // as written, normalised ("-z", never "+z")
   Matrix3 C_b_imu = Matrix3::Identity();           // v_b = C_b_imu v_imu
-  ImuChannelUnit gyro{ImuOutputKind::increment, 1.0, "rad"};
-  ImuChannelUnit accelerometer{ImuOutputKind::increment, 1.0, "m/s"};
+  ImuChannelUnit gyro{ImuOutputKind::increment, 1.0, "rad", std::nullopt};
+  ImuChannelUnit accelerometer{ImuOutputKind::increment, 1.0, "m/s", std::nullopt};
 
   bool default_axes() const { return C_b_imu == Matrix3::Identity(); }
   /// rad and m/s increments.
@@ -73,6 +80,9 @@ Matrix3 imu_axes_matrix(const std::array<std::string, 3>& axes, std::size_t* bad
 ImuChannelUnit imu_unit(const std::string& name, ImuTriad triad);
 /// Counts of the given pulse weight [rad] or [m/s] (std::invalid_argument unless positive, finite).
 ImuChannelUnit imu_pulse_unit(double pulse_weight);
+/// Raw ADC counts of a rate: count_weight [rad/s] or [m/s^2] per count (positive, finite), the
+/// count of zero rate per axis (finite); std::invalid_argument otherwise.
+ImuChannelUnit imu_adc_count_unit(double count_weight, const Vector3& count_zero);
 
 /// The optional "imu_axes" and "imu_units" members of a manifest (errors by JSON path).
 ImuLayout read_imu_layout(const JsonView& manifest);
