@@ -224,10 +224,12 @@ void read_initial_estimate(const JsonView& v, const std::string& base_folder, In
 }  // namespace
 
 void apply_calibration_config(const JsonView& root, const std::string& base_folder, CalibrationConfig& config) {
-  reject_unknown_config_members(root, {"filter_rate_hz", "noise", "prior", "initial_estimate", "bias_random_walk",
+  reject_unknown_config_members(root, {"description", "filter_rate_hz", "noise", "prior", "initial_estimate", "bias_random_walk",
                                 "gate_probability", "max_consecutive_rejections", "passes", "history_interval_s",
                                 "terms", "turntable", "rest_detection", "table_lever_arm", "imu_range",
                                 "glitch_detection"});
+  // A note for the reader of the file (what IMU, whose settings), not read further.
+  if (auto v = root.find("description"); v && !v->is_string()) v->fail_expected("a string");
   apply_glitch_config(root, config.glitches);
   if (auto v = root.find("terms")) config.extra_terms = read_extra_terms(*v);
   if (auto v = root.find("table_lever_arm")) config.table_lever_arm = read_table_lever_arm(*v);

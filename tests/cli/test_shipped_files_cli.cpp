@@ -72,3 +72,14 @@ TEST_CASE("short names: a folder of the same name does not shadow the shipped fi
   INFO(observability.describe());
   CHECK(observability.exit_status == 0);
 }
+
+TEST_CASE("short names: the mems_grade config and IMU spec (each with a description) load by name", "[shipped][mems]") {
+  const TemporaryDirectory dir;
+  const auto simulate = run_command({kExe, "simulate", "short", "--imu", "mems_grade", "--out", "m", "--seed", "1", "--quiet"},
+                                    {dir.path().string(), ""});
+  INFO(simulate.describe());
+  CHECK(simulate.exit_status == 0);
+  const auto observability = run_command({kExe, "observability", "short", "--config", "mems_grade"}, {dir.path().string(), ""});
+  INFO(observability.describe());
+  CHECK(observability.exit_status == 0);
+}

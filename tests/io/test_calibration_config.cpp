@@ -25,3 +25,14 @@ TEST_CASE("the range and glitch-detection config members", "[io][config]") {
   CHECK_THROWS_WITH(io::apply_glitch_config(io::JsonView(zero, "cal.json"), config),
                     Catch::Contains("expected positive ranges"));
 }
+
+TEST_CASE("a config's description: a string for the reader, anything else named", "[io][config]") {
+  CalibrationConfig config;
+  const nlohmann::json described = nlohmann::json::parse(
+      R"({"description": "MEMS IMU, hand session", "prior": {"attitude": "2 deg"}})");
+  io::apply_calibration_config(io::JsonView(described, "cal.json"), ".", config);
+  CHECK(config.prior.attitude_sigma == Approx(2.0 * 3.14159265358979323846 / 180.0));
+  const nlohmann::json number = nlohmann::json::parse(R"({"description": 3})");
+  CHECK_THROWS_WITH(io::apply_calibration_config(io::JsonView(number, "cal.json"), ".", config),
+                    Catch::Contains("cal.json") && Catch::Contains("description") && Catch::Contains("a string"));
+}
