@@ -12,8 +12,9 @@ PACKAGES+=(python3-dev python3-numpy pybind11-dev python3-pytest)
 # Python 3 for the notebooks (notebooks/, run by the test suite with jupyter nbconvert --execute).
 PACKAGES+=(jupyter-nbconvert python3-nbformat python3-ipykernel python3-matplotlib python3-numpy python3-pandas)
 # The target tools' own readers of the exports, used by the tests: OpenCV's FileStorage (OpenVINS)
-# and PyYAML (Kalibr). Installed without their recommendations (OpenCV's pull in a desktop stack).
-READER_PACKAGES=(libopencv-core-dev python3-yaml)
+# and PyYAML (Kalibr); ROS's own rosbag writes the bags `sinscal import rosbag` is tested on.
+# Installed without their recommendations (OpenCV's pull in a desktop stack).
+READER_PACKAGES=(libopencv-core-dev python3-yaml python3-rosbag python3-sensor-msgs)
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 missing() {

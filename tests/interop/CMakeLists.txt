@@ -26,3 +26,9 @@ endif()
 add_test(NAME "interop: Kalibr export read by PyYAML into Kalibr's measurement equation"
   COMMAND ${reader_python} ${CMAKE_CURRENT_SOURCE_DIR}/test_export_kalibr_pyyaml.py $<TARGET_FILE:sinscal>)
 set_tests_properties("interop: Kalibr export read by PyYAML into Kalibr's measurement equation" PROPERTIES TIMEOUT 120)
+
+# Bags written by ROS's own rosbag (scripts/quickstart.sh installs python3-rosbag and
+# python3-sensor-msgs) read by `sinscal import rosbag`.
+add_test(NAME "interop: ROS bags written by rosbag read by sinscal import rosbag"
+  COMMAND ${reader_python} ${CMAKE_CURRENT_SOURCE_DIR}/test_import_rosbag_rosbag.py $<TARGET_FILE:sinscal>)
+set_tests_properties("interop: ROS bags written by rosbag read by sinscal import rosbag" PROPERTIES TIMEOUT 120)

@@ -1,0 +1,37 @@
+// The public real recordings of ../shared/data/real (never copied into the repository): a test
+// decompresses one into its temporary folder, or skips with a message when ../shared is absent
+// (a user's clone has none).
+#pragma once
+
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "run_command.hpp"
+
+namespace sinscal::test {
+
+/// The folder of the real recordings beside the source tree (empty when absent).
+inline std::filesystem::path real_data_folder() {
+  const std::filesystem::path folder = std::filesystem::path(SINSCAL_SOURCE_DIR) / ".." / "shared" / "data" / "real";
+  std::error_code ec;
+  return std::filesystem::is_directory(folder, ec) ? folder : std::filesystem::path();
+}
+
+/// `recording`/`file`.xz decompressed into `dir` as `file`; empty when the recording is absent (the
+/// caller WARNs and returns) or xz fails.
+inline std::optional<std::string> real_recording(const TemporaryDirectory& dir, const std::string& recording,
+                                                 const std::string& file) {
+  const std::filesystem::path folder = real_data_folder();
+  if (folder.empty()) return std::nullopt;
+  const std::filesystem::path source = folder / recording / (file + ".xz");
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(source, ec)) return std::nullopt;
+  const std::string target = dir.file(file);
+  const std::string command = "xz -dc '" + source.string() + "' > '" + target + "'";
+  if (std::system(command.c_str()) != 0) return std::nullopt;
+  return target;
+}
+
+}  // namespace sinscal::test
