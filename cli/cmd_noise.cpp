@@ -1,4 +1,5 @@
-// sinscal noise IMU.csv|RUN.json [--json OUT.json] [--csv ALLAN.csv]: the overlapping Allan deviation
+// sinscal noise IMU.csv|RUN.json [--json OUT.json] [--csv ALLAN.csv] [--still-level Q] [--accel-still-level Q]
+//   [--min-dwell Q]: the overlapping Allan deviation
 // of every gyro and accelerometer channel over the still segments of the recording and the IEEE Std
 // 952 noise terms fitted to it (noise/imu_noise.hpp), computed and written by runs::noise_run. The table
 // shows engineering units; the JSON (docs/formats.md section 6, docs/noise.md) and the CSV are SI. A
@@ -7,11 +8,13 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "commands.hpp"
 #include "engineering_units.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/units.hpp"
 #include "sinscal/noise/imu_noise.hpp"
 #include "sinscal/runs/noise_run.hpp"
 
@@ -23,7 +26,22 @@ struct NoiseOptions {
   std::string input;      // IMU.csv or RUN.json
   std::string json_path;  // empty: no JSON
   std::string csv_path;   // empty: no CSV
+  std::string still_level;        // gyro still level, a quantity (empty: the data's)
+  std::string accel_still_level;  // accelerometer still level (empty: the data's)
+  std::string min_dwell;          // shortest dwell, a time (empty: 10 s, else 2 s)
 };
+
+// A quantity option ("1 deg/s"); std::invalid_argument naming the option.
+double positive_quantity(const std::string& text, io::Dimension dimension, const std::string& option) {
+  double x = 0.0;
+  try {
+    x = io::parse_quantity(text, dimension);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(option + ": " + e.what());
+  }
+  if (!(x > 0.0)) throw std::invalid_argument(option + ": expected a positive value, got \"" + text + "\"");
+  return x;
+}
 
 /// A term as the table names it.
 struct TermName {
@@ -67,7 +85,21 @@ void print_triad(std::ostream& out, const noise::ImuNoise& result, std::size_t f
 }
 
 int run_noise(const NoiseOptions& options) {
-  const runs::NoiseOutcome outcome = runs::noise_run({options.input, options.json_path, options.csv_path});
+  runs::NoiseRequest request{options.input, options.json_path, options.csv_path};
+  if (!options.still_level.empty()) {
+    request.config.dwells.gyro_still_level =
+        positive_quantity(options.still_level, io::Dimension::angular_rate, "--still-level");
+  }
+  if (!options.accel_still_level.empty()) {
+    request.config.dwells.accel_still_level =
+        positive_quantity(options.accel_still_level, io::Dimension::acceleration, "--accel-still-level");
+  }
+  if (!options.min_dwell.empty()) {
+    // The shortest dwell given: no fallback to a shorter one.
+    request.config.dwells.min_dwell_duration = positive_quantity(options.min_dwell, io::Dimension::time, "--min-dwell");
+    request.config.short_dwell_duration = request.config.dwells.min_dwell_duration;
+  }
+  const runs::NoiseOutcome outcome = runs::noise_run(request);
   const runs::ImuRecording& recording = outcome.recording;
   const noise::ImuNoise& result = outcome.result;
   std::size_t still = 0;
@@ -78,6 +110,11 @@ int run_noise(const NoiseOptions& options) {
         << result.dwells.size() << (result.dwells.size() == 1 ? " still segment, " : " still segments, ")
         << io::format_significant(static_cast<double>(still) * recording.dt, 6) << " s used; longest cluster "
         << io::format_significant(result.curves[0].back().tau, 4) << " s\n"
+        << "still: dwells of " << io::format_significant(result.min_dwell_duration, 4) << " s and more, "
+        << io::format_significant(100.0 * result.detection.still_fraction, 3) << " % of the 1 s blocks below the still "
+        << "levels (gyro " << io::format_significant(result.detection.gyro_threshold / (kPi / 180.0), 3) << " deg/s"
+        << (result.detection.bias_removed ? " from the data's own still rate, the bias removed" : " from the Earth rate")
+        << ", accelerometer " << io::format_significant(result.detection.accel_threshold / kMicroG, 3) << " ug)\n"
         << "overlapping Allan deviation (IEEE Std 952); +-: 1-sigma from the independent clusters;\n"
         << "'< x': not identified (no slope region in the data), x is an upper bound\n\n";
   print_triad(table, result, 0, "gyro", kGyroTerms);
@@ -110,6 +147,16 @@ void add_noise_command(CLI::App& app, CommandList& commands) {
                   "m/s^2) to this file, atomically")
       ->type_name("ALLAN.csv")
       ->check(non_empty);
+  sub->add_option("--still-level", options->still_level,
+                  "the gyro's still level (e.g. \"0.5 deg/s\"): blocks of 1 s closer to rest are still; default: the "
+                  "data's own (median + 10 MAD, within 2 deg/h .. 1 deg/s)")
+      ->type_name("RATE");
+  sub->add_option("--accel-still-level", options->accel_still_level,
+                  "the accelerometers' still level on | |f| - g | (e.g. \"0.01 m/s^2\"); default: the data's own")
+      ->type_name("ACCELERATION");
+  sub->add_option("--min-dwell", options->min_dwell,
+                  "the shortest still segment used (e.g. \"2 s\"); default 10 s, or 2 s when no 10 s segment exists")
+      ->type_name("TIME");
   commands.push_back({sub, [options] { return run_noise(*options); }});
 }
 

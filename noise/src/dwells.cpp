@@ -31,18 +31,26 @@ double robust_threshold(const std::vector<double>& values, double factor, double
 }  // namespace
 
 std::vector<Dwell> detect_dwells(const std::vector<ImuSample>& samples, double dt, const DwellDetectionConfig& config) {
+  return find_dwells(samples, dt, config).dwells;
+}
+
+DwellDetection find_dwells(const std::vector<ImuSample>& samples, double dt, const DwellDetectionConfig& config) {
   const bool config_ok = config.block_duration > 0.0 && std::isfinite(config.block_duration) &&
                          config.mad_factor > 0.0 && std::isfinite(config.mad_factor) && config.gyro_floor >= 0.0 &&
                          config.accel_floor >= 0.0 && config.gyro_ceiling >= config.gyro_floor &&
                          config.accel_ceiling >= config.accel_floor && config.min_dwell_duration >= 0.0 &&
-                         std::isfinite(config.min_dwell_duration) && dt > 0.0 && std::isfinite(dt);
+                         std::isfinite(config.min_dwell_duration) && dt > 0.0 && std::isfinite(dt) &&
+                         config.gyro_still_level >= 0.0 && std::isfinite(config.gyro_still_level) &&
+                         config.accel_still_level >= 0.0 && std::isfinite(config.accel_still_level);
   if (!config_ok) throw std::invalid_argument("detect_dwells: bad configuration or sample interval");
   const std::size_t block = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(config.block_duration / dt)));
   const std::size_t blocks = samples.size() / block;
   if (blocks < 2) throw std::invalid_argument("detect_dwells: fewer than two averaging blocks of data");
 
+  DwellDetection out;
   std::vector<double> rate_distance(blocks);
   std::vector<double> force(blocks);
+  std::vector<Vector3> rates(blocks);
   const double block_time = static_cast<double>(block) * dt;
   for (std::size_t i = 0; i < blocks; ++i) {
     Vector3 dtheta = Vector3::Zero();
@@ -51,16 +59,39 @@ std::vector<Dwell> detect_dwells(const std::vector<ImuSample>& samples, double d
       dtheta += samples[k].dtheta;
       dv += samples[k].dv;
     }
+    rates[i] = dtheta / block_time;
     rate_distance[i] = std::abs(dtheta.norm() / block_time - wgs84::kEarthRate);
     force[i] = dv.norm() / block_time;
+  }
+  if (config.remove_bias) {
+    // The bias hides the Earth rate: distances from the data's own still rate.
+    out.bias_removed = true;
+    for (Eigen::Index axis = 0; axis < 3; ++axis) {
+      std::vector<double> component(blocks);
+      for (std::size_t i = 0; i < blocks; ++i) component[i] = rates[i](axis);
+      out.still_rate(axis) = median(component);
+    }
+    for (std::size_t i = 0; i < blocks; ++i) rate_distance[i] = (rates[i] - out.still_rate).norm();
   }
   const double gravity = median(force);
   std::vector<double> force_distance(blocks);
   for (std::size_t i = 0; i < blocks; ++i) force_distance[i] = std::abs(force[i] - gravity);
-  const double gyro_threshold = robust_threshold(rate_distance, config.mad_factor, config.gyro_floor, config.gyro_ceiling);
-  const double accel_threshold = robust_threshold(force_distance, config.mad_factor, config.accel_floor, config.accel_ceiling);
+  const double gyro_threshold = config.gyro_still_level > 0.0
+                                    ? config.gyro_still_level
+                                    : robust_threshold(rate_distance, config.mad_factor, config.gyro_floor, config.gyro_ceiling);
+  const double accel_threshold =
+      config.accel_still_level > 0.0
+          ? config.accel_still_level
+          : robust_threshold(force_distance, config.mad_factor, config.accel_floor, config.accel_ceiling);
+  out.gyro_threshold = gyro_threshold;
+  out.accel_threshold = accel_threshold;
+  std::size_t still_blocks = 0;
+  for (std::size_t i = 0; i < blocks; ++i) {
+    if (rate_distance[i] <= gyro_threshold && force_distance[i] <= accel_threshold) ++still_blocks;
+  }
+  out.still_fraction = static_cast<double>(still_blocks) / static_cast<double>(blocks);
 
-  std::vector<Dwell> dwells;
+  std::vector<Dwell>& dwells = out.dwells;
   const std::size_t min_samples = static_cast<std::size_t>(std::ceil(config.min_dwell_duration / dt - 1e-9));
   std::size_t i = 0;
   while (i < blocks) {
@@ -81,7 +112,7 @@ std::vector<Dwell> detect_dwells(const std::vector<ImuSample>& samples, double d
     }
     i = j;
   }
-  return dwells;
+  return out;
 }
 
 }  // namespace sinscal::noise

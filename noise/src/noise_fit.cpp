@@ -79,6 +79,26 @@ TermEstimate upper_bound(const std::vector<AllanPoint>& curve, double (*scale)(d
   return e;
 }
 
+/// True if the estimate is at most the bound of every point, within k sigma of both.
+bool consistent(const std::vector<AllanPoint>& curve, const TermEstimate& e, double (*scale)(double), double k) {
+  for (const AllanPoint& p : curve) {
+    if (e.value * (1.0 - k * e.relative_sigma) > p.deviation * scale(p.tau) * (1.0 + k * p.relative_sigma)) return false;
+  }
+  return true;
+}
+
+/// True if a determined point after the maximum at `peak` (up to the curve's next rise) falls faster
+/// than white noise.
+bool falls_faster_than_white(const std::vector<AllanPoint>& curve, const std::vector<double>& slopes, std::size_t peak,
+                             const FitConfig& config) {
+  for (std::size_t i = peak + 1; i < curve.size() && slopes[i] <= 0.0; ++i) {
+    if (slope_sigma(curve[i], config.slope_window) <= config.slope_band && slopes[i] < -0.5 - config.slope_band) {
+      return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 double slope_sigma(const AllanPoint& point, double window_decades) {
@@ -126,7 +146,7 @@ std::vector<double> local_slopes(const std::vector<AllanPoint>& curve, double wi
 ChannelNoise fit_noise_terms(const std::vector<AllanPoint>& curve, const FitConfig& config) {
   if (curve.empty()) throw std::invalid_argument("fit_noise_terms: empty Allan curve");
   if (!(config.slope_window > 0.0) || !(config.slope_band > 0.0) || !(config.min_region_ratio >= 1.0) ||
-      !(config.flat_min_ratio >= 1.0)) {
+      !(config.flat_min_ratio >= 1.0) || !(config.consistency_sigmas >= 0.0)) {
     throw std::invalid_argument("fit_noise_terms: bad configuration");
   }
   bool noiseless = false;
@@ -146,14 +166,15 @@ ChannelNoise fit_noise_terms(const std::vector<AllanPoint>& curve, const FitConf
   }
   const std::vector<double> slopes = local_slopes(curve, config.slope_window);
 
-  // White noise: the first -1/2 region.
-  const std::vector<Region> white = slope_regions(curve, slopes, -0.5, config.min_region_ratio, config);
+  // White noise: the first -1/2 region the curve does not contradict.
   std::optional<Region> white_region;
-  if (!white.empty()) {
-    white_region = white.front();
-    result.white_noise = line_fit(curve, *white_region, white_scale, 1.0);
-  } else {
-    result.white_noise = upper_bound(curve, white_scale);
+  result.white_noise = upper_bound(curve, white_scale);
+  for (const Region& r : slope_regions(curve, slopes, -0.5, config.min_region_ratio, config)) {
+    const TermEstimate e = line_fit(curve, r, white_scale, 1.0);
+    if (!consistent(curve, e, white_scale, config.consistency_sigmas)) continue;
+    white_region = r;
+    result.white_noise = e;
+    break;
   }
 
   // Bias instability: a wide flat region (flicker) or a maximum (the hump of a correlated bias),
@@ -177,7 +198,9 @@ ChannelNoise fit_noise_terms(const std::vector<AllanPoint>& curve, const FitConf
     // The slope falls through zero between i and i + 1; the point nearer zero is the peak.
     if (!(slopes[i] > 0.0 && slopes[i + 1] <= 0.0)) continue;
     const std::size_t k = std::abs(slopes[i]) <= std::abs(slopes[i + 1]) ? i : i + 1;
-    if (on_slope(curve, slopes, k, 0.0, config)) consider({i, i + 1}, k);
+    if (on_slope(curve, slopes, k, 0.0, config) && !falls_faster_than_white(curve, slopes, k, config)) {
+      consider({i, i + 1}, k);
+    }
   }
   if (flat_region) {
     TermEstimate& e = result.bias_instability;
@@ -197,10 +220,11 @@ ChannelNoise fit_noise_terms(const std::vector<AllanPoint>& curve, const FitConf
                                           : 0.0;
   result.random_walk = upper_bound(curve, random_walk_scale);
   for (const Region& r : slope_regions(curve, slopes, 0.5, config.min_region_ratio, config)) {
-    if (curve[r.first].tau > after_tau) {
-      result.random_walk = line_fit(curve, r, random_walk_scale, 3.0);
-      break;
-    }
+    if (curve[r.first].tau <= after_tau) continue;
+    const TermEstimate e = line_fit(curve, r, random_walk_scale, 3.0);
+    if (!consistent(curve, e, random_walk_scale, config.consistency_sigmas)) continue;
+    result.random_walk = e;
+    break;
   }
   return result;
 }

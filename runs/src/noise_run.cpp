@@ -1,5 +1,6 @@
 #include "sinscal/runs/noise_run.hpp"
 
+#include <cmath>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -86,6 +87,18 @@ ImuRecording read_imu_recording(const std::string& input) {
                                           std::to_string(r.samples.size()));
   }
   r.dt = *raw.nominal_interval();
+  // docs/formats.md "Gaps and clock jitter": the analysis takes every sample as over the nominal
+  // interval, so a jittered row's increments are scaled to it (the rate times the nominal step).
+  // Steps within kIntervalRoundOff of the nominal (time stamps k / rate in floating point) are left.
+  constexpr double kIntervalRoundOff = 1e-6;
+  for (std::size_t k = 1; k < r.samples.size(); ++k) {
+    const double step = r.samples[k].t - r.samples[k - 1].t;
+    if (std::abs(step - r.dt) > kIntervalRoundOff * r.dt) {
+      r.samples[k].dtheta *= r.dt / step;
+      r.samples[k].dv *= r.dt / step;
+      ++r.rescaled_rows;
+    }
+  }
   return r;
 }
 
@@ -101,6 +114,17 @@ nlohmann::json noise_to_json(const ImuRecording& recording, const noise::ImuNois
                       {"samples", d.size()}});
   }
   doc["dwells"] = dwells;
+  const noise::DwellDetection& detection = result.detection;
+  nlohmann::json found = {{"min_dwell_s", result.min_dwell_duration},
+                          {"gyro_still_level_rad_s", detection.gyro_threshold},
+                          {"accelerometer_still_level_mps2", detection.accel_threshold},
+                          {"still_fraction", detection.still_fraction},
+                          {"bias_removed", detection.bias_removed},
+                          {"rows_rescaled_to_nominal_interval", recording.rescaled_rows}};
+  if (detection.bias_removed) {
+    found["still_rate_rad_s"] = {detection.still_rate.x(), detection.still_rate.y(), detection.still_rate.z()};
+  }
+  doc["dwell_detection"] = found;
   doc["gyro"] = triad_json(result, 0, kGyroKeys);
   doc["accelerometer"] = triad_json(result, 3, kAccelKeys);
   nlohmann::json missing = nlohmann::json::array();
@@ -118,7 +142,8 @@ nlohmann::json noise_to_json(const ImuRecording& recording, const noise::ImuNois
       "overlapping Allan deviation over the dwells (IEEE Std 952-1997 annex C); white noise read at tau = 1 s, "
       "bias instability = flat deviation / 0.664, random walk read at tau = 3 s; sigma: 1-sigma from the "
       "independent clusters (Lesage & Audoin 1973); a term in not_identified has no slope region in the data "
-      "and its number is an upper bound (SI units)";
+      "that the rest of the curve does not contradict (a value above another point's bound, a hump that falls "
+      "faster than white noise: a periodic signal such as sway) and its number is an upper bound (SI units)";
   return doc;
 }
 
@@ -143,7 +168,7 @@ NoiseOutcome noise_run(const NoiseRequest& request) {
   NoiseOutcome outcome;
   outcome.recording = read_imu_recording(request.input);
   try {
-    outcome.result = noise::analyse_imu_noise(outcome.recording.samples, outcome.recording.dt);
+    outcome.result = noise::analyse_imu_noise(outcome.recording.samples, outcome.recording.dt, request.config);
   } catch (const std::invalid_argument& e) {
     io::throw_input_error(outcome.recording.imu_path, "", e.what());
   }

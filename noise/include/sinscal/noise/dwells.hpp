@@ -11,6 +11,14 @@
 // blocks that straddle the start or stop of a rotation), and kept if at least min_dwell_duration
 // long. A turn at a constant rate about an axis through the IMU keeps |f| unchanged: the gyro test
 // finds it; the accelerometer test finds the table's accelerations and lever-arm forces.
+// A gyro bias larger than the ceiling (MEMS: degrees per second) hides the Earth rate: with
+// remove_bias the distance is taken from the data's own still rate instead, the bias removed:
+// r_i = |omega_i - omega_still|, omega_still the per-axis median of the block rates (a hand session
+// or a static recording is at rest for most blocks). From the data alone a constant turn about the
+// vertical cannot be told from such a bias: noise/imu_noise.hpp uses it only when the Earth-rate
+// test finds no dwell at all.
+// The user may give the still levels (gyro_still_level, accel_still_level > 0): those thresholds
+// then replace the data's.
 #pragma once
 
 #include <vector>
@@ -29,7 +37,23 @@ struct DwellDetectionConfig {
   double accel_ceiling = 0.490332;   // largest accelerometer threshold [m/s^2] (0.05 g)
   std::size_t edge_blocks = 1;       // blocks dropped where a dwell meets motion [-]
   double min_dwell_duration = 10.0;  // shorter still runs are left out [s]
+  double gyro_still_level = 0.0;     // > 0: the gyro threshold given [rad/s] (replaces the data's)
+  double accel_still_level = 0.0;    // > 0: the accelerometer threshold given [m/s^2]
+  bool remove_bias = false;          // r_i from the data's own still rate (see above)
 };
+
+/// The dwells and how they were found.
+struct DwellDetection {
+  std::vector<Dwell> dwells;
+  double gyro_threshold = 0.0;   // [rad/s] on r_i
+  double accel_threshold = 0.0;  // [m/s^2] on a_i
+  bool bias_removed = false;     // r_i from the data's still rate (config remove_bias)
+  Vector3 still_rate = Vector3::Zero();  // omega_still [rad/s] (bias_removed)
+  double still_fraction = 0.0;   // of the blocks that pass both tests [-]
+};
+
+/// detect_dwells with the thresholds and the reference used.
+DwellDetection find_dwells(const std::vector<ImuSample>& samples, double dt, const DwellDetectionConfig& config = {});
 
 /// The dwells of the series (sample interval dt [s] > 0). A static recording gives one dwell of
 /// all its samples. Throws std::invalid_argument on a bad config or fewer than two blocks.

@@ -22,6 +22,16 @@
 //     B = AD / 0.664 at its flattest point, with that point's relative 1-sigma;
 //   - random walk: a +1/2 run after the bias-instability run (or after the white-noise run without
 //     one; the rise of a Gauss-Markov bias before its hump is left to the hump); K as N above.
+// Two checks keep a term from being read off a part of the curve that something else makes (a
+// vehicle's sway: a periodic signal's Allan deviation has a hump at 0.37 / f0 and then falls with
+// an envelope of slope -1, IEEE Std 952 C.1.6):
+//   - consistency: white noise and random walk are each at most the total at every tau, so an
+//     estimate above the bound of some point, N (1 - k r_N) > AD_i sqrt(tau_i) (1 + k r_i) (K alike
+//     with sqrt(3 / tau_i)), k = consistency_sigmas, is contradicted by the curve: the next region is
+//     tried, and without a consistent one the term is not identified;
+//   - a maximum is a bias instability only if the curve after it (up to its next rise) never falls
+//     faster than white noise: a determined point with slope < -1/2 - slope_band there is the fall
+//     of a periodic signal (a Gauss-Markov hump falls towards -1/2, never steeper).
 // A curve with a zero deviation (noise-free data) identifies nothing.
 // A term without its region is not identified; its number is then an upper bound from the whole curve
 // (each term's AVAR is at most the total): N <= min AD sqrt(tau), B <= min AD / 0.664,
@@ -60,6 +70,7 @@ struct FitConfig {
   double slope_band = 0.15;       // allowed |slope - theoretical slope| [-]
   double min_region_ratio = 2.0;  // tau_end / tau_begin of a slope region at least [-]
   double flat_min_ratio = 3.0;    // a flat region this wide is bias instability (flicker) [-]
+  double consistency_sigmas = 3.0;  // k of the consistency check [-]
 };
 
 /// The 1-sigma of a point's local slope from its relative 1-sigma.

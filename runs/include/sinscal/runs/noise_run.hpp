@@ -17,6 +17,7 @@ struct ImuRecording {
   std::string imu_path;             // the imu.csv read
   std::vector<ImuSample> samples;
   double dt = 0.0;                  // nominal sample interval [s]
+  std::size_t rescaled_rows = 0;    // jittered rows scaled to the nominal interval
 };
 
 /// Reads IMU.csv (increments in rad and m/s) or RUN.json (its imu.csv in the manifest's layout). Throws
@@ -28,6 +29,7 @@ struct NoiseRequest {
   std::string input;      // IMU.csv or RUN.json
   std::string json_path;  // the noise terms, written atomically; empty: not written
   std::string csv_path;   // the Allan curves, written atomically; empty: not written
+  noise::NoiseConfig config;  // the still levels and the shortest dwell (docs/noise.md)
 };
 
 struct NoiseOutcome {

@@ -20,6 +20,8 @@ enum class RandomStream : std::uint64_t {
   gyro_bias_instability = 4,
   accelerometer_bias_instability = 5,
   reference_attitude = 6,  // turntable reference-attitude noise
+  hand_session = 7,        // the rests and turns of a generated hand session (hand_session.hpp)
+  clock_jitter = 8,        // the host clock's time-stamp jitter (runs/simulate_run.hpp)
 };
 
 /// SplitMix64 finaliser (Steele, Lea, Flood 2014): a well-mixed 64-bit hash.
