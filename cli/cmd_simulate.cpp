@@ -1,5 +1,5 @@
 // sinscal simulate SEQUENCE.json --imu IMU_SPEC.json --out DIR [--seed N] [--no-noise] [--quiet]
-//   [--imu-axes y,x,-z] [--imu-units gyro=deg/s,accelerometer=g]
+//   [--imu-axes y,x,-z] [--imu-units gyro=deg/s,accelerometer=g] [--clock-jitter TIME [--jittered-rows F]]
 // The turntable simulator (docs/simulator.md): writes DIR/imu.csv, DIR/reference.csv,
 // DIR/truth.json (the true IMU errors, SPEC section 4 parameter file) and DIR/run.json (manifest).
 //
@@ -10,6 +10,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "commands.hpp"
@@ -25,6 +26,7 @@
 #include "sinscal/io/reference_csv.hpp"
 #include "sinscal/io/run_manifest.hpp"
 #include "sinscal/io/sequence_json.hpp"
+#include "sinscal/io/units.hpp"
 #include "sinscal/runs/simulate_run.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 
@@ -47,6 +49,8 @@ struct SimulateOptions {
   bool no_reference = false;  // write no reference at all (reference_kind "none")
   std::string imu_axes;       // "y,x,-z": the IMU's own axes in b (empty: right-forward-up)
   std::string imu_units;      // "gyro=deg/s,accelerometer=g" (empty: rad and m/s increments)
+  std::string clock_jitter;   // "1 ms" (empty: exact stamps)
+  double jittered_rows = 0.1; // fraction of the rows stamped early
 };
 
 int run_simulate(const SimulateOptions& options) {
@@ -60,6 +64,15 @@ int run_simulate(const SimulateOptions& options) {
   request.no_reference = options.no_reference;
   request.imu_axes = options.imu_axes;
   request.imu_units = options.imu_units;
+  if (!options.clock_jitter.empty()) {
+    try {
+      request.clock_jitter = io::parse_quantity(options.clock_jitter, io::Dimension::time);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("--clock-jitter: " + std::string(e.what()));
+    }
+    if (!(request.clock_jitter > 0.0)) throw std::invalid_argument("--clock-jitter: expected a positive time");
+  }
+  request.clock_jitter_fraction = options.jittered_rows;
   if (!options.quiet) {
     request.progress_steps = kProgressSteps;
     request.on_progress = [](std::size_t done, std::size_t all) {
@@ -144,6 +157,15 @@ void add_simulate_command(CLI::App& app, CommandList& commands) {
             }
           },
           "UNITS"));
+  CLI::Option* jitter =
+      sub->add_option("--clock-jitter", options->clock_jitter,
+                      "stamp rows like a host clock: a fraction of the rows (--jittered-rows) early by up to this time "
+                      "(e.g. \"1 ms\"); the rows hold the sensor's rates, so --imu-units must give rates")
+          ->type_name("TIME");
+  sub->add_option("--jittered-rows", options->jittered_rows, "the fraction of rows --clock-jitter stamps early (default 0.1)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->needs(jitter)
+      ->type_name("F");
   commands.push_back({sub, [options] { return run_simulate(*options); }});
 }
 

@@ -8,6 +8,7 @@
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/mechanization/units.hpp"
+#include "sinscal/simulator/hand_session.hpp"
 
 namespace sinscal::io {
 
@@ -119,6 +120,33 @@ TurntableStep read_step(const JsonView& step, double rate_hz) {
   return result;
 }
 
+// "hand_session": {"first_rest_s", "positions", "rest_s": [lo, hi], "turn_rate_dps": [lo, hi],
+// "ramp_s": [lo, hi], "seed"}, every member optional (simulator/hand_session.hpp's defaults).
+std::vector<TurntableStep> read_hand_session(const JsonView& hand, double rate_hz) {
+  if (!hand.is_object()) hand.fail_expected("an object {\"positions\", \"rest_s\", \"turn_rate_dps\", ...}");
+  reject_unknown_members(hand, {"first_rest_s", "positions", "rest_s", "turn_rate_dps", "ramp_s", "seed"});
+  HandSessionSpec spec;
+  const auto range = [&](const char* name, double& lo, double& hi, double scale) {
+    const std::optional<JsonView> v = hand.find(name);
+    if (!v) return;
+    if (!v->is_array() || v->size() != 2) v->fail_expected("[lowest, highest]");
+    lo = positive(v->at(0)) * scale;
+    hi = positive(v->at(1)) * scale;
+    if (hi < lo) v->fail("expected [lowest, highest] with lowest <= highest");
+  };
+  if (const std::optional<JsonView> v = hand.find("first_rest_s")) spec.first_rest = positive(*v);
+  if (const std::optional<JsonView> v = hand.find("positions")) {
+    const std::uint64_t n = v->unsigned_integer();
+    if (n < 1 || n > 10000) v->fail("expected a whole number of positions in [1, 10000]");
+    spec.positions = static_cast<std::size_t>(n);
+  }
+  range("rest_s", spec.rest_min, spec.rest_max, 1.0);
+  range("turn_rate_dps", spec.rate_min, spec.rate_max, kDeg);
+  range("ramp_s", spec.ramp_min, spec.ramp_max, 1.0);
+  if (const std::optional<JsonView> v = hand.find("seed")) spec.seed = v->unsigned_integer();
+  return hand_session_steps(spec, rate_hz);
+}
+
 }  // namespace
 
 Site read_site(const JsonView& site) {
@@ -146,7 +174,7 @@ TurntableSequence read_sequence(const JsonView& root) {
   if (!root.is_object()) {
     root.fail_expected("a sequence object {\"site\", \"rate_hz\", \"initial_attitude\", \"steps\"}");
   }
-  reject_unknown_members(root, {"site", "rate_hz", "initial_attitude", "steps", "description"});
+  reject_unknown_members(root, {"site", "rate_hz", "initial_attitude", "steps", "hand_session", "description"});
   if (const std::optional<JsonView> description = root.find("description")) {
     (void)description->string();
   }
@@ -166,6 +194,11 @@ TurntableSequence read_sequence(const JsonView& root) {
       q_view.fail("expected a unit quaternion (|q| = 1 within 1e-6), got |q| = " + number_text(q.norm()));
     }
     sequence.q_n_b0 = q.normalized();
+  }
+  if (const std::optional<JsonView> hand = root.find("hand_session")) {
+    if (root.find("steps")) hand->fail("expected either \"steps\" or \"hand_session\", not both");
+    sequence.steps = read_hand_session(*hand, sequence.rate_hz);
+    return sequence;
   }
   const JsonView steps = root.at("steps");
   if (!steps.is_array() || steps.size() == 0) {

@@ -17,6 +17,7 @@
 #include "sinscal/io/sequence_json.hpp"
 #include "sinscal/mechanization/imu_axes.hpp"
 #include "sinscal/simulator/pulse_counter.hpp"
+#include "sinscal/simulator/random.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 
 namespace sinscal::runs {
@@ -71,6 +72,10 @@ nlohmann::json truth_to_json(const ImuParameters& truth, const ImuSpec& spec, co
                               {"imu_spec", options.imu_spec_path},
                               {"rate_hz", trajectory.rate_hz()},
                               {"samples", trajectory.sample_count()}};
+  if (options.clock_jitter > 0.0) {
+    truth_json["simulation"]["clock_jitter_s"] = options.clock_jitter;
+    truth_json["simulation"]["clock_jitter_fraction"] = options.clock_jitter_fraction;
+  }
   if (!layout.is_default()) {
     truth_json["simulation"]["parameter_axes"] = "imu";
     io::write_imu_layout(layout, truth_json["simulation"]);
@@ -146,12 +151,33 @@ SimulateOutcome simulate_run(const SimulateRequest& options) {
   if (spec.quantisation.gyro > 0.0) gyro_counter.emplace(spec.quantisation.gyro);
   if (spec.quantisation.accelerometer > 0.0) accelerometer_counter.emplace(spec.quantisation.accelerometer);
   double previous_t = 0.0;
+  const double nominal_interval = 1.0 / trajectory.rate_hz();
+  const bool jitter = options.clock_jitter > 0.0;
+  if (jitter) {
+    const bool rates = layout.gyro.kind == io::ImuOutputKind::rate && layout.accelerometer.kind == io::ImuOutputKind::rate;
+    if (!rates) {
+      throw io::InputError("--clock-jitter: expected rates in imu.csv for both triads (--imu-units, e.g. "
+                           "gyro=rad/s,accelerometer=m/s^2): a host clock stamps a sensor's rates");
+    }
+    if (!(options.clock_jitter <= 0.4 * nominal_interval) || !(options.clock_jitter_fraction >= 0.0) ||
+        !(options.clock_jitter_fraction <= 1.0)) {
+      throw io::InputError("--clock-jitter: expected a jitter of at most 0.4 sample intervals (" +
+                           io::format_double(0.4 * nominal_interval) + " s) on a fraction of the rows in [0, 1]");
+    }
+  }
+  NormalSampler clock(options.seed, RandomStream::clock_jitter);
+  std::size_t row_index = 0;
   const auto write_imu = [&](const ImuSample& s) {
     if (layout.is_default()) {
       imu_writer.write(s);
       return;
     }
     ImuSample row = io::layout_sample(layout, s, s.t - previous_t);
+    ++row_index;
+    if (jitter && row_index > 1 && row_index < total && clock.uniform() < options.clock_jitter_fraction) {
+      // The host stamps this row early; the rate stays the sensor's over its own interval.
+      row.t = s.t - options.clock_jitter * clock.uniform();
+    }
     if (gyro_counter) row.dtheta = gyro_counter->count(C_b_imu.transpose() * s.dtheta);
     if (accelerometer_counter) row.dv = accelerometer_counter->count(C_b_imu.transpose() * s.dv);
     previous_t = s.t;

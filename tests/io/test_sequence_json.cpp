@@ -175,3 +175,29 @@ TEST_CASE("site JSON round trip keeps the typed degrees", "[sequence_json]") {
   CHECK(back["gravity_mps2"].get<double>() == 9.8062);
   CHECK(read_site(JsonView(back, "t.json")).position.longitude == site.position.longitude);
 }
+
+TEST_CASE("a \"hand_session\" sequence: the shipped one generated, its members checked by JSON path", "[sequence_json][hand]") {
+  const TurntableSequence shipped = load_sequence(std::string(SINSCAL_SOURCE_DIR) + "/data/sequences/hand_session.json");
+  std::size_t rests = 0;
+  for (const TurntableStep& s : shipped.steps) rests += s.kind == TurntableStep::Kind::dwell ? 1 : 0;
+  CHECK(rests == 38);  // the first rest and 37 positions
+  CHECK(shipped.steps.front().duration == 50.0);
+  CHECK_NOTHROW(TurntableTrajectory(shipped));
+  const auto error = [](const std::string& text) -> std::string {
+    const nlohmann::json doc = nlohmann::json::parse(text);
+    try {
+      (void)read_sequence(JsonView(doc, "seq.json"));
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  const std::string head = R"({"site": {"latitude_deg": 45, "longitude_deg": 11, "height_m": 0}, "rate_hz": 100, )";
+  CHECK(error(head + R"("hand_session": {}})") == "(no error)");
+  CHECK_THAT(error(head + R"("hand_session": {}, "steps": [{"dwell_s": 1}]})"),
+             Catch::Contains("seq.json: hand_session") && Catch::Contains("not both"));
+  CHECK_THAT(error(head + R"("hand_session": {"rest_s": [5, 2]}})"),
+             Catch::Contains("hand_session.rest_s") && Catch::Contains("lowest <= highest"));
+  CHECK_THAT(error(head + R"("hand_session": {"rests": 3}})"), Catch::Contains("rests"));
+  CHECK_THAT(error(head + R"("hand_session": {"positions": 0}})"), Catch::Contains("hand_session.positions"));
+}

@@ -25,6 +25,12 @@ struct SimulateRequest {
   bool no_reference = false;  // write no reference at all (reference_kind "none")
   std::string imu_axes;       // "y,x,-z": the IMU's own axes in b (empty: right-forward-up)
   std::string imu_units;      // "gyro=deg/s,accelerometer=g" (empty: rad and m/s increments)
+  // A host clock's time-stamp jitter (docs/simulator.md "Hand sessions"): each row but the first and
+  // the last, with probability clock_jitter_fraction, is stamped early by a uniform (0, clock_jitter]
+  // [s]; the rows hold the true rates over the sensor's own (uniform) interval, so imu_units must be
+  // rates for both triads. 0: exact stamps.
+  double clock_jitter = 0.0;
+  double clock_jitter_fraction = 0.1;
   std::size_t progress_steps = 0;                               // on_progress calls over the run (0: at the end only)
   std::function<void(std::size_t done, std::size_t total)> on_progress;  // samples done, samples in all
 };
