@@ -9,6 +9,7 @@
 
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/imu_csv.hpp"
 #include "sinscal/mechanization/imu_axes.hpp"
 #include "sinscal/mechanization/so3.hpp"
 #include "sinscal/mechanization/units.hpp"
@@ -147,8 +148,11 @@ class ReferenceIntervals {
 // docs/formats.md "Gaps and clock jitter": the spike tests read each sample's increments as over
 // the nominal interval (x dt_nominal / dt_k, the rate times the nominal step), so that a host clock's
 // short or long rows (a 0.009 s row in a 0.01 s stream: 10 % less increment) are no spike. Steps
-// within kIntervalRoundOff of the nominal (time stamps k / rate in floating point) are left as they are.
+// within kIntervalRoundOff of the nominal (time stamps k / rate in floating point) are left as they are,
+// and so are gaps bridged with --allow-gaps (beyond the jitter tolerance: the row may hold one sample's
+// increments only, the missing ones lost).
 constexpr double kIntervalRoundOff = 1e-6;
+constexpr double kJitterTolerance = io::TimeSeriesOptions{}.gap_tolerance;
 
 class NominalIntervals {
  public:
@@ -157,7 +161,8 @@ class NominalIntervals {
     double factor = 1.0;
     if (previous_t_ && nominal > 0.0) {
       const double dt = t - *previous_t_;
-      if (dt > 0.0 && std::abs(dt - nominal) > kIntervalRoundOff * nominal) factor = nominal / dt;
+      const double off = std::abs(dt - nominal);
+      if (dt > 0.0 && off > kIntervalRoundOff * nominal && off <= kJitterTolerance * nominal) factor = nominal / dt;
     }
     previous_t_ = t;
     return factor;

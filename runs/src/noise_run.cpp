@@ -93,7 +93,8 @@ ImuRecording read_imu_recording(const std::string& input) {
   constexpr double kIntervalRoundOff = 1e-6;
   for (std::size_t k = 1; k < r.samples.size(); ++k) {
     const double step = r.samples[k].t - r.samples[k - 1].t;
-    if (std::abs(step - r.dt) > kIntervalRoundOff * r.dt) {
+    const double off = std::abs(step - r.dt);
+    if (off > kIntervalRoundOff * r.dt && off <= options.gap_tolerance * r.dt) {
       r.samples[k].dtheta *= r.dt / step;
       r.samples[k].dv *= r.dt / step;
       ++r.rescaled_rows;

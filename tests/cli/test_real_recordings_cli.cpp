@@ -54,7 +54,7 @@ TEST_CASE("real recordings: PSINS's laser-gyro file on a swaying vehicle gets a 
   }
 }
 
-TEST_CASE("real recordings: imu_tk's xsens pair and imucal's session import; noise on the MEMS rests", "[cli][real][import]") {
+TEST_CASE("real recordings: imu_tk's xsens pair and imucal's session import, noise on the MEMS rests", "[cli][real][import]") {
   const TemporaryDirectory dir;
   const auto acc = test::real_recording(dir, "imutk_xsens", "xsens_acc.mat");
   const auto gyro = test::real_recording(dir, "imutk_xsens", "xsens_gyro.mat");

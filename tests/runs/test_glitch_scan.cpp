@@ -150,7 +150,7 @@ TEST_CASE("ExcludingReferenceSource skips the excluded rows on every pass", "[ru
   }
 }
 
-TEST_CASE("a host clock's jitter is no spike; a spike in a jittered stream is found and sized in its own row",
+TEST_CASE("a host clock's jitter is no spike, a spike in a jittered stream is found and sized in its own row",
           "[runs][glitch][clock]") {
   // imu_tk's xsens clock (docs/formats.md "Gaps and clock jitter"): 0.01 s steps, 0.0099 s once a
   // second, 0.009 s every ten; a MEMS gyro at rest reading 3 deg/s, each increment the rate times the
