@@ -85,7 +85,7 @@ void print_triad(std::ostream& out, const noise::ImuNoise& result, std::size_t f
 }
 
 int run_noise(const NoiseOptions& options) {
-  runs::NoiseRequest request{options.input, options.json_path, options.csv_path};
+  runs::NoiseRequest request{options.input, options.json_path, options.csv_path, {}};
   if (!options.still_level.empty()) {
     request.config.dwells.gyro_still_level =
         positive_quantity(options.still_level, io::Dimension::angular_rate, "--still-level");

@@ -169,7 +169,7 @@ py::tuple py_noise(const std::string& input, const std::string& json, const std:
   runs::NoiseOutcome outcome;
   {
     py::gil_scoped_release release;
-    outcome = runs::noise_run({input, json, csv});
+    outcome = runs::noise_run({input, json, csv, {}});
     text = io::dump_json(outcome.json);
   }
   return py::make_tuple(text, curves ? py::object(allan_arrays(outcome.result)) : py::object(py::none()));
