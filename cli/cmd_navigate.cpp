@@ -5,6 +5,7 @@
 // model of each row); --json writes SPEC section 6 (arcmin, m/s, nmi); --series one CSV per model (SI).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -21,7 +22,9 @@
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/mechanization/units.hpp"
+#include "sinscal/report/budget_json.hpp"
 #include "sinscal/simulator/navigate_experiment.hpp"
+#include "sinscal/simulator/navigation_budget.hpp"
 
 namespace sinscal::cli {
 
@@ -49,6 +52,10 @@ struct NavigateOptions {
   double hours = 48.0;
   std::string json_path;     // OUT.json, empty: none
   std::string series_dir;    // DIR, empty: none
+  bool budget = false;       // --budget: PARAMS.json is a calibration result, the budget of its covariance
+  bool latitude_given = false;
+  int monte_carlo = 0;       // --monte-carlo N: also N parameter draws (budget only)
+  std::uint64_t seed = 1;    // of the draws
 };
 
 /// How one figure is shown: label, unit conversion from SI, decimals.
@@ -177,7 +184,60 @@ std::string residual_description(const Matrix3& dC, InstallationModel model) {
   return io::format_fixed(max_entry * kArcminPerRad * 60.0, 2) + " arcsec";
 }
 
+/// --budget: the navigation errors the result's covariance leaves (simulator/navigation_budget.hpp).
+int run_budget(const NavigateOptions& options) {
+  report::BudgetRequest request;
+  request.result_path = options.params_path;
+  request.hours = options.hours;
+  if (options.latitude_given) request.latitude = options.latitude_deg * units::kDeg;
+  request.monte_carlo = options.monte_carlo;
+  request.seed = options.seed;
+  const report::BudgetOutcome outcome = report::budget_run(request);
+  const report::BudgetInputs& inputs = outcome.inputs;
+  const NavigationBudgetConfig& config = outcome.config;
+  const std::vector<NavigationSigma>& budget = outcome.budget;
+  const std::vector<NavigationSigma>& monte_carlo = outcome.monte_carlo;
+  std::ostringstream table;
+  table << "sinscal navigate --budget: " << options.params_path << "\n"
+        << "free-inertial navigation at rest at latitude " << io::format_fixed(config.site.latitude / units::kDeg, 4)
+        << " deg, level, body axes East-North-Up, true initial state, height held, for "
+        << io::format_fixed(options.hours, 3) << " h.\n"
+        << "1-sigma (root-mean-square) errors left by the result's covariance over the 24 parameters\n"
+        << "(linear covariance propagation through the static error model";
+  if (!monte_carlo.empty()) table << "; in brackets a Monte Carlo of " << options.monte_carlo << " draws, seed " << options.seed;
+  table << "):\n";
+  if (!inputs.left_out.empty()) {
+    table << "left out (not in the sensor model):";
+    for (const std::string& name : inputs.left_out) table << " " << name;
+    table << "\n";
+  }
+  table << pad_left("t [h]", 10) << pad_left("position [m]", kNumberWidth + 8) << pad_left("velocity [m/s]", kNumberWidth + 8)
+        << pad_left("heading [arcmin]", kNumberWidth + 8) << "\n";
+  const auto cell = [&monte_carlo](double value, std::size_t k, double NavigationSigma::*member, double scale) {
+    std::string text = io::format_significant(value * scale, 4);
+    if (!monte_carlo.empty()) text += " (" + io::format_significant(monte_carlo[k].*member * scale, 4) + ")";
+    return text;
+  };
+  for (std::size_t k = 0; k < budget.size(); ++k) {
+    const double hours = budget[k].t / kSecondsPerHour;
+    const bool whole_hour = std::abs(hours - std::round(hours)) < 1e-9;
+    const bool shown = k + 1 == budget.size() || (whole_hour && (hours <= 4.0 || std::fmod(std::round(hours), 6.0) == 0.0));
+    if (!shown || k == 0) continue;
+    table << pad_left(io::format_fixed(hours, 2), 10)
+          << pad_left(cell(budget[k].position, k, &NavigationSigma::position, 1.0), kNumberWidth + 8)
+          << pad_left(cell(budget[k].velocity, k, &NavigationSigma::velocity, 1.0), kNumberWidth + 8)
+          << pad_left(cell(budget[k].heading, k, &NavigationSigma::heading, kArcminPerRad), kNumberWidth + 8) << "\n";
+  }
+  if (!options.json_path.empty()) {
+    io::write_file_atomically(options.json_path, io::dump_json(outcome.json));
+    table << "\nresults written to " << options.json_path << "\n";
+  }
+  std::cout << table.str() << std::flush;
+  return 0;
+}
+
 int run_navigate(const NavigateOptions& options) {
+  if (options.budget) return run_budget(options);
   const ImuParameters parameters = io::load_imu_parameters(options.params_path);
   // The series folder is made before the run: a folder that cannot be made fails at once and
   // leaves no JSON behind.
@@ -301,12 +361,27 @@ void add_navigate_command(CLI::App& app, CommandList& commands) {
                   "longitude_arcmin, position_nmi} (largest absolute errors), atomically")
       ->type_name("OUT.json")
       ->check([](const std::string& path) { return path.empty() ? std::string("empty file name") : std::string(); });
-  sub->add_option("--series", options->series_dir,
+  CLI::Option* series = sub->add_option("--series", options->series_dir,
                   "also write DIR/navigate_<model>.csv: the error time series of both methods, one row a "
                   "minute, SI units (rad, m/s, m)")
       ->type_name("DIR")
       ->check([](const std::string& path) { return path.empty() ? std::string("empty folder name") : std::string(); });
-  commands.push_back({sub, [options] { return run_navigate(*options); }});
+  sub->add_flag("--budget", options->budget,
+                "PARAMS.json is a calibration result: the position, velocity and heading 1-sigma of free-inertial "
+                "navigation that its covariance leaves, by linear covariance propagation (docs/navigate.md); --json "
+                "writes {\"budget\": {\"t_s\", \"position_sigma_m\", \"velocity_sigma_mps\", \"heading_sigma_rad\", ...}}")
+      ->excludes(series);
+  sub->add_option("--monte-carlo", options->monte_carlo,
+                  "with --budget: also N draws of the parameters from the covariance, navigated one by one (a check of "
+                  "the propagation)")
+      ->type_name("N")
+      ->check(CLI::Range(2, 100000))
+      ->needs("--budget");
+  sub->add_option("--seed", options->seed, "seed of the --monte-carlo draws (default 1)")->type_name("N")->needs("--monte-carlo");
+  commands.push_back({sub, [options, sub] {
+                        options->latitude_given = sub->count("--latitude") > 0;
+                        return run_navigate(*options);
+                      }});
 }
 
 }  // namespace sinscal::cli

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "sinscal/filter/state_layout.hpp"
+#include "sinscal/io/engineering_units.hpp"
 #include "sinscal/mechanization/units.hpp"
 
 namespace sinscal::cli {
@@ -19,26 +20,7 @@ using units::kPi;
 using units::kPpm;
 using units::kStandardGravity;  // g of ug/g^2, deg/h/g
 
-struct EngineeringUnit {
-  std::string name;    // e.g. "deg/h"
-  double si_per_unit;  // SI value of one unit
-};
-
-/// The unit a state of that quantity is shown in.
-inline EngineeringUnit engineering_unit(Quantity quantity) {
-  switch (quantity) {
-    case Quantity::attitude:
-    case Quantity::installation: return {"arcsec", kArcsec};
-    case Quantity::velocity: return {"mm/s", 1e-3};
-    case Quantity::gyro_bias: return {"deg/h", kDegPerHour};
-    case Quantity::accelerometer_bias: return {"ug", kMicroG};
-    case Quantity::scale_factor: return {"ppm", kPpm};
-    case Quantity::lever_arm: return {"mm", 1e-3};
-    case Quantity::quadratic_scale_factor: return {"ug/g^2", kMicroG / (kStandardGravity * kStandardGravity)};
-    case Quantity::g_sensitivity: return {"deg/h/g", kDegPerHour / kStandardGravity};
-    case Quantity::time_offset: return {"ms", 1e-3};
-  }
-  return {"arcsec", kArcsec};  // not reached: every quantity is listed
-}
+using io::EngineeringUnit;
+using io::engineering_unit;
 
 }  // namespace sinscal::cli

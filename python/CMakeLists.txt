@@ -30,7 +30,7 @@ set(SINSCAL_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
 # The extension links the static libraries: they are compiled position-independent (with
 # -fno-semantic-interposition, GCC keeps the inlining a PIE build has).
 foreach(library sinscal_mechanization sinscal_simulator sinscal_filter sinscal_observability sinscal_design
-    sinscal_noise sinscal_io sinscal_runs)
+    sinscal_noise sinscal_io sinscal_runs sinscal_report)
   set_target_properties(${library} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   target_compile_options(${library} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
 endforeach()
@@ -42,7 +42,7 @@ set_target_properties(sinscal_python PROPERTIES OUTPUT_NAME _sinscal LIBRARY_OUT
 target_include_directories(sinscal_python PRIVATE ${PROJECT_SOURCE_DIR}/cli)
 target_compile_definitions(sinscal_python PRIVATE SINSCAL_VERSION="${PROJECT_VERSION}"
   SINSCAL_BUILD_BINARY_DIR="${package_dir}" SINSCAL_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-target_link_libraries(sinscal_python PRIVATE sinscal_runs CLI11::CLI11 sinscal_options ${CMAKE_DL_LIBS})
+target_link_libraries(sinscal_python PRIVATE sinscal_runs sinscal_report CLI11::CLI11 sinscal_options ${CMAKE_DL_LIBS})
 # The pure-Python part next to the extension, so that build/python is importable as it is installed
 # (configure_file: an edit of __init__.py re-runs the copy at the next build).
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/sinscal/__init__.py ${package_dir}/__init__.py COPYONLY)

@@ -16,15 +16,19 @@
 #include <vector>
 
 #include "shipped_files.hpp"
+#include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/json_view.hpp"
 #include "sinscal/io/params_json.hpp"
+#include "sinscal/mechanization/units.hpp"
 #include "sinscal/runs/calibrate_run.hpp"
 #include "sinscal/runs/design_run.hpp"
 #include "sinscal/runs/noise_run.hpp"
 #include "sinscal/runs/observability_run.hpp"
 #include "sinscal/runs/simulate_run.hpp"
+#include "sinscal/report/budget_json.hpp"
+#include "sinscal/report/report.hpp"
 
 namespace py = pybind11;
 using namespace sinscal;
@@ -240,6 +244,37 @@ py::tuple py_design(const std::string& duration, const std::string& out, const s
   return py::make_tuple(text, notices, watch.pending());
 }
 
+// `sinscal navigate RESULT --budget`: the --json text (written when json is set).
+std::string py_budget(const std::string& result, double hours, std::optional<double> latitude_deg, int monte_carlo,
+                      std::uint64_t seed, const std::string& json) {
+  report::BudgetRequest request;
+  request.result_path = result;
+  request.hours = hours;
+  if (latitude_deg) request.latitude = *latitude_deg * units::kDeg;
+  request.monte_carlo = monte_carlo;
+  request.seed = seed;
+  py::gil_scoped_release release;
+  const std::string text = io::dump_json(report::budget_run(request).json);
+  if (!json.empty()) io::write_file_atomically(json, text);
+  return text;
+}
+
+// `sinscal report`: (pass, figures, checks as (name, criterion, value, limit, unit, pass) tuples).
+py::tuple py_report(const std::string& result, const std::string& out, const std::string& history,
+                    const std::string& noise, const std::string& allan, const std::string& spec, double hours) {
+  report::ReportRequest request{result, out, history, noise, allan, spec, SINSCAL_VERSION, hours};
+  report::ReportOutcome outcome;
+  {
+    py::gil_scoped_release release;
+    outcome = report::report_run(request);
+  }
+  py::list checks;
+  for (const report::LimitCheck& c : outcome.checks) {
+    checks.append(py::make_tuple(c.name, c.criterion, c.value, c.limit, c.unit, c.pass));
+  }
+  return py::make_tuple(outcome.pass, outcome.figures, checks, outcome.html.size());
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_sinscal, m) {
@@ -259,4 +294,8 @@ PYBIND11_MODULE(_sinscal, m) {
   m.def("decompose_file", &decompose_file, py::arg("params"));
   m.def("decompose_text", &decompose_text, py::arg("text"), py::arg("name"));
   m.def("resolve_shipped_file", &cli::resolve_shipped_file, py::arg("name"), py::arg("kind"));
+  m.def("budget", &py_budget, py::arg("result"), py::arg("hours"), py::arg("latitude_deg"), py::arg("monte_carlo"),
+        py::arg("seed"), py::arg("json"));
+  m.def("report", &py_report, py::arg("result"), py::arg("out"), py::arg("history"), py::arg("noise"),
+        py::arg("allan"), py::arg("spec"), py::arg("hours"));
 }

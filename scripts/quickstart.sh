@@ -9,6 +9,9 @@ PACKAGES=(cmake g++ make libeigen3-dev libboost-dev nlohmann-json3-dev catch2 li
 PACKAGES+=(dpkg-dev file)
 # The Python module (python/, pybind11) and its tests (tests/python, pytest).
 PACKAGES+=(python3-dev python3-numpy pybind11-dev python3-pytest)
+# The report (sinscal report): OpenSSL's SHA-256 of the inputs, and headless Chromium with its driver
+# for the test that opens the reports in a real browser (tests/report).
+PACKAGES+=(libssl-dev chromium chromium-driver)
 # Python 3 for the notebooks (notebooks/, run by the test suite with jupyter nbconvert --execute).
 PACKAGES+=(jupyter-nbconvert python3-nbformat python3-ipykernel python3-matplotlib python3-numpy python3-pandas)
 # The target tools' own readers of the exports, used by the tests: OpenCV's FileStorage (OpenVINS)

@@ -149,6 +149,42 @@ def noise(recording, json=None, csv=None, allan=False):
     return result
 
 
+def navigate(result, budget=False, hours=48.0, latitude=None, json=None, monte_carlo=0, seed=1):
+    """The navigation budget of a calibration, as ``sinscal navigate RESULT --budget [--hours H] [--json OUT]``.
+
+    result: a calibration result (RESULT.json). Only budget=True is provided here (the comparison of the
+    simplified installation models is the command ``sinscal navigate PARAMS``). latitude [deg] replaces
+    the result's site; monte_carlo=N adds N parameter draws (seed). json=OUT.json is written, byte for
+    byte what the command writes. Returns the --json content with the series as NumPy arrays:
+    r["budget"] = {"t_s", "position_sigma_m", "velocity_sigma_mps", "heading_sigma_rad", ...}.
+    """
+    if not budget:
+        raise ValueError("sinscal.navigate: only budget=True (the installation-model comparison is the "
+                         "command `sinscal navigate PARAMS.json`)")
+    text = _sinscal.budget(_path(result, "result"), float(hours), None if latitude is None else float(latitude),
+                           int(monte_carlo), int(seed), "" if json is None else _path(json, "json"))
+    r = _json.loads(text)
+    for block in [r["budget"]] + ([r["monte_carlo"]["budget"]] if "monte_carlo" in r else []):
+        for key in list(block):
+            block[key] = _np.array(block[key], dtype=float)
+    return r
+
+
+def report(result, out, history=None, noise=None, allan=None, spec=None, hours=48.0):
+    """The calibration report, as ``sinscal report RESULT --out REPORT.html [--history ...] [--noise ...]
+    [--allan ...] [--spec ...] [--hours H]`` (docs/report.md); writes the same bytes as the command.
+
+    Returns {"pass": bool (True without a spec), "figures": int, "bytes": int, "checks": [{"name",
+    "criterion", "value", "limit", "unit", "pass"}]} (values in the engineering units named).
+    """
+    opt = lambda v, what: "" if v is None else _path(v, what)
+    passed, figures, checks, size = _sinscal.report(_path(result, "result"), _path(out, "out"), opt(history, "history"),
+                                                    opt(noise, "noise"), opt(allan, "allan"), opt(spec, "spec"),
+                                                    float(hours))
+    keys = ("name", "criterion", "value", "limit", "unit", "pass")
+    return {"pass": passed, "figures": figures, "bytes": size, "checks": [dict(zip(keys, c)) for c in checks]}
+
+
 def _frontier_option(frontier):
     if frontier is None:
         return ""

@@ -1,0 +1,90 @@
+// The navigation budget of a calibration (`sinscal navigate RESULT.json --budget`): what the
+// remaining uncertainty of the estimated parameters does to free-inertial navigation.
+//
+// After compensating with the estimate p_hat, a parameter error dp = p_hat - p (the calibration's
+// estimation error, dp ~ N(0, P) with P the result's covariance over the 24 SPEC parameters) leaves
+// the sensor output error
+//
+//   e = x_b_hat - x_b = compensate(p_hat, x_meas) - compensate(p, x_meas) ~ J_comp_p(p_hat, x_meas) dp
+//
+// (triad_error_model.hpp compensation_jacobian), the same model for both triads. The IMU is at rest
+// at the site, level, body axes East-North-Up (C_n_b = I, the experiment of navigate_experiment.hpp):
+// x_b = omega_ie_n for the gyro, (0, 0, g) for the accelerometer. The static error model
+// (static_error_model.hpp) x_dot = F x + B e, x(0) = 0 (true initial attitude, velocity and position),
+// with e constant, is the augmented linear system z = (x, e), z_dot = A z, A = [[F, B], [0, 0]], so
+//
+//   P_z(t) = Phi(t) P_z(0) Phi(t)^T,   Phi(t) = exp(A t),   P_z(0) = blockdiag(0, J P J^T)
+//
+// (linear covariance propagation of a random constant; Maybeck 1979, Stochastic Models, Estimation
+// and Control vol. 1, sect. 4.9; Gelb 1974, Applied Optimal Estimation, sect. 3.7; the matrix
+// exponential by Pade approximation with scaling and squaring, Higham 2005, Eigen's MatrixFunctions).
+//
+// The Monte Carlo of the same quantity (navigation_budget_monte_carlo) is independent of both
+// linearisations: it draws dp from P, forms the exact compensation error of each draw and integrates
+// the static error model with Boost.Odeint.
+//
+// Reported 1-sigma figures are root-mean-square values of the horizontal errors:
+// position sqrt(E[dE^2 + dN^2]) with dN = (R_M + h) dL, dE = (R_N + h) cos(L) dlon; velocity
+// sqrt(E[dv_E^2 + dv_N^2]); heading sqrt(E[phi_U^2]) (heading = -yaw = phi_U to first order).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sinscal/mechanization/earth.hpp"
+#include "sinscal/mechanization/triad_error_model.hpp"
+#include "sinscal/mechanization/units.hpp"
+
+namespace sinscal {
+
+/// The 24 SPEC parameters of an IMU: gyro (TriadParam order), then accelerometer.
+struct ImuParamIdx {
+  static constexpr int gyro = 0;
+  static constexpr int accelerometer = TriadParam::size;
+  static constexpr int size = 2 * TriadParam::size;
+};
+using ImuParamMatrix = Eigen::Matrix<double, ImuParamIdx::size, ImuParamIdx::size>;
+
+struct NavigationBudgetConfig {
+  Geodetic site{45.75 * units::kPi / 180.0, 0.0, 0.0};  // [rad, rad, m]
+  GravityModel gravity;                                  // normal gravity or a surveyed value
+  double duration = 48.0 * 3600.0;                       // [s]
+  double output_interval = 60.0;                         // spacing of the series [s] (and the end)
+};
+
+/// 1-sigma (root-mean-square) navigation errors at one time, SI.
+struct NavigationSigma {
+  double t = 0.0;               // [s]
+  double position_east = 0.0;   // [m]
+  double position_north = 0.0;  // [m]
+  double position = 0.0;        // horizontal, sqrt(east^2 + north^2) [m]
+  double velocity_east = 0.0;   // [m/s]
+  double velocity_north = 0.0;  // [m/s]
+  double velocity = 0.0;        // horizontal [m/s]
+  double tilt_east = 0.0;       // phi_E [rad]
+  double tilt_north = 0.0;      // phi_N [rad]
+  double heading = 0.0;         // phi_U [rad]
+};
+
+/// J_e_p: the compensated output errors at rest (gyro 3, accelerometer 3) with respect to the
+/// 24 parameter errors, at the estimate (block diagonal: each triad its own compensation_jacobian).
+Eigen::Matrix<double, 6, ImuParamIdx::size> static_sensor_error_jacobian(const NavigationBudgetConfig& config,
+                                                                         const ImuParameters& estimate);
+
+/// Linear covariance propagation. `covariance` is over the 24 parameters (symmetric, positive
+/// semi-definite; zero rows for parameters not estimated). Times 0, output_interval, ..., duration.
+/// Throws std::invalid_argument for a bad configuration or a covariance that is not finite.
+std::vector<NavigationSigma> navigation_budget(const NavigationBudgetConfig& config, const ImuParameters& estimate,
+                                               const ImuParamMatrix& covariance);
+
+/// Monte Carlo of the same figures: `draws` parameter errors from N(0, covariance) (a symmetric
+/// square root by eigendecomposition, NormalSampler with `seed`), each one's exact compensation
+/// error, the static error model integrated with Boost.Odeint; root-mean-square over the draws.
+std::vector<NavigationSigma> navigation_budget_monte_carlo(const NavigationBudgetConfig& config,
+                                                           const ImuParameters& estimate,
+                                                           const ImuParamMatrix& covariance, int draws,
+                                                           std::uint64_t seed);
+
+}  // namespace sinscal

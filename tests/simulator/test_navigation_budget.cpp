@@ -1,0 +1,131 @@
+// The navigation budget of a parameter covariance: the linear covariance propagation against the
+// closed-form Schuler response and against a Monte Carlo of the same static error model.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "sinscal/mechanization/earth.hpp"
+#include "sinscal/mechanization/units.hpp"
+#include "sinscal/simulator/navigation_budget.hpp"
+
+using namespace sinscal;
+
+namespace {
+
+using units::kArcsec;
+using units::kDegPerHour;
+using units::kMicroG;
+using units::kPpm;
+
+// The propagation is exact for a linear model (a matrix exponential to ~1e-13 of its norm, Higham
+// 2005); 1e-7 relative leaves room for the exponential of A t at 48 h (|A t| ~ 200).
+constexpr double kClosedFormTolerance = 1e-7;
+// Root-mean-square of N = 1000 draws: relative standard error ~ 1/sqrt(2 N) = 2.2 % for one
+// component; 10 % is the acceptance (4.5 standard errors).
+constexpr double kMonteCarloTolerance = 0.10;
+constexpr int kDraws = 1000;
+
+/// A navigation-grade covariance: the 1-sigma of a good turntable calibration (0.002 deg/h, 5 ug,
+/// 3 ppm, 3 arcsec) with correlations between each bias and the scale factor of its axis.
+ImuParamMatrix navigation_grade_covariance() {
+  Eigen::Matrix<double, ImuParamIdx::size, 1> sigma;
+  for (const int offset : {ImuParamIdx::gyro, ImuParamIdx::accelerometer}) {
+    const bool gyro = offset == ImuParamIdx::gyro;
+    for (int i = 0; i < 3; ++i) {
+      sigma(offset + TriadParam::bias + i) = gyro ? 0.002 * kDegPerHour : 5.0 * kMicroG;
+      sigma(offset + TriadParam::scale_factor_error + i) = 3.0 * kPpm;
+    }
+    for (int k = 0; k < 6; ++k) sigma(offset + TriadParam::installation + k) = 3.0 * kArcsec;
+  }
+  Eigen::Matrix<double, ImuParamIdx::size, ImuParamIdx::size> correlation =
+      Eigen::Matrix<double, ImuParamIdx::size, ImuParamIdx::size>::Identity();
+  for (const int offset : {ImuParamIdx::gyro, ImuParamIdx::accelerometer}) {
+    for (int i = 0; i < 3; ++i) {
+      const int b = offset + TriadParam::bias + i;
+      const int k = offset + TriadParam::scale_factor_error + i;
+      correlation(b, k) = correlation(k, b) = -0.6;
+    }
+  }
+  return sigma.asDiagonal() * correlation * sigma.asDiagonal();
+}
+
+/// Estimated parameters of the size a navigation-grade IMU has (they set the Jacobian's point).
+ImuParameters navigation_grade_estimate() {
+  ImuParameters p;
+  p.gyro.bias = Vector3(0.01, -0.02, 0.015) * kDegPerHour;
+  p.gyro.scale_factor_error = Vector3(20.0, -15.0, 10.0) * kPpm;
+  p.gyro.installation << 0.0, -20.0, 10.0, 25.0, 0.0, -12.0, -8.0, 30.0, 0.0;
+  p.gyro.installation *= kArcsec;
+  p.accelerometer.bias = Vector3(50.0, -30.0, 80.0) * kMicroG;
+  p.accelerometer.scale_factor_error = Vector3(-40.0, 25.0, 30.0) * kPpm;
+  p.accelerometer.installation << 0.0, 15.0, -20.0, -10.0, 0.0, 18.0, 30.0, -6.0, 0.0;
+  p.accelerometer.installation *= kArcsec;
+  return p;
+}
+
+double relative(double a, double b) { return std::abs(a - b) / std::max(std::abs(a), std::abs(b)); }
+
+}  // namespace
+
+TEST_CASE("an east accelerometer bias at the equator: the Schuler oscillation in closed form", "[simulator][budget]") {
+  // At L = 0 (Omega_U = 0) dv_E and phi_N form a closed pair: dv_E'' = -(g / R) dv_E + 0, so
+  // dv_E = (nabla / omega_s) sin(omega_s t) and dE = (nabla / omega_s^2) (1 - cos(omega_s t))
+  // (Titterton & Weston 2004 sect. 12.3.2; docs/navigate.md). nabla_E = -db_x at a zero estimate.
+  NavigationBudgetConfig config;
+  config.site = Geodetic{0.0, 0.0, 0.0};
+  config.duration = 6.0 * 3600.0;
+  config.output_interval = 600.0;
+  const double sigma_bias = 10.0 * kMicroG;
+  ImuParamMatrix P = ImuParamMatrix::Zero();
+  P(ImuParamIdx::accelerometer + TriadParam::bias + 0, ImuParamIdx::accelerometer + TriadParam::bias + 0) =
+      sigma_bias * sigma_bias;
+  const std::vector<NavigationSigma> budget = navigation_budget(config, ImuParameters{}, P);
+  const EarthTerms earth = earth_terms(config.gravity, config.site, Vector3::Zero());
+  const double omega_s = std::sqrt(-earth.g_n.z() / earth.R_N_h);
+  REQUIRE(budget.size() == 37);
+  for (const NavigationSigma& s : budget) {
+    INFO("t = " << s.t);
+    const double velocity = sigma_bias / omega_s * std::abs(std::sin(omega_s * s.t));
+    const double east = sigma_bias / (omega_s * omega_s) * (1.0 - std::cos(omega_s * s.t));
+    CHECK(s.velocity_east == Approx(velocity).epsilon(kClosedFormTolerance).margin(1e-12));
+    CHECK(s.velocity_north == Approx(0.0).margin(1e-12));
+    CHECK(s.position_east == Approx(east).epsilon(kClosedFormTolerance).margin(1e-9));
+    CHECK(s.position == Approx(east).epsilon(kClosedFormTolerance).margin(1e-9));
+    CHECK(s.heading == Approx(0.0).margin(1e-15));
+  }
+}
+
+TEST_CASE("the propagated budget against a Monte Carlo of 1000 parameter draws", "[simulator][budget]") {
+  NavigationBudgetConfig config;  // 45.75 deg N, 48 h
+  config.output_interval = 3600.0;
+  const ImuParameters estimate = navigation_grade_estimate();
+  const ImuParamMatrix P = navigation_grade_covariance();
+  const std::vector<NavigationSigma> budget = navigation_budget(config, estimate, P);
+  const std::vector<NavigationSigma> mc = navigation_budget_monte_carlo(config, estimate, P, kDraws, 7);
+  REQUIRE(budget.size() == mc.size());
+  REQUIRE(budget.size() == 49);
+  for (const std::size_t k : {std::size_t{1}, std::size_t{48}}) {
+    INFO("t = " << budget[k].t / 3600.0 << " h: position " << budget[k].position << " / " << mc[k].position
+                << " m, velocity " << budget[k].velocity << " / " << mc[k].velocity << " m/s, heading "
+                << budget[k].heading << " / " << mc[k].heading << " rad");
+    CHECK(relative(budget[k].position, mc[k].position) < kMonteCarloTolerance);
+    CHECK(relative(budget[k].velocity, mc[k].velocity) < kMonteCarloTolerance);
+    CHECK(relative(budget[k].heading, mc[k].heading) < kMonteCarloTolerance);
+    CHECK(budget[k].position > 0.0);
+  }
+  // A parameter nobody estimated (zero rows) adds nothing; a covariance scaled by 4 doubles every sigma.
+  const std::vector<NavigationSigma> scaled = navigation_budget(config, estimate, 4.0 * P);
+  CHECK(scaled[48].position == Approx(2.0 * budget[48].position).epsilon(1e-9));
+  CHECK(scaled[48].heading == Approx(2.0 * budget[48].heading).epsilon(1e-9));
+}
+
+TEST_CASE("the budget refuses a bad configuration or covariance", "[simulator][budget]") {
+  NavigationBudgetConfig config;
+  ImuParamMatrix P = ImuParamMatrix::Zero();
+  config.output_interval = 0.0;
+  CHECK_THROWS_AS(navigation_budget(config, ImuParameters{}, P), std::invalid_argument);
+  config.output_interval = 60.0;
+  P(0, 0) = std::nan("");
+  CHECK_THROWS_AS(navigation_budget(config, ImuParameters{}, P), std::invalid_argument);
+  CHECK_THROWS_AS(navigation_budget_monte_carlo(config, ImuParameters{}, ImuParamMatrix::Zero(), 1, 1),
+                  std::invalid_argument);
+}
