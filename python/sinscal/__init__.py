@@ -25,7 +25,8 @@ import numpy as _np
 from ._sinscal import InputError, __version__
 from . import _sinscal
 
-__all__ = ["InputError", "simulate", "calibrate", "decompose", "observability", "noise", "design", "shipped_file",
+__all__ = ["InputError", "simulate", "calibrate", "decompose", "observability", "noise", "design", "navigate", "report",
+           "shipped_file",
            "__version__"]
 
 

@@ -20,7 +20,9 @@
     if (categories) {
       a.min = -0.5;
       a.max = categories.length - 0.5;
-      a.ticks.stepSize = 1;
+      a.afterBuildTicks = function (scale) {
+        scale.ticks = categories.map(function (name, index) { return { value: index }; });
+      };
       a.ticks.callback = function (value) { return categories[value] !== undefined ? categories[value] : ""; };
       a.grid.display = false;
     }
@@ -66,10 +68,14 @@
     charts.push(chart);
   }
 
-  // Pixels of plotted colour (saturated: axes, grid and text are grey) on a canvas.
-  function ink(canvas) {
-    var context = canvas.getContext("2d");
-    var pixels = context.getImageData(0, 0, canvas.width, canvas.height).data;
+  // Pixels of plotted colour (saturated: axes, grid and text are grey) inside a chart's plot area
+  // (the legend's colour boxes and the title are outside it).
+  function ink(chart) {
+    var area = chart.chartArea;
+    var ratio = chart.currentDevicePixelRatio;
+    var x = Math.floor(area.left * ratio), y = Math.floor(area.top * ratio);
+    var w = Math.max(1, Math.floor((area.right - area.left) * ratio)), h = Math.max(1, Math.floor((area.bottom - area.top) * ratio));
+    var pixels = chart.ctx.getImageData(x, y, w, h).data;
     var count = 0;
     for (var i = 0; i < pixels.length; i += 4) {
       var r = pixels[i], g = pixels[i + 1], b = pixels[i + 2], a = pixels[i + 3];
@@ -86,10 +92,9 @@
 
   window.setTimeout(function () {
     var drawn = 0;
-    for (var k = 0; k < data.figures.length; k += 1) {
-      var canvas = document.getElementById(data.figures[k].id);
-      var n = ink(canvas);
-      canvas.setAttribute("data-ink", String(n));
+    for (var k = 0; k < charts.length; k += 1) {
+      var n = ink(charts[k]);
+      charts[k].canvas.setAttribute("data-ink", String(n));
       if (n > 0) drawn += 1;
     }
     var body = document.body;

@@ -306,3 +306,34 @@ def test_design_interrupted_keeps_the_best_so_far(tmp_path):
     assert 0 < report["search"]["evaluations"] < 1_000_000
     assert out.exists()
     assert sinscal.observability(out)["states"] == report["design"]["states"]
+
+
+def test_navigate_budget_and_report_equal_the_executable(runs, tmp_path):
+    _, made = runs
+    sinscal.calibrate(made[1], out=tmp_path / "result.json", history=tmp_path / "history.csv")
+    cli = run_cli("navigate", "result.json", "--budget", "--hours", "2", "--json", "cli_budget.json", cwd=tmp_path)
+    assert cli.returncode == 0, cli.stderr
+    b = sinscal.navigate(tmp_path / "result.json", budget=True, hours=2, json=tmp_path / "py_budget.json")
+    assert (tmp_path / "py_budget.json").read_bytes() == (tmp_path / "cli_budget.json").read_bytes()
+    assert isinstance(b["budget"]["position_sigma_m"], np.ndarray)
+    assert b["budget"]["t_s"].shape == (121,)
+    with pytest.raises(ValueError):
+        sinscal.navigate(tmp_path / "result.json")
+    spec = tmp_path / "limits.json"
+    spec.write_text(json.dumps({"limits": [{"name": "gyro.bias", "max_sigma": "1 deg/h"},
+                                           {"name": "accelerometer.bias[0]", "max_sigma": "1e-6 ug"}]}))
+    cli = run_cli("report", "result.json", "--out", "cli.html", "--history", "history.csv", "--spec", "limits.json",
+                  "--hours", "2", cwd=tmp_path)
+    assert cli.returncode == 0, cli.stderr
+    cwd = os.getcwd()
+    try:
+        os.chdir(tmp_path)  # the page names the inputs as given
+        r = sinscal.report("result.json", "py.html", history="history.csv", spec="limits.json", hours=2)
+    finally:
+        os.chdir(cwd)
+    assert (tmp_path / "py.html").read_bytes() == (tmp_path / "cli.html").read_bytes()
+    assert r["pass"] is False and r["figures"] > 0 and len(r["checks"]) == 4
+    assert [c["pass"] for c in r["checks"]] == [True, True, True, False]
+    with pytest.raises(sinscal.InputError, match="limits.json"):
+        spec.write_text("{")
+        sinscal.report(tmp_path / "result.json", tmp_path / "bad.html", spec=spec)

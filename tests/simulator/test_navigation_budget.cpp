@@ -16,8 +16,9 @@ using units::kDegPerHour;
 using units::kMicroG;
 using units::kPpm;
 
-// The propagation is exact for a linear model (a matrix exponential to ~1e-13 of its norm, Higham
-// 2005); 1e-7 relative leaves room for the exponential of A t at 48 h (|A t| ~ 200).
+// The propagation is exact for a linear model; the matrix exponential of A t (scaling and squaring,
+// Higham 2005) is accurate to round-off times |A t|, and A mixes g ~ 10 with 1/R ~ 1e-7: measured
+// 1e-8 of the response's amplitude after 6 h. 1e-7 of the amplitude (as the Odeint closed-form tests).
 constexpr double kClosedFormTolerance = 1e-7;
 // Root-mean-square of N = 1000 draws: relative standard error ~ 1/sqrt(2 N) = 2.2 % for one
 // component; 10 % is the issue's acceptance (4.5 standard errors).
@@ -86,10 +87,12 @@ TEST_CASE("an east accelerometer bias at the equator: the Schuler oscillation in
     INFO("t = " << s.t);
     const double velocity = sigma_bias / omega_s * std::abs(std::sin(omega_s * s.t));
     const double east = sigma_bias / (omega_s * omega_s) * (1.0 - std::cos(omega_s * s.t));
-    CHECK(s.velocity_east == Approx(velocity).epsilon(kClosedFormTolerance).margin(1e-12));
-    CHECK(s.velocity_north == Approx(0.0).margin(1e-12));
-    CHECK(s.position_east == Approx(east).epsilon(kClosedFormTolerance).margin(1e-9));
-    CHECK(s.position == Approx(east).epsilon(kClosedFormTolerance).margin(1e-9));
+    const double velocity_amplitude = sigma_bias / omega_s;
+    const double east_amplitude = 2.0 * sigma_bias / (omega_s * omega_s);
+    CHECK(s.velocity_east == Approx(velocity).epsilon(0.0).margin(kClosedFormTolerance * velocity_amplitude));
+    CHECK(s.velocity_north == Approx(0.0).margin(kClosedFormTolerance * velocity_amplitude));
+    CHECK(s.position_east == Approx(east).epsilon(0.0).margin(kClosedFormTolerance * east_amplitude));
+    CHECK(s.position == Approx(east).epsilon(0.0).margin(kClosedFormTolerance * east_amplitude));
     CHECK(s.heading == Approx(0.0).margin(1e-15));
   }
 }

@@ -1,10 +1,10 @@
-// sinscal navigate RESULT.json --budget: the navigation budget of the quick start's result against a
-// Monte Carlo of 1000 parameter draws from its covariance (docs/navigate.md "The budget of a
-// calibration"), and the JSON of docs/formats.md section 5.
+// report/budget_json through `sinscal navigate RESULT.json --budget`: the navigation budget of the
+// quick start's result against a Monte Carlo of 1000 parameter draws from its covariance
+// (docs/navigate.md "The budget of a calibration"), and the JSON of docs/formats.md section 5.
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "run_command.hpp"
+#include "../cli/run_command.hpp"
 
 using namespace sinscal::test;
 
@@ -39,7 +39,7 @@ TEST_CASE("the quick start's navigation budget within 10 % of a 1000-draw Monte 
   REQUIRE(b["t_s"].size() == 48 * 60 + 1);  // one row a minute over the default 48 h
   CHECK(b["t_s"][0] == 0.0);
   for (const std::size_t minute : {std::size_t{60}, std::size_t{48 * 60}}) {
-    CHECK(b["t_s"][minute].get<double>() == minute * 60.0);
+    CHECK(b["t_s"][minute].get<double>() == static_cast<double>(minute) * 60.0);
     for (const char* key : {"position_sigma_m", "velocity_sigma_mps", "heading_sigma_rad"}) {
       const double propagated = b[key][minute].get<double>();
       const double drawn = mc[key][minute].get<double>();
