@@ -313,7 +313,12 @@ def test_navigate_budget_and_report_equal_the_executable(runs, tmp_path):
     sinscal.calibrate(made[1], out=tmp_path / "result.json", history=tmp_path / "history.csv")
     cli = run_cli("navigate", "result.json", "--budget", "--hours", "2", "--json", "cli_budget.json", cwd=tmp_path)
     assert cli.returncode == 0, cli.stderr
-    b = sinscal.navigate(tmp_path / "result.json", budget=True, hours=2, json=tmp_path / "py_budget.json")
+    cwd = os.getcwd()
+    try:
+        os.chdir(tmp_path)  # the budget names its result as given
+        b = sinscal.navigate("result.json", budget=True, hours=2, json="py_budget.json")
+    finally:
+        os.chdir(cwd)
     assert (tmp_path / "py_budget.json").read_bytes() == (tmp_path / "cli_budget.json").read_bytes()
     assert isinstance(b["budget"]["position_sigma_m"], np.ndarray)
     assert b["budget"]["t_s"].shape == (121,)
@@ -325,7 +330,6 @@ def test_navigate_budget_and_report_equal_the_executable(runs, tmp_path):
     cli = run_cli("report", "result.json", "--out", "cli.html", "--history", "history.csv", "--spec", "limits.json",
                   "--hours", "2", cwd=tmp_path)
     assert cli.returncode == 0, cli.stderr
-    cwd = os.getcwd()
     try:
         os.chdir(tmp_path)  # the page names the inputs as given
         r = sinscal.report("result.json", "py.html", history="history.csv", spec="limits.json", hours=2)
