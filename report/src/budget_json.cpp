@@ -1,7 +1,10 @@
 #include "sinscal/report/budget_json.hpp"
 
 #include <cmath>
+#include <map>
 #include <optional>
+
+#include "sinscal/filter/state_layout.hpp"
 
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/params_json.hpp"
@@ -16,25 +19,29 @@ constexpr double kOutputInterval = 60.0;  // one budget row a minute [s]
 // symmetric to the last digit; an edited one may not be).
 constexpr double kSymmetryTolerance = 1e-9;
 
-/// The index of a SPEC parameter state name among the 24 (ImuParamIdx), or none.
-std::optional<int> parameter_index(const std::string& name) {
-  for (const auto& [prefix, offset] : {std::pair<const char*, int>{"gyro.", ImuParamIdx::gyro},
-                                       std::pair<const char*, int>{"accelerometer.", ImuParamIdx::accelerometer}}) {
-    const std::string p(prefix);
-    if (name.compare(0, p.size(), p) != 0) continue;
-    const std::string rest = name.substr(p.size());
-    for (int i = 0; i < 3; ++i) {
-      if (rest == "bias[" + std::to_string(i) + "]") return offset + TriadParam::bias + i;
-      if (rest == "scale_factor_error[" + std::to_string(i) + "]") return offset + TriadParam::scale_factor_error + i;
-    }
-    for (std::size_t k = 0; k < kInstallationEntries.size(); ++k) {
-      const auto [i, j] = kInstallationEntries[k];
-      if (rest == "installation[" + std::to_string(i) + "][" + std::to_string(j) + "]") {
-        return offset + TriadParam::installation + static_cast<int>(k);
+using ParamColumn = Eigen::Matrix<double, ImuParamIdx::size, 1>;
+
+/// dp (the 24 SPEC parameters, ImuParamIdx) = sum over states of column(state) dx(state): the
+/// columns of every installation model's layout (StateLayout::J_param_state), by state name.
+const std::map<std::string, ParamColumn>& parameter_columns() {
+  static const std::map<std::string, ParamColumn> columns = [] {
+    std::map<std::string, ParamColumn> map;
+    for (const InstallationModel model : {InstallationModel::full, InstallationModel::misalignment,
+                                          InstallationModel::lower_triangular, InstallationModel::gyro_full_accel_lower}) {
+      const StateLayout layout(model);
+      for (const auto& [block, offset] : {std::pair<const TriadStateBlock*, int>{&layout.gyro(), ImuParamIdx::gyro},
+                                          std::pair<const TriadStateBlock*, int>{&layout.accelerometer(),
+                                                                                 ImuParamIdx::accelerometer}}) {
+        for (int k = 0; k < block->size; ++k) {
+          ParamColumn column = ParamColumn::Zero();
+          column.segment<TriadParam::size>(offset) = block->J_param_state.col(k);
+          map.emplace(block->names[static_cast<std::size_t>(k)], column);
+        }
       }
     }
-  }
-  return std::nullopt;
+    return map;
+  }();
+  return columns;
 }
 
 bool is_navigation_state(const std::string& name) {
@@ -57,30 +64,40 @@ BudgetInputs read_budget_inputs(const io::JsonView& result) {
   const io::JsonView matrix = covariance.at("matrix");
   const std::size_t n = states.size();
   if (matrix.size() != n) matrix.fail_expected(std::to_string(n) + " rows (one per state)");
-  std::vector<std::optional<int>> index(n);
+  // J: the parameter states of the covariance as SPEC parameters; P_p = J P_states J^T.
+  std::vector<std::size_t> rows;
+  std::vector<ParamColumn> columns;
   for (std::size_t r = 0; r < n; ++r) {
     const std::string name = states.at(r).string();
-    index[r] = parameter_index(name);
-    if (!index[r] && !is_navigation_state(name)) inputs.left_out.push_back(name);
+    const auto it = parameter_columns().find(name);
+    if (it != parameter_columns().end()) {
+      rows.push_back(r);
+      columns.push_back(it->second);
+    } else if (!is_navigation_state(name)) {
+      inputs.left_out.push_back(name);
+    }
   }
-  inputs.covariance.setZero();
-  for (std::size_t r = 0; r < n; ++r) {
-    const io::JsonView row = matrix.at(r);
+  Eigen::MatrixXd P_states(rows.size(), rows.size());
+  Eigen::MatrixXd J(ImuParamIdx::size, static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t a = 0; a < rows.size(); ++a) {
+    J.col(static_cast<Eigen::Index>(a)) = columns[a];
+    const io::JsonView row = matrix.at(rows[a]);
     if (row.size() != n) row.fail_expected(std::to_string(n) + " numbers");
-    for (std::size_t c = 0; c < n; ++c) {
-      const double value = row.at(c).number();
-      if (index[r] && index[c]) inputs.covariance(*index[r], *index[c]) = value;
+    for (std::size_t b = 0; b < rows.size(); ++b) {
+      P_states(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) = row.at(rows[b]).number();
     }
   }
-  for (int r = 0; r < ImuParamIdx::size; ++r) {
-    if (inputs.covariance(r, r) < 0.0) matrix.fail("a negative variance on the diagonal");
-    for (int c = 0; c < r; ++c) {
-      const double scale = std::sqrt(inputs.covariance(r, r) * inputs.covariance(c, c));
-      if (std::abs(inputs.covariance(r, c) - inputs.covariance(c, r)) > kSymmetryTolerance * scale) {
-        matrix.fail("expected a symmetric matrix");
-      }
+  for (std::size_t r = 0; r < n; ++r) {
+    if (matrix.at(r).size() != n) matrix.at(r).fail_expected(std::to_string(n) + " numbers");
+  }
+  for (Eigen::Index r = 0; r < P_states.rows(); ++r) {
+    if (P_states(r, r) < 0.0) matrix.fail("a negative variance on the diagonal");
+    for (Eigen::Index c = 0; c < r; ++c) {
+      const double scale = std::sqrt(P_states(r, r) * P_states(c, c));
+      if (std::abs(P_states(r, c) - P_states(c, r)) > kSymmetryTolerance * scale) matrix.fail("expected a symmetric matrix");
     }
   }
+  inputs.covariance = J * P_states * J.transpose();
   const io::JsonView settings = result.at("settings");
   const io::JsonView site = settings.at("site");
   inputs.site.position.latitude = site.at("latitude_rad").number_in(-0.5 * units::kPi, 0.5 * units::kPi);

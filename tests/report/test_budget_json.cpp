@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 
 #include "../cli/run_command.hpp"
+#include "sinscal/io/json_view.hpp"
+#include "sinscal/report/budget_json.hpp"
 
 using namespace sinscal::test;
 
@@ -61,4 +63,37 @@ TEST_CASE("navigate --budget: a parameter file without a covariance, and --serie
   CHECK(series.exit_status == 2);
   const auto mc = run_command({kExe, "navigate", kSource + "/data/params/navigation_grade_example.json", "--monte-carlo", "10"});
   CHECK(mc.exit_status == 2);
+}
+
+TEST_CASE("read_budget_inputs: misalignment-model states map onto both installation entries of their angle",
+          "[report][budget]") {
+  // gyro.misalignment[0] = eta_x moves dC(2,1) by +1 and dC(1,2) by -1 (docs/formats.md section 3);
+  // accelerometer.bias[2] maps onto itself; time_offset is outside the sensor model.
+  const double s2 = 4e-10;  // variance of eta_x [rad^2]
+  const double b2 = 1e-8;   // variance of the accelerometer bias [(m/s^2)^2]
+  const nlohmann::json zero_triad = {{"bias", {0, 0, 0}}, {"scale_factor_error", {0, 0, 0}},
+                                     {"installation", {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}}};
+  const nlohmann::json result = {
+      {"gyro", zero_triad},
+      {"accelerometer", zero_triad},
+      {"covariance",
+       {{"states", {"attitude_error[0]", "gyro.misalignment[0]", "accelerometer.bias[2]", "time_offset"}},
+        {"matrix", {{1, 0, 0, 0}, {0, s2, 1e-10, 0}, {0, 1e-10, b2, 0}, {0, 0, 0, 1}}}}},
+      {"settings", {{"site", {{"latitude_rad", 0.8}, {"longitude_rad", 2.2}, {"height_m", 150}}}, {"gravity_mps2", nullptr}}}};
+  const sinscal::report::BudgetInputs inputs =
+      sinscal::report::read_budget_inputs(sinscal::io::JsonView(result, "result.json"));
+  const int g21 = sinscal::ImuParamIdx::gyro + sinscal::TriadParam::installation + 5;  // (2,1): kInstallationEntries[5]
+  const int g12 = sinscal::ImuParamIdx::gyro + sinscal::TriadParam::installation + 3;  // (1,2): kInstallationEntries[3]
+  const int ab2 = sinscal::ImuParamIdx::accelerometer + sinscal::TriadParam::bias + 2;
+  CHECK(inputs.covariance(g21, g21) == s2);
+  CHECK(inputs.covariance(g12, g12) == s2);
+  CHECK(inputs.covariance(g21, g12) == -s2);
+  CHECK(inputs.covariance(ab2, ab2) == b2);
+  CHECK(inputs.covariance(g21, ab2) == 1e-10);
+  CHECK(inputs.covariance(g12, ab2) == -1e-10);
+  CHECK(inputs.covariance.trace() == 2 * s2 + b2);  // nothing else
+  REQUIRE(inputs.left_out.size() == 1);
+  CHECK(inputs.left_out[0] == "time_offset");
+  CHECK(inputs.site.position.latitude == 0.8);
+  CHECK_FALSE(inputs.site.gravity.surveyed_gravity);
 }

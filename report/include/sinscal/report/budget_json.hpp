@@ -17,7 +17,10 @@ namespace sinscal::report {
 /// What the budget takes from a calibration result.
 struct BudgetInputs {
   ImuParameters estimate;              // the estimated SPEC parameters (SI)
-  ImuParamMatrix covariance;           // over the 24 SPEC parameters (SI; zero where not estimated)
+  // Over the 24 SPEC parameters (SI): J P J^T of the result's parameter states, J their layout's
+  // StateLayout::J_param_state (a misalignment-model state moves two installation entries); zero
+  // where not estimated.
+  ImuParamMatrix covariance;
   io::Site site;                       // settings.site and settings.gravity_mps2
   std::vector<std::string> left_out;   // parameter states of the covariance that are not SPEC parameters
 };
