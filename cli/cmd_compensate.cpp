@@ -3,11 +3,13 @@
 // inverse of the SPEC section 2 model (both triads, dt from the time stamps), DIR/run.json a
 // manifest naming it and the run's original reference (paths relative to DIR), so the compensated
 // run can be replayed (calibrate, navigation). PARAMS.json is any parameter file (a calibration
-// result, a simulator truth). Streaming; both outputs atomic, run.json renamed last.
+// result, a simulator truth) or a campaign model (MODEL.json of `sinscal campaign`), evaluated at the
+// run's temperature. Streaming; both outputs atomic, run.json renamed last.
 #include <filesystem>
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <system_error>
 
@@ -15,8 +17,10 @@
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/json_view.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/run_manifest.hpp"
+#include "sinscal/runs/campaign_run.hpp"
 #include "sinscal/runs/compensate.hpp"
 
 namespace sinscal::cli {
@@ -28,8 +32,22 @@ struct CompensateOptions {
   std::string params;       // PARAMS.json
   std::string out_dir;      // DIR
   bool allow_gaps = false;
+  bool extrapolate = false;  // a campaign model outside its temperature range
   bool quiet = false;
 };
+
+/// The parameters of PARAMS.json: a parameter file as it is, a campaign model at the run's temperature.
+struct LoadedParameters {
+  ImuParameters parameters;
+  std::optional<double> temperature_c;  // a campaign model's evaluation temperature [degC]
+};
+LoadedParameters load_parameters(const CompensateOptions& options) {
+  const nlohmann::json document = io::load_json_file(options.params);
+  if (!runs::is_campaign_model(document)) return {io::load_imu_parameters(options.params), std::nullopt};
+  const runs::CampaignModel model = runs::read_campaign_model(document, options.params);
+  const double temperature_c = runs::run_temperature_c(options.run);
+  return {runs::campaign_parameters_at(model, temperature_c, options.params, options.extrapolate), temperature_c};
+}
 
 /// Refuses to replace an input: compensating a run into its own folder would overwrite the raw data.
 void refuse_overwrite(const std::filesystem::path& output, const std::string& input, const char* what) {
@@ -101,7 +119,8 @@ Outputs write_outputs(const CompensateOptions& options, const io::RunManifest& m
 int run_compensate(const CompensateOptions& options) {
   namespace fs = std::filesystem;
   const io::RunManifest manifest = io::load_run_manifest(options.run);
-  const ImuParameters parameters = io::load_imu_parameters(options.params);
+  const LoadedParameters loaded = load_parameters(options);
+  const ImuParameters& parameters = loaded.parameters;
 
   const fs::path dir(options.out_dir);
   refuse_overwrite(dir / "imu.csv", manifest.imu_path, "IMU data file");
@@ -122,7 +141,9 @@ int run_compensate(const CompensateOptions& options) {
   if (!options.quiet) {
     std::cout << "sinscal compensate: " << outputs.summary.samples << " samples ("
               << io::format_fixed(outputs.summary.t_first, 3) << " s to " << io::format_fixed(outputs.summary.t_last, 3)
-              << " s) compensated with " << options.params << "\n  " << outputs.imu_path << "\n  "
+              << " s) compensated with " << options.params
+              << (loaded.temperature_c ? " at " + io::format_significant(*loaded.temperature_c, 6) + " degC" : std::string())
+              << "\n  " << outputs.imu_path << "\n  "
               << outputs.manifest_path
               << (outputs.reference.empty() ? std::string(" (no reference attitude)")
                                             : " (reference: " + outputs.reference + ")")
@@ -140,7 +161,9 @@ void add_compensate_command(CLI::App& app, CommandList& commands) {
       "Apply a calibration to a run: DIR/imu.csv with the sensor model exactly inverted (both triads, dt from "
       "the time stamps) and DIR/run.json naming it and the original reference");
   sub->add_option("run", options->run, "run manifest (docs/formats.md section 4)")->required()->type_name("RUN.json");
-  sub->add_option("--params", options->params, "parameter file: a calibration result or a truth.json")
+  sub->add_option("--params", options->params,
+                  "parameter file: a calibration result, a truth.json, or a campaign model (MODEL.json, evaluated at "
+                  "the run's temperature: imu.csv's temp_c column or run.json's temperature_c)")
       ->required()
       ->type_name("PARAMS.json");
   sub->add_option("--out", options->out_dir, "output folder (created if missing; not the run's own folder)")
@@ -148,6 +171,8 @@ void add_compensate_command(CLI::App& app, CommandList& commands) {
       ->type_name("DIR");
   sub->add_flag("--allow-gaps", options->allow_gaps,
                 "accept gaps in the IMU time stamps (each sample is compensated with its own interval)");
+  sub->add_flag("--extrapolate", options->extrapolate,
+                "evaluate a campaign model outside the temperature range of its runs");
   sub->add_flag("--quiet", options->quiet, "print nothing on success");
   commands.push_back({sub, [options] { return run_compensate(*options); }});
 }

@@ -19,6 +19,7 @@
 #include "sinscal/io/errors.hpp"
 #include "sinscal/interop/export_formats.hpp"
 #include "sinscal/io/params_json.hpp"
+#include "sinscal/runs/campaign_run.hpp"
 
 namespace sinscal::cli {
 
@@ -33,6 +34,7 @@ struct ExportOptions {
   std::optional<double> accel_noise_density;  // [m/s^2/sqrt(Hz)]
   std::optional<double> gyro_random_walk;     // [rad/s^2/sqrt(Hz)]
   std::optional<double> accel_random_walk;    // [m/s^3/sqrt(Hz)]
+  std::optional<double> temperature_c;        // a campaign model's evaluation temperature [degC]
 };
 
 void apply_user_value(std::optional<interop::NoiseSetting>& setting, const std::optional<double>& value, const char* option) {
@@ -48,8 +50,23 @@ int run_export(const ExportOptions& options) {
   }
   const nlohmann::json document = io::load_json_file(options.params);
   const io::JsonView root(document, options.params);
-  const ImuParameters parameters = io::read_imu_parameters(root);
-  interop::ExportMetadata metadata = interop::read_export_metadata(root);
+  // A campaign model: its parameters at --temperature (default its reference temperature).
+  const bool campaign_model = runs::is_campaign_model(document);
+  if (options.temperature_c && !campaign_model) {
+    io::throw_input_error(options.params, "", "--temperature applies to a campaign model (sinscal campaign's MODEL.json) only");
+  }
+  ImuParameters parameters;
+  interop::ExportMetadata metadata;
+  if (campaign_model) {
+    const runs::CampaignModel model = runs::read_campaign_model(document, options.params);
+    const double temperature_c = options.temperature_c.value_or(model.model.reference_temperature_c);
+    parameters = runs::campaign_parameters_at(model, temperature_c, options.params, false);
+    metadata.source = options.params;
+    metadata.thermal = interop::ThermalModelExport{temperature_c, document};
+  } else {
+    parameters = io::read_imu_parameters(root);
+    metadata = interop::read_export_metadata(root);
+  }
   if (!options.noise.empty()) {
     const nlohmann::json noise_document = io::load_json_file(options.noise);
     interop::apply_noise_file(metadata, io::JsonView(noise_document, options.noise));
@@ -108,9 +125,15 @@ void add_export_command(CLI::App& app, CommandList& commands) {
   CLI::App* sub = app.add_subcommand(
       "export",
       "Write a calibration in the conventions of other tools (Kalibr, OpenVINS, imu_tk, PSINS; docs/conventions.md)");
-  sub->add_option("params", options->params, "parameter file: a calibration result or a truth.json")
+  sub->add_option("params", options->params,
+                  "parameter file: a calibration result, a truth.json or a campaign model (MODEL.json)")
       ->required()
       ->type_name("PARAMS.json");
+  sub->add_option("--temperature", options->temperature_c,
+                  "a campaign model's parameters at this temperature in degC (default its reference temperature; "
+                  "within its range)")
+      ->type_name("T")
+      ->check(number_above(-273.15, true));
   sub->add_option("--format", options->format, "target convention: " + interop::export_format_names())
       ->required()
       ->type_name("FMT");

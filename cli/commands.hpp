@@ -49,5 +49,6 @@ void add_export_command(CLI::App& app, CommandList& commands);
 void add_import_command(CLI::App& app, CommandList& commands);
 void add_noise_command(CLI::App& app, CommandList& commands);
 void add_design_command(CLI::App& app, CommandList& commands);
+void add_campaign_command(CLI::App& app, CommandList& commands);
 
 }  // namespace sinscal::cli

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   sinscal::cli::add_import_command(app, commands);
   sinscal::cli::add_noise_command(app, commands);
   sinscal::cli::add_design_command(app, commands);
+  sinscal::cli::add_campaign_command(app, commands);
 
   // `sinscal --help` lists each command in one line; the command's own paragraph moves to the end of
   // its `sinscal COMMAND --help` (after the options). A command without a line here keeps its text.
@@ -36,6 +37,7 @@ int main(int argc, char** argv) {
       {"import", "Convert another tool's IMU data into imu.csv"},
       {"noise", "Allan deviation and noise-term fits of IMU data"},
       {"design", "Search the best rotation program for a table and a time budget"},
+      {"campaign", "Fit several calibrations of one IMU as a temperature model with repeatability"},
   };
   for (const auto& command : commands) {
     const auto summary = summaries.find(command.app->get_name());

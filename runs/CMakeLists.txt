@@ -2,4 +2,4 @@
 # shared by the CLI and the Python module, and what only they use: the CSV files as the calibrator's
 # sources, the glitch pre-scan, the design's table file. On top of io and the math libraries.
 sinscal_add_library(sinscal_runs PUBLIC_DEPS sinscal_io sinscal_filter sinscal_simulator sinscal_observability
-  sinscal_design sinscal_noise)
+  sinscal_design sinscal_noise sinscal_campaign)

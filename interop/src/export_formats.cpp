@@ -672,9 +672,10 @@ std::string export_format_names() {
   return names;
 }
 
-std::vector<ExportFile> export_calibration(const ImuParameters& parameters, const ExportMetadata& metadata,
-                                           ExportFormat format, std::vector<std::string>* warnings) {
-  const Notes notes{std::string(export_format_name(format)), warnings};
+namespace {
+
+std::vector<ExportFile> export_files(const ImuParameters& parameters, const ExportMetadata& metadata,
+                                     ExportFormat format, const Notes& notes) {
   switch (format) {
     case ExportFormat::kalibr:
       return {{"imu.yaml", kalibr_input_yaml(metadata, notes)},
@@ -697,6 +698,66 @@ std::vector<ExportFile> export_calibration(const ImuParameters& parameters, cons
       return {{"export.txt", export_text(parameters, metadata)}};
   }
   throw std::invalid_argument("export_calibration: unknown format");
+}
+
+/// The text format's table of a campaign model: per parameter its coefficients and repeatability (SI).
+std::string thermal_text(const ThermalModelExport& thermal) {
+  const nlohmann::json& m = thermal.model;
+  std::ostringstream out;
+  out << "\nTemperature model (sinscal campaign, docs/campaign.md): p(T) = sum_k c_k (T - "
+      << format_double(m.at("reference_temperature_c").get<double>()) << " degC)^k, valid over ["
+      << format_double(m.at("temperature_range_c").at(0).get<double>()) << ", "
+      << format_double(m.at("temperature_range_c").at(1).get<double>()) << "] degC; the parameters above are its values at "
+      << format_double(thermal.evaluated_at_c) << " degC. SI, c_k per degC^k; r: repeatability (1-sigma)\n";
+  for (const auto& item : m.at("parameters").items()) {
+    out << "  " << item.key() << ":";
+    for (const auto& c : item.value().at("coefficients")) out << " " << format_double(c.get<double>());
+    out << "  r " << format_double(item.value().at("repeatability").get<double>()) << "\n";
+  }
+  return out.str();
+}
+
+/// The comment of a format without a place for a temperature model (`mark`: its comment mark).
+std::string no_thermal_place(const ThermalModelExport& thermal, const char* mark, const Notes& notes) {
+  const std::string what = "a temperature model has no place in this format: the parameters are the campaign model's values at " +
+                           format_double(thermal.evaluated_at_c) +
+                           " degC (--temperature; sinscal compensate --params MODEL.json applies the model at each run's temperature)";
+  notes.warn(what);
+  return std::string(mark) + " Note: " + what + "\n";
+}
+
+}  // namespace
+
+std::vector<ExportFile> export_calibration(const ImuParameters& parameters, const ExportMetadata& metadata,
+                                           ExportFormat format, std::vector<std::string>* warnings) {
+  const Notes notes{std::string(export_format_name(format)), warnings};
+  std::vector<ExportFile> files = export_files(parameters, metadata, format, notes);
+  if (!metadata.thermal) return files;
+  const ThermalModelExport& thermal = *metadata.thermal;
+  switch (format) {
+    case ExportFormat::json: {
+      nlohmann::json j = export_json(parameters, metadata);
+      j["temperature_model"] = thermal.model;
+      j["temperature_model_evaluated_at_c"] = thermal.evaluated_at_c;
+      files.front().content = dump_json(j);
+      break;
+    }
+    case ExportFormat::text:
+      files.front().content += thermal_text(thermal);
+      break;
+    case ExportFormat::psins:
+      files.front().content += no_thermal_place(thermal, "%", notes);
+      break;
+    case ExportFormat::imu_tk:
+      files.back().content += no_thermal_place(thermal, "#", notes);  // body_to_imu_tk.txt: the only file with comments
+      break;
+    case ExportFormat::kalibr:
+    case ExportFormat::openvins_kalibr:
+    case ExportFormat::openvins_rpng:
+      files.back().content += no_thermal_place(thermal, "#", notes);
+      break;
+  }
+  return files;
 }
 
 }  // namespace sinscal::interop

@@ -203,6 +203,9 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
                                  {"min", run.temperature->min},
                                  {"max", run.temperature->max},
                                  {"samples", run.temperature->samples}};
+  } else if (run.manifest_temperature_c) {
+    const double t = *run.manifest_temperature_c;
+    j["run"]["temperature_c"] = {{"mean", t}, {"min", t}, {"max", t}, {"source", "run.json"}};
   }
   return j;
 }

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "sinscal/io/errors.hpp"
+#include "sinscal/io/imu_csv.hpp"
 
 namespace sinscal::io {
 
@@ -43,7 +44,7 @@ RunManifest load_run_manifest(const std::string& path) {
     root.fail_expected("a run manifest {\"site\", \"imu\", \"reference\"}");
   }
   reject_unknown_members(root, {"site", "imu", "reference", "reference_kind", "rate_hz", "sequence", "description",
-                                "imu_axes", "imu_units"});
+                                "imu_axes", "imu_units", "temperature_c"});
   RunManifest manifest;
   manifest.site = read_site(root.at("site"));
   const std::filesystem::path folder = std::filesystem::path(path).parent_path();
@@ -86,6 +87,12 @@ RunManifest load_run_manifest(const std::string& path) {
   if (const std::optional<JsonView> description = root.find("description")) {
     (void)description->string();
   }
+  if (const std::optional<JsonView> temperature = root.find("temperature_c")) {
+    manifest.temperature_c = temperature->number();
+    if (!(*manifest.temperature_c >= kMinTemperatureC && *manifest.temperature_c <= kMaxTemperatureC)) {
+      temperature->fail("expected a temperature in degC within [-273.15, 200], got " + temperature->raw().dump());
+    }
+  }
   return manifest;
 }
 
@@ -97,6 +104,7 @@ nlohmann::json run_manifest_to_json(const RunManifest& manifest) {
   j["reference_kind"] = to_string(manifest.reference_kind);
   if (manifest.rate_hz) j["rate_hz"] = *manifest.rate_hz;
   if (manifest.sequence) j["sequence"] = *manifest.sequence;
+  if (manifest.temperature_c) j["temperature_c"] = *manifest.temperature_c;
   write_imu_layout(manifest.imu_layout, j);
   return j;
 }

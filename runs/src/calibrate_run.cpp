@@ -228,6 +228,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   outcome.info.reference_file = manifest.reference;
   outcome.info.imu_rate_hz = imu.nominal_interval() ? 1.0 / *imu.nominal_interval() : 0.0;
   outcome.info.temperature = imu.temperature();
+  outcome.info.manifest_temperature_c = manifest.temperature_c;
   outcome.info.reference_kind = io::to_string(manifest.reference_kind);
   outcome.info.alignment = alignment;
   outcome.json = io::calibration_result_to_json(result, config, outcome.info);

@@ -30,6 +30,10 @@ sinscal_add_notebook_test(navigation_errors FIGURES navigation_errors.png naviga
 sinscal_add_notebook_test(observability FIGURES singular_values.png predicted_sigma.png)
 sinscal_add_notebook_test(allan_deviation FIGURES allan_gyro.png allan_accelerometer.png)
 sinscal_add_notebook_test(design FIGURES design_frontier.png design_sigma.png)
+# The campaign notebook plots the simulated campaign of tests/campaign (its fixture).
+sinscal_add_notebook_test(campaign FIGURES campaign_parameters.png campaign_consistency.png)
+set_tests_properties("notebooks: campaign" PROPERTIES FIXTURES_REQUIRED campaign_simulated
+  ENVIRONMENT "SINSCAL_CAMPAIGN=${SINSCAL_CAMPAIGN_DATA}")
 
 # The committed notebooks carry no outputs (a test of the repository, not of a run).
 add_test(NAME "notebooks: committed without outputs"

@@ -35,6 +35,15 @@ struct NoiseSetting {
   std::string source;   // e.g. "measured by sinscal noise (noise.json), largest axis"
 };
 
+/// A campaign's temperature model (sinscal campaign's MODEL.json, docs/campaign.md). The parameters
+/// exported are the model's values at `evaluated_at_c`; the json format carries the whole model
+/// (member "temperature_model"), the text format its coefficients, and the other formats, which have
+/// no place for a temperature model, say so in a comment and a warning.
+struct ThermalModelExport {
+  double evaluated_at_c = 0.0;  // [degC]
+  nlohmann::json model;         // MODEL.json as read
+};
+
 /// What the formats need besides the triad parameters; an absent noise value is left out of the
 /// files (a comment says so and export_calibration warns).
 struct ExportMetadata {
@@ -45,6 +54,7 @@ struct ExportMetadata {
   std::optional<NoiseSetting> gyro_random_walk;    // rate random walk [rad/s^2/sqrt(Hz)]
   std::optional<NoiseSetting> accel_random_walk;   // acceleration random walk [m/s^3/sqrt(Hz)]
   ImuExtraErrors extra;                            // real-data terms (zero: the SPEC model only)
+  std::optional<ThermalModelExport> thermal;       // a campaign model's export; empty: a single calibration
 };
 
 /// From a calibration result ("settings": imu_rate_hz, noise, bias_random_walk, marked as the

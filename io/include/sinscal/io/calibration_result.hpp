@@ -12,7 +12,8 @@
 //                     parameter state, the names of the unobservable and weak ones (observability_of_result),
 //   "reference":      the reference kind; without a reference the rest intervals and the coarse alignment,
 //   "run":            the manifest, time span and sample count, and with a temp_c column in the IMU
-//                     file "temperature_c": {"mean", "min", "max", "samples"} [degC],
+//                     file "temperature_c": {"mean", "min", "max", "samples"} [degC], without it but with
+//                     run.json's "temperature_c": {"mean", "min", "max", "source": "run.json"},
 //   "format": "sinscal-calibration", "format_version": 1.
 // The history CSV: t, pass, then for every state `<name>` (estimate: parameters in state
 // coordinates; navigation states the last correction) and `<name>.sigma` (1-sigma).
@@ -37,6 +38,7 @@ struct RunInfo {
   std::string reference_file;
   double imu_rate_hz = 0.0;   // nominal, from the time stamps
   std::optional<TemperatureStats> temperature;  // the IMU file's temp_c column [degC], if it has one
+  std::optional<double> manifest_temperature_c; // run.json's "temperature_c" [degC] (used without the column)
   std::string reference_kind = "quaternion";    // the manifest's reference_kind
   std::optional<NoReferenceAlignment> alignment;  // runs without a reference: detection and coarse alignment
 };

@@ -11,6 +11,7 @@
 // the run is calibrated from the zero velocity at rest alone).
 // "imu_axes" and "imu_units" (optional, SPEC section 4) give the IMU's own axes and the units of
 // imu.csv's columns (imu_layout.hpp); absent: right-forward-up, rad and m/s increments.
+// "temperature_c" (optional) is the run's temperature [degC] when imu.csv has no temp_c column.
 #pragma once
 
 #include <optional>
@@ -34,6 +35,7 @@ struct RunManifest {
   std::optional<double> rate_hz;    // nominal IMU rate [Hz]
   std::optional<std::string> sequence;  // the sequence file, as written
   ImuLayout imu_layout;             // the IMU's own axes and the units of imu.csv
+  std::optional<double> temperature_c;  // the run's temperature [degC] (a campaign's runs)
   // Resolved paths (absolute or relative to the working directory), filled by the reader:
   std::string imu_path;
   std::string reference_path;
