@@ -75,7 +75,8 @@ void print_model(std::ostream& out, const runs::CampaignModel& model, const Camp
   out << "\n";
   if (!too_low.empty()) {
     out << "degree " << m.degree << " is too low for " << too_low.size() << " parameter(s) (the degree "
-        << m.degree + 1 << " coefficient is significant): ";
+        << m.degree + 1 << " coefficient beyond " << io::format_significant(m.too_low_threshold_z, 3)
+        << " sigma, a 5 % false alarm over all parameters): ";
     for (std::size_t i = 0; i < too_low.size(); ++i) out << (i ? ", " : "") << too_low[i];
     out << "; try --degree " << m.degree + 1 << "\n";
   }

@@ -1,6 +1,7 @@
 #include "sinscal/campaign/temperature_model.hpp"
 
 #include <algorithm>
+#include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <set>
 #include <string>
@@ -265,6 +266,11 @@ TemperatureModel fit_temperature_model(const std::vector<CampaignRun>& runs, con
     next_options.degree = N + 1;
     next_options.test_next_degree = false;
     next = fit_temperature_model(runs, next_options);
+    if (!(options.false_alarm > 0.0 && options.false_alarm < 1.0)) {
+      throw CampaignError("the false-alarm probability must be in (0, 1)");
+    }
+    const boost::math::students_t t(static_cast<double>(m - (q + 1)));
+    model.too_low_threshold_z = boost::math::quantile(t, 1.0 - options.false_alarm / (2.0 * p));
   }
   for (int i = 0; i < p; ++i) {
     ParameterFit parameter;
@@ -286,7 +292,7 @@ TemperatureModel fit_temperature_model(const std::vector<CampaignRun>& runs, con
       const ParameterFit& higher = next->parameters[static_cast<std::size_t>(i)];
       parameter.next_z = higher.coefficients(N + 1) / higher.sigma(N + 1);
     }
-    if (parameter.next_z && std::abs(*parameter.next_z) > options.significance_z) {
+    if (parameter.next_z && std::abs(*parameter.next_z) > model.too_low_threshold_z) {
       parameter.degree_check = DegreeCheck::too_low;
     } else if (N >= 1 && std::abs(parameter.top_z) < options.significance_z) {
       parameter.degree_check = DegreeCheck::not_significant;

@@ -230,7 +230,9 @@ nlohmann::json campaign_model_to_json(const CampaignModel& model) {
     for (int k = 0; k <= m.degree; ++k) coefficient_names.push_back(model.states[i] + ".c" + std::to_string(k));
   }
   j["parameters"] = parameters;
-  j["degree_check"] = {{"too_low", too_low}, {"top_coefficient_not_significant", not_significant}};
+  j["degree_check"] = {{"too_low", too_low},
+                       {"top_coefficient_not_significant", not_significant},
+                       {"too_low_threshold_z", m.too_low_threshold_z}};
   nlohmann::json rows = nlohmann::json::array();
   for (Eigen::Index r = 0; r < m.coefficient_covariance.rows(); ++r) {
     rows.push_back(vector_json(m.coefficient_covariance.row(r).transpose()));

@@ -74,7 +74,7 @@ const Eigen::Vector3d kSigma(1e-8, 2e-6, 5e-5);
 
 }  // namespace
 
-TEST_CASE("campaign: coefficients consistent with their sigma, repeatability unbiased (Monte Carlo)", "[campaign]") {
+TEST_CASE("temperature model: coefficients consistent with their sigma, repeatability unbiased (Monte Carlo)", "[campaign]") {
   // 400 campaigns of 11 runs: z^2 of a coefficient has mean 1 up to the repeatability's own uncertainty
   // (8 degrees of freedom: a t-like tail, E z^2 ~ 8/6 at worst); the REML variance is unbiased up to its
   // clamp at 0 (a parameter without repeatability).
@@ -107,7 +107,7 @@ TEST_CASE("campaign: coefficients consistent with their sigma, repeatability unb
   for (int i = 0; i < 2; ++i) CHECK(std::abs(sum_variance_ratio(i) / kCampaigns - 1.0) < kVarianceBias);
 }
 
-TEST_CASE("campaign: one parameter, the REML maximum agrees with a brute-force search", "[campaign]") {
+TEST_CASE("temperature model: one parameter, the REML maximum agrees with a brute-force search", "[campaign]") {
   // Scalar REML log-likelihood written out directly (Patterson & Thompson 1971):
   //   -1/2 [sum log v_j + log det(X^T W X) + sum w_j res_j^2],  v_j = P_j + d, w_j = 1 / v_j,
   // maximised by golden-section search over d.
@@ -147,7 +147,7 @@ TEST_CASE("campaign: one parameter, the REML maximum agrees with a brute-force s
   CHECK(model.parameters[0].repeatability == Approx(std::sqrt(0.5 * (lo + hi))).epsilon(kAgreement));
 }
 
-TEST_CASE("campaign: exact data give the polynomial exactly and no repeatability", "[campaign]") {
+TEST_CASE("temperature model: exact data give the polynomial exactly and no repeatability", "[campaign]") {
   constexpr double kRoundOff = 1e-9;  // relative, on coefficients of a well-conditioned fit
   const Truth truth = three_parameter_truth();
   std::mt19937_64 rng(3);
@@ -174,7 +174,7 @@ TEST_CASE("campaign: exact data give the polynomial exactly and no repeatability
   }
 }
 
-TEST_CASE("campaign: the degree checked against the data", "[campaign]") {
+TEST_CASE("temperature model: the degree checked against the data", "[campaign]") {
   std::mt19937_64 rng(11);
   const Eigen::VectorXd sigma = Eigen::VectorXd::Constant(2, 1.0);
   SECTION("a cubic temperature dependence fitted with degree 2 is too low, degree 3 adequate") {
@@ -213,7 +213,7 @@ TEST_CASE("campaign: the degree checked against the data", "[campaign]") {
   }
 }
 
-TEST_CASE("campaign: too few runs and bad runs are refused", "[campaign]") {
+TEST_CASE("temperature model: too few runs and bad runs are refused", "[campaign]") {
   const Truth truth = three_parameter_truth();
   std::mt19937_64 rng(5);
   SECTION("fewer distinct temperatures than coefficients") {

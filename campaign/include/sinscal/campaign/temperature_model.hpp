@@ -19,9 +19,12 @@
 //     repeatability is thereby in the coefficients' sigma; the uncertainty of D itself is not (with few
 //     runs the coefficient errors have heavier tails than the normal, a Student-like t).
 //   - the degree against the data, per parameter: the residuals' chi-square (with and without the
-//     repeatability), the z of the top coefficient c_iN (not significant: the degree may be too high for
-//     that parameter), and the z of c_i(N+1) in the fit of degree N + 1 when the temperatures allow it
-//     (significant: the degree is too low).
+//     repeatability), the z of the top coefficient c_iN (below significance_z: the degree may be too high
+//     for that parameter), and the z of c_i(N+1) in the fit of degree N + 1 when the temperatures allow it
+//     (significant: the degree is too low). That test is made at a family-wise false-alarm probability
+//     over all p parameters: |z| above the Student t quantile 1 - false_alarm / (2 p) with m - (N + 2)
+//     degrees of freedom (Bonferroni; the repeatability is estimated from the same few runs, so z is
+//     t-like).
 // Parameters are scaled by their typical sigma and t by the half range of the temperatures inside the
 // fit (conditioning only; the results are in the callers' units).
 #pragma once
@@ -45,7 +48,8 @@ struct FitOptions {
   double reference_temperature_c = 25.0; // T0 [degC]
   int max_iterations = 200;              // Fisher scoring iterations at most
   double tolerance = 1e-10;              // convergence: largest change of r_i^2 relative to the scale [-]
-  double significance_z = 3.0;           // |coefficient| / sigma above which a coefficient counts [-]
+  double significance_z = 3.0;           // |top coefficient| / sigma above which it counts [-]
+  double false_alarm = 0.05;             // P(some parameter "too low" when the degree suffices) [-]
   bool test_next_degree = true;          // fit degree N + 1 as well (when the temperatures allow it)
 };
 
@@ -88,6 +92,7 @@ struct TemperatureModel {
   int distinct_temperatures = 0;
   std::vector<ParameterFit> parameters;   // in the runs' parameter order
   Eigen::MatrixXd coefficient_covariance; // cov(beta), p (N + 1) square, beta ordered as above
+  double too_low_threshold_z = 0.0;       // |next coefficient| / sigma beyond which the degree is too low
   int iterations = 0;                     // Fisher scoring iterations used
   bool converged = false;
 };
