@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -162,6 +163,26 @@ TEST_CASE("campaign: results with an exact linear temperature dependence, the mo
                                 Catch::Contains("outside the model's range [-20"));
     CHECK_FALSE(std::filesystem::exists(dir.file("c")));
     CHECK(run({"compensate", dir.file("run/run.json"), "--params", dir.file("model.json"), "--out", dir.file("c"), "--extrapolate", "--quiet"}).exit_status == 0);
+    // The temp_c column of imu.csv wins over run.json: a column of 40 degC with temperature_c 70.
+    {
+      std::string with_column;
+      std::istringstream rows(sinscal::test::read_text_file(dir.file("run/imu.csv")));
+      std::string line;
+      bool header = true;
+      while (std::getline(rows, line)) {
+        with_column += line + (header ? ",temp_c\n" : ",40\n");
+        header = false;
+      }
+      write_text_file(dir.file("run/imu_t.csv"), with_column);
+      nlohmann::json with_imu_column = manifest;
+      with_imu_column["imu"] = "imu_t.csv";
+      write_text_file(dir.file("run/run_t.json"), with_imu_column.dump());
+      const CommandResult column = run({"compensate", dir.file("run/run_t.json"), "--params", dir.file("model.json"), "--out", dir.file("e")});
+      INFO(column.describe());
+      CHECK(column.exit_status == 0);
+      CHECK_THAT(column.out, Catch::Contains("model.json at 40 degC"));
+      CHECK(read_text_file(dir.file("e/imu.csv")) == read_text_file(dir.file("a/imu.csv")));
+    }
     // A run without a temperature.
     manifest.erase("temperature_c");
     write_text_file(dir.file("run/run.json"), manifest.dump());
