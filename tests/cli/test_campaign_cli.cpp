@@ -166,10 +166,10 @@ TEST_CASE("campaign: results with an exact linear temperature dependence, the mo
     // The temp_c column of imu.csv wins over run.json: a column of 40 degC with temperature_c 70.
     {
       std::string with_column;
-      std::istringstream rows(sinscal::test::read_text_file(dir.file("run/imu.csv")));
+      std::istringstream lines(sinscal::test::read_text_file(dir.file("run/imu.csv")));
       std::string line;
       bool header = true;
-      while (std::getline(rows, line)) {
+      while (std::getline(lines, line)) {
         with_column += line + (header ? ",temp_c\n" : ",40\n");
         header = false;
       }
