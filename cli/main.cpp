@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   sinscal::cli::add_noise_command(app, commands);
   sinscal::cli::add_design_command(app, commands);
   sinscal::cli::add_report_command(app, commands);
+  sinscal::cli::add_campaign_command(app, commands);
 
   // `sinscal --help` lists each command in one line; the command's own paragraph moves to the end of
   // its `sinscal COMMAND --help` (after the options). A command without a line here keeps its text.
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
       {"noise", "Allan deviation and noise-term fits of IMU data"},
       {"design", "Search the best rotation program for a table and a time budget"},
       {"report", "One self-contained HTML page of a calibration result"},
+      {"campaign", "Fit several calibrations of one IMU as a temperature model with repeatability"},
   };
   for (const auto& command : commands) {
     const auto summary = summaries.find(command.app->get_name());
