@@ -21,5 +21,5 @@ target_link_libraries(bench_observability PRIVATE sinscal_observability sinscal_
 target_compile_definitions(bench_observability PRIVATE SINSCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench_design bench_design.cpp)
-target_link_libraries(bench_design PRIVATE sinscal_design sinscal_io benchmark::benchmark sinscal_options)
+target_link_libraries(bench_design PRIVATE sinscal_design sinscal_io sinscal_runs benchmark::benchmark sinscal_options)
 target_compile_definitions(bench_design PRIVATE SINSCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

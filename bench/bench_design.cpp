@@ -1,11 +1,16 @@
 // One score of a candidate program by the design scorer (design/scorer.hpp) against the full
-// covariance analysis it replaces in the search: imupos19 (2442 s) and the same program stretched
-// to 40 min of dwells. Run: build/bench/bench_design.
+// covariance analysis it replaces in the search (imupos19, 2442 s), and the cost per candidate of a
+// search on the three-axis table at imupos19's duration: the cached scorer (CachedScorer, the
+// default) against the stepwise one of before issue 28, the same search in one run, and the ratio.
+// Run: build/bench/bench_design.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <string>
 
 #include "sinscal/design/scorer.hpp"
+#include "sinscal/design/search.hpp"
+#include "sinscal/runs/table_json.hpp"
 #include "sinscal/io/sequence_json.hpp"
 #include "sinscal/observability/observability.hpp"
 
@@ -38,6 +43,41 @@ void BM_FullCovarianceAnalysis(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FullCovarianceAnalysis)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+// The search from imupos19 on the three-axis table (as `sinscal design --duration "2442 s"`), its
+// candidates scored stepwise and cached; counters: ms per candidate of each and their ratio.
+void BM_SearchPerCandidate(benchmark::State& state) {
+  const sinscal::TurntableSequence baseline = imupos19();
+  sinscal::design::Table table =
+      sinscal::runs::load_table(std::string(SINSCAL_SOURCE_DIR) + "/data/tables/three_axis.json").table;
+  table.site = baseline.site;
+  table.gravity = baseline.gravity;
+  table.rate_hz = baseline.rate_hz;
+  sinscal::CalibrationConfig config;
+  config.site = baseline.site;
+  config.observe = state.range(0) ? sinscal::Observation::velocity_attitude : sinscal::Observation::velocity;
+  const sinscal::design::ScoringModel model = sinscal::design::scoring_model(config);
+  sinscal::design::SearchOptions options;
+  options.duration = 2442.0;
+  options.evaluations = static_cast<int>(state.range(1));
+  options.start = sinscal::design::program_of(table, baseline);
+  const auto per_candidate = [&](bool cached) {
+    options.cached_scorer = cached;
+    const auto start = std::chrono::steady_clock::now();
+    const sinscal::design::SearchResult r = sinscal::design::search_program(table, model, {}, options);
+    benchmark::DoNotOptimize(r.score.worst_ratio);
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() /
+           r.evaluations;
+  };
+  for (auto _ : state) {
+    const double stepwise = per_candidate(false);
+    const double cached = per_candidate(true);
+    state.counters["stepwise_ms"] = stepwise;
+    state.counters["cached_ms"] = cached;
+    state.counters["speedup"] = stepwise / cached;
+  }
+}
+BENCHMARK(BM_SearchPerCandidate)->Args({1, 300})->Args({0, 300})->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 

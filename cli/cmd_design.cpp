@@ -42,6 +42,7 @@ struct DesignOptionsCli {
   std::string json_path;
   std::uint64_t seed = 1;
   int evaluations = 2000;
+  double allow_worse = 0.0;                      // [%]
   std::string frontier;                          // empty: 0.5, 0.75, 1.5 times the duration; "none"
 };
 
@@ -84,25 +85,24 @@ void print_side_by_side(std::ostream& out, const StateLayout& layout, const runs
         << pad_left(io::format_fixed(baseline.score.sigma(i) * k, 5), 12)
         << pad_left(io::format_fixed(design.score.sigma(i) / baseline.score.sigma(i), 3), 13) << "\n";
   }
-  // The largest ratio per group.
-  const std::vector<design::TargetGroup> groups = design::target_groups(layout);
-  out << "\n  largest sigma / target per group       design   baseline\n";
-  for (const design::TargetGroup g :
-       {design::TargetGroup::gyro_bias, design::TargetGroup::gyro_scale_factor, design::TargetGroup::gyro_installation,
-        design::TargetGroup::accelerometer_bias, design::TargetGroup::accelerometer_scale_factor,
-        design::TargetGroup::accelerometer_installation, design::TargetGroup::real_data_term}) {
-    double d = 0.0;
-    double b = 0.0;
-    bool any = false;
-    for (int i = NavIdx::size; i < layout.size(); ++i) {
-      if (groups[static_cast<std::size_t>(i)] != g) continue;
-      any = true;
-      d = std::max(d, design.score.ratio(i));
-      b = std::max(b, baseline.score.ratio(i));
-    }
-    if (!any) continue;
-    out << "  " << pad_right(design::to_string(g), 36) << pad_left(io::format_fixed(d, 3), 9)
-        << pad_left(io::format_fixed(b, 3), 11) << "\n";
+  // The largest ratio per group, its floor and the design's against the baseline's.
+  out << "\n  largest sigma / target per group       design   baseline  design/base  floor\n";
+  for (std::size_t k = 0; k < design.groups.size() && k < baseline.groups.size(); ++k) {
+    const design::GroupRatio& d = design.groups[k];
+    const design::GroupRatio& b = baseline.groups[k];
+    out << "  " << pad_right(design::to_string(d.group), 36) << pad_left(io::format_fixed(d.ratio, 3), 9)
+        << pad_left(io::format_fixed(b.ratio, 3), 11) << pad_left(io::format_fixed(d.ratio / b.ratio, 3), 13)
+        << (d.floor > 0.0 ? pad_left(io::format_fixed(d.floor, 3), 7) : std::string()) << "\n";
+  }
+}
+
+// The groups at their floor (no program moves them) and what bounds them.
+void print_floors(std::ostream& out, const runs::ScoredSequence& design) {
+  for (const design::GroupRatio& g : design.groups) {
+    if (!g.at_floor()) continue;
+    out << "  at its floor: " << design::to_string(g.group) << " " << io::format_fixed(g.ratio, 4) << " >= "
+        << design::to_string(g.cause) << " = " << io::format_fixed(g.floor, 4) << " (within "
+        << io::format_fixed(100.0 * (g.ratio / g.floor - 1.0), 1) << " %): no program of this duration does better\n";
   }
 }
 
@@ -124,6 +124,22 @@ void print_report(std::ostream& text, const runs::DesignRequest& o, const runs::
   if (designed.score.common_misalignment_removed) {
     text << "  velocity-only: installation sigma after removing the common misalignment (unobservable, "
             "docs/design.md)\n";
+  }
+  print_floors(text, designed);
+  if (outcome.improved && outcome.worse_groups.empty()) {
+    text << "  the design is better than the baseline (objective: docs/design.md) and no group is worse\n";
+  } else if (outcome.improved) {
+    text << "  the design is better than the baseline (objective: docs/design.md); worse, within the allowed "
+         << io::format_fixed(100.0 * o.allowed_excess, 1) << " %, in ";
+    for (std::size_t k = 0; k < outcome.worse_groups.size(); ++k) text << (k ? ", " : "") << outcome.worse_groups[k];
+    text << "\n";
+  } else if (outcome.worse_groups.empty()) {
+    text << "  no program better than the baseline was found in " << outcome.search.evaluations
+         << " candidates: the design matches the baseline's figures (side by side below)\n";
+  } else {
+    text << "  no program found that is not worse than the baseline in some group: the best candidate is worse in ";
+    for (std::size_t k = 0; k < outcome.worse_groups.size(); ++k) text << (k ? ", " : "") << outcome.worse_groups[k];
+    text << " (the baseline's figures beside it below)\n";
   }
   text << "\n  predicted 1-sigma at the end of the program\n";
   print_side_by_side(text, layout, designed, base);
@@ -148,6 +164,7 @@ int run_design(const DesignOptionsCli& o) {
   request.baseline_path = resolve_shipped_file(o.baseline_path, "sequences");
   request.seed = o.seed;
   request.evaluations = o.evaluations;
+  request.allowed_excess = o.allow_worse / 100.0;
   request.frontier = o.frontier;
   InterruptScope interrupt_scope;
   g_interrupted.store(false);
@@ -201,13 +218,11 @@ void add_design_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--model", options->model, "installation model (default full)")
       ->check(CLI::IsMember({"full", "lower-triangular", "misalignment", "gyro-full-accel-lower", "psins"}));
   sub->add_option("--terms", options->terms,
-                  "real-data terms: size-effect,quadratic-scale-factor,g-sensitivity,time-offset (or all, none)")
+                  "real-data terms: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm (or all, none)")
       ->check(CLI::Validator(
           [](const std::string& list) {
             try {
-              if (parse_imu_extra_terms(list).table_lever_arm) {
-                return std::string("the design scorer does not model the table lever arm");
-              }
+              (void)parse_imu_extra_terms(list);
               return std::string();
             } catch (const std::invalid_argument& e) {
               return std::string(e.what());
@@ -226,6 +241,10 @@ void add_design_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--seed", options->seed, "random seed of the search (default 1)");
   sub->add_option("--evaluations", options->evaluations, "candidate programs scored (default 2000)")
       ->check(CLI::Range(1, 10000000));
+  sub->add_option("--allow-worse", options->allow_worse,
+                  "percent by which a group's largest sigma/target may exceed the baseline's (default 0: none)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->type_name("PCT");
   sub->add_option("--frontier", options->frontier,
                   "durations of the frontier, e.g. \"20 min,60 min\" (default 0.5, 0.75, 1.5 times the budget; none)")
       ->type_name("LIST");

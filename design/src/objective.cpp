@@ -1,6 +1,8 @@
 #include "sinscal/design/objective.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
 
 #include "sinscal/observability/coupling.hpp"
 
@@ -87,6 +89,7 @@ Score score_prediction(const ScoringModel& model, const Prediction& prediction, 
         break;
     }
   }
+  score.duration = prediction.duration;
   score.ratio = Eigen::VectorXd::Zero(n);
   for (int i = NavIdx::size; i < n; ++i) {
     score.ratio(i) = score.sigma(i) / score.target(i);
@@ -96,6 +99,75 @@ Score score_prediction(const ScoringModel& model, const Prediction& prediction, 
     }
   }
   return score;
+}
+
+const char* to_string(FloorCause cause) {
+  switch (cause) {
+    case FloorCause::none: return "none";
+    case FloorCause::angle_random_walk: return "angle random walk / sqrt(T)";
+    case FloorCause::velocity_random_walk: return "velocity random walk / sqrt(T)";
+  }
+  return "unknown";
+}
+
+bool GroupRatio::at_floor() const { return floor > 0.0 && ratio <= floor * (1.0 + kFloorBand); }
+
+bool Assessment::within_baseline() const { return excess <= allowed_excess + kRatioTie; }
+
+std::vector<GroupRatio> group_ratios(const ScoringModel& model, const Score& score, double duration) {
+  const std::vector<TargetGroup> groups = target_groups(model.layout);
+  std::vector<GroupRatio> out;
+  for (const TargetGroup g : kScoredGroups) {
+    GroupRatio r;
+    r.group = g;
+    bool any = false;
+    for (std::size_t i = 0; i < groups.size(); ++i) {
+      if (groups[i] != g) continue;
+      any = true;
+      r.ratio = std::max(r.ratio, score.ratio(static_cast<Eigen::Index>(i)));
+    }
+    if (!any) continue;
+    if (duration > 0.0 && (g == TargetGroup::gyro_bias || g == TargetGroup::accelerometer_bias)) {
+      // sigma_i >= noise_i / sqrt(T) per axis (the header), so the group's largest ratio is at least
+      // the largest axis bound over the target.
+      const bool gyro = g == TargetGroup::gyro_bias;
+      const int offset = gyro ? model.layout.gyro().bias_offset() : model.layout.accelerometer().bias_offset();
+      const Vector3& noise = gyro ? model.noise.gyro_arw : model.noise.accel_vrw;
+      for (int i = 0; i < 3; ++i) {
+        r.floor = std::max(r.floor, noise(i) / std::sqrt(duration) / score.target(offset + i));
+      }
+      r.cause = gyro ? FloorCause::angle_random_walk : FloorCause::velocity_random_walk;
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
+Assessment assess(const std::vector<GroupRatio>& groups, const std::vector<GroupRatio>& baseline,
+                  double allowed_excess) {
+  Assessment a;
+  a.allowed_excess = allowed_excess;
+  a.groups = groups;
+  double log_sum = 0.0;
+  a.excess = baseline.empty() ? 0.0 : -1.0;
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    const GroupRatio& g = groups[k];
+    a.minimax = std::max(a.minimax, std::max(g.ratio, (1.0 + kFloorBand) * g.floor));
+    log_sum += std::log(g.ratio);
+    if (k < baseline.size()) a.excess = std::max(a.excess, g.ratio / baseline[k].ratio - 1.0);
+  }
+  a.geometric_mean = groups.empty() ? 0.0 : std::exp(log_sum / static_cast<double>(groups.size()));
+  return a;
+}
+
+bool assessed_better(const Assessment& a, const Assessment& b) {
+  const bool a_within = a.within_baseline();
+  const bool b_within = b.within_baseline();
+  if (a_within != b_within) return a_within;
+  if (!a_within && std::abs(a.excess - b.excess) > kRatioTie) return a.excess < b.excess;
+  if (a.minimax < b.minimax * (1.0 - kRatioTie)) return true;
+  if (a.minimax > b.minimax * (1.0 + kRatioTie)) return false;
+  return a.geometric_mean < b.geometric_mean * (1.0 - kRatioTie);
 }
 
 Score score_trajectory(const ScoringModel& model, const TurntableTrajectory& trajectory, const Targets& targets,

@@ -1,13 +1,17 @@
 #include "sinscal/design/scorer.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <stdexcept>
+#include <string>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "sinscal/filter/imu_extra_states.hpp"
 #include "sinscal/filter/kalman.hpp"
+#include "sinscal/filter/table_lever_arm.hpp"
 #include "sinscal/observability/nominal_linearisation.hpp"
 
 namespace sinscal::design {
@@ -62,40 +66,299 @@ struct Pending {
 // The exact transition of a constant F over tau (Van Loan 1978).
 void constant_transition(const ErrorDynamics& F, double tau, Matrix6& A, NavParamMatrix& B) {
   Matrix12 M = Matrix12::Zero();
-  M.topLeftCorner<6, 6>() = F.F_nn * tau;
-  M.topRightCorner<6, 6>() = Matrix6::Identity() * tau;
+  M.topLeftCorner<NavIdx::size, NavIdx::size>() = F.F_nn * tau;
+  M.topRightCorner<NavIdx::size, NavIdx::size>() = Matrix6::Identity() * tau;
   const Matrix12 E = M.exp();
-  A = E.topLeftCorner<6, 6>();
-  const Matrix6 integral = E.topRightCorner<6, 6>();
+  A = E.topLeftCorner<NavIdx::size, NavIdx::size>();
+  const Matrix6 integral = E.topRightCorner<NavIdx::size, NavIdx::size>();
   B.noalias() = integral * F.F_np;
 }
 
-// The recursion state: the filter (SI, as calibrate() runs it) and what is pending since its last epoch.
-class Recursion {
+// The observations of one (possibly lumped) filter epoch: `epochs` epochs' updates at one predicted
+// state, and with an estimated table lever arm the block of each one's velocity observation at the
+// lever arm's states (observation_models.hpp: H = [0 I .. -J_v_r ..]; none in dwells, where
+// omega_nb_b = 0 and the block vanishes).
+struct EpochObservations {
+  std::size_t epochs = 1;
+  std::vector<Matrix3> lever_arm_blocks;  // -J_v_r per epoch; empty: none
+};
+
+// Where the recursion's epochs go: the filter (the stepwise recursion) or a Riccati map (a unit of
+// the cached scorer).
+class EpochSink {
  public:
-  Recursion(const ScoringModel& model, const TurntableTrajectory& trajectory, const ScoringOptions& options)
-      : model_(model),
-        trajectory_(trajectory),
-        options_(options),
-        n_(model.layout.size()),
-        np_(model.layout.parameter_size()),
-        kf_(n_),
-        pending_(np_) {
+  virtual ~EpochSink() = default;
+  virtual void epoch(const Pending& pending, const EpochObservations& observations) = 0;
+};
+
+// What the walks over a trajectory share: the model, the epoch grid, the scaling.
+struct Context {
+  Context(const ScoringModel& m, const TurntableTrajectory& t, const ScoringOptions& o)
+      : model(m), trajectory(t), options(o), n(m.layout.size()), np(m.layout.parameter_size()) {
     const double dt = trajectory.sample_interval();
     const double interval = 1.0 / model.filter_rate_hz;
     // The calibrator's epoch rule: an epoch when the time since the last one reaches
     // interval - dt / 2, i.e. every m samples.
-    epoch_samples_ = static_cast<std::size_t>(std::max(1.0, std::ceil(interval / dt - 0.5 - 1e-9)));
+    epoch_samples = static_cast<std::size_t>(std::max(1.0, std::ceil(interval / dt - 0.5 - 1e-9)));
+    const StateGroup* arm = model.layout.find_group(kTableLeverArmGroup);
+    lever_arm_offset = arm != nullptr ? arm->offset : -1;
+  }
+  bool is_epoch(std::size_t k) const { return k % epoch_samples == 0; }
+
+  const ScoringModel& model;
+  const TurntableTrajectory& trajectory;
+  const ScoringOptions& options;
+  int n;
+  int np;
+  std::size_t epoch_samples = 1;
+  int lever_arm_offset = -1;  // first state of the estimated table lever arm; -1: none
+};
+
+// The error dynamics of IMU sample k on the nominal trajectory, with its neighbours for the
+// real-data terms (the interval itself at the ends of the data).
+ErrorDynamics sample_dynamics(const Context& c, std::size_t k) {
+  const ErrorModelPoint point = nominal_error_model_point(c.trajectory, k);
+  if (!has_imu_extra_groups(c.model.layout)) return dynamics_at(c.model, point, point, point, 2.0 * point.dt);
+  const std::size_t samples = c.trajectory.sample_count();
+  const bool has_prev = k > 1;
+  const bool has_next = k < samples;
+  const ErrorModelPoint prev = has_prev ? nominal_error_model_point(c.trajectory, k - 1) : point;
+  const ErrorModelPoint next = has_next ? nominal_error_model_point(c.trajectory, k + 1) : point;
+  const double span = point.dt + (has_next ? next.dt : 0.0);  // as the analysis and calibrate()
+  return dynamics_at(c.model, point, prev, next, span);
+}
+
+// The velocity observation's block at the table lever arm of the epoch at sample k: -C_n_b
+// [omega_nb_b x] of the epoch's last IMU interval, omega_nb_b its mean rate less the Earth rate
+// (replay.cpp's observe()).
+Matrix3 lever_arm_block(const Context& c, std::size_t k) {
+  const ErrorModelPoint point = nominal_error_model_point(c.trajectory, k);
+  const Vector3 omega_nb_b = point.dtheta_meas / point.dt - point.C_n_b.transpose() * point.earth.omega_ie_n;
+  return -table_lever_arm_jacobian(point.C_n_b, omega_nb_b);
+}
+
+// The dwell's constant dynamics over `samples` IMU intervals added to what is pending.
+void dwell_piece(const Context& c, std::size_t j, std::size_t samples, Pending& pending) {
+  if (samples == 0) return;
+  const ErrorModelPoint point = static_error_model_point(c.trajectory, j);
+  const ErrorDynamics F = dynamics_at(c.model, point, point, point, 2.0 * point.dt);
+  const Matrix6 Q_c = nav_process_noise(point.C_n_b, c.model.noise);
+  const double tau = static_cast<double>(samples) * c.trajectory.sample_interval();
+  Matrix6 A;
+  NavParamMatrix B(NavIdx::size, c.np);
+  constant_transition(F, tau, A, B);
+  pending.then(A, B, Q_c * tau, tau);
+}
+
+// The samples of rotation j at the coarser step (the file comment of scorer.hpp), its epochs to `sink`.
+void walk_rotation(const Context& c, std::size_t j, Pending& pending, EpochSink& sink) {
+  const TurntableTrajectory& trajectory = c.trajectory;
+  const TurntableSegment& s = trajectory.segments()[j];
+  const double dt = trajectory.sample_interval();
+  // Sub-interval length in samples: at most rotation_substep and rotation_substep_angle.
+  double sub = c.options.rotation_substep / dt;
+  if (s.peak_rate > 0.0) sub = std::min(sub, c.options.rotation_substep_angle / (s.peak_rate * dt));
+  const std::size_t sub_samples = static_cast<std::size_t>(std::max(1.0, std::floor(sub)));
+  const std::size_t m = c.epoch_samples;
+  const std::size_t last_epoch = (s.sample_end / m) * m;
+  // With an estimated table lever arm the epochs are not lumped: its observation block turns with
+  // the table (measured against the full analysis: 4.3e-3 lumped, 1.8e-4 not).
+  const std::size_t group =
+      c.lever_arm_offset >= 0 ? 1 : static_cast<std::size_t>(std::max(1, c.options.rotation_update_epochs));
+  // The samples next to a kink of the rate profile (the segment's ends, the ramp ends) one by one:
+  // there the angular acceleration, which the size effect of the real-data terms sees through the
+  // neighbouring increments, changes from one sample to the next.
+  std::vector<std::size_t> single;
+  std::vector<double> kinks = trajectory.breakpoints(j);
+  kinks.push_back(0.0);
+  kinks.push_back(s.duration());
+  for (const double tau : kinks) {
+    const std::size_t k = s.sample_begin + static_cast<std::size_t>(std::llround(tau / dt));
+    for (std::size_t d = 0; d + 1 < 2 * kKinkSamples; ++d) {
+      if (k + d >= kKinkSamples && k + d - kKinkSamples >= s.sample_begin) single.push_back(k + d - kKinkSamples);
+    }
+  }
+  std::sort(single.begin(), single.end());
+  EpochObservations observations;
+  observations.epochs = 0;
+  TransitionAccumulator accumulator(c.np);
+  std::size_t a = s.sample_begin;
+  while (a < s.sample_end) {
+    const std::size_t next_epoch = (a / m + 1) * m;
+    std::size_t b = std::min({a + sub_samples, next_epoch, s.sample_end});
+    // A sub-interval that would reach a sample taken singly stops before it, or is that sample.
+    const auto next_single = std::upper_bound(single.begin(), single.end(), a);
+    if (std::binary_search(single.begin(), single.end(), a + 1)) {
+      b = a + 1;
+    } else if (next_single != single.end() && *next_single <= b) {
+      b = *next_single - 1;
+    }
+    // F at the middle of (a, b]: the middle sample's, or the mean of the two middle samples' when
+    // the count is even (the midpoint to second order, as F is linear in C_n_b and the increments).
+    const std::size_t k = a + (b - a + 1) / 2;
+    ErrorDynamics F = sample_dynamics(c, k);
+    Matrix6 Q_c = nav_process_noise(trajectory.at(trajectory.sample_time(k) - 0.5 * dt).C_n_b, c.model.noise);
+    if ((b - a) % 2 == 0) {
+      const ErrorDynamics F_next = sample_dynamics(c, k + 1);
+      F.F_nn = 0.5 * (F.F_nn + F_next.F_nn);
+      F.F_np = 0.5 * (F.F_np + F_next.F_np);
+      Q_c = 0.5 * (Q_c + nav_process_noise(trajectory.at(trajectory.sample_time(k) + 0.5 * dt).C_n_b, c.model.noise));
+    }
+    const double h = static_cast<double>(b - a) * dt;
+    accumulator.reset();
+    accumulator.add_step(F, h);
+    pending.then(accumulator.A(), accumulator.B(), Q_c * h, h);
+    a = b;
+    if (c.is_epoch(b)) {
+      ++observations.epochs;
+      if (c.lever_arm_offset >= 0) observations.lever_arm_blocks.push_back(lever_arm_block(c, b));
+      // An epoch next to a kink is not lumped with others: its information is placed in time.
+      const auto has_kink = [&](std::size_t end) {
+        const auto it = std::upper_bound(single.begin(), single.end(), end >= m ? end - m : 0);
+        return it != single.end() && *it <= end;
+      };
+      if (observations.epochs == group || b == last_epoch || has_kink(b) || has_kink(b + m)) {
+        sink.epoch(pending, observations);
+        pending.reset();
+        observations.epochs = 0;
+        observations.lever_arm_blocks.clear();
+      }
+    }
+  }
+}
+
+// The filter's update of one (lumped) epoch (calibrator.cpp's observations, zero residuals).
+void filter_update(const Context& c, ErrorStateKalman& kf, const EpochObservations& o, const Matrix3& R_v,
+                   const Matrix3& R_a) {
+  const double k = static_cast<double>(o.epochs);
+  if (o.lever_arm_blocks.empty()) {
+    kf.update_selected(NavIdx::dv, Vector3::Zero(), R_v / k, 0.0);
+  } else {
+    for (const Matrix3& H_block : o.lever_arm_blocks) {
+      kf.update_selected_with_block(NavIdx::dv, c.lever_arm_offset, H_block, Vector3::Zero(), R_v, 0.0);
+    }
+  }
+  if (c.model.observe == Observation::velocity_attitude) {
+    kf.update_selected(NavIdx::att, Vector3::Zero(), R_a / k, 0.0);
+  }
+}
+
+// The map of one filter prediction (Phi = [[A, B], [0, I]], Qd) and of one epoch's updates (the
+// information G = sum H^T R^-1 H) in normalised coordinates x_n = S^-1 x.
+class Normaliser {
+ public:
+  explicit Normaliser(const Context& c) : c_(c), S_(c.model.prior_sigma), S_inv_(S_.cwiseInverse()) {}
+
+  // Phi and Qd of `pending` (with the parameter random walks over its elapsed time), normalised.
+  void transition(const Pending& p, Eigen::MatrixXd& Phi_n, Eigen::MatrixXd& Qd_n) const {
+    const int n = c_.n;
+    const int p0 = c_.model.layout.parameter_offset();
+    Phi_n = Eigen::MatrixXd::Identity(n, n);
+    Phi_n.topLeftCorner(NavIdx::size, NavIdx::size) = p.A;
+    Phi_n.block(0, p0, NavIdx::size, c_.np) = p.B;
+    Phi_n = (S_inv_.asDiagonal() * Phi_n * S_.asDiagonal()).eval();
+    Qd_n = Eigen::MatrixXd::Zero(n, n);
+    Qd_n.topLeftCorner(NavIdx::size, NavIdx::size) = p.Q;
+    Qd_n.diagonal().segment(p0, c_.np) += c_.model.q_param_rate * p.elapsed;
+    Qd_n = (S_inv_.asDiagonal() * Qd_n * S_inv_.asDiagonal()).eval();
+  }
+
+  // G = S H^T R^-1 H S of the epoch's observations.
+  Eigen::MatrixXd information(const EpochObservations& o) const {
+    const int n = c_.n;
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n, n);
+    const double k = static_cast<double>(o.epochs);
+    const double info_v = 1.0 / (c_.model.velocity_noise * c_.model.velocity_noise);
+    if (o.lever_arm_blocks.empty()) {
+      for (int i = 0; i < 3; ++i) G(NavIdx::dv + i, NavIdx::dv + i) = k * info_v;
+    } else {
+      Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3, n);
+      H.middleCols<3>(NavIdx::dv).setIdentity();
+      for (const Matrix3& H_block : o.lever_arm_blocks) {
+        H.middleCols<3>(c_.lever_arm_offset) = H_block;
+        G.noalias() += info_v * H.transpose() * H;
+      }
+    }
+    if (c_.model.observe == Observation::velocity_attitude) {
+      const double info_a = k / (c_.model.attitude_noise * c_.model.attitude_noise);
+      for (int i = 0; i < 3; ++i) G(NavIdx::att + i, NavIdx::att + i) += info_a;
+    }
+    return S_.asDiagonal() * G * S_.asDiagonal();
+  }
+
+  const Eigen::VectorXd& S() const { return S_; }
+
+ private:
+  const Context& c_;
+  Eigen::VectorXd S_;
+  Eigen::VectorXd S_inv_;
+};
+
+// map, then a prediction X -> Phi X Phi^T + Qd (compose() with G2 = 0: W = I).
+void then_predict(RiccatiMap& map, const Eigen::MatrixXd& Phi, const Eigen::MatrixXd& Qd) {
+  map.A = (Phi * map.A).eval();
+  Eigen::MatrixXd Q = Qd;
+  Q.noalias() += Phi * map.Q * Phi.transpose();
+  map.Q = 0.5 * (Q + Q.transpose());
+}
+
+// map, then an update with the information G2 (compose() with A2 = I, Q2 = 0).
+void then_update(RiccatiMap& map, const Eigen::MatrixXd& G2) {
+  const Eigen::Index n = map.A.rows();
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(Eigen::MatrixXd::Identity(n, n) + map.Q * G2);
+  const Eigen::MatrixXd W_A1 = lu.solve(map.A);
+  map.G.noalias() += map.A.transpose() * (G2 * W_A1);
+  map.G = (0.5 * (map.G + map.G.transpose())).eval();
+  const Eigen::MatrixXd W_Q1 = lu.solve(map.Q);
+  map.Q = 0.5 * (W_Q1 + W_Q1.transpose());
+  map.A = W_A1;
+}
+
+RiccatiMap identity_map(int n) {
+  RiccatiMap map;
+  map.A = Eigen::MatrixXd::Identity(n, n);
+  map.G = Eigen::MatrixXd::Zero(n, n);
+  map.Q = Eigen::MatrixXd::Zero(n, n);
+  return map;
+}
+
+// The epochs composed into one Riccati map (normalised coordinates).
+class MapSink : public EpochSink {
+ public:
+  explicit MapSink(const Context& c) : normaliser_(c), map_(identity_map(c.n)) {}
+  void epoch(const Pending& pending, const EpochObservations& observations) override {
+    Eigen::MatrixXd Phi;
+    Eigen::MatrixXd Qd;
+    normaliser_.transition(pending, Phi, Qd);
+    then_predict(map_, Phi, Qd);
+    then_update(map_, normaliser_.information(observations));
+    epochs_ += observations.epochs;
+  }
+  const RiccatiMap& map() const { return map_; }
+  std::size_t epochs() const { return epochs_; }
+
+ private:
+  Normaliser normaliser_;
+  RiccatiMap map_;
+  std::size_t epochs_ = 0;
+};
+
+// The stepwise recursion: the filter (SI, as calibrate() runs it) along the trajectory, with the
+// dwells' epochs by doubling.
+class Recursion : public EpochSink {
+ public:
+  Recursion(const ScoringModel& model, const TurntableTrajectory& trajectory, const ScoringOptions& options)
+      : c_(model, trajectory, options), kf_(c_.n), pending_(c_.np) {
     kf_.set_covariance(model.prior_sigma.cwiseProduct(model.prior_sigma).asDiagonal());
     R_v_ = Matrix3::Identity() * (model.velocity_noise * model.velocity_noise);
     R_a_ = Matrix3::Identity() * (model.attitude_noise * model.attitude_noise);
   }
 
   Prediction run() {
-    const std::vector<TurntableSegment>& segments = trajectory_.segments();
+    const std::vector<TurntableSegment>& segments = c_.trajectory.segments();
     for (std::size_t j = 0; j < segments.size(); ++j) {
       if (segments[j].rotating) {
-        rotation(j);
+        walk_rotation(c_, j, pending_, *this);
       } else {
         dwell(j);
       }
@@ -105,194 +368,60 @@ class Recursion {
     p.covariance = kf_.P();
     p.sigma = p.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
     p.epochs = epochs_;
+    p.duration = c_.trajectory.sample_time(epochs_ * c_.epoch_samples);
     return p;
   }
 
- private:
-  bool is_epoch(std::size_t k) const { return k % epoch_samples_ == 0; }
-
-  // Predict with what is pending, then the updates of `lumped` filter epochs in one.
-  void epoch(std::size_t lumped) {
-    kf_.predict(pending_.A, pending_.B, pending_.Q, model_.q_param_rate * pending_.elapsed);
-    const double k = static_cast<double>(lumped);
-    kf_.update_selected(NavIdx::dv, Vector3::Zero(), R_v_ / k, 0.0);
-    if (model_.observe == Observation::velocity_attitude) {
-      kf_.update_selected(NavIdx::att, Vector3::Zero(), R_a_ / k, 0.0);
-    }
-    pending_.reset();
-    epochs_ += lumped;
+  // Predict with what is pending, then the updates of the (lumped) epoch.
+  void epoch(const Pending& pending, const EpochObservations& observations) override {
+    kf_.predict(pending.A, pending.B, pending.Q, c_.model.q_param_rate * pending.elapsed);
+    filter_update(c_, kf_, observations, R_v_, R_a_);
+    epochs_ += observations.epochs;
   }
 
+ private:
   void dwell(std::size_t j) {
-    const TurntableSegment& s = trajectory_.segments()[j];
-    const double dt = trajectory_.sample_interval();
-    const ErrorModelPoint point = static_error_model_point(trajectory_, j);
-    const ErrorDynamics F = dynamics_at(model_, point, point, point, 2.0 * point.dt);
-    const Matrix6 Q_c = nav_process_noise(point.C_n_b, model_.noise);
-    Matrix6 A;
-    NavParamMatrix B(NavIdx::size, np_);
-    const auto piece = [&](std::size_t samples) {
-      if (samples == 0) return;
-      const double tau = static_cast<double>(samples) * dt;
-      constant_transition(F, tau, A, B);
-      pending_.then(A, B, Q_c * tau, tau);
-    };
-    const std::size_t m = epoch_samples_;
+    const TurntableSegment& s = c_.trajectory.segments()[j];
+    const std::size_t m = c_.epoch_samples;
     const std::size_t first = (s.sample_begin / m + 1) * m;  // first epoch sample after the start
     if (first > s.sample_end) {
-      piece(s.sample_end - s.sample_begin);
+      dwell_piece(c_, j, s.sample_end - s.sample_begin, pending_);
       return;
     }
-    piece(first - s.sample_begin);
-    epoch(1);
+    dwell_piece(c_, j, first - s.sample_begin, pending_);
+    epoch(pending_, EpochObservations{});
+    pending_.reset();
     const std::size_t last = (s.sample_end / m) * m;
     const std::size_t remaining = (last - first) / m;
     if (remaining > 0) {
-      const double D = static_cast<double>(m) * dt;
-      Matrix6 A_D;
-      NavParamMatrix B_D(NavIdx::size, np_);
-      constant_transition(F, D, A_D, B_D);
-      const Matrix6 Q_D = Q_c * D;
-      const Eigen::VectorXd q_D = model_.q_param_rate * D;
       // The first of the remaining epochs' predictions by the filter, then remaining - 1 maps
       // (update, predict) by doubling in normalised coordinates, then the last updates.
-      kf_.predict(A_D, B_D, Q_D, q_D);
+      Pending D(c_.np);
+      dwell_piece(c_, j, m, D);
+      kf_.predict(D.A, D.B, D.Q, c_.model.q_param_rate * D.elapsed);
       if (remaining > 1) {
-        const RiccatiMap step = normalised_map(A_D, B_D, Q_D, q_D);
-        const Eigen::VectorXd& S = model_.prior_sigma;
+        const Normaliser normaliser(c_);
+        RiccatiMap step = identity_map(c_.n);
+        then_update(step, normaliser.information(EpochObservations{}));
+        Eigen::MatrixXd Phi;
+        Eigen::MatrixXd Qd;
+        normaliser.transition(D, Phi, Qd);
+        then_predict(step, Phi, Qd);
+        const Eigen::VectorXd& S = normaliser.S();
         const Eigen::MatrixXd X_n = S.cwiseInverse().asDiagonal() * kf_.P() * S.cwiseInverse().asDiagonal();
         const Eigen::MatrixXd Y_n = power(step, remaining - 1).apply(X_n);
         kf_.set_covariance(S.asDiagonal() * Y_n * S.asDiagonal());
       }
       // The last epoch's updates (its prediction is in the map or done above).
-      epoch_update_only();
+      filter_update(c_, kf_, EpochObservations{}, R_v_, R_a_);
       epochs_ += remaining;
     }
-    piece(s.sample_end - last);
+    dwell_piece(c_, j, s.sample_end - last, pending_);
   }
 
-  void epoch_update_only() {
-    kf_.update_selected(NavIdx::dv, Vector3::Zero(), R_v_, 0.0);
-    if (model_.observe == Observation::velocity_attitude) {
-      kf_.update_selected(NavIdx::att, Vector3::Zero(), R_a_, 0.0);
-    }
-  }
-
-  // The map (update with G, then predict with Phi, Qd) in normalised coordinates.
-  RiccatiMap normalised_map(const Matrix6& A, const NavParamMatrix& B, const Matrix6& Q, const Eigen::VectorXd& q) const {
-    const Eigen::VectorXd& S = model_.prior_sigma;
-    const Eigen::VectorXd S_inv = S.cwiseInverse();
-    RiccatiMap map;
-    map.A = Eigen::MatrixXd::Identity(n_, n_);
-    map.A.topLeftCorner<6, 6>() = A;
-    map.A.topRightCorner(6, np_) = B;
-    map.A = (S_inv.asDiagonal() * map.A * S.asDiagonal()).eval();
-    map.Q = Eigen::MatrixXd::Zero(n_, n_);
-    map.Q.topLeftCorner<6, 6>() = Q;
-    map.Q.diagonal().tail(np_) += q;
-    map.Q = (S_inv.asDiagonal() * map.Q * S_inv.asDiagonal()).eval();
-    map.G = Eigen::MatrixXd::Zero(n_, n_);
-    for (int i = 0; i < 3; ++i) {
-      const double s_v = S(NavIdx::dv + i) / model_.velocity_noise;
-      map.G(NavIdx::dv + i, NavIdx::dv + i) = s_v * s_v;
-      if (model_.observe == Observation::velocity_attitude) {
-        const double s_a = S(NavIdx::att + i) / model_.attitude_noise;
-        map.G(NavIdx::att + i, NavIdx::att + i) = s_a * s_a;
-      }
-    }
-    return map;
-  }
-
-  // The error dynamics of IMU sample k on the nominal trajectory, with its neighbours for the
-  // real-data terms (the interval itself at the ends of the data).
-  ErrorDynamics sample_dynamics(std::size_t k) const {
-    const ErrorModelPoint point = nominal_error_model_point(trajectory_, k);
-    if (!has_imu_extra_groups(model_.layout)) return dynamics_at(model_, point, point, point, 2.0 * point.dt);
-    const std::size_t samples = trajectory_.sample_count();
-    const bool has_prev = k > 1;
-    const bool has_next = k < samples;
-    const ErrorModelPoint prev = has_prev ? nominal_error_model_point(trajectory_, k - 1) : point;
-    const ErrorModelPoint next = has_next ? nominal_error_model_point(trajectory_, k + 1) : point;
-    const double span = point.dt + (has_next ? next.dt : 0.0);  // as the analysis and calibrate()
-    return dynamics_at(model_, point, prev, next, span);
-  }
-
-  void rotation(std::size_t j) {
-    const TurntableSegment& s = trajectory_.segments()[j];
-    const double dt = trajectory_.sample_interval();
-    // Sub-interval length in samples: at most rotation_substep and rotation_substep_angle.
-    double sub = options_.rotation_substep / dt;
-    if (s.peak_rate > 0.0) sub = std::min(sub, options_.rotation_substep_angle / (s.peak_rate * dt));
-    const std::size_t sub_samples = static_cast<std::size_t>(std::max(1.0, std::floor(sub)));
-    const std::size_t m = epoch_samples_;
-    const std::size_t last_epoch = (s.sample_end / m) * m;
-    const std::size_t group = static_cast<std::size_t>(std::max(1, options_.rotation_update_epochs));
-    // The samples next to a kink of the rate profile (the segment's ends, the ramp ends) one by one:
-    // there the angular acceleration, which the size effect of the real-data terms sees through the
-    // neighbouring increments, changes from one sample to the next.
-    std::vector<std::size_t> single;
-    std::vector<double> kinks = trajectory_.breakpoints(j);
-    kinks.push_back(0.0);
-    kinks.push_back(s.duration());
-    for (const double tau : kinks) {
-      const std::size_t k = s.sample_begin + static_cast<std::size_t>(std::llround(tau / dt));
-      for (std::size_t d = 0; d + 1 < 2 * kKinkSamples; ++d) {
-        if (k + d >= kKinkSamples && k + d - kKinkSamples >= s.sample_begin) single.push_back(k + d - kKinkSamples);
-      }
-    }
-    std::sort(single.begin(), single.end());
-    std::size_t lumped = 0;
-    TransitionAccumulator accumulator(np_);
-    std::size_t a = s.sample_begin;
-    while (a < s.sample_end) {
-      const std::size_t next_epoch = (a / m + 1) * m;
-      std::size_t b = std::min({a + sub_samples, next_epoch, s.sample_end});
-      // A sub-interval that would reach a sample taken singly stops before it, or is that sample.
-      const auto next_single = std::upper_bound(single.begin(), single.end(), a);
-      if (std::binary_search(single.begin(), single.end(), a + 1)) {
-        b = a + 1;
-      } else if (next_single != single.end() && *next_single <= b) {
-        b = *next_single - 1;
-      }
-      // F at the middle of (a, b]: the middle sample's, or the mean of the two middle samples' when
-      // the count is even (the midpoint to second order, as F is linear in C_n_b and the increments).
-      const std::size_t k = a + (b - a + 1) / 2;
-      ErrorDynamics F = sample_dynamics(k);
-      Matrix6 Q_c = nav_process_noise(trajectory_.at(trajectory_.sample_time(k) - 0.5 * dt).C_n_b, model_.noise);
-      if ((b - a) % 2 == 0) {
-        const ErrorDynamics F_next = sample_dynamics(k + 1);
-        F.F_nn = 0.5 * (F.F_nn + F_next.F_nn);
-        F.F_np = 0.5 * (F.F_np + F_next.F_np);
-        Q_c = 0.5 * (Q_c + nav_process_noise(trajectory_.at(trajectory_.sample_time(k) + 0.5 * dt).C_n_b, model_.noise));
-      }
-      const double h = static_cast<double>(b - a) * dt;
-      accumulator.reset();
-      accumulator.add_step(F, h);
-      pending_.then(accumulator.A(), accumulator.B(), Q_c * h, h);
-      a = b;
-      if (is_epoch(b)) {
-        ++lumped;
-        // An epoch next to a kink is not lumped with others: its information is placed in time.
-        const auto has_kink = [&](std::size_t end) {
-          const auto it = std::upper_bound(single.begin(), single.end(), end >= m ? end - m : 0);
-          return it != single.end() && *it <= end;
-        };
-        if (lumped == group || b == last_epoch || has_kink(b) || has_kink(b + m)) {
-          epoch(lumped);
-          lumped = 0;
-        }
-      }
-    }
-  }
-
-  const ScoringModel& model_;
-  const TurntableTrajectory& trajectory_;
-  const ScoringOptions& options_;
-  int n_;
-  int np_;
+  Context c_;
   ErrorStateKalman kf_;
   Pending pending_;
-  std::size_t epoch_samples_ = 1;
   std::size_t epochs_ = 0;
   Matrix3 R_v_;
   Matrix3 R_a_;
@@ -350,9 +479,6 @@ ScoringModel scoring_model(const CalibrationConfig& config) {
       (config.observe == Observation::velocity_attitude && !(config.noise.attitude_observation > 0.0))) {
     throw std::invalid_argument("design: the observation noise must be positive");
   }
-  if (config.extra_terms.table_lever_arm) {
-    throw std::invalid_argument("design: the table lever arm (term table-lever-arm) is not modelled by the scorer");
-  }
   if (!pack(config.initial.gyro).isZero(0.0) || !pack(config.initial.accel).isZero(0.0)) {
     throw std::invalid_argument("design: the scorer linearises about zero sensor errors (no initial estimate)");
   }
@@ -371,10 +497,12 @@ ScoringModel scoring_model(const CalibrationConfig& config) {
   model.extra = config.initial.extra;
   const int np = model.layout.parameter_size();
   model.q_param_rate = Eigen::VectorXd::Zero(np);
+  // q_param_rate is indexed from the first parameter state.
+  const int p0 = model.layout.parameter_offset();
   for (int i = 0; i < 3; ++i) {
-    model.q_param_rate(model.layout.gyro().offset - NavIdx::size + i) =
+    model.q_param_rate(model.layout.gyro().bias_offset() - p0 + i) =
         config.noise.gyro_bias_random_walk * config.noise.gyro_bias_random_walk;
-    model.q_param_rate(model.layout.accelerometer().offset - NavIdx::size + i) =
+    model.q_param_rate(model.layout.accelerometer().bias_offset() - p0 + i) =
         config.noise.accel_bias_random_walk * config.noise.accel_bias_random_walk;
   }
   return model;
@@ -387,6 +515,257 @@ Prediction predict_covariance(const ScoringModel& model, const TurntableTrajecto
   }
   Recursion recursion(model, trajectory, options);
   return recursion.run();
+}
+
+// ---- the cached scorer ----
+
+namespace {
+
+// Attitudes whose DCM entries agree to this are the same in the keys of the caches (the attitudes of
+// a program's dwells come out of products of rotations, equal to round-off, 1e-15).
+constexpr double kAttitudeKeyResolution = 1e-9;
+// The caches are emptied when they hold more maps than this (3 n x n matrices each, ~22 kB at n = 30).
+constexpr std::size_t kMaxCachedMaps = 1500;
+// Recent predictions whose units and covariances are kept for the prefixes of the next ones.
+constexpr std::size_t kPrefixHistories = 3;
+
+void append_bytes(std::string& key, const void* data, std::size_t size) {
+  key.append(static_cast<const char*>(data), size);
+}
+template <typename T>
+void append_value(std::string& key, const T& value) {
+  append_bytes(key, &value, sizeof(T));
+}
+
+void append_attitude(std::string& key, const Quaternion& q_n_b) {
+  const Matrix3 C = q_n_b.toRotationMatrix();
+  for (Eigen::Index i = 0; i < 9; ++i) append_value(key, std::llround(C(i) / kAttitudeKeyResolution));
+}
+
+}  // namespace
+
+struct CachedScorer::Impl {
+  // One unit of a trajectory: a dwell's epochs (between its first and last epoch), or a rotation with
+  // the dwell samples around it up to the epochs on either side.
+  struct Unit {
+    RiccatiMap map;
+    std::size_t epochs = 0;
+  };
+  struct History {
+    std::vector<std::string> keys;
+    std::vector<Eigen::MatrixXd> after;  // normalised covariance after each unit
+  };
+  // A dwell's maps at one attitude: one prediction, one update, and (update, predict)^(2^i).
+  struct DwellMaps {
+    RiccatiMap predict;
+    RiccatiMap update;
+    std::vector<RiccatiMap> powers;
+  };
+
+  ScoringModel model;
+  ScoringOptions options;
+  std::string context;  // site, gravity and rates the caches hold maps for
+  std::map<std::string, Unit> units;
+  std::map<std::string, DwellMaps> dwells;
+  std::vector<History> histories;
+  std::size_t next_history = 0;
+  CachedScorer::Statistics statistics;
+
+  // The trajectory's unit keys, or empty when it does not have the shape the units need (a dwell
+  // first and last, every dwell at least two filter intervals long).
+  std::vector<std::string> unit_keys(const Context& c) const {
+    const std::vector<TurntableSegment>& segments = c.trajectory.segments();
+    const std::size_t m = c.epoch_samples;
+    std::vector<std::string> keys;
+    if (segments.empty() || segments.front().rotating || segments.back().rotating) return {};
+    std::size_t e = 0;  // the last epoch so far
+    for (const TurntableSegment& s : segments) {
+      std::string key;
+      if (!s.rotating) {
+        if (s.sample_end - s.sample_begin < 2 * m) return {};
+        const std::size_t last = (s.sample_end / m) * m;
+        if (e != ((s.sample_begin + m - 1) / m) * m) return {};
+        key = "d";
+        append_attitude(key, s.q_n_b_start);
+        append_value(key, (last - e) / m);
+        e = last;
+      } else {
+        key = "r";
+        append_attitude(key, s.q_n_b_start);
+        append_value(key, s.frame);
+        for (Eigen::Index i = 0; i < 3; ++i) append_value(key, std::llround(s.axis_b(i) / kAttitudeKeyResolution));
+        append_value(key, s.angle);
+        append_value(key, s.peak_rate);
+        append_value(key, s.accel);
+        append_value(key, s.t_accel);
+        append_value(key, s.sample_end - s.sample_begin);
+        append_value(key, s.sample_begin - e);  // the phase of the epochs
+        e = ((s.sample_end + m - 1) / m) * m;     // the first epoch at or after the end
+      }
+      keys.push_back(std::move(key));
+    }
+    return keys;
+  }
+
+  // The epochs of dwell j's unit: from the first epoch at or after its start (sample 0 for the first
+  // dwell, whose prior stands for an epoch there) to the last one in it.
+  static std::size_t dwell_epochs(const Context& c, std::size_t j) {
+    const TurntableSegment& s = c.trajectory.segments()[j];
+    const std::size_t m = c.epoch_samples;
+    return ((s.sample_end / m) * m - ((s.sample_begin + m - 1) / m) * m) / m;
+  }
+
+  DwellMaps& dwell_maps(const Context& c, std::size_t j, const std::string& attitude) {
+    auto it = dwells.find(attitude);
+    if (it != dwells.end()) return it->second;
+    const Normaliser normaliser(c);
+    Pending D(c.np);
+    dwell_piece(c, j, c.epoch_samples, D);
+    Eigen::MatrixXd Phi;
+    Eigen::MatrixXd Qd;
+    normaliser.transition(D, Phi, Qd);
+    DwellMaps maps;
+    maps.predict = identity_map(c.n);
+    then_predict(maps.predict, Phi, Qd);
+    maps.update = identity_map(c.n);
+    then_update(maps.update, normaliser.information(EpochObservations{}));
+    RiccatiMap step = maps.update;
+    then_predict(step, Phi, Qd);
+    maps.powers.push_back(step);
+    return dwells.emplace(attitude, std::move(maps)).first->second;
+  }
+
+  // The N epochs of dwell j from its first epoch: a prediction, (update, predict)^(N - 1), an update.
+  Unit dwell_unit(const Context& c, std::size_t j, std::size_t epochs) {
+    std::string attitude;
+    append_attitude(attitude, c.trajectory.segments()[j].q_n_b_start);
+    DwellMaps& maps = dwell_maps(c, j, attitude);
+    Unit unit;
+    unit.epochs = epochs;
+    unit.map = maps.predict;
+    std::size_t count = epochs - 1;
+    for (std::size_t bit = 0; count != 0; ++bit, count >>= 1U) {
+      if (bit == maps.powers.size()) maps.powers.push_back(compose(maps.powers.back(), maps.powers.back()));
+      if (count & 1U) unit.map = compose(unit.map, maps.powers[bit]);
+    }
+    unit.map = compose(unit.map, maps.update);
+    return unit;
+  }
+
+  // Rotation j with the dwell samples from the last epoch before it to the first epoch after it.
+  Unit rotation_unit(const Context& c, std::size_t j) {
+    const std::vector<TurntableSegment>& segments = c.trajectory.segments();
+    const TurntableSegment& s = segments[j];
+    const std::size_t m = c.epoch_samples;
+    MapSink sink(c);
+    Pending pending(c.np);
+    dwell_piece(c, j - 1, s.sample_begin - (s.sample_begin / m) * m, pending);
+    walk_rotation(c, j, pending, sink);
+    const std::size_t after = ((s.sample_end + m - 1) / m) * m;
+    if (after > s.sample_end) {
+      dwell_piece(c, j + 1, after - s.sample_end, pending);
+      sink.epoch(pending, EpochObservations{});
+    }
+    return Unit{sink.map(), sink.epochs()};
+  }
+
+  const Unit& unit(const Context& c, std::size_t j, const std::string& key) {
+    const auto it = units.find(key);
+    if (it != units.end()) {
+      ++statistics.cached_units;
+      return it->second;
+    }
+    ++statistics.computed_units;
+    if (units.size() >= kMaxCachedMaps) units.clear();
+    if (dwells.size() >= kMaxCachedMaps) dwells.clear();
+    const TurntableSegment& s = c.trajectory.segments()[j];
+    if (s.rotating) return units.emplace(key, rotation_unit(c, j)).first->second;
+    return units.emplace(key, dwell_unit(c, j, dwell_epochs(c, j))).first->second;
+  }
+};
+
+CachedScorer::CachedScorer(const ScoringModel& model, const ScoringOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->model = model;
+  impl_->options = options;
+}
+
+CachedScorer::~CachedScorer() = default;
+CachedScorer::CachedScorer(CachedScorer&&) noexcept = default;
+CachedScorer& CachedScorer::operator=(CachedScorer&&) noexcept = default;
+
+const CachedScorer::Statistics& CachedScorer::statistics() const { return impl_->statistics; }
+
+Prediction CachedScorer::predict(const TurntableTrajectory& trajectory) {
+  Impl& impl = *impl_;
+  if (impl.model.filter_rate_hz > trajectory.rate_hz() * (1.0 + 1e-12)) {
+    throw std::invalid_argument("design: the filter rate exceeds the IMU rate");
+  }
+  ++impl.statistics.predictions;
+  std::string context;
+  append_value(context, trajectory.rate_hz());
+  append_value(context, trajectory.sequence().site.latitude);
+  append_value(context, trajectory.sequence().site.height);
+  for (Eigen::Index i = 0; i < 3; ++i) append_value(context, trajectory.earth().omega_ie_n(i));
+  append_value(context, trajectory.sequence().gravity.surveyed_gravity.value_or(-1.0));
+  if (context != impl.context) {
+    impl.units.clear();
+    impl.dwells.clear();
+    impl.histories.clear();
+    impl.context = context;
+  }
+  const Context c(impl.model, trajectory, impl.options);
+  const std::vector<std::string> keys = impl.unit_keys(c);
+  if (keys.empty()) {
+    ++impl.statistics.stepwise;
+    Recursion recursion(impl.model, trajectory, impl.options);
+    return recursion.run();
+  }
+  // The longest prefix of units a recent prediction shares.
+  std::size_t shared = 0;
+  const Impl::History* from = nullptr;
+  for (const Impl::History& h : impl.histories) {
+    std::size_t k = 0;
+    while (k < keys.size() && k < h.keys.size() && keys[k] == h.keys[k]) ++k;
+    if (k > shared) {
+      shared = k;
+      from = &h;
+    }
+  }
+  Impl::History history;
+  history.keys = keys;
+  history.after.reserve(keys.size());
+  Eigen::MatrixXd X = Eigen::MatrixXd::Identity(c.n, c.n);  // P0 in normalised coordinates
+  std::size_t epochs = 0;
+  for (std::size_t j = 0; j < keys.size(); ++j) {
+    const Impl::Unit& u = impl.unit(c, j, keys[j]);  // also for the epochs of a shared unit
+    if (j < shared) {
+      X = from->after[j];
+      ++impl.statistics.shared_units;
+    } else {
+      X = u.map.apply(X);
+    }
+    epochs += u.epochs;
+    history.after.push_back(X);
+  }
+  if (impl.histories.size() < kPrefixHistories) {
+    impl.histories.push_back(std::move(history));
+  } else {
+    impl.histories[impl.next_history] = std::move(history);
+    impl.next_history = (impl.next_history + 1) % kPrefixHistories;
+  }
+  const Eigen::VectorXd& S = impl.model.prior_sigma;
+  Prediction p;
+  p.covariance = S.asDiagonal() * X * S.asDiagonal();
+  p.covariance = (0.5 * (p.covariance + p.covariance.transpose())).eval();
+  const Eigen::LLT<Eigen::MatrixXd> llt(p.covariance);
+  if (llt.info() != Eigen::Success || !p.covariance.allFinite()) {
+    throw FilterDivergence("design covariance prediction: the covariance is not positive definite");
+  }
+  p.sigma = p.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+  p.epochs = epochs;
+  p.duration = trajectory.sample_time(epochs * c.epoch_samples);
+  return p;
 }
 
 }  // namespace sinscal::design

@@ -29,6 +29,8 @@ constexpr int kNeighbourAttempts = 20;
 constexpr double kStartSecondsPerStep = 135.0;
 
 const int kQuarterTurnChoices[] = {1, -1, 2, -2, 4, -4};
+// The longest rotation of a step: 5 quarter turns (450 deg, a quarter turn and a whole one).
+constexpr int kMaxQuarterTurns = 5;
 
 // Slowest cruise rate the search tries: Table::max_rate / 2^kMaxRateHalvings.
 constexpr int kMaxRateHalvings = 2;
@@ -56,57 +58,53 @@ TurntableStep rotation_step(const Table& table, int rotation, int quarter_turns,
   return step;
 }
 
-// Largest ratios of two programs closer than this (relative) count as equal in the ordering below.
-constexpr double kRatioTie = 1e-3;
+// The annealing energy of a program (search.hpp): the log of the power mean of the group ratios,
+// each at least (1 + kFloorBand) times its floor (a group at its floor adds no slope), plus the mean
+// log of the group ratios (the geometric mean, which keeps improving the other groups when the
+// largest is held at a floor), plus kExcessWeight times the log excess of every group over the
+// baseline's (the constraint, soft so that the chain can cross infeasible programs).
+constexpr double kGeometricWeight = 1.0;
+constexpr double kExcessWeight = 10.0;
 
-// The largest ratio of each target group, in descending order.
-std::vector<double> group_maxima(const Score& score, const std::vector<TargetGroup>& groups) {
-  std::vector<double> maxima;
-  for (const TargetGroup g : {TargetGroup::gyro_bias, TargetGroup::gyro_scale_factor, TargetGroup::gyro_installation,
-                              TargetGroup::accelerometer_bias, TargetGroup::accelerometer_scale_factor,
-                              TargetGroup::accelerometer_installation, TargetGroup::real_data_term}) {
-    double m = -1.0;
-    for (std::size_t i = 0; i < groups.size(); ++i) {
-      if (groups[i] == g) m = std::max(m, score.ratio(static_cast<Eigen::Index>(i)));
-    }
-    if (m >= 0.0) maxima.push_back(m);
+double energy_of(const Assessment& a, const std::vector<GroupRatio>& baseline) {
+  const double allowed = std::log1p(a.allowed_excess);
+  double power_sum = 0.0;
+  double log_sum = 0.0;
+  double excess = 0.0;
+  for (std::size_t k = 0; k < a.groups.size(); ++k) {
+    const GroupRatio& g = a.groups[k];
+    power_sum += std::pow(std::max(g.ratio, (1.0 + kFloorBand) * g.floor), kEnergyPower);
+    log_sum += std::log(g.ratio);
+    if (k < baseline.size()) excess += std::max(0.0, std::log(g.ratio / baseline[k].ratio) - allowed);
   }
-  std::sort(maxima.begin(), maxima.end(), std::greater<double>());
-  return maxima;
-}
-
-// True if `a` is better than `b` in the leximax order of the group maxima (the largest ratio first,
-// then the next largest, ...; ties within kRatioTie): among programs whose largest ratio is held at
-// the same floor (the gyro bias at ARW / sqrt(T) with attitude observations) the one with the
-// smaller second largest wins, instead of the first one found.
-bool leximax_better(const std::vector<double>& a, const std::vector<double>& b) {
-  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) {
-    if (a[i] < b[i] * (1.0 - kRatioTie)) return true;
-    if (a[i] > b[i] * (1.0 + kRatioTie)) return false;
-  }
-  return false;
-}
-
-double power_mean_energy(const Score& score) {
-  double sum = 0.0;
-  int count = 0;
-  for (Eigen::Index i = NavIdx::size; i < score.ratio.size(); ++i) {
-    sum += std::pow(score.ratio(i), kEnergyPower);
-    ++count;
-  }
-  return std::log(sum / count) / kEnergyPower;
+  const double count = static_cast<double>(a.groups.size());
+  return std::log(power_sum / count) / kEnergyPower + kGeometricWeight * log_sum / count + kExcessWeight * excess;
 }
 
 class Annealer {
  public:
   Annealer(const Table& table, const ScoringModel& model, const Targets& targets, const SearchOptions& options)
-      : table_(table), model_(model), targets_(targets), options_(options), rng_(options.seed) {}
+      : table_(table),
+        model_(model),
+        targets_(targets),
+        options_(options),
+        scorer_(model, options.scoring),
+        rng_(options.seed) {}
+
+  Score score(const TurntableSequence& sequence) {
+    const TurntableTrajectory trajectory(sequence);
+    if (!options_.cached_scorer) return score_trajectory(model_, trajectory, targets_, options_.scoring);
+    return score_prediction(model_, scorer_.predict(trajectory), targets_, trajectory.at(0.0).C_n_b);
+  }
 
   std::optional<Score> evaluate(const Program& program) {
     const std::optional<TurntableSequence> sequence = to_sequence(table_, program, options_.duration);
     if (!sequence) return std::nullopt;
-    const TurntableTrajectory trajectory(*sequence);
-    return score_trajectory(model_, trajectory, targets_, options_.scoring);
+    return score(*sequence);
+  }
+
+  Assessment assessment(const Score& score) const {
+    return assess(group_ratios(model_, score, score.duration), options_.baseline, options_.allowed_excess);
   }
 
   // A greedy construction: the steps appended one at a time, each the rotation and angle (+90,
@@ -127,8 +125,8 @@ class Annealer {
           const std::optional<TurntableSequence> sequence = to_sequence(table_, candidate, share);
           if (!sequence) continue;
           ++evaluations;
-          const double energy = power_mean_energy(score_trajectory(model_, TurntableTrajectory(*sequence), targets_,
-                                                                   options_.scoring));
+          // Over a share of the budget the baseline's ratios are no constraint.
+          const double energy = energy_of(assess(group_ratios(model_, score(*sequence), 0.0), {}), {});
           if (!chosen || energy < chosen_energy) {
             chosen = candidate.steps.back();
             chosen_energy = energy;
@@ -147,7 +145,7 @@ class Annealer {
     Program p = from;
     const int steps = static_cast<int>(p.steps.size());
     while (true) {
-      switch (uniform(9)) {
+      switch (uniform(10)) {
         case 0:  // another rotation
           if (table_.rotations.size() < 2) continue;
           p.steps[static_cast<std::size_t>(uniform(steps))].rotation = uniform(static_cast<int>(table_.rotations.size()));
@@ -188,6 +186,13 @@ class Annealer {
                     p.steps[static_cast<std::size_t>(j)].rate_halvings);
           return p;
         }
+        case 8: {  // a whole turn added or taken away (the orientation after the step unchanged)
+          ProgramStep& s = p.steps[static_cast<std::size_t>(uniform(steps))];
+          const int q = s.quarter_turns + (uniform(2) ? 4 : -4);
+          if (q == 0 || std::abs(q) > kMaxQuarterTurns) continue;
+          s.quarter_turns = q;
+          return p;
+        }
         case 7:  // another cruise rate
           p.steps[static_cast<std::size_t>(uniform(steps))].rate_halvings = uniform(kMaxRateHalvings + 1);
           return p;
@@ -208,6 +213,7 @@ class Annealer {
   const ScoringModel& model_;
   const Targets& targets_;
   const SearchOptions& options_;
+  CachedScorer scorer_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
 };
@@ -291,7 +297,7 @@ std::optional<Program> program_of(const Table& table, const TurntableSequence& s
     if (r.kind != TurntableStep::Kind::rotate || d.kind != TurntableStep::Kind::dwell) return std::nullopt;
     const double quarters = r.angle / kHalfPi;
     const int q = static_cast<int>(std::lround(quarters));
-    if (std::abs(quarters - q) * kHalfPi > kQuarterTurnTolerance || q == 0 || std::abs(q) > 4) return std::nullopt;
+    if (std::abs(quarters - q) * kHalfPi > kQuarterTurnTolerance || q == 0 || std::abs(q) > kMaxQuarterTurns) return std::nullopt;
     ProgramStep s;
     s.quarter_turns = q;
     s.dwell_weight = weight(d.duration);
@@ -328,10 +334,9 @@ SearchResult search_program(const Table& table, const ScoringModel& model, const
   SearchResult result;
   result.program = current;
   result.score = *current_score;
+  result.assessment = annealer.assessment(*current_score);
   result.evaluations = 1 + greedy_evaluations;
-  const std::vector<TargetGroup> groups = target_groups(model.layout);
-  std::vector<double> best_maxima = group_maxima(*current_score, groups);
-  double current_energy = power_mean_energy(*current_score);
+  double current_energy = energy_of(result.assessment, options.baseline);
   double best_energy = current_energy;
   const int total = std::max(1, options.evaluations);
   for (int e = result.evaluations; e < total; ++e) {
@@ -353,18 +358,18 @@ SearchResult search_program(const Table& table, const ScoringModel& model, const
     }
     ++result.evaluations;
     if (score) {
-      const double energy = power_mean_energy(*score);
+      const Assessment assessment = annealer.assessment(*score);
+      const double energy = energy_of(assessment, options.baseline);
       if (energy <= current_energy || annealer.uniform01() < std::exp(-(energy - current_energy) / temperature)) {
         current = candidate;
         current_energy = energy;
         current_score = score;
       }
-      const std::vector<double> maxima = group_maxima(*score, groups);
-      if (leximax_better(maxima, best_maxima)) {
+      if (assessed_better(assessment, result.assessment)) {
         result.program = candidate;
         result.score = *score;
+        result.assessment = assessment;
         best_energy = energy;
-        best_maxima = maxima;
       }
     }
     if (progress) {

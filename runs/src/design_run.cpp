@@ -27,8 +27,22 @@ double duration_of(const TurntableSequence& sequence) { return TurntableTrajecto
 
 using io::vector_json;
 
+nlohmann::json groups_json(const std::vector<design::GroupRatio>& groups) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const design::GroupRatio& g : groups) {
+    nlohmann::json item = {{"group", design::to_string(g.group)}, {"ratio", g.ratio}, {"at_floor", g.at_floor()}};
+    if (g.floor > 0.0) {
+      item["floor"] = g.floor;
+      item["floor_cause"] = design::to_string(g.cause);
+    }
+    out.push_back(item);
+  }
+  return out;
+}
+
 nlohmann::json scored_json(const ScoredSequence& s, const StateLayout& layout) {
   return {{"sequence", s.path},
+          {"groups", groups_json(s.groups)},
           {"duration_s", s.duration},
           {"states", layout.names()},
           {"predicted_sigma", vector_json(s.score.sigma)},
@@ -49,6 +63,7 @@ ScoredSequence score_sequence(const design::ScoringModel& model, const design::T
   s.duration = trajectory.duration();
   s.score = design::score_prediction(model, prediction, targets, trajectory.at(0.0).C_n_b);
   s.raw_sigma = prediction.sigma;
+  s.groups = design::group_ratios(model, s.score, s.score.duration);
   return s;
 }
 
@@ -88,9 +103,6 @@ std::vector<double> frontier_durations(const std::string& frontier, double durat
 CalibrationConfig design_config(const DesignRequest& o, const design::Table& table) {
   CalibrationConfig config = io::command_config(o.config_path, o.model, o.terms);
   config.observe = io::observation_from_name(o.observe);
-  if (!o.terms.empty() && config.extra_terms.table_lever_arm) {
-    throw io::InputError("terms: the design scorer does not model the table lever arm");
-  }
   config.site = table.site;
   config.gravity = table.gravity;
   return config;
@@ -113,13 +125,17 @@ void notify(const DesignRequest& o, DesignOutcome& outcome, const std::string& n
 /// The main search, then the frontier: the best largest ratio for the other durations (shorter searches).
 nlohmann::json run_searches(const DesignRequest& o, const TurntableSequence& baseline, const design::Targets& targets,
                             DesignOutcome& outcome) {
+  outcome.baseline = score_sequence(outcome.model, targets, baseline, o.baseline_path);
   const design::Table& table = outcome.table.table;
   design::SearchOptions options;
   options.duration = outcome.budget;
   options.seed = o.seed;
   options.evaluations = o.evaluations;
-  // From the baseline's program when the table can run it, otherwise from the greedy construction.
+  // From the baseline's program when the table can run it, otherwise from the greedy construction;
+  // no group may end worse than the baseline's.
   options.start = design::program_of(table, baseline);
+  options.baseline = outcome.baseline.groups;
+  options.allowed_excess = o.allowed_excess;
   const auto progress_for = [&o](double budget) {
     return o.on_progress ? std::function<void(const design::SearchProgress&)>(
                                [&o, budget](const design::SearchProgress& p) { o.on_progress(p, budget); })
@@ -144,6 +160,7 @@ nlohmann::json run_searches(const DesignRequest& o, const TurntableSequence& bas
     f.duration = d;
     f.evaluations = std::max(kFrontierMinEvaluations, o.evaluations / kFrontierEvaluationDivisor);
     f.start.reset();
+    f.baseline.clear();  // the baseline's ratios hold at its own duration only
     try {
       const design::SearchResult r = design::search_program(table, outcome.model, targets, f, progress_for(d), o.stop);
       notify(o, outcome, "");
@@ -165,6 +182,7 @@ DesignOutcome design_run(const DesignRequest& o) {
   outcome.budget = parse_budget(o.duration);
   (void)frontier_durations(o.frontier, outcome.budget);  // bad durations fail before the work
   if (o.out_path.empty()) throw io::InputError("--out: expected a file name for the designed sequence");
+  if (!(o.allowed_excess >= 0.0)) throw io::InputError("--allow-worse: expected a percentage of at least 0");
   if (o.evaluations < 1) throw io::InputError("--evaluations: expected at least 1, got " + std::to_string(o.evaluations));
 
   const TurntableSequence baseline = io::load_sequence(o.baseline_path);
@@ -195,12 +213,31 @@ DesignOutcome design_run(const DesignRequest& o) {
   // The file must read back as the sequence that was scored.
   const TurntableSequence reread = io::read_sequence(io::JsonView(outcome.sequence, o.out_path));
   outcome.designed = score_sequence(outcome.model, targets, reread, o.out_path);
-  outcome.baseline = score_sequence(outcome.model, targets, baseline, o.baseline_path);
+  // Against the baseline: better in the objective's order, and the groups worse than the baseline's.
+  const design::Assessment designed =
+      design::assess(outcome.designed.groups, outcome.baseline.groups, o.allowed_excess);
+  const design::Assessment base = design::assess(outcome.baseline.groups, outcome.baseline.groups);
+  outcome.improved = designed.within_baseline() && design::assessed_better(designed, base);
+  outcome.within_baseline = designed.within_baseline();
+  for (std::size_t k = 0; k < outcome.designed.groups.size(); ++k) {
+    if (outcome.designed.groups[k].ratio > outcome.baseline.groups[k].ratio * (1.0 + design::kRatioTie)) {
+      outcome.worse_groups.push_back(design::to_string(outcome.designed.groups[k].group));
+    }
+  }
 
   nlohmann::json& report = outcome.report;
   report["design"] = scored_json(outcome.designed, outcome.model.layout);
   report["baseline"] = scored_json(outcome.baseline, outcome.model.layout);
   report["frontier"] = frontier;
+  report["comparison"] = {{"improved", outcome.improved},
+                          {"within_baseline", outcome.within_baseline},
+                          {"allowed_excess", o.allowed_excess},
+                          {"excess", designed.excess},
+                          {"worse_groups", outcome.worse_groups},
+                          {"minimax", designed.minimax},
+                          {"baseline_minimax", base.minimax},
+                          {"geometric_mean", designed.geometric_mean},
+                          {"baseline_geometric_mean", base.geometric_mean}};
   report["search"] = {{"seed", o.seed},
                       {"evaluations", outcome.search.evaluations},
                       {"interrupted", outcome.search.interrupted},

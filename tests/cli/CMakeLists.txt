@@ -1,1 +1,1 @@
-sinscal_add_test_folder(cli LIBS sinscal_io sinscal_interop sinscal_observability)
+sinscal_add_test_folder(cli LIBS sinscal_io sinscal_interop sinscal_observability sinscal_design)

@@ -174,3 +174,96 @@ TEST_CASE("the scorer agrees with the full covariance analysis with the real-dat
   constexpr double kTermsTolerance = 0.02;
   CHECK(largest_parameter_difference(trajectory, config) < kTermsTolerance);
 }
+
+namespace {
+
+// The cached scorer rearranges the same predictions and updates into unit maps (composition is exact
+// algebra): round-off only, grown over ~100 compositions of normalised matrices of norm ~1e2, as the
+// doubling's.
+constexpr double kCachedTolerance = 1e-8;
+
+double largest_cached_difference(CachedScorer& cached, const ScoringModel& model, const TurntableTrajectory& trajectory) {
+  const Prediction reference = predict_covariance(model, trajectory);
+  const Prediction fast = cached.predict(trajectory);
+  REQUIRE(fast.epochs == reference.epochs);
+  CHECK(fast.duration == reference.duration);
+  double worst = 0.0;
+  for (int i = NavIdx::size; i < model.layout.size(); ++i) {
+    worst = std::max(worst, std::abs(fast.sigma(i) / reference.sigma(i) - 1.0));
+  }
+  return worst;
+}
+
+// imupos19 with one dwell lengthened, one rotation reversed, or the dwells re-timed: what the
+// search's moves do to a program.
+std::vector<TurntableSequence> variants_of(const TurntableSequence& base) {
+  std::vector<TurntableSequence> out{base};
+  TurntableSequence longer = base;
+  longer.steps[4].duration += 20.0;
+  longer.steps.back().duration -= 20.0;
+  out.push_back(longer);
+  TurntableSequence reversed = base;
+  reversed.steps[7].angle = -reversed.steps[7].angle;
+  out.push_back(reversed);
+  TurntableSequence retimed = base;
+  for (std::size_t k = 0; k < retimed.steps.size(); k += 2) retimed.steps[k].duration += (k % 4 == 0) ? 1.0 : -1.0;
+  out.push_back(retimed);
+  out.push_back(base);  // again: every unit from the cache and the prefix
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("the cached scorer is predict_covariance, also on candidates that share units") {
+  const TurntableSequence base = io::load_sequence(sequence_path("imupos19.json"));
+  CalibrationConfig config;
+  config.site = base.site;
+  for (const Observation observe : {Observation::velocity_attitude, Observation::velocity}) {
+    config.observe = observe;
+    const ScoringModel model = scoring_model(config);
+    CachedScorer cached(model);
+    for (const TurntableSequence& s : variants_of(base)) {
+      CHECK(largest_cached_difference(cached, model, TurntableTrajectory(s)) < kCachedTolerance);
+    }
+    const CachedScorer::Statistics& stats = cached.statistics();
+    CHECK(stats.predictions == 5);
+    CHECK(stats.stepwise == 0);
+    CHECK(stats.cached_units > 0);
+    CHECK(stats.shared_units > 0);
+  }
+  // A ramped program (the phase of the epochs changes at every turn), the two-axis program, and the
+  // real-data terms.
+  config.observe = Observation::velocity_attitude;
+  config.extra_terms = parse_imu_extra_terms("all");
+  const ScoringModel terms = scoring_model(config);
+  CachedScorer cached_terms(terms);
+  CHECK(largest_cached_difference(cached_terms, terms,
+                                  TurntableTrajectory(io::load_sequence(sequence_path("imupos19_ramped.json")))) <
+        kCachedTolerance);
+  config.extra_terms = ImuExtraTerms{};
+  const ScoringModel plain = scoring_model(config);
+  CachedScorer cached_plain(plain);
+  CHECK(largest_cached_difference(cached_plain, plain, TurntableTrajectory(two_axis_program())) < kCachedTolerance);
+  // A program that starts with a turn is scored stepwise.
+  TurntableSequence turn_first = two_axis_program();
+  turn_first.steps.erase(turn_first.steps.begin());
+  CHECK(largest_cached_difference(cached_plain, plain, TurntableTrajectory(turn_first)) == 0.0);
+  CHECK(cached_plain.statistics().stepwise == 1);
+}
+
+TEST_CASE("the scorer agrees with the full covariance analysis with an estimated table lever arm") {
+  // The lever arm is seen only while the table turns (H = -C_n_b [omega_nb_b x]); the lumped epochs
+  // of a turn keep each epoch's block (the information is summed), so the tolerance is the one of
+  // the SPEC states.
+  const TurntableTrajectory trajectory(io::load_sequence(sequence_path("imupos19_ramped.json")));
+  CalibrationConfig config;
+  config.site = trajectory.sequence().site;
+  config.extra_terms = parse_imu_extra_terms("table-lever-arm");
+  for (const Observation observe : {Observation::velocity_attitude, Observation::velocity}) {
+    config.observe = observe;
+    CHECK(largest_parameter_difference(trajectory, config) < kScorerTolerance);
+    const ScoringModel model = scoring_model(config);
+    CachedScorer cached(model);
+    CHECK(largest_cached_difference(cached, model, trajectory) < kCachedTolerance);
+  }
+}

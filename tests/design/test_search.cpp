@@ -120,11 +120,14 @@ TEST_CASE("the search is reproducible, never worse than its start and interrupti
   options.start = a.program;
   options.seed = 12;
   const SearchResult c = search_program(table, model, Targets{}, options);
-  CHECK(c.score.worst_ratio <= a.score.worst_ratio * (1.0 + 1e-3));  // leximax ties within 0.1 % (search.hpp)
+  CHECK_FALSE(assessed_better(a.assessment, c.assessment));  // the objective's order (objective.hpp)
 
   // The best sequence is what was scored.
   const Score rescored = score_trajectory(model, TurntableTrajectory(c.sequence), Targets{});
-  CHECK(rescored.worst_ratio == c.score.worst_ratio);
+  // The search scores with the cached scorer, a rearrangement of predict_covariance's recursion
+  // (round-off: test_scorer.cpp's kCachedTolerance).
+  constexpr double kRescoreTolerance = 1e-8;
+  CHECK(std::abs(rescored.worst_ratio / c.score.worst_ratio - 1.0) < kRescoreTolerance);
 
   const std::atomic<bool> stop{true};
   const SearchResult stopped = search_program(table, model, Targets{}, options, nullptr, &stop);
@@ -155,4 +158,80 @@ TEST_CASE("with attitude observations the gyro bias is held at the angle-random-
   }
   CHECK(score.worst_state >= model.layout.gyro().offset);
   CHECK(score.worst_state < model.layout.gyro().offset + 3);
+}
+
+TEST_CASE("the group floors: the gyro bias of imupos19 sits at its floor, nothing is below one") {
+  const TurntableSequence baseline = io::load_sequence(data_path("sequences/imupos19.json"));
+  const TurntableTrajectory trajectory(baseline);
+  for (const Observation observe : {Observation::velocity_attitude, Observation::velocity}) {
+    const ScoringModel model = scoring_model(config_at(baseline, observe));
+    const Score score = score_trajectory(model, trajectory, Targets{});
+    const std::vector<GroupRatio> groups = group_ratios(model, score, score.duration);
+    REQUIRE(groups.size() == 6);
+    for (const GroupRatio& g : groups) {
+      INFO(to_string(g.group) << ": ratio " << g.ratio << ", floor " << g.floor);
+      CHECK(g.ratio >= g.floor);
+      CHECK((g.floor > 0.0) == (g.group == TargetGroup::gyro_bias || g.group == TargetGroup::accelerometer_bias));
+    }
+    // With attitude observations the gyro bias is within kFloorBand of ARW / sqrt(T) (2.4 %, the
+    // case above); velocity-only it is 53 % above it (measured), not at the floor.
+    CHECK(groups[0].at_floor() == (observe == Observation::velocity_attitude));
+  }
+}
+
+TEST_CASE("the objective's order: no group worse than the baseline first, a floor does not end it") {
+  const auto group = [](TargetGroup g, double ratio, double floor = 0.0) {
+    GroupRatio r;
+    r.group = g;
+    r.ratio = ratio;
+    r.floor = floor;
+    return r;
+  };
+  const std::vector<GroupRatio> base{group(TargetGroup::gyro_bias, 0.249, 0.243),
+                                     group(TargetGroup::gyro_scale_factor, 0.187)};
+  // At the floor and better in the other group: better; the floor's own 0.2 % does not decide.
+  const Assessment a = assess({group(TargetGroup::gyro_bias, 0.2485, 0.243), group(TargetGroup::gyro_scale_factor, 0.15)},
+                              base);
+  // Slightly better at the floor but worse than the baseline in the other group: infeasible.
+  const Assessment b = assess({group(TargetGroup::gyro_bias, 0.244, 0.243), group(TargetGroup::gyro_scale_factor, 0.19)},
+                              base);
+  const Assessment same = assess(base, base);
+  CHECK(a.within_baseline());
+  CHECK_FALSE(b.within_baseline());
+  CHECK(b.excess == Approx(0.19 / 0.187 - 1.0));
+  CHECK(assessed_better(a, same));
+  CHECK(assessed_better(same, b));
+  CHECK(assessed_better(a, b));
+  CHECK_FALSE(assessed_better(same, same));
+  CHECK(a.minimax == Approx(0.243 * (1.0 + kFloorBand)));
+  CHECK(a.geometric_mean == Approx(std::sqrt(0.2485 * 0.15)));
+}
+
+TEST_CASE("a search with a baseline never returns a program worse than it in any group") {
+  const TurntableSequence baseline = io::load_sequence(data_path("sequences/short.json"));
+  const Table table = shipped_table("two_axis.json", baseline);
+  const ScoringModel model = scoring_model(config_at(baseline, Observation::velocity_attitude));
+  const TurntableTrajectory trajectory(baseline);
+  const Score base = score_trajectory(model, trajectory, Targets{});
+  SearchOptions options;
+  options.duration = trajectory.duration();
+  options.evaluations = 30;
+  options.seed = 3;
+  options.baseline = group_ratios(model, base, base.duration);
+  // The two-axis table cannot run the baseline: the search starts from the greedy construction and
+  // its best is the one of the least excess over the baseline when none is within it.
+  const SearchResult r = search_program(table, model, Targets{}, options);
+  const std::vector<GroupRatio> found = group_ratios(model, r.score, r.score.duration);
+  const Assessment assessed = assess(found, options.baseline);
+  CHECK(assessed.excess == Approx(r.assessment.excess));
+  // Started from a program within the baseline (the best found, scored as the baseline), the result
+  // stays within it.
+  options.start = r.program;
+  options.baseline = found;
+  options.seed = 4;
+  const SearchResult again = search_program(table, model, Targets{}, options);
+  CHECK(again.assessment.within_baseline());
+  for (std::size_t k = 0; k < found.size(); ++k) {
+    CHECK(again.assessment.groups[k].ratio <= found[k].ratio * (1.0 + kRatioTie));
+  }
 }

@@ -16,6 +16,13 @@
 // on (the common misalignment then belongs to the mounting, which a velocity-only calibration
 // cannot see). Biases and scale factors have no component in D and are unchanged. With attitude
 // observations (or a model that cannot represent the rotation: lower-triangular) nothing is removed.
+//
+// The objective compares programs by their group ratios (the largest sigma / target of each group,
+// group_ratios) against a baseline's: no group worse than the baseline's first, then the largest
+// group ratio, then the geometric mean of the group ratios (Assessment, assessed_better). A group
+// within kFloorBand of a floor that no program of the duration can beat (the gyro bias at
+// ARW / sqrt(T) with attitude observations) counts as at (1 + kFloorBand) times the floor, so that
+// the comparison goes on to the groups a program can still improve.
 #pragma once
 
 #include <Eigen/Core>
@@ -59,7 +66,70 @@ struct Score {
   double worst_ratio = 0.0;      // the objective: max ratio
   int worst_state = -1;          // its state index
   bool common_misalignment_removed = false;
+  double duration = 0.0;         // time of the last filter epoch [s] (Prediction::duration)
 };
+
+/// The groups a design is scored by, in the order of the reports.
+inline constexpr TargetGroup kScoredGroups[] = {
+    TargetGroup::gyro_bias,          TargetGroup::gyro_scale_factor,          TargetGroup::gyro_installation,
+    TargetGroup::accelerometer_bias, TargetGroup::accelerometer_scale_factor, TargetGroup::accelerometer_installation,
+    TargetGroup::real_data_term};
+
+/// What holds a group's largest ratio at a floor that no program of the duration can move.
+enum class FloorCause {
+  none,                  // no bound known
+  angle_random_walk,     // gyro bias: sigma_i >= ARW_i / sqrt(T)
+  velocity_random_walk,  // accelerometer bias: sigma_i >= VRW_i / sqrt(T)
+};
+const char* to_string(FloorCause cause);
+
+/// One group's largest sigma / target and its floor.
+struct GroupRatio {
+  TargetGroup group = TargetGroup::gyro_bias;
+  double ratio = 0.0;   // largest sigma / target over the group's states
+  double floor = 0.0;   // lower bound of `ratio` for every program of the same duration (0: none known)
+  FloorCause cause = FloorCause::none;
+  /// True if `ratio` is within kFloorBand of `floor`.
+  bool at_floor() const;
+};
+
+/// A group whose ratio is within this fraction above its floor sits at the floor: no program can move
+/// it by more, and the objective treats such ratios as equal.
+inline constexpr double kFloorBand = 0.05;
+
+/// The largest ratio of every group the layout has (kScoredGroups order) and its floor for a program
+/// whose last filter epoch is at `duration` [s]. The floors are those of a perfectly known attitude
+/// (gyro bias) or velocity (accelerometer bias) history: a constant bias b in b-frame integrates to
+/// C_n_b b t in the attitude (velocity) error while the white noise of the sensor integrates to a
+/// random walk of PSD ARW^2 (VRW^2), so the information on b over T is at most T / ARW^2 per axis
+/// whatever the rotations (the Cramer-Rao bound of a drift in Brownian motion; Groves 2013
+/// sec. 4.4.3 for the random walks); every other unknown and every noisier observation only adds.
+std::vector<GroupRatio> group_ratios(const ScoringModel& model, const Score& score, double duration);
+
+/// The design objective of one program, against the baseline's group ratios (docs/design.md,
+/// "Objective"): first no group worse than the baseline's (excess <= allowed_excess + kRatioTie), then the
+/// smallest largest group ratio with the ratios at their floor raised to (1 + kFloorBand) times the
+/// floor (so that a floor no program moves does not end the comparison), then the smallest geometric
+/// mean of the group ratios.
+struct Assessment {
+  std::vector<GroupRatio> groups;
+  double minimax = 0.0;         // max over groups of max(ratio, (1 + kFloorBand) floor)
+  double geometric_mean = 0.0;  // of the group ratios
+  double excess = 0.0;          // max over groups of ratio / baseline ratio - 1; 0 without a baseline
+  double allowed_excess = 0.0;  // what a group may exceed the baseline's by and still be within it
+  bool within_baseline() const;
+};
+
+/// Ratios of two programs closer than this (relative) count as equal.
+inline constexpr double kRatioTie = 1e-3;
+
+/// `baseline` empty: no constraint (excess 0). `allowed_excess` (>= 0): a group within
+/// (1 + allowed_excess) times the baseline's counts as within it (0: no group may be worse).
+Assessment assess(const std::vector<GroupRatio>& groups, const std::vector<GroupRatio>& baseline,
+                  double allowed_excess = 0.0);
+
+/// True if `a` comes before `b` in the objective's order (see Assessment); ties within kRatioTie.
+bool assessed_better(const Assessment& a, const Assessment& b);
 
 /// Scores a prediction (see the file comment); `C_n_b0` is the attitude at the start of the program.
 Score score_prediction(const ScoringModel& model, const Prediction& prediction, const Targets& targets,

@@ -30,6 +30,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/error_model.hpp"
@@ -52,10 +53,10 @@ struct ScoringModel {
 };
 
 /// The scoring model of the calibration filter `config` describes (calibration_layout,
-/// prior_covariance, noise, R, rate, bias random walks). Throws std::invalid_argument on a
-/// non-positive rate or noise, a non-positive or non-diagonal prior, a table lever arm (the
-/// zero-velocity observation then depends on the rate, not modelled here) or an initial estimate
-/// other than zero (the scorer linearises about zero sensor errors).
+/// prior_covariance, noise, R, rate, bias random walks; an estimated table lever arm adds its block
+/// -C_n_b [omega_nb_b x] to the velocity observations while the table turns, observation_models.hpp).
+/// Throws std::invalid_argument on a non-positive rate or noise, a non-positive or non-diagonal prior
+/// or an initial estimate other than zero (the scorer linearises about zero sensor errors).
 ScoringModel scoring_model(const CalibrationConfig& config);
 
 /// The coarser step of rotations (see the file comment).
@@ -70,12 +71,51 @@ struct Prediction {
   Eigen::MatrixXd covariance;   // n x n, SI
   Eigen::VectorXd sigma;        // sqrt of its diagonal, SI
   std::size_t epochs = 0;       // filter epochs of the full-rate filter
+  double duration = 0.0;        // time of the last filter epoch [s]
 };
 
 /// The covariance recursion over `trajectory`. Throws std::invalid_argument if the filter rate
 /// exceeds the IMU rate, FilterDivergence if the covariance stops being positive definite.
 Prediction predict_covariance(const ScoringModel& model, const TurntableTrajectory& trajectory,
                               const ScoringOptions& options = {});
+
+/// predict_covariance for many trajectories that share dwells and turns (the candidates of a
+/// search), cutting a trajectory into units that start and end at filter epochs: each dwell's epochs
+/// (its first to its last), and each rotation with the dwell samples around it from the last epoch
+/// before it to the first one after it. A unit is one Riccati map (A, G, Q) in normalised
+/// coordinates, the composition of its predictions and updates (compose() with G = 0 for a
+/// prediction, A = I and Q = 0 for an update), and is determined by what the key holds: the
+/// attitude at its start, the rotation (frame, axis, angle, rate profile, samples) and the phase of
+/// the epochs, or the dwell's attitude and its number of epochs. The maps are cached (a dwell's
+/// (update, predict)^(2^i) per attitude), so that a candidate costs one application of each unit's
+/// map, X -> Q + A X (I + G X)^-1 A^T, and none for the units at its start that a recent candidate
+/// shares (their covariances are kept). Exact: the same recursion as predict_covariance, rearranged
+/// (tests/design/test_scorer.cpp: 1e-9 relative); attitudes that agree to 1e-9 in every DCM entry
+/// share the maps of the first one seen. A trajectory without that shape (a rotation first or last,
+/// a dwell shorter than two filter intervals) is scored by predict_covariance.
+class CachedScorer {
+ public:
+  explicit CachedScorer(const ScoringModel& model, const ScoringOptions& options = {});
+  ~CachedScorer();
+  CachedScorer(CachedScorer&&) noexcept;
+  CachedScorer& operator=(CachedScorer&&) noexcept;
+
+  /// As predict_covariance(model, trajectory, options).
+  Prediction predict(const TurntableTrajectory& trajectory);
+
+  struct Statistics {
+    std::size_t predictions = 0;     // predict() calls
+    std::size_t stepwise = 0;        // ... scored by predict_covariance
+    std::size_t computed_units = 0;  // unit maps computed
+    std::size_t cached_units = 0;    // unit maps found in the cache
+    std::size_t shared_units = 0;    // units whose covariance came from a recent prediction
+  };
+  const Statistics& statistics() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// One triple (A, G, Q) of the Riccati map X -> Q + A X (I + G X)^-1 A^T (exposed for the tests).
 struct RiccatiMap {

@@ -11,13 +11,17 @@
 // one step, another angle (+-90, +-180 deg, a whole turn), the angle's sign flipped, a step inserted
 // or removed, a dwell weight scaled by exp(N(0, 0.5^2)), two steps swapped, another cruise rate for
 // one step (the table's maximum, half or a quarter of it; the ramps are the table's acceleration),
-// another mounting. The
-// acceptance test is Metropolis' on the energy E = log of the power mean (p = 8) of the ratios
-// sigma / target (a smooth stand-in for the largest ratio that still rewards improving the second
-// worst), at a temperature falling geometrically from 0.05 to 0.001 over the evaluations; half way
-// the chain restarts from the best program found. The best program is the first in the leximax order
-// of the per-group largest ratios: the smallest largest ratio (the objective), then among those
-// within 0.1 % of it the smallest second largest group ratio, and so on; ties to the earlier.
+// another mounting, a whole turn added to or taken from one step (the same orientation after it,
+// up to +-450 deg). Candidates are scored by CachedScorer (scorer.hpp), which reuses the dwells and
+// turns they share. The acceptance test is Metropolis' on the energy E = log of the power mean
+// (p = 8) of the group ratios, each at least (1 + kFloorBand) times its floor (objective.hpp), plus
+// the mean log group ratio (the geometric mean), plus 10 times the log excess of each group over the
+// baseline's (SearchOptions::baseline; a soft constraint the chain may cross), at a temperature
+// falling geometrically from 0.05 to 0.001 over the evaluations; half way the chain restarts from
+// the best program found. The best program is the first in the objective's order (assessed_better:
+// within the baseline first, then the smallest largest group ratio with the floors raised, then the
+// smallest geometric mean); ties to the earlier. Started from the baseline's own program, the search
+// therefore never returns a program worse than the baseline in any group (kRatioTie).
 #pragma once
 
 #include <atomic>
@@ -52,7 +56,7 @@ struct Table {
 /// One step of a program: a table rotation by quarter_turns * 90 deg, then a dwell.
 struct ProgramStep {
   int rotation = 0;            // index into Table::rotations
-  int quarter_turns = 1;       // +-1, +-2, +-4
+  int quarter_turns = 1;       // +-1 .. +-5
   double dwell_weight = 1.0;   // share of the dwell time (> 0)
   int rate_halvings = 0;       // cruise rate Table::max_rate / 2^rate_halvings (0, 1 or 2)
 };
@@ -84,6 +88,9 @@ struct SearchOptions {
   int max_steps = 40;             // longest program (rotations)
   std::optional<Program> start;   // program to start from (default: the greedy construction)
   ScoringOptions scoring;         // the scorer's rotation step
+  std::vector<GroupRatio> baseline;  // the group ratios no program may exceed (group_ratios); empty: none
+  double allowed_excess = 0.0;    // ... by more than this fraction (0: not at all)
+  bool cached_scorer = true;      // score with CachedScorer (false: predict_covariance, as before 28)
 };
 
 struct SearchProgress {
@@ -98,6 +105,7 @@ struct SearchResult {
   Program program;
   TurntableSequence sequence;
   Score score;
+  Assessment assessment;          // its place in the objective's order (objective.hpp)
   int evaluations = 0;            // candidates scored
   bool interrupted = false;       // stopped by `stop` before the budget of evaluations
 };

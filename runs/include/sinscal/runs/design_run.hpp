@@ -32,6 +32,8 @@ struct DesignRequest {
   std::string baseline_path;                  // SEQUENCE.json of the baseline
   std::uint64_t seed = 1;                     // random seed of the search
   int evaluations = 2000;                     // candidates of the main search (>= 1)
+  double allowed_excess = 0.0;                // a group may be worse than the baseline's by this fraction
+                                              // (0: no group worse; --allow-worse in percent)
   std::string frontier;                       // durations, e.g. "20 min,60 min"; empty: 0.5, 0.75 and 1.5
                                               // times the budget; "none": no frontier
   /// Called after every candidate with the budget [s] of the search it belongs to (optional).
@@ -48,6 +50,7 @@ struct ScoredSequence {
   double duration = 0.0;       // [s]
   design::Score score;
   Eigen::VectorXd raw_sigma;   // predicted 1-sigma before removing the common misalignment (SI)
+  std::vector<design::GroupRatio> groups;  // largest sigma / target per group and its floor
 };
 
 struct DesignOutcome {
@@ -58,6 +61,10 @@ struct DesignOutcome {
   design::SearchResult search;       // the main search
   ScoredSequence designed;           // the written sequence, scored as it reads back
   ScoredSequence baseline;
+  bool improved = false;             // the design is better than the baseline in the objective's order
+                                     // and no group worse (else the search found nothing better)
+  bool within_baseline = false;      // no group worse than the baseline's by more than allowed_excess
+  std::vector<std::string> worse_groups;  // groups whose ratio is above the baseline's (kRatioTie)
   std::vector<std::string> notices;  // the non-empty notices passed to on_search_end
   nlohmann::json sequence;           // the --out file's content
   nlohmann::json report;             // the --json file's content: design, baseline, frontier, search
