@@ -5,7 +5,7 @@
 // Run: build/bench/bench_design.
 #include <benchmark/benchmark.h>
 
-#include <chrono>
+#include <ctime>
 #include <string>
 
 #include "sinscal/design/scorer.hpp"
@@ -45,7 +45,7 @@ void BM_FullCovarianceAnalysis(benchmark::State& state) {
 BENCHMARK(BM_FullCovarianceAnalysis)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 // The search from imupos19 on the three-axis table (as `sinscal design --duration "2442 s"`), its
-// candidates scored stepwise and cached; counters: ms per candidate of each and their ratio.
+// candidates scored stepwise and cached; counters: CPU ms per candidate of each and their ratio.
 void BM_SearchPerCandidate(benchmark::State& state) {
   const sinscal::TurntableSequence baseline = imupos19();
   sinscal::design::Table table =
@@ -63,11 +63,11 @@ void BM_SearchPerCandidate(benchmark::State& state) {
   options.start = sinscal::design::program_of(table, baseline);
   const auto per_candidate = [&](bool cached) {
     options.cached_scorer = cached;
-    const auto start = std::chrono::steady_clock::now();
+    // CPU time (the search is single-threaded): the VM is shared, wall time would count the others' jobs.
+    const std::clock_t start = std::clock();
     const sinscal::design::SearchResult r = sinscal::design::search_program(table, model, {}, options);
     benchmark::DoNotOptimize(r.score.worst_ratio);
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() /
-           r.evaluations;
+    return 1000.0 * static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC / r.evaluations;
   };
   for (auto _ : state) {
     const double stepwise = per_candidate(false);
