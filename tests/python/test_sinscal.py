@@ -280,8 +280,8 @@ def test_design_errors_name_the_option_or_file(tmp_path):
         sinscal.design("6 min", out, observe="attitude")
     with pytest.raises(sinscal.InputError, match="model"):
         sinscal.design("6 min", out, model="upper-triangular")
-    with pytest.raises(sinscal.InputError, match="table lever arm"):
-        sinscal.design("6 min", out, terms="table-lever-arm")
+    with pytest.raises(sinscal.InputError, match="no-such-term"):
+        sinscal.design("6 min", out, terms="no-such-term")
     with pytest.raises(sinscal.InputError, match="evaluations"):
         sinscal.design("6 min", out, evaluations=0)
     assert not out.exists()
