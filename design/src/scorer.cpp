@@ -524,8 +524,11 @@ namespace {
 // Attitudes whose DCM entries agree to this are the same in the keys of the caches (the attitudes of
 // a program's dwells come out of products of rotations, equal to round-off, 1e-15).
 constexpr double kAttitudeKeyResolution = 1e-9;
-// The caches are emptied when they hold more maps than this (3 n x n matrices each, ~22 kB at n = 30).
+// The caches are emptied when they hold more unit maps than this (3 n x n matrices each, ~22 kB at
+// n = 30: ~33 MB) or the maps of more dwell attitudes (~12 powers each; a table's mountings and the
+// 24 orientations of the cube give at most 24 per mounting).
 constexpr std::size_t kMaxCachedMaps = 1500;
+constexpr std::size_t kMaxCachedAttitudes = 128;
 // Recent predictions whose units and covariances are kept for the prefixes of the next ones.
 constexpr std::size_t kPrefixHistories = 3;
 
@@ -677,7 +680,7 @@ struct CachedScorer::Impl {
     }
     ++statistics.computed_units;
     if (units.size() >= kMaxCachedMaps) units.clear();
-    if (dwells.size() >= kMaxCachedMaps) dwells.clear();
+    if (dwells.size() >= kMaxCachedAttitudes) dwells.clear();
     const TurntableSegment& s = c.trajectory.segments()[j];
     if (s.rotating) return units.emplace(key, rotation_unit(c, j)).first->second;
     return units.emplace(key, dwell_unit(c, j, dwell_epochs(c, j))).first->second;
