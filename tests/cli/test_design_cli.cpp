@@ -255,3 +255,25 @@ TEST_CASE("the design's prediction is honest: simulated and calibrated with 4 se
 TEST_CASE("the design's prediction is honest: simulated and calibrated with 20 seeds over 2442 s", "[.slow][design_cli]") {
   check_prediction_is_honest("2442 s", 20, "300");
 }
+
+TEST_CASE("design with the table lever arm and --allow-worse; a negative allowance is refused", "[design_cli]") {
+  const TemporaryDirectory dir;
+  const CommandResult arm = run_command({kExe, "design", "--duration", "6 min", "--terms", "all,table-lever-arm",
+                                         "--evaluations", "3", "--frontier", "none", "--allow-worse", "1",
+                                         "--out", dir.file("seq.json"), "--json", dir.file("report.json")});
+  INFO(arm.describe());
+  REQUIRE(arm.exit_status == 0);
+  const json report = json::parse(test::read_text_file(dir.file("report.json")));
+  const std::vector<std::string> states = report.at("design").at("states").get<std::vector<std::string>>();
+  CHECK(std::find(states.begin(), states.end(), "table_lever_arm[2]") != states.end());
+  CHECK(report.at("comparison").at("allowed_excess").get<double>() == 0.01);
+  // 6 min against imupos19's 40.7 min: every candidate is worse in some group, and the report says so.
+  CHECK_FALSE(report.at("comparison").at("within_baseline").get<bool>());
+  CHECK_FALSE(report.at("comparison").at("worse_groups").empty());
+  CHECK_THAT(arm.out, Catch::Contains("worse than the baseline in some group"));
+
+  const CommandResult negative = run_command({kExe, "design", "--duration", "6 min", "--allow-worse", "-1", "--out",
+                                              dir.file("seq2.json")});
+  CHECK(negative.exit_status == 1);
+  CHECK_THAT(negative.err, Catch::Contains("--allow-worse"));
+}
