@@ -256,7 +256,7 @@ TEST_CASE("the design's prediction is honest: simulated and calibrated with 20 s
   check_prediction_is_honest("2442 s", 20, "300");
 }
 
-TEST_CASE("design with the table lever arm and --allow-worse; a negative allowance is refused", "[design_cli]") {
+TEST_CASE("design with the table lever arm and --allow-worse, and a negative allowance refused", "[design_cli]") {
   const TemporaryDirectory dir;
   const CommandResult arm = run_command({kExe, "design", "--duration", "6 min", "--terms", "all,table-lever-arm",
                                          "--evaluations", "3", "--frontier", "none", "--allow-worse", "1",
