@@ -274,6 +274,6 @@ TEST_CASE("design with the table lever arm and --allow-worse, and a negative all
 
   const CommandResult negative = run_command({kExe, "design", "--duration", "6 min", "--allow-worse", "-1", "--out",
                                               dir.file("seq2.json")});
-  CHECK(negative.exit_status == 1);
+  CHECK(negative.exit_status == 2);  // a command-line parse error (CLI11's range check), as --evaluations 0
   CHECK_THAT(negative.err, Catch::Contains("--allow-worse"));
 }
