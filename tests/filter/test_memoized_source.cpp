@@ -98,3 +98,34 @@ TEST_CASE("memoized source: an error surfaces at the sample the wrapped source f
   CHECK(reads_prefix(early, samples, 10));
   CHECK_THROWS_WITH(early.rewind(), "bad row 600");
 }
+
+TEST_CASE("memoized source: samples kept over several blocks of the temporary file replay in order", "[memoized]") {
+  // 2.5 blocks: a full block written while recording, a partial one at the end; read back in blocks.
+  const std::size_t count = 2 * kMemoizedBlock + kMemoizedBlock / 2;
+  const std::vector<ImuSample> samples = numbered_samples(count);
+  CountingImuSource raw(samples);
+  MemoizedImuSource source(raw, count);
+  for (int pass = 0; pass < 3; ++pass) {
+    INFO("pass " << pass);
+    CHECK(reads_prefix(source, samples, count + 1));
+    CHECK(source.in_memory());
+    source.rewind();
+  }
+  // A pass stopped inside the second block, then a full pass.
+  CHECK(reads_prefix(source, samples, kMemoizedBlock + 7));
+  source.rewind();
+  CHECK(reads_prefix(source, samples, count + 1));
+  CHECK(raw.given == count);
+  CHECK(raw.rewinds == 0);
+}
+
+TEST_CASE("memoized source: an empty source replays empty", "[memoized]") {
+  const std::vector<ImuSample> none;
+  CountingImuSource raw(none);
+  MemoizedImuSource source(raw, kSamples);
+  ImuSample s;
+  for (int pass = 0; pass < 2; ++pass) {
+    CHECK_FALSE(source.next(s));
+    source.rewind();
+  }
+}
