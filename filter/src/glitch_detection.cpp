@@ -1,7 +1,10 @@
 #include "sinscal/filter/glitch_detection.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "sinscal/mechanization/so3.hpp"
 #include "sinscal/mechanization/units.hpp"
@@ -22,6 +25,51 @@ constexpr double kMaxCancellationResidue = 0.5;
 // Quantised data (pulse counts) flicker by a count or two from sample to sample with the residue
 // carried: a spike must exceed this many quanta.
 constexpr double kQuantumMargin = 5.0;
+constexpr std::size_t kBins = static_cast<std::size_t>((kLogMax - kLogMin) * kBinsPerDecade);
+// A value this close (relative) to a bin edge is binned by log10 itself; farther away its bin
+// from the edges is certain: 1e-9 relative is 8.7e-8 of a bin (200 / ln 10 bins per unit of ln),
+// the rounding of log10, of the position and of the edges (std::pow) below 1e-11 of a bin.
+constexpr double kEdgeMargin = 1e-9;
+
+// The histogram bin of a = |x| > 0: (log10 a - kLogMin) kBinsPerDecade, clamped.
+std::size_t log10_bin(double a) {
+  const double position = (std::log10(a) - kLogMin) * kBinsPerDecade;
+  return static_cast<std::size_t>(std::clamp(position, 0.0, static_cast<double>(kBins - 1)));
+}
+
+// The bins' lower edges 10^(kLogMin + k / kBinsPerDecade), k = 0 .. kBins.
+const std::array<double, kBins + 1>& bin_edges() {
+  static const std::array<double, kBins + 1> edges = [] {
+    std::array<double, kBins + 1> e{};
+    for (std::size_t k = 0; k <= kBins; ++k) {
+      e[k] = std::pow(10.0, kLogMin + static_cast<double>(k) / kBinsPerDecade);
+    }
+    return e;
+  }();
+  return edges;
+}
+
+// log10_bin(a) without a logarithm away from the edges: a guess from the binary exponent and a
+// quadratic log2 of the mantissa (error 0.005, a third of a bin), corrected against the edges.
+std::size_t histogram_bin(double a) {
+  const std::array<double, kBins + 1>& edge = bin_edges();
+  if (!(a > edge[1] * (1.0 + kEdgeMargin) && a < edge[kBins - 1] * (1.0 - kEdgeMargin))) return log10_bin(a);
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &a, sizeof bits);
+  const int exponent = static_cast<int>((bits >> 52) & 0x7ff) - 1023;
+  const std::uint64_t one = 0x3ff0000000000000ULL;
+  const std::uint64_t mantissa_bits = (bits & 0x000fffffffffffffULL) | one;
+  double m = 0.0;  // in [1, 2)
+  std::memcpy(&m, &mantissa_bits, sizeof m);
+  const double log2_m = (-0.34484843 * m + 2.02466578) * m - 1.67487759;
+  constexpr double kLog10Of2 = 0.30102999566398120;
+  const double guess = ((exponent + log2_m) * kLog10Of2 - kLogMin) * kBinsPerDecade;
+  auto bin = static_cast<std::size_t>(std::clamp(guess, 1.0, static_cast<double>(kBins - 2)));
+  while (a >= edge[bin + 1]) ++bin;
+  while (a < edge[bin]) --bin;
+  if (a < edge[bin] * (1.0 + kEdgeMargin) || a > edge[bin + 1] * (1.0 - kEdgeMargin)) return log10_bin(a);
+  return bin;
+}
 }  // namespace
 
 std::optional<int> out_of_range_channel(const ImuSample& sample, double dt, const ImuRange& range) {
@@ -33,7 +81,7 @@ std::optional<int> out_of_range_channel(const ImuSample& sample, double dt, cons
   return std::nullopt;
 }
 
-RobustScale::RobustScale() : bins_(static_cast<std::size_t>((kLogMax - kLogMin) * kBinsPerDecade), 0) {}
+RobustScale::RobustScale() : bins_(kBins, 0) {}
 
 void RobustScale::add(double x) {
   ++count_;
@@ -42,9 +90,7 @@ void RobustScale::add(double x) {
     ++zeros_;
     return;
   }
-  const double position = (std::log10(a) - kLogMin) * kBinsPerDecade;
-  const auto last = static_cast<double>(bins_.size() - 1);
-  ++bins_[static_cast<std::size_t>(std::clamp(position, 0.0, last))];
+  ++bins_[histogram_bin(a)];
 }
 
 double RobustScale::sigma() const {

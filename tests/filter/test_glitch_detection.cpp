@@ -3,6 +3,7 @@
 // replacement), a lever-arm impulse at a rate step (not a glitch), a rotated reference row
 // (found, its angle) and a systematic gyro error (not a glitch).
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -71,6 +72,43 @@ TEST_CASE("RobustScale gives the sigma of Gaussian data from its median", "[filt
   }
   RobustScale empty;
   CHECK(empty.sigma() == 0.0);
+}
+
+TEST_CASE("RobustScale bins a value where log10 puts it, also next to the bin edges", "[filter][glitch]") {
+  // The histogram's definition (glitch_detection.cpp): bin floor((log10 |x| + 20) 200) of 6000,
+  // clamped; the sigma of one value is its bin's geometric centre. Written out here with log10, the
+  // definition the faster binning must match exactly.
+  const auto sigma_of_one = [](double x) {
+    const double position = (std::log10(std::abs(x)) + 20.0) * 200.0;
+    const double bin = std::floor(std::clamp(position, 0.0, 5999.0));
+    return std::pow(10.0, -20.0 + (bin + 0.5) / 200) * (1.0 / 0.6744897501960817);
+  };
+  const auto same_bin = [&](double x) {
+    RobustScale scale;
+    scale.add(x);
+    return scale.sigma() == sigma_of_one(x);
+  };
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> log_abs(-25.0, 12.0);
+  int mismatches = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const double x = std::pow(10.0, log_abs(rng));
+    if (!same_bin(i % 2 == 0 ? x : -x)) ++mismatches;
+  }
+  // Every 7th edge and the doubles around it (within 4 ulp and within the 1e-9 margin).
+  for (int k = 0; k <= 6000; k += 7) {
+    const double edge = std::pow(10.0, -20.0 + k / 200.0);
+    double below = edge;
+    double above = edge;
+    for (int u = 0; u < 4; ++u) {
+      below = std::nextafter(below, 0.0);
+      above = std::nextafter(above, 1.0e300);
+      if (!same_bin(below) || !same_bin(above)) ++mismatches;
+    }
+    if (!same_bin(edge) || !same_bin(edge * (1.0 + 2e-9)) || !same_bin(edge * (1.0 - 2e-9))) ++mismatches;
+    if (!same_bin(edge * (1.0 + 5e-10)) || !same_bin(edge * (1.0 - 5e-10))) ++mismatches;
+  }
+  CHECK(mismatches == 0);
 }
 
 TEST_CASE("rate steps at every position inside a sample are no spikes, single spikes are found exactly",
