@@ -15,7 +15,9 @@
 #include "sinscal/io/reference_csv.hpp"
 #include "sinscal/io/run_manifest.hpp"
 #include "sinscal/io/sequence_json.hpp"
+#include "sinscal/runs/calibrate_run.hpp"
 #include "sinscal/runs/calibration_sources.hpp"
+#include "sinscal/runs/simulate_run.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 
 namespace {
@@ -71,6 +73,41 @@ void BM_CalibrateEndToEnd19Position(benchmark::State& state) {
 }
 // Wall time and the process's CPU time: the CSV readers parse large files on worker threads.
 BENCHMARK(BM_CalibrateEndToEnd19Position)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime()->MeasureProcessCPUTime();
+
+// The quick start's run (imupos19, navigation-grade IMU, seed 1: 244,200 samples, 2442 s) as
+// `sinscal simulate` writes it, simulated once.
+const fs::path& simulated_command_run() {
+  static const fs::path manifest = [] {
+    const fs::path dir = fs::temp_directory_path() / "sinscal_bench_calibrate_run";
+    const std::string source = SINSCAL_SOURCE_DIR;
+    sinscal::runs::SimulateRequest request;
+    request.sequence_path = source + "/data/sequences/imupos19.json";
+    request.imu_spec_path = source + "/data/imus/navigation_grade.json";
+    request.out_dir = dir.string();
+    request.seed = 1;
+    return fs::path(sinscal::runs::simulate_run(request).manifest);
+  }();
+  return manifest;
+}
+
+// `sinscal calibrate RUN --out RESULT` of the 40-min run as the command runs it (runs::calibrate_run:
+// the manifest, the glitch pre-scan's two reads, the kept samples, both passes, the result JSON
+// written). The target (docs/benchmarks.md): at most 0.9 of f75fcbd's wall time, 0.2 s.
+void BM_CalibrateRun40Min(benchmark::State& state) {
+  const fs::path manifest = simulated_command_run();
+  sinscal::runs::CalibrateRequest request;
+  request.run = manifest.string();
+  request.out = (manifest.parent_path() / "result.json").string();
+  std::size_t samples = 0;
+  for (auto _ : state) {
+    const sinscal::runs::CalibrateOutcome outcome = sinscal::runs::calibrate_run(request);
+    samples = outcome.result.passes.back().samples;
+    state.counters["passes"] = static_cast<double>(outcome.result.passes.size());
+  }
+  state.counters["samples"] = static_cast<double>(samples);
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * samples));
+}
+BENCHMARK(BM_CalibrateRun40Min)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime()->MeasureProcessCPUTime();
 
 void BM_FilterPredict(benchmark::State& state) {
   const sinscal::StateLayout layout(sinscal::InstallationModel::full);
