@@ -2,10 +2,6 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#define SINSCAL_JOSEPH_AVX2 1
-#endif
 
 namespace sinscal {
 
@@ -120,41 +116,6 @@ UpdateResult ErrorStateKalman::update(const Eigen::MatrixXd& H, const Eigen::Vec
 namespace {
 using ColumnsN3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::ColMajor, kMaxStates, 3>;
 
-#ifdef SINSCAL_JOSEPH_AVX2
-// The lower triangle of the rank-6 update below with four rows at a time (AVX2, on the CPUs that
-// have it): each element is the same sum of the same six products in the same order, without fused
-// multiply-adds (the target is avx2 only), so P is the same bit for bit as with the pairs of rows.
-// Rows from a multiple of four: the elements above the diagonal computed along are overwritten by
-// the mirror (column j is read from row j on).
-__attribute__((target("avx2"))) void joseph_triangle_avx2(double* P, Eigen::Index n, const double* K0,
-                                                           const double* K1, const double* K2, const double* G0,
-                                                           const double* G1, const double* G2) {
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const double a0 = 0.5 * G0[j], a1 = 0.5 * G1[j], a2 = 0.5 * G2[j];
-    const double b0 = 0.5 * K0[j], b1 = 0.5 * K1[j], b2 = 0.5 * K2[j];
-    const __m256d A0 = _mm256_set1_pd(a0), A1 = _mm256_set1_pd(a1), A2 = _mm256_set1_pd(a2);
-    const __m256d B0 = _mm256_set1_pd(b0), B1 = _mm256_set1_pd(b1), B2 = _mm256_set1_pd(b2);
-    double* P_j = P + j * n;
-    Eigen::Index i = j - j % 4;
-    for (; i + 3 < n; i += 4) {
-      __m256d sum = _mm256_mul_pd(_mm256_loadu_pd(K0 + i), A0);
-      sum = _mm256_add_pd(sum, _mm256_mul_pd(_mm256_loadu_pd(K1 + i), A1));
-      sum = _mm256_add_pd(sum, _mm256_mul_pd(_mm256_loadu_pd(K2 + i), A2));
-      sum = _mm256_add_pd(sum, _mm256_mul_pd(_mm256_loadu_pd(G0 + i), B0));
-      sum = _mm256_add_pd(sum, _mm256_mul_pd(_mm256_loadu_pd(G1 + i), B1));
-      sum = _mm256_add_pd(sum, _mm256_mul_pd(_mm256_loadu_pd(G2 + i), B2));
-      _mm256_storeu_pd(P_j + i, _mm256_sub_pd(_mm256_loadu_pd(P_j + i), sum));
-    }
-    for (; i < n; ++i) P_j[i] -= K0[i] * a0 + K1[i] * a1 + K2[i] * a2 + G0[i] * b0 + G1[i] * b1 + G2[i] * b2;
-  }
-}
-
-bool cpu_has_avx2() {
-  static const bool has = __builtin_cpu_supports("avx2");
-  return has;
-}
-#endif
-
 // The Joseph-form update of a 3-dof observation from P H^T and H P H^T (update_selected and
 // update_selected_with_block share it).
 UpdateResult joseph_update_3(Eigen::MatrixXd& P_full, Eigen::VectorXd& x, const ColumnsN3& PHt, const Matrix3& HPHt,
@@ -199,13 +160,7 @@ UpdateResult joseph_update_3(Eigen::MatrixXd& P_full, Eigen::VectorXd& x, const 
   // along, which the mirror overwrites (it is not read: column j is read from row j on).
   using Pair = Eigen::Vector2d;
   using PairMap = Eigen::Map<const Pair>;
-#ifdef SINSCAL_JOSEPH_AVX2
-  const bool avx2 = cpu_has_avx2();
-  if (avx2) joseph_triangle_avx2(P, n, K0, K1, K2, G0, G1, G2);
-#else
-  constexpr bool avx2 = false;
-#endif
-  for (Eigen::Index j = 0; j < n && !avx2; ++j) {
+  for (Eigen::Index j = 0; j < n; ++j) {
     const double a0 = 0.5 * G0[j], a1 = 0.5 * G1[j], a2 = 0.5 * G2[j];
     const double b0 = 0.5 * K0[j], b1 = 0.5 * K1[j], b2 = 0.5 * K2[j];
     double* __restrict P_j = P + j * n;
