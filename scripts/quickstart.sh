@@ -9,6 +9,8 @@ PACKAGES=(cmake g++ make libeigen3-dev libboost-dev nlohmann-json3-dev catch2 li
 PACKAGES+=(dpkg-dev file)
 # The Python module (python/, pybind11) and its tests (tests/python, pytest).
 PACKAGES+=(python3-dev python3-numpy pybind11-dev python3-pytest)
+# The reference calibrations of the real hand sessions (scripts/hand_session_reference.py: least squares).
+PACKAGES+=(python3-scipy)
 # Python 3 for the notebooks (notebooks/, run by the test suite with jupyter nbconvert --execute).
 PACKAGES+=(jupyter-nbconvert python3-nbformat python3-ipykernel python3-matplotlib python3-numpy python3-pandas)
 # The target tools' own readers of the exports, used by the tests: OpenCV's FileStorage (OpenVINS)
