@@ -139,7 +139,10 @@ def main():
     print(f"mean NEES {mean:.2f} of {dof} dof, per dof {mean / dof:.3f} (95 % band [{1 - half:.3f}, {1 + half:.3f}])")
     for group, values in z.items():
         rms = math.sqrt(sum(v * v for v in values) / len(values))
-        print(f"  RMS error/sigma {group:42s} {rms:.3f}  ({len(values)} values)")
+        largest = max(abs(v) for v in values)
+        print(f"  RMS error/sigma {group:42s} {rms:.3f}  largest {largest:.2f}  ({len(values)} values)")
+    outside = sum(1 for values in z.values() for v in values if abs(v) > 3.0)
+    print(f"parameters beyond 3 sigma: {outside} of {sum(len(v) for v in z.values())}")
 
 
 if __name__ == "__main__":

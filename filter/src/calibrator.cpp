@@ -28,6 +28,11 @@ using units::kPpm;
 // needs updates forced through after a lock-out with innovations far outside the gate. One
 // forced update: kMaxForcedNisPerDof (calibrator.hpp).
 constexpr double kMaxMeanNisPerDof = 10.0;
+// A converged result's innovations fit its covariance: the mean NIS per dof of every velocity
+// innovation at still epochs (accepted or gated out, so that no gate setting hides a misfit) and of
+// the accepted updates stays below this. 3 allows a noise model off by sqrt(3) in sigma (a real
+// recording's coloured noise); a mean of 1 +- a few per cent is a consistent filter.
+constexpr double kMaxConvergedNisPerDof = 3.0;
 // The divergence message points at the table lever arm when the velocity NIS of turning epochs
 // exceeds this times that of still epochs (or the consistency limit, whichever is larger): a
 // lever-arm velocity |omega x r| is there only while the table turns (measured: 7.7 on the short
@@ -604,6 +609,10 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   // that cannot represent the installation, outliers).
   const Rejections gated = rejections(result.passes.back());
   if (gated.too_many()) result.converged = false;
+  const PassSummary& last = result.passes.back();
+  const double fit_nis = std::max({last.velocity_nis_still, last.velocity_nis_mean, last.attitude_nis_mean});
+  const bool misfit = fit_nis > kMaxConvergedNisPerDof;
+  if (misfit) result.converged = false;
   if (!result.converged) {
     const auto [cause, hint] = misfit_cause(config, result.passes.back(), change, table_arm, replay.held_while_turning());
     result.likely_misfit = cause;
@@ -620,6 +629,13 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
                      (config.model == InstallationModel::full
                           ? std::string()
                           : ", or an installation model that cannot represent the installation (--model full)"));
+    } else if (misfit) {
+      result.misfit_explanation = "the innovations do not fit the covariance (NIS per dof " + number_text(fit_nis) +
+                                  ", a consistent filter about 1; above " + number_text(kMaxConvergedNisPerDof) +
+                                  " the result is not called converged): " +
+                                  (fallback ? std::string("the noise settings are too small for these data, or a "
+                                                          "term is left out (--terms)")
+                                            : hint);
     } else if (fallback) {
       result.likely_misfit = MisfitCause::passes_exhausted;
       result.misfit_explanation = "the innovations fit the data, the estimates were still moving when the " +

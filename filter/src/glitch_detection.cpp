@@ -88,7 +88,22 @@ Eigen::Matrix<double, 6, 1> second_difference(const ImuSample& before, const Imu
   return e;
 }
 
-void SpikeDetector::push(const ImuSample& sample, std::vector<Glitch>& found) {
+ChannelThresholds motion_dynamics_level(const std::vector<ImuSample>& samples, std::size_t centre) {
+  ChannelThresholds level = ChannelThresholds::Zero();
+  const std::size_t n = samples.size();
+  for (std::size_t d = 2; d <= kMotionWindow; ++d) {
+    for (const bool after : {false, true}) {
+      if (!after && centre < d) continue;
+      const std::size_t j = after ? centre + d : centre - d;
+      if (j < 1 || j + 1 >= n) continue;
+      const Eigen::Matrix<double, 6, 1> e = second_difference(samples[j - 1], samples[j], samples[j + 1]);
+      level = level.cwiseMax(e.cwiseAbs());
+    }
+  }
+  return level;
+}
+
+void SpikeDetector::push(const ImuSample& sample, std::vector<Glitch>& found, const ChannelThresholds* motion_level) {
   ++count_;
   if (count_ >= 3) {
     // The gyros step at the middle sample: the table started or stopped turning there.
@@ -107,6 +122,7 @@ void SpikeDetector::push(const ImuSample& sample, std::vector<Glitch>& found) {
       const double statistic = std::min(std::abs(a), std::abs(b));
       if (!(a * b > 0.0) || statistic <= thresholds_(c)) continue;
       if (c >= 3 && statistic <= accel_exempt) continue;
+      if (motion_level && statistic <= (*motion_level)(c)) continue;  // the motion's own dynamics
       Glitch g;
       g.kind = GlitchKind::imu_spike;
       g.action = GlitchAction::replaced;

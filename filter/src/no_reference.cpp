@@ -17,6 +17,22 @@ std::string seconds_text(double t) {
   return text.str();
 }
 
+/// The frame fixed at the first rest: TRIAD with f_ib_b -> up and the IMU's x axis (y when x is
+/// within 6 deg of the vertical) -> north (Shuster & Oh 1981; no_reference.hpp).
+Matrix3 level_alignment(const Vector3& f_ib_b) {
+  if (!(f_ib_b.norm() > 0.0)) throw std::invalid_argument("the first rest's specific force is zero: no level");
+  const Vector3 r1_b = f_ib_b.normalized();
+  const Vector3 secondary_b = std::abs(r1_b.x()) < std::cos(6.0 * units::kDeg) ? Vector3::UnitX() : Vector3::UnitY();
+  const Vector3 r2_b = r1_b.cross(secondary_b).normalized();
+  const Vector3 r1_n = Vector3::UnitZ();
+  const Vector3 r2_n = r1_n.cross(Vector3::UnitY());
+  Matrix3 B;
+  B << r1_b, r2_b, r1_b.cross(r2_b);
+  Matrix3 N;
+  N << r1_n, r2_n, r1_n.cross(r2_n);
+  return N * B.transpose();
+}
+
 }  // namespace
 
 SingleAttitudeSource::SingleAttitudeSource(double t, const Quaternion& q_n_b) {
@@ -76,9 +92,26 @@ NoReferenceAlignment align_without_reference(const CalibrationConfig& config, Im
   const double sqrt_T = std::sqrt(alignment.span);
   const double level = config.noise.accel_vrw.maxCoeff() / (g * sqrt_T);
   const double heading = std::hypot(config.noise.gyro_arw.maxCoeff() / (omega_h * sqrt_T), level * std::abs(earth.tan_lat));
-  alignment.noise_sigma_n = Vector3(level, level, heading);
+  alignment.noise_sigma_n =
+      Vector3(level, level, config.self_alignment.heading_fixed_at_first_rest ? level : heading);
 
-  const AlignedAttitude first_pass = align_at(config, alignment, config.initial.gyro, config.initial.accel);
+  TriadErrors gyro_start = config.initial.gyro;
+  TriadErrors accel_start = config.initial.accel;
+  if (config.self_alignment.multi_position_start) {
+    const MultiPositionData data = collect_multi_position_data(imu, alignment.rest);
+    MultiPositionSettings settings;
+    settings.gravity = g;
+    settings.earth_rate_up = wgs84::kEarthRate * earth.sin_lat;
+    settings.earth_rate_horizontal = omega_h;
+    settings.gyro_arw = config.noise.gyro_arw.maxCoeff();
+    settings.accel_vrw = config.noise.accel_vrw.maxCoeff();
+    settings.gyro_prior = config.prior.gyro;
+    settings.accel_prior = config.prior.accel;
+    alignment.start_fit = fit_multi_position(data, settings, gyro_start, accel_start);
+    gyro_start = alignment.start_fit->gyro;
+    accel_start = alignment.start_fit->accel;
+  }
+  const AlignedAttitude first_pass = align_at(config, alignment, gyro_start, accel_start);
   alignment.q_n_b0 = first_pass.q_n_b;
   // The first pass's attitude prior per axis: J P_param J^T + noise (diagonal parameter prior).
   Eigen::Matrix<double, 2 * TriadParam::size, 1> prior = Eigen::Matrix<double, 2 * TriadParam::size, 1>::Zero();
@@ -101,7 +134,8 @@ AlignedAttitude align_at(const CalibrationConfig& config, const NoReferenceAlign
   const auto triad = [&](const TriadErrors& g, const TriadErrors& a) {
     const Vector3 omega_ib_b = compensate_increment(g, alignment.dtheta_sum, alignment.span) / alignment.span;
     const Vector3 f_ib_b = compensate_increment(a, alignment.dv_sum, alignment.span) / alignment.span;
-    return coarse_alignment(f_ib_b, omega_ib_b, earth);
+    if (!config.self_alignment.heading_fixed_at_first_rest) return coarse_alignment(f_ib_b, omega_ib_b, earth);
+    return level_alignment(f_ib_b);
   };
   AlignedAttitude aligned;
   const Matrix3 C_est = triad(gyro, accel);
@@ -168,7 +202,12 @@ CalibrationResult calibrate_without_reference(const CalibrationConfig& config, I
   if (!filter_imu.next(first)) throw std::invalid_argument("the IMU data end with the alignment interval");
   filter_imu.rewind();
   SingleAttitudeSource reference(first.t, aligned.q_n_b0);
-  return calibrate(no_reference_filter_config(config, aligned), filter_imu, reference, on_history);
+  CalibrationConfig filter_config = no_reference_filter_config(config, aligned);
+  if (aligned.start_fit) {
+    filter_config.initial.gyro = aligned.start_fit->gyro;
+    filter_config.initial.accel = aligned.start_fit->accel;
+  }
+  return calibrate(filter_config, filter_imu, reference, on_history);
 }
 
 Vector3 accelerometer_frame_rotation(const Matrix3& dC_accelerometer) {

@@ -12,6 +12,12 @@
 
 namespace sinscal {
 
+namespace {
+// The turning test of an epoch: |omega_nb_b| of its last sample above this many sigma of one
+// sample's gyro noise (or kTurningRate): a 3-axis norm of white noise passes 5 sigma with odds 1e-5.
+constexpr double kTurningNoiseSigma = 5.0;
+}  // namespace
+
 Eigen::VectorXd project_on_model(const TriadStateBlock& block, const TriadErrors& errors) {
   const TriadParamVector p = pack(errors);
   return block.J_param_state.colPivHouseholderQr().solve(p);
@@ -148,7 +154,11 @@ void Replay::observe(const EpochMeasurements& m) {
   const Vector3 omega_nb_b = last_.dtheta_b / point.dt - point.C_n_b.transpose() * point.earth.omega_ie_n;
   const Vector3 arm = estimate_.table_lever_arm();
   const bool table_arm = table_arm_group_ != nullptr || !arm.isZero(0.0);
-  const bool turning = omega_nb_b.norm() > kTurningRate;
+  // A gyro's noise over one sample, 5 sigma (ARW / sqrt(dt)), raises the threshold where it exceeds
+  // kTurningRate: a MEMS gyro's sample (1.5 deg/sqrt(h) at 100 Hz: 0.25 deg/s) is not a turn.
+  // Tactical grade at 100 Hz (0.1 deg/sqrt(h): 5 sigma = 0.08 deg/s) and better keep kTurningRate.
+  const double turning_rate = std::max(kTurningRate, kTurningNoiseSigma * config_.noise.gyro_arw.maxCoeff() / std::sqrt(point.dt));
+  const bool turning = omega_nb_b.norm() > turning_rate;
   if (!m.at_rest || turning) last_motion_t_ = last_.t;
   if (!m.at_rest) {
     ++skipped_moving_;

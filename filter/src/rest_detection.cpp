@@ -1,6 +1,7 @@
 #include "sinscal/filter/rest_detection.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -97,12 +98,32 @@ RestDetection detect_rest(ImuSource& imu, double gravity, const RestDetectionCon
   } else {
     // The level's noise per axis: sigma_mean = sigma_d / sqrt(2), times sqrt(3) for a norm whose
     // direction is unknown (the noise of |omega_bar| exceeds one axis's when Omega_ie + bias is small).
-    result.gyro_level_threshold = wgs84::kEarthRate + kRestNoiseFactor * std::sqrt(1.5) * result.gyro_noise;
+    // From the still data: Earth rate in b differs between positions by up to 2 Omega_ie.
+    const double floor = config.level_from_still_data ? 2.0 * wgs84::kEarthRate : wgs84::kEarthRate;
+    result.gyro_level_threshold = floor + kRestNoiseFactor * std::sqrt(1.5) * result.gyro_noise;
     result.gyro_change_threshold = kRestNoiseFactor * result.gyro_noise + kGyroChangeFloor;
   }
   result.accel_change_threshold = config.accel_threshold > 0.0
                                       ? config.accel_threshold
                                       : kRestNoiseFactor * result.accel_noise + kAccelChangeFloorPerG * gravity;
+  if (config.level_from_still_data) {
+    // The still rate: per axis the median of the window means over the samples whose changes are
+    // at rest (bias plus Earth rate in b; the changes do not depend on it), then L_k = |omega_bar - it|.
+    std::array<std::vector<double>, 3> still;
+    std::vector<Vector3> means(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(i);
+      const std::ptrdiff_t centre = last >= 2 * h ? std::clamp(k, h, last - h) : k;
+      means[i] = sums.mean_rate(centre - h, centre + h, dt);
+      if (gyro_change[i] <= result.gyro_change_threshold && accel_change[i] <= result.accel_change_threshold) {
+        for (int a = 0; a < 3; ++a) still[static_cast<std::size_t>(a)].push_back(means[i](a));
+      }
+    }
+    if (!still[0].empty()) {
+      for (int a = 0; a < 3; ++a) result.still_rate(a) = median_of(still[static_cast<std::size_t>(a)]);
+    }
+    for (std::size_t i = 0; i < n; ++i) level[i] = (means[i] - result.still_rate).norm();
+  }
 
   const auto at_rest = [&](std::size_t i) {
     return level[i] <= result.gyro_level_threshold && gyro_change[i] <= result.gyro_change_threshold &&

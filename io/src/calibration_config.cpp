@@ -101,7 +101,8 @@ void apply_glitch_config(const JsonView& root, GlitchConfig& config) {
   }
   if (auto detection = root.find("glitch_detection")) {
     reject_unknown_members(*detection, {"enabled", "threshold_sigma", "table_angular_acceleration", "table_rate",
-                                        "max_lever_arm_m", "reference_floor", "reference_relative", "max_fraction"});
+                                        "max_lever_arm_m", "reference_floor", "reference_relative", "max_fraction",
+                                        "motion_dynamics_factor"});
     if (auto v = detection->find("enabled")) config.enabled = v->boolean();
     if (auto v = detection->find("threshold_sigma")) {
       config.spike_threshold_sigma = v->number_in(3.0, 1e6);
@@ -114,6 +115,7 @@ void apply_glitch_config(const JsonView& root, GlitchConfig& config) {
     if (auto v = detection->find("reference_floor")) config.reference_floor = read_non_negative_quantity(*v, Dimension::angle);
     if (auto v = detection->find("reference_relative")) config.reference_relative = v->number_in(0.0, 1.0);
     if (auto v = detection->find("max_fraction")) config.max_glitch_fraction = v->number_in(0.0, 1.0);
+    if (auto v = detection->find("motion_dynamics_factor")) config.motion_dynamics_factor = v->number_in(0.0, 1e6);
   }
 }
 
@@ -156,7 +158,7 @@ Vector3 read_table_lever_arm(const JsonView& arm) {
 }
 
 void read_rest_detection(const JsonView& rest, RestDetectionConfig& detection) {
-  reject_unknown_config_members(rest, {"window_s", "gyro_threshold", "accel_threshold", "min_rest_s"});
+  reject_unknown_config_members(rest, {"window_s", "gyro_threshold", "accel_threshold", "min_rest_s", "gyro_level"});
   if (auto v = rest.find("window_s")) detection.window = positive_number(*v);
   if (auto v = rest.find("gyro_threshold")) {
     detection.gyro_threshold = read_non_negative_quantity(*v, Dimension::angular_rate);
@@ -167,6 +169,44 @@ void read_rest_detection(const JsonView& rest, RestDetectionConfig& detection) {
     if (!(detection.accel_threshold > 0.0)) v->fail("expected a positive acceleration");
   }
   if (auto v = rest.find("min_rest_s")) detection.min_rest_duration = read_non_negative_quantity(*v, Dimension::time);
+  if (auto v = rest.find("gyro_level")) {
+    const std::string level = v->string();
+    if (level == "earth_rate") {
+      detection.level_from_still_data = false;
+    } else if (level == "still_data") {
+      detection.level_from_still_data = true;
+    } else {
+      v->fail("expected \"earth_rate\" (the rate at rest is Earth rate) or \"still_data\" (the data's own still rate: "
+              "a MEMS gyro's bias hides Earth rate), got \"" + level + "\"");
+    }
+  }
+}
+
+// "self_alignment": runs without a reference of IMUs whose gyro bias hides Earth rate (docs/reference_formats.md).
+void read_self_alignment(const JsonView& v, SelfAlignmentSettings& settings) {
+  reject_unknown_config_members(v, {"heading", "initial_estimate"});
+  if (auto h = v.find("heading")) {
+    const std::string heading = h->string();
+    if (heading == "earth_rate") {
+      settings.heading_fixed_at_first_rest = false;
+    } else if (heading == "first_rest") {
+      settings.heading_fixed_at_first_rest = true;
+    } else {
+      h->fail("expected \"earth_rate\" (gyrocompassing) or \"first_rest\" (the frame fixed at the first rest), got \"" +
+              heading + "\"");
+    }
+  }
+  if (auto i = v.find("initial_estimate")) {
+    const std::string start = i->string();
+    if (start == "config") {
+      settings.multi_position_start = false;
+    } else if (start == "multi_position") {
+      settings.multi_position_start = true;
+    } else {
+      i->fail("expected \"config\" (the config's initial_estimate) or \"multi_position\" (fitted over the rests), got \"" +
+              start + "\"");
+    }
+  }
 }
 
 void read_noise(const JsonView& noise, NoiseSettings& settings) {
@@ -227,12 +267,13 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
   reject_unknown_config_members(root, {"filter_rate_hz", "noise", "prior", "initial_estimate", "bias_random_walk",
                                 "gate_probability", "max_consecutive_rejections", "passes", "history_interval_s",
                                 "terms", "turntable", "rest_detection", "table_lever_arm", "imu_range",
-                                "glitch_detection"});
+                                "glitch_detection", "self_alignment"});
   apply_glitch_config(root, config.glitches);
   if (auto v = root.find("terms")) config.extra_terms = read_extra_terms(*v);
   if (auto v = root.find("table_lever_arm")) config.table_lever_arm = read_table_lever_arm(*v);
   if (auto v = root.find("turntable")) config.turntable = read_turntable(*v);
   if (auto v = root.find("rest_detection")) read_rest_detection(*v, config.no_reference.rest_detection);
+  if (auto v = root.find("self_alignment")) read_self_alignment(*v, config.self_alignment);
   if (auto v = root.find("filter_rate_hz")) config.filter_rate_hz = positive_number(*v);
   if (auto v = root.find("noise")) read_noise(*v, config.noise);
   if (auto v = root.find("prior")) read_prior(*v, config.prior);
@@ -340,6 +381,11 @@ nlohmann::json calibration_settings_to_json(const CalibrationConfig& config) {
                          {"gyro_threshold_radps", threshold_json(config.no_reference.rest_detection.gyro_threshold)},
                          {"accel_threshold_mps2", threshold_json(config.no_reference.rest_detection.accel_threshold)},
                          {"min_rest_s", config.no_reference.rest_detection.min_rest_duration}};
+  if (config.no_reference.rest_detection.level_from_still_data) j["rest_detection"]["gyro_level"] = "still_data";
+  if (config.self_alignment.heading_fixed_at_first_rest || config.self_alignment.multi_position_start) {
+    j["self_alignment"] = {{"heading", config.self_alignment.heading_fixed_at_first_rest ? "first_rest" : "earth_rate"},
+                           {"initial_estimate", config.self_alignment.multi_position_start ? "multi_position" : "config"}};
+  }
   if (config.turntable) {
     const TurntableGeometry& g = *config.turntable;
     const auto axis = [](const GimbalAxis& a) { return std::string(a.sign < 0.0 ? "-" : "+") + "xyz"[a.index]; };

@@ -234,9 +234,36 @@ ScanFindings spikes_and_rows(ImuSource& imu, ReferenceSource* reference, const C
   imu.rewind();
   ImuSample s;
   std::size_t count = 0;
-  while (imu.next(s)) {
-    spikes.push(s, out.spikes);
+  const auto push = [&](const ImuSample& sample, const ChannelThresholds* motion_level) {
+    spikes.push(sample, out.spikes, motion_level);
     if (intervals && ++count >= 2) intervals->push(spikes.repaired());
+  };
+  if (config.motion_dynamics_factor > 0.0) {
+    // Pushing sample i decides on its middle one, i - 1, whose motion's dynamics need the samples up
+    // to i - 1 + kMotionWindow + 1: sample i is pushed once sample i + kMotionWindow has been read.
+    // `window` holds the raw samples from base on (2 kMotionWindow + 3 at most: the second
+    // differences from middle - kMotionWindow to middle + kMotionWindow).
+    std::vector<ImuSample> window;
+    std::size_t base = 0;
+    std::size_t next = 0;  // the next sample to push
+    const auto push_next = [&]() {
+      const std::size_t middle = next > 0 ? next - 1 - base : 0;
+      const ChannelThresholds level = config.motion_dynamics_factor * motion_dynamics_level(window, middle);
+      push(window[next - base], &level);
+      ++next;
+      while (next > base + kMotionWindow + 2) {
+        window.erase(window.begin());
+        ++base;
+      }
+    };
+    std::size_t read = 0;
+    while (imu.next(s)) {
+      window.push_back(s);
+      if (++read > kMotionWindow) push_next();
+    }
+    while (next < read) push_next();  // the last samples: their windows end with the data
+  } else {
+    while (imu.next(s)) push(s, nullptr);
   }
   if (intervals && count >= 1) {
     intervals->push(spikes.last());

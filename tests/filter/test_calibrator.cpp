@@ -251,3 +251,24 @@ TEST_CASE("unusable data are reported, not calibrated", "[calibrator]") {
     CHECK_THROWS_AS(calibrate_run(run, config), std::invalid_argument);
   }
 }
+
+TEST_CASE("honest convergence: innovations that do not fit are not converged, whatever the gate", "[calibrator]") {
+  // The navigation-grade run with the attitude observation noise told 2.5 times too small: NIS per
+  // dof ~ 6 (issue 27 measured 5.94 on a real session with the gate off, reported "converged").
+  const TurntableSequence seq = multi_position_sequence(10.0);
+  const SimulatedRun run = simulate_run(seq, navigation_grade_spec(), 3);
+  CalibrationConfig config;
+  config.site = seq.site;
+  config.noise.attitude_observation /= 2.5;
+  for (const double gate : {0.0, 0.99999}) {
+    config.gate.probability = gate;
+    const CalibrationResult result = calibrate_run(run, config);
+    INFO("gate probability " << gate << ": attitude NIS per dof " << result.passes.back().attitude_nis_mean);
+    CHECK_FALSE(result.converged);
+    if (gate == 0.0) {
+      // with the gate on, the rejections are named first (when over 1e-3 of the innovations)
+      CHECK(result.passes.back().attitude_nis_mean > 3.0);
+      CHECK(result.misfit_explanation.find("do not fit the covariance") != std::string::npos);
+    }
+  }
+}

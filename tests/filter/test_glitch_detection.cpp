@@ -222,3 +222,59 @@ TEST_CASE("a reference row's decision holds for exactly the scales on its side o
   CHECK(clean.same_decisions(0.0));
   CHECK(clean.same_decisions(1e3 * flip));
 }
+
+namespace {
+
+/// A hand's shake: a still IMU, then 2 s of a jerky rate about x (sum of sines up to 8 Hz, 2 rad/s)
+/// with the specific force shaking alike (3 m/s^2), the table bounds of the config far exceeded.
+std::vector<ImuSample> hand_shake_record(std::mt19937& rng) {
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::vector<ImuSample> out;
+  for (int k = 0; k < 400; ++k) {
+    ImuSample s;
+    s.t = (k + 1) * kDt;
+    const double t = s.t;
+    const double on = (t > 1.0 && t < 3.0) ? 1.0 : 0.0;
+    const double rate = on * (1.2 * std::sin(2.0 * units::kPi * 3.1 * t) + 0.8 * std::sin(2.0 * units::kPi * 7.7 * t + 0.4));
+    const double force = on * (2.0 * std::sin(2.0 * units::kPi * 5.3 * t) + 1.0 * std::sin(2.0 * units::kPi * 8.1 * t + 1.1));
+    s.dtheta = Vector3(gauss(rng), gauss(rng), gauss(rng)) * kGyroNoise + Vector3(rate * kDt, 0.0, 0.0);
+    s.dv = Vector3(force * kDt, 0.0, 9.8 * kDt) + Vector3(gauss(rng), gauss(rng), gauss(rng)) * kAccelNoise;
+    out.push_back(s);
+  }
+  return out;
+}
+
+/// spikes_of with the motion's dynamics (the glitch scan's order: sample k pushed with the level
+/// about its middle sample k - 1 from the whole record).
+std::vector<Glitch> spikes_with_motion(const std::vector<ImuSample>& data, const GlitchConfig& config) {
+  SpikeDetector detector(thresholds_of(data, config), config.max_lever_arm);
+  std::vector<Glitch> found;
+  for (std::size_t k = 0; k < data.size(); ++k) {
+    const ChannelThresholds level = config.motion_dynamics_factor * motion_dynamics_level(data, k > 0 ? k - 1 : 0);
+    detector.push(data[k], found, &level);
+  }
+  return found;
+}
+
+}  // namespace
+
+TEST_CASE("glitches: a hand's shake is the motion's own dynamics, a bit error inside it still a spike", "[glitch]") {
+  std::mt19937 rng(17);
+  std::vector<ImuSample> data = hand_shake_record(rng);
+  GlitchConfig config;  // the table bounds: 100 deg/s^2, 100 deg/s
+  // Against the table's dynamics the shake is full of spikes ...
+  CHECK(spikes_of(data, config).size() > 10);
+  // ... against its own dynamics none (measured on real hand sessions: at most 7.1 times the
+  // surroundings; mems_grade's factor 10)
+  config.motion_dynamics_factor = 10.0;
+  CHECK(spikes_with_motion(data, config).empty());
+  // A bit error in the middle of the shake: 0.5 rad on gyro x, 2 m/s on accelerometer z.
+  data[200].dtheta.x() += 0.5;
+  data[250].dv.z() += 2.0;
+  const std::vector<Glitch> found = spikes_with_motion(data, config);
+  REQUIRE(found.size() == 2);
+  CHECK(found[0].index == 200);
+  CHECK(found[0].channel == 0);
+  CHECK(found[1].index == 250);
+  CHECK(found[1].channel == 5);
+}

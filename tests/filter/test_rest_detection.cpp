@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include "calibration_scenario.hpp"
+#include "hand_session_scenario.hpp"
 #include "psins19_scenario.hpp"
 #include "sinscal/filter/no_reference.hpp"
 #include "sinscal/filter/rest_detection.hpp"
@@ -186,4 +187,38 @@ TEST_CASE("rest detection: the coarse alignment over PSINS's first dwell is as g
     CHECK(std::abs(phi.y()) <= kErrorFreeAlignment);
     CHECK(alignment.alignment_interval.t_end <= trajectory.segments()[0].t_end - alignment.detection.trim);
   }
+}
+
+TEST_CASE("rest detection: a MEMS gyro's bias hides Earth rate, the level from the still data finds every rest",
+          "[rest_detection]") {
+  // hand_session_scenario.hpp: 24 rests of 3 s, biases of 3 deg/s; MEMS noise (ARW 0.5 deg/sqrt(h),
+  // VRW 200 ug/sqrt(Hz))
+  HandSessionOptions options;
+  options.seed = 5;
+  options.gyro_arw = 0.5 * kDeg / 60.0;
+  options.accel_vrw = 200.0 * kMicroG;
+  const HandSession session = simulate_hand_session(mems_gyro_truth(), mems_accel_truth(), options);
+  VectorImuSource imu(session.samples);
+  RestDetectionConfig config;
+  const RestDetection earth_level = detect_rest(imu, kHandGravity, config);
+  // | |omega| - Omega_ie | is the bias at every rest: against Earth rate nothing is at rest
+  CHECK(earth_level.intervals.empty());
+  config.level_from_still_data = true;
+  const RestDetection still = detect_rest(imu, kHandGravity, config);
+  REQUIRE(still.intervals.size() == session.rests.size());
+  // The turns start at once: a boundary next to a turn is trimmed by at least one window W and at
+  // most two (rest_detection.hpp), plus one sample of the turn's window edge.
+  const double max_margin = 2.0 * still.trim + 2.0 * kHandDt;
+  for (std::size_t k = 0; k < still.intervals.size(); ++k) {
+    const RestInterval& found = still.intervals[k];
+    const RestInterval& truth = session.rests[k];
+    INFO("rest " << k << " [" << truth.t_begin << ", " << truth.t_end << "] found [" << found.t_begin << ", "
+                 << found.t_end << "]");
+    CHECK(found.t_begin >= truth.t_begin - 1e-9);
+    CHECK(found.t_end <= truth.t_end + 1e-9);
+    if (k > 0) CHECK(found.t_begin - truth.t_begin <= max_margin);
+    if (k + 1 < still.intervals.size()) CHECK(truth.t_end - found.t_end <= max_margin);
+  }
+  // the still rate is the bias (plus Earth rate in b, scaled): within a few Omega_ie of it
+  CHECK((still.still_rate - mems_gyro_truth().bias).norm() < 5.0 * wgs84::kEarthRate);
 }

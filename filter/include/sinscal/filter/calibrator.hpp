@@ -77,6 +77,9 @@ struct RestDetectionConfig {
   double gyro_threshold = 0.0;   // on | |omega| - Omega_ie | and the change of omega at rest [rad/s]; 0: from the data
   double accel_threshold = 0.0;  // on the change of f over a window at rest [m/s^2]; 0: from the data
   double min_rest_duration = 2.0;                 // shorter runs of rest samples are not rest intervals [s]
+  // If true: the rate level is judged against the data's own still rate (a MEMS gyro's bias of
+  // degrees per second hides Earth rate), not against Earth rate (rest_detection.hpp) [-].
+  bool level_from_still_data = false;
 };
 
 /// The initial attitude of a pass from the data themselves (runs without a reference,
@@ -170,6 +173,19 @@ struct NoReferenceSettings {
   bool hold_common_misalignment = false;
 };
 
+/// Runs without a reference of IMUs whose gyro bias hides Earth rate (MEMS): how the frame and the
+/// starting estimates are found (no_reference.hpp).
+struct SelfAlignmentSettings {
+  // false: the heading from the horizontal Earth rate (the coarse alignment's gyrocompassing);
+  // true: the frame is fixed at the first rest, level from gravity and the heading defined by the
+  // IMU's x axis (its horizontal projection points north): a heading the data neither observe nor
+  // need when the gyro bias exceeds Earth rate [-].
+  bool heading_fixed_at_first_rest = false;
+  // true: the starting estimates come from the multi-position fit (multi_position_fit.hpp) over the
+  // rest intervals, started from the config's initial estimates [-].
+  bool multi_position_start = false;
+};
+
 /// Filter settings; defaults are for a navigation-grade IMU on a precision turntable.
 struct CalibrationConfig {
   InstallationModel model = InstallationModel::full;     // installation model of the layout [-]
@@ -184,6 +200,7 @@ struct CalibrationConfig {
   GateSettings gate;                    // chi-square gate
   PassSettings passes;                  // passes over the data
   NoReferenceSettings no_reference;     // runs without a reference attitude
+  SelfAlignmentSettings self_alignment; // ... of IMUs whose gyro bias hides Earth rate (MEMS)
 
   // Real-data terms (imu_extra_states.hpp): estimated when turned on (prior.extra, initial.extra).
   ImuExtraTerms extra_terms;            // all off by default (the SPEC layouts) [-]

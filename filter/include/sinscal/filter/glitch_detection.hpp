@@ -22,6 +22,11 @@
 // not a glitch; so is one of that size at the sample after it, whose neighbour the impulse is.
 // (The rate step over the two intervals about the sample is bounded by twice its increment
 // difference over their span, which is what the bound uses.)
+// Motion's own dynamics (GlitchConfig::motion_dynamics_factor > 0, hand sessions): a candidate at
+// sample k is a spike only if s_k also exceeds the factor times the largest |e_j| of its channel for
+// 2 <= |j - k| <= kMotionWindow: a bit error stands out of its surroundings, a hand's jerk does not
+// (measured on imucal's Ferraris session and imu_tk's xsens session at 20 robust sigma, rates over
+// their own intervals: hand motion reaches at most 7.1 times its surroundings).
 // A spike is replaced by the mean of its neighbours: a bit error carries no information about the
 // motion, and the neighbours' mean is the increment of a rate smooth over the three samples.
 //
@@ -69,7 +74,16 @@ struct GlitchConfig {
   double reference_floor = 10.0 * units::kArcsec;  // [rad]
   double reference_relative = 0.01;       // [-] of the rotation over the interval
   double max_glitch_fraction = 1e-3;      // more glitches per sample than this: the data are rejected [-]
+  // > 0: a spike must also exceed this times the motion's own dynamics, the largest |second
+  // difference| of its channel over the kMotionWindow samples on each side beyond its neighbours
+  // (a hand's motion, which no table bound describes); 0: off [-].
+  double motion_dynamics_factor = 0.0;
 };
+
+/// The samples on each side of a spike candidate whose second differences are its motion's dynamics
+/// (GlitchConfig::motion_dynamics_factor): those at distance 2 .. kMotionWindow (the neighbours at
+/// distance 1 carry half the spike).
+inline constexpr std::size_t kMotionWindow = 5;
 
 enum class GlitchKind { imu_spike, reference_row, navigation_reset };
 enum class GlitchAction { replaced, excluded, reinitialised };
@@ -123,8 +137,10 @@ class SpikeDetector {
  public:
   SpikeDetector(const ChannelThresholds& thresholds, double max_lever_arm)
       : thresholds_(thresholds), max_lever_arm_(max_lever_arm) {}
-  /// Feeds the next sample; appends the spikes of the sample before it to `found`.
-  void push(const ImuSample& sample, std::vector<Glitch>& found);
+  /// Feeds the next sample; appends the spikes of the sample before it to `found`. `motion_level`
+  /// (optional): per channel the motion's dynamics about the sample before it times the config's
+  /// factor (motion_dynamics_level), which a spike must exceed too.
+  void push(const ImuSample& sample, std::vector<Glitch>& found, const ChannelThresholds* motion_level = nullptr);
   /// After two pushes or more: the sample before the last one pushed, its spikes replaced (final).
   const ImuSample& repaired() const { return before_; }
   /// The last sample pushed (the last of the data is never a spike: it has no look-ahead).
@@ -141,6 +157,10 @@ class SpikeDetector {
 
 /// The second difference of each channel at the middle of three samples (for RobustScale).
 Eigen::Matrix<double, 6, 1> second_difference(const ImuSample& before, const ImuSample& middle, const ImuSample& after);
+
+/// Per channel the largest |second difference| at distance 2 .. kMotionWindow from samples[centre]
+/// (within the samples given), the motion's dynamics about it.
+ChannelThresholds motion_dynamics_level(const std::vector<ImuSample>& samples, std::size_t centre);
 
 /// One interval between consecutive reference rows with the gyros' rotation over it.
 struct ReferenceInterval {

@@ -20,6 +20,12 @@
 //        heading sigma_w = hypot(ARW / (Omega cos L sqrt(T)), level sigma_w tan L)
 //      (Titterton & Weston 2004 sec. 10.2.1, Groves 2013 eqs. 5.102-5.103: an east gyro error over
 //      the horizontal Earth rate, a tilt times tan L).
+// IMUs whose gyro bias hides Earth rate (config.self_alignment, MEMS): the rest level is judged against
+// the data's own still rate (rest_detection.hpp), the starting estimates may come from the
+// multi-position fit over the rests (multi_position_fit.hpp), and the frame is fixed at the first
+// rest instead of gyrocompassing: level from gravity, the heading defined by the IMU's x axis (the
+// TRIAD with the secondary pair x_b -> north; y_b when x_b is within 6 deg of the vertical), its noise
+// that of the level. Its Earth-rate error, |omega_ie| times the heading, is below such a gyro's bias.
 // Consequence: the common misalignment of both triads (a rotation of the body frame,
 // observability/coupling.hpp) is not observable; it stays at the alignment's prior, and with it each
 // triad's installation matrix and the attitude (the heading above all). The differences between the
@@ -30,6 +36,7 @@
 #include <vector>
 
 #include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/multi_position_fit.hpp"
 #include "sinscal/filter/rest_detection.hpp"
 
 namespace sinscal {
@@ -46,6 +53,8 @@ struct NoReferenceAlignment {
   Vector3 dv_sum = Vector3::Zero();      // [m/s]
   double span = 0.0;                     // [s]
   Vector3 noise_sigma_n = Vector3::Zero();  // the alignment's noise per E, N, U [rad]
+  // config.self_alignment.multi_position_start: the fit over the rests, the filter's starting estimates.
+  std::optional<MultiPositionFit> start_fit;
 };
 
 /// The coarse alignment of `alignment`'s interval at the given estimates, with J_att_param.

@@ -23,6 +23,11 @@
 // still sample is not refused for noise; the small floors keep noise-free data at a finite
 // threshold). Given thresholds (RestDetectionConfig, > 0) replace the data's: gyro_threshold for
 // L and G, accel_threshold for A.
+// A MEMS gyro's bias (degrees per second) hides Earth rate: with level_from_still_data the level is
+//   L_k = |omega_bar[k-h, k+h] - omega_still|,  omega_still the per-axis median of omega_bar over
+//   the samples whose changes G, A pass (bias plus Earth rate in b),
+// and its threshold 2 Omega_ie + K sqrt(3) sigma_d,g / sqrt(2) (Earth rate in b differs between two
+// positions by up to 2 Omega_ie).
 // Trimming. A run of rest samples that borders on motion loses one window W at that end: the last
 // W samples before a turn still hold the part of the turn's ramp below the thresholds (a change
 // test at k sees W samples ahead, so the first refused sample lies up to W before the motion the
@@ -53,6 +58,7 @@ struct RestDetection {
   double accel_change_threshold = 0.0;  // on A [m/s^2]
   double trim = 0.0;                  // removed at each end next to motion [s] (W dt)
   bool thresholds_from_data = true;   // false: the config's thresholds
+  Vector3 still_rate = Vector3::Zero();  // level_from_still_data: the still rate removed from L [rad/s]
 };
 
 /// The rest intervals of the data (one pass over `imu`, which is rewound before and after; the
