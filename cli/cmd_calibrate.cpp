@@ -19,6 +19,7 @@
 #include "measured_noise.hpp"
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/no_reference.hpp"
+#include "sinscal/filter/table_lever_arm.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/calibration_result.hpp"

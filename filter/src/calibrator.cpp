@@ -6,12 +6,14 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <variant>
 
 #include "sinscal/filter/no_reference.hpp"
 #include "sinscal/filter/prefetching_source.hpp"
 #include "sinscal/filter/replay.hpp"
 #include "sinscal/filter/replay_errors.hpp"
 #include "sinscal/filter/rest_detection.hpp"
+#include "sinscal/filter/table_lever_arm.hpp"
 #include "sinscal/mechanization/strapdown.hpp"
 #include "sinscal/mechanization/units.hpp"
 
@@ -40,6 +42,13 @@ constexpr double kPriorTooTightSigma = 5.0;
 // A last pass whose gate rejected more than this fraction of the innovations does not fit the data:
 // a consistent filter rejects 1 - gate_probability = 1e-5 of them (default gate), this is 100 times that.
 constexpr double kMaxRejectedFraction = 1e-3;
+// A visitor of std::variant from one lambda per alternative.
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
 constexpr const char* kAlignmentHint =
     "without a reference attitude the likely cause is the initial attitude: the coarse alignment over the first "
     "rest interval, or rest intervals that take in motion (check reference.rest_intervals of a result, give "
@@ -334,8 +343,9 @@ Vector3 common_misalignment(const StateLayout& layout, const Eigen::VectorXd& st
 // Everything one pass over the data uses.
 struct PassContext {
   const CalibrationConfig& config;
+  const AttitudeInput& attitude;
   DataFrontEnd& data;
-  ReferenceInterpolator& reference;
+  std::optional<ReferenceInterpolator>& reference;  // a RecordedReference's stream
   Replay& replay;
   HistoryWriter& history;
   CalibrationResult& result;
@@ -343,7 +353,7 @@ struct PassContext {
   std::optional<Vector3> held_common;            // zeta after the first pass
 };
 
-// CalibrationConfig::no_reference.hold_common_misalignment at the end of a pass: the first pass records zeta,
+// SelfAlignmentAtRest::hold_common_misalignment at the end of a pass: the first pass records zeta,
 // later ones move the estimate back along the unobservable direction (the data fit it alike).
 void hold_common_misalignment(PassContext& c) {
   if (!c.common_shift) return;
@@ -359,23 +369,32 @@ void hold_common_misalignment(PassContext& c) {
 
 // The initial attitude of a pass (the reference at the first sample, or the alignment) and the
 // replay's start covariance.
-void start_pass(const PassContext& c, int pass, const Eigen::MatrixXd& prior) {
+void start_pass(PassContext& c, int pass, const Eigen::MatrixXd& prior) {
   const ImuSample& first = c.data.begin_pass();
-  c.reference.rewind();
-  std::optional<AlignedAttitude> aligned;
   const ClosedLoopEstimate& estimate = c.replay.estimate();
-  if (c.config.no_reference.initial_alignment) aligned = c.config.no_reference.initial_alignment(estimate.gyro(), estimate.accelerometer());
-  const std::optional<Quaternion> q0 = aligned ? std::optional<Quaternion>(aligned->q_n_b) : c.reference.at(first.t);
-  if (!q0) {
-    throw ReferenceCoverageError("the reference attitude (from t = " + number_text(c.reference.first_time()) +
+  std::visit(Overloaded{[&](const RecordedReference&) {
+                          ReferenceInterpolator& reference = *c.reference;
+                          reference.rewind();
+                          const std::optional<Quaternion> q0 = reference.at(first.t);
+                          if (!q0) {
+                            throw ReferenceCoverageError(
+                                "the reference attitude (from t = " + number_text(reference.first_time()) +
                                 " s) does not cover the first IMU sample (t = " + number_text(first.t) +
                                 " s): expected a reference row at or before the first IMU row");
-  }
-  c.result.t_start = first.t;
-  const double t0 = first.t;
-  c.data.start(*q0);
-  c.replay.begin_pass(pass, aligned ? aligned_prior(c.result.layout, prior, *aligned) : prior);
-  c.history.begin_pass(pass, t0, c.replay);
+                          }
+                          c.result.t_start = first.t;
+                          c.data.start(*q0);
+                          c.replay.begin_pass(pass, prior);
+                        },
+                        [&](const SelfAlignmentAtRest& self) {
+                          const AlignedAttitude aligned =
+                              align_at(c.config, self.alignment, estimate.gyro(), estimate.accelerometer());
+                          c.result.t_start = first.t;
+                          c.data.start(aligned.q_n_b);
+                          c.replay.begin_pass(pass, aligned_prior(c.result.layout, prior, aligned));
+                        }},
+             c.attitude);
+  c.history.begin_pass(pass, first.t, c.replay);
 }
 
 // True if t lies inside one of the sorted open spans; `hint` as in inside_rest.
@@ -387,29 +406,34 @@ bool inside_exclusion(const std::vector<TimeSpan>& spans, double t, std::size_t&
 }
 
 // What the data say at the epoch ending at t: at rest or not, the reference attitude.
-EpochMeasurements epoch_measurements(const PassContext& c, double t, std::size_t& rest_hint,
-                                     std::size_t& exclusion_hint) {
+EpochMeasurements epoch_measurements(PassContext& c, double t, std::size_t& rest_hint, std::size_t& exclusion_hint) {
   EpochMeasurements m;
-  m.at_rest = !c.config.no_reference.velocity_rest_intervals || inside_rest(*c.config.no_reference.velocity_rest_intervals, t, rest_hint);
   m.C_n_b_estimate = c.data.state().q_n_b.toRotationMatrix();
-  if (c.config.observe == Observation::velocity_attitude) {
-    const std::optional<Quaternion> q_ref = c.reference.at(t);
-    if (!q_ref) {
-      throw ReferenceCoverageError("the reference attitude ends at t = " + number_text(c.reference.last_time()) +
-                                  " s, before the IMU data (filter epoch at t = " + number_text(t) +
-                                  " s): expected reference rows up to the last IMU row");
-    }
-    // Next to an excluded row the interpolated reference is no observation (nor a reset's attitude).
-    m.attitude_excluded = inside_exclusion(c.config.attitude_exclusions, t, exclusion_hint);
-    if (!m.attitude_excluded) m.C_n_b_reference = q_ref->toRotationMatrix();
-  }
+  std::visit(Overloaded{[&](const RecordedReference&) {
+                          if (c.config.observe != Observation::velocity_attitude) return;
+                          const std::optional<Quaternion> q_ref = c.reference->at(t);
+                          if (!q_ref) {
+                            throw ReferenceCoverageError(
+                                "the reference attitude ends at t = " + number_text(c.reference->last_time()) +
+                                " s, before the IMU data (filter epoch at t = " + number_text(t) +
+                                " s): expected reference rows up to the last IMU row");
+                          }
+                          // Next to an excluded row the interpolated reference is no observation (nor a
+                          // reset's attitude).
+                          m.attitude_excluded = inside_exclusion(c.config.attitude_exclusions, t, exclusion_hint);
+                          if (!m.attitude_excluded) m.C_n_b_reference = q_ref->toRotationMatrix();
+                        },
+                        [&](const SelfAlignmentAtRest& self) {
+                          m.at_rest = inside_rest(self.alignment.rest, t, rest_hint);
+                        }},
+             c.attitude);
   return m;
 }
 
 // One pass over the data; returns its summary (`previous`: the estimate at the end of the last pass).
 PassSummary run_pass(PassContext& c, int pass, const Eigen::MatrixXd& prior, const Eigen::VectorXd& previous) {
   start_pass(c, pass, prior);
-  std::size_t rest_hint = 0;  // search position in velocity_rest_intervals
+  std::size_t rest_hint = 0;  // search position in the rest intervals (SelfAlignmentAtRest)
   std::size_t exclusion_hint = 0;  // in attitude_exclusions
   ReplayInterval interval;
   while (c.data.next(c.replay.estimate(), interval)) {
@@ -449,13 +473,14 @@ std::string motion_terms_hint(const ImuExtraTerms& terms) {
 }
 
 // The likely cause of an inconsistent last pass and its message.
-// `held_while_turning`: a lock-out held while the table turned ended in an update (Replay::held_while_turning).
+// `held_while_turning`: a lock-out held while the table turned ended in an update (Replay::held_while_turning);
+// `self_aligned`: a run without a reference (SelfAlignmentAtRest).
 std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config, const PassSummary& last,
                                                  const ImuParameters& change, bool table_arm,
-                                                 bool held_while_turning) {
+                                                 bool held_while_turning, bool self_aligned) {
   // Without a reference the zero velocity is observed only inside the rest intervals: a turning
   // epoch there means the intervals (and the alignment over the first) take in motion.
-  if (config.no_reference.initial_alignment && last.velocity_turning_epochs > 0) {
+  if (self_aligned && last.velocity_turning_epochs > 0) {
     return {MisfitCause::alignment, std::to_string(last.velocity_turning_epochs) +
                                         " zero-velocity epochs inside the rest intervals have the table turning "
                                         "(rate above 0.1 deg/s); " + kAlignmentHint};
@@ -474,7 +499,7 @@ std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config
   }
   // Without a reference the rotation common to both triads is not in the data (no_reference.hpp): its
   // change says nothing of the priors, so the excursion is taken in the accelerometer frame.
-  const bool common_free = config.no_reference.initial_alignment && config.model == InstallationModel::full;
+  const bool common_free = self_aligned && config.model == InstallationModel::full;
   const double excursion = largest_prior_excursion(common_free ? to_accelerometer_frame(change) : change,
                                                    config.prior.gyro, config.prior.accel);
   const double after_motion_ratio = last.velocity_nis_after_motion / std::max(last.velocity_nis_still, 1.0);
@@ -490,7 +515,7 @@ std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config
             "an estimate ended " + number_text(excursion) +
                 " prior sigma from its initial value: the priors are too tight for this IMU (config \"prior\"; "
                 "the defaults are for a navigation-grade IMU)" +
-                (config.no_reference.initial_alignment ? std::string(", or ") + kAlignmentHint : std::string())};
+                (self_aligned ? std::string(", or ") + kAlignmentHint : std::string())};
   }
   if (motion_signature) {
     return {MisfitCause::motion_term, "the velocity innovations are largest right after the turns (NIS per dof " +
@@ -499,7 +524,7 @@ std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config
                                           number_text(last.velocity_nis_still) + " at rest): a term acting while "
                                           "the table turns is not modelled" + motion_terms_hint(config.extra_terms)};
   }
-  if (config.no_reference.initial_alignment) {
+  if (self_aligned) {
     return {MisfitCause::alignment, kAlignmentHint};
   }
   return {MisfitCause::data_jump, "a jump in the data or a diverged filter"};
@@ -526,17 +551,17 @@ Rejections rejections(const PassSummary& last) {
 // The result comes from the last pass: returned only if that pass stayed consistent with the data,
 // else a CalibrationMisfit naming the likely cause.
 void require_consistent(const CalibrationConfig& config, const PassSummary& last, double max_forced_nis,
-                        const ImuParameters& change, bool table_arm, bool held_while_turning) {
-  // Without a reference (initial_alignment) the rest intervals are all the data say: gated-out
+                        const ImuParameters& change, bool table_arm, bool held_while_turning, bool self_aligned) {
+  // Without a reference (self_aligned) the rest intervals are all the data say: gated-out
   // innovations there are a model that does not fit, not outliers. (With a reference the result is
   // returned as not converged: calibrate().)
   const Rejections gated = rejections(last);
-  const bool rejecting = config.no_reference.initial_alignment && gated.too_many();
+  const bool rejecting = self_aligned && gated.too_many();
   if (last.velocity_nis_mean <= kMaxMeanNisPerDof && last.attitude_nis_mean <= kMaxMeanNisPerDof &&
       max_forced_nis <= kMaxForcedNisPerDof && !rejecting) {
     return;
   }
-  const auto [cause, hint] = misfit_cause(config, last, change, table_arm, held_while_turning);
+  const auto [cause, hint] = misfit_cause(config, last, change, table_arm, held_while_turning, self_aligned);
   const std::string symptom =
       rejecting ? gated.symptom(config)
                 : "the innovations are inconsistent with the covariance (NIS per dof: velocity " +
@@ -555,8 +580,17 @@ ImuParameters estimate_change(const ClosedLoopEstimate& estimate, const Calibrat
 
 CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, ReferenceSource& reference,
                             const std::function<void(const HistoryRecord&)>& on_history) {
+  return calibrate(config, imu, RecordedReference{reference}, on_history);
+}
+
+CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, const AttitudeInput& attitude,
+                            const std::function<void(const HistoryRecord&)>& on_history) {
   if (!(config.filter_rate_hz > 0.0)) throw std::invalid_argument("filter rate must be positive");
   if (config.passes.max < 1) throw std::invalid_argument("at least one pass is needed");
+  const SelfAlignmentAtRest* const self_aligned = std::get_if<SelfAlignmentAtRest>(&attitude);
+  if (self_aligned && config.observe != Observation::velocity) {
+    throw std::invalid_argument("without a reference attitude only the velocity is observed (Observation::velocity)");
+  }
   CalibrationResult result;
   result.layout = calibration_layout(config);
   const StateLayout& layout = result.layout;
@@ -565,20 +599,23 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   // The real-data terms need the neighbouring samples; without them the SPEC compensation.
   const bool windows = has_imu_extra_groups(layout) || config.initial.extra.any();
 
-  Replay replay(config, layout);
+  Replay replay(config, layout, self_aligned && self_aligned->rotate_covariance_with_correction);
   PassControl control(config, prior_covariance(layout, config));
   // Worker threads read the streams ahead, so that parsing the files overlaps the filter: the IMU
   // stream given a second CPU, the reference too given a third (on two CPUs a third busy thread
   // takes turns with the filter's: slower, docs/benchmarks.md).
   std::optional<PrefetchingImuSource> imu_ahead;
   std::optional<PrefetchingReferenceSource> reference_ahead;
+  std::optional<ReferenceInterpolator> interpolator;
   if (prefetch_imu()) imu_ahead.emplace(imu);
-  if (prefetch_reference()) reference_ahead.emplace(reference);
+  if (const RecordedReference* recorded = std::get_if<RecordedReference>(&attitude)) {
+    if (prefetch_reference()) reference_ahead.emplace(recorded->source.get());
+    interpolator.emplace(reference_ahead ? static_cast<ReferenceSource&>(*reference_ahead) : recorded->source.get());
+  }
   DataFrontEnd data(config, imu_ahead ? static_cast<ImuSource&>(*imu_ahead) : imu, windows);
-  ReferenceInterpolator interpolator(reference_ahead ? static_cast<ReferenceSource&>(*reference_ahead) : reference);
   HistoryWriter history(on_history, config.history_interval);
-  PassContext context{config, data, interpolator, replay, history, result, std::nullopt, std::nullopt};
-  if (config.no_reference.hold_common_misalignment) context.common_shift = common_rotation_shift(layout);
+  PassContext context{config, attitude, data, interpolator, replay, history, result, std::nullopt, std::nullopt};
+  if (self_aligned && self_aligned->hold_common_misalignment) context.common_shift = common_rotation_shift(layout);
   Eigen::VectorXd previous = replay.estimate().parameters();
   for (int pass = 1; pass <= config.passes.max; ++pass) {
     try {
@@ -586,7 +623,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
     } catch (const FilterDivergence& e) {
       // A covariance that breaks down in a run without a reference: the initial attitude is the
       // one input the data do not check before the filter runs.
-      if (!config.no_reference.initial_alignment) throw;
+      if (!self_aligned) throw;
       throw CalibrationMisfit("pass " + std::to_string(pass) + ": " + e.what() + ": " + kAlignmentHint,
                               MisfitCause::alignment, estimate_change(replay.estimate(), config));
     }
@@ -598,14 +635,15 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   }
   const ImuParameters change = estimate_change(replay.estimate(), config);
   require_consistent(config, result.passes.back(), replay.max_forced_nis(), change, table_arm,
-                     replay.held_while_turning());
+                     replay.held_while_turning(), self_aligned != nullptr);
   // A run with a reference whose last pass rejected many innovations: the estimates are returned, but
   // as not converged, with the likely cause (a left-out table lever arm or term, an installation model
   // that cannot represent the installation, outliers).
   const Rejections gated = rejections(result.passes.back());
   if (gated.too_many()) result.converged = false;
   if (!result.converged) {
-    const auto [cause, hint] = misfit_cause(config, result.passes.back(), change, table_arm, replay.held_while_turning());
+    const auto [cause, hint] =
+        misfit_cause(config, result.passes.back(), change, table_arm, replay.held_while_turning(), self_aligned != nullptr);
     result.likely_misfit = cause;
     result.misfit_explanation = hint;
     // The last pass fits the data and shows no signature: the passes ran out while still moving.

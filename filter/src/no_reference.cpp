@@ -19,20 +19,8 @@ std::string seconds_text(double t) {
 
 }  // namespace
 
-SingleAttitudeSource::SingleAttitudeSource(double t, const Quaternion& q_n_b) {
-  sample_.t = t;
-  sample_.q_n_b = q_n_b;
-}
-
-bool SingleAttitudeSource::next(ReferenceSample& s) {
-  if (done_) return false;
-  s = sample_;
-  done_ = true;
-  return true;
-}
-
 NoReferenceAlignment align_without_reference(const CalibrationConfig& config, ImuSource& imu) {
-  const RestDetectionConfig& detection = config.no_reference.rest_detection;
+  const RestDetectionConfig& detection = config.rest_detection;
   NoReferenceAlignment alignment;
   const EarthTerms earth = earth_terms(config.gravity, config.site, Vector3::Zero());
   const double g = earth.g_n.norm();
@@ -133,19 +121,6 @@ CalibrationConfig no_reference_filter_config(const CalibrationConfig& config, co
   CalibrationConfig filter_config = config;
   filter_config.observe = Observation::velocity;
   filter_config.prior.attitude_sigma_n = alignment.attitude_sigma_n;
-  filter_config.no_reference.velocity_rest_intervals = alignment.rest;
-  // Every pass re-aligns with its starting estimates (initial_alignment below), so the passes
-  // converge like PSINS's iterations; the common misalignment, which the data cannot see, is held
-  // at the first pass's value.
-  filter_config.no_reference.hold_common_misalignment = true;
-  // The covariance turns with the attitude corrections (calibrator.hpp): without it the filter
-  // gained spurious information along the unobservable common misalignment (measured on the
-  // short 19-position run, seeds 1-8: posterior sigma 48-110 arcsec of a 150 arcsec prior, error/sigma
-  // RMS 1.2-1.4; with it 108-146 arcsec and error/sigma consistent, docs/reference_formats.md).
-  filter_config.no_reference.rotate_covariance_with_correction = true;
-  filter_config.no_reference.initial_alignment = [config, alignment](const TriadErrors& gyro, const TriadErrors& accel) {
-    return align_at(config, alignment, gyro, accel);
-  };
   return filter_config;
 }
 
@@ -167,8 +142,10 @@ CalibrationResult calibrate_without_reference(const CalibrationConfig& config, I
   ImuSample first;
   if (!filter_imu.next(first)) throw std::invalid_argument("the IMU data end with the alignment interval");
   filter_imu.rewind();
-  SingleAttitudeSource reference(first.t, aligned.q_n_b0);
-  return calibrate(no_reference_filter_config(config, aligned), filter_imu, reference, on_history);
+  // Every pass re-aligns with its starting estimates, so the passes converge like PSINS's
+  // iterations; the common misalignment, which the data cannot see, is held at the first pass's
+  // value and the covariance turns with the attitude corrections (SelfAlignmentAtRest).
+  return calibrate(no_reference_filter_config(config, aligned), filter_imu, SelfAlignmentAtRest{aligned}, on_history);
 }
 
 Vector3 accelerometer_frame_rotation(const Matrix3& dC_accelerometer) {

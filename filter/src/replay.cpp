@@ -70,11 +70,12 @@ ErrorDynamics interval_dynamics(const StateLayout& layout, const ReplayInterval&
   return F;
 }
 
-Replay::Replay(const CalibrationConfig& config, const StateLayout& layout)
+Replay::Replay(const CalibrationConfig& config, const StateLayout& layout, bool constrained_attitude_reset)
     : config_(config),
       layout_(layout),
       table_arm_group_(layout.find_group(kTableLeverArmGroup)),
-      common_directions_(config.no_reference.rotate_covariance_with_correction
+      constrained_attitude_reset_(constrained_attitude_reset),
+      common_directions_(constrained_attitude_reset
                              ? common_misalignment_directions(layout, Matrix3::Identity())
                              : CouplingSubspace{}),
       estimate_(layout, config),
@@ -242,9 +243,9 @@ Vector6 Replay::feed_back() {
   const Vector6 nav = x.head<NavIdx::size>();
   const Vector3 phi = nav.head<3>();
   max_attitude_correction_ = std::max(max_attitude_correction_, phi.cwiseAbs().maxCoeff());
-  if (config_.no_reference.rotate_covariance_with_correction) {
+  if (constrained_attitude_reset_) {
     // The attitude rows and columns of P follow the correction C_n_b <- exp([phi x]) C_n_b: the
-    // error-state reset (CalibrationConfig::no_reference.rotate_covariance_with_correction).
+    // error-state reset (SelfAlignmentAtRest::rotate_covariance_with_correction).
     const Eigen::MatrixXd G_att = observability_constrained_reset(common_directions_, C_n_b_estimate_, phi);
     Eigen::MatrixXd P = kf_.P();
     P.middleRows<3>(NavIdx::att) = G_att * P;

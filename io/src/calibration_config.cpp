@@ -232,7 +232,7 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
   if (auto v = root.find("terms")) config.extra_terms = read_extra_terms(*v);
   if (auto v = root.find("table_lever_arm")) config.table_lever_arm = read_table_lever_arm(*v);
   if (auto v = root.find("turntable")) config.turntable = read_turntable(*v);
-  if (auto v = root.find("rest_detection")) read_rest_detection(*v, config.no_reference.rest_detection);
+  if (auto v = root.find("rest_detection")) read_rest_detection(*v, config.rest_detection);
   if (auto v = root.find("filter_rate_hz")) config.filter_rate_hz = positive_number(*v);
   if (auto v = root.find("noise")) read_noise(*v, config.noise);
   if (auto v = root.find("prior")) read_prior(*v, config.prior);
@@ -335,11 +335,11 @@ nlohmann::json calibration_settings_to_json(const CalibrationConfig& config) {
   j["max_passes"] = config.passes.max;
   j["pass_convergence_sigma"] = config.passes.convergence;
   j["pass_prior_inflation"] = config.passes.prior_inflation;
-  j["rest_detection"] = {{"window_s", config.no_reference.rest_detection.window},
+  j["rest_detection"] = {{"window_s", config.rest_detection.window},
                          // null: the threshold is taken from the data
-                         {"gyro_threshold_radps", threshold_json(config.no_reference.rest_detection.gyro_threshold)},
-                         {"accel_threshold_mps2", threshold_json(config.no_reference.rest_detection.accel_threshold)},
-                         {"min_rest_s", config.no_reference.rest_detection.min_rest_duration}};
+                         {"gyro_threshold_radps", threshold_json(config.rest_detection.gyro_threshold)},
+                         {"accel_threshold_mps2", threshold_json(config.rest_detection.accel_threshold)},
+                         {"min_rest_s", config.rest_detection.min_rest_duration}};
   if (config.turntable) {
     const TurntableGeometry& g = *config.turntable;
     const auto axis = [](const GimbalAxis& a) { return std::string(a.sign < 0.0 ? "-" : "+") + "xyz"[a.index]; };

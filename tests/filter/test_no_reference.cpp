@@ -91,3 +91,17 @@ TEST_CASE("no reference attitude: data that do not start at rest are refused", "
   CHECK_THROWS_WITH(calibrate_without_reference(config, imu),
                     Catch::Contains("the IMU data do not start at rest"));
 }
+
+TEST_CASE("no reference attitude: the self-alignment at rest observes the velocity only", "[calibrator][no_reference]") {
+  const TurntableSequence seq = multi_position_sequence(30.0);
+  const SimulatedRun run = simulate_run(seq, navigation_grade_spec(), 7);
+  CalibrationConfig config;
+  config.site = seq.site;
+  VectorImuSource imu(run.imu);
+  const NoReferenceAlignment alignment = align_without_reference(config, imu);
+  CalibrationConfig filter_config = no_reference_filter_config(config, alignment);
+  CHECK(filter_config.observe == Observation::velocity);
+  filter_config.observe = Observation::velocity_attitude;  // no attitude to observe
+  CHECK_THROWS_WITH(calibrate(filter_config, imu, SelfAlignmentAtRest{alignment}),
+                    Catch::Contains("without a reference attitude only the velocity is observed"));
+}

@@ -5,7 +5,7 @@
 // Cause of the former 1.3x optimism (docs/reference_formats.md): the attitude corrections fed back
 // into C_n_b turn the model's null direction (C_n_b delta, 0, common installation delta) while the
 // covariance stayed put; the filter then gained information along the unobservable direction.
-// CalibrationConfig::no_reference.rotate_covariance_with_correction turns the covariance with the corrections.
+// SelfAlignmentAtRest::rotate_covariance_with_correction turns the covariance with the corrections.
 #include <boost/math/distributions/chi_squared.hpp>
 #include <catch2/catch.hpp>
 
@@ -71,15 +71,12 @@ RunStatistics run_once(const TurntableSequence& seq, const ImuSpec& spec, std::u
   }
   VectorImuSource imu(run.imu);
   const NoReferenceAlignment aligned = align_without_reference(config, imu);
-  CalibrationConfig filter_config = no_reference_filter_config(config, aligned);
-  filter_config.no_reference.rotate_covariance_with_correction = rotate;
+  const CalibrationConfig filter_config = no_reference_filter_config(config, aligned);
+  SelfAlignmentAtRest attitude{aligned};
+  attitude.rotate_covariance_with_correction = rotate;
   ImuSourceFrom filter_imu(imu, aligned.alignment_interval.t_end);
   filter_imu.rewind();
-  ImuSample first;
-  REQUIRE(filter_imu.next(first));
-  filter_imu.rewind();
-  SingleAttitudeSource reference(first.t, aligned.q_n_b0);
-  const CalibrationResult result = calibrate(filter_config, filter_imu, reference);
+  const CalibrationResult result = calibrate(filter_config, filter_imu, attitude);
 
   const int np = result.layout.parameter_size();
   const Eigen::VectorXd err = parameter_error(result, run.truth);

@@ -146,14 +146,10 @@ TEST_CASE("no reference, PSINS's demo aligned over data that run into the first 
     aligned.q_n_b0 = align_at(config, aligned, config.initial.gyro, config.initial.accel).q_n_b;
     ImuSourceFrom filter_imu(imu, t_end);
     filter_imu.rewind();
-    ImuSample first;
-    REQUIRE(filter_imu.next(first));
-    filter_imu.rewind();
-    SingleAttitudeSource reference(first.t, aligned.q_n_b0);
     std::string message;
     MisfitCause cause = MisfitCause::data_jump;
     try {
-      (void)calibrate(no_reference_filter_config(config, aligned), filter_imu, reference);
+      (void)calibrate(no_reference_filter_config(config, aligned), filter_imu, SelfAlignmentAtRest{aligned});
     } catch (const CalibrationMisfit& e) {
       message = e.what();
       cause = e.cause();

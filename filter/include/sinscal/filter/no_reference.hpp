@@ -7,11 +7,11 @@
 //      increments compensated with the config's initial estimate;
 //   3. the filter (calibrate) starts at the end of the alignment interval (its data are in the
 //      alignment; using them again would count them twice) and runs its passes with
-//      Observation::velocity, velocity updates only inside the rest intervals. Each pass re-aligns
-//      with its starting estimates (CalibrationConfig::no_reference.initial_alignment; PSINS's sysclbt
+//      Observation::velocity, velocity updates only inside the rest intervals (SelfAlignmentAtRest,
+//      attitude_input.hpp). Each pass re-aligns with its starting estimates (PSINS's sysclbt
 //      re-aligns on each iteration alike), so the linearisation point improves from pass to pass
 //      and the passes converge; the common misalignment below is held at the first pass's value
-//      (CalibrationConfig::no_reference.hold_common_misalignment: every pass re-uses the same alignment data).
+//      (SelfAlignmentAtRest::hold_common_misalignment: every pass re-uses the same alignment data).
 //      The alignment error enters each pass's prior with its correlation to the
 //      parameter errors: phi0 = J dp + w, J by central differences of the TRIAD with respect to the
 //      compensation parameters (a bias or installation error of the triads is an attitude error of
@@ -29,24 +29,11 @@
 #include <optional>
 #include <vector>
 
+#include "sinscal/filter/attitude_input.hpp"
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/rest_detection.hpp"
 
 namespace sinscal {
-
-/// What the no-reference preparation found.
-struct NoReferenceAlignment {
-  std::vector<RestInterval> rest;           // detected rest intervals
-  RestDetection detection;                  // the detection's thresholds and trim (detection.intervals = rest)
-  RestInterval alignment_interval;          // the one the coarse alignment used (the first)
-  Quaternion q_n_b0 = Quaternion::Identity();  // coarse attitude at the first sample
-  Vector3 attitude_sigma_n = Vector3::Zero();  // the attitude prior of the first pass, per E, N, U [rad]
-  // Raw sums over the alignment interval (the alignment at any estimate: compensation is affine).
-  Vector3 dtheta_sum = Vector3::Zero();  // [rad]
-  Vector3 dv_sum = Vector3::Zero();      // [m/s]
-  double span = 0.0;                     // [s]
-  Vector3 noise_sigma_n = Vector3::Zero();  // the alignment's noise per E, N, U [rad]
-};
 
 /// The coarse alignment of `alignment`'s interval at the given estimates, with J_att_param.
 AlignedAttitude align_at(const CalibrationConfig& config, const NoReferenceAlignment& alignment,
@@ -54,17 +41,19 @@ AlignedAttitude align_at(const CalibrationConfig& config, const NoReferenceAlign
 
 /// Detection and coarse alignment only (step 1 and 2). Throws std::invalid_argument when no rest
 /// interval is found, when the data do not start at rest, or the alignment is undefined.
-/// The detection settings are config.no_reference.rest_detection.
+/// The detection settings are config.rest_detection.
 NoReferenceAlignment align_without_reference(const CalibrationConfig& config, ImuSource& imu);
 
-/// Steps 1-3. `alignment` (optional) receives what step 1-2 found. `config.observe` is ignored
-/// (velocity only). no_reference_filter_config() is the configuration the filter runs with.
+/// Steps 1-3: calibrate() with SelfAlignmentAtRest{what step 1-2 found} on the samples from the
+/// end of the alignment interval on. `alignment` (optional) receives what step 1-2 found.
+/// `config.observe` is ignored (velocity only). no_reference_filter_config() is the configuration
+/// the filter runs with.
 CalibrationResult calibrate_without_reference(const CalibrationConfig& config, ImuSource& imu,
                                               NoReferenceAlignment* alignment = nullptr,
                                               const std::function<void(const HistoryRecord&)>& on_history = nullptr);
 
-/// The filter configuration of step 3: velocity only, the alignment's attitude prior, velocity
-/// updates inside the rest intervals.
+/// The filter configuration of step 3: velocity only, the attitude prior of the first pass the
+/// alignment's (prior.attitude_sigma_n; each pass's attitude prior comes from its alignment).
 CalibrationConfig no_reference_filter_config(const CalibrationConfig& config, const NoReferenceAlignment& alignment);
 
 /// The SPEC parameters of both triads, [gyro 12 | accelerometer 12] in TriadParam order.
@@ -109,18 +98,6 @@ class ImuSourceFrom : public ImuSource {
  private:
   ImuSource& source_;
   double t_from_;
-};
-
-/// A reference holding one attitude at one time stamp (the coarse alignment at the first sample).
-class SingleAttitudeSource : public ReferenceSource {
- public:
-  SingleAttitudeSource(double t, const Quaternion& q_n_b);
-  bool next(ReferenceSample& sample) override;
-  void rewind() override { done_ = false; }
-
- private:
-  ReferenceSample sample_;
-  bool done_ = false;
 };
 
 }  // namespace sinscal

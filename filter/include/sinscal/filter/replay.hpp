@@ -91,7 +91,10 @@ struct EpochMeasurements {
 
 class Replay {
  public:
-  Replay(const CalibrationConfig& config, const StateLayout& layout);
+  /// `constrained_attitude_reset`: the attitude rows of the covariance reset after each attitude
+  /// feedback, constrained to the common-misalignment null direction (observability_constrained_reset;
+  /// SelfAlignmentAtRest::rotate_covariance_with_correction).
+  Replay(const CalibrationConfig& config, const StateLayout& layout, bool constrained_attitude_reset = false);
 
   ClosedLoopEstimate& estimate() { return estimate_; }
   const ClosedLoopEstimate& estimate() const { return estimate_; }
@@ -144,8 +147,9 @@ class Replay {
   const CalibrationConfig& config_;
   const StateLayout& layout_;
   const StateGroup* table_arm_group_;  // the estimated table lever arm's group, or nullptr
+  bool constrained_attitude_reset_;
   // The common-misalignment directions of the layout for the constrained covariance reset
-  // (no_reference.rotate_covariance_with_correction; empty otherwise).
+  // (constrained_attitude_reset_; empty otherwise).
   CouplingSubspace common_directions_;
   ClosedLoopEstimate estimate_;
   ErrorStateKalman kf_;
@@ -220,7 +224,7 @@ Eigen::MatrixXd observability_constrained_reset(const CouplingSubspace& directio
                                                 const Vector3& phi_hat);
 
 /// The start covariance of a pass whose initial attitude comes from an alignment
-/// (CalibrationConfig::no_reference.initial_alignment): P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.
+/// (SelfAlignmentAtRest): P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.
 Eigen::MatrixXd aligned_prior(const StateLayout& layout, const Eigen::MatrixXd& P_pass, const AlignedAttitude& aligned);
 
 /// 1-sigma of the 12 SPEC parameters of a triad from a covariance over the layout (J P J^T).

@@ -32,11 +32,12 @@
 
 #include <vector>
 
-#include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/settings.hpp"
+#include "sinscal/filter/sources.hpp"
 
 namespace sinscal {
 
-// RestDetectionConfig and RestInterval are declared in calibrator.hpp (CalibrationConfig holds one).
+// RestDetectionConfig and RestInterval are declared in settings.hpp (CalibrationConfig holds one).
 
 inline constexpr double kRestNoiseFactor = 8.0;      // K above [-]
 inline constexpr double kMaxwellMedian = 1.5382;     // median of |x|, x ~ N(0, I_3) [-]

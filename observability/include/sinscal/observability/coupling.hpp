@@ -23,4 +23,4 @@
 //
 // CouplingSubspace and common_misalignment_directions, which compute these directions, are
 // declared in filter/state_layout.hpp: the calibrator holds the same direction in runs without a
-// reference (CalibrationConfig::no_reference.hold_common_misalignment).
+// reference (SelfAlignmentAtRest::hold_common_misalignment, filter/attitude_input.hpp).

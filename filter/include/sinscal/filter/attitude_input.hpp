@@ -1,0 +1,93 @@
+// Where a calibration's attitude comes from: the initial attitude of each pass, the attitude prior,
+// and which observations the data allow. One alternative per kind of run:
+//   RecordedReference    the turntable's recorded attitudes (a reference file): the initial attitude
+//                        is the reference at the first IMU sample, the zero velocity is observed at
+//                        every epoch and, with Observation::velocity_attitude, the reference
+//                        attitude too (interpolated to the epoch);
+//   SelfAlignmentAtRest  no reference at all (no_reference.hpp): each pass starts from a coarse
+//                        alignment over the first rest interval at the pass's starting estimates,
+//                        the zero velocity is observed inside the rest intervals only, and the
+//                        common misalignment of both triads, which nothing observes, is kept
+//                        consistent (the constrained covariance reset, held after the first pass).
+// A further alternative (the commanded table program as the reference) joins the variant; every
+// place that depends on the kind of run visits it (calibrator.cpp), so a new alternative is a
+// compile error until each of them says what it does.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <variant>
+#include <vector>
+
+#include "sinscal/filter/rest_detection.hpp"
+#include "sinscal/filter/settings.hpp"
+#include "sinscal/filter/sources.hpp"
+#include "sinscal/mechanization/triad_error_model.hpp"
+
+namespace sinscal {
+
+/// The initial attitude of a pass from the data themselves (runs without a reference,
+/// no_reference.hpp), at the pass's starting estimates: the attitude, the Jacobian of its error
+/// phi0 with respect to the SPEC parameter errors (phi0 = J_att_param dp + noise, dp = estimate -
+/// truth, [gyro 12 | accelerometer 12] in TriadParam order) and the 1-sigma of the noise per n axis.
+struct AlignedAttitude {
+  Quaternion q_n_b = Quaternion::Identity();
+  Eigen::Matrix<double, 3, 2 * TriadParam::size> J_att_param = Eigen::Matrix<double, 3, 2 * TriadParam::size>::Zero();
+  Vector3 noise_sigma_n = Vector3::Zero();  // [rad]
+};
+
+/// What the rest detection and the coarse alignment of a run without a reference found
+/// (align_without_reference, no_reference.hpp).
+struct NoReferenceAlignment {
+  std::vector<RestInterval> rest;           // detected rest intervals
+  RestDetection detection;                  // the detection's thresholds and trim (detection.intervals = rest)
+  RestInterval alignment_interval;          // the one the coarse alignment used (the first)
+  Quaternion q_n_b0 = Quaternion::Identity();  // coarse attitude at the first sample
+  Vector3 attitude_sigma_n = Vector3::Zero();  // the attitude prior of the first pass, per E, N, U [rad]
+  // Raw sums over the alignment interval (the alignment at any estimate: compensation is affine).
+  Vector3 dtheta_sum = Vector3::Zero();  // [rad]
+  Vector3 dv_sum = Vector3::Zero();      // [m/s]
+  double span = 0.0;                     // [s]
+  Vector3 noise_sigma_n = Vector3::Zero();  // the alignment's noise per E, N, U [rad]
+};
+
+/// The turntable's recorded attitudes, in increasing time (read again in every pass). They must
+/// cover the IMU data: the first sample (the initial attitude) and, with
+/// Observation::velocity_attitude, every filter epoch.
+struct RecordedReference {
+  std::reference_wrapper<ReferenceSource> source;
+};
+
+/// No reference attitude: the attitude from the data at rest (no_reference.hpp). Velocity only
+/// (calibrate() refuses Observation::velocity_attitude), zero-velocity observations only at epochs
+/// inside alignment.rest.
+struct SelfAlignmentAtRest {
+  // Each pass's initial attitude and the attitude block of its prior: align_at(config, alignment,
+  // the pass's starting estimates), P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.
+  NoReferenceAlignment alignment;
+  // If true: after each feedback of an attitude correction phi (C_n_b <- exp([phi x]) C_n_b) the
+  // attitude rows of the covariance are reset, P <- G* P G*^T with G* the error-state reset
+  // constrained to keep the null direction below (replay.hpp observability_constrained_reset) [-].
+  // The common misalignment is unobservable here, its null direction in the model linearised at
+  // the estimate is (C_n_b delta, 0, [delta x] in both installations), and a covariance left
+  // unrotated while C_n_b moves no longer has the model's null direction: the filter then
+  // "observes" the mismatch and shrinks the sigma of the unobservable direction (the EKF
+  // inconsistency of Huang, Mourikis & Roumeliotis 2010, "Observability-based rules for designing
+  // consistent EKF SLAM estimators", IJRR 29(5); the constraint is their remedy for this null space).
+  // Measured on the short 19-position run, seeds 1-8: without it posterior sigma 48-110 arcsec of a
+  // 150 arcsec prior, error/sigma RMS 1.2-1.4; with it 108-146 arcsec and error/sigma consistent
+  // (docs/reference_formats.md).
+  bool rotate_covariance_with_correction = true;
+  // If true and the layout holds the common rotation of both installations (coupling.hpp: both
+  // triads' dC + [zeta x], not representable when one triad is lower-triangular): from the second
+  // pass on, the common misalignment zeta (state_layout.hpp) is held at its value after the first [-].
+  // Each pass re-aligns over the same first dwell and re-attributes the same alignment noise to
+  // zeta, which nothing observes, so zeta would walk by the same step every pass (measured on
+  // data/sequences/short.json: 120 arcsec per pass).
+  bool hold_common_misalignment = true;
+};
+
+/// The attitude input of calibrate().
+using AttitudeInput = std::variant<RecordedReference, SelfAlignmentAtRest>;
+
+}  // namespace sinscal
