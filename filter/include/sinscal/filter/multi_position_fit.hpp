@@ -24,7 +24,9 @@
 
 #include <vector>
 
-#include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/settings.hpp"
+#include "sinscal/filter/sources.hpp"
+#include "sinscal/mechanization/triad_error_model.hpp"
 
 namespace sinscal {
 
