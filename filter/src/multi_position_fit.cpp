@@ -245,7 +245,14 @@ MultiPositionFit fit_multi_position(const MultiPositionData& data, const MultiPo
   // 2. Gyro bias: the rests' mean rate less Earth rate's vertical component. At rest omega_ib_b =
   // C_b_n omega_ie_n, whose component along up is Omega_ie sin L; the bias acts before the
   // scale factors and the installation, which at the start estimate are applied to it.
+  // Two rounds: Earth rate's vertical component enters the rests' mean rate through the scale factors
+  // and installation, known only after step 3; the second round removes it with the fitted ones.
   TriadErrors gyro0 = gyro_start;
+  const Vector9 gyro_prior_centre = fitted_of(gyro_start, kGyroFitted);
+  const Eigen::Index motion_rows = 3 * static_cast<Eigen::Index>(n - 1);
+  std::vector<double> gyro_sigma(n - 1);
+  LmResult gyro_lm;
+  for (int round = 0; round < 2; ++round) {
   {
     Vector3 sum = Vector3::Zero();
     double T = 0.0;
@@ -264,8 +271,6 @@ MultiPositionFit fit_multi_position(const MultiPositionData& data, const MultiPo
   // differences, sigma_i = hypot(ARW sqrt(T_motion), level noise of both rests, floor); the prior rows.
   const Vector9 gyro_x0 = fitted_of(gyro0, kGyroFitted);
   const Vector9 gyro_prior = prior_sigma_of(settings.gyro_prior, kGyroFitted);
-  const Eigen::Index motion_rows = 3 * static_cast<Eigen::Index>(n - 1);
-  std::vector<double> gyro_sigma(n - 1);
   for (std::size_t i = 0; i + 1 < n; ++i) {
     double T = 0.0;
     for (double dt : data.motions[i].dt) T += dt;
@@ -296,12 +301,15 @@ MultiPositionFit fit_multi_position(const MultiPositionData& data, const MultiPo
         J->block(0, k, motion_rows, 1) = (motion_residuals(xp) - motion_residuals(xm)) / (2.0 * kGyroDifferenceStep);
       }
     }
-    append_prior(x, gyro_x0, gyro_prior, motion_rows, r, J);
+    append_prior(x, gyro_prior_centre, gyro_prior, motion_rows, r, J);
     return r;
   };
-  const LmResult gyro_lm = levenberg_marquardt(gyro_residual, gyro_x0, "gyro");
+  gyro_lm = levenberg_marquardt(gyro_residual, gyro_x0, "gyro");
   fit.gyro = with_fitted(gyro0, kGyroFitted, gyro_lm.x);
   fit.gyro_sigma = with_fitted(TriadErrors{}, kGyroFitted, fit_sigma(gyro_lm, motion_rows));
+  gyro0.scale_factor_error = fit.gyro.scale_factor_error;
+  gyro0.installation = fit.gyro.installation;
+  }
   // The bias's uncertainty: the horizontal Earth rate not removed, averaged over the rests at best.
   fit.gyro_sigma.bias.setConstant(settings.earth_rate_horizontal);
   // The angle of each motion's misfit (the residual is a chord of the unit sphere: 2 asin(|r| / 2)).
@@ -312,7 +320,7 @@ MultiPositionFit fit_multi_position(const MultiPositionData& data, const MultiPo
     sum_sq += angle * angle;
   }
   fit.gyro_rms_angle = std::sqrt(sum_sq / static_cast<double>(n - 1));
-  fit.gyro_iterations = gyro_lm.iterations;
+  fit.gyro_iterations = gyro_lm.iterations;  // of the second round
   return fit;
 }
 
