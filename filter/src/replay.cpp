@@ -12,6 +12,12 @@
 
 namespace sinscal {
 
+namespace {
+// The turning test of an epoch: |omega_nb_b| of its last sample above this many sigma of one
+// sample's gyro noise (or kTurningRate): a 3-axis norm of white noise passes 5 sigma with odds 1e-5.
+constexpr double kTurningNoiseSigma = 5.0;
+}  // namespace
+
 Eigen::VectorXd project_on_model(const TriadStateBlock& block, const TriadErrors& errors) {
   const TriadParamVector p = pack(errors);
   return block.J_param_state.colPivHouseholderQr().solve(p);
@@ -70,11 +76,12 @@ ErrorDynamics interval_dynamics(const StateLayout& layout, const ReplayInterval&
   return F;
 }
 
-Replay::Replay(const CalibrationConfig& config, const StateLayout& layout)
+Replay::Replay(const CalibrationConfig& config, const StateLayout& layout, bool constrained_attitude_reset)
     : config_(config),
       layout_(layout),
       table_arm_group_(layout.find_group(kTableLeverArmGroup)),
-      common_directions_(config.no_reference.rotate_covariance_with_correction
+      constrained_attitude_reset_(constrained_attitude_reset),
+      common_directions_(constrained_attitude_reset
                              ? common_misalignment_directions(layout, Matrix3::Identity())
                              : CouplingSubspace{}),
       estimate_(layout, config),
@@ -148,7 +155,11 @@ void Replay::observe(const EpochMeasurements& m) {
   const Vector3 omega_nb_b = last_.dtheta_b / point.dt - point.C_n_b.transpose() * point.earth.omega_ie_n;
   const Vector3 arm = estimate_.table_lever_arm();
   const bool table_arm = table_arm_group_ != nullptr || !arm.isZero(0.0);
-  const bool turning = omega_nb_b.norm() > kTurningRate;
+  // A gyro's noise over one sample, 5 sigma (ARW / sqrt(dt)), raises the threshold where it exceeds
+  // kTurningRate: a MEMS gyro's sample (1.5 deg/sqrt(h) at 100 Hz: 0.25 deg/s) is not a turn.
+  // Tactical grade at 100 Hz (0.1 deg/sqrt(h): 5 sigma = 0.08 deg/s) and better keep kTurningRate.
+  const double turning_rate = std::max(kTurningRate, kTurningNoiseSigma * config_.noise.gyro_arw.maxCoeff() / std::sqrt(point.dt));
+  const bool turning = omega_nb_b.norm() > turning_rate;
   if (!m.at_rest || turning) last_motion_t_ = last_.t;
   if (!m.at_rest) {
     ++skipped_moving_;
@@ -242,9 +253,9 @@ Vector6 Replay::feed_back() {
   const Vector6 nav = x.head<NavIdx::size>();
   const Vector3 phi = nav.head<3>();
   max_attitude_correction_ = std::max(max_attitude_correction_, phi.cwiseAbs().maxCoeff());
-  if (config_.no_reference.rotate_covariance_with_correction) {
+  if (constrained_attitude_reset_) {
     // The attitude rows and columns of P follow the correction C_n_b <- exp([phi x]) C_n_b: the
-    // error-state reset (CalibrationConfig::no_reference.rotate_covariance_with_correction).
+    // error-state reset (SelfAlignmentAtRest::rotate_covariance_with_correction).
     const Eigen::MatrixXd G_att = observability_constrained_reset(common_directions_, C_n_b_estimate_, phi);
     Eigen::MatrixXd P = kf_.P();
     P.middleRows<3>(NavIdx::att) = G_att * P;

@@ -278,10 +278,10 @@ ScanFindings spikes_and_rows(ImuSource& imu, ReferenceSource* reference, const C
   NominalIntervals intervals_to_nominal;
   // The factors of the last two samples pushed: [0] the one before the last, [1] the last.
   std::array<double, 2> factors{1.0, 1.0};
-  while (imu.next(s)) {
-    const double factor = intervals_to_nominal.next(s.t, nominal_dt);
+  // `scaled`: the sample's increments over the nominal interval (factor = nominal / its own).
+  const auto push = [&](const ImuSample& scaled, double factor, const ChannelThresholds* motion_level) {
     const std::size_t found_before = out.spikes.size();
-    spikes.push(scaled_sample(s, factor), out.spikes);
+    spikes.push(scaled, out.spikes, motion_level);
     factors = {factors[1], factor};
     // The spikes found are of the sample before this one: back to its own interval.
     for (std::size_t k = found_before; k < out.spikes.size(); ++k) {
@@ -289,6 +289,40 @@ ScanFindings spikes_and_rows(ImuSource& imu, ReferenceSource* reference, const C
       out.spikes[k].replacement /= factors[0];
     }
     if (intervals && ++count >= 2) intervals->push(scaled_sample(spikes.repaired(), 1.0 / factors[0]));
+  };
+  if (config.motion_dynamics_factor > 0.0) {
+    // Pushing sample i decides on its middle one, i - 1, whose motion's dynamics need the samples up
+    // to i - 1 + kMotionWindow + 1: sample i is pushed once sample i + kMotionWindow has been read.
+    // `window` holds the scaled samples from base on (2 kMotionWindow + 3 at most: the second
+    // differences from middle - kMotionWindow to middle + kMotionWindow), `window_factors` their factors.
+    std::vector<ImuSample> window;
+    std::vector<double> window_factors;
+    std::size_t base = 0;
+    std::size_t next = 0;  // the next sample to push
+    const auto push_next = [&]() {
+      const std::size_t middle = next > 0 ? next - 1 - base : 0;
+      const ChannelThresholds level = config.motion_dynamics_factor * motion_dynamics_level(window, middle);
+      push(window[next - base], window_factors[next - base], &level);
+      ++next;
+      while (next > base + kMotionWindow + 2) {
+        window.erase(window.begin());
+        window_factors.erase(window_factors.begin());
+        ++base;
+      }
+    };
+    std::size_t read = 0;
+    while (imu.next(s)) {
+      const double factor = intervals_to_nominal.next(s.t, nominal_dt);
+      window.push_back(scaled_sample(s, factor));
+      window_factors.push_back(factor);
+      if (++read > kMotionWindow) push_next();
+    }
+    while (next < read) push_next();  // the last samples: their windows end with the data
+  } else {
+    while (imu.next(s)) {
+      const double factor = intervals_to_nominal.next(s.t, nominal_dt);
+      push(scaled_sample(s, factor), factor, nullptr);
+    }
   }
   if (intervals && count >= 1) {
     intervals->push(scaled_sample(spikes.last(), 1.0 / factors[1]));
