@@ -82,7 +82,9 @@ Outputs write_outputs(const CompensateOptions& options, const io::RunManifest& m
   compensated.imu = "imu.csv";
   compensated.imu_layout = io::ImuLayout{};
   // A run without a reference attitude (reference_kind "none") stays without one.
-  if (manifest.reference_kind != io::ReferenceKind::none) {
+  if (manifest.reference_kind == io::ReferenceKind::program) {
+    compensated.program = relative_to(manifest.program_path, options.out_dir);
+  } else if (manifest.reference_kind != io::ReferenceKind::none) {
     compensated.reference = relative_to(manifest.reference_path, options.out_dir);
   }
   nlohmann::json manifest_json = io::run_manifest_to_json(compensated);

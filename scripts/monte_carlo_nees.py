@@ -3,9 +3,12 @@
 and compare the errors with the filter's covariance (NEES over the SPEC parameter states, and the
 RMS of error/sigma per parameter). Used for the figures in docs/calibration.md.
 
-    python3 scripts/monte_carlo_nees.py SINSCAL SEQUENCE.json IMU_SPEC.json N [--accel-dps2 A] [--work DIR]
+    python3 scripts/monte_carlo_nees.py SINSCAL SEQUENCE.json IMU_SPEC.json N [--accel-dps2 A] [--program]
+        [--work DIR]
 
 --accel-dps2 gives every rotation of the sequence that angular acceleration (ramped turns).
+--program removes each run's reference file and names the sequence as its program instead
+("reference_kind": "program", docs/reference_formats.md).
 The 95 % bands are those of a correct filter: mean NEES ~ chi2(N k)/N, RMS z ~ sqrt(chi2(N)/N)
 (normal approximations, N >= 30).
 """
@@ -35,6 +38,7 @@ def main():
     ap.add_argument("imu")
     ap.add_argument("n", type=int)
     ap.add_argument("--accel-dps2", type=float)
+    ap.add_argument("--program", action="store_true")
     ap.add_argument("--work")
     args = ap.parse_args()
     work = args.work or tempfile.mkdtemp(prefix="sinscal_mc_")
@@ -51,6 +55,14 @@ def main():
         out = os.path.join(work, f"result{seed}.json")
         subprocess.run([args.sinscal, "simulate", seq_path, "--imu", args.imu, "--out", run, "--seed", str(seed),
                         "--quiet"], check=True)
+        if args.program:
+            manifest = json.load(open(os.path.join(run, "run.json")))
+            del manifest["reference"]
+            os.remove(os.path.join(run, "reference.csv"))
+            manifest["reference_kind"] = "program"
+            manifest["program"] = "program.json"
+            json.dump(seq, open(os.path.join(run, "program.json"), "w"))
+            json.dump(manifest, open(os.path.join(run, "run.json"), "w"))
         subprocess.run([args.sinscal, "calibrate", os.path.join(run, "run.json"), "--out", out, "--quiet"],
                        check=True)
         r = json.load(open(out))
@@ -68,7 +80,8 @@ def main():
     Z, nees = np.array(Z), np.array(nees)
     n, k = Z.shape
     half = 1.96 * math.sqrt(2 * k / n)
-    print(f"{n} seeds, {k} parameters: mean NEES {nees.mean():.2f}, 95 % band [{k - half:.2f}, {k + half:.2f}]")
+    print(f"{n} seeds, {k} parameters: mean NEES {nees.mean():.2f}, 95 % band [{k - half:.2f}, {k + half:.2f}]; "
+          f"per dof {nees.mean() / k:.3f}, band [{1 - half / k:.3f}, {1 + half / k:.3f}]")
     rms = np.sqrt((Z ** 2).mean(axis=0))
     band = 1.96 * math.sqrt(2 / n) / 2
     print(f"RMS error/sigma per parameter, 95 % band of one parameter [{1 - band:.2f}, {1 + band:.2f}]; largest:")

@@ -281,8 +281,9 @@ class DataFrontEnd {
 // History records every history_interval (CalibrationConfig), at the start and the end of each pass.
 class HistoryWriter {
  public:
-  HistoryWriter(const std::function<void(const HistoryRecord&)>& sink, double interval)
-      : sink_(sink), interval_(interval) {}
+  // `states`: the leading states recorded (the result's layout; the program's clone follows them).
+  HistoryWriter(const std::function<void(const HistoryRecord&)>& sink, double interval, int states)
+      : sink_(sink), interval_(interval), states_(states) {}
 
   void begin_pass(int pass, double t, const Replay& replay) {
     pass_ = pass;
@@ -300,14 +301,15 @@ class HistoryWriter {
     HistoryRecord h;
     h.pass = pass_;
     h.t = t;
-    h.estimate = replay.estimate().state();
-    h.sigma = replay.filter().P().diagonal().cwiseMax(0.0).cwiseSqrt();
+    h.estimate = replay.estimate().state().head(states_);
+    h.sigma = replay.filter().P().diagonal().head(states_).cwiseMax(0.0).cwiseSqrt();
     sink_(h);
   }
 
  private:
   const std::function<void(const HistoryRecord&)>& sink_;
   double interval_;
+  int states_;
   int pass_ = 0;
   double next_ = 0.0;
 };
@@ -374,7 +376,8 @@ void start_pass(const PassContext& c, int pass, const Eigen::MatrixXd& prior) {
   c.result.t_start = first.t;
   const double t0 = first.t;
   c.data.start(*q0);
-  c.replay.begin_pass(pass, aligned ? aligned_prior(c.result.layout, prior, *aligned) : prior);
+  c.replay.begin_pass(pass, aligned ? aligned_prior(c.replay.layout(), prior, *aligned) : prior);
+  c.replay.clone_attitude(q0->toRotationMatrix());
   c.history.begin_pass(pass, t0, c.replay);
 }
 
@@ -565,8 +568,16 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   // The real-data terms need the neighbouring samples; without them the SPEC compensation.
   const bool windows = has_imu_extra_groups(layout) || config.initial.extra.any();
 
-  Replay replay(config, layout);
-  PassControl control(config, prior_covariance(layout, config));
+  // A program reference observes against a clone of the attitude, a group of the replay only.
+  StateLayout replay_layout = layout;
+  if (config.no_reference.program) {
+    replay_layout.add_group(kProgramCloneGroup, Quantity::attitude,
+                            {std::string(kProgramCloneGroup) + "[0]", std::string(kProgramCloneGroup) + "[1]",
+                             std::string(kProgramCloneGroup) + "[2]"},
+                            Eigen::VectorXd::Constant(3, config.prior.attitude_sigma));
+  }
+  Replay replay(config, replay_layout);
+  PassControl control(config, prior_covariance(replay_layout, config));
   // Worker threads read the streams ahead, so that parsing the files overlaps the filter: the IMU
   // stream given a second CPU, the reference too given a third (on two CPUs a third busy thread
   // takes turns with the filter's: slower, docs/benchmarks.md).
@@ -576,7 +587,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
   if (prefetch_reference()) reference_ahead.emplace(reference);
   DataFrontEnd data(config, imu_ahead ? static_cast<ImuSource&>(*imu_ahead) : imu, windows);
   ReferenceInterpolator interpolator(reference_ahead ? static_cast<ReferenceSource&>(*reference_ahead) : reference);
-  HistoryWriter history(on_history, config.history_interval);
+  HistoryWriter history(on_history, config.history_interval, layout.size());
   PassContext context{config, data, interpolator, replay, history, result, std::nullopt, std::nullopt};
   if (config.no_reference.hold_common_misalignment) context.common_shift = common_rotation_shift(layout);
   Eigen::VectorXd previous = replay.estimate().parameters();
@@ -628,6 +639,11 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
     }
   }
   assemble_result(replay, result);
+  if (replay_layout.size() > layout.size()) {
+    // The clone is the last group: the result's states lead.
+    result.covariance = result.covariance.topLeftCorner(layout.size(), layout.size()).eval();
+    result.state_estimate = result.state_estimate.head(layout.size()).eval();
+  }
   result.navigation_resets = replay.resets();
   return result;
 }

@@ -1,5 +1,6 @@
 #include "sinscal/filter/observation_models.hpp"
 
+#include <Eigen/Cholesky>
 #include <boost/math/distributions/chi_squared.hpp>
 
 #include "sinscal/filter/error_model.hpp"
@@ -9,6 +10,13 @@ namespace sinscal {
 
 Eigen::MatrixXd Observation3::whitened_H(int n) const {
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3, n);
+  if (covariance) {
+    // R = L L^T: L^-1 H has the information H^T R^-1 H.
+    H.middleCols<3>(offset).setIdentity();
+    if (block_offset >= 0) H.middleCols<3>(block_offset) = H_block;
+    const Eigen::LLT<Matrix3> llt(*covariance);
+    return llt.matrixL().solve(H);
+  }
   H.middleCols<3>(offset) = Matrix3::Identity() / sigma;
   if (block_offset >= 0) H.middleCols<3>(block_offset) = H_block / sigma;
   return H;

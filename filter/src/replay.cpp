@@ -6,11 +6,19 @@
 #include <limits>
 #include <string>
 
+#include "sinscal/filter/commanded_transition.hpp"
 #include "sinscal/filter/imu_extra_states.hpp"
 #include "sinscal/filter/table_lever_arm.hpp"
 #include "sinscal/mechanization/so3.hpp"
 
 namespace sinscal {
+
+namespace {
+// Added to the clone's own variance when it is taken: an exact copy of the attitude rows makes P
+// singular until the next prediction (the health check factorises P). 1e-9 rad is 2e-4 arcsec,
+// 1e-4 of the smallest attitude sigma a table gives, so no observation notices it.
+constexpr double kCloneJitter = 1e-9;  // [rad]
+}  // namespace
 
 Eigen::VectorXd project_on_model(const TriadStateBlock& block, const TriadErrors& errors) {
   const TriadParamVector p = pack(errors);
@@ -93,6 +101,26 @@ Replay::Replay(const CalibrationConfig& config, const StateLayout& layout)
   q_param_rate_.segment<3>(layout.accelerometer().bias_offset())
       .setConstant(config.noise.accel_bias_random_walk * config.noise.accel_bias_random_walk);
   observations_.reserve(2);
+  if (config.no_reference.program) {
+    clone_group_ = layout.find_group(kProgramCloneGroup);
+    if (clone_group_ == nullptr || clone_group_->size != 3) {
+      throw std::invalid_argument(std::string("a program reference needs the state group ") + kProgramCloneGroup);
+    }
+  }
+}
+
+void Replay::clone_attitude(const Matrix3& C_n_b) {
+  if (clone_group_ == nullptr) return;
+  Eigen::MatrixXd P = kf_.P();
+  const int c = clone_group_->offset;
+  P.middleRows<3>(c) = P.middleRows<3>(NavIdx::att);
+  P.middleCols<3>(c) = P.middleCols<3>(NavIdx::att);
+  P.block<3, 3>(c, c) = P.block<3, 3>(NavIdx::att, NavIdx::att) + Matrix3::Identity() * (kCloneJitter * kCloneJitter);
+  kf_.set_covariance(P);
+  estimate_.reset_group(*clone_group_);
+  C_n_b_clone_ = C_n_b;
+  clone_transition_ = next_transition_;
+  clone_valid_ = true;
 }
 
 void Replay::begin_pass(int pass, const Eigen::MatrixXd& P_start) {
@@ -116,6 +144,9 @@ void Replay::begin_pass(int pass, const Eigen::MatrixXd& P_start) {
   held_nis_ = held_streak_nis_ = 0.0;
   held_while_turning_ = false;
   estimate_.clear_correction();
+  next_transition_ = 0;
+  clone_valid_ = false;
+  epoch_at_rest_ = false;
   pass_start_ = estimate_.state();
   excursion_ = Eigen::VectorXd::Zero(layout_.size());
 }
@@ -150,6 +181,8 @@ void Replay::observe(const EpochMeasurements& m) {
   const bool table_arm = table_arm_group_ != nullptr || !arm.isZero(0.0);
   const bool turning = omega_nb_b.norm() > kTurningRate;
   if (!m.at_rest || turning) last_motion_t_ = last_.t;
+  epoch_at_rest_ = m.at_rest;
+  if (clone_group_ != nullptr && m.at_rest) observe_program(m, turning);
   if (!m.at_rest) {
     ++skipped_moving_;
   } else {
@@ -179,6 +212,23 @@ void Replay::observe(const EpochMeasurements& m) {
                                                            m.C_n_b_estimate, config_.noise.attitude_observation));
     if (m.zero_residuals) observations_.back().residual.setZero();
     gated_update(observations_.back(), attitude_gate_, false, m, turning);
+  }
+}
+
+void Replay::observe_program(const EpochMeasurements& m, bool turning) {
+  const CommandedProgramSettings& program = *config_.no_reference.program;
+  constexpr double kTimeRoundOff = 1e-9;  // [s]
+  while (next_transition_ < program.transitions.size() &&
+         program.transitions[next_transition_].t_after <= last_.t + kTimeRoundOff) {
+    const CommandedTransition& transition = program.transitions[next_transition_];
+    // The clone must come from the rest this transition starts at (taken after the previous one).
+    if (clone_valid_ && clone_transition_ == next_transition_) {
+      observations_.push_back(commanded_rotation_observation(transition, C_n_b_clone_, m.C_n_b_estimate, *clone_group_,
+                                                             program.angle_sigma, program.axis_sigma));
+      if (m.zero_residuals) observations_.back().residual.setZero();
+      gated_update(observations_.back(), attitude_gate_, false, m, turning);
+    }
+    ++next_transition_;
   }
 }
 
@@ -253,6 +303,7 @@ Vector6 Replay::feed_back() {
   }
   estimate_.feed_back(x);
   kf_.reset_state();
+  if (clone_group_ != nullptr && epoch_at_rest_) clone_attitude(exp_so3(phi) * C_n_b_estimate_);
   excursion_ = excursion_.cwiseMax((estimate_.state() - pass_start_).cwiseAbs());
   ++epochs_;
   return nav;

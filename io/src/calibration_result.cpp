@@ -28,7 +28,8 @@ std::vector<DirectionObservability> observability_of_result(const CalibrationRes
   const StateLayout& layout = result.layout;
   const Eigen::MatrixXd P0 = prior_covariance(layout, config);
   std::vector<DirectionObservability> list;
-  const bool velocity_only = config.observe == Observation::velocity;
+  // Velocity alone leaves the common misalignment unobservable; a program's commanded turns observe it.
+  const bool velocity_only = config.observe == Observation::velocity && !config.no_reference.program;
   const auto add = [&](const std::string& name, const Eigen::VectorXd& c, bool null_space) {
     DirectionObservability d;
     d.name = name;

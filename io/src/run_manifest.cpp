@@ -1,8 +1,10 @@
 #include "sinscal/io/run_manifest.hpp"
 
+#include <cmath>
 #include <filesystem>
 
 #include "sinscal/io/errors.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 namespace sinscal::io {
 
@@ -32,6 +34,7 @@ const char* to_string(ReferenceKind kind) {
     case ReferenceKind::quaternion: return "quaternion";
     case ReferenceKind::gimbal_angles: return "gimbal_angles";
     case ReferenceKind::none: return "none";
+    case ReferenceKind::program: return "program";
   }
   return "quaternion";
 }
@@ -43,7 +46,7 @@ RunManifest load_run_manifest(const std::string& path) {
     root.fail_expected("a run manifest {\"site\", \"imu\", \"reference\"}");
   }
   reject_unknown_members(root, {"site", "imu", "reference", "reference_kind", "rate_hz", "sequence", "description",
-                                "imu_axes", "imu_units"});
+                                "imu_axes", "imu_units", "program", "program_sigma_deg"});
   RunManifest manifest;
   manifest.site = read_site(root.at("site"));
   const std::filesystem::path folder = std::filesystem::path(path).parent_path();
@@ -57,12 +60,38 @@ RunManifest load_run_manifest(const std::string& path) {
       manifest.reference_kind = ReferenceKind::gimbal_angles;
     } else if (text == "none") {
       manifest.reference_kind = ReferenceKind::none;
+    } else if (text == "program") {
+      manifest.reference_kind = ReferenceKind::program;
     } else {
-      kind->fail_expected("one of \"quaternion\", \"gimbal_angles\", \"none\"");
+      kind->fail_expected("one of \"quaternion\", \"gimbal_angles\", \"none\", \"program\"");
     }
   }
   const std::optional<JsonView> reference = root.find("reference");
-  if (manifest.reference_kind == ReferenceKind::none) {
+  const bool program = manifest.reference_kind == ReferenceKind::program;
+  if (!program) {
+    for (const char* member : {"program", "program_sigma_deg"}) {
+      if (const std::optional<JsonView> stray = root.find(member)) {
+        stray->fail("only a run with \"reference_kind\": \"program\" names a program: expected no \"" +
+                    std::string(member) + "\" member");
+      }
+    }
+  }
+  if (program) {
+    if (reference) reference->fail("a run with \"reference_kind\": \"program\" has no reference file: expected no \"reference\" member");
+    if (!root.find("program")) {
+      throw_input_error(path, "program", "missing member: expected the program (a sequence file) the run executed");
+    }
+    const JsonView program_file = root.at("program");
+    manifest.program = program_file.is_string() ? program_file.string() : "";
+    manifest.program_path = resolve_data_file(program_file, folder);
+    if (const std::optional<JsonView> sigma = root.find("program_sigma_deg")) {
+      const double degrees = sigma->number();
+      if (!(degrees > 0.0) || !std::isfinite(degrees)) {
+        sigma->fail("expected a positive number of degrees, got " + sigma->raw().dump());
+      }
+      manifest.program_sigma = degrees * units::kDeg;
+    }
+  } else if (manifest.reference_kind == ReferenceKind::none) {
     if (reference) reference->fail("a run with \"reference_kind\": \"none\" has no reference file: expected no \"reference\" member");
   } else {
     if (!reference) {
@@ -93,7 +122,13 @@ nlohmann::json run_manifest_to_json(const RunManifest& manifest) {
   nlohmann::json j;
   j["site"] = site_to_json(manifest.site);
   j["imu"] = manifest.imu;
-  if (manifest.reference_kind != ReferenceKind::none) j["reference"] = manifest.reference;
+  if (manifest.reference_kind != ReferenceKind::none && manifest.reference_kind != ReferenceKind::program) {
+    j["reference"] = manifest.reference;
+  }
+  if (manifest.reference_kind == ReferenceKind::program) {
+    j["program"] = manifest.program;
+    if (manifest.program_sigma) j["program_sigma_deg"] = *manifest.program_sigma / units::kDeg;
+  }
   j["reference_kind"] = to_string(manifest.reference_kind);
   if (manifest.rate_hz) j["rate_hz"] = *manifest.rate_hz;
   if (manifest.sequence) j["sequence"] = *manifest.sequence;

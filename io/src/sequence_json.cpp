@@ -82,6 +82,13 @@ TurntableStep read_step(const JsonView& step, double rate_hz) {
   if (!step.is_object()) {
     step.fail_expected("an object {\"dwell_s\": ...} or {\"rotate\": {...}}");
   }
+  for (const char* partial : {"dwell", "reposition"}) {
+    if (step.raw().contains(partial)) {
+      step.at(partial).fail(std::string("a step a run's program may hold (\"") + partial +
+                            "\", timing unknown) is not one a sequence can run: expected \"dwell_s\" with a duration "
+                            "or \"rotate\" with a rate_dps");
+    }
+  }
   const bool has_dwell = step.raw().contains("dwell_s");
   const bool has_rotate = step.raw().contains("rotate");
   if (has_dwell == has_rotate) {
@@ -119,7 +126,68 @@ TurntableStep read_step(const JsonView& step, double rate_hz) {
   return result;
 }
 
+// A program step (read_program): what is known of a dwell, a rotation or a reposition.
+ProgramStep read_program_step(const JsonView& step) {
+  if (!step.is_object()) {
+    step.fail_expected("an object {\"dwell_s\": ...}, {\"dwell\": {}}, {\"rotate\": {...}} or {\"reposition\": {}}");
+  }
+  int kinds = 0;
+  for (const char* kind : {"dwell_s", "dwell", "rotate", "reposition"}) kinds += step.raw().contains(kind) ? 1 : 0;
+  if (kinds != 1) step.fail("expected exactly one of \"dwell_s\", \"dwell\", \"rotate\" and \"reposition\"");
+  ProgramStep result;
+  if (step.raw().contains("dwell_s")) {
+    reject_unknown_members(step, {"dwell_s", "description"});
+    result.duration = positive(step.at("dwell_s"));
+    return result;
+  }
+  for (const char* kind : {"dwell", "reposition"}) {
+    if (!step.raw().contains(kind)) continue;
+    reject_unknown_members(step, {kind, "description"});
+    const JsonView body = step.at(kind);
+    if (!body.is_object() || !body.raw().empty()) body.fail_expected("an empty object {}");
+    result.kind = std::string(kind) == "dwell" ? ProgramStep::Kind::dwell : ProgramStep::Kind::reposition;
+    return result;
+  }
+  reject_unknown_members(step, {"rotate", "description"});
+  const JsonView rotate = step.at("rotate");
+  if (!rotate.is_object()) {
+    rotate.fail_expected("an object {\"axis\", \"frame\", \"angle_deg\"[, \"rate_dps\", \"accel_dps2\"]}");
+  }
+  reject_unknown_members(rotate, {"axis", "frame", "angle_deg", "rate_dps", "accel_dps2"});
+  result.kind = ProgramStep::Kind::rotate;
+  result.axis = read_axis(rotate.at("axis"));
+  result.frame = read_frame(rotate.at("frame"));
+  const JsonView angle_view = rotate.at("angle_deg");
+  const double angle = angle_view.number();
+  if (angle == 0.0) angle_view.fail("expected a non-zero angle, got 0");
+  result.angle = angle * kDeg;
+  if (const std::optional<JsonView> rate = rotate.find("rate_dps")) result.rate = positive(*rate) * kDeg;
+  if (const std::optional<JsonView> accel = rotate.find("accel_dps2")) (void)positive(*accel);
+  return result;
+}
+
 }  // namespace
+
+CommandedProgram read_program(const JsonView& root, double angle_sigma) {
+  if (!root.is_object()) {
+    root.fail_expected("a program (sequence) object {\"site\", \"steps\"}");
+  }
+  reject_unknown_members(root, {"site", "rate_hz", "initial_attitude", "steps", "description"});
+  (void)read_site(root.at("site"));
+  if (const std::optional<JsonView> rate = root.find("rate_hz")) (void)positive(*rate);
+  if (const std::optional<JsonView> description = root.find("description")) (void)description->string();
+  CommandedProgram program;
+  program.angle_sigma = angle_sigma;
+  const JsonView steps = root.at("steps");
+  if (!steps.is_array() || steps.size() == 0) steps.fail_expected("a non-empty array of steps");
+  for (std::size_t i = 0; i < steps.size(); ++i) program.steps.push_back(read_program_step(steps.at(i)));
+  return program;
+}
+
+CommandedProgram load_program(const std::string& path, double angle_sigma) {
+  const nlohmann::json document = load_json_file(path);
+  return read_program(JsonView(document, path), angle_sigma);
+}
 
 Site read_site(const JsonView& site) {
   reject_unknown_members(site, {"latitude_deg", "longitude_deg", "height_m", "gravity_mps2"});

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "sinscal/filter/commanded_program.hpp"
 #include "sinscal/filter/memoized_source.hpp"
 #include "sinscal/filter/prefetching_source.hpp"
 #include "sinscal/filter/replay_errors.hpp"
@@ -98,10 +99,12 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   // The filter works in b; a config's initial estimates are in the IMU's own axes (as results are).
   const io::ImuLayout& imu_layout = manifest.imu_layout;
   const Matrix3& C_b_imu = imu_layout.C_b_imu;
-  const bool no_reference = manifest.reference_kind == io::ReferenceKind::none;
+  const bool program_reference = manifest.reference_kind == io::ReferenceKind::program;
+  const bool no_reference = manifest.reference_kind == io::ReferenceKind::none || program_reference;
   if (no_reference && observe_given && observe == Observation::velocity_attitude) {
     io::throw_input_error(o.run, "reference_kind",
-                          "the run has no reference attitude (\"none\"): --observe velocity+attitude needs one; "
+                          std::string("the run has no reference attitude (\"") + io::to_string(manifest.reference_kind) +
+                          "\"): --observe velocity+attitude needs one; "
                           "expected --observe velocity or a reference");
   }
   if (manifest.reference_kind == io::ReferenceKind::gimbal_angles && !config.turntable) {
@@ -185,7 +188,24 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
     if (o.on_history) o.on_history(h);
   };
   try {
-    if (no_reference) {
+    if (program_reference) {
+      // The program's angles: 1-sigma from the manifest, else the config's attitude observation
+      // (both the accuracy of the table's attitude).
+      const CommandedProgram program =
+          io::load_program(manifest.program_path, manifest.program_sigma.value_or(config.noise.attitude_observation));
+      NoReferenceAlignment found;
+      std::vector<CommandedTransition> transitions;
+      try {
+        result = calibrate_with_program(filter_config, repaired_imu, program, &found, &transitions, on_history);
+      } catch (const ProgramMismatch& e) {
+        std::ostringstream where;
+        where << "steps[" << e.step() << "]";
+        io::throw_input_error(manifest.program_path, where.str(),
+                              "at t = " + io::format_significant(e.t(), 10) + " s in " + manifest.imu + ": " + e.what());
+      }
+      alignment = found;
+      config = program_filter_config(config, found, program, transitions);
+    } else if (no_reference) {
       NoReferenceAlignment found;
       result = calibrate_without_reference(filter_config, repaired_imu, &found, on_history);
       alignment = found;

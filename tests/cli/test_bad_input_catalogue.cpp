@@ -57,6 +57,18 @@ const char* const kSequence = R"({
              {"dwell_s": 1} ] }
 )";
 
+// A run for the program reference (rests of 5 s, longer than the rest detection's 2 s): a dwell, a
+// body-axis turn, a dwell, a navigation-axis turn, a dwell (21 s); its program is the sequence.
+const char* const kProgramSequence = R"({
+  "site": {"latitude_deg": 45.75, "longitude_deg": 126.63, "height_m": 150.0, "gravity_mps2": null},
+  "rate_hz": 100,
+  "steps": [ {"dwell_s": 5},
+             {"rotate": {"axis": "x", "frame": "body", "angle_deg": 90, "rate_dps": 30}},
+             {"dwell_s": 5},
+             {"rotate": {"axis": "z", "frame": "navigation", "angle_deg": 90, "rate_dps": 30}},
+             {"dwell_s": 5} ] }
+)";
+
 const char* const kConfig = R"json({"filter_rate_hz": 10, "passes": {"max": 2},
   "noise": {"gyro_arw": "0.001 deg/sqrt(h)", "attitude_observation": "2 arcsec"}}
 )json";
@@ -158,6 +170,8 @@ struct Workspace {
   std::string truth;      // truth.json text (a valid parameter file)
   std::string gimbal_reference;  // reference.csv of the same run as gimbal angles (kGimbalConfig)
   std::string gimbal_manifest;   // its run.json (reference_kind "gimbal_angles")
+  std::string program_imu;       // imu.csv of kProgramSequence's run
+  std::string program_manifest;  // its run.json with the program as the reference (program.json)
 
   Workspace() {
     write_text_file(root.file("sequence.json"), kSequence);
@@ -175,6 +189,15 @@ struct Workspace {
     if (gimbal.exit_status != 0) throw std::runtime_error("catalogue workspace: simulate --gimbal-angles failed\n" + gimbal.describe());
     gimbal_reference = read_text_file(root.file("gimbal/reference.csv"));
     gimbal_manifest = read_text_file(root.file("gimbal/run.json"));
+    write_text_file(root.file("program/program.json"), kProgramSequence);
+    const CommandResult program = run_command({kExe, "simulate", root.file("program/program.json"), "--imu",
+                                               kNavigationImu, "--out", root.file("program"), "--seed", "7", "--quiet"});
+    if (program.exit_status != 0) throw std::runtime_error("catalogue workspace: simulate (program) failed\n" + program.describe());
+    program_imu = read_text_file(root.file("program/imu.csv"));
+    program_manifest = replaced(replaced(read_text_file(root.file("program/run.json")), "\"reference\": \"reference.csv\"",
+                                         "\"program\": \"program.json\""),
+                                "\"quaternion\"", "\"program\"");
+    write_text_file(root.file("program/run.json"), program_manifest);
   }
 };
 
@@ -317,6 +340,18 @@ std::vector<Case> catalogue() {
       [](const CaseFolder& f) {
         return Args{f.in("sequence.json") + ": rate_hz: ", "expected a positive number, got 0"};
       });
+  add("simulate", "sequence: a dwell without a duration (a program's partial knowledge)",
+      [=](const CaseFolder& f) {
+        return simulate(f.sequence(replaced(kSequence, "{\"dwell_s\": 1},", "{\"dwell\": {}},")), kNavigationImu,
+                        f.out("run"));
+      },
+      1, [](const CaseFolder& f) { return Args{f.in("sequence.json") + ": steps[0].dwell: ", "expected \"dwell_s\" with a duration"}; });
+  add("simulate", "sequence: a rotation without a rate",
+      [=](const CaseFolder& f) {
+        return simulate(f.sequence(replaced(kSequence, "\"angle_deg\": 90, \"rate_dps\": 10}", "\"angle_deg\": 90}")),
+                        kNavigationImu, f.out("run"));
+      },
+      1, [](const CaseFolder& f) { return Args{f.in("sequence.json") + ": steps[1].rotate.rate_dps: ", "missing"}; });
   add("simulate", "sequence: a dwell that is not a whole number of samples (0.015 s at 100 Hz)",
       [=](const CaseFolder& f) {
         return simulate(f.sequence(replaced(kSequence, "\"dwell_s\": 1}", "\"dwell_s\": 0.015}")), kNavigationImu,
@@ -774,6 +809,63 @@ std::vector<Case> catalogue() {
         return calibrate(f, f.input("run.json", manifest));
       },
       1, [](const CaseFolder& f) { return Args{f.in("imu.csv") + ": ", "no rest interval of at least 2 s found"}; });
+  // ---- the program reference ----
+  const auto program_run = [](const CaseFolder& f, const std::string& program, const std::string& manifest) {
+    f.input("imu.csv", f.workspace().program_imu);
+    f.input("program.json", program);
+    return f.input("run.json", manifest);
+  };
+  add("calibrate", "program reference: no program member",
+      [=](const CaseFolder& f) {
+        return calibrate(f, program_run(f, kProgramSequence,
+                                        replaced(f.workspace().program_manifest, "\"program\": \"program.json\",", "")));
+      },
+      1, [](const CaseFolder& f) { return Args{f.in("run.json") + ": program: ", "missing member"}; });
+  add("calibrate", "program reference: a negative program_sigma_deg",
+      [=](const CaseFolder& f) {
+        return calibrate(f, program_run(f, kProgramSequence,
+                                        replaced(f.workspace().program_manifest, "\"program\": \"program.json\",",
+                                                 "\"program\": \"program.json\", \"program_sigma_deg\": -1,")));
+      },
+      1, [](const CaseFolder& f) { return Args{f.in("run.json") + ": program_sigma_deg: ", "expected a positive number"}; });
+  add("calibrate", "program reference: a program beside a recorded reference",
+      [=](const CaseFolder& f) {
+        f.valid_run();
+        return calibrate(f, f.input("run.json", replaced(f.workspace().manifest, "\"reference\": \"reference.csv\",",
+                                                           "\"reference\": \"reference.csv\", \"program\": \"run.json\",")));
+      },
+      1, [](const CaseFolder& f) { return Args{f.in("run.json") + ": program: ", "expected no \"program\" member"}; });
+  add("calibrate", "program reference: a step of unknown kind",
+      [=](const CaseFolder& f) {
+        return calibrate(f, program_run(f, replaced(kProgramSequence, "{\"dwell_s\": 5},", "{\"pause\": {}},"),
+                                        f.workspace().program_manifest));
+      },
+      1, [](const CaseFolder& f) {
+        return Args{f.in("program.json") + ": steps[0]: ", "expected exactly one of \"dwell_s\", \"dwell\", \"rotate\" and \"reposition\""};
+      });
+  add("calibrate", "program reference: a rotation without an axis",
+      [=](const CaseFolder& f) {
+        return calibrate(f, program_run(f, replaced(kProgramSequence, "\"axis\": \"x\", ", ""),
+                                        f.workspace().program_manifest));
+      },
+      1, [](const CaseFolder& f) { return Args{f.in("program.json") + ": steps[1].rotate.axis: ", "missing"}; });
+  add("calibrate", "program reference: a turn of the wrong size",
+      [=](const CaseFolder& f) {
+        return calibrate(f, program_run(f, replaced(kProgramSequence, "\"angle_deg\": 90, \"rate_dps\": 30}},\n             {\"dwell_s\": 5},\n             {\"rotate\": {\"axis\": \"z\"",
+                                                    "\"angle_deg\": 180, \"rate_dps\": 30}},\n             {\"dwell_s\": 5},\n             {\"rotate\": {\"axis\": \"z\""),
+                                        f.workspace().program_manifest));
+      },
+      1, [](const CaseFolder& f) {
+        return Args{f.in("program.json") + ": steps[1]: ", "at t = ", "the program turns by 180 deg about the body x axis",
+                    "a turn of the wrong size"};
+      });
+  add("calibrate", "program reference: a dwell the data do not have",
+      [=](const CaseFolder& f) {
+        return calibrate(f, program_run(f, replaced(kProgramSequence, "{\"dwell_s\": 5} ] }",
+                                                    "{\"dwell_s\": 5}, {\"reposition\": {}}, {\"dwell\": {}} ] }"),
+                                        f.workspace().program_manifest));
+      },
+      1, [](const CaseFolder& f) { return Args{f.in("program.json") + ": steps[6]: ", "at t = ", "no rest in the data"}; });
   add("calibrate", "gimbal reference: no turntable geometry in the config",
       [=](const CaseFolder& f) {
         return calibrate(f, gimbal_run(f, f.workspace().gimbal_reference, f.workspace().gimbal_manifest));
@@ -1258,6 +1350,7 @@ void check_workspace_is_valid(const Workspace& w, const std::string& command) {
     write_text_file(out.file("cal.json"), kConfig);
     runs.push_back({kExe, "calibrate", w.root.file("run/run.json"), "--out", out.file("r2.json"), "--config",
                     out.file("cal.json"), "--quiet"});
+    runs.push_back({kExe, "calibrate", w.root.file("program/run.json"), "--out", out.file("r3.json"), "--quiet"});
   } else if (command == "simulate") {
     runs.push_back({kExe, "simulate", w.root.file("sequence.json"), "--imu", kNavigationImu, "--out", out.file("run"),
                     "--quiet"});

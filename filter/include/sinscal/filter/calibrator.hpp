@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "sinscal/filter/commanded_transition.hpp"
 #include "sinscal/filter/error_model.hpp"
 #include "sinscal/filter/glitch_detection.hpp"
 #include "sinscal/filter/imu_extra_states.hpp"
@@ -168,6 +169,9 @@ struct NoReferenceSettings {
   // re-attributes the same alignment noise to zeta, which nothing observes, so zeta would walk
   // by the same step every pass (measured on data/sequences/short.json: 120 arcsec per pass).
   bool hold_common_misalignment = false;
+  // If set: the commanded motions between the rests observe the attitude change
+  // (commanded_transition.hpp; commanded_program.hpp sets it for a program reference).
+  std::optional<CommandedProgramSettings> program;
 };
 
 /// Filter settings; defaults are for a navigation-grade IMU on a precision turntable.

@@ -5,11 +5,14 @@
 //                                           (table_lever_arm.hpp; J_v_r at the estimated arm's group,
 //                                           no second block for a known arm)
 //   reference attitude:                     H = [I 0 0],            r = vee(log(C_ref C_est^T))
+//   commanded rotation:                     H = [I .. -L_n at the clone], R not isotropic
+//                                           (commanded_transition.hpp)
 // and the Gate through which each kind of observation passes (chi-square test with a lock-out guard).
 #pragma once
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <optional>
 
 #include "sinscal/filter/kalman.hpp"
 #include "sinscal/filter/state_layout.hpp"
@@ -23,8 +26,9 @@ struct Observation3 {
   Matrix3 H_block = Matrix3::Zero();
   Vector3 residual = Vector3::Zero();
   double sigma = 0.0;  // noise 1-sigma per axis
+  std::optional<Matrix3> covariance;  // if set: the noise covariance R, replacing sigma^2 I
 
-  Matrix3 R() const { return Matrix3::Identity() * (sigma * sigma); }
+  Matrix3 R() const { return covariance ? *covariance : Matrix3(Matrix3::Identity() * (sigma * sigma)); }
   /// R^-1/2 H as a dense 3 x n matrix (the information matrix of the observability analysis).
   Eigen::MatrixXd whitened_H(int n) const;
 };

@@ -52,6 +52,8 @@ class ClosedLoopEstimate {
   void feed_back(const Eigen::VectorXd& x);
   /// Zeroes the navigation entries (no correction yet: the start of a pass).
   void clear_correction() { state_.head<NavIdx::size>().setZero(); }
+  /// A group's estimate back to its initial value (the program's clone when it is taken anew).
+  void reset_group(const StateGroup& group) { state_.segment(group.offset, group.size) = group.initial; }
 
  private:
   void refresh();
@@ -93,6 +95,7 @@ class Replay {
  public:
   Replay(const CalibrationConfig& config, const StateLayout& layout);
 
+  const StateLayout& layout() const { return layout_; }
   ClosedLoopEstimate& estimate() { return estimate_; }
   const ClosedLoopEstimate& estimate() const { return estimate_; }
   const ErrorStateKalman& filter() const { return kf_; }
@@ -104,6 +107,11 @@ class Replay {
   const std::vector<Observation3>& observations() const { return observations_; }
 
   void begin_pass(int pass, const Eigen::MatrixXd& P_start);
+  /// With a program (no_reference.program): the attitude C_n_b (after its corrections) at a rest
+  /// epoch, or at the start of a pass, becomes the clone the next commanded motion is observed
+  /// against (commanded_transition.hpp); its error-state rows are the attitude's. feed_back()
+  /// takes it at every epoch at rest.
+  void clone_attitude(const Matrix3& C_n_b);
   /// Accumulates the interval; at a filter epoch predicts the covariance and returns true.
   bool step(const ReplayInterval& interval);
   /// The epoch's observations through their gates (after step() returned true).
@@ -137,6 +145,8 @@ class Replay {
   // update is forced as usual).
   UpdateResult gated_update(const Observation3& o, Gate& gate, bool velocity, const EpochMeasurements& m,
                             bool turning);
+  // The commanded motions whose next rest starts by this epoch (at rest), against the clone.
+  void observe_program(const EpochMeasurements& m, bool turning);
   // Navigation states from the reference at rest: x = 0, the navigation block of P its prior,
   // uncorrelated with the parameters (what the filter knew of them came from the lost solution).
   void reinitialise(const Matrix3& C_n_b_reference, double nis_per_dof, bool velocity);
@@ -182,6 +192,13 @@ class Replay {
   double held_nis_ = 0.0;         // of the streaks that ended in an update (counted as forced)
   bool held_while_turning_ = false;
   std::vector<Glitch> resets_;
+  // The program's clone (no_reference.program; clone_group_ nullptr otherwise).
+  const StateGroup* clone_group_ = nullptr;
+  Matrix3 C_n_b_clone_ = Matrix3::Identity();
+  std::size_t clone_transition_ = 0;  // the next transition when the clone was taken
+  bool clone_valid_ = false;
+  std::size_t next_transition_ = 0;   // the first transition not yet observed
+  bool epoch_at_rest_ = false;        // the last observe()'s epoch was at rest
 };
 
 /// How many passes and with which prior (CalibrationConfig::passes: max, convergence,

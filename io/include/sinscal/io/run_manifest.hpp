@@ -8,7 +8,9 @@
 // "reference_kind" names the kind of reference attitude: "quaternion" (the default:
 // reference.csv as t,qw,qx,qy,qz), "gimbal_angles" (the turntable's outer/middle/inner angles,
 // converted with the calibration config's "turntable" geometry) or "none" (no reference member:
-// the run is calibrated from the zero velocity at rest alone).
+// the run is calibrated from the zero velocity at rest alone) or "program" (no reference member:
+// "program" names the sequence file the table or a hand executed, read with read_program, and
+// "program_sigma_deg" (optional, > 0) the 1-sigma of each commanded angle).
 // "imu_axes" and "imu_units" (optional, SPEC section 4) give the IMU's own axes and the units of
 // imu.csv's columns (imu_layout.hpp); absent: right-forward-up, rad and m/s increments.
 #pragma once
@@ -22,7 +24,7 @@
 
 namespace sinscal::io {
 
-enum class ReferenceKind { quaternion, gimbal_angles, none };
+enum class ReferenceKind { quaternion, gimbal_angles, none, program };
 
 const char* to_string(ReferenceKind kind);
 
@@ -34,9 +36,12 @@ struct RunManifest {
   std::optional<double> rate_hz;    // nominal IMU rate [Hz]
   std::optional<std::string> sequence;  // the sequence file, as written
   ImuLayout imu_layout;             // the IMU's own axes and the units of imu.csv
+  std::string program;              // ReferenceKind::program: the program file, as written
+  std::optional<double> program_sigma;  // its 1-sigma per commanded angle, if given [rad]
   // Resolved paths (absolute or relative to the working directory), filled by the reader:
   std::string imu_path;
   std::string reference_path;
+  std::string program_path;
 };
 
 /// Reads run.json; relative paths are resolved against the manifest's folder.

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "sinscal/filter/commanded_program.hpp"
 #include "sinscal/io/json_view.hpp"
 #include "sinscal/mechanization/turntable.hpp"
 
@@ -40,6 +41,15 @@ nlohmann::json site_to_json(const Site& site);
 TurntableSequence read_sequence(const JsonView& root);
 /// Loads a sequence file and reads it.
 TurntableSequence load_sequence(const std::string& path);
+
+/// Reads a sequence document as the program of a run with a program reference (run_manifest.hpp):
+/// the same document, with partial knowledge allowed in the steps: a dwell may omit its duration
+/// ({"dwell": {}}), a rotation its rate_dps (and accel_dps2), and {"reposition": {}} is a motion
+/// nobody measured (a hand placing the IMU on its next face). "rate_hz" is optional and durations
+/// need not be whole samples (the timing comes from the data). `angle_sigma` [rad] is stored.
+CommandedProgram read_program(const JsonView& root, double angle_sigma);
+/// Loads a program file and reads it.
+CommandedProgram load_program(const std::string& path, double angle_sigma);
 
 /// Loads a sequence file and lays out its trajectory; a library-level rejection (which read_sequence
 /// should already have caught) is reported as an InputError naming the file.
