@@ -41,7 +41,7 @@ struct ProgramMotion {
 };
 
 // The composed motion of `motion`'s rotations (commanded_transition.hpp).
-CommandedTransition compose(const CommandedProgram& program, const ProgramMotion& motion) {
+CommandedTransition compose(const TableProgram& program, const ProgramMotion& motion) {
   CommandedTransition transition;
   transition.step = motion.first_step;
   for (std::size_t index : motion.steps) {
@@ -96,7 +96,7 @@ const char* axis_name(RotationAxis axis) {
 
 // Reads the samples up to transition.t_after: the specific force over the rest before (from
 // rest_begin), the increments after t_before.
-MeasuredTurn measured_turn(const CommandedProgram& program, const ProgramMotion& motion,
+MeasuredTurn measured_turn(const TableProgram& program, const ProgramMotion& motion,
                            const CommandedTransition& transition, double rest_begin, ImuSource& imu,
                            const TriadErrors& gyro, double& t_prev, ImuSample& sample, bool& have) {
   Vector3 sum = Vector3::Zero();
@@ -175,7 +175,7 @@ Observation3 commanded_rotation_observation(const CommandedTransition& transitio
   return o;
 }
 
-std::vector<CommandedTransition> match_program(const CommandedProgram& program, const std::vector<RestInterval>& rest,
+std::vector<CommandedTransition> match_program(const TableProgram& program, const std::vector<RestInterval>& rest,
                                                double trim, ImuSource& imu, const TriadErrors& gyro) {
   std::vector<ProgramRest> rests;
   std::vector<ProgramMotion> motions;  // motions[j] between rests[j] and rests[j + 1]
@@ -265,24 +265,18 @@ std::vector<CommandedTransition> match_program(const CommandedProgram& program, 
   return transitions;
 }
 
-CalibrationConfig program_filter_config(const CalibrationConfig& config, const NoReferenceAlignment& alignment,
-                                        const CommandedProgram& program,
-                                        const std::vector<CommandedTransition>& transitions) {
-  CalibrationConfig filter_config = no_reference_filter_config(config, alignment);
-  // The commanded turns observe the common misalignment: no null direction to keep, nothing to hold.
-  filter_config.no_reference.rotate_covariance_with_correction = false;
-  filter_config.no_reference.hold_common_misalignment = false;
+CommandedProgramSettings program_observations(const TableProgram& program,
+                                              const std::vector<CommandedTransition>& transitions) {
   CommandedProgramSettings settings;
   settings.transitions = transitions;
   settings.angle_sigma = program.angle_sigma;
   // The table's axes are known as well as its angles (one number for the program's accuracy).
   settings.axis_sigma = program.angle_sigma;
-  filter_config.no_reference.program = settings;
-  return filter_config;
+  return settings;
 }
 
 CalibrationResult calibrate_with_program(const CalibrationConfig& config, ImuSource& imu,
-                                         const CommandedProgram& program, NoReferenceAlignment* alignment,
+                                         const TableProgram& program, NoReferenceAlignment* alignment,
                                          std::vector<CommandedTransition>* transitions,
                                          const std::function<void(const HistoryRecord&)>& on_history) {
   if (!(program.angle_sigma > 0.0)) throw std::invalid_argument("the program's angle sigma must be positive");
@@ -296,8 +290,8 @@ CalibrationResult calibrate_with_program(const CalibrationConfig& config, ImuSou
   ImuSample first;
   if (!filter_imu.next(first)) throw std::invalid_argument("the IMU data end with the alignment interval");
   filter_imu.rewind();
-  SingleAttitudeSource reference(first.t, aligned.q_n_b0);
-  return calibrate(program_filter_config(config, aligned, program, matched), filter_imu, reference, on_history);
+  return calibrate(no_reference_filter_config(config, aligned), filter_imu,
+                   CommandedProgram{aligned, program_observations(program, matched)}, on_history);
 }
 
 }  // namespace sinscal

@@ -29,7 +29,7 @@ std::vector<DirectionObservability> observability_of_result(const CalibrationRes
   const Eigen::MatrixXd P0 = prior_covariance(layout, config);
   std::vector<DirectionObservability> list;
   // Velocity alone leaves the common misalignment unobservable; a program's commanded turns observe it.
-  const bool velocity_only = config.observe == Observation::velocity && !config.no_reference.program;
+  const bool velocity_only = config.observe == Observation::velocity && !result.commanded_program;
   const auto add = [&](const std::string& name, const Eigen::VectorXd& c, bool null_space) {
     DirectionObservability d;
     d.name = name;

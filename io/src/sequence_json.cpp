@@ -168,7 +168,7 @@ ProgramStep read_program_step(const JsonView& step) {
 
 }  // namespace
 
-CommandedProgram read_program(const JsonView& root, double angle_sigma) {
+TableProgram read_program(const JsonView& root, double angle_sigma) {
   if (!root.is_object()) {
     root.fail_expected("a program (sequence) object {\"site\", \"steps\"}");
   }
@@ -176,7 +176,7 @@ CommandedProgram read_program(const JsonView& root, double angle_sigma) {
   (void)read_site(root.at("site"));
   if (const std::optional<JsonView> rate = root.find("rate_hz")) (void)positive(*rate);
   if (const std::optional<JsonView> description = root.find("description")) (void)description->string();
-  CommandedProgram program;
+  TableProgram program;
   program.angle_sigma = angle_sigma;
   const JsonView steps = root.at("steps");
   if (!steps.is_array() || steps.size() == 0) steps.fail_expected("a non-empty array of steps");
@@ -184,7 +184,7 @@ CommandedProgram read_program(const JsonView& root, double angle_sigma) {
   return program;
 }
 
-CommandedProgram load_program(const std::string& path, double angle_sigma) {
+TableProgram load_program(const std::string& path, double angle_sigma) {
   const nlohmann::json document = load_json_file(path);
   return read_program(JsonView(document, path), angle_sigma);
 }

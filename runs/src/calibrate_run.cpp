@@ -112,6 +112,12 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
                           "the run's reference is gimbal angles: expected a calibration config (--config) with a "
                           "\"turntable\" geometry");
   }
+  // The program (read before the data, so that a malformed one fails fast): its angles' 1-sigma
+  // from the manifest, else the config's attitude observation (both the table's attitude accuracy).
+  std::optional<TableProgram> program;
+  if (program_reference) {
+    program = io::load_program(manifest.program_path, manifest.program_sigma.value_or(config.noise.attitude_observation));
+  }
   config.observe = no_reference ? Observation::velocity : observe;
   config.site = manifest.site.position;
   config.gravity = manifest.site.gravity;
@@ -189,14 +195,10 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   };
   try {
     if (program_reference) {
-      // The program's angles: 1-sigma from the manifest, else the config's attitude observation
-      // (both the accuracy of the table's attitude).
-      const CommandedProgram program =
-          io::load_program(manifest.program_path, manifest.program_sigma.value_or(config.noise.attitude_observation));
       NoReferenceAlignment found;
       std::vector<CommandedTransition> transitions;
       try {
-        result = calibrate_with_program(filter_config, repaired_imu, program, &found, &transitions, on_history);
+        result = calibrate_with_program(filter_config, repaired_imu, *program, &found, &transitions, on_history);
       } catch (const ProgramMismatch& e) {
         std::ostringstream where;
         where << "steps[" << e.step() << "]";
@@ -204,7 +206,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
                               "at t = " + io::format_significant(e.t(), 10) + " s in " + manifest.imu + ": " + e.what());
       }
       alignment = found;
-      config = program_filter_config(config, found, program, transitions);
+      config = no_reference_filter_config(config, found);
     } else if (no_reference) {
       NoReferenceAlignment found;
       result = calibrate_without_reference(filter_config, repaired_imu, &found, on_history);

@@ -35,8 +35,8 @@ ProgramStep rotation(RotationAxis axis, RotationFrame frame, double angle_deg) {
 }
 
 // The program of a simulated sequence, with what a user would write: durations, angles.
-CommandedProgram program_of(const TurntableSequence& seq, double sigma) {
-  CommandedProgram program;
+TableProgram program_of(const TurntableSequence& seq, double sigma) {
+  TableProgram program;
   program.angle_sigma = sigma;
   for (const TurntableStep& step : seq.steps) {
     if (step.kind == TurntableStep::Kind::dwell) {
@@ -50,7 +50,7 @@ CommandedProgram program_of(const TurntableSequence& seq, double sigma) {
 
 // A motion of three rotations about axes of both frames, and its transition.
 CommandedTransition mixed_transition() {
-  CommandedProgram program;
+  TableProgram program;
   program.steps = {dwell(10.0), rotation(RotationAxis::x, RotationFrame::body, 90.0),
                    rotation(RotationAxis::z, RotationFrame::navigation, 90.0),
                    rotation(RotationAxis::y, RotationFrame::body, -90.0), dwell(10.0)};
@@ -172,9 +172,9 @@ TEST_CASE("program reference: a program that does not fit the data names the ste
   VectorImuSource imu(run.imu);
   const NoReferenceAlignment alignment = align_without_reference(config, imu);
   REQUIRE(alignment.rest.size() == 19);
-  const CommandedProgram right = program_of(seq, kArcsec);
+  const TableProgram right = program_of(seq, kArcsec);
   CHECK(match_program(right, alignment.rest, alignment.detection.trim, imu, config.initial.gyro).size() == 18);
-  const auto mismatch = [&](const CommandedProgram& program) -> std::optional<ProgramMismatch> {
+  const auto mismatch = [&](const TableProgram& program) -> std::optional<ProgramMismatch> {
     try {
       match_program(program, alignment.rest, alignment.detection.trim, imu, config.initial.gyro);
     } catch (const ProgramMismatch& e) {
@@ -183,7 +183,7 @@ TEST_CASE("program reference: a program that does not fit the data names the ste
     return std::nullopt;
   };
   SECTION("a turn of the wrong size") {
-    CommandedProgram wrong = right;
+    TableProgram wrong = right;
     wrong.steps[5].angle = 180.0 * kDeg;  // the third rotation
     const std::optional<ProgramMismatch> e = mismatch(wrong);
     REQUIRE(e);
@@ -192,7 +192,7 @@ TEST_CASE("program reference: a program that does not fit the data names the ste
     CHECK_THAT(e->what(), Catch::Contains("180 deg about the body x axis"));
   }
   SECTION("a missing rest: the program omits a turn and a dwell") {
-    CommandedProgram missing = right;
+    TableProgram missing = right;
     missing.steps.erase(missing.steps.begin() + 3, missing.steps.begin() + 5);
     const std::optional<ProgramMismatch> e = mismatch(missing);
     REQUIRE(e);
@@ -200,7 +200,7 @@ TEST_CASE("program reference: a program that does not fit the data names the ste
     CHECK(e->step() == 7);
   }
   SECTION("an extra rest in the program") {
-    CommandedProgram extra = right;
+    TableProgram extra = right;
     extra.steps.push_back(rotation(RotationAxis::x, RotationFrame::body, 90.0));
     extra.steps.push_back(dwell(30.0));
     const std::optional<ProgramMismatch> e = mismatch(extra);
@@ -209,14 +209,14 @@ TEST_CASE("program reference: a program that does not fit the data names the ste
     CHECK_THAT(e->what(), Catch::Contains("no rest in the data"));
   }
   SECTION("a dwell of the wrong length") {
-    CommandedProgram longer = right;
+    TableProgram longer = right;
     longer.steps[4].duration = 100.0;
     const std::optional<ProgramMismatch> e = mismatch(longer);
     REQUIRE(e);
     CHECK(e->step() == 4);
   }
   SECTION("partial knowledge: dwells without durations, a reposition instead of a turn") {
-    CommandedProgram partial = right;
+    TableProgram partial = right;
     for (ProgramStep& s : partial.steps) {
       if (s.kind == ProgramStep::Kind::dwell) s.duration.reset();
     }

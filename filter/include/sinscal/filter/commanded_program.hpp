@@ -9,7 +9,8 @@
 //      turn counts 360 degrees; several: the angle of the composed rotation), and a dwell with a
 //      duration must have a rest of about that length. A missing or extra rest, or a turn of the
 //      wrong size, is a ProgramMismatch naming the step and the time;
-//   3. calibrate() with velocity updates inside the rests and each commanded motion without a
+//   3. calibrate() with the CommandedProgram attitude input (attitude_input.hpp): velocity updates
+//      inside the rests and each commanded motion without a
 //      reposition as an observation of the attitude change (commanded_transition.hpp). Repositions
 //      (a hand placing the IMU on its next face) observe nothing. The common misalignment of both
 //      triads is then observable (a body-axis turn about a known axis), so the result is in the
@@ -24,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "sinscal/filter/attitude_input.hpp"
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/no_reference.hpp"
 #include "sinscal/mechanization/turntable.hpp"
@@ -42,7 +44,7 @@ struct ProgramStep {
 };
 
 /// A commanded program: its steps in order, and the 1-sigma of each commanded angle.
-struct CommandedProgram {
+struct TableProgram {
   std::vector<ProgramStep> steps;
   double angle_sigma = 0.0;  // [rad]
 };
@@ -63,7 +65,7 @@ class ProgramMismatch : public std::invalid_argument {
  public:
   ProgramMismatch(std::size_t step, double t, const std::string& what)
       : std::invalid_argument(what), step_(step), t_(t) {}
-  std::size_t step() const { return step_; }  // index into CommandedProgram::steps
+  std::size_t step() const { return step_; }  // index into TableProgram::steps
   double t() const { return t_; }              // [s]
 
  private:
@@ -74,18 +76,17 @@ class ProgramMismatch : public std::invalid_argument {
 /// Steps 1-2: the transitions of the program over `rest` (the detected rests, sorted), checked
 /// against the gyro data of `imu` compensated with `gyro` (rewound before and after). Throws
 /// ProgramMismatch; std::invalid_argument if the program has no dwell.
-std::vector<CommandedTransition> match_program(const CommandedProgram& program, const std::vector<RestInterval>& rest,
+std::vector<CommandedTransition> match_program(const TableProgram& program, const std::vector<RestInterval>& rest,
                                                double trim, ImuSource& imu, const TriadErrors& gyro);
 
-/// The filter configuration of step 3 (no_reference_filter_config, without the null-direction
-/// constraint and the held common misalignment, plus the program's observations).
-CalibrationConfig program_filter_config(const CalibrationConfig& config, const NoReferenceAlignment& alignment,
-                                        const CommandedProgram& program,
-                                        const std::vector<CommandedTransition>& transitions);
+/// What step 3 observes of the matched motions (CommandedProgram::observations); the filter runs
+/// with no_reference_filter_config.
+CommandedProgramSettings program_observations(const TableProgram& program,
+                                              const std::vector<CommandedTransition>& transitions);
 
 /// Steps 1-3. `alignment` (optional) receives what step 1 found, `transitions` what step 2 matched.
 CalibrationResult calibrate_with_program(const CalibrationConfig& config, ImuSource& imu,
-                                         const CommandedProgram& program, NoReferenceAlignment* alignment = nullptr,
+                                         const TableProgram& program, NoReferenceAlignment* alignment = nullptr,
                                          std::vector<CommandedTransition>* transitions = nullptr,
                                          const std::function<void(const HistoryRecord&)>& on_history = nullptr);
 

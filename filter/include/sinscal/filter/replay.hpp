@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/commanded_transition.hpp"
 #include "sinscal/filter/observation_models.hpp"
 
 namespace sinscal {
@@ -93,7 +94,13 @@ struct EpochMeasurements {
 
 class Replay {
  public:
-  Replay(const CalibrationConfig& config, const StateLayout& layout);
+  /// `constrained_attitude_reset`: the attitude rows of the covariance reset after each attitude
+  /// feedback, constrained to the common-misalignment null direction (observability_constrained_reset;
+  /// SelfAlignmentAtRest::rotate_covariance_with_correction).
+  /// `program` (optional, CommandedProgram; held by the caller): the commanded motions observed
+  /// against a clone of the attitude (the layout must hold kProgramCloneGroup).
+  Replay(const CalibrationConfig& config, const StateLayout& layout, bool constrained_attitude_reset = false,
+         const CommandedProgramSettings* program = nullptr);
 
   const StateLayout& layout() const { return layout_; }
   ClosedLoopEstimate& estimate() { return estimate_; }
@@ -107,7 +114,7 @@ class Replay {
   const std::vector<Observation3>& observations() const { return observations_; }
 
   void begin_pass(int pass, const Eigen::MatrixXd& P_start);
-  /// With a program (no_reference.program): the attitude C_n_b (after its corrections) at a rest
+  /// With a program (the constructor's): the attitude C_n_b (after its corrections) at a rest
   /// epoch, or at the start of a pass, becomes the clone the next commanded motion is observed
   /// against (commanded_transition.hpp); its error-state rows are the attitude's. feed_back()
   /// takes it at every epoch at rest.
@@ -154,8 +161,9 @@ class Replay {
   const CalibrationConfig& config_;
   const StateLayout& layout_;
   const StateGroup* table_arm_group_;  // the estimated table lever arm's group, or nullptr
+  bool constrained_attitude_reset_;
   // The common-misalignment directions of the layout for the constrained covariance reset
-  // (no_reference.rotate_covariance_with_correction; empty otherwise).
+  // (constrained_attitude_reset_; empty otherwise).
   CouplingSubspace common_directions_;
   ClosedLoopEstimate estimate_;
   ErrorStateKalman kf_;
@@ -192,7 +200,8 @@ class Replay {
   double held_nis_ = 0.0;         // of the streaks that ended in an update (counted as forced)
   bool held_while_turning_ = false;
   std::vector<Glitch> resets_;
-  // The program's clone (no_reference.program; clone_group_ nullptr otherwise).
+  // The program's clone (a CommandedProgram's; clone_group_ nullptr otherwise).
+  const CommandedProgramSettings* program_ = nullptr;
   const StateGroup* clone_group_ = nullptr;
   Matrix3 C_n_b_clone_ = Matrix3::Identity();
   std::size_t clone_transition_ = 0;  // the next transition when the clone was taken
@@ -237,7 +246,7 @@ Eigen::MatrixXd observability_constrained_reset(const CouplingSubspace& directio
                                                 const Vector3& phi_hat);
 
 /// The start covariance of a pass whose initial attitude comes from an alignment
-/// (CalibrationConfig::no_reference.initial_alignment): P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.
+/// (SelfAlignmentAtRest): P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.
 Eigen::MatrixXd aligned_prior(const StateLayout& layout, const Eigen::MatrixXd& P_pass, const AlignedAttitude& aligned);
 
 /// 1-sigma of the 12 SPEC parameters of a triad from a covariance over the layout (J P J^T).

@@ -47,9 +47,9 @@ TurntableSequence load_sequence(const std::string& path);
 /// ({"dwell": {}}), a rotation its rate_dps (and accel_dps2), and {"reposition": {}} is a motion
 /// nobody measured (a hand placing the IMU on its next face). "rate_hz" is optional and durations
 /// need not be whole samples (the timing comes from the data). `angle_sigma` [rad] is stored.
-CommandedProgram read_program(const JsonView& root, double angle_sigma);
+TableProgram read_program(const JsonView& root, double angle_sigma);
 /// Loads a program file and reads it.
-CommandedProgram load_program(const std::string& path, double angle_sigma);
+TableProgram load_program(const std::string& path, double angle_sigma);
 
 /// Loads a sequence file and lays out its trajectory; a library-level rejection (which read_sequence
 /// should already have caught) is reported as an InputError naming the file.
