@@ -8,7 +8,8 @@ RMS of error/sigma per parameter). Used for the figures in docs/calibration.md.
 
 --accel-dps2 gives every rotation of the sequence that angular acceleration (ramped turns).
 --program removes each run's reference file and names the sequence as its program instead
-("reference_kind": "program", docs/reference_formats.md).
+("reference_kind": "program", docs/reference_formats.md), with --program-sigma-deg S as its
+"program_sigma_deg".
 The 95 % bands are those of a correct filter: mean NEES ~ chi2(N k)/N, RMS z ~ sqrt(chi2(N)/N)
 (normal approximations, N >= 30).
 """
@@ -39,6 +40,7 @@ def main():
     ap.add_argument("n", type=int)
     ap.add_argument("--accel-dps2", type=float)
     ap.add_argument("--program", action="store_true")
+    ap.add_argument("--program-sigma-deg", type=float)
     ap.add_argument("--work")
     args = ap.parse_args()
     work = args.work or tempfile.mkdtemp(prefix="sinscal_mc_")
@@ -61,6 +63,8 @@ def main():
             os.remove(os.path.join(run, "reference.csv"))
             manifest["reference_kind"] = "program"
             manifest["program"] = "program.json"
+            if args.program_sigma_deg:
+                manifest["program_sigma_deg"] = args.program_sigma_deg
             json.dump(seq, open(os.path.join(run, "program.json"), "w"))
             json.dump(manifest, open(os.path.join(run, "run.json"), "w"))
         subprocess.run([args.sinscal, "calibrate", os.path.join(run, "run.json"), "--out", out, "--quiet"],
