@@ -189,8 +189,8 @@ struct Workspace {
     if (gimbal.exit_status != 0) throw std::runtime_error("catalogue workspace: simulate --gimbal-angles failed\n" + gimbal.describe());
     gimbal_reference = read_text_file(root.file("gimbal/reference.csv"));
     gimbal_manifest = read_text_file(root.file("gimbal/run.json"));
-    write_text_file(root.file("program/program.json"), kProgramSequence);
-    const CommandResult program = run_command({kExe, "simulate", root.file("program/program.json"), "--imu",
+    write_text_file(root.file("program.json"), kProgramSequence);
+    const CommandResult program = run_command({kExe, "simulate", root.file("program.json"), "--imu",
                                                kNavigationImu, "--out", root.file("program"), "--seed", "7", "--quiet"});
     if (program.exit_status != 0) throw std::runtime_error("catalogue workspace: simulate (program) failed\n" + program.describe());
     program_imu = read_text_file(root.file("program/imu.csv"));
@@ -198,6 +198,7 @@ struct Workspace {
                                          "\"program\": \"program.json\""),
                                 "\"quaternion\"", "\"program\"");
     write_text_file(root.file("program/run.json"), program_manifest);
+    write_text_file(root.file("program/program.json"), kProgramSequence);
   }
 };
 
