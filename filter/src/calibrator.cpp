@@ -295,8 +295,9 @@ class DataFrontEnd {
 // History records every history_interval (CalibrationConfig), at the start and the end of each pass.
 class HistoryWriter {
  public:
-  HistoryWriter(const std::function<void(const HistoryRecord&)>& sink, double interval)
-      : sink_(sink), interval_(interval) {}
+  // `states`: the leading states recorded (the result's layout; the program's clone follows them).
+  HistoryWriter(const std::function<void(const HistoryRecord&)>& sink, double interval, int states)
+      : sink_(sink), interval_(interval), states_(states) {}
 
   void begin_pass(int pass, double t, const Replay& replay) {
     pass_ = pass;
@@ -314,14 +315,15 @@ class HistoryWriter {
     HistoryRecord h;
     h.pass = pass_;
     h.t = t;
-    h.estimate = replay.estimate().state();
-    h.sigma = replay.filter().P().diagonal().cwiseMax(0.0).cwiseSqrt();
+    h.estimate = replay.estimate().state().head(states_);
+    h.sigma = replay.filter().P().diagonal().head(states_).cwiseMax(0.0).cwiseSqrt();
     sink_(h);
   }
 
  private:
   const std::function<void(const HistoryRecord&)>& sink_;
   double interval_;
+  int states_;
   int pass_ = 0;
   double next_ = 0.0;
 };
@@ -396,7 +398,16 @@ void start_pass(PassContext& c, int pass, const Eigen::MatrixXd& prior) {
                               align_at(c.config, self.alignment, estimate.gyro(), estimate.accelerometer());
                           c.result.t_start = first.t;
                           c.data.start(aligned.q_n_b);
-                          c.replay.begin_pass(pass, aligned_prior(c.result.layout, prior, aligned));
+                          c.replay.begin_pass(pass, aligned_prior(c.replay.layout(), prior, aligned));
+                        },
+                        [&](const CommandedProgram& program) {
+                          const AlignedAttitude aligned =
+                              align_at(c.config, program.alignment, estimate.gyro(), estimate.accelerometer());
+                          c.result.t_start = first.t;
+                          c.data.start(aligned.q_n_b);
+                          c.replay.begin_pass(pass, aligned_prior(c.replay.layout(), prior, aligned));
+                          // The first commanded motion is observed against the attitude at the start.
+                          c.replay.clone_attitude(aligned.q_n_b.toRotationMatrix());
                         }},
              c.attitude);
   c.history.begin_pass(pass, first.t, c.replay);
@@ -430,6 +441,9 @@ EpochMeasurements epoch_measurements(PassContext& c, double t, std::size_t& rest
                         },
                         [&](const SelfAlignmentAtRest& self) {
                           m.at_rest = inside_rest(self.alignment.rest, t, rest_hint);
+                        },
+                        [&](const CommandedProgram& program) {
+                          m.at_rest = inside_rest(program.alignment.rest, t, rest_hint);
                         }},
              c.attitude);
   return m;
@@ -593,7 +607,8 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
   if (!(config.filter_rate_hz > 0.0)) throw std::invalid_argument("filter rate must be positive");
   if (config.passes.max < 1) throw std::invalid_argument("at least one pass is needed");
   const SelfAlignmentAtRest* const self_aligned = std::get_if<SelfAlignmentAtRest>(&attitude);
-  if (self_aligned && config.observe != Observation::velocity) {
+  const bool aligned_at_rest = self_aligned || std::holds_alternative<CommandedProgram>(attitude);
+  if (aligned_at_rest && config.observe != Observation::velocity) {
     throw std::invalid_argument("without a reference attitude only the velocity is observed (Observation::velocity)");
   }
   CalibrationResult result;
@@ -604,8 +619,18 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
   // The real-data terms need the neighbouring samples; without them the SPEC compensation.
   const bool windows = has_imu_extra_groups(layout) || config.initial.extra.any();
 
-  Replay replay(config, layout, self_aligned && self_aligned->rotate_covariance_with_correction);
-  PassControl control(config, prior_covariance(layout, config));
+  // A program reference observes against a clone of the attitude, a group of the replay only.
+  const CommandedProgram* const program = std::get_if<CommandedProgram>(&attitude);
+  StateLayout replay_layout = layout;
+  if (program) {
+    replay_layout.add_group(kProgramCloneGroup, Quantity::attitude,
+                            {std::string(kProgramCloneGroup) + "[0]", std::string(kProgramCloneGroup) + "[1]",
+                             std::string(kProgramCloneGroup) + "[2]"},
+                            Eigen::VectorXd::Constant(3, config.prior.attitude_sigma));
+  }
+  Replay replay(config, replay_layout, self_aligned && self_aligned->rotate_covariance_with_correction,
+                program ? &program->observations : nullptr);
+  PassControl control(config, prior_covariance(replay_layout, config));
   // Worker threads read the streams ahead, so that parsing the files overlaps the filter: the IMU
   // stream given a second CPU, the reference too given a third (on two CPUs a third busy thread
   // takes turns with the filter's: slower, docs/benchmarks.md).
@@ -618,7 +643,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
     interpolator.emplace(reference_ahead ? static_cast<ReferenceSource&>(*reference_ahead) : recorded->source.get());
   }
   DataFrontEnd data(config, imu_ahead ? static_cast<ImuSource&>(*imu_ahead) : imu, windows);
-  HistoryWriter history(on_history, config.history_interval);
+  HistoryWriter history(on_history, config.history_interval, layout.size());
   PassContext context{config, attitude, data, interpolator, replay, history, result, std::nullopt, std::nullopt};
   if (self_aligned && self_aligned->hold_common_misalignment) context.common_shift = common_rotation_shift(layout);
   Eigen::VectorXd previous = replay.estimate().parameters();
@@ -628,7 +653,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
     } catch (const FilterDivergence& e) {
       // A covariance that breaks down in a run without a reference: the initial attitude is the
       // one input the data do not check before the filter runs.
-      if (!self_aligned) throw;
+      if (!aligned_at_rest) throw;
       throw CalibrationMisfit("pass " + std::to_string(pass) + ": " + e.what() + ": " + kAlignmentHint,
                               MisfitCause::alignment, estimate_change(replay.estimate(), config));
     }
@@ -640,7 +665,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
   }
   const ImuParameters change = estimate_change(replay.estimate(), config);
   require_consistent(config, result.passes.back(), replay.max_forced_nis(), change, table_arm,
-                     replay.held_while_turning(), self_aligned != nullptr);
+                     replay.held_while_turning(), aligned_at_rest);
   // A run with a reference whose last pass rejected many innovations: the estimates are returned, but
   // as not converged, with the likely cause (a left-out table lever arm or term, an installation model
   // that cannot represent the installation, outliers).
@@ -652,7 +677,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
   if (misfit) result.converged = false;
   if (!result.converged) {
     const auto [cause, hint] =
-        misfit_cause(config, result.passes.back(), change, table_arm, replay.held_while_turning(), self_aligned != nullptr);
+        misfit_cause(config, result.passes.back(), change, table_arm, replay.held_while_turning(), aligned_at_rest);
     result.likely_misfit = cause;
     result.misfit_explanation = hint;
     // The last pass fits the data and shows no signature: the passes ran out while still moving.
@@ -682,6 +707,12 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
     }
   }
   assemble_result(replay, result);
+  result.commanded_program = program != nullptr;
+  if (replay_layout.size() > layout.size()) {
+    // The clone is the last group: the result's states lead.
+    result.covariance = result.covariance.topLeftCorner(layout.size(), layout.size()).eval();
+    result.state_estimate = result.state_estimate.head(layout.size()).eval();
+  }
   result.navigation_resets = replay.resets();
   return result;
 }

@@ -9,9 +9,11 @@
 //                        the zero velocity is observed inside the rest intervals only, and the
 //                        common misalignment of both triads, which nothing observes, is kept
 //                        consistent (the constrained covariance reset, held after the first pass).
-// A further alternative (the commanded table program as the reference) joins the variant; every
-// place that depends on the kind of run visits it (calibrator.cpp), so a new alternative is a
-// compile error until each of them says what it does.
+//   CommandedProgram     no recorded attitude, but the program the table executed
+//                        (commanded_program.hpp): as SelfAlignmentAtRest, plus the commanded
+//                        motions between rests as attitude-change observations.
+// Every place that depends on the kind of run visits it (calibrator.cpp), so a new alternative is
+// a compile error until each of them says what it does.
 #pragma once
 
 #include <Eigen/Core>
@@ -21,6 +23,7 @@
 #include <vector>
 
 #include "sinscal/filter/multi_position_fit.hpp"
+#include "sinscal/filter/commanded_transition.hpp"
 #include "sinscal/filter/rest_detection.hpp"
 #include "sinscal/filter/settings.hpp"
 #include "sinscal/filter/sources.hpp"
@@ -91,7 +94,16 @@ struct SelfAlignmentAtRest {
   bool hold_common_misalignment = true;
 };
 
+/// The commanded program as the reference (commanded_program.hpp): as SelfAlignmentAtRest (each
+/// pass starts from the coarse alignment, zero velocity inside the rests), plus each commanded
+/// motion between two rests as an observation of the attitude change (commanded_transition.hpp).
+/// The common misalignment is observed: no constrained reset, nothing held.
+struct CommandedProgram {
+  NoReferenceAlignment alignment;
+  CommandedProgramSettings observations;  // the matched motions and their noise
+};
+
 /// The attitude input of calibrate().
-using AttitudeInput = std::variant<RecordedReference, SelfAlignmentAtRest>;
+using AttitudeInput = std::variant<RecordedReference, SelfAlignmentAtRest, CommandedProgram>;
 
 }  // namespace sinscal
