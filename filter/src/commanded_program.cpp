@@ -45,7 +45,7 @@ CommandedTransition compose(const TableProgram& program, const ProgramMotion& mo
   CommandedTransition transition;
   transition.step = motion.first_step;
   for (std::size_t index : motion.steps) {
-    const ProgramStep& s = program.steps[index];
+    const CommandedStep& s = program.steps[index];
     const Matrix3 rotation = exp_so3(s.angle * unit_axis(s.axis));
     if (s.frame == RotationFrame::body) {
       transition.R_b = transition.R_b * rotation;
@@ -57,7 +57,7 @@ CommandedTransition compose(const TableProgram& program, const ProgramMotion& mo
   Matrix3 body_after = Matrix3::Identity();  // B_{i+1} ... B_m
   Matrix3 nav_after = Matrix3::Identity();   // N_k ... N_{j+1}
   for (auto it = motion.steps.rbegin(); it != motion.steps.rend(); ++it) {
-    const ProgramStep& s = program.steps[*it];
+    const CommandedStep& s = program.steps[*it];
     const Vector3 u = unit_axis(s.axis);
     const Matrix3 rotation = exp_so3(s.angle * u);
     if (s.frame == RotationFrame::body) {
@@ -119,7 +119,7 @@ MeasuredTurn measured_turn(const TableProgram& program, const ProgramMotion& mot
   bool navigation = false;
   std::string command;
   for (std::size_t index : motion.steps) {
-    const ProgramStep& s = program.steps[index];
+    const CommandedStep& s = program.steps[index];
     navigation = navigation || s.frame == RotationFrame::navigation;
     if (!command.empty()) command += ", then ";
     command += degrees(s.angle) + " about the " + (s.frame == RotationFrame::body ? "body " : "navigation ") +
@@ -131,7 +131,7 @@ MeasuredTurn measured_turn(const TableProgram& program, const ProgramMotion& mot
     // One axis, fixed in b and in n during the turn: the increments sum to angle * u_b (a full
     // turn counts 360 deg). u_b is the axis for a body axis, the rest's specific force (up) for
     // the navigation z axis; about a horizontal navigation axis only the size is compared.
-    const ProgramStep& s = program.steps[motion.steps.front()];
+    const CommandedStep& s = program.steps[motion.steps.front()];
     const Vector3 u = unit_axis(s.axis);
     turn.measured = vector_text(sum) + " in b";
     if (s.frame == RotationFrame::body) {
@@ -181,8 +181,8 @@ std::vector<CommandedTransition> match_program(const TableProgram& program, cons
   std::vector<ProgramMotion> motions;  // motions[j] between rests[j] and rests[j + 1]
   std::optional<ProgramMotion> trailing;
   for (std::size_t i = 0; i < program.steps.size(); ++i) {
-    const ProgramStep& s = program.steps[i];
-    if (s.kind == ProgramStep::Kind::dwell) {
+    const CommandedStep& s = program.steps[i];
+    if (s.kind == CommandedStep::Kind::dwell) {
       if (trailing || rests.empty()) {
         if (trailing) motions.push_back(*trailing);
         trailing.reset();
@@ -201,7 +201,7 @@ std::vector<CommandedTransition> match_program(const TableProgram& program, cons
     }
     if (!trailing) trailing = ProgramMotion{i, {}, false};
     trailing->steps.push_back(i);
-    if (s.kind == ProgramStep::Kind::reposition) trailing->reposition = true;
+    if (s.kind == CommandedStep::Kind::reposition) trailing->reposition = true;
   }
   if (rests.empty()) throw std::invalid_argument("the program has no dwell");
 

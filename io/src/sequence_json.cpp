@@ -155,14 +155,14 @@ std::vector<TurntableStep> read_hand_session(const JsonView& hand, double rate_h
 }
 
 // A program step (read_program): what is known of a dwell, a rotation or a reposition.
-ProgramStep read_program_step(const JsonView& step) {
+CommandedStep read_program_step(const JsonView& step) {
   if (!step.is_object()) {
     step.fail_expected("an object {\"dwell_s\": ...}, {\"dwell\": {}}, {\"rotate\": {...}} or {\"reposition\": {}}");
   }
   int kinds = 0;
   for (const char* kind : {"dwell_s", "dwell", "rotate", "reposition"}) kinds += step.raw().contains(kind) ? 1 : 0;
   if (kinds != 1) step.fail("expected exactly one of \"dwell_s\", \"dwell\", \"rotate\" and \"reposition\"");
-  ProgramStep result;
+  CommandedStep result;
   if (step.raw().contains("dwell_s")) {
     reject_unknown_members(step, {"dwell_s", "description"});
     result.duration = positive(step.at("dwell_s"));
@@ -173,7 +173,7 @@ ProgramStep read_program_step(const JsonView& step) {
     reject_unknown_members(step, {kind, "description"});
     const JsonView body = step.at(kind);
     if (!body.is_object() || !body.raw().empty()) body.fail_expected("an empty object {}");
-    result.kind = std::string(kind) == "dwell" ? ProgramStep::Kind::dwell : ProgramStep::Kind::reposition;
+    result.kind = std::string(kind) == "dwell" ? CommandedStep::Kind::dwell : CommandedStep::Kind::reposition;
     return result;
   }
   reject_unknown_members(step, {"rotate", "description"});
@@ -182,7 +182,7 @@ ProgramStep read_program_step(const JsonView& step) {
     rotate.fail_expected("an object {\"axis\", \"frame\", \"angle_deg\"[, \"rate_dps\", \"accel_dps2\"]}");
   }
   reject_unknown_members(rotate, {"axis", "frame", "angle_deg", "rate_dps", "accel_dps2"});
-  result.kind = ProgramStep::Kind::rotate;
+  result.kind = CommandedStep::Kind::rotate;
   result.axis = read_axis(rotate.at("axis"));
   result.frame = read_frame(rotate.at("frame"));
   const JsonView angle_view = rotate.at("angle_deg");

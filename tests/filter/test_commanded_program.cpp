@@ -19,15 +19,15 @@ constexpr double kThreeSigma = 3.0;
 // io::kWeakRatio: a direction whose posterior over prior sigma is below it is observable.
 constexpr double kObservableRatio = 0.1;
 
-ProgramStep dwell(std::optional<double> duration) {
-  ProgramStep s;
+CommandedStep dwell(std::optional<double> duration) {
+  CommandedStep s;
   s.duration = duration;
   return s;
 }
 
-ProgramStep rotation(RotationAxis axis, RotationFrame frame, double angle_deg) {
-  ProgramStep s;
-  s.kind = ProgramStep::Kind::rotate;
+CommandedStep rotation(RotationAxis axis, RotationFrame frame, double angle_deg) {
+  CommandedStep s;
+  s.kind = CommandedStep::Kind::rotate;
   s.axis = axis;
   s.frame = frame;
   s.angle = angle_deg * kDeg;
@@ -217,11 +217,11 @@ TEST_CASE("program reference: a program that does not fit the data names the ste
   }
   SECTION("partial knowledge: dwells without durations, a reposition instead of a turn") {
     TableProgram partial = right;
-    for (ProgramStep& s : partial.steps) {
-      if (s.kind == ProgramStep::Kind::dwell) s.duration.reset();
+    for (CommandedStep& s : partial.steps) {
+      if (s.kind == CommandedStep::Kind::dwell) s.duration.reset();
     }
-    partial.steps[3] = ProgramStep{};
-    partial.steps[3].kind = ProgramStep::Kind::reposition;
+    partial.steps[3] = CommandedStep{};
+    partial.steps[3].kind = CommandedStep::Kind::reposition;
     CHECK(match_program(partial, alignment.rest, alignment.detection.trim, imu, config.initial.gyro).size() == 17);
   }
 }

@@ -33,7 +33,7 @@
 namespace sinscal {
 
 /// One step of a program, with what is known of it.
-struct ProgramStep {
+struct CommandedStep {
   enum class Kind { dwell, rotate, reposition };
   Kind kind = Kind::dwell;
   std::optional<double> duration;            // dwell: [s], if known
@@ -45,7 +45,7 @@ struct ProgramStep {
 
 /// A commanded program: its steps in order, and the 1-sigma of each commanded angle.
 struct TableProgram {
-  std::vector<ProgramStep> steps;
+  std::vector<CommandedStep> steps;
   double angle_sigma = 0.0;  // [rad]
 };
 
