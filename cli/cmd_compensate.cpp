@@ -1,6 +1,6 @@
 // sinscal compensate RUN.json --params PARAMS.json --out DIR [--allow-gaps] [--quiet]
 // Applies a calibration to a run: DIR/imu.csv holds the increments compensated with the exact
-// inverse of the SPEC section 2 model (both triads, dt from the time stamps), DIR/run.json a
+// inverse of the docs/formats.md section 2 model (both triads, dt from the time stamps), DIR/run.json a
 // manifest naming it and the run's original reference (paths relative to DIR), so the compensated
 // run can be replayed (calibrate, navigation). PARAMS.json is any parameter file (a calibration
 // result, a simulator truth) or a campaign model (MODEL.json of `sinscal campaign`), evaluated at the

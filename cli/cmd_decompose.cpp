@@ -1,6 +1,6 @@
-// sinscal decompose PARAMS.json [--json OUT.json]: the polar decomposition of SPEC section 3 for both
+// sinscal decompose PARAMS.json [--json OUT.json]: the polar decomposition of docs/formats.md section 3 for both
 // installation matrices of a parameter file, as a table (arcsec and 1e-3 rad) and optionally as the
-// SPEC section 6 JSON (rad).
+// docs/formats.md section 5 JSON (rad).
 #include <iostream>
 #include <memory>
 #include <sstream>

@@ -2,7 +2,7 @@
 // static navigation with the residual installation error of each simplified model
 // (simulator/navigate_experiment.hpp), computed by the nonlinear mechanization and by the linear
 // error model. Prints a table (one row per figure, one column per model, the better simplified
-// model of each row); --json writes SPEC section 6 (arcmin, m/s, nmi); --series one CSV per model (SI).
+// model of each row); --json writes docs/formats.md section 5 (arcmin, m/s, nmi); --series one CSV per model (SI).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -61,7 +61,7 @@ struct NavigateOptions {
 /// How one figure is shown: label, unit conversion from SI, decimals.
 struct FigureFormat {
   NavigationFigure figure;
-  const char* json_key;  // SPEC section 6
+  const char* json_key;  // docs/formats.md section 5
   const char* label;     // table row
   double scale;          // display unit per SI unit
   int decimals;
@@ -100,7 +100,7 @@ bool parse_number(const std::string& text, double& value) {
 
 std::string model_name(InstallationModel model) { return std::string(installation_model_name(model)); }
 
-/// E of SPEC section 6 for one run: each figure's largest absolute value in display units.
+/// E of docs/formats.md section 5 for one run: each figure's largest absolute value in display units.
 nlohmann::json figures_to_json(const NavigationErrors& peak) {
   nlohmann::json E = nlohmann::json::object();
   for (const FigureFormat& format : figure_formats()) {

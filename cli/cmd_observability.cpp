@@ -9,7 +9,7 @@
 // the rank of the normalised information matrix over the whole trajectory and of the PWCS stripped
 // observability matrix, the unobservable directions interpreted against the common-misalignment
 // coupling, and the predicted 1-sigma of every state from a covariance analysis (no data needed).
-// The report is in engineering units; --json writes SPEC section 6's shape in SI units.
+// The report is in engineering units; --json writes docs/formats.md section 5's shape in SI units.
 #include <algorithm>
 #include <cmath>
 #include <iomanip>

@@ -1,7 +1,7 @@
 // sinscal simulate SEQUENCE.json --imu IMU_SPEC.json --out DIR [--seed N] [--no-noise] [--quiet]
 //   [--imu-axes y,x,-z] [--imu-units gyro=deg/s,accelerometer=g] [--clock-jitter TIME [--jittered-rows F]]
 // The turntable simulator (docs/simulator.md): writes DIR/imu.csv, DIR/reference.csv,
-// DIR/truth.json (the true IMU errors, SPEC section 4 parameter file) and DIR/run.json (manifest).
+// DIR/truth.json (the true IMU errors, docs/formats.md section 4 parameter file) and DIR/run.json (manifest).
 //
 // Atomic outputs: the four files are streamed to temporary names in DIR and renamed into place only
 // after everything was written (run.json last, so a run.json always names complete data); an error

@@ -1,6 +1,6 @@
 // Subcommand registration for the sinscal executable. Each command lives in its own file and adds
 // itself to the CLI11 app; main() runs the one that was parsed and maps errors to exit statuses
-// (SPEC section 5): 0 success, 2 bad usage, 1 bad input or failure.
+// (docs/formats.md section 6): 0 success, 2 bad usage, 1 bad input or failure.
 #pragma once
 
 #include <CLI/CLI.hpp>

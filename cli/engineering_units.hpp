@@ -1,4 +1,4 @@
-// Engineering units for human-readable output (SPEC section 1: SI inside, engineering units only
+// Engineering units for human-readable output (docs/formats.md section 1: SI inside, engineering units only
 // in what people read): deg/h for gyro biases, ug for accelerometer biases, ppm for scale
 // factors, arcsec for angles, mm/s for velocity errors; the real-data terms in mm, ug/g^2,
 // deg/h/g and ms.

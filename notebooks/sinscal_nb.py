@@ -24,7 +24,7 @@ from pathlib import Path
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 
-# Engineering units for plots (SPEC section 1: SI in every file, engineering units for people).
+# Engineering units for plots (docs/formats.md section 1: SI in every file, engineering units for people).
 ARCSEC = math.pi / 180.0 / 3600.0          # [rad]
 ARCMIN = math.pi / 180.0 / 60.0            # [rad]
 DEG_PER_HOUR = math.pi / 180.0 / 3600.0    # [rad/s]
@@ -116,7 +116,7 @@ def save_figure(figure, folder, name):
     return path
 
 
-# SPEC section 6 state names: attitude_error[i], velocity_error[i], gyro.bias[i],
+# docs/formats.md section 5 state names: attitude_error[i], velocity_error[i], gyro.bias[i],
 # gyro.scale_factor_error[i], gyro.installation[i][j], the same for accelerometer.
 GROUPS = [
     ("attitude_error", "attitude error", "arcsec", ARCSEC),

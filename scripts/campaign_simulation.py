@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """A simulated calibration campaign (docs/campaign.md): 11 runs of one IMU from -20 to 60 degC (four at
-25 degC) and a held-out run at 33 degC. The truth of every SPEC section 2 parameter is
+25 degC) and a held-out run at 33 degC. The truth of every docs/formats.md section 2 parameter is
     p(T) = c0 + c1 (T - 25) + c2 (T - 25)^2, plus a turn-on draw per run (biases and scale factors),
 written as one IMU spec per run ({"value": p(T), "sigma": turn-on sigma}, the draw from the run's seed);
 each run is simulated, given its temperature (run.json "temperature_c"), calibrated, and the 11 results

@@ -179,7 +179,7 @@ class ReferenceInterpolator {
 };
 
 // The replay's front-end for the data: reads the IMU stream, compensates each sample with the
-// current estimate (SPEC section 2; with the real-data terms the sample and its neighbours,
+// current estimate (docs/formats.md section 2; with the real-data terms the sample and its neighbours,
 // imu_extra_errors.hpp: the stream is then read one sample ahead) and runs the strapdown
 // mechanization (position held at the site).
 class DataFrontEnd {

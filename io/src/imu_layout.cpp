@@ -24,7 +24,7 @@ struct NamedUnit {
   double si_per_unit;
 };
 
-// The units of SPEC section 4 (rates times the interval are increments).
+// The units of docs/formats.md section 4 (rates times the interval are increments).
 const std::vector<NamedUnit> kGyroUnits = {{"rad", ImuOutputKind::increment, 1.0},
                                            {"deg", ImuOutputKind::increment, kDeg},
                                            {"arcsec", ImuOutputKind::increment, kDeg / 3600.0},

@@ -122,7 +122,7 @@ Matrix3 installation_model_matrix(const Matrix3& dC, InstallationModel model) {
       return dC;
     case InstallationModel::misalignment:
       // First-order eta: the residual dC - [eta x] is then exactly the symmetric part, the
-      // non-orthogonality the model leaves out (SPEC section 3 defines the residual to first order).
+      // non-orthogonality the model leaves out (docs/formats.md section 3 defines the residual to first order).
       return skew(vee(dC));
     case InstallationModel::lower_triangular: {
       Matrix3 lower = Matrix3::Zero();

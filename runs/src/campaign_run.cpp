@@ -326,7 +326,7 @@ ImuParameters campaign_parameters_at(const CampaignModel& model, double temperat
     } else if (slot.kind == "installation") {
       slot.triad->installation(slot.i, slot.j) += value;
     } else {
-      // misalignment angle eta_k: dC = [eta x] (SPEC section 3).
+      // misalignment angle eta_k: dC = [eta x] (docs/formats.md section 3).
       const int a = (slot.i + 1) % 3;
       const int b = (slot.i + 2) % 3;
       slot.triad->installation(b, a) += value;

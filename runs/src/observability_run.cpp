@@ -44,7 +44,7 @@ nlohmann::json subspace_json(const SubspaceAnalysis& a) {
 
 nlohmann::json observability_report_to_json(const ObservabilityReport& r, const CalibrationConfig& config,
                            const ObservabilityRequest& options) {
-  // SPEC section 6: states, rank, singular_values, unobservable of the whole-trajectory analysis.
+  // docs/formats.md section 5: states, rank, singular_values, unobservable of the whole-trajectory analysis.
   nlohmann::json j = subspace_json(r.information);
   j["states"] = r.layout.names();
   j["coupling"] = {{"representable", r.coupling_representable},

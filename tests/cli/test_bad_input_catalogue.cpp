@@ -1,5 +1,5 @@
 // The bad-input catalogue (docs/trust.md): malformed inputs for every command, each run
-// through the real executable, each checked against the whole error contract of SPEC section 5:
+// through the real executable, each checked against the whole error contract of docs/formats.md section 6:
 //   - exit status 1 for bad input, 2 for bad usage; never a signal (a crash, a sanitizer abort);
 //   - ONE message on stderr: for bad input exactly one line "sinscal: error: FILE: WHERE: WHAT",
 //     and the case checks the three parts (the file as given, the line or JSON path, what was

@@ -36,7 +36,7 @@ std::string params_text(const std::function<void(json&)>& mutate = [](json&) {})
 }
 }  // namespace
 
-TEST_CASE("decompose the shipped example: table on stdout, SPEC section 6 JSON matching the library",
+TEST_CASE("decompose the shipped example: table on stdout, formats.md section 5 JSON matching the library",
           "[decompose]") {
   const TemporaryDirectory dir;
   const std::string out_path = dir.file("decomposition.json");

@@ -30,7 +30,7 @@ constexpr double kSameCalibration = 1e-9;
 // A written row: one division by the unit and the interval of the same doubles (a few ulp).
 constexpr double kRowRoundOff = 1e-15;
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-constexpr double kStandardGravity = 9.80665;  // [m/s^2], the unit g of SPEC section 4
+constexpr double kStandardGravity = 9.80665;  // [m/s^2], the unit g of docs/formats.md section 4
 // The added NIS against w^2 / 12: the residues of a slowly varying input (a static IMU's sawtooth)
 // are neither exactly uniform nor independent; measured within 3 %, allowed 25 %.
 constexpr double kQuantisationNisTolerance = 0.25;

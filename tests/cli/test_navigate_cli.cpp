@@ -1,4 +1,4 @@
-// `sinscal navigate` as a user runs it: the table, the SPEC section 6 JSON, the CSV series, and the
+// `sinscal navigate` as a user runs it: the table, the docs/formats.md section 5 JSON, the CSV series, and the
 // exit statuses of bad usage (2) and bad input (1) with nothing left behind.
 #include <catch2/catch.hpp>
 #include <algorithm>
@@ -42,7 +42,7 @@ std::set<std::string> keys_of(const json& object) {
   return keys;
 }
 
-/// The SPEC section 6 figures of a library run, in the JSON's units.
+/// The docs/formats.md section 5 figures of a library run, in the JSON's units.
 json expected_figures(const NavigationErrors& peak) {
   return {{"pitch_arcmin", peak.pitch * kArcminPerRad},       {"roll_arcmin", peak.roll * kArcminPerRad},
           {"yaw_arcmin", peak.yaw * kArcminPerRad},           {"v_east_mps", peak.v_east},
@@ -85,7 +85,7 @@ TEST_CASE("navigate a short run: JSON equal to the library, series one row a min
   const std::vector<NavigateModelResult> expected =
       run_navigate_experiment(config, parameters.gyro.installation, parameters.accelerometer.installation);
 
-  SECTION("SPEC section 6 JSON with the library's values") {
+  SECTION("formats.md section 5 JSON with the library's values") {
     const json document = json::parse(test::read_text_file(json_path));
     REQUIRE(document.contains("models"));
     CHECK(keys_of(document.at("models")) == std::set<std::string>(kModels.begin(), kModels.end()));

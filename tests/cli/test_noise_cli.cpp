@@ -1,4 +1,4 @@
-// sinscal noise, run as a process on simulated recordings: the SPEC section 5 JSON (SI), the Allan
+// sinscal noise, run as a process on simulated recordings: the docs/formats.md section 6 JSON (SI), the Allan
 // CSV, the engineering-unit table, determinism, and bad input.
 #include <catch2/catch.hpp>
 #include <algorithm>

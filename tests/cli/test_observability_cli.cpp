@@ -51,7 +51,7 @@ TEST_CASE("observability of imupos19, velocity only: report and JSON agree with 
   CHECK_THAT(result.out, Catch::Contains("ug"));
   CHECK_THAT(result.out, Catch::Contains("ppm"));
 
-  // SPEC section 6 shape.
+  // docs/formats.md section 5 shape.
   const json j = json::parse(test::read_text_file(out_path));
   const std::vector<std::string> states = j.at("states").get<std::vector<std::string>>();
   REQUIRE(states.size() == 30);

@@ -168,6 +168,6 @@ TEST_CASE("installation models: names, the per-triad resolution and the SPEC com
   // A model per triad is not a compensation model of one matrix.
   CHECK_THROWS_AS(installation_model_matrix(Matrix3::Zero(), InstallationModel::gyro_full_accel_lower),
                   std::invalid_argument);
-  // The SPEC section 3 models stay the three.
+  // The docs/formats.md section 3 models stay the three.
   CHECK(kInstallationModels.size() == 3);
 }

@@ -33,7 +33,7 @@ MICRO_G = 9.80665e-6
 
 
 def installation(rng, angle):
-    """dC of SPEC section 2: zero diagonal, six small angles."""
+    """dC of docs/formats.md section 2: zero diagonal, six small angles."""
     d = np.zeros((3, 3))
     for i in range(3):
         for j in range(3):
@@ -49,7 +49,7 @@ def triad(rng, bias, scale, angle):
 
 
 def spec_measure(t, x_b):
-    """SPEC section 2: x_meas = (I + diag(k)) (I + dC)^-1 x_b + bias."""
+    """docs/formats.md section 2: x_meas = (I + diag(k)) (I + dC)^-1 x_b + bias."""
     scale = np.eye(3) + np.diag(t["scale_factor_error"])
     return scale @ np.linalg.solve(np.eye(3) + np.array(t["installation"]), x_b) + np.array(t["bias"])
 

@@ -324,7 +324,7 @@ TEST_CASE("the writer refuses an installation matrix with a non-zero diagonal", 
   CHECK_THROWS_AS(io::triad_errors_to_json(triad), std::invalid_argument);
 }
 
-TEST_CASE("decomposition JSON has the SPEC section 6 shape and the library's values", "[params]") {
+TEST_CASE("decomposition JSON has the formats.md section 5 shape and the library's values", "[params]") {
   const ImuParameters parameters = io::read_imu_parameters(io::JsonView(valid_document(), "params.json"));
   const json document = json::parse(io::dump_json(io::decomposition_to_json(parameters)));
   REQUIRE(document.size() == 2);

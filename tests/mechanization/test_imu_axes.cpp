@@ -1,5 +1,5 @@
 // The map of the sensor-model parameters between the IMU's own axes and b, checked against the
-// SPEC section 2 model itself: measurements made in the IMU's axes with the IMU-axis parameters,
+// docs/formats.md section 2 model itself: measurements made in the IMU's axes with the IMU-axis parameters,
 // rotated into b, are what the b-axis model with the mapped parameters measures.
 #include <catch2/catch.hpp>
 #include <random>
@@ -62,7 +62,7 @@ TEST_CASE("imu axes: the b-axis model with mapped parameters reproduces IMU-axis
       const TriadErrors e_b = triad_errors_in_body_axes(e_imu, T);
       CHECK(e_b.installation.diagonal().isZero(0.0));
       const Vector3 x_b(n(rng), n(rng), 9.8 * n(rng));
-      // The IMU measures its own axes' components with its own-axis parameters (SPEC section 2).
+      // The IMU measures its own axes' components with its own-axis parameters (docs/formats.md section 2).
       const Vector3 meas_imu = measure(e_imu, T.transpose() * x_b);
       const Vector3 meas_b = measure(e_b, x_b);
       CHECK((T * meas_imu - meas_b).norm() < kRoundOff * (1.0 + x_b.norm()) * 10.0);

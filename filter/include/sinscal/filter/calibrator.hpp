@@ -1,7 +1,7 @@
 // System-level calibration: replays a turntable run through a closed-loop error-state Kalman
 // filter (StateLayout, error_dynamics, ErrorStateKalman) and estimates the sensor errors.
 //
-// Per IMU sample: compensate the raw increments with the current estimates (SPEC section 2),
+// Per IMU sample: compensate the raw increments with the current estimates (docs/formats.md section 2),
 // run the strapdown mechanization (position held at the site), accumulate the transition matrix.
 // Per filter epoch (filter_rate_hz): predict the covariance, update with the zero velocity of
 // the table and, with Observation::velocity_attitude, the turntable's reference attitude

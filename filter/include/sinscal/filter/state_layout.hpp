@@ -1,4 +1,4 @@
-// The error-state layout of the calibration filter (SPEC section 6 names).
+// The error-state layout of the calibration filter (docs/formats.md section 5 names).
 //
 //   [ attitude_error(3) | velocity_error(3) | gyro states | accelerometer states | optional groups ]
 //
@@ -29,7 +29,7 @@
 
 namespace sinscal {
 
-// The installation model (SPEC section 5 --model) is sinscal::InstallationModel of
+// The installation model (docs/formats.md section 6 --model) is sinscal::InstallationModel of
 // polar_decomposition.hpp: the filter estimates, per triad,
 //   full:             all six off-diagonal entries of dC;
 //   lower_triangular: dC(1,0), dC(2,0), dC(2,1) (the upper entries held at zero);
@@ -37,7 +37,7 @@ namespace sinscal {
 //   gyro_full_accel_lower: the gyro's six entries and the accelerometer's lower three (PSINS's
 //                     model: the state names are the SPEC names of the entries estimated).
 
-/// Observations used by the filter (SPEC section 5 --observe).
+/// Observations used by the filter (docs/formats.md section 6 --observe).
 enum class Observation { velocity, velocity_attitude };
 
 const char* to_string(Observation observation);
@@ -150,7 +150,7 @@ struct CouplingSubspace {
 /// The analytic coupling directions of a layout at the attitude C_n_b(t0).
 CouplingSubspace common_misalignment_directions(const StateLayout& layout, const Matrix3& C_n_b0);
 
-/// Number of states of the SPEC's full model (SPEC section 6: 30 states for --model full).
+/// Number of states of the SPEC's full model (docs/formats.md section 5: 30 states for --model full).
 inline constexpr int kSpecFullModelStates = NavIdx::size + 2 * TriadParam::size;
 static_assert(kSpecFullModelStates == 30, "SPEC: 30 states for --model full");
 /// Maximum number of states of any layout: the full model plus the optional groups (the 19 IMU

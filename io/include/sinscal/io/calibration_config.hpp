@@ -10,7 +10,7 @@
 //     "prior": {"attitude": "10 arcsec", "velocity_mps": 1e-3,
 //               "gyro": {"bias": "0.1 deg/h", "scale_factor_error": "300 ppm", "installation": "5 arcmin"},
 //               "accelerometer": {"bias": "500 ug", "scale_factor_error": "300 ppm", "installation": "5 arcmin"}},
-//     "initial_estimate": "params.json" | {parameter object of SPEC section 4},
+//     "initial_estimate": "params.json" | {parameter object of docs/formats.md section 4},
 //     "bias_random_walk": {"gyro": "0 deg/h/sqrt(h)"..., "accelerometer": ...}   (SI numbers)
 //     "gate_probability": 0.99999,
 //     "passes": {"max": 5, "convergence_sigma": 0.1},

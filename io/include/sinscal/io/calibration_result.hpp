@@ -1,8 +1,8 @@
 // The calibration result file (RESULT.json) and the history CSV (--history).
 //
-// RESULT.json: the parameter file of SPEC section 4 (gyro, accelerometer: the estimates) plus
+// RESULT.json: the parameter file of docs/formats.md section 4 (gyro, accelerometer: the estimates) plus
 //   "sigma":          the same shape, 1-sigma (0 for entries the model does not estimate),
-//   "decomposition":  SPEC section 6 shape for both estimated installation matrices,
+//   "decomposition":  docs/formats.md section 5 shape for both estimated installation matrices,
 //   "covariance":     {"states": [names], "matrix": [[...]]} final covariance, SI,
 //   "state_estimate": {name: value} of the parameter states,
 //   "settings":       the configuration actually used (observe, model, rates, noise, priors),

@@ -1,5 +1,5 @@
 // Error types of the io layer and the command line. Every message names the file, the line or JSON
-// path, and what was expected (SPEC section 5); the CLI prints it and exits with status 1.
+// path, and what was expected (docs/formats.md section 6); the CLI prints it and exits with status 1.
 #pragma once
 
 #include <stdexcept>

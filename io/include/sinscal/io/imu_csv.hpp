@@ -1,4 +1,4 @@
-// Fast streaming readers and writers of the SPEC section 4 CSV files.
+// Fast streaming readers and writers of the docs/formats.md section 4 CSV files.
 //
 // IMU data (imu.csv), header line exactly:  t,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z
 //   t = end of the sample interval [s]; increments over (t_prev, t] in rad and m/s, sensor axes.

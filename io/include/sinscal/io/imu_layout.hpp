@@ -1,4 +1,4 @@
-// The IMU's own axes and units in a run (SPEC section 4, run.json "imu_axes" and "imu_units"), and
+// The IMU's own axes and units in a run (docs/formats.md section 4, run.json "imu_axes" and "imu_units"), and
 // the layer that turns imu.csv rows written that way into what the calibrator replays: increments
 // in rad and m/s along the body axes b (right-forward-up).
 //

@@ -1,10 +1,10 @@
-// IMU parameter files (SPEC section 4) and the decomposition JSON (SPEC section 6), SI units:
+// IMU parameter files (docs/formats.md section 4) and the decomposition JSON (docs/formats.md section 5), SI units:
 //
 //   { "gyro":          {"bias": [3], "scale_factor_error": [3], "installation": [[3],[3],[3]]},
 //     "accelerometer": {"bias": [3], "scale_factor_error": [3], "installation": [[3],[3],[3]]} }
 //
 // bias in rad/s (gyro) and m/s^2 (accelerometer), scale_factor_error dimensionless, installation
-// the dC of SPEC section 2 in rad with a zero diagonal. Other members (a calibration result's
+// the dC of docs/formats.md section 2 in rad with a zero diagonal. Other members (a calibration result's
 // "sigma", "decomposition", "covariance", ...) are allowed anywhere and ignored by the reader.
 #pragma once
 
@@ -56,7 +56,7 @@ nlohmann::json decomposition_angles_to_json(const DecompositionAngles& angles);
 /// {"exact": D, "first_order": D} of one triad.
 nlohmann::json polar_decomposition_to_json(const PolarDecomposition& decomposition);
 
-/// SPEC section 6: {"gyro": {"exact": D, "first_order": D}, "accelerometer": {...}}, the output of
+/// docs/formats.md section 5: {"gyro": {"exact": D, "first_order": D}, "accelerometer": {...}}, the output of
 /// `sinscal decompose --json` and the "decomposition" member of a calibration result.
 nlohmann::json decomposition_to_json(const PolarDecomposition& gyro, const PolarDecomposition& accelerometer);
 

@@ -1,4 +1,4 @@
-// Reader and writer of the turntable reference attitude (SPEC section 4, reference.csv), header
+// Reader and writer of the turntable reference attitude (docs/formats.md section 4, reference.csv), header
 // exactly `t,qw,qx,qy,qz`: q_n_b at time t, Hamilton, scalar first, at the IMU rate or slower.
 // Same engine and the same checks as imu_csv.hpp, plus: |q| must be 1 within
 // kReferenceQuaternionTolerance (the quaternion is normalised on reading).

@@ -1,4 +1,4 @@
-// The run manifest (SPEC section 4), run.json:
+// The run manifest (docs/formats.md section 4), run.json:
 //   {"site": {"latitude_deg": ..., "longitude_deg": ..., "height_m": ..., "gravity_mps2": null},
 //    "imu": "imu.csv", "reference": "reference.csv", "rate_hz": 100}
 // "imu" and "reference" are paths, relative ones relative to the manifest's folder. "rate_hz"
@@ -11,7 +11,7 @@
 // the run is calibrated from the zero velocity at rest alone) or "program" (no reference member:
 // "program" names the sequence file the table or a hand executed, read with read_program, and
 // "program_sigma_deg" (optional, > 0) the 1-sigma of each commanded angle).
-// "imu_axes" and "imu_units" (optional, SPEC section 4) give the IMU's own axes and the units of
+// "imu_axes" and "imu_units" (optional, docs/formats.md section 4) give the IMU's own axes and the units of
 // imu.csv's columns (imu_layout.hpp); absent: right-forward-up, rad and m/s increments.
 // "temperature_c" (optional) is the run's temperature [degC] when imu.csv has no temp_c column.
 #pragma once

@@ -1,4 +1,4 @@
-// The sequence JSON of SPEC section 4 (a turntable program; read and written) and the "site" object
+// The sequence JSON of docs/formats.md section 4 (a turntable program; read and written) and the "site" object
 // it shares with the run manifest:
 //   { "site": {"latitude_deg": 45.75, "longitude_deg": 126.63, "height_m": 150.0, "gravity_mps2": null},
 //     "rate_hz": 100,
@@ -55,7 +55,7 @@ TableProgram load_program(const std::string& path, double angle_sigma);
 /// should already have caught) is reported as an InputError naming the file.
 TurntableTrajectory load_trajectory(const std::string& path);
 
-/// A sequence as a SPEC section 4 document (angles and rates in the shortest decimal degrees that
+/// A sequence as a docs/formats.md section 4 document (angles and rates in the shortest decimal degrees that
 /// read back to the same radians; `description` omitted when empty). read_sequence(sequence_to_json(s))
 /// gives back s.
 nlohmann::json sequence_to_json(const TurntableSequence& sequence, const std::string& description = "");

@@ -1,5 +1,5 @@
 // Quantities with written-out engineering units in input files, converted to SI at the edge
-// (SPEC section 1). A quantity is a JSON number (already SI) or a string "VALUE UNIT" such as
+// (docs/formats.md section 1). A quantity is a JSON number (already SI) or a string "VALUE UNIT" such as
 // "0.01 deg/h", "50 ug", "10 ppm", "10 arcsec", "0.001 deg/sqrt(h)", "5 ug/sqrt(Hz)", "300 s".
 // A string without a unit ("1e-5") is SI too. The unit must belong to the required dimension;
 // the accepted units of each dimension are listed by units_of() and in docs/simulator.md.

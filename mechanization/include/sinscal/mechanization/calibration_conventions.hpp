@@ -1,9 +1,9 @@
-// The SPEC section 2 calibration in the conventions of other tools, and back (docs/conventions.md).
+// The docs/formats.md section 2 calibration in the conventions of other tools, and back (docs/conventions.md).
 //
 // Every convention below is an affine compensation map of the raw (nominally scaled) sensor output
 // x_meas into a true rate / specific force, like SPEC's
 //
-//   x_b = N (x_meas - bias),   N = (I + dC)(I + K)^-1                       (SPEC section 2)
+//   x_b = N (x_meas - bias),   N = (I + dC)(I + K)^-1                       (docs/formats.md section 2)
 //
 // so a conversion is a factorisation of the 3x3 matrix N of each triad (9 numbers) plus the bias
 // (3 numbers): 12 numbers a triad in every convention, so each conversion is exact and invertible.
@@ -12,7 +12,7 @@
 // rotation becomes the tool's frame change: the tool's "IMU frame" differs from the sinscal body
 // frame b by that rotation (a few arcsec to arcmin for a calibrated IMU).
 //
-// Frames: b = sinscal body (the turntable fixture, SPEC section 1); i = the tool's IMU frame.
+// Frames: b = sinscal body (the turntable fixture, docs/formats.md section 1); i = the tool's IMU frame.
 // C_i_b maps b vectors into i (v_i = C_i_b v_b), as everywhere in sinscal.
 // Pure maths: no I/O; errors are std::invalid_argument.
 #pragma once

@@ -1,10 +1,10 @@
-// The IMU's own axes against the body frame b (SPEC section 4, run.json "imu_axes").
+// The IMU's own axes against the body frame b (docs/formats.md section 4, run.json "imu_axes").
 //
 // T = C_b_imu maps a vector in the IMU's axes into b: v_b = T v_imu. It is a signed permutation
 // with det T = +1 (column i is the b axis, with its sign, along which IMU axis i points). |T| is
 // T with its signs dropped (the permutation alone).
 //
-// The SPEC section 2 model in the IMU's axes,
+// The docs/formats.md section 2 model in the IMU's axes,
 //   x_meas_imu = (I + diag(k_imu)) (I + dC_imu)^-1 x_imu + bias_imu,   x_imu = T^T x_b,
 // multiplied by T is the same model in b (T diag(k) T^T = diag(|T| k) for a signed permutation):
 //   x_meas_b = T x_meas_imu = (I + diag(k_b)) (I + dC_b)^-1 x_b + bias_b,

@@ -1,4 +1,4 @@
-// The real-data error terms that are not part of the SPEC section 2 triad model (one
+// The real-data error terms that are not part of the docs/formats.md section 2 triad model (one
 // small struct next to TriadErrors, which stays the one type of both triads):
 //
 //   size effect (accelerometer inner lever arms): accelerometer i sits at r_i from the IMU's

@@ -1,4 +1,4 @@
-// One IMU output sample (SPEC section 4, imu.csv): increments over (t_prev, t] in sensor axes.
+// One IMU output sample (docs/formats.md section 4, imu.csv): increments over (t_prev, t] in sensor axes.
 // Shared by the simulator (writes), the io layer (reads/writes CSV) and the filter (replays).
 #pragma once
 
@@ -12,7 +12,7 @@ struct ImuSample {
   Vector3 dv = Vector3::Zero();     // velocity increment [m/s]
 };
 
-/// One turntable reference attitude sample (SPEC section 4, reference.csv).
+/// One turntable reference attitude sample (docs/formats.md section 4, reference.csv).
 struct ReferenceSample {
   double t = 0.0;                           // [s]
   Quaternion q_n_b = Quaternion::Identity(); // body attitude in n (Hamilton)

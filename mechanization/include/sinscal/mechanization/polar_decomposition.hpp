@@ -1,10 +1,10 @@
 // Polar decomposition of an installation matrix into misalignment and non-orthogonality
-// (SPEC section 3), and the simplified installation models a user would compensate with.
+// (docs/formats.md section 3), and the simplified installation models a user would compensate with.
 //
 //   C = I + dC = R * P,   R = U V^T (proper rotation),   P = V S V^T (symmetric positive definite)
 //
 // from the SVD C = U S V^T (Higham 2008, "Functions of Matrices", theorem 8.1). C maps the sensor
-// frame (g~ or a~) into the body frame b (SPEC section 2), so C = R P reads: first the symmetric
+// frame (g~ or a~) into the body frame b (docs/formats.md section 2), so C = R P reads: first the symmetric
 // stretch P of the non-orthogonal sensor axes, then the rigid rotation R of the whole triad.
 //
 //   misalignment angles   eta = log(R)                       (R ~ I + [eta x])
@@ -51,7 +51,7 @@ DecompositionAngles make_decomposition_angles(const Vector3& mu, const Vector3& 
 /// det C <= 0 (then no proper R with a positive-definite P exists).
 PolarDecomposition polar_decompose(const Matrix3& C);
 
-/// Polar decomposition of the installation matrix C = I + dC (dC of SPEC section 2).
+/// Polar decomposition of the installation matrix C = I + dC (dC of docs/formats.md section 2).
 PolarDecomposition decompose_installation(const Matrix3& dC);
 
 /// The first-order form alone: mu from (dC + dC^T)/2, eta = vee((dC - dC^T)/2). Diagonal of dC ignored.
@@ -68,7 +68,7 @@ Matrix3 compose_polar(const Vector3& mu, const Vector3& eta);
 /// first-order decomposition returns mu and eta exactly.
 Matrix3 first_order_installation(const Vector3& mu, const Vector3& eta);
 
-/// Simplified installation models (SPEC section 3).
+/// Simplified installation models (docs/formats.md section 3).
 enum class InstallationModel {
   full,              // dC_model = dC (all six angles)
   misalignment,      // dC_model = [eta x] with the first-order eta = (dC - dC^T)/2 (three angles)

@@ -1,6 +1,6 @@
 // Attitude algebra on SO(3): skew matrices, exp/log of rotation vectors, quaternions.
 //
-// Conventions (SPEC section 1): C_n_b maps body vectors into n; quaternions are Hamilton, scalar
+// Conventions (docs/formats.md section 1): C_n_b maps body vectors into n; quaternions are Hamilton, scalar
 // first when written to files. A rotation vector phi gives C = exp([phi x]) (Rodrigues).
 // References: Groves (2013) sections 2.2-2.3; Savage (1998) section 3.2.2; Sophus so3.hpp for the
 // small-angle branches.

@@ -1,4 +1,4 @@
-// The sensor error model of SPEC section 2, one type for both the gyro and the accelerometer triad:
+// The sensor error model of docs/formats.md section 2, one type for both the gyro and the accelerometer triad:
 //
 //   x_meas = (I + diag(k)) * (I + dC)^-1 * x_b + bias + noise
 //   x_b    = (I + dC) * (I + diag(k))^-1 * (x_meas - bias)          (compensation)
@@ -21,13 +21,13 @@ struct TriadErrors {
   Matrix3 installation = Matrix3::Zero();        // dC, zero diagonal [rad]
 };
 
-/// The errors of a whole IMU (SPEC section 4's parameter file): the same model for both triads.
+/// The errors of a whole IMU (docs/formats.md section 4's parameter file): the same model for both triads.
 struct ImuParameters {
   TriadErrors gyro;           // bias [rad/s]
   TriadErrors accelerometer;  // bias [m/s^2]
 };
 
-/// The 12 parameters of a triad as a vector, in the order of the state names of SPEC section 6:
+/// The 12 parameters of a triad as a vector, in the order of the state names of docs/formats.md section 5:
 /// bias[0..2], scale_factor_error[0..2], installation[i][j] for the off-diagonal (i, j) row by row.
 struct TriadParam {
   static constexpr int bias = 0;

@@ -1,4 +1,4 @@
-// Turntable sequences (SPEC section 4) and their exact kinematics.
+// Turntable sequences (docs/formats.md section 4) and their exact kinematics.
 //
 // A sequence is a list of steps run one after the other by a turntable at a fixed site:
 //   - dwell:  the body stays still for `duration` seconds;
@@ -8,7 +8,7 @@
 //             and stops instantly; with `accel` (rad/s^2) the rate profile is a trapezoid (or a
 //             triangle when the angle is too small to reach `rate`).
 //
-// Frames (SPEC section 1): n = ENU at the site, Earth-fixed (the table does not move over the Earth),
+// Frames (docs/formats.md section 1): n = ENU at the site, Earth-fixed (the table does not move over the Earth),
 // so omega_en_n = 0 and omega_in_n = omega_ie_n. The IMU sits at the table centre (the simulator adds
 // a table lever arm on top, ImuSpec::table_lever_arm), so
 // the specific force is gravity alone: f_ib_b = C_b_n (-g_n) with g_n the plumb-bob gravity of
@@ -57,7 +57,7 @@ struct TurntableStep {
                               std::optional<double> accel_radps2 = std::nullopt);
 };
 
-/// A turntable program at a site (SPEC section 4), SI units.
+/// A turntable program at a site (docs/formats.md section 4), SI units.
 struct TurntableSequence {
   Geodetic site;                                 // latitude/longitude [rad], height [m]
   GravityModel gravity;                          // normal gravity unless surveyed

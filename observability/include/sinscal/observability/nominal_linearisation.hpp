@@ -7,7 +7,7 @@
 //   C_n_b        attitude at mid-interval (exact, TurntableTrajectory::at_segment);
 //   f_ib_n       = -g_n (the table does not accelerate; f_ib_b = C_b_n (-g_n), turntable.hpp);
 //   v_n          = 0, earth = trajectory.earth() (omega_en_n = 0);
-//   dtheta_meas  = the raw increments: measure_increment (SPEC section 2) of the ideal ones, the
+//   dtheta_meas  = the raw increments: measure_increment (docs/formats.md section 2) of the ideal ones, the
 //                  integrals of omega_ib_b and f_ib_b over the interval (with zero errors the raw
 //                  increments are the ideal ones). The ideal increments are computed by
 //                  composite Simpson quadrature on the pieces between the kinks of the rate profile

@@ -7,7 +7,7 @@
 //   - campaign/temperature_model.hpp fits them;
 //   - MODEL.json holds per parameter the coefficients, their sigma, the repeatability and the degree
 //     check, the full covariance of the coefficients, the runs and the temperature range.
-// A MODEL.json read back evaluates to an ImuParameters at a temperature (the SPEC section 2 parameters
+// A MODEL.json read back evaluates to an ImuParameters at a temperature (the docs/formats.md section 2 parameters
 // named by the state names; the misalignment model's angles as dC = [eta x]).
 #pragma once
 

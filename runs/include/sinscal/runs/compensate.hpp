@@ -1,4 +1,4 @@
-// `sinscal compensate`: an imu.csv passed through the exact inverse of the SPEC section 2 model,
+// `sinscal compensate`: an imu.csv passed through the exact inverse of the docs/formats.md section 2 model,
 //   dtheta_b = compensate_increment(gyro, dtheta_meas, dt),  dv_b = compensate_increment(accel, dv_meas, dt)
 // with dt from the time stamps, streamed row by row (memory independent of the run length). With
 // real-data terms (a result's "real_data_terms") compensate_sample instead, with the

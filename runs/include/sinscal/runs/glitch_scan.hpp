@@ -84,7 +84,7 @@ struct GlitchReport {
 GlitchReport glitch_report(const Glitch& glitch, const GlitchScanFiles& files);
 /// "imu.csv line 1234 (t = 12.33 s): dtheta_x spike of 0.01 rad, replaced by the mean of its neighbours"
 std::string glitch_message(const GlitchReport& report);
-/// The result's "glitches" member (SPEC section 4).
+/// The result's "glitches" member (docs/formats.md section 4).
 nlohmann::json glitches_to_json(const std::vector<GlitchReport>& reports);
 
 }  // namespace sinscal::runs

@@ -1,5 +1,5 @@
 // What the simulator needs to know about an IMU (the pure-maths form of the IMU spec JSON,
-// docs/simulator.md): the SPEC section 2 error terms, each a fixed value plus an optional 1-sigma
+// docs/simulator.md): the docs/formats.md section 2 error terms, each a fixed value plus an optional 1-sigma
 // random draw, the white noise densities, an optional first-order Gauss-Markov bias instability,
 // and the noise of the turntable's reference attitude. SI units throughout.
 #pragma once

@@ -1,11 +1,11 @@
 // The navigation experiment of the simplified installation models (`sinscal navigate`).
 //
-// For each model of SPEC section 3 the residual installation error is the only error of an otherwise
+// For each model of docs/formats.md section 3 the residual installation error is the only error of an otherwise
 // perfect IMU. A triad compensated with dC_model while its true installation matrix is dC outputs
 //
 //   x_b_hat = (I + dC_model) (I + dC)^-1 x_b = (I + E) x_b,   E = (dC_model - dC) (I + dC)^-1
 //
-// (SPEC section 2 with k = 0, bias = 0), i.e. an error E x_b ~ -(dC - dC_model) x_b. E is exactly zero
+// (docs/formats.md section 2 with k = 0, bias = 0), i.e. an error E x_b ~ -(dC - dC_model) x_b. E is exactly zero
 // for `full`. The IMU is at rest at the site, level, body axes along East-North-Up (C_n_b = I), so
 //   omega_ib_b = omega_ie_n,   f_ib_b = -g_n = (0, 0, g).
 // Static navigation from the true initial attitude, zero velocity and the true position, height

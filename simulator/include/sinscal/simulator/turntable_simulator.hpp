@@ -1,5 +1,5 @@
 // The turntable simulator: ideal increments of a sequence (ideal_increments.hpp) passed through the
-// SPEC section 2 sensor model with the true errors, plus the random processes of the spec:
+// docs/formats.md section 2 sensor model with the true errors, plus the random processes of the spec:
 //   dtheta_meas = measure_increment(gyro, dtheta_b, dt) + b_gm,g dt + ARW sqrt(dt) w
 //   dv_meas     = measure_increment(accelerometer, dv_b, dt) + b_gm,a dt + VRW sqrt(dt) w
 //   q_ref       = exp(n) q_n_b,  n ~ N(0, sigma_ref^2 I) per axis, white (n in the n frame)
