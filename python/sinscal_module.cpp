@@ -216,7 +216,11 @@ class SignalWatch {
 py::tuple py_design(const std::string& duration, const std::string& out, const std::string& json,
                     const std::string& observe, const std::string& model, const std::string& terms,
                     const std::string& config, const std::string& table, const std::string& baseline,
-                    std::uint64_t seed, int evaluations, const std::string& frontier) {
+                    std::uint64_t seed, int evaluations, const std::string& frontier, double allow_worse) {
+  // The command line's check of --allow-worse (cli/cmd_design.cpp), with its message.
+  if (!(allow_worse >= 0.0 && allow_worse <= 100.0)) {
+    throw io::InputError("--allow-worse: expected a percentage in [0, 100], got " + io::format_double(allow_worse));
+  }
   runs::DesignRequest request;
   request.duration = duration;
   request.out_path = out;
@@ -230,6 +234,7 @@ py::tuple py_design(const std::string& duration, const std::string& out, const s
   request.seed = seed;
   request.evaluations = evaluations;
   request.frontier = frontier;
+  request.allowed_excess = allow_worse / 100.0;
   SignalWatch watch;
   request.stop = watch.stop();
   request.on_progress = [&watch](const design::SearchProgress&, double) { watch.check(); };
@@ -290,7 +295,7 @@ PYBIND11_MODULE(_sinscal, m) {
   m.def("noise", &py_noise, py::arg("input"), py::arg("json"), py::arg("csv"), py::arg("curves"));
   m.def("design", &py_design, py::arg("duration"), py::arg("out"), py::arg("json"), py::arg("observe"),
         py::arg("model"), py::arg("terms"), py::arg("config"), py::arg("table"), py::arg("baseline"), py::arg("seed"),
-        py::arg("evaluations"), py::arg("frontier"));
+        py::arg("evaluations"), py::arg("frontier"), py::arg("allow_worse"));
   m.def("decompose_file", &decompose_file, py::arg("params"));
   m.def("decompose_text", &decompose_text, py::arg("text"), py::arg("name"));
   m.def("resolve_shipped_file", &cli::resolve_shipped_file, py::arg("name"), py::arg("kind"));

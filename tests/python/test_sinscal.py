@@ -263,6 +263,22 @@ def test_design_equals_the_executable_byte_for_byte(tmp_path, monkeypatch):
     assert {**defaults["design"], "sequence": "seq.json"} == r["design"]
 
 
+def test_design_allow_worse_equals_the_executable_byte_for_byte(tmp_path, monkeypatch):
+    (tmp_path / "cli").mkdir()
+    (tmp_path / "py").mkdir()
+    args = dict(DESIGN_ARGS, frontier="none")
+    result = run_cli("design", "--duration", args["duration"], "--evaluations", str(args["evaluations"]),
+                     "--frontier", "none", "--seed", str(args["seed"]), "--allow-worse", "1.5", "--out", "seq.json",
+                     "--json", "report.json", cwd=tmp_path / "cli")
+    assert result.returncode == 0, result.stderr
+    monkeypatch.chdir(tmp_path / "py")
+    sinscal.design(out="seq.json", json="report.json", allow_worse=1.5, **args)
+    for name in ("seq.json", "report.json"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    with pytest.raises(sinscal.InputError, match=r"^--allow-worse: expected a percentage in \[0, 100\], got -1$"):
+        sinscal.design("6 min", tmp_path / "x.json", allow_worse=-1)
+
+
 def test_design_errors_name_the_option_or_file(tmp_path):
     out = tmp_path / "seq.json"
     with pytest.raises(sinscal.InputError, match=r'^--duration: cannot parse "6 parsecs"'):
