@@ -123,11 +123,6 @@ void append_prior(const Vector9& x, const Vector9& x0, const Vector9& sigma, Eig
   }
 }
 
-double rms(const Eigen::VectorXd& r, int per_item) {
-  const double items = static_cast<double>(r.size()) / per_item;
-  return items > 0 ? std::sqrt(r.squaredNorm() / items) : 0.0;
-}
-
 }  // namespace
 
 Matrix3 integrate_motion(const TriadErrors& gyro, const PositionMotion& motion) {
