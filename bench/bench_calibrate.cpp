@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <optional>
 #include <random>
 
 #include "sinscal/filter/calibrator.hpp"
@@ -16,6 +17,7 @@
 #include "sinscal/io/run_manifest.hpp"
 #include "sinscal/io/sequence_json.hpp"
 #include "sinscal/runs/calibration_sources.hpp"
+#include "sinscal/runs/prefetching_source.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 
 namespace {
@@ -60,7 +62,14 @@ void BM_CalibrateEndToEnd19Position(benchmark::State& state) {
     ref_options.gap_tolerance = std::numeric_limits<double>::infinity();
     sinscal::runs::CsvImuSource imu((dir / "imu.csv").string(), options);
     sinscal::runs::CsvReferenceSource reference((dir / "reference.csv").string(), ref_options);
-    const sinscal::CalibrationResult result = sinscal::calibrate(config, imu, reference);
+    // Read ahead by worker threads as runs::calibrate_run does (runs/prefetching_source.hpp).
+    std::optional<sinscal::runs::PrefetchingImuSource> imu_ahead;
+    std::optional<sinscal::runs::PrefetchingReferenceSource> reference_ahead;
+    if (sinscal::runs::prefetch_imu()) imu_ahead.emplace(imu);
+    if (sinscal::runs::prefetch_reference()) reference_ahead.emplace(reference);
+    const sinscal::CalibrationResult result = sinscal::calibrate(
+        config, imu_ahead ? static_cast<sinscal::ImuSource&>(*imu_ahead) : imu,
+        reference_ahead ? static_cast<sinscal::ReferenceSource&>(*reference_ahead) : reference);
     const std::string text = sinscal::io::dump_json(sinscal::io::calibration_result_to_json(result, config, {}));
     benchmark::DoNotOptimize(text.data());
     samples = result.passes.back().samples;

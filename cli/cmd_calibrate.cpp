@@ -27,6 +27,7 @@
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/run_manifest.hpp"
+#include "sinscal/io/term_names.hpp"
 #include "sinscal/runs/calibrate_run.hpp"
 #include "sinscal/runs/calibration_sources.hpp"
 
@@ -304,7 +305,7 @@ void add_calibrate_command(CLI::App& app, CommandList& commands) {
       ->check(CLI::Validator(
           [](const std::string& list) {
             try {
-              (void)parse_imu_extra_terms(list);
+              (void)io::parse_imu_extra_terms(list);
               return std::string();
             } catch (const std::invalid_argument& e) {
               return std::string(e.what());

@@ -24,6 +24,7 @@
 #include "sinscal/design/objective.hpp"
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/term_names.hpp"
 #include "sinscal/runs/design_run.hpp"
 
 namespace sinscal::cli {
@@ -205,7 +206,7 @@ void add_design_command(CLI::App& app, CommandList& commands) {
       ->check(CLI::Validator(
           [](const std::string& list) {
             try {
-              if (parse_imu_extra_terms(list).table_lever_arm) {
+              if (io::parse_imu_extra_terms(list).table_lever_arm) {
                 return std::string("the design scorer does not model the table lever arm");
               }
               return std::string();

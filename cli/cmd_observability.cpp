@@ -29,6 +29,7 @@
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/sequence_json.hpp"
+#include "sinscal/io/term_names.hpp"
 #include "sinscal/observability/observability.hpp"
 #include "sinscal/runs/observability_run.hpp"
 
@@ -212,7 +213,7 @@ void print_report(std::ostream& out, const ObservabilityOptionsCli& o, const Obs
       << "  filter " << io::format_fixed(r.filter_rate_hz, 1) << " Hz (" << r.epochs << " epochs), observe "
       << to_string(r.observe) << ", model " << installation_model_name(r.layout.model()) << " (" << n
       << " states)\n";
-  if (config.extra_terms.any()) out << "  real-data terms: " << to_string(config.extra_terms) << "\n";
+  if (config.extra_terms.any()) out << "  real-data terms: " << io::to_string(config.extra_terms) << "\n";
   const bool zero_nominal = pack(config.initial.gyro).isZero(0.0) && pack(config.initial.accel).isZero(0.0);
   out << "  linearised on the nominal trajectory with "
       << (zero_nominal ? "zero sensor errors" : "the config's initial estimate as the sensor errors") << "\n\n";
@@ -322,7 +323,7 @@ void add_observability_command(CLI::App& app, CommandList& commands) {
       ->check(CLI::Validator(
           [](const std::string& list) {
             try {
-              parse_imu_extra_terms(list);
+              io::parse_imu_extra_terms(list);
               return std::string();
             } catch (const std::invalid_argument& e) {
               return std::string(e.what());

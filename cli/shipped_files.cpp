@@ -2,6 +2,8 @@
 
 #include <dlfcn.h>
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <system_error>
 
@@ -16,6 +18,15 @@ fs::path own_binary() {
   Dl_info info{};
   if (dladdr(reinterpret_cast<void*>(&own_binary), &info) == 0 || info.dli_fname == nullptr) return {};
   std::error_code ec;
+#ifdef __linux__
+  // dladdr names the executable by its argv[0] (glibc: the main program's link map has no name), a
+  // bare "sinscal" when the shell found it on PATH: the kernel's link to the running executable is
+  // exact (proc(5), /proc/self/exe). A shared object (the Python module) has its path.
+  if (std::strcmp(info.dli_fname, program_invocation_name) == 0 || std::strchr(info.dli_fname, '/') == nullptr) {
+    const fs::path executable = fs::canonical(fs::path("/proc/self/exe"), ec);
+    if (!ec) return executable;
+  }
+#endif
   const fs::path path = fs::canonical(fs::path(info.dli_fname), ec);
   return ec ? fs::path() : path;
 }

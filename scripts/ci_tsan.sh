@@ -3,9 +3,9 @@
 #
 #   bash scripts/ci_tsan.sh [BUILD_DIR]          (default build-tsan; JOBS=2 by default)
 #
-# calibrate reads its data ahead on worker threads (filter/include/sinscal/filter/prefetching_source.hpp)
+# calibrate reads its data ahead on worker threads (runs/include/sinscal/runs/prefetching_source.hpp)
 # and keeps the first read in memory (memoized_source.hpp). Built with -fsanitize=thread (Debug, -O1):
-# the read-ahead and memoized-source tests of tests_filter, then `sinscal calibrate` of a simulated
+# the read-ahead and memoized-source tests of tests_runs, then `sinscal calibrate` of a simulated
 # short run (the glitch pre-scan and both passes, each with its read-ahead thread) and of a run with
 # a malformed row (the error handed from the worker to the caller). A data race or a lock-order
 # inversion is a report, and halt_on_error makes it exit status 66, which fails the script.
@@ -16,10 +16,10 @@ JOBS="${JOBS:-2}"
 
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g -fsanitize=thread" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" -DSINSCAL_BUILD_BENCH=OFF -DSINSCAL_BUILD_TESTS=ON
-cmake --build "$BUILD_DIR" -j"$JOBS" --target tests_filter sinscal
+cmake --build "$BUILD_DIR" -j"$JOBS" --target tests_runs sinscal
 
 export TSAN_OPTIONS="halt_on_error=1:exitcode=66:second_deadlock_stack=1"
-"$BUILD_DIR"/tests/filter/tests_filter "[prefetch],[memoized]"
+"$BUILD_DIR"/tests/runs/tests_runs "[prefetch],[memoized]"
 
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT

@@ -9,7 +9,6 @@
 #include <variant>
 
 #include "sinscal/filter/no_reference.hpp"
-#include "sinscal/filter/prefetching_source.hpp"
 #include "sinscal/filter/replay.hpp"
 #include "sinscal/filter/replay_errors.hpp"
 #include "sinscal/filter/rest_detection.hpp"
@@ -601,18 +600,11 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
 
   Replay replay(config, layout, self_aligned && self_aligned->rotate_covariance_with_correction);
   PassControl control(config, prior_covariance(layout, config));
-  // Worker threads read the streams ahead, so that parsing the files overlaps the filter: the IMU
-  // stream given a second CPU, the reference too given a third (on two CPUs a third busy thread
-  // takes turns with the filter's: slower, docs/benchmarks.md).
-  std::optional<PrefetchingImuSource> imu_ahead;
-  std::optional<PrefetchingReferenceSource> reference_ahead;
   std::optional<ReferenceInterpolator> interpolator;
-  if (prefetch_imu()) imu_ahead.emplace(imu);
   if (const RecordedReference* recorded = std::get_if<RecordedReference>(&attitude)) {
-    if (prefetch_reference()) reference_ahead.emplace(recorded->source.get());
-    interpolator.emplace(reference_ahead ? static_cast<ReferenceSource&>(*reference_ahead) : recorded->source.get());
+    interpolator.emplace(recorded->source.get());
   }
-  DataFrontEnd data(config, imu_ahead ? static_cast<ImuSource&>(*imu_ahead) : imu, windows);
+  DataFrontEnd data(config, imu, windows);
   HistoryWriter history(on_history, config.history_interval);
   PassContext context{config, attitude, data, interpolator, replay, history, result, std::nullopt, std::nullopt};
   if (self_aligned && self_aligned->hold_common_misalignment) context.common_shift = common_rotation_shift(layout);

@@ -61,47 +61,6 @@ ImuExtraErrors unpack_extra(const Eigen::Matrix<double, 19, 1>& v) {
 }
 }  // namespace
 
-ImuExtraTerms parse_imu_extra_terms(const std::string& list) {
-  ImuExtraTerms terms;
-  std::stringstream stream(list);
-  std::string item;
-  while (std::getline(stream, item, ',')) {
-    if (item == "size-effect") {
-      terms.size_effect = true;
-    } else if (item == "quadratic-scale-factor") {
-      terms.quadratic_scale_factor = true;
-    } else if (item == "g-sensitivity") {
-      terms.g_sensitivity = true;
-    } else if (item == "time-offset") {
-      terms.time_offset = true;
-    } else if (item == "table-lever-arm") {
-      terms.table_lever_arm = true;
-    } else if (item == "all") {
-      // The IMU's terms; the table lever arm (the mounting) is named on its own.
-      terms.size_effect = terms.quadratic_scale_factor = terms.g_sensitivity = terms.time_offset = true;
-    } else if (item == "none") {
-    } else {
-      throw std::invalid_argument("unknown term '" + item +
-                                  "' (expected a comma-separated list of size-effect, quadratic-scale-factor, "
-                                  "g-sensitivity, time-offset, table-lever-arm, or all, none)");
-    }
-  }
-  return terms;
-}
-
-std::string to_string(const ImuExtraTerms& terms) {
-  std::string list;
-  const auto add = [&](bool on, const char* name) {
-    if (on) list += (list.empty() ? "" : ",") + std::string(name);
-  };
-  add(terms.size_effect, "size-effect");
-  add(terms.quadratic_scale_factor, "quadratic-scale-factor");
-  add(terms.g_sensitivity, "g-sensitivity");
-  add(terms.time_offset, "time-offset");
-  add(terms.table_lever_arm, "table-lever-arm");
-  return list.empty() ? "none" : list;
-}
-
 void add_imu_extra_groups(StateLayout& layout, const ImuExtraTerms& terms, const ImuExtraSigma& prior,
                           const ImuExtraErrors& initial) {
   const Eigen::Matrix<double, 19, 1> v = pack_extra(initial);

@@ -6,6 +6,7 @@
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
+#include "sinscal/io/term_names.hpp"
 #include "sinscal/io/units.hpp"
 
 namespace sinscal::io {

@@ -9,8 +9,6 @@
 #include <string>
 #include <vector>
 
-#include "sinscal/filter/memoized_source.hpp"
-#include "sinscal/filter/prefetching_source.hpp"
 #include "sinscal/filter/replay_errors.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/calibration_config.hpp"
@@ -20,6 +18,8 @@
 #include "sinscal/mechanization/earth.hpp"
 #include "sinscal/mechanization/imu_axes.hpp"
 #include "sinscal/runs/glitch_scan.hpp"
+#include "sinscal/runs/memoized_source.hpp"
+#include "sinscal/runs/prefetching_source.hpp"
 
 namespace sinscal::runs {
 
@@ -137,7 +137,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   CsvImuSource imu(manifest.imu_path, imu_options);
   io::BodyAxesImuSource imu_b(imu, imu_layout, nominal_interval, manifest.imu_path);
   // Each file is parsed once: the scan's first read keeps the samples for the scan's second read
-  // and the passes (filter/memoized_source.hpp), within kMemoizedBytes per file.
+  // and the passes (runs/memoized_source.hpp), within kMemoizedBytes per file.
   MemoizedImuSource imu_source(imu_layout.is_default() ? static_cast<ImuSource&>(imu) : imu_b,
                                kMemoizedBytes / sizeof(ImuSample));
   CalibrationConfig filter_config = config;
@@ -177,6 +177,14 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   filter_config.attitude_exclusions = attitude_exclusions(glitches);
   std::unique_ptr<ReferenceSource> kept_reference;
   if (reference_source) kept_reference = std::make_unique<ExcludingReferenceSource>(*reference_source, glitches);
+  // Worker threads read the streams ahead, so that parsing the files overlaps the filter: the IMU
+  // stream given a second CPU, the reference too given a third (on two CPUs a third busy thread
+  // takes turns with the filter's: slower, docs/benchmarks.md).
+  std::optional<PrefetchingImuSource> imu_ahead;
+  std::optional<PrefetchingReferenceSource> reference_ahead;
+  if (prefetch_imu()) imu_ahead.emplace(repaired_imu);
+  if (kept_reference && prefetch_reference()) reference_ahead.emplace(*kept_reference);
+  ImuSource& filter_imu = imu_ahead ? static_cast<ImuSource&>(*imu_ahead) : repaired_imu;
 
   CalibrationResult result;
   std::optional<NoReferenceAlignment> alignment;
@@ -187,11 +195,13 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   try {
     if (no_reference) {
       NoReferenceAlignment found;
-      result = calibrate_without_reference(filter_config, repaired_imu, &found, on_history);
+      result = calibrate_without_reference(filter_config, filter_imu, &found, on_history);
       alignment = found;
       config = no_reference_filter_config(config, found);
     } else {
-      result = calibrate(filter_config, repaired_imu, *kept_reference, on_history);
+      result = calibrate(filter_config, filter_imu,
+                         reference_ahead ? static_cast<ReferenceSource&>(*reference_ahead) : *kept_reference,
+                         on_history);
     }
   } catch (const ReferenceCoverageError& e) {
     // A reference that does not cover the IMU data is the reference file's fault.

@@ -9,6 +9,7 @@
 #include "sinscal/design/objective.hpp"
 #include "sinscal/design/scorer.hpp"
 #include "sinscal/io/sequence_json.hpp"
+#include "sinscal/io/term_names.hpp"
 #include "sinscal/observability/observability.hpp"
 
 using namespace sinscal;
@@ -164,7 +165,7 @@ TEST_CASE("the scorer agrees with the full covariance analysis with the real-dat
   const TurntableTrajectory trajectory(io::load_sequence(sequence_path("imupos19_ramped.json")));
   CalibrationConfig config;
   config.site = trajectory.sequence().site;
-  config.extra_terms = parse_imu_extra_terms("all");
+  config.extra_terms = io::parse_imu_extra_terms("all");
   config.observe = Observation::velocity_attitude;
   // The lever arm of the size effect is seen only in the angular accelerations of the ramps and of
   // the instant starts and stops; the scorer takes the samples there one by one and does not lump

@@ -1,1 +1,1 @@
-sinscal_add_test_folder(filter LIBS sinscal_filter sinscal_simulator)
+sinscal_add_test_folder(filter LIBS sinscal_filter sinscal_simulator sinscal_io)

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include "calibration_scenario.hpp"
+#include "sinscal/io/term_names.hpp"
 
 using namespace sinscal;
 using namespace sinscal::test;
@@ -65,7 +66,7 @@ ImuExtraErrors only(const ImuExtraErrors& all, const ImuExtraTerms& terms) {
 }
 
 void recovered_and_needed(const std::string& term_list) {
-  const ImuExtraTerms terms = parse_imu_extra_terms(term_list);
+  const ImuExtraTerms terms = io::parse_imu_extra_terms(term_list);
   const TurntableSequence seq = ramp_sequence(20.0);
   ImuSpec spec = navigation_grade_spec();
   spec.extra = only(extra_truth(), terms);
@@ -121,7 +122,7 @@ TEST_CASE("calibrator: every real-data term at once", "[calibrator][imu_extra][s
   const SimulatedRun run = simulate_run(seq, spec, 22);
   CalibrationConfig config;
   config.site = seq.site;
-  config.extra_terms = parse_imu_extra_terms("all");
+  config.extra_terms = io::parse_imu_extra_terms("all");
   const CalibrationResult result = calibrate_run(run, config);
   const Outcome o = check(result, run, spec.extra);
   INFO("worst " << o.worst_name << " at " << o.worst_error_sigma << " sigma");

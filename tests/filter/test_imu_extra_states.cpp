@@ -103,10 +103,8 @@ TEST_CASE("imu extra terms: the compensation Jacobian matches finite differences
 
 TEST_CASE("imu extra terms: groups, names, state round trip and F_np columns", "[imu_extra]") {
   StateLayout layout(InstallationModel::full);
-  ImuExtraTerms terms = parse_imu_extra_terms("size-effect,quadratic-scale-factor,g-sensitivity,time-offset");
-  CHECK(to_string(terms) == "size-effect,quadratic-scale-factor,g-sensitivity,time-offset");
-  CHECK(to_string(parse_imu_extra_terms("none")).compare("none") == 0);
-  CHECK_THROWS_AS(parse_imu_extra_terms("size-efect"), std::invalid_argument);
+  ImuExtraTerms terms;
+  terms.size_effect = terms.quadratic_scale_factor = terms.g_sensitivity = terms.time_offset = true;
   add_imu_extra_groups(layout, terms, ImuExtraSigma{}, ImuExtraErrors{});
   CHECK(layout.size() == kSpecFullModelStates + 19);
   const std::vector<std::string>& names = layout.names();

@@ -8,6 +8,7 @@
 
 #include "psins19_scenario.hpp"
 #include "sinscal/filter/no_reference.hpp"
+#include "sinscal/io/term_names.hpp"
 
 using namespace sinscal;
 using namespace sinscal::test;
@@ -33,7 +34,7 @@ constexpr double kPsinsTga = 0.13e-6;
 CalibrationConfig demo_config(const std::string& terms) {
   CalibrationConfig config;
   config.site = psins19_sequence().site;
-  config.extra_terms = parse_imu_extra_terms(terms);
+  config.extra_terms = io::parse_imu_extra_terms(terms);
   return config;
 }
 

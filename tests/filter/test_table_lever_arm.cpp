@@ -8,6 +8,7 @@
 #include <string>
 
 #include "calibration_scenario.hpp"
+#include "sinscal/io/term_names.hpp"
 #include "sinscal/filter/table_lever_arm.hpp"
 #include "sinscal/mechanization/so3.hpp"
 
@@ -101,9 +102,9 @@ TEST_CASE("table lever arm: H columns match central differences of the observati
 
 TEST_CASE("table lever arm: the term's group and its names", "[filter][table_lever_arm]") {
   CalibrationConfig config;
-  config.extra_terms = parse_imu_extra_terms("table-lever-arm");
-  CHECK(to_string(config.extra_terms) == "table-lever-arm");
-  CHECK_FALSE(parse_imu_extra_terms("all").table_lever_arm);  // "all": the IMU's terms only
+  config.extra_terms = io::parse_imu_extra_terms("table-lever-arm");
+  CHECK(io::to_string(config.extra_terms) == "table-lever-arm");
+  CHECK_FALSE(io::parse_imu_extra_terms("all").table_lever_arm);  // "all": the IMU's terms only
   config.table_lever_arm = kLeverArm;
   const StateLayout layout = calibration_layout(config);
   const StateGroup* g = layout.find_group(kTableLeverArmGroup);

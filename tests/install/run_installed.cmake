@@ -1,9 +1,12 @@
-# cmake -DBUILD_DIR=... -DPREFIX=... -DWORK_DIR=... -DMODE=prefix|cli|consumer -P run_installed.cmake
+# cmake -DBUILD_DIR=... -DPREFIX=... -DWORK_DIR=... -DMODE=prefix|cli|readme|consumer [-DSOURCE_DIR=...] -P run_installed.cmake
 #   prefix:   cmake --install BUILD_DIR --prefix PREFIX (the fixture of the other modes);
 # the other modes exercise PREFIX from WORK_DIR/run, a folder outside both trees, with nothing copied
 # from the source tree:
 #   cli:      PREFIX/bin/sinscal simulate short (a shipped sequence by its short name) and calibrate it
 #             with a shipped config by its short name; the data must come from PREFIX/share/sinscal;
+#   readme:   the README's worked example (its first sh block after "## A worked example"), verbatim,
+#             by bash with PREFIX/bin first on PATH, so `sinscal` is called by its bare name as a user
+#             does (the shipped files are then found from /proc/self/exe, cli/shipped_files.cpp);
 #   consumer: configure and build tests/install/consumer against PREFIX alone (find_package(sinscal)).
 cmake_minimum_required(VERSION 3.20)
 
@@ -59,6 +62,38 @@ elseif(MODE STREQUAL "cli")
     WORKING_DIRECTORY ${WORK_DIR}/run RESULT_VARIABLE status ERROR_VARIABLE err)
   if(NOT status EQUAL 1 OR NOT err MATCHES "no_such_sequence")
     message(FATAL_ERROR "unknown short name: exit ${status}, stderr '${err}' (expected 1 naming it)")
+  endif()
+elseif(MODE STREQUAL "readme")
+  if(NOT DEFINED SOURCE_DIR)
+    message(FATAL_ERROR "run_installed.cmake: -DSOURCE_DIR= is required for MODE readme")
+  endif()
+  file(READ ${SOURCE_DIR}/README.md readme)
+  string(FIND "${readme}" "## A worked example" section)
+  if(section EQUAL -1)
+    message(FATAL_ERROR "README.md: no section '## A worked example'")
+  endif()
+  string(SUBSTRING "${readme}" ${section} -1 readme)
+  set(fence "```")
+  string(FIND "${readme}" "${fence}sh\n" begin)
+  if(begin EQUAL -1)
+    message(FATAL_ERROR "README.md: no sh block in the worked example")
+  endif()
+  math(EXPR begin "${begin} + 6")
+  string(SUBSTRING "${readme}" ${begin} -1 readme)
+  string(FIND "${readme}" "${fence}" end)
+  string(SUBSTRING "${readme}" 0 ${end} example)
+  file(WRITE ${WORK_DIR}/run/worked_example.sh "set -eu\n${example}")
+  find_program(bash bash REQUIRED)
+  run_checked(${CMAKE_COMMAND} -E env "PATH=${prefix}/bin:$ENV{PATH}" ${bash} ${WORK_DIR}/run/worked_example.sh)
+  # What the steps write (the README's comments name them).
+  foreach(output run/run.json result.json history.csv noise.json kalibr/imu.yaml kalibr/results-imu.yaml
+          compensated)
+    if(NOT EXISTS ${WORK_DIR}/run/${output})
+      message(FATAL_ERROR "the README's worked example did not write ${output}")
+    endif()
+  endforeach()
+  if(NOT last_stdout MATCHES "sinscal observability")
+    message(FATAL_ERROR "the worked example's observability step printed no report:\n${last_stdout}")
   endif()
 elseif(MODE STREQUAL "consumer")
   get_filename_component(consumer_source ${CMAKE_CURRENT_LIST_DIR}/consumer ABSOLUTE)

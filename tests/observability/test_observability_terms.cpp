@@ -10,6 +10,7 @@
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/vector_sources.hpp"
 #include "sinscal/io/sequence_json.hpp"
+#include "sinscal/io/term_names.hpp"
 #include "sinscal/mechanization/units.hpp"
 #include "sinscal/observability/observability.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
@@ -43,7 +44,7 @@ CalibrationConfig config_for(const TurntableSequence& sequence, Observation obse
   config.site = sequence.site;
   config.gravity = sequence.gravity;
   config.observe = observe;
-  config.extra_terms = parse_imu_extra_terms(terms);
+  config.extra_terms = io::parse_imu_extra_terms(terms);
   return config;
 }
 

@@ -56,13 +56,6 @@ struct ImuExtraSigma {
   double table_lever_arm = 0.1;         // [m] (10 cm: an IMU mounted near, not at, the table centre)
 };
 
-/// Parses "size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm" (any
-/// subset, "all" for the four IMU terms, or "none"); throws std::invalid_argument naming the
-/// unknown term.
-ImuExtraTerms parse_imu_extra_terms(const std::string& list);
-/// The list form of `terms` ("none" when empty).
-std::string to_string(const ImuExtraTerms& terms);
-
 /// Appends the groups of the terms turned on, with `initial` as their initial estimate.
 void add_imu_extra_groups(StateLayout& layout, const ImuExtraTerms& terms, const ImuExtraSigma& prior,
                           const ImuExtraErrors& initial);

@@ -1,6 +1,6 @@
 // Streaming data sources of the calibrator from the SPEC CSV files (ImuCsvReader /
 // ReferenceCsvReader / GimbalReferenceCsvReader: every row checked). Each pass reads the file again (calibrate
-// wraps them in a MemoizedSource, filter/memoized_source.hpp: a file within its bound is parsed once).
+// wraps them in a MemoizedSource, runs/memoized_source.hpp: a file within its bound is parsed once).
 #pragma once
 
 #include <functional>

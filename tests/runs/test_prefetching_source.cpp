@@ -7,10 +7,11 @@
 #include <vector>
 
 #include "imu_test_sources.hpp"
-#include "sinscal/filter/prefetching_source.hpp"
+#include "sinscal/runs/prefetching_source.hpp"
 #include "sinscal/filter/vector_sources.hpp"
 
 using namespace sinscal;
+using namespace sinscal::runs;
 using namespace sinscal::test;
 
 namespace {

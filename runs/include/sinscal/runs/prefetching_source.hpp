@@ -20,9 +20,9 @@
 #include <sched.h>
 #endif
 
-#include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/sources.hpp"
 
-namespace sinscal {
+namespace sinscal::runs {
 
 /// Samples per chunk handed from the worker to the consumer (one lock per chunk; 64 KiB of IMU samples).
 inline constexpr std::size_t kPrefetchChunk = 1024;
@@ -164,4 +164,4 @@ inline unsigned usable_cpus() {
 inline bool prefetch_imu() { return usable_cpus() >= kCpusToPrefetchImu; }
 inline bool prefetch_reference() { return usable_cpus() >= kCpusToPrefetchReference; }
 
-}  // namespace sinscal
+}  // namespace sinscal::runs

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/sources.hpp"
 
 namespace sinscal::test {
 

@@ -9,9 +9,10 @@
 #include <vector>
 
 #include "imu_test_sources.hpp"
-#include "sinscal/filter/memoized_source.hpp"
+#include "sinscal/runs/memoized_source.hpp"
 
 using namespace sinscal;
+using namespace sinscal::runs;
 using namespace sinscal::test;
 
 namespace {

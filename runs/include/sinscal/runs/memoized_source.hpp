@@ -13,9 +13,9 @@
 #include <cstddef>
 #include <vector>
 
-#include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/sources.hpp"
 
-namespace sinscal {
+namespace sinscal::runs {
 
 template <class Source, class Sample>
 class MemoizedSource : public Source {
@@ -92,4 +92,4 @@ class MemoizedSource : public Source {
 using MemoizedImuSource = MemoizedSource<ImuSource, ImuSample>;
 using MemoizedReferenceSource = MemoizedSource<ReferenceSource, ReferenceSample>;
 
-}  // namespace sinscal
+}  // namespace sinscal::runs

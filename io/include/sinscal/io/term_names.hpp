@@ -1,0 +1,18 @@
+// The names of the real-data terms as the command line (--terms) and the calibration config
+// ("terms") spell them (docs/formats.md): one table, read and written here only.
+#pragma once
+
+#include <string>
+
+#include "sinscal/filter/imu_extra_states.hpp"
+
+namespace sinscal::io {
+
+/// Parses "size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm" (any
+/// subset, "all" for the four IMU terms, or "none"); throws std::invalid_argument naming the
+/// unknown term.
+ImuExtraTerms parse_imu_extra_terms(const std::string& list);
+/// The list form of `terms` ("none" when empty).
+std::string to_string(const ImuExtraTerms& terms);
+
+}  // namespace sinscal::io
