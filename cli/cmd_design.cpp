@@ -24,6 +24,7 @@
 #include "sinscal/design/objective.hpp"
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/term_names.hpp"
 #include "sinscal/runs/design_run.hpp"
 
 namespace sinscal::cli {
@@ -222,7 +223,7 @@ void add_design_command(CLI::App& app, CommandList& commands) {
       ->check(CLI::Validator(
           [](const std::string& list) {
             try {
-              (void)parse_imu_extra_terms(list);
+              (void)io::parse_imu_extra_terms(list);
               return std::string();
             } catch (const std::invalid_argument& e) {
               return std::string(e.what());

@@ -22,9 +22,9 @@
 #include <type_traits>
 #include <vector>
 
-#include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/sources.hpp"
 
-namespace sinscal {
+namespace sinscal::runs {
 
 /// Samples per block written to and read back from the temporary file (256 KiB of IMU samples).
 inline constexpr std::size_t kMemoizedBlock = 4096;
@@ -168,4 +168,4 @@ class MemoizedSource : public Source {
 using MemoizedImuSource = MemoizedSource<ImuSource, ImuSample>;
 using MemoizedReferenceSource = MemoizedSource<ReferenceSource, ReferenceSample>;
 
-}  // namespace sinscal
+}  // namespace sinscal::runs
