@@ -14,6 +14,8 @@ PACKAGES+=(python3-dev python3-numpy pybind11-dev python3-pytest)
 PACKAGES+=(libssl-dev chromium chromium-driver)
 # The reference calibrations of the real hand sessions (scripts/hand_session_reference.py: least squares).
 PACKAGES+=(python3-scipy)
+# The function-size check of the production code (tests/lint: clang-tidy readability-function-size).
+PACKAGES+=(clang-tidy)
 # Python 3 for the notebooks (notebooks/, run by the test suite with jupyter nbconvert --execute).
 PACKAGES+=(jupyter-nbconvert python3-nbformat python3-ipykernel python3-matplotlib python3-numpy python3-pandas)
 # The target tools' own readers of the exports, used by the tests: OpenCV's FileStorage (OpenVINS)
