@@ -16,7 +16,8 @@ set_tests_properties("install: cli" PROPERTIES TIMEOUT 300 LABELS install FIXTUR
 set_tests_properties("install: readme" PROPERTIES TIMEOUT 600 LABELS install FIXTURES_REQUIRED sinscal_prefix)
 set_tests_properties("install: consumer" PROPERTIES TIMEOUT 300 LABELS "install;slow" FIXTURES_REQUIRED sinscal_prefix)
 
-# The Debian package (cmake/SinscalPackage.cmake), checked with dpkg-deb (cpack's own install: [slow]).
+# The Debian package (cmake/SinscalPackage.cmake), checked with dpkg-deb (cpack's own install: [slow]),
+# and the README's worked example run with its files.
 find_program(SINSCAL_DPKG_DEB dpkg-deb)
 if(SINSCAL_PYTHON_MODULE)
   set(SINSCAL_PACKAGE_EXPECTED_DEPENDS "python3-numpy")
@@ -25,7 +26,7 @@ endif()
 if(SINSCAL_DPKG_DEB)
   add_test(NAME "install: debian package"
     COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/deb
-      -DDPKG_DEB=${SINSCAL_DPKG_DEB} "-DEXPECTED_DEPENDS=${SINSCAL_PACKAGE_EXPECTED_DEPENDS}"
+      -DDPKG_DEB=${SINSCAL_DPKG_DEB} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} "-DEXPECTED_DEPENDS=${SINSCAL_PACKAGE_EXPECTED_DEPENDS}"
       "-DEXPECTED_FILES=${SINSCAL_PACKAGE_EXPECTED_FILES}" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_package.cmake)
   set_tests_properties("install: debian package" PROPERTIES TIMEOUT 300 LABELS "install;slow")
 else()
