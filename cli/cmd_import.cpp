@@ -25,7 +25,7 @@
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/run_manifest.hpp"
-#include "sinscal/io/units.hpp"
+#include "sinscal/io/unit_strings.hpp"
 
 namespace sinscal::cli {
 

@@ -14,7 +14,7 @@
 #include "commands.hpp"
 #include "engineering_units.hpp"
 #include "sinscal/io/format.hpp"
-#include "sinscal/io/units.hpp"
+#include "sinscal/io/unit_strings.hpp"
 #include "sinscal/noise/imu_noise.hpp"
 #include "sinscal/runs/noise_run.hpp"
 

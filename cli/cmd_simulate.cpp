@@ -26,7 +26,7 @@
 #include "sinscal/io/reference_csv.hpp"
 #include "sinscal/io/run_manifest.hpp"
 #include "sinscal/io/sequence_json.hpp"
-#include "sinscal/io/units.hpp"
+#include "sinscal/io/unit_strings.hpp"
 #include "sinscal/runs/simulate_run.hpp"
 #include "sinscal/simulator/turntable_simulator.hpp"
 

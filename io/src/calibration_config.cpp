@@ -7,7 +7,7 @@
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/term_names.hpp"
-#include "sinscal/io/units.hpp"
+#include "sinscal/io/unit_strings.hpp"
 
 namespace sinscal::io {
 

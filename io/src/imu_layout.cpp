@@ -8,7 +8,7 @@
 
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
-#include "sinscal/io/units.hpp"
+#include "sinscal/io/unit_strings.hpp"
 #include "sinscal/mechanization/units.hpp"
 
 namespace sinscal::io {

@@ -3,7 +3,7 @@
 #include <stdexcept>
 
 #include "sinscal/io/errors.hpp"
-#include "sinscal/io/units.hpp"
+#include "sinscal/io/unit_strings.hpp"
 
 namespace sinscal::io {
 

@@ -23,7 +23,7 @@
 #include "sinscal/io/json_view.hpp"
 #include "sinscal/io/reference_csv.hpp"
 #include "sinscal/io/run_manifest.hpp"
-#include "sinscal/io/units.hpp"
+#include "sinscal/io/unit_strings.hpp"
 #include "sinscal/report/budget_json.hpp"
 
 namespace sinscal::report {

@@ -10,7 +10,7 @@
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/sequence_json.hpp"
-#include "sinscal/io/units.hpp"
+#include "sinscal/io/unit_strings.hpp"
 
 namespace sinscal::runs {
 

@@ -7,7 +7,7 @@
 #include "sinscal/io/imu_spec_json.hpp"
 #include "imu_spec_checks.hpp"
 #include "sinscal/io/params_json.hpp"
-#include "sinscal/io/units.hpp"
+#include "sinscal/io/unit_strings.hpp"
 #include "sinscal/mechanization/units.hpp"
 
 using namespace sinscal;

@@ -22,7 +22,7 @@
 //             from the seed; {"value": V, "sigma": S} draws around V.
 // Every member is optional (absent = zero); unknown members are errors. Units are checked against
 // the dimension: bias deg/h, rad/s (gyro) or ug, mg, m/s^2 (accelerometer), scale factor ppm,
-// installation arcsec, etc. (io/units.hpp).
+// installation arcsec, etc. (io/unit_strings.hpp).
 #pragma once
 
 #include <string>

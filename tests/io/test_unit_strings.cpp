@@ -2,7 +2,7 @@
 #include <cmath>
 
 #include "sinscal/io/errors.hpp"
-#include "sinscal/io/units.hpp"
+#include "sinscal/io/unit_strings.hpp"
 
 using namespace sinscal;
 using namespace sinscal::io;

@@ -1,4 +1,4 @@
-#include "sinscal/io/units.hpp"
+#include "sinscal/io/unit_strings.hpp"
 #include "sinscal/mechanization/units.hpp"
 
 #include <charconv>
