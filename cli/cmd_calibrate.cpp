@@ -13,6 +13,7 @@
 #include <map>
 #include <sstream>
 
+#include "calibration_options.hpp"
 #include "commands.hpp"
 #include "shipped_files.hpp"
 #include "engineering_units.hpp"
@@ -27,7 +28,7 @@
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/run_manifest.hpp"
-#include "sinscal/io/term_names.hpp"
+#include "sinscal/io/option_names.hpp"
 #include "sinscal/runs/calibrate_run.hpp"
 #include "sinscal/runs/calibration_sources.hpp"
 
@@ -35,17 +36,11 @@ namespace sinscal::cli {
 
 namespace {
 
-struct CalibrateOptions {
-  std::string run;
-  std::string out;
-  std::string history;
-  std::string observe;  // empty: velocity+attitude, or velocity for a run without a reference
-  std::string model = "full";
-  std::string config;
-  std::string truth;
-  std::string terms;  // empty: the config file's (default none)
+// The command's options: the request, filled directly, and what only the command uses.
+struct CalibrateCommand {
+  runs::CalibrateRequest request;
+  std::string truth;  // TRUTH.json; empty: no comparison
   std::string noise;  // NOISE.json of sinscal noise, or "run"; empty: the config's white noise
-  bool allow_gaps = false;
   bool quiet = false;
 };
 
@@ -158,169 +153,177 @@ void print_table(std::ostream& out, const std::vector<Row>& rows, bool with_trut
   }
 }
 
-int run_calibrate(const CalibrateOptions& o) {
-  // Read the truth first: a bad truth file fails before the work.
-  std::optional<ImuParameters> truth;
-  std::optional<ImuExtraErrors> extra_truth;
-  std::optional<Vector3> table_arm_truth;
-  if (!o.truth.empty()) {
-    truth = io::load_imu_parameters(o.truth);
-    extra_truth = io::load_imu_extra(o.truth);
-    table_arm_truth = io::load_table_lever_arm(o.truth);
-  }
+// The true values to compare with (--truth), read before the work: a bad file fails first.
+struct Truth {
+  std::optional<ImuParameters> parameters;
+  std::optional<ImuExtraErrors> extra;
+  std::optional<Vector3> table_lever_arm;
+};
 
-  runs::CalibrateRequest request;
-  if (!o.noise.empty()) {
-    const MeasuredWhiteNoise white = measured_white_noise(o.noise, o.run);
-    request.white_noise = NavProcessNoise{white.gyro_arw, white.accel_vrw};
-    if (!o.quiet) std::cout << white.description << "\n";
+Truth load_truth(const std::string& path) {
+  Truth truth;
+  if (!path.empty()) {
+    truth.parameters = io::load_imu_parameters(path);
+    truth.extra = io::load_imu_extra(path);
+    truth.table_lever_arm = io::load_table_lever_arm(path);
   }
-  request.run = o.run;
-  request.out = o.out;
-  request.history = o.history;
-  request.observe = o.observe;
-  request.model = o.model;
-  request.config = o.config;
-  request.terms = o.terms;
-  for (const char* name : {"navigation_grade", "tactical_grade"}) {
-    request.candidate_configs.push_back(resolve_shipped_file(name, "configs"));
-  }
-  request.allow_gaps = o.allow_gaps;
-  // Every glitch on stderr as it is found (also with --quiet: the data were changed).
-  request.on_glitch = [](const runs::GlitchReport& glitch) {
-    std::cerr << "sinscal: glitch: " << runs::glitch_message(glitch) << "\n";
-  };
-  const runs::CalibrateOutcome outcome = runs::calibrate_run(request);
-  const CalibrationConfig& config = outcome.config;
+  return truth;
+}
+
+// The warnings on stderr (also with --quiet): bridged gaps and a run that did not converge.
+void print_warnings(const std::string& run, const runs::CalibrateOutcome& outcome) {
   const CalibrationResult& result = outcome.result;
-  const std::optional<NoReferenceAlignment>& alignment = outcome.alignment;
-  const io::RunInfo& info = outcome.info;
-  const bool no_reference = outcome.no_reference;
   if (outcome.gaps.count > 0) {
     std::cerr << "sinscal: warning: " << outcome.imu_path << ": bridged " << outcome.gaps.count
               << " gap(s) in the time stamps (first ending at t = " << outcome.gaps.first_gap_time
               << " s, longest " << outcome.gaps.longest_gap << " s)\n";
   }
-
   if (!result.converged) {
-    std::cerr << "sinscal: warning: " << o.run << ": NOT converged after " << result.passes.size()
+    std::cerr << "sinscal: warning: " << run << ": NOT converged after " << result.passes.size()
               << " pass(es) (the last moved an estimate by " << result.passes.back().max_change_sigma
               << " sigma, linearisation bound " << result.passes.back().nonlinearity_sigma
               << "; \"converged\": false in the result): " << result.misfit_explanation << "\n";
   }
-  if (!o.quiet) {
-    std::ostream& out = std::cout;
-    const PassSummary& last = result.passes.back();
-    out << "sinscal calibrate: " << o.run << "  (observe " << to_string(config.observe) << ", model "
-        << installation_model_name(config.model) << ")\n";
-    out << "  " << last.samples + 1 << " IMU samples, " << io::format_fixed(result.t_end - result.t_start, 1)
-        << " s; " << result.passes.size() << " pass(es), "
-        << (result.converged ? "converged" : "NOT converged")
-        << "; last pass: " << last.velocity_updates << " velocity / " << last.attitude_updates
-        << " attitude updates, rejected " << last.velocity_rejected << " / " << last.attitude_rejected
-        << ", NIS per dof " << io::format_fixed(last.velocity_nis_mean, 3) << " / "
-        << io::format_fixed(last.attitude_nis_mean, 3) << "\n";
-    if (info.temperature) {
-      out << "  IMU temperature " << io::format_fixed(info.temperature->mean, 2) << " degC (min "
-          << io::format_fixed(info.temperature->min, 2) << ", max " << io::format_fixed(info.temperature->max, 2)
-          << ")\n";
-    }
-    out << "\n";
-    if (alignment) {
-      const RestDetection& d = alignment->detection;
-      out << "  rest detection (" << (d.thresholds_from_data ? "thresholds from the data" : "the config's thresholds")
-          << "): | |omega| - Omega_ie | <= " << io::format_fixed(d.gyro_level_threshold / kDegPerHour, 1)
-          << " deg/h, change of f <= " << io::format_fixed(d.accel_change_threshold / kMicroG, 1)
-          << " ug; ends trimmed by " << io::format_fixed(d.trim, 2) << " s (intervals in RESULT.json reference.rest_intervals)\n";
-      out << "  no reference attitude: " << alignment->rest.size() << " rest intervals detected; coarse alignment over ["
-          << io::format_fixed(alignment->alignment_interval.t_begin, 2) << ", "
-          << io::format_fixed(alignment->alignment_interval.t_end, 2) << "] s, attitude prior E/N/U "
-          << io::format_fixed(alignment->attitude_sigma_n.x() / kArcsec, 1) << " / "
-          << io::format_fixed(alignment->attitude_sigma_n.y() / kArcsec, 1) << " / "
-          << io::format_fixed(alignment->attitude_sigma_n.z() / kArcsec, 1) << " arcsec\n\n";
-    }
-    const Matrix3& C_b_imu = outcome.imu_layout.C_b_imu;
-    std::vector<Row> rows = table_rows(result.estimate, result.sigma, truth, config.model, C_b_imu);
-    if (no_reference) {
-      // No data without a reference fix the rotation common to both triads: compare in the
-      // accelerometer frame (no_reference.hpp, to_accelerometer_frame), lower triangular in the IMU's axes.
-      const AccelerometerFrameComparison frame = in_accelerometer_frame(result, truth);
-      rows = table_rows(frame.estimate, frame.sigma, frame.truth, InstallationModel::gyro_full_accel_lower,
-                        Matrix3::Identity());
-      out << "  installation in the accelerometer frame (Ka lower triangular; estimate, sigma and truth each rotated)\n\n";
-    }
-    add_extra_rows(rows, result, extra_truth);
-    add_table_lever_arm_rows(rows, result, table_arm_truth);
-    print_table(out, rows, truth.has_value());
-    // What the data could not tell (posterior / prior sigma, io::observability_of_result).
-    std::string unobservable;
-    std::string weak;
-    for (const io::DirectionObservability& d : io::observability_of_result(result, config)) {
-      const std::string item =
-          d.name + " (" + io::format_fixed(d.ratio, 2) + (d.basis == io::ObservabilityBasis::analytic ? ", null space" : "") + ")";
-      if (d.verdict == io::Verdict::unobservable) unobservable += (unobservable.empty() ? "" : ", ") + item;
-      if (d.verdict == io::Verdict::weak) weak += (weak.empty() ? "" : ", ") + item;
-    }
-    out << "\nobservability (posterior/prior sigma): ";
-    if (unobservable.empty() && weak.empty()) {
-      out << "every parameter and misalignment direction observable (ratio <= " << io::format_fixed(io::kWeakRatio, 1)
-          << ")\n";
-    } else {
-      if (!unobservable.empty()) {
-        out << "\n  unobservable (> " << io::format_fixed(io::kUnobservableRatio, 1) << " or in the null space): " << unobservable;
-      }
-      if (!weak.empty()) out << "\n  weak (> " << io::format_fixed(io::kWeakRatio, 1) << "): " << weak;
-      out << "\n";
-      if (no_reference) {
-        out << "  without a reference attitude the common misalignment of both triads (a rotation of the body frame)\n"
-               "  cannot be seen in the zero velocity: it keeps the coarse alignment's prior, the installation\n"
-               "  matrices are known only relative to each other\n";
-      }
-    }
-    out << "\nwrote " << o.out;
-    if (!o.history.empty()) out << " and " << o.history;
-    out << "\n";
+}
+
+// The header: run, options, samples, passes, the last pass's updates and the IMU temperature.
+void print_summary(std::ostream& out, const std::string& run, const runs::CalibrateOutcome& outcome) {
+  const CalibrationResult& result = outcome.result;
+  const PassSummary& last = result.passes.back();
+  out << "sinscal calibrate: " << run << "  (observe " << io::observation_name(outcome.config.observe) << ", model "
+      << io::installation_model_name(outcome.config.model) << ")\n";
+  out << "  " << last.samples + 1 << " IMU samples, " << io::format_fixed(result.t_end - result.t_start, 1)
+      << " s; " << result.passes.size() << " pass(es), "
+      << (result.converged ? "converged" : "NOT converged")
+      << "; last pass: " << last.velocity_updates << " velocity / " << last.attitude_updates
+      << " attitude updates, rejected " << last.velocity_rejected << " / " << last.attitude_rejected
+      << ", NIS per dof " << io::format_fixed(last.velocity_nis_mean, 3) << " / "
+      << io::format_fixed(last.attitude_nis_mean, 3) << "\n";
+  const io::RunInfo& info = outcome.info;
+  if (info.temperature) {
+    out << "  IMU temperature " << io::format_fixed(info.temperature->mean, 2) << " degC (min "
+        << io::format_fixed(info.temperature->min, 2) << ", max " << io::format_fixed(info.temperature->max, 2)
+        << ")\n";
   }
+  out << "\n";
+}
+
+// A run without a reference: the rest detection and the coarse alignment.
+void print_alignment(std::ostream& out, const NoReferenceAlignment& alignment) {
+  const RestDetection& d = alignment.detection;
+  out << "  rest detection (" << (d.thresholds_from_data ? "thresholds from the data" : "the config's thresholds")
+      << "): | |omega| - Omega_ie | <= " << io::format_fixed(d.gyro_level_threshold / kDegPerHour, 1)
+      << " deg/h, change of f <= " << io::format_fixed(d.accel_change_threshold / kMicroG, 1)
+      << " ug; ends trimmed by " << io::format_fixed(d.trim, 2) << " s (intervals in RESULT.json reference.rest_intervals)\n";
+  out << "  no reference attitude: " << alignment.rest.size() << " rest intervals detected; coarse alignment over ["
+      << io::format_fixed(alignment.alignment_interval.t_begin, 2) << ", "
+      << io::format_fixed(alignment.alignment_interval.t_end, 2) << "] s, attitude prior E/N/U "
+      << io::format_fixed(alignment.attitude_sigma_n.x() / kArcsec, 1) << " / "
+      << io::format_fixed(alignment.attitude_sigma_n.y() / kArcsec, 1) << " / "
+      << io::format_fixed(alignment.attitude_sigma_n.z() / kArcsec, 1) << " arcsec\n\n";
+}
+
+// The parameter table, against the truth if given.
+void print_parameters(std::ostream& out, const runs::CalibrateOutcome& outcome, const Truth& truth) {
+  const CalibrationResult& result = outcome.result;
+  const Matrix3& C_b_imu = outcome.imu_layout.C_b_imu;
+  std::vector<Row> rows = table_rows(result.estimate, result.sigma, truth.parameters, outcome.config.model, C_b_imu);
+  if (outcome.no_reference) {
+    // No data without a reference fix the rotation common to both triads: compare in the
+    // accelerometer frame (no_reference.hpp, to_accelerometer_frame), lower triangular in the IMU's axes.
+    const AccelerometerFrameComparison frame = in_accelerometer_frame(result, truth.parameters);
+    rows = table_rows(frame.estimate, frame.sigma, frame.truth, InstallationModel::gyro_full_accel_lower,
+                      Matrix3::Identity());
+    out << "  installation in the accelerometer frame (Ka lower triangular; estimate, sigma and truth each rotated)\n\n";
+  }
+  add_extra_rows(rows, result, truth.extra);
+  add_table_lever_arm_rows(rows, result, truth.table_lever_arm);
+  print_table(out, rows, truth.parameters.has_value());
+}
+
+// What the data could not tell (posterior / prior sigma, io::observability_of_result).
+void print_observability(std::ostream& out, const runs::CalibrateOutcome& outcome) {
+  std::string unobservable;
+  std::string weak;
+  for (const io::DirectionObservability& d : io::observability_of_result(outcome.result, outcome.config)) {
+    const std::string item =
+        d.name + " (" + io::format_fixed(d.ratio, 2) + (d.basis == io::ObservabilityBasis::analytic ? ", null space" : "") + ")";
+    if (d.verdict == io::Verdict::unobservable) unobservable += (unobservable.empty() ? "" : ", ") + item;
+    if (d.verdict == io::Verdict::weak) weak += (weak.empty() ? "" : ", ") + item;
+  }
+  out << "\nobservability (posterior/prior sigma): ";
+  if (unobservable.empty() && weak.empty()) {
+    out << "every parameter and misalignment direction observable (ratio <= " << io::format_fixed(io::kWeakRatio, 1)
+        << ")\n";
+    return;
+  }
+  if (!unobservable.empty()) {
+    out << "\n  unobservable (> " << io::format_fixed(io::kUnobservableRatio, 1) << " or in the null space): " << unobservable;
+  }
+  if (!weak.empty()) out << "\n  weak (> " << io::format_fixed(io::kWeakRatio, 1) << "): " << weak;
+  out << "\n";
+  if (outcome.no_reference) {
+    out << "  without a reference attitude the common misalignment of both triads (a rotation of the body frame)\n"
+           "  cannot be seen in the zero velocity: it keeps the coarse alignment's prior, the installation\n"
+           "  matrices are known only relative to each other\n";
+  }
+}
+
+int run_calibrate(const CalibrateCommand& command) {
+  const Truth truth = load_truth(command.truth);
+  runs::CalibrateRequest request = command.request;
+  if (!command.noise.empty()) {
+    const MeasuredWhiteNoise white = measured_white_noise(command.noise, request.run);
+    request.white_noise = NavProcessNoise{white.gyro_arw, white.accel_vrw};
+    if (!command.quiet) std::cout << white.description << "\n";
+  }
+  for (const char* name : {"navigation_grade", "tactical_grade"}) {
+    request.candidate_configs.push_back(resolve_shipped_file(name, "configs"));
+  }
+  // Every glitch on stderr as it is found (also with --quiet: the data were changed).
+  request.on_glitch = [](const runs::GlitchReport& glitch) {
+    std::cerr << "sinscal: glitch: " << runs::glitch_message(glitch) << "\n";
+  };
+  const runs::CalibrateOutcome outcome = runs::calibrate_run(request);
+  print_warnings(request.run, outcome);
+  if (command.quiet) return 0;
+  std::ostream& out = std::cout;
+  print_summary(out, request.run, outcome);
+  if (outcome.alignment) print_alignment(out, *outcome.alignment);
+  print_parameters(out, outcome, truth);
+  print_observability(out, outcome);
+  out << "\nwrote " << request.out;
+  if (!request.history.empty()) out << " and " << request.history;
+  out << "\n";
   return 0;
 }
 
 }  // namespace
 
 void add_calibrate_command(CLI::App& app, CommandList& commands) {
-  auto options = std::make_shared<CalibrateOptions>();
+  auto command = std::make_shared<CalibrateCommand>();
+  runs::CalibrateRequest& request = command->request;
   CLI::App* sub = app.add_subcommand("calibrate", "Replay a turntable run and estimate the IMU errors");
-  sub->add_option("RUN", options->run, "Run manifest (run.json)")->required();
-  sub->add_option("--out", options->out, "Result parameter file (JSON)")->required();
-  sub->add_option("--history", options->history, "Covariance-convergence history (CSV)");
-  sub->add_option("--observe", options->observe,
-                  "Observations (default velocity+attitude; velocity for a run without a reference)")
-      ->check(CLI::IsMember({"velocity", "velocity+attitude"}));
-  sub->add_option("--model", options->model, "Installation model (default full; gyro-full-accel-lower, alias psins: the gyro full, the accelerometer lower-triangular)")
-      ->check(CLI::IsMember({"full", "lower-triangular", "misalignment", "gyro-full-accel-lower", "psins"}));
-  sub->add_option("--config", options->config, "Calibration config (noise, priors, passes; JSON)")
+  sub->add_option("RUN", request.run, "Run manifest (run.json)")->required();
+  sub->add_option("--out", request.out, "Result parameter file (JSON)")->required();
+  sub->add_option("--history", request.history, "Covariance-convergence history (CSV)");
+  add_observe_option(*sub, request.observe,
+                     "Observations (default velocity+attitude; velocity for a run without a reference)");
+  add_model_option(*sub, request.model, "Installation model (default full; gyro-full-accel-lower, alias psins: the gyro full, the accelerometer lower-triangular)");
+  sub->add_option("--config", request.config, "Calibration config (noise, priors, passes; JSON)")
       ->transform(shipped_file("configs"));
-  sub->add_option("--terms", options->terms,
-                  "Real-data terms to estimate: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,"
-                  "table-lever-arm (or all: the four IMU terms, none; replaces the config's \"terms\")")
-      ->check(CLI::Validator(
-          [](const std::string& list) {
-            try {
-              (void)io::parse_imu_extra_terms(list);
-              return std::string();
-            } catch (const std::invalid_argument& e) {
-              return std::string(e.what());
-            }
-          },
-          "TERMS"));
-  sub->add_option("--truth", options->truth, "True parameters (e.g. the simulator's truth.json) to compare with");
-  sub->add_option("--noise", options->noise,
+  add_terms_option(*sub, request.terms,
+                   "Real-data terms to estimate: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,"
+                   "table-lever-arm (or all: the four IMU terms, none; replaces the config's \"terms\")");
+  sub->add_option("--truth", command->truth, "True parameters (e.g. the simulator's truth.json) to compare with");
+  sub->add_option("--noise", command->noise,
                   "filter white noise measured instead of configured: the JSON of sinscal noise, or \"run\" to "
                   "estimate it from the run's dwells (overrides the config's noise.gyro_arw / accel_vrw; the result's "
                   "settings.noise records the values used)")
       ->type_name("NOISE.json|run");
-  sub->add_flag("--allow-gaps", options->allow_gaps, "Bridge gaps in the IMU time stamps (with a warning)");
-  sub->add_flag("--quiet", options->quiet, "Do not print the result table");
-  commands.push_back({sub, [options] { return run_calibrate(*options); }});
+  sub->add_flag("--allow-gaps", request.allow_gaps, "Bridge gaps in the IMU time stamps (with a warning)");
+  sub->add_flag("--quiet", command->quiet, "Do not print the result table");
+  commands.push_back({sub, [command] { return run_calibrate(*command); }});
 }
 
 }  // namespace sinscal::cli

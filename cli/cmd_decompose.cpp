@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "shipped_files.hpp"
+#include "sinscal/io/option_names.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
@@ -93,7 +94,7 @@ void print_triad(std::ostream& out, const std::string& sensor, const Matrix3& dC
     const Matrix3 residual = installation_residual(dC, model);
     const double max_abs = residual.cwiseAbs().maxCoeff();
     const double l2 = residual.norm();
-    out << "  " << pad_right(std::string(installation_model_name(model)), kLabelWidth) << arcsec(max_abs)
+    out << "  " << pad_right(std::string(io::installation_model_name(model)), kLabelWidth) << arcsec(max_abs)
         << millirad(max_abs) << arcsec(l2) << millirad(l2) << "\n";
   }
 }

@@ -18,13 +18,14 @@
 #include <string>
 #include <vector>
 
+#include "calibration_options.hpp"
 #include "commands.hpp"
 #include "engineering_units.hpp"
 #include "shipped_files.hpp"
 #include "sinscal/design/objective.hpp"
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/format.hpp"
-#include "sinscal/io/term_names.hpp"
+#include "sinscal/io/option_names.hpp"
 #include "sinscal/runs/design_run.hpp"
 
 namespace sinscal::cli {
@@ -34,9 +35,9 @@ namespace {
 struct DesignOptionsCli {
   std::string duration;                          // "40 min"
   std::string out_path;                          // SEQUENCE.json
-  std::string observe = "velocity+attitude";
-  std::string model = "full";
-  std::string terms;                             // empty: the config file's
+  Observation observe = Observation::velocity_attitude;
+  InstallationModel model = InstallationModel::full;
+  std::optional<ImuExtraTerms> terms;            // empty: the config file's
   std::string config_path;
   std::string table_path = "three_axis";        // a path or a shipped table's short name
   std::string baseline_path = "imupos19";       // a path or a shipped sequence's short name
@@ -112,8 +113,8 @@ void print_report(std::ostream& text, const runs::DesignRequest& o, const runs::
   const runs::ScoredSequence& designed = outcome.designed;
   const runs::ScoredSequence& base = outcome.baseline;
   text << "sinscal design: " << runs::to_string(outcome.table.kind) << " table " << o.table_path << ", budget "
-       << minutes(outcome.budget) << ", observe " << to_string(outcome.config.observe) << ", model "
-       << installation_model_name(outcome.config.model) << " (" << layout.size() << " states)\n"
+       << minutes(outcome.budget) << ", observe " << io::observation_name(outcome.config.observe) << ", model "
+       << io::installation_model_name(outcome.config.model) << " (" << layout.size() << " states)\n"
        << "  design:   " << designed.duration << " s, " << outcome.search.program.steps.size() << " rotations, "
        << outcome.search.evaluations << " candidates (seed " << o.seed
        << (outcome.search.interrupted ? ", interrupted" : "") << "), worst sigma/target "
@@ -214,22 +215,10 @@ void add_design_command(CLI::App& app, CommandList& commands) {
       ->required()
       ->type_name("SEQUENCE.json")
       ->check(non_empty_path());
-  sub->add_option("--observe", options->observe, "observations (default velocity+attitude)")
-      ->check(CLI::IsMember({"velocity", "velocity+attitude"}));
-  sub->add_option("--model", options->model, "installation model (default full)")
-      ->check(CLI::IsMember({"full", "lower-triangular", "misalignment", "gyro-full-accel-lower", "psins"}));
-  sub->add_option("--terms", options->terms,
-                  "real-data terms: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm (or all, none)")
-      ->check(CLI::Validator(
-          [](const std::string& list) {
-            try {
-              (void)io::parse_imu_extra_terms(list);
-              return std::string();
-            } catch (const std::invalid_argument& e) {
-              return std::string(e.what());
-            }
-          },
-          "TERMS"));
+  add_observe_option(*sub, options->observe, "observations (default velocity+attitude)");
+  add_model_option(*sub, options->model, "installation model (default full)");
+  add_terms_option(*sub, options->terms,
+                   "real-data terms: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm (or all, none)");
   sub->add_option("--config", options->config_path, "calibration config: noise, priors, filter rate (as calibrate)")
       ->type_name("CAL.json");
   sub->add_option("--table", options->table_path, "turntable file or shipped table (default three_axis)")

@@ -17,6 +17,7 @@
 
 #include "commands.hpp"
 #include "shipped_files.hpp"
+#include "sinscal/io/option_names.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
@@ -98,7 +99,7 @@ bool parse_number(const std::string& text, double& value) {
   return end == text.c_str() + text.size() && std::isfinite(value);
 }
 
-std::string model_name(InstallationModel model) { return std::string(installation_model_name(model)); }
+std::string model_name(InstallationModel model) { return std::string(io::installation_model_name(model)); }
 
 /// E of docs/formats.md section 5 for one run: each figure's largest absolute value in display units.
 nlohmann::json figures_to_json(const NavigationErrors& peak) {

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "calibration_options.hpp"
 #include "commands.hpp"
 #include "shipped_files.hpp"
 #include "engineering_units.hpp"
@@ -29,6 +30,7 @@
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/sequence_json.hpp"
+#include "sinscal/io/option_names.hpp"
 #include "sinscal/io/term_names.hpp"
 #include "sinscal/observability/observability.hpp"
 #include "sinscal/runs/observability_run.hpp"
@@ -39,13 +41,13 @@ namespace {
 
 struct ObservabilityOptionsCli {
   std::string sequence_path;                 // SEQUENCE.json
-  std::string observe = "velocity+attitude";
-  std::string model = "full";
+  Observation observe = Observation::velocity_attitude;
+  InstallationModel model = InstallationModel::full;
   std::string config_path;                   // CAL.json, empty: defaults
   std::string json_path;                     // OUT.json, empty: no JSON
   double rank_safety = ObservabilityOptions{}.rank_safety;
   double information_floor = ObservabilityOptions{}.information_floor;
-  std::string terms;                         // empty: the config file's (default none)
+  std::optional<ImuExtraTerms> terms;        // empty: the config file's (default none)
 };
 
 // Components of a direction shown in words: at most this many, those above this fraction of the
@@ -211,7 +213,7 @@ void print_report(std::ostream& out, const ObservabilityOptionsCli& o, const Obs
       << r.samples << " IMU intervals), " << trajectory.segments().size() << " steps: " << dwells << " dwells, "
       << rotations << " rotations\n"
       << "  filter " << io::format_fixed(r.filter_rate_hz, 1) << " Hz (" << r.epochs << " epochs), observe "
-      << to_string(r.observe) << ", model " << installation_model_name(r.layout.model()) << " (" << n
+      << io::observation_name(r.observe) << ", model " << io::installation_model_name(r.layout.model()) << " (" << n
       << " states)\n";
   if (config.extra_terms.any()) out << "  real-data terms: " << io::to_string(config.extra_terms) << "\n";
   const bool zero_nominal = pack(config.initial.gyro).isZero(0.0) && pack(config.initial.accel).isZero(0.0);
@@ -298,10 +300,8 @@ void add_observability_command(CLI::App& app, CommandList& commands) {
       ->required()
       ->type_name("SEQUENCE.json")
       ->transform(shipped_file("sequences"));
-  sub->add_option("--observe", options->observe, "observations (default velocity+attitude)")
-      ->check(CLI::IsMember({"velocity", "velocity+attitude"}));
-  sub->add_option("--model", options->model, "installation model (default full)")
-      ->check(CLI::IsMember({"full", "lower-triangular", "misalignment", "gyro-full-accel-lower", "psins"}));
+  add_observe_option(*sub, options->observe, "observations (default velocity+attitude)");
+  add_model_option(*sub, options->model, "installation model (default full)");
   sub->add_option("--config", options->config_path, "calibration config: noise, priors, filter rate (as calibrate)")
       ->type_name("CAL.json")
       ->transform(shipped_file("configs"));
@@ -317,19 +317,9 @@ void add_observability_command(CLI::App& app, CommandList& commands) {
                   "normalised information (fraction of the prior information) below which a direction is "
                   "unobservable (default 0.01)")
       ->check(non_negative_number());
-  sub->add_option("--terms", options->terms,
-                  "Real-data terms in the analysis: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,"
-                  "table-lever-arm (or all: the four IMU terms, none; replaces the config's \"terms\"), as calibrate")
-      ->check(CLI::Validator(
-          [](const std::string& list) {
-            try {
-              io::parse_imu_extra_terms(list);
-              return std::string();
-            } catch (const std::invalid_argument& e) {
-              return std::string(e.what());
-            }
-          },
-          "TERMS"));
+  add_terms_option(*sub, options->terms,
+                   "Real-data terms in the analysis: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,"
+                   "table-lever-arm (or all: the four IMU terms, none; replaces the config's \"terms\"), as calibrate");
   commands.push_back({sub, [options] { return run_observability(*options); }});
 }
 

@@ -20,6 +20,7 @@
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/json_view.hpp"
+#include "sinscal/io/option_names.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/mechanization/units.hpp"
 #include "sinscal/runs/calibrate_run.hpp"
@@ -60,6 +61,17 @@ py::dict py_simulate(const std::string& sequence, const std::string& imu, const 
   return files;
 }
 
+// The names of --observe, --model and --terms as Python passes them (empty: the command's default),
+// read once here by the command line's tables (io/option_names.hpp); an unknown name is an
+// InputError naming the option.
+template <class Request>
+void set_calibration_options(Request& request, const std::string& observe, const std::string& model,
+                             const std::string& terms) {
+  if (!observe.empty()) request.observe = io::parse_observe_option(observe);
+  if (!model.empty()) request.model = io::parse_model_option(model);
+  if (!terms.empty()) request.terms = io::parse_terms_option(terms);
+}
+
 // The history records of a calibration, collected while the lock is released.
 struct History {
   std::vector<double> t;
@@ -76,10 +88,8 @@ py::tuple py_calibrate(const std::string& run, const std::string& out, const std
   request.run = run;
   request.out = out;
   request.history = history_csv;
-  request.observe = observe;
-  request.model = model;
   request.config = config.empty() ? std::string() : cli::resolve_shipped_file(config, "configs");
-  request.terms = terms;
+  set_calibration_options(request, observe, model, terms);
   request.allow_gaps = allow_gaps;
   History history;
   if (collect_history) {
@@ -127,10 +137,8 @@ std::string py_observability(const std::string& sequence, const std::string& obs
                              std::optional<double> information_floor) {
   runs::ObservabilityRequest request;
   request.sequence_path = cli::resolve_shipped_file(sequence, "sequences");
-  request.observe = observe;
-  request.model = model;
   request.config_path = config.empty() ? std::string() : cli::resolve_shipped_file(config, "configs");
-  request.terms = terms;
+  set_calibration_options(request, observe, model, terms);
   if (rank_safety) request.rank_safety = *rank_safety;
   if (information_floor) request.information_floor = *information_floor;
   if (!(request.rank_safety > 0.0) || !std::isfinite(request.rank_safety)) {
@@ -225,9 +233,7 @@ py::tuple py_design(const std::string& duration, const std::string& out, const s
   request.duration = duration;
   request.out_path = out;
   request.json_path = json;
-  request.observe = observe;
-  request.model = model;
-  request.terms = terms;
+  set_calibration_options(request, observe, model, terms);
   request.config_path = config.empty() ? std::string() : cli::resolve_shipped_file(config, "configs");
   request.table_path = cli::resolve_shipped_file(table, "tables");
   request.baseline_path = cli::resolve_shipped_file(baseline, "sequences");

@@ -7,10 +7,6 @@
 
 namespace sinscal {
 
-const char* to_string(Observation observation) {
-  return observation == Observation::velocity ? "velocity" : "velocity+attitude";
-}
-
 namespace {
 
 std::string index_name(int i) { return "[" + std::to_string(i) + "]"; }

@@ -5,6 +5,7 @@
 
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/option_names.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/term_names.hpp"
 #include "sinscal/io/unit_strings.hpp"
@@ -314,35 +315,18 @@ void load_calibration_config(const std::string& path, CalibrationConfig& config)
   apply_calibration_config(JsonView(doc, path), folder.empty() ? "." : folder, config);
 }
 
-CalibrationConfig command_config(const std::string& config_path, const std::string& model_name,
-                                 const std::string& terms) {
+CalibrationConfig command_config(const std::string& config_path, InstallationModel model,
+                                 const std::optional<ImuExtraTerms>& terms) {
   CalibrationConfig config;
   if (!config_path.empty()) load_calibration_config(config_path, config);
-  const std::optional<InstallationModel> model = installation_model_from_name(model_name);
-  if (!model) {
-    throw InputError("model: expected full, lower-triangular, misalignment or gyro-full-accel-lower (psins), got '" +
-                     model_name + "'");
-  }
-  config.model = *model;
-  if (!terms.empty()) {
-    try {
-      config.extra_terms = parse_imu_extra_terms(terms);
-    } catch (const std::invalid_argument& e) {
-      throw InputError("terms: " + std::string(e.what()));
-    }
-  }
+  config.model = model;
+  if (terms) config.extra_terms = *terms;
   return config;
-}
-
-Observation observation_from_name(const std::string& name) {
-  if (name == "velocity") return Observation::velocity;
-  if (name == "velocity+attitude") return Observation::velocity_attitude;
-  throw InputError("observe: expected velocity or velocity+attitude, got '" + name + "'");
 }
 
 nlohmann::json calibration_settings_to_json(const CalibrationConfig& config) {
   nlohmann::json j;
-  j["observe"] = to_string(config.observe);
+  j["observe"] = std::string(observation_name(config.observe));
   j["model"] = std::string(installation_model_name(config.model));
   j["filter_rate_hz"] = config.filter_rate_hz;
   j["noise"] = {{"gyro_arw_rad_per_sqrt_s", vector_json(config.noise.gyro_arw)},

@@ -5,6 +5,7 @@
 
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/option_names.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/mechanization/polar_decomposition.hpp"
 
@@ -115,7 +116,7 @@ nlohmann::json observability_json(const CalibrationResult& result, const Calibra
     if (d.verdict == Verdict::weak) weak.push_back(d.name);
   }
   nlohmann::json j = {{"reference_kind", run.reference_kind},
-                      {"observe", to_string(config.observe)},
+                      {"observe", std::string(observation_name(config.observe))},
                       {"unobservable_above", kUnobservableRatio},
                       {"weak_above", kWeakRatio},
                       {"unobservable", unobservable},

@@ -85,35 +85,9 @@ Matrix3 first_order_installation(const Vector3& mu, const Vector3& eta) {
   return skew(eta) + symmetric_from_mu(mu);
 }
 
-std::string_view installation_model_name(InstallationModel model) {
-  switch (model) {
-    case InstallationModel::full:
-      return "full";
-    case InstallationModel::misalignment:
-      return "misalignment";
-    case InstallationModel::lower_triangular:
-      return "lower-triangular";
-    case InstallationModel::gyro_full_accel_lower:
-      return "gyro-full-accel-lower";
-  }
-  throw std::invalid_argument("installation_model_name: unknown model");
-}
-
 InstallationModel triad_installation_model(InstallationModel model, bool accelerometer) {
   if (model != InstallationModel::gyro_full_accel_lower) return model;
   return accelerometer ? InstallationModel::lower_triangular : InstallationModel::full;
-}
-
-std::optional<InstallationModel> installation_model_from_name(std::string_view name) {
-  for (const InstallationModel model : kInstallationModels) {
-    if (installation_model_name(model) == name) {
-      return model;
-    }
-  }
-  if (name == "psins" || name == installation_model_name(InstallationModel::gyro_full_accel_lower)) {
-    return InstallationModel::gyro_full_accel_lower;
-  }
-  return std::nullopt;
 }
 
 Matrix3 installation_model_matrix(const Matrix3& dC, InstallationModel model) {

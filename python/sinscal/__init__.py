@@ -82,7 +82,7 @@ def calibrate(run, **options):
     history_csv = "" if history in (None, False, True) else _path(history, "history")
     text, records = _sinscal.calibrate(
         _path(run, "run"), "" if options.get("out") is None else _path(options["out"], "out"), history_csv,
-        options.get("observe") or "", options.get("model") or "full",
+        options.get("observe") or "", options.get("model") or "",
         "" if options.get("config") is None else _path(options["config"], "config"),
         options.get("terms") or "", bool(options.get("allow_gaps", False)), collect)
     result = _json.loads(text)
@@ -121,7 +121,7 @@ def observability(sequence, **options):
         raise TypeError(f"observability: unknown option(s) {', '.join(sorted(unknown))} "
                         f"(expected {', '.join(sorted(_OBSERVABILITY_OPTIONS))})")
     text = _sinscal.observability(
-        _path(sequence, "sequence"), options.get("observe") or "velocity+attitude", options.get("model") or "full",
+        _path(sequence, "sequence"), options.get("observe") or "", options.get("model") or "",
         "" if options.get("config") is None else _path(options["config"], "config"), options.get("terms") or "",
         options.get("rank_safety"), options.get("information_floor"))
     result = _json.loads(text)
@@ -218,8 +218,8 @@ def design(duration, out, json=None, observe=None, model=None, terms=None, confi
     command does) and raises KeyboardInterrupt with that report as its ``result`` attribute.
     """
     text, notices, interrupt = _sinscal.design(
-        str(duration), _path(out, "out"), "" if json is None else _path(json, "json"), observe or "velocity+attitude",
-        model or "full", terms or "", "" if config is None else _path(config, "config"),
+        str(duration), _path(out, "out"), "" if json is None else _path(json, "json"), observe or "",
+        model or "", terms or "", "" if config is None else _path(config, "config"),
         _path(table or "three_axis", "table"), _path(baseline or "imupos19", "baseline"),
         int(seed), int(evaluations), _frontier_option(frontier), float(allow_worse))
     report = _json.loads(text)

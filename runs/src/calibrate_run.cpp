@@ -92,8 +92,8 @@ std::string fitting_config_hint(const CalibrationMisfit& misfit, const std::vect
 CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   CalibrationConfig config = io::command_config(o.config, o.model, o.terms);
   // An empty --observe: velocity+attitude, or velocity for a run without a reference.
-  const bool observe_given = !o.observe.empty();
-  const Observation observe = observe_given ? io::observation_from_name(o.observe) : Observation::velocity_attitude;
+  const bool observe_given = o.observe.has_value();
+  const Observation observe = o.observe.value_or(Observation::velocity_attitude);
 
   const io::RunManifest manifest = io::load_run_manifest(o.run);
   // The filter works in b; a config's initial estimates are in the IMU's own axes (as results are).

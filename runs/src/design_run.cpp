@@ -9,6 +9,7 @@
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/option_names.hpp"
 #include "sinscal/io/sequence_json.hpp"
 #include "sinscal/io/unit_strings.hpp"
 
@@ -102,7 +103,7 @@ std::vector<double> frontier_durations(const std::string& frontier, double durat
 /// The calibration the design is scored for: the config file, the command's options, the table's site.
 CalibrationConfig design_config(const DesignRequest& o, const design::Table& table) {
   CalibrationConfig config = io::command_config(o.config_path, o.model, o.terms);
-  config.observe = io::observation_from_name(o.observe);
+  config.observe = o.observe;
   config.site = table.site;
   config.gravity = table.gravity;
   return config;
@@ -206,8 +207,8 @@ DesignOutcome design_run(const DesignRequest& o) {
   const CalibrationConfig& config = outcome.config;
   const std::string description =
       "designed by sinscal design for a " + std::string(to_string(outcome.table.kind)) + " table within " +
-      minutes(outcome.budget) + ", observe " + to_string(config.observe) + ", model " +
-      std::string(installation_model_name(config.model)) + ", seed " + std::to_string(o.seed) +
+      minutes(outcome.budget) + ", observe " + std::string(io::observation_name(config.observe)) + ", model " +
+      std::string(io::installation_model_name(config.model)) + ", seed " + std::to_string(o.seed) +
       ": worst predicted sigma/target " + io::format_fixed(outcome.search.score.worst_ratio, 4);
   outcome.sequence = io::sequence_to_json(outcome.search.sequence, description);
   // The file must read back as the sequence that was scored.

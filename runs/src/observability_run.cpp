@@ -88,7 +88,7 @@ nlohmann::json observability_report_to_json(const ObservabilityReport& r, const 
 ObservabilityOutcome observability_run(const ObservabilityRequest& o) {
   const TurntableTrajectory trajectory = io::load_trajectory(o.sequence_path);
   CalibrationConfig config = io::command_config(o.config_path, o.model, o.terms);
-  config.observe = io::observation_from_name(o.observe);
+  config.observe = o.observe;
   config.site = trajectory.sequence().site;
   config.gravity = trajectory.sequence().gravity;
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "run_command.hpp"
+#include "sinscal/io/option_names.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/mechanization/units.hpp"
 #include "sinscal/simulator/navigate_experiment.hpp"
@@ -92,7 +93,7 @@ TEST_CASE("navigate a short run: JSON equal to the library, series one row a min
     // Unit conversion happens in one multiplication on both sides: equal to a few ulps.
     constexpr double kConversionRoundOff = 1e-14;
     for (const NavigateModelResult& model_result : expected) {
-      const std::string name(installation_model_name(model_result.model));
+      const std::string name(io::installation_model_name(model_result.model));
       const json& E = document.at("models").at(name);
       CHECK(keys_of(E) == kFigureKeys);
       const json reference = expected_figures(model_result.nonlinear.peak);
@@ -121,7 +122,7 @@ TEST_CASE("navigate a short run: JSON equal to the library, series one row a min
     for (const NavigateModelResult& model_result : expected) {
       std::string header;
       const std::vector<std::vector<double>> rows = read_csv_rows(
-          test::read_text_file(series_dir + "/navigate_" + std::string(installation_model_name(model_result.model)) + ".csv"),
+          test::read_text_file(series_dir + "/navigate_" + std::string(io::installation_model_name(model_result.model)) + ".csv"),
           header);
       CHECK(header ==
             "t,pitch,roll,yaw,v_east,v_north,latitude,longitude,position,linear_pitch,linear_roll,linear_yaw,"

@@ -6,6 +6,7 @@
 #include <random>
 #include <string>
 
+#include "sinscal/io/option_names.hpp"
 #include "sinscal/design/objective.hpp"
 #include "sinscal/design/scorer.hpp"
 #include "sinscal/io/sequence_json.hpp"
@@ -100,7 +101,7 @@ double largest_parameter_difference(const TurntableTrajectory& trajectory, const
     }
   }
   WARN("largest relative sigma difference " << worst << (projected ? " (common misalignment removed)" : "") << " (" << worst_state << "), observe "
-                                            << to_string(config.observe));
+                                            << io::observation_name(config.observe));
   return worst;
 }
 

@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 #include <random>
 
+#include "sinscal/io/option_names.hpp"
 #include "sinscal/filter/error_model.hpp"
 #include "sinscal/filter/state_layout.hpp"
 #include "sinscal/mechanization/strapdown.hpp"
@@ -122,7 +123,7 @@ TEST_CASE("transition matrix matches the nonlinear mechanization through a rotat
   const Vector3 dv_nonlinear = sd_est.state().v_n - sd_true.state().v_n;
   const Vector6 nav_linear =
       transition.A() * dx0.head<6>() + transition.B() * dx0.tail(layout.parameter_size());
-  INFO("model " << installation_model_name(model));
+  INFO("model " << io::installation_model_name(model));
   INFO("phi nonlinear " << phi_nonlinear.transpose() << " linear " << nav_linear.head<3>().transpose());
   INFO("dv  nonlinear " << dv_nonlinear.transpose() << " linear " << nav_linear.tail<3>().transpose());
   // The errors grow to ~1e-5 rad / ~1e-4 m/s; first-order agreement to 1e-3 relative leaves room

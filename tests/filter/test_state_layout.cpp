@@ -1,6 +1,7 @@
 // StateLayout: the SPEC layouts and the optional state groups appended after the triads.
 #include <catch2/catch.hpp>
 
+#include "sinscal/io/option_names.hpp"
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/state_layout.hpp"
 #include "sinscal/mechanization/polar_decomposition.hpp"
@@ -112,7 +113,7 @@ TEST_CASE("misalignment functionals: c . dx equals the first-order misalignment 
     const Vector3 eta_g = first_order_angles(gyro.installation).eta;
     const Vector3 eta_a = first_order_angles(accel.installation).eta;
     for (int k = 0; k < 3; ++k) {
-      INFO("model " << installation_model_name(model) << " axis " << k);
+      INFO("model " << io::installation_model_name(model) << " axis " << k);
       const double common = misalignment_functional(layout, MisalignmentCombination::common, k).dot(dx);
       const double differential =
           misalignment_functional(layout, MisalignmentCombination::differential, k).dot(dx);
@@ -153,12 +154,8 @@ TEST_CASE("state layout: the PSINS model, gyro full and accelerometer lower-tria
   CHECK(with_group.add_group("g", Quantity::lever_arm, {"g[0]"}, Eigen::VectorXd::Ones(1)) == 27);
 }
 
-TEST_CASE("installation models: names, the per-triad resolution and the SPEC compensation models",
+TEST_CASE("installation models: the per-triad resolution and the SPEC compensation models (names: tests/io)",
           "[state_layout]") {
-  CHECK(installation_model_from_name("psins") == InstallationModel::gyro_full_accel_lower);
-  CHECK(installation_model_from_name("gyro-full-accel-lower") == InstallationModel::gyro_full_accel_lower);
-  CHECK(installation_model_name(InstallationModel::gyro_full_accel_lower) == "gyro-full-accel-lower");
-  CHECK_FALSE(installation_model_from_name("PSINS").has_value());
   CHECK(triad_installation_model(InstallationModel::gyro_full_accel_lower, false) == InstallationModel::full);
   CHECK(triad_installation_model(InstallationModel::gyro_full_accel_lower, true) == InstallationModel::lower_triangular);
   for (const InstallationModel model : kInstallationModels) {

@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 #include <random>
 
+#include "sinscal/io/option_names.hpp"
 #include "sinscal/filter/error_model.hpp"
 #include "sinscal/filter/state_layout.hpp"
 #include "sinscal/mechanization/strapdown.hpp"
@@ -159,7 +160,7 @@ TEST_CASE("moments transition equals the step-by-step product through rotations 
       stepwise.reset();
     }
   }
-  INFO("model " << installation_model_name(model) << ", " << interval_steps << " steps per interval");
+  INFO("model " << io::installation_model_name(model) << ", " << interval_steps << " steps per interval");
   INFO("worst relative difference: A " << worst_A << ", B " << worst_B);
   // Both are second-order schemes of the same data (F at the step midpoints) and differ by their
   // truncation: the step-by-step product errs by ~2.6e-8 relative against exp(F T) for a

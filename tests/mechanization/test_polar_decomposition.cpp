@@ -245,15 +245,6 @@ TEST_CASE("simplified installation models and their residuals", "[polar]") {
   }
 }
 
-TEST_CASE("installation model names round trip", "[polar]") {
-  for (const InstallationModel model : kInstallationModels) {
-    CHECK(installation_model_from_name(installation_model_name(model)) == model);
-  }
-  CHECK(installation_model_name(InstallationModel::lower_triangular) == "lower-triangular");
-  CHECK_FALSE(installation_model_from_name("lower_triangular").has_value());
-  CHECK_FALSE(installation_model_from_name("").has_value());
-}
-
 TEST_CASE("matrices without a proper polar decomposition are rejected", "[polar]") {
   const Matrix3 reflection = Eigen::Vector3d(1.0, 1.0, -1.0).asDiagonal();
   CHECK_THROWS_AS(polar_decompose(reflection), std::invalid_argument);

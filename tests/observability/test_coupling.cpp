@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "sinscal/io/option_names.hpp"
 #include "sinscal/filter/error_model.hpp"
 #include "sinscal/io/sequence_json.hpp"
 #include "sinscal/observability/coupling.hpp"
@@ -111,7 +112,7 @@ TEST_CASE("the filter's error model carries the coupling direction as derived: p
   for (const InstallationModel model : {InstallationModel::full, InstallationModel::misalignment}) {
     const PropagationError e100 = propagate_coupling(at_100_hz, model);
     const PropagationError e200 = propagate_coupling(at_200_hz, model);
-    INFO("model " << installation_model_name(model) << ": 100 Hz attitude " << e100.attitude << ", velocity "
+    INFO("model " << io::installation_model_name(model) << ": 100 Hz attitude " << e100.attitude << ", velocity "
                   << e100.velocity << "; 200 Hz attitude " << e200.attitude << ", velocity " << e200.velocity);
     CHECK(e100.attitude < kPropagatedAttitude);
     CHECK(e100.velocity < kPropagatedVelocity);

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "sinscal/io/option_names.hpp"
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/vector_sources.hpp"
 #include "sinscal/io/params_json.hpp"
@@ -106,7 +107,7 @@ double compare_with_calibrate(const TurntableTrajectory& trajectory, const Simul
   double worst = 0.0;
   for (Eigen::Index i = 0; i < actual.size(); ++i) {
     const double ratio = predicted(i) / actual(i);
-    INFO(to_string(config.observe) << " " << report.layout.names()[static_cast<std::size_t>(i)] << ": predicted "
+    INFO(io::observation_name(config.observe) << " " << report.layout.names()[static_cast<std::size_t>(i)] << ": predicted "
                                    << predicted(i) << ", calibrate " << actual(i) << ", ratio " << ratio);
     CHECK(std::abs(ratio - 1.0) < tolerance);
     worst = std::max(worst, std::abs(ratio - 1.0));

@@ -1,1 +1,1 @@
-sinscal_add_test_folder(simulator LIBS sinscal_simulator)
+sinscal_add_test_folder(simulator LIBS sinscal_simulator sinscal_io)

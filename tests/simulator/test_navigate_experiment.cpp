@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "sinscal/io/option_names.hpp"
 #include "sinscal/mechanization/units.hpp"
 #include "sinscal/simulator/navigate_experiment.hpp"
 
@@ -93,7 +94,7 @@ TEST_CASE("the nonlinear mechanization and the linear error model agree within 1
     const CompensationErrors errors = compensation_errors(gyro_installation(), accelerometer_installation(), model);
     const NavigationRun nonlinear = navigate_nonlinear(config, errors);
     const NavigationRun linear = navigate_linear(config, errors);
-    INFO(installation_model_name(model) << "\n" << describe(nonlinear.peak, linear.peak));
+    INFO(io::installation_model_name(model) << "\n" << describe(nonlinear.peak, linear.peak));
     for (const NavigationFigure figure : kNavigationFigures) {
       INFO(figure_name(figure));
       CHECK(figure_value(nonlinear.peak, figure) > 0.0);

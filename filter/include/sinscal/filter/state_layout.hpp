@@ -38,9 +38,8 @@ namespace sinscal {
 //                     model: the state names are the SPEC names of the entries estimated).
 
 /// Observations used by the filter (docs/formats.md section 6 --observe).
+/// Their names: io/option_names.hpp.
 enum class Observation { velocity, velocity_attitude };
-
-const char* to_string(Observation observation);
 
 /// What a state is: the physical quantity, which fixes its SI unit and the unit it is shown in.
 enum class Quantity {

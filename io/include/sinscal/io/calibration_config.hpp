@@ -25,6 +25,8 @@
 // whose prior is "prior": {"table_lever_arm": "10 cm"}).
 #pragma once
 
+#include <optional>
+
 #include <string>
 
 #include "sinscal/filter/calibrator.hpp"
@@ -42,12 +44,9 @@ void apply_calibration_config(const JsonView& root, const std::string& base_fold
 void load_calibration_config(const std::string& path, CalibrationConfig& config);
 
 /// The config of a command: the file (if any) with the command's --model and --terms applied (terms
-/// empty: the file's). Throws InputError naming the option and what was expected.
-CalibrationConfig command_config(const std::string& config_path, const std::string& model, const std::string& terms);
-
-/// The observations named by a command's --observe: "velocity" or "velocity+attitude"; an
-/// InputError naming the option otherwise.
-Observation observation_from_name(const std::string& name);
+/// empty: the file's). The options' names are read at the edge (io/option_names.hpp).
+CalibrationConfig command_config(const std::string& config_path, InstallationModel model,
+                                 const std::optional<ImuExtraTerms>& terms);
 
 /// The settings actually used, for the result file (SI units, with unit names in the keys).
 nlohmann::json calibration_settings_to_json(const CalibrationConfig& config);

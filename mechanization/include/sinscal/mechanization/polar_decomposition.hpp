@@ -86,12 +86,7 @@ InstallationModel triad_installation_model(InstallationModel model, bool acceler
 inline constexpr std::array<InstallationModel, 3> kInstallationModels = {
     InstallationModel::full, InstallationModel::misalignment, InstallationModel::lower_triangular};
 
-/// The name used on the command line and in files: "full", "misalignment", "lower-triangular",
-/// "gyro-full-accel-lower".
-std::string_view installation_model_name(InstallationModel model);
-/// Inverse of installation_model_name, also accepting "psins" for gyro-full-accel-lower (empty for
-/// an unknown name).
-std::optional<InstallationModel> installation_model_from_name(std::string_view name);
+// The models' names on the command line and in files: io/option_names.hpp.
 
 /// dC_model: the installation matrix a user compensating with `model` would apply. Its diagonal is
 /// zero except for `full`, which returns dC unchanged. A per-triad model (gyro_full_accel_lower)

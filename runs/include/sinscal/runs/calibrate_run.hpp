@@ -21,10 +21,10 @@ struct CalibrateRequest {
   std::string run;          // RUN.json
   std::string out;          // RESULT.json, written atomically; empty: not written
   std::string history;      // HISTORY.csv, written atomically; empty: not written
-  std::string observe;      // "velocity", "velocity+attitude"; empty: velocity+attitude, or velocity without a reference
-  std::string model = "full";  // "full", "lower-triangular", "misalignment", "gyro-full-accel-lower" ("psins")
+  std::optional<Observation> observe;  // empty: velocity+attitude, or velocity without a reference
+  InstallationModel model = InstallationModel::full;
   std::string config;       // CAL.json; empty: the defaults
-  std::string terms;        // real-data terms (parse_imu_extra_terms); empty: the config's
+  std::optional<ImuExtraTerms> terms;  // the real-data terms; empty: the config's
   bool allow_gaps = false;  // bridge gaps in the IMU time stamps
   std::optional<NavProcessNoise> white_noise;  // if set: the filter's white noise instead of the config's (measured)
   std::function<void(const HistoryRecord&)> on_history;  // also called with every history record, if set

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,9 +25,9 @@ struct DesignRequest {
   std::string duration;                       // time budget with a unit, e.g. "40 min"
   std::string out_path;                       // SEQUENCE.json, written atomically (required)
   std::string json_path;                      // REPORT.json, written atomically; empty: not written
-  std::string observe = "velocity+attitude";  // or "velocity"
-  std::string model = "full";                 // installation model name (installation_model_from_name)
-  std::string terms;                          // real-data terms; empty: the config's
+  Observation observe = Observation::velocity_attitude;
+  InstallationModel model = InstallationModel::full;
+  std::optional<ImuExtraTerms> terms;         // real-data terms; empty: the config's
   std::string config_path;                    // CAL.json; empty: the defaults
   std::string table_path;                     // TABLE.json
   std::string baseline_path;                  // SEQUENCE.json of the baseline

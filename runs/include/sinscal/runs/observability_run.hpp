@@ -3,6 +3,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "sinscal/filter/calibrator.hpp"
@@ -14,10 +15,10 @@ namespace sinscal::runs {
 /// The options of `sinscal observability` (docs/formats.md "observability").
 struct ObservabilityRequest {
   std::string sequence_path;                 // SEQUENCE.json
-  std::string observe = "velocity+attitude";  // or "velocity"
-  std::string model = "full";                // "full", "lower-triangular", "misalignment"
+  Observation observe = Observation::velocity_attitude;
+  InstallationModel model = InstallationModel::full;
   std::string config_path;                   // CAL.json, empty: defaults
-  std::string terms;                         // empty: the config file's (default none)
+  std::optional<ImuExtraTerms> terms;        // empty: the config file's (default none)
   double rank_safety = ObservabilityOptions{}.rank_safety;
   double information_floor = ObservabilityOptions{}.information_floor;
 };
