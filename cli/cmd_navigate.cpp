@@ -237,28 +237,21 @@ int run_budget(const NavigateOptions& options) {
   return 0;
 }
 
-int run_navigate(const NavigateOptions& options) {
-  if (options.budget) return run_budget(options);
-  const ImuParameters parameters = io::load_imu_parameters(options.params_path);
-  // The series folder is made before the run: a folder that cannot be made fails at once and
-  // leaves no JSON behind.
-  if (!options.series_dir.empty()) {
-    std::error_code error;
-    std::filesystem::create_directories(options.series_dir, error);
-    if (error || !std::filesystem::is_directory(options.series_dir)) {
-      io::throw_input_error(options.series_dir, "",
-                            "cannot create the series folder" + (error ? ": " + error.message() : std::string()));
-    }
+// The series folder is made before the run: a folder that cannot be made fails at once and
+// leaves no JSON behind.
+void make_series_folder(const std::string& series_dir) {
+  if (series_dir.empty()) return;
+  std::error_code error;
+  std::filesystem::create_directories(series_dir, error);
+  if (error || !std::filesystem::is_directory(series_dir)) {
+    io::throw_input_error(series_dir, "",
+                          "cannot create the series folder" + (error ? ": " + error.message() : std::string()));
   }
+}
 
-  NavigateConfig config;
-  config.site = Geodetic{options.latitude_deg * units::kDeg, 0.0, 0.0};
-  config.duration = options.hours * kSecondsPerHour;
-  const std::vector<NavigateModelResult> results =
-      run_navigate_experiment(config, parameters.gyro.installation, parameters.accelerometer.installation);
-
-  // Everything is computed before anything is written: an error leaves no output behind.
-  std::ostringstream table;
+// The table: the run's settings, each model's residual and its largest errors.
+void print_navigate_table(std::ostream& table, const NavigateOptions& options, const ImuParameters& parameters,
+                          const std::vector<NavigateModelResult>& results) {
   table << "sinscal navigate: " << options.params_path << "\n"
         << "static navigation at latitude " << io::format_fixed(options.latitude_deg, 4) << " deg, height 0 m, for "
         << io::format_fixed(options.hours, 3) << " h: level, body axes\n"
@@ -283,6 +276,42 @@ int run_navigate(const NavigateOptions& options) {
     }
     table << "   " << better_simplified(results, format) << "\n";
   }
+}
+
+// The --json document (docs/formats.md section 5).
+nlohmann::json navigate_json(const NavigateOptions& options, const NavigateConfig& config,
+                             const std::vector<NavigateModelResult>& results, const Agreement& worst) {
+  nlohmann::json document;
+  nlohmann::json linear_models = nlohmann::json::object();
+  for (const NavigateModelResult& result : results) {
+    document["models"][model_name(result.model)] = figures_to_json(result.nonlinear.peak);
+    linear_models[model_name(result.model)] = figures_to_json(result.linear.peak);
+  }
+  document["linear_error_model"] = {{"models", linear_models}};
+  document["max_relative_difference"] = worst.worst;
+  document["settings"] = {{"params", options.params_path},
+                          {"latitude_deg", options.latitude_deg},
+                          {"height_m", 0.0},
+                          {"hours", options.hours},
+                          {"rate_hz", config.rate_hz},
+                          {"method", "nonlinear mechanization (models); linear error model (linear_error_model)"}};
+  return document;
+}
+
+int run_navigate(const NavigateOptions& options) {
+  if (options.budget) return run_budget(options);
+  const ImuParameters parameters = io::load_imu_parameters(options.params_path);
+  make_series_folder(options.series_dir);
+
+  NavigateConfig config;
+  config.site = Geodetic{options.latitude_deg * units::kDeg, 0.0, 0.0};
+  config.duration = options.hours * kSecondsPerHour;
+  const std::vector<NavigateModelResult> results =
+      run_navigate_experiment(config, parameters.gyro.installation, parameters.accelerometer.installation);
+
+  // Everything is computed before anything is written: an error leaves no output behind.
+  std::ostringstream table;
+  print_navigate_table(table, options, parameters, results);
   const Agreement worst = agreement(results);
   table << "\nlinear static error model (Boost.Odeint) against the nonlinear mechanization: largest\n"
         << "relative difference " << io::format_fixed(100.0 * worst.worst, 3) << " % (" << worst.where << ")\n";
@@ -296,21 +325,7 @@ int run_navigate(const NavigateOptions& options) {
     outputs.back()->stream() << content;
   };
   if (!options.json_path.empty()) {
-    nlohmann::json document;
-    nlohmann::json linear_models = nlohmann::json::object();
-    for (const NavigateModelResult& result : results) {
-      document["models"][model_name(result.model)] = figures_to_json(result.nonlinear.peak);
-      linear_models[model_name(result.model)] = figures_to_json(result.linear.peak);
-    }
-    document["linear_error_model"] = {{"models", linear_models}};
-    document["max_relative_difference"] = worst.worst;
-    document["settings"] = {{"params", options.params_path},
-                            {"latitude_deg", options.latitude_deg},
-                            {"height_m", 0.0},
-                            {"hours", options.hours},
-                            {"rate_hz", config.rate_hz},
-                            {"method", "nonlinear mechanization (models); linear error model (linear_error_model)"}};
-    add_output(options.json_path, io::dump_json(document));
+    add_output(options.json_path, io::dump_json(navigate_json(options, config, results, worst)));
     table << "\nresults written to " << options.json_path << "\n";
   }
   if (!options.series_dir.empty()) {

@@ -210,11 +210,11 @@ Eigen::VectorXd polynomial_basis(double temperature_c, double reference_temperat
   return basis(temperature_c - reference_temperature_c, degree);
 }
 
-TemperatureModel fit_temperature_model(const std::vector<CampaignRun>& runs, const FitOptions& options) {
-  validate(runs, options);
+namespace {
+
+// The distinct temperatures of the runs; TooFewRunsError when they cannot fit degree N and a repeatability.
+std::set<double> distinct_temperatures(const std::vector<CampaignRun>& runs, int N) {
   const int m = static_cast<int>(runs.size());
-  const int p = static_cast<int>(runs.front().estimate.size());
-  const int N = options.degree;
   const int q = N + 1;
   std::set<double> temperatures;
   for (const CampaignRun& run : runs) temperatures.insert(run.temperature_c);
@@ -227,11 +227,19 @@ TemperatureModel fit_temperature_model(const std::vector<CampaignRun>& runs, con
     throw TooFewRunsError("degree " + std::to_string(N) + " needs at least " + std::to_string(q + 1) +
                           " runs (one more than the coefficients, for the repeatability), got " + std::to_string(m));
   }
-  // Scales: each parameter's rms own sigma, the temperatures' largest distance from T0.
-  Eigen::VectorXd scale = Eigen::VectorXd::Zero(p);
+  return temperatures;
+}
+
+// The runs scaled for the fit: each parameter by its rms own sigma (`scale`), the temperatures by
+// their largest distance from T0 (`h`, at least 1 degC).
+ScaledCampaign scaled_campaign(const std::vector<CampaignRun>& runs, const FitOptions& options,
+                               Eigen::VectorXd& scale, double& h) {
+  const int m = static_cast<int>(runs.size());
+  const int p = static_cast<int>(runs.front().estimate.size());
+  scale = Eigen::VectorXd::Zero(p);
   for (const CampaignRun& run : runs) scale += run.covariance.diagonal();
   scale = (scale / m).cwiseSqrt();
-  double h = 1.0;
+  h = 1.0;
   for (const CampaignRun& run : runs) h = std::max(h, std::abs(run.temperature_c - options.reference_temperature_c));
   ScaledCampaign c;
   c.parameters = p;
@@ -241,6 +249,57 @@ TemperatureModel fit_temperature_model(const std::vector<CampaignRun>& runs, con
     c.P.push_back(inverse_scale.asDiagonal() * run.covariance * inverse_scale.asDiagonal());
     c.t.push_back((run.temperature_c - options.reference_temperature_c) / h);
   }
+  return c;
+}
+
+// Parameter i of the model: coefficients `beta` (callers' units), repeatability, chi-square and the
+// degree check against the fit of the next degree (`next`, if made).
+ParameterFit parameter_fit(int i, const std::vector<CampaignRun>& runs, const FitOptions& options,
+                           const TemperatureModel& model, const Eigen::VectorXd& beta, const ScaledFit& fit,
+                           const Eigen::VectorXd& scale, const std::optional<TemperatureModel>& next) {
+  const int m = static_cast<int>(runs.size());
+  const int N = options.degree;
+  const int q = N + 1;
+  ParameterFit parameter;
+  parameter.coefficients = beta.segment(i * q, q);
+  parameter.sigma = model.coefficient_covariance.diagonal().segment(i * q, q).cwiseSqrt();
+  parameter.repeatability = scale(i) * std::sqrt(fit.d(i));
+  parameter.repeatability_sigma =
+      fit.d(i) > 0.0 ? scale(i) * fit.d_sigma(i) / (2.0 * std::sqrt(fit.d(i))) : 0.0;  // d(sqrt d) = dd / (2 sqrt d)
+  const double r2 = parameter.repeatability * parameter.repeatability;
+  for (const CampaignRun& run : runs) {
+    const double residual =
+        run.estimate(i) - polynomial_basis(run.temperature_c, options.reference_temperature_c, N).dot(parameter.coefficients);
+    parameter.chi_square += residual * residual / (run.covariance(i, i) + r2);
+    parameter.chi_square_own_sigma += residual * residual / run.covariance(i, i);
+  }
+  parameter.degrees_of_freedom = m - q;
+  if (N >= 1) parameter.top_z = parameter.coefficients(N) / parameter.sigma(N);
+  if (next) {
+    const ParameterFit& higher = next->parameters[static_cast<std::size_t>(i)];
+    parameter.next_z = higher.coefficients(N + 1) / higher.sigma(N + 1);
+  }
+  if (parameter.next_z && std::abs(*parameter.next_z) > model.too_low_threshold_z) {
+    parameter.degree_check = DegreeCheck::too_low;
+  } else if (N >= 1 && std::abs(parameter.top_z) < options.significance_z) {
+    parameter.degree_check = DegreeCheck::not_significant;
+  }
+  return parameter;
+}
+
+}  // namespace
+
+TemperatureModel fit_temperature_model(const std::vector<CampaignRun>& runs, const FitOptions& options) {
+  validate(runs, options);
+  const int m = static_cast<int>(runs.size());
+  const int p = static_cast<int>(runs.front().estimate.size());
+  const int N = options.degree;
+  const int q = N + 1;
+  const std::set<double> temperatures = distinct_temperatures(runs, N);
+  const int distinct = static_cast<int>(temperatures.size());
+  Eigen::VectorXd scale;
+  double h = 1.0;
+  const ScaledCampaign c = scaled_campaign(runs, options, scale, h);
   const ScaledFit fit = fit_scaled(c, N, options);
 
   TemperatureModel model;
@@ -272,33 +331,7 @@ TemperatureModel fit_temperature_model(const std::vector<CampaignRun>& runs, con
     const boost::math::students_t t(static_cast<double>(m - (q + 1)));
     model.too_low_threshold_z = boost::math::quantile(t, 1.0 - options.false_alarm / (2.0 * p));
   }
-  for (int i = 0; i < p; ++i) {
-    ParameterFit parameter;
-    parameter.coefficients = beta.segment(i * q, q);
-    parameter.sigma = model.coefficient_covariance.diagonal().segment(i * q, q).cwiseSqrt();
-    parameter.repeatability = scale(i) * std::sqrt(fit.d(i));
-    parameter.repeatability_sigma =
-        fit.d(i) > 0.0 ? scale(i) * fit.d_sigma(i) / (2.0 * std::sqrt(fit.d(i))) : 0.0;  // d(sqrt d) = dd / (2 sqrt d)
-    const double r2 = parameter.repeatability * parameter.repeatability;
-    for (const CampaignRun& run : runs) {
-      const double residual =
-          run.estimate(i) - polynomial_basis(run.temperature_c, options.reference_temperature_c, N).dot(parameter.coefficients);
-      parameter.chi_square += residual * residual / (run.covariance(i, i) + r2);
-      parameter.chi_square_own_sigma += residual * residual / run.covariance(i, i);
-    }
-    parameter.degrees_of_freedom = m - q;
-    if (N >= 1) parameter.top_z = parameter.coefficients(N) / parameter.sigma(N);
-    if (next) {
-      const ParameterFit& higher = next->parameters[static_cast<std::size_t>(i)];
-      parameter.next_z = higher.coefficients(N + 1) / higher.sigma(N + 1);
-    }
-    if (parameter.next_z && std::abs(*parameter.next_z) > model.too_low_threshold_z) {
-      parameter.degree_check = DegreeCheck::too_low;
-    } else if (N >= 1 && std::abs(parameter.top_z) < options.significance_z) {
-      parameter.degree_check = DegreeCheck::not_significant;
-    }
-    model.parameters.push_back(parameter);
-  }
+  for (int i = 0; i < p; ++i) model.parameters.push_back(parameter_fit(i, runs, options, model, beta, fit, scale, next));
   return model;
 }
 

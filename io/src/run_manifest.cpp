@@ -40,33 +40,41 @@ const char* to_string(ReferenceKind kind) {
   return "quaternion";
 }
 
-RunManifest load_run_manifest(const std::string& path) {
-  const nlohmann::json document = load_json_file(path);
-  const JsonView root(document, path);
-  if (!root.is_object()) {
-    root.fail_expected("a run manifest {\"site\", \"imu\", \"reference\"}");
+namespace {
+
+// "reference_kind" (default quaternion).
+ReferenceKind read_reference_kind(const JsonView& root) {
+  const std::optional<JsonView> kind = root.find("reference_kind");
+  if (!kind) return ReferenceKind::quaternion;
+  const std::string text = kind->is_string() ? kind->string() : "";
+  if (text == "quaternion") return ReferenceKind::quaternion;
+  if (text == "gimbal_angles") return ReferenceKind::gimbal_angles;
+  if (text == "none") return ReferenceKind::none;
+  if (text == "program") return ReferenceKind::program;
+  kind->fail_expected("one of \"quaternion\", \"gimbal_angles\", \"none\", \"program\"");
+}
+
+// "program" and "program_sigma_deg" of a run with a program reference.
+void read_program(const JsonView& root, const std::string& path, const std::filesystem::path& folder,
+                  RunManifest& manifest) {
+  if (!root.find("program")) {
+    throw_input_error(path, "program", "missing member: expected the program (a sequence file) the run executed");
   }
-  reject_unknown_members(root, {"site", "imu", "reference", "reference_kind", "rate_hz", "sequence", "description",
-                                "imu_axes", "imu_units", "temperature_c", "program", "program_sigma_deg"});
-  RunManifest manifest;
-  manifest.site = read_site(root.at("site"));
-  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
-  manifest.imu = root.at("imu").is_string() ? root.at("imu").string() : "";
-  manifest.imu_path = resolve_data_file(root.at("imu"), folder);
-  if (const std::optional<JsonView> kind = root.find("reference_kind")) {
-    const std::string text = kind->is_string() ? kind->string() : "";
-    if (text == "quaternion") {
-      manifest.reference_kind = ReferenceKind::quaternion;
-    } else if (text == "gimbal_angles") {
-      manifest.reference_kind = ReferenceKind::gimbal_angles;
-    } else if (text == "none") {
-      manifest.reference_kind = ReferenceKind::none;
-    } else if (text == "program") {
-      manifest.reference_kind = ReferenceKind::program;
-    } else {
-      kind->fail_expected("one of \"quaternion\", \"gimbal_angles\", \"none\", \"program\"");
+  const JsonView program_file = root.at("program");
+  manifest.program = program_file.is_string() ? program_file.string() : "";
+  manifest.program_path = resolve_data_file(program_file, folder);
+  if (const std::optional<JsonView> sigma = root.find("program_sigma_deg")) {
+    const double degrees = sigma->number();
+    if (!(degrees > 0.0) || !std::isfinite(degrees)) {
+      sigma->fail("expected a positive number of degrees, got " + sigma->raw().dump());
     }
+    manifest.program_sigma = degrees * units::kDeg;
   }
+}
+
+// The attitude's files by the reference kind: the reference file, the program, or none.
+void read_attitude_files(const JsonView& root, const std::string& path, const std::filesystem::path& folder,
+                         RunManifest& manifest) {
   const std::optional<JsonView> reference = root.find("reference");
   const bool program = manifest.reference_kind == ReferenceKind::program;
   if (!program) {
@@ -79,19 +87,7 @@ RunManifest load_run_manifest(const std::string& path) {
   }
   if (program) {
     if (reference) reference->fail("a run with \"reference_kind\": \"program\" has no reference file: expected no \"reference\" member");
-    if (!root.find("program")) {
-      throw_input_error(path, "program", "missing member: expected the program (a sequence file) the run executed");
-    }
-    const JsonView program_file = root.at("program");
-    manifest.program = program_file.is_string() ? program_file.string() : "";
-    manifest.program_path = resolve_data_file(program_file, folder);
-    if (const std::optional<JsonView> sigma = root.find("program_sigma_deg")) {
-      const double degrees = sigma->number();
-      if (!(degrees > 0.0) || !std::isfinite(degrees)) {
-        sigma->fail("expected a positive number of degrees, got " + sigma->raw().dump());
-      }
-      manifest.program_sigma = degrees * units::kDeg;
-    }
+    read_program(root, path, folder, manifest);
   } else if (manifest.reference_kind == ReferenceKind::none) {
     if (reference) reference->fail("a run with \"reference_kind\": \"none\" has no reference file: expected no \"reference\" member");
   } else {
@@ -103,6 +99,10 @@ RunManifest load_run_manifest(const std::string& path) {
     manifest.reference = reference->is_string() ? reference->string() : "";
     manifest.reference_path = resolve_data_file(*reference, folder);
   }
+}
+
+// "rate_hz", the IMU's axes and units, "sequence", "description", "temperature_c".
+void read_optional_members(const JsonView& root, RunManifest& manifest) {
   if (const std::optional<JsonView> rate = root.find("rate_hz")) {
     manifest.rate_hz = rate->number();
     if (!(*manifest.rate_hz > 0.0)) {
@@ -122,6 +122,26 @@ RunManifest load_run_manifest(const std::string& path) {
       temperature->fail("expected a temperature in degC within [-273.15, 200], got " + temperature->raw().dump());
     }
   }
+}
+
+}  // namespace
+
+RunManifest load_run_manifest(const std::string& path) {
+  const nlohmann::json document = load_json_file(path);
+  const JsonView root(document, path);
+  if (!root.is_object()) {
+    root.fail_expected("a run manifest {\"site\", \"imu\", \"reference\"}");
+  }
+  reject_unknown_members(root, {"site", "imu", "reference", "reference_kind", "rate_hz", "sequence", "description",
+                                "imu_axes", "imu_units", "temperature_c", "program", "program_sigma_deg"});
+  RunManifest manifest;
+  manifest.site = read_site(root.at("site"));
+  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  manifest.imu = root.at("imu").is_string() ? root.at("imu").string() : "";
+  manifest.imu_path = resolve_data_file(root.at("imu"), folder);
+  manifest.reference_kind = read_reference_kind(root);
+  read_attitude_files(root, path, folder, manifest);
+  read_optional_members(root, manifest);
   return manifest;
 }
 

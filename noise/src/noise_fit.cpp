@@ -143,7 +143,10 @@ std::vector<double> local_slopes(const std::vector<AllanPoint>& curve, double wi
   return slopes;
 }
 
-ChannelNoise fit_noise_terms(const std::vector<AllanPoint>& curve, const FitConfig& config) {
+namespace {
+
+// Checks the curve and the configuration; true for a curve with a zero deviation.
+bool check_curve(const std::vector<AllanPoint>& curve, const FitConfig& config) {
   if (curve.empty()) throw std::invalid_argument("fit_noise_terms: empty Allan curve");
   if (!(config.slope_window > 0.0) || !(config.slope_band > 0.0) || !(config.min_region_ratio >= 1.0) ||
       !(config.flat_min_ratio >= 1.0) || !(config.consistency_sigmas >= 0.0)) {
@@ -156,30 +159,25 @@ ChannelNoise fit_noise_terms(const std::vector<AllanPoint>& curve, const FitConf
     }
     noiseless = noiseless || p.deviation == 0.0;
   }
-  ChannelNoise result;
-  if (noiseless) {
-    // A zero deviation (noise-free or constant data): no slope, every term bounded by zero.
-    result.white_noise = upper_bound(curve, white_scale);
-    result.bias_instability = upper_bound(curve, flat_scale);
-    result.random_walk = upper_bound(curve, random_walk_scale);
-    return result;
-  }
-  const std::vector<double> slopes = local_slopes(curve, config.slope_window);
+  return noiseless;
+}
 
-  // White noise: the first -1/2 region the curve does not contradict.
-  std::optional<Region> white_region;
-  result.white_noise = upper_bound(curve, white_scale);
+// White noise: the first -1/2 region the curve does not contradict (`region` set to it).
+TermEstimate fit_white_noise(const std::vector<AllanPoint>& curve, const std::vector<double>& slopes,
+                             const FitConfig& config, std::optional<Region>& region) {
   for (const Region& r : slope_regions(curve, slopes, -0.5, config.min_region_ratio, config)) {
     const TermEstimate e = line_fit(curve, r, white_scale, 1.0);
     if (!consistent(curve, e, white_scale, config.consistency_sigmas)) continue;
-    white_region = r;
-    result.white_noise = e;
-    break;
+    region = r;
+    return e;
   }
+  return upper_bound(curve, white_scale);
+}
 
-  // Bias instability: a wide flat region (flicker) or a maximum (the hump of a correlated bias),
-  // the lowest one.
-  std::optional<Region> flat_region;
+// Bias instability: a wide flat region (flicker) or a maximum (the hump of a correlated bias),
+// the lowest one (`region` set to it).
+TermEstimate fit_bias_instability(const std::vector<AllanPoint>& curve, const std::vector<double>& slopes,
+                                  const FitConfig& config, std::optional<Region>& flat_region) {
   std::size_t flattest = 0;
   const auto consider = [&](const Region& r, std::size_t k) {
     if (!flat_region || curve[k].deviation < curve[flattest].deviation) {
@@ -202,30 +200,49 @@ ChannelNoise fit_noise_terms(const std::vector<AllanPoint>& curve, const FitConf
       consider({i, i + 1}, k);
     }
   }
-  if (flat_region) {
-    TermEstimate& e = result.bias_instability;
-    e.identified = true;
-    e.value = curve[flattest].deviation * flat_scale(curve[flattest].tau);
-    e.relative_sigma = curve[flattest].relative_sigma;
-    e.tau_begin = curve[flat_region->first].tau;
-    e.tau_end = curve[flat_region->last].tau;
-    e.tau_read = curve[flattest].tau;
-  } else {
-    result.bias_instability = upper_bound(curve, flat_scale);
-  }
+  if (!flat_region) return upper_bound(curve, flat_scale);
+  TermEstimate e;
+  e.identified = true;
+  e.value = curve[flattest].deviation * flat_scale(curve[flattest].tau);
+  e.relative_sigma = curve[flattest].relative_sigma;
+  e.tau_begin = curve[flat_region->first].tau;
+  e.tau_end = curve[flat_region->last].tau;
+  e.tau_read = curve[flattest].tau;
+  return e;
+}
 
-  // Random walk: a +1/2 region after the bias instability (or after the white noise).
-  const double after_tau = flat_region    ? curve[flat_region->last].tau
-                           : white_region ? curve[white_region->last].tau
-                                          : 0.0;
-  result.random_walk = upper_bound(curve, random_walk_scale);
+// Random walk: a +1/2 region after `after_tau` (the bias instability's, or the white noise's).
+TermEstimate fit_random_walk(const std::vector<AllanPoint>& curve, const std::vector<double>& slopes,
+                             const FitConfig& config, double after_tau) {
   for (const Region& r : slope_regions(curve, slopes, 0.5, config.min_region_ratio, config)) {
     if (curve[r.first].tau <= after_tau) continue;
     const TermEstimate e = line_fit(curve, r, random_walk_scale, 3.0);
     if (!consistent(curve, e, random_walk_scale, config.consistency_sigmas)) continue;
-    result.random_walk = e;
-    break;
+    return e;
   }
+  return upper_bound(curve, random_walk_scale);
+}
+
+}  // namespace
+
+ChannelNoise fit_noise_terms(const std::vector<AllanPoint>& curve, const FitConfig& config) {
+  ChannelNoise result;
+  if (check_curve(curve, config)) {
+    // A zero deviation (noise-free or constant data): no slope, every term bounded by zero.
+    result.white_noise = upper_bound(curve, white_scale);
+    result.bias_instability = upper_bound(curve, flat_scale);
+    result.random_walk = upper_bound(curve, random_walk_scale);
+    return result;
+  }
+  const std::vector<double> slopes = local_slopes(curve, config.slope_window);
+  std::optional<Region> white_region;
+  result.white_noise = fit_white_noise(curve, slopes, config, white_region);
+  std::optional<Region> flat_region;
+  result.bias_instability = fit_bias_instability(curve, slopes, config, flat_region);
+  const double after_tau = flat_region    ? curve[flat_region->last].tau
+                           : white_region ? curve[white_region->last].tau
+                                          : 0.0;
+  result.random_walk = fit_random_walk(curve, slopes, config, after_tau);
   return result;
 }
 
