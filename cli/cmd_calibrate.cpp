@@ -26,6 +26,7 @@
 #include "sinscal/io/calibration_result.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/misfit_text.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/run_manifest.hpp"
 #include "sinscal/io/option_names.hpp"
@@ -182,7 +183,8 @@ void print_warnings(const std::string& run, const runs::CalibrateOutcome& outcom
     std::cerr << "sinscal: warning: " << run << ": NOT converged after " << result.passes.size()
               << " pass(es) (the last moved an estimate by " << result.passes.back().max_change_sigma
               << " sigma, linearisation bound " << result.passes.back().nonlinearity_sigma
-              << "; \"converged\": false in the result): " << result.misfit_explanation << "\n";
+              << "; \"converged\": false in the result): "
+              << (result.misfit ? io::not_converged_explanation(*result.misfit) : std::string()) << "\n";
   }
 }
 

@@ -53,10 +53,6 @@ struct Overloaded : F... {
 };
 template <class... F>
 Overloaded(F...) -> Overloaded<F...>;
-constexpr const char* kAlignmentHint =
-    "without a reference attitude the likely cause is the initial attitude: the coarse alignment over the first "
-    "rest interval, or rest intervals that take in motion (check reference.rest_intervals of a result, give "
-    "config \"rest_detection\" thresholds)";
 }  // namespace
 
 double largest_prior_excursion(const ImuParameters& change, const TriadSigma& gyro_prior, const TriadSigma& accel_prior) {
@@ -119,14 +115,6 @@ namespace {
 std::string number_text(double x) {
   std::ostringstream text;
   text.precision(12);
-  text << x;
-  return text.str();
-}
-
-// A number for messages to 3 significant digits (1e-05, not 9.99999999995e-06).
-std::string short_number_text(double x) {
-  std::ostringstream text;
-  text.precision(3);
   text << x;
   return text.str();
 }
@@ -470,56 +458,39 @@ PassSummary run_pass(PassContext& c, int pass, const Eigen::MatrixXd& prior, con
   return c.replay.end_pass(previous);
 }
 
-// The --terms that fit velocity errors appearing with each turn, among those not yet estimated,
-// largest effect first on a turntable: inner lever arms (|omega|^2 r while turning), a time offset
-// between the triads (omega x f while turning), the quadratic scale factor (a new bias in each
-// orientation).
-std::string motion_terms_hint(const ImuExtraTerms& terms) {
-  std::string missing;
-  const auto add = [&missing](bool on, const char* name) {
-    if (!on) missing += std::string(missing.empty() ? "" : ",") + name;
-  };
-  add(terms.size_effect, "size-effect");
-  add(terms.time_offset, "time-offset");
-  add(terms.quadratic_scale_factor, "quadratic-scale-factor");
-  if (missing.empty()) {
-    return ": the IMU terms are estimated already - a table lever arm (term table-lever-arm) or a table that "
-           "does not stop where the rest detection says";
-  }
-  return " (inner lever arms of the accelerometers, a time offset between the triads, a quadratic scale "
-         "factor): estimate them with --terms " + missing;
-}
-
-// The likely cause of an inconsistent last pass and its message.
-// `held_while_turning`: a lock-out held while the table turned ended in an update (Replay::held_while_turning);
-// `self_aligned`: a run without a reference (SelfAlignmentAtRest).
-std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config, const PassSummary& last,
-                                                 const ImuParameters& change, bool table_arm,
-                                                 bool held_while_turning, bool self_aligned) {
+// The likely cause of an inconsistent last pass and its evidence (MisfitDiagnosis; the finding is
+// the caller's). `held_while_turning`: a lock-out held while the table turned ended in an update
+// (Replay::held_while_turning); `self_aligned`: a run without a reference (SelfAlignmentAtRest).
+MisfitDiagnosis misfit_cause(const CalibrationConfig& config, const PassSummary& last, const ImuParameters& change,
+                             bool table_arm, bool held_while_turning, bool self_aligned) {
+  MisfitDiagnosis d;
+  d.pass = last.pass;
+  d.self_aligned = self_aligned;
+  d.nis_turning = last.velocity_nis_turning;
+  d.nis_still = last.velocity_nis_still;
+  d.nis_after_motion = last.velocity_nis_after_motion;
+  d.table_lever_arm_given = table_arm;
+  d.estimated_terms = config.extra_terms;
+  d.full_model = config.model == InstallationModel::full;
   // Without a reference the zero velocity is observed only inside the rest intervals: a turning
   // epoch there means the intervals (and the alignment over the first) take in motion.
   if (self_aligned && last.velocity_turning_epochs > 0) {
-    return {MisfitCause::alignment, std::to_string(last.velocity_turning_epochs) +
-                                        " zero-velocity epochs inside the rest intervals have the table turning "
-                                        "(rate above 0.1 deg/s); " + kAlignmentHint};
+    d.cause = MisfitCause::alignment;
+    d.turning_epochs = last.velocity_turning_epochs;
+    return d;
   }
   const double consistent = std::max(last.velocity_nis_still, kMaxMeanNisPerDof);
   if (held_while_turning || last.velocity_nis_turning > kLeverArmHintRatio * consistent) {
     // As large a jump in the data at a turning epoch looks the same: both are named.
-    return {MisfitCause::table_lever_arm,
-            "a jump in the data or a diverged filter; the velocity innovations are largest while the table turns "
-            "(NIS per dof " +
-                number_text(last.velocity_nis_turning) + " turning, " + number_text(last.velocity_nis_still) +
-                " still): the IMU point moves with the table" +
-                (table_arm ? ", more than the table lever arm given explains"
-                           : " - if it is off the table's rotation centre, give its lever arm (config "
-                             "\"table_lever_arm\": {\"value_m\": [x, y, z]}) or estimate it (term table-lever-arm)")};
+    d.cause = MisfitCause::table_lever_arm;
+    return d;
   }
   // Without a reference the rotation common to both triads is not in the data (no_reference.hpp): its
   // change says nothing of the priors, so the excursion is taken in the accelerometer frame.
   const bool common_free = self_aligned && config.model == InstallationModel::full;
   const double excursion = largest_prior_excursion(common_free ? to_accelerometer_frame(change) : change,
                                                    config.prior.gyro, config.prior.accel);
+  d.prior_excursion = excursion;
   const double after_motion_ratio = last.velocity_nis_after_motion / std::max(last.velocity_nis_still, 1.0);
   // Both signatures past their thresholds: an unmodelled motion term also pulls the estimates away
   // from their priors, and an estimate far off leaves residuals after the turns, so the cause named
@@ -529,23 +500,13 @@ std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config
   const bool motion_first = motion_signature && (!prior_signature || after_motion_ratio / kLeverArmHintRatio >
                                                                          excursion / kPriorTooTightSigma);
   if (prior_signature && !motion_first) {
-    return {MisfitCause::prior_too_tight,
-            "an estimate ended " + number_text(excursion) +
-                " prior sigma from its initial value: the priors are too tight for this IMU (config \"prior\"; "
-                "the defaults are for a navigation-grade IMU)" +
-                (self_aligned ? std::string(", or ") + kAlignmentHint : std::string())};
+    d.cause = MisfitCause::prior_too_tight;
+  } else if (motion_signature) {
+    d.cause = MisfitCause::motion_term;
+  } else {
+    d.cause = self_aligned ? MisfitCause::alignment : MisfitCause::data_jump;
   }
-  if (motion_signature) {
-    return {MisfitCause::motion_term, "the velocity innovations are largest right after the turns (NIS per dof " +
-                                          number_text(last.velocity_nis_after_motion) + " in the first " +
-                                          number_text(kAfterMotionWindow) + " s after motion, " +
-                                          number_text(last.velocity_nis_still) + " at rest): a term acting while "
-                                          "the table turns is not modelled" + motion_terms_hint(config.extra_terms)};
-  }
-  if (self_aligned) {
-    return {MisfitCause::alignment, kAlignmentHint};
-  }
-  return {MisfitCause::data_jump, "a jump in the data or a diverged filter"};
+  return d;
 }
 
 // The gate's rejections in a pass; too many: more than kMaxRejectedFraction of the innovations.
@@ -553,10 +514,12 @@ struct Rejections {
   double rejected = 0.0;
   double innovations = 0.0;
   bool too_many() const { return rejected > kMaxRejectedFraction * innovations; }
-  std::string symptom(const CalibrationConfig& config) const {
-    return "the gate rejected " + number_text(rejected) + " of " + number_text(innovations) +
-           " innovations (a model that fits the data rejects a fraction 1 - gate_probability = " +
-           short_number_text(1.0 - config.gate.probability) + " of them)";
+  // The diagnosis's finding: the gate's rejections.
+  void describe(const CalibrationConfig& config, MisfitDiagnosis& d) const {
+    d.finding = MisfitDiagnosis::Finding::gate_rejections;
+    d.rejected = rejected;
+    d.innovations = innovations;
+    d.gate_probability = config.gate.probability;
   }
 };
 
@@ -579,13 +542,16 @@ void require_consistent(const CalibrationConfig& config, const PassSummary& last
       max_forced_nis <= kMaxForcedNisPerDof && !rejecting) {
     return;
   }
-  const auto [cause, hint] = misfit_cause(config, last, change, table_arm, held_while_turning, self_aligned);
-  const std::string symptom =
-      rejecting ? gated.symptom(config)
-                : "the innovations are inconsistent with the covariance (NIS per dof: velocity " +
-                      number_text(last.velocity_nis_mean) + ", attitude " + number_text(last.attitude_nis_mean) +
-                      ", largest forced update " + number_text(max_forced_nis) + "; expected about 1)";
-  throw CalibrationMisfit("pass " + std::to_string(last.pass) + ": " + symptom + ": " + hint, cause, change);
+  MisfitDiagnosis d = misfit_cause(config, last, change, table_arm, held_while_turning, self_aligned);
+  if (rejecting) {
+    gated.describe(config, d);
+  } else {
+    d.finding = MisfitDiagnosis::Finding::inconsistent;
+    d.velocity_nis = last.velocity_nis_mean;
+    d.attitude_nis = last.attitude_nis_mean;
+    d.largest_forced_nis = max_forced_nis;
+  }
+  throw CalibrationMisfit(d, change);
 }
 
 // The estimate at the end minus the initial estimate (SI): what a prior must allow (CalibrationMisfit::change).
@@ -646,8 +612,13 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
       // A covariance that breaks down in a run without a reference: the initial attitude is the
       // one input the data do not check before the filter runs.
       if (!aligned_at_rest) throw;
-      throw CalibrationMisfit("pass " + std::to_string(pass) + ": " + e.what() + ": " + kAlignmentHint,
-                              MisfitCause::alignment, estimate_change(replay.estimate(), config));
+      MisfitDiagnosis d;
+      d.finding = MisfitDiagnosis::Finding::diverged;
+      d.cause = MisfitCause::alignment;
+      d.pass = pass;
+      d.divergence = e.what();
+      d.self_aligned = true;
+      throw CalibrationMisfit(d, estimate_change(replay.estimate(), config));
     }
     previous = replay.estimate().parameters();
     if (control.finish_pass(result.passes.back(), replay.filter().P())) {
@@ -668,35 +639,23 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
   const bool misfit = fit_nis > kMaxConvergedNisPerDof;
   if (misfit) result.converged = false;
   if (!result.converged) {
-    const auto [cause, hint] =
+    MisfitDiagnosis d =
         misfit_cause(config, result.passes.back(), change, table_arm, replay.held_while_turning(), aligned_at_rest);
-    result.likely_misfit = cause;
-    result.misfit_explanation = hint;
     // The last pass fits the data and shows no signature: the passes ran out while still moving.
-    const bool fallback = cause == MisfitCause::data_jump ||
-                          (cause == MisfitCause::alignment && result.passes.back().velocity_turning_epochs == 0);
+    const bool fallback = d.cause == MisfitCause::data_jump ||
+                          (d.cause == MisfitCause::alignment && result.passes.back().velocity_turning_epochs == 0);
     if (gated.too_many()) {
-      result.misfit_explanation =
-          gated.symptom(config) + ": " +
-          (cause != MisfitCause::data_jump
-               ? hint
-               : std::string("outliers in the data, or a model that does not fit: a real-data term left out (--terms)") +
-                     (config.model == InstallationModel::full
-                          ? std::string()
-                          : ", or an installation model that cannot represent the installation (--model full)"));
+      gated.describe(config, d);
     } else if (misfit) {
-      result.misfit_explanation = "the innovations do not fit the covariance (NIS per dof " + number_text(fit_nis) +
-                                  ", a consistent filter about 1; above " + number_text(kMaxConvergedNisPerDof) +
-                                  " the result is not called converged): " +
-                                  (fallback ? std::string("the noise settings are too small for these data, or a "
-                                                          "term is left out (--terms)")
-                                            : hint);
+      d.finding = MisfitDiagnosis::Finding::not_fitting;
+      d.fit_nis = fit_nis;
+      d.converged_nis_bound = kMaxConvergedNisPerDof;
     } else if (fallback) {
-      result.likely_misfit = MisfitCause::passes_exhausted;
-      result.misfit_explanation = "the innovations fit the data, the estimates were still moving when the " +
-                                  std::to_string(config.passes.max) +
-                                  " passes allowed ran out: allow more (config \"passes\": {\"max\": N})";
+      d.finding = MisfitDiagnosis::Finding::still_moving;
+      d.cause = MisfitCause::passes_exhausted;
+      d.passes_allowed = config.passes.max;
     }
+    result.misfit = d;
   }
   assemble_result(replay, result);
   result.commanded_program = program != nullptr;

@@ -5,6 +5,7 @@
 
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/misfit_text.hpp"
 #include "sinscal/io/option_names.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/mechanization/polar_decomposition.hpp"
@@ -173,9 +174,9 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
   j["passes"] = passes_json(result.passes);
   j["pass_count"] = result.passes.size();
   j["converged"] = result.converged;
-  if (result.likely_misfit) {
-    j["not_converged"] = {{"likely_cause", misfit_cause_name(*result.likely_misfit)},
-                          {"explanation", result.misfit_explanation}};
+  if (result.misfit) {
+    j["not_converged"] = {{"likely_cause", misfit_cause_name(result.misfit->cause)},
+                          {"explanation", not_converged_explanation(*result.misfit)}};
   }
   // Of the final pass (the one the result comes from).
   const PassSummary& last = result.passes.back();

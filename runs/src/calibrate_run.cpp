@@ -15,6 +15,7 @@
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/misfit_text.hpp"
 #include "sinscal/io/run_manifest.hpp"
 #include "sinscal/mechanization/earth.hpp"
 #include "sinscal/mechanization/imu_axes.hpp"
@@ -240,8 +241,12 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
            << imu.gaps().first_gap_time << " s: the increments of missing samples are lost)";
       hint = gaps.str();
     }
-    if (const auto* misfit = dynamic_cast<const CalibrationMisfit*>(&e)) hint += fitting_config_hint(*misfit, o.candidate_configs);
-    throw io::InputError(o.run + ": calibration failed, nothing written: " + std::string(e.what()) + hint);
+    std::string what = e.what();
+    if (const auto* misfit = dynamic_cast<const CalibrationMisfit*>(&e)) {
+      what = io::misfit_message(misfit->diagnosis());  // the sentence with the cause and its remedy
+      hint += fitting_config_hint(*misfit, o.candidate_configs);
+    }
+    throw io::InputError(o.run + ": calibration failed, nothing written: " + what + hint);
   }
 
   // Parameters in the IMU's own axes (io/imu_layout.hpp), states renamed where their names change.

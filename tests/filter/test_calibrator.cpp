@@ -4,6 +4,7 @@
 #include <thread>
 #include <vector>
 
+#include "sinscal/io/misfit_text.hpp"
 #include "calibration_scenario.hpp"
 
 using namespace sinscal;
@@ -128,9 +129,11 @@ TEST_CASE("velocity only: the common misalignment cannot beat the initial-attitu
     CHECK(ratio.maxCoeff() < kConvergedRatio);
     // The truth's upper installation entries are not in the model: the gate rejects far more than
     // 1 - gate_probability of the innovations, so the result is not converged and says why.
-    INFO(result.misfit_explanation);
+    REQUIRE(result.misfit);
+    const std::string explanation = io::not_converged_explanation(*result.misfit);
+    INFO(explanation);
     CHECK_FALSE(result.converged);
-    CHECK_THAT(result.misfit_explanation, Catch::Contains("--model full"));
+    CHECK_THAT(explanation, Catch::Contains("--model full"));
   }
 }
 
@@ -268,7 +271,8 @@ TEST_CASE("honest convergence: innovations that do not fit are not converged, wh
     if (gate == 0.0) {
       // with the gate on, the rejections are named first (when over 1e-3 of the innovations)
       CHECK(result.passes.back().attitude_nis_mean > 3.0);
-      CHECK(result.misfit_explanation.find("do not fit the covariance") != std::string::npos);
+      REQUIRE(result.misfit);
+      CHECK(io::not_converged_explanation(*result.misfit).find("do not fit the covariance") != std::string::npos);
     }
   }
 }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "psins19_scenario.hpp"
+#include "sinscal/io/misfit_text.hpp"
 #include "sinscal/filter/no_reference.hpp"
 #include "sinscal/io/term_names.hpp"
 
@@ -55,7 +56,7 @@ std::pair<std::string, MisfitCause> misfit_of(const CalibrationConfig& config, c
   try {
     (void)calibrate_without_reference(config, imu);
   } catch (const CalibrationMisfit& e) {
-    return {e.what(), e.cause()};
+    return {io::misfit_message(e.diagnosis()), e.cause()};
   }
   return {"", MisfitCause::data_jump};
 }
@@ -70,7 +71,7 @@ TEST_CASE("no reference, PSINS's 19-position demo: converged, within 3 sigma, ev
   const CalibrationResult result =
       calibrate_without_reference(demo_config("size-effect,quadratic-scale-factor,time-offset"), imu);
   CHECK(result.converged);
-  CHECK_FALSE(result.likely_misfit.has_value());
+  CHECK_FALSE(result.misfit.has_value());
 
   const AccelerometerFrameComparison frame = in_accelerometer_frame(result, run.truth);
   REQUIRE(frame.truth.has_value());
@@ -152,7 +153,7 @@ TEST_CASE("no reference, PSINS's demo aligned over data that run into the first 
     try {
       (void)calibrate(no_reference_filter_config(config, aligned), filter_imu, SelfAlignmentAtRest{aligned});
     } catch (const CalibrationMisfit& e) {
-      message = e.what();
+      message = io::misfit_message(e.diagnosis());
       cause = e.cause();
     }
     INFO("aligned " << into_turn << " s into the turn: " << message);

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "calibration_scenario.hpp"
+#include "sinscal/io/misfit_text.hpp"
 #include "sinscal/io/term_names.hpp"
 #include "sinscal/filter/table_lever_arm.hpp"
 #include "sinscal/mechanization/so3.hpp"
@@ -168,10 +169,10 @@ TEST_CASE("calibrator: a small table lever arm left out biases the accelerometer
   CHECK(off.error_sigma > kVisibleBias);
   // The gate rejects the turning epochs' innovations (far more than 1 - gate_probability of them):
   // the biased result is returned as not converged, naming the table lever arm.
-  INFO(without.misfit_explanation);
+  INFO((without.misfit ? io::not_converged_explanation(*without.misfit) : std::string()));
   CHECK_FALSE(without.converged);
-  REQUIRE(without.likely_misfit);
-  CHECK(*without.likely_misfit == MisfitCause::table_lever_arm);
+  REQUIRE(without.misfit);
+  CHECK(without.misfit->cause == MisfitCause::table_lever_arm);
   CalibrationConfig known = base_config();
   known.table_lever_arm = r;
   const Worst on = worst_triad_error(calibrate_run(run, known), run);

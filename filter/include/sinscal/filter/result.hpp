@@ -28,6 +28,47 @@ enum class MisfitCause {
   passes_exhausted, // not converged, the innovations fit and none of the above: passes.max too few
 };
 
+/// A misfit as found: what the last pass showed, its likely cause and the evidence for it (numbers,
+/// the settings a remedy depends on). Its sentence is written at the edge (io/misfit_text.hpp), for
+/// the command line and Python alike.
+struct MisfitDiagnosis {
+  enum class Finding {
+    // A CalibrationMisfit (no result):
+    inconsistent,     // the NIS per dof far above 1 (velocity_nis, attitude_nis, largest_forced_nis)
+    diverged,         // the covariance broke down in a run without a reference (divergence)
+    // Either (rejected, innovations, gate_probability):
+    gate_rejections,  // the gate rejected more than a model that fits would (a fraction 1e-3)
+    // A result not converged:
+    not_fitting,      // the NIS per dof above converged_nis_bound (fit_nis)
+    still_moving,     // the innovations fit, the estimates still moved when passes_allowed ran out
+    not_converged,    // none of these: the likely cause alone
+  };
+  Finding finding = Finding::not_converged;
+  MisfitCause cause = MisfitCause::data_jump;
+  int pass = 0;  // the last pass (1-based)
+  // The finding's numbers.
+  double velocity_nis = 0.0;        // mean NIS per dof of the accepted updates
+  double attitude_nis = 0.0;
+  double largest_forced_nis = 0.0;  // of an update forced through after a gate lock-out
+  double rejected = 0.0;            // innovations the gate rejected
+  double innovations = 0.0;         // of so many
+  double gate_probability = 0.0;    // the gate's setting
+  std::string divergence;           // diverged: the filter's message
+  double fit_nis = 0.0;             // largest of the still-epoch, velocity and attitude NIS per dof
+  double converged_nis_bound = 0.0;  // above it a result is not called converged
+  int passes_allowed = 0;
+  // The cause's evidence.
+  bool self_aligned = false;           // a run without a reference
+  std::size_t turning_epochs = 0;      // zero-velocity epochs inside the rest intervals with the table turning
+  double nis_turning = 0.0;            // velocity NIS per dof while the table turns
+  double nis_still = 0.0;              // ... still
+  double nis_after_motion = 0.0;       // ... in the first kAfterMotionWindow after a turn
+  bool table_lever_arm_given = false;  // a table lever arm given or estimated
+  double prior_excursion = 0.0;        // largest |estimate change| / prior sigma
+  ImuExtraTerms estimated_terms;       // the real-data terms the run estimated
+  bool full_model = true;              // the installation model is full
+};
+
 /// Summary of one pass over the data.
 struct PassSummary {
   int pass = 0;                          // 1-based
@@ -79,9 +120,9 @@ struct CalibrationResult {
   // The attitude input was a CommandedProgram: its turns observed the common misalignment, which
   // the zero velocity alone does not.
   bool commanded_program = false;
-  // Not converged: the likely cause (MisfitCause, the tests of CalibrationMisfit) and its explanation.
-  std::optional<MisfitCause> likely_misfit;
-  std::string misfit_explanation;
+  // Not converged: what was found and its likely cause (MisfitDiagnosis; the same tests as a
+  // CalibrationMisfit's). Its sentence: io::not_converged_explanation.
+  std::optional<MisfitDiagnosis> misfit;
   // Navigation states reinitialised from the reference in the last pass: a streak of gated
   // observations whose forced update would have been a jump (NIS per dof above kMaxForcedNisPerDof).
   std::vector<Glitch> navigation_resets;
@@ -100,17 +141,22 @@ inline constexpr double kTurningRate = 1.7453292519943295e-3;
 /// [s]: a few filter epochs, before the first updates have absorbed the velocity error of the turn.
 inline constexpr double kAfterMotionWindow = 1.0;
 
-/// The FilterDivergence of a result whose last pass does not fit the data, with its likely cause.
+/// The FilterDivergence of a result whose last pass does not fit the data, with its diagnosis. what()
+/// names the pass and the finding only; the full sentence with the likely cause and its remedy:
+/// io::misfit_message.
 class CalibrationMisfit : public FilterDivergence {
  public:
-  CalibrationMisfit(const std::string& what, MisfitCause cause, const ImuParameters& change)
-      : FilterDivergence(what), cause_(cause), change_(change) {}
-  MisfitCause cause() const { return cause_; }
+  CalibrationMisfit(const MisfitDiagnosis& diagnosis, const ImuParameters& change)
+      : FilterDivergence("pass " + std::to_string(diagnosis.pass) + ": the last pass does not fit the data"),
+        diagnosis_(diagnosis),
+        change_(change) {}
+  MisfitCause cause() const { return diagnosis_.cause; }
+  const MisfitDiagnosis& diagnosis() const { return diagnosis_; }
   /// The estimate at the end minus the initial estimate (SI): what a prior must allow.
   const ImuParameters& change() const { return change_; }
 
  private:
-  MisfitCause cause_;
+  MisfitDiagnosis diagnosis_;
   ImuParameters change_;
 };
 
