@@ -148,6 +148,8 @@ TEST_CASE("calibrator: table lever arm known, estimated and left out", "[calibra
     std::string message;
     try {
       (void)calibrate_run(run, base_config());
+    } catch (const CalibrationMisfit& e) {
+      message = io::misfit_message(e.diagnosis());  // the sentence the command line prints
     } catch (const FilterDivergence& e) {
       message = e.what();
     }
