@@ -15,6 +15,7 @@
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/misfit_text.hpp"
 #include "sinscal/io/run_manifest.hpp"
 #include "sinscal/mechanization/earth.hpp"
 #include "sinscal/mechanization/imu_axes.hpp"
@@ -92,8 +93,8 @@ std::string fitting_config_hint(const CalibrationMisfit& misfit, const std::vect
 CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   CalibrationConfig config = io::command_config(o.config, o.model, o.terms);
   // An empty --observe: velocity+attitude, or velocity for a run without a reference.
-  const bool observe_given = !o.observe.empty();
-  const Observation observe = observe_given ? io::observation_from_name(o.observe) : Observation::velocity_attitude;
+  const bool observe_given = o.observe.has_value();
+  const Observation observe = o.observe.value_or(Observation::velocity_attitude);
 
   const io::RunManifest manifest = io::load_run_manifest(o.run);
   // The filter works in b; a config's initial estimates are in the IMU's own axes (as results are).
@@ -240,8 +241,12 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
            << imu.gaps().first_gap_time << " s: the increments of missing samples are lost)";
       hint = gaps.str();
     }
-    if (const auto* misfit = dynamic_cast<const CalibrationMisfit*>(&e)) hint += fitting_config_hint(*misfit, o.candidate_configs);
-    throw io::InputError(o.run + ": calibration failed, nothing written: " + std::string(e.what()) + hint);
+    std::string what = e.what();
+    if (const auto* misfit = dynamic_cast<const CalibrationMisfit*>(&e)) {
+      what = io::misfit_message(misfit->diagnosis());  // the sentence with the cause and its remedy
+      hint += fitting_config_hint(*misfit, o.candidate_configs);
+    }
+    throw io::InputError(o.run + ": calibration failed, nothing written: " + what + hint);
   }
 
   // Parameters in the IMU's own axes (io/imu_layout.hpp), states renamed where their names change.
