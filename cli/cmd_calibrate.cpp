@@ -39,6 +39,7 @@ struct CalibrateOptions {
   std::string run;
   std::string out;
   std::string history;
+  std::string innovations;
   std::string observe;  // empty: velocity+attitude, or velocity for a run without a reference
   std::string model = "full";
   std::string config;
@@ -178,6 +179,7 @@ int run_calibrate(const CalibrateOptions& o) {
   request.run = o.run;
   request.out = o.out;
   request.history = o.history;
+  request.innovations = o.innovations;
   request.observe = o.observe;
   request.model = o.model;
   request.config = o.config;
@@ -279,6 +281,7 @@ int run_calibrate(const CalibrateOptions& o) {
     }
     out << "\nwrote " << o.out;
     if (!o.history.empty()) out << " and " << o.history;
+    if (!o.innovations.empty()) out << " and " << o.innovations;
     out << "\n";
   }
   return 0;
@@ -292,6 +295,9 @@ void add_calibrate_command(CLI::App& app, CommandList& commands) {
   sub->add_option("RUN", options->run, "Run manifest (run.json)")->required();
   sub->add_option("--out", options->out, "Result parameter file (JSON)")->required();
   sub->add_option("--history", options->history, "Covariance-convergence history (CSV)");
+  sub->add_option("--innovations", options->innovations,
+                  "Running NIS of the velocity and attitude innovations, one row per history row (CSV, "
+                  "docs/formats.md)");
   sub->add_option("--observe", options->observe,
                   "Observations (default velocity+attitude; velocity for a run without a reference)")
       ->check(CLI::IsMember({"velocity", "velocity+attitude"}));

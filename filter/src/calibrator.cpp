@@ -300,6 +300,7 @@ class HistoryWriter {
 
   void begin_pass(int pass, double t, const Replay& replay) {
     pass_ = pass;
+    recorded_ = Replay::InnovationTotals{};
     next_ = t;
     record(t, replay);
     next_ += interval_;
@@ -309,13 +310,19 @@ class HistoryWriter {
     record(t, replay);
     next_ += interval_;
   }
-  void record(double t, const Replay& replay) const {
+  void record(double t, const Replay& replay) {
     if (!sink_) return;
     HistoryRecord h;
     h.pass = pass_;
     h.t = t;
     h.estimate = replay.estimate().state().head(states_);
     h.sigma = replay.filter().P().diagonal().head(states_).cwiseMax(0.0).cwiseSqrt();
+    const Replay::InnovationTotals& now = replay.innovation_totals();
+    h.velocity_innovations = now.velocity - recorded_.velocity;
+    h.velocity_nis = now.velocity_nis - recorded_.velocity_nis;
+    h.attitude_innovations = now.attitude - recorded_.attitude;
+    h.attitude_nis = now.attitude_nis - recorded_.attitude_nis;
+    recorded_ = now;
     sink_(h);
   }
 
@@ -325,6 +332,7 @@ class HistoryWriter {
   int states_;
   int pass_ = 0;
   double next_ = 0.0;
+  Replay::InnovationTotals recorded_;  // the replay's totals at the last record
 };
 
 // The common rotation of both installations (common_misalignment_directions): column k the

@@ -150,6 +150,7 @@ void Replay::begin_pass(int pass, const Eigen::MatrixXd& P_start) {
   resets_.clear();
   held_nis_ = held_streak_nis_ = 0.0;
   held_while_turning_ = false;
+  innovation_totals_ = InnovationTotals{};
   estimate_.clear_correction();
   next_transition_ = 0;
   clone_valid_ = false;
@@ -245,14 +246,20 @@ void Replay::observe_program(const EpochMeasurements& m, bool turning) {
 
 UpdateResult Replay::gated_update(const Observation3& o, Gate& gate, bool velocity, const EpochMeasurements& m,
                                   bool turning) {
+  const auto count = [this, velocity](const UpdateResult& update) {
+    ++(velocity ? innovation_totals_.velocity : innovation_totals_.attitude);
+    (velocity ? innovation_totals_.velocity_nis : innovation_totals_.attitude_nis) += update.nis;
+  };
   if (!gate.locked_out() || !m.C_n_b_reference) {
     const UpdateResult update = apply_observation(kf_, o, gate.threshold());
     gate.record(update);
+    count(update);
     return update;
   }
   // The update would be forced through: applied only if it is no jump.
   const UpdateResult update = apply_observation(kf_, o, 3.0 * kMaxForcedNisPerDof);
   gate.record(update);
+  count(update);
   if (update.accepted) {
     // The streak ended in an update: what was held while the table turned was no jump (it went
     // away at rest, e.g. an unmodelled table lever arm) but an inconsistency, counted as forced.

@@ -237,4 +237,21 @@ void HistoryWriter::write(const HistoryRecord& record) {
 
 void HistoryWriter::commit() { file_.commit(); }
 
+InnovationWriter::InnovationWriter(const std::string& path) : file_(path) {
+  file_.stream() << "t,pass,velocity_innovations,velocity_nis,attitude_innovations,attitude_nis\n";
+}
+
+void InnovationWriter::write(const HistoryRecord& record) {
+  line_.clear();
+  append_double(line_, record.t);
+  line_ += ',' + std::to_string(record.pass) + ',' + std::to_string(record.velocity_innovations) + ',';
+  append_double(line_, record.velocity_nis);
+  line_ += ',' + std::to_string(record.attitude_innovations) + ',';
+  append_double(line_, record.attitude_nis);
+  line_ += '\n';
+  file_.stream() << line_;
+}
+
+void InnovationWriter::commit() { file_.commit(); }
+
 }  // namespace sinscal::io

@@ -140,6 +140,8 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   const StateLayout layout = calibration_layout(config);
   std::unique_ptr<io::HistoryWriter> history;
   if (!o.history.empty()) history = std::make_unique<io::HistoryWriter>(o.history, layout);
+  std::optional<io::InnovationWriter> innovations;
+  if (!o.innovations.empty()) innovations.emplace(o.innovations);
   std::optional<io::AtomicFileWriter> result_file;
   if (!o.out.empty()) result_file.emplace(o.out);
 
@@ -199,6 +201,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
   std::optional<NoReferenceAlignment> alignment;
   const auto on_history = [&](const HistoryRecord& h) {
     if (history) history->write(h);
+    if (innovations) innovations->write(h);
     if (o.on_history) o.on_history(h);
   };
   try {
@@ -279,6 +282,7 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
     result_file->commit();
   }
   if (history) history->commit();
+  if (innovations) innovations->commit();
 
   outcome.config = config;
   outcome.result = std::move(result);

@@ -145,6 +145,14 @@ class Replay {
   std::optional<Matrix3> take_reinitialisation();
   /// The reinitialisations of this pass.
   const std::vector<Glitch>& resets() const { return resets_; }
+  /// Every innovation of this pass so far through either gate, accepted or not, and their NIS sums.
+  struct InnovationTotals {
+    std::size_t velocity = 0;
+    double velocity_nis = 0.0;
+    std::size_t attitude = 0;
+    double attitude_nis = 0.0;
+  };
+  const InnovationTotals& innovation_totals() const { return innovation_totals_; }
 
  private:
   // The observation through its gate; a forced update that would be a jump reinitialises instead
@@ -200,6 +208,7 @@ class Replay {
   double held_nis_ = 0.0;         // of the streaks that ended in an update (counted as forced)
   bool held_while_turning_ = false;
   std::vector<Glitch> resets_;
+  InnovationTotals innovation_totals_;
   // The program's clone (a CommandedProgram's; clone_group_ nullptr otherwise).
   const CommandedProgramSettings* program_ = nullptr;
   const StateGroup* clone_group_ = nullptr;

@@ -62,6 +62,13 @@ struct HistoryRecord {
   double t = 0.0;                   // [s]
   Eigen::VectorXd estimate;         // per state: nav states the last correction, parameters the estimate
   Eigen::VectorXd sigma;            // per state 1-sigma
+  // The innovations since the previous record of the pass (none at a pass's first record), every
+  // one whether its gate accepted it or not, and the sum of their NIS (3 degrees of freedom each):
+  // the running NIS of docs/formats.md "calibrate: INNOVATIONS.csv".
+  std::size_t velocity_innovations = 0;
+  double velocity_nis = 0.0;
+  std::size_t attitude_innovations = 0;  // reference attitude and commanded rotations (the attitude gate)
+  double attitude_nis = 0.0;
 };
 
 struct CalibrationResult {

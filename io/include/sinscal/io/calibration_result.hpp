@@ -89,4 +89,17 @@ class HistoryWriter {
   std::string line_;
 };
 
+/// Streams the innovations of the history records into a CSV written atomically (commit() at the
+/// end): docs/formats.md "calibrate: INNOVATIONS.csv", one row per history record.
+class InnovationWriter {
+ public:
+  explicit InnovationWriter(const std::string& path);
+  void write(const HistoryRecord& record);
+  void commit();
+
+ private:
+  AtomicFileWriter file_;
+  std::string line_;
+};
+
 }  // namespace sinscal::io

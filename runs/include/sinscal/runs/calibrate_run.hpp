@@ -21,6 +21,7 @@ struct CalibrateRequest {
   std::string run;          // RUN.json
   std::string out;          // RESULT.json, written atomically; empty: not written
   std::string history;      // HISTORY.csv, written atomically; empty: not written
+  std::string innovations;  // INNOVATIONS.csv (the running NIS per history record), atomically; empty: not written
   std::string observe;      // "velocity", "velocity+attitude"; empty: velocity+attitude, or velocity without a reference
   std::string model = "full";  // "full", "lower-triangular", "misalignment", "gyro-full-accel-lower" ("psins")
   std::string config;       // CAL.json; empty: the defaults
