@@ -56,6 +56,7 @@ struct NavigateOptions {
   bool latitude_given = false;
   int monte_carlo = 0;       // --monte-carlo N: also N parameter draws (budget only)
   std::uint64_t seed = 1;    // of the draws
+  std::string trajectory;    // --trajectory SEQ.json (budget only): along the sequence; empty: static
 };
 
 /// How one figure is shown: label, unit conversion from SI, decimals.
@@ -192,17 +193,25 @@ int run_budget(const NavigateOptions& options) {
   if (options.latitude_given) request.latitude = options.latitude_deg * units::kDeg;
   request.monte_carlo = options.monte_carlo;
   request.seed = options.seed;
+  request.trajectory_path = options.trajectory;
   const report::BudgetOutcome outcome = report::budget_run(request);
   const report::BudgetInputs& inputs = outcome.inputs;
   const NavigationBudgetConfig& config = outcome.config;
   const std::vector<NavigationSigma>& budget = outcome.budget;
   const std::vector<NavigationSigma>& monte_carlo = outcome.monte_carlo;
   std::ostringstream table;
-  table << "sinscal navigate --budget: " << options.params_path << "\n"
-        << "free-inertial navigation at rest at latitude " << io::format_fixed(config.site.latitude / units::kDeg, 4)
-        << " deg, level, body axes East-North-Up, true initial state, height held, for "
-        << io::format_fixed(options.hours, 3) << " h.\n"
-        << "1-sigma (root-mean-square) errors left by the result's covariance over the 24 parameters\n"
+  table << "sinscal navigate --budget: " << options.params_path << "\n";
+  if (outcome.trajectory) {
+    table << "free-inertial navigation along " << options.trajectory << " at latitude "
+          << io::format_fixed(config.site.latitude / units::kDeg, 4) << " deg (its "
+          << io::format_fixed(outcome.trajectory->duration(), 1) << " s, then at rest in its final attitude), true "
+          << "initial state, height held, for " << io::format_fixed(options.hours, 3) << " h.\n";
+  } else {
+    table << "free-inertial navigation at rest at latitude " << io::format_fixed(config.site.latitude / units::kDeg, 4)
+          << " deg, level, body axes East-North-Up, true initial state, height held, for "
+          << io::format_fixed(options.hours, 3) << " h.\n";
+  }
+  table << "1-sigma (root-mean-square) errors left by the result's covariance over the 24 parameters\n"
         << "(linear covariance propagation through the static error model";
   if (!monte_carlo.empty()) table << "; in brackets a Monte Carlo of " << options.monte_carlo << " draws, seed " << options.seed;
   table << "):\n";
@@ -378,6 +387,13 @@ void add_navigate_command(CLI::App& app, CommandList& commands) {
       ->check(CLI::Range(2, 100000))
       ->needs("--budget");
   sub->add_option("--seed", options->seed, "seed of the --monte-carlo draws (default 1)")->type_name("N")->needs("--monte-carlo");
+  sub->add_option("--trajectory", options->trajectory,
+                  "with --budget: the budget along a turntable sequence (docs/formats.md section 4) at its site, then at "
+                  "rest in its final attitude, instead of at rest, level, East-North-Up")
+      ->type_name("SEQ.json")
+      ->needs("--budget")
+      ->excludes("--latitude")
+      ->transform(shipped_file("sequences"));
   commands.push_back({sub, [options, sub] {
                         options->latitude_given = sub->count("--latitude") > 0;
                         return run_navigate(*options);

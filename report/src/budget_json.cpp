@@ -8,6 +8,7 @@
 
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/params_json.hpp"
+#include "sinscal/io/sequence_json.hpp"
 
 namespace sinscal::report {
 
@@ -146,22 +147,65 @@ nlohmann::json budget_to_json(const std::vector<NavigationSigma>& budget, const 
   return document;
 }
 
+std::vector<NavigationSigma> budget_along(const NavigationBudgetConfig& config, const TurntableTrajectory& trajectory,
+                                          const BudgetInputs& inputs, const std::string& result_path) {
+  try {
+    return navigation_budget_along(config, trajectory, inputs.estimate, inputs.covariance);
+  } catch (const std::invalid_argument& e) {
+    io::throw_input_error(result_path, "covariance", e.what());
+  }
+}
+
+namespace {
+
+/// --trajectory: the budget along the sequence at its site (and the Monte Carlo).
+void run_along(const BudgetRequest& request, BudgetOutcome& outcome) {
+  outcome.trajectory.emplace(io::load_trajectory(request.trajectory_path));
+  outcome.config.site = outcome.trajectory->sequence().site;
+  outcome.config.gravity = outcome.trajectory->sequence().gravity;
+  outcome.budget = budget_along(outcome.config, *outcome.trajectory, outcome.inputs, request.result_path);
+  if (request.monte_carlo > 0) {
+    try {
+      outcome.monte_carlo = navigation_budget_along_monte_carlo(outcome.config, *outcome.trajectory, outcome.inputs.estimate,
+                                                                outcome.inputs.covariance, request.monte_carlo, request.seed);
+    } catch (const std::invalid_argument& e) {
+      io::throw_input_error(request.result_path, "covariance", e.what());
+    }
+  }
+}
+
+}  // namespace
+
 BudgetOutcome budget_run(const BudgetRequest& request) {
   BudgetOutcome outcome;
   const nlohmann::json document = io::load_json_file(request.result_path);
   outcome.inputs = read_budget_inputs(io::JsonView(document, request.result_path));
   outcome.config = budget_config(outcome.inputs, request.hours);
   if (request.latitude) outcome.config.site.latitude = *request.latitude;
-  try {
-    outcome.budget = navigation_budget(outcome.config, outcome.inputs.estimate, outcome.inputs.covariance);
-    if (request.monte_carlo > 0) {
-      outcome.monte_carlo = navigation_budget_monte_carlo(outcome.config, outcome.inputs.estimate,
-                                                          outcome.inputs.covariance, request.monte_carlo, request.seed);
+  if (!request.trajectory_path.empty()) {
+    run_along(request, outcome);
+  } else {
+    try {
+      outcome.budget = navigation_budget(outcome.config, outcome.inputs.estimate, outcome.inputs.covariance);
+      if (request.monte_carlo > 0) {
+        outcome.monte_carlo = navigation_budget_monte_carlo(outcome.config, outcome.inputs.estimate,
+                                                            outcome.inputs.covariance, request.monte_carlo, request.seed);
+      }
+    } catch (const std::invalid_argument& e) {
+      io::throw_input_error(request.result_path, "covariance", e.what());
     }
-  } catch (const std::invalid_argument& e) {
-    io::throw_input_error(request.result_path, "covariance", e.what());
   }
   outcome.json = budget_to_json(outcome.budget, outcome.config, outcome.inputs, request.result_path);
+  if (outcome.trajectory) {
+    outcome.json["settings"]["trajectory"] =
+        "along " + request.trajectory_path + " (docs/formats.md section 4: its exact kinematics at its site, at the table "
+        "centre), then at rest in its final attitude; true initial attitude, velocity and position, fixed-height "
+        "vertical channel";
+    outcome.json["settings"]["trajectory_file"] = request.trajectory_path;
+    outcome.json["settings"]["method"] =
+        "linear covariance propagation of the result's parameter covariance through the static error model with "
+        "the trajectory's time-varying input";
+  }
   if (!outcome.monte_carlo.empty()) {
     outcome.json["monte_carlo"] = {
         {"draws", request.monte_carlo},

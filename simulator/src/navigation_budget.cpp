@@ -1,8 +1,13 @@
 #include "sinscal/simulator/navigation_budget.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
+
+#include <boost/numeric/odeint.hpp>
 
 #include <Eigen/Eigenvalues>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -187,6 +192,231 @@ std::vector<NavigationSigma> navigation_budget_monte_carlo(const NavigationBudge
   for (std::size_t k = 0; k < times.size(); ++k) {
     const StaticErrorMatrix P = second_moment[k] / static_cast<double>(draws);
     budget.push_back(sigma_of(times[k], P, earth));
+  }
+  return budget;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Along a trajectory.
+
+namespace {
+
+using SensitivityMatrix = Eigen::Matrix<double, StaticErrorIdx::size, ImuParamIdx::size>;  // dx / dp
+using InputSensitivity = Eigen::Matrix<double, 6, ImuParamIdx::size>;                      // du_e / dp in n
+using InputMatrix = Eigen::Matrix<double, StaticErrorIdx::size, 6>;
+
+constexpr double kTimeTolerance = 1e-9;  // [s]: cuts of the time line closer than this are one
+
+/// An interval of the time line on which the input is smooth: inside one segment of the
+/// trajectory (between its ramp ends) or in the rest after its end, between output times.
+struct TimelinePiece {
+  double t_begin = 0.0;
+  double t_end = 0.0;
+  std::optional<std::size_t> segment;  // the trajectory's segment; empty: at rest after its end
+  bool rotating = false;
+};
+
+std::vector<TimelinePiece> timeline(const TurntableTrajectory& trajectory, const std::vector<double>& times) {
+  const double end = times.back();
+  std::vector<double> cuts = times;
+  const std::vector<TurntableSegment>& segments = trajectory.segments();
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    cuts.push_back(segments[i].t_start);
+    cuts.push_back(segments[i].t_end);
+    for (const double tau : trajectory.breakpoints(i)) cuts.push_back(segments[i].t_start + tau);
+  }
+  std::sort(cuts.begin(), cuts.end());
+  std::vector<TimelinePiece> pieces;
+  double begin = 0.0;
+  for (const double cut : cuts) {
+    if (cut > end + kTimeTolerance) break;
+    if (cut - begin <= kTimeTolerance) continue;
+    TimelinePiece piece{begin, cut, std::nullopt, false};
+    const double mid = 0.5 * (begin + cut);
+    if (mid < trajectory.duration()) {
+      piece.segment = trajectory.segment_index(mid);
+      piece.rotating = segments[*piece.segment].rotating;
+    }
+    pieces.push_back(piece);
+    begin = cut;
+  }
+  return pieces;
+}
+
+/// The body at rest in attitude q (after the trajectory's end).
+TurntableKinematics rest_kinematics(const TurntableTrajectory& trajectory, const Quaternion& q_n_b) {
+  TurntableKinematics k;
+  k.q_n_b = q_n_b;
+  k.C_n_b = q_n_b.toRotationMatrix();
+  k.omega_ib_b = k.C_n_b.transpose() * trajectory.earth().omega_ie_n;
+  k.f_ib_b = -(k.C_n_b.transpose() * trajectory.earth().g_n);
+  return k;
+}
+
+/// The kinematics at t inside a piece (its segment's formula, one-sided at the piece's ends).
+TurntableKinematics kinematics_in(const TurntableTrajectory& trajectory, const TimelinePiece& piece, double t) {
+  if (!piece.segment) return rest_kinematics(trajectory, trajectory.segments().back().q_n_b_end);
+  return trajectory.at_segment(*piece.segment, t - trajectory.segments()[*piece.segment].t_start);
+}
+
+/// blockdiag(C_n_b, C_n_b) J_e_p: the compensated output errors in n per parameter error, at the
+/// estimate (triad_error_model.hpp compensation_jacobian, rates: dt = 1).
+InputSensitivity input_sensitivity(const TurntableKinematics& k, const ImuParameters& estimate) {
+  InputSensitivity G = InputSensitivity::Zero();
+  G.block<3, TriadParam::size>(0, ImuParamIdx::gyro) =
+      k.C_n_b * compensation_jacobian(estimate.gyro, measure(estimate.gyro, k.omega_ib_b), 1.0);
+  G.block<3, TriadParam::size>(3, ImuParamIdx::accelerometer) =
+      k.C_n_b * compensation_jacobian(estimate.accelerometer, measure(estimate.accelerometer, k.f_ib_b), 1.0);
+  return G;
+}
+
+/// Phi = exp(F h) and Gamma = int_0^h exp(F s) ds B, from one exponential of the augmented matrix
+/// [[F, B], [0, 0]] h (Van Loan 1978).
+struct StepMatrices {
+  StaticErrorMatrix Phi;
+  InputMatrix Gamma;
+};
+StepMatrices step_matrices(const StaticErrorMatrix& F, const InputMatrix& B, double h) {
+  constexpr int n = StaticErrorIdx::size + 6;
+  Eigen::Matrix<double, n, n> A = Eigen::Matrix<double, n, n>::Zero();
+  A.topLeftCorner<StaticErrorIdx::size, StaticErrorIdx::size>() = F * h;
+  A.topRightCorner<StaticErrorIdx::size, 6>() = B * h;
+  const Eigen::Matrix<double, n, n> E = A.exp();
+  return {E.topLeftCorner<StaticErrorIdx::size, StaticErrorIdx::size>(), E.topRightCorner<StaticErrorIdx::size, 6>()};
+}
+
+/// What both computations along a trajectory share.
+struct AlongSetup {
+  const TurntableTrajectory& trajectory;
+  EarthTerms earth;
+  StaticErrorMatrix F;
+  InputMatrix B;
+  std::vector<double> times;
+  std::vector<TimelinePiece> pieces;
+};
+
+AlongSetup along_setup(const NavigationBudgetConfig& config, const TurntableTrajectory& trajectory,
+                       const ImuParamMatrix& covariance) {
+  check_config(config);
+  check_covariance(covariance);
+  const double latitude = trajectory.sequence().site.latitude;
+  if (!(std::abs(latitude) < 0.5 * units::kPi)) {
+    throw std::invalid_argument("navigation budget: the trajectory's latitude must be inside (-90, 90) deg");
+  }
+  const StaticErrorSite site = static_error_site(trajectory.earth(), latitude);
+  AlongSetup s{trajectory, trajectory.earth(), StaticErrorModel(site, StaticErrorInputs{}).F(), input_matrix(site),
+               output_times(config), {}};
+  s.pieces = timeline(trajectory, s.times);
+  return s;
+}
+
+/// M over one piece: one exact step where the input is constant, midpoint steps while turning.
+void advance_sensitivity(SensitivityMatrix& M, const AlongSetup& s, const TimelinePiece& piece,
+                         const ImuParameters& estimate) {
+  const double length = piece.t_end - piece.t_begin;
+  const int steps = piece.rotating ? std::max(1, static_cast<int>(std::ceil(length / kTrajectoryRotationStep - 1e-9))) : 1;
+  const double h = length / steps;
+  const StepMatrices step = step_matrices(s.F, s.B, h);
+  for (int i = 0; i < steps; ++i) {
+    const double t_mid = piece.t_begin + (i + 0.5) * h;
+    M = step.Phi * M + step.Gamma * input_sensitivity(kinematics_in(s.trajectory, piece, t_mid), estimate);
+  }
+}
+
+}  // namespace
+
+std::vector<NavigationSigma> navigation_budget_along(const NavigationBudgetConfig& config,
+                                                     const TurntableTrajectory& trajectory,
+                                                     const ImuParameters& estimate, const ImuParamMatrix& covariance) {
+  const AlongSetup s = along_setup(config, trajectory, covariance);
+  const ImuParamMatrix P_p = 0.5 * (covariance + covariance.transpose());
+  SensitivityMatrix M = SensitivityMatrix::Zero();
+  std::vector<NavigationSigma> budget{sigma_of(0.0, StaticErrorMatrix::Zero(), s.earth)};
+  std::size_t next = 1;
+  for (const TimelinePiece& piece : s.pieces) {
+    advance_sensitivity(M, s, piece, estimate);
+    if (next < s.times.size() && std::abs(piece.t_end - s.times[next]) <= kTimeTolerance) {
+      StaticErrorMatrix P = M * P_p * M.transpose();
+      P = 0.5 * (P + P.transpose());
+      budget.push_back(sigma_of(s.times[next], P, s.earth));
+      ++next;
+    }
+  }
+  if (next != s.times.size()) throw std::logic_error("navigation budget: an output time was missed");
+  return budget;
+}
+
+namespace {
+
+/// The exact compensated output errors in n of one draw (true parameters `truth`) at kinematics k.
+Eigen::Matrix<double, 6, 1> exact_error_n(const TurntableKinematics& k, const ImuParameters& estimate,
+                                          const ImuParameters& truth) {
+  Eigen::Matrix<double, 6, 1> e;
+  e.head<3>() = k.C_n_b * (compensate(estimate.gyro, measure(truth.gyro, k.omega_ib_b)) - k.omega_ib_b);
+  e.tail<3>() = k.C_n_b * (compensate(estimate.accelerometer, measure(truth.accelerometer, k.f_ib_b)) - k.f_ib_b);
+  return e;
+}
+
+/// One draw along the time line: x' = F x + B u(t) by Odeint, x x^T added at every output time.
+void integrate_draw(const AlongSetup& s, const ImuParameters& estimate, const ImuParameters& truth,
+                    std::vector<StaticErrorMatrix>& second_moment) {
+  namespace odeint = boost::numeric::odeint;
+  using State = std::array<double, StaticErrorIdx::size>;
+  const StaticErrorIntegration tolerances;
+  State x{};
+  std::size_t next = 1;
+  for (const TimelinePiece& piece : s.pieces) {
+    // A constant input outside the turns: computed once.
+    const std::optional<Eigen::Matrix<double, 6, 1>> constant =
+        piece.rotating ? std::nullopt
+                       : std::optional<Eigen::Matrix<double, 6, 1>>(
+                             exact_error_n(kinematics_in(s.trajectory, piece, piece.t_begin), estimate, truth));
+    auto system = [&](const State& state, State& dxdt, double t) {
+      const Eigen::Matrix<double, 6, 1> u =
+          constant ? *constant : exact_error_n(kinematics_in(s.trajectory, piece, t), estimate, truth);
+      Eigen::Map<StaticErrorVector>(dxdt.data()) = s.F * Eigen::Map<const StaticErrorVector>(state.data()) + s.B * u;
+    };
+    const double length = piece.t_end - piece.t_begin;
+    odeint::integrate_adaptive(odeint::make_controlled(tolerances.absolute_tolerance, tolerances.relative_tolerance,
+                                                       odeint::runge_kutta_dopri5<State>()),
+                               system, x, piece.t_begin, piece.t_end, std::min(length, 1.0));
+    if (next < s.times.size() && std::abs(piece.t_end - s.times[next]) <= kTimeTolerance) {
+      const StaticErrorVector v = Eigen::Map<const StaticErrorVector>(x.data());
+      second_moment[next] += v * v.transpose();
+      ++next;
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<NavigationSigma> navigation_budget_along_monte_carlo(const NavigationBudgetConfig& config,
+                                                                 const TurntableTrajectory& trajectory,
+                                                                 const ImuParameters& estimate,
+                                                                 const ImuParamMatrix& covariance, int draws,
+                                                                 std::uint64_t seed) {
+  const AlongSetup s = along_setup(config, trajectory, covariance);
+  if (draws < 2) throw std::invalid_argument("navigation budget: at least 2 Monte Carlo draws");
+  // A square root S S^T = P of a positive semi-definite covariance: S = V sqrt(max(D, 0)) V^T.
+  const Eigen::SelfAdjointEigenSolver<ImuParamMatrix> eigen(0.5 * (covariance + covariance.transpose()));
+  const Eigen::Matrix<double, ImuParamIdx::size, 1> sqrt_d = eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  const ImuParamMatrix S = eigen.eigenvectors() * sqrt_d.asDiagonal() * eigen.eigenvectors().transpose();
+  std::vector<StaticErrorMatrix> second_moment(s.times.size(), StaticErrorMatrix::Zero());
+  NormalSampler normal(seed);
+  const TriadParamVector p_gyro = pack(estimate.gyro);
+  const TriadParamVector p_accel = pack(estimate.accelerometer);
+  for (int draw = 0; draw < draws; ++draw) {
+    Eigen::Matrix<double, ImuParamIdx::size, 1> z;
+    for (int i = 0; i < ImuParamIdx::size; ++i) z(i) = normal();
+    const Eigen::Matrix<double, ImuParamIdx::size, 1> dp = S * z;
+    ImuParameters truth;  // p = p_hat - dp
+    truth.gyro = unpack(p_gyro - dp.segment<TriadParam::size>(ImuParamIdx::gyro));
+    truth.accelerometer = unpack(p_accel - dp.segment<TriadParam::size>(ImuParamIdx::accelerometer));
+    integrate_draw(s, estimate, truth, second_moment);
+  }
+  std::vector<NavigationSigma> budget;
+  for (std::size_t k = 0; k < s.times.size(); ++k) {
+    budget.push_back(sigma_of(s.times[k], second_moment[k] / static_cast<double>(draws), s.earth));
   }
   return budget;
 }

@@ -44,6 +44,7 @@ struct BudgetRequest {
   std::optional<double> latitude;    // [rad]; empty: the result's site
   int monte_carlo = 0;               // draws of the Monte Carlo check; 0: none
   std::uint64_t seed = 1;            // of the draws
+  std::string trajectory_path;       // SEQ.json (docs/formats.md section 4): the budget along it; empty: static
 };
 
 struct BudgetOutcome {
@@ -52,7 +53,14 @@ struct BudgetOutcome {
   std::vector<NavigationSigma> budget;
   std::vector<NavigationSigma> monte_carlo;  // empty without draws
   nlohmann::json json;                       // the --json document (with "monte_carlo" when drawn)
+  std::optional<TurntableTrajectory> trajectory;  // trajectory_path's (its site replaces the result's)
 };
+
+/// The budget along `trajectory` at its site (simulator/navigation_budget.hpp navigation_budget_along),
+/// a configuration of budget_config() with the site replaced. Throws io::InputError naming
+/// `result_path` for a covariance the propagation refuses.
+std::vector<NavigationSigma> budget_along(const NavigationBudgetConfig& config, const TurntableTrajectory& trajectory,
+                                          const BudgetInputs& inputs, const std::string& result_path);
 
 /// Reads the result and computes the budget (and the Monte Carlo). Throws io::InputError naming the
 /// file and the JSON path on bad input.

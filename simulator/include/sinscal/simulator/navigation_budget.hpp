@@ -35,6 +35,7 @@
 
 #include "sinscal/mechanization/earth.hpp"
 #include "sinscal/mechanization/triad_error_model.hpp"
+#include "sinscal/mechanization/turntable.hpp"
 #include "sinscal/mechanization/units.hpp"
 
 namespace sinscal {
@@ -86,5 +87,32 @@ std::vector<NavigationSigma> navigation_budget_monte_carlo(const NavigationBudge
                                                            const ImuParameters& estimate,
                                                            const ImuParamMatrix& covariance, int draws,
                                                            std::uint64_t seed);
+
+/// Along a trajectory (`navigate RESULT.json --budget --trajectory SEQ.json`): the body follows the
+/// turntable sequence's exact kinematics (turntable.hpp: at the table centre, at the sequence's
+/// site, Earth-fixed), then rests in its final attitude up to config.duration. The sensor errors
+/// in n are then time-varying, u(t) = blockdiag(C_n_b(t), C_n_b(t)) J_e_p(t) dp with J_e_p(t) the
+/// compensation Jacobians at the trajectory's omega_ib_b(t), f_ib_b(t); the navigation error is
+/// x(t) = M(t) dp with the sensitivity M' = F M + B blockdiag(C_n_b, C_n_b) J_e_p(t), M(0) = 0, and
+/// P_x(t) = M(t) P M(t)^T (the random-constant propagation above, Maybeck 1979 sect. 4.9, with a
+/// time-varying input matrix). Over an interval where the input is constant (a dwell, the rest after
+/// the trajectory) one exact step exp([[F, B], [0, 0]] h) (Van Loan 1978, IEEE TAC 23(3)); while the
+/// table turns, steps of at most kTrajectoryRotationStep with the input at mid-step (midpoint rule,
+/// error O(h^2)). The site of the trajectory replaces config.site and config.gravity.
+inline constexpr double kTrajectoryRotationStep = 0.01;  // [s]
+
+std::vector<NavigationSigma> navigation_budget_along(const NavigationBudgetConfig& config,
+                                                     const TurntableTrajectory& trajectory,
+                                                     const ImuParameters& estimate, const ImuParamMatrix& covariance);
+
+/// Monte Carlo of navigation_budget_along: `draws` parameter errors as in navigation_budget_monte_carlo,
+/// each draw's exact compensation error along the trajectory rotated into n with the exact C_n_b(t),
+/// the static error model x' = F x + u(t) integrated with Boost.Odeint's controlled Runge-Kutta-
+/// Dormand-Prince 5(4) between the kinks of the input (segment ends, ramp ends, output times).
+std::vector<NavigationSigma> navigation_budget_along_monte_carlo(const NavigationBudgetConfig& config,
+                                                                 const TurntableTrajectory& trajectory,
+                                                                 const ImuParameters& estimate,
+                                                                 const ImuParamMatrix& covariance, int draws,
+                                                                 std::uint64_t seed);
 
 }  // namespace sinscal
