@@ -326,7 +326,12 @@ def test_design_interrupted_keeps_the_best_so_far(tmp_path):
 
 def test_navigate_budget_and_report_equal_the_executable(runs, tmp_path):
     _, made = runs
-    sinscal.calibrate(made[1], out=tmp_path / "result.json", history=tmp_path / "history.csv")
+    sinscal.calibrate(made[1], out=tmp_path / "result.json", history=tmp_path / "history.csv",
+                      innovations=tmp_path / "innovations.csv")
+    header = (tmp_path / "innovations.csv").read_text().splitlines()[0]
+    assert header == "t,pass,velocity_innovations,velocity_nis,attitude_innovations,attitude_nis"
+    assert len((tmp_path / "innovations.csv").read_text().splitlines()) == \
+        len((tmp_path / "history.csv").read_text().splitlines())
     cli = run_cli("navigate", "result.json", "--budget", "--hours", "2", "--json", "cli_budget.json", cwd=tmp_path)
     assert cli.returncode == 0, cli.stderr
     cwd = os.getcwd()
@@ -338,20 +343,33 @@ def test_navigate_budget_and_report_equal_the_executable(runs, tmp_path):
     assert (tmp_path / "py_budget.json").read_bytes() == (tmp_path / "cli_budget.json").read_bytes()
     assert isinstance(b["budget"]["position_sigma_m"], np.ndarray)
     assert b["budget"]["t_s"].shape == (121,)
+    cli = run_cli("navigate", "result.json", "--budget", "--hours", "2", "--trajectory", "short", "--json",
+                  "cli_along.json", cwd=tmp_path)
+    assert cli.returncode == 0, cli.stderr
+    try:
+        os.chdir(tmp_path)
+        along = sinscal.navigate("result.json", budget=True, hours=2, trajectory="short", json="py_along.json")
+    finally:
+        os.chdir(cwd)
+    assert (tmp_path / "py_along.json").read_bytes() == (tmp_path / "cli_along.json").read_bytes()
+    assert along["settings"]["trajectory_file"].endswith("short.json")
+    assert not np.array_equal(along["budget"]["position_sigma_m"], b["budget"]["position_sigma_m"])
     with pytest.raises(ValueError):
         sinscal.navigate(tmp_path / "result.json")
     spec = tmp_path / "limits.json"
     spec.write_text(json.dumps({"limits": [{"name": "gyro.bias", "max_sigma": "1 deg/h"},
                                            {"name": "accelerometer.bias[0]", "max_sigma": "1e-6 ug"}]}))
     cli = run_cli("report", "result.json", "--out", "cli.html", "--history", "history.csv", "--spec", "limits.json",
-                  "--hours", "2", cwd=tmp_path)
+                  "--hours", "2", "--innovations", "innovations.csv", "--trajectory", "short", cwd=tmp_path)
     assert cli.returncode == 0, cli.stderr
     try:
         os.chdir(tmp_path)  # the page names the inputs as given
-        r = sinscal.report("result.json", "py.html", history="history.csv", spec="limits.json", hours=2)
+        r = sinscal.report("result.json", "py.html", history="history.csv", spec="limits.json", hours=2,
+                           innovations="innovations.csv", trajectory="short")
     finally:
         os.chdir(cwd)
     assert (tmp_path / "py.html").read_bytes() == (tmp_path / "cli.html").read_bytes()
+    assert b'id="figure-running-nis-velocity"' in (tmp_path / "py.html").read_bytes()
     assert r["pass"] is False and r["figures"] > 0 and len(r["checks"]) == 4
     assert [c["pass"] for c in r["checks"]] == [True, True, True, False]
     with pytest.raises(sinscal.InputError, match="limits.json"):

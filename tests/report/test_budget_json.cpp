@@ -21,7 +21,7 @@ constexpr int kDraws = 1000;
 double relative(double a, double b) { return std::abs(a - b) / std::max(std::abs(a), std::abs(b)); }
 }  // namespace
 
-TEST_CASE("the quick start's navigation budget within 10 % of a 1000-draw Monte Carlo at 1 h and 48 h",
+TEST_CASE("the quick start's navigation budget, at rest and along imupos19, within 10 % of a 1000-draw Monte Carlo at 1 h and 48 h",
           "[cli][navigate][budget]") {
   const TemporaryDirectory dir;
   const auto sim = run_command({kExe, "simulate", kSource + "/data/sequences/imupos19.json", "--imu",
@@ -51,6 +51,42 @@ TEST_CASE("the quick start's navigation budget within 10 % of a 1000-draw Monte 
     }
   }
   CHECK_THAT(nav.out, Catch::Contains("Monte Carlo of 1000 draws"));
+
+  // Along the quick start's own sequence (--trajectory, docs/navigate.md), at its site, then at rest.
+  const auto along = run_command({kExe, "navigate", dir.file("result.json"), "--budget", "--trajectory", "imupos19",
+                                  "--monte-carlo", std::to_string(kDraws), "--json", dir.file("along.json")});
+  INFO(along.describe());
+  REQUIRE(along.exit_status == 0);
+  CHECK_THAT(along.out, Catch::Contains("along ") && Catch::Contains("imupos19.json"));
+  const nlohmann::json a = nlohmann::json::parse(read_text_file(dir.file("along.json")));
+  REQUIRE(a["budget"]["t_s"].size() == 48 * 60 + 1);
+  CHECK_THAT(a["settings"]["trajectory_file"].get<std::string>(), Catch::Contains("imupos19.json"));
+  for (const std::size_t minute : {std::size_t{60}, std::size_t{48 * 60}}) {
+    for (const char* key : {"position_sigma_m", "velocity_sigma_mps", "heading_sigma_rad"}) {
+      const double propagated = a["budget"][key][minute].get<double>();
+      const double drawn = a["monte_carlo"]["budget"][key][minute].get<double>();
+      INFO(key << " along imupos19 at " << minute / 60 << " h: propagated " << propagated << ", Monte Carlo " << drawn
+                << " (at rest " << b[key][minute].get<double>() << ")");
+      CHECK(propagated > 0.0);
+      CHECK(relative(propagated, drawn) < kMonteCarloTolerance);
+    }
+  }
+  // A sequence without steps: the error names the file and what was expected.
+  write_text_file(dir.file("bad.json"), "{\"site\": {\"latitude_deg\": 45}, \"rate_hz\": 100}");
+  const auto bad = run_command({kExe, "navigate", dir.file("result.json"), "--budget", "--trajectory", dir.file("bad.json")});
+  CHECK(bad.exit_status == 1);
+  CHECK_THAT(bad.err, Catch::Contains("bad.json"));
+}
+
+TEST_CASE("navigate --trajectory: only with --budget, and not with --latitude", "[cli][navigate][budget]") {
+  const TemporaryDirectory dir;
+  write_text_file(dir.file("result.json"), "{}");
+  const auto latitude = run_command({kExe, "navigate", dir.file("result.json"), "--budget", "--trajectory", "short",
+                                     "--latitude", "10"});
+  CHECK(latitude.exit_status == 2);
+  const auto alone = run_command({kExe, "navigate", kSource + "/data/params/navigation_grade_example.json",
+                                  "--trajectory", "short"});
+  CHECK(alone.exit_status == 2);
 }
 
 TEST_CASE("navigate --budget: a parameter file without a covariance, and --series, are refused", "[cli][navigate][budget]") {

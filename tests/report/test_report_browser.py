@@ -98,7 +98,8 @@ def main():
     qs = os.path.join(work, "quickstart")
     run([exe, "simulate", seq("imupos19.json"), "--imu", imu, "--out", qs, "--seed", "1", "--quiet"])
     run([exe, "calibrate", os.path.join(qs, "run.json"), "--out", os.path.join(work, "result.json"),
-         "--history", os.path.join(work, "history.csv"), "--quiet"], cwd=work)
+         "--history", os.path.join(work, "history.csv"), "--innovations", os.path.join(work, "innovations.csv"),
+         "--quiet"], cwd=work)
     run([exe, "noise", os.path.join(qs, "run.json"), "--json", os.path.join(work, "noise.json"),
          "--csv", os.path.join(work, "allan.csv")])
     spec = {"description": "Acceptance of a navigation-grade IMU (example limits, docs/report.md)",
@@ -112,7 +113,8 @@ def main():
         json.dump(spec, f, indent=1)
     report = os.path.join(work, "quickstart.html")
     out = run([exe, "report", "result.json", "--out", report, "--history", "history.csv", "--noise", "noise.json",
-               "--allan", "allan.csv", "--spec", "limits.json"], cwd=work).stdout
+               "--allan", "allan.csv", "--spec", "limits.json", "--innovations", "innovations.csv",
+               "--trajectory", seq("imupos19.json")], cwd=work).stdout
     print(out.strip())
     pages.append(("quick start", report))
 
@@ -120,9 +122,10 @@ def main():
     nr = os.path.join(work, "no_reference")
     run([exe, "simulate", seq("short.json"), "--imu", imu, "--out", nr, "--seed", "2", "--no-reference", "--quiet"])
     run([exe, "calibrate", os.path.join(nr, "run.json"), "--out", os.path.join(nr, "result.json"),
-         "--history", os.path.join(nr, "history.csv"), "--quiet"])
+         "--history", os.path.join(nr, "history.csv"), "--innovations", os.path.join(nr, "innovations.csv"), "--quiet"])
     report = os.path.join(work, "no_reference.html")
-    run([exe, "report", os.path.join(nr, "result.json"), "--out", report, "--history", os.path.join(nr, "history.csv")])
+    run([exe, "report", os.path.join(nr, "result.json"), "--out", report, "--history", os.path.join(nr, "history.csv"),
+         "--innovations", os.path.join(nr, "innovations.csv")])
     pages.append(("no reference", report))
 
     # 3. A run with glitches (scripts/glitch_demo.py: spikes in imu.csv, bad rows in reference.csv).
@@ -144,6 +147,15 @@ def main():
     for name, html in pages:
         failures += check_page(html, work, name)
     text = open(pages[0][1]).read()
+    # The running NIS of both channels (calibrate --innovations) and the budget along the sequence are
+    # on the quick start's page (check_page holds every figure to its ink).
+    for figure_id in ("figure-running-nis-velocity", "figure-running-nis-attitude"):
+        if f'id="{figure_id}"' not in text:
+            failures.append(f"quick start: no figure {figure_id}")
+    if "along imupos19.json" not in text:
+        failures.append("quick start: no budget along the trajectory")
+    if 'id="figure-running-nis-velocity"' not in open(pages[1][1]).read():
+        failures.append("no reference: no running NIS figure")
     if re.search(r'<(script|link|img|iframe)[^>]+(src|href)=', text):
         failures.append("quick start: an element that loads a file")
     if a.screenshot:

@@ -132,3 +132,91 @@ TEST_CASE("the budget refuses a bad configuration or covariance", "[simulator][b
   CHECK_THROWS_AS(navigation_budget_monte_carlo(config, ImuParameters{}, ImuParamMatrix::Zero(), 1, 1),
                   std::invalid_argument);
 }
+
+namespace {
+
+// Both computations of a dwell are exact exponentials, composed over 10-min steps or taken at once;
+// each is accurate to round-off times |A t| (A mixes g ~ 10 with 1/R ~ 1e-7): measured 6e-8 of the
+// figure's largest value over 12 h. 1e-7 of it, as kClosedFormTolerance.
+constexpr double kSameModelTolerance = 1e-7;
+
+/// A short turntable program at 45.75 deg N: six 90-deg turns (body x, y, z, each way; trapezoidal
+/// rate profiles, so the ramp ends are kinks) with 30 s dwells, 2 min of rest first, and a last turn
+/// that leaves body z East.
+TurntableSequence six_turn_sequence() {
+  TurntableSequence seq;
+  seq.site = Geodetic{45.75 * units::kDeg, 0.0, 0.0};
+  seq.rate_hz = 100.0;
+  seq.steps.push_back(TurntableStep::dwell(120.0));
+  for (const RotationAxis axis : {RotationAxis::x, RotationAxis::y, RotationAxis::z}) {
+    for (const double sign : {1.0, -1.0}) {
+      seq.steps.push_back(TurntableStep::rotate(axis, RotationFrame::body, sign * 90.0 * units::kDeg,
+                                                10.0 * units::kDeg, 20.0 * units::kDeg));
+      seq.steps.push_back(TurntableStep::dwell(30.0));
+    }
+  }
+  // Last, body z from Up to East (an instant start and stop: jumps of the rate).
+  seq.steps.push_back(TurntableStep::rotate(RotationAxis::y, RotationFrame::body, 90.0 * units::kDeg, 10.0 * units::kDeg));
+  seq.steps.push_back(TurntableStep::dwell(30.0));
+  return seq;
+}
+
+}  // namespace
+
+TEST_CASE("along a single East-North-Up dwell the budget is the static one", "[simulator][budget][trajectory]") {
+  NavigationBudgetConfig config;  // 45.75 deg N, normal gravity
+  config.duration = 12.0 * 3600.0;
+  config.output_interval = 600.0;
+  TurntableSequence seq;
+  seq.site = config.site;
+  seq.steps.push_back(TurntableStep::dwell(1800.0));  // then at rest in the same attitude
+  const TurntableTrajectory trajectory(seq);
+  const ImuParameters estimate = navigation_grade_estimate();
+  const ImuParamMatrix P = navigation_grade_covariance();
+  const std::vector<NavigationSigma> along = navigation_budget_along(config, trajectory, estimate, P);
+  const std::vector<NavigationSigma> at_rest = navigation_budget(config, estimate, P);
+  REQUIRE(along.size() == at_rest.size());
+  for (double NavigationSigma::*member : {&NavigationSigma::position, &NavigationSigma::velocity,
+                                          &NavigationSigma::heading, &NavigationSigma::tilt_east}) {
+    double largest = 0.0;
+    for (const NavigationSigma& s : at_rest) largest = std::max(largest, s.*member);
+    REQUIRE(largest > 0.0);
+    for (std::size_t k = 0; k < along.size(); ++k) {
+      INFO("t = " << along[k].t);
+      CHECK(along[k].t == at_rest[k].t);
+      CHECK(std::abs(along[k].*member - at_rest[k].*member) < kSameModelTolerance * largest);
+    }
+  }
+}
+
+TEST_CASE("along a turntable program: the propagated budget against a Monte Carlo of 1000 draws",
+          "[simulator][budget][trajectory]") {
+  NavigationBudgetConfig config;  // 48 h
+  config.output_interval = 3600.0;
+  const TurntableTrajectory trajectory(six_turn_sequence());
+  const ImuParameters estimate = navigation_grade_estimate();
+  const ImuParamMatrix P = navigation_grade_covariance();
+  const std::vector<NavigationSigma> along = navigation_budget_along(config, trajectory, estimate, P);
+  const std::vector<NavigationSigma> mc = navigation_budget_along_monte_carlo(config, trajectory, estimate, P, kDraws, 7);
+  const std::vector<NavigationSigma> at_rest = navigation_budget(config, estimate, P);
+  REQUIRE(along.size() == 49);
+  REQUIRE(mc.size() == along.size());
+  for (const std::size_t k : {std::size_t{1}, std::size_t{48}}) {
+    INFO("t = " << along[k].t / 3600.0 << " h: position " << along[k].position << " / " << mc[k].position
+                << " m (at rest " << at_rest[k].position << "), velocity " << along[k].velocity << " / " << mc[k].velocity
+                << " m/s, heading " << along[k].heading << " / " << mc[k].heading << " rad (at rest " << at_rest[k].heading << ")");
+    CHECK(relative(along[k].position, mc[k].position) < kMonteCarloTolerance);
+    CHECK(relative(along[k].velocity, mc[k].velocity) < kMonteCarloTolerance);
+    CHECK(relative(along[k].heading, mc[k].heading) < kMonteCarloTolerance);
+  }
+  // The program ends with body z East: a z gyro bias, a drift with a component along the Earth's axis
+  // at rest (Up; a secular longitude error, Titterton & Weston 2004 table 12.1), becomes an east
+  // drift, whose position errors stay bounded.
+  ImuParamMatrix P_z = ImuParamMatrix::Zero();
+  const int z_bias = ImuParamIdx::gyro + TriadParam::bias + 2;
+  P_z(z_bias, z_bias) = P(z_bias, z_bias);
+  const double along_z = navigation_budget_along(config, trajectory, estimate, P_z)[48].position;
+  const double at_rest_z = navigation_budget(config, estimate, P_z)[48].position;
+  INFO("z gyro bias alone, 48 h: " << along_z << " m along, " << at_rest_z << " m at rest");
+  CHECK(10.0 * along_z < at_rest_z);
+}
