@@ -1,4 +1,4 @@
-// sinscal report RESULT.json --out REPORT.html [--history H.csv] [--noise N.json] [--allan A.csv]
+// sinscal report RESULT.json --out REPORT.html [--history H.csv] [--innovations I.csv] [--noise N.json] [--allan A.csv]
 // [--spec LIMITS.json] [--hours H]: one self-contained HTML page of a calibration (report/report.hpp,
 // docs/report.md). Exit status 0 when written (also when a limit fails: the page says so and the
 // command prints it), 1 on bad input.
@@ -7,6 +7,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "shipped_files.hpp"
 #include "sinscal/report/report.hpp"
 
 namespace sinscal::cli {
@@ -46,6 +47,9 @@ void add_report_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--out", request->out_path, "the HTML page, written atomically")->required()->type_name("REPORT.html");
   sub->add_option("--history", request->history_path, "the calibration's history (calibrate --history): convergence figures")
       ->type_name("HISTORY.csv");
+  sub->add_option("--innovations", request->innovations_path,
+                  "the calibration's innovations (calibrate --innovations): the running NIS against its band over time")
+      ->type_name("INNOVATIONS.csv");
   sub->add_option("--noise", request->noise_path, "noise terms (sinscal noise --json)")->type_name("NOISE.json");
   sub->add_option("--allan", request->allan_path, "Allan curves (sinscal noise --csv)")->type_name("ALLAN.csv");
   sub->add_option("--spec", request->spec_path, "limits to check the calibration against (docs/report.md)")
@@ -54,6 +58,11 @@ void add_report_command(CLI::App& app, CommandList& commands) {
       ->type_name("H")
       ->check(number_above(0.0, false))
       ->check(CLI::Range(0.0, 8766.0));
+  sub->add_option("--trajectory", request->trajectory_path,
+                  "also the navigation budget along a turntable sequence (docs/formats.md section 4; navigate --budget "
+                  "--trajectory)")
+      ->type_name("SEQ.json")
+      ->transform(shipped_file("sequences"));
   commands.push_back({sub, [request] { return run_report(*request); }});
 }
 

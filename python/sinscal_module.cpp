@@ -71,11 +71,12 @@ struct History {
 
 py::tuple py_calibrate(const std::string& run, const std::string& out, const std::string& history_csv,
                     const std::string& observe, const std::string& model, const std::string& config,
-                    const std::string& terms, bool allow_gaps, bool collect_history) {
+                    const std::string& terms, bool allow_gaps, bool collect_history, const std::string& innovations_csv) {
   runs::CalibrateRequest request;
   request.run = run;
   request.out = out;
   request.history = history_csv;
+  request.innovations = innovations_csv;
   request.observe = observe;
   request.model = model;
   request.config = config.empty() ? std::string() : cli::resolve_shipped_file(config, "configs");
@@ -251,8 +252,9 @@ py::tuple py_design(const std::string& duration, const std::string& out, const s
 
 // `sinscal navigate RESULT --budget`: the --json text (written when json is set).
 std::string py_budget(const std::string& result, double hours, std::optional<double> latitude_deg, int monte_carlo,
-                      std::uint64_t seed, const std::string& json) {
+                      std::uint64_t seed, const std::string& json, const std::string& trajectory) {
   report::BudgetRequest request;
+  request.trajectory_path = trajectory.empty() ? std::string() : cli::resolve_shipped_file(trajectory, "sequences");
   request.result_path = result;
   request.hours = hours;
   if (latitude_deg) request.latitude = *latitude_deg * units::kDeg;
@@ -266,8 +268,19 @@ std::string py_budget(const std::string& result, double hours, std::optional<dou
 
 // `sinscal report`: (pass, figures, checks as (name, criterion, value, limit, unit, pass) tuples).
 py::tuple py_report(const std::string& result, const std::string& out, const std::string& history,
-                    const std::string& noise, const std::string& allan, const std::string& spec, double hours) {
-  report::ReportRequest request{result, out, history, noise, allan, spec, SINSCAL_VERSION, hours};
+                    const std::string& noise, const std::string& allan, const std::string& spec, double hours,
+                    const std::string& innovations, const std::string& trajectory) {
+  report::ReportRequest request;
+  request.result_path = result;
+  request.out_path = out;
+  request.history_path = history;
+  request.innovations_path = innovations;
+  request.noise_path = noise;
+  request.allan_path = allan;
+  request.spec_path = spec;
+  request.software_version = SINSCAL_VERSION;
+  request.budget_hours = hours;
+  request.trajectory_path = trajectory.empty() ? std::string() : cli::resolve_shipped_file(trajectory, "sequences");
   report::ReportOutcome outcome;
   {
     py::gil_scoped_release release;
@@ -289,7 +302,8 @@ PYBIND11_MODULE(_sinscal, m) {
   m.def("simulate", &py_simulate, py::arg("sequence"), py::arg("imu"), py::arg("out_dir"), py::arg("seed"),
         py::arg("noise"), py::arg("gimbal_angles"), py::arg("reference"));
   m.def("calibrate", &py_calibrate, py::arg("run"), py::arg("out"), py::arg("history_csv"), py::arg("observe"),
-        py::arg("model"), py::arg("config"), py::arg("terms"), py::arg("allow_gaps"), py::arg("collect_history"));
+        py::arg("model"), py::arg("config"), py::arg("terms"), py::arg("allow_gaps"), py::arg("collect_history"),
+        py::arg("innovations_csv"));
   m.def("observability", &py_observability, py::arg("sequence"), py::arg("observe"), py::arg("model"),
         py::arg("config"), py::arg("terms"), py::arg("rank_safety"), py::arg("information_floor"));
   m.def("noise", &py_noise, py::arg("input"), py::arg("json"), py::arg("csv"), py::arg("curves"));
@@ -300,7 +314,7 @@ PYBIND11_MODULE(_sinscal, m) {
   m.def("decompose_text", &decompose_text, py::arg("text"), py::arg("name"));
   m.def("resolve_shipped_file", &cli::resolve_shipped_file, py::arg("name"), py::arg("kind"));
   m.def("budget", &py_budget, py::arg("result"), py::arg("hours"), py::arg("latitude_deg"), py::arg("monte_carlo"),
-        py::arg("seed"), py::arg("json"));
+        py::arg("seed"), py::arg("json"), py::arg("trajectory"));
   m.def("report", &py_report, py::arg("result"), py::arg("out"), py::arg("history"), py::arg("noise"),
-        py::arg("allan"), py::arg("spec"), py::arg("hours"));
+        py::arg("allan"), py::arg("spec"), py::arg("hours"), py::arg("innovations"), py::arg("trajectory"));
 }

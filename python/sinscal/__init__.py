@@ -57,14 +57,15 @@ def simulate(sequence, imu, out_dir, seed=1, noise=True, gimbal_angles=None, ref
                              bool(reference))
 
 
-_CALIBRATE_OPTIONS = {"out", "history", "observe", "model", "config", "terms", "allow_gaps"}
+_CALIBRATE_OPTIONS = {"out", "history", "innovations", "observe", "model", "config", "terms", "allow_gaps"}
 
 
 def calibrate(run, **options):
     """Calibrate a run, as ``sinscal calibrate RUN --out ...``; returns the result as a dict.
 
     Options (the command's, by the same names): out=RESULT.json (written, byte for byte what the
-    command writes), history=HISTORY.csv (written) or history=True (returned), observe="velocity" or
+    command writes), history=HISTORY.csv (written) or history=True (returned), innovations=INNOVATIONS.csv
+    (written: the running NIS, docs/formats.md), observe="velocity" or
     "velocity+attitude", model="full", "lower-triangular" or "misalignment", config=CAL.json (or a
     shipped config's short name), terms="size-effect,...", allow_gaps=False.
 
@@ -84,7 +85,8 @@ def calibrate(run, **options):
         _path(run, "run"), "" if options.get("out") is None else _path(options["out"], "out"), history_csv,
         options.get("observe") or "", options.get("model") or "full",
         "" if options.get("config") is None else _path(options["config"], "config"),
-        options.get("terms") or "", bool(options.get("allow_gaps", False)), collect)
+        options.get("terms") or "", bool(options.get("allow_gaps", False)), collect,
+        "" if options.get("innovations") is None else _path(options["innovations"], "innovations"))
     result = _json.loads(text)
     result["covariance"]["matrix"] = _np.array(result["covariance"]["matrix"], dtype=float)
     if collect:
@@ -150,12 +152,13 @@ def noise(recording, json=None, csv=None, allan=False):
     return result
 
 
-def navigate(result, budget=False, hours=48.0, latitude=None, json=None, monte_carlo=0, seed=1):
+def navigate(result, budget=False, hours=48.0, latitude=None, json=None, monte_carlo=0, seed=1, trajectory=None):
     """The navigation budget of a calibration, as ``sinscal navigate RESULT --budget [--hours H] [--json OUT]``.
 
     result: a calibration result (RESULT.json). Only budget=True is provided here (the comparison of the
     simplified installation models is the command ``sinscal navigate PARAMS``). latitude [deg] replaces
-    the result's site; monte_carlo=N adds N parameter draws (seed). json=OUT.json is written, byte for
+    the result's site; trajectory=SEQ.json (or a shipped sequence's short name) gives the budget along that
+    sequence at its site (``--trajectory``); monte_carlo=N adds N parameter draws (seed). json=OUT.json is written, byte for
     byte what the command writes. Returns the --json content with the series as NumPy arrays:
     r["budget"] = {"t_s", "position_sigma_m", "velocity_sigma_mps", "heading_sigma_rad", ...}.
     """
@@ -163,7 +166,8 @@ def navigate(result, budget=False, hours=48.0, latitude=None, json=None, monte_c
         raise ValueError("sinscal.navigate: only budget=True (the installation-model comparison is the "
                          "command `sinscal navigate PARAMS.json`)")
     text = _sinscal.budget(_path(result, "result"), float(hours), None if latitude is None else float(latitude),
-                           int(monte_carlo), int(seed), "" if json is None else _path(json, "json"))
+                           int(monte_carlo), int(seed), "" if json is None else _path(json, "json"),
+                           "" if trajectory is None else _path(trajectory, "trajectory"))
     r = _json.loads(text)
     for block in [r["budget"]] + ([r["monte_carlo"]["budget"]] if "monte_carlo" in r else []):
         for key in list(block):
@@ -171,9 +175,11 @@ def navigate(result, budget=False, hours=48.0, latitude=None, json=None, monte_c
     return r
 
 
-def report(result, out, history=None, noise=None, allan=None, spec=None, hours=48.0):
-    """The calibration report, as ``sinscal report RESULT --out REPORT.html [--history ...] [--noise ...]
-    [--allan ...] [--spec ...] [--hours H]`` (docs/report.md); writes the same bytes as the command.
+def report(result, out, history=None, noise=None, allan=None, spec=None, hours=48.0, innovations=None,
+           trajectory=None):
+    """The calibration report, as ``sinscal report RESULT --out REPORT.html [--history ...] [--innovations ...]
+    [--noise ...] [--allan ...] [--spec ...] [--hours H] [--trajectory SEQ.json]`` (docs/report.md); writes the
+    same bytes as the command.
 
     Returns {"pass": bool (True without a spec), "figures": int, "bytes": int, "checks": [{"name",
     "criterion", "value", "limit", "unit", "pass"}]} (values in the engineering units named).
@@ -181,7 +187,8 @@ def report(result, out, history=None, noise=None, allan=None, spec=None, hours=4
     opt = lambda v, what: "" if v is None else _path(v, what)
     passed, figures, checks, size = _sinscal.report(_path(result, "result"), _path(out, "out"), opt(history, "history"),
                                                     opt(noise, "noise"), opt(allan, "allan"), opt(spec, "spec"),
-                                                    float(hours))
+                                                    float(hours), opt(innovations, "innovations"),
+                                                    opt(trajectory, "trajectory"))
     keys = ("name", "criterion", "value", "limit", "unit", "pass")
     return {"pass": passed, "figures": figures, "bytes": size, "checks": [dict(zip(keys, c)) for c in checks]}
 

@@ -23,6 +23,7 @@
 #include "sinscal/io/json_view.hpp"
 #include "sinscal/io/reference_csv.hpp"
 #include "sinscal/io/run_manifest.hpp"
+#include "sinscal/io/sequence_json.hpp"
 #include "sinscal/io/units.hpp"
 #include "sinscal/report/budget_json.hpp"
 
@@ -400,6 +401,7 @@ struct Context {
   BudgetInputs budget_inputs;
   NavigationBudgetConfig budget_config;
   std::vector<NavigationSigma> budget;
+  std::vector<NavigationSigma> budget_along;  // along request.trajectory_path (empty: none given)
   Page page;
 };
 
@@ -542,14 +544,9 @@ void decomposition_section(Context& c) {
              table({"triad", "angle", "exact (SVD) [arcsec]", "first order [arcsec]", "1-sigma [arcsec]"}, rows, "numbers") + "</section>\n");
 }
 
-void convergence_section(Context& c) {
-  c.page.add("<section id=\"convergence\"><h2>4. Convergence</h2>\n");
-  if (c.request.history_path.empty()) {
-    c.page.add("<p class=\"note\">No history given (<code>--history</code>): no convergence figures.</p></section>\n");
-    return;
-  }
-  const History h = read_numeric_csv(c.request.history_path, {"t", "pass"}, "calibrate --history");
-  // Replay time over all passes: each pass's t continued after the previous pass's end.
+/// Replay time over all passes of the rows of a CSV whose first columns are t and pass: each
+/// pass's t continued after the previous pass's end.
+std::vector<double> replay_times(const History& h) {
   std::vector<double> replay_t(h.rows.size());
   double offset = 0.0;
   double pass_start = h.rows[0][0];
@@ -562,6 +559,17 @@ void convergence_section(Context& c) {
     last_t = h.rows[k][0];
     replay_t[k] = offset + h.rows[k][0] - pass_start;
   }
+  return replay_t;
+}
+
+void convergence_section(Context& c) {
+  c.page.add("<section id=\"convergence\"><h2>4. Convergence</h2>\n");
+  if (c.request.history_path.empty()) {
+    c.page.add("<p class=\"note\">No history given (<code>--history</code>): no convergence figures.</p></section>\n");
+    return;
+  }
+  const History h = read_numeric_csv(c.request.history_path, {"t", "pass"}, "calibrate --history");
+  const std::vector<double> replay_t = replay_times(h);
   const std::vector<std::size_t> keep = thinned(h.rows.size());
   // Groups in state order.
   std::vector<std::string> groups;
@@ -603,6 +611,92 @@ std::pair<double, double> nis_band(double updates) {
   const boost::math::chi_squared distribution(dof);
   const double tail = 0.5 * (1.0 - kNisBandProbability);
   return {boost::math::quantile(distribution, tail) / dof, boost::math::quantile(distribution, 1.0 - tail) / dof};
+}
+
+/// One point of the running NIS: consecutive rows of the innovations file (one pass) pooled.
+struct NisWindow {
+  double t = 0.0;            // replay time at the window's end [s]
+  std::size_t innovations = 0;
+  double nis = 0.0;          // sum over the window
+};
+
+/// The windows of one channel: `rows_per_window` consecutive rows of a pass (the last window of a
+/// pass may be shorter); windows without innovations are left out.
+std::vector<NisWindow> nis_windows(const History& h, const std::vector<double>& replay_t, int count_column,
+                                   int nis_column, std::size_t rows_per_window) {
+  std::vector<NisWindow> windows;
+  NisWindow w;
+  std::size_t rows = 0;
+  const auto close = [&]() {
+    if (w.innovations > 0) windows.push_back(w);
+    w = NisWindow{};
+    rows = 0;
+  };
+  for (std::size_t k = 0; k < h.rows.size(); ++k) {
+    if (k > 0 && h.rows[k][1] != h.rows[k - 1][1]) close();
+    w.innovations += static_cast<std::size_t>(h.rows[k][static_cast<std::size_t>(count_column)]);
+    w.nis += h.rows[k][static_cast<std::size_t>(nis_column)];
+    w.t = replay_t[k];
+    if (++rows == rows_per_window) close();
+  }
+  close();
+  return windows;
+}
+
+/// The running NIS of one channel against its band: a figure, and the share of windows inside.
+void running_nis_figure(Context& c, const History& h, const std::vector<double>& replay_t, const std::string& channel) {
+  const int count_column = h.column(channel + "_innovations");
+  const int nis_column = h.column(channel + "_nis");
+  if (count_column < 0 || nis_column < 0) {
+    io::throw_input_error(c.request.innovations_path, "line 1", "no column " + channel + "_innovations or " + channel + "_nis");
+  }
+  const std::size_t rows_per_window = std::max<std::size_t>(1, (h.rows.size() + kMaxSeriesPoints - 1) / kMaxSeriesPoints);
+  const std::vector<NisWindow> windows = nis_windows(h, replay_t, count_column, nis_column, rows_per_window);
+  if (windows.empty()) return;
+  Series nis{channel + " NIS / dof", {}, {}, "line", false};  // a thin line: ~1500 windows
+  Series lo{"95 % band", {}, {}, "line", true};
+  Series hi{"", {}, {}, "line", true};
+  std::size_t inside = 0;
+  for (const NisWindow& w : windows) {
+    const double per_dof = w.nis / (3.0 * static_cast<double>(w.innovations));
+    const auto [band_lo, band_hi] = nis_band(static_cast<double>(w.innovations));
+    inside += per_dof >= band_lo && per_dof <= band_hi ? 1 : 0;
+    for (auto [s, y] : {std::pair<Series*, double>{&nis, std::max(per_dof, 1e-6)}, {&lo, band_lo}, {&hi, band_hi}}) {
+      s->x.push_back(w.t / 60.0);
+      s->y.push_back(y);
+    }
+  }
+  Figure f;
+  f.id = "running-nis-" + channel;
+  f.title = channel + " innovations: running NIS per degree of freedom";
+  f.x_label = "replay time over all passes [min]";
+  f.y_label = "NIS / dof";
+  f.y_log = true;
+  f.series = {nis, lo, hi};
+  c.page.figure(f, "Running NIS of the " + channel + " innovations (accepted or not) over windows of " +
+                       std::to_string(rows_per_window) + " row(s) of the innovations file, against the two-sided 95 % "
+                       "band of a consistent filter (dashed): " + num(100.0 * static_cast<double>(inside) /
+                       static_cast<double>(windows.size())) + " % of the " + std::to_string(windows.size()) +
+                       " windows inside.");
+}
+
+/// Innovations over time (calibrate --innovations, docs/formats.md): the running NIS of each channel.
+void innovations_over_time(Context& c) {
+  c.page.add("<h3>Innovations over time</h3>\n");
+  if (c.request.innovations_path.empty()) {
+    c.page.add("<p class=\"note\">No innovations file given (<code>--innovations</code>): the consistency per pass "
+               "only.</p>\n");
+    return;
+  }
+  const History h = read_numeric_csv(c.request.innovations_path, {"t", "pass"}, "calibrate --innovations");
+  const std::vector<double> replay_t = replay_times(h);
+  c.page.add("<p>The NIS of N updates of a window summed, over its 3 N degrees of freedom, against the chi-square "
+             "band of a consistent filter for that N (Bar-Shalom, Li &amp; Kirubarajan 2001 sect. 5.4.2): about 95 % "
+             "of the windows inside; a run of windows above it marks where the model does not fit, windows below it a "
+             "filter that assumes more noise than the data hold (in a simulation, the zero-velocity observation's "
+             "allowance for table micro-motion, <code>noise.velocity_observation_mps</code>).</p>\n");
+  running_nis_figure(c, h, replay_t, "velocity");
+  running_nis_figure(c, h, replay_t, "attitude");
 }
 
 void consistency_section(Context& c) {
@@ -659,19 +753,20 @@ void consistency_section(Context& c) {
   if (!f.series.empty()) c.page.figure(f, "NIS per pass against the band of a consistent filter (dashed).");
   c.page.add(table({"pass", "velocity updates", "rejected", "NIS/dof", "95 % band", "still", "turning",
                     "attitude updates", "rejected", "NIS/dof", "95 % band"},
-                   rows, "numbers") +
-             "</section>\n");
+                   rows, "numbers"));
+  innovations_over_time(c);
+  c.page.add("</section>\n");
 }
 
-/// Rests and turns of the run: from the reference attitude (rate above kTurningRate between rows),
-/// or from the rest intervals of a run without a reference.
-void timeline_section(Context& c) {
+/// Rests and turns of the run as a step series (1 turning, 0 at rest): from the reference attitude
+/// (rate above kTurningRate between rows), or from the rest intervals of a run without a reference;
+/// `source` says which.
+Series motion_series(const Context& c, std::string& source) {
   const json& r = c.result.doc;
   const json& run = r.value("run", json::object());
   const double t0 = run.value("t_start", 0.0);
   const double t1 = run.value("t_end", 0.0);
   Series motion{"table turning (1) / at rest (0)", {}, {}, "step", false};
-  std::string source;
   const json& reference = r.value("reference", json::object());
   if (reference.contains("rest_intervals")) {
     source = "rest intervals detected in the IMU data (run without a reference)";
@@ -715,6 +810,14 @@ void timeline_section(Context& c) {
       motion.y.push_back(state < 0.0 ? 0.0 : state);
     }
   }
+  return motion;
+}
+
+/// Rests and turns, glitches and navigation resets on a time line, and the list of glitches.
+void timeline_section(Context& c) {
+  const json& r = c.result.doc;
+  std::string source;
+  Series motion = motion_series(c, source);
   Figure f;
   f.id = "timeline";
   f.title = "rests, turns, glitches and resets";
@@ -855,12 +958,49 @@ std::optional<std::size_t> budget_index_at(const std::vector<NavigationSigma>& b
   return std::nullopt;
 }
 
+/// One figure's series of the budget along the trajectory (dashed).
+Series budget_along_series(const Context& c, const std::string& title, double NavigationSigma::*member, double si_per_unit) {
+  Series s;
+  s.label = title + " along " + std::filesystem::path(c.request.trajectory_path).filename().string();
+  s.dashed = true;
+  for (const std::size_t k : thinned(c.budget_along.size())) {
+    s.x.push_back(c.budget_along[k].t / kSecondsPerHour);
+    s.y.push_back(c.budget_along[k].*member / si_per_unit);
+  }
+  return s;
+}
+
+/// The budget along the request's trajectory at its site (budget_json.hpp budget_along).
+std::vector<NavigationSigma> budget_along_trajectory(const Context& c) {
+  const TurntableTrajectory trajectory = io::load_trajectory(c.request.trajectory_path);
+  NavigationBudgetConfig config = c.budget_config;
+  config.site = trajectory.sequence().site;
+  config.gravity = trajectory.sequence().gravity;
+  return budget_along(config, trajectory, c.budget_inputs, c.request.result_path);
+}
+
+/// What the dashed curves are, and the table of the budget along the trajectory.
+std::string budget_along_paragraph(const Context& c) {
+  std::vector<std::vector<std::string>> rows;
+  for (const double hours : kBudgetTableHours) {
+    const std::optional<std::size_t> k = budget_index_at(c.budget_along, hours * kSecondsPerHour);
+    if (!k) continue;
+    const NavigationSigma& b = c.budget_along[*k];
+    rows.push_back({num(hours), num(b.position), num(b.velocity), num(b.heading / kArcmin)});
+  }
+  return "<p>Dashed: along the trajectory <code>" + escape(c.request.trajectory_path) +
+         "</code> (its exact kinematics at its site, then at rest in its final attitude; "
+         "<code>sinscal navigate RESULT.json --budget --trajectory SEQ.json</code>).</p>\n" +
+         table({"t [h]", "position along [m]", "velocity along [m/s]", "heading along [arcmin]"}, rows, "numbers");
+}
+
 void budget_section(Context& c) {
   c.page.add("<section id=\"budget\"><h2>9. Navigation budget</h2>\n<p>What the calibration's remaining uncertainty "
              "(its covariance over the 24 parameters) does to free-inertial navigation at rest at the site, level, body "
              "axes East-North-Up, from the true initial attitude, velocity and position, height held: root-mean-square "
              "horizontal errors by linear covariance propagation through the static error model "
              "(docs/navigate.md, <code>sinscal navigate RESULT.json --budget</code>).</p>\n");
+  if (!c.budget_along.empty()) c.page.add(budget_along_paragraph(c));
   if (!c.budget_inputs.left_out.empty()) {
     std::string list;
     for (const std::string& name : c.budget_inputs.left_out) list += (list.empty() ? "" : ", ") + name;
@@ -889,7 +1029,9 @@ void budget_section(Context& c) {
       s.y.push_back(c.budget[k].*p.member / p.si_per_unit);
     }
     f.series.push_back(std::move(s));
-    c.page.figure(f, std::string(p.title) + " 1-sigma against time.");
+    if (!c.budget_along.empty()) f.series.push_back(budget_along_series(c, p.title, p.member, p.si_per_unit));
+    c.page.figure(f, std::string(p.title) + " 1-sigma against time" +
+                         (c.budget_along.empty() ? std::string(".") : ", at rest and along the trajectory."));
   }
   std::vector<std::vector<std::string>> rows;
   for (const double hours : kBudgetTableHours) {
@@ -1060,7 +1202,7 @@ std::string assemble(const Context& c, const std::string& verdict_html, const st
 
 ReportOutcome report_run(const ReportRequest& request) {
   const StateQuantities quantities;
-  Context c{request, quantities, read_result(request.result_path, quantities), std::nullopt, "", {}, {}, {}, {}};
+  Context c{request, quantities, read_result(request.result_path, quantities), std::nullopt, "", {}, {}, {}, {}, {}};
   const io::JsonView root(c.result.doc, request.result_path);
   c.budget_inputs = read_budget_inputs(root);
   if (const std::optional<io::JsonView> run = root.find("run")) {
@@ -1080,6 +1222,7 @@ ReportOutcome report_run(const ReportRequest& request) {
   } catch (const std::invalid_argument& e) {
     io::throw_input_error(request.result_path, "covariance", e.what());
   }
+  if (!request.trajectory_path.empty()) c.budget_along = budget_along_trajectory(c);
 
   identification_section(c, spec);
   parameter_section(c);

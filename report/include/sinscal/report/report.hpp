@@ -13,11 +13,13 @@ struct ReportRequest {
   std::string result_path;       // RESULT.json (sinscal calibrate --out)
   std::string out_path;          // REPORT.html, written atomically; empty: not written
   std::string history_path;      // HISTORY.csv (calibrate --history); empty: no convergence figures
+  std::string innovations_path;  // INNOVATIONS.csv (calibrate --innovations); empty: no innovations over time
   std::string noise_path;        // NOISE.json (sinscal noise --json); empty: no noise section
   std::string allan_path;        // ALLAN.csv (sinscal noise --csv); empty: no Allan figure
   std::string spec_path;         // LIMITS.json (docs/report.md); empty: no pass/fail section
   std::string software_version;  // written in the identification
   double budget_hours = 48.0;    // duration of the navigation budget [h]
+  std::string trajectory_path;   // SEQ.json: the budget along it too (navigate --budget --trajectory); empty: static only
 };
 
 /// One checked limit of the spec file.
