@@ -296,6 +296,7 @@ int run_calibrate(const CalibrateCommand& command) {
   print_observability(out, outcome);
   out << "\nwrote " << request.out;
   if (!request.history.empty()) out << " and " << request.history;
+  if (!request.innovations.empty()) out << " and " << request.innovations;
   out << "\n";
   return 0;
 }
@@ -309,6 +310,9 @@ void add_calibrate_command(CLI::App& app, CommandList& commands) {
   sub->add_option("RUN", request.run, "Run manifest (run.json)")->required();
   sub->add_option("--out", request.out, "Result parameter file (JSON)")->required();
   sub->add_option("--history", request.history, "Covariance-convergence history (CSV)");
+  sub->add_option("--innovations", request.innovations,
+                  "Running NIS of the velocity and attitude innovations, one row per history row (CSV, "
+                  "docs/formats.md)");
   add_observe_option(*sub, request.observe,
                      "Observations (default velocity+attitude; velocity for a run without a reference)");
   add_model_option(*sub, request.model, "Installation model (default full; gyro-full-accel-lower, alias psins: the gyro full, the accelerometer lower-triangular)");

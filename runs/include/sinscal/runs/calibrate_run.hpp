@@ -21,6 +21,7 @@ struct CalibrateRequest {
   std::string run;          // RUN.json
   std::string out;          // RESULT.json, written atomically; empty: not written
   std::string history;      // HISTORY.csv, written atomically; empty: not written
+  std::string innovations;  // INNOVATIONS.csv (the running NIS per history record), atomically; empty: not written
   std::optional<Observation> observe;  // empty: velocity+attitude, or velocity without a reference
   InstallationModel model = InstallationModel::full;
   std::string config;       // CAL.json; empty: the defaults
