@@ -24,8 +24,10 @@ const char* to_string(ObservabilityBasis basis) {
 }
 
 std::vector<DirectionObservability> observability_of_result(const CalibrationResult& result,
-                                                            const CalibrationConfig& config) {
+                                                            const CalibrationConfig& config,
+                                                            const ResultStateNames& names) {
   const StateLayout& layout = result.layout;
+  const std::vector<std::string>& state_names = names.states.empty() ? layout.names() : names.states;
   const Eigen::MatrixXd P0 = prior_covariance(layout, config);
   std::vector<DirectionObservability> list;
   // Velocity alone leaves the common misalignment unobservable; a program's commanded turns observe it.
@@ -46,7 +48,7 @@ std::vector<DirectionObservability> observability_of_result(const CalibrationRes
     }
     list.push_back(d);
   };
-  const char* axes = "xyz";
+  const std::string& axes = names.misalignment_axes;
   for (const MisalignmentCombination kind : {MisalignmentCombination::common, MisalignmentCombination::differential}) {
     const bool common = kind == MisalignmentCombination::common;
     for (int k = 0; k < 3; ++k) {
@@ -55,7 +57,7 @@ std::vector<DirectionObservability> observability_of_result(const CalibrationRes
     }
   }
   for (int i = layout.parameter_offset(); i < layout.size(); ++i) {
-    add(layout.names()[static_cast<std::size_t>(i)], Eigen::VectorXd::Unit(layout.size(), i), false);
+    add(state_names[static_cast<std::size_t>(i)], Eigen::VectorXd::Unit(layout.size(), i), false);
   }
   return list;
 }
@@ -100,11 +102,12 @@ nlohmann::json passes_json(const std::vector<PassSummary>& passes) {
 }
 
 // The result's "observability": each direction's posterior over prior 1-sigma and its verdict.
-nlohmann::json observability_json(const CalibrationResult& result, const CalibrationConfig& config, const RunInfo& run) {
+nlohmann::json observability_json(const CalibrationResult& result, const CalibrationConfig& config, const RunInfo& run,
+                                  const ResultStateNames& names) {
   nlohmann::json directions = nlohmann::json::array();
   nlohmann::json unobservable = nlohmann::json::array();
   nlohmann::json weak = nlohmann::json::array();
-  for (const DirectionObservability& d : observability_of_result(result, config)) {
+  for (const DirectionObservability& d : observability_of_result(result, config, names)) {
     directions.push_back({{"name", d.name},
                           {"prior_sigma", d.prior_sigma},
                           {"posterior_sigma", d.posterior_sigma},
@@ -133,7 +136,7 @@ nlohmann::json observability_json(const CalibrationResult& result, const Calibra
 }  // namespace
 
 nlohmann::json calibration_result_to_json(const CalibrationResult& result, const CalibrationConfig& config,
-                                          const RunInfo& run) {
+                                          const RunInfo& run, const ResultStateNames& state_names) {
   nlohmann::json j = imu_parameters_to_json(result.estimate);
   j["format"] = "sinscal-calibration";
   j["format_version"] = kCalibrationFormatVersion;
@@ -152,7 +155,7 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
                             {"estimated", config.extra_terms.table_lever_arm}};
   }
 
-  const std::vector<std::string>& names = result.layout.names();
+  const std::vector<std::string>& names = state_names.states.empty() ? result.layout.names() : state_names.states;
   nlohmann::json matrix = nlohmann::json::array();
   for (Eigen::Index i = 0; i < result.covariance.rows(); ++i) {
     nlohmann::json row = nlohmann::json::array();
@@ -187,7 +190,7 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
               {"t_start", result.t_start},
               {"t_end", result.t_end},
               {"samples", last.samples + 1}};
-  j["observability"] = observability_json(result, config, run);
+  j["observability"] = observability_json(result, config, run, state_names);
   j["reference"] = {{"kind", run.reference_kind}};
   if (run.alignment) {
     const NoReferenceAlignment& a = *run.alignment;

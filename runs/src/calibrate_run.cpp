@@ -1,7 +1,6 @@
 #include "sinscal/runs/calibrate_run.hpp"
 
 #include <limits>
-#include <map>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -31,76 +30,28 @@ namespace {
 // so the memory of calibrate is bounded whatever the run length.
 constexpr std::size_t kMemoizedBytes = std::size_t{256} << 20;
 
-// The lower-triangular model with reordered IMU axes: its states in the IMU's axes are other entries
-// than the layout's (calibration_result_in_imu_axes), so the result names them as they are.
-// The common and differential misalignment directions are then b's (the filter's states in b
-// order): renamed to the IMU axis along the same line.
-void rename_states(nlohmann::json& j, const std::vector<std::string>& from, const std::vector<std::string>& to,
-                   const Matrix3& C_b_imu) {
-  std::map<std::string, std::string> renamed;
-  for (std::size_t i = 0; i < from.size(); ++i) renamed[from[i]] = to[i];
-  const char* axes = "xyz";
-  for (int b = 0; b < 3; ++b) {
-    const int i = imu_axis_along_b(C_b_imu, b).axis;
-    for (const char* kind : {"common", "differential"}) {
-      renamed[std::string(kind) + " misalignment " + axes[b]] = std::string(kind) + " misalignment " + axes[i];
-    }
-  }
-  const auto rename = [&](nlohmann::json& name) {
-    const auto found = renamed.find(name.get<std::string>());
-    if (found != renamed.end()) name = found->second;
-  };
-  for (nlohmann::json& name : j["covariance"]["states"]) rename(name);
-  nlohmann::json states = nlohmann::json::object();
-  for (const auto& [name, value] : j["state_estimate"].items()) {
-    const auto found = renamed.find(name);
-    states[found != renamed.end() ? found->second : name] = value;
-  }
-  j["state_estimate"] = states;
-  nlohmann::json& observability = j["observability"];
-  for (nlohmann::json& d : observability["directions"]) rename(d["name"]);
-  for (nlohmann::json& name : observability["unobservable"]) rename(name);
-  for (nlohmann::json& name : observability["weak"]) rename(name);
-}
-
 // For priors too tight: the first candidate config whose priors hold the estimates the run reached
 // within kFittingPriorSigma (a lower bound of what the IMU needs: tight priors hold the estimates back).
-std::string fitting_config_hint(const CalibrationMisfit& misfit, const std::vector<std::string>& candidates) {
+std::string fitting_config_hint(const CalibrationMisfit& misfit, const std::vector<CandidateConfig>& candidates) {
   constexpr double kFittingPriorSigma = 3.0;  // [sigma] inside the prior's 3-sigma range
   if (misfit.cause() != MisfitCause::prior_too_tight) return "";
-  for (const std::string& path : candidates) {
-    CalibrationConfig candidate;
-    try {
-      io::load_calibration_config(path, candidate);
-    } catch (const std::exception&) {
-      continue;  // an unreadable candidate is no suggestion
-    }
-    const double excursion = largest_prior_excursion(misfit.change(), candidate.prior.gyro, candidate.prior.accel);
+  for (const CandidateConfig& candidate : candidates) {
+    const double excursion =
+        largest_prior_excursion(misfit.change(), candidate.config.prior.gyro, candidate.config.prior.accel);
     if (excursion <= kFittingPriorSigma) {
       std::ostringstream hint;
       hint.precision(3);
-      hint << "; the priors of " << path << " hold this run's estimates within " << excursion
-           << " sigma: try --config " << path;
+      hint << "; the priors of " << candidate.path << " hold this run's estimates within " << excursion
+           << " sigma: try --config " << candidate.path;
       return hint.str();
     }
   }
   return "; none of the shipped configs' priors hold this run's estimates: widen the config's \"prior\"";
 }
 
-}  // namespace
-
-CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
-  CalibrationConfig config = io::command_config(o.config, o.model, o.terms);
-  // An empty --observe: velocity+attitude, or velocity for a run without a reference.
-  const bool observe_given = !o.observe.empty();
-  const Observation observe = observe_given ? io::observation_from_name(o.observe) : Observation::velocity_attitude;
-
-  const io::RunManifest manifest = io::load_run_manifest(o.run);
-  // The filter works in b; a config's initial estimates are in the IMU's own axes (as results are).
-  const io::ImuLayout& imu_layout = manifest.imu_layout;
-  const Matrix3& C_b_imu = imu_layout.C_b_imu;
-  const bool program_reference = manifest.reference_kind == io::ReferenceKind::program;
-  const bool no_reference = manifest.reference_kind == io::ReferenceKind::none || program_reference;
+// The request checked against the manifest's reference kind (and the config's turntable).
+void check_reference(const CalibrateRequest& o, const io::RunManifest& manifest, bool no_reference,
+                     bool observe_given, Observation observe, const CalibrationConfig& config) {
   if (no_reference && observe_given && observe == Observation::velocity_attitude) {
     io::throw_input_error(o.run, "reference_kind",
                           std::string("the run has no reference attitude (\"") + io::to_string(manifest.reference_kind) +
@@ -112,11 +63,125 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
                           "the run's reference is gimbal angles: expected a calibration config (--config) with a "
                           "\"turntable\" geometry");
   }
+}
+
+AttitudeKind attitude_kind(io::ReferenceKind kind) {
+  switch (kind) {
+    case io::ReferenceKind::none: return AttitudeKind::self_aligned;
+    case io::ReferenceKind::program: return AttitudeKind::program;
+    default: return AttitudeKind::recorded;
+  }
+}
+
+// The time-series options of the files: the IMU's nominal interval and gaps, the reference's rows.
+void set_read_options(PreparedCalibration& r, bool allow_gaps) {
+  // The manifest's rate as the IMU's nominal interval [s] (none: the file's first interval).
+  r.nominal_interval = r.manifest.rate_hz ? std::optional<double>(1.0 / *r.manifest.rate_hz) : std::nullopt;
+  r.imu_options.nominal_interval = r.nominal_interval;
+  if (allow_gaps) r.imu_options.gap_tolerance = std::numeric_limits<double>::infinity();
+  r.reference_options.gap_tolerance = std::numeric_limits<double>::infinity();  // reference may be decimated / irregular
+}
+
+// The config in b: a config's initial estimates are in the IMU's own axes (as results are).
+CalibrationConfig in_body_axes(const CalibrationConfig& config, const io::ImuLayout& layout) {
+  CalibrationConfig filter_config = config;
+  if (!layout.default_axes()) {
+    filter_config.initial.gyro = triad_errors_in_body_axes(config.initial.gyro, layout.C_b_imu);
+    filter_config.initial.accel = triad_errors_in_body_axes(config.initial.accel, layout.C_b_imu);
+    filter_config.initial.extra = imu_extra_in_body_axes(config.initial.extra, layout.C_b_imu);
+  }
+  return filter_config;
+}
+
+std::vector<CandidateConfig> load_candidates(const std::vector<std::string>& paths) {
+  std::vector<CandidateConfig> candidates;
+  for (const std::string& path : paths) {
+    CandidateConfig candidate{path, CalibrationConfig{}};
+    try {
+      io::load_calibration_config(path, candidate.config);
+    } catch (const std::exception&) {
+      continue;  // an unreadable candidate is no suggestion
+    }
+    candidates.push_back(std::move(candidate));
+  }
+  return candidates;
+}
+
+// The reference file as a source: quaternions or the turntable's gimbal angles; none without one.
+std::unique_ptr<ReferenceSource> open_reference(const PreparedCalibration& run) {
+  const io::RunManifest& manifest = run.manifest;
+  if (manifest.reference_kind == io::ReferenceKind::quaternion) {
+    return std::make_unique<CsvReferenceSource>(manifest.reference_path, run.reference_options);
+  }
+  if (manifest.reference_kind == io::ReferenceKind::gimbal_angles) {
+    validate(*run.config.turntable);
+    return std::make_unique<CsvGimbalReferenceSource>(manifest.reference_path, run.reference_options,
+                                                      *run.config.turntable);
+  }
+  return nullptr;
+}
+
+// calibrate() with the attitude input of the run; `alignment` receives the rests' alignment.
+CalibrationResult run_filter(const PreparedCalibration& run, const CalibrationConfig& filter_config,
+                             CalibrationSources& sources, std::optional<NoReferenceAlignment>& alignment,
+                             const std::function<void(const HistoryRecord&)>& on_history) {
+  NoReferenceAlignment found;
+  CalibrationResult result;
+  switch (run.attitude) {
+    case AttitudeKind::recorded:
+      return calibrate(filter_config, sources.imu(), *sources.reference(), on_history);
+    case AttitudeKind::self_aligned:
+      result = calibrate_without_reference(filter_config, sources.imu(), &found, on_history);
+      break;
+    case AttitudeKind::program:
+      try {
+        std::vector<CommandedTransition> transitions;
+        result = calibrate_with_program(filter_config, sources.imu(), *run.program, &found, &transitions, on_history);
+      } catch (const ProgramMismatch& e) {
+        std::ostringstream where;
+        where << "steps[" << e.step() << "]";
+        io::throw_input_error(run.manifest.program_path, where.str(),
+                              "at t = " + io::format_significant(e.t(), 10) + " s in " + run.manifest.imu + ": " +
+                                  e.what());
+      }
+      break;
+  }
+  alignment = found;
+  return result;
+}
+
+// The state names of a result in the IMU's axes: the lower-triangular model with reordered axes
+// keeps its states in b order (calibration_result_in_imu_axes), named by their images; its common
+// and differential misalignment directions are then b's, named after the IMU axis along them.
+io::ResultStateNames state_names_in_imu_axes(const StateLayout& layout, std::vector<std::string> imu_names,
+                                            const Matrix3& C_b_imu) {
+  io::ResultStateNames names;
+  if (imu_names == layout.names()) return names;
+  const char* axes = "xyz";
+  for (int b = 0; b < 3; ++b) names.misalignment_axes[static_cast<std::size_t>(b)] = axes[imu_axis_along_b(C_b_imu, b).axis];
+  names.states = std::move(imu_names);
+  return names;
+}
+
+}  // namespace
+
+PreparedCalibration prepare_calibration(const CalibrateRequest& o) {
+  CalibrationConfig config = io::command_config(o.config, o.model, o.terms);
+  // An empty --observe: velocity+attitude, or velocity for a run without a reference.
+  const bool observe_given = !o.observe.empty();
+  const Observation observe = observe_given ? io::observation_from_name(o.observe) : Observation::velocity_attitude;
+
+  PreparedCalibration r;
+  r.run = o.run;
+  r.manifest = io::load_run_manifest(o.run);
+  const io::RunManifest& manifest = r.manifest;
+  r.attitude = attitude_kind(manifest.reference_kind);
+  const bool no_reference = r.attitude != AttitudeKind::recorded;
+  check_reference(o, manifest, no_reference, observe_given, observe, config);
   // The program (read before the data, so that a malformed one fails fast): its angles' 1-sigma
   // from the manifest, else the config's attitude observation (both the table's attitude accuracy).
-  std::optional<TableProgram> program;
-  if (program_reference) {
-    program = io::load_program(manifest.program_path, manifest.program_sigma.value_or(config.noise.attitude_observation));
+  if (r.attitude == AttitudeKind::program) {
+    r.program = io::load_program(manifest.program_path, manifest.program_sigma.value_or(config.noise.attitude_observation));
   }
   config.observe = no_reference ? Observation::velocity : observe;
   config.site = manifest.site.position;
@@ -125,169 +190,172 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& o) {
     config.noise.gyro_arw = o.white_noise->gyro_arw;
     config.noise.accel_vrw = o.white_noise->accel_vrw;
   }
+  set_read_options(r, o.allow_gaps);
+  r.layout = calibration_layout(config);
+  r.filter_config = in_body_axes(config, manifest.imu_layout);
+  r.config = std::move(config);
+  r.candidates = load_candidates(o.candidate_configs);
+  return r;
+}
 
-  // The manifest's rate as the IMU's nominal interval [s] (none: the file's first interval).
-  const std::optional<double> nominal_interval =
-      manifest.rate_hz ? std::optional<double>(1.0 / *manifest.rate_hz) : std::nullopt;
-  io::TimeSeriesOptions imu_options;
-  imu_options.nominal_interval = nominal_interval;
-  if (o.allow_gaps) imu_options.gap_tolerance = std::numeric_limits<double>::infinity();
-  io::TimeSeriesOptions ref_options;
-  ref_options.gap_tolerance = std::numeric_limits<double>::infinity();  // reference may be decimated / irregular
-
-  // Open the outputs before the work (the glitch scan reads the whole run) so an unwritable path
-  // fails fast; nothing is left behind on failure.
-  const StateLayout layout = calibration_layout(config);
-  std::unique_ptr<io::HistoryWriter> history;
-  if (!o.history.empty()) history = std::make_unique<io::HistoryWriter>(o.history, layout);
-  std::optional<io::AtomicFileWriter> result_file;
-  if (!o.out.empty()) result_file.emplace(o.out);
-
-  CsvImuSource imu(manifest.imu_path, imu_options);
-  io::BodyAxesImuSource imu_b(imu, imu_layout, nominal_interval, manifest.imu_path);
-  // Each file is parsed once: the scan's first read keeps the samples for the scan's second read
-  // and the passes (runs/memoized_source.hpp), within kMemoizedBytes per file.
-  MemoizedImuSource imu_source(imu_layout.is_default() ? static_cast<ImuSource&>(imu) : imu_b,
-                               kMemoizedBytes / sizeof(ImuSample));
-  CalibrationConfig filter_config = config;
-  if (!imu_layout.default_axes()) {
-    filter_config.initial.gyro = triad_errors_in_body_axes(config.initial.gyro, C_b_imu);
-    filter_config.initial.accel = triad_errors_in_body_axes(config.initial.accel, C_b_imu);
-    filter_config.initial.extra = imu_extra_in_body_axes(config.initial.extra, C_b_imu);
-  }
-  std::unique_ptr<ReferenceSource> reference;
-  if (manifest.reference_kind == io::ReferenceKind::quaternion) {
-    reference = std::make_unique<CsvReferenceSource>(manifest.reference_path, ref_options);
-  } else if (manifest.reference_kind == io::ReferenceKind::gimbal_angles) {
-    validate(*config.turntable);
-    reference = std::make_unique<CsvGimbalReferenceSource>(manifest.reference_path, ref_options, *config.turntable);
-  }
-  std::optional<MemoizedReferenceSource> memoized_reference;
-  if (reference) memoized_reference.emplace(*reference, kMemoizedBytes / sizeof(ReferenceSample));
-  ReferenceSource* reference_source = memoized_reference ? &*memoized_reference : nullptr;
+CalibrationSources::CalibrationSources(const PreparedCalibration& run)
+    : files_{run.manifest.imu_path, run.manifest.reference_path, run.manifest.imu, run.manifest.reference,
+             run.manifest.imu_layout, run.nominal_interval},
+      csv_imu_(run.manifest.imu_path, run.imu_options),
+      imu_b_(csv_imu_, run.manifest.imu_layout, run.nominal_interval, run.manifest.imu_path),
+      // Each file is parsed once: the scan's first read keeps the samples for the scan's second read
+      // and the passes (runs/memoized_source.hpp), within kMemoizedBytes per file.
+      memoized_imu_(run.manifest.imu_layout.is_default() ? static_cast<ImuSource&>(csv_imu_) : imu_b_,
+                    kMemoizedBytes / sizeof(ImuSample)),
+      csv_reference_(open_reference(run)) {
+  if (csv_reference_) memoized_reference_.emplace(*csv_reference_, kMemoizedBytes / sizeof(ReferenceSample));
+  ReferenceSource* reference = memoized_reference_ ? &*memoized_reference_ : nullptr;
   // The glitch pre-scan (runs/glitch_scan.hpp): the passes read the spikes replaced and the bad
   // reference rows excluded.
-  GlitchScanFiles glitch_files{manifest.imu_path, manifest.reference_path, manifest.imu, manifest.reference, imu_layout,
-                               nominal_interval};
-  const EarthTerms earth = earth_terms(config.gravity, config.site, Vector3::Zero());
-  const std::vector<Glitch> glitches = [&] {
+  const EarthTerms earth = earth_terms(run.config.gravity, run.config.site, Vector3::Zero());
+  {
     // A worker thread parses the IMU file ahead of the scan, as in the passes.
-    std::optional<PrefetchingImuSource> imu_ahead;
-    if (prefetch_imu()) imu_ahead.emplace(imu_source);
-    return scan_glitches(imu_ahead ? static_cast<ImuSource&>(*imu_ahead) : imu_source, reference_source, glitch_files,
-                         GlitchScanSite{-earth.g_n.z(), earth.omega_ie_n}, config.glitches);
-  }();
-  std::vector<GlitchReport> glitch_reports;
-  for (const Glitch& g : glitches) glitch_reports.push_back(glitch_report(g, glitch_files));
-  if (o.on_glitch) {
-    for (const GlitchReport& r : glitch_reports) o.on_glitch(r);
+    std::optional<PrefetchingImuSource> scan_ahead;
+    if (prefetch_imu()) scan_ahead.emplace(memoized_imu_);
+    glitches_ = scan_glitches(scan_ahead ? static_cast<ImuSource&>(*scan_ahead) : memoized_imu_, reference, files_,
+                              GlitchScanSite{-earth.g_n.z(), earth.omega_ie_n}, run.config.glitches);
   }
-  RepairedImuSource repaired_imu(imu_source, glitches);
-  filter_config.attitude_exclusions = attitude_exclusions(glitches);
-  std::unique_ptr<ReferenceSource> kept_reference;
-  if (reference_source) kept_reference = std::make_unique<ExcludingReferenceSource>(*reference_source, glitches);
+  repaired_imu_.emplace(memoized_imu_, glitches_);
+  if (reference) kept_reference_.emplace(*reference, glitches_);
   // Worker threads read the streams ahead, so that parsing the files overlaps the filter: the IMU
   // stream given a second CPU, the reference too given a third (on two CPUs a third busy thread
   // takes turns with the filter's: slower, docs/benchmarks.md).
-  std::optional<PrefetchingImuSource> imu_ahead;
-  std::optional<PrefetchingReferenceSource> reference_ahead;
-  if (prefetch_imu()) imu_ahead.emplace(repaired_imu);
-  if (kept_reference && prefetch_reference()) reference_ahead.emplace(*kept_reference);
-  ImuSource& filter_imu = imu_ahead ? static_cast<ImuSource&>(*imu_ahead) : repaired_imu;
+  if (prefetch_imu()) imu_ahead_.emplace(*repaired_imu_);
+  if (kept_reference_ && prefetch_reference()) reference_ahead_.emplace(*kept_reference_);
+}
 
-  CalibrationResult result;
-  std::optional<NoReferenceAlignment> alignment;
-  const auto on_history = [&](const HistoryRecord& h) {
-    if (history) history->write(h);
-    if (o.on_history) o.on_history(h);
-  };
+ImuSource& CalibrationSources::imu() { return imu_ahead_ ? static_cast<ImuSource&>(*imu_ahead_) : *repaired_imu_; }
+
+ReferenceSource* CalibrationSources::reference() {
+  if (reference_ahead_) return &*reference_ahead_;
+  return kept_reference_ ? &*kept_reference_ : nullptr;
+}
+
+CalibrationEstimate estimate_calibration(const PreparedCalibration& run, CalibrationSources& sources,
+                                         const std::function<void(const HistoryRecord&)>& on_history) {
+  CalibrationEstimate estimate;
+  // The bad reference rows' spans are observed by no attitude.
+  CalibrationConfig filter_config = run.filter_config;
+  filter_config.attitude_exclusions = attitude_exclusions(sources.glitches());
   try {
-    if (program_reference) {
-      NoReferenceAlignment found;
-      std::vector<CommandedTransition> transitions;
-      try {
-        result = calibrate_with_program(filter_config, filter_imu, *program, &found, &transitions, on_history);
-      } catch (const ProgramMismatch& e) {
-        std::ostringstream where;
-        where << "steps[" << e.step() << "]";
-        io::throw_input_error(manifest.program_path, where.str(),
-                              "at t = " + io::format_significant(e.t(), 10) + " s in " + manifest.imu + ": " + e.what());
-      }
-      alignment = found;
-      config = no_reference_filter_config(config, found);
-    } else if (no_reference) {
-      NoReferenceAlignment found;
-      result = calibrate_without_reference(filter_config, filter_imu, &found, on_history);
-      alignment = found;
-      config = no_reference_filter_config(config, found);
-    } else {
-      result = calibrate(filter_config, filter_imu,
-                         reference_ahead ? static_cast<ReferenceSource&>(*reference_ahead) : *kept_reference,
-                         on_history);
-    }
+    estimate.result = run_filter(run, filter_config, sources, estimate.alignment, on_history);
   } catch (const ReferenceCoverageError& e) {
     // A reference that does not cover the IMU data is the reference file's fault.
-    throw io::InputError(manifest.reference_path + ": " + std::string(e.what()));
+    throw io::InputError(run.manifest.reference_path + ": " + std::string(e.what()));
   } catch (const std::invalid_argument& e) {
     // Data the filter cannot use.
-    throw io::InputError(manifest.imu_path + ": " + std::string(e.what()));
+    throw io::InputError(run.manifest.imu_path + ": " + std::string(e.what()));
   } catch (const FilterDivergence& e) {
     std::string hint;
-    if (imu.gaps().count > 0) {
+    const GapReport& gaps = sources.imu_file().gaps();
+    if (gaps.count > 0) {
       // A bridged gap of missing samples loses their increments: a velocity jump of g * gap.
-      std::ostringstream gaps;
-      gaps << " (the IMU data have " << imu.gaps().count << " bridged gap(s), the first ending at t = "
-           << imu.gaps().first_gap_time << " s: the increments of missing samples are lost)";
-      hint = gaps.str();
+      std::ostringstream text;
+      text << " (the IMU data have " << gaps.count << " bridged gap(s), the first ending at t = " << gaps.first_gap_time
+           << " s: the increments of missing samples are lost)";
+      hint = text.str();
     }
-    if (const auto* misfit = dynamic_cast<const CalibrationMisfit*>(&e)) hint += fitting_config_hint(*misfit, o.candidate_configs);
-    throw io::InputError(o.run + ": calibration failed, nothing written: " + std::string(e.what()) + hint);
+    if (const auto* misfit = dynamic_cast<const CalibrationMisfit*>(&e)) hint += fitting_config_hint(*misfit, run.candidates);
+    throw io::InputError(run.run + ": calibration failed, nothing written: " + std::string(e.what()) + hint);
   }
+  // The config reported: the run's (initial estimates in the IMU's axes), without a reference
+  // attitude the one the filter ran with (no_reference_filter_config).
+  estimate.config = estimate.alignment ? no_reference_filter_config(run.config, *estimate.alignment) : run.config;
+  return estimate;
+}
 
-  // Parameters in the IMU's own axes (io/imu_layout.hpp), states renamed where their names change.
-  std::vector<std::string> imu_state_names = result.layout.names();
+CalibrationOutputs::CalibrationOutputs(const std::string& result_path, const std::string& history_path,
+                                       const StateLayout& layout) {
+  if (!history_path.empty()) history_ = std::make_unique<io::HistoryWriter>(history_path, layout);
+  if (!result_path.empty()) result_ = std::make_unique<io::AtomicFileWriter>(result_path);
+}
+
+void CalibrationOutputs::history(const HistoryRecord& record) {
+  if (history_) history_->write(record);
+}
+
+void CalibrationOutputs::commit(const nlohmann::json& result) {
+  if (result_) {
+    result_->stream() << io::dump_json(result);
+    result_->commit();
+  }
+  if (history_) history_->commit();
+}
+
+std::vector<GlitchReport> report_glitches(const std::vector<Glitch>& glitches, const GlitchScanFiles& files,
+                                          const std::function<void(const GlitchReport&)>& on_glitch) {
+  std::vector<GlitchReport> reports;
+  for (const Glitch& g : glitches) {
+    reports.push_back(glitch_report(g, files));
+    if (on_glitch) on_glitch(reports.back());
+  }
+  return reports;
+}
+
+CalibrateOutcome report_calibration(const PreparedCalibration& run, const CalibrationSources& sources,
+                                    CalibrationEstimate estimate, std::vector<GlitchReport> glitches,
+                                    const std::function<void(const GlitchReport&)>& on_glitch) {
+  const io::RunManifest& manifest = run.manifest;
+  const io::ImuLayout& imu_layout = manifest.imu_layout;
+  const CsvImuSource& imu = sources.imu_file();
+  CalibrationResult& result = estimate.result;
+  // Parameters in the IMU's own axes (io/imu_layout.hpp), states named in those axes.
+  io::ResultStateNames names;
   if (!imu_layout.default_axes()) {
+    std::vector<std::string> imu_names;
     try {
-      result = io::calibration_result_in_imu_axes(result, C_b_imu, imu_state_names);
+      result = io::calibration_result_in_imu_axes(result, imu_layout.C_b_imu, imu_names);
     } catch (const std::invalid_argument& e) {
-      io::throw_input_error(o.run, "imu_axes", e.what());
+      io::throw_input_error(run.run, "imu_axes", e.what());
     }
+    names = state_names_in_imu_axes(result.layout, std::move(imu_names), imu_layout.C_b_imu);
   }
-
   CalibrateOutcome outcome;
-  outcome.info.manifest = o.run;
+  outcome.info.manifest = run.run;
   outcome.info.imu_file = manifest.imu;
   outcome.info.reference_file = manifest.reference;
   outcome.info.imu_rate_hz = imu.nominal_interval() ? 1.0 / *imu.nominal_interval() : 0.0;
   outcome.info.temperature = imu.temperature();
   outcome.info.manifest_temperature_c = manifest.temperature_c;
   outcome.info.reference_kind = io::to_string(manifest.reference_kind);
-  outcome.info.alignment = alignment;
-  outcome.json = io::calibration_result_to_json(result, config, outcome.info);
-  for (const Glitch& reset : result.navigation_resets) {
-    glitch_reports.push_back(glitch_report(reset, glitch_files));
-    if (o.on_glitch) o.on_glitch(glitch_reports.back());
-  }
-  outcome.json["glitches"] = glitches_to_json(glitch_reports);
-  if (imu_state_names != result.layout.names()) rename_states(outcome.json, result.layout.names(), imu_state_names, C_b_imu);
+  outcome.info.alignment = estimate.alignment;
+  outcome.json = io::calibration_result_to_json(result, estimate.config, outcome.info, names);
+  std::vector<GlitchReport> resets = report_glitches(result.navigation_resets, sources.files(), on_glitch);
+  glitches.insert(glitches.end(), resets.begin(), resets.end());
+  outcome.json["glitches"] = glitches_to_json(glitches);
   if (!imu_layout.is_default()) {
     io::write_imu_layout(imu_layout, outcome.json["run"]);
     outcome.json["run"]["parameter_axes"] = "imu";
   }
-  if (result_file) {
-    result_file->stream() << io::dump_json(outcome.json);
-    result_file->commit();
-  }
-  if (history) history->commit();
-
-  outcome.config = config;
+  outcome.config = std::move(estimate.config);
   outcome.result = std::move(result);
-  outcome.alignment = alignment;
-  outcome.no_reference = no_reference;
+  outcome.alignment = estimate.alignment;
+  outcome.no_reference = run.attitude != AttitudeKind::recorded;
   outcome.imu_path = manifest.imu_path;
   outcome.imu_layout = imu_layout;
   outcome.gaps = imu.gaps();
-  outcome.glitches = std::move(glitch_reports);
+  outcome.glitches = std::move(glitches);
+  return outcome;
+}
+
+CalibrateOutcome calibrate_run(const CalibrateRequest& request) {
+  const PreparedCalibration run = prepare_calibration(request);
+  // Open the outputs before the work (the glitch scan reads the whole run) so an unwritable path
+  // fails fast; nothing is left behind on failure.
+  CalibrationOutputs outputs(request.out, request.history, run.layout);
+  CalibrationSources sources(run);
+  std::vector<GlitchReport> glitches = report_glitches(sources.glitches(), sources.files(), request.on_glitch);
+  CalibrationEstimate estimate = estimate_calibration(run, sources, [&](const HistoryRecord& h) {
+    outputs.history(h);
+    if (request.on_history) request.on_history(h);
+  });
+  CalibrateOutcome outcome = report_calibration(run, sources, std::move(estimate), std::move(glitches), request.on_glitch);
+  outputs.commit(outcome.json);
   return outcome;
 }
 

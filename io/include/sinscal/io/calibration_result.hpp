@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/no_reference.hpp"
@@ -66,16 +67,25 @@ struct DirectionObservability {
 inline constexpr double kUnobservableRatio = 0.5;  // the data halved the prior sigma at most
 inline constexpr double kWeakRatio = 0.1;          // the data shrank it less than tenfold
 
+/// The names a result's states are reported under: each row of the covariance and, per direction k
+/// of the common and differential misalignment, the axis it is named after (calibrate_run: the
+/// states of the layout in the IMU's axes, io::calibration_result_in_imu_axes).
+struct ResultStateNames {
+  std::vector<std::string> states;         // per covariance row; empty: the layout's names
+  std::string misalignment_axes = "xyz";   // entry k: the axis of direction k
+};
+
 /// The common misalignment of both triads (zeta = (eta_g + eta_a)/2, x/y/z), their differential
 /// misalignment (eta_g - eta_a) and every parameter state, against the prior the filter started from.
 /// With velocity observations only, the common misalignment is unobservable whatever its ratio (it
 /// is the null space of the zero-velocity observation, observability/coupling.hpp: what the ratio
 /// shows is the prior's and the initial attitude's share, not the data's).
 std::vector<DirectionObservability> observability_of_result(const CalibrationResult& result,
-                                                            const CalibrationConfig& config);
+                                                            const CalibrationConfig& config,
+                                                            const ResultStateNames& names = {});
 
 nlohmann::json calibration_result_to_json(const CalibrationResult& result, const CalibrationConfig& config,
-                                          const RunInfo& run);
+                                          const RunInfo& run, const ResultStateNames& names = {});
 
 /// Streams history records into a CSV written atomically (commit() at the end).
 class HistoryWriter {

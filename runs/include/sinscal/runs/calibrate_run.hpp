@@ -3,16 +3,22 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "sinscal/filter/calibrator.hpp"
+#include "sinscal/filter/commanded_program.hpp"
 #include "sinscal/filter/no_reference.hpp"
 #include "sinscal/io/calibration_result.hpp"
 #include "sinscal/io/imu_layout.hpp"
+#include "sinscal/io/run_manifest.hpp"
 #include "sinscal/runs/calibration_sources.hpp"
 #include "sinscal/runs/glitch_scan.hpp"
+#include "sinscal/runs/memoized_source.hpp"
+#include "sinscal/runs/prefetching_source.hpp"
 
 namespace sinscal::runs {
 
@@ -51,7 +57,119 @@ struct CalibrateOutcome {
 /// Reads the manifest, its IMU and reference files and the config, runs the calibration and writes
 /// the result (and history) files if asked. The outputs are opened before the work, so an
 /// unwritable path fails fast. Throws InputError (naming the file, line or JSON path) on bad input
-/// and when the filter fails; nothing is written then.
+/// and when the filter fails; nothing is written then. The stages below, in this order.
 CalibrateOutcome calibrate_run(const CalibrateRequest& request);
+
+// ---- The stages of calibrate_run, each with typed inputs and outputs (tests/runs/test_calibrate_stages.cpp).
+
+/// Where the attitude comes from (filter/attitude_input.hpp), by the manifest's reference_kind.
+enum class AttitudeKind {
+  recorded,      // quaternion or gimbal_angles: RecordedReference
+  self_aligned,  // none: SelfAlignmentAtRest (align_without_reference)
+  program,       // program: CommandedProgram (calibrate_with_program)
+};
+
+/// A candidate config of CalibrateRequest::candidate_configs, read once (the error path reads no file).
+struct CandidateConfig {
+  std::string path;
+  CalibrationConfig config;
+};
+
+/// Stage 1, prepare: the request checked against the manifest, the settings built once.
+struct PreparedCalibration {
+  std::string run;                     // RUN.json as given (messages)
+  io::RunManifest manifest;
+  AttitudeKind attitude = AttitudeKind::recorded;
+  std::optional<TableProgram> program;  // AttitudeKind::program: read before the data (a malformed one fails fast)
+  CalibrationConfig config;            // the run's site, observation and noise; initial estimates in the IMU's axes
+  CalibrationConfig filter_config;     // the same in b (the filter's axes; docs/formats.md "imu_axes")
+  StateLayout layout{InstallationModel::full};  // calibration_layout(config): the filter's states, in b
+  std::optional<double> nominal_interval;       // [s] 1 / the manifest's rate_hz (none: the file's first interval)
+  io::TimeSeriesOptions imu_options;
+  io::TimeSeriesOptions reference_options;
+  std::vector<CandidateConfig> candidates;      // the readable candidate configs, in the request's order
+};
+
+/// Parses the request's config, model, terms and observation, reads the manifest (and the program);
+/// throws InputError for a request the run cannot satisfy. Opens no data file.
+PreparedCalibration prepare_calibration(const CalibrateRequest& request);
+
+/// Stage 2, open the sources: the one owner of the decorator stack of a run's files,
+///   IMU: Csv -> BodyAxes (a layout other than the default) -> Memoized -> Repaired -> Prefetching,
+///   reference: Csv (quaternions or gimbal angles) -> Memoized -> Excluding -> Prefetching,
+/// with the glitch pre-scan between the memoized and the repairing sources (runs/glitch_scan.hpp)
+/// and the read-ahead decided here (prefetch_imu / prefetch_reference: by the usable CPUs).
+class CalibrationSources {
+ public:
+  /// Opens the files and scans them for glitches (reads both files twice).
+  explicit CalibrationSources(const PreparedCalibration& run);
+  CalibrationSources(const CalibrationSources&) = delete;
+  CalibrationSources& operator=(const CalibrationSources&) = delete;
+
+  /// The IMU stream the filter reads: b axes, SI, spikes replaced.
+  ImuSource& imu();
+  /// The reference stream the filter reads (bad rows excluded); null without a reference file.
+  ReferenceSource* reference();
+  /// The glitches of the scan, sorted by file and index.
+  const std::vector<Glitch>& glitches() const { return glitches_; }
+  /// The IMU file's properties read in the first pass (nominal interval, gaps, temperature).
+  const CsvImuSource& imu_file() const { return csv_imu_; }
+  const GlitchScanFiles& files() const { return files_; }
+  bool imu_read_ahead() const { return imu_ahead_.has_value(); }
+  bool reference_read_ahead() const { return reference_ahead_.has_value(); }
+
+ private:
+  GlitchScanFiles files_;
+  CsvImuSource csv_imu_;
+  io::BodyAxesImuSource imu_b_;
+  MemoizedImuSource memoized_imu_;
+  std::unique_ptr<ReferenceSource> csv_reference_;
+  std::optional<MemoizedReferenceSource> memoized_reference_;
+  std::vector<Glitch> glitches_;
+  std::optional<RepairedImuSource> repaired_imu_;
+  std::optional<ExcludingReferenceSource> kept_reference_;
+  std::optional<PrefetchingImuSource> imu_ahead_;
+  std::optional<PrefetchingReferenceSource> reference_ahead_;
+};
+
+/// Stage 3, estimate: what the filter made of the data, in b.
+struct CalibrationEstimate {
+  CalibrationResult result;                       // parameters and states in b
+  CalibrationConfig config;                       // the config the filter ran with (initial estimates in the IMU's axes)
+  std::optional<NoReferenceAlignment> alignment;  // AttitudeKind::self_aligned and program: the rests and the alignment
+};
+
+/// Runs calibrate() with the attitude input of `run.attitude`. Throws InputError naming the file
+/// at fault (the reference not covering the IMU, data the filter cannot use, the program's step that
+/// does not match) and for a failed filter (with the bridged gaps and, for priors too tight, the
+/// first candidate config whose priors hold the estimates).
+CalibrationEstimate estimate_calibration(const PreparedCalibration& run, CalibrationSources& sources,
+                                         const std::function<void(const HistoryRecord&)>& on_history);
+
+/// The output files of a run, opened before the work (an unwritable path fails fast) and written
+/// atomically at the end; nothing is left behind when the run fails.
+class CalibrationOutputs {
+ public:
+  /// `result_path`, `history_path` empty: not written.
+  CalibrationOutputs(const std::string& result_path, const std::string& history_path, const StateLayout& layout);
+  void history(const HistoryRecord& record);
+  /// Writes the result file, then commits the history file.
+  void commit(const nlohmann::json& result);
+
+ private:
+  std::unique_ptr<io::HistoryWriter> history_;
+  std::unique_ptr<io::AtomicFileWriter> result_;
+};
+
+/// The reports of `glitches` (glitch_report), each given to `on_glitch` when set.
+std::vector<GlitchReport> report_glitches(const std::vector<Glitch>& glitches, const GlitchScanFiles& files,
+                                          const std::function<void(const GlitchReport&)>& on_glitch);
+
+/// Stage 4, report: the estimate in the IMU's own axes (io/imu_layout.hpp), its states named from the
+/// layout in those axes, and the result JSON with `glitches` (the scan's) and the replay's navigation
+/// resets after them (reported to `on_glitch` too). Writes nothing (CalibrationOutputs::commit does).
+CalibrateOutcome report_calibration(const PreparedCalibration& run, const CalibrationSources& sources,
+                                    CalibrationEstimate estimate, std::vector<GlitchReport> glitches,
+                                    const std::function<void(const GlitchReport&)>& on_glitch);
 
 }  // namespace sinscal::runs
