@@ -99,6 +99,76 @@ io::RunManifest run_manifest(const TurntableTrajectory& trajectory, const Simula
   return manifest;
 }
 
+// The turntable geometry the gimbal angles are written for (--gimbal-angles CAL.json), if asked.
+std::optional<TurntableGeometry> gimbal_geometry(const SimulateRequest& options) {
+  if (options.gimbal_config.empty()) return std::nullopt;
+  CalibrationConfig config;
+  io::load_calibration_config(options.gimbal_config, config);
+  if (!config.turntable) {
+    io::throw_input_error(options.gimbal_config, "turntable",
+                          "missing member: expected the turntable geometry the gimbal angles are written for");
+  }
+  return config.turntable;
+}
+
+// A host clock's jitter stamps rates (both triads), by at most 0.4 sample intervals.
+void check_clock_jitter(const SimulateRequest& options, const io::ImuLayout& layout, double nominal_interval) {
+  if (!(options.clock_jitter > 0.0)) return;
+  const bool rates = layout.gyro.kind == io::ImuOutputKind::rate && layout.accelerometer.kind == io::ImuOutputKind::rate;
+  if (!rates) {
+    throw io::InputError("--clock-jitter: expected rates in imu.csv for both triads (--imu-units, e.g. "
+                         "gyro=rad/s,accelerometer=m/s^2): a host clock stamps a sensor's rates");
+  }
+  if (!(options.clock_jitter <= 0.4 * nominal_interval) || !(options.clock_jitter_fraction >= 0.0) ||
+      !(options.clock_jitter_fraction <= 1.0)) {
+    throw io::InputError("--clock-jitter: expected a jitter of at most 0.4 sample intervals (" +
+                         io::format_double(0.4 * nominal_interval) + " s) on a fraction of the rows in [0, 1]");
+  }
+}
+
+// imu.csv in the layout: increments or rates in the IMU's axes, or pulse counts with the residue
+// carried (each row's interval is its own, t_k - t_{k-1}; t_0 = 0, the reader's 1 / rate_hz).
+class ImuRowWriter {
+ public:
+  ImuRowWriter(std::ostream& out, const io::ImuLayout& layout, const ImuSpec& spec, const SimulateRequest& options,
+               std::size_t total)
+      : writer_(out), layout_(layout), options_(options), total_(total),
+        clock_(options.seed, RandomStream::clock_jitter) {
+    if (spec.quantisation.gyro > 0.0) gyro_counter_.emplace(spec.quantisation.gyro);
+    if (spec.quantisation.accelerometer > 0.0) accelerometer_counter_.emplace(spec.quantisation.accelerometer);
+  }
+  void write(const ImuSample& s) {
+    if (layout_.is_default()) {
+      writer_.write(s);
+      return;
+    }
+    const Matrix3& C_b_imu = layout_.C_b_imu;
+    ImuSample row = io::layout_sample(layout_, s, s.t - previous_t_);
+    ++row_index_;
+    if (options_.clock_jitter > 0.0 && row_index_ > 1 && row_index_ < total_ &&
+        clock_.uniform() < options_.clock_jitter_fraction) {
+      // The host stamps this row early; the rate stays the sensor's over its own interval.
+      row.t = s.t - options_.clock_jitter * clock_.uniform();
+    }
+    if (gyro_counter_) row.dtheta = gyro_counter_->count(C_b_imu.transpose() * s.dtheta);
+    if (accelerometer_counter_) row.dv = accelerometer_counter_->count(C_b_imu.transpose() * s.dv);
+    previous_t_ = s.t;
+    writer_.write(row);
+  }
+  void flush() { writer_.flush(); }
+
+ private:
+  io::ImuCsvWriter writer_;
+  const io::ImuLayout& layout_;
+  const SimulateRequest& options_;
+  std::size_t total_;
+  NormalSampler clock_;
+  std::optional<PulseCounter> gyro_counter_;
+  std::optional<PulseCounter> accelerometer_counter_;
+  double previous_t_ = 0.0;
+  std::size_t row_index_ = 0;
+};
+
 }  // namespace
 
 SimulateOutcome simulate_run(const SimulateRequest& options) {
@@ -115,16 +185,9 @@ SimulateOutcome simulate_run(const SimulateRequest& options) {
   simulation.noise = !options.no_noise;
   simulation.seed = options.seed;
   const TurntableSimulator simulator(trajectory, imu_parameters_in_body_axes(truth, C_b_imu), spec_b, simulation);
-  std::optional<TurntableGeometry> geometry;
-  if (!options.gimbal_config.empty()) {
-    CalibrationConfig config;
-    io::load_calibration_config(options.gimbal_config, config);
-    if (!config.turntable) {
-      io::throw_input_error(options.gimbal_config, "turntable",
-                            "missing member: expected the turntable geometry the gimbal angles are written for");
-    }
-    geometry = config.turntable;
-  }
+  const std::optional<TurntableGeometry> geometry = gimbal_geometry(options);
+  const double nominal_interval = 1.0 / trajectory.rate_hz();
+  check_clock_jitter(options, layout, nominal_interval);
 
   (void)io::prepare_output_folder(options.out_dir);
   const std::filesystem::path dir(options.out_dir);
@@ -134,7 +197,6 @@ SimulateOutcome simulate_run(const SimulateRequest& options) {
   io::AtomicFileWriter truth_file((dir / "truth.json").string());
   io::AtomicFileWriter manifest_file((dir / "run.json").string());
 
-  io::ImuCsvWriter imu_writer(imu_file.stream());
   std::unique_ptr<io::ReferenceCsvWriter> reference_writer;
   std::unique_ptr<io::GimbalReferenceCsvWriter> gimbal_writer;
   if (reference_file && geometry) {
@@ -144,46 +206,8 @@ SimulateOutcome simulate_run(const SimulateRequest& options) {
   }
   std::optional<GimbalAngles> previous_angles;  // continuity of the written angles
   const std::size_t total = trajectory.sample_count();
-  // imu.csv in the layout: increments or rates in the IMU's axes, or pulse counts with the residue
-  // carried (each row's interval is its own, t_k - t_{k-1}; t_0 = 0, the reader's 1 / rate_hz).
-  std::optional<PulseCounter> gyro_counter;
-  std::optional<PulseCounter> accelerometer_counter;
-  if (spec.quantisation.gyro > 0.0) gyro_counter.emplace(spec.quantisation.gyro);
-  if (spec.quantisation.accelerometer > 0.0) accelerometer_counter.emplace(spec.quantisation.accelerometer);
-  double previous_t = 0.0;
-  const double nominal_interval = 1.0 / trajectory.rate_hz();
-  const bool jitter = options.clock_jitter > 0.0;
-  if (jitter) {
-    const bool rates = layout.gyro.kind == io::ImuOutputKind::rate && layout.accelerometer.kind == io::ImuOutputKind::rate;
-    if (!rates) {
-      throw io::InputError("--clock-jitter: expected rates in imu.csv for both triads (--imu-units, e.g. "
-                           "gyro=rad/s,accelerometer=m/s^2): a host clock stamps a sensor's rates");
-    }
-    if (!(options.clock_jitter <= 0.4 * nominal_interval) || !(options.clock_jitter_fraction >= 0.0) ||
-        !(options.clock_jitter_fraction <= 1.0)) {
-      throw io::InputError("--clock-jitter: expected a jitter of at most 0.4 sample intervals (" +
-                           io::format_double(0.4 * nominal_interval) + " s) on a fraction of the rows in [0, 1]");
-    }
-  }
-  NormalSampler clock(options.seed, RandomStream::clock_jitter);
-  std::size_t row_index = 0;
-  const auto write_imu = [&](const ImuSample& s) {
-    if (layout.is_default()) {
-      imu_writer.write(s);
-      return;
-    }
-    ImuSample row = io::layout_sample(layout, s, s.t - previous_t);
-    ++row_index;
-    if (jitter && row_index > 1 && row_index < total && clock.uniform() < options.clock_jitter_fraction) {
-      // The host stamps this row early; the rate stays the sensor's over its own interval.
-      row.t = s.t - options.clock_jitter * clock.uniform();
-    }
-    if (gyro_counter) row.dtheta = gyro_counter->count(C_b_imu.transpose() * s.dtheta);
-    if (accelerometer_counter) row.dv = accelerometer_counter->count(C_b_imu.transpose() * s.dv);
-    previous_t = s.t;
-    imu_writer.write(row);
-  };
-  simulator.run(write_imu,
+  ImuRowWriter imu_writer(imu_file.stream(), layout, spec, options, total);
+  simulator.run([&](const ImuSample& s) { imu_writer.write(s); },
                 [&](const ReferenceSample& s) {
                   if (reference_writer) reference_writer->write(s);
                   if (gimbal_writer) {
