@@ -216,10 +216,10 @@ int run_calibrate(const CalibrateOptions& o) {
     out << "  " << last.samples + 1 << " IMU samples, " << io::format_fixed(result.t_end - result.t_start, 1)
         << " s; " << result.passes.size() << " pass(es), "
         << (result.converged ? "converged" : "NOT converged")
-        << "; last pass: " << last.velocity_updates << " velocity / " << last.attitude_updates
-        << " attitude updates, rejected " << last.velocity_rejected << " / " << last.attitude_rejected
-        << ", NIS per dof " << io::format_fixed(last.velocity_nis_mean, 3) << " / "
-        << io::format_fixed(last.attitude_nis_mean, 3) << "\n";
+        << "; last pass: " << last.velocity.updates << " velocity / " << last.attitude.updates
+        << " attitude updates, rejected " << last.velocity.rejected << " / " << last.attitude.rejected
+        << ", NIS per dof " << io::format_fixed(last.velocity.nis_mean, 3) << " / "
+        << io::format_fixed(last.attitude.nis_mean, 3) << "\n";
     if (info.temperature) {
       out << "  IMU temperature " << io::format_fixed(info.temperature->mean, 2) << " degC (min "
           << io::format_fixed(info.temperature->min, 2) << ", max " << io::format_fixed(info.temperature->max, 2)

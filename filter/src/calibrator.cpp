@@ -498,18 +498,18 @@ std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config
                                                  bool held_while_turning, bool self_aligned) {
   // Without a reference the zero velocity is observed only inside the rest intervals: a turning
   // epoch there means the intervals (and the alignment over the first) take in motion.
-  if (self_aligned && last.velocity_turning_epochs > 0) {
-    return {MisfitCause::alignment, std::to_string(last.velocity_turning_epochs) +
+  if (self_aligned && last.velocity.turning_epochs > 0) {
+    return {MisfitCause::alignment, std::to_string(last.velocity.turning_epochs) +
                                         " zero-velocity epochs inside the rest intervals have the table turning "
                                         "(rate above 0.1 deg/s); " + kAlignmentHint};
   }
-  const double consistent = std::max(last.velocity_nis_still, kMaxMeanNisPerDof);
-  if (held_while_turning || last.velocity_nis_turning > kLeverArmHintRatio * consistent) {
+  const double consistent = std::max(last.velocity.nis_still, kMaxMeanNisPerDof);
+  if (held_while_turning || last.velocity.nis_turning > kLeverArmHintRatio * consistent) {
     // As large a jump in the data at a turning epoch looks the same: both are named.
     return {MisfitCause::table_lever_arm,
             "a jump in the data or a diverged filter; the velocity innovations are largest while the table turns "
             "(NIS per dof " +
-                number_text(last.velocity_nis_turning) + " turning, " + number_text(last.velocity_nis_still) +
+                number_text(last.velocity.nis_turning) + " turning, " + number_text(last.velocity.nis_still) +
                 " still): the IMU point moves with the table" +
                 (table_arm ? ", more than the table lever arm given explains"
                            : " - if it is off the table's rotation centre, give its lever arm (config "
@@ -520,7 +520,7 @@ std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config
   const bool common_free = self_aligned && config.model == InstallationModel::full;
   const double excursion = largest_prior_excursion(common_free ? to_accelerometer_frame(change) : change,
                                                    config.prior.gyro, config.prior.accel);
-  const double after_motion_ratio = last.velocity_nis_after_motion / std::max(last.velocity_nis_still, 1.0);
+  const double after_motion_ratio = last.velocity.nis_after_motion / std::max(last.velocity.nis_still, 1.0);
   // Both signatures past their thresholds: an unmodelled motion term also pulls the estimates away
   // from their priors, and an estimate far off leaves residuals after the turns, so the cause named
   // is the one whose signature exceeds its threshold by the larger factor.
@@ -537,9 +537,9 @@ std::pair<MisfitCause, std::string> misfit_cause(const CalibrationConfig& config
   }
   if (motion_signature) {
     return {MisfitCause::motion_term, "the velocity innovations are largest right after the turns (NIS per dof " +
-                                          number_text(last.velocity_nis_after_motion) + " in the first " +
+                                          number_text(last.velocity.nis_after_motion) + " in the first " +
                                           number_text(kAfterMotionWindow) + " s after motion, " +
-                                          number_text(last.velocity_nis_still) + " at rest): a term acting while "
+                                          number_text(last.velocity.nis_still) + " at rest): a term acting while "
                                           "the table turns is not modelled" + motion_terms_hint(config.extra_terms)};
   }
   if (self_aligned) {
@@ -561,9 +561,9 @@ struct Rejections {
 };
 
 Rejections rejections(const PassSummary& last) {
-  return {static_cast<double>(last.velocity_rejected + last.attitude_rejected),
-          static_cast<double>(last.velocity_updates + last.velocity_rejected + last.attitude_updates +
-                              last.attitude_rejected)};
+  return {static_cast<double>(last.velocity.rejected + last.attitude.rejected),
+          static_cast<double>(last.velocity.updates + last.velocity.rejected + last.attitude.updates +
+                              last.attitude.rejected)};
 }
 
 // The result comes from the last pass: returned only if that pass stayed consistent with the data,
@@ -575,7 +575,7 @@ void require_consistent(const CalibrationConfig& config, const PassSummary& last
   // returned as not converged: calibrate().)
   const Rejections gated = rejections(last);
   const bool rejecting = self_aligned && gated.too_many();
-  if (last.velocity_nis_mean <= kMaxMeanNisPerDof && last.attitude_nis_mean <= kMaxMeanNisPerDof &&
+  if (last.velocity.nis_mean <= kMaxMeanNisPerDof && last.attitude.nis_mean <= kMaxMeanNisPerDof &&
       max_forced_nis <= kMaxForcedNisPerDof && !rejecting) {
     return;
   }
@@ -583,7 +583,7 @@ void require_consistent(const CalibrationConfig& config, const PassSummary& last
   const std::string symptom =
       rejecting ? gated.symptom(config)
                 : "the innovations are inconsistent with the covariance (NIS per dof: velocity " +
-                      number_text(last.velocity_nis_mean) + ", attitude " + number_text(last.attitude_nis_mean) +
+                      number_text(last.velocity.nis_mean) + ", attitude " + number_text(last.attitude.nis_mean) +
                       ", largest forced update " + number_text(max_forced_nis) + "; expected about 1)";
   throw CalibrationMisfit("pass " + std::to_string(last.pass) + ": " + symptom + ": " + hint, cause, change);
 }
@@ -664,7 +664,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
   const Rejections gated = rejections(result.passes.back());
   if (gated.too_many()) result.converged = false;
   const PassSummary& last = result.passes.back();
-  const double fit_nis = std::max({last.velocity_nis_still, last.velocity_nis_mean, last.attitude_nis_mean});
+  const double fit_nis = std::max({last.velocity.nis_still, last.velocity.nis_mean, last.attitude.nis_mean});
   const bool misfit = fit_nis > kMaxConvergedNisPerDof;
   if (misfit) result.converged = false;
   if (!result.converged) {
@@ -674,7 +674,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
     result.misfit_explanation = hint;
     // The last pass fits the data and shows no signature: the passes ran out while still moving.
     const bool fallback = cause == MisfitCause::data_jump ||
-                          (cause == MisfitCause::alignment && result.passes.back().velocity_turning_epochs == 0);
+                          (cause == MisfitCause::alignment && result.passes.back().velocity.turning_epochs == 0);
     if (gated.too_many()) {
       result.misfit_explanation =
           gated.symptom(config) + ": " +

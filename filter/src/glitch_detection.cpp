@@ -149,7 +149,7 @@ ChannelThresholds motion_dynamics_level(const std::vector<ImuSample>& samples, s
   return level;
 }
 
-void SpikeDetector::push(const ImuSample& sample, std::vector<Glitch>& found, const ChannelThresholds* motion_level) {
+void SpikeDetector::push(const ImuSample& sample, std::vector<ImuSpike>& found, const ChannelThresholds* motion_level) {
   ++count_;
   if (count_ >= 3) {
     // The gyros step at the middle sample: the table started or stopped turning there.
@@ -169,9 +169,7 @@ void SpikeDetector::push(const ImuSample& sample, std::vector<Glitch>& found, co
       if (!(a * b > 0.0) || statistic <= thresholds_(c)) continue;
       if (c >= 3 && statistic <= accel_exempt) continue;
       if (motion_level && statistic <= (*motion_level)(c)) continue;  // the motion's own dynamics
-      Glitch g;
-      g.kind = GlitchKind::imu_spike;
-      g.action = GlitchAction::replaced;
+      ImuSpike g;
       g.index = count_ - 2;
       g.t = middle_.t;
       g.channel = c;
@@ -197,7 +195,7 @@ Vector3 reference_residual(const Matrix3& C_n_b0, const Matrix3& C_n_b1, const M
 ReferenceRowDetector::ReferenceRowDetector(double sigma, const GlitchConfig& config)
     : sigma_threshold_(config.reference_threshold_sigma * sigma), config_(config) {}
 
-void ReferenceRowDetector::push(const ReferenceInterval& interval, std::vector<Glitch>& found) {
+void ReferenceRowDetector::push(const ReferenceInterval& interval, std::vector<BadReferenceRow>& found) {
   if (previous_) {
     const ReferenceInterval& p = *previous_;
     const double other_terms =
@@ -217,9 +215,7 @@ void ReferenceRowDetector::push(const ReferenceInterval& interval, std::vector<G
       }
     }
     if (first > threshold && second > threshold && residue < kMaxCancellationResidue * smaller) {
-      Glitch g;
-      g.kind = GlitchKind::reference_row;
-      g.action = GlitchAction::excluded;
+      BadReferenceRow g;
       g.index = p.row;
       g.t = p.t;
       g.t_before = p.t_start;

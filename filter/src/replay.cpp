@@ -281,12 +281,10 @@ void Replay::reinitialise(const Matrix3& C_n_b_reference, double nis_per_dof, bo
   attitude_gate_.end_streak();
   held_streak_nis_ = 0.0;
   reinitialisation_ = C_n_b_reference;
-  Glitch reset;
-  reset.kind = GlitchKind::navigation_reset;
-  reset.action = GlitchAction::reinitialised;
+  NavigationReset reset;
   reset.index = samples_;  // the epoch's sample (the first sample, index 0, starts the pass)
   reset.t = last_.t;
-  reset.size = nis_per_dof;
+  reset.nis_per_dof = nis_per_dof;
   reset.pass = pass_;
   reset.velocity = velocity;
   resets_.push_back(reset);
@@ -333,24 +331,27 @@ double Replay::max_forced_nis() const {
                    held_streak_nis_});
 }
 
+namespace {
+
+// The gate's counts and mean NIS of one observation channel.
+ChannelStatistics channel_statistics(const Gate& gate) {
+  return {gate.accepted(), gate.rejected(), gate.forced(), gate.nis_mean()};
+}
+
+}  // namespace
+
 PassSummary Replay::end_pass(const Eigen::VectorXd& previous) const {
   PassSummary summary;
   summary.pass = pass_;
   summary.samples = samples_;
-  summary.velocity_updates = velocity_gate_.accepted();
-  summary.velocity_rejected = velocity_gate_.rejected();
-  summary.velocity_forced = velocity_gate_.forced();
-  summary.velocity_skipped_moving = skipped_moving_;
-  summary.attitude_updates = attitude_gate_.accepted();
-  summary.attitude_rejected = attitude_gate_.rejected();
-  summary.attitude_forced = attitude_gate_.forced();
-  summary.velocity_nis_mean = velocity_gate_.nis_mean();
-  summary.velocity_nis_turning = count_turning_ ? nis_turning_ / static_cast<double>(count_turning_) : 0.0;
-  summary.velocity_turning_epochs = count_turning_;
-  summary.velocity_nis_still = count_still_ ? nis_still_ / static_cast<double>(count_still_) : 0.0;
-  summary.velocity_nis_after_motion =
+  static_cast<ChannelStatistics&>(summary.velocity) = channel_statistics(velocity_gate_);
+  summary.attitude = channel_statistics(attitude_gate_);
+  summary.velocity.skipped_moving = skipped_moving_;
+  summary.velocity.nis_turning = count_turning_ ? nis_turning_ / static_cast<double>(count_turning_) : 0.0;
+  summary.velocity.turning_epochs = count_turning_;
+  summary.velocity.nis_still = count_still_ ? nis_still_ / static_cast<double>(count_still_) : 0.0;
+  summary.velocity.nis_after_motion =
       count_after_motion_ ? nis_after_motion_ / static_cast<double>(count_after_motion_) : 0.0;
-  summary.attitude_nis_mean = attitude_gate_.nis_mean();
   const int np = layout_.parameter_size();
   const Eigen::VectorXd sigma = kf_.P().diagonal().tail(np).cwiseSqrt();
   const Eigen::VectorXd change = estimate_.parameters() - previous;

@@ -77,26 +77,29 @@ const char* misfit_cause_name(MisfitCause cause) {
   return "unknown";
 }
 
+// One observation channel's members of a pass object ("velocity_updates", ...).
+void put_channel(nlohmann::json& pass, const std::string& channel, const ChannelStatistics& c) {
+  pass[channel + "_updates"] = c.updates;
+  pass[channel + "_rejected"] = c.rejected;
+  pass[channel + "_forced_after_rejections"] = c.forced;
+  pass[channel + "_nis_per_dof"] = c.nis_mean;
+}
+
 // One object per filter pass: its updates, rejections and innovation consistency.
 nlohmann::json passes_json(const std::vector<PassSummary>& passes) {
   nlohmann::json out = nlohmann::json::array();
   for (const PassSummary& p : passes) {
-    out.push_back({{"pass", p.pass},
-                   {"samples", p.samples},
-                   {"velocity_updates", p.velocity_updates},
-                   {"attitude_updates", p.attitude_updates},
-                   {"velocity_rejected", p.velocity_rejected},
-                   {"velocity_skipped_moving", p.velocity_skipped_moving},
-                   {"attitude_rejected", p.attitude_rejected},
-                   {"velocity_forced_after_rejections", p.velocity_forced},
-                   {"attitude_forced_after_rejections", p.attitude_forced},
-                   {"velocity_nis_per_dof", p.velocity_nis_mean},
-                   {"attitude_nis_per_dof", p.attitude_nis_mean},
-                   {"velocity_nis_per_dof_turning", p.velocity_nis_turning},
-                   {"velocity_nis_per_dof_after_motion", p.velocity_nis_after_motion},
-                   {"velocity_nis_per_dof_still", p.velocity_nis_still},
-                   {"max_change_sigma", p.max_change_sigma},
-                   {"nonlinearity_sigma", p.nonlinearity_sigma}});
+    nlohmann::json pass = {{"pass", p.pass},
+                           {"samples", p.samples},
+                           {"velocity_skipped_moving", p.velocity.skipped_moving},
+                           {"velocity_nis_per_dof_turning", p.velocity.nis_turning},
+                           {"velocity_nis_per_dof_after_motion", p.velocity.nis_after_motion},
+                           {"velocity_nis_per_dof_still", p.velocity.nis_still},
+                           {"max_change_sigma", p.max_change_sigma},
+                           {"nonlinearity_sigma", p.nonlinearity_sigma}};
+    put_channel(pass, "velocity", p.velocity);
+    put_channel(pass, "attitude", p.attitude);
+    out.push_back(pass);
   }
   return out;
 }
@@ -134,6 +137,15 @@ nlohmann::json observability_json(const CalibrationResult& result, const Calibra
 }
 
 }  // namespace
+
+ChannelStatistics pass_channel_from_json(const nlohmann::json& pass, const std::string& channel) {
+  ChannelStatistics c;
+  c.updates = pass.value(channel + "_updates", std::size_t{0});
+  c.rejected = pass.value(channel + "_rejected", std::size_t{0});
+  c.forced = pass.value(channel + "_forced_after_rejections", std::size_t{0});
+  c.nis_mean = pass.value(channel + "_nis_per_dof", 0.0);
+  return c;
+}
 
 nlohmann::json calibration_result_to_json(const CalibrationResult& result, const CalibrationConfig& config,
                                           const RunInfo& run, const ResultStateNames& state_names) {
@@ -181,9 +193,9 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
   }
   // Of the final pass (the one the result comes from).
   const PassSummary& last = result.passes.back();
-  j["rejected_innovations"] = {{"velocity", last.velocity_rejected}, {"attitude", last.attitude_rejected}};
-  j["innovation_consistency"] = {{"velocity_nis_per_dof", last.velocity_nis_mean},
-                                 {"attitude_nis_per_dof", last.attitude_nis_mean}};
+  j["rejected_innovations"] = {{"velocity", last.velocity.rejected}, {"attitude", last.attitude.rejected}};
+  j["innovation_consistency"] = {{"velocity_nis_per_dof", last.velocity.nis_mean},
+                                 {"attitude_nis_per_dof", last.attitude.nis_mean}};
   j["run"] = {{"manifest", run.manifest},
               {"imu", run.imu_file},
               {"reference", run.reference_file},

@@ -17,6 +17,7 @@
 #include "sinscal/filter/imu_extra_states.hpp"
 #include "sinscal/filter/table_lever_arm.hpp"
 #include "sinscal/io/atomic_file.hpp"
+#include "sinscal/io/calibration_result.hpp"
 #include "sinscal/io/engineering_units.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
@@ -605,6 +606,23 @@ std::pair<double, double> nis_band(double updates) {
   return {boost::math::quantile(distribution, tail) / dof, boost::math::quantile(distribution, 1.0 - tail) / dof};
 }
 
+// One observation channel's mean NIS per pass with its 95 % band (the figure's series).
+struct ChannelNis {
+  Series nis;
+  Series lo;
+  Series hi;
+  // Adds a pass of the channel; returns its band as the table shows it ("-" without updates).
+  std::string add(double pass, const ChannelStatistics& channel) {
+    if (channel.updates == 0) return "-";
+    nis.x.push_back(pass);
+    nis.y.push_back(channel.nis_mean);
+    const auto [low, high] = nis_band(static_cast<double>(channel.updates));
+    lo.x.push_back(pass); lo.y.push_back(low);
+    hi.x.push_back(pass); hi.y.push_back(high);
+    return num(low) + " - " + num(high);
+  }
+};
+
 void consistency_section(Context& c) {
   const json& passes = c.result.doc.value("passes", json::array());
   std::vector<std::vector<std::string>> rows;
@@ -615,41 +633,22 @@ void consistency_section(Context& c) {
   f.x_integer = true;
   f.y_label = "NIS / dof";
   f.y_log = true;
-  Series velocity{"velocity NIS / dof", {}, {}, "points", false};
-  Series attitude{"attitude NIS / dof", {}, {}, "points", false};
-  Series v_lo{"velocity 95 % band", {}, {}, "line", true};
-  Series v_hi{"", {}, {}, "line", true};
-  Series a_lo{"attitude 95 % band", {}, {}, "line", true};
-  Series a_hi{"", {}, {}, "line", true};
+  ChannelNis velocity{{"velocity NIS / dof", {}, {}, "points", false}, {"velocity 95 % band", {}, {}, "line", true},
+                      {"", {}, {}, "line", true}};
+  ChannelNis attitude{{"attitude NIS / dof", {}, {}, "points", false}, {"attitude 95 % band", {}, {}, "line", true},
+                      {"", {}, {}, "line", true}};
   for (const json& p : passes) {
     const double pass = p.value("pass", 0);
-    const double vu = p.value("velocity_updates", 0.0);
-    const double au = p.value("attitude_updates", 0.0);
-    std::string v_band = "-";
-    std::string a_band = "-";
-    if (vu > 0) {
-      velocity.x.push_back(pass);
-      velocity.y.push_back(p.value("velocity_nis_per_dof", 0.0));
-      const auto [lo, hi] = nis_band(vu);
-      v_lo.x.push_back(pass); v_lo.y.push_back(lo);
-      v_hi.x.push_back(pass); v_hi.y.push_back(hi);
-      v_band = num(lo) + " - " + num(hi);
-    }
-    if (au > 0) {
-      attitude.x.push_back(pass);
-      attitude.y.push_back(p.value("attitude_nis_per_dof", 0.0));
-      const auto [lo, hi] = nis_band(au);
-      a_lo.x.push_back(pass); a_lo.y.push_back(lo);
-      a_hi.x.push_back(pass); a_hi.y.push_back(hi);
-      a_band = num(lo) + " - " + num(hi);
-    }
-    rows.push_back({std::to_string(static_cast<int>(pass)), std::to_string(p.value("velocity_updates", 0)),
-                    std::to_string(p.value("velocity_rejected", 0)), num(p.value("velocity_nis_per_dof", 0.0)), v_band,
-                    num(p.value("velocity_nis_per_dof_still", 0.0)), num(p.value("velocity_nis_per_dof_turning", 0.0)),
-                    std::to_string(p.value("attitude_updates", 0)), std::to_string(p.value("attitude_rejected", 0)),
-                    num(p.value("attitude_nis_per_dof", 0.0)), a_band});
+    const ChannelStatistics v = io::pass_channel_from_json(p, "velocity");
+    const ChannelStatistics a = io::pass_channel_from_json(p, "attitude");
+    const std::string v_band = velocity.add(pass, v);
+    const std::string a_band = attitude.add(pass, a);
+    rows.push_back({std::to_string(static_cast<int>(pass)), std::to_string(v.updates), std::to_string(v.rejected),
+                    num(v.nis_mean), v_band, num(p.value("velocity_nis_per_dof_still", 0.0)),
+                    num(p.value("velocity_nis_per_dof_turning", 0.0)), std::to_string(a.updates),
+                    std::to_string(a.rejected), num(a.nis_mean), a_band});
   }
-  for (Series* s : {&velocity, &attitude, &v_lo, &v_hi, &a_lo, &a_hi}) {
+  for (Series* s : {&velocity.nis, &attitude.nis, &velocity.lo, &velocity.hi, &attitude.lo, &attitude.hi}) {
     if (!s->x.empty()) f.series.push_back(*s);
   }
   c.page.add("<section id=\"consistency\"><h2>5. Innovations and NIS</h2>\n<p>Mean normalised innovation squared per "

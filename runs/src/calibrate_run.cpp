@@ -325,8 +325,10 @@ CalibrateOutcome report_calibration(const PreparedCalibration& run, const Calibr
   outcome.info.reference_kind = io::to_string(manifest.reference_kind);
   outcome.info.alignment = estimate.alignment;
   outcome.json = io::calibration_result_to_json(result, estimate.config, outcome.info, names);
-  std::vector<GlitchReport> resets = report_glitches(result.navigation_resets, sources.files(), on_glitch);
-  glitches.insert(glitches.end(), resets.begin(), resets.end());
+  for (const NavigationReset& reset : result.navigation_resets) {
+    glitches.push_back(glitch_report(reset, sources.files()));
+    if (on_glitch) on_glitch(glitches.back());
+  }
   outcome.json["glitches"] = glitches_to_json(glitches);
   if (!imu_layout.is_default()) {
     io::write_imu_layout(imu_layout, outcome.json["run"]);

@@ -6,6 +6,7 @@
 #include <functional>
 #include <limits>
 #include <sstream>
+#include <variant>
 
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
@@ -250,8 +251,8 @@ ScanStatistics statistics(ImuSource& imu, ReferenceSource* reference, const Glit
 
 // What pass 2 finds.
 struct ScanFindings {
-  std::vector<Glitch> spikes;
-  std::vector<Glitch> rows;
+  std::vector<ImuSpike> spikes;
+  std::vector<BadReferenceRow> rows;
   double repaired_sigma = 0.0;  // robust scale of d_j over the repaired gyros [rad]
   bool rows_hold = true;        // the rows' decisions are the same with repaired_sigma
 };
@@ -335,9 +336,9 @@ ScanFindings spikes_and_rows(ImuSource& imu, ReferenceSource* reference, const C
 
 // The bad reference rows from the repaired samples with the repaired robust scale (pass 3, only
 // when a row's decision in pass 2 depended on which scale).
-std::vector<Glitch> reference_rows(ImuSource& repaired, ReferenceSource& reference, double sigma,
-                                   const GlitchScanSite& site, const GlitchConfig& config) {
-  std::vector<Glitch> found;
+std::vector<BadReferenceRow> reference_rows(ImuSource& repaired, ReferenceSource& reference, double sigma,
+                                            const GlitchScanSite& site, const GlitchConfig& config) {
+  std::vector<BadReferenceRow> found;
   ReferenceRowDetector detector(sigma, config);
   ReferenceIntervals intervals(reference, site.omega_ie_n,
                                [&](const ReferenceInterval& interval) { detector.push(interval, found); });
@@ -361,7 +362,7 @@ std::vector<Glitch> scan_glitches(ImuSource& imu, ReferenceSource* reference, co
   const ChannelThresholds thresholds = spike_thresholds(stats.scales, stats.quanta, stats.nominal_dt, site.gravity, config);
   ScanFindings found =
       spikes_and_rows(imu, scanned_reference, thresholds, stats.nominal_dt, stats.reference_scale.sigma(), site, config);
-  std::vector<Glitch> glitches = std::move(found.spikes);
+  std::vector<Glitch> glitches(found.spikes.begin(), found.spikes.end());
   if (scanned_reference != nullptr) {
     if (!found.rows_hold) {
       RepairedImuSource repaired(imu, glitches);
@@ -391,12 +392,13 @@ std::vector<Glitch> scan_glitches(ImuSource& imu, ReferenceSource* reference, co
 
 std::vector<TimeSpan> attitude_exclusions(const std::vector<Glitch>& glitches) {
   std::vector<TimeSpan> spans;
-  for (const Glitch& g : glitches) {
-    if (g.kind != GlitchKind::reference_row) continue;
-    if (!spans.empty() && g.t_before <= spans.back().t_end) {
-      spans.back().t_end = std::max(spans.back().t_end, g.t_after);
+  for (const Glitch& glitch : glitches) {
+    const auto* g = std::get_if<BadReferenceRow>(&glitch);
+    if (g == nullptr) continue;
+    if (!spans.empty() && g->t_before <= spans.back().t_end) {
+      spans.back().t_end = std::max(spans.back().t_end, g->t_after);
     } else {
-      spans.push_back({g.t_before, g.t_after});
+      spans.push_back({g->t_before, g->t_after});
     }
   }
   return spans;
@@ -406,9 +408,9 @@ std::vector<TimeSpan> attitude_exclusions(const std::vector<Glitch>& glitches) {
 
 RepairedImuSource::RepairedImuSource(ImuSource& raw, const std::vector<Glitch>& glitches) : raw_(&raw) {
   for (const Glitch& g : glitches) {
-    if (g.kind == GlitchKind::imu_spike) spikes_.push_back(g);
+    if (const auto* spike = std::get_if<ImuSpike>(&g)) spikes_.push_back(*spike);
   }
-  std::stable_sort(spikes_.begin(), spikes_.end(), [](const Glitch& a, const Glitch& b) { return a.index < b.index; });
+  std::stable_sort(spikes_.begin(), spikes_.end(), [](const ImuSpike& a, const ImuSpike& b) { return a.index < b.index; });
 }
 
 bool RepairedImuSource::next(ImuSample& sample) {
@@ -430,7 +432,7 @@ void RepairedImuSource::rewind() {
 ExcludingReferenceSource::ExcludingReferenceSource(ReferenceSource& raw, const std::vector<Glitch>& glitches)
     : raw_(&raw) {
   for (const Glitch& g : glitches) {
-    if (g.kind == GlitchKind::reference_row) excluded_.push_back(g.index);
+    if (const auto* row = std::get_if<BadReferenceRow>(&g)) excluded_.push_back(row->index);
   }
   std::sort(excluded_.begin(), excluded_.end());
 }
@@ -455,32 +457,22 @@ void ExcludingReferenceSource::rewind() {
 
 // ---- reports ----
 
+GlitchReport glitch_report(const ImuSpike& g, const GlitchScanFiles& files) {
+  const auto [imu_channel, sign] = imu_channel_of_b(files.layout.C_b_imu, g.channel);
+  return {files.imu_name, g.index + 2, g.t, channel_name(imu_channel), sign * g.size, GlitchAction::replaced};
+}
+
+GlitchReport glitch_report(const BadReferenceRow& g, const GlitchScanFiles& files) {
+  return {files.reference_name, g.index + 2, g.t, "attitude", g.size, GlitchAction::excluded};
+}
+
+GlitchReport glitch_report(const NavigationReset& g, const GlitchScanFiles& files) {
+  return {files.imu_name, g.index + 2, g.t, g.velocity ? "velocity" : "attitude", g.nis_per_dof,
+          GlitchAction::reinitialised};
+}
+
 GlitchReport glitch_report(const Glitch& g, const GlitchScanFiles& files) {
-  GlitchReport r;
-  r.t = g.t;
-  r.size = g.size;
-  switch (g.kind) {
-    case GlitchKind::imu_spike: {
-      const auto [imu_channel, sign] = imu_channel_of_b(files.layout.C_b_imu, g.channel);
-      r.file = files.imu_name;
-      r.line = g.index + 2;
-      r.channel = channel_name(imu_channel);
-      r.size = sign * g.size;
-      break;
-    }
-    case GlitchKind::reference_row:
-      r.file = files.reference_name;
-      r.line = g.index + 2;
-      r.channel = "attitude";
-      break;
-    case GlitchKind::navigation_reset:
-      r.file = files.imu_name;
-      r.line = g.index + 2;
-      r.channel = g.velocity ? "velocity" : "attitude";
-      break;
-  }
-  r.action = g.action;
-  return r;
+  return std::visit([&](const auto& kind) { return glitch_report(kind, files); }, g);
 }
 
 std::string glitch_message(const GlitchReport& r) {

@@ -59,9 +59,9 @@ TEST_CASE("navigation-grade run: every parameter within 3 sigma, sigma within th
   // passes): mean 0.997, sd 0.0088, as the theory says. Four sd: a false alarm for ~1 seed in 16 000.
   constexpr double kNisSigmas = 4.0;
   const PassSummary& last_pass = result.passes.back();
-  REQUIRE(last_pass.attitude_updates > 1000);
-  const double nis_mean_sd = std::sqrt(2.0 / (3.0 * static_cast<double>(last_pass.attitude_updates)));
-  CHECK(std::abs(last_pass.attitude_nis_mean - 1.0) < kNisSigmas * nis_mean_sd);
+  REQUIRE(last_pass.attitude.updates > 1000);
+  const double nis_mean_sd = std::sqrt(2.0 / (3.0 * static_cast<double>(last_pass.attitude.updates)));
+  CHECK(std::abs(last_pass.attitude.nis_mean - 1.0) < kNisSigmas * nis_mean_sd);
   CHECK(result.converged);
   // Errors of ~30 ppm / 30 arcsec are deep in the linear range: the second pass confirms the
   // first (it moves no parameter by more than a few thousandths of a sigma).
@@ -263,11 +263,11 @@ TEST_CASE("honest convergence: innovations that do not fit are not converged, wh
   for (const double gate : {0.0, 0.99999}) {
     config.gate.probability = gate;
     const CalibrationResult result = calibrate_run(run, config);
-    INFO("gate probability " << gate << ": attitude NIS per dof " << result.passes.back().attitude_nis_mean);
+    INFO("gate probability " << gate << ": attitude NIS per dof " << result.passes.back().attitude.nis_mean);
     CHECK_FALSE(result.converged);
     if (gate == 0.0) {
       // with the gate on, the rejections are named first (when over 1e-3 of the innovations)
-      CHECK(result.passes.back().attitude_nis_mean > 3.0);
+      CHECK(result.passes.back().attitude.nis_mean > 3.0);
       CHECK(result.misfit_explanation.find("do not fit the covariance") != std::string::npos);
     }
   }

@@ -160,7 +160,7 @@ TEST_CASE("program reference: 19 positions from the program alone, every paramet
     INFO("common misalignment " << k << ": posterior/prior sigma " << ratio);
     CHECK(ratio < kObservableRatio);
   }
-  CHECK(result.passes.back().attitude_updates == 18);
+  CHECK(result.passes.back().attitude.updates == 18);
 }
 
 TEST_CASE("program reference: a program that does not fit the data names the step and the time",

@@ -52,9 +52,9 @@ ChannelThresholds thresholds_of(const std::vector<ImuSample>& data, const Glitch
   return spike_thresholds(scales, ChannelThresholds::Zero(), kDt, 9.8, config);
 }
 
-std::vector<Glitch> spikes_of(const std::vector<ImuSample>& data, const GlitchConfig& config) {
+std::vector<ImuSpike> spikes_of(const std::vector<ImuSample>& data, const GlitchConfig& config) {
   SpikeDetector detector(thresholds_of(data, config), config.max_lever_arm);
-  std::vector<Glitch> found;
+  std::vector<ImuSpike> found;
   for (const ImuSample& s : data) detector.push(s, found);
   return found;
 }
@@ -124,7 +124,7 @@ TEST_CASE("rate steps at every position inside a sample are no spikes, single sp
     corrupted[50].dtheta.x() += 0.003;  // at rest
     corrupted[200].dtheta.z() -= 0.01;  // while turning
     corrupted[350].dv.y() += 0.05;
-    const std::vector<Glitch> found = spikes_of(corrupted, config);
+    const std::vector<ImuSpike> found = spikes_of(corrupted, config);
     REQUIRE(found.size() == 3);
     const int channels[3] = {0, 2, 4};
     const std::size_t indices[3] = {50, 200, 350};
@@ -132,7 +132,6 @@ TEST_CASE("rate steps at every position inside a sample are no spikes, single sp
     for (int g = 0; g < 3; ++g) {
       CHECK(found[g].index == indices[g]);
       CHECK(found[g].channel == channels[g]);
-      CHECK(found[g].action == GlitchAction::replaced);
       const double noise = channels[g] < 3 ? kGyroNoise : kAccelNoise;
       CHECK(found[g].size == Approx(sizes[g]).margin(kSizeNoiseSigmas * 1.22 * noise));
       CHECK(found[g].t == clean[indices[g]].t);
@@ -151,7 +150,7 @@ TEST_CASE("a velocity impulse where the gyros step is the table's motion, not a 
   CHECK(spikes_of(data, GlitchConfig()).empty());
   // 1 m/s is more than any lever arm's impulse (0.5 rad/s * max_lever_arm 0.5 m): a glitch.
   data[100].dv.x() += 1.0;
-  const std::vector<Glitch> found = spikes_of(data, GlitchConfig());
+  const std::vector<ImuSpike> found = spikes_of(data, GlitchConfig());
   REQUIRE(found.size() == 1);
   CHECK(found[0].index == 100);
   CHECK(found[0].channel == 3);
@@ -194,8 +193,8 @@ ReferenceRecord reference_record(int rows, double gyro_scale_error) {
 }
 
 // The record's intervals through `detector`: the rows it flags.
-std::vector<Glitch> push_rows(const ReferenceRecord& r, ReferenceRowDetector& detector) {
-  std::vector<Glitch> found;
+std::vector<BadReferenceRow> push_rows(const ReferenceRecord& r, ReferenceRowDetector& detector) {
+  std::vector<BadReferenceRow> found;
   for (std::size_t j = 1; j < r.C_n_b.size(); ++j) {
     ReferenceInterval interval;
     interval.row = j;
@@ -207,7 +206,7 @@ std::vector<Glitch> push_rows(const ReferenceRecord& r, ReferenceRowDetector& de
   return found;
 }
 
-std::vector<Glitch> bad_rows(const ReferenceRecord& r, const GlitchConfig& config) {
+std::vector<BadReferenceRow> bad_rows(const ReferenceRecord& r, const GlitchConfig& config) {
   ReferenceRowDetector detector(0.0, config);  // no noise: the floors decide
   return push_rows(r, detector);
 }
@@ -223,11 +222,9 @@ TEST_CASE("a reference row rotated away from its neighbours and the gyros is fou
   CHECK(bad_rows(record, config).empty());
   const double angle = 0.5 * 3.14159265358979323846 / 180.0;
   record.C_n_b[77] = record.C_n_b[77] * exp_so3(Vector3(0.0, angle, 0.0));
-  const std::vector<Glitch> found = bad_rows(record, config);
+  const std::vector<BadReferenceRow> found = bad_rows(record, config);
   REQUIRE(found.size() == 1);
   CHECK(found[0].index == 77);
-  CHECK(found[0].kind == GlitchKind::reference_row);
-  CHECK(found[0].action == GlitchAction::excluded);
   CHECK(found[0].size == Approx(angle).margin(kAngleTolerance));
 }
 
@@ -284,9 +281,9 @@ std::vector<ImuSample> hand_shake_record(std::mt19937& rng) {
 
 /// spikes_of with the motion's dynamics (the glitch scan's order: sample k pushed with the level
 /// about its middle sample k - 1 from the whole record).
-std::vector<Glitch> spikes_with_motion(const std::vector<ImuSample>& data, const GlitchConfig& config) {
+std::vector<ImuSpike> spikes_with_motion(const std::vector<ImuSample>& data, const GlitchConfig& config) {
   SpikeDetector detector(thresholds_of(data, config), config.max_lever_arm);
-  std::vector<Glitch> found;
+  std::vector<ImuSpike> found;
   for (std::size_t k = 0; k < data.size(); ++k) {
     const ChannelThresholds level = config.motion_dynamics_factor * motion_dynamics_level(data, k > 0 ? k - 1 : 0);
     detector.push(data[k], found, &level);
@@ -309,7 +306,7 @@ TEST_CASE("glitches: a hand's shake is the motion's own dynamics, a bit error in
   // A bit error in the middle of the shake: 0.5 rad on gyro x, 2 m/s on accelerometer z.
   data[200].dtheta.x() += 0.5;
   data[250].dv.z() += 2.0;
-  const std::vector<Glitch> found = spikes_with_motion(data, config);
+  const std::vector<ImuSpike> found = spikes_with_motion(data, config);
   REQUIRE(found.size() == 2);
   CHECK(found[0].index == 200);
   CHECK(found[0].channel == 0);

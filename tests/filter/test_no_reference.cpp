@@ -77,7 +77,7 @@ TEST_CASE("no reference attitude: 19 positions, observable terms within 3 sigma,
     }
   }
   // Velocity observations only at rest: the epochs in the 18 turns (9 s each at 10 Hz) are skipped.
-  CHECK(result.passes.back().velocity_skipped_moving >= 18 * 9 * 10);
+  CHECK(result.passes.back().velocity.skipped_moving >= 18 * 9 * 10);
 }
 
 TEST_CASE("no reference attitude: data that do not start at rest are refused", "[calibrator][no_reference]") {

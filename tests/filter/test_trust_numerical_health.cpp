@@ -290,18 +290,18 @@ TEST_CASE("a 48-hour static run keeps the covariance healthy and the sigmas sane
   REQUIRE(result.passes.size() == 1);
   const PassSummary& pass = result.passes.front();
   constexpr std::size_t kEpochs = static_cast<std::size_t>(kStaticDuration * kStaticFilterRateHz);
-  CHECK(pass.velocity_updates + pass.velocity_rejected + 1 >= kEpochs);
+  CHECK(pass.velocity.updates + pass.velocity.rejected + 1 >= kEpochs);
   CHECK(result.t_end - result.t_start == Approx(kStaticDuration).margin(1.0));
 
   check_healthy_covariance(result.covariance);
   check_sigma(result.covariance.diagonal().cwiseSqrt(), prior_sigma, layout, result.t_end);
 
-  INFO("NIS per dof: velocity " << pass.velocity_nis_mean << ", attitude " << pass.attitude_nis_mean
-                                << "; rejected " << pass.velocity_rejected << " / " << pass.attitude_rejected);
-  CHECK(pass.attitude_nis_mean > kAttitudeNisLow);
-  CHECK(pass.attitude_nis_mean < kAttitudeNisHigh);
-  CHECK(pass.velocity_nis_mean > 0.0);
-  CHECK(pass.velocity_nis_mean < kVelocityNisHigh);
+  INFO("NIS per dof: velocity " << pass.velocity.nis_mean << ", attitude " << pass.attitude.nis_mean
+                                << "; rejected " << pass.velocity.rejected << " / " << pass.attitude.rejected);
+  CHECK(pass.attitude.nis_mean > kAttitudeNisLow);
+  CHECK(pass.attitude.nis_mean < kAttitudeNisHigh);
+  CHECK(pass.velocity.nis_mean > 0.0);
+  CHECK(pass.velocity.nis_mean < kVelocityNisHigh);
 
   // No estimate diverged where the run determines it: at one rest position only the total
   // sensor error at the rest input, e = compensate(estimate, measure(truth, x_b)) - x_b, is
@@ -369,19 +369,19 @@ TEST_CASE("a huge jump in the data reinitialises the navigation states, a short 
   INFO("stopped: " << stopped);
   REQUIRE(stopped.empty());
   const PassSummary& pass = result.passes.back();
-  INFO("rejected " << pass.velocity_rejected << " velocity / " << pass.attitude_rejected << " attitude updates");
+  INFO("rejected " << pass.velocity.rejected << " velocity / " << pass.attitude.rejected << " attitude updates");
   if (expect_reset) {
     REQUIRE(result.navigation_resets.size() == 1);
-    const Glitch& reset = result.navigation_resets.front();
-    CHECK(reset.action == GlitchAction::reinitialised);
-    CHECK(reset.size > kMaxForcedNisPerDof);
+    const NavigationReset& reset = result.navigation_resets.front();
+    CHECK(reset.pass == static_cast<int>(result.passes.size()));
+    CHECK(reset.nis_per_dof > kMaxForcedNisPerDof);
     CHECK(reset.t > t_jump);
     CHECK(reset.t <= t_jump + lockout);
   } else {
     CHECK(result.navigation_resets.empty());
-    CHECK(pass.velocity_rejected >= 1);
+    CHECK(pass.velocity.rejected >= 1);
   }
-  CHECK(pass.velocity_forced + pass.attitude_forced == 0);
+  CHECK(pass.velocity.forced + pass.attitude.forced == 0);
   check_healthy_covariance(result.covariance);
   check_sigma(result.covariance.diagonal().tail(layout.parameter_size()).cwiseSqrt(),
               prior_sigma.tail(layout.parameter_size()), layout, result.t_end, NavIdx::size);

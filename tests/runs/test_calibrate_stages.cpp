@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 #include <unistd.h>
+#include <variant>
 #include <vector>
 
 #include "sinscal/io/calibration_config.hpp"
@@ -162,7 +163,7 @@ TEST_CASE("prepare: the attitude input, the observation and the settings from th
   }
 }
 
-TEST_CASE("prepare: the filter's initial estimates in b, the IMU's kept in its axes; candidates read once",
+TEST_CASE("prepare: the filter's initial estimates in b, the IMU's kept in its axes, candidates read once",
           "[runs][stages]") {
   const TemporaryDirectory dir;
   const std::string frd = simulate(dir, "frd", "y,x,-z");
@@ -198,10 +199,10 @@ TEST_CASE("sources: the IMU in b with the spike replaced by its neighbours' mean
   const PreparedCalibration run = prepare_calibration(request_for(frd));
   CalibrationSources sources(run);
   REQUIRE(sources.glitches().size() == 1);
-  const Glitch& spike = sources.glitches()[0];
-  CHECK(spike.kind == GlitchKind::imu_spike);
-  CHECK(spike.index == kRow);
-  CHECK(spike.channel == 1);  // b's dtheta_y
+  const auto* spike = std::get_if<ImuSpike>(&sources.glitches()[0]);
+  REQUIRE(spike != nullptr);
+  CHECK(spike->index == kRow);
+  CHECK(spike->channel == 1);  // b's dtheta_y
   CHECK(sources.imu_read_ahead() == prefetch_imu());
   CHECK(sources.reference_read_ahead() == prefetch_reference());
   REQUIRE(sources.reference() != nullptr);
@@ -333,7 +334,7 @@ TEST_CASE("report: the lower-triangular model's states named in the IMU's axes",
   CHECK(reported.empty());
 }
 
-TEST_CASE("report: the scan's glitches first, the resets after them; the outputs written at the commit only",
+TEST_CASE("report: the scan's glitches first, the resets after them, the outputs written at the commit only",
           "[runs][stages]") {
   const TemporaryDirectory dir;
   const std::string run_path = simulate(dir, "spiked");

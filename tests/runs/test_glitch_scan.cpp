@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <variant>
 #include <vector>
 
 #include "sinscal/filter/vector_sources.hpp"
@@ -83,16 +84,18 @@ TEST_CASE("the scan finds a spike and the bad reference row beside it, reading e
   files.nominal_interval = kDt;
   const std::vector<Glitch> found = runs::scan_glitches(imu, &reference, files, runs::GlitchScanSite{}, GlitchConfig{});
   REQUIRE(found.size() == 2);
-  CHECK(found[0].kind == GlitchKind::imu_spike);
-  CHECK(found[0].index == 150);
-  CHECK(found[0].channel == 0);
-  CHECK(found[0].replacement == 0.5 * (samples[149].dtheta.x() + samples[151].dtheta.x()));
-  CHECK(found[0].size == samples[150].dtheta.x() - found[0].replacement);
-  CHECK(found[1].kind == GlitchKind::reference_row);
-  CHECK(found[1].index == 15);
-  CHECK(found[1].t_before == rows[14].t);
-  CHECK(found[1].t_after == rows[16].t);
-  CHECK(found[1].size == Approx(kRowAngle).margin(kAngleTolerance));
+  const auto* spike = std::get_if<ImuSpike>(&found[0]);
+  REQUIRE(spike != nullptr);
+  CHECK(spike->index == 150);
+  CHECK(spike->channel == 0);
+  CHECK(spike->replacement == 0.5 * (samples[149].dtheta.x() + samples[151].dtheta.x()));
+  CHECK(spike->size == samples[150].dtheta.x() - spike->replacement);
+  const auto* row = std::get_if<BadReferenceRow>(&found[1]);
+  REQUIRE(row != nullptr);
+  CHECK(row->index == 15);
+  CHECK(row->t_before == rows[14].t);
+  CHECK(row->t_after == rows[16].t);
+  CHECK(row->size == Approx(kRowAngle).margin(kAngleTolerance));
   CHECK(imu.reads == 2);
   CHECK(reference.reads == 2);
 
@@ -112,12 +115,11 @@ TEST_CASE("RepairedImuSource replaces the spikes at their samples on every pass"
     samples[k].dv = Vector3::Constant(-static_cast<double>(k));
   }
   VectorImuSource raw(samples);
-  Glitch spike;
+  ImuSpike spike;
   spike.index = 3;
   spike.channel = 4;  // dv_y
   spike.replacement = 42.0;
-  Glitch row;  // another kind: ignored by the IMU source
-  row.kind = GlitchKind::reference_row;
+  BadReferenceRow row;  // another kind: ignored by the IMU source
   row.index = 1;
   runs::RepairedImuSource repaired(raw, {spike, row});
   for (int pass = 0; pass < 2; ++pass) {
@@ -136,11 +138,11 @@ TEST_CASE("ExcludingReferenceSource skips the excluded rows on every pass", "[ru
   std::vector<ReferenceSample> rows(5);
   for (std::size_t k = 0; k < rows.size(); ++k) rows[k].t = static_cast<double>(k);
   VectorReferenceSource raw(rows);
-  Glitch bad;
-  bad.kind = GlitchKind::reference_row;
-  bad.action = GlitchAction::excluded;
+  BadReferenceRow bad;
   bad.index = 2;
-  runs::ExcludingReferenceSource kept(raw, {bad});
+  ImuSpike spike;  // another kind at the same index: ignored by the reference source
+  spike.index = 3;
+  runs::ExcludingReferenceSource kept(raw, {bad, spike});
   for (int pass = 0; pass < 2; ++pass) {
     kept.rewind();
     std::vector<double> times;
@@ -186,10 +188,12 @@ TEST_CASE("a host clock's jitter is no spike, a spike in a jittered stream is fo
   VectorImuSource spiked(samples);
   const std::vector<Glitch> found = runs::scan_glitches(spiked, nullptr, files, runs::GlitchScanSite{}, GlitchConfig{});
   REQUIRE(found.size() == 1);
-  CHECK(found[0].index == 1999);
-  CHECK(found[0].channel == 4);
+  const auto* spike = std::get_if<ImuSpike>(&found[0]);
+  REQUIRE(spike != nullptr);
+  CHECK(spike->index == 1999);
+  CHECK(spike->channel == 4);
   // The neighbours' mean rate over the row's own 0.009 s: within the noise of the two neighbours.
   constexpr double kNoiseMargin = 5.0 * kAccelNoise;
-  CHECK(found[0].replacement == Approx(force.y() * 0.009).margin(kNoiseMargin));
-  CHECK(found[0].size == Approx(kSpike).margin(kNoiseMargin));
+  CHECK(spike->replacement == Approx(force.y() * 0.009).margin(kNoiseMargin));
+  CHECK(spike->size == Approx(kSpike).margin(kNoiseMargin));
 }

@@ -48,6 +48,7 @@
 #include <cstddef>
 #include <limits>
 #include <optional>
+#include <variant>
 #include <vector>
 
 #include "sinscal/mechanization/imu_sample.hpp"
@@ -85,23 +86,37 @@ struct GlitchConfig {
 /// distance 1 carry half the spike).
 inline constexpr std::size_t kMotionWindow = 5;
 
-enum class GlitchKind { imu_spike, reference_row, navigation_reset };
-enum class GlitchAction { replaced, excluded, reinitialised };
-
-/// One glitch found (or one navigation reset of the replay).
-struct Glitch {
-  GlitchKind kind = GlitchKind::imu_spike;
-  GlitchAction action = GlitchAction::replaced;
-  std::size_t index = 0;  // 0-based IMU sample (spike, reset) or reference row
-  double t = 0.0;         // [s]
-  int channel = 0;        // spike: 0-2 dtheta x, y, z, 3-5 dv x, y, z (the source's axes); else unused
-  double size = 0.0;      // spike: x_k - (x_{k-1} + x_{k+1}) / 2 [rad or m/s]; row: |delta| [rad]; reset: NIS/dof
-  double replacement = 0.0;  // spike: the value used instead [rad or m/s]
-  double t_before = 0.0;  // row: time of the row before it [s]
-  double t_after = 0.0;   // row: time of the row after it [s]
-  int pass = 0;           // reset: the pass (1-based)
-  bool velocity = false;  // reset: the velocity observation's streak (else the attitude's)
+/// An IMU spike: one increment that leaves its neighbours and comes back, replaced by their mean.
+struct ImuSpike {
+  std::size_t index = 0;     // 0-based IMU sample
+  double t = 0.0;            // [s]
+  int channel = 0;           // 0-2 dtheta x, y, z, 3-5 dv x, y, z (the source's axes)
+  double size = 0.0;         // x_k - (x_{k-1} + x_{k+1}) / 2 [rad or m/s]
+  double replacement = 0.0;  // the value used instead [rad or m/s]
 };
+
+/// A reference row rotated against its neighbours and the gyros, excluded from the observations.
+struct BadReferenceRow {
+  std::size_t index = 0;  // 0-based reference row
+  double t = 0.0;         // [s]
+  double size = 0.0;      // |delta| [rad]
+  double t_before = 0.0;  // time of the row before it [s]
+  double t_after = 0.0;   // time of the row after it [s]
+};
+
+/// The navigation states reinitialised from the reference by the replay after a streak of gated
+/// observations whose forced update would have been a jump (result.hpp: kMaxForcedNisPerDof).
+struct NavigationReset {
+  std::size_t index = 0;     // 0-based IMU sample of the epoch
+  double t = 0.0;            // [s]
+  double nis_per_dof = 0.0;  // of the update the streak would have forced
+  int pass = 0;              // 1-based
+  bool velocity = false;     // the velocity observation's streak (else the attitude's)
+};
+
+/// One glitch of a run: found by the pre-scan (a spike, a bad reference row) or met by the replay
+/// (a navigation reset).
+using Glitch = std::variant<ImuSpike, BadReferenceRow, NavigationReset>;
 
 /// The channel of a sample (0-2 dtheta, 3-5 dv).
 inline double& channel_value(ImuSample& s, int c) { return c < 3 ? s.dtheta(c) : s.dv(c - 3); }
@@ -140,7 +155,7 @@ class SpikeDetector {
   /// Feeds the next sample; appends the spikes of the sample before it to `found`. `motion_level`
   /// (optional): per channel the motion's dynamics about the sample before it times the config's
   /// factor (motion_dynamics_level), which a spike must exceed too.
-  void push(const ImuSample& sample, std::vector<Glitch>& found, const ChannelThresholds* motion_level = nullptr);
+  void push(const ImuSample& sample, std::vector<ImuSpike>& found, const ChannelThresholds* motion_level = nullptr);
   /// After two pushes or more: the sample before the last one pushed, its spikes replaced (final).
   const ImuSample& repaired() const { return before_; }
   /// The last sample pushed (the last of the data is never a spike: it has no look-ahead).
@@ -180,7 +195,7 @@ class ReferenceRowDetector {
  public:
   ReferenceRowDetector(double sigma, const GlitchConfig& config);
   /// Feeds the next interval; appends the row between it and the previous interval if bad.
-  void push(const ReferenceInterval& interval, std::vector<Glitch>& found);
+  void push(const ReferenceInterval& interval, std::vector<BadReferenceRow>& found);
   /// Whether every row pushed so far would have been decided the same with robust scale `sigma`
   /// (a row is flagged iff the smaller of its two |d| exceeds the sigma term, given the other terms).
   bool same_decisions(double sigma) const;

@@ -144,7 +144,7 @@ class Replay {
   /// kMaxForcedNisPerDof), once; the caller sets the solution to it at rest (velocity zero).
   std::optional<Matrix3> take_reinitialisation();
   /// The reinitialisations of this pass.
-  const std::vector<Glitch>& resets() const { return resets_; }
+  const std::vector<NavigationReset>& resets() const { return resets_; }
 
  private:
   // The observation through its gate; a forced update that would be a jump reinitialises instead
@@ -199,7 +199,7 @@ class Replay {
   double held_streak_nis_ = 0.0;  // largest NIS / dof held back while turning in the current streak
   double held_nis_ = 0.0;         // of the streaks that ended in an update (counted as forced)
   bool held_while_turning_ = false;
-  std::vector<Glitch> resets_;
+  std::vector<NavigationReset> resets_;
   // The program's clone (a CommandedProgram's; clone_group_ nullptr otherwise).
   const CommandedProgramSettings* program_ = nullptr;
   const StateGroup* clone_group_ = nullptr;

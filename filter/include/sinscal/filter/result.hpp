@@ -28,32 +28,38 @@ enum class MisfitCause {
   passes_exhausted, // not converged, the innovations fit and none of the above: passes.max too few
 };
 
-/// Summary of one pass over the data.
-struct PassSummary {
-  int pass = 0;                          // 1-based
-  std::size_t samples = 0;               // IMU samples replayed
-  std::size_t velocity_updates = 0;      // accepted
-  std::size_t attitude_updates = 0;      // accepted
-  std::size_t velocity_rejected = 0;     // rejected by the gate
-  std::size_t attitude_rejected = 0;
-  std::size_t velocity_skipped_moving = 0;  // epochs outside no_reference.velocity_rest_intervals (no observation)
-  std::size_t velocity_forced = 0;       // applied after gate.max_consecutive_rejections rejections
-  std::size_t attitude_forced = 0;
-  double velocity_nis_mean = 0.0;        // mean NIS / dof of accepted velocity updates (~1)
+/// What one observation channel did in a pass (the gate's counts and the innovations' fit).
+struct ChannelStatistics {
+  std::size_t updates = 0;   // accepted
+  std::size_t rejected = 0;  // rejected by the gate
+  std::size_t forced = 0;    // applied after gate.max_consecutive_rejections rejections
+  double nis_mean = 0.0;     // mean NIS / dof of the accepted updates (~1)
+};
+
+/// The zero-velocity channel: its statistics and where the table was when it observed.
+struct VelocityStatistics : ChannelStatistics {
+  std::size_t skipped_moving = 0;  // epochs outside no_reference.velocity_rest_intervals (no observation)
   // Mean NIS / dof of every velocity innovation (accepted or not) at epochs where the table turns
   // (|omega_nb_b| > kTurningRate) and where it is still: an IMU point that moves only while the
   // table turns (an unmodelled table lever arm) shows in the first alone.
-  double velocity_nis_turning = 0.0;
-  std::size_t velocity_turning_epochs = 0;  // velocity innovations at turning epochs (none if rest intervals hold no motion)
-  double velocity_nis_still = 0.0;
+  double nis_turning = 0.0;
+  std::size_t turning_epochs = 0;  // velocity innovations at turning epochs (none if rest intervals hold no motion)
+  double nis_still = 0.0;
   // Mean NIS / dof of the velocity innovations at still epochs within kAfterMotionWindow of the
   // table's last motion: a velocity error built up only while turning (inner lever arms, a time
   // offset between the triads) shows at the first rest epochs after each turn, when runs without
   // a reference observe no velocity during the turn itself.
-  double velocity_nis_after_motion = 0.0;
-  double attitude_nis_mean = 0.0;
-  double max_change_sigma = 0.0;         // largest |parameter change in this pass| / sigma
-  double nonlinearity_sigma = 0.0;       // (largest dimensionless excursion or attitude correction)^2 / smallest such sigma
+  double nis_after_motion = 0.0;
+};
+
+/// Summary of one pass over the data.
+struct PassSummary {
+  int pass = 0;                    // 1-based
+  std::size_t samples = 0;         // IMU samples replayed
+  VelocityStatistics velocity;     // the zero velocity at rest
+  ChannelStatistics attitude;      // the reference attitude (or the commanded program's attitude changes)
+  double max_change_sigma = 0.0;   // largest |parameter change in this pass| / sigma
+  double nonlinearity_sigma = 0.0; // (largest dimensionless excursion or attitude correction)^2 / smallest such sigma
 };
 
 /// One history record (the convergence users inspect).
@@ -84,7 +90,7 @@ struct CalibrationResult {
   std::string misfit_explanation;
   // Navigation states reinitialised from the reference in the last pass: a streak of gated
   // observations whose forced update would have been a jump (NIS per dof above kMaxForcedNisPerDof).
-  std::vector<Glitch> navigation_resets;
+  std::vector<NavigationReset> navigation_resets;
   double t_start = 0.0;                   // [s]
   double t_end = 0.0;                     // [s]
 };

@@ -87,6 +87,11 @@ std::vector<DirectionObservability> observability_of_result(const CalibrationRes
 nlohmann::json calibration_result_to_json(const CalibrationResult& result, const CalibrationConfig& config,
                                           const RunInfo& run, const ResultStateNames& names = {});
 
+/// One observation channel ("velocity", "attitude") of a RESULT.json "passes" entry, read back as
+/// calibration_result_to_json writes it ("<channel>_updates", "_rejected",
+/// "_forced_after_rejections", "_nis_per_dof"); an absent member reads as 0.
+ChannelStatistics pass_channel_from_json(const nlohmann::json& pass, const std::string& channel);
+
 /// Streams history records into a CSV written atomically (commit() at the end).
 class HistoryWriter {
  public:

@@ -51,7 +51,7 @@ class RepairedImuSource : public ImuSource {
 
  private:
   ImuSource* raw_;
-  std::vector<Glitch> spikes_;  // sorted by index
+  std::vector<ImuSpike> spikes_;  // sorted by index
   std::size_t index_ = 0;       // of the next sample
   std::size_t cursor_ = 0;      // first spike not yet applied
 };
@@ -70,6 +70,9 @@ class ExcludingReferenceSource : public ReferenceSource {
   std::size_t cursor_ = 0;
 };
 
+/// What was done with a glitch (the result's "action").
+enum class GlitchAction { replaced, excluded, reinitialised };
+
 /// One glitch as the user reads it: the file, 1-based line (the header is line 1), the channel
 /// in the IMU's own axes and the size in SI.
 struct GlitchReport {
@@ -81,6 +84,9 @@ struct GlitchReport {
   GlitchAction action = GlitchAction::replaced;  // the result's "action": "replaced", "excluded", "reinitialised"
 };
 
+GlitchReport glitch_report(const ImuSpike& spike, const GlitchScanFiles& files);
+GlitchReport glitch_report(const BadReferenceRow& row, const GlitchScanFiles& files);
+GlitchReport glitch_report(const NavigationReset& reset, const GlitchScanFiles& files);
 GlitchReport glitch_report(const Glitch& glitch, const GlitchScanFiles& files);
 /// "imu.csv line 1234 (t = 12.33 s): dtheta_x spike of 0.01 rad, replaced by the mean of its neighbours"
 std::string glitch_message(const GlitchReport& report);
