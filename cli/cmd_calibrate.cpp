@@ -197,10 +197,10 @@ void print_summary(std::ostream& out, const std::string& run, const runs::Calibr
   out << "  " << last.samples + 1 << " IMU samples, " << io::format_fixed(result.t_end - result.t_start, 1)
       << " s; " << result.passes.size() << " pass(es), "
       << (result.converged ? "converged" : "NOT converged")
-      << "; last pass: " << last.velocity_updates << " velocity / " << last.attitude_updates
-      << " attitude updates, rejected " << last.velocity_rejected << " / " << last.attitude_rejected
-      << ", NIS per dof " << io::format_fixed(last.velocity_nis_mean, 3) << " / "
-      << io::format_fixed(last.attitude_nis_mean, 3) << "\n";
+      << "; last pass: " << last.velocity.updates << " velocity / " << last.attitude.updates
+      << " attitude updates, rejected " << last.velocity.rejected << " / " << last.attitude.rejected
+      << ", NIS per dof " << io::format_fixed(last.velocity.nis_mean, 3) << " / "
+      << io::format_fixed(last.attitude.nis_mean, 3) << "\n";
   const io::RunInfo& info = outcome.info;
   if (info.temperature) {
     out << "  IMU temperature " << io::format_fixed(info.temperature->mean, 2) << " degC (min "

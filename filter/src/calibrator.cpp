@@ -474,21 +474,21 @@ MisfitDiagnosis misfit_cause(const CalibrationConfig& config, const PassSummary&
   MisfitDiagnosis d;
   d.pass = last.pass;
   d.self_aligned = self_aligned;
-  d.nis_turning = last.velocity_nis_turning;
-  d.nis_still = last.velocity_nis_still;
-  d.nis_after_motion = last.velocity_nis_after_motion;
+  d.nis_turning = last.velocity.nis_turning;
+  d.nis_still = last.velocity.nis_still;
+  d.nis_after_motion = last.velocity.nis_after_motion;
   d.table_lever_arm_given = table_arm;
   d.estimated_terms = config.extra_terms;
   d.full_model = config.model == InstallationModel::full;
   // Without a reference the zero velocity is observed only inside the rest intervals: a turning
   // epoch there means the intervals (and the alignment over the first) take in motion.
-  if (self_aligned && last.velocity_turning_epochs > 0) {
+  if (self_aligned && last.velocity.turning_epochs > 0) {
     d.cause = MisfitCause::alignment;
-    d.turning_epochs = last.velocity_turning_epochs;
+    d.turning_epochs = last.velocity.turning_epochs;
     return d;
   }
-  const double consistent = std::max(last.velocity_nis_still, kMaxMeanNisPerDof);
-  if (held_while_turning || last.velocity_nis_turning > kLeverArmHintRatio * consistent) {
+  const double consistent = std::max(last.velocity.nis_still, kMaxMeanNisPerDof);
+  if (held_while_turning || last.velocity.nis_turning > kLeverArmHintRatio * consistent) {
     // As large a jump in the data at a turning epoch looks the same: both are named.
     d.cause = MisfitCause::table_lever_arm;
     return d;
@@ -499,7 +499,7 @@ MisfitDiagnosis misfit_cause(const CalibrationConfig& config, const PassSummary&
   const double excursion = largest_prior_excursion(common_free ? to_accelerometer_frame(change) : change,
                                                    config.prior.gyro, config.prior.accel);
   d.prior_excursion = excursion;
-  const double after_motion_ratio = last.velocity_nis_after_motion / std::max(last.velocity_nis_still, 1.0);
+  const double after_motion_ratio = last.velocity.nis_after_motion / std::max(last.velocity.nis_still, 1.0);
   // Both signatures past their thresholds: an unmodelled motion term also pulls the estimates away
   // from their priors, and an estimate far off leaves residuals after the turns, so the cause named
   // is the one whose signature exceeds its threshold by the larger factor.
@@ -532,9 +532,9 @@ struct Rejections {
 };
 
 Rejections rejections(const PassSummary& last) {
-  return {static_cast<double>(last.velocity_rejected + last.attitude_rejected),
-          static_cast<double>(last.velocity_updates + last.velocity_rejected + last.attitude_updates +
-                              last.attitude_rejected)};
+  return {static_cast<double>(last.velocity.rejected + last.attitude.rejected),
+          static_cast<double>(last.velocity.updates + last.velocity.rejected + last.attitude.updates +
+                              last.attitude.rejected)};
 }
 
 // The result comes from the last pass: returned only if that pass stayed consistent with the data,
@@ -546,7 +546,7 @@ void require_consistent(const CalibrationConfig& config, const PassSummary& last
   // returned as not converged: calibrate().)
   const Rejections gated = rejections(last);
   const bool rejecting = self_aligned && gated.too_many();
-  if (last.velocity_nis_mean <= kMaxMeanNisPerDof && last.attitude_nis_mean <= kMaxMeanNisPerDof &&
+  if (last.velocity.nis_mean <= kMaxMeanNisPerDof && last.attitude.nis_mean <= kMaxMeanNisPerDof &&
       max_forced_nis <= kMaxForcedNisPerDof && !rejecting) {
     return;
   }
@@ -555,8 +555,8 @@ void require_consistent(const CalibrationConfig& config, const PassSummary& last
     gated.describe(config, d);
   } else {
     d.finding = MisfitDiagnosis::Finding::inconsistent;
-    d.velocity_nis = last.velocity_nis_mean;
-    d.attitude_nis = last.attitude_nis_mean;
+    d.velocity_nis = last.velocity.nis_mean;
+    d.attitude_nis = last.attitude.nis_mean;
     d.largest_forced_nis = max_forced_nis;
   }
   throw CalibrationMisfit(d, change);
@@ -643,7 +643,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
   const Rejections gated = rejections(result.passes.back());
   if (gated.too_many()) result.converged = false;
   const PassSummary& last = result.passes.back();
-  const double fit_nis = std::max({last.velocity_nis_still, last.velocity_nis_mean, last.attitude_nis_mean});
+  const double fit_nis = std::max({last.velocity.nis_still, last.velocity.nis_mean, last.attitude.nis_mean});
   const bool misfit = fit_nis > kMaxConvergedNisPerDof;
   if (misfit) result.converged = false;
   if (!result.converged) {
@@ -651,7 +651,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
         misfit_cause(config, result.passes.back(), change, table_arm, replay.held_while_turning(), aligned_at_rest);
     // The last pass fits the data and shows no signature: the passes ran out while still moving.
     const bool fallback = d.cause == MisfitCause::data_jump ||
-                          (d.cause == MisfitCause::alignment && result.passes.back().velocity_turning_epochs == 0);
+                          (d.cause == MisfitCause::alignment && result.passes.back().velocity.turning_epochs == 0);
     if (gated.too_many()) {
       gated.describe(config, d);
     } else if (misfit) {

@@ -26,8 +26,10 @@ const char* to_string(ObservabilityBasis basis) {
 }
 
 std::vector<DirectionObservability> observability_of_result(const CalibrationResult& result,
-                                                            const CalibrationConfig& config) {
+                                                            const CalibrationConfig& config,
+                                                            const ResultStateNames& names) {
   const StateLayout& layout = result.layout;
+  const std::vector<std::string>& state_names = names.states.empty() ? layout.names() : names.states;
   const Eigen::MatrixXd P0 = prior_covariance(layout, config);
   std::vector<DirectionObservability> list;
   // Velocity alone leaves the common misalignment unobservable; a program's commanded turns observe it.
@@ -48,7 +50,7 @@ std::vector<DirectionObservability> observability_of_result(const CalibrationRes
     }
     list.push_back(d);
   };
-  const char* axes = "xyz";
+  const std::string& axes = names.misalignment_axes;
   for (const MisalignmentCombination kind : {MisalignmentCombination::common, MisalignmentCombination::differential}) {
     const bool common = kind == MisalignmentCombination::common;
     for (int k = 0; k < 3; ++k) {
@@ -57,7 +59,7 @@ std::vector<DirectionObservability> observability_of_result(const CalibrationRes
     }
   }
   for (int i = layout.parameter_offset(); i < layout.size(); ++i) {
-    add(layout.names()[static_cast<std::size_t>(i)], Eigen::VectorXd::Unit(layout.size(), i), false);
+    add(state_names[static_cast<std::size_t>(i)], Eigen::VectorXd::Unit(layout.size(), i), false);
   }
   return list;
 }
@@ -77,36 +79,40 @@ const char* misfit_cause_name(MisfitCause cause) {
   return "unknown";
 }
 
+// One observation channel's members of a pass object ("velocity_updates", ...).
+void put_channel(nlohmann::json& pass, const std::string& channel, const ChannelStatistics& c) {
+  pass[channel + "_updates"] = c.updates;
+  pass[channel + "_rejected"] = c.rejected;
+  pass[channel + "_forced_after_rejections"] = c.forced;
+  pass[channel + "_nis_per_dof"] = c.nis_mean;
+}
+
 // One object per filter pass: its updates, rejections and innovation consistency.
 nlohmann::json passes_json(const std::vector<PassSummary>& passes) {
   nlohmann::json out = nlohmann::json::array();
   for (const PassSummary& p : passes) {
-    out.push_back({{"pass", p.pass},
-                   {"samples", p.samples},
-                   {"velocity_updates", p.velocity_updates},
-                   {"attitude_updates", p.attitude_updates},
-                   {"velocity_rejected", p.velocity_rejected},
-                   {"velocity_skipped_moving", p.velocity_skipped_moving},
-                   {"attitude_rejected", p.attitude_rejected},
-                   {"velocity_forced_after_rejections", p.velocity_forced},
-                   {"attitude_forced_after_rejections", p.attitude_forced},
-                   {"velocity_nis_per_dof", p.velocity_nis_mean},
-                   {"attitude_nis_per_dof", p.attitude_nis_mean},
-                   {"velocity_nis_per_dof_turning", p.velocity_nis_turning},
-                   {"velocity_nis_per_dof_after_motion", p.velocity_nis_after_motion},
-                   {"velocity_nis_per_dof_still", p.velocity_nis_still},
-                   {"max_change_sigma", p.max_change_sigma},
-                   {"nonlinearity_sigma", p.nonlinearity_sigma}});
+    nlohmann::json pass = {{"pass", p.pass},
+                           {"samples", p.samples},
+                           {"velocity_skipped_moving", p.velocity.skipped_moving},
+                           {"velocity_nis_per_dof_turning", p.velocity.nis_turning},
+                           {"velocity_nis_per_dof_after_motion", p.velocity.nis_after_motion},
+                           {"velocity_nis_per_dof_still", p.velocity.nis_still},
+                           {"max_change_sigma", p.max_change_sigma},
+                           {"nonlinearity_sigma", p.nonlinearity_sigma}};
+    put_channel(pass, "velocity", p.velocity);
+    put_channel(pass, "attitude", p.attitude);
+    out.push_back(pass);
   }
   return out;
 }
 
 // The result's "observability": each direction's posterior over prior 1-sigma and its verdict.
-nlohmann::json observability_json(const CalibrationResult& result, const CalibrationConfig& config, const RunInfo& run) {
+nlohmann::json observability_json(const CalibrationResult& result, const CalibrationConfig& config, const RunInfo& run,
+                                  const ResultStateNames& names) {
   nlohmann::json directions = nlohmann::json::array();
   nlohmann::json unobservable = nlohmann::json::array();
   nlohmann::json weak = nlohmann::json::array();
-  for (const DirectionObservability& d : observability_of_result(result, config)) {
+  for (const DirectionObservability& d : observability_of_result(result, config, names)) {
     directions.push_back({{"name", d.name},
                           {"prior_sigma", d.prior_sigma},
                           {"posterior_sigma", d.posterior_sigma},
@@ -134,8 +140,17 @@ nlohmann::json observability_json(const CalibrationResult& result, const Calibra
 
 }  // namespace
 
+ChannelStatistics pass_channel_from_json(const nlohmann::json& pass, const std::string& channel) {
+  ChannelStatistics c;
+  c.updates = pass.value(channel + "_updates", std::size_t{0});
+  c.rejected = pass.value(channel + "_rejected", std::size_t{0});
+  c.forced = pass.value(channel + "_forced_after_rejections", std::size_t{0});
+  c.nis_mean = pass.value(channel + "_nis_per_dof", 0.0);
+  return c;
+}
+
 nlohmann::json calibration_result_to_json(const CalibrationResult& result, const CalibrationConfig& config,
-                                          const RunInfo& run) {
+                                          const RunInfo& run, const ResultStateNames& state_names) {
   nlohmann::json j = imu_parameters_to_json(result.estimate);
   j["format"] = "sinscal-calibration";
   j["format_version"] = kCalibrationFormatVersion;
@@ -154,7 +169,7 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
                             {"estimated", config.extra_terms.table_lever_arm}};
   }
 
-  const std::vector<std::string>& names = result.layout.names();
+  const std::vector<std::string>& names = state_names.states.empty() ? result.layout.names() : state_names.states;
   nlohmann::json matrix = nlohmann::json::array();
   for (Eigen::Index i = 0; i < result.covariance.rows(); ++i) {
     nlohmann::json row = nlohmann::json::array();
@@ -180,16 +195,16 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
   }
   // Of the final pass (the one the result comes from).
   const PassSummary& last = result.passes.back();
-  j["rejected_innovations"] = {{"velocity", last.velocity_rejected}, {"attitude", last.attitude_rejected}};
-  j["innovation_consistency"] = {{"velocity_nis_per_dof", last.velocity_nis_mean},
-                                 {"attitude_nis_per_dof", last.attitude_nis_mean}};
+  j["rejected_innovations"] = {{"velocity", last.velocity.rejected}, {"attitude", last.attitude.rejected}};
+  j["innovation_consistency"] = {{"velocity_nis_per_dof", last.velocity.nis_mean},
+                                 {"attitude_nis_per_dof", last.attitude.nis_mean}};
   j["run"] = {{"manifest", run.manifest},
               {"imu", run.imu_file},
               {"reference", run.reference_file},
               {"t_start", result.t_start},
               {"t_end", result.t_end},
               {"samples", last.samples + 1}};
-  j["observability"] = observability_json(result, config, run);
+  j["observability"] = observability_json(result, config, run, state_names);
   j["reference"] = {{"kind", run.reference_kind}};
   if (run.alignment) {
     const NoReferenceAlignment& a = *run.alignment;

@@ -69,8 +69,8 @@ TEST_CASE("running NIS of a simulated consistent run: inside its 95 % band for 9
     for (const bool velocity : {true, false}) {
       const BandCount count = count_inside(records, pass.pass, velocity);
       // Every innovation of the pass is in exactly one record (accepted or not).
-      CHECK(count.innovations == (velocity ? pass.velocity_updates + pass.velocity_rejected
-                                           : pass.attitude_updates + pass.attitude_rejected));
+      CHECK(count.innovations == (velocity ? pass.velocity.updates + pass.velocity.rejected
+                                           : pass.attitude.updates + pass.attitude.rejected));
       REQUIRE(count.windows > 300);
       const double share = static_cast<double>(count.inside) / static_cast<double>(count.windows);
       const double sd = std::sqrt(kBandProbability * (1.0 - kBandProbability) / static_cast<double>(count.windows));
