@@ -627,7 +627,11 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
                              std::string(kProgramCloneGroup) + "[2]"},
                             Eigen::VectorXd::Constant(3, config.prior.attitude_sigma));
   }
-  Replay replay(config, replay_layout, self_aligned && self_aligned->rotate_covariance_with_correction,
+  // A program of navigation-axis turns only leaves the common misalignment unobservable: it is then
+  // kept as without a reference (observes_common_misalignment, commanded_transition.hpp).
+  const bool program_null = program != nullptr && !observes_common_misalignment(program->observations);
+  Replay replay(config, replay_layout,
+                (self_aligned && self_aligned->rotate_covariance_with_correction) || program_null,
                 program ? &program->observations : nullptr);
   PassControl control(config, prior_covariance(replay_layout, config));
   std::optional<ReferenceInterpolator> interpolator;
@@ -637,7 +641,9 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
   DataFrontEnd data(config, imu, windows);
   HistoryWriter history(on_history, config.history_interval, layout.size());
   PassContext context{config, attitude, data, interpolator, replay, history, result, std::nullopt, std::nullopt};
-  if (self_aligned && self_aligned->hold_common_misalignment) context.common_shift = common_rotation_shift(layout);
+  if ((self_aligned && self_aligned->hold_common_misalignment) || program_null) {
+    context.common_shift = common_rotation_shift(layout);
+  }
   Eigen::VectorXd previous = replay.estimate().parameters();
   for (int pass = 1; pass <= config.passes.max; ++pass) {
     try {
@@ -699,7 +705,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
     }
   }
   assemble_result(replay, result);
-  result.commanded_program = program != nullptr;
+  result.commanded_program = program != nullptr && !program_null;
   if (replay_layout.size() > layout.size()) {
     // The clone is the last group: the result's states lead.
     result.covariance = result.covariance.topLeftCorner(layout.size(), layout.size()).eval();

@@ -175,6 +175,15 @@ Observation3 commanded_rotation_observation(const CommandedTransition& transitio
   return o;
 }
 
+bool observes_common_misalignment(const CommandedProgramSettings& program) {
+  // A body rotation of the program is exactly I or a turn of at least an arcsecond's size.
+  constexpr double kIdentityAngle = 1e-9;  // [rad]
+  for (const CommandedTransition& transition : program.transitions) {
+    if (log_so3(transition.R_b).norm() > kIdentityAngle) return true;
+  }
+  return false;
+}
+
 std::vector<CommandedTransition> match_program(const TableProgram& program, const std::vector<RestInterval>& rest,
                                                double trim, ImuSource& imu, const TriadErrors& gyro) {
   std::vector<ProgramRest> rests;

@@ -22,6 +22,11 @@ constexpr double kTurningNoiseSigma = 5.0;
 // singular until the next prediction (the health check factorises P). 1e-9 rad is 2e-4 arcsec,
 // 1e-4 of the smallest attitude sigma a table gives, so no observation notices it.
 constexpr double kCloneJitter = 1e-9;  // [rad]
+// And at least this fraction of the attitude's largest variance: beside a variance of 1 rad^2 (a
+// MEMS heading, gyrocompassed) 1e-18 rad^2 is below the round-off of double precision (2e-16 of
+// it) and the exact copy is singular again (imucal's Ferraris session lost positive definiteness);
+// 1e-10 of it (sigma 1e-5 of the attitude's) is still far below what any observation resolves.
+constexpr double kCloneRelativeJitter = 1e-10;  // [-]
 }  // namespace
 
 Eigen::VectorXd project_on_model(const TriadStateBlock& block, const TriadErrors& errors) {
@@ -122,7 +127,9 @@ void Replay::clone_attitude(const Matrix3& C_n_b) {
   const int c = clone_group_->offset;
   P.middleRows<3>(c) = P.middleRows<3>(NavIdx::att);
   P.middleCols<3>(c) = P.middleCols<3>(NavIdx::att);
-  P.block<3, 3>(c, c) = P.block<3, 3>(NavIdx::att, NavIdx::att) + Matrix3::Identity() * (kCloneJitter * kCloneJitter);
+  const double jitter_var = std::max(kCloneJitter * kCloneJitter,
+                                     kCloneRelativeJitter * P.block<3, 3>(NavIdx::att, NavIdx::att).diagonal().maxCoeff());
+  P.block<3, 3>(c, c) = P.block<3, 3>(NavIdx::att, NavIdx::att) + Matrix3::Identity() * jitter_var;
   kf_.set_covariance(P);
   estimate_.reset_group(*clone_group_);
   C_n_b_clone_ = C_n_b;

@@ -47,6 +47,16 @@ struct CommandedProgramSettings {
   double axis_sigma = 0.0;   // 1-sigma of the axes per n axis (the noise floor) [rad]
 };
 
+/// True if a transition of `program` observes the rotation common to both triads' installations
+/// (the common misalignment delta): its null direction in the error state (state_layout.hpp
+/// common_misalignment_directions) shifts the attitude error by C_n_b delta, so r = phi1 - L_n phi0
+/// changes by L_n C_n_b(t_before) (R_b delta - delta), zero for every delta when R_b = I. A program
+/// whose observed motions turn about navigation axes only (a hand's full turns about the vertical,
+/// repositions observing nothing) leaves the common misalignment unobservable, as a run without a
+/// reference does, and calibrate() then keeps the covariance consistent with that null direction
+/// (attitude_input.hpp, SelfAlignmentAtRest).
+bool observes_common_misalignment(const CommandedProgramSettings& program);
+
 /// The observation of `transition` at its t_after: C_n_b_clone the attitude at t_before (after
 /// its corrections), C_n_b_estimate now; `clone` the clone's group.
 Observation3 commanded_rotation_observation(const CommandedTransition& transition, const Matrix3& C_n_b_clone,

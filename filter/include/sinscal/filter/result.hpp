@@ -76,8 +76,8 @@ struct CalibrationResult {
   Vector3 table_lever_arm_sigma = Vector3::Zero();  // [m] (0 where not estimated)
   std::vector<PassSummary> passes;
   bool converged = false;                 // the last pass met the convergence criterion
-  // The attitude input was a CommandedProgram: its turns observed the common misalignment, which
-  // the zero velocity alone does not.
+  // The attitude input was a CommandedProgram whose turns observed the common misalignment, which
+  // the zero velocity alone does not (a body-axis turn; observes_common_misalignment).
   bool commanded_program = false;
   // Not converged: the likely cause (MisfitCause, the tests of CalibrationMisfit) and its explanation.
   std::optional<MisfitCause> likely_misfit;
