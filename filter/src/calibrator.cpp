@@ -594,6 +594,51 @@ ImuParameters estimate_change(const ClosedLoopEstimate& estimate, const Calibrat
           unpack(pack(estimate.accelerometer()) - pack(config.initial.accel))};
 }
 
+// After the last pass (calibrate()): whether the result is called converged, and why not.
+void judge_convergence(const CalibrationConfig& config, const Replay& replay, const ImuParameters& change,
+                       bool table_arm, bool aligned_at_rest, CalibrationResult& result) {
+  // A run with a reference whose last pass rejected many innovations: the estimates are returned, but
+  // as not converged, with the likely cause (a left-out table lever arm or term, an installation model
+  // that cannot represent the installation, outliers).
+  const Rejections gated = rejections(result.passes.back());
+  if (gated.too_many()) result.converged = false;
+  const PassSummary& last = result.passes.back();
+  const double fit_nis = std::max({last.velocity_nis_still, last.velocity_nis_mean, last.attitude_nis_mean});
+  const bool misfit = fit_nis > kMaxConvergedNisPerDof;
+  if (misfit) result.converged = false;
+  if (!result.converged) {
+    const auto [cause, hint] =
+        misfit_cause(config, result.passes.back(), change, table_arm, replay.held_while_turning(), aligned_at_rest);
+    result.likely_misfit = cause;
+    result.misfit_explanation = hint;
+    // The last pass fits the data and shows no signature: the passes ran out while still moving.
+    const bool fallback = cause == MisfitCause::data_jump ||
+                          (cause == MisfitCause::alignment && result.passes.back().velocity_turning_epochs == 0);
+    if (gated.too_many()) {
+      result.misfit_explanation =
+          gated.symptom(config) + ": " +
+          (cause != MisfitCause::data_jump
+               ? hint
+               : std::string("outliers in the data, or a model that does not fit: a real-data term left out (--terms)") +
+                     (config.model == InstallationModel::full
+                          ? std::string()
+                          : ", or an installation model that cannot represent the installation (--model full)"));
+    } else if (misfit) {
+      result.misfit_explanation = "the innovations do not fit the covariance (NIS per dof " + number_text(fit_nis) +
+                                  ", a consistent filter about 1; above " + number_text(kMaxConvergedNisPerDof) +
+                                  " the result is not called converged): " +
+                                  (fallback ? std::string("the noise settings are too small for these data, or a "
+                                                          "term is left out (--terms)")
+                                            : hint);
+    } else if (fallback) {
+      result.likely_misfit = MisfitCause::passes_exhausted;
+      result.misfit_explanation = "the innovations fit the data, the estimates were still moving when the " +
+                                  std::to_string(config.passes.max) +
+                                  " passes allowed ran out: allow more (config \"passes\": {\"max\": N})";
+    }
+  }
+}
+
 }  // namespace
 
 CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, ReferenceSource& reference,
@@ -664,46 +709,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
   const ImuParameters change = estimate_change(replay.estimate(), config);
   require_consistent(config, result.passes.back(), replay.max_forced_nis(), change, table_arm,
                      replay.held_while_turning(), aligned_at_rest);
-  // A run with a reference whose last pass rejected many innovations: the estimates are returned, but
-  // as not converged, with the likely cause (a left-out table lever arm or term, an installation model
-  // that cannot represent the installation, outliers).
-  const Rejections gated = rejections(result.passes.back());
-  if (gated.too_many()) result.converged = false;
-  const PassSummary& last = result.passes.back();
-  const double fit_nis = std::max({last.velocity_nis_still, last.velocity_nis_mean, last.attitude_nis_mean});
-  const bool misfit = fit_nis > kMaxConvergedNisPerDof;
-  if (misfit) result.converged = false;
-  if (!result.converged) {
-    const auto [cause, hint] =
-        misfit_cause(config, result.passes.back(), change, table_arm, replay.held_while_turning(), aligned_at_rest);
-    result.likely_misfit = cause;
-    result.misfit_explanation = hint;
-    // The last pass fits the data and shows no signature: the passes ran out while still moving.
-    const bool fallback = cause == MisfitCause::data_jump ||
-                          (cause == MisfitCause::alignment && result.passes.back().velocity_turning_epochs == 0);
-    if (gated.too_many()) {
-      result.misfit_explanation =
-          gated.symptom(config) + ": " +
-          (cause != MisfitCause::data_jump
-               ? hint
-               : std::string("outliers in the data, or a model that does not fit: a real-data term left out (--terms)") +
-                     (config.model == InstallationModel::full
-                          ? std::string()
-                          : ", or an installation model that cannot represent the installation (--model full)"));
-    } else if (misfit) {
-      result.misfit_explanation = "the innovations do not fit the covariance (NIS per dof " + number_text(fit_nis) +
-                                  ", a consistent filter about 1; above " + number_text(kMaxConvergedNisPerDof) +
-                                  " the result is not called converged): " +
-                                  (fallback ? std::string("the noise settings are too small for these data, or a "
-                                                          "term is left out (--terms)")
-                                            : hint);
-    } else if (fallback) {
-      result.likely_misfit = MisfitCause::passes_exhausted;
-      result.misfit_explanation = "the innovations fit the data, the estimates were still moving when the " +
-                                  std::to_string(config.passes.max) +
-                                  " passes allowed ran out: allow more (config \"passes\": {\"max\": N})";
-    }
-  }
+  judge_convergence(config, replay, change, table_arm, aligned_at_rest, result);
   assemble_result(replay, result);
   result.commanded_program = program != nullptr && !program_null;
   if (replay_layout.size() > layout.size()) {

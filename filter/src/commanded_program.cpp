@@ -184,26 +184,33 @@ bool observes_common_misalignment(const CommandedProgramSettings& program) {
   return false;
 }
 
-std::vector<CommandedTransition> match_program(const TableProgram& program, const std::vector<RestInterval>& rest,
-                                               double trim, ImuSource& imu, const TriadErrors& gyro) {
+namespace {
+
+// The program as rests and motions: consecutive dwells are one rest, motions[j] between rests[j]
+// and rests[j + 1]. Throws ProgramMismatch for a program that starts with a motion.
+struct ProgramShape {
   std::vector<ProgramRest> rests;
-  std::vector<ProgramMotion> motions;  // motions[j] between rests[j] and rests[j + 1]
+  std::vector<ProgramMotion> motions;
+};
+
+ProgramShape program_shape(const TableProgram& program, const std::vector<RestInterval>& rest) {
+  ProgramShape shape;
   std::optional<ProgramMotion> trailing;
   for (std::size_t i = 0; i < program.steps.size(); ++i) {
     const CommandedStep& s = program.steps[i];
     if (s.kind == CommandedStep::Kind::dwell) {
-      if (trailing || rests.empty()) {
-        if (trailing) motions.push_back(*trailing);
+      if (trailing || shape.rests.empty()) {
+        if (trailing) shape.motions.push_back(*trailing);
         trailing.reset();
-        rests.push_back({i, s.duration});
-      } else if (rests.back().duration && s.duration) {
-        *rests.back().duration += *s.duration;
+        shape.rests.push_back({i, s.duration});
+      } else if (shape.rests.back().duration && s.duration) {
+        *shape.rests.back().duration += *s.duration;
       } else {
-        rests.back().duration.reset();
+        shape.rests.back().duration.reset();
       }
       continue;
     }
-    if (rests.empty()) {
+    if (shape.rests.empty()) {
       throw ProgramMismatch(i, rest.empty() ? 0.0 : rest.front().t_begin,
                             "the program starts with a motion: expected a dwell first (the data must start at rest "
                             "for the alignment)");
@@ -212,32 +219,58 @@ std::vector<CommandedTransition> match_program(const TableProgram& program, cons
     trailing->steps.push_back(i);
     if (s.kind == CommandedStep::Kind::reposition) trailing->reposition = true;
   }
-  if (rests.empty()) throw std::invalid_argument("the program has no dwell");
+  if (shape.rests.empty()) throw std::invalid_argument("the program has no dwell");
+  return shape;
+}
 
-  const auto check_dwell = [&](std::size_t j) {
-    if (!rests[j].duration) return;
-    const double expected = *rests[j].duration;
-    const double found = rest[j].duration();
-    const double shortest = expected - 2.0 * trim - kDwellSlack - kDwellFraction * expected;
-    if (found > expected + kDwellSlack || found < shortest) {
-      throw ProgramMismatch(rests[j].first_step, rest[j].t_begin,
-                            "the program's dwell of " + text(expected) + " s matches the rest from t = " +
-                                text(rest[j].t_begin) + " s to " + text(rest[j].t_end) + " s in the data, " +
-                                text(found) + " s long: expected " + text(std::max(shortest, 0.0)) + " to " +
-                                text(expected + kDwellSlack) + " s (a missing or extra rest, or the wrong program)");
-    }
-  };
+// A dwell with a duration against the rest found for it.
+void check_dwell(const ProgramRest& dwell, const RestInterval& found_rest, double trim) {
+  if (!dwell.duration) return;
+  const double expected = *dwell.duration;
+  const double found = found_rest.duration();
+  const double shortest = expected - 2.0 * trim - kDwellSlack - kDwellFraction * expected;
+  if (found > expected + kDwellSlack || found < shortest) {
+    throw ProgramMismatch(dwell.first_step, found_rest.t_begin,
+                          "the program's dwell of " + text(expected) + " s matches the rest from t = " +
+                              text(found_rest.t_begin) + " s to " + text(found_rest.t_end) + " s in the data, " +
+                              text(found) + " s long: expected " + text(std::max(shortest, 0.0)) + " to " +
+                              text(expected + kDwellSlack) + " s (a missing or extra rest, or the wrong program)");
+  }
+}
 
+// As many rests in the data as in the program, else the first that differs.
+void check_rest_count(const std::vector<ProgramRest>& rests, const std::vector<RestInterval>& rest) {
+  if (rest.size() > rests.size()) {
+    const RestInterval& extra = rest[rests.size()];
+    throw ProgramMismatch(rests.back().first_step, extra.t_begin,
+                          "the data hold " + std::to_string(rest.size()) + " rests, the program " +
+                              std::to_string(rests.size()) + " (consecutive dwells count as one): an extra rest "
+                              "from t = " + text(extra.t_begin) + " s to " + text(extra.t_end) +
+                              " s after the program's last dwell");
+  }
+  if (rest.size() < rests.size()) {
+    throw ProgramMismatch(rests[rest.size()].first_step, rest.back().t_end,
+                          "the program holds " + std::to_string(rests.size()) + " rests (consecutive dwells count "
+                          "as one), the data " + std::to_string(rest.size()) + ": this dwell has no rest in the "
+                          "data, whose last rest ends at t = " + text(rest.back().t_end) + " s");
+  }
+}
+
+}  // namespace
+
+std::vector<CommandedTransition> match_program(const TableProgram& program, const std::vector<RestInterval>& rest,
+                                               double trim, ImuSource& imu, const TriadErrors& gyro) {
+  const ProgramShape shape = program_shape(program, rest);
   std::vector<CommandedTransition> transitions;
   imu.rewind();
   ImuSample sample;
   bool have = imu.next(sample);
   double t_prev = have ? sample.t : 0.0;
-  const std::size_t matched = std::min(rests.size(), rest.size());
+  const std::size_t matched = std::min(shape.rests.size(), rest.size());
   for (std::size_t j = 0; j < matched; ++j) {
-    check_dwell(j);
+    check_dwell(shape.rests[j], rest[j], trim);
     if (j + 1 >= matched) break;
-    const ProgramMotion& motion = motions[j];
+    const ProgramMotion& motion = shape.motions[j];
     CommandedTransition transition = compose(program, motion);
     transition.t_before = rest[j].t_end;
     transition.t_after = rest[j + 1].t_begin;
@@ -257,20 +290,7 @@ std::vector<CommandedTransition> match_program(const TableProgram& program, cons
     transitions.push_back(transition);
   }
   imu.rewind();
-  if (rest.size() > rests.size()) {
-    const RestInterval& extra = rest[rests.size()];
-    throw ProgramMismatch(rests.back().first_step, extra.t_begin,
-                          "the data hold " + std::to_string(rest.size()) + " rests, the program " +
-                              std::to_string(rests.size()) + " (consecutive dwells count as one): an extra rest "
-                              "from t = " + text(extra.t_begin) + " s to " + text(extra.t_end) +
-                              " s after the program's last dwell");
-  }
-  if (rest.size() < rests.size()) {
-    throw ProgramMismatch(rests[rest.size()].first_step, rest.back().t_end,
-                          "the program holds " + std::to_string(rests.size()) + " rests (consecutive dwells count "
-                          "as one), the data " + std::to_string(rest.size()) + ": this dwell has no rest in the "
-                          "data, whose last rest ends at t = " + text(rest.back().t_end) + " s");
-  }
+  check_rest_count(shape.rests, rest);
   return transitions;
 }
 
