@@ -97,7 +97,9 @@ struct SelfAlignmentAtRest {
 /// The commanded program as the reference (commanded_program.hpp): as SelfAlignmentAtRest (each
 /// pass starts from the coarse alignment, zero velocity inside the rests), plus each commanded
 /// motion between two rests as an observation of the attitude change (commanded_transition.hpp).
-/// The common misalignment is observed: no constrained reset, nothing held.
+/// A body-axis turn observes the common misalignment: no constrained reset, nothing held. A program
+/// of navigation-axis turns only (observes_common_misalignment false: full turns about the vertical,
+/// repositions) leaves it unobservable: both measures of SelfAlignmentAtRest apply.
 struct CommandedProgram {
   NoReferenceAlignment alignment;
   CommandedProgramSettings observations;  // the matched motions and their noise

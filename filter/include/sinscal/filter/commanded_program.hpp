@@ -15,7 +15,8 @@
 //      (a hand placing the IMU on its next face) observe nothing. The common misalignment of both
 //      triads is then observable (a body-axis turn about a known axis), so the result is in the
 //      table's frame, as with a recorded reference; the covariance is not constrained to a null
-//      direction and the common misalignment is not held.
+//      direction and the common misalignment is not held. Without a body-axis turn among the
+//      observed motions (observes_common_misalignment) both are, as without a reference.
 #pragma once
 
 #include <cstddef>
