@@ -15,6 +15,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -46,6 +47,7 @@ struct ObservabilityOptionsCli {
   double rank_safety = ObservabilityOptions{}.rank_safety;
   double information_floor = ObservabilityOptions{}.information_floor;
   std::string terms;                         // empty: the config file's (default none)
+  std::optional<double> program_sigma_deg;   // the sequence as the program reference
 };
 
 // Components of a direction shown in words: at most this many, those above this fraction of the
@@ -200,28 +202,12 @@ std::string rank_summary(const std::vector<SegmentObservability>& segments) {
   return text;
 }
 
-void print_report(std::ostream& out, const ObservabilityOptionsCli& o, const ObservabilityReport& r,
-                  const CalibrationConfig& config, const TurntableTrajectory& trajectory) {
-  const std::string& path = o.sequence_path;
-  const std::size_t dwells = r.static_segments;
-  const std::size_t rotations = trajectory.segments().size() - dwells;
-  const int n = r.layout.size();
-  out << "sinscal observability: " << path << "\n"
-      << "  " << io::format_fixed(r.duration, 1) << " s at " << io::format_fixed(trajectory.rate_hz(), 0) << " Hz ("
-      << r.samples << " IMU intervals), " << trajectory.segments().size() << " steps: " << dwells << " dwells, "
-      << rotations << " rotations\n"
-      << "  filter " << io::format_fixed(r.filter_rate_hz, 1) << " Hz (" << r.epochs << " epochs), observe "
-      << to_string(r.observe) << ", model " << installation_model_name(r.layout.model()) << " (" << n
-      << " states)\n";
-  if (config.extra_terms.any()) out << "  real-data terms: " << io::to_string(config.extra_terms) << "\n";
-  const bool zero_nominal = pack(config.initial.gyro).isZero(0.0) && pack(config.initial.accel).isZero(0.0);
-  out << "  linearised on the nominal trajectory with "
-      << (zero_nominal ? "zero sensor errors" : "the config's initial estimate as the sensor errors") << "\n\n";
-
-  out << "1. Information matrix over the whole trajectory, rotations included\n"
-         "   (normalised by the prior and the measurement noise; deterministic: no process noise)\n";
-  print_subspace(out, r.information, r, o.information_floor);
-
+// Section 2: the PWCS analysis over the dwells (not run for a program reference).
+void print_pwcs(std::ostream& out, const ObservabilityOptionsCli& o, const ObservabilityReport& r, std::size_t dwells) {
+  if (o.program_sigma_deg) {
+    out << "\n2. PWCS analysis: not run for the program reference (its observations lie between the dwells)\n";
+    return;
+  }
   out << "\n2. PWCS analysis over the " << dwells << " dwells (Goshen-Meskin & Bar-Itzhack 1992)\n";
   if (r.pwcs.segments.empty()) {
     out << "    the sequence has no dwell\n";
@@ -242,6 +228,35 @@ void print_report(std::ostream& out, const ObservabilityOptionsCli& o, const Obs
              "    information matrix (1.) is the reference\n";
     }
   }
+}
+
+void print_report(std::ostream& out, const ObservabilityOptionsCli& o, const ObservabilityReport& r,
+                  const CalibrationConfig& config, const TurntableTrajectory& trajectory) {
+  const std::string& path = o.sequence_path;
+  const std::size_t dwells = r.static_segments;
+  const std::size_t rotations = trajectory.segments().size() - dwells;
+  const int n = r.layout.size();
+  out << "sinscal observability: " << path << "\n"
+      << "  " << io::format_fixed(r.duration, 1) << " s at " << io::format_fixed(trajectory.rate_hz(), 0) << " Hz ("
+      << r.samples << " IMU intervals), " << trajectory.segments().size() << " steps: " << dwells << " dwells, "
+      << rotations << " rotations\n"
+      << "  filter " << io::format_fixed(r.filter_rate_hz, 1) << " Hz (" << r.epochs << " epochs), observe "
+      << to_string(r.observe) << ", model " << installation_model_name(r.layout.model()) << " (" << n
+      << " states)\n";
+  if (o.program_sigma_deg) {
+    out << "  reference: the program (the sequence's commanded motions between the dwells), each angle known to "
+        << io::format_significant(*o.program_sigma_deg, 6) << " deg\n";
+  }
+  if (config.extra_terms.any()) out << "  real-data terms: " << io::to_string(config.extra_terms) << "\n";
+  const bool zero_nominal = pack(config.initial.gyro).isZero(0.0) && pack(config.initial.accel).isZero(0.0);
+  out << "  linearised on the nominal trajectory with "
+      << (zero_nominal ? "zero sensor errors" : "the config's initial estimate as the sensor errors") << "\n\n";
+
+  out << "1. Information matrix over the whole trajectory, rotations included\n"
+         "   (normalised by the prior and the measurement noise; deterministic: no process noise)\n";
+  print_subspace(out, r.information, r, o.information_floor);
+
+  print_pwcs(out, o, r, dwells);
 
   const CovarianceAnalysis& c = r.covariance;
   out << "\n3. Predicted 1-sigma at the end of the sequence (the filter's covariance recursion, one pass)\n"
@@ -268,6 +283,7 @@ int run_observability(const ObservabilityOptionsCli& o) {
   request.terms = o.terms;
   request.rank_safety = o.rank_safety;
   request.information_floor = o.information_floor;
+  request.program_sigma_deg = o.program_sigma_deg;
   const runs::ObservabilityOutcome outcome = runs::observability_run(request);
   const TurntableTrajectory& trajectory = outcome.trajectory;
   const CalibrationConfig& config = outcome.config;
@@ -310,6 +326,11 @@ void add_observability_command(CLI::App& app, CommandList& commands) {
                   "this file, atomically")
       ->type_name("OUT.json")
       ->check([](const std::string& path) { return path.empty() ? std::string("empty file name") : std::string(); });
+  sub->add_option("--program-sigma-deg", options->program_sigma_deg,
+                  "analyse the sequence as the program reference (reference_kind \"program\"): the zero velocity "
+                  "inside the dwells, each commanded motion as an attitude change with this 1-sigma per angle [deg]; "
+                  "with --observe velocity")
+      ->check(positive_number());
   sub->add_option("--rank-safety", options->rank_safety,
                   "multiplier of the round-off floor of the rank threshold (default 1000)")
       ->check(positive_number());

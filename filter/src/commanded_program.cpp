@@ -294,6 +294,42 @@ std::vector<CommandedTransition> match_program(const TableProgram& program, cons
   return transitions;
 }
 
+TableProgram program_of_sequence(const TurntableSequence& sequence, double angle_sigma) {
+  TableProgram program;
+  program.angle_sigma = angle_sigma;
+  for (const TurntableStep& step : sequence.steps) {
+    CommandedStep s;
+    if (step.kind == TurntableStep::Kind::dwell) {
+      s.duration = step.duration;
+    } else {
+      s.kind = CommandedStep::Kind::rotate;
+      s.axis = step.axis;
+      s.frame = step.frame;
+      s.angle = step.angle;
+      s.rate = step.rate;
+    }
+    program.steps.push_back(s);
+  }
+  return program;
+}
+
+std::vector<CommandedTransition> program_transitions(const TableProgram& program, const std::vector<RestInterval>& rest) {
+  const ProgramShape shape = program_shape(program, rest);
+  if (rest.size() != shape.rests.size()) {
+    throw std::invalid_argument("the program holds " + std::to_string(shape.rests.size()) + " rests, " +
+                                std::to_string(rest.size()) + " given");
+  }
+  std::vector<CommandedTransition> transitions;
+  for (std::size_t j = 0; j + 1 < rest.size(); ++j) {
+    if (shape.motions[j].reposition) continue;
+    CommandedTransition transition = compose(program, shape.motions[j]);
+    transition.t_before = rest[j].t_end;
+    transition.t_after = rest[j + 1].t_begin;
+    transitions.push_back(transition);
+  }
+  return transitions;
+}
+
 CommandedProgramSettings program_observations(const TableProgram& program,
                                               const std::vector<CommandedTransition>& transitions) {
   CommandedProgramSettings settings;

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "sinscal/filter/commanded_program.hpp"
 #include "sinscal/filter/error_model.hpp"
 #include "sinscal/filter/imu_extra_states.hpp"
 #include "sinscal/filter/kalman.hpp"
@@ -232,22 +233,100 @@ void chain_transition(const Matrix6& A_step, const NavParamMatrix& B_step, Matri
   B = B_new;
 }
 
+// The whitened rows R^-1/2 H of the replay's observations at this epoch mapped to t0 by Phi(t_k, t0),
+// over the report's first n states; a program's copy (the last three states) by `Phi_clone`, the
+// attitude rows of Phi at the epoch the copy was taken.
+Eigen::MatrixXd information_rows(const Replay& replay, const Eigen::MatrixXd& Phi_total, const Eigen::MatrixXd* Phi_clone,
+                                 int n) {
+  const int n_replay = static_cast<int>(Phi_total.cols());
+  Eigen::MatrixXd H_w(3 * static_cast<Eigen::Index>(replay.observations().size()), n_replay);
+  for (std::size_t o = 0; o < replay.observations().size(); ++o) {
+    H_w.middleRows<3>(3 * static_cast<Eigen::Index>(o)) = replay.observations()[o].whitened_H(n_replay);
+  }
+  Eigen::MatrixXd rows = H_w * Phi_total;
+  if (Phi_clone != nullptr) {
+    const Eigen::MatrixXd H_clone = H_w.rightCols<3>();
+    rows -= H_clone * Phi_total.bottomRows<3>();
+    rows += H_clone * *Phi_clone;
+  }
+  return rows.leftCols(n);
+}
+
+// Section 4's result: the replay's final covariance over the report's states.
+void finish_covariance(const Replay& replay, ObservabilityReport& report) {
+  const StateLayout& layout = report.layout;
+  const int n = layout.size();
+  replay.filter().require_healthy("observability covariance analysis");
+  CovarianceAnalysis& c = report.covariance;
+  c.covariance = replay.filter().P().topLeftCorner(n, n);
+  c.prior_sigma = report.scale;
+  c.predicted_sigma = c.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+  c.degree_of_observability = c.prior_sigma.cwiseQuotient(c.predicted_sigma);
+  c.parameter_sigma.gyro = spec_sigma(layout.gyro(), c.covariance);
+  c.parameter_sigma.accelerometer = spec_sigma(layout.accelerometer(), c.covariance);
+  c.extra_sigma = imu_extra_from_state(layout, c.predicted_sigma, ImuExtraErrors{});
+}
+
 // Sections 1 and 4 in one sweep at the IMU rate: the filter's Replay (the calibration filter's
 // steps, observation models and closed loop) along the nominal trajectory with zero residuals, so
 // the covariance recursion is calibrate()'s for every layout; at each epoch the whitened rows
 // R^-1/2 H of the replay's observation models, mapped to t0 by Phi(t_k, t0), enter the information.
+// The rests of the nominal trajectory for a program: consecutive dwells are one rest.
+std::vector<RestInterval> dwell_rests(const TurntableTrajectory& trajectory) {
+  std::vector<RestInterval> rests;
+  bool previous_dwell = false;
+  for (const TurntableSegment& s : trajectory.segments()) {
+    if (!s.rotating && previous_dwell) {
+      rests.back().t_end = s.t_end;
+    } else if (!s.rotating) {
+      rests.push_back({s.t_start, s.t_end});
+    }
+    previous_dwell = !s.rotating;
+  }
+  return rests;
+}
+
+// The replay's layout: the report's, with a program the copy of the attitude appended (as calibrate()).
+StateLayout sweep_layout(const StateLayout& layout, const CalibrationConfig& config, bool program) {
+  StateLayout replay_layout = layout;
+  if (program) {
+    replay_layout.add_group(kProgramCloneGroup, Quantity::attitude,
+                            {std::string(kProgramCloneGroup) + "[0]", std::string(kProgramCloneGroup) + "[1]",
+                             std::string(kProgramCloneGroup) + "[2]"},
+                            Eigen::VectorXd::Constant(3, config.prior.attitude_sigma));
+  }
+  return replay_layout;
+}
+
+// Sections 1 and 4 in one sweep at the IMU rate: the filter's Replay (the calibration filter's
+// steps, observation models and closed loop) along the nominal trajectory with zero residuals, so
+// the covariance recursion is calibrate()'s for every layout; at each epoch the whitened rows
+// R^-1/2 H of the replay's observation models, mapped to t0 by Phi(t_k, t0), enter the information.
+// With a program the copy's columns are mapped by Phi_att at the epoch it was taken.
 Sweep sweep_trajectory(const TurntableTrajectory& trajectory, const CalibrationConfig& config,
                        const ObservabilityOptions& options, ObservabilityReport& report) {
   const StateLayout& layout = report.layout;
   const int n = layout.size();
   const Eigen::VectorXd& scale = report.scale;
-  Replay replay(config, layout);  // linearised at the config's initial estimate, as calibrate() starts
-  replay.begin_pass(1, prior_covariance(layout, config));
+  const bool program = options.program_angle_sigma.has_value();
+  const StateLayout replay_layout = sweep_layout(layout, config, program);
+  const int n_replay = replay_layout.size();
+  CommandedProgramSettings settings;
+  if (program) {
+    const TableProgram table_program = program_of_sequence(trajectory.sequence(), *options.program_angle_sigma);
+    settings = program_observations(table_program, program_transitions(table_program, dwell_rests(trajectory)));
+  }
+  // linearised at the config's initial estimate, as calibrate() starts
+  Replay replay(config, replay_layout, false, program ? &settings : nullptr);
+  replay.begin_pass(1, prior_covariance(replay_layout, config));
   const ImuParameters nominal = nominal_parameters(replay.estimate());
   const bool extras = has_imu_extra_groups(layout);
   Matrix6 A_total = Matrix6::Identity();  // Phi(t_k, t_0) = [[A_total, B_total], [0, I]]
-  NavParamMatrix B_total = NavParamMatrix::Zero(NavIdx::size, layout.parameter_size());
-  Eigen::MatrixXd Phi_total = Eigen::MatrixXd::Identity(n, n);
+  NavParamMatrix B_total = NavParamMatrix::Zero(NavIdx::size, replay_layout.parameter_size());
+  Eigen::MatrixXd Phi_total = Eigen::MatrixXd::Identity(n_replay, n_replay);
+  // The attitude rows of Phi at the copy's epoch (a program: taken at the start and at every rest epoch).
+  Eigen::MatrixXd Phi_clone = Phi_total.middleRows<3>(NavIdx::att);
+  if (program) replay.clone_attitude(trajectory.at(0.0).C_n_b);
   const std::vector<TurntableSegment>& segments = trajectory.segments();
   Sweep sweep{SquareRootInformation(n), std::vector<Eigen::MatrixXd>(segments.size())};
   sweep.segment_start_transition[0] = Eigen::MatrixXd::Identity(n, n);
@@ -269,21 +348,25 @@ Sweep sweep_trajectory(const TurntableTrajectory& trajectory, const CalibrationC
     ReplayInterval interval = nominal_interval(point, previous, next, point.dt + (have_ahead ? ahead.dt : 0.0),
                                                replay.estimate(), extras);
     interval.t = trajectory.sample_time(k);
+    const std::size_t segment = trajectory.segment_of_sample(k);
     if (replay.step(interval)) {
       ++report.epochs;
       chain_transition(replay.epoch_A(), replay.epoch_B(), A_total, B_total);
       fill_transition(A_total, B_total, Phi_total);
-      replay.observe(nominal_epoch);
-      Eigen::MatrixXd H_w(3 * static_cast<Eigen::Index>(replay.observations().size()), n);
-      for (std::size_t o = 0; o < replay.observations().size(); ++o) {
-        H_w.middleRows<3>(3 * static_cast<Eigen::Index>(o)) = replay.observations()[o].whitened_H(n);
+      if (program) {
+        // As calibrate_with_program: the zero velocity inside the dwells, the attitude for the
+        // commanded changes' noise (body-axis angles turn with it).
+        nominal_epoch.at_rest = !segments[segment].rotating;
+        nominal_epoch.C_n_b_estimate = point.C_n_b;
       }
-      sweep.information.add_rows(H_w * Phi_total * scale.asDiagonal());
+      replay.observe(nominal_epoch);
+      sweep.information.add_rows(information_rows(replay, Phi_total, program ? &Phi_clone : nullptr, n) *
+                                 scale.asDiagonal());
       replay.feed_back();  // x stays zero: zero residuals
+      if (program && nominal_epoch.at_rest) Phi_clone = Phi_total.middleRows<3>(NavIdx::att);
     }
-    const std::size_t segment = trajectory.segment_of_sample(k);
     if (k != segments[segment].sample_end) continue;
-    if (options.pwcs && segment + 1 < segments.size()) {
+    if (options.pwcs && !program && segment + 1 < segments.size()) {
       // Phi(t_k, t0) = Phi(t_k, t_last_epoch) Phi(t_last_epoch, t0).
       Matrix6 A_now = A_total;
       NavParamMatrix B_now = B_total;
@@ -296,21 +379,11 @@ Sweep sweep_trajectory(const TurntableTrajectory& trajectory, const CalibrationC
       SigmaRecord record;
       record.step_index = segments[segment].step_index;
       record.t = trajectory.sample_time(k);
-      record.sigma = replay.filter().P().diagonal().cwiseMax(0.0).cwiseSqrt();
+      record.sigma = replay.filter().P().diagonal().head(n).cwiseMax(0.0).cwiseSqrt();
       report.covariance.history.push_back(record);
     }
   }
-  if (options.covariance_analysis) {
-    replay.filter().require_healthy("observability covariance analysis");
-    CovarianceAnalysis& c = report.covariance;
-    c.covariance = replay.filter().P();
-    c.prior_sigma = scale;
-    c.predicted_sigma = c.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
-    c.degree_of_observability = c.prior_sigma.cwiseQuotient(c.predicted_sigma);
-    c.parameter_sigma.gyro = spec_sigma(layout.gyro(), c.covariance);
-    c.parameter_sigma.accelerometer = spec_sigma(layout.accelerometer(), c.covariance);
-    c.extra_sigma = imu_extra_from_state(layout, c.predicted_sigma, ImuExtraErrors{});
-  }
+  if (options.covariance_analysis) finish_covariance(replay, report);
   return sweep;
 }
 
@@ -327,6 +400,9 @@ ObservabilityReport analyse_observability(const TurntableTrajectory& trajectory,
     throw std::invalid_argument("observability: the observation noise must be positive");
   }
 
+  if (options.program_angle_sigma && config.observe != Observation::velocity) {
+    throw std::invalid_argument("observability: a program reference observes the velocity (Observation::velocity)");
+  }
   ObservabilityReport report;
   // The calibrator's layout: the SPEC triads and the optional groups the config turns on.
   report.layout = calibration_layout(config);
@@ -368,7 +444,7 @@ ObservabilityReport analyse_observability(const TurntableTrajectory& trajectory,
   for (const TurntableSegment& s : trajectory.segments()) {
     if (!s.rotating) ++report.static_segments;
   }
-  if (options.pwcs && report.static_segments > 0) {
+  if (options.pwcs && !options.program_angle_sigma && report.static_segments > 0) {
     // In a dwell the table does not turn: the observation rows are constant (a table lever arm's
     // block C_n_b [omega_nb_b x] is zero), R^-1/2 H S of whitened_observation.
     const Eigen::MatrixXd H_ws = whitened_observation(layout, config) * scale.asDiagonal();

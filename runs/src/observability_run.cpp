@@ -10,6 +10,7 @@
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/sequence_json.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 namespace sinscal::runs {
 
@@ -81,6 +82,7 @@ nlohmann::json observability_report_to_json(const ObservabilityReport& r, const 
                    {"samples", r.samples},
                    {"epochs", r.epochs},
                    {"calibration", io::calibration_settings_to_json(config)}};
+  if (options.program_sigma_deg) j["settings"]["program_sigma_deg"] = *options.program_sigma_deg;
   return j;
 }
 
@@ -95,6 +97,16 @@ ObservabilityOutcome observability_run(const ObservabilityRequest& o) {
   ObservabilityOptions options;
   options.rank_safety = o.rank_safety;
   options.information_floor = o.information_floor;
+  if (o.program_sigma_deg) {
+    if (!(*o.program_sigma_deg > 0.0)) {
+      throw io::InputError("--program-sigma-deg: expected a positive 1-sigma of the commanded angles [deg]");
+    }
+    if (config.observe != Observation::velocity) {
+      throw io::InputError("--program-sigma-deg: the program reference observes the velocity and the commanded "
+                           "attitude changes: expected --observe velocity");
+    }
+    options.program_angle_sigma = *o.program_sigma_deg * units::kDeg;
+  }
   ObservabilityReport report;
   try {
     report = analyse_observability(trajectory, config, options);

@@ -80,6 +80,15 @@ class ProgramMismatch : public std::invalid_argument {
 std::vector<CommandedTransition> match_program(const TableProgram& program, const std::vector<RestInterval>& rest,
                                                double trim, ImuSource& imu, const TriadErrors& gyro);
 
+/// The program of a sequence as a user writes it: every duration and angle, each angle known to
+/// `angle_sigma` [rad].
+TableProgram program_of_sequence(const TurntableSequence& sequence, double angle_sigma);
+
+/// The program's commanded motions over rests known to fit it (`rest[j]` the program's j-th rest,
+/// as many as it holds; consecutive dwells are one rest), without the data check of match_program
+/// (a nominal trajectory: observability.hpp). Motions with a reposition observe nothing and are left out.
+std::vector<CommandedTransition> program_transitions(const TableProgram& program, const std::vector<RestInterval>& rest);
+
 /// What step 3 observes of the matched motions (CommandedProgram::observations); the filter runs
 /// with no_reference_filter_config.
 CommandedProgramSettings program_observations(const TableProgram& program,

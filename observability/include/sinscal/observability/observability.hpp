@@ -46,6 +46,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "sinscal/filter/calibrator.hpp"
@@ -70,6 +71,13 @@ struct ObservabilityOptions {
   double coupling_angle = 1e-2;
   bool pwcs = true;                 // also run the PWCS / SOM analysis
   bool covariance_analysis = true;  // also run the covariance recursion
+  /// If set: the sequence is the program reference (commanded_program.hpp) with each angle known to
+  /// this 1-sigma [rad]: the zero velocity observed inside the dwells only, each commanded motion
+  /// between two dwells as an observation of the attitude change (commanded_transition.hpp), as
+  /// calibrate_with_program runs (config.observe must be velocity). The information rows of a change,
+  /// r = phi(t1) - L_n phi(t0), are H_att Phi(t1, t0') - L_n Phi_att(t0, t0'), the copy's block mapped
+  /// by the transition to the end of the rest before. The PWCS analysis (dwells only) is not run.
+  std::optional<double> program_angle_sigma;
 };
 
 /// The rank analysis of one (normalised, square-root) information matrix.

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "sinscal/filter/calibrator.hpp"
@@ -20,6 +21,9 @@ struct ObservabilityRequest {
   std::string terms;                         // empty: the config file's (default none)
   double rank_safety = ObservabilityOptions{}.rank_safety;
   double information_floor = ObservabilityOptions{}.information_floor;
+  // Set: the sequence as the program reference (reference_kind "program"), each commanded angle
+  // known to this 1-sigma [deg]; observe must be "velocity".
+  std::optional<double> program_sigma_deg;
 };
 
 struct ObservabilityOutcome {
