@@ -267,6 +267,18 @@ void finish_covariance(const Replay& replay, ObservabilityReport& report) {
   c.extra_sigma = imu_extra_from_state(layout, c.predicted_sigma, ImuExtraErrors{});
 }
 
+// Phi(t_k, t0) at a segment's last sample, normalised (S^-1 Phi S): Phi(t_k, t_last_epoch) Phi(t_last_epoch, t0).
+Eigen::MatrixXd segment_end_transition(const Replay& replay, const Matrix6& A_total, const NavParamMatrix& B_total,
+                                       const Eigen::VectorXd& scale) {
+  Matrix6 A_now = A_total;
+  NavParamMatrix B_now = B_total;
+  chain_transition(replay.transition().A(), replay.transition().B(), A_now, B_now);
+  const Eigen::Index n = scale.size();
+  Eigen::MatrixXd Phi_now = Eigen::MatrixXd::Identity(n, n);
+  fill_transition(A_now, B_now, Phi_now);
+  return scale.cwiseInverse().asDiagonal() * Phi_now * scale.asDiagonal();
+}
+
 // Sections 1 and 4 in one sweep at the IMU rate: the filter's Replay (the calibration filter's
 // steps, observation models and closed loop) along the nominal trajectory with zero residuals, so
 // the covariance recursion is calibrate()'s for every layout; at each epoch the whitened rows
@@ -298,6 +310,14 @@ StateLayout sweep_layout(const StateLayout& layout, const CalibrationConfig& con
   return replay_layout;
 }
 
+// What a program reference observes on the nominal trajectory (ObservabilityOptions::program_angle_sigma;
+// empty without one).
+CommandedProgramSettings program_settings(const TurntableTrajectory& trajectory, const ObservabilityOptions& options) {
+  if (!options.program_angle_sigma) return {};
+  const TableProgram table_program = program_of_sequence(trajectory.sequence(), *options.program_angle_sigma);
+  return program_observations(table_program, program_transitions(table_program, dwell_rests(trajectory)));
+}
+
 // Sections 1 and 4 in one sweep at the IMU rate: the filter's Replay (the calibration filter's
 // steps, observation models and closed loop) along the nominal trajectory with zero residuals, so
 // the covariance recursion is calibrate()'s for every layout; at each epoch the whitened rows
@@ -311,11 +331,7 @@ Sweep sweep_trajectory(const TurntableTrajectory& trajectory, const CalibrationC
   const bool program = options.program_angle_sigma.has_value();
   const StateLayout replay_layout = sweep_layout(layout, config, program);
   const int n_replay = replay_layout.size();
-  CommandedProgramSettings settings;
-  if (program) {
-    const TableProgram table_program = program_of_sequence(trajectory.sequence(), *options.program_angle_sigma);
-    settings = program_observations(table_program, program_transitions(table_program, dwell_rests(trajectory)));
-  }
+  const CommandedProgramSettings settings = program_settings(trajectory, options);
   // linearised at the config's initial estimate, as calibrate() starts
   Replay replay(config, replay_layout, false, program ? &settings : nullptr);
   replay.begin_pass(1, prior_covariance(replay_layout, config));
@@ -367,13 +383,7 @@ Sweep sweep_trajectory(const TurntableTrajectory& trajectory, const CalibrationC
     }
     if (k != segments[segment].sample_end) continue;
     if (options.pwcs && !program && segment + 1 < segments.size()) {
-      // Phi(t_k, t0) = Phi(t_k, t_last_epoch) Phi(t_last_epoch, t0).
-      Matrix6 A_now = A_total;
-      NavParamMatrix B_now = B_total;
-      chain_transition(replay.transition().A(), replay.transition().B(), A_now, B_now);
-      Eigen::MatrixXd Phi_now = Eigen::MatrixXd::Identity(n, n);
-      fill_transition(A_now, B_now, Phi_now);
-      sweep.segment_start_transition[segment + 1] = scale.cwiseInverse().asDiagonal() * Phi_now * scale.asDiagonal();
+      sweep.segment_start_transition[segment + 1] = segment_end_transition(replay, A_total, B_total, scale);
     }
     if (options.covariance_analysis) {
       SigmaRecord record;
