@@ -196,6 +196,9 @@ int run_calibrate(const CalibrateOptions& o) {
   const std::optional<NoReferenceAlignment>& alignment = outcome.alignment;
   const io::RunInfo& info = outcome.info;
   const bool no_reference = outcome.no_reference;
+  // Without a reference the common rotation of both triads is unobserved, unless a program's body
+  // turns observed it (CalibrationResult::commanded_program): then the table frame, as with a reference.
+  const bool accelerometer_frame = no_reference && !result.commanded_program;
   if (outcome.gaps.count > 0) {
     std::cerr << "sinscal: warning: " << outcome.imu_path << ": bridged " << outcome.gaps.count
               << " gap(s) in the time stamps (first ending at t = " << outcome.gaps.first_gap_time
@@ -241,7 +244,7 @@ int run_calibrate(const CalibrateOptions& o) {
     }
     const Matrix3& C_b_imu = outcome.imu_layout.C_b_imu;
     std::vector<Row> rows = table_rows(result.estimate, result.sigma, truth, config.model, C_b_imu);
-    if (no_reference) {
+    if (accelerometer_frame) {
       // No data without a reference fix the rotation common to both triads: compare in the
       // accelerometer frame (no_reference.hpp, to_accelerometer_frame), lower triangular in the IMU's axes.
       const AccelerometerFrameComparison frame = in_accelerometer_frame(result, truth);
@@ -271,7 +274,7 @@ int run_calibrate(const CalibrateOptions& o) {
       }
       if (!weak.empty()) out << "\n  weak (> " << io::format_fixed(io::kWeakRatio, 1) << "): " << weak;
       out << "\n";
-      if (no_reference) {
+      if (accelerometer_frame) {
         out << "  without a reference attitude the common misalignment of both triads (a rotation of the body frame)\n"
                "  cannot be seen in the zero velocity: it keeps the coarse alignment's prior, the installation\n"
                "  matrices are known only relative to each other\n";
