@@ -568,6 +568,39 @@ ImuParameters estimate_change(const ClosedLoopEstimate& estimate, const Calibrat
           unpack(pack(estimate.accelerometer()) - pack(config.initial.accel))};
 }
 
+// After the last pass (calibrate()): whether the result is called converged, and why not.
+void judge_convergence(const CalibrationConfig& config, const Replay& replay, const ImuParameters& change,
+                       bool table_arm, bool aligned_at_rest, CalibrationResult& result) {
+  // A run with a reference whose last pass rejected many innovations: the estimates are returned, but
+  // as not converged, with the likely cause (a left-out table lever arm or term, an installation model
+  // that cannot represent the installation, outliers).
+  const Rejections gated = rejections(result.passes.back());
+  if (gated.too_many()) result.converged = false;
+  const PassSummary& last = result.passes.back();
+  const double fit_nis = std::max({last.velocity.nis_still, last.velocity.nis_mean, last.attitude.nis_mean});
+  const bool misfit = fit_nis > kMaxConvergedNisPerDof;
+  if (misfit) result.converged = false;
+  if (!result.converged) {
+    MisfitDiagnosis d =
+        misfit_cause(config, result.passes.back(), change, table_arm, replay.held_while_turning(), aligned_at_rest);
+    // The last pass fits the data and shows no signature: the passes ran out while still moving.
+    const bool fallback = d.cause == MisfitCause::data_jump ||
+                          (d.cause == MisfitCause::alignment && result.passes.back().velocity.turning_epochs == 0);
+    if (gated.too_many()) {
+      gated.describe(config, d);
+    } else if (misfit) {
+      d.finding = MisfitDiagnosis::Finding::not_fitting;
+      d.fit_nis = fit_nis;
+      d.converged_nis_bound = kMaxConvergedNisPerDof;
+    } else if (fallback) {
+      d.finding = MisfitDiagnosis::Finding::still_moving;
+      d.cause = MisfitCause::passes_exhausted;
+      d.passes_allowed = config.passes.max;
+    }
+    result.misfit = d;
+  }
+}
+
 }  // namespace
 
 CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, ReferenceSource& reference,
@@ -601,7 +634,11 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
                              std::string(kProgramCloneGroup) + "[2]"},
                             Eigen::VectorXd::Constant(3, config.prior.attitude_sigma));
   }
-  Replay replay(config, replay_layout, self_aligned && self_aligned->rotate_covariance_with_correction,
+  // A program of navigation-axis turns only leaves the common misalignment unobservable: it is then
+  // kept as without a reference (observes_common_misalignment, commanded_transition.hpp).
+  const bool program_null = program != nullptr && !observes_common_misalignment(program->observations);
+  Replay replay(config, replay_layout,
+                (self_aligned && self_aligned->rotate_covariance_with_correction) || program_null,
                 program ? &program->observations : nullptr);
   PassControl control(config, prior_covariance(replay_layout, config));
   std::optional<ReferenceInterpolator> interpolator;
@@ -611,7 +648,9 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
   DataFrontEnd data(config, imu, windows);
   HistoryWriter history(on_history, config.history_interval, layout.size());
   PassContext context{config, attitude, data, interpolator, replay, history, result, std::nullopt, std::nullopt};
-  if (self_aligned && self_aligned->hold_common_misalignment) context.common_shift = common_rotation_shift(layout);
+  if ((self_aligned && self_aligned->hold_common_misalignment) || program_null) {
+    context.common_shift = common_rotation_shift(layout);
+  }
   Eigen::VectorXd previous = replay.estimate().parameters();
   for (int pass = 1; pass <= config.passes.max; ++pass) {
     try {
@@ -637,36 +676,9 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
   const ImuParameters change = estimate_change(replay.estimate(), config);
   require_consistent(config, result.passes.back(), replay.max_forced_nis(), change, table_arm,
                      replay.held_while_turning(), aligned_at_rest);
-  // A run with a reference whose last pass rejected many innovations: the estimates are returned, but
-  // as not converged, with the likely cause (a left-out table lever arm or term, an installation model
-  // that cannot represent the installation, outliers).
-  const Rejections gated = rejections(result.passes.back());
-  if (gated.too_many()) result.converged = false;
-  const PassSummary& last = result.passes.back();
-  const double fit_nis = std::max({last.velocity.nis_still, last.velocity.nis_mean, last.attitude.nis_mean});
-  const bool misfit = fit_nis > kMaxConvergedNisPerDof;
-  if (misfit) result.converged = false;
-  if (!result.converged) {
-    MisfitDiagnosis d =
-        misfit_cause(config, result.passes.back(), change, table_arm, replay.held_while_turning(), aligned_at_rest);
-    // The last pass fits the data and shows no signature: the passes ran out while still moving.
-    const bool fallback = d.cause == MisfitCause::data_jump ||
-                          (d.cause == MisfitCause::alignment && result.passes.back().velocity.turning_epochs == 0);
-    if (gated.too_many()) {
-      gated.describe(config, d);
-    } else if (misfit) {
-      d.finding = MisfitDiagnosis::Finding::not_fitting;
-      d.fit_nis = fit_nis;
-      d.converged_nis_bound = kMaxConvergedNisPerDof;
-    } else if (fallback) {
-      d.finding = MisfitDiagnosis::Finding::still_moving;
-      d.cause = MisfitCause::passes_exhausted;
-      d.passes_allowed = config.passes.max;
-    }
-    result.misfit = d;
-  }
+  judge_convergence(config, replay, change, table_arm, aligned_at_rest, result);
   assemble_result(replay, result);
-  result.commanded_program = program != nullptr;
+  result.commanded_program = program != nullptr && !program_null;
   if (replay_layout.size() > layout.size()) {
     // The clone is the last group: the result's states lead.
     result.covariance = result.covariance.topLeftCorner(layout.size(), layout.size()).eval();

@@ -21,6 +21,9 @@ struct ObservabilityRequest {
   std::optional<ImuExtraTerms> terms;        // empty: the config file's (default none)
   double rank_safety = ObservabilityOptions{}.rank_safety;
   double information_floor = ObservabilityOptions{}.information_floor;
+  // Set: the sequence as the program reference (reference_kind "program"), each commanded angle
+  // known to this 1-sigma [deg]; observe must be "velocity".
+  std::optional<double> program_sigma_deg;
 };
 
 struct ObservabilityOutcome {
