@@ -629,6 +629,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
   }
   Replay replay(config, replay_layout, self_aligned && self_aligned->rotate_covariance_with_correction,
                 program ? &program->observations : nullptr);
+  PassControl control(config, prior_covariance(replay_layout, config));
   std::optional<ReferenceInterpolator> interpolator;
   if (const RecordedReference* recorded = std::get_if<RecordedReference>(&attitude)) {
     interpolator.emplace(recorded->source.get());
