@@ -297,7 +297,7 @@ def triad_compensation(params):
     return (np.eye(3) + dc) @ np.diag(1.0 / (1.0 + k)), np.asarray(params["bias"], dtype=float)
 
 
-def sinscal_calibrated(imu_csv, result_json, t_session):
+def sinscal_calibrated(imu_csv, result_json, t_session, start=False):
     data = np.genfromtxt(imu_csv, delimiter=",", names=True)
     t = data["t"]
     if len(t) != len(t_session) or np.max(np.abs(t - t_session)) > 1e-6:
@@ -307,6 +307,8 @@ def sinscal_calibrated(imu_csv, result_json, t_session):
     dv = np.column_stack([data["dv_x"], data["dv_y"], data["dv_z"]])
     with open(result_json) as f:
         result = json.load(f)
+    if start:  # the filter's start: the multi-position fit
+        result = result["reference"]["multi_position_fit"]
     mg, bg = triad_compensation(result["gyro"])
     ma, ba = triad_compensation(result["accelerometer"])
     gyro = (dtheta / dt[:, None] - bg) @ mg.T
@@ -340,6 +342,8 @@ def main():
     ap.add_argument("--result", help="score-*: sinscal's RESULT.json")
     ap.add_argument("--multiplier", type=int, default=None,
                     help="score-imutk: the rest threshold multiple (default: the one imu_tk's fit chooses)")
+    ap.add_argument("--start", action="store_true",
+                    help="score-*: score the filter's start (RESULT.json's reference.multi_position_fit)")
     ap.add_argument("--json", help="write the numbers to this file")
     args = ap.parse_args()
     out = {}
@@ -362,8 +366,8 @@ def main():
                    out)
             report(f"imu_tk method, scored t >= {args.split} s", score(t, a, w, rests, IMUTK_GRAVITY), out)
         else:
-            a, w = sinscal_calibrated(args.imu, args.result, t)
-            report(f"sinscal, scored t >= {args.split} s", score(t, a, w, rests, IMUTK_GRAVITY), out)
+            a, w = sinscal_calibrated(args.imu, args.result, t, args.start)
+            report(f"sinscal{' start' if args.start else ''}, scored t >= {args.split} s", score(t, a, w, rests, IMUTK_GRAVITY), out)
     else:
         t, acc, gyro, sections = load_ferraris(args.csv, args.sections)
         rests = ferraris_rests(t, acc, sections)
@@ -376,8 +380,8 @@ def main():
             report("Ferraris method (imucal's)", score(t, a, w, rests, FERRARIS_GRAVITY), out)
             report("uncalibrated", score(t, acc, gyro, rests, FERRARIS_GRAVITY), out)
         else:
-            a, w = sinscal_calibrated(args.imu, args.result, t)
-            report("sinscal", score(t, a, w, rests, FERRARIS_GRAVITY), out)
+            a, w = sinscal_calibrated(args.imu, args.result, t, args.start)
+            report("sinscal start" if args.start else "sinscal", score(t, a, w, rests, FERRARIS_GRAVITY), out)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(out, f, indent=1)

@@ -463,6 +463,10 @@ PassSummary run_pass(PassContext& c, int pass, const Eigen::MatrixXd& prior, con
     c.history.at_epoch(interval.t, c.replay);
   }
   if (c.replay.samples() < 2) throw std::invalid_argument("the IMU data hold too few samples to calibrate");
+  if (c.config.self_alignment.gravity_magnitude_at_rest) {  // a rest that lasts to the end of the data
+    c.replay.observe_rest_gravity();
+    c.data.correct(c.replay.feed_back());
+  }
   c.replay.check_health(true);
   c.result.t_end = c.data.t();
   hold_common_misalignment(c);

@@ -22,6 +22,10 @@ constexpr double kTurningNoiseSigma = 5.0;
 // singular until the next prediction (the health check factorises P). 1e-9 rad is 2e-4 arcsec,
 // 1e-4 of the smallest attitude sigma a table gives, so no observation notices it.
 constexpr double kCloneJitter = 1e-9;  // [rad]
+
+// The floor of the gravity-magnitude observation's 1-sigma: a hand-placed IMU is not perfectly still
+// (the multi-position fit's position_floor, multi_position_fit.hpp). 0.1 mg [m/s^2].
+constexpr double kGravityMagnitudeFloor = 1e-4 * 9.80665;
 }  // namespace
 
 Eigen::VectorXd project_on_model(const TriadStateBlock& block, const TriadErrors& errors) {
@@ -107,6 +111,14 @@ Replay::Replay(const CalibrationConfig& config, const StateLayout& layout, bool 
   q_param_rate_.segment<3>(layout.accelerometer().bias_offset())
       .setConstant(config.noise.accel_bias_random_walk * config.noise.accel_bias_random_walk);
   observations_.reserve(2);
+  if (config.self_alignment.gravity_magnitude_at_rest) {
+    const CouplingSubspace common = common_misalignment_directions(layout, Matrix3::Identity());
+    if (common.representable) {
+      const TriadStateBlock& block = layout.accelerometer();
+      common_accel_ = Eigen::MatrixXd::Zero(layout.size(), 3);
+      common_accel_.middleRows(block.offset, block.size) = common.directions.middleRows(block.offset, block.size);
+    }
+  }
   if (program != nullptr) {
     program_ = program;
     clone_group_ = layout.find_group(kProgramCloneGroup);
@@ -137,6 +149,9 @@ void Replay::begin_pass(int pass, const Eigen::MatrixXd& P_start) {
   transition_.reset();
   Qd_nav_.setZero();
   since_update_ = 0.0;
+  epoch_force_ = rest_force_ = ForceSums{};
+  gravity_updates_ = 0;
+  gravity_nis_ = 0.0;
   velocity_gate_.reset();
   attitude_gate_.reset();
   samples_ = 0;
@@ -165,6 +180,14 @@ bool Replay::step(const ReplayInterval& interval) {
   transition_.add_step(interval_dynamics(layout_, interval, estimate_), dt);
   if (!isotropic_noise_) Qd_nav_.noalias() += nav_process_noise(point.C_n_b, config_.noise.white_noise()) * dt;
   since_update_ += dt;
+  if (config_.self_alignment.gravity_magnitude_at_rest) {
+    const Vector3 f = point.dv_meas / dt;
+    epoch_force_.f += f;
+    epoch_force_.ff += f * f.transpose();
+    epoch_force_.dv += point.dv_meas;
+    epoch_force_.dt += dt;
+    ++epoch_force_.n;
+  }
   if (since_update_ < filter_interval_ - 0.5 * dt) return false;
 
   // ---- filter epoch ----
@@ -194,6 +217,14 @@ void Replay::observe(const EpochMeasurements& m) {
   if (!m.at_rest || turning) last_motion_t_ = last_.t;
   epoch_at_rest_ = m.at_rest;
   if (clone_group_ != nullptr && m.at_rest) observe_program(m, turning);
+  if (config_.self_alignment.gravity_magnitude_at_rest) {
+    if (m.at_rest && !turning) {
+      rest_force_.add(epoch_force_);
+    } else {
+      observe_rest_gravity();
+    }
+    epoch_force_ = ForceSums{};
+  }
   if (!m.at_rest) {
     ++skipped_moving_;
   } else {
@@ -224,6 +255,44 @@ void Replay::observe(const EpochMeasurements& m) {
     if (m.zero_residuals) observations_.back().residual.setZero();
     gated_update(observations_.back(), attitude_gate_, false, m, turning);
   }
+}
+
+void Replay::observe_rest_gravity() {
+  const ForceSums rest = rest_force_;
+  rest_force_ = ForceSums{};
+  if (rest.n < 2 || !(rest.dt > 0.0)) return;
+  const TriadErrors& accel = estimate_.accelerometer();
+  const Vector3 f_mean = rest.dv / rest.dt;  // each sample over its own interval
+  const Vector3 f_b = compensate(accel, f_mean);
+  const Vector3 u = f_b.normalized();
+  const double g = last_.point.earth.g_n.norm();
+  // The mean's noise along the measured force: the samples' own scatter (sample covariance) over
+  // n, through the compensation's matrix; plus the floor for a hand-held rest.
+  const double count = static_cast<double>(rest.n);
+  const Vector3 mean = rest.f / count;
+  const Matrix3 scatter = (rest.ff - count * mean * mean.transpose()) / (count - 1.0);
+  const TriadJacobian J_comp = compensation_jacobian(accel, f_mean, 1.0);
+  const Matrix3 M = -J_comp.leftCols<3>();  // d f_b / d f_meas = (I + dC)(I + K)^-1
+  const double var_mean = std::max(0.0, double(u.transpose() * M * scatter * M.transpose() * u)) / count;
+  const double sigma2 = var_mean + kGravityMagnitudeFloor * kGravityMagnitudeFloor;
+  // r = |f_b(p_est)| - g = d|f_b|/dp (p_est - p_true) (estimate minus truth, as every error state).
+  const TriadStateBlock& block = layout_.accelerometer();
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(1, layout_.size());
+  H.block(0, block.offset, 1, block.size) = u.transpose() * J_comp * block.J_param_state;
+  // |f_b| is exactly invariant to a rotation of the body frame, but the additive installation
+  // model turns dC into dC + [zeta x] and leaves u^T [zeta x] z = -u^T [zeta x] dC f_b / |f_b| to
+  // second order, about 1 mg for the 0.05 rad prior of the common misalignment that no data
+  // without a reference reduce. H is projected so that H N = 0 on the common-rotation directions
+  // N of the accelerometer's states (N_a; H' = H - (H N_a) (N_a^T N_a)^-1 N_a^T).
+  if (common_accel_.cols() > 0) {
+    const Eigen::MatrixXd HN = H * common_accel_;
+    H -= HN * (common_accel_.transpose() * common_accel_).ldlt().solve(common_accel_.transpose());
+  }
+  Eigen::VectorXd r(1);
+  r(0) = f_b.norm() - g;
+  const UpdateResult update = kf_.update(H, r, Eigen::MatrixXd::Constant(1, 1, sigma2), 0.0);
+  ++gravity_updates_;
+  gravity_nis_ += update.nis;
 }
 
 void Replay::observe_program(const EpochMeasurements& m, bool turning) {

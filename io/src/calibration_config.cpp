@@ -185,7 +185,7 @@ void read_rest_detection(const JsonView& rest, RestDetectionConfig& detection) {
 
 // "self_alignment": runs without a reference of IMUs whose gyro bias hides Earth rate (docs/reference_formats.md).
 void read_self_alignment(const JsonView& v, SelfAlignmentSettings& settings) {
-  reject_unknown_config_members(v, {"heading", "initial_estimate"});
+  reject_unknown_config_members(v, {"heading", "initial_estimate", "gravity_magnitude_at_rest"});
   if (auto h = v.find("heading")) {
     const std::string heading = h->string();
     if (heading == "earth_rate") {
@@ -197,6 +197,7 @@ void read_self_alignment(const JsonView& v, SelfAlignmentSettings& settings) {
               heading + "\"");
     }
   }
+  if (auto m = v.find("gravity_magnitude_at_rest")) settings.gravity_magnitude_at_rest = m->boolean();
   if (auto i = v.find("initial_estimate")) {
     const std::string start = i->string();
     if (start == "config") {

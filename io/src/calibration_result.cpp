@@ -198,6 +198,16 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
         {"interval", {a.alignment_interval.t_begin, a.alignment_interval.t_end}},
         {"q_n_b0", {a.q_n_b0.w(), a.q_n_b0.x(), a.q_n_b0.y(), a.q_n_b0.z()}},
         {"attitude_prior_sigma_enu_rad", vector_json(a.attitude_sigma_n)}};
+    if (a.start_fit) {
+      // The filter's start (self_alignment.initial_estimate "multi_position"), in the parameter
+      // file's shape (docs/formats.md section 4), with its residuals.
+      const MultiPositionFit& fit = *a.start_fit;
+      nlohmann::json start = imu_parameters_to_json(ImuParameters{fit.gyro, fit.accel});
+      start["sigma"] = imu_parameters_to_json(ImuParameters{fit.gyro_sigma, fit.accel_sigma});
+      start["accelerometer_rms_norm_error_mps2"] = fit.accel_rms_norm_error;
+      start["gyro_rms_angle_rad"] = fit.gyro_rms_angle;
+      j["reference"]["multi_position_fit"] = start;
+    }
   }
   if (run.temperature && run.temperature->samples > 0) {
     j["run"]["temperature_c"] = {{"mean", run.temperature->mean},

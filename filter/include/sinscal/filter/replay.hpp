@@ -123,6 +123,16 @@ class Replay {
   bool step(const ReplayInterval& interval);
   /// The epoch's observations through their gates (after step() returned true).
   void observe(const EpochMeasurements& measurements);
+  /// The gravity-magnitude observation of the rest that has just ended (config
+  /// self_alignment.gravity_magnitude_at_rest): |compensate(accelerometer, f_mean)| - g = H dp +
+  /// noise, H = u^T J_comp J_param_state (u the rest's gravity direction in b), the noise of the
+  /// mean from the rest's own scatter and kGravityMagnitudeFloor; the rest's sums cleared. No-op
+  /// without a pending rest. observe() calls it at the first epoch after a rest; the caller at
+  /// the end of a pass (then feed_back()).
+  void observe_rest_gravity();
+  /// Gravity-magnitude observations of this pass and their mean NIS (1 dof).
+  std::size_t gravity_updates() const { return gravity_updates_; }
+  double gravity_nis_mean() const { return gravity_updates_ ? gravity_nis_ / static_cast<double>(gravity_updates_) : 0.0; }
   /// Feeds x back into the estimate and resets it; returns x's navigation part (phi, dv).
   Vector6 feed_back();
   /// Throws FilterDivergence (with the pass and time) every 256th epoch and at the end of a pass
@@ -175,6 +185,29 @@ class Replay {
   double filter_interval_;
   bool isotropic_noise_;
   double since_update_ = 0.0;
+  // The raw specific force of the samples since the last epoch and over the current rest (the
+  // gravity-magnitude observation): sums of f, f f^T and dt, and the sample count.
+  struct ForceSums {
+    Vector3 f = Vector3::Zero();
+    Matrix3 ff = Matrix3::Zero();
+    Vector3 dv = Vector3::Zero();
+    double dt = 0.0;
+    std::size_t n = 0;
+    void add(const ForceSums& o) {
+      f += o.f;
+      ff += o.ff;
+      dv += o.dv;
+      dt += o.dt;
+      n += o.n;
+    }
+  };
+  // The common-rotation directions (n x 3) restricted to the accelerometer's states, along which
+  // the gravity-magnitude observation's H is held at zero (observe_rest_gravity); 0 columns: none.
+  Eigen::MatrixXd common_accel_;
+  ForceSums epoch_force_;
+  ForceSums rest_force_;
+  std::size_t gravity_updates_ = 0;
+  double gravity_nis_ = 0.0;  // sum of the gravity-magnitude NIS of the pass
   ReplayInterval last_;            // the epoch's interval
   Matrix3 C_n_b_estimate_ = Matrix3::Identity();  // the attitude the epoch's correction is fed back into
   Gate velocity_gate_;

@@ -104,6 +104,10 @@ struct SelfAlignmentSettings {
   // true: the starting estimates come from the multi-position fit (multi_position_fit.hpp) over the
   // rest intervals, started from the config's initial estimates [-].
   bool multi_position_start = false;
+  // true: at the end of each rest the filter observes |f| = g, the magnitude of the rest's mean
+  // compensated specific force (Replay::observe_rest_gravity; Tedaldi et al. 2014 eq. 10 as a
+  // Kalman update) [-].
+  bool gravity_magnitude_at_rest = false;
 };
 
 struct CalibrationConfig {
