@@ -227,7 +227,7 @@ void print_alignment(std::ostream& out, const NoReferenceAlignment& alignment) {
 
 // Without a reference the common rotation of both triads is unobserved, unless a program's body
 // turns observed it (CalibrationResult::commanded_program): then the table frame, as with a reference.
-bool in_accelerometer_frame(const runs::CalibrateOutcome& outcome) {
+bool common_rotation_unobserved(const runs::CalibrateOutcome& outcome) {
   return outcome.no_reference && !outcome.result.commanded_program;
 }
 
@@ -236,7 +236,7 @@ void print_parameters(std::ostream& out, const runs::CalibrateOutcome& outcome, 
   const CalibrationResult& result = outcome.result;
   const Matrix3& C_b_imu = outcome.imu_layout.C_b_imu;
   std::vector<Row> rows = table_rows(result.estimate, result.sigma, truth.parameters, outcome.config.model, C_b_imu);
-  if (in_accelerometer_frame(outcome)) {
+  if (common_rotation_unobserved(outcome)) {
     // No data without a reference fix the rotation common to both triads: compare in the
     // accelerometer frame (no_reference.hpp, to_accelerometer_frame), lower triangular in the IMU's axes.
     const AccelerometerFrameComparison frame = in_accelerometer_frame(result, truth.parameters);
@@ -270,7 +270,7 @@ void print_observability(std::ostream& out, const runs::CalibrateOutcome& outcom
   }
   if (!weak.empty()) out << "\n  weak (> " << io::format_fixed(io::kWeakRatio, 1) << "): " << weak;
   out << "\n";
-  if (in_accelerometer_frame(outcome)) {
+  if (common_rotation_unobserved(outcome)) {
     out << "  without a reference attitude the common misalignment of both triads (a rotation of the body frame)\n"
            "  cannot be seen in the zero velocity: it keeps the coarse alignment's prior, the installation\n"
            "  matrices are known only relative to each other\n";
