@@ -97,9 +97,9 @@ TEST_CASE("program reference: a Ferraris-like session of repositions and full tu
       calibrate_with_program(config, imu, ferraris_program(seq, program_sigma), &alignment, &transitions);
   REQUIRE(alignment.rest.size() == 24);
   REQUIRE(transitions.size() == 3);
-  INFO(result.misfit_explanation);
+  INFO((result.misfit ? static_cast<int>(result.misfit->cause) : -1));  // the likely cause, when not converged
   CHECK(result.converged);
-  CHECK(result.passes.back().attitude_updates == 3);
+  CHECK(result.passes.back().attitude.updates == 3);
   CHECK_FALSE(result.commanded_program);  // full turns only: the common misalignment stays unobservable
   // Every parameter within 3 sigma of the truth in the accelerometer frame (the common rotation
   // unobservable, as without a reference).
