@@ -172,8 +172,9 @@ MultiPositionData collect_multi_position_data(ImuSource& imu, const std::vector<
   return data;
 }
 
-MultiPositionFit fit_multi_position(const MultiPositionData& data, const MultiPositionSettings& settings,
-                                    const TriadErrors& gyro_start, const TriadErrors& accel_start) {
+namespace {
+
+void check_multi_position_data(const MultiPositionData& data) {
   const std::size_t n = data.positions.size();
   if (n < kMinStaticPositions) {
     throw std::invalid_argument("the multi-position fit needs at least " + std::to_string(kMinStaticPositions) +
@@ -186,12 +187,15 @@ MultiPositionFit fit_multi_position(const MultiPositionData& data, const MultiPo
   for (const PositionMotion& m : data.motions) {
     if (m.dtheta.empty()) throw std::invalid_argument("a motion of the multi-position fit holds no sample");
   }
+}
+
+// 1. Accelerometer: r_i = (|compensate(a, f_i)| - g) / sigma_i, J_i = u_i^T J_comp_p / sigma_i
+// (analytic), sigma_i = hypot(VRW / sqrt(T_i), floor); then the prior rows.
+void fit_accelerometer(const MultiPositionData& data, const MultiPositionSettings& settings,
+                       const TriadErrors& accel_start, MultiPositionFit& fit) {
+  const std::size_t n = data.positions.size();
   const Eigen::Index rows = static_cast<Eigen::Index>(n);
   const double g = settings.gravity;
-  MultiPositionFit fit;
-
-  // 1. Accelerometer: r_i = (|compensate(a, f_i)| - g) / sigma_i, J_i = u_i^T J_comp_p / sigma_i
-  // (analytic), sigma_i = hypot(VRW / sqrt(T_i), floor); then the prior rows.
   TriadErrors accel0 = accel_start;
   for (const auto& [r, c] : kInstallationEntries) {
     if (c > r) accel0.installation(r, c) = 0.0;
@@ -224,48 +228,37 @@ MultiPositionFit fit_multi_position(const MultiPositionData& data, const MultiPo
   fit.accel = with_fitted(accel0, kAccelFitted, accel_lm.x);
   fit.accel_sigma = with_fitted(TriadErrors{}, kAccelFitted, fit_sigma(accel_lm, rows));
   fit.accel_iterations = accel_lm.iterations;
-  {
-    double sum_sq = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double e = compensate(fit.accel, data.positions[i].f_meas).norm() - g;
-      sum_sq += e * e;
-    }
-    fit.accel_rms_norm_error = std::sqrt(sum_sq / static_cast<double>(n));
+  double sum_sq = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double e = compensate(fit.accel, data.positions[i].f_meas).norm() - g;
+    sum_sq += e * e;
   }
+  fit.accel_rms_norm_error = std::sqrt(sum_sq / static_cast<double>(n));
+}
 
-  // The gravity direction of each rest (up in b: f_ib_b at rest is -g).
-  std::vector<Vector3> u(n);
-  for (std::size_t i = 0; i < n; ++i) u[i] = compensate(fit.accel, data.positions[i].f_meas).normalized();
+// 2. Gyro bias: the rests' mean rate less Earth rate's vertical component. At rest omega_ib_b =
+// C_b_n omega_ie_n, whose component along up is Omega_ie sin L; the bias acts before the
+// scale factors and the installation, which at the start estimate are applied to it.
+Vector3 gyro_bias_from_rests(const MultiPositionData& data, const MultiPositionSettings& settings,
+                             const std::vector<Vector3>& u, const TriadErrors& gyro0) {
+  Vector3 sum = Vector3::Zero();
+  double T = 0.0;
+  for (std::size_t i = 0; i < data.positions.size(); ++i) {
+    const StaticPosition& p = data.positions[i];
+    // omega_meas = bias + (I + K)(I + dC)^-1 omega_b at the start's scale and installation
+    const Vector3 earth_meas = measure(TriadErrors{Vector3::Zero(), gyro0.scale_factor_error, gyro0.installation},
+                                       settings.earth_rate_up * u[i]);
+    sum += (p.omega_meas - earth_meas) * p.duration;
+    T += p.duration;
+  }
+  return sum / T;
+}
 
-  // 2. Gyro bias: the rests' mean rate less Earth rate's vertical component. At rest omega_ib_b =
-  // C_b_n omega_ie_n, whose component along up is Omega_ie sin L; the bias acts before the
-  // scale factors and the installation, which at the start estimate are applied to it.
-  // Two rounds: Earth rate's vertical component enters the rests' mean rate through the scale factors
-  // and installation, known only after step 3; the second round removes it with the fitted ones.
-  TriadErrors gyro0 = gyro_start;
-  const Vector9 gyro_prior_centre = fitted_of(gyro_start, kGyroFitted);
-  const Eigen::Index motion_rows = 3 * static_cast<Eigen::Index>(n - 1);
+// Each motion's 1-sigma: hypot(ARW sqrt(T_motion), level noise of both rests, floor).
+std::vector<double> motion_sigmas(const MultiPositionData& data, const MultiPositionSettings& settings) {
+  const std::size_t n = data.positions.size();
+  const double g = settings.gravity;
   std::vector<double> gyro_sigma(n - 1);
-  LmResult gyro_lm;
-  for (int round = 0; round < 2; ++round) {
-  {
-    Vector3 sum = Vector3::Zero();
-    double T = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const StaticPosition& p = data.positions[i];
-      // omega_meas = bias + (I + K)(I + dC)^-1 omega_b at the start's scale and installation
-      const Vector3 earth_meas = measure(TriadErrors{Vector3::Zero(), gyro0.scale_factor_error, gyro0.installation},
-                                         settings.earth_rate_up * u[i]);
-      sum += (p.omega_meas - earth_meas) * p.duration;
-      T += p.duration;
-    }
-    gyro0.bias = sum / T;
-  }
-
-  // 3. Gyro scale factors and installation: r_i = (C_bi_bj^T u_i - u_j) / sigma_i, J by central
-  // differences, sigma_i = hypot(ARW sqrt(T_motion), level noise of both rests, floor); the prior rows.
-  const Vector9 gyro_x0 = fitted_of(gyro0, kGyroFitted);
-  const Vector9 gyro_prior = prior_sigma_of(settings.gyro_prior, kGyroFitted);
   for (std::size_t i = 0; i + 1 < n; ++i) {
     double T = 0.0;
     for (double dt : data.motions[i].dt) T += dt;
@@ -274,6 +267,18 @@ MultiPositionFit fit_multi_position(const MultiPositionData& data, const MultiPo
     gyro_sigma[i] = std::sqrt(settings.gyro_arw * settings.gyro_arw * T + level_i * level_i + level_j * level_j +
                               settings.direction_floor * settings.direction_floor);
   }
+  return gyro_sigma;
+}
+
+// 3. Gyro scale factors and installation: r_i = (C_bi_bj^T u_i - u_j) / sigma_i, J by central
+// differences; the prior rows.
+LmResult fit_gyro_rotation(const MultiPositionData& data, const MultiPositionSettings& settings,
+                           const std::vector<Vector3>& u, const std::vector<double>& gyro_sigma,
+                           const TriadErrors& gyro0, const Vector9& gyro_prior_centre) {
+  const std::size_t n = data.positions.size();
+  const Eigen::Index motion_rows = 3 * static_cast<Eigen::Index>(n - 1);
+  const Vector9 gyro_x0 = fitted_of(gyro0, kGyroFitted);
+  const Vector9 gyro_prior = prior_sigma_of(settings.gyro_prior, kGyroFitted);
   const auto motion_residuals = [&](const Vector9& x) {
     const TriadErrors gyro = with_fitted(gyro0, kGyroFitted, x);
     Eigen::VectorXd r(motion_rows);
@@ -299,11 +304,36 @@ MultiPositionFit fit_multi_position(const MultiPositionData& data, const MultiPo
     append_prior(x, gyro_prior_centre, gyro_prior, motion_rows, r, J);
     return r;
   };
-  gyro_lm = levenberg_marquardt(gyro_residual, gyro_x0, "gyro");
-  fit.gyro = with_fitted(gyro0, kGyroFitted, gyro_lm.x);
-  fit.gyro_sigma = with_fitted(TriadErrors{}, kGyroFitted, fit_sigma(gyro_lm, motion_rows));
-  gyro0.scale_factor_error = fit.gyro.scale_factor_error;
-  gyro0.installation = fit.gyro.installation;
+  return levenberg_marquardt(gyro_residual, gyro_x0, "gyro");
+}
+
+}  // namespace
+
+MultiPositionFit fit_multi_position(const MultiPositionData& data, const MultiPositionSettings& settings,
+                                    const TriadErrors& gyro_start, const TriadErrors& accel_start) {
+  check_multi_position_data(data);
+  const std::size_t n = data.positions.size();
+  MultiPositionFit fit;
+  fit_accelerometer(data, settings, accel_start, fit);
+
+  // The gravity direction of each rest (up in b: f_ib_b at rest is -g).
+  std::vector<Vector3> u(n);
+  for (std::size_t i = 0; i < n; ++i) u[i] = compensate(fit.accel, data.positions[i].f_meas).normalized();
+
+  // Two rounds of 2. and 3.: Earth rate's vertical component enters the rests' mean rate through the
+  // scale factors and installation, known only after step 3; the second round removes it with the fitted ones.
+  TriadErrors gyro0 = gyro_start;
+  const Vector9 gyro_prior_centre = fitted_of(gyro_start, kGyroFitted);
+  const Eigen::Index motion_rows = 3 * static_cast<Eigen::Index>(n - 1);
+  const std::vector<double> gyro_sigma = motion_sigmas(data, settings);
+  LmResult gyro_lm;
+  for (int round = 0; round < 2; ++round) {
+    gyro0.bias = gyro_bias_from_rests(data, settings, u, gyro0);
+    gyro_lm = fit_gyro_rotation(data, settings, u, gyro_sigma, gyro0, gyro_prior_centre);
+    fit.gyro = with_fitted(gyro0, kGyroFitted, gyro_lm.x);
+    fit.gyro_sigma = with_fitted(TriadErrors{}, kGyroFitted, fit_sigma(gyro_lm, motion_rows));
+    gyro0.scale_factor_error = fit.gyro.scale_factor_error;
+    gyro0.installation = fit.gyro.installation;
   }
   // The bias's uncertainty: the horizontal Earth rate not removed, averaged over the rests at best.
   fit.gyro_sigma.bias.setConstant(settings.earth_rate_horizontal);

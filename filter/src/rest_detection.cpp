@@ -45,6 +45,76 @@ double median_of(std::vector<double> values) {
   return *middle;
 }
 
+// The thresholds of the detection: the config's, or from the data's own noise (kRestNoiseFactor).
+void set_thresholds(const RestDetectionConfig& config, double gravity, RestDetection& result) {
+  result.thresholds_from_data = !(config.gyro_threshold > 0.0) && !(config.accel_threshold > 0.0);
+  if (config.gyro_threshold > 0.0) {
+    result.gyro_level_threshold = config.gyro_threshold;
+    result.gyro_change_threshold = config.gyro_threshold;
+  } else {
+    // The level's noise per axis: sigma_mean = sigma_d / sqrt(2), times sqrt(3) for a norm whose
+    // direction is unknown (the noise of |omega_bar| exceeds one axis's when Omega_ie + bias is small).
+    // From the still data: Earth rate in b differs between positions by up to 2 Omega_ie.
+    const double floor = config.level_from_still_data ? 2.0 * wgs84::kEarthRate : wgs84::kEarthRate;
+    result.gyro_level_threshold = floor + kRestNoiseFactor * std::sqrt(1.5) * result.gyro_noise;
+    result.gyro_change_threshold = kRestNoiseFactor * result.gyro_noise + kGyroChangeFloor;
+  }
+  result.accel_change_threshold = config.accel_threshold > 0.0
+                                      ? config.accel_threshold
+                                      : kRestNoiseFactor * result.accel_noise + kAccelChangeFloorPerG * gravity;
+}
+
+// The level from the still data: per axis the median of the window means over the samples whose
+// changes are at rest (bias plus Earth rate in b; the changes do not depend on it), then
+// L_k = |omega_bar - it|.
+void level_from_still_data(const PrefixSums& sums, std::ptrdiff_t h, double dt, const std::vector<double>& gyro_change,
+                           const std::vector<double>& accel_change, RestDetection& result, std::vector<double>& level) {
+  const std::size_t n = level.size();
+  const std::ptrdiff_t last = static_cast<std::ptrdiff_t>(n) - 1;
+  std::array<std::vector<double>, 3> still;
+  std::vector<Vector3> means(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(i);
+    const std::ptrdiff_t centre = last >= 2 * h ? std::clamp(k, h, last - h) : k;
+    means[i] = sums.mean_rate(centre - h, centre + h, dt);
+    if (gyro_change[i] <= result.gyro_change_threshold && accel_change[i] <= result.accel_change_threshold) {
+      for (int a = 0; a < 3; ++a) still[static_cast<std::size_t>(a)].push_back(means[i](a));
+    }
+  }
+  if (!still[0].empty()) {
+    for (int a = 0; a < 3; ++a) result.still_rate(a) = median_of(still[static_cast<std::size_t>(a)]);
+  }
+  for (std::size_t i = 0; i < n; ++i) level[i] = (means[i] - result.still_rate).norm();
+}
+
+// The runs of samples at rest, each trimmed by `trim` samples at a motion, at least `min_duration` long.
+std::vector<RestInterval> rest_intervals(const std::vector<double>& times, const std::vector<double>& level,
+                                         const std::vector<double>& gyro_change, const std::vector<double>& accel_change,
+                                         const RestDetection& result, std::size_t trim, double min_duration) {
+  std::vector<RestInterval> intervals;
+  const std::size_t n = times.size();
+  const auto at_rest = [&](std::size_t i) {
+    return level[i] <= result.gyro_level_threshold && gyro_change[i] <= result.gyro_change_threshold &&
+           accel_change[i] <= result.accel_change_threshold;
+  };
+  std::size_t i = 0;
+  while (i < n) {
+    if (!at_rest(i)) {
+      ++i;
+      continue;
+    }
+    std::size_t begin = i;
+    while (i < n && at_rest(i)) ++i;
+    std::size_t end = i - 1;  // last rest sample of the run
+    if (begin > 0) begin += trim;
+    if (end + 1 < n) end = end >= trim ? end - trim : 0;
+    if (begin <= end && end < n && times[end] - times[begin] >= min_duration) {
+      intervals.push_back(RestInterval{times[begin], times[end]});
+    }
+  }
+  return intervals;
+}
+
 }  // namespace
 
 RestDetection detect_rest(ImuSource& imu, double gravity, const RestDetectionConfig& config) {
@@ -91,60 +161,11 @@ RestDetection detect_rest(ImuSource& imu, double gravity, const RestDetectionCon
   }
   result.gyro_noise = median_of(gyro_change) / kMaxwellMedian;
   result.accel_noise = median_of(accel_change) / kMaxwellMedian;
-  result.thresholds_from_data = !(config.gyro_threshold > 0.0) && !(config.accel_threshold > 0.0);
-  if (config.gyro_threshold > 0.0) {
-    result.gyro_level_threshold = config.gyro_threshold;
-    result.gyro_change_threshold = config.gyro_threshold;
-  } else {
-    // The level's noise per axis: sigma_mean = sigma_d / sqrt(2), times sqrt(3) for a norm whose
-    // direction is unknown (the noise of |omega_bar| exceeds one axis's when Omega_ie + bias is small).
-    // From the still data: Earth rate in b differs between positions by up to 2 Omega_ie.
-    const double floor = config.level_from_still_data ? 2.0 * wgs84::kEarthRate : wgs84::kEarthRate;
-    result.gyro_level_threshold = floor + kRestNoiseFactor * std::sqrt(1.5) * result.gyro_noise;
-    result.gyro_change_threshold = kRestNoiseFactor * result.gyro_noise + kGyroChangeFloor;
-  }
-  result.accel_change_threshold = config.accel_threshold > 0.0
-                                      ? config.accel_threshold
-                                      : kRestNoiseFactor * result.accel_noise + kAccelChangeFloorPerG * gravity;
-  if (config.level_from_still_data) {
-    // The still rate: per axis the median of the window means over the samples whose changes are
-    // at rest (bias plus Earth rate in b; the changes do not depend on it), then L_k = |omega_bar - it|.
-    std::array<std::vector<double>, 3> still;
-    std::vector<Vector3> means(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(i);
-      const std::ptrdiff_t centre = last >= 2 * h ? std::clamp(k, h, last - h) : k;
-      means[i] = sums.mean_rate(centre - h, centre + h, dt);
-      if (gyro_change[i] <= result.gyro_change_threshold && accel_change[i] <= result.accel_change_threshold) {
-        for (int a = 0; a < 3; ++a) still[static_cast<std::size_t>(a)].push_back(means[i](a));
-      }
-    }
-    if (!still[0].empty()) {
-      for (int a = 0; a < 3; ++a) result.still_rate(a) = median_of(still[static_cast<std::size_t>(a)]);
-    }
-    for (std::size_t i = 0; i < n; ++i) level[i] = (means[i] - result.still_rate).norm();
-  }
+  set_thresholds(config, gravity, result);
+  if (config.level_from_still_data) level_from_still_data(sums, h, dt, gyro_change, accel_change, result, level);
 
-  const auto at_rest = [&](std::size_t i) {
-    return level[i] <= result.gyro_level_threshold && gyro_change[i] <= result.gyro_change_threshold &&
-           accel_change[i] <= result.accel_change_threshold;
-  };
-  const std::size_t trim = static_cast<std::size_t>(W);
-  std::size_t i = 0;
-  while (i < n) {
-    if (!at_rest(i)) {
-      ++i;
-      continue;
-    }
-    std::size_t begin = i;
-    while (i < n && at_rest(i)) ++i;
-    std::size_t end = i - 1;  // last rest sample of the run
-    if (begin > 0) begin += trim;
-    if (end + 1 < n) end = end >= trim ? end - trim : 0;
-    if (begin <= end && end < n && times[end] - times[begin] >= config.min_rest_duration) {
-      result.intervals.push_back(RestInterval{times[begin], times[end]});
-    }
-  }
+  result.intervals = rest_intervals(times, level, gyro_change, accel_change, result, static_cast<std::size_t>(W),
+                                    config.min_rest_duration);
   return result;
 }
 

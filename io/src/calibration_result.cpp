@@ -149,6 +149,37 @@ ChannelStatistics pass_channel_from_json(const nlohmann::json& pass, const std::
   return c;
 }
 
+namespace {
+
+// The result's "reference": its kind and, without a reference attitude, the rests, the coarse
+// alignment and the multi-position fit the filter started from.
+nlohmann::json reference_json(const RunInfo& run) {
+  nlohmann::json reference = {{"kind", run.reference_kind}};
+  if (run.alignment) {
+    const NoReferenceAlignment& a = *run.alignment;
+    nlohmann::json intervals = nlohmann::json::array();
+    for (const RestInterval& r : a.rest) intervals.push_back({r.t_begin, r.t_end});
+    reference["rest_intervals"] = intervals;
+    reference["coarse_alignment"] = {
+        {"interval", {a.alignment_interval.t_begin, a.alignment_interval.t_end}},
+        {"q_n_b0", {a.q_n_b0.w(), a.q_n_b0.x(), a.q_n_b0.y(), a.q_n_b0.z()}},
+        {"attitude_prior_sigma_enu_rad", vector_json(a.attitude_sigma_n)}};
+    if (a.start_fit) {
+      // The filter's start (self_alignment.initial_estimate "multi_position"), in the parameter
+      // file's shape (docs/formats.md section 4), with its residuals.
+      const MultiPositionFit& fit = *a.start_fit;
+      nlohmann::json start = imu_parameters_to_json(ImuParameters{fit.gyro, fit.accel});
+      start["sigma"] = imu_parameters_to_json(ImuParameters{fit.gyro_sigma, fit.accel_sigma});
+      start["accelerometer_rms_norm_error_mps2"] = fit.accel_rms_norm_error;
+      start["gyro_rms_angle_rad"] = fit.gyro_rms_angle;
+      reference["multi_position_fit"] = start;
+    }
+  }
+  return reference;
+}
+
+}  // namespace
+
 nlohmann::json calibration_result_to_json(const CalibrationResult& result, const CalibrationConfig& config,
                                           const RunInfo& run, const ResultStateNames& state_names) {
   nlohmann::json j = imu_parameters_to_json(result.estimate);
@@ -205,27 +236,7 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
               {"t_end", result.t_end},
               {"samples", last.samples + 1}};
   j["observability"] = observability_json(result, config, run, state_names);
-  j["reference"] = {{"kind", run.reference_kind}};
-  if (run.alignment) {
-    const NoReferenceAlignment& a = *run.alignment;
-    nlohmann::json intervals = nlohmann::json::array();
-    for (const RestInterval& r : a.rest) intervals.push_back({r.t_begin, r.t_end});
-    j["reference"]["rest_intervals"] = intervals;
-    j["reference"]["coarse_alignment"] = {
-        {"interval", {a.alignment_interval.t_begin, a.alignment_interval.t_end}},
-        {"q_n_b0", {a.q_n_b0.w(), a.q_n_b0.x(), a.q_n_b0.y(), a.q_n_b0.z()}},
-        {"attitude_prior_sigma_enu_rad", vector_json(a.attitude_sigma_n)}};
-    if (a.start_fit) {
-      // The filter's start (self_alignment.initial_estimate "multi_position"), in the parameter
-      // file's shape (docs/formats.md section 4), with its residuals.
-      const MultiPositionFit& fit = *a.start_fit;
-      nlohmann::json start = imu_parameters_to_json(ImuParameters{fit.gyro, fit.accel});
-      start["sigma"] = imu_parameters_to_json(ImuParameters{fit.gyro_sigma, fit.accel_sigma});
-      start["accelerometer_rms_norm_error_mps2"] = fit.accel_rms_norm_error;
-      start["gyro_rms_angle_rad"] = fit.gyro_rms_angle;
-      j["reference"]["multi_position_fit"] = start;
-    }
-  }
+  j["reference"] = reference_json(run);
   if (run.temperature && run.temperature->samples > 0) {
     j["run"]["temperature_c"] = {{"mean", run.temperature->mean},
                                  {"min", run.temperature->min},
