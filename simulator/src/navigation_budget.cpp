@@ -100,6 +100,14 @@ NavigationSigma sigma_of(double t, const StaticErrorMatrix& P, const EarthTerms&
   return s;
 }
 
+// A square root S S^T = P of a positive semi-definite covariance, S = V sqrt(max(D, 0)) V^T (the
+// Monte Carlo draws dp = S z, z standard normal).
+ImuParamMatrix covariance_square_root(const ImuParamMatrix& covariance) {
+  const Eigen::SelfAdjointEigenSolver<ImuParamMatrix> eigen(0.5 * (covariance + covariance.transpose()));
+  const Eigen::Matrix<double, ImuParamIdx::size, 1> sqrt_d = eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  return eigen.eigenvectors() * sqrt_d.asDiagonal() * eigen.eigenvectors().transpose();
+}
+
 }  // namespace
 
 Eigen::Matrix<double, 6, ImuParamIdx::size> static_sensor_error_jacobian(const NavigationBudgetConfig& config,
@@ -156,10 +164,7 @@ std::vector<NavigationSigma> navigation_budget_monte_carlo(const NavigationBudge
   const RestInputs rest = rest_inputs(earth);
   const std::vector<double> times = output_times(config);
 
-  // A square root S S^T = P of a positive semi-definite covariance: S = V sqrt(max(D, 0)) V^T.
-  const Eigen::SelfAdjointEigenSolver<ImuParamMatrix> eigen(0.5 * (covariance + covariance.transpose()));
-  const Eigen::Matrix<double, ImuParamIdx::size, 1> sqrt_d = eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt();
-  const ImuParamMatrix S = eigen.eigenvectors() * sqrt_d.asDiagonal() * eigen.eigenvectors().transpose();
+  const ImuParamMatrix S = covariance_square_root(covariance);
 
   // Sums of the squared errors per output time.
   std::vector<StaticErrorMatrix> second_moment(times.size(), StaticErrorMatrix::Zero());
@@ -397,10 +402,7 @@ std::vector<NavigationSigma> navigation_budget_along_monte_carlo(const Navigatio
                                                                  std::uint64_t seed) {
   const AlongSetup s = along_setup(config, trajectory, covariance);
   if (draws < 2) throw std::invalid_argument("navigation budget: at least 2 Monte Carlo draws");
-  // A square root S S^T = P of a positive semi-definite covariance: S = V sqrt(max(D, 0)) V^T.
-  const Eigen::SelfAdjointEigenSolver<ImuParamMatrix> eigen(0.5 * (covariance + covariance.transpose()));
-  const Eigen::Matrix<double, ImuParamIdx::size, 1> sqrt_d = eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt();
-  const ImuParamMatrix S = eigen.eigenvectors() * sqrt_d.asDiagonal() * eigen.eigenvectors().transpose();
+  const ImuParamMatrix S = covariance_square_root(covariance);
   std::vector<StaticErrorMatrix> second_moment(s.times.size(), StaticErrorMatrix::Zero());
   NormalSampler normal(seed);
   const TriadParamVector p_gyro = pack(estimate.gyro);
