@@ -34,4 +34,13 @@ inline std::optional<std::string> real_recording(const TemporaryDirectory& dir, 
   return target;
 }
 
+/// imucal's Ferraris session imported into `dir` as imu.csv and run.json (102.4 Hz, the recording's
+/// site and gravity, its README); empty when the recording is absent (the caller WARNs and returns).
+inline std::optional<CommandResult> import_ferraris_session(const TemporaryDirectory& dir) {
+  const std::optional<std::string> csv = real_recording(dir, "imucal_ferraris", "example_ferraris_session.csv");
+  if (!csv) return std::nullopt;
+  return run_command({SINSCAL_EXE, "import", "imucal", *csv, "--rate-hz", "102.4", "--out", dir.file("imu.csv"),
+                      "--manifest", dir.file("run.json"), "--site", "49.6,11.0,280", "--gravity", "9.81", "--quiet"});
+}
+
 }  // namespace sinscal::test

@@ -115,16 +115,13 @@ Eigen::Matrix<double, TriadParam::size, TriadParam::size> gyro_covariance(const 
 TEST_CASE("real sessions: imucal's Ferraris session with the program reference, its full turns closing",
           "[cli][real][calibrate][program]") {
   const TemporaryDirectory dir;
-  const auto csv = test::real_recording(dir, "imucal_ferraris", "example_ferraris_session.csv");
-  if (!csv) {
+  const std::optional<CommandResult> imported = test::import_ferraris_session(dir);
+  if (!imported) {
     WARN("../shared/data/real/imucal_ferraris is absent: skipped");
     return;
   }
-  const CommandResult imported =
-      run_command({kExe, "import", "imucal", *csv, "--rate-hz", "102.4", "--out", dir.file("imu.csv"), "--manifest",
-                   dir.file("run.json"), "--site", "49.6,11.0,280", "--gravity", "9.81", "--quiet"});
-  INFO(imported.describe());
-  REQUIRE(imported.exit_status == 0);
+  INFO(imported->describe());
+  REQUIRE(imported->exit_status == 0);
   nlohmann::json run = nlohmann::json::parse(read_text_file(dir.file("run.json")));
   run["reference_kind"] = "program";
   run["program"] = "program.json";

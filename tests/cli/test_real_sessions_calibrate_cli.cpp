@@ -78,16 +78,13 @@ TEST_CASE("real sessions: imu_tk's xsens session, first 278 s, as recorded, with
 
 TEST_CASE("real sessions: imucal's Ferraris session with --config mems_grade", "[cli][real][calibrate]") {
   const TemporaryDirectory dir;
-  const auto csv = test::real_recording(dir, "imucal_ferraris", "example_ferraris_session.csv");
-  if (!csv) {
+  const std::optional<CommandResult> imported = test::import_ferraris_session(dir);
+  if (!imported) {
     WARN("../shared/data/real/imucal_ferraris is absent: skipped");
     return;
   }
-  const CommandResult imported =
-      run_command({kExe, "import", "imucal", *csv, "--rate-hz", "102.4", "--out", dir.file("imu.csv"), "--manifest",
-                   dir.file("run.json"), "--site", "49.6,11.0,280", "--gravity", "9.81", "--quiet"});
-  INFO(imported.describe());
-  REQUIRE(imported.exit_status == 0);
+  INFO(imported->describe());
+  REQUIRE(imported->exit_status == 0);
   const nlohmann::json r = calibrate_converged(dir, "run.json", "result.json");
   CHECK(r["reference"]["rest_intervals"].size() >= kMinFerrarisRests);
 }
