@@ -249,10 +249,10 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
   return j;
 }
 
-HistoryWriter::HistoryWriter(const std::string& path, const StateLayout& layout) : file_(path) {
+HistoryWriter::HistoryWriter(const std::string& path, const std::vector<std::string>& state_names) : file_(path) {
   std::string header = "t,pass";
-  for (const std::string& name : layout.names()) header += "," + name;
-  for (const std::string& name : layout.names()) header += "," + name + ".sigma";
+  for (const std::string& name : state_names) header += "," + name;
+  for (const std::string& name : state_names) header += "," + name + ".sigma";
   file_.stream() << header << "\n";
 }
 

@@ -386,6 +386,43 @@ std::pair<std::string, double> state_in_imu_axes(const std::string& name, const 
 
 }  // namespace
 
+StateMapInImuAxes state_map_in_imu_axes(const StateLayout& layout, const Matrix3& C_b_imu) {
+  const std::vector<std::string>& names = layout.names();
+  const std::size_t n = names.size();
+  std::vector<std::string> images(n);
+  StateMapInImuAxes map;
+  map.sign.resize(n);
+  for (std::size_t i = 0; i < n; ++i) std::tie(images[i], map.sign[i]) = state_in_imu_axes(names[i], C_b_imu);
+  std::vector<std::string> sorted_names = names;
+  std::vector<std::string> sorted_images = images;
+  std::sort(sorted_names.begin(), sorted_names.end());
+  std::sort(sorted_images.begin(), sorted_images.end());
+  const bool same_set = sorted_names == sorted_images;
+  map.row.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    map.row[i] = static_cast<Eigen::Index>(
+        same_set ? static_cast<std::size_t>(std::find(names.begin(), names.end(), images[i]) - names.begin()) : i);
+  }
+  map.names.assign(n, "");
+  for (std::size_t i = 0; i < n; ++i) map.names[static_cast<std::size_t>(map.row[i])] = images[i];
+  return map;
+}
+
+HistoryRecord history_record_in_imu_axes(const HistoryRecord& record_b, const StateMapInImuAxes& map) {
+  const auto n = static_cast<Eigen::Index>(map.row.size());
+  if (record_b.estimate.size() != n || record_b.sigma.size() != n) {
+    throw std::logic_error("history_record_in_imu_axes: a record of " + std::to_string(record_b.estimate.size()) +
+                           " states for a map of " + std::to_string(n));
+  }
+  HistoryRecord r = record_b;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Index row = map.row[static_cast<std::size_t>(i)];
+    r.estimate(row) = map.sign[static_cast<std::size_t>(i)] * record_b.estimate(i);
+    r.sigma(row) = record_b.sigma(i);
+  }
+  return r;
+}
+
 CalibrationResult calibration_result_in_imu_axes(const CalibrationResult& result_b, const Matrix3& C_b_imu,
                                                  std::vector<std::string>& state_names) {
   const Matrix3 P = C_b_imu.cwiseAbs();
@@ -395,39 +432,23 @@ CalibrationResult calibration_result_in_imu_axes(const CalibrationResult& result
   r.extra_estimate = imu_extra_in_imu_axes(result_b.extra_estimate, C_b_imu);
   r.extra_sigma = imu_extra_in_imu_axes(result_b.extra_sigma, P);
 
-  const std::vector<std::string>& names = result_b.layout.names();
-  const std::size_t n = names.size();
-  std::vector<std::string> images(n);
-  std::vector<double> signs(n);
-  for (std::size_t i = 0; i < n; ++i) std::tie(images[i], signs[i]) = state_in_imu_axes(names[i], C_b_imu);
-  std::vector<std::string> sorted_names = names;
-  std::vector<std::string> sorted_images = images;
-  std::sort(sorted_names.begin(), sorted_names.end());
-  std::sort(sorted_images.begin(), sorted_images.end());
-  const bool same_set = sorted_names == sorted_images;
-  // Row of the b state i in the converted covariance.
-  std::vector<Eigen::Index> target(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    target[i] = static_cast<Eigen::Index>(
-        same_set ? static_cast<std::size_t>(std::find(names.begin(), names.end(), images[i]) - names.begin()) : i);
-  }
-  state_names.assign(n, "");
-  for (std::size_t i = 0; i < n; ++i) state_names[static_cast<std::size_t>(target[i])] = images[i];
-  const auto N = static_cast<Eigen::Index>(n);
+  StateMapInImuAxes map = state_map_in_imu_axes(result_b.layout, C_b_imu);
+  const auto N = static_cast<Eigen::Index>(map.row.size());
   if (result_b.covariance.rows() == N && result_b.covariance.cols() == N) {
     for (Eigen::Index i = 0; i < N; ++i) {
       for (Eigen::Index k = 0; k < N; ++k) {
-        r.covariance(target[static_cast<std::size_t>(i)], target[static_cast<std::size_t>(k)]) =
-            signs[static_cast<std::size_t>(i)] * signs[static_cast<std::size_t>(k)] * result_b.covariance(i, k);
+        r.covariance(map.row[static_cast<std::size_t>(i)], map.row[static_cast<std::size_t>(k)]) =
+            map.sign[static_cast<std::size_t>(i)] * map.sign[static_cast<std::size_t>(k)] * result_b.covariance(i, k);
       }
     }
   }
   if (result_b.state_estimate.size() == N) {
     for (Eigen::Index i = 0; i < N; ++i) {
-      r.state_estimate(target[static_cast<std::size_t>(i)]) =
-          signs[static_cast<std::size_t>(i)] * result_b.state_estimate(i);
+      r.state_estimate(map.row[static_cast<std::size_t>(i)]) =
+          map.sign[static_cast<std::size_t>(i)] * result_b.state_estimate(i);
     }
   }
+  state_names = std::move(map.names);
   return r;
 }
 

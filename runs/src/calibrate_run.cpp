@@ -275,8 +275,9 @@ CalibrationEstimate estimate_calibration(const PreparedCalibration& run, Calibra
 }
 
 CalibrationOutputs::CalibrationOutputs(const std::string& result_path, const std::string& history_path,
-                                       const std::string& innovations_path, const StateLayout& layout) {
-  if (!history_path.empty()) history_ = std::make_unique<io::HistoryWriter>(history_path, layout);
+                                       const std::string& innovations_path,
+                                       const std::vector<std::string>& state_names) {
+  if (!history_path.empty()) history_ = std::make_unique<io::HistoryWriter>(history_path, state_names);
   if (!innovations_path.empty()) innovations_.emplace(innovations_path);
   if (!result_path.empty()) result_ = std::make_unique<io::AtomicFileWriter>(result_path);
 }
@@ -357,10 +358,14 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& request) {
   const PreparedCalibration run = prepare_calibration(request);
   // Open the outputs before the work (the glitch scan reads the whole run) so an unwritable path
   // fails fast; nothing is left behind on failure.
-  CalibrationOutputs outputs(request.out, request.history, request.innovations, run.layout);
+  // The history's states in the IMU's axes, named and signed as the result's (report_calibration).
+  const Matrix3& C_b_imu = run.manifest.imu_layout.C_b_imu;
+  const io::StateMapInImuAxes axes = io::state_map_in_imu_axes(run.layout, C_b_imu);
+  CalibrationOutputs outputs(request.out, request.history, request.innovations, axes.names);
   CalibrationSources sources(run);
   std::vector<GlitchReport> glitches = report_glitches(sources.glitches(), sources.files(), request.on_glitch);
-  CalibrationEstimate estimate = estimate_calibration(run, sources, [&](const HistoryRecord& h) {
+  CalibrationEstimate estimate = estimate_calibration(run, sources, [&](const HistoryRecord& h_b) {
+    const HistoryRecord h = run.manifest.imu_layout.default_axes() ? h_b : io::history_record_in_imu_axes(h_b, axes);
     outputs.history(h);
     if (request.on_history) request.on_history(h);
   });

@@ -334,13 +334,49 @@ TEST_CASE("report: the lower-triangular model's states named in the IMU's axes",
   CHECK(reported.empty());
 }
 
+TEST_CASE("outputs: the history's states in the IMU's axes, named and valued as the result's", "[runs][stages]") {
+  const TemporaryDirectory dir;
+  const std::string frd = simulate(dir, "frd", "y,x,-z");
+  // The lower-triangular model renames its states (not the same set in the IMU's axes); the full
+  // model permutes them (the same names, other rows).
+  for (const InstallationModel model : {InstallationModel::lower_triangular, InstallationModel::full}) {
+    CalibrateRequest request = request_for(frd);
+    request.model = model;
+    request.observe = Observation::velocity;
+    request.history = dir.file("history.csv");
+    const CalibrateOutcome outcome = calibrate_run(request);
+    const nlohmann::json& j = outcome.json;
+    const std::vector<std::string> states = j["covariance"]["states"];
+    const std::vector<std::string> lines = lines_of(read_text(dir.file("history.csv")));
+    REQUIRE(lines.size() > 2);
+    std::vector<std::string> header;
+    std::istringstream in(lines.front());
+    for (std::string field; std::getline(in, field, ',');) header.push_back(field);
+    REQUIRE(header.size() == 2 + 2 * states.size());
+    const std::vector<double> last = fields_of(lines.back());
+    REQUIRE(last.size() == header.size());
+    for (std::size_t r = 0; r < states.size(); ++r) {
+      CHECK(header[2 + r] == states[r]);
+      CHECK(header[2 + states.size() + r] == states[r] + ".sigma");
+      // The last record is the final estimate (the end of the last pass): the same value and sign
+      // as the result's state, and the result's sigma.
+      const double sigma = std::sqrt(j["covariance"]["matrix"][r][r].get<double>());
+      CHECK(last[2 + states.size() + r] == Approx(sigma).epsilon(kParseRoundOff * 10));
+      if (j["state_estimate"].contains(states[r])) {
+        const double value = j["state_estimate"][states[r]].get<double>();
+        CHECK(last[2 + r] == Approx(value).epsilon(kParseRoundOff * 10).margin(1e-300));
+      }
+    }
+  }
+}
+
 TEST_CASE("report: the scan's glitches first, the resets after them, the outputs written at the commit only",
           "[runs][stages]") {
   const TemporaryDirectory dir;
   const std::string run_path = simulate(dir, "spiked");
   add_to_field(dir.file("spiked/imu.csv"), 2000, 4, 0.3);  // an accelerometer spike of 0.3 m/s
   const PreparedCalibration run = prepare_calibration(request_for(run_path));
-  CalibrationOutputs outputs(dir.file("result.json"), dir.file("history.csv"), "", run.layout);
+  CalibrationOutputs outputs(dir.file("result.json"), dir.file("history.csv"), "", run.layout.names());
   CalibrationSources sources(run);
   std::vector<GlitchReport> seen;
   const auto on_glitch = [&](const GlitchReport& g) { seen.push_back(g); };

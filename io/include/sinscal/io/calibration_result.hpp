@@ -92,10 +92,11 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
 /// "_forced_after_rejections", "_nis_per_dof"); an absent member reads as 0.
 ChannelStatistics pass_channel_from_json(const nlohmann::json& pass, const std::string& channel);
 
-/// Streams history records into a CSV written atomically (commit() at the end).
+/// Streams history records into a CSV written atomically (commit() at the end). `state_names`: the
+/// records' states in order (calibrate_run: the layout's in the IMU's axes, as the result's).
 class HistoryWriter {
  public:
-  HistoryWriter(const std::string& path, const StateLayout& layout);
+  HistoryWriter(const std::string& path, const std::vector<std::string>& state_names);
   void write(const HistoryRecord& record);
   void commit();
 

@@ -123,14 +123,28 @@ class BodyAxesImuSource : public ImuSource {
   std::optional<double> previous_t_;   // [s]
 };
 
+/// Where each state of a layout (estimated in b) goes in the IMU's axes: b state i becomes row
+/// row[i] with sign sign[i]; names[r] is the name of row r. The rows are the layout's names
+/// reordered into place when the images are the same set (full and misalignment models, or axes
+/// kept in order), otherwise (the lower-triangular model with reordered axes) the b order with
+/// each state renamed to its image. Identity axes give the identity map.
+struct StateMapInImuAxes {
+  std::vector<Eigen::Index> row;
+  std::vector<double> sign;
+  std::vector<std::string> names;
+};
+StateMapInImuAxes state_map_in_imu_axes(const StateLayout& layout, const Matrix3& C_b_imu);
+/// A history record (states in b) with its states in the IMU's axes by `map`: values signed and
+/// moved to their rows, sigmas moved.
+HistoryRecord history_record_in_imu_axes(const HistoryRecord& record_b, const StateMapInImuAxes& map);
+
 /// A calibration result (estimated in b) with its parameters in the IMU's own axes: the SPEC
 /// parameters and the real-data terms by mechanization/imu_axes.hpp, their sigmas by the same maps
 /// with |T|, and the state estimate and covariance by the same signed permutation of the states
 /// (P_imu = M P_b M^T). The navigation states (in n) and the table lever arm (a position of the
 /// mounting, in b) are unchanged. `state_names` receives the name of each state in the IMU's axes,
 /// in the order of the result's covariance: the layout's names reordered into place when they are
-/// the same set (full and misalignment models, or axes kept in order), otherwise (the lower-triangular
-/// model with reordered axes) the b order with each state renamed to its image.
+/// state_map_in_imu_axes.
 CalibrationResult calibration_result_in_imu_axes(const CalibrationResult& result_b, const Matrix3& C_b_imu,
                                                  std::vector<std::string>& state_names);
 

@@ -151,9 +151,10 @@ CalibrationEstimate estimate_calibration(const PreparedCalibration& run, Calibra
 /// atomically at the end; nothing is left behind when the run fails.
 class CalibrationOutputs {
  public:
-  /// `result_path`, `history_path`, `innovations_path` empty: not written.
+  /// `result_path`, `history_path`, `innovations_path` empty: not written. `state_names`: the
+  /// history records' states in order.
   CalibrationOutputs(const std::string& result_path, const std::string& history_path,
-                     const std::string& innovations_path, const StateLayout& layout);
+                     const std::string& innovations_path, const std::vector<std::string>& state_names);
   void history(const HistoryRecord& record);
   /// Writes the result file, then commits the history and innovations files.
   void commit(const nlohmann::json& result);
