@@ -19,6 +19,7 @@
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/imu_layout.hpp"
 #include "sinscal/io/json_view.hpp"
 #include "sinscal/io/option_names.hpp"
 #include "sinscal/io/params_json.hpp"
@@ -61,15 +62,34 @@ py::dict py_simulate(const std::string& sequence, const std::string& imu, const 
   return files;
 }
 
-// The names of --observe, --model and --terms as Python passes them (empty: the command's default),
-// read once here by the command line's tables (io/option_names.hpp); an unknown name is an
-// InputError naming the option.
+// --observe and --model as Python passes them: the bound enums (sinscal.Observation,
+// sinscal.InstallationModel; the package converts a name through parse_observe / parse_model, the
+// command line's tables) or None for the command's default. --terms is the command's list, read by
+// the same table (io/term_names.hpp; empty: none).
 template <class Request>
-void set_calibration_options(Request& request, const std::string& observe, const std::string& model,
-                             const std::string& terms) {
-  if (!observe.empty()) request.observe = io::parse_observe_option(observe);
-  if (!model.empty()) request.model = io::parse_model_option(model);
+void set_calibration_options(Request& request, std::optional<Observation> observe,
+                             std::optional<InstallationModel> model, const std::string& terms) {
+  if (observe) request.observe = *observe;
+  if (model) request.model = *model;
   if (!terms.empty()) request.terms = io::parse_terms_option(terms);
+}
+
+// Binds `Enum` with one value per canonical name of its table (`names`, `name_of`): the option name
+// with '+' and '-' as '_' ("velocity+attitude" is Observation.velocity_attitude); aliases ("psins")
+// are left to the parser. `option_name` gives the name back.
+template <class Enum, class Names, class NameOf, class FromName>
+void bind_option_enum(py::module_& m, const char* type, Names names, NameOf name_of, FromName from_name) {
+  py::enum_<Enum> e(m, type);
+  for (const std::string& name : names()) {
+    const Enum value = *from_name(name);
+    if (std::string(name_of(value)) != name) continue;  // an alias
+    std::string identifier = name;
+    for (char& c : identifier) {
+      if (c == '+' || c == '-') c = '_';
+    }
+    e.value(identifier.c_str(), value);
+  }
+  e.def_property_readonly("option_name", [name_of](Enum value) { return std::string(name_of(value)); });
 }
 
 // The history records of a calibration, collected while the lock is released.
@@ -82,7 +102,7 @@ struct History {
 };
 
 py::tuple py_calibrate(const std::string& run, const std::string& out, const std::string& history_csv,
-                    const std::string& observe, const std::string& model, const std::string& config,
+                    std::optional<Observation> observe, std::optional<InstallationModel> model, const std::string& config,
                     const std::string& terms, bool allow_gaps, bool collect_history, const std::string& innovations_csv) {
   runs::CalibrateRequest request;
   request.run = run;
@@ -108,7 +128,7 @@ py::tuple py_calibrate(const std::string& run, const std::string& out, const std
     py::gil_scoped_release release;
     const runs::CalibrateOutcome outcome = runs::calibrate_run(request);
     text = io::dump_json(outcome.json);
-    names = outcome.result.layout.names();
+    names = io::state_map_in_imu_axes(outcome.result.layout, outcome.imu_layout.C_b_imu).names;  // as the records'
   }
   if (!collect_history) return py::make_tuple(text, py::none());
   const auto rows = static_cast<py::ssize_t>(history.t.size());
@@ -133,7 +153,8 @@ std::string decompose_text(const std::string& text, const std::string& name) {
   return io::dump_json(io::decomposition_to_json(parameters));
 }
 
-std::string py_observability(const std::string& sequence, const std::string& observe, const std::string& model,
+std::string py_observability(const std::string& sequence, std::optional<Observation> observe,
+                             std::optional<InstallationModel> model,
                              const std::string& config, const std::string& terms, std::optional<double> rank_safety,
                              std::optional<double> information_floor) {
   runs::ObservabilityRequest request;
@@ -223,8 +244,8 @@ class SignalWatch {
 };
 
 py::tuple py_design(const std::string& duration, const std::string& out, const std::string& json,
-                    const std::string& observe, const std::string& model, const std::string& terms,
-                    const std::string& config, const std::string& table, const std::string& baseline,
+                    std::optional<Observation> observe, std::optional<InstallationModel> model,
+                    const std::string& terms, const std::string& config, const std::string& table, const std::string& baseline,
                     std::uint64_t seed, int evaluations, const std::string& frontier, double allow_worse) {
   // The command line's check of --allow-worse (cli/cmd_design.cpp), with its message.
   if (!(allow_worse >= 0.0 && allow_worse <= 100.0)) {
@@ -305,6 +326,12 @@ PYBIND11_MODULE(_sinscal, m) {
   m.doc() = "C++ side of the sinscal module (use the functions of the sinscal package)";
   m.attr("__version__") = SINSCAL_VERSION;
   py::register_exception<io::InputError>(m, "InputError", PyExc_ValueError);
+  bind_option_enum<Observation>(m, "Observation", io::observation_names, io::observation_name,
+                                io::observation_from_name);
+  bind_option_enum<InstallationModel>(m, "InstallationModel", io::installation_model_names,
+                                      io::installation_model_name, io::installation_model_from_name);
+  m.def("parse_observe", [](const std::string& name) { return io::parse_observe_option(name); }, py::arg("name"));
+  m.def("parse_model", [](const std::string& name) { return io::parse_model_option(name); }, py::arg("name"));
   m.def("simulate", &py_simulate, py::arg("sequence"), py::arg("imu"), py::arg("out_dir"), py::arg("seed"),
         py::arg("noise"), py::arg("gimbal_angles"), py::arg("reference"));
   m.def("calibrate", &py_calibrate, py::arg("run"), py::arg("out"), py::arg("history_csv"), py::arg("observe"),

@@ -13,7 +13,9 @@ file, the line or JSON path, and what was expected. The calculations release the
 so calibrations of several runs run in parallel from a thread pool.
 
 Functions: simulate, calibrate, decompose, observability, noise, design (the commands of the same
-names), shipped_file (the file a short name stands for).
+names), shipped_file (the file a short name stands for). observe= and model= take the enums
+sinscal.Observation and sinscal.InstallationModel (bound from the C++ enums) or the command line's
+names ("velocity+attitude", "lower-triangular"), converted by the command line's tables.
 """
 
 import json as _json
@@ -22,10 +24,10 @@ import warnings as _warnings
 
 import numpy as _np
 
-from ._sinscal import InputError, __version__
+from ._sinscal import InputError, InstallationModel, Observation, __version__
 from . import _sinscal
 
-__all__ = ["InputError", "simulate", "calibrate", "decompose", "observability", "noise", "design", "navigate", "report",
+__all__ = ["InputError", "Observation", "InstallationModel", "simulate", "calibrate", "decompose", "observability", "noise", "design", "navigate", "report",
            "shipped_file",
            "__version__"]
 
@@ -36,6 +38,25 @@ def _path(value, what):
     if not isinstance(value, str):
         raise TypeError(f"{what}: expected a path (str or os.PathLike), got {type(value).__name__}")
     return value
+
+
+def _observe(value):
+    """observe= as an Observation: the enum itself, a name ("velocity+attitude") read by the
+    command line's table, or None (the command's default)."""
+    if value is None or isinstance(value, Observation):
+        return value
+    if isinstance(value, str):
+        return _sinscal.parse_observe(value)
+    raise TypeError(f"observe: expected a sinscal.Observation or a name, got {type(value).__name__}")
+
+
+def _model(value):
+    """model= as an InstallationModel: the enum itself, a name ("lower-triangular", "psins"), or None."""
+    if value is None or isinstance(value, InstallationModel):
+        return value
+    if isinstance(value, str):
+        return _sinscal.parse_model(value)
+    raise TypeError(f"model: expected a sinscal.InstallationModel or a name, got {type(value).__name__}")
 
 
 def shipped_file(name, kind):
@@ -66,7 +87,8 @@ def calibrate(run, **options):
     Options (the command's, by the same names): out=RESULT.json (written, byte for byte what the
     command writes), history=HISTORY.csv (written) or history=True (returned), innovations=INNOVATIONS.csv
     (written: the running NIS, docs/formats.md), observe="velocity" or
-    "velocity+attitude", model="full", "lower-triangular" or "misalignment", config=CAL.json (or a
+    "velocity+attitude" (or sinscal.Observation.velocity, .velocity_attitude), model="full",
+    "lower-triangular" or "misalignment" (or sinscal.InstallationModel.full, ...), config=CAL.json (or a
     shipped config's short name), terms="size-effect,...", allow_gaps=False.
 
     The dict has the keys of the result JSON (docs/formats.md "Calibration result"), with
@@ -83,7 +105,7 @@ def calibrate(run, **options):
     history_csv = "" if history in (None, False, True) else _path(history, "history")
     text, records = _sinscal.calibrate(
         _path(run, "run"), "" if options.get("out") is None else _path(options["out"], "out"), history_csv,
-        options.get("observe") or "", options.get("model") or "",
+        _observe(options.get("observe") or None), _model(options.get("model") or None),
         "" if options.get("config") is None else _path(options["config"], "config"),
         options.get("terms") or "", bool(options.get("allow_gaps", False)), collect,
         "" if options.get("innovations") is None else _path(options["innovations"], "innovations"))
@@ -123,7 +145,7 @@ def observability(sequence, **options):
         raise TypeError(f"observability: unknown option(s) {', '.join(sorted(unknown))} "
                         f"(expected {', '.join(sorted(_OBSERVABILITY_OPTIONS))})")
     text = _sinscal.observability(
-        _path(sequence, "sequence"), options.get("observe") or "", options.get("model") or "",
+        _path(sequence, "sequence"), _observe(options.get("observe") or None), _model(options.get("model") or None),
         "" if options.get("config") is None else _path(options["config"], "config"), options.get("terms") or "",
         options.get("rank_safety"), options.get("information_floor"))
     result = _json.loads(text)
@@ -225,8 +247,8 @@ def design(duration, out, json=None, observe=None, model=None, terms=None, confi
     command does) and raises KeyboardInterrupt with that report as its ``result`` attribute.
     """
     text, notices, interrupt = _sinscal.design(
-        str(duration), _path(out, "out"), "" if json is None else _path(json, "json"), observe or "",
-        model or "", terms or "", "" if config is None else _path(config, "config"),
+        str(duration), _path(out, "out"), "" if json is None else _path(json, "json"), _observe(observe or None),
+        _model(model or None), terms or "", "" if config is None else _path(config, "config"),
         _path(table or "three_axis", "table"), _path(baseline or "imupos19", "baseline"),
         int(seed), int(evaluations), _frontier_option(frontier), float(allow_worse))
     report = _json.loads(text)

@@ -93,6 +93,21 @@ def test_calibrate_options_and_history(runs, tmp_path):
     assert np.array_equal(h["pass"], csv["pass"].astype(int))
     first = h["states"][6].replace(".", "").replace("[", "").replace("]", "")
     assert np.array_equal(h["sigma"][:, 6], csv[first + "sigma"])
+    # The bound enums are the same options: the same bytes as the names.
+    sinscal.calibrate(made[2], observe=sinscal.Observation.velocity,
+                      model=sinscal.InstallationModel.lower_triangular, out=tmp_path / "enum.json")
+    assert (tmp_path / "enum.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
+
+
+def test_option_enums_are_the_command_lines_names():
+    # One value per canonical name of the command line's tables; option_name gives it back.
+    assert sinscal.Observation.velocity_attitude.option_name == "velocity+attitude"
+    assert {o.option_name for o in sinscal.Observation.__members__.values()} == {"velocity", "velocity+attitude"}
+    assert {m.option_name for m in sinscal.InstallationModel.__members__.values()} == {
+        "full", "misalignment", "lower-triangular", "gyro-full-accel-lower"}
+    assert sinscal._model("psins") == sinscal.InstallationModel.gyro_full_accel_lower  # the alias, by the parser
+    with pytest.raises(TypeError, match="observe"):
+        sinscal.observability("short", observe=3)
 
 
 def test_decompose_equals_the_executable(tmp_path):
