@@ -40,16 +40,10 @@ namespace sinscal::cli {
 
 namespace {
 
+// The command's options: the run's request, filled directly by the parser, and where the JSON goes.
 struct ObservabilityOptionsCli {
-  std::string sequence_path;                 // SEQUENCE.json
-  Observation observe = Observation::velocity_attitude;
-  InstallationModel model = InstallationModel::full;
-  std::string config_path;                   // CAL.json, empty: defaults
-  std::string json_path;                     // OUT.json, empty: no JSON
-  double rank_safety = ObservabilityOptions{}.rank_safety;
-  double information_floor = ObservabilityOptions{}.information_floor;
-  std::optional<ImuExtraTerms> terms;        // empty: the config file's (default none)
-  std::optional<double> program_sigma_deg;   // the sequence as the program reference
+  runs::ObservabilityRequest request;
+  std::string json_path;  // OUT.json, empty: no JSON
 };
 
 // Components of a direction shown in words: at most this many, those above this fraction of the
@@ -206,7 +200,7 @@ std::string rank_summary(const std::vector<SegmentObservability>& segments) {
 
 // Section 2: the PWCS analysis over the dwells (not run for a program reference).
 void print_pwcs(std::ostream& out, const ObservabilityOptionsCli& o, const ObservabilityReport& r, std::size_t dwells) {
-  if (o.program_sigma_deg) {
+  if (o.request.program_sigma_deg) {
     out << "\n2. PWCS analysis: not run for the program reference (its observations lie between the dwells)\n";
     return;
   }
@@ -220,9 +214,9 @@ void print_pwcs(std::ostream& out, const ObservabilityOptionsCli& o, const Obser
         << "    condition N(O_j) in N(F_j): " << (r.pwcs.condition_holds ? "holds in every dwell" : "VIOLATED")
         << " (largest |F_j N_j| / |F_j| " << scientific(worst) << ")\n"
         << "  stripped observability matrix (the dwells stacked, the rotations left out):\n";
-    print_subspace(out, r.pwcs.som, r, o.information_floor);
+    print_subspace(out, r.pwcs.som, r, o.request.information_floor);
     out << "  the dwells with their transitions from t0 (rotations included, total observability matrix):\n";
-    print_subspace(out, r.pwcs.tom, r, o.information_floor);
+    print_subspace(out, r.pwcs.tom, r, o.request.information_floor);
     if (r.pwcs.som.rank != r.pwcs.tom.rank) {
       out << "    note: the SOM rank differs from the total: the SOM takes the state to be the same in every\n"
              "    dwell, but the rotations between the dwells move the unobservable directions (the attitude\n"
@@ -234,7 +228,7 @@ void print_pwcs(std::ostream& out, const ObservabilityOptionsCli& o, const Obser
 
 void print_report(std::ostream& out, const ObservabilityOptionsCli& o, const ObservabilityReport& r,
                   const CalibrationConfig& config, const TurntableTrajectory& trajectory) {
-  const std::string& path = o.sequence_path;
+  const std::string& path = o.request.sequence_path;
   const std::size_t dwells = r.static_segments;
   const std::size_t rotations = trajectory.segments().size() - dwells;
   const int n = r.layout.size();
@@ -245,9 +239,9 @@ void print_report(std::ostream& out, const ObservabilityOptionsCli& o, const Obs
       << "  filter " << io::format_fixed(r.filter_rate_hz, 1) << " Hz (" << r.epochs << " epochs), observe "
       << io::observation_name(r.observe) << ", model " << io::installation_model_name(r.layout.model()) << " (" << n
       << " states)\n";
-  if (o.program_sigma_deg) {
+  if (o.request.program_sigma_deg) {
     out << "  reference: the program (the sequence's commanded motions between the dwells), each angle known to "
-        << io::format_significant(*o.program_sigma_deg, 6) << " deg\n";
+        << io::format_significant(*o.request.program_sigma_deg, 6) << " deg\n";
   }
   if (config.extra_terms.any()) out << "  real-data terms: " << io::to_string(config.extra_terms) << "\n";
   const bool zero_nominal = pack(config.initial.gyro).isZero(0.0) && pack(config.initial.accel).isZero(0.0);
@@ -256,7 +250,7 @@ void print_report(std::ostream& out, const ObservabilityOptionsCli& o, const Obs
 
   out << "1. Information matrix over the whole trajectory, rotations included\n"
          "   (normalised by the prior and the measurement noise; deterministic: no process noise)\n";
-  print_subspace(out, r.information, r, o.information_floor);
+  print_subspace(out, r.information, r, o.request.information_floor);
 
   print_pwcs(out, o, r, dwells);
 
@@ -277,16 +271,7 @@ void print_report(std::ostream& out, const ObservabilityOptionsCli& o, const Obs
 }
 
 int run_observability(const ObservabilityOptionsCli& o) {
-  runs::ObservabilityRequest request;
-  request.sequence_path = o.sequence_path;
-  request.observe = o.observe;
-  request.model = o.model;
-  request.config_path = o.config_path;
-  request.terms = o.terms;
-  request.rank_safety = o.rank_safety;
-  request.information_floor = o.information_floor;
-  request.program_sigma_deg = o.program_sigma_deg;
-  const runs::ObservabilityOutcome outcome = runs::observability_run(request);
+  const runs::ObservabilityOutcome outcome = runs::observability_run(o.request);
   const TurntableTrajectory& trajectory = outcome.trajectory;
   const CalibrationConfig& config = outcome.config;
   const ObservabilityReport& report = outcome.report;
@@ -312,13 +297,13 @@ void add_observability_command(CLI::App& app, CommandList& commands) {
       "of the normalised information matrix (whole trajectory) and of the PWCS stripped observability "
       "matrix (dwells), their interpretation as the common-misalignment coupling, and the predicted "
       "1-sigma of every state from a covariance analysis (no data needed)");
-  sub->add_option("sequence", options->sequence_path, "turntable sequence (docs/formats.md section 4)")
+  sub->add_option("sequence", options->request.sequence_path, "turntable sequence (docs/formats.md section 4)")
       ->required()
       ->type_name("SEQUENCE.json")
       ->transform(shipped_file("sequences"));
-  add_observe_option(*sub, options->observe, "observations (default velocity+attitude)");
-  add_model_option(*sub, options->model, "installation model (default full)");
-  sub->add_option("--config", options->config_path, "calibration config: noise, priors, filter rate (as calibrate)")
+  add_observe_option(*sub, options->request.observe, "observations (default velocity+attitude)");
+  add_model_option(*sub, options->request.model, "installation model (default full)");
+  sub->add_option("--config", options->request.config_path, "calibration config: noise, priors, filter rate (as calibrate)")
       ->type_name("CAL.json")
       ->transform(shipped_file("configs"));
   sub->add_option("--json", options->json_path,
@@ -326,19 +311,19 @@ void add_observability_command(CLI::App& app, CommandList& commands) {
                   "this file, atomically")
       ->type_name("OUT.json")
       ->check([](const std::string& path) { return path.empty() ? std::string("empty file name") : std::string(); });
-  sub->add_option("--program-sigma-deg", options->program_sigma_deg,
+  sub->add_option("--program-sigma-deg", options->request.program_sigma_deg,
                   "analyse the sequence as the program reference (reference_kind \"program\"): the zero velocity "
                   "inside the dwells, each commanded motion as an attitude change with this 1-sigma per angle [deg]; "
                   "with --observe velocity")
       ->check(positive_number());
-  sub->add_option("--rank-safety", options->rank_safety,
+  sub->add_option("--rank-safety", options->request.rank_safety,
                   "multiplier of the round-off floor of the rank threshold (default 1000)")
       ->check(positive_number());
-  sub->add_option("--information-floor", options->information_floor,
+  sub->add_option("--information-floor", options->request.information_floor,
                   "normalised information (fraction of the prior information) below which a direction is "
                   "unobservable (default 0.01)")
       ->check(non_negative_number());
-  add_terms_option(*sub, options->terms,
+  add_terms_option(*sub, options->request.terms,
                    "Real-data terms in the analysis: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,"
                    "table-lever-arm (or all: the four IMU terms, none; replaces the config's \"terms\"), as calibrate");
   commands.push_back({sub, [options] { return run_observability(*options); }});
