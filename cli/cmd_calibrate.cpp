@@ -2,7 +2,7 @@
 //   [--observe velocity|velocity+attitude] [--model full|lower-triangular|misalignment]
 //   [--config CAL.json] [--terms LIST] [--truth TRUTH.json] [--noise NOISE.json|run] [--allow-gaps] [--quiet]
 // --terms size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm (or all: the
-// four IMU terms, none) turns on the real-data terms (docs/calibration.md); it replaces the
+// four IMU terms, none; the optional model terms docs/formats.md "Optional model terms") turns on the real-data terms (docs/calibration.md); it replaces the
 // config file's "terms".
 #include <algorithm>
 #include <cmath>
@@ -101,10 +101,7 @@ void add_extra_rows(std::vector<Row>& rows, const CalibrationResult& result, con
   imu_extra_to_state(layout, result.extra_sigma, sigma);
   if (truth) imu_extra_to_state(layout, *truth, truth_state);
   for (const StateGroup& group : layout.groups()) {
-    if (group.name != kLeverArmGroup && group.name != kQuadraticScaleFactorGroup && group.name != kGSensitivityGroup &&
-        group.name != kTimeOffsetGroup) {
-      continue;
-    }
+    if (!is_imu_extra_group(group.name)) continue;
     for (int c = 0; c < group.size; ++c) {
       const int i = group.offset + c;
       const std::string& name = group.names[static_cast<std::size_t>(c)];
@@ -326,7 +323,8 @@ void add_calibrate_command(CLI::App& app, CommandList& commands) {
       ->transform(shipped_file("configs"));
   add_terms_option(*sub, request.terms,
                    "Real-data terms to estimate: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,"
-                   "table-lever-arm (or all: the four IMU terms, none; replaces the config's \"terms\")");
+                   "table-lever-arm, scale-factor-asymmetry,rate-scale-factor,cubic-scale-factor,cross-coupling (or all: the "
+                   "four real-data IMU terms, nonlinear: the last four, none; replaces the config's \"terms\")");
   sub->add_option("--truth", command->truth, "True parameters (e.g. the simulator's truth.json) to compare with");
   sub->add_option("--noise", command->noise,
                   "filter white noise measured instead of configured: the JSON of sinscal noise, or \"run\" to "

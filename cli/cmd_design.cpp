@@ -218,7 +218,8 @@ void add_design_command(CLI::App& app, CommandList& commands) {
   add_observe_option(*sub, options->observe, "observations (default velocity+attitude)");
   add_model_option(*sub, options->model, "installation model (default full)");
   add_terms_option(*sub, options->terms,
-                   "real-data terms: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm (or all, none)");
+                   "real-data terms: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm, "
+                   "scale-factor-asymmetry,rate-scale-factor,cubic-scale-factor,cross-coupling (or all, nonlinear, none)");
   sub->add_option("--config", options->config_path, "calibration config: noise, priors, filter rate (as calibrate)")
       ->type_name("CAL.json");
   sub->add_option("--table", options->table_path, "turntable file or shipped table (default three_axis)")

@@ -340,7 +340,8 @@ void add_observability_command(CLI::App& app, CommandList& commands) {
       ->check(non_negative_number());
   add_terms_option(*sub, options->terms,
                    "Real-data terms in the analysis: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,"
-                   "table-lever-arm (or all: the four IMU terms, none; replaces the config's \"terms\"), as calibrate");
+                   "table-lever-arm, scale-factor-asymmetry,rate-scale-factor,cubic-scale-factor,cross-coupling (or all: "
+                   "the four real-data IMU terms, nonlinear: the last four, none; replaces the config's \"terms\"), as calibrate");
   commands.push_back({sub, [options] { return run_observability(*options); }});
 }
 

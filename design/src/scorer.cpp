@@ -33,8 +33,8 @@ ErrorDynamics dynamics_at(const ScoringModel& model, const ErrorModelPoint& poin
   if (!has_imu_extra_groups(model.layout)) return F;
   const CompensatedSample compensated =
       compensate_sample(zero.gyro, zero.accelerometer, model.extra, nominal_sample_window(prev, point, next, span));
-  add_imu_extra_columns(model.layout, point.C_n_b, imu_extra_jacobian(zero.accelerometer, model.extra, compensated,
-                                                                      point.dt), F);
+  add_imu_extra_columns(model.layout, point.C_n_b, imu_extra_jacobian(zero.gyro, zero.accelerometer, model.extra,
+                                                                      compensated, point.dt), F);
   return F;
 }
 

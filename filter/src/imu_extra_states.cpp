@@ -1,5 +1,6 @@
 #include "sinscal/filter/imu_extra_states.hpp"
 
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -20,6 +21,13 @@ constexpr int kLeverArmColumn = 0;
 constexpr int kQuadraticColumn = 6;
 constexpr int kGSensitivityColumn = 9;
 constexpr int kTimeOffsetColumn = 18;
+constexpr int kAsymmetryColumn = 19;
+constexpr int kRateScaleFactorColumn = 22;
+constexpr int kCubicColumn = 25;
+constexpr int kCrossCouplingColumn = 28;
+static_assert(kCrossCouplingColumn + 6 == kImuExtraTermCount, "the columns cover ImuExtraJacobian");
+// The off-diagonal entries (i, j) of the cross-coupling matrix in state order.
+constexpr int kCrossCouplingEntries[6][2] = {{0, 1}, {0, 2}, {1, 0}, {1, 2}, {2, 0}, {2, 1}};
 
 std::string ij(int i, int j) { return "[" + std::to_string(i) + "][" + std::to_string(j) + "]"; }
 
@@ -31,11 +39,17 @@ struct TermGroup {
 constexpr TermGroup kGroups[] = {{kLeverArmGroup, kLeverArmColumn, 6},
                                  {kQuadraticScaleFactorGroup, kQuadraticColumn, 3},
                                  {kGSensitivityGroup, kGSensitivityColumn, 9},
-                                 {kTimeOffsetGroup, kTimeOffsetColumn, 1}};
+                                 {kTimeOffsetGroup, kTimeOffsetColumn, 1},
+                                 {kScaleFactorAsymmetryGroup, kAsymmetryColumn, 3},
+                                 {kRateScaleFactorGroup, kRateScaleFactorColumn, 3},
+                                 {kCubicScaleFactorGroup, kCubicColumn, 3},
+                                 {kCrossCouplingGroup, kCrossCouplingColumn, 6}};
 
-// All 19 terms as one vector in column order.
-Eigen::Matrix<double, 19, 1> pack_extra(const ImuExtraErrors& e) {
-  Eigen::Matrix<double, 19, 1> v;
+using TermVector = Eigen::Matrix<double, kImuExtraTermCount, 1>;
+
+// All terms as one vector in column order.
+TermVector pack_extra(const ImuExtraErrors& e) {
+  TermVector v;
   for (int i = 1; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) v(kLeverArmColumn + 3 * (i - 1) + j) = e.accel_lever_arm(j, i);
   }
@@ -44,10 +58,14 @@ Eigen::Matrix<double, 19, 1> pack_extra(const ImuExtraErrors& e) {
     for (int j = 0; j < 3; ++j) v(kGSensitivityColumn + 3 * i + j) = e.gyro_g_sensitivity(i, j);
   }
   v(kTimeOffsetColumn) = e.time_offset;
+  v.segment<3>(kAsymmetryColumn) = e.gyro_scale_factor_asymmetry;
+  v.segment<3>(kRateScaleFactorColumn) = e.gyro_rate_scale_factor;
+  v.segment<3>(kCubicColumn) = e.accel_cubic_scale_factor;
+  for (int n = 0; n < 6; ++n) v(kCrossCouplingColumn + n) = e.accel_cross_coupling(kCrossCouplingEntries[n][0], kCrossCouplingEntries[n][1]);
   return v;
 }
 
-ImuExtraErrors unpack_extra(const Eigen::Matrix<double, 19, 1>& v) {
+ImuExtraErrors unpack_extra(const TermVector& v) {
   ImuExtraErrors e;
   for (int i = 1; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) e.accel_lever_arm(j, i) = v(kLeverArmColumn + 3 * (i - 1) + j);
@@ -57,13 +75,24 @@ ImuExtraErrors unpack_extra(const Eigen::Matrix<double, 19, 1>& v) {
     for (int j = 0; j < 3; ++j) e.gyro_g_sensitivity(i, j) = v(kGSensitivityColumn + 3 * i + j);
   }
   e.time_offset = v(kTimeOffsetColumn);
+  e.gyro_scale_factor_asymmetry = v.segment<3>(kAsymmetryColumn);
+  e.gyro_rate_scale_factor = v.segment<3>(kRateScaleFactorColumn);
+  e.accel_cubic_scale_factor = v.segment<3>(kCubicColumn);
+  for (int n = 0; n < 6; ++n) e.accel_cross_coupling(kCrossCouplingEntries[n][0], kCrossCouplingEntries[n][1]) = v(kCrossCouplingColumn + n);
   return e;
+}
+
+// The names group[0], group[1], group[2].
+std::vector<std::string> axis_names(const char* group) {
+  std::vector<std::string> names;
+  for (int i = 0; i < 3; ++i) names.push_back(std::string(group) + "[" + std::to_string(i) + "]");
+  return names;
 }
 }  // namespace
 
 void add_imu_extra_groups(StateLayout& layout, const ImuExtraTerms& terms, const ImuExtraSigma& prior,
                           const ImuExtraErrors& initial) {
-  const Eigen::Matrix<double, 19, 1> v = pack_extra(initial);
+  const TermVector v = pack_extra(initial);
   if (terms.size_effect) {
     std::vector<std::string> names;
     for (int i = 1; i < 3; ++i) {
@@ -89,10 +118,28 @@ void add_imu_extra_groups(StateLayout& layout, const ImuExtraTerms& terms, const
     layout.add_group(kTimeOffsetGroup, Quantity::time_offset, {kTimeOffsetGroup}, Eigen::VectorXd::Constant(1, prior.time_offset),
                      v.segment<1>(kTimeOffsetColumn));
   }
+  if (terms.scale_factor_asymmetry) {
+    layout.add_group(kScaleFactorAsymmetryGroup, Quantity::scale_factor, axis_names(kScaleFactorAsymmetryGroup),
+                     Eigen::VectorXd::Constant(3, prior.scale_factor_asymmetry), v.segment<3>(kAsymmetryColumn));
+  }
+  if (terms.rate_scale_factor) {
+    layout.add_group(kRateScaleFactorGroup, Quantity::rate_scale_factor, axis_names(kRateScaleFactorGroup),
+                     Eigen::VectorXd::Constant(3, prior.rate_scale_factor), v.segment<3>(kRateScaleFactorColumn));
+  }
+  if (terms.cubic_scale_factor) {
+    layout.add_group(kCubicScaleFactorGroup, Quantity::cubic_scale_factor, axis_names(kCubicScaleFactorGroup),
+                     Eigen::VectorXd::Constant(3, prior.cubic_scale_factor), v.segment<3>(kCubicColumn));
+  }
+  if (terms.cross_coupling) {
+    std::vector<std::string> names;
+    for (const auto& entry : kCrossCouplingEntries) names.push_back(std::string(kCrossCouplingGroup) + ij(entry[0], entry[1]));
+    layout.add_group(kCrossCouplingGroup, Quantity::quadratic_scale_factor, names, Eigen::VectorXd::Constant(6, prior.cross_coupling),
+                     v.segment<6>(kCrossCouplingColumn));
+  }
 }
 
 ImuExtraErrors imu_extra_from_state(const StateLayout& layout, const Eigen::VectorXd& state, const ImuExtraErrors& base) {
-  Eigen::Matrix<double, 19, 1> v = pack_extra(base);
+  TermVector v = pack_extra(base);
   for (const TermGroup& term : kGroups) {
     if (const StateGroup* g = layout.find_group(term.name)) v.segment(term.column, term.size) = state.segment(g->offset, g->size);
   }
@@ -100,7 +147,7 @@ ImuExtraErrors imu_extra_from_state(const StateLayout& layout, const Eigen::Vect
 }
 
 void imu_extra_to_state(const StateLayout& layout, const ImuExtraErrors& extra, Eigen::VectorXd& state) {
-  const Eigen::Matrix<double, 19, 1> v = pack_extra(extra);
+  const TermVector v = pack_extra(extra);
   for (const TermGroup& term : kGroups) {
     if (const StateGroup* g = layout.find_group(term.name)) state.segment(g->offset, g->size) = v.segment(term.column, term.size);
   }
@@ -113,8 +160,20 @@ bool has_imu_extra_groups(const StateLayout& layout) {
   return false;
 }
 
+bool is_imu_extra_group(const std::string& name) {
+  for (const TermGroup& term : kGroups) {
+    if (name == term.name) return true;
+  }
+  return false;
+}
+
 ImuExtraJacobian imu_extra_jacobian(const TriadErrors& accel, const ImuExtraErrors& extra, const CompensatedSample& s,
                                     double dt) {
+  return imu_extra_jacobian(TriadErrors{}, accel, extra, s, dt);
+}
+
+ImuExtraJacobian imu_extra_jacobian(const TriadErrors& gyro, const TriadErrors& accel, const ImuExtraErrors& extra,
+                                    const CompensatedSample& s, double dt) {
   ImuExtraJacobian J = ImuExtraJacobian::Zero();
   const Matrix3 C_a = Matrix3::Identity() + accel.installation;
   const Vector3 one_plus_k = Vector3::Ones() + accel.scale_factor_error;
@@ -149,7 +208,42 @@ ImuExtraJacobian imu_extra_jacobian(const TriadErrors& accel, const ImuExtraErro
     const double du_dz = 1.0 - 2.0 * extra.accel_quadratic_scale_factor(i) * s.z(i) / (one_plus_k(i) * dt);
     du_dtau(i) = du_dz * s.D(i) / one_plus_k(i);
   }
+  // The cubic and cross-coupling terms' part of du/dz (zero without them: du_dtau unchanged):
+  //   d u_i / d z_i -= (3 K3_i z_i^2 / dt + sum_{j != i} K_ij z_j) / ((1 + k_i) dt),
+  //   d u_i / d z_j -= K_ij z_i / ((1 + k_i) dt).
+  for (int i = 0; i < 3; ++i) {
+    double du_dz_ii = 3.0 * extra.accel_cubic_scale_factor(i) * s.z(i) * s.z(i) / dt;
+    double off_diagonal = 0.0;
+    for (int j = 0; j < 3; ++j) {
+      if (j == i) continue;
+      du_dz_ii += extra.accel_cross_coupling(i, j) * s.z(j);
+      off_diagonal += extra.accel_cross_coupling(i, j) * s.z(i) * s.D(j) / one_plus_k(j);
+    }
+    du_dtau(i) -= (du_dz_ii * s.D(i) / one_plus_k(i) + off_diagonal) / (one_plus_k(i) * dt);
+  }
   J.block<3, 1>(kForceRow, kTimeOffsetColumn) = C_a * du_dtau / dt;
+  // Gyro asymmetry and rate-dependent scale factor (step 1): d u_i = -(|z_i| da_i + z_i |z_i| dc_i / dt) / (1 + k_i),
+  // omega = (I + dC_g) u / dt - G f_eff; through omega the size effect, df = -(d s / d omega) domega.
+  const Matrix3 C_g = Matrix3::Identity() + gyro.installation;
+  const Vector3 one_plus_k_g = Vector3::Ones() + gyro.scale_factor_error;
+  for (int i = 0; i < 3; ++i) {
+    const double magnitude = std::abs(s.z_gyro(i));
+    const Vector3 d_omega_da = -C_g.col(i) * (magnitude / (one_plus_k_g(i) * dt));
+    const Vector3 d_omega_dc = -C_g.col(i) * (s.z_gyro(i) * magnitude / (one_plus_k_g(i) * dt * dt));
+    J.block<3, 1>(kRateRow, kAsymmetryColumn + i) = d_omega_da;
+    J.block<3, 1>(kForceRow, kAsymmetryColumn + i) = -J_s_omega * d_omega_da;
+    J.block<3, 1>(kRateRow, kRateScaleFactorColumn + i) = d_omega_dc;
+    J.block<3, 1>(kForceRow, kRateScaleFactorColumn + i) = -J_s_omega * d_omega_dc;
+  }
+  // Cubic and cross-coupling (step 2): d u_i = -(z_i^3 dK3_i / dt + z_i z_j dK_ij) / ((1 + k_i) dt), f = C_a u / dt.
+  for (int i = 0; i < 3; ++i) {
+    J.block<3, 1>(kForceRow, kCubicColumn + i) = -C_a.col(i) * (s.z(i) * s.z(i) * s.z(i) / (one_plus_k(i) * dt * dt * dt));
+  }
+  for (int n = 0; n < 6; ++n) {
+    const int i = kCrossCouplingEntries[n][0];
+    const int j = kCrossCouplingEntries[n][1];
+    J.block<3, 1>(kForceRow, kCrossCouplingColumn + n) = -C_a.col(i) * (s.z(i) * s.z(j) / (one_plus_k(i) * dt * dt));
+  }
   return J;
 }
 

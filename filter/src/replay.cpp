@@ -85,7 +85,7 @@ ErrorDynamics interval_dynamics(const StateLayout& layout, const ReplayInterval&
   ErrorDynamics F = error_dynamics(layout, point, estimate.gyro(), estimate.accelerometer());
   if (interval.compensated) {
     add_imu_extra_columns(layout, point.C_n_b,
-                          imu_extra_jacobian(estimate.accelerometer(), estimate.extra(), *interval.compensated, point.dt),
+                          imu_extra_jacobian(estimate.gyro(), estimate.accelerometer(), estimate.extra(), *interval.compensated, point.dt),
                           F);
   }
   return F;

@@ -146,7 +146,16 @@ void rate_line(std::ostringstream& out, const ExportMetadata& metadata, const st
 
 // ---- the real-data terms ---------------------------------------------------------------------
 
-enum class ExtraTerm { lever_arm, quadratic_scale_factor, g_sensitivity, time_offset };
+enum class ExtraTerm {
+  lever_arm,
+  quadratic_scale_factor,
+  g_sensitivity,
+  time_offset,
+  scale_factor_asymmetry,
+  rate_scale_factor,
+  cubic_scale_factor,
+  cross_coupling
+};
 
 std::string vector_text(const Vector3& v) { return "[" + plain_row(v.transpose(), ", ") + "]"; }
 
@@ -175,6 +184,22 @@ std::vector<std::pair<ExtraTerm, std::string>> present_terms(const ImuExtraError
   if (extra.time_offset != 0.0) {
     terms.emplace_back(ExtraTerm::time_offset, "time_offset = " + format_double(extra.time_offset) +
                                                    " s (the accelerometers lag the gyros)");
+  }
+  if (!extra.gyro_scale_factor_asymmetry.isZero(0.0)) {
+    terms.emplace_back(ExtraTerm::scale_factor_asymmetry,
+                       "gyro.scale_factor_asymmetry = " + vector_text(extra.gyro_scale_factor_asymmetry) + " (-)");
+  }
+  if (!extra.gyro_rate_scale_factor.isZero(0.0)) {
+    terms.emplace_back(ExtraTerm::rate_scale_factor,
+                       "gyro.rate_scale_factor = " + vector_text(extra.gyro_rate_scale_factor) + " 1/(rad/s)");
+  }
+  if (!extra.accel_cubic_scale_factor.isZero(0.0)) {
+    terms.emplace_back(ExtraTerm::cubic_scale_factor,
+                       "accelerometer.cubic_scale_factor = " + vector_text(extra.accel_cubic_scale_factor) + " 1/(m/s^2)^2");
+  }
+  if (!extra.accel_cross_coupling.isZero(0.0)) {
+    terms.emplace_back(ExtraTerm::cross_coupling,
+                       "accelerometer.cross_coupling = " + matrix_text(extra.accel_cross_coupling) + " 1/(m/s^2)");
   }
   return terms;
 }

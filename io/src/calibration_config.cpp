@@ -229,7 +229,8 @@ void read_noise(const JsonView& noise, NoiseSettings& settings) {
 
 void read_prior(const JsonView& prior, PriorSettings& settings) {
   reject_unknown_config_members(prior, {"attitude", "velocity_mps", "gyro", "accelerometer", "lever_arm",
-                                        "quadratic_scale_factor", "g_sensitivity", "time_offset", "table_lever_arm"});
+                                        "quadratic_scale_factor", "g_sensitivity", "time_offset", "table_lever_arm",
+                                        "scale_factor_asymmetry", "rate_scale_factor", "cubic_scale_factor", "cross_coupling"});
   const auto positive_quantity = [](const JsonView& v, Dimension dimension) {
     const double x = read_non_negative_quantity(v, dimension);
     if (!(x > 0.0)) v.fail("expected a positive prior 1-sigma");
@@ -242,6 +243,12 @@ void read_prior(const JsonView& prior, PriorSettings& settings) {
   if (auto v = prior.find("g_sensitivity")) settings.extra.g_sensitivity = positive_quantity(*v, Dimension::g_sensitivity);
   if (auto v = prior.find("time_offset")) settings.extra.time_offset = positive_quantity(*v, Dimension::time);
   if (auto v = prior.find("table_lever_arm")) settings.extra.table_lever_arm = positive_quantity(*v, Dimension::length);
+  if (auto v = prior.find("scale_factor_asymmetry")) {
+    settings.extra.scale_factor_asymmetry = positive_quantity(*v, Dimension::dimensionless);
+  }
+  if (auto v = prior.find("rate_scale_factor")) settings.extra.rate_scale_factor = positive_quantity(*v, Dimension::rate_scale_factor);
+  if (auto v = prior.find("cubic_scale_factor")) settings.extra.cubic_scale_factor = positive_quantity(*v, Dimension::cubic_scale_factor);
+  if (auto v = prior.find("cross_coupling")) settings.extra.cross_coupling = positive_quantity(*v, Dimension::quadratic_scale_factor);
   if (auto v = prior.find("attitude")) settings.attitude_sigma = read_non_negative_quantity(*v, Dimension::angle);
   if (auto v = prior.find("velocity_mps")) settings.velocity_sigma = positive_number(*v);
   if (auto v = prior.find("gyro")) read_triad_prior(*v, Dimension::angular_rate, settings.gyro);
@@ -352,6 +359,11 @@ nlohmann::json calibration_settings_to_json(const CalibrationConfig& config) {
     j["prior_sigma"]["time_offset_s"] = config.prior.extra.time_offset;
     j["initial_estimate"]["real_data_terms"] = imu_extra_to_json(config.initial.extra);
   }
+  // The optional model terms' priors: only when estimated (results without them unchanged).
+  if (config.extra_terms.scale_factor_asymmetry) j["prior_sigma"]["scale_factor_asymmetry"] = config.prior.extra.scale_factor_asymmetry;
+  if (config.extra_terms.rate_scale_factor) j["prior_sigma"]["rate_scale_factor_per_radps"] = config.prior.extra.rate_scale_factor;
+  if (config.extra_terms.cubic_scale_factor) j["prior_sigma"]["cubic_scale_factor_per_mps2_squared"] = config.prior.extra.cubic_scale_factor;
+  if (config.extra_terms.cross_coupling) j["prior_sigma"]["cross_coupling_per_mps2"] = config.prior.extra.cross_coupling;
   if (config.extra_terms.table_lever_arm || !config.table_lever_arm.isZero(0.0)) {
     // Known value (term off) or initial estimate (term on) of the table lever arm.
     j["table_lever_arm"] = {{"value_m", {config.table_lever_arm.x(), config.table_lever_arm.y(), config.table_lever_arm.z()}},

@@ -93,13 +93,20 @@ Matrix3 read_matrix(const JsonView& value, Dimension dimension) {
 void read_triad(const JsonView& triad, bool gyro, TriadErrorSpec& errors, TriadNoiseSpec& noise, ImuExtraErrors& extra) {
   const std::string white = gyro ? "angle_random_walk" : "velocity_random_walk";
   if (gyro) {
-    reject_unknown_members(triad, {"bias", "scale_factor_error", "installation", white, "bias_instability", "g_sensitivity"});
+    reject_unknown_members(triad, {"bias", "scale_factor_error", "installation", white, "bias_instability", "g_sensitivity",
+                                   "scale_factor_asymmetry", "rate_scale_factor"});
     if (const std::optional<JsonView> g = triad.find("g_sensitivity")) {
       extra.gyro_g_sensitivity = read_matrix(*g, Dimension::g_sensitivity);
     }
+    if (const std::optional<JsonView> a = triad.find("scale_factor_asymmetry")) {
+      extra.gyro_scale_factor_asymmetry = read_vector(*a, Dimension::dimensionless, false);
+    }
+    if (const std::optional<JsonView> c = triad.find("rate_scale_factor")) {
+      extra.gyro_rate_scale_factor = read_vector(*c, Dimension::rate_scale_factor, false);
+    }
   } else {
     reject_unknown_members(triad, {"bias", "scale_factor_error", "installation", white, "bias_instability", "lever_arm",
-                                   "quadratic_scale_factor"});
+                                   "quadratic_scale_factor", "cubic_scale_factor", "cross_coupling"});
     if (const std::optional<JsonView> arm = triad.find("lever_arm")) {
       // {"y": [x, y, z], "z": [x, y, z]}: the y and z accelerometers from the x accelerometer.
       reject_unknown_members(*arm, {"y", "z"});
@@ -108,6 +115,17 @@ void read_triad(const JsonView& triad, bool gyro, TriadErrorSpec& errors, TriadN
     }
     if (const std::optional<JsonView> q = triad.find("quadratic_scale_factor")) {
       extra.accel_quadratic_scale_factor = read_vector(*q, Dimension::quadratic_scale_factor, false);
+    }
+    if (const std::optional<JsonView> k3 = triad.find("cubic_scale_factor")) {
+      extra.accel_cubic_scale_factor = read_vector(*k3, Dimension::cubic_scale_factor, false);
+    }
+    if (const std::optional<JsonView> k = triad.find("cross_coupling")) {
+      extra.accel_cross_coupling = read_matrix(*k, Dimension::quadratic_scale_factor);
+      for (std::size_t i = 0; i < 3; ++i) {
+        if (extra.accel_cross_coupling(static_cast<int>(i), static_cast<int>(i)) != 0.0) {
+          k->at(i).at(i).fail("expected 0 on the diagonal (accelerometer i's own square is quadratic_scale_factor)");
+        }
+      }
     }
   }
   const Dimension bias_dimension = gyro ? Dimension::angular_rate : Dimension::acceleration;

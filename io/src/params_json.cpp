@@ -64,6 +64,11 @@ nlohmann::json imu_extra_to_json(const ImuExtraErrors& extra) {
   out["accelerometer.quadratic_scale_factor"] = vector_json(extra.accel_quadratic_scale_factor);
   out["gyro.g_sensitivity"] = matrix_json(extra.gyro_g_sensitivity);
   out["time_offset"] = extra.time_offset;
+  // The optional model terms: written when not zero (files without them stay as they were).
+  if (!extra.gyro_scale_factor_asymmetry.isZero(0.0)) out["gyro.scale_factor_asymmetry"] = vector_json(extra.gyro_scale_factor_asymmetry);
+  if (!extra.gyro_rate_scale_factor.isZero(0.0)) out["gyro.rate_scale_factor"] = vector_json(extra.gyro_rate_scale_factor);
+  if (!extra.accel_cubic_scale_factor.isZero(0.0)) out["accelerometer.cubic_scale_factor"] = vector_json(extra.accel_cubic_scale_factor);
+  if (!extra.accel_cross_coupling.isZero(0.0)) out["accelerometer.cross_coupling"] = matrix_json(extra.accel_cross_coupling);
   return out;
 }
 
@@ -94,6 +99,21 @@ ImuExtraErrors read_imu_extra(const JsonView& object) {
     extra.accel_quadratic_scale_factor = Vector3(v->at(0).number(), v->at(1).number(), v->at(2).number());
   }
   if (auto v = object.find("gyro.g_sensitivity")) extra.gyro_g_sensitivity = read_number_matrix(*v);
+  const auto read_number_vector = [](const JsonView& value) {
+    if (!value.is_array() || value.size() != 3) value.fail_expected("an array of 3 numbers");
+    return Vector3(value.at(0).number(), value.at(1).number(), value.at(2).number());
+  };
+  if (auto v = object.find("gyro.scale_factor_asymmetry")) extra.gyro_scale_factor_asymmetry = read_number_vector(*v);
+  if (auto v = object.find("gyro.rate_scale_factor")) extra.gyro_rate_scale_factor = read_number_vector(*v);
+  if (auto v = object.find("accelerometer.cubic_scale_factor")) extra.accel_cubic_scale_factor = read_number_vector(*v);
+  if (auto v = object.find("accelerometer.cross_coupling")) {
+    extra.accel_cross_coupling = read_number_matrix(*v);
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (extra.accel_cross_coupling(static_cast<int>(i), static_cast<int>(i)) != 0.0) {
+        v->at(i).at(i).fail("expected 0 on the diagonal (accelerometer i's own square is the quadratic scale factor)");
+      }
+    }
+  }
   if (auto v = object.find("time_offset")) extra.time_offset = v->number();
   return extra;
 }

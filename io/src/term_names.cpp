@@ -19,6 +19,17 @@ ImuExtraTerms parse_imu_extra_terms(const std::string& list) {
       terms.g_sensitivity = true;
     } else if (item == "time-offset") {
       terms.time_offset = true;
+    } else if (item == "scale-factor-asymmetry") {
+      terms.scale_factor_asymmetry = true;
+    } else if (item == "rate-scale-factor") {
+      terms.rate_scale_factor = true;
+    } else if (item == "cubic-scale-factor") {
+      terms.cubic_scale_factor = true;
+    } else if (item == "cross-coupling") {
+      terms.cross_coupling = true;
+    } else if (item == "nonlinear") {
+      // The optional IEEE model terms (docs/formats.md "Optional model terms"); not part of "all".
+      terms.scale_factor_asymmetry = terms.rate_scale_factor = terms.cubic_scale_factor = terms.cross_coupling = true;
     } else if (item == "table-lever-arm") {
       terms.table_lever_arm = true;
     } else if (item == "all") {
@@ -28,7 +39,8 @@ ImuExtraTerms parse_imu_extra_terms(const std::string& list) {
     } else {
       throw std::invalid_argument("unknown term '" + item +
                                   "' (expected a comma-separated list of size-effect, quadratic-scale-factor, "
-                                  "g-sensitivity, time-offset, table-lever-arm, or all, none)");
+                                  "g-sensitivity, time-offset, table-lever-arm, scale-factor-asymmetry, rate-scale-factor, "
+                                  "cubic-scale-factor, cross-coupling, or all, nonlinear, none)");
     }
   }
   return terms;
@@ -44,6 +56,10 @@ std::string to_string(const ImuExtraTerms& terms) {
   add(terms.g_sensitivity, "g-sensitivity");
   add(terms.time_offset, "time-offset");
   add(terms.table_lever_arm, "table-lever-arm");
+  add(terms.scale_factor_asymmetry, "scale-factor-asymmetry");
+  add(terms.rate_scale_factor, "rate-scale-factor");
+  add(terms.cubic_scale_factor, "cubic-scale-factor");
+  add(terms.cross_coupling, "cross-coupling");
   return list.empty() ? "none" : list;
 }
 

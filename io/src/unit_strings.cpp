@@ -42,6 +42,10 @@ const std::vector<UnitDefinition> kQuadraticScaleFactor = {
 const std::vector<UnitDefinition> kGSensitivity = {{"rad/s/(m/s^2)", 1.0, 1.0},
                                                    {"deg/h/g", kDeg / kStandardGravity, kHour},
                                                    {"deg/s/g", kDeg / kStandardGravity, 1.0}};
+// 1 ppm/(deg/s) = 1e-6 / (pi / 180) per rad/s; 1 ug/g^3 = 1e-6 / 9.80665^2 per (m/s^2)^2.
+const std::vector<UnitDefinition> kRateScaleFactor = {{"s/rad", 1.0, 1.0}, {"ppm/(deg/s)", 1.0 / kDeg, 1e6}};
+const std::vector<UnitDefinition> kCubicScaleFactor = {{"s^4/m^2", 1.0, 1.0},
+                                                       {"ug/g^3", 1.0 / (kStandardGravity * kStandardGravity), 1e6}};
 const std::vector<UnitDefinition> kVelocity = {{"m/s", 1.0, 1.0}, {"mm/s", 1.0, 1e3}};
 const std::vector<UnitDefinition> kTime = {{"s", 1.0, 1.0}, {"ms", 1.0, 1e3}, {"min", 60.0, 1.0}, {"h", kHour, 1.0}};
 
@@ -95,6 +99,10 @@ std::string dimension_description(Dimension dimension) {
       return "a g-sensitivity";
     case Dimension::velocity:
       return "a velocity";
+    case Dimension::rate_scale_factor:
+      return "a rate-dependent scale factor";
+    case Dimension::cubic_scale_factor:
+      return "a cubic scale factor";
   }
   return "a quantity";
 }
@@ -123,6 +131,10 @@ const std::vector<UnitDefinition>& units_of(Dimension dimension) {
       return kGSensitivity;
     case Dimension::velocity:
       return kVelocity;
+    case Dimension::rate_scale_factor:
+      return kRateScaleFactor;
+    case Dimension::cubic_scale_factor:
+      return kCubicScaleFactor;
   }
   return kDimensionless;
 }

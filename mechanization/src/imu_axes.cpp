@@ -78,6 +78,12 @@ ImuExtraErrors imu_extra_in_imu_axes(const ImuExtraErrors& extra_b, const Matrix
   e.accel_quadratic_scale_factor = T.transpose() * extra_b.accel_quadratic_scale_factor;
   e.gyro_g_sensitivity = T.transpose() * extra_b.gyro_g_sensitivity * T;
   e.time_offset = extra_b.time_offset;
+  // Even terms (a |u|) change sign with their axis, odd ones (c u |u|, K3 u^3) do not; K_ij u_i u_j
+  // takes the sign of axis j: K_b = |T| K_imu T^T.
+  e.gyro_scale_factor_asymmetry = T.transpose() * extra_b.gyro_scale_factor_asymmetry;
+  e.gyro_rate_scale_factor = unsigned_permutation(T).transpose() * extra_b.gyro_rate_scale_factor;
+  e.accel_cubic_scale_factor = unsigned_permutation(T).transpose() * extra_b.accel_cubic_scale_factor;
+  e.accel_cross_coupling = unsigned_permutation(T).transpose() * extra_b.accel_cross_coupling * T;
   return e;
 }
 
@@ -88,6 +94,10 @@ ImuExtraErrors imu_extra_in_body_axes(const ImuExtraErrors& extra_imu, const Mat
   e.accel_quadratic_scale_factor = T * extra_imu.accel_quadratic_scale_factor;
   e.gyro_g_sensitivity = T * extra_imu.gyro_g_sensitivity * T.transpose();
   e.time_offset = extra_imu.time_offset;
+  e.gyro_scale_factor_asymmetry = T * extra_imu.gyro_scale_factor_asymmetry;
+  e.gyro_rate_scale_factor = unsigned_permutation(T) * extra_imu.gyro_rate_scale_factor;
+  e.accel_cubic_scale_factor = unsigned_permutation(T) * extra_imu.accel_cubic_scale_factor;
+  e.accel_cross_coupling = unsigned_permutation(T) * extra_imu.accel_cross_coupling * T.transpose();
   return e;
 }
 

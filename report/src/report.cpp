@@ -148,6 +148,7 @@ class StateQuantities {
       if (model == InstallationModel::full) {
         ImuExtraTerms all;
         all.size_effect = all.quadratic_scale_factor = all.g_sensitivity = all.time_offset = true;
+        all.scale_factor_asymmetry = all.rate_scale_factor = all.cubic_scale_factor = all.cross_coupling = true;
         add_imu_extra_groups(layout, all, ImuExtraSigma{}, ImuExtraErrors{});
         add_table_lever_arm_group(layout, ImuExtraSigma{}.table_lever_arm, Vector3::Zero());
       }
@@ -176,6 +177,8 @@ io::Dimension dimension_of(Quantity quantity) {
     case Quantity::quadratic_scale_factor: return io::Dimension::quadratic_scale_factor;
     case Quantity::g_sensitivity: return io::Dimension::g_sensitivity;
     case Quantity::time_offset: return io::Dimension::time;
+    case Quantity::rate_scale_factor: return io::Dimension::rate_scale_factor;
+    case Quantity::cubic_scale_factor: return io::Dimension::cubic_scale_factor;
   }
   return io::Dimension::angle;
 }

@@ -73,6 +73,14 @@ void validate(const ImuSpec& spec) {
       !x.gyro_g_sensitivity.allFinite() || !std::isfinite(x.time_offset)) {
     throw std::invalid_argument("IMU spec: a real-data term (lever arm, quadratic scale factor, g-sensitivity, time offset) is not finite");
   }
+  if (!x.gyro_scale_factor_asymmetry.allFinite() || !x.gyro_rate_scale_factor.allFinite() ||
+      !x.accel_cubic_scale_factor.allFinite() || !x.accel_cross_coupling.allFinite()) {
+    throw std::invalid_argument(
+        "IMU spec: an optional model term (scale-factor asymmetry, rate scale factor, cubic scale factor, cross-coupling) is not finite");
+  }
+  if (!x.accel_cross_coupling.diagonal().isZero(0.0)) {
+    throw std::invalid_argument("IMU spec: the accelerometer cross-coupling has a zero diagonal (the own square is quadratic_scale_factor)");
+  }
   if (!x.accel_lever_arm.col(0).isZero(0.0)) {
     throw std::invalid_argument("IMU spec: the x accelerometer defines the origin of the lever arms: its lever arm must be zero");
   }

@@ -88,12 +88,20 @@ class TriadNoiseProcess {
 // impulse (Delta omega x r_i) to int u, and (Delta omega x r_t) to the gyros' int f (u^2 of an
 // impulse is undefined; the quadratic term takes the smooth part). Outside
 // [0, duration] the table holds the kinematics of the ends (at rest before the start).
+// The optional model terms (imu_extra_errors.hpp) integrate their own functions of the sensed input:
+//   gyro:          u = (I + dC_g)^-1 omega_eff,  dtheta_i += a_i int |u_i| + c_i int u_i |u_i|
+//   accelerometer: dv_i += K3_i int u_i^3 + sum_{j != i} K_ij int u_i u_j
+// (the smooth part, as the quadratic term); without them the integrands are the ones above (the
+// same adaptive steps: the outputs of runs without them do not change).
 class ExtraSensorIntegrator {
  public:
   ExtraSensorIntegrator(const TurntableTrajectory& trajectory, const ImuParameters& truth, const ImuExtraErrors& extra,
                         const Vector3& table_lever_arm, const IncrementTolerance& tolerance)
       : trajectory_(trajectory), truth_(truth), extra_(extra), table_lever_arm_(table_lever_arm), tolerance_(tolerance) {
     C_a_inverse_ = (Matrix3::Identity() + truth.accelerometer.installation).inverse();
+    C_g_inverse_ = (Matrix3::Identity() + truth.gyro.installation).inverse();
+    gyro_nonlinear_ = has_gyro_nonlinearity(extra);
+    accel_nonlinear_ = !extra.accel_cubic_scale_factor.isZero(0.0) || !extra.accel_cross_coupling.isZero(0.0);
     // Each accelerometer's position from the table centre (column i = r_t + r_i).
     lever_arm_from_centre_ = extra.accel_lever_arm.colwise() + table_lever_arm;
   }
@@ -111,7 +119,45 @@ class ExtraSensorIntegrator {
     // The impulse of the rate jumps inside the window: int (omega_dot x r_t) = Delta omega x r_t.
     const Vector3 f_integral = Vector3(x[3], x[4], x[5]) + rate_jumps(t0, t0 + length).cross(r_t);
     const Vector3 dtheta_eff = Vector3(x[0], x[1], x[2]) + extra_.gyro_g_sensitivity * f_integral;
+    if (gyro_nonlinear_) return measure_increment(truth_.gyro, dtheta_eff, length) + gyro_nonlinear_terms(t0, length);
     return measure_increment(truth_.gyro, dtheta_eff, length);
+  }
+
+  // a_i int |u_i| + c_i int u_i |u_i| over the window, u = (I + dC_g)^-1 (omega_ib_b + G f_imu).
+  Vector3 gyro_nonlinear_terms(double t0, double length) const {
+    const Vector3 r_t = table_lever_arm_;
+    const Matrix3 Ci = C_g_inverse_;
+    const Matrix3 G = extra_.gyro_g_sensitivity;
+    const std::array<double, 6> x = integrate<6>(t0, length, [&r_t, &Ci, &G](const TurntableKinematics& k, std::array<double, 6>& d,
+                                                                     const Vector3& omega, const Vector3& omega_dot) {
+      const Vector3 f = k.f_ib_b + omega.cross(omega.cross(r_t)) + omega_dot.cross(r_t);
+      const Vector3 u = Ci * (k.omega_ib_b + G * f);
+      d = {std::abs(u.x()), std::abs(u.y()), std::abs(u.z()), u.x() * std::abs(u.x()), u.y() * std::abs(u.y()), u.z() * std::abs(u.z())};
+    });
+    Vector3 out;
+    for (int a = 0; a < 3; ++a) {
+      out(a) = extra_.gyro_scale_factor_asymmetry(a) * x[static_cast<std::size_t>(a)] +
+               extra_.gyro_rate_scale_factor(a) * x[static_cast<std::size_t>(3 + a)];
+    }
+    return out;
+  }
+
+  // K3_i int u_i^3 + sum_{j != i} K_ij int u_i u_j over the window (smooth part).
+  Vector3 accelerometer_nonlinear_terms(double t0, double length) const {
+    const Matrix3& r = lever_arm_from_centre_;
+    const Matrix3 Ci = C_a_inverse_;
+    const std::array<double, 6> x = integrate<6>(t0, length, [&r, &Ci](const TurntableKinematics& k, std::array<double, 6>& d,
+                                                                const Vector3& omega, const Vector3& omega_dot) {
+      const Vector3 u = Ci * (k.f_ib_b + size_effect(r, omega, omega_dot));
+      d = {u.x() * u.x() * u.x(), u.y() * u.y() * u.y(), u.z() * u.z() * u.z(), u.x() * u.y(), u.x() * u.z(), u.y() * u.z()};
+    });
+    const Matrix3& K = extra_.accel_cross_coupling;
+    Vector3 out;
+    for (int a = 0; a < 3; ++a) out(a) = extra_.accel_cubic_scale_factor(a) * x[static_cast<std::size_t>(a)];
+    out(0) += K(0, 1) * x[3] + K(0, 2) * x[4];
+    out(1) += K(1, 0) * x[3] + K(1, 2) * x[5];
+    out(2) += K(2, 0) * x[4] + K(2, 1) * x[5];
+    return out;
   }
 
   Vector3 accelerometer(double t0, double length) const {
@@ -135,6 +181,7 @@ class ExtraSensorIntegrator {
       dv(a) = (1.0 + e.scale_factor_error(a)) * x[static_cast<std::size_t>(a)] +
               extra_.accel_quadratic_scale_factor(a) * x[static_cast<std::size_t>(3 + a)] + e.bias(a) * length;
     }
+    if (accel_nonlinear_) dv += accelerometer_nonlinear_terms(t0, length);
     return dv;
   }
 
@@ -211,7 +258,10 @@ class ExtraSensorIntegrator {
   Vector3 table_lever_arm_;
   IncrementTolerance tolerance_;
   Matrix3 C_a_inverse_;
+  Matrix3 C_g_inverse_;
   Matrix3 lever_arm_from_centre_;
+  bool gyro_nonlinear_ = false;
+  bool accel_nonlinear_ = false;
 };
 
 }  // namespace

@@ -145,7 +145,7 @@ TEST_CASE("imu extra terms: groups, names, state round trip and F_np columns", "
   CHECK(mixed.accel_quadratic_scale_factor == e.accel_quadratic_scale_factor);
 
   // F_np columns: phi rows -C J_omega, dv rows C J_f, at the groups' offsets.
-  ImuExtraJacobian J;
+  ImuExtraJacobian J = ImuExtraJacobian::Zero();
   std::mt19937_64 rng(3);
   std::normal_distribution<double> n(0.0, 1.0);
   for (int r = 0; r < 6; ++r) {
@@ -156,7 +156,7 @@ TEST_CASE("imu extra terms: groups, names, state round trip and F_np columns", "
   F.F_np.setZero(6, layout.parameter_size());
   add_imu_extra_columns(layout, C, J, F);
   constexpr double kRoundOff = 1e-14;  // products of O(1) numbers
-  CHECK((F.F_np.block(0, 24, 3, 19) + C * J.topRows<3>()).norm() < kRoundOff);
-  CHECK((F.F_np.block(3, 24, 3, 19) - C * J.bottomRows<3>()).norm() < kRoundOff);
+  CHECK((F.F_np.block(0, 24, 3, 19) + C * J.topLeftCorner<3, 19>()).norm() < kRoundOff);
+  CHECK((F.F_np.block(3, 24, 3, 19) - C * J.bottomLeftCorner<3, 19>()).norm() < kRoundOff);
   CHECK(F.F_np.leftCols(24).isZero(0.0));
 }

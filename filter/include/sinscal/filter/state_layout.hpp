@@ -53,6 +53,8 @@ enum class Quantity {
   quadratic_scale_factor,  // [1/(m/s^2)]
   g_sensitivity,           // [rad/s per m/s^2]
   time_offset,             // [s]
+  rate_scale_factor,       // [1/(rad/s)] (gyro rate-dependent scale factor)
+  cubic_scale_factor,      // [1/(m/s^2)^2] (accelerometer cubic term)
 };
 
 /// Fixed offsets of the navigation error states.

@@ -29,6 +29,8 @@ inline EngineeringUnit engineering_unit(Quantity quantity) {
     case Quantity::quadratic_scale_factor: return {"ug/g^2", units::kMicroG / (units::kStandardGravity * units::kStandardGravity)};
     case Quantity::g_sensitivity: return {"deg/h/g", units::kDegPerHour / units::kStandardGravity};
     case Quantity::time_offset: return {"ms", 1e-3};
+    case Quantity::rate_scale_factor: return {"ppm/(deg/s)", units::kPpm / units::kDeg};
+    case Quantity::cubic_scale_factor: return {"ug/g^3", units::kMicroG / (units::kStandardGravity * units::kStandardGravity * units::kStandardGravity)};
   }
   return {"arcsec", units::kArcsec};  // not reached: every quantity is listed
 }

@@ -14,6 +14,10 @@
 //     from the x accelerometer (the origin) in body axes, "mm"/"cm"/"m";
 //   accelerometer.quadratic_scale_factor: [3] per axis, "ug/g^2";
 //   time_offset: the accelerometer channel lags the gyro channel by this, "ms" (SI: s).
+// Optional model terms (docs/formats.md "Optional model terms"):
+//   gyro.scale_factor_asymmetry: [3], "ppm"; gyro.rate_scale_factor: [3], "ppm/(deg/s)";
+//   accelerometer.cubic_scale_factor: [3], "ug/g^3"; accelerometer.cross_coupling: 3 x 3 with a
+//     zero diagonal, row i = accelerometer i, column j = the product u_i u_j, "ug/g^2".
 // (model: mechanization/imu_extra_errors.hpp).
 // An error term (bias, scale_factor_error: a 3-vector; installation: 3x3 with a zero diagonal) is
 //   - fixed:  [x, y, z] (numbers in SI or strings with units) / [[...],[...],[...]], or one value

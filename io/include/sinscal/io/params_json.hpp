@@ -40,6 +40,9 @@ nlohmann::json imu_parameters_to_json(const ImuParameters& parameters);
 ///   {"accelerometer.lever_arm": [[3],[3],[3]] (row i = accelerometer i's position r_i [m]; row 0,
 ///    the x accelerometer, is the origin and zero), "accelerometer.quadratic_scale_factor": [3]
 ///    [1/(m/s^2)], "gyro.g_sensitivity": [[3],[3],[3]] [rad/s per m/s^2], "time_offset": s [s]}
+/// and, only when not zero, the optional model terms "gyro.scale_factor_asymmetry": [3] [-],
+/// "gyro.rate_scale_factor": [3] [1/(rad/s)], "accelerometer.cubic_scale_factor": [3]
+/// [1/(m/s^2)^2], "accelerometer.cross_coupling": [[3],[3],[3]] (zero diagonal) [1/(m/s^2)],
 /// written as member "real_data_terms" of truth.json and of a calibration result.
 nlohmann::json imu_extra_to_json(const ImuExtraErrors& extra);
 /// Reads it back (every member optional, absent = zero). Throws InputError on a wrong shape or a

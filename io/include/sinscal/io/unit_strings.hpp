@@ -27,6 +27,8 @@ enum class Dimension {
   quadratic_scale_factor,  // 1/(m/s^2) = s^2/m (accelerometer second-order scale factor)
   g_sensitivity,         // rad/s per m/s^2 = rad s/m (gyro g-sensitivity)
   velocity,              // m/s (velocity increments, accelerometer pulse weights)
+  rate_scale_factor,     // 1/(rad/s) = s/rad (gyro rate-dependent scale factor)
+  cubic_scale_factor,    // 1/(m/s^2)^2 = s^4/m^2 (accelerometer cubic term)
 };
 
 /// Standard gravity used by the units g, mg, ug (CGPM 1901): 9.80665 m/s^2.
