@@ -148,12 +148,17 @@ class StateQuantities {
       if (model == InstallationModel::full) {
         ImuExtraTerms all;
         all.size_effect = all.quadratic_scale_factor = all.g_sensitivity = all.time_offset = true;
-        all.scale_factor_asymmetry = all.rate_scale_factor = all.cubic_scale_factor = all.cross_coupling = true;
         add_imu_extra_groups(layout, all, ImuExtraSigma{}, ImuExtraErrors{});
         add_table_lever_arm_group(layout, ImuExtraSigma{}.table_lever_arm, Vector3::Zero());
       }
       for (std::size_t i = 0; i < layout.names().size(); ++i) quantity_.emplace(layout.names()[i], layout.quantities()[i]);
     }
+    // The optional model terms in a layout of their own (with the others it would exceed kMaxStates).
+    StateLayout nonlinear(InstallationModel::full);
+    ImuExtraTerms terms;
+    terms.scale_factor_asymmetry = terms.rate_scale_factor = terms.cubic_scale_factor = terms.cross_coupling = true;
+    add_imu_extra_groups(nonlinear, terms, ImuExtraSigma{}, ImuExtraErrors{});
+    for (std::size_t i = 0; i < nonlinear.names().size(); ++i) quantity_.emplace(nonlinear.names()[i], nonlinear.quantities()[i]);
   }
   std::optional<Quantity> of(const std::string& name) const {
     const auto it = quantity_.find(name);

@@ -122,7 +122,7 @@ TEST_CASE("calibrate --terms nonlinear recovers the simulated optional model ter
   CHECK_THAT(cal.out, Catch::Contains("24 of 24 parameters within 3 sigma of the truth"));
 }
 
-TEST_CASE("observability and design accept the optional model terms; all does not include them",
+TEST_CASE("observability and design accept the optional model terms, all leaves them out",
           "[cli][observability][design][nonlinear]") {
   const TemporaryDirectory dir;
   const auto obs = run_command({kExe, "observability", kSource + "/data/sequences/short.json", "--terms",

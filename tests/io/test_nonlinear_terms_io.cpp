@@ -78,7 +78,7 @@ TEST_CASE("optional model terms: the SI members round-trip and are absent when z
   CHECK_THROWS_WITH(read_imu_extra(JsonView(bad, "t.json")), Catch::Contains("gyro.rate_scale_factor") && Catch::Contains("3 numbers"));
 }
 
-TEST_CASE("optional model terms: --terms names; all is what it was", "[nonlinear][terms]") {
+TEST_CASE("optional model terms: --terms names, all as before them", "[nonlinear][terms]") {
   const ImuExtraTerms all = parse_imu_extra_terms("all");
   CHECK(to_string(all) == "size-effect,quadratic-scale-factor,g-sensitivity,time-offset");
   CHECK_FALSE(all.scale_factor_asymmetry);
