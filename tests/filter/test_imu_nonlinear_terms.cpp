@@ -170,7 +170,7 @@ TEST_CASE("optional model terms: the Jacobian columns match finite differences w
   check_columns(gyro_triad(), accel_triad(), every_term(), false);
 }
 
-TEST_CASE("optional model terms: zero terms leave compensate_sample bit-identical", "[imu_extra][nonlinear]") {
+TEST_CASE("optional model terms: with them zero the gyro path is the triad model and the first 19 columns are unchanged", "[imu_extra][nonlinear]") {
   // The shipped runs' outputs depend on this (scripts/compare_outputs.sh checks them byte for byte).
   ImuExtraErrors base = every_term();
   base.gyro_scale_factor_asymmetry.setZero();
