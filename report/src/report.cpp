@@ -153,6 +153,12 @@ class StateQuantities {
       }
       for (std::size_t i = 0; i < layout.names().size(); ++i) quantity_.emplace(layout.names()[i], layout.quantities()[i]);
     }
+    // The optional model terms in a layout of their own (with the others it would exceed kMaxStates).
+    StateLayout nonlinear(InstallationModel::full);
+    ImuExtraTerms terms;
+    terms.scale_factor_asymmetry = terms.rate_scale_factor = terms.cubic_scale_factor = terms.cross_coupling = true;
+    add_imu_extra_groups(nonlinear, terms, ImuExtraSigma{}, ImuExtraErrors{});
+    for (std::size_t i = 0; i < nonlinear.names().size(); ++i) quantity_.emplace(nonlinear.names()[i], nonlinear.quantities()[i]);
   }
   std::optional<Quantity> of(const std::string& name) const {
     const auto it = quantity_.find(name);
@@ -176,6 +182,8 @@ io::Dimension dimension_of(Quantity quantity) {
     case Quantity::quadratic_scale_factor: return io::Dimension::quadratic_scale_factor;
     case Quantity::g_sensitivity: return io::Dimension::g_sensitivity;
     case Quantity::time_offset: return io::Dimension::time;
+    case Quantity::rate_scale_factor: return io::Dimension::rate_scale_factor;
+    case Quantity::cubic_scale_factor: return io::Dimension::cubic_scale_factor;
   }
   return io::Dimension::angle;
 }
