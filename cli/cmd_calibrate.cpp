@@ -26,6 +26,7 @@
 #include "sinscal/io/calibration_result.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/temperature_coefficients_json.hpp"
 #include "sinscal/io/misfit_text.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/run_manifest.hpp"
@@ -126,6 +127,34 @@ void add_table_lever_arm_rows(std::vector<Row>& rows, const CalibrationResult& r
   }
 }
 
+// Rows of the temperature coefficients (--terms temperature), named as their states, truth from
+// truth.json's "temperature_coefficients" (the simulator's, SI per degC).
+void add_temperature_rows(std::vector<Row>& rows, const CalibrationResult& result,
+                          const std::optional<TemperatureCoefficients>& truth) {
+  const StateLayout& layout = result.layout;
+  if (!has_temperature_groups(layout)) return;
+  Eigen::VectorXd truth_state = Eigen::VectorXd::Zero(layout.size());
+  if (truth) {
+    const std::pair<const char*, Vector3> groups[] = {{kGyroBiasTemperatureGroup, truth->gyro.bias},
+                                                      {kGyroScaleFactorTemperatureGroup, truth->gyro.scale_factor_error},
+                                                      {kAccelBiasTemperatureGroup, truth->accelerometer.bias},
+                                                      {kAccelScaleFactorTemperatureGroup, truth->accelerometer.scale_factor_error}};
+    for (const auto& [name, value] : groups) truth_state.segment<3>(layout.find_group(name)->offset) = value;
+  }
+  for (const StateGroup& group : layout.groups()) {
+    if (group.name != kGyroBiasTemperatureGroup && group.name != kGyroScaleFactorTemperatureGroup &&
+        group.name != kAccelBiasTemperatureGroup && group.name != kAccelScaleFactorTemperatureGroup) {
+      continue;
+    }
+    for (int c = 0; c < group.size; ++c) {
+      const int i = group.offset + c;
+      rows.push_back({group.names[static_cast<std::size_t>(c)], engineering_unit(group.quantity), result.state_estimate(i),
+                      std::sqrt(std::max(result.covariance(i, i), 0.0)),
+                      truth ? std::optional<double>(truth_state(i)) : std::nullopt});
+    }
+  }
+}
+
 void print_table(std::ostream& out, const std::vector<Row>& rows, bool with_truth) {
   // 22 wide (the SPEC rows); wider when a real-data term's name needs it.
   int label_width = 22;
@@ -159,7 +188,9 @@ struct Truth {
   std::optional<ImuParameters> parameters;
   std::optional<ImuExtraErrors> extra;
   std::optional<Vector3> table_lever_arm;
+  std::optional<TemperatureCoefficients> temperature;  // truth.json "temperature_coefficients"
 };
+
 
 Truth load_truth(const std::string& path) {
   Truth truth;
@@ -167,6 +198,9 @@ Truth load_truth(const std::string& path) {
     truth.parameters = io::load_imu_parameters(path);
     truth.extra = io::load_imu_extra(path);
     truth.table_lever_arm = io::load_table_lever_arm(path);
+    if (const std::optional<io::LinearTemperatureModel> t = io::load_temperature_coefficients(path)) {
+      truth.temperature = t->coefficients;
+    }
   }
   return truth;
 }
@@ -246,6 +280,7 @@ void print_parameters(std::ostream& out, const runs::CalibrateOutcome& outcome, 
   }
   add_extra_rows(rows, result, truth.extra);
   add_table_lever_arm_rows(rows, result, truth.table_lever_arm);
+  add_temperature_rows(rows, result, truth.temperature);
   print_table(out, rows, truth.parameters.has_value());
 }
 

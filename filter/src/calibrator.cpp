@@ -76,6 +76,7 @@ StateLayout calibration_layout(const CalibrationConfig& config) {
   if (config.extra_terms.table_lever_arm) {
     add_table_lever_arm_group(layout, config.prior.extra.table_lever_arm, config.table_lever_arm);
   }
+  if (config.extra_terms.temperature) add_temperature_groups(layout, config.temperature);
   return layout;
 }
 
@@ -171,7 +172,9 @@ class ReferenceInterpolator {
 // mechanization (position held at the site).
 class DataFrontEnd {
  public:
-  DataFrontEnd(const CalibrationConfig& config, ImuSource& imu, bool windows) : imu_(imu), windows_(windows) {
+  DataFrontEnd(const CalibrationConfig& config, ImuSource& imu, bool windows)
+      : imu_(imu), windows_(windows), temperature_(config.extra_terms.temperature),
+        reference_temperature_c_(config.temperature.reference_c) {
     strapdown_config_.gravity = config.gravity;
     strapdown_config_.position_mode = PositionMode::fixed;
     site_ = config.site;
@@ -202,14 +205,29 @@ class DataFrontEnd {
     if (!(dt > 0.0)) throw std::invalid_argument("IMU time stamps are not increasing");
     Vector3 dtheta_b;
     Vector3 dv_b;
+    // With the temperature coefficients: the triads' errors at the sample's temperature
+    // (temperature_states.hpp); otherwise the estimates themselves.
+    std::optional<ImuParameters> at_temperature;
+    interval.temperature_offset.reset();
+    if (temperature_) {
+      if (!std::isfinite(sample_.temperature_c)) {
+        throw std::invalid_argument("the IMU sample at t = " + number_text(sample_.t) +
+                                    " s has no temperature: the temperature coefficients need the IMU file's temp_c column");
+      }
+      const double dT = sample_.temperature_c - reference_temperature_c_;
+      interval.temperature_offset = dT;
+      at_temperature = ImuParameters{estimate.gyro_at(dT), estimate.accelerometer_at(dT)};
+    }
+    const TriadErrors& gyro = at_temperature ? at_temperature->gyro : estimate.gyro();
+    const TriadErrors& accelerometer = at_temperature ? at_temperature->accelerometer : estimate.accelerometer();
     if (windows_) {
-      interval.compensated = compensate_sample(estimate.gyro(), estimate.accelerometer(), estimate.extra(), window(dt));
+      interval.compensated = compensate_sample(gyro, accelerometer, estimate.extra(), window(dt));
       dtheta_b = interval.compensated->dtheta_b;
       dv_b = interval.compensated->dv_b;
     } else {
       interval.compensated.reset();
-      dtheta_b = compensate_increment(estimate.gyro(), sample_.dtheta, dt);
-      dv_b = compensate_increment(estimate.accelerometer(), sample_.dv, dt);
+      dtheta_b = compensate_increment(gyro, sample_.dtheta, dt);
+      dv_b = compensate_increment(accelerometer, sample_.dv, dt);
     }
     const Matrix3 C_prev = strapdown_->state().q_n_b.toRotationMatrix();
     const Vector3 v_prev = strapdown_->state().v_n;
@@ -269,6 +287,8 @@ class DataFrontEnd {
 
   ImuSource& imu_;
   bool windows_;
+  bool temperature_;               // the temperature coefficients are estimated
+  double reference_temperature_c_; // T0 [degC]
   StrapdownConfig strapdown_config_;
   Geodetic site_;
   std::optional<Strapdown> strapdown_;

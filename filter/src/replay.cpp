@@ -75,6 +75,7 @@ void ClosedLoopEstimate::refresh() {
   gyro_ = errors(layout_->gyro());
   accelerometer_ = errors(layout_->accelerometer());
   extra_ = imu_extra_from_state(*layout_, state_, extra_initial_);
+  temperature_ = temperature_coefficients_from_state(*layout_, state_);
 }
 
 // ---- Replay ----
@@ -82,6 +83,18 @@ void ClosedLoopEstimate::refresh() {
 ErrorDynamics interval_dynamics(const StateLayout& layout, const ReplayInterval& interval,
                                 const ClosedLoopEstimate& estimate) {
   const ErrorModelPoint& point = interval.point;
+  if (interval.temperature_offset) {
+    // Linearised at the triads' errors at the sample's temperature (temperature_states.hpp).
+    const double dT = *interval.temperature_offset;
+    const TriadErrors accelerometer = estimate.accelerometer_at(dT);
+    ErrorDynamics F = error_dynamics(layout, point, estimate.gyro_at(dT), accelerometer);
+    if (interval.compensated) {
+      add_imu_extra_columns(layout, point.C_n_b,
+                            imu_extra_jacobian(accelerometer, estimate.extra(), *interval.compensated, point.dt), F);
+    }
+    add_temperature_columns(layout, dT, F);
+    return F;
+  }
   ErrorDynamics F = error_dynamics(layout, point, estimate.gyro(), estimate.accelerometer());
   if (interval.compensated) {
     add_imu_extra_columns(layout, point.C_n_b,

@@ -253,8 +253,10 @@ bool ImuCsvReader::next(ImuSample& sample) {
   sample.t = v[0];
   sample.dtheta = Vector3(v[1], v[2], v[3]);
   sample.dv = Vector3(v[4], v[5], v[6]);
+  sample.temperature_c = kNoTemperature;
   if (has_temperature()) {
     const double temperature_c = v[7];
+    sample.temperature_c = temperature_c;
     if (!(temperature_c >= kMinTemperatureC && temperature_c <= kMaxTemperatureC)) {
       reader_.fail("column 8 (temp_c): expected a temperature in degC within [" + number_text(kMinTemperatureC) +
                    ", " + number_text(kMaxTemperatureC) + "], got " + number_text(temperature_c) +
@@ -320,8 +322,8 @@ void NumericCsvWriter::flush() {
 }
 
 void ImuCsvWriter::write(const ImuSample& s) {
-  const double v[7] = {s.t, s.dtheta.x(), s.dtheta.y(), s.dtheta.z(), s.dv.x(), s.dv.y(), s.dv.z()};
-  writer_.write_row(v, 7);
+  const double v[8] = {s.t, s.dtheta.x(), s.dtheta.y(), s.dtheta.z(), s.dv.x(), s.dv.y(), s.dv.z(), s.temperature_c};
+  writer_.write_row(v, temperature_ ? 8 : 7);
 }
 
 }  // namespace sinscal::io

@@ -278,6 +278,7 @@ ImuSample body_axes_sample(const ImuLayout& layout, const ImuSample& raw, double
   s.t = raw.t;
   s.dtheta = in_body_axes(layout.C_b_imu, increment_from_raw(layout.gyro, raw.dtheta, dt));
   s.dv = in_body_axes(layout.C_b_imu, increment_from_raw(layout.accelerometer, raw.dv, dt));
+  s.temperature_c = raw.temperature_c;
   return s;
 }
 
@@ -286,6 +287,7 @@ ImuSample layout_sample(const ImuLayout& layout, const ImuSample& sample_b, doub
   s.t = sample_b.t;
   s.dtheta = raw_from_increment(layout.gyro, layout.C_b_imu.transpose() * sample_b.dtheta, dt);
   s.dv = raw_from_increment(layout.accelerometer, layout.C_b_imu.transpose() * sample_b.dv, dt);
+  s.temperature_c = sample_b.temperature_c;
   return s;
 }
 

@@ -144,6 +144,39 @@ void read_triad(const JsonView& triad, bool gyro, TriadErrorSpec& errors, TriadN
   }
 }
 
+// "temperature": {"profile": [[t, T], ...], "reference_c": T0, "gyro": {"bias_per_degc": ...,
+// "scale_factor_error_per_degc": ...}, "accelerometer": {...}} (docs/simulator.md). A coefficient
+// is written in its parameter's unit and means that much per degC ("0.002 deg/h": 0.002 deg/h/degC).
+TemperatureSpec read_temperature(const JsonView& value) {
+  if (!value.is_object()) value.fail_expected("{\"profile\": [[t, degC], ...], \"reference_c\": ..., \"gyro\": {...}, ...}");
+  reject_unknown_members(value, {"profile", "reference_c", "gyro", "accelerometer"});
+  TemperatureSpec t;
+  const JsonView profile = value.at("profile");
+  if (!profile.is_array() || profile.size() == 0) profile.fail_expected("a non-empty array of [time, degC] points");
+  for (std::size_t i = 0; i < profile.size(); ++i) {
+    const JsonView point = profile.at(i);
+    if (!point.is_array() || point.size() != 2) point.fail_expected("a point [time, degC] (time in s or e.g. \"10 min\")");
+    const double time = read_quantity(point.at(0), Dimension::time);
+    const double celsius = point.at(1).number();
+    if (!(celsius >= -273.15 && celsius <= 200.0)) point.at(1).fail("expected a temperature in degC within [-273.15, 200]");
+    if (i > 0 && !(time > t.profile.back()[0])) point.at(0).fail("expected times that increase along the profile");
+    t.profile.push_back({time, celsius});
+  }
+  if (const std::optional<JsonView> reference = value.find("reference_c")) t.reference_c = reference->number();
+  const auto triad = [&](const char* name, Dimension bias_dimension, Vector3& bias, Vector3& scale_factor) {
+    const std::optional<JsonView> v = value.find(name);
+    if (!v) return;
+    reject_unknown_members(*v, {"bias_per_degc", "scale_factor_error_per_degc"});
+    if (const std::optional<JsonView> b = v->find("bias_per_degc")) bias = read_vector(*b, bias_dimension, false);
+    if (const std::optional<JsonView> k = v->find("scale_factor_error_per_degc")) {
+      scale_factor = read_vector(*k, Dimension::dimensionless, false);
+    }
+  };
+  triad("gyro", Dimension::angular_rate, t.gyro_bias_per_degc, t.gyro_scale_factor_per_degc);
+  triad("accelerometer", Dimension::acceleration, t.accel_bias_per_degc, t.accel_scale_factor_per_degc);
+  return t;
+}
+
 }  // namespace
 
 ImuSpec read_imu_spec(const JsonView& root) {
@@ -151,7 +184,7 @@ ImuSpec read_imu_spec(const JsonView& root) {
     root.fail_expected("an IMU spec object {\"gyro\": {...}, \"accelerometer\": {...}, ...}");
   }
   reject_unknown_members(root, {"description", "gyro", "accelerometer", "reference_attitude_noise",
-                                "reference_decimation", "time_offset", "table_lever_arm", "quantisation"});
+                                "reference_decimation", "time_offset", "table_lever_arm", "quantisation", "temperature"});
   if (const std::optional<JsonView> description = root.find("description")) {
     (void)description->string();
   }
@@ -195,6 +228,7 @@ ImuSpec read_imu_spec(const JsonView& root) {
       spec.quantisation.accelerometer = weight(*a, Dimension::velocity);
     }
   }
+  if (const std::optional<JsonView> temperature = root.find("temperature")) spec.temperature = read_temperature(*temperature);
   try {
     validate(spec);
   } catch (const std::invalid_argument& e) {

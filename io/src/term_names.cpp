@@ -21,6 +21,8 @@ ImuExtraTerms parse_imu_extra_terms(const std::string& list) {
       terms.time_offset = true;
     } else if (item == "table-lever-arm") {
       terms.table_lever_arm = true;
+    } else if (item == "temperature") {
+      terms.temperature = true;
     } else if (item == "all") {
       // The IMU's terms; the table lever arm (the mounting) is named on its own.
       terms.size_effect = terms.quadratic_scale_factor = terms.g_sensitivity = terms.time_offset = true;
@@ -28,7 +30,7 @@ ImuExtraTerms parse_imu_extra_terms(const std::string& list) {
     } else {
       throw std::invalid_argument("unknown term '" + item +
                                   "' (expected a comma-separated list of size-effect, quadratic-scale-factor, "
-                                  "g-sensitivity, time-offset, table-lever-arm, or all, none)");
+                                  "g-sensitivity, time-offset, table-lever-arm, temperature, or all, none)");
     }
   }
   return terms;
@@ -44,6 +46,7 @@ std::string to_string(const ImuExtraTerms& terms) {
   add(terms.g_sensitivity, "g-sensitivity");
   add(terms.time_offset, "time-offset");
   add(terms.table_lever_arm, "table-lever-arm");
+  add(terms.temperature, "temperature");
   return list.empty() ? "none" : list;
 }
 

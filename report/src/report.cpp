@@ -176,6 +176,10 @@ io::Dimension dimension_of(Quantity quantity) {
     case Quantity::quadratic_scale_factor: return io::Dimension::quadratic_scale_factor;
     case Quantity::g_sensitivity: return io::Dimension::g_sensitivity;
     case Quantity::time_offset: return io::Dimension::time;
+    // Per degC: a bound is read in the parameter's own dimension (e.g. "0.01 deg/h" per degC).
+    case Quantity::gyro_bias_per_degc: return io::Dimension::angular_rate;
+    case Quantity::accelerometer_bias_per_degc: return io::Dimension::acceleration;
+    case Quantity::scale_factor_per_degc: return io::Dimension::dimensionless;
   }
   return io::Dimension::angle;
 }

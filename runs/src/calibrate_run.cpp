@@ -191,6 +191,11 @@ PreparedCalibration prepare_calibration(const CalibrateRequest& o) {
     config.noise.gyro_arw = o.white_noise->gyro_arw;
     config.noise.accel_vrw = o.white_noise->accel_vrw;
   }
+  if (config.extra_terms.temperature && !manifest.imu_layout.is_default()) {
+    io::throw_input_error(o.run, "imu_axes",
+                          "the temperature term (--terms temperature) is estimated in the default imu.csv layout only: "
+                          "expected no imu_axes or imu_units (convert the file with sinscal import first)");
+  }
   set_read_options(r, o.allow_gaps);
   r.layout = calibration_layout(config);
   r.filter_config = in_body_axes(config, manifest.imu_layout);
@@ -209,6 +214,11 @@ CalibrationSources::CalibrationSources(const PreparedCalibration& run)
       memoized_imu_(run.manifest.imu_layout.is_default() ? static_cast<ImuSource&>(csv_imu_) : imu_b_,
                     kMemoizedBytes / sizeof(ImuSample)),
       csv_reference_(open_reference(run)) {
+  if (run.config.extra_terms.temperature && !csv_imu_.has_temperature_column()) {
+    io::throw_input_error(run.manifest.imu_path, "line 1",
+                          "the temperature term (--terms temperature) needs the IMU temperature: expected the header " +
+                              std::string(io::kImuCsvTemperatureHeader) + " (a temp_c column in degC)");
+  }
   if (csv_reference_) memoized_reference_.emplace(*csv_reference_, kMemoizedBytes / sizeof(ReferenceSample));
   ReferenceSource* reference = memoized_reference_ ? &*memoized_reference_ : nullptr;
   // The glitch pre-scan (runs/glitch_scan.hpp): the passes read the spikes replaced and the bad

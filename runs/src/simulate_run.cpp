@@ -46,6 +46,11 @@ io::ImuLayout output_layout(const SimulateRequest& options, const ImuSpec& spec)
   };
   pulses(spec.quantisation.gyro, layout.gyro, "gyro");
   pulses(spec.quantisation.accelerometer, layout.accelerometer, "accelerometer");
+  if (!layout.is_default() && spec.temperature.any()) {
+    io::throw_input_error(options.imu_spec_path, "temperature",
+                          "a temperature profile is simulated in the default imu.csv layout only: expected no --imu-axes "
+                          "or --imu-units");
+  }
   if (!keeps_axis_order(layout.C_b_imu) && !spec.extra.accel_lever_arm.isZero(0.0)) {
     io::throw_input_error(options.imu_spec_path, "accelerometer.lever_arm",
                       "the size effect's lever arms are measured from the x accelerometer, which --imu-axes " +
@@ -65,6 +70,16 @@ nlohmann::json truth_to_json(const ImuParameters& truth, const ImuSpec& spec, co
   // The mounting's table lever arm [m], only when not zero.
   if (!spec.table_lever_arm.isZero(0.0)) {
     truth_json["table_lever_arm"] = {spec.table_lever_arm.x(), spec.table_lever_arm.y(), spec.table_lever_arm.z()};
+  }
+  // The temperature profile's first-order coefficients (per degC, SI) about its reference temperature.
+  if (spec.temperature.any()) {
+    const TemperatureSpec& t = spec.temperature;
+    const auto v = [](const Vector3& x) { return nlohmann::json{x.x(), x.y(), x.z()}; };
+    truth_json["temperature_coefficients"] = {
+        {"reference_temperature_c", t.reference_c},
+        {"gyro", {{"bias_per_degc", v(t.gyro_bias_per_degc)}, {"scale_factor_error_per_degc", v(t.gyro_scale_factor_per_degc)}}},
+        {"accelerometer",
+         {{"bias_per_degc", v(t.accel_bias_per_degc)}, {"scale_factor_error_per_degc", v(t.accel_scale_factor_per_degc)}}}};
   }
   truth_json["simulation"] = {{"seed", options.seed},
                               {"noise", noise},
@@ -132,7 +147,7 @@ class ImuRowWriter {
  public:
   ImuRowWriter(std::ostream& out, const io::ImuLayout& layout, const ImuSpec& spec, const SimulateRequest& options,
                std::size_t total)
-      : writer_(out), layout_(layout), options_(options), total_(total),
+      : writer_(out, spec.temperature.any()), layout_(layout), options_(options), total_(total),
         clock_(options.seed, RandomStream::clock_jitter) {
     if (spec.quantisation.gyro > 0.0) gyro_counter_.emplace(spec.quantisation.gyro);
     if (spec.quantisation.accelerometer > 0.0) accelerometer_counter_.emplace(spec.quantisation.accelerometer);

@@ -76,6 +76,25 @@ void validate(const ImuSpec& spec) {
   if (!x.accel_lever_arm.col(0).isZero(0.0)) {
     throw std::invalid_argument("IMU spec: the x accelerometer defines the origin of the lever arms: its lever arm must be zero");
   }
+  const TemperatureSpec& temperature = spec.temperature;
+  for (std::size_t i = 0; i < temperature.profile.size(); ++i) {
+    const std::array<double, 2>& point = temperature.profile[i];
+    if (!std::isfinite(point[0]) || !std::isfinite(point[1])) {
+      throw std::invalid_argument("IMU spec: temperature profile point " + std::to_string(i) + " is not finite");
+    }
+    if (i > 0 && !(point[0] > temperature.profile[i - 1][0])) {
+      throw std::invalid_argument("IMU spec: the temperature profile's times must increase (point " + std::to_string(i) + ")");
+    }
+  }
+  if (!std::isfinite(temperature.reference_c) || !temperature.gyro_bias_per_degc.allFinite() ||
+      !temperature.gyro_scale_factor_per_degc.allFinite() || !temperature.accel_bias_per_degc.allFinite() ||
+      !temperature.accel_scale_factor_per_degc.allFinite()) {
+    throw std::invalid_argument("IMU spec: a temperature coefficient or the reference temperature is not finite");
+  }
+  if (temperature.any() && (spec.extra.any() || !spec.table_lever_arm.isZero(0.0))) {
+    throw std::invalid_argument(
+        "IMU spec: a temperature profile does not combine with the real-data terms or a table lever arm in the simulator");
+  }
   if (spec.reference_decimation == 0) {
     throw std::invalid_argument("IMU spec: reference decimation must be at least 1");
   }
@@ -88,6 +107,27 @@ ImuParameters draw_parameters(const ImuSpec& spec, std::uint64_t seed) {
   truth.gyro = draw(spec.gyro, normal);
   truth.accelerometer = draw(spec.accelerometer, normal);
   return truth;
+}
+
+double temperature_at(const TemperatureSpec& temperature, double t) {
+  const std::vector<std::array<double, 2>>& p = temperature.profile;
+  if (p.empty()) throw std::invalid_argument("temperature_at: empty profile");
+  if (t <= p.front()[0]) return p.front()[1];
+  if (t >= p.back()[0]) return p.back()[1];
+  std::size_t i = 1;
+  while (p[i][0] < t) ++i;
+  const double w = (t - p[i - 1][0]) / (p[i][0] - p[i - 1][0]);
+  return p[i - 1][1] + w * (p[i][1] - p[i - 1][1]);
+}
+
+ImuParameters parameters_at_temperature(const ImuParameters& truth, const TemperatureSpec& temperature, double T) {
+  const double dT = T - temperature.reference_c;
+  ImuParameters p = truth;
+  p.gyro.bias += temperature.gyro_bias_per_degc * dT;
+  p.gyro.scale_factor_error += temperature.gyro_scale_factor_per_degc * dT;
+  p.accelerometer.bias += temperature.accel_bias_per_degc * dT;
+  p.accelerometer.scale_factor_error += temperature.accel_scale_factor_per_degc * dT;
+  return p;
 }
 
 }  // namespace sinscal

@@ -264,6 +264,7 @@ void TurntableSimulator::run(const ImuSink& imu_sink, const ReferenceSink& refer
   emit_reference(0);
   const std::size_t interval = progress_interval == 0 ? total : progress_interval;
   const bool extra = spec_.extra.any() || !spec_.table_lever_arm.isZero(0.0);
+  const bool temperature = spec_.temperature.any();  // validate(): not with `extra`
   const ExtraSensorIntegrator extra_integrator(trajectory, truth_, spec_.extra, spec_.table_lever_arm, options_.tolerance);
   for (std::size_t k = 1; k <= total; ++k) {
     ImuSample sample;
@@ -277,8 +278,16 @@ void TurntableSimulator::run(const ImuSink& imu_sink, const ReferenceSink& refer
     } else {
       const IdealIncrement ideal = integrator.sample(k);
       sample.t = ideal.t;
-      sample.dtheta = measure_increment(truth_.gyro, ideal.dtheta_b, dt) + gyro_noise.next();
-      sample.dv = measure_increment(truth_.accelerometer, ideal.dv_b, dt) + accelerometer_noise.next();
+      if (temperature) {
+        // The errors at the sample's temperature (TemperatureSpec, imu_spec.hpp).
+        sample.temperature_c = temperature_at(spec_.temperature, sample.t);
+        const ImuParameters e = parameters_at_temperature(truth_, spec_.temperature, sample.temperature_c);
+        sample.dtheta = measure_increment(e.gyro, ideal.dtheta_b, dt) + gyro_noise.next();
+        sample.dv = measure_increment(e.accelerometer, ideal.dv_b, dt) + accelerometer_noise.next();
+      } else {
+        sample.dtheta = measure_increment(truth_.gyro, ideal.dtheta_b, dt) + gyro_noise.next();
+        sample.dv = measure_increment(truth_.accelerometer, ideal.dv_b, dt) + accelerometer_noise.next();
+      }
     }
     if (imu_sink) {
       imu_sink(sample);

@@ -1,4 +1,4 @@
-sinscal_add_test_folder(campaign LIBS sinscal_campaign)
+sinscal_add_test_folder(campaign LIBS sinscal_campaign sinscal_filter sinscal_simulator)
 
 # The simulated campaign of docs/campaign.md: 11 runs of short.json (ramped turns), the fit against the
 # truth (scripts/campaign_simulation.py --check). Its output folder is the notebook test's data.

@@ -44,7 +44,10 @@ struct ImuExtraTerms {
   // The mounting's table lever arm (table_lever_arm.hpp; 3 states). Not an IMU term: "all" leaves
   // it off, it is named on its own ("table-lever-arm").
   bool table_lever_arm = false;
-  bool any() const { return size_effect || quadratic_scale_factor || g_sensitivity || time_offset || table_lever_arm; }
+  // The first-order temperature coefficients (temperature_states.hpp; 12 states, needs the IMU
+  // file's temp_c column). Not in "all": named on its own ("temperature").
+  bool temperature = false;
+  bool any() const { return size_effect || quadratic_scale_factor || g_sensitivity || time_offset || table_lever_arm || temperature; }
 };
 
 /// Prior 1-sigma of the real-data terms (SI; defaults for a navigation-grade IMU).

@@ -27,6 +27,7 @@
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/commanded_transition.hpp"
 #include "sinscal/filter/observation_models.hpp"
+#include "sinscal/filter/temperature_states.hpp"
 
 namespace sinscal {
 
@@ -46,6 +47,11 @@ class ClosedLoopEstimate {
   const TriadErrors& gyro() const { return gyro_; }
   const TriadErrors& accelerometer() const { return accelerometer_; }
   const ImuExtraErrors& extra() const { return extra_; }
+  /// The temperature coefficients (zero without the temperature groups, temperature_states.hpp).
+  const TemperatureCoefficients& temperature() const { return temperature_; }
+  /// The triads' errors at T - T0 = dT (the estimates themselves without the temperature groups).
+  TriadErrors gyro_at(double dT) const { return at_temperature(gyro_, temperature_.gyro, dT); }
+  TriadErrors accelerometer_at(double dT) const { return at_temperature(accelerometer_, temperature_.accelerometer, dT); }
   /// The table lever arm in use: the group's estimate, else the config's known value [m].
   Vector3 table_lever_arm() const;
 
@@ -67,6 +73,7 @@ class ClosedLoopEstimate {
   TriadErrors gyro_;
   TriadErrors accelerometer_;
   ImuExtraErrors extra_;
+  TemperatureCoefficients temperature_;
 };
 
 /// One IMU interval as the replay needs it.
@@ -75,11 +82,16 @@ struct ReplayInterval {
   std::optional<CompensatedSample> compensated;  // with the real-data terms: the compensated sample
   Vector3 dtheta_b = Vector3::Zero();   // compensated angle increment [rad]
   Vector3 v_mid_n = Vector3::Zero();    // navigation velocity at mid-interval [m/s]
+  // With the temperature groups: T - T0 of the sample [degC]; the sample was compensated with the
+  // triads' errors at that temperature (ClosedLoopEstimate::gyro_at, accelerometer_at).
+  std::optional<double> temperature_offset;
   double t = 0.0;                       // end of the interval [s]
 };
 
 /// The error dynamics of an interval at the estimate: error_dynamics, plus the columns of the
-/// real-data terms (add_imu_extra_columns) when the interval carries its compensated sample.
+/// real-data terms (add_imu_extra_columns) when the interval carries its compensated sample, and
+/// of the temperature coefficients (add_temperature_columns, at the triads' errors at the
+/// sample's temperature) when it carries its temperature offset.
 ErrorDynamics interval_dynamics(const StateLayout& layout, const ReplayInterval& interval,
                                 const ClosedLoopEstimate& estimate);
 

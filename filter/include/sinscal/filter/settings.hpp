@@ -9,6 +9,7 @@
 #include "sinscal/filter/glitch_detection.hpp"
 #include "sinscal/filter/imu_extra_states.hpp"
 #include "sinscal/filter/state_layout.hpp"
+#include "sinscal/filter/temperature_states.hpp"
 #include "sinscal/mechanization/earth.hpp"
 #include "sinscal/mechanization/triad_error_model.hpp"
 #include "sinscal/mechanization/turntable_geometry.hpp"
@@ -132,6 +133,8 @@ struct CalibrationConfig {
   // extra_terms.table_lever_arm is off, the initial estimate when it is on (its prior:
   // prior.extra.table_lever_arm). Zero and off: the SPEC observation v_n = 0.
   Vector3 table_lever_arm = Vector3::Zero();
+  // The temperature coefficients (extra_terms.temperature): reference temperature and priors.
+  TemperatureSettings temperature;
   std::optional<TurntableGeometry> turntable;  // gimbal-angle reference geometry (units in turntable_geometry.hpp)
   // Open spans (t_begin, t_end), sorted and disjoint, without attitude observations: the
   // neighbourhood of a reference row excluded as a glitch (glitch_detection.hpp) [s].

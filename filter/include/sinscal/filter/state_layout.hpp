@@ -53,6 +53,9 @@ enum class Quantity {
   quadratic_scale_factor,  // [1/(m/s^2)]
   g_sensitivity,           // [rad/s per m/s^2]
   time_offset,             // [s]
+  gyro_bias_per_degc,            // gyro bias temperature coefficient [rad/s / degC]
+  accelerometer_bias_per_degc,   // accelerometer bias temperature coefficient [m/s^2 / degC]
+  scale_factor_per_degc,         // scale-factor temperature coefficient [1 / degC]
 };
 
 /// Fixed offsets of the navigation error states.

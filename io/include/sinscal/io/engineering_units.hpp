@@ -29,6 +29,9 @@ inline EngineeringUnit engineering_unit(Quantity quantity) {
     case Quantity::quadratic_scale_factor: return {"ug/g^2", units::kMicroG / (units::kStandardGravity * units::kStandardGravity)};
     case Quantity::g_sensitivity: return {"deg/h/g", units::kDegPerHour / units::kStandardGravity};
     case Quantity::time_offset: return {"ms", 1e-3};
+    case Quantity::gyro_bias_per_degc: return {"deg/h/degC", units::kDegPerHour};
+    case Quantity::accelerometer_bias_per_degc: return {"ug/degC", units::kMicroG};
+    case Quantity::scale_factor_per_degc: return {"ppm/degC", units::kPpm};
   }
   return {"arcsec", units::kArcsec};  // not reached: every quantity is listed
 }

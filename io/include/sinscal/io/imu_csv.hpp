@@ -177,13 +177,17 @@ class NumericCsvWriter {
 /// Writes imu.csv rows to a stream (header first). Call flush() before committing the file.
 class ImuCsvWriter {
  public:
-  explicit ImuCsvWriter(std::ostream& out) : writer_(out, kImuCsvHeader) {}
+  /// `temperature`: with the temp_c column (kImuCsvTemperatureHeader; every sample's
+  /// temperature_c must then be finite).
+  explicit ImuCsvWriter(std::ostream& out, bool temperature = false)
+      : writer_(out, temperature ? kImuCsvTemperatureHeader : kImuCsvHeader), temperature_(temperature) {}
   void write(const ImuSample& sample);
   void flush() { writer_.flush(); }
   std::size_t rows() const { return writer_.rows(); }
 
  private:
   NumericCsvWriter writer_;
+  bool temperature_ = false;
 };
 
 }  // namespace sinscal::io

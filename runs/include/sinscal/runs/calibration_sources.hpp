@@ -64,6 +64,8 @@ class CsvImuSource : public ImuSource {
   /// The nominal interval of the file (after the first two rows).
   std::optional<double> nominal_interval() const { return nominal_; }
   const GapReport& gaps() const { return gaps_; }
+  /// True if the file has the temp_c column (its header says so before any row is read).
+  bool has_temperature_column() const { return file_.reader().has_temperature(); }
   /// The temperature column of the file (empty without one), complete after the first pass.
   const std::optional<io::TemperatureStats>& temperature() const { return temperature_; }
 
