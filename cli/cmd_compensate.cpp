@@ -87,6 +87,8 @@ Outputs write_outputs(const CompensateOptions& options, const io::RunManifest& m
     compensation.first_interval = 1.0 / *manifest.rate_hz;
   }
   if (options.allow_gaps) compensation.time.gap_tolerance = std::numeric_limits<double>::infinity();
+  // A ramp run's temperature coefficients (RESULT.json "temperature_coefficients"): each row at its temp_c.
+  compensation.temperature = io::load_temperature_coefficients(options.params);
 
   io::AtomicFileWriter imu_file((dir / "imu.csv").string());
   io::AtomicFileWriter manifest_file((dir / "run.json").string());

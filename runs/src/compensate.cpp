@@ -38,6 +38,23 @@ CompensationSummary compensate_imu_csv(const std::string& imu_path, const io::Im
     throw std::invalid_argument("compensate_imu_csv: the first interval must be positive");
   }
   io::ImuCsvReader reader(imu_path, options.time);
+  if (options.temperature) {
+    if (!layout.is_default()) {
+      io::throw_input_error(imu_path, "", "temperature coefficients are applied in the default imu.csv layout only");
+    }
+    if (!reader.has_temperature()) {
+      io::throw_input_error(imu_path, "line 1",
+                            "the parameters' temperature_coefficients need the IMU temperature: expected the header " +
+                                std::string(io::kImuCsvTemperatureHeader));
+    }
+  }
+  // The parameters of a row: at its temperature with the coefficients (temperature_states.hpp).
+  const auto parameters_of = [&](const ImuSample& row) {
+    if (!options.temperature) return parameters;
+    const double dT = row.temperature_c - options.temperature->reference_temperature_c;
+    const TemperatureCoefficients& c = options.temperature->coefficients;
+    return ImuParameters{at_temperature(parameters.gyro, c.gyro, dT), at_temperature(parameters.accelerometer, c.accelerometer, dT)};
+  };
   io::ImuCsvWriter writer(out);
   CompensationSummary summary;
   // One row read ahead: the real-data terms need the neighbouring rows, and the first row's
@@ -77,10 +94,11 @@ CompensationSummary compensate_imu_csv(const std::string& imu_path, const io::Im
       window.dt = dt;
       window.span = (have_previous ? dt : 0.0) + (have_next ? next.t - current.t : 0.0);
       if (!(window.span > 0.0)) window.span = dt;  // a single row: both differences are zero
-      const CompensatedSample c = compensate_sample(parameters.gyro, parameters.accelerometer, extra, window);
+      const ImuParameters p = parameters_of(current);
+      const CompensatedSample c = compensate_sample(p.gyro, p.accelerometer, extra, window);
       writer.write(ImuSample{current.t, c.dtheta_b, c.dv_b});
     } else {
-      writer.write(compensated(parameters, current, dt));
+      writer.write(compensated(parameters_of(current), current, dt));
     }
     ++summary.samples;
     summary.t_last = current.t;

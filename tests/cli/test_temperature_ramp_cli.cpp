@@ -3,6 +3,8 @@
 // truth, the SPEC run unchanged without the term, and a file without the column refused.
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
+#include <sstream>
+#include <vector>
 
 #include "run_command.hpp"
 #include "scenario_files.hpp"
@@ -89,4 +91,65 @@ TEST_CASE("calibrate --terms temperature refuses an IMU file without temp_c", "[
   CHECK(cal.exit_status == 1);
   CHECK_THAT(cal.err, Catch::Contains("imu.csv: line 1:") && Catch::Contains("temp_c"));
   CHECK_FALSE(std::filesystem::exists(dir.file("r.json")));
+}
+
+namespace {
+// The columns of an imu.csv (after the header), row by row.
+std::vector<std::vector<double>> read_rows(const std::string& path) {
+  std::istringstream in(read_text_file(path));
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::istringstream fields(line);
+    std::string field;
+    while (std::getline(fields, field, ',')) row.push_back(std::stod(field));
+    rows.push_back(row);
+  }
+  return rows;
+}
+// Round-off of compensating one increment (~1e-3 rad, ~0.1 m/s) twice by different parameters.
+constexpr double kRoundOff = 1e-15;
+}  // namespace
+
+TEST_CASE("compensate applies a file's temperature coefficients at each row's temp_c", "[cli][compensate][temperature]") {
+  // The same IMU without noise, on the ramp and without a temperature: compensated with its own
+  // truth.json (with and without coefficients) both give back the ideal increments.
+  const TemporaryDirectory dir;
+  const std::string seq = sinscal::test::write_ramped_short_sequence(kSource, dir.file("seq.json"), 60.0);
+  for (const auto& [spec, out] : {std::pair<std::string, std::string>{write_ramp_spec(dir), "ramp"},
+                                  {kSource + "/data/imus/navigation_grade.json", "plain"}}) {
+    const auto sim = run_command({kExe, "simulate", seq, "--imu", spec, "--out", dir.file(out), "--no-noise", "--quiet"});
+    INFO(sim.describe());
+    REQUIRE(sim.exit_status == 0);
+    const auto comp = run_command({kExe, "compensate", dir.file(out + "/run.json"), "--params",
+                                   dir.file(out + "/truth.json"), "--out", dir.file(out + "_c"), "--quiet"});
+    INFO(comp.describe());
+    REQUIRE(comp.exit_status == 0);
+  }
+  const auto ramp = read_rows(dir.file("ramp_c/imu.csv"));
+  const auto plain = read_rows(dir.file("plain_c/imu.csv"));
+  REQUIRE(ramp.size() == plain.size());
+  double largest = 0.0;
+  for (std::size_t k = 0; k < ramp.size(); ++k) {
+    for (std::size_t c = 1; c < 7; ++c) largest = std::max(largest, std::abs(ramp[k][c] - plain[k][c]));
+  }
+  CHECK(largest < kRoundOff);
+  // Without the coefficients the ramp run's compensation is off by b1 (T - T0) dt and k1 (T - T0).
+  nlohmann::json truth = nlohmann::json::parse(read_text_file(dir.file("ramp/truth.json")));
+  truth.erase("temperature_coefficients");
+  write_text_file(dir.file("ramp_t0.json"), truth.dump());
+  const auto comp = run_command({kExe, "compensate", dir.file("ramp/run.json"), "--params", dir.file("ramp_t0.json"),
+                                 "--out", dir.file("ramp_t0"), "--quiet"});
+  REQUIRE(comp.exit_status == 0);
+  const auto uncorrected = read_rows(dir.file("ramp_t0/imu.csv"));
+  double off = 0.0;
+  for (std::size_t k = 0; k < uncorrected.size(); ++k) off = std::max(off, std::abs(uncorrected[k][6] - plain[k][6]));
+  CHECK(off > 1000.0 * kRoundOff);
+  // The plain run has no temp_c column: its truth with coefficients is refused, naming the file.
+  const auto refused = run_command({kExe, "compensate", dir.file("plain/run.json"), "--params",
+                                    dir.file("ramp/truth.json"), "--out", dir.file("refused"), "--quiet"});
+  CHECK(refused.exit_status == 1);
+  CHECK_THAT(refused.err, Catch::Contains("plain/imu.csv: line 1:") && Catch::Contains("temp_c"));
 }

@@ -15,6 +15,7 @@
 
 #include "sinscal/io/imu_csv.hpp"
 #include "sinscal/io/imu_layout.hpp"
+#include "sinscal/io/temperature_coefficients_json.hpp"
 #include "sinscal/mechanization/imu_extra_errors.hpp"
 #include "sinscal/mechanization/triad_error_model.hpp"
 
@@ -23,6 +24,10 @@ namespace sinscal::runs {
 struct CompensationOptions {
   io::TimeSeriesOptions time;                  // checks of the input time column
   std::optional<double> first_interval;    // dt of the first row [s]; empty: the file's first interval
+  // A result's first-order temperature coefficients (calibrate --terms temperature; the parameters
+  // are then the values at its reference temperature): each row is compensated with the parameters
+  // at its own temp_c (the file must have the column; default imu.csv layout only).
+  std::optional<io::LinearTemperatureModel> temperature;
 };
 
 struct CompensationSummary {
