@@ -1,7 +1,7 @@
 // sinscal calibrate RUN.json --out RESULT.json [--history HISTORY.csv]
 //   [--observe velocity|velocity+attitude] [--model full|lower-triangular|misalignment]
 //   [--config CAL.json] [--terms LIST] [--truth TRUTH.json] [--noise NOISE.json|run] [--allow-gaps] [--quiet]
-// --terms size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm (or all: the
+// --terms size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm,temperature (or all: the
 // four IMU terms, none) turns on the real-data terms (docs/calibration.md); it replaces the
 // config file's "terms".
 #include <algorithm>
@@ -361,7 +361,8 @@ void add_calibrate_command(CLI::App& app, CommandList& commands) {
       ->transform(shipped_file("configs"));
   add_terms_option(*sub, request.terms,
                    "Real-data terms to estimate: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,"
-                   "table-lever-arm (or all: the four IMU terms, none; replaces the config's \"terms\")");
+                   "table-lever-arm, temperature (the first-order temperature coefficients from imu.csv's temp_c) "
+                   "(or all: the four IMU terms, none; replaces the config's \"terms\")");
   sub->add_option("--truth", command->truth, "True parameters (e.g. the simulator's truth.json) to compare with");
   sub->add_option("--noise", command->noise,
                   "filter white noise measured instead of configured: the JSON of sinscal noise, or \"run\" to "
