@@ -26,8 +26,8 @@ namespace sinscal::runs {
 
 namespace {
 
-// Memory for the samples of one file kept after the first read (MemoizedSource): 256 MiB, 4.8
-// million IMU samples (13 hours at 100 Hz, 80 min at 1 kHz); a longer file is parsed in every pass,
+// Memory for the samples of one file kept after the first read (MemoizedSource): 256 MiB, 4.2
+// million IMU samples of 64 bytes (11.6 hours at 100 Hz, 70 min at 1 kHz); a longer file is parsed in every pass,
 // so the memory of calibrate is bounded whatever the run length.
 constexpr std::size_t kMemoizedBytes = std::size_t{256} << 20;
 

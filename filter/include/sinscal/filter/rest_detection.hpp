@@ -63,7 +63,7 @@ struct RestDetection {
 };
 
 /// The rest intervals of the data (one pass over `imu`, which is rewound before and after; the
-/// statistics of the whole run are held in memory, 56 bytes a sample). `gravity` is the local
+/// statistics of the whole run are held in memory, 64 bytes a sample). `gravity` is the local
 /// gravity magnitude [m/s^2]. Throws std::invalid_argument on a bad config, fewer than two samples
 /// or time stamps that do not increase.
 RestDetection detect_rest(ImuSource& imu, double gravity, const RestDetectionConfig& config);
