@@ -178,6 +178,23 @@ nlohmann::json reference_json(const RunInfo& run) {
   return reference;
 }
 
+// The temperature coefficients (--terms temperature; docs/formats.md "temperature_coefficients"):
+// SI per degC about the reference temperature, with their 1-sigma.
+nlohmann::json temperature_coefficients_json(const CalibrationResult& result, const CalibrationConfig& config) {
+  const TemperatureCoefficients c = temperature_coefficients_from_state(result.layout, result.state_estimate);
+  const TemperatureCoefficients s =
+      temperature_coefficients_from_state(result.layout, result.covariance.diagonal().cwiseMax(0.0).cwiseSqrt());
+  const auto triad = [](const TriadTemperatureCoefficients& value, const TriadTemperatureCoefficients& sigma) {
+    return nlohmann::json{{"bias_per_degc", vector_json(value.bias)},
+                          {"bias_per_degc_sigma", vector_json(sigma.bias)},
+                          {"scale_factor_error_per_degc", vector_json(value.scale_factor_error)},
+                          {"scale_factor_error_per_degc_sigma", vector_json(sigma.scale_factor_error)}};
+  };
+  return {{"reference_temperature_c", config.temperature.reference_c},
+          {"gyro", triad(c.gyro, s.gyro)},
+          {"accelerometer", triad(c.accelerometer, s.accelerometer)}};
+}
+
 }  // namespace
 
 nlohmann::json calibration_result_to_json(const CalibrationResult& result, const CalibrationConfig& config,
@@ -200,21 +217,8 @@ nlohmann::json calibration_result_to_json(const CalibrationResult& result, const
                             {"estimated", config.extra_terms.table_lever_arm}};
   }
 
-  // The temperature coefficients (--terms temperature; docs/formats.md "temperature_coefficients"):
-  // SI per degC about the reference temperature, with their 1-sigma.
   if (config.extra_terms.temperature && has_temperature_groups(result.layout)) {
-    const TemperatureCoefficients c = temperature_coefficients_from_state(result.layout, result.state_estimate);
-    const TemperatureCoefficients s =
-        temperature_coefficients_from_state(result.layout, result.covariance.diagonal().cwiseMax(0.0).cwiseSqrt());
-    const auto triad = [](const TriadTemperatureCoefficients& value, const TriadTemperatureCoefficients& sigma) {
-      return nlohmann::json{{"bias_per_degc", vector_json(value.bias)},
-                            {"bias_per_degc_sigma", vector_json(sigma.bias)},
-                            {"scale_factor_error_per_degc", vector_json(value.scale_factor_error)},
-                            {"scale_factor_error_per_degc_sigma", vector_json(sigma.scale_factor_error)}};
-    };
-    j["temperature_coefficients"] = {{"reference_temperature_c", config.temperature.reference_c},
-                                     {"gyro", triad(c.gyro, s.gyro)},
-                                     {"accelerometer", triad(c.accelerometer, s.accelerometer)}};
+    j["temperature_coefficients"] = temperature_coefficients_json(result, config);
   }
 
   const std::vector<std::string>& names = state_names.states.empty() ? result.layout.names() : state_names.states;

@@ -12,6 +12,28 @@ ImuSample compensated(const ImuParameters& parameters, const ImuSample& raw, dou
   out.dv = compensate_increment(parameters.accelerometer, raw.dv, dt);
   return out;
 }
+
+// A parameter file's temperature coefficients need the default layout and the temp_c column.
+void check_temperature_input(const CompensationOptions& options, const io::ImuLayout& layout,
+                             const io::ImuCsvReader& reader, const std::string& imu_path) {
+  if (!options.temperature) return;
+  if (!layout.is_default()) {
+    io::throw_input_error(imu_path, "", "temperature coefficients are applied in the default imu.csv layout only");
+  }
+  if (!reader.has_temperature()) {
+    io::throw_input_error(imu_path, "line 1",
+                          "the parameters' temperature_coefficients need the IMU temperature: expected the header " +
+                              std::string(io::kImuCsvTemperatureHeader));
+  }
+}
+
+// The parameters of a row: at its temperature with the coefficients (temperature_states.hpp).
+ImuParameters parameters_at_row(const ImuParameters& parameters, const CompensationOptions& options, const ImuSample& row) {
+  if (!options.temperature) return parameters;
+  const double dT = row.temperature_c - options.temperature->reference_temperature_c;
+  const TemperatureCoefficients& c = options.temperature->coefficients;
+  return ImuParameters{at_temperature(parameters.gyro, c.gyro, dT), at_temperature(parameters.accelerometer, c.accelerometer, dT)};
+}
 }  // namespace
 
 CompensationSummary compensate_imu_csv(const std::string& imu_path, const ImuParameters& parameters,
@@ -38,23 +60,8 @@ CompensationSummary compensate_imu_csv(const std::string& imu_path, const io::Im
     throw std::invalid_argument("compensate_imu_csv: the first interval must be positive");
   }
   io::ImuCsvReader reader(imu_path, options.time);
-  if (options.temperature) {
-    if (!layout.is_default()) {
-      io::throw_input_error(imu_path, "", "temperature coefficients are applied in the default imu.csv layout only");
-    }
-    if (!reader.has_temperature()) {
-      io::throw_input_error(imu_path, "line 1",
-                            "the parameters' temperature_coefficients need the IMU temperature: expected the header " +
-                                std::string(io::kImuCsvTemperatureHeader));
-    }
-  }
-  // The parameters of a row: at its temperature with the coefficients (temperature_states.hpp).
-  const auto parameters_of = [&](const ImuSample& row) {
-    if (!options.temperature) return parameters;
-    const double dT = row.temperature_c - options.temperature->reference_temperature_c;
-    const TemperatureCoefficients& c = options.temperature->coefficients;
-    return ImuParameters{at_temperature(parameters.gyro, c.gyro, dT), at_temperature(parameters.accelerometer, c.accelerometer, dT)};
-  };
+  check_temperature_input(options, layout, reader, imu_path);
+  const auto parameters_of = [&](const ImuSample& row) { return parameters_at_row(parameters, options, row); };
   io::ImuCsvWriter writer(out);
   CompensationSummary summary;
   // One row read ahead: the real-data terms need the neighbouring rows, and the first row's
