@@ -1,7 +1,7 @@
 // sinscal calibrate RUN.json --out RESULT.json [--history HISTORY.csv]
 //   [--observe velocity|velocity+attitude] [--model full|lower-triangular|misalignment]
 //   [--config CAL.json] [--terms LIST] [--truth TRUTH.json] [--noise NOISE.json|run] [--allow-gaps] [--quiet]
-// --terms size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm (or all: the
+// --terms size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm,temperature (or all: the
 // four IMU terms, none; the optional model terms docs/formats.md "Optional model terms") turns on the real-data terms (docs/calibration.md); it replaces the
 // config file's "terms".
 #include <algorithm>
@@ -26,6 +26,7 @@
 #include "sinscal/io/calibration_result.hpp"
 #include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
+#include "sinscal/io/temperature_coefficients_json.hpp"
 #include "sinscal/io/misfit_text.hpp"
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/run_manifest.hpp"
@@ -123,6 +124,34 @@ void add_table_lever_arm_rows(std::vector<Row>& rows, const CalibrationResult& r
   }
 }
 
+// Rows of the temperature coefficients (--terms temperature), named as their states, truth from
+// truth.json's "temperature_coefficients" (the simulator's, SI per degC).
+void add_temperature_rows(std::vector<Row>& rows, const CalibrationResult& result,
+                          const std::optional<TemperatureCoefficients>& truth) {
+  const StateLayout& layout = result.layout;
+  if (!has_temperature_groups(layout)) return;
+  Eigen::VectorXd truth_state = Eigen::VectorXd::Zero(layout.size());
+  if (truth) {
+    const std::pair<const char*, Vector3> groups[] = {{kGyroBiasTemperatureGroup, truth->gyro.bias},
+                                                      {kGyroScaleFactorTemperatureGroup, truth->gyro.scale_factor_error},
+                                                      {kAccelBiasTemperatureGroup, truth->accelerometer.bias},
+                                                      {kAccelScaleFactorTemperatureGroup, truth->accelerometer.scale_factor_error}};
+    for (const auto& [name, value] : groups) truth_state.segment<3>(layout.find_group(name)->offset) = value;
+  }
+  for (const StateGroup& group : layout.groups()) {
+    if (group.name != kGyroBiasTemperatureGroup && group.name != kGyroScaleFactorTemperatureGroup &&
+        group.name != kAccelBiasTemperatureGroup && group.name != kAccelScaleFactorTemperatureGroup) {
+      continue;
+    }
+    for (int c = 0; c < group.size; ++c) {
+      const int i = group.offset + c;
+      rows.push_back({group.names[static_cast<std::size_t>(c)], engineering_unit(group.quantity), result.state_estimate(i),
+                      std::sqrt(std::max(result.covariance(i, i), 0.0)),
+                      truth ? std::optional<double>(truth_state(i)) : std::nullopt});
+    }
+  }
+}
+
 void print_table(std::ostream& out, const std::vector<Row>& rows, bool with_truth) {
   // 22 wide (the SPEC rows); wider when a real-data term's name needs it.
   int label_width = 22;
@@ -156,7 +185,9 @@ struct Truth {
   std::optional<ImuParameters> parameters;
   std::optional<ImuExtraErrors> extra;
   std::optional<Vector3> table_lever_arm;
+  std::optional<TemperatureCoefficients> temperature;  // truth.json "temperature_coefficients"
 };
+
 
 Truth load_truth(const std::string& path) {
   Truth truth;
@@ -164,6 +195,9 @@ Truth load_truth(const std::string& path) {
     truth.parameters = io::load_imu_parameters(path);
     truth.extra = io::load_imu_extra(path);
     truth.table_lever_arm = io::load_table_lever_arm(path);
+    if (const std::optional<io::LinearTemperatureModel> t = io::load_temperature_coefficients(path)) {
+      truth.temperature = t->coefficients;
+    }
   }
   return truth;
 }
@@ -243,6 +277,7 @@ void print_parameters(std::ostream& out, const runs::CalibrateOutcome& outcome, 
   }
   add_extra_rows(rows, result, truth.extra);
   add_table_lever_arm_rows(rows, result, truth.table_lever_arm);
+  add_temperature_rows(rows, result, truth.temperature);
   print_table(out, rows, truth.parameters.has_value());
 }
 
@@ -323,8 +358,9 @@ void add_calibrate_command(CLI::App& app, CommandList& commands) {
       ->transform(shipped_file("configs"));
   add_terms_option(*sub, request.terms,
                    "Real-data terms to estimate: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,"
-                   "table-lever-arm, scale-factor-asymmetry,rate-scale-factor,cubic-scale-factor,cross-coupling (or all: the "
-                   "four real-data IMU terms, nonlinear: the last four, none; replaces the config's \"terms\")");
+                   "table-lever-arm, scale-factor-asymmetry,rate-scale-factor,cubic-scale-factor,cross-coupling, "
+                   "temperature (the first-order temperature coefficients from imu.csv's temp_c) (or all: the "
+                   "four real-data IMU terms, nonlinear: the asymmetry, rate, cubic and cross-coupling terms, none; replaces the config's \"terms\")");
   sub->add_option("--truth", command->truth, "True parameters (e.g. the simulator's truth.json) to compare with");
   sub->add_option("--noise", command->noise,
                   "filter white noise measured instead of configured: the JSON of sinscal noise, or \"run\" to "

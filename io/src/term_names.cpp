@@ -32,6 +32,8 @@ ImuExtraTerms parse_imu_extra_terms(const std::string& list) {
       terms.scale_factor_asymmetry = terms.rate_scale_factor = terms.cubic_scale_factor = terms.cross_coupling = true;
     } else if (item == "table-lever-arm") {
       terms.table_lever_arm = true;
+    } else if (item == "temperature") {
+      terms.temperature = true;
     } else if (item == "all") {
       // The IMU's terms; the table lever arm (the mounting) is named on its own.
       terms.size_effect = terms.quadratic_scale_factor = terms.g_sensitivity = terms.time_offset = true;
@@ -40,7 +42,7 @@ ImuExtraTerms parse_imu_extra_terms(const std::string& list) {
       throw std::invalid_argument("unknown term '" + item +
                                   "' (expected a comma-separated list of size-effect, quadratic-scale-factor, "
                                   "g-sensitivity, time-offset, table-lever-arm, scale-factor-asymmetry, rate-scale-factor, "
-                                  "cubic-scale-factor, cross-coupling, or all, nonlinear, none)");
+                                  "cubic-scale-factor, cross-coupling, temperature, or all, nonlinear, none)");
     }
   }
   return terms;
@@ -60,6 +62,7 @@ std::string to_string(const ImuExtraTerms& terms) {
   add(terms.rate_scale_factor, "rate-scale-factor");
   add(terms.cubic_scale_factor, "cubic-scale-factor");
   add(terms.cross_coupling, "cross-coupling");
+  add(terms.temperature, "temperature");
   return list.empty() ? "none" : list;
 }
 

@@ -184,6 +184,10 @@ io::Dimension dimension_of(Quantity quantity) {
     case Quantity::time_offset: return io::Dimension::time;
     case Quantity::rate_scale_factor: return io::Dimension::rate_scale_factor;
     case Quantity::cubic_scale_factor: return io::Dimension::cubic_scale_factor;
+    // Per degC: a bound is read in the parameter's own dimension (e.g. "0.01 deg/h" per degC).
+    case Quantity::gyro_bias_per_degc: return io::Dimension::angular_rate;
+    case Quantity::accelerometer_bias_per_degc: return io::Dimension::acceleration;
+    case Quantity::scale_factor_per_degc: return io::Dimension::dimensionless;
   }
   return io::Dimension::angle;
 }

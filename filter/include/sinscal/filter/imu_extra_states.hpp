@@ -64,9 +64,12 @@ struct ImuExtraTerms {
   // The mounting's table lever arm (table_lever_arm.hpp; 3 states). Not an IMU term: "all" leaves
   // it off, it is named on its own ("table-lever-arm").
   bool table_lever_arm = false;
+  // The first-order temperature coefficients (temperature_states.hpp; 12 states, needs the IMU
+  // file's temp_c column). Not in "all": named on its own ("temperature").
+  bool temperature = false;
   bool any() const {
     return size_effect || quadratic_scale_factor || g_sensitivity || time_offset || table_lever_arm || scale_factor_asymmetry ||
-           rate_scale_factor || cubic_scale_factor || cross_coupling;
+           rate_scale_factor || cubic_scale_factor || cross_coupling || temperature;
   }
 };
 

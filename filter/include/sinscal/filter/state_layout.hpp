@@ -55,6 +55,9 @@ enum class Quantity {
   time_offset,             // [s]
   rate_scale_factor,       // [1/(rad/s)] (gyro rate-dependent scale factor)
   cubic_scale_factor,      // [1/(m/s^2)^2] (accelerometer cubic term)
+  gyro_bias_per_degc,            // gyro bias temperature coefficient [rad/s / degC]
+  accelerometer_bias_per_degc,   // accelerometer bias temperature coefficient [m/s^2 / degC]
+  scale_factor_per_degc,         // scale-factor temperature coefficient [1 / degC]
 };
 
 /// Fixed offsets of the navigation error states.

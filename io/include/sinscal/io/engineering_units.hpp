@@ -31,6 +31,9 @@ inline EngineeringUnit engineering_unit(Quantity quantity) {
     case Quantity::time_offset: return {"ms", 1e-3};
     case Quantity::rate_scale_factor: return {"ppm/(deg/s)", units::kPpm / units::kDeg};
     case Quantity::cubic_scale_factor: return {"ug/g^3", units::kMicroG / (units::kStandardGravity * units::kStandardGravity * units::kStandardGravity)};
+    case Quantity::gyro_bias_per_degc: return {"deg/h/degC", units::kDegPerHour};
+    case Quantity::accelerometer_bias_per_degc: return {"ug/degC", units::kMicroG};
+    case Quantity::scale_factor_per_degc: return {"ppm/degC", units::kPpm};
   }
   return {"arcsec", units::kArcsec};  // not reached: every quantity is listed
 }
