@@ -3,9 +3,11 @@
 demo (data/sequences/psins19.json, data/imus/psins_demo.json) with white noise added: simulate N
 seeds, calibrate each with the terms the data hold, and compare the errors with the covariance in the
 accelerometer frame (the rotation common to both triads, which no run without a reference
-determines, removed as the printed table does: dC' = dC - [rho x] for both triads, rho making the
-accelerometer's dC' lower triangular; first order, P' = T P T^T, the accelerometer's three upper
-entries dropped).
+determines, removed: both triads' compensation matrices M = (I + dC)(I + K)^-1 rotated by the R that
+makes the accelerometer's R M_a lower triangular, and split again into dC and K, exactly; P' = T P T^T
+with T that map's Jacobian at the estimate, the accelerometer's three upper entries dropped). The
+first-order map dC' = dC - [rho x] misses that a rotation also moves the scale factors by about
+|rho| |dC|: 1e-3 on hand sessions with 0.03 rad installation errors, ten times their sigma.
 
     python3 scripts/monte_carlo_nees_no_reference.py SINSCAL N [--arw DEG_PER_SQRT_H] [--vrw UG_PER_SQRT_HZ]
         [--terms TERMS] [--sequence SEQUENCE.json --imu IMU_SPEC.json] [--config CAL.json] [--work DIR]
@@ -16,7 +18,10 @@ when given.
 
 Prints the mean NEES per degree of freedom with the 95 % band of a consistent filter
 (chi2(N k) / (N k), normal approximation), the RMS error/sigma per parameter group, and how many runs
-converged.
+converged. --max-nees-per-dof B: exit status 1 above B (tests/cli/CMakeLists.txt runs it on a few seeds).
+
+Hand sessions (docs/verification.md): --sequence data/sequences/hand_session.json --imu
+data/imus/tactical_grade.json --config data/configs/tactical_grade.json --terms none (or mems_grade).
 """
 import argparse
 import json
@@ -49,23 +54,68 @@ def truth_by_state(truth):
     return values
 
 
-def accelerometer_frame_map(names):
-    """T over the parameter states: dC'(i,j) = dC(i,j) - [rho x](i,j), rho linear in the accelerometer's
-    upper entries (filter/no_reference.hpp accelerometer_frame_rotation)."""
-    index = {n: k for k, n in enumerate(names)}
+TRIADS = ("gyro", "accelerometer")
+OFF_DIAGONAL = [(i, j) for i in range(3) for j in range(3) if i != j]
+UPPER = [(0, 1), (0, 2), (1, 2)]
+
+
+def triad_state_names(triad):
+    return ([f"{triad}.bias[{i}]" for i in range(3)] + [f"{triad}.scale_factor_error[{i}]" for i in range(3)] +
+            [f"{triad}.installation[{i}][{j}]" for i, j in OFF_DIAGONAL])
+
+
+def compensation_matrix(values, triad):
+    """M = (I + dC)(I + K)^-1: x_b = M (x_meas - bias) (docs/formats.md section 2)."""
+    dC = np.zeros((3, 3))
+    for i, j in OFF_DIAGONAL:
+        dC[i, j] = values[f"{triad}.installation[{i}][{j}]"]
+    k = np.array([values[f"{triad}.scale_factor_error[{i}]"] for i in range(3)])
+    return (np.eye(3) + dC) @ np.diag(1.0 / (1.0 + k))
+
+
+def ql_rotation(M):
+    """Q of M = Q L (Q a rotation, L lower triangular with a positive diagonal): QR of the reversed matrix."""
+    J = np.eye(3)[::-1]
+    Q, U = np.linalg.qr(J @ M @ J)
+    S = np.diag(np.sign(np.diag(U)))
+    return J @ (Q @ S) @ J
+
+
+def accelerometer_frame(values):
+    """Both triads' parameters in the accelerometer frame, exactly: the body frame rotated by R = Q^T so
+    that the accelerometer's R M_a is lower triangular (its installation's upper entries zero), and the
+    gyro's R M_g split again into (I + dC)(I + K)^-1 (zero diagonal of dC). A rotation of the body frame is
+    not a pure change of the additive installation entries: at second order it moves the scale factors
+    (by about |rotation| |dC|, 1e-3 for hand sessions' 0.03 rad), which the first-order map missed."""
+    out = dict(values)
+    Ma = compensation_matrix(values, "accelerometer")
+    R = ql_rotation(Ma).T
+    for triad in TRIADS:
+        M = R @ compensation_matrix(values, triad)
+        k = 1.0 / np.diag(M) - 1.0
+        dC = M @ np.diag(1.0 + k) - np.eye(3)
+        for i in range(3):
+            out[f"{triad}.scale_factor_error[{i}]"] = float(k[i])
+        for i, j in OFF_DIAGONAL:
+            out[f"{triad}.installation[{i}][{j}]"] = float(dC[i, j])
+    return out
+
+
+def accelerometer_frame_jacobian(values, names):
+    """d accelerometer_frame / d states at values (central differences; the map is smooth near identity)."""
+    step = 1e-7
     T = np.eye(len(names))
-    # rho = (-dCa(1,2), dCa(0,2), -dCa(0,1)) as weights on those states.
-    rho = [{"accelerometer.installation[1][2]": -1.0}, {"accelerometer.installation[0][2]": 1.0},
-           {"accelerometer.installation[0][1]": -1.0}]
-    # [rho x](i, j): (0,1) = -rho_z, (0,2) = rho_y, (1,0) = rho_z, (1,2) = -rho_x, (2,0) = -rho_y, (2,1) = rho_x.
-    skew = {(0, 1): (2, -1.0), (0, 2): (1, 1.0), (1, 0): (2, 1.0), (1, 2): (0, -1.0), (2, 0): (1, -1.0), (2, 1): (0, 1.0)}
-    for triad in ("gyro", "accelerometer"):
-        for (i, j), (axis, sign) in skew.items():
-            row = index.get(f"{triad}.installation[{i}][{j}]")
-            if row is None:
-                continue
-            for name, weight in rho[axis].items():
-                T[row, index[name]] -= sign * weight
+    triad_names = [n for n in names if n.startswith(TRIADS)]
+    index = {n: k for k, n in enumerate(names)}
+    for n in triad_names:
+        if ".bias[" in n:
+            continue
+        hi, lo = dict(values), dict(values)
+        hi[n] += step
+        lo[n] -= step
+        f_hi, f_lo = accelerometer_frame(hi), accelerometer_frame(lo)
+        for m in triad_names:
+            T[index[m], index[n]] = (f_hi[m] - f_lo[m]) / (2.0 * step)
     return T
 
 
@@ -80,6 +130,8 @@ def main():
     ap.add_argument("--terms", default="size-effect,quadratic-scale-factor,time-offset")
     ap.add_argument("--config", help="calibration config passed to calibrate")
     ap.add_argument("--work")
+    ap.add_argument("--max-nees-per-dof", type=float,
+                    help="exit 1 if the mean NEES per dof exceeds this or a run does not finish (the CTest check)")
     args = ap.parse_args()
     work = args.work or tempfile.mkdtemp(prefix="sinscal_mc_noref_")
     os.makedirs(work, exist_ok=True)
@@ -116,9 +168,10 @@ def main():
         P = np.array(r["covariance"]["matrix"])
         idx = [k for k, s in enumerate(states) if not s.startswith(("attitude", "velocity"))]
         names = [states[k] for k in idx]
-        e = np.array([r["state_estimate"][n] - truth[n] for n in names])
-        T = accelerometer_frame_map(names)
-        e_frame = T @ e
+        estimate = {n: r["state_estimate"][n] for n in names}
+        estimate_frame, truth_frame = accelerometer_frame(estimate), accelerometer_frame(truth)
+        e_frame = np.array([estimate_frame[n] - truth_frame[n] for n in names])
+        T = accelerometer_frame_jacobian(estimate, names)
         P_frame = T @ P[np.ix_(idx, idx)] @ T.T
         keep = [k for k, n in enumerate(names)
                 if n not in ("accelerometer.installation[0][1]", "accelerometer.installation[0][2]",
@@ -143,6 +196,8 @@ def main():
         print(f"  RMS error/sigma {group:42s} {rms:.3f}  largest {largest:.2f}  ({len(values)} values)")
     outside = sum(1 for values in z.values() for v in values if abs(v) > 3.0)
     print(f"parameters beyond 3 sigma: {outside} of {sum(len(v) for v in z.values())}")
+    if args.max_nees_per_dof is not None and not mean / dof <= args.max_nees_per_dof:
+        raise SystemExit(f"monte_carlo_nees_no_reference: NEES per dof {mean / dof:.3f} above {args.max_nees_per_dof}")
 
 
 if __name__ == "__main__":
