@@ -355,6 +355,10 @@ struct PassContext {
   std::optional<Vector3> held_common;            // zeta after the first pass
 };
 
+// Newton steps of the exact hold (hold_common_misalignment): each leaves |zeta - held| at
+// ~|zeta - held|^2 (1e-6 rad -> 1e-12 rad), three reach round-off from any walk below 0.01 rad.
+constexpr int kHoldSteps = 3;
+
 // SelfAlignmentAtRest::hold_common_misalignment at the end of a pass: the first pass records zeta,
 // later ones move the estimate back along the unobservable direction (the data fit it alike).
 void hold_common_misalignment(PassContext& c) {
@@ -365,8 +369,40 @@ void hold_common_misalignment(PassContext& c) {
     c.held_common = zeta;
     return;
   }
-  const Eigen::VectorXd x = *c.common_shift * (zeta - *c.held_common);  // feed_back subtracts x
-  estimate.feed_back(x);
+  const StateLayout& layout = c.result.layout;
+  const bool full_triads = layout.gyro().size == TriadParam::size && layout.accelerometer().size == TriadParam::size;
+  if (!full_triads) {
+    const Eigen::VectorXd x = *c.common_shift * (zeta - *c.held_common);  // feed_back subtracts x
+    estimate.feed_back(x);
+    return;
+  }
+  // The full model holds any rotation of the body frame exactly: both triads are rotated by
+  // exp(-[delta x]) (rotate_body_frame). The additive dC + [zeta x] of *c.common_shift is that
+  // rotation only at zero errors and to first order: at installation errors of 1e-2 rad it moved
+  // the scale factors by ~|delta| 1e-2 per pass, and the non-orthogonal I + [delta x] scales every
+  // compensated vector by 1 + |delta|^2 / 2 (tactical hand sessions: NEES per dof 12.7, the
+  // scale factors 1.4 sigma low on every axis). delta from the zeta functionals C along the
+  // rotation's directions D at the estimate, delta = (C^T D)^-1 (zeta - held); Newton steps, as zeta
+  // is the additive functional of the rotated estimate.
+  for (int step = 0; step < kHoldSteps; ++step) {
+    const Vector3 off = common_misalignment(layout, estimate.state()) - *c.held_common;
+    if (!(off.cwiseAbs().maxCoeff() > 0.0)) break;
+    const CouplingSubspace at =
+        common_misalignment_directions(layout, Matrix3::Identity(), ImuParameters{estimate.gyro(), estimate.accelerometer()});
+    Matrix3 CtD;
+    for (int k = 0; k < 3; ++k) {
+      CtD.row(k) = misalignment_functional(layout, MisalignmentCombination::common, k).transpose() * at.directions;
+    }
+    const Matrix3 C_bnew_b = exp_so3(-CtD.partialPivLu().solve(off));
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(layout.size());  // feed_back subtracts x
+    for (const TriadStateBlock* block : {&layout.gyro(), &layout.accelerometer()}) {
+      const TriadErrors& now = block == &layout.gyro() ? estimate.gyro() : estimate.accelerometer();
+      const TriadParamVector rotated = pack(rotate_body_frame(now, C_bnew_b));
+      x.segment(block->offset, block->size) = estimate.state().segment(block->offset, block->size) -
+                                              Eigen::VectorXd(block->J_param_state.colPivHouseholderQr().solve(rotated));
+    }
+    estimate.feed_back(x);
+  }
 }
 
 // The initial attitude of a pass (the reference at the first sample, or the alignment) and the
@@ -581,7 +617,11 @@ void judge_convergence(const CalibrationConfig& config, const Replay& replay, co
   const Rejections gated = rejections(result.passes.back());
   if (gated.too_many()) result.converged = false;
   const PassSummary& last = result.passes.back();
-  const double fit_nis = std::max({last.velocity.nis_still, last.velocity.nis_mean, last.attitude.nis_mean});
+  // With self_alignment.gravity_magnitude_at_rest the mean NIS of the last pass's |f| = g updates
+  // (one dof each; Replay::observe_rest_gravity) counts too: an accelerometer that does not fit
+  // gravity's magnitude at the rests is no converged calibration.
+  const double fit_nis = std::max({last.velocity.nis_still, last.velocity.nis_mean, last.attitude.nis_mean,
+                                   replay.gravity_nis_mean()});
   const bool misfit = fit_nis > kMaxConvergedNisPerDof;
   if (misfit) result.converged = false;
   if (!result.converged) {

@@ -163,6 +163,33 @@ namespace {
 constexpr double kRepresentableTolerance = 1e-12;
 }  // namespace
 
+TriadParamVector body_rotation_derivative(const TriadErrors& e, const Vector3& zeta) {
+  // (I + dC')(I + K')^-1 = (I + [zeta x])(I + dC)(I + K)^-1 with dC' zero on the diagonal: with
+  // A = [zeta x](I + dC), (I + dC + A) = (I + dC')(I + E), E = diag(A), to first order in zeta
+  //   dC'_ij = dC_ij + A_ij - dC_ij A_jj,   (1 + k'_i) = (1 + k_i) / (1 + A_ii).
+  const Matrix3 A = skew(zeta) * (Matrix3::Identity() + e.installation);
+  TriadErrors d;
+  d.bias.setZero();
+  for (int i = 0; i < 3; ++i) d.scale_factor_error(i) = -(1.0 + e.scale_factor_error(i)) * A(i, i);
+  d.installation.setZero();
+  for (const auto& [i, j] : kInstallationEntries) d.installation(i, j) = A(i, j) - e.installation(i, j) * A(j, j);
+  return pack(d);
+}
+
+TriadErrors rotate_body_frame(const TriadErrors& e, const Matrix3& C_bnew_b) {
+  // (I + dC')(I + K')^-1 = C_bnew_b (I + dC)(I + K)^-1, dC' zero on the diagonal: column j of the
+  // left side is (e_j + dC'_j) / (1 + k'_j), so 1 + k'_j = 1 / M'_jj and dC'_ij = M'_ij / M'_jj.
+  const Matrix3 M = C_bnew_b * (Matrix3::Identity() + e.installation) *
+                    (Vector3::Ones() + e.scale_factor_error).cwiseInverse().asDiagonal();
+  TriadErrors rotated;
+  rotated.bias = e.bias;  // in the sensor's own axes: no frame
+  for (int j = 0; j < 3; ++j) {
+    rotated.scale_factor_error(j) = 1.0 / M(j, j) - 1.0;
+    for (int i = 0; i < 3; ++i) rotated.installation(i, j) = i == j ? 0.0 : M(i, j) / M(j, j);
+  }
+  return rotated;
+}
+
 CouplingSubspace common_misalignment_directions(const StateLayout& layout, const Matrix3& C_n_b0) {
   CouplingSubspace result;
   result.directions = Eigen::MatrixXd::Zero(layout.size(), 3);
@@ -175,6 +202,30 @@ CouplingSubspace common_misalignment_directions(const StateLayout& layout, const
     result.directions.col(k).segment<3>(NavIdx::att) = C_n_b0 * zeta;
     for (const TriadStateBlock* block : {&layout.gyro(), &layout.accelerometer()}) {
       // The states of the model that produce exactly these parameters (dp = J_param_state dx).
+      const Eigen::VectorXd states = block->J_param_state.colPivHouseholderQr().solve(p);
+      const TriadParamVector reproduced = block->J_param_state * states;
+      if ((reproduced - p).norm() > kRepresentableTolerance * p.norm()) result.representable = false;
+      result.directions.col(k).segment(block->offset, block->size) = states;
+    }
+  }
+  if (!result.representable) result.directions.resize(layout.size(), 0);
+  return result;
+}
+
+CouplingSubspace common_misalignment_directions(const StateLayout& layout, const Matrix3& C_n_b0,
+                                                const ImuParameters& at) {
+  CouplingSubspace result;
+  result.directions = Eigen::MatrixXd::Zero(layout.size(), 3);
+  result.representable = true;
+  for (int k = 0; k < 3; ++k) {
+    const Vector3 zeta = Vector3::Unit(k);
+    result.directions.col(k).segment<3>(NavIdx::att) = C_n_b0 * zeta;
+    for (const TriadStateBlock* block : {&layout.gyro(), &layout.accelerometer()}) {
+      // The parameter change of the triad whose body frame is rotated by zeta (at zero errors the
+      // installation error [zeta x]), and the states of the model that produce exactly these
+      // parameters (dp = J_param_state dx).
+      const TriadParamVector p =
+          body_rotation_derivative(block == &layout.gyro() ? at.gyro : at.accelerometer, zeta);
       const Eigen::VectorXd states = block->J_param_state.colPivHouseholderQr().solve(p);
       const TriadParamVector reproduced = block->J_param_state * states;
       if ((reproduced - p).norm() > kRepresentableTolerance * p.norm()) result.representable = false;

@@ -168,3 +168,32 @@ TEST_CASE("installation models: the per-triad resolution and the SPEC compensati
   // The docs/formats.md section 3 models stay the three.
   CHECK(kInstallationModels.size() == 3);
 }
+
+TEST_CASE("body rotation: rotate_body_frame rotates the compensation exactly, body_rotation_derivative is its slope",
+          "[state_layout]") {
+  // Hand-session-sized errors (the tactical spec draws installation errors of 1e-2 rad, 0.03 seen).
+  TriadErrors e;
+  e.bias = Vector3(0.01, -0.02, 0.03);
+  e.scale_factor_error = Vector3(2e-3, -5e-3, 1e-2);
+  e.installation << 0.0, 0.02, -0.03, 0.01, 0.0, 0.025, -0.015, 0.03, 0.0;
+  const Matrix3 C_bnew_b = exp_so3(Vector3(0.01, -0.02, 0.015));
+  const TriadErrors rotated = rotate_body_frame(e, C_bnew_b);
+  CHECK(rotated.installation.diagonal().cwiseAbs().maxCoeff() == 0.0);
+  constexpr double kRoundOff = 1e-14;  // [-] a few operations on O(1) numbers
+  for (const Vector3& x : {Vector3(1.0, 0.0, 0.0), Vector3(0.3, -9.8, 0.5), Vector3(-2.0, 1.0, 4.0)}) {
+    CHECK((compensate(rotated, x) - C_bnew_b * compensate(e, x)).norm() <= kRoundOff * x.norm());
+  }
+  // The slope against central differences of the exact rotation; the additive [zeta x] only at zero errors.
+  const double h = 1e-6;  // [rad] O(h^2) = 1e-12 error, far above round-off over h (1e-10)
+  constexpr double kDifferenceTolerance = 1e-8;  // [-] per unit zeta
+  for (int k = 0; k < 3; ++k) {
+    const Vector3 zeta = Vector3::Unit(k);
+    const TriadParamVector numeric =
+        (pack(rotate_body_frame(e, exp_so3(h * zeta))) - pack(rotate_body_frame(e, exp_so3(-h * zeta)))) / (2.0 * h);
+    CHECK((body_rotation_derivative(e, zeta) - numeric).cwiseAbs().maxCoeff() <= kDifferenceTolerance);
+    TriadErrors additive;
+    additive.installation = skew(zeta);
+    CHECK((body_rotation_derivative(TriadErrors{}, zeta) - pack(additive)).cwiseAbs().maxCoeff() == 0.0);
+    CHECK((body_rotation_derivative(e, zeta) - pack(additive)).cwiseAbs().maxCoeff() > 1e-3);
+  }
+}

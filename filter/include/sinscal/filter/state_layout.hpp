@@ -146,8 +146,21 @@ struct CouplingSubspace {
   Eigen::MatrixXd directions;
 };
 
-/// The analytic coupling directions of a layout at the attitude C_n_b(t0).
+/// The analytic coupling directions of a layout at the attitude C_n_b(t0), at zero sensor errors.
 CouplingSubspace common_misalignment_directions(const StateLayout& layout, const Matrix3& C_n_b0);
+/// The same at the sensor errors `at`: a rotation zeta of the body frame is (I + [zeta x]) M for
+/// both triads' compensation M = (I + dC)(I + K)^-1, which at nonzero dC is not dC + [zeta x] but
+/// also moves the other installation entries and the scale factors by ~|zeta| |dC|
+/// (body_rotation_derivative). At errors of 1e-2 rad that is 1e-4 of a scale factor per 1e-2 rad
+/// of zeta, ten times what a tactical IMU's hand session resolves.
+CouplingSubspace common_misalignment_directions(const StateLayout& layout, const Matrix3& C_n_b0,
+                                                const ImuParameters& at);
+/// The errors of the same triad in the body frame b' = C_bnew_b b (exact; the bias is in the
+/// sensor's axes and stays).
+TriadErrors rotate_body_frame(const TriadErrors& e, const Matrix3& C_bnew_b);
+/// d(parameters)/d(zeta) of a triad with errors e whose body frame is rotated by the small zeta
+/// (first order in zeta, exact in e).
+TriadParamVector body_rotation_derivative(const TriadErrors& e, const Vector3& zeta);
 
 /// Number of states of the SPEC's full model (docs/formats.md section 5: 30 states for --model full).
 inline constexpr int kSpecFullModelStates = NavIdx::size + 2 * TriadParam::size;
