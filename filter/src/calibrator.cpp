@@ -371,7 +371,10 @@ void hold_common_misalignment(PassContext& c) {
   }
   const StateLayout& layout = c.result.layout;
   const bool full_triads = layout.gyro().size == TriadParam::size && layout.accelerometer().size == TriadParam::size;
-  if (!full_triads) {
+  // A program of navigation-axis turns keeps the additive hold: with the exact one imucal's Ferraris
+  // session with its program (tests/cli/test_real_ferraris_program_cli.cpp) still moved 0.6 sigma
+  // after 8 passes (not examined further).
+  if (!full_triads || !std::holds_alternative<SelfAlignmentAtRest>(c.attitude)) {
     const Eigen::VectorXd x = *c.common_shift * (zeta - *c.held_common);  // feed_back subtracts x
     estimate.feed_back(x);
     return;
