@@ -14,6 +14,7 @@
 #include "sinscal/mechanization/imu_axes.hpp"
 #include "sinscal/mechanization/so3.hpp"
 #include "sinscal/mechanization/units.hpp"
+#include "sinscal/runs/record_spool.hpp"
 
 namespace sinscal::runs {
 
@@ -65,18 +66,42 @@ std::pair<int, double> imu_channel_of_b(const Matrix3& C_b_imu, int b_channel) {
   io::throw_input_error(files.imu_path, "line " + std::to_string(index + 2), what.str());
 }
 
+// An interval of ReferenceIntervals as kept between the scan's two reads (plain data for RecordSpool).
+struct RecordedInterval {
+  std::size_t row;
+  double t_start;
+  double t;
+  double residual[3];
+  double rotation;
+};
+
+// Intervals kept between the scan's reads: about 13 hours of 100 Hz reference rows (56 MiB); a
+// longer reference is integrated again in the second read.
+constexpr std::size_t kMaxRecordedIntervals = std::size_t{1} << 20;
+using IntervalSpool = RecordSpool<RecordedInterval>;
+// Gyro increments of one interval held back in the second read before they are integrated anyway
+// (a sparse reference: memory bounded, 2 MiB).
+constexpr std::size_t kMaxPendingIncrements = std::size_t{1} << 16;
+
 // The intervals between consecutive reference rows inside the IMU data, each with the gyros'
 // rotation over it and its residual d_j, from the IMU samples pushed in time order: a sample
 // straddling a row is split in proportion to time (the rate constant over the sample); the first
 // sample's increment precedes the data (its time is the start epoch). The rows are read as the
 // samples reach them, so the reference file is read alongside the IMU file.
+// The first read keeps its intervals in `record`; a later read of the same times given them as
+// `replay` integrates the gyros only over the intervals with a sample pushed `changed` (a replaced
+// spike, a rescaled increment) and takes the kept interval for the others, which would be computed
+// from the same bytes by the same operations: the same interval bit for bit.
 class ReferenceIntervals {
  public:
   using Visit = std::function<void(const ReferenceInterval&)>;
-  ReferenceIntervals(ReferenceSource& reference, const Vector3& omega_ie_n, Visit visit)
-      : reference_(reference), omega_ie_n_(omega_ie_n), visit_(std::move(visit)) {}
+  ReferenceIntervals(ReferenceSource& reference, const Vector3& omega_ie_n, Visit visit,
+                     IntervalSpool* record = nullptr, IntervalSpool* replay = nullptr)
+      : reference_(reference), omega_ie_n_(omega_ie_n), visit_(std::move(visit)), record_(record), replay_(replay) {
+    if (replay_ != nullptr) replay_->rewind();
+  }
 
-  void push(const ImuSample& s) {
+  void push(const ImuSample& s, bool changed = true) {
     if (!started_) {
       started_ = true;
       start_ = consumed_ = t_before_ = s.t;
@@ -89,12 +114,12 @@ class ReferenceIntervals {
     // A row inside the sample's interval takes the sample's share up to it.
     while (have_row_ && row_.t < s.t) {
       if (row_.t > consumed_) {
-        C_gyro_ = C_gyro_ * exp_so3(s.dtheta * ((row_.t - consumed_) / length));
+        integrate(s.dtheta, (row_.t - consumed_) / length, changed);
         consumed_ = row_.t;
       }
       take_row();
     }
-    C_gyro_ = C_gyro_ * exp_so3(s.dtheta * ((s.t - consumed_) / length));
+    integrate(s.dtheta, (s.t - consumed_) / length, changed);
     consumed_ = s.t;
     t_before_ = s.t;
     take_rows_up_to(s.t);
@@ -108,6 +133,25 @@ class ReferenceIntervals {
   }
 
  private:
+  struct Increment {
+    Vector3 dtheta;
+    double fraction;
+  };
+
+  // C_gyro_ times the rotation of `fraction` of the increment; held back in a replay.
+  void integrate(const Vector3& dtheta, double fraction, bool changed) {
+    if (replay_ == nullptr) {
+      C_gyro_ = C_gyro_ * exp_so3(dtheta * fraction);
+      return;
+    }
+    pending_.push_back({dtheta, fraction});
+    changed_ = changed_ || changed;
+    if (pending_.size() == kMaxPendingIncrements) integrate_pending();
+  }
+  void integrate_pending() {
+    for (const Increment& increment : pending_) C_gyro_ = C_gyro_ * exp_so3(increment.dtheta * increment.fraction);
+    pending_.clear();
+  }
   // Every row up to t, the data being integrated to t.
   void take_rows_up_to(double t) {
     while (have_row_ && row_.t <= t) take_row();
@@ -115,35 +159,62 @@ class ReferenceIntervals {
   // Closes the interval ending at row_ (rows before the data are skipped) and reads the next row.
   void take_row() {
     if (row_.t >= start_) {
-      if (previous_) {
-        ReferenceInterval interval;
-        interval.row = index_;
-        interval.t_start = previous_->t;
-        interval.t = row_.t;
-        interval.rotation = log_so3(C_gyro_).norm();
-        interval.residual = reference_residual(previous_->q_n_b.toRotationMatrix(), row_.q_n_b.toRotationMatrix(),
-                                               C_gyro_, row_.t - previous_->t, omega_ie_n_);
-        visit_(interval);
-      }
+      if (previous_) visit_(close_interval());
       previous_ = row_;
       C_gyro_.setIdentity();
+      pending_.clear();
+      changed_ = false;
     }
     ++index_;
     have_row_ = reference_.next(row_);
+  }
+  // The interval from previous_ to row_: the replayed one if none of its samples changed.
+  ReferenceInterval close_interval() {
+    ReferenceInterval interval;
+    RecordedInterval kept{};
+    const bool have_kept = replay_ != nullptr && replay_->next(kept) && kept.row == index_;
+    if (have_kept && !changed_) {
+      interval.row = kept.row;
+      interval.t_start = kept.t_start;
+      interval.t = kept.t;
+      interval.residual = Vector3(kept.residual[0], kept.residual[1], kept.residual[2]);
+      interval.rotation = kept.rotation;
+      previous_C_n_b_.reset();
+      return interval;
+    }
+    integrate_pending();
+    interval.row = index_;
+    interval.t_start = previous_->t;
+    interval.t = row_.t;
+    interval.rotation = log_so3(C_gyro_).norm();
+    const Matrix3 C_n_b0 = previous_C_n_b_ ? *previous_C_n_b_ : previous_->q_n_b.toRotationMatrix();
+    const Matrix3 C_n_b1 = row_.q_n_b.toRotationMatrix();
+    interval.residual = reference_residual(C_n_b0, C_n_b1, C_gyro_, row_.t - previous_->t, omega_ie_n_);
+    previous_C_n_b_ = C_n_b1;
+    if (record_ != nullptr) {
+      record_->append({interval.row, interval.t_start, interval.t,
+                       {interval.residual.x(), interval.residual.y(), interval.residual.z()}, interval.rotation});
+    }
+    return interval;
   }
 
   ReferenceSource& reference_;
   Vector3 omega_ie_n_;
   Visit visit_;
+  IntervalSpool* record_;  // the first read's intervals are kept here (or null)
+  IntervalSpool* replay_;  // a later read takes its unchanged intervals from here (or null)
   bool started_ = false;
   double start_ = 0.0;     // time of the first sample [s]
   double consumed_ = 0.0;  // time up to which the increments are integrated [s]
   double t_before_ = 0.0;  // time of the last sample pushed [s]
   Matrix3 C_gyro_ = Matrix3::Identity();  // C_b(previous row)_b(consumed)
+  std::vector<Increment> pending_;  // a replay's increments of this interval not yet in C_gyro_
+  bool changed_ = false;   // a sample of this interval was pushed changed (replay)
   ReferenceSample row_;    // the next row not yet taken (if have_row_)
   bool have_row_ = false;
   std::size_t index_ = 0;  // of row_
   std::optional<ReferenceSample> previous_;
+  std::optional<Matrix3> previous_C_n_b_;  // previous_'s attitude as a matrix, once computed
 };
 
 // docs/formats.md "Gaps and clock jitter": the spike tests read each sample's increments as over
@@ -193,17 +264,21 @@ struct ScanStatistics {
 };
 
 // Pass 1: every sample against the range; the robust scales of each channel's second difference and
-// (reading `reference`, if not null, alongside) of the reference residuals.
+// (reading `reference`, if not null, alongside) of the reference residuals, whose intervals are kept
+// in `intervals_kept` for pass 2.
 ScanStatistics statistics(ImuSource& imu, ReferenceSource* reference, const GlitchScanFiles& files,
-                          const GlitchScanSite& site, const GlitchConfig& config) {
+                          const GlitchScanSite& site, const GlitchConfig& config, IntervalSpool& intervals_kept) {
   ScanStatistics out;
   ChannelThresholds& quanta = out.quanta;
   quanta.setConstant(std::numeric_limits<double>::infinity());
   std::optional<ReferenceIntervals> intervals;
   if (reference != nullptr) {
-    intervals.emplace(*reference, site.omega_ie_n, [&out](const ReferenceInterval& interval) {
-      for (int i = 0; i < 3; ++i) out.reference_scale.add(interval.residual(i));
-    });
+    intervals.emplace(
+        *reference, site.omega_ie_n,
+        [&out](const ReferenceInterval& interval) {
+          for (int i = 0; i < 3; ++i) out.reference_scale.add(interval.residual(i));
+        },
+        &intervals_kept);
   }
   imu.rewind();
   ImuSample before;        // scaled to the nominal interval
@@ -245,6 +320,7 @@ ScanStatistics statistics(ImuSource& imu, ReferenceSource* reference, const Glit
     }
   }
   if (intervals) intervals->finish();
+  intervals_kept.finish();
   quanta = quanta.unaryExpr([](double q) { return std::isfinite(q) ? q : 0.0; });
   return out;
 }
@@ -258,20 +334,24 @@ struct ScanFindings {
 };
 
 // Pass 2: the spikes; the bad reference rows (reading `reference`, if not null, alongside) from
-// the samples as the spike detector releases them repaired, one sample behind.
+// the samples as the spike detector releases them repaired, one sample behind (the intervals of
+// pass 1 in `intervals_kept` for those whose samples are unchanged).
 ScanFindings spikes_and_rows(ImuSource& imu, ReferenceSource* reference, const ChannelThresholds& thresholds,
                              double nominal_dt, double reference_sigma, const GlitchScanSite& site,
-                             const GlitchConfig& config) {
+                             const GlitchConfig& config, IntervalSpool& intervals_kept) {
   ScanFindings out;
   SpikeDetector spikes(thresholds, config.max_lever_arm);
   ReferenceRowDetector rows(reference_sigma, config);
   RobustScale repaired_scale;
   std::optional<ReferenceIntervals> intervals;
   if (reference != nullptr) {
-    intervals.emplace(*reference, site.omega_ie_n, [&](const ReferenceInterval& interval) {
-      for (int i = 0; i < 3; ++i) repaired_scale.add(interval.residual(i));
-      rows.push(interval, out.rows);
-    });
+    intervals.emplace(
+        *reference, site.omega_ie_n,
+        [&](const ReferenceInterval& interval) {
+          for (int i = 0; i < 3; ++i) repaired_scale.add(interval.residual(i));
+          rows.push(interval, out.rows);
+        },
+        nullptr, intervals_kept.usable() ? &intervals_kept : nullptr);
   }
   imu.rewind();
   ImuSample s;
@@ -289,7 +369,9 @@ ScanFindings spikes_and_rows(ImuSource& imu, ReferenceSource* reference, const C
       out.spikes[k].size /= factors[0];
       out.spikes[k].replacement /= factors[0];
     }
-    if (intervals && ++count >= 2) intervals->push(scaled_sample(spikes.repaired(), 1.0 / factors[0]));
+    // The sample differs from pass 1's where a spike was replaced or its increments were rescaled.
+    const bool changed = out.spikes.size() > found_before || factors[0] != 1.0;
+    if (intervals && ++count >= 2) intervals->push(scaled_sample(spikes.repaired(), 1.0 / factors[0]), changed);
   };
   if (config.motion_dynamics_factor > 0.0) {
     // Pushing sample i decides on its middle one, i - 1, whose motion's dynamics need the samples up
@@ -326,7 +408,7 @@ ScanFindings spikes_and_rows(ImuSource& imu, ReferenceSource* reference, const C
     }
   }
   if (intervals && count >= 1) {
-    intervals->push(scaled_sample(spikes.last(), 1.0 / factors[1]));
+    intervals->push(scaled_sample(spikes.last(), 1.0 / factors[1]), factors[1] != 1.0);
     intervals->finish();
   }
   out.repaired_sigma = repaired_scale.sigma();
@@ -355,13 +437,15 @@ std::vector<Glitch> scan_glitches(ImuSource& imu, ReferenceSource* reference, co
                                   const GlitchScanSite& site, const GlitchConfig& config) {
   // Without detection the reference is not read: the range checks only.
   ReferenceSource* scanned_reference = config.enabled ? reference : nullptr;
-  const ScanStatistics stats = statistics(imu, scanned_reference, files, site, config);
+  IntervalSpool intervals_kept(kMaxRecordedIntervals);  // of pass 1, for pass 2
+  const ScanStatistics stats = statistics(imu, scanned_reference, files, site, config, intervals_kept);
   imu.rewind();
   if (scanned_reference != nullptr) scanned_reference->rewind();
   if (!config.enabled || stats.count < 3) return {};
   const ChannelThresholds thresholds = spike_thresholds(stats.scales, stats.quanta, stats.nominal_dt, site.gravity, config);
   ScanFindings found =
-      spikes_and_rows(imu, scanned_reference, thresholds, stats.nominal_dt, stats.reference_scale.sigma(), site, config);
+      spikes_and_rows(imu, scanned_reference, thresholds, stats.nominal_dt, stats.reference_scale.sigma(), site, config,
+                      intervals_kept);
   std::vector<Glitch> glitches(found.spikes.begin(), found.spikes.end());
   if (scanned_reference != nullptr) {
     if (!found.rows_hold) {
