@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <vector>
 
 #include "sinscal/mechanization/so3.hpp"
 #include "sinscal/mechanization/units.hpp"
@@ -49,24 +50,54 @@ const std::array<double, kBins + 1>& bin_edges() {
   return edges;
 }
 
-// log10_bin(a) without a logarithm away from the edges: a guess from the binary exponent and a
-// quadratic log2 of the mantissa (error 0.005, a third of a bin), corrected against the edges.
+// The top bits of the mantissa that split a binary octave into parts narrower than a bin: 1/256
+// of an octave is 0.34 of a bin (10^(1/200) = 2^(1/60.2)).
+constexpr int kOctaveBits = 8;
+
+int binary_exponent(double a) {
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &a, sizeof bits);
+  return static_cast<int>((bits >> 52) & 0x7ff) - 1023;
+}
+
+// For each part of a binary octave from edge 1's to edge kBins - 1's, the bin of its lowest value
+// (the largest k with edge[k] <= it, 0 if none): a value of the part is in that bin or the next.
+struct OctaveParts {
+  int first_exponent = 0;
+  std::vector<std::uint16_t> bins;
+};
+
+const OctaveParts& octave_parts() {
+  static const OctaveParts parts = [] {
+    const std::array<double, kBins + 1>& edge = bin_edges();
+    OctaveParts p;
+    p.first_exponent = binary_exponent(edge[1]);
+    const int last_exponent = binary_exponent(edge[kBins - 1]);
+    std::size_t k = 0;
+    for (int e = p.first_exponent; e <= last_exponent; ++e) {
+      for (int j = 0; j < (1 << kOctaveBits); ++j) {
+        const double lowest = std::ldexp(1.0 + j / static_cast<double>(1 << kOctaveBits), e);  // exact
+        while (k + 1 <= kBins && edge[k + 1] <= lowest) ++k;
+        p.bins.push_back(static_cast<std::uint16_t>(std::min(k, kBins - 1)));
+      }
+    }
+    return p;
+  }();
+  return parts;
+}
+
+// log10_bin(a) without a logarithm away from the edges: the bin between the edges, from the
+// octave part's bin and one comparison.
 std::size_t histogram_bin(double a) {
   const std::array<double, kBins + 1>& edge = bin_edges();
   if (!(a > edge[1] * (1.0 + kEdgeMargin) && a < edge[kBins - 1] * (1.0 - kEdgeMargin))) return log10_bin(a);
+  const OctaveParts& parts = octave_parts();
   std::uint64_t bits = 0;
   std::memcpy(&bits, &a, sizeof bits);
-  const int exponent = static_cast<int>((bits >> 52) & 0x7ff) - 1023;
-  const std::uint64_t one = 0x3ff0000000000000ULL;
-  const std::uint64_t mantissa_bits = (bits & 0x000fffffffffffffULL) | one;
-  double m = 0.0;  // in [1, 2)
-  std::memcpy(&m, &mantissa_bits, sizeof m);
-  const double log2_m = (-0.34484843 * m + 2.02466578) * m - 1.67487759;
-  constexpr double kLog10Of2 = 0.30102999566398120;
-  const double guess = ((exponent + log2_m) * kLog10Of2 - kLogMin) * kBinsPerDecade;
-  auto bin = static_cast<std::size_t>(std::clamp(guess, 1.0, static_cast<double>(kBins - 2)));
-  while (a >= edge[bin + 1]) ++bin;
-  while (a < edge[bin]) --bin;
+  const auto part = (static_cast<std::size_t>(binary_exponent(a) - parts.first_exponent) << kOctaveBits) |
+                    static_cast<std::size_t>((bits >> (52 - kOctaveBits)) & ((1u << kOctaveBits) - 1));
+  std::size_t bin = parts.bins[part];
+  bin += static_cast<std::size_t>(a >= edge[bin + 1]);
   if (a < edge[bin] * (1.0 + kEdgeMargin) || a > edge[bin + 1] * (1.0 - kEdgeMargin)) return log10_bin(a);
   return bin;
 }
@@ -187,7 +218,11 @@ void SpikeDetector::push(const ImuSample& sample, std::vector<ImuSpike>& found, 
 Vector3 reference_residual(const Matrix3& C_n_b0, const Matrix3& C_n_b1, const Matrix3& C_b0_b1_gyro, double dt,
                            const Vector3& omega_ie_n) {
   // n turns at omega_ie_n with respect to i (position held): C_n1_n0 = exp(-[omega_ie_n x] dt).
-  const Matrix3 C_n1_n0 = exp_so3(-omega_ie_n * dt);
+  return reference_residual(C_n_b0, C_n_b1, C_b0_b1_gyro, exp_so3(-omega_ie_n * dt));
+}
+
+Vector3 reference_residual(const Matrix3& C_n_b0, const Matrix3& C_n_b1, const Matrix3& C_b0_b1_gyro,
+                           const Matrix3& C_n1_n0) {
   const Matrix3 C_b1ref_b1gyro = C_n_b1.transpose() * C_n1_n0 * C_n_b0 * C_b0_b1_gyro;
   return log_so3(C_b1ref_b1gyro);
 }

@@ -189,7 +189,7 @@ class ReferenceIntervals {
     interval.rotation = log_so3(C_gyro_).norm();
     const Matrix3 C_n_b0 = previous_C_n_b_ ? *previous_C_n_b_ : previous_->q_n_b.toRotationMatrix();
     const Matrix3 C_n_b1 = row_.q_n_b.toRotationMatrix();
-    interval.residual = reference_residual(C_n_b0, C_n_b1, C_gyro_, row_.t - previous_->t, omega_ie_n_);
+    interval.residual = reference_residual(C_n_b0, C_n_b1, C_gyro_, earth_turn(row_.t - previous_->t));
     previous_C_n_b_ = C_n_b1;
     if (record_ != nullptr) {
       record_->append({interval.row, interval.t_start, interval.t,
@@ -198,8 +198,20 @@ class ReferenceIntervals {
     return interval;
   }
 
+  // C_n1_n0 = exp(-[omega_ie_n x] dt) of reference_residual, the last one kept (regular rows
+  // repeat a few interval lengths: the same bits, the same matrix).
+  const Matrix3& earth_turn(double dt) {
+    if (!(dt == turn_dt_)) {
+      turn_dt_ = dt;
+      turn_ = exp_so3(-omega_ie_n_ * dt);
+    }
+    return turn_;
+  }
+
   ReferenceSource& reference_;
   Vector3 omega_ie_n_;
+  double turn_dt_ = std::numeric_limits<double>::quiet_NaN();  // the interval of turn_ [s]
+  Matrix3 turn_ = Matrix3::Identity();
   Visit visit_;
   IntervalSpool* record_;  // the first read's intervals are kept here (or null)
   IntervalSpool* replay_;  // a later read takes its unchanged intervals from here (or null)

@@ -108,6 +108,13 @@ TEST_CASE("RobustScale bins a value where log10 puts it, also next to the bin ed
     if (!same_bin(edge) || !same_bin(edge * (1.0 + 2e-9)) || !same_bin(edge * (1.0 - 2e-9))) ++mismatches;
     if (!same_bin(edge * (1.0 + 5e-10)) || !same_bin(edge * (1.0 - 5e-10))) ++mismatches;
   }
+  // The binning splits each binary octave into 256 parts: their first values and the doubles below.
+  for (int e = -70; e <= 36; ++e) {
+    for (int j = 0; j < 256; j += 3) {
+      const double first = std::ldexp(1.0 + j / 256.0, e);
+      if (!same_bin(first) || !same_bin(std::nextafter(first, 0.0))) ++mismatches;
+    }
+  }
   CHECK(mismatches == 0);
 }
 

@@ -189,6 +189,9 @@ struct ReferenceInterval {
 /// d_j of the interval from row (t0, C_n_b0) to row (t1, C_n_b1) with the gyros' rotation dC_gyro (b0 to b1).
 Vector3 reference_residual(const Matrix3& C_n_b0, const Matrix3& C_n_b1, const Matrix3& C_b0_b1_gyro, double dt,
                            const Vector3& omega_ie_n);
+/// The same with the turn of n over the interval given, C_n1_n0 = exp(-[omega_ie_n x] dt).
+Vector3 reference_residual(const Matrix3& C_n_b0, const Matrix3& C_n_b1, const Matrix3& C_b0_b1_gyro,
+                           const Matrix3& C_n1_n0);
 
 /// Streaming detection of bad reference rows from consecutive intervals.
 class ReferenceRowDetector {
