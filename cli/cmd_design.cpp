@@ -1,6 +1,6 @@
 // sinscal design --duration D --out SEQUENCE.json [--observe ...] [--model ...] [--terms ...]
 //   [--config CAL.json] [--table TABLE.json] [--baseline SEQUENCE.json] [--json REPORT.json] [--seed N]
-//   [--evaluations N] [--frontier LIST|none]
+//   [--evaluations N] [--frontier LIST|none] [--program-sigma-deg S]
 //
 // Searches rotation programs the table can run within the duration for the smallest largest
 // predicted 1-sigma / target over the parameters (design/objective.hpp; docs/design.md), writes the
@@ -14,6 +14,7 @@
 #include <csignal>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -46,6 +47,7 @@ struct DesignOptionsCli {
   int evaluations = 2000;
   double allow_worse = 0.0;                      // [%]
   std::string frontier;                          // empty: 0.5, 0.75, 1.5 times the duration; "none"
+  std::optional<double> program_sigma_deg;       // the program reference
 };
 
 // Progress line refresh interval on stderr.
@@ -123,6 +125,11 @@ void print_report(std::ostream& text, const runs::DesignRequest& o, const runs::
        << "  baseline: " << base.duration << " s (" << o.baseline_path << "), worst sigma/target "
        << io::format_fixed(base.score.worst_ratio, 4) << " ("
        << layout.names()[static_cast<std::size_t>(base.score.worst_state)] << ")\n";
+  if (o.program_sigma_deg) {
+    text << "  reference: the program (each commanded motion between the dwells observed as an attitude change, "
+            "each angle known to "
+         << io::format_significant(*o.program_sigma_deg, 6) << " deg; the zero velocity inside the dwells)\n";
+  }
   if (designed.score.common_misalignment_removed) {
     text << "  velocity-only: installation sigma after removing the common misalignment (unobservable, "
             "docs/design.md)\n";
@@ -168,6 +175,7 @@ int run_design(const DesignOptionsCli& o) {
   request.evaluations = o.evaluations;
   request.allowed_excess = o.allow_worse / 100.0;
   request.frontier = o.frontier;
+  request.program_sigma_deg = o.program_sigma_deg;
   InterruptScope interrupt_scope;
   g_interrupted.store(false);
   request.stop = &g_interrupted;
@@ -238,6 +246,11 @@ void add_design_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--frontier", options->frontier,
                   "durations of the frontier, e.g. \"20 min,60 min\" (default 0.5, 0.75, 1.5 times the budget; none)")
       ->type_name("LIST");
+  sub->add_option("--program-sigma-deg", options->program_sigma_deg,
+                  "score the candidates with the program reference (reference_kind \"program\"): the zero velocity "
+                  "inside the dwells, each commanded motion as an attitude change with this 1-sigma per angle [deg]; "
+                  "with --observe velocity")
+      ->check(positive_number());
   commands.push_back({sub, [options] { return run_design(*options); }});
 }
 

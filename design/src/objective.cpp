@@ -58,7 +58,8 @@ Score score_prediction(const ScoringModel& model, const Prediction& prediction, 
   const int n = layout.size();
   Score score;
   Eigen::MatrixXd P = prediction.covariance;
-  if (model.observe == Observation::velocity) {
+  // With the program reference the commanded body-axis turns observe it (commanded_transition.hpp).
+  if (model.observe == Observation::velocity && !model.program_angle_sigma) {
     const CouplingSubspace coupling = common_misalignment_directions(layout, C_n_b0);
     if (coupling.representable) {
       Eigen::MatrixXd L(3, n);

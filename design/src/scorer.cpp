@@ -5,12 +5,16 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "sinscal/filter/imu_extra_states.hpp"
 #include "sinscal/filter/kalman.hpp"
+#include "sinscal/filter/no_reference.hpp"
+#include "sinscal/filter/replay.hpp"
 #include "sinscal/filter/table_lever_arm.hpp"
 #include "sinscal/observability/nominal_linearisation.hpp"
 
@@ -22,6 +26,12 @@ using Matrix12 = Eigen::Matrix<double, 12, 12>;
 
 // Samples on either side of a kink of a rotation's rate profile that the scorer takes one by one.
 constexpr std::size_t kKinkSamples = 3;
+
+// The clone's own variance added when it is taken (replay.cpp's kCloneJitter and
+// kCloneRelativeJitter, here of the prior attitude variance so that the map of a rotation does not
+// depend on the covariance it is applied to): an exact copy of the attitude rows is singular.
+constexpr double kCloneJitter = 1e-9;           // [rad]
+constexpr double kCloneRelativeJitter = 1e-10;  // [-]
 
 // The filter's error dynamics at one IMU interval with the columns of the real-data terms
 // (imu_extra_states.hpp) from the nominal raw increments of the interval and its neighbours, the
@@ -78,9 +88,17 @@ void constant_transition(const ErrorDynamics& F, double tau, Matrix6& A, NavPara
 // state, and with an estimated table lever arm the block of each one's velocity observation at the
 // lever arm's states (observation_models.hpp: H = [0 I .. -J_v_r ..]; none in dwells, where
 // omega_nb_b = 0 and the block vanishes).
+// With the program reference (scorer.hpp) the velocity is observed in the dwells only, and the
+// epoch at the end of a rotation observes its commanded change.
+struct ProgramChange {
+  Matrix3 L_n = Matrix3::Identity();  // navigation-axis rotation (commanded_transition.hpp) [-]
+  Matrix3 R = Matrix3::Zero();        // its noise [rad^2]
+};
 struct EpochObservations {
   std::size_t epochs = 1;
   std::vector<Matrix3> lever_arm_blocks;  // -J_v_r per epoch; empty: none
+  bool velocity = true;                   // the zero velocity observed
+  std::optional<ProgramChange> change;    // the commanded change observed (once, not per epoch)
 };
 
 // Where the recursion's epochs go: the filter (the stepwise recursion) or a Riccati map (a unit of
@@ -94,7 +112,12 @@ class EpochSink {
 // What the walks over a trajectory share: the model, the epoch grid, the scaling.
 struct Context {
   Context(const ScoringModel& m, const TurntableTrajectory& t, const ScoringOptions& o)
-      : model(m), trajectory(t), options(o), n(m.layout.size()), np(m.layout.parameter_size()) {
+      : model(m),
+        trajectory(t),
+        options(o),
+        n(m.layout.size() + (m.program_angle_sigma ? 3 : 0)),
+        np(m.layout.parameter_size()),
+        clone_offset(m.program_angle_sigma ? m.layout.size() : -1) {
     const double dt = trajectory.sample_interval();
     const double interval = 1.0 / model.filter_rate_hz;
     // The calibrator's epoch rule: an epoch when the time since the last one reaches
@@ -102,16 +125,24 @@ struct Context {
     epoch_samples = static_cast<std::size_t>(std::max(1.0, std::ceil(interval / dt - 0.5 - 1e-9)));
     const StateGroup* arm = model.layout.find_group(kTableLeverArmGroup);
     lever_arm_offset = arm != nullptr ? arm->offset : -1;
+    aligned_first_dwell = model.program_alignment.has_value() && !trajectory.segments().empty() &&
+                          !trajectory.segments().front().rotating;
   }
   bool is_epoch(std::size_t k) const { return k % epoch_samples == 0; }
+  // The sample where the filter starts: 0, or the aligned first dwell's last epoch.
+  std::size_t first_epoch_sample() const {
+    return aligned_first_dwell ? (trajectory.segments().front().sample_end / epoch_samples) * epoch_samples : 0;
+  }
 
   const ScoringModel& model;
   const TurntableTrajectory& trajectory;
   const ScoringOptions& options;
-  int n;
-  int np;
+  int n;   // the layout's states, and the program's clone
+  int np;  // the layout's parameter states
+  int clone_offset;  // first state of the program's clone (after the layout's); -1: no program
   std::size_t epoch_samples = 1;
   int lever_arm_offset = -1;  // first state of the estimated table lever arm; -1: none
+  bool aligned_first_dwell = false;  // the first dwell is the coarse alignment's (scorer.hpp)
 };
 
 // The error dynamics of IMU sample k on the nominal trajectory, with its neighbours for the
@@ -135,6 +166,74 @@ Matrix3 lever_arm_block(const Context& c, std::size_t k) {
   const ErrorModelPoint point = nominal_error_model_point(c.trajectory, k);
   const Vector3 omega_nb_b = point.dtheta_meas / point.dt - point.C_n_b.transpose() * point.earth.omega_ie_n;
   return -table_lever_arm_jacobian(point.C_n_b, omega_nb_b);
+}
+
+// The commanded change of rotation j (commanded_transition.hpp, one rotation between two rests):
+// a navigation-axis turn L_n = C_n_b(end) C_n_b(start)^T; a body-axis one L_n = I, its axis in n
+// at the end C_n_b(end) u_b. R = angle_sigma^2 d d^T + axis_sigma^2 I with axis_sigma =
+// angle_sigma (commanded_program.cpp's program_observations).
+ProgramChange program_change(const Context& c, std::size_t j) {
+  const TurntableSegment& s = c.trajectory.segments()[j];
+  const Matrix3 C_start = s.q_n_b_start.toRotationMatrix();
+  const Matrix3 C_end = s.q_n_b_end.toRotationMatrix();
+  ProgramChange change;
+  Vector3 d_n = s.axis_n;
+  if (s.frame == RotationFrame::navigation) {
+    change.L_n = C_end * C_start.transpose();
+  } else {
+    d_n = C_end * s.axis_b;
+  }
+  const double var = *c.model.program_angle_sigma * *c.model.program_angle_sigma;
+  change.R = var * (d_n * d_n.transpose() + Matrix3::Identity());
+  return change;
+}
+
+// H = [I at the attitude, -L_n at the clone] of a commanded change (commanded_transition.hpp).
+Eigen::MatrixXd change_jacobian(const Context& c, const ProgramChange& change) {
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3, c.n);
+  H.middleCols<3>(NavIdx::att).setIdentity();
+  H.middleCols<3>(c.clone_offset) = -change.L_n;
+  return H;
+}
+
+// The clone's variance added when it is taken [rad^2].
+double clone_jitter_variance(const Context& c) {
+  const double prior = c.model.prior_sigma.segment<3>(NavIdx::att).cwiseAbs2().maxCoeff();
+  return std::max(kCloneJitter * kCloneJitter, kCloneRelativeJitter * prior);
+}
+
+// With the program reference: two rotations without a dwell between them, or a dwell without a
+// filter epoch, are one commanded motion in calibrate(), which the scorer does not compose.
+void check_program_shape(const Context& c) {
+  if (c.clone_offset < 0) return;
+  const std::vector<TurntableSegment>& segments = c.trajectory.segments();
+  for (std::size_t j = 0; j < segments.size(); ++j) {
+    const TurntableSegment& s = segments[j];
+    if (s.rotating && j > 0 && segments[j - 1].rotating) {
+      throw std::invalid_argument("design: with the program reference every rotation must follow a dwell (step " +
+                                  std::to_string(s.step_index) + ")");
+    }
+    if (!s.rotating && (s.sample_begin / c.epoch_samples + 1) * c.epoch_samples > s.sample_end) {
+      throw std::invalid_argument("design: with the program reference every dwell must last a filter interval (step " +
+                                  std::to_string(s.step_index) + ")");
+    }
+  }
+}
+
+// The prior in normalised coordinates: I, and with the aligned first dwell the attitude's block and
+// its cross-covariance from the coarse alignment over it (calibrate_with_program's first pass,
+// replay.cpp's aligned_prior: the alignment's error is a function of the parameter errors).
+Eigen::MatrixXd normalised_prior(const Context& c) {
+  Eigen::MatrixXd X = Eigen::MatrixXd::Identity(c.n, c.n);
+  if (!c.aligned_first_dwell) return X;
+  const TurntableSegment& first = c.trajectory.segments().front();
+  const AlignedAttitude aligned =
+      nominal_alignment(*c.model.program_alignment, first.q_n_b_start.toRotationMatrix(), first.duration());
+  const Eigen::VectorXd& S = c.model.prior_sigma;
+  const int n = c.model.layout.size();
+  const Eigen::MatrixXd P0 = aligned_prior(c.model.layout, S.cwiseAbs2().asDiagonal(), aligned);
+  X.topLeftCorner(n, n) = S.cwiseInverse().asDiagonal() * P0 * S.cwiseInverse().asDiagonal();
+  return X;
 }
 
 // The dwell's constant dynamics over `samples` IMU intervals added to what is pending.
@@ -181,6 +280,8 @@ void walk_rotation(const Context& c, std::size_t j, Pending& pending, EpochSink&
   std::sort(single.begin(), single.end());
   EpochObservations observations;
   observations.epochs = 0;
+  const bool program = c.clone_offset >= 0;
+  observations.velocity = !program;
   TransitionAccumulator accumulator(c.np);
   std::size_t a = s.sample_begin;
   while (a < s.sample_end) {
@@ -211,7 +312,9 @@ void walk_rotation(const Context& c, std::size_t j, Pending& pending, EpochSink&
     a = b;
     if (c.is_epoch(b)) {
       ++observations.epochs;
-      if (c.lever_arm_offset >= 0) observations.lever_arm_blocks.push_back(lever_arm_block(c, b));
+      if (c.lever_arm_offset >= 0 && !program) observations.lever_arm_blocks.push_back(lever_arm_block(c, b));
+      // A rotation ending on an epoch: its change is observed there (scorer.hpp).
+      if (program && b == s.sample_end) observations.change = program_change(c, j);
       // An epoch next to a kink is not lumped with others: its information is placed in time.
       const auto has_kink = [&](std::size_t end) {
         const auto it = std::upper_bound(single.begin(), single.end(), end >= m ? end - m : 0);
@@ -222,6 +325,7 @@ void walk_rotation(const Context& c, std::size_t j, Pending& pending, EpochSink&
         pending.reset();
         observations.epochs = 0;
         observations.lever_arm_blocks.clear();
+        observations.change.reset();
       }
     }
   }
@@ -231,7 +335,9 @@ void walk_rotation(const Context& c, std::size_t j, Pending& pending, EpochSink&
 void filter_update(const Context& c, ErrorStateKalman& kf, const EpochObservations& o, const Matrix3& R_v,
                    const Matrix3& R_a) {
   const double k = static_cast<double>(o.epochs);
-  if (o.lever_arm_blocks.empty()) {
+  if (!o.velocity) {
+    // the program reference: no zero velocity while the table turns
+  } else if (o.lever_arm_blocks.empty()) {
     kf.update_selected(NavIdx::dv, Vector3::Zero(), R_v / k, 0.0);
   } else {
     for (const Matrix3& H_block : o.lever_arm_blocks) {
@@ -241,13 +347,19 @@ void filter_update(const Context& c, ErrorStateKalman& kf, const EpochObservatio
   if (c.model.observe == Observation::velocity_attitude) {
     kf.update_selected(NavIdx::att, Vector3::Zero(), R_a / k, 0.0);
   }
+  if (o.change) kf.update(change_jacobian(c, *o.change), Eigen::VectorXd::Zero(3), o.change->R, 0.0);
 }
 
 // The map of one filter prediction (Phi = [[A, B], [0, I]], Qd) and of one epoch's updates (the
 // information G = sum H^T R^-1 H) in normalised coordinates x_n = S^-1 x.
 class Normaliser {
  public:
-  explicit Normaliser(const Context& c) : c_(c), S_(c.model.prior_sigma), S_inv_(S_.cwiseInverse()) {}
+  // The clone is scaled as the attitude it copies.
+  explicit Normaliser(const Context& c) : c_(c), S_(c.n), S_inv_(c.n) {
+    S_.head(c.model.layout.size()) = c.model.prior_sigma;
+    if (c.clone_offset >= 0) S_.segment<3>(c.clone_offset) = c.model.prior_sigma.segment<3>(NavIdx::att);
+    S_inv_ = S_.cwiseInverse();
+  }
 
   // Phi and Qd of `pending` (with the parameter random walks over its elapsed time), normalised.
   void transition(const Pending& p, Eigen::MatrixXd& Phi_n, Eigen::MatrixXd& Qd_n) const {
@@ -269,7 +381,9 @@ class Normaliser {
     Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n, n);
     const double k = static_cast<double>(o.epochs);
     const double info_v = 1.0 / (c_.model.velocity_noise * c_.model.velocity_noise);
-    if (o.lever_arm_blocks.empty()) {
+    if (!o.velocity) {
+      // the program reference: no zero velocity while the table turns
+    } else if (o.lever_arm_blocks.empty()) {
       for (int i = 0; i < 3; ++i) G(NavIdx::dv + i, NavIdx::dv + i) = k * info_v;
     } else {
       Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3, n);
@@ -283,7 +397,28 @@ class Normaliser {
       const double info_a = k / (c_.model.attitude_noise * c_.model.attitude_noise);
       for (int i = 0; i < 3; ++i) G(NavIdx::att + i, NavIdx::att + i) += info_a;
     }
+    if (o.change) {
+      const Eigen::MatrixXd H = change_jacobian(c_, *o.change);
+      G.noalias() += H.transpose() * o.change->R.ldlt().solve(H);
+    }
     return S_.asDiagonal() * G * S_.asDiagonal();
+  }
+
+  // The clone taken (replay.cpp's clone_attitude): X -> T X T^T + J, T copying the attitude rows
+  // into the clone's, J the jitter on the clone's diagonal.
+  RiccatiMap clone_map() const {
+    RiccatiMap map;
+    map.A = Eigen::MatrixXd::Identity(c_.n, c_.n);
+    map.G = Eigen::MatrixXd::Zero(c_.n, c_.n);
+    map.Q = Eigen::MatrixXd::Zero(c_.n, c_.n);
+    const double jitter = clone_jitter_variance(c_);
+    for (int i = 0; i < 3; ++i) {
+      map.A(c_.clone_offset + i, c_.clone_offset + i) = 0.0;
+      // normalised: the clone's and the attitude's scales are equal
+      map.A(c_.clone_offset + i, NavIdx::att + i) = 1.0;
+      map.Q(c_.clone_offset + i, c_.clone_offset + i) = jitter * S_inv_(c_.clone_offset + i) * S_inv_(c_.clone_offset + i);
+    }
+    return map;
   }
 
   const Eigen::VectorXd& S() const { return S_; }
@@ -326,6 +461,7 @@ RiccatiMap identity_map(int n) {
 class MapSink : public EpochSink {
  public:
   explicit MapSink(const Context& c) : normaliser_(c), map_(identity_map(c.n)) {}
+  MapSink(const Context& c, RiccatiMap start) : normaliser_(c), map_(std::move(start)) {}
   void epoch(const Pending& pending, const EpochObservations& observations) override {
     Eigen::MatrixXd Phi;
     Eigen::MatrixXd Qd;
@@ -349,7 +485,10 @@ class Recursion : public EpochSink {
  public:
   Recursion(const ScoringModel& model, const TurntableTrajectory& trajectory, const ScoringOptions& options)
       : c_(model, trajectory, options), kf_(c_.n), pending_(c_.np) {
-    kf_.set_covariance(model.prior_sigma.cwiseProduct(model.prior_sigma).asDiagonal());
+    check_program_shape(c_);
+    const Normaliser normaliser(c_);
+    const Eigen::VectorXd& S = normaliser.S();
+    kf_.set_covariance(S.asDiagonal() * normalised_prior(c_) * S.asDiagonal());
     R_v_ = Matrix3::Identity() * (model.velocity_noise * model.velocity_noise);
     R_a_ = Matrix3::Identity() * (model.attitude_noise * model.attitude_noise);
   }
@@ -358,28 +497,66 @@ class Recursion : public EpochSink {
     const std::vector<TurntableSegment>& segments = c_.trajectory.segments();
     for (std::size_t j = 0; j < segments.size(); ++j) {
       if (segments[j].rotating) {
+        if (c_.clone_offset >= 0) take_clone();
         walk_rotation(c_, j, pending_, *this);
+        // A rotation not ending on an epoch: its change at the dwell's first epoch (scorer.hpp).
+        if (c_.clone_offset >= 0 && !c_.is_epoch(segments[j].sample_end)) pending_change_ = program_change(c_, j);
+      } else if (j == 0 && c_.aligned_first_dwell) {
+        // The filter starts at the dwell's last epoch (scorer.hpp).
+        const TurntableSegment& s = segments[j];
+        dwell_piece(c_, j, s.sample_end - (s.sample_end / c_.epoch_samples) * c_.epoch_samples, pending_);
       } else {
         dwell(j);
       }
     }
     kf_.require_healthy("design covariance prediction");
     Prediction p;
-    p.covariance = kf_.P();
+    const int n = c_.model.layout.size();
+    p.covariance = kf_.P().topLeftCorner(n, n);
     p.sigma = p.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
     p.epochs = epochs_;
-    p.duration = c_.trajectory.sample_time(epochs_ * c_.epoch_samples);
+    p.duration = c_.trajectory.sample_time(c_.first_epoch_sample() + epochs_ * c_.epoch_samples);
     return p;
   }
 
   // Predict with what is pending, then the updates of the (lumped) epoch.
   void epoch(const Pending& pending, const EpochObservations& observations) override {
-    kf_.predict(pending.A, pending.B, pending.Q, c_.model.q_param_rate * pending.elapsed);
-    filter_update(c_, kf_, observations, R_v_, R_a_);
+    predict(pending);
+    if (pending_change_) {
+      EpochObservations with_change = observations;
+      with_change.change = pending_change_;
+      pending_change_.reset();
+      filter_update(c_, kf_, with_change, R_v_, R_a_);
+    } else {
+      filter_update(c_, kf_, observations, R_v_, R_a_);
+    }
     epochs_ += observations.epochs;
   }
 
+  // The filter's prediction over what is pending; the program's clone (the last states) is constant.
+  void predict(const Pending& pending) {
+    if (c_.clone_offset < 0) {
+      kf_.predict(pending.A, pending.B, pending.Q, c_.model.q_param_rate * pending.elapsed);
+      return;
+    }
+    NavParamMatrix B = NavParamMatrix::Zero(NavIdx::size, c_.np + 3);
+    B.leftCols(c_.np) = pending.B;
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(c_.np + 3);
+    q.head(c_.np) = c_.model.q_param_rate * pending.elapsed;
+    kf_.predict(pending.A, B, pending.Q, q);
+  }
+
  private:
+  // The clone taken at the last epoch before a rotation (replay.cpp's clone_attitude).
+  void take_clone() {
+    Eigen::MatrixXd P = kf_.P();
+    const int c = c_.clone_offset;
+    P.middleRows<3>(c) = P.middleRows<3>(NavIdx::att);
+    P.middleCols<3>(c) = P.middleCols<3>(NavIdx::att);
+    P.block<3, 3>(c, c) = P.block<3, 3>(NavIdx::att, NavIdx::att) + Matrix3::Identity() * clone_jitter_variance(c_);
+    kf_.set_covariance(P);
+  }
+
   void dwell(std::size_t j) {
     const TurntableSegment& s = c_.trajectory.segments()[j];
     const std::size_t m = c_.epoch_samples;
@@ -398,7 +575,7 @@ class Recursion : public EpochSink {
       // (update, predict) by doubling in normalised coordinates, then the last updates.
       Pending D(c_.np);
       dwell_piece(c_, j, m, D);
-      kf_.predict(D.A, D.B, D.Q, c_.model.q_param_rate * D.elapsed);
+      predict(D);
       if (remaining > 1) {
         const Normaliser normaliser(c_);
         RiccatiMap step = identity_map(c_.n);
@@ -425,6 +602,7 @@ class Recursion : public EpochSink {
   std::size_t epochs_ = 0;
   Matrix3 R_v_;
   Matrix3 R_a_;
+  std::optional<ProgramChange> pending_change_;  // the last rotation's, for the next epoch
 };
 
 }  // namespace
@@ -473,8 +651,14 @@ RiccatiMap power(const RiccatiMap& map, std::size_t count) {
   return result;
 }
 
-ScoringModel scoring_model(const CalibrationConfig& config) {
+ScoringModel scoring_model(const CalibrationConfig& config, std::optional<double> program_angle_sigma) {
   if (!(config.filter_rate_hz > 0.0)) throw std::invalid_argument("design: the filter rate must be positive");
+  if (program_angle_sigma && !(*program_angle_sigma > 0.0)) {
+    throw std::invalid_argument("design: the program's angle sigma must be positive");
+  }
+  if (program_angle_sigma && config.observe != Observation::velocity) {
+    throw std::invalid_argument("design: a program reference observes the velocity (Observation::velocity)");
+  }
   if (!(config.noise.velocity_observation > 0.0) ||
       (config.observe == Observation::velocity_attitude && !(config.noise.attitude_observation > 0.0))) {
     throw std::invalid_argument("design: the observation noise must be positive");
@@ -495,6 +679,8 @@ ScoringModel scoring_model(const CalibrationConfig& config) {
   model.attitude_noise = config.noise.attitude_observation;
   model.filter_rate_hz = config.filter_rate_hz;
   model.extra = config.initial.extra;
+  model.program_angle_sigma = program_angle_sigma;
+  if (program_angle_sigma) model.program_alignment = config;
   const int np = model.layout.parameter_size();
   model.q_param_rate = Eigen::VectorXd::Zero(np);
   // q_param_rate is indexed from the first parameter state.
@@ -584,7 +770,13 @@ struct CachedScorer::Impl {
     std::size_t e = 0;  // the last epoch so far
     for (const TurntableSegment& s : segments) {
       std::string key;
-      if (!s.rotating) {
+      if (!s.rotating && keys.empty() && c.aligned_first_dwell) {
+        // The coarse alignment's dwell: no epochs, the prior from its attitude and duration.
+        key = "a";
+        append_attitude(key, s.q_n_b_start);
+        append_value(key, s.sample_end - s.sample_begin);
+        e = (s.sample_end / m) * m;
+      } else if (!s.rotating) {
         if (s.sample_end - s.sample_begin < 2 * m) return {};
         const std::size_t last = (s.sample_end / m) * m;
         if (e != ((s.sample_begin + m - 1) / m) * m) return {};
@@ -660,14 +852,18 @@ struct CachedScorer::Impl {
     const std::vector<TurntableSegment>& segments = c.trajectory.segments();
     const TurntableSegment& s = segments[j];
     const std::size_t m = c.epoch_samples;
-    MapSink sink(c);
+    // With the program reference the unit starts with the clone taken at the dwell's last epoch.
+    const bool program = c.clone_offset >= 0;
+    MapSink sink(c, program ? Normaliser(c).clone_map() : identity_map(c.n));
     Pending pending(c.np);
     dwell_piece(c, j - 1, s.sample_begin - (s.sample_begin / m) * m, pending);
     walk_rotation(c, j, pending, sink);
     const std::size_t after = ((s.sample_end + m - 1) / m) * m;
     if (after > s.sample_end) {
       dwell_piece(c, j + 1, after - s.sample_end, pending);
-      sink.epoch(pending, EpochObservations{});
+      EpochObservations observations;
+      if (program) observations.change = program_change(c, j);
+      sink.epoch(pending, observations);
     }
     return Unit{sink.map(), sink.epochs()};
   }
@@ -683,6 +879,7 @@ struct CachedScorer::Impl {
     if (dwells.size() >= kMaxCachedAttitudes) dwells.clear();
     const TurntableSegment& s = c.trajectory.segments()[j];
     if (s.rotating) return units.emplace(key, rotation_unit(c, j)).first->second;
+    if (j == 0 && c.aligned_first_dwell) return units.emplace(key, Unit{identity_map(c.n), 0}).first->second;
     return units.emplace(key, dwell_unit(c, j, dwell_epochs(c, j))).first->second;
   }
 };
@@ -718,6 +915,7 @@ Prediction CachedScorer::predict(const TurntableTrajectory& trajectory) {
     impl.context = context;
   }
   const Context c(impl.model, trajectory, impl.options);
+  check_program_shape(c);
   const std::vector<std::string> keys = impl.unit_keys(c);
   if (keys.empty()) {
     ++impl.statistics.stepwise;
@@ -738,7 +936,7 @@ Prediction CachedScorer::predict(const TurntableTrajectory& trajectory) {
   Impl::History history;
   history.keys = keys;
   history.after.reserve(keys.size());
-  Eigen::MatrixXd X = Eigen::MatrixXd::Identity(c.n, c.n);  // P0 in normalised coordinates
+  Eigen::MatrixXd X = normalised_prior(c);  // P0 in normalised coordinates
   std::size_t epochs = 0;
   for (std::size_t j = 0; j < keys.size(); ++j) {
     const Impl::Unit& u = impl.unit(c, j, keys[j]);  // also for the epochs of a shared unit
@@ -757,9 +955,11 @@ Prediction CachedScorer::predict(const TurntableTrajectory& trajectory) {
     impl.histories[impl.next_history] = std::move(history);
     impl.next_history = (impl.next_history + 1) % kPrefixHistories;
   }
+  // The layout's states (the program's clone dropped, as calibrate() drops it).
   const Eigen::VectorXd& S = impl.model.prior_sigma;
+  const Eigen::Index n = S.size();
   Prediction p;
-  p.covariance = S.asDiagonal() * X * S.asDiagonal();
+  p.covariance = S.asDiagonal() * X.topLeftCorner(n, n) * S.asDiagonal();
   p.covariance = (0.5 * (p.covariance + p.covariance.transpose())).eval();
   const Eigen::LLT<Eigen::MatrixXd> llt(p.covariance);
   if (llt.info() != Eigen::Success || !p.covariance.allFinite()) {
@@ -767,7 +967,7 @@ Prediction CachedScorer::predict(const TurntableTrajectory& trajectory) {
   }
   p.sigma = p.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
   p.epochs = epochs;
-  p.duration = trajectory.sample_time(epochs * c.epoch_samples);
+  p.duration = trajectory.sample_time(c.first_epoch_sample() + epochs * c.epoch_samples);
   return p;
 }
 

@@ -33,6 +33,17 @@ Matrix3 level_alignment(const Vector3& f_ib_b) {
   return N * B.transpose();
 }
 
+// The alignment's noise over `span` seconds (Titterton & Weston 2004 sec. 10.2.1; Groves 2013
+// eqs. 5.102-5.103).
+Vector3 alignment_noise_sigma(const CalibrationConfig& config, const EarthTerms& earth, double span) {
+  const double g = earth.g_n.norm();
+  const double omega_h = wgs84::kEarthRate * earth.cos_lat;  // horizontal Earth rate [rad/s]
+  const double sqrt_T = std::sqrt(span);
+  const double level = config.noise.accel_vrw.maxCoeff() / (g * sqrt_T);
+  const double heading = std::hypot(config.noise.gyro_arw.maxCoeff() / (omega_h * sqrt_T), level * std::abs(earth.tan_lat));
+  return Vector3(level, level, config.self_alignment.heading_fixed_at_first_rest ? level : heading);
+}
+
 }  // namespace
 
 NoReferenceAlignment align_without_reference(const CalibrationConfig& config, ImuSource& imu) {
@@ -75,13 +86,8 @@ NoReferenceAlignment align_without_reference(const CalibrationConfig& config, Im
   imu.rewind();
   if (!(alignment.span > 0.0)) throw std::invalid_argument("the first rest interval holds no IMU interval to align over");
 
-  // The alignment's noise (Titterton & Weston 2004 sec. 10.2.1; Groves 2013 eqs. 5.102-5.103).
+  alignment.noise_sigma_n = alignment_noise_sigma(config, earth, alignment.span);
   const double omega_h = wgs84::kEarthRate * earth.cos_lat;  // horizontal Earth rate [rad/s]
-  const double sqrt_T = std::sqrt(alignment.span);
-  const double level = config.noise.accel_vrw.maxCoeff() / (g * sqrt_T);
-  const double heading = std::hypot(config.noise.gyro_arw.maxCoeff() / (omega_h * sqrt_T), level * std::abs(earth.tan_lat));
-  alignment.noise_sigma_n =
-      Vector3(level, level, config.self_alignment.heading_fixed_at_first_rest ? level : heading);
 
   TriadErrors gyro_start = config.initial.gyro;
   TriadErrors accel_start = config.initial.accel;
@@ -149,6 +155,18 @@ AlignedAttitude align_at(const CalibrationConfig& config, const NoReferenceAlign
     aligned.J_att_param.col(k) = (phi_at(h) - phi_at(-h)) / (2.0 * h);
   }
   return aligned;
+}
+
+AlignedAttitude nominal_alignment(const CalibrationConfig& config, const Matrix3& C_n_b, double span) {
+  if (!(span > 0.0)) throw std::invalid_argument("the alignment interval must be longer than zero");
+  const EarthTerms earth = earth_terms(config.gravity, config.site, Vector3::Zero());
+  NoReferenceAlignment alignment;
+  alignment.span = span;
+  // At rest: omega_ib = omega_ie, f_ib = -g (Groves 2013 eq. 5.100).
+  alignment.dtheta_sum = C_n_b.transpose() * earth.omega_ie_n * span;
+  alignment.dv_sum = -C_n_b.transpose() * earth.g_n * span;
+  alignment.noise_sigma_n = alignment_noise_sigma(config, earth, span);
+  return align_at(config, alignment, config.initial.gyro, config.initial.accel);
 }
 
 CalibrationConfig no_reference_filter_config(const CalibrationConfig& config, const NoReferenceAlignment& alignment) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -12,6 +13,7 @@
 #include "sinscal/io/option_names.hpp"
 #include "sinscal/io/sequence_json.hpp"
 #include "sinscal/io/unit_strings.hpp"
+#include "sinscal/mechanization/units.hpp"
 
 namespace sinscal::runs {
 
@@ -195,8 +197,19 @@ DesignOutcome design_run(const DesignRequest& o) {
   }
   if (!outcome.table.has_rate) table.rate_hz = baseline.rate_hz;
   outcome.config = design_config(o, table);
+  std::optional<double> program_angle_sigma;
+  if (o.program_sigma_deg) {
+    if (!(*o.program_sigma_deg > 0.0)) {
+      throw io::InputError("--program-sigma-deg: expected a positive 1-sigma of the commanded angles [deg]");
+    }
+    if (outcome.config.observe != Observation::velocity) {
+      throw io::InputError("--program-sigma-deg: the program reference observes the velocity and the commanded "
+                           "attitude changes: expected --observe velocity");
+    }
+    program_angle_sigma = *o.program_sigma_deg * units::kDeg;
+  }
   try {
-    outcome.model = design::scoring_model(outcome.config);
+    outcome.model = design::scoring_model(outcome.config, program_angle_sigma);
     (void)design::table_rotation_duration(table, 1);
   } catch (const std::invalid_argument& e) {
     throw io::InputError((o.config_path.empty() ? o.table_path : o.config_path) + ": " + e.what());
@@ -208,7 +221,9 @@ DesignOutcome design_run(const DesignRequest& o) {
   const std::string description =
       "designed by sinscal design for a " + std::string(to_string(outcome.table.kind)) + " table within " +
       minutes(outcome.budget) + ", observe " + std::string(io::observation_name(config.observe)) + ", model " +
-      std::string(io::installation_model_name(config.model)) + ", seed " + std::to_string(o.seed) +
+      std::string(io::installation_model_name(config.model)) +
+      (o.program_sigma_deg ? ", program reference " + io::format_significant(*o.program_sigma_deg, 6) + " deg" : "") +
+      ", seed " + std::to_string(o.seed) +
       ": worst predicted sigma/target " + io::format_fixed(outcome.search.score.worst_ratio, 4);
   outcome.sequence = io::sequence_to_json(outcome.search.sequence, description);
   // The file must read back as the sequence that was scored.
@@ -246,6 +261,7 @@ DesignOutcome design_run(const DesignRequest& o) {
                       {"table", o.table_path},
                       {"table_kind", to_string(outcome.table.kind)},
                       {"calibration", io::calibration_settings_to_json(config)}};
+  if (o.program_sigma_deg) report["search"]["program_sigma_deg"] = *o.program_sigma_deg;
   std::vector<std::pair<std::string, std::string>> files{{o.out_path, io::dump_json(outcome.sequence)}};
   if (!o.json_path.empty()) files.emplace_back(o.json_path, io::dump_json(report));
   io::write_files_atomically(files);

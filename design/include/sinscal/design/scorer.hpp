@@ -24,6 +24,19 @@
 //     is what the size effect of the real-data terms sees. tests/design/test_scorer.cpp checks
 //     the whole against analyse_observability's covariance analysis at the full rate.
 //
+// With the program reference (commanded_program.hpp, commanded_transition.hpp; ScoringModel::
+// program_angle_sigma) the velocity is observed in the dwells only, the attitude error at the last
+// epoch of each dwell is copied into a clone (three more states, after the layout's, as calibrate()
+// appends them), and the first epoch at or after the end of each rotation observes the commanded
+// change r = phi1 - L_n phi0 (H = [I at the attitude, -L_n at the clone], R = angle_sigma^2 (I +
+// d d^T) with d the rotation axis in n there). A rotation that ends on an epoch is observed at
+// that epoch, one filter interval before calibrate()'s first epoch at rest (the attitude error
+// moves by the gyro bias over 0.1 s meanwhile: far below any angle sigma). As calibrate_with_program
+// runs, the first dwell is the coarse alignment's (no_reference.hpp): the filter starts at its last
+// epoch with the alignment's attitude prior (nominal_alignment over the dwell, aligned_prior) and the
+// first dwell observes nothing else (ScoringModel::program_alignment; unset, the filter runs from
+// t = 0 with the config's prior, as the observability analysis does).
+//
 // Everything is in normalised coordinates x_n = S^-1 x (S = sqrt(diag P0)), where the information
 // of a velocity observation (1e8 per (m/s)^2) and the prior of a gyro bias (1e-13 (rad/s)^2) meet
 // at order one.
@@ -31,6 +44,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/error_model.hpp"
@@ -50,6 +64,10 @@ struct ScoringModel {
   double filter_rate_hz = 10.0;              // [Hz]
   Eigen::VectorXd q_param_rate;              // random-walk PSD per parameter state (SI per s)
   ImuExtraErrors extra;                      // linearisation point of the real-data terms
+  // Set: the program reference, each commanded angle known to this 1-sigma [rad] (observe velocity).
+  std::optional<double> program_angle_sigma;
+  // With the program reference: the config of the coarse alignment over the first dwell (above).
+  std::optional<CalibrationConfig> program_alignment;
 };
 
 /// The scoring model of the calibration filter `config` describes (calibration_layout,
@@ -57,7 +75,9 @@ struct ScoringModel {
 /// -C_n_b [omega_nb_b x] to the velocity observations while the table turns, observation_models.hpp).
 /// Throws std::invalid_argument on a non-positive rate or noise, a non-positive or non-diagonal prior
 /// or an initial estimate other than zero (the scorer linearises about zero sensor errors).
-ScoringModel scoring_model(const CalibrationConfig& config);
+/// `program_angle_sigma` (optional, [rad]): the program reference as calibrate() runs it for
+/// reference_kind "program" (config.observe must be velocity; a non-positive sigma is refused).
+ScoringModel scoring_model(const CalibrationConfig& config, std::optional<double> program_angle_sigma = std::nullopt);
 
 /// The coarser step of rotations (see the file comment).
 struct ScoringOptions {
@@ -75,7 +95,8 @@ struct Prediction {
 };
 
 /// The covariance recursion over `trajectory`. Throws std::invalid_argument if the filter rate
-/// exceeds the IMU rate, FilterDivergence if the covariance stops being positive definite.
+/// exceeds the IMU rate or, with the program reference, two rotations follow each other without a
+/// dwell; FilterDivergence if the covariance stops being positive definite.
 Prediction predict_covariance(const ScoringModel& model, const TurntableTrajectory& trajectory,
                               const ScoringOptions& options = {});
 

@@ -59,6 +59,11 @@ CalibrationResult calibrate_without_reference(const CalibrationConfig& config, I
                                               NoReferenceAlignment* alignment = nullptr,
                                               const std::function<void(const HistoryRecord&)>& on_history = nullptr);
 
+/// The coarse alignment (align_at, with its noise) over `span` seconds at rest at C_n_b with
+/// error-free data and the config's initial estimate: align_without_reference's first pass on the
+/// nominal sums (the design's prediction of a run with the program reference, design/scorer.hpp).
+AlignedAttitude nominal_alignment(const CalibrationConfig& config, const Matrix3& C_n_b, double span);
+
 /// The filter configuration of step 3: velocity only, the attitude prior of the first pass the
 /// alignment's (prior.attitude_sigma_n; each pass's attitude prior comes from its alignment).
 CalibrationConfig no_reference_filter_config(const CalibrationConfig& config, const NoReferenceAlignment& alignment);

@@ -37,6 +37,9 @@ struct DesignRequest {
                                               // (0: no group worse; --allow-worse in percent)
   std::string frontier;                       // durations, e.g. "20 min,60 min"; empty: 0.5, 0.75 and 1.5
                                               // times the budget; "none": no frontier
+  // Set: the candidates scored with the program reference (reference_kind "program"), each
+  // commanded angle known to this 1-sigma [deg]; observe must be velocity (as observability's).
+  std::optional<double> program_sigma_deg;
   /// Called after every candidate with the budget [s] of the search it belongs to (optional).
   std::function<void(const design::SearchProgress&, double budget)> on_progress;
   /// Called when each search ends (the main one, then one per frontier duration) with a notice, empty
