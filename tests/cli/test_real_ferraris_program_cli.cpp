@@ -4,8 +4,18 @@
 // thresholds that find the short rests around the turns. Shown: exit 0, converged, every gyro scale
 // factor with a sigma below its prior, and each full turn, integrated with the estimated gyro
 // errors, closing: its tilt (horizontal) part within 3 sigma of its spread from the gyro
-// parameters' covariance, its part about the vertical within 3 sigma of that spread and the
+// parameters' covariance, its part about the vertical within 3 sigma of that spread, the gyro's
+// white noise over the turn (ARW^2 T, which the parameters' covariance does not hold) and the
 // program's sigma together (a hand returns the heading to about the program_sigma_deg given).
+// Why not within the spread alone (issue 30; docs/reference_formats.md, MEMS hand sessions): at
+// 2 deg the turns carry almost no information (gyro scale factor sigma 803 / 2097 / 569 ppm,
+// 808 / 2182 / 571 ppm with the turns given 1000 deg); the scale factors come from the six faces'
+// hand moves, and with them the turns close to -1.12 / +1.94 / -1.20 deg against a spread of
+// 0.33 / 0.82 / 0.26 deg: a hand's 360 deg off by about 1-2 deg (or a scale factor at 450-900
+// deg/s that differs from the moves' by 3000-5000 ppm, which one turn per axis cannot tell apart).
+// Not the gyro bias over the turn (the rest before the turn's mean rate as the bias: <= 0.07 deg),
+// nor the misalignment (the tilt closes to 0.03 deg), nor the integration of the fast hand moves
+// at 102.4 Hz (the rates interpolated to 409.6 Hz: the scale factors move by 0.6 sigma).
 // The simulated equivalent, which always runs: tests/filter/test_commanded_program_hand.cpp.
 #include <algorithm>
 #include <catch2/catch.hpp>
@@ -87,6 +97,12 @@ TriadErrors triad_of(const nlohmann::json& g) {
     for (int j = 0; j < 3; ++j) e.installation(i, j) = g["installation"][i][j].get<double>();
   }
   return e;
+}
+
+// The config's gyro ARW per axis from the result's settings [rad/sqrt(s)].
+Vector3 arw_of(const nlohmann::json& r) {
+  const nlohmann::json& a = r["settings"]["noise"]["gyro_arw_rad_per_sqrt_s"];
+  return Vector3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
 }
 
 // The covariance of the 12 gyro parameters in TriadParam order from the result's state covariance.
@@ -176,15 +192,26 @@ TEST_CASE("real sessions: imucal's Ferraris session with the program reference, 
     }
     const Matrix3 S = J * P * J.transpose();
     const double vertical = up.dot(c);
-    const double vertical_sigma = std::sqrt(up.dot(S * up));
+    const double parameter_sigma = std::sqrt(up.dot(S * up));
+    // The gyro's white noise integrated over the turn (the config's ARW about the vertical).
+    const Vector3 arw = arw_of(r);
+    const double noise_sigma = std::sqrt(up.cwiseAbs2().dot(arw.cwiseAbs2()) * (t1 - t0));
+    const double vertical_sigma = std::hypot(parameter_sigma, noise_sigma);
     const double program_sigma = kProgramSigmaDeg * units::kDeg;
     const Vector3 tilt = c - vertical * up;
     const Matrix3 horizontal = Matrix3::Identity() - up * up.transpose();
     const Matrix3 S_tilt = horizontal * S * horizontal;
     INFO("turn from t = " << t0 << " s to " << t1 << " s: closure about the vertical " << vertical / units::kDeg
-                          << " deg (sigma from the gyro parameters " << vertical_sigma / units::kDeg
+                          << " deg (sigma from the gyro parameters " << parameter_sigma / units::kDeg
+                          << " deg, from the gyro noise " << noise_sigma / units::kDeg << " deg, together "
+                          << vertical_sigma / units::kDeg
                           << " deg), tilt " << tilt.norm() / units::kDeg << " deg (sigma "
                           << std::sqrt(S_tilt.trace()) / units::kDeg << " deg)");
+    WARN("Ferraris turn at t = " << t0 << " s: closure about the vertical " << vertical / units::kDeg
+                                 << " deg, the gyro parameters and noise " << vertical_sigma / units::kDeg
+                                 << " deg (" << std::abs(vertical) / vertical_sigma << " sigma); the hand's "
+                                 << kProgramSigmaDeg << " deg beside them: "
+                                 << std::abs(vertical) / std::hypot(vertical_sigma, program_sigma) << " sigma");
     CHECK(std::abs(vertical) < kThreeSigma * std::hypot(vertical_sigma, program_sigma));
     CHECK(tilt.norm() < kThreeSigma * std::sqrt(S_tilt.trace()));
   }
