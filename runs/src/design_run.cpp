@@ -111,6 +111,20 @@ CalibrationConfig design_config(const DesignRequest& o, const design::Table& tab
   return config;
 }
 
+/// --program-sigma-deg as the scorer's angle sigma [rad] (as observability's: positive, with
+/// --observe velocity); empty without it.
+std::optional<double> program_angle_sigma_of(const DesignRequest& o, const CalibrationConfig& config) {
+  if (!o.program_sigma_deg) return std::nullopt;
+  if (!(*o.program_sigma_deg > 0.0)) {
+    throw io::InputError("--program-sigma-deg: expected a positive 1-sigma of the commanded angles [deg]");
+  }
+  if (config.observe != Observation::velocity) {
+    throw io::InputError("--program-sigma-deg: the program reference observes the velocity and the commanded "
+                         "attitude changes: expected --observe velocity");
+  }
+  return *o.program_sigma_deg * units::kDeg;
+}
+
 nlohmann::json frontier_point(const design::SearchResult& r, double budget) {
   return {{"duration_s", duration_of(r.sequence)},
           {"budget_s", budget},
@@ -197,17 +211,7 @@ DesignOutcome design_run(const DesignRequest& o) {
   }
   if (!outcome.table.has_rate) table.rate_hz = baseline.rate_hz;
   outcome.config = design_config(o, table);
-  std::optional<double> program_angle_sigma;
-  if (o.program_sigma_deg) {
-    if (!(*o.program_sigma_deg > 0.0)) {
-      throw io::InputError("--program-sigma-deg: expected a positive 1-sigma of the commanded angles [deg]");
-    }
-    if (outcome.config.observe != Observation::velocity) {
-      throw io::InputError("--program-sigma-deg: the program reference observes the velocity and the commanded "
-                           "attitude changes: expected --observe velocity");
-    }
-    program_angle_sigma = *o.program_sigma_deg * units::kDeg;
-  }
+  const std::optional<double> program_angle_sigma = program_angle_sigma_of(o, outcome.config);
   try {
     outcome.model = design::scoring_model(outcome.config, program_angle_sigma);
     (void)design::table_rotation_duration(table, 1);
