@@ -391,8 +391,14 @@ std::pair<std::string, double> state_in_imu_axes(const std::string& name, const 
 StateMapInImuAxes state_map_in_imu_axes(const StateLayout& layout, const Matrix3& C_b_imu) {
   const std::vector<std::string>& names = layout.names();
   const std::size_t n = names.size();
-  std::vector<std::string> images(n);
   StateMapInImuAxes map;
+  if (C_b_imu == Matrix3::Identity()) {  // the IMU's axes are b's: every state as it is
+    map.names = names;
+    map.sign.assign(n, 1.0);
+    for (std::size_t i = 0; i < n; ++i) map.row.push_back(static_cast<Eigen::Index>(i));
+    return map;
+  }
+  std::vector<std::string> images(n);
   map.sign.resize(n);
   for (std::size_t i = 0; i < n; ++i) std::tie(images[i], map.sign[i]) = state_in_imu_axes(names[i], C_b_imu);
   std::vector<std::string> sorted_names = names;

@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "sinscal/filter/imu_extra_states.hpp"
+#include "sinscal/filter/temperature_states.hpp"
 #include "sinscal/filter/table_lever_arm.hpp"
 #include "sinscal/io/atomic_file.hpp"
 #include "sinscal/io/calibration_result.hpp"
@@ -153,11 +154,13 @@ class StateQuantities {
       }
       for (std::size_t i = 0; i < layout.names().size(); ++i) quantity_.emplace(layout.names()[i], layout.quantities()[i]);
     }
-    // The optional model terms in a layout of their own (with the others it would exceed kMaxStates).
+    // The optional model terms and the temperature coefficients in a layout of their own (with the
+    // others it would exceed kMaxStates).
     StateLayout nonlinear(InstallationModel::full);
     ImuExtraTerms terms;
     terms.scale_factor_asymmetry = terms.rate_scale_factor = terms.cubic_scale_factor = terms.cross_coupling = true;
     add_imu_extra_groups(nonlinear, terms, ImuExtraSigma{}, ImuExtraErrors{});
+    add_temperature_groups(nonlinear, TemperatureSettings{});
     for (std::size_t i = 0; i < nonlinear.names().size(); ++i) quantity_.emplace(nonlinear.names()[i], nonlinear.quantities()[i]);
   }
   std::optional<Quantity> of(const std::string& name) const {

@@ -77,6 +77,11 @@ TEST_CASE("calibrate --terms temperature recovers a ramp run's coefficients with
   }
   CHECK(checked == 12);
   CHECK(r["state_estimate"].contains("gyro.bias_temperature_coefficient[0]"));
+  // The report knows the coefficients' units (it refused their state names before).
+  const auto report = run_command({kExe, "report", dir.file("r.json"), "--out", dir.file("r.html")});
+  INFO(report.describe());
+  CHECK(report.exit_status == 0);
+  CHECK_THAT(read_text_file(dir.file("r.html")), Catch::Contains("gyro.bias_temperature_coefficient[0]"));
 }
 
 TEST_CASE("calibrate --terms temperature refuses an IMU file without temp_c", "[cli][calibrate][temperature]") {
