@@ -45,6 +45,8 @@ ClosedLoopEstimate::ClosedLoopEstimate(const StateLayout& layout, const Calibrat
       extra_initial_(config.initial.extra),
       known_table_lever_arm_(config.table_lever_arm),
       table_arm_group_(layout.find_group(kTableLeverArmGroup)),
+      has_extra_(has_imu_extra_groups(layout)),
+      has_temperature_(has_temperature_groups(layout)),
       state_(Eigen::VectorXd::Zero(layout.size())) {
   const TriadStateBlock& gb = layout.gyro();
   const TriadStateBlock& ab = layout.accelerometer();
@@ -74,8 +76,8 @@ void ClosedLoopEstimate::refresh() {
   };
   gyro_ = errors(layout_->gyro());
   accelerometer_ = errors(layout_->accelerometer());
-  extra_ = imu_extra_from_state(*layout_, state_, extra_initial_);
-  temperature_ = temperature_coefficients_from_state(*layout_, state_);
+  extra_ = has_extra_ ? imu_extra_from_state(*layout_, state_, extra_initial_) : extra_initial_;
+  if (has_temperature_) temperature_ = temperature_coefficients_from_state(*layout_, state_);
 }
 
 // ---- Replay ----
@@ -83,24 +85,24 @@ void ClosedLoopEstimate::refresh() {
 ErrorDynamics interval_dynamics(const StateLayout& layout, const ReplayInterval& interval,
                                 const ClosedLoopEstimate& estimate) {
   const ErrorModelPoint& point = interval.point;
+  // With a temperature: linearised at the triads' errors at the sample's temperature
+  // (temperature_states.hpp). One F returned (named return value: no copy of its 6 x 64 block).
+  TriadErrors gyro_at_temperature;
+  TriadErrors accelerometer_at_temperature;
+  const TriadErrors* gyro = &estimate.gyro();
+  const TriadErrors* accelerometer = &estimate.accelerometer();
   if (interval.temperature_offset) {
-    // Linearised at the triads' errors at the sample's temperature (temperature_states.hpp).
-    const double dT = *interval.temperature_offset;
-    const TriadErrors accelerometer = estimate.accelerometer_at(dT);
-    ErrorDynamics F = error_dynamics(layout, point, estimate.gyro_at(dT), accelerometer);
-    if (interval.compensated) {
-      add_imu_extra_columns(layout, point.C_n_b,
-                            imu_extra_jacobian(accelerometer, estimate.extra(), *interval.compensated, point.dt), F);
-    }
-    add_temperature_columns(layout, dT, F);
-    return F;
+    gyro_at_temperature = estimate.gyro_at(*interval.temperature_offset);
+    accelerometer_at_temperature = estimate.accelerometer_at(*interval.temperature_offset);
+    gyro = &gyro_at_temperature;
+    accelerometer = &accelerometer_at_temperature;
   }
-  ErrorDynamics F = error_dynamics(layout, point, estimate.gyro(), estimate.accelerometer());
+  ErrorDynamics F = error_dynamics(layout, point, *gyro, *accelerometer);
   if (interval.compensated) {
     add_imu_extra_columns(layout, point.C_n_b,
-                          imu_extra_jacobian(estimate.gyro(), estimate.accelerometer(), estimate.extra(), *interval.compensated, point.dt),
-                          F);
+                          imu_extra_jacobian(*gyro, *accelerometer, estimate.extra(), *interval.compensated, point.dt), F);
   }
+  if (interval.temperature_offset) add_temperature_columns(layout, *interval.temperature_offset, F);
   return F;
 }
 

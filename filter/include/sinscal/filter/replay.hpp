@@ -69,6 +69,8 @@ class ClosedLoopEstimate {
   ImuExtraErrors extra_initial_;
   Vector3 known_table_lever_arm_;
   const StateGroup* table_arm_group_;
+  bool has_extra_;        // the layout has real-data term groups (else extra_ is extra_initial_)
+  bool has_temperature_;  // the layout has the temperature groups (else temperature_ stays zero)
   Eigen::VectorXd state_;
   TriadErrors gyro_;
   TriadErrors accelerometer_;
