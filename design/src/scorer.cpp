@@ -27,12 +27,6 @@ using Matrix12 = Eigen::Matrix<double, 12, 12>;
 // Samples on either side of a kink of a rotation's rate profile that the scorer takes one by one.
 constexpr std::size_t kKinkSamples = 3;
 
-// The clone's own variance added when it is taken (replay.cpp's kCloneJitter and
-// kCloneRelativeJitter, here of the prior attitude variance so that the map of a rotation does not
-// depend on the covariance it is applied to): an exact copy of the attitude rows is singular.
-constexpr double kCloneJitter = 1e-9;           // [rad]
-constexpr double kCloneRelativeJitter = 1e-10;  // [-]
-
 // The filter's error dynamics at one IMU interval with the columns of the real-data terms
 // (imu_extra_states.hpp) from the nominal raw increments of the interval and its neighbours, the
 // linearisation of observability.cpp's covariance analysis (zero sensor errors).
@@ -115,14 +109,11 @@ struct Context {
       : model(m),
         trajectory(t),
         options(o),
-        n(m.layout.size() + (m.program_angle_sigma ? 3 : 0)),
+        n(m.replay_layout.size()),
         np(m.layout.parameter_size()),
-        clone_offset(m.program_angle_sigma ? m.layout.size() : -1) {
-    const double dt = trajectory.sample_interval();
-    const double interval = 1.0 / model.filter_rate_hz;
-    // The calibrator's epoch rule: an epoch when the time since the last one reaches
-    // interval - dt / 2, i.e. every m samples.
-    epoch_samples = static_cast<std::size_t>(std::max(1.0, std::ceil(interval / dt - 0.5 - 1e-9)));
+        epoch_samples(m.epoch_samples(t.sample_interval())) {
+    const StateGroup* clone = model.program_clone();
+    clone_offset = clone != nullptr ? clone->offset : -1;
     const StateGroup* arm = model.layout.find_group(kTableLeverArmGroup);
     lever_arm_offset = arm != nullptr ? arm->offset : -1;
     aligned_first_dwell = model.program_alignment.has_value() && !trajectory.segments().empty() &&
@@ -139,8 +130,8 @@ struct Context {
   const ScoringOptions& options;
   int n;   // the layout's states, and the program's clone
   int np;  // the layout's parameter states
-  int clone_offset;  // first state of the program's clone (after the layout's); -1: no program
-  std::size_t epoch_samples = 1;
+  std::size_t epoch_samples;  // the filter's epoch rule (FilterModel::epoch_samples)
+  int clone_offset = -1;  // first state of the program's clone (after the layout's); -1: no program
   int lever_arm_offset = -1;  // first state of the estimated table lever arm; -1: none
   bool aligned_first_dwell = false;  // the first dwell is the coarse alignment's (scorer.hpp)
 };
@@ -196,10 +187,10 @@ Eigen::MatrixXd change_jacobian(const Context& c, const ProgramChange& change) {
   return H;
 }
 
-// The clone's variance added when it is taken [rad^2].
-double clone_jitter_variance(const Context& c) {
-  const double prior = c.model.prior_sigma.segment<3>(NavIdx::att).cwiseAbs2().maxCoeff();
-  return std::max(kCloneJitter * kCloneJitter, kCloneRelativeJitter * prior);
+// The clone's variance added when it is taken [rad^2], of the prior attitude variance (so that the
+// map of a rotation does not depend on the covariance it is applied to).
+double clone_variance(const Context& c) {
+  return clone_jitter_variance(c.model.prior_sigma.segment<3>(NavIdx::att).cwiseAbs2().maxCoeff());
 }
 
 // With the program reference: two rotations without a dwell between them, or a dwell without a
@@ -371,7 +362,7 @@ class Normaliser {
     Phi_n = (S_inv_.asDiagonal() * Phi_n * S_.asDiagonal()).eval();
     Qd_n = Eigen::MatrixXd::Zero(n, n);
     Qd_n.topLeftCorner(NavIdx::size, NavIdx::size) = p.Q;
-    Qd_n.diagonal().segment(p0, c_.np) += c_.model.q_param_rate * p.elapsed;
+    Qd_n.diagonal().segment(p0, c_.np) += c_.model.q_param_rate.segment(p0, c_.np) * p.elapsed;
     Qd_n = (S_inv_.asDiagonal() * Qd_n * S_inv_.asDiagonal()).eval();
   }
 
@@ -411,7 +402,7 @@ class Normaliser {
     map.A = Eigen::MatrixXd::Identity(c_.n, c_.n);
     map.G = Eigen::MatrixXd::Zero(c_.n, c_.n);
     map.Q = Eigen::MatrixXd::Zero(c_.n, c_.n);
-    const double jitter = clone_jitter_variance(c_);
+    const double jitter = clone_variance(c_);
     for (int i = 0; i < 3; ++i) {
       map.A(c_.clone_offset + i, c_.clone_offset + i) = 0.0;
       // normalised: the clone's and the attitude's scales are equal
@@ -535,14 +526,13 @@ class Recursion : public EpochSink {
 
   // The filter's prediction over what is pending; the program's clone (the last states) is constant.
   void predict(const Pending& pending) {
+    const Eigen::VectorXd q = c_.model.q_param_rate.tail(c_.n - NavIdx::size) * pending.elapsed;
     if (c_.clone_offset < 0) {
-      kf_.predict(pending.A, pending.B, pending.Q, c_.model.q_param_rate * pending.elapsed);
+      kf_.predict(pending.A, pending.B, pending.Q, q);
       return;
     }
-    NavParamMatrix B = NavParamMatrix::Zero(NavIdx::size, c_.np + 3);
+    NavParamMatrix B = NavParamMatrix::Zero(NavIdx::size, c_.n - NavIdx::size);
     B.leftCols(c_.np) = pending.B;
-    Eigen::VectorXd q = Eigen::VectorXd::Zero(c_.np + 3);
-    q.head(c_.np) = c_.model.q_param_rate * pending.elapsed;
     kf_.predict(pending.A, B, pending.Q, q);
   }
 
@@ -553,7 +543,7 @@ class Recursion : public EpochSink {
     const int c = c_.clone_offset;
     P.middleRows<3>(c) = P.middleRows<3>(NavIdx::att);
     P.middleCols<3>(c) = P.middleCols<3>(NavIdx::att);
-    P.block<3, 3>(c, c) = P.block<3, 3>(NavIdx::att, NavIdx::att) + Matrix3::Identity() * clone_jitter_variance(c_);
+    P.block<3, 3>(c, c) = P.block<3, 3>(NavIdx::att, NavIdx::att) + Matrix3::Identity() * clone_variance(c_);
     kf_.set_covariance(P);
   }
 
@@ -652,53 +642,18 @@ RiccatiMap power(const RiccatiMap& map, std::size_t count) {
 }
 
 ScoringModel scoring_model(const CalibrationConfig& config, std::optional<double> program_angle_sigma) {
-  if (!(config.filter_rate_hz > 0.0)) throw std::invalid_argument("design: the filter rate must be positive");
-  if (program_angle_sigma && !(*program_angle_sigma > 0.0)) {
-    throw std::invalid_argument("design: the program's angle sigma must be positive");
-  }
-  if (program_angle_sigma && config.observe != Observation::velocity) {
-    throw std::invalid_argument("design: a program reference observes the velocity (Observation::velocity)");
-  }
-  if (!(config.noise.velocity_observation > 0.0) ||
-      (config.observe == Observation::velocity_attitude && !(config.noise.attitude_observation > 0.0))) {
-    throw std::invalid_argument("design: the observation noise must be positive");
-  }
+  ScoringModel model;
+  static_cast<FilterModel&>(model) = filter_model(config, {program_angle_sigma, true, "design"});
   if (!pack(config.initial.gyro).isZero(0.0) || !pack(config.initial.accel).isZero(0.0)) {
     throw std::invalid_argument("design: the scorer linearises about zero sensor errors (no initial estimate)");
   }
-  ScoringModel model;
-  model.layout = calibration_layout(config);
-  const Eigen::MatrixXd P0 = prior_covariance(model.layout, config);
-  if (!P0.isDiagonal() || !(P0.diagonal().minCoeff() > 0.0)) {
-    throw std::invalid_argument("design: every prior sigma must be positive");
-  }
-  model.prior_sigma = P0.diagonal().cwiseSqrt();
-  model.noise = config.noise.white_noise();
-  model.observe = config.observe;
-  model.velocity_noise = config.noise.velocity_observation;
-  model.attitude_noise = config.noise.attitude_observation;
-  model.filter_rate_hz = config.filter_rate_hz;
-  model.extra = config.initial.extra;
-  model.program_angle_sigma = program_angle_sigma;
   if (program_angle_sigma) model.program_alignment = config;
-  const int np = model.layout.parameter_size();
-  model.q_param_rate = Eigen::VectorXd::Zero(np);
-  // q_param_rate is indexed from the first parameter state.
-  const int p0 = model.layout.parameter_offset();
-  for (int i = 0; i < 3; ++i) {
-    model.q_param_rate(model.layout.gyro().bias_offset() - p0 + i) =
-        config.noise.gyro_bias_random_walk * config.noise.gyro_bias_random_walk;
-    model.q_param_rate(model.layout.accelerometer().bias_offset() - p0 + i) =
-        config.noise.accel_bias_random_walk * config.noise.accel_bias_random_walk;
-  }
   return model;
 }
 
 Prediction predict_covariance(const ScoringModel& model, const TurntableTrajectory& trajectory,
                               const ScoringOptions& options) {
-  if (model.filter_rate_hz > trajectory.rate_hz() * (1.0 + 1e-12)) {
-    throw std::invalid_argument("design: the filter rate exceeds the IMU rate");
-  }
+  model.require_imu_rate(trajectory.rate_hz());
   Recursion recursion(model, trajectory, options);
   return recursion.run();
 }
@@ -898,9 +853,7 @@ const CachedScorer::Statistics& CachedScorer::statistics() const { return impl_-
 
 Prediction CachedScorer::predict(const TurntableTrajectory& trajectory) {
   Impl& impl = *impl_;
-  if (impl.model.filter_rate_hz > trajectory.rate_hz() * (1.0 + 1e-12)) {
-    throw std::invalid_argument("design: the filter rate exceeds the IMU rate");
-  }
+  impl.model.require_imu_rate(trajectory.rate_hz());
   ++impl.statistics.predictions;
   std::string context;
   append_value(context, trajectory.rate_hz());

@@ -48,33 +48,23 @@
 
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/error_model.hpp"
+#include "sinscal/filter/filter_model.hpp"
 #include "sinscal/filter/state_layout.hpp"
 #include "sinscal/mechanization/turntable.hpp"
 
 namespace sinscal::design {
 
-/// What the scorer takes from the filter settings: the states, the prior, the noise, the rate.
-struct ScoringModel {
-  StateLayout layout{InstallationModel::full};
-  Eigen::VectorXd prior_sigma;               // sqrt(diag P0) per state, SI
-  NavProcessNoise noise;                     // ARW / VRW
-  Observation observe = Observation::velocity_attitude;
-  double velocity_noise = 0.0;               // zero-velocity observation 1-sigma [m/s]
-  double attitude_noise = 0.0;               // reference attitude 1-sigma [rad]
-  double filter_rate_hz = 10.0;              // [Hz]
-  Eigen::VectorXd q_param_rate;              // random-walk PSD per parameter state (SI per s)
-  ImuExtraErrors extra;                      // linearisation point of the real-data terms
-  // Set: the program reference, each commanded angle known to this 1-sigma [rad] (observe velocity).
-  std::optional<double> program_angle_sigma;
+/// The calibration filter's model (filter_model.hpp), with the program reference's alignment.
+struct ScoringModel : FilterModel {
   // With the program reference: the config of the coarse alignment over the first dwell (above).
   std::optional<CalibrationConfig> program_alignment;
 };
 
-/// The scoring model of the calibration filter `config` describes (calibration_layout,
-/// prior_covariance, noise, R, rate, bias random walks; an estimated table lever arm adds its block
-/// -C_n_b [omega_nb_b x] to the velocity observations while the table turns, observation_models.hpp).
-/// Throws std::invalid_argument on a non-positive rate or noise, a non-positive or non-diagonal prior
-/// or an initial estimate other than zero (the scorer linearises about zero sensor errors).
+/// The scoring model of the calibration filter `config` describes (filter_model with a positive
+/// prior; an estimated table lever arm adds its block -C_n_b [omega_nb_b x] to the velocity
+/// observations while the table turns, observation_models.hpp). Throws FilterModelError on bad
+/// settings (filter_model) and std::invalid_argument on an initial estimate other than zero (the
+/// scorer linearises about zero sensor errors).
 /// `program_angle_sigma` (optional, [rad]): the program reference as calibrate() runs it for
 /// reference_kind "program" (config.observe must be velocity; a non-positive sigma is refused).
 ScoringModel scoring_model(const CalibrationConfig& config, std::optional<double> program_angle_sigma = std::nullopt);
@@ -94,9 +84,9 @@ struct Prediction {
   double duration = 0.0;        // time of the last filter epoch [s]
 };
 
-/// The covariance recursion over `trajectory`. Throws std::invalid_argument if the filter rate
-/// exceeds the IMU rate or, with the program reference, two rotations follow each other without a
-/// dwell; FilterDivergence if the covariance stops being positive definite.
+/// The covariance recursion over `trajectory`. Throws FilterModelError if the filter rate exceeds
+/// the IMU rate, std::invalid_argument if, with the program reference, two rotations follow each
+/// other without a dwell; FilterDivergence if the covariance stops being positive definite.
 Prediction predict_covariance(const ScoringModel& model, const TurntableTrajectory& trajectory,
                               const ScoringOptions& options = {});
 
