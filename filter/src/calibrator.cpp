@@ -677,37 +677,32 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, Ref
 
 CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, const AttitudeInput& attitude,
                             const std::function<void(const HistoryRecord&)>& on_history) {
-  if (!(config.filter_rate_hz > 0.0)) throw std::invalid_argument("filter rate must be positive");
   if (config.passes.max < 1) throw std::invalid_argument("at least one pass is needed");
   const SelfAlignmentAtRest* const self_aligned = std::get_if<SelfAlignmentAtRest>(&attitude);
   const bool aligned_at_rest = self_aligned || std::holds_alternative<CommandedProgram>(attitude);
   if (aligned_at_rest && config.observe != Observation::velocity) {
     throw std::invalid_argument("without a reference attitude only the velocity is observed (Observation::velocity)");
   }
+  // A program reference observes against a clone of the attitude, a group of the replay only.
+  const CommandedProgram* const program = std::get_if<CommandedProgram>(&attitude);
+  FilterModelOptions model_options;
+  if (program) model_options.program_angle_sigma = program->observations.angle_sigma;
+  const FilterModel model = filter_model(config, model_options);
   CalibrationResult result;
-  result.layout = calibration_layout(config);
+  result.layout = model.layout;
   const StateLayout& layout = result.layout;
   if (!config.table_lever_arm.allFinite()) throw std::invalid_argument("the table lever arm is not finite");
   const bool table_arm = layout.find_group(kTableLeverArmGroup) != nullptr || !config.table_lever_arm.isZero(0.0);
   // The real-data terms need the neighbouring samples; without them the SPEC compensation.
   const bool windows = has_imu_extra_groups(layout) || config.initial.extra.any();
 
-  // A program reference observes against a clone of the attitude, a group of the replay only.
-  const CommandedProgram* const program = std::get_if<CommandedProgram>(&attitude);
-  StateLayout replay_layout = layout;
-  if (program) {
-    replay_layout.add_group(kProgramCloneGroup, Quantity::attitude,
-                            {std::string(kProgramCloneGroup) + "[0]", std::string(kProgramCloneGroup) + "[1]",
-                             std::string(kProgramCloneGroup) + "[2]"},
-                            Eigen::VectorXd::Constant(3, config.prior.attitude_sigma));
-  }
   // A program of navigation-axis turns only leaves the common misalignment unobservable: it is then
   // kept as without a reference (observes_common_misalignment, commanded_transition.hpp).
   const bool program_null = program != nullptr && !observes_common_misalignment(program->observations);
-  Replay replay(config, replay_layout,
+  Replay replay(config, model,
                 (self_aligned && self_aligned->rotate_covariance_with_correction) || program_null,
                 program ? &program->observations : nullptr);
-  PassControl control(config, prior_covariance(replay_layout, config));
+  PassControl control(config, model.prior);
   std::optional<ReferenceInterpolator> interpolator;
   if (const RecordedReference* recorded = std::get_if<RecordedReference>(&attitude)) {
     interpolator.emplace(recorded->source.get());
@@ -746,7 +741,7 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
   judge_convergence(config, replay, change, table_arm, aligned_at_rest, result);
   assemble_result(replay, result);
   result.commanded_program = program != nullptr && !program_null;
-  if (replay_layout.size() > layout.size()) {
+  if (model.replay_layout.size() > layout.size()) {
     // The clone is the last group: the result's states lead.
     result.covariance = result.covariance.topLeftCorner(layout.size(), layout.size()).eval();
     result.state_estimate = result.state_estimate.head(layout.size()).eval();

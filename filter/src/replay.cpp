@@ -18,16 +18,6 @@ namespace {
 // sample's gyro noise (or kTurningRate): a 3-axis norm of white noise passes 5 sigma with odds 1e-5.
 constexpr double kTurningNoiseSigma = 5.0;
 
-// Added to the clone's own variance when it is taken: an exact copy of the attitude rows makes P
-// singular until the next prediction (the health check factorises P). 1e-9 rad is 2e-4 arcsec,
-// 1e-4 of the smallest attitude sigma a table gives, so no observation notices it.
-constexpr double kCloneJitter = 1e-9;  // [rad]
-// And at least this fraction of the attitude's largest variance: beside a variance of 1 rad^2 (a
-// MEMS heading, gyrocompassed) 1e-18 rad^2 is below the round-off of double precision (2e-16 of
-// it) and the exact copy is singular again (imucal's Ferraris session lost positive definiteness);
-// 1e-10 of it (sigma 1e-5 of the attitude's) is still far below what any observation resolves.
-constexpr double kCloneRelativeJitter = 1e-10;  // [-]
-
 // The floor of the gravity-magnitude observation's 1-sigma: a hand-placed IMU is not perfectly still
 // (the multi-position fit's position_floor, multi_position_fit.hpp). 0.1 mg [m/s^2].
 constexpr double kGravityMagnitudeFloor = 1e-4 * 9.80665;
@@ -106,43 +96,35 @@ ErrorDynamics interval_dynamics(const StateLayout& layout, const ReplayInterval&
   return F;
 }
 
-Replay::Replay(const CalibrationConfig& config, const StateLayout& layout, bool constrained_attitude_reset,
+Replay::Replay(const CalibrationConfig& config, const FilterModel& model, bool constrained_attitude_reset,
                const CommandedProgramSettings* program)
     : config_(config),
-      layout_(layout),
-      table_arm_group_(layout.find_group(kTableLeverArmGroup)),
+      model_(model),
+      layout_(model.replay_layout),
+      table_arm_group_(layout_.find_group(kTableLeverArmGroup)),
       constrained_attitude_reset_(constrained_attitude_reset),
       common_directions_(constrained_attitude_reset
-                             ? common_misalignment_directions(layout, Matrix3::Identity())
+                             ? common_misalignment_directions(layout_, Matrix3::Identity())
                              : CouplingSubspace{}),
-      estimate_(layout, config),
-      kf_(layout.size()),
-      transition_(layout.parameter_size()),
-      epoch_B_(NavParamMatrix::Zero(NavIdx::size, layout.parameter_size())),
-      q_param_rate_(Eigen::VectorXd::Zero(layout.size())),
-      filter_interval_(1.0 / config.filter_rate_hz),
-      // Isotropic sensor noise (the default): Q_c = diag(q_g I, q_a I) whatever the attitude, so
-      // Qd is Q_c times the interval instead of a sum of C diag(q) C^T dt over the samples.
-      isotropic_noise_(is_isotropic(config.noise.white_noise())),
+      estimate_(layout_, config),
+      kf_(layout_.size()),
+      transition_(layout_.parameter_size()),
+      epoch_B_(NavParamMatrix::Zero(NavIdx::size, layout_.parameter_size())),
       velocity_gate_(config.gate.probability, config.gate.max_consecutive_rejections),
       attitude_gate_(config.gate.probability, config.gate.max_consecutive_rejections) {
-  q_param_rate_.segment<3>(layout.gyro().bias_offset())
-      .setConstant(config.noise.gyro_bias_random_walk * config.noise.gyro_bias_random_walk);
-  q_param_rate_.segment<3>(layout.accelerometer().bias_offset())
-      .setConstant(config.noise.accel_bias_random_walk * config.noise.accel_bias_random_walk);
   observations_.reserve(2);
   if (config.self_alignment.gravity_magnitude_at_rest) {
-    const CouplingSubspace common = common_misalignment_directions(layout, Matrix3::Identity());
+    const CouplingSubspace common = common_misalignment_directions(layout_, Matrix3::Identity());
     if (common.representable) {
-      const TriadStateBlock& block = layout.accelerometer();
-      common_accel_ = Eigen::MatrixXd::Zero(layout.size(), 3);
+      const TriadStateBlock& block = layout_.accelerometer();
+      common_accel_ = Eigen::MatrixXd::Zero(layout_.size(), 3);
       common_accel_.middleRows(block.offset, block.size) = common.directions.middleRows(block.offset, block.size);
     }
   }
   if (program != nullptr) {
     program_ = program;
-    clone_group_ = layout.find_group(kProgramCloneGroup);
-    if (clone_group_ == nullptr || clone_group_->size != 3) {
+    clone_group_ = model.program_clone();
+    if (clone_group_ == nullptr) {
       throw std::invalid_argument(std::string("a program reference needs the state group ") + kProgramCloneGroup);
     }
   }
@@ -154,8 +136,7 @@ void Replay::clone_attitude(const Matrix3& C_n_b) {
   const int c = clone_group_->offset;
   P.middleRows<3>(c) = P.middleRows<3>(NavIdx::att);
   P.middleCols<3>(c) = P.middleCols<3>(NavIdx::att);
-  const double jitter_var = std::max(kCloneJitter * kCloneJitter,
-                                     kCloneRelativeJitter * P.block<3, 3>(NavIdx::att, NavIdx::att).diagonal().maxCoeff());
+  const double jitter_var = clone_jitter_variance(P.block<3, 3>(NavIdx::att, NavIdx::att).diagonal().maxCoeff());
   P.block<3, 3>(c, c) = P.block<3, 3>(NavIdx::att, NavIdx::att) + Matrix3::Identity() * jitter_var;
   kf_.set_covariance(P);
   estimate_.reset_group(*clone_group_);
@@ -201,7 +182,9 @@ bool Replay::step(const ReplayInterval& interval) {
   const double dt = point.dt;
   ++samples_;
   transition_.add_step(interval_dynamics(layout_, interval, estimate_), dt);
-  if (!isotropic_noise_) Qd_nav_.noalias() += nav_process_noise(point.C_n_b, config_.noise.white_noise()) * dt;
+  // Isotropic sensor noise (the default): Q_c = diag(q_g I, q_a I) whatever the attitude, so Qd is
+  // Q_c times the interval instead of a sum of C diag(q) C^T dt over the samples.
+  if (!model_.isotropic_noise) Qd_nav_.noalias() += nav_process_noise(point.C_n_b, model_.noise) * dt;
   since_update_ += dt;
   if (config_.self_alignment.gravity_magnitude_at_rest) {
     const Vector3 f = point.dv_meas / dt;
@@ -211,13 +194,13 @@ bool Replay::step(const ReplayInterval& interval) {
     epoch_force_.dt += dt;
     ++epoch_force_.n;
   }
-  if (since_update_ < filter_interval_ - 0.5 * dt) return false;
+  if (!model_.epoch_due(since_update_, dt)) return false;
 
   // ---- filter epoch ----
-  if (isotropic_noise_) Qd_nav_ = nav_process_noise(Matrix3::Identity(), config_.noise.white_noise()) * since_update_;
+  if (model_.isotropic_noise) Qd_nav_ = nav_process_noise(Matrix3::Identity(), model_.noise) * since_update_;
   epoch_A_ = transition_.A();
   epoch_B_ = transition_.B();
-  kf_.predict(epoch_A_, epoch_B_, Qd_nav_, q_param_rate_.tail(layout_.parameter_size()) * since_update_);
+  kf_.predict(epoch_A_, epoch_B_, Qd_nav_, model_.q_param_rate.tail(layout_.parameter_size()) * since_update_);
   transition_.reset();
   Qd_nav_.setZero();
   since_update_ = 0.0;
@@ -260,8 +243,8 @@ void Replay::observe(const EpochMeasurements& m) {
     // (error dt^2 / 8 |v''| ~ 1e-6 m/s); the navigation error dv changes by < 1e-6 m/s in half a sample.
     observations_.push_back(table_arm ? table_zero_velocity_observation(last_.v_mid_n, point.C_n_b, omega_nb_b, arm,
                                                                         table_arm_group_,
-                                                                        config_.noise.velocity_observation)
-                                      : zero_velocity_observation(point.v_n, config_.noise.velocity_observation));
+                                                                        model_.velocity_noise)
+                                      : zero_velocity_observation(point.v_n, model_.velocity_noise));
     if (m.zero_residuals) observations_.back().residual.setZero();
     const UpdateResult update = gated_update(observations_.back(), velocity_gate_, true, m, turning);
     (turning ? nis_turning_ : nis_still_) += update.nis / 3.0;
@@ -272,9 +255,9 @@ void Replay::observe(const EpochMeasurements& m) {
     }
   }
   // After a reinitialisation the estimate's attitude is the reference's: nothing left to observe.
-  if (config_.observe == Observation::velocity_attitude && !reinitialisation_ && !m.attitude_excluded) {
+  if (model_.observe == Observation::velocity_attitude && !reinitialisation_ && !m.attitude_excluded) {
     observations_.push_back(reference_attitude_observation(m.C_n_b_reference.value_or(m.C_n_b_estimate),
-                                                           m.C_n_b_estimate, config_.noise.attitude_observation));
+                                                           m.C_n_b_estimate, model_.attitude_noise));
     if (m.zero_residuals) observations_.back().residual.setZero();
     gated_update(observations_.back(), attitude_gate_, false, m, turning);
   }
@@ -370,8 +353,7 @@ void Replay::reinitialise(const Matrix3& C_n_b_reference, double nis_per_dof, bo
   Eigen::MatrixXd P = kf_.P();
   P.topRows<NavIdx::size>().setZero();
   P.leftCols<NavIdx::size>().setZero();
-  P.topLeftCorner<NavIdx::size, NavIdx::size>() =
-      prior_covariance(layout_, config_).topLeftCorner<NavIdx::size, NavIdx::size>();
+  P.topLeftCorner<NavIdx::size, NavIdx::size>() = model_.prior.topLeftCorner<NavIdx::size, NavIdx::size>();
   kf_.set_covariance(P);
   kf_.reset_state();
   // The rejections were of the lost solution: both gates start afresh.

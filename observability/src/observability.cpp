@@ -8,6 +8,7 @@
 
 #include "sinscal/filter/commanded_program.hpp"
 #include "sinscal/filter/error_model.hpp"
+#include "sinscal/filter/filter_model.hpp"
 #include "sinscal/filter/imu_extra_states.hpp"
 #include "sinscal/filter/kalman.hpp"
 #include "sinscal/filter/observation_models.hpp"
@@ -298,18 +299,6 @@ std::vector<RestInterval> dwell_rests(const TurntableTrajectory& trajectory) {
   return rests;
 }
 
-// The replay's layout: the report's, with a program the copy of the attitude appended (as calibrate()).
-StateLayout sweep_layout(const StateLayout& layout, const CalibrationConfig& config, bool program) {
-  StateLayout replay_layout = layout;
-  if (program) {
-    replay_layout.add_group(kProgramCloneGroup, Quantity::attitude,
-                            {std::string(kProgramCloneGroup) + "[0]", std::string(kProgramCloneGroup) + "[1]",
-                             std::string(kProgramCloneGroup) + "[2]"},
-                            Eigen::VectorXd::Constant(3, config.prior.attitude_sigma));
-  }
-  return replay_layout;
-}
-
 // What a program reference observes on the nominal trajectory (ObservabilityOptions::program_angle_sigma;
 // empty without one).
 CommandedProgramSettings program_settings(const TurntableTrajectory& trajectory, const ObservabilityOptions& options) {
@@ -323,22 +312,21 @@ CommandedProgramSettings program_settings(const TurntableTrajectory& trajectory,
 // the covariance recursion is calibrate()'s for every layout; at each epoch the whitened rows
 // R^-1/2 H of the replay's observation models, mapped to t0 by Phi(t_k, t0), enter the information.
 // With a program the copy's columns are mapped by Phi_att at the epoch it was taken.
-Sweep sweep_trajectory(const TurntableTrajectory& trajectory, const CalibrationConfig& config,
+Sweep sweep_trajectory(const TurntableTrajectory& trajectory, const CalibrationConfig& config, const FilterModel& model,
                        const ObservabilityOptions& options, ObservabilityReport& report) {
   const StateLayout& layout = report.layout;
   const int n = layout.size();
   const Eigen::VectorXd& scale = report.scale;
   const bool program = options.program_angle_sigma.has_value();
-  const StateLayout replay_layout = sweep_layout(layout, config, program);
-  const int n_replay = replay_layout.size();
+  const int n_replay = model.replay_layout.size();
   const CommandedProgramSettings settings = program_settings(trajectory, options);
   // linearised at the config's initial estimate, as calibrate() starts
-  Replay replay(config, replay_layout, false, program ? &settings : nullptr);
-  replay.begin_pass(1, prior_covariance(replay_layout, config));
+  Replay replay(config, model, false, program ? &settings : nullptr);
+  replay.begin_pass(1, model.prior);
   const ImuParameters nominal = nominal_parameters(replay.estimate());
   const bool extras = has_imu_extra_groups(layout);
   Matrix6 A_total = Matrix6::Identity();  // Phi(t_k, t_0) = [[A_total, B_total], [0, I]]
-  NavParamMatrix B_total = NavParamMatrix::Zero(NavIdx::size, replay_layout.parameter_size());
+  NavParamMatrix B_total = NavParamMatrix::Zero(NavIdx::size, model.replay_layout.parameter_size());
   Eigen::MatrixXd Phi_total = Eigen::MatrixXd::Identity(n_replay, n_replay);
   // The attitude rows of Phi at the copy's epoch (a program: taken at the start and at every rest epoch).
   Eigen::MatrixXd Phi_clone = Phi_total.middleRows<3>(NavIdx::att);
@@ -401,32 +389,21 @@ Sweep sweep_trajectory(const TurntableTrajectory& trajectory, const CalibrationC
 
 ObservabilityReport analyse_observability(const TurntableTrajectory& trajectory, const CalibrationConfig& config,
                                           const ObservabilityOptions& options) {
-  if (!(config.filter_rate_hz > 0.0)) throw std::invalid_argument("observability: the filter rate must be positive");
-  if (config.filter_rate_hz > trajectory.rate_hz() * (1.0 + 1e-12)) {
-    throw std::invalid_argument("observability: the filter rate exceeds the IMU rate");
-  }
-  if (!(config.noise.velocity_observation > 0.0) ||
-      (config.observe == Observation::velocity_attitude && !(config.noise.attitude_observation > 0.0))) {
-    throw std::invalid_argument("observability: the observation noise must be positive");
-  }
-
-  if (options.program_angle_sigma && config.observe != Observation::velocity) {
-    throw std::invalid_argument("observability: a program reference observes the velocity (Observation::velocity)");
-  }
+  FilterModelOptions model_options;
+  model_options.program_angle_sigma = options.program_angle_sigma;
+  model_options.positive_prior = true;  // the analysis is normalised by the prior
+  model_options.context = "observability";
+  const FilterModel model = filter_model(config, model_options);
+  model.require_imu_rate(trajectory.rate_hz());
   ObservabilityReport report;
   // The calibrator's layout: the SPEC triads and the optional groups the config turns on.
-  report.layout = calibration_layout(config);
+  report.layout = model.layout;
   const StateLayout& layout = report.layout;
   report.observe = config.observe;
   report.filter_rate_hz = config.filter_rate_hz;
   report.duration = trajectory.duration();
   report.samples = trajectory.sample_count();
-
-  const Eigen::MatrixXd P0 = prior_covariance(layout, config);
-  if (!P0.isDiagonal() || !(P0.diagonal().minCoeff() > 0.0)) {
-    throw std::invalid_argument("observability: every prior sigma must be positive");
-  }
-  report.scale = P0.diagonal().cwiseSqrt();
+  report.scale = model.prior_sigma;
   const Eigen::VectorXd& scale = report.scale;
 
   const CouplingSubspace coupling = common_misalignment_directions(layout, trajectory.at(0.0).C_n_b);
@@ -446,7 +423,7 @@ ObservabilityReport analyse_observability(const TurntableTrajectory& trajectory,
   // ---- 1 and 4: the replay over the nominal trajectory (no data: zero residuals, no gate) ----
   CalibrationConfig sweep_config = config;
   sweep_config.gate.probability = 0.0;
-  const Sweep sweep = sweep_trajectory(trajectory, sweep_config, options, report);
+  const Sweep sweep = sweep_trajectory(trajectory, sweep_config, model, options, report);
   report.information = analyse_factor(sweep.information.factor(), static_cast<double>(sweep.information.rows()),
                                       scale, coupling, bases, options);
 
@@ -460,7 +437,7 @@ ObservabilityReport analyse_observability(const TurntableTrajectory& trajectory,
     const Eigen::MatrixXd H_ws = whitened_observation(layout, config) * scale.asDiagonal();
     const ClosedLoopEstimate estimate(layout, config);
     const DwellContext context{trajectory, layout, estimate, has_imu_extra_groups(layout), scale, H_ws,
-                               1.0 / config.filter_rate_hz, options};
+                               model.filter_interval, options};
     report.pwcs = analyse_dwells(context, sweep.segment_start_transition, coupling, bases);
   }
   return report;

@@ -149,14 +149,13 @@ TEST_CASE("program reference: a Ferraris-like session of repositions and full tu
 TEST_CASE("program reference: the clone of an attitude known to a radian keeps the covariance positive definite",
           "[commanded_program]") {
   CalibrationConfig config;
-  StateLayout layout = calibration_layout(config);
-  layout.add_group(kProgramCloneGroup, Quantity::attitude,
-                   {std::string(kProgramCloneGroup) + "[0]", std::string(kProgramCloneGroup) + "[1]",
-                    std::string(kProgramCloneGroup) + "[2]"},
-                   Eigen::VectorXd::Constant(3, config.prior.attitude_sigma));
+  config.observe = Observation::velocity;
+  FilterModelOptions program;
+  program.program_angle_sigma = 0.01 * kDeg;
+  const FilterModel model = filter_model(config, program);
   const CommandedProgramSettings settings;
-  Replay replay(config, layout, false, &settings);
-  Eigen::MatrixXd P = prior_covariance(layout, config);
+  Replay replay(config, model, false, &settings);
+  Eigen::MatrixXd P = model.prior;
   // imucal's session: a tilt prior of 23000 arcsec (0.11 rad) per horizontal axis (mems_grade), the
   // heading gyrocompassed with a MEMS gyro known to a radian.
   P.block<3, 3>(NavIdx::att, NavIdx::att) = Vector3(0.11 * 0.11, 0.11 * 0.11, 1.0).asDiagonal();

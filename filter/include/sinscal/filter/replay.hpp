@@ -26,6 +26,7 @@
 
 #include "sinscal/filter/calibrator.hpp"
 #include "sinscal/filter/commanded_transition.hpp"
+#include "sinscal/filter/filter_model.hpp"
 #include "sinscal/filter/observation_models.hpp"
 #include "sinscal/filter/temperature_states.hpp"
 
@@ -112,8 +113,10 @@ class Replay {
   /// feedback, constrained to the common-misalignment null direction (observability_constrained_reset;
   /// SelfAlignmentAtRest::rotate_covariance_with_correction).
   /// `program` (optional, CommandedProgram; held by the caller): the commanded motions observed
-  /// against a clone of the attitude (the layout must hold kProgramCloneGroup).
-  Replay(const CalibrationConfig& config, const StateLayout& layout, bool constrained_attitude_reset = false,
+  /// against a clone of the attitude (the model must hold it: FilterModelOptions::program_angle_sigma).
+  /// The replay steps model.replay_layout with the model's prior, noise and epoch rule; `config`
+  /// gives the gates, the passes and the self-alignment settings. Both are held by the caller.
+  Replay(const CalibrationConfig& config, const FilterModel& model, bool constrained_attitude_reset = false,
          const CommandedProgramSettings* program = nullptr);
 
   const StateLayout& layout() const { return layout_; }
@@ -191,7 +194,8 @@ class Replay {
   void reinitialise(const Matrix3& C_n_b_reference, double nis_per_dof, bool velocity);
 
   const CalibrationConfig& config_;
-  const StateLayout& layout_;
+  const FilterModel& model_;
+  const StateLayout& layout_;  // model_.replay_layout
   const StateGroup* table_arm_group_;  // the estimated table lever arm's group, or nullptr
   bool constrained_attitude_reset_;
   // The common-misalignment directions of the layout for the constrained covariance reset
@@ -203,9 +207,6 @@ class Replay {
   Matrix6 epoch_A_ = Matrix6::Identity();
   NavParamMatrix epoch_B_;
   Matrix6 Qd_nav_ = Matrix6::Zero();
-  Eigen::VectorXd q_param_rate_;  // parameter random-walk PSD per state of the layout (navigation 0)
-  double filter_interval_;
-  bool isotropic_noise_;
   double since_update_ = 0.0;
   // The raw specific force of the samples since the last epoch and over the current rest (the
   // gravity-magnitude observation): sums of f, f f^T and dt, and the sample count.

@@ -155,8 +155,9 @@ struct ObservabilityReport {
   CovarianceAnalysis covariance;      // (empty if options.covariance_analysis is false)
 };
 
-/// Runs the analysis. Throws std::invalid_argument for a filter rate that is not positive or above
-/// the IMU rate, or a prior covariance that is not positive definite (every prior sigma > 0).
+/// Runs the analysis on the filter's model (filter_model.hpp, with a positive prior). Throws
+/// FilterModelError for bad settings: a filter rate that is not positive or above the IMU rate, a
+/// non-positive observation noise or prior sigma, a program reference with the attitude observed.
 ObservabilityReport analyse_observability(const TurntableTrajectory& trajectory, const CalibrationConfig& config,
                                           const ObservabilityOptions& options = {});
 
