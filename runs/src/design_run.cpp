@@ -13,7 +13,7 @@
 #include "sinscal/io/option_names.hpp"
 #include "sinscal/io/sequence_json.hpp"
 #include "sinscal/io/unit_strings.hpp"
-#include "sinscal/mechanization/units.hpp"
+#include "sinscal/runs/observability_run.hpp"
 
 namespace sinscal::runs {
 
@@ -111,20 +111,6 @@ CalibrationConfig design_config(const DesignRequest& o, const design::Table& tab
   return config;
 }
 
-/// --program-sigma-deg as the scorer's angle sigma [rad] (as observability's: positive, with
-/// --observe velocity); empty without it.
-std::optional<double> program_angle_sigma_of(const DesignRequest& o, const CalibrationConfig& config) {
-  if (!o.program_sigma_deg) return std::nullopt;
-  if (!(*o.program_sigma_deg > 0.0)) {
-    throw io::InputError("--program-sigma-deg: expected a positive 1-sigma of the commanded angles [deg]");
-  }
-  if (config.observe != Observation::velocity) {
-    throw io::InputError("--program-sigma-deg: the program reference observes the velocity and the commanded "
-                         "attitude changes: expected --observe velocity");
-  }
-  return *o.program_sigma_deg * units::kDeg;
-}
-
 nlohmann::json frontier_point(const design::SearchResult& r, double budget) {
   return {{"duration_s", duration_of(r.sequence)},
           {"budget_s", budget},
@@ -211,9 +197,9 @@ DesignOutcome design_run(const DesignRequest& o) {
   }
   if (!outcome.table.has_rate) table.rate_hz = baseline.rate_hz;
   outcome.config = design_config(o, table);
-  const std::optional<double> program_angle_sigma = program_angle_sigma_of(o, outcome.config);
+  const std::optional<double> angle_sigma = program_angle_sigma(o.program_sigma_deg, outcome.config.observe);
   try {
-    outcome.model = design::scoring_model(outcome.config, program_angle_sigma);
+    outcome.model = design::scoring_model(outcome.config, angle_sigma);
     (void)design::table_rotation_duration(table, 1);
   } catch (const std::invalid_argument& e) {
     throw io::InputError((o.config_path.empty() ? o.table_path : o.config_path) + ": " + e.what());

@@ -87,6 +87,18 @@ nlohmann::json observability_report_to_json(const ObservabilityReport& r, const 
 }
 
 
+std::optional<double> program_angle_sigma(const std::optional<double>& program_sigma_deg, Observation observe) {
+  if (!program_sigma_deg) return std::nullopt;
+  if (!(*program_sigma_deg > 0.0)) {
+    throw io::InputError("--program-sigma-deg: expected a positive 1-sigma of the commanded angles [deg]");
+  }
+  if (observe != Observation::velocity) {
+    throw io::InputError("--program-sigma-deg: the program reference observes the velocity and the commanded "
+                         "attitude changes: expected --observe velocity");
+  }
+  return *program_sigma_deg * units::kDeg;
+}
+
 ObservabilityOutcome observability_run(const ObservabilityRequest& o) {
   const TurntableTrajectory trajectory = io::load_trajectory(o.sequence_path);
   CalibrationConfig config = io::command_config(o.config_path, o.model, o.terms);
@@ -97,16 +109,7 @@ ObservabilityOutcome observability_run(const ObservabilityRequest& o) {
   ObservabilityOptions options;
   options.rank_safety = o.rank_safety;
   options.information_floor = o.information_floor;
-  if (o.program_sigma_deg) {
-    if (!(*o.program_sigma_deg > 0.0)) {
-      throw io::InputError("--program-sigma-deg: expected a positive 1-sigma of the commanded angles [deg]");
-    }
-    if (config.observe != Observation::velocity) {
-      throw io::InputError("--program-sigma-deg: the program reference observes the velocity and the commanded "
-                           "attitude changes: expected --observe velocity");
-    }
-    options.program_angle_sigma = *o.program_sigma_deg * units::kDeg;
-  }
+  options.program_angle_sigma = program_angle_sigma(o.program_sigma_deg, config.observe);
   ObservabilityReport report;
   try {
     report = analyse_observability(trajectory, config, options);

@@ -38,6 +38,11 @@ struct ObservabilityOutcome {
 nlohmann::json observability_report_to_json(const ObservabilityReport& report, const CalibrationConfig& config,
                                             const ObservabilityRequest& request);
 
+/// --program-sigma-deg (`program_sigma_deg` [deg]) as the program reference's angle sigma [rad] of
+/// observability and design: positive, with `observe` velocity (throws InputError naming the option
+/// otherwise); empty without it.
+std::optional<double> program_angle_sigma(const std::optional<double>& program_sigma_deg, Observation observe);
+
 /// Reads the sequence and the config and runs the analysis. Throws InputError naming the file (and
 /// JSON path) on bad input and when the covariance analysis fails.
 ObservabilityOutcome observability_run(const ObservabilityRequest& request);
