@@ -28,15 +28,16 @@ using Matrix12 = Eigen::Matrix<double, 12, 12>;
 constexpr std::size_t kKinkSamples = 3;
 
 // The filter's error dynamics at one IMU interval with the columns of the real-data terms
-// (imu_extra_states.hpp) from the nominal raw increments of the interval and its neighbours, the
-// linearisation of observability.cpp's covariance analysis (zero sensor errors).
+// (imu_extra_states.hpp) from the nominal raw increments of the interval and its neighbours
+// (nominal_sample_window), the linearisation of observability.cpp's covariance analysis (zero
+// sensor errors).
 ErrorDynamics dynamics_at(const ScoringModel& model, const ErrorModelPoint& point, const ErrorModelPoint& prev,
-                          const ErrorModelPoint& next, double span) {
+                          const ErrorModelPoint* next) {
   const ImuParameters zero;
   ErrorDynamics F = error_dynamics(model.layout, point, zero.gyro, zero.accelerometer);
   if (!has_imu_extra_groups(model.layout)) return F;
   const CompensatedSample compensated =
-      compensate_sample(zero.gyro, zero.accelerometer, model.extra, nominal_sample_window(prev, point, next, span));
+      compensate_sample(zero.gyro, zero.accelerometer, model.extra, nominal_sample_window(prev, point, next));
   add_imu_extra_columns(model.layout, point.C_n_b, imu_extra_jacobian(zero.gyro, zero.accelerometer, model.extra,
                                                                       compensated, point.dt), F);
   return F;
@@ -140,14 +141,11 @@ struct Context {
 // real-data terms (the interval itself at the ends of the data).
 ErrorDynamics sample_dynamics(const Context& c, std::size_t k) {
   const ErrorModelPoint point = nominal_error_model_point(c.trajectory, k);
-  if (!has_imu_extra_groups(c.model.layout)) return dynamics_at(c.model, point, point, point, 2.0 * point.dt);
-  const std::size_t samples = c.trajectory.sample_count();
-  const bool has_prev = k > 1;
-  const bool has_next = k < samples;
-  const ErrorModelPoint prev = has_prev ? nominal_error_model_point(c.trajectory, k - 1) : point;
-  const ErrorModelPoint next = has_next ? nominal_error_model_point(c.trajectory, k + 1) : point;
-  const double span = point.dt + (has_next ? next.dt : 0.0);  // as the analysis and calibrate()
-  return dynamics_at(c.model, point, prev, next, span);
+  if (!has_imu_extra_groups(c.model.layout)) return dynamics_at(c.model, point, point, &point);
+  const ErrorModelPoint prev = k > 1 ? nominal_error_model_point(c.trajectory, k - 1) : point;
+  if (k == c.trajectory.sample_count()) return dynamics_at(c.model, point, prev, nullptr);
+  const ErrorModelPoint next = nominal_error_model_point(c.trajectory, k + 1);
+  return dynamics_at(c.model, point, prev, &next);
 }
 
 // The velocity observation's block at the table lever arm of the epoch at sample k: -C_n_b
@@ -231,7 +229,7 @@ Eigen::MatrixXd normalised_prior(const Context& c) {
 void dwell_piece(const Context& c, std::size_t j, std::size_t samples, Pending& pending) {
   if (samples == 0) return;
   const ErrorModelPoint point = static_error_model_point(c.trajectory, j);
-  const ErrorDynamics F = dynamics_at(c.model, point, point, point, 2.0 * point.dt);
+  const ErrorDynamics F = dynamics_at(c.model, point, point, &point);
   const Matrix6 Q_c = nav_process_noise(point.C_n_b, c.model.noise);
   const double tau = static_cast<double>(samples) * c.trajectory.sample_interval();
   Matrix6 A;

@@ -78,16 +78,16 @@ ErrorModelPoint static_error_model_point(const TurntableTrajectory& trajectory, 
 }
 
 SampleWindow nominal_sample_window(const ErrorModelPoint& prev, const ErrorModelPoint& point,
-                                   const ErrorModelPoint& next, double span) {
+                                   const ErrorModelPoint* next) {
   SampleWindow window;
   window.dtheta = point.dtheta_meas;
   window.dv = point.dv_meas;
   window.dt = point.dt;
   window.dtheta_prev = prev.dtheta_meas;
   window.dv_prev = prev.dv_meas;
-  window.dtheta_next = next.dtheta_meas;
-  window.dv_next = next.dv_meas;
-  window.span = span;
+  window.dtheta_next = next != nullptr ? next->dtheta_meas : point.dtheta_meas;
+  window.dv_next = next != nullptr ? next->dv_meas : point.dv_meas;
+  window.span = next != nullptr ? point.dt + next->dt : point.dt;
   return window;
 }
 

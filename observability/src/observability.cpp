@@ -55,16 +55,15 @@ Eigen::MatrixXd dense_dynamics(const ErrorDynamics& F, int n) {
 }
 
 // The replay's interval on the nominal trajectory: the point and, with the real-data terms, the
-// compensated sample of the nominal raw increments of the interval and its neighbours (`prev`,
-// `next`: the interval itself at the ends of the data, as calibrate() reads them); `span` the time
-// between the neighbours' centres. The navigation velocity is zero (the IMU is held at the site).
-ReplayInterval nominal_interval(const ErrorModelPoint& point, const ErrorModelPoint& prev, const ErrorModelPoint& next,
-                                double span, const ClosedLoopEstimate& estimate, bool extras) {
+// compensated sample of the nominal raw increments of the interval and its neighbours
+// (nominal_sample_window). The navigation velocity is zero (the IMU is held at the site).
+ReplayInterval nominal_interval(const ErrorModelPoint& point, const ErrorModelPoint& prev, const ErrorModelPoint* next,
+                                const ClosedLoopEstimate& estimate, bool extras) {
   ReplayInterval interval;
   interval.point = point;
   if (extras) {
     interval.compensated = compensate_sample(estimate.gyro(), estimate.accelerometer(), estimate.extra(),
-                                             nominal_sample_window(prev, point, next, span));
+                                             nominal_sample_window(prev, point, next));
     interval.dtheta_b = interval.compensated->dtheta_b;
   } else {
     interval.dtheta_b = compensate_increment(estimate.gyro(), point.dtheta_meas, point.dt);
@@ -163,7 +162,7 @@ SegmentObservability analyse_dwell(const DwellContext& c, std::size_t j, const E
   const TurntableSegment& s = c.trajectory.segments()[j];
   const ErrorModelPoint point = static_error_model_point(c.trajectory, j, nominal_parameters(c.estimate));
   // A dwell: the neighbouring intervals are the same (no angular acceleration).
-  const ReplayInterval interval = nominal_interval(point, point, point, 2.0 * point.dt, c.estimate, c.extras);
+  const ReplayInterval interval = nominal_interval(point, point, &point, c.estimate, c.extras);
   const Eigen::MatrixXd F = dense_dynamics(interval_dynamics(c.layout, interval, c.estimate), n);
   // Normalised coordinates x = S x_n: F_n = S^-1 F S; the exact transition of one filter interval.
   const Eigen::MatrixXd F_n = c.scale.cwiseInverse().asDiagonal() * F * c.scale.asDiagonal();
@@ -348,9 +347,8 @@ Sweep sweep_trajectory(const TurntableTrajectory& trajectory, const CalibrationC
     }
     const bool have_ahead = extras && k < samples;
     if (have_ahead) ahead = nominal_error_model_point(trajectory, k + 1, nominal);
-    const ErrorModelPoint& next = have_ahead ? ahead : point;
-    ReplayInterval interval = nominal_interval(point, previous, next, point.dt + (have_ahead ? ahead.dt : 0.0),
-                                               replay.estimate(), extras);
+    ReplayInterval interval =
+        nominal_interval(point, previous, have_ahead ? &ahead : nullptr, replay.estimate(), extras);
     interval.t = trajectory.sample_time(k);
     const std::size_t segment = trajectory.segment_of_sample(k);
     if (replay.step(interval)) {

@@ -49,9 +49,11 @@ ErrorModelPoint nominal_error_model_point(const TurntableTrajectory& trajectory,
 ErrorModelPoint static_error_model_point(const TurntableTrajectory& trajectory, std::size_t segment,
                                          const ImuParameters& nominal = {});
 
-/// The raw increments of interval `point` and its neighbours as compensate_sample reads them (`prev`,
-/// `next`: the interval itself at the ends of the data); `span`: the time between the neighbours' centres.
+/// The raw increments of interval `point` and its neighbours as compensate_sample reads them, the
+/// window calibrate() reads one sample ahead: `prev` (the interval itself at the start of the data)
+/// and `next` (nullptr at the end of the data: the interval itself); the span point.dt + next.dt, or
+/// point.dt without a next interval. A dwell has no angular acceleration: pass the point three times.
 SampleWindow nominal_sample_window(const ErrorModelPoint& prev, const ErrorModelPoint& point,
-                                   const ErrorModelPoint& next, double span);
+                                   const ErrorModelPoint* next);
 
 }  // namespace sinscal
