@@ -18,7 +18,8 @@ when given.
 
 Prints the mean NEES per degree of freedom with the 95 % band of a consistent filter
 (chi2(N k) / (N k), normal approximation), the RMS error/sigma per parameter group, and how many runs
-converged. --max-nees-per-dof B: exit status 1 above B (tests/cli/CMakeLists.txt runs it on a few seeds).
+converged. --max-nees-per-dof B: exit status 1 above B, --require-converged: exit status 1 if a run does
+not converge (tests/cli/CMakeLists.txt runs both on a few seeds).
 
 Hand sessions (docs/verification.md): --sequence data/sequences/hand_session.json --imu
 data/imus/tactical_grade.json --config data/configs/tactical_grade.json --terms none (or mems_grade).
@@ -132,6 +133,8 @@ def main():
     ap.add_argument("--work")
     ap.add_argument("--max-nees-per-dof", type=float,
                     help="exit 1 if the mean NEES per dof exceeds this or a run does not finish (the CTest check)")
+    ap.add_argument("--require-converged", action="store_true",
+                    help="exit 1 if a run does not converge (the CTest check)")
     args = ap.parse_args()
     work = args.work or tempfile.mkdtemp(prefix="sinscal_mc_noref_")
     os.makedirs(work, exist_ok=True)
@@ -198,6 +201,8 @@ def main():
     print(f"parameters beyond 3 sigma: {outside} of {sum(len(v) for v in z.values())}")
     if args.max_nees_per_dof is not None and not mean / dof <= args.max_nees_per_dof:
         raise SystemExit(f"monte_carlo_nees_no_reference: NEES per dof {mean / dof:.3f} above {args.max_nees_per_dof}")
+    if args.require_converged and converged < n:
+        raise SystemExit(f"monte_carlo_nees_no_reference: {n - converged} of {n} runs did not converge")
 
 
 if __name__ == "__main__":

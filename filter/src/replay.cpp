@@ -307,9 +307,18 @@ void Replay::observe_rest_gravity() {
   // second order, about 1 mg for the 0.05 rad prior of the common misalignment that no data
   // without a reference reduce. H is projected so that H N = 0 on the common-rotation directions
   // N of the accelerometer's states (N_a; H' = H - (H N_a) (N_a^T N_a)^-1 N_a^T).
+  // With the constrained reset at the estimates (feed_back) N_a is the exact rotation's at the
+  // estimate too: the additive one is not null there and projecting along it made H see the
+  // exact direction (imu_tk's xsens session: |f| - g 0.186 mg instead of 0.163).
   if (common_accel_.cols() > 0) {
-    const Eigen::MatrixXd HN = H * common_accel_;
-    H -= HN * (common_accel_.transpose() * common_accel_).ldlt().solve(common_accel_.transpose());
+    Eigen::MatrixXd N_a = common_accel_;
+    if (constrained_attitude_reset_ && common_directions_.representable) {
+      const CouplingSubspace at = common_misalignment_directions(
+          layout_, Matrix3::Identity(), ImuParameters{estimate_.gyro(), estimate_.accelerometer()});
+      if (at.representable) N_a.middleRows(block.offset, block.size) = at.directions.middleRows(block.offset, block.size);
+    }
+    const Eigen::MatrixXd HN = H * N_a;
+    H -= HN * (N_a.transpose() * N_a).ldlt().solve(N_a.transpose());
   }
   Eigen::VectorXd r(1);
   r(0) = f_b.norm() - g;
@@ -399,16 +408,33 @@ Vector6 Replay::feed_back() {
   const Vector6 nav = x.head<NavIdx::size>();
   const Vector3 phi = nav.head<3>();
   max_attitude_correction_ = std::max(max_attitude_correction_, phi.cwiseAbs().maxCoeff());
-  if (constrained_attitude_reset_) {
-    // The attitude rows and columns of P follow the correction C_n_b <- exp([phi x]) C_n_b: the
-    // error-state reset (SelfAlignmentAtRest::rotate_covariance_with_correction).
+  // The attitude rows and columns of P follow the correction C_n_b <- exp([phi x]) C_n_b: the
+  // error-state reset (SelfAlignmentAtRest::rotate_covariance_with_correction), constrained to the
+  // additive null direction (a layout that holds only that one, e.g. --model misalignment).
+  const auto additive_reset = [&]() {
     const Eigen::MatrixXd G_att = observability_constrained_reset(common_directions_, C_n_b_estimate_, phi);
     Eigen::MatrixXd P = kf_.P();
     P.middleRows<3>(NavIdx::att) = G_att * P;
     P.middleCols<3>(NavIdx::att) = P * G_att.transpose();
     kf_.set_covariance(P);
+  };
+  if (constrained_attitude_reset_ && common_directions_.representable) {
+    // P follows the attitude's and the parameters' correction: the reset constrained to the null
+    // direction at the estimates before and after (the exact body rotation at each).
+    const CouplingSubspace before = common_misalignment_directions(
+        layout_, C_n_b_estimate_, ImuParameters{estimate_.gyro(), estimate_.accelerometer()});
+    if (!before.representable) additive_reset();
+    estimate_.feed_back(x);
+    if (before.representable) {
+      const CouplingSubspace after = common_misalignment_directions(
+          layout_, exp_so3(phi) * C_n_b_estimate_, ImuParameters{estimate_.gyro(), estimate_.accelerometer()});
+      const Eigen::MatrixXd G = observability_constrained_reset(before, after, phi);
+      kf_.set_covariance(G * kf_.P() * G.transpose());
+    }
+  } else {
+    if (constrained_attitude_reset_) additive_reset();
+    estimate_.feed_back(x);
   }
-  estimate_.feed_back(x);
   kf_.reset_state();
   if (clone_group_ != nullptr && epoch_at_rest_) clone_attitude(exp_so3(phi) * C_n_b_estimate_);
   excursion_ = excursion_.cwiseMax((estimate_.state() - pass_start_).cwiseAbs());
@@ -497,6 +523,20 @@ Eigen::MatrixXd observability_constrained_reset(const CouplingSubspace& directio
   const Matrix3 NtN = N.transpose() * N;
   G_att -= D_att * NtN.ldlt().solve(N.transpose());
   return G_att;
+}
+
+Eigen::MatrixXd observability_constrained_reset(const CouplingSubspace& before, const CouplingSubspace& after,
+                                                const Vector3& phi_hat) {
+  const Eigen::Index n = before.directions.rows();
+  Eigen::MatrixXd G = Eigen::MatrixXd::Identity(n, n);
+  G.block<3, 3>(NavIdx::att, NavIdx::att) = attitude_reset_jacobian(phi_hat);
+  if (!before.representable || !after.representable) return G;
+  // G* = G - (G N - N+) (N^T N)^-1 N^T (Hesch et al. 2014, as above), here with N+ at the new estimate.
+  const Eigen::MatrixXd& N = before.directions;
+  const Eigen::MatrixXd D = G * N - after.directions;
+  const Matrix3 NtN = N.transpose() * N;
+  G -= D * NtN.ldlt().solve(N.transpose());
+  return G;
 }
 
 // ---- PassControl ----

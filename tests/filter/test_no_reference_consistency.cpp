@@ -257,3 +257,42 @@ TEST_CASE("no reference: the observability-constrained reset maps the common-mis
   CHECK((G_lower.middleCols<3>(NavIdx::att) - G).norm() < kRoundOff);
   CHECK(G_lower.rightCols(lower.size() - NavIdx::size).norm() == 0.0);
 }
+
+TEST_CASE("no reference: the constrained reset at the estimates maps the exact body rotation before the feedback onto the one after",
+          "[calibrator][no_reference]") {
+  // Independent truth: the exact rotation's null direction (common_misalignment_directions at the sensor
+  // errors, from body_rotation_derivative) before and after a feedback of the attitude and of the
+  // installation errors of a tactical hand session (1e-2 rad). Round-off of n x n products: 1e-12.
+  constexpr double kRoundOff = 1e-12;
+  // The additive direction dC + [zeta x] misses the exact one by ~|dC| (1e-2 here); a tenth of that
+  // separates a miss from a hit.
+  constexpr double kMissBelow = 1e-3;
+  const Matrix3 C_n_b = exp_so3(Vector3(0.3, -1.1, 2.0));
+  const Vector3 phi_hat(-3e-3, 2e-2, 8e-3);
+  const StateLayout full(InstallationModel::full);
+  TriadErrors gyro;
+  gyro.scale_factor_error = Vector3(3e-4, -2e-4, 1e-4);
+  gyro.installation << 0.0, -1.8e-2, 3.7e-3, -1.65e-2, 0.0, 1.6e-3, -8.3e-3, -9.6e-3, 0.0;
+  TriadErrors accel;
+  accel.scale_factor_error = Vector3(-4.6e-4, -1.4e-3, 1e-5);
+  accel.installation << 0.0, -1.1e-2, 1.6e-2, -1.9e-2, 0.0, 2.5e-3, -4.7e-3, 1.3e-2, 0.0;
+  TriadErrors gyro_after = gyro;
+  gyro_after.installation(0, 1) += 2e-3;
+  gyro_after.installation(2, 0) -= 1e-3;
+  TriadErrors accel_after = accel;
+  accel_after.scale_factor_error(1) += 5e-4;
+  const CouplingSubspace before = common_misalignment_directions(full, C_n_b, ImuParameters{gyro, accel});
+  const CouplingSubspace after =
+      common_misalignment_directions(full, exp_so3(phi_hat) * C_n_b, ImuParameters{gyro_after, accel_after});
+  const Eigen::MatrixXd G = observability_constrained_reset(before, after, phi_hat);
+  CHECK((G * before.directions - after.directions).norm() < kRoundOff);
+  // The additive reset (attitude rows only, the additive direction) leaves the exact direction's slip.
+  const Eigen::MatrixXd G_att =
+      observability_constrained_reset(common_misalignment_directions(full, Matrix3::Identity()), C_n_b, phi_hat);
+  Eigen::MatrixXd G_additive = Eigen::MatrixXd::Identity(full.size(), full.size());
+  G_additive.middleRows<3>(NavIdx::att) = G_att;
+  CHECK((G_additive * before.directions - after.directions).norm() > kMissBelow);
+  // Outside the attitude rows and the triads' rows G is the identity (the velocity is not reset).
+  CHECK((G.middleRows<3>(NavIdx::dv) - Eigen::MatrixXd::Identity(full.size(), full.size()).middleRows<3>(NavIdx::dv))
+            .norm() < kRoundOff);
+}

@@ -301,6 +301,16 @@ Matrix3 attitude_reset_jacobian(const Vector3& phi_hat);
 Eigen::MatrixXd observability_constrained_reset(const CouplingSubspace& directions, const Matrix3& C_n_b,
                                                 const Vector3& phi_hat);
 
+/// The whole reset (n x n) with the null direction at the estimates: G = diag(attitude_reset_jacobian(phi_hat), I)
+/// changed the least such that it maps N before the feedback (common_misalignment_directions at the attitude and the
+/// sensor errors before it) onto N after it (at exp([phi_hat x]) C_n_b and the corrected errors). At installation
+/// errors of 1e-2 rad the null direction is the exact body rotation at the estimate (body_rotation_derivative), not
+/// dC + [zeta x]; every feedback moves it with the estimate, and a reset that keeps only the additive one lets the
+/// filter "observe" the slip: tactical hand sessions shrank the common misalignment's sigma to 0.11-0.19 of its
+/// prior and were NEES 1.43 per dof (the gyro biases 1.5 sigma RMS). G itself if a direction is empty.
+Eigen::MatrixXd observability_constrained_reset(const CouplingSubspace& before, const CouplingSubspace& after,
+                                                const Vector3& phi_hat);
+
 /// The start covariance of a pass whose initial attitude comes from an alignment
 /// (SelfAlignmentAtRest): P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.
 Eigen::MatrixXd aligned_prior(const StateLayout& layout, const Eigen::MatrixXd& P_pass, const AlignedAttitude& aligned);
