@@ -83,7 +83,10 @@ struct SelfAlignmentAtRest {
   // consistent EKF SLAM estimators", IJRR 29(5); the constraint is their remedy for this null space).
   // Measured on the short 19-position run, seeds 1-8: without it posterior sigma 48-110 arcsec of a
   // 150 arcsec prior, error/sigma RMS 1.2-1.4; with it 108-146 arcsec and error/sigma consistent
-  // (docs/reference_formats.md).
+  // (docs/reference_formats.md). With the full model the null direction is taken at the estimates
+  // before and after each feedback (the exact body rotation, observability_constrained_reset(before,
+  // after, phi)): tactical hand sessions' NEES per dof 1.43 -> 1.09 (docs/reference_formats.md, "The
+  // null direction at the estimate").
   bool rotate_covariance_with_correction = true;
   // If true and the layout holds the common rotation of both installations (coupling.hpp: both
   // triads' dC + [zeta x], not representable when one triad is lower-triangular): from the second
