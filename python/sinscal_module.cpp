@@ -246,7 +246,8 @@ class SignalWatch {
 py::tuple py_design(const std::string& duration, const std::string& out, const std::string& json,
                     std::optional<Observation> observe, std::optional<InstallationModel> model,
                     const std::string& terms, const std::string& config, const std::string& table, const std::string& baseline,
-                    std::uint64_t seed, int evaluations, const std::string& frontier, double allow_worse) {
+                    std::uint64_t seed, int evaluations, const std::string& frontier, double allow_worse,
+                    std::optional<double> program_sigma_deg) {
   // The command line's check of --allow-worse (cli/cmd_design.cpp), with its message.
   if (!(allow_worse >= 0.0 && allow_worse <= 100.0)) {
     throw io::InputError("--allow-worse: expected a percentage in [0, 100], got " + io::format_double(allow_worse));
@@ -263,6 +264,7 @@ py::tuple py_design(const std::string& duration, const std::string& out, const s
   request.evaluations = evaluations;
   request.frontier = frontier;
   request.allowed_excess = allow_worse / 100.0;
+  request.program_sigma_deg = program_sigma_deg;  // checked by design_run, as for the command
   SignalWatch watch;
   request.stop = watch.stop();
   request.on_progress = [&watch](const design::SearchProgress&, double) { watch.check(); };
@@ -342,7 +344,7 @@ PYBIND11_MODULE(_sinscal, m) {
   m.def("noise", &py_noise, py::arg("input"), py::arg("json"), py::arg("csv"), py::arg("curves"));
   m.def("design", &py_design, py::arg("duration"), py::arg("out"), py::arg("json"), py::arg("observe"),
         py::arg("model"), py::arg("terms"), py::arg("config"), py::arg("table"), py::arg("baseline"), py::arg("seed"),
-        py::arg("evaluations"), py::arg("frontier"), py::arg("allow_worse"));
+        py::arg("evaluations"), py::arg("frontier"), py::arg("allow_worse"), py::arg("program_sigma_deg"));
   m.def("decompose_file", &decompose_file, py::arg("params"));
   m.def("decompose_text", &decompose_text, py::arg("text"), py::arg("name"));
   m.def("resolve_shipped_file", &cli::resolve_shipped_file, py::arg("name"), py::arg("kind"));

@@ -225,7 +225,8 @@ def _frontier_option(frontier):
 
 
 def design(duration, out, json=None, observe=None, model=None, terms=None, config=None,
-           table=None, baseline=None, seed=1, evaluations=2000, frontier=None, allow_worse=0):
+           table=None, baseline=None, seed=1, evaluations=2000, frontier=None, allow_worse=0,
+           program_sigma_deg=None):
     """Design a rotation program, as ``sinscal design --duration DURATION --out OUT --json ...``.
 
     duration: the time budget with a unit ("40 min"). out=SEQUENCE.json: the designed sequence,
@@ -236,7 +237,9 @@ def design(duration, out, json=None, observe=None, model=None, terms=None, confi
     (default imupos19), seed, evaluations (candidates of the main search), frontier
     (durations of the frontier: "20 min,60 min", a list such as ["20 min", 3600], "none" or [] for
     none; default 0.5, 0.75 and 1.5 times the budget), allow_worse (percent by which a group's largest
-    sigma/target may exceed the baseline's, default 0: none).
+    sigma/target may exceed the baseline's, default 0: none), program_sigma_deg (score with the
+    program reference, each commanded angle known to this 1-sigma [deg], with observe="velocity";
+    default None: not).
 
     Returns the report as a dict (docs/formats.md section 6, docs/design.md): "design" and
     "baseline" with "states", "predicted_sigma", "target", "ratio" (lists over the states, SI),
@@ -250,7 +253,8 @@ def design(duration, out, json=None, observe=None, model=None, terms=None, confi
         str(duration), _path(out, "out"), "" if json is None else _path(json, "json"), _observe(observe or None),
         _model(model or None), terms or "", "" if config is None else _path(config, "config"),
         _path(table or "three_axis", "table"), _path(baseline or "imupos19", "baseline"),
-        int(seed), int(evaluations), _frontier_option(frontier), float(allow_worse))
+        int(seed), int(evaluations), _frontier_option(frontier), float(allow_worse),
+        None if program_sigma_deg is None else float(program_sigma_deg))
     report = _json.loads(text)
     if interrupt is not None:
         interrupt.result = report

@@ -294,6 +294,36 @@ def test_design_allow_worse_equals_the_executable_byte_for_byte(tmp_path, monkey
         sinscal.design("6 min", tmp_path / "x.json", allow_worse=-1)
 
 
+def test_design_program_sigma_equals_the_executable_byte_for_byte(tmp_path, monkeypatch):
+    # program_sigma_deg is the command's --program-sigma-deg (the program reference, velocity-only).
+    (tmp_path / "cli").mkdir()
+    (tmp_path / "py").mkdir()
+    args = dict(DESIGN_ARGS, frontier="none")
+    result = run_cli("design", "--duration", args["duration"], "--evaluations", str(args["evaluations"]),
+                     "--frontier", "none", "--seed", str(args["seed"]), "--observe", "velocity",
+                     "--program-sigma-deg", "0.01", "--out", "seq.json", "--json", "report.json", cwd=tmp_path / "cli")
+    assert result.returncode == 0, result.stderr
+    monkeypatch.chdir(tmp_path / "py")
+    r = sinscal.design(out="seq.json", json="report.json", observe="velocity", program_sigma_deg=0.01, **args)
+    for name in ("seq.json", "report.json"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    assert r["search"]["program_sigma_deg"] == 0.01
+    # Without it the scores are the velocity-only ones (the common misalignment removed): not the same.
+    plain = sinscal.design(out="seq2.json", observe="velocity", **args)
+    assert "program_sigma_deg" not in plain["search"]
+    assert plain["baseline"]["predicted_sigma"] != r["baseline"]["predicted_sigma"]
+    # The checks are design_run's, with the command's messages.
+    cli = run_cli("design", "--duration", "6 min", "--out", "x.json", "--program-sigma-deg", "0.01", cwd=tmp_path)
+    assert cli.returncode == 1
+    with pytest.raises(sinscal.InputError, match=r"^--program-sigma-deg: .*expected --observe velocity$") as error:
+        sinscal.design("6 min", tmp_path / "x.json", program_sigma_deg=0.01, evaluations=1, frontier="none")
+    assert str(error.value) in cli.stderr
+    with pytest.raises(sinscal.InputError, match=r"^--program-sigma-deg: expected a positive 1-sigma"):
+        sinscal.design("6 min", tmp_path / "x.json", observe="velocity", program_sigma_deg=-1, evaluations=1,
+                       frontier="none")
+    assert not (tmp_path / "x.json").exists()
+
+
 def test_design_errors_name_the_option_or_file(tmp_path):
     out = tmp_path / "seq.json"
     with pytest.raises(sinscal.InputError, match=r'^--duration: cannot parse "6 parsecs"'):
