@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sinscal/mechanization/earth.hpp"
 #include "sinscal/observability/coupling.hpp"
 
 namespace sinscal::design {
@@ -107,6 +108,8 @@ const char* to_string(FloorCause cause) {
     case FloorCause::none: return "none";
     case FloorCause::angle_random_walk: return "angle random walk / sqrt(T)";
     case FloorCause::velocity_random_walk: return "velocity random walk / sqrt(T)";
+    case FloorCause::angle_random_walk_level:
+      return "angle random walk * sqrt(3 / (T (2 + W T + (W T)^2 / 3))), W the Earth rate (velocity only)";
   }
   return "unknown";
 }
@@ -138,6 +141,24 @@ std::vector<GroupRatio> group_ratios(const ScoringModel& model, const Score& sco
         r.floor = std::max(r.floor, noise(i) / std::sqrt(duration) / score.target(offset + i));
       }
       r.cause = gyro ? FloorCause::angle_random_walk : FloorCause::velocity_random_walk;
+      if (gyro && model.observe == Observation::velocity && !model.program_angle_sigma) {
+        // Velocity only, the heading is seen through the Earth rate alone (the header): trace of the
+        // information <= T (2 + W T + (W T)^2 / 3) / ARW_min^2 + sum 1 / prior^2, and the largest of
+        // three variances is at least 3 / trace.
+        const double x = wgs84::kEarthRate * duration;
+        double information = duration * (2.0 + x + x * x / 3.0) / (noise.minCoeff() * noise.minCoeff());
+        double largest_target = 0.0;
+        for (int i = 0; i < 3; ++i) {
+          const double prior = model.prior_sigma(offset + i);
+          information += 1.0 / (prior * prior);
+          largest_target = std::max(largest_target, score.target(offset + i));
+        }
+        const double level = std::sqrt(3.0 / information) / largest_target;
+        if (level > r.floor) {
+          r.floor = level;
+          r.cause = FloorCause::angle_random_walk_level;
+        }
+      }
     }
     out.push_back(r);
   }

@@ -25,6 +25,13 @@ constexpr double kEnergyPower = 8.0;
 constexpr double kWeightStep = 0.5;
 // Attempts at a feasible neighbour before the candidate is counted as rejected.
 constexpr int kNeighbourAttempts = 20;
+// The local refinement (Annealer::refine): the first scale of a dwell weight, the smallest before it
+// ends, and the smallest decrease of its energy that counts.
+constexpr double kPolishStartStep = 1.3;
+constexpr double kPolishEndStep = 1.01;
+constexpr double kPolishTolerance = 1e-6;
+constexpr double kPolishPower = 32.0;
+constexpr double kPolishGeometricWeight = 0.1;
 // Seconds of program per rotation of the greedy starting program (imupos19: 2442 s for 18).
 constexpr double kStartSecondsPerStep = 135.0;
 
@@ -79,6 +86,29 @@ double energy_of(const Assessment& a, const std::vector<GroupRatio>& baseline) {
   }
   const double count = static_cast<double>(a.groups.size());
   return std::log(power_sum / count) / kEnergyPower + kGeometricWeight * log_sum / count + kExcessWeight * excess;
+}
+
+// The local refinement's energy (search.hpp): a smooth largest parameter ratio, the log of the power
+// mean (p = kPolishPower) of every scored state's sigma / target, each at least (1 + kFloorBand) times
+// its group's floor, plus kPolishGeometricWeight times the mean log group ratio. Unlike the
+// annealing's group-level power mean it sees every state of the largest group: a move that lowers
+// one of three equal axes and leaves the other two is a gain.
+double polish_energy_of(const Score& score, const Assessment& a, const std::vector<TargetGroup>& groups) {
+  const double p = kPolishPower;
+  double power_sum = 0.0;
+  double count = 0.0;
+  double log_sum = 0.0;
+  for (const GroupRatio& g : a.groups) {
+    log_sum += std::log(g.ratio);
+    for (std::size_t i = 0; i < groups.size(); ++i) {
+      if (groups[i] != g.group) continue;
+      const double r = std::max(score.ratio(static_cast<Eigen::Index>(i)), (1.0 + kFloorBand) * g.floor);
+      power_sum += std::pow(r / a.minimax, p);
+      count += 1.0;
+    }
+  }
+  return std::log(a.minimax) + std::log(power_sum / count) / p +
+         kPolishGeometricWeight * log_sum / static_cast<double>(a.groups.size());
 }
 
 class Annealer {
@@ -200,6 +230,91 @@ class Annealer {
           if (table_.mountings.size() < 2) continue;
           p.mounting = uniform(static_cast<int>(table_.mountings.size()));
           return p;
+      }
+    }
+  }
+
+  // The local refinement (search.hpp): coordinate descent from `from` (scored `from_score`) on the
+  // polish energy, each dwell weight scaled up and down by `step`, then every single-step change (the
+  // sign, a whole turn, another rotation, another rate); a sweep without a decrease halves log(step).
+  // Within the baseline stays within it. Calls `visit` with every candidate scored; stops after `budget`
+  // candidates or when `stop` says so.
+  void refine(const Program& from, const Score& from_score, int budget, const std::function<bool()>& stop,
+              const std::function<void(const Program&, const Score&, const Assessment&)>& visit) {
+    const std::vector<TargetGroup> groups = target_groups(model_.layout);
+    Program current = from;
+    Assessment current_a = assessment(from_score);
+    double current_e = polish_energy_of(from_score, current_a, groups);
+    int used = 0;
+    // Scores a candidate; true if it replaced the current program.
+    const auto attempt = [&](const Program& candidate) {
+      if (used >= budget || stop()) return false;
+      const std::optional<Score> score = evaluate(candidate);
+      ++used;
+      if (!score) return false;
+      const Assessment a = assessment(*score);
+      visit(candidate, *score, a);
+      if (current_a.within_baseline() && !a.within_baseline()) return false;
+      const double e = polish_energy_of(*score, a, groups);
+      if (!(e < current_e - kPolishTolerance)) return false;
+      current = candidate;
+      current_a = a;
+      current_e = e;
+      return true;
+    };
+    double step = kPolishStartStep;
+    while (used < budget && !stop()) {
+      bool improved = false;
+      const int steps = static_cast<int>(current.steps.size());
+      for (int i = 0; i <= steps; ++i) {
+        for (const double f : {step, 1.0 / step}) {
+          Program c = current;
+          double& w = i == steps ? c.first_dwell_weight : c.steps[static_cast<std::size_t>(i)].dwell_weight;
+          w = std::clamp(w * f, kMinWeight, kMaxWeight);
+          if (attempt(c)) {
+            improved = true;
+            break;
+          }
+        }
+      }
+      for (int k = 0; k < static_cast<int>(current.steps.size()); ++k) {
+        std::vector<Program> variants;
+        const ProgramStep s = current.steps[static_cast<std::size_t>(k)];
+        const auto with = [&](const ProgramStep& changed) {
+          Program c = current;
+          c.steps[static_cast<std::size_t>(k)] = changed;
+          variants.push_back(c);
+        };
+        ProgramStep v = s;
+        v.quarter_turns = -s.quarter_turns;
+        with(v);
+        for (const int d : {4, -4}) {
+          v = s;
+          v.quarter_turns = s.quarter_turns + d;
+          if (v.quarter_turns != 0 && std::abs(v.quarter_turns) <= kMaxQuarterTurns) with(v);
+        }
+        for (int r = 0; r < static_cast<int>(table_.rotations.size()); ++r) {
+          if (r == s.rotation) continue;
+          v = s;
+          v.rotation = r;
+          with(v);
+        }
+        for (int h = 0; h <= kMaxRateHalvings; ++h) {
+          if (h == s.rate_halvings) continue;
+          v = s;
+          v.rate_halvings = h;
+          with(v);
+        }
+        for (const Program& c : variants) {
+          if (attempt(c)) {
+            improved = true;
+            break;
+          }
+        }
+      }
+      if (!improved) {
+        step = std::sqrt(step);
+        if (step < kPolishEndStep) break;
       }
     }
   }
@@ -338,7 +453,9 @@ SearchResult search_program(const Table& table, const ScoringModel& model, const
   result.evaluations = 1 + greedy_evaluations;
   double current_energy = energy_of(result.assessment, options.baseline);
   double best_energy = current_energy;
-  const int total = std::max(1, options.evaluations);
+  const int all = std::max(1, options.evaluations);
+  const int polish = static_cast<int>(std::floor(std::clamp(options.refine_share, 0.0, 1.0) * all));
+  const int total = all - polish;
   for (int e = result.evaluations; e < total; ++e) {
     if (stop != nullptr && stop->load()) {
       result.interrupted = true;
@@ -380,6 +497,36 @@ SearchResult search_program(const Table& table, const ScoringModel& model, const
       p.current_ratio = current_score->worst_ratio;
       p.temperature = temperature;
       progress(p);
+    }
+  }
+  if (polish > 0 && !result.interrupted) {
+    const SearchResult annealed = result;
+    annealer.refine(result.program, result.score, all - result.evaluations, [&] { return stop != nullptr && stop->load(); },
+                    [&](const Program& p, const Score& s, const Assessment& a) {
+                      ++result.evaluations;
+                      // Not after the best in the objective's order and a smaller largest ratio: the
+                      // refinement's steps are often within kRatioTie.
+                      if (assessed_better(a, result.assessment) ||
+                          (a.within_baseline() && a.minimax < result.assessment.minimax &&
+                           !assessed_better(result.assessment, a))) {
+                        result.program = p;
+                        result.score = s;
+                        result.assessment = a;
+                      }
+                      if (progress) {
+                        SearchProgress sp;
+                        sp.evaluation = result.evaluations;
+                        sp.evaluations = all;
+                        sp.best_ratio = result.score.worst_ratio;
+                        sp.current_ratio = s.worst_ratio;
+                        progress(sp);
+                      }
+                    });
+    result.interrupted = stop != nullptr && stop->load();
+    if (assessed_better(annealed.assessment, result.assessment)) {
+      const int evaluations = result.evaluations;
+      result = annealed;
+      result.evaluations = evaluations;
     }
   }
   result.sequence = *to_sequence(table, result.program, options.duration);

@@ -135,10 +135,10 @@ TEST_CASE("the designed program is better than imupos19, simulated and calibrate
                << ", largest |predicted / calibrated sigma - 1| " << largest_difference);
     CHECK(largest_difference < kPredictionAgreement);
     if (c.observe == "velocity+attitude" && c.allow_worse != "0") CHECK(geometric <= kGeometricMeanWanted);
-    // Velocity-only the issue asks for kWorstWanted; the search finds 13.8 % (docs/design.md): what
-    // is checked is that the worst ratio improves with no group worse, the issue's figure is reported.
+    // Velocity-only the worst ratio at least kWorstWanted (the local refinement after the annealing,
+    // docs/design.md), no group worse (above).
     if (c.observe == "velocity") {
-      CHECK(worst_ratio < 1.0);
+      CHECK(worst_ratio <= kWorstWanted);
       WARN("velocity-only worst ratio " << worst_ratio << " against the issue's " << kWorstWanted);
     }
   }

@@ -174,8 +174,19 @@ TEST_CASE("the group floors: the gyro bias of imupos19 sits at its floor, nothin
       CHECK((g.floor > 0.0) == (g.group == TargetGroup::gyro_bias || g.group == TargetGroup::accelerometer_bias));
     }
     // With attitude observations the gyro bias is within kFloorBand of ARW / sqrt(T) (2.4 %, the
-    // case above); velocity-only it is 53 % above it (measured), not at the floor.
+    // case above); velocity-only it is 34 % above its floor (measured), not at it.
     CHECK(groups[0].at_floor() == (observe == Observation::velocity_attitude));
+    if (observe == Observation::velocity) {
+      // The level-attitude bound (objective.hpp), by hand: ARW 0.001 deg/sqrt(h) = 2.909e-7 rad/sqrt(s),
+      // T = 2442 s, W T = 0.17807, prior 0.1 deg/h, target 0.005 deg/h:
+      // sqrt(3 / (T (2 + W T + (W T)^2 / 3) / ARW^2 + 3 / prior^2)) / target = 0.28427.
+      constexpr double kLevelFloor = 0.28427;
+      constexpr double kHandRoundOff = 1e-4;  // the five digits above
+      CHECK(groups[0].cause == FloorCause::angle_random_walk_level);
+      CHECK(groups[0].floor == Approx(kLevelFloor).epsilon(kHandRoundOff));
+    } else {
+      CHECK(groups[0].cause == FloorCause::angle_random_walk);
+    }
   }
 }
 
@@ -234,4 +245,36 @@ TEST_CASE("a search with a baseline never returns a program worse than it in any
   for (std::size_t k = 0; k < found.size(); ++k) {
     CHECK(again.assessment.groups[k].ratio <= found[k].ratio * (1.0 + kRatioTie));
   }
+}
+
+TEST_CASE("the local refinement lowers the largest ratio of imupos19 velocity-only and keeps every group within it") {
+  // refine_share 1: no annealing, the coordinate descent (search.hpp) from imupos19's own program,
+  // which the search with the default share runs on the annealing's best. Measured: 0.3801 -> 0.3495
+  // in 150 candidates (the dwells re-timed, some turns reversed or slowed); this checks 5 %.
+  constexpr double kImprovementWanted = 0.95;
+  const TurntableSequence baseline = io::load_sequence(data_path("sequences/imupos19.json"));
+  const Table table = shipped_table("three_axis.json", baseline);
+  const ScoringModel model = scoring_model(config_at(baseline, Observation::velocity));
+  const TurntableTrajectory trajectory(baseline);
+  const Score base = score_trajectory(model, trajectory, Targets{});
+  SearchOptions options;
+  options.duration = trajectory.duration();
+  options.evaluations = 150;
+  options.refine_share = 1.0;
+  options.start = program_of(table, baseline);
+  options.baseline = group_ratios(model, base, base.duration);
+  const SearchResult r = search_program(table, model, Targets{}, options);
+  WARN("refined from imupos19: largest ratio " << base.worst_ratio << " -> " << r.score.worst_ratio << " in "
+                                               << r.evaluations << " candidates");
+  CHECK(r.evaluations <= options.evaluations);
+  CHECK_FALSE(r.interrupted);
+  CHECK(r.assessment.within_baseline());
+  CHECK(r.score.worst_ratio < kImprovementWanted * base.worst_ratio);
+  for (std::size_t k = 0; k < r.assessment.groups.size(); ++k) {
+    CHECK(r.assessment.groups[k].ratio <= options.baseline[k].ratio * (1.0 + kRatioTie));
+  }
+  // What the search returns is what it scored (the cached scorer's round-off, test_scorer.cpp).
+  constexpr double kRescoreTolerance = 1e-8;
+  const Score rescored = score_trajectory(model, TurntableTrajectory(r.sequence), Targets{});
+  CHECK(std::abs(rescored.worst_ratio / r.score.worst_ratio - 1.0) < kRescoreTolerance);
 }

@@ -80,6 +80,7 @@ enum class FloorCause {
   none,                  // no bound known
   angle_random_walk,     // gyro bias: sigma_i >= ARW_i / sqrt(T)
   velocity_random_walk,  // accelerometer bias: sigma_i >= VRW_i / sqrt(T)
+  angle_random_walk_level,  // gyro bias, velocity only: max_i sigma_i >= ARW sqrt(3 / (T (2 + W T + (W T)^2 / 3)))
 };
 const char* to_string(FloorCause cause);
 
@@ -104,6 +105,18 @@ inline constexpr double kFloorBand = 0.05;
 /// random walk of PSD ARW^2 (VRW^2), so the information on b over T is at most T / ARW^2 per axis
 /// whatever the rotations (the Cramer-Rao bound of a drift in Brownian motion; Groves 2013
 /// sec. 4.4.3 for the random walks); every other unknown and every noisier observation only adds.
+/// With velocity observations alone (no program reference) the gyro bias has a tighter floor: with
+/// every other unknown known and no accelerometer or velocity noise the velocity history gives the
+/// level attitude error phi_h exactly (dv_dot = f_n x phi + known terms, f_n vertical at rest), so
+/// that phi_dot = -C_n_b b - omega_ie_n x phi + w (Titterton & Weston 2004 eq. 12.6; w of PSD at
+/// least ARW_min^2) observes b through the two level axes, and the heading psi (its start known as
+/// well) only through the level part of omega_ie_n x phi, |omega_ie_n| = W (the Earth rate), psi
+/// drifting by at most |b| t. The two level rows of the information then have norms at most 1 and
+/// 1 + W t, so
+///     trace I <= T (2 + W T + (W T)^2 / 3) / ARW_min^2 + sum_i 1 / prior_i^2,
+/// and the largest of the three variances is at least 3 / trace I (diag(I^-1)_i >= 1 / I_ii).
+/// At imupos19's 2442 s with the default config: 0.284 (the heading seen only through the Earth rate
+/// costs nearly sqrt(3/2) over ARW / sqrt(T) = 0.243).
 std::vector<GroupRatio> group_ratios(const ScoringModel& model, const Score& score, double duration);
 
 /// The design objective of one program, against the baseline's group ratios (docs/design.md,

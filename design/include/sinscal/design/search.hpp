@@ -22,6 +22,14 @@
 // within the baseline first, then the smallest largest group ratio with the floors raised, then the
 // smallest geometric mean); ties to the earlier. Started from the baseline's own program, the search
 // therefore never returns a program worse than the baseline in any group (kRatioTie).
+//
+// The last SearchOptions::refine_share of the evaluations go to a local refinement from the
+// annealing's best (docs/design.md "Local refinement"): coordinate descent, each dwell weight scaled
+// up and down by a factor (1.3, then its square roots down to 1.01 after a sweep without a gain),
+// then every single-step change (sign, a whole turn, rotation, cruise rate), a change kept if it
+// lowers the log of the power mean (p = 32) of every state's sigma / target (floors raised) plus a
+// tenth of the mean log group ratio and stays within the baseline. Deterministic; the result is
+// never after the annealing's best in the objective's order.
 #pragma once
 
 #include <atomic>
@@ -91,6 +99,7 @@ struct SearchOptions {
   std::vector<GroupRatio> baseline;  // the group ratios no program may exceed (group_ratios); empty: none
   double allowed_excess = 0.0;    // ... by more than this fraction (0: not at all)
   bool cached_scorer = true;      // score with CachedScorer (false: predict_covariance, as before 28)
+  double refine_share = 0.4;      // share of the evaluations given to the local refinement after the annealing
 };
 
 struct SearchProgress {
