@@ -234,6 +234,39 @@ class Annealer {
     }
   }
 
+  // The programs that differ from `p` in step k alone: its sign, a whole turn more or less, another
+  // rotation, another cruise rate.
+  std::vector<Program> step_variants(const Program& p, int k) const {
+    std::vector<Program> variants;
+    const ProgramStep s = p.steps[static_cast<std::size_t>(k)];
+    const auto with = [&](const ProgramStep& changed) {
+      Program c = p;
+      c.steps[static_cast<std::size_t>(k)] = changed;
+      variants.push_back(c);
+    };
+    ProgramStep v = s;
+    v.quarter_turns = -s.quarter_turns;
+    with(v);
+    for (const int d : {4, -4}) {
+      v = s;
+      v.quarter_turns = s.quarter_turns + d;
+      if (v.quarter_turns != 0 && std::abs(v.quarter_turns) <= kMaxQuarterTurns) with(v);
+    }
+    for (int r = 0; r < static_cast<int>(table_.rotations.size()); ++r) {
+      if (r == s.rotation) continue;
+      v = s;
+      v.rotation = r;
+      with(v);
+    }
+    for (int h = 0; h <= kMaxRateHalvings; ++h) {
+      if (h == s.rate_halvings) continue;
+      v = s;
+      v.rate_halvings = h;
+      with(v);
+    }
+    return variants;
+  }
+
   // The local refinement (search.hpp): coordinate descent from `from` (scored `from_score`) on the
   // polish energy, each dwell weight scaled up and down by `step`, then every single-step change (the
   // sign, a whole turn, another rotation, another rate); a sweep without a decrease halves log(step).
@@ -278,34 +311,7 @@ class Annealer {
         }
       }
       for (int k = 0; k < static_cast<int>(current.steps.size()); ++k) {
-        std::vector<Program> variants;
-        const ProgramStep s = current.steps[static_cast<std::size_t>(k)];
-        const auto with = [&](const ProgramStep& changed) {
-          Program c = current;
-          c.steps[static_cast<std::size_t>(k)] = changed;
-          variants.push_back(c);
-        };
-        ProgramStep v = s;
-        v.quarter_turns = -s.quarter_turns;
-        with(v);
-        for (const int d : {4, -4}) {
-          v = s;
-          v.quarter_turns = s.quarter_turns + d;
-          if (v.quarter_turns != 0 && std::abs(v.quarter_turns) <= kMaxQuarterTurns) with(v);
-        }
-        for (int r = 0; r < static_cast<int>(table_.rotations.size()); ++r) {
-          if (r == s.rotation) continue;
-          v = s;
-          v.rotation = r;
-          with(v);
-        }
-        for (int h = 0; h <= kMaxRateHalvings; ++h) {
-          if (h == s.rate_halvings) continue;
-          v = s;
-          v.rate_halvings = h;
-          with(v);
-        }
-        for (const Program& c : variants) {
+        for (const Program& c : step_variants(current, k)) {
           if (attempt(c)) {
             improved = true;
             break;
@@ -332,6 +338,42 @@ class Annealer {
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
 };
+
+// The local refinement from the annealing's best (Annealer::refine) with the evaluations left of
+// `all`: the best kept in the objective's order, and a smaller largest ratio not after the best;
+// never after the annealing's best.
+void refine_best(Annealer& annealer, int all, const std::function<void(const SearchProgress&)>& progress,
+                 const std::atomic<bool>* stop, SearchResult& result) {
+  const SearchResult annealed = result;
+  const auto stopped = [stop] { return stop != nullptr && stop->load(); };
+  annealer.refine(result.program, result.score, all - result.evaluations, stopped,
+                  [&](const Program& p, const Score& s, const Assessment& a) {
+                    ++result.evaluations;
+                    // Not after the best in the objective's order and a smaller largest ratio: the
+                    // refinement's steps are often within kRatioTie.
+                    if (assessed_better(a, result.assessment) ||
+                        (a.within_baseline() && a.minimax < result.assessment.minimax &&
+                         !assessed_better(result.assessment, a))) {
+                      result.program = p;
+                      result.score = s;
+                      result.assessment = a;
+                    }
+                    if (progress) {
+                      SearchProgress sp;
+                      sp.evaluation = result.evaluations;
+                      sp.evaluations = all;
+                      sp.best_ratio = result.score.worst_ratio;
+                      sp.current_ratio = s.worst_ratio;
+                      progress(sp);
+                    }
+                  });
+  result.interrupted = stopped();
+  if (assessed_better(annealed.assessment, result.assessment)) {
+    const int evaluations = result.evaluations;
+    result = annealed;
+    result.evaluations = evaluations;
+  }
+}
 
 }  // namespace
 
@@ -499,36 +541,7 @@ SearchResult search_program(const Table& table, const ScoringModel& model, const
       progress(p);
     }
   }
-  if (polish > 0 && !result.interrupted) {
-    const SearchResult annealed = result;
-    annealer.refine(result.program, result.score, all - result.evaluations, [&] { return stop != nullptr && stop->load(); },
-                    [&](const Program& p, const Score& s, const Assessment& a) {
-                      ++result.evaluations;
-                      // Not after the best in the objective's order and a smaller largest ratio: the
-                      // refinement's steps are often within kRatioTie.
-                      if (assessed_better(a, result.assessment) ||
-                          (a.within_baseline() && a.minimax < result.assessment.minimax &&
-                           !assessed_better(result.assessment, a))) {
-                        result.program = p;
-                        result.score = s;
-                        result.assessment = a;
-                      }
-                      if (progress) {
-                        SearchProgress sp;
-                        sp.evaluation = result.evaluations;
-                        sp.evaluations = all;
-                        sp.best_ratio = result.score.worst_ratio;
-                        sp.current_ratio = s.worst_ratio;
-                        progress(sp);
-                      }
-                    });
-    result.interrupted = stop != nullptr && stop->load();
-    if (assessed_better(annealed.assessment, result.assessment)) {
-      const int evaluations = result.evaluations;
-      result = annealed;
-      result.evaluations = evaluations;
-    }
-  }
+  if (polish > 0 && !result.interrupted) refine_best(annealer, all, progress, stop, result);
   result.sequence = *to_sequence(table, result.program, options.duration);
   return result;
 }

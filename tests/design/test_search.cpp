@@ -247,7 +247,7 @@ TEST_CASE("a search with a baseline never returns a program worse than it in any
   }
 }
 
-TEST_CASE("the local refinement lowers the largest ratio of imupos19 velocity-only and keeps every group within it") {
+TEST_CASE("the local refinement lowers imupos19's largest ratio velocity-only and keeps every group within it") {
   // refine_share 1: no annealing, the coordinate descent (search.hpp) from imupos19's own program,
   // which the search with the default share runs on the annealing's best. Measured: 0.3801 -> 0.3495
   // in 150 candidates (the dwells re-timed, some turns reversed or slowed); this checks 5 %.
