@@ -191,25 +191,8 @@ TriadErrors rotate_body_frame(const TriadErrors& e, const Matrix3& C_bnew_b) {
 }
 
 CouplingSubspace common_misalignment_directions(const StateLayout& layout, const Matrix3& C_n_b0) {
-  CouplingSubspace result;
-  result.directions = Eigen::MatrixXd::Zero(layout.size(), 3);
-  result.representable = true;
-  for (int k = 0; k < 3; ++k) {
-    const Vector3 zeta = Vector3::Unit(k);
-    TriadErrors rotation;  // the SPEC parameters of a triad whose installation error is [zeta x]
-    rotation.installation = skew(zeta);
-    const TriadParamVector p = pack(rotation);
-    result.directions.col(k).segment<3>(NavIdx::att) = C_n_b0 * zeta;
-    for (const TriadStateBlock* block : {&layout.gyro(), &layout.accelerometer()}) {
-      // The states of the model that produce exactly these parameters (dp = J_param_state dx).
-      const Eigen::VectorXd states = block->J_param_state.colPivHouseholderQr().solve(p);
-      const TriadParamVector reproduced = block->J_param_state * states;
-      if ((reproduced - p).norm() > kRepresentableTolerance * p.norm()) result.representable = false;
-      result.directions.col(k).segment(block->offset, block->size) = states;
-    }
-  }
-  if (!result.representable) result.directions.resize(layout.size(), 0);
-  return result;
+  // At zero errors body_rotation_derivative is exactly [zeta x] in the installation, zero elsewhere.
+  return common_misalignment_directions(layout, C_n_b0, ImuParameters{});
 }
 
 CouplingSubspace common_misalignment_directions(const StateLayout& layout, const Matrix3& C_n_b0,
