@@ -33,21 +33,16 @@ namespace sinscal::cli {
 
 namespace {
 
+// The command's options: the run's request, filled directly by the parser (its table, baseline
+// and config may be shipped files' short names, resolved when the command runs), and the one
+// option whose unit differs from the request's.
 struct DesignOptionsCli {
-  std::string duration;                          // "40 min"
-  std::string out_path;                          // SEQUENCE.json
-  Observation observe = Observation::velocity_attitude;
-  InstallationModel model = InstallationModel::full;
-  std::optional<ImuExtraTerms> terms;            // empty: the config file's
-  std::string config_path;
-  std::string table_path = "three_axis";        // a path or a shipped table's short name
-  std::string baseline_path = "imupos19";       // a path or a shipped sequence's short name
-  std::string json_path;
-  std::uint64_t seed = 1;
-  int evaluations = 2000;
-  double allow_worse = 0.0;                      // [%]
-  std::string frontier;                          // empty: 0.5, 0.75, 1.5 times the duration; "none"
-  std::optional<double> program_sigma_deg;       // the program reference
+  DesignOptionsCli() {
+    request.table_path = "three_axis";  // the defaults are shipped files (cli/shipped_files.hpp)
+    request.baseline_path = "imupos19";
+  }
+  runs::DesignRequest request;
+  double allow_worse_percent = 0.0;  // --allow-worse [%]; the request's allowed_excess is a fraction
 };
 
 // Progress line refresh interval on stderr.
@@ -160,22 +155,11 @@ void print_report(std::ostream& text, const runs::DesignRequest& o, const runs::
 }
 
 int run_design(const DesignOptionsCli& o) {
-  // The defaults and short names are shipped files (cli/shipped_files.hpp).
-  runs::DesignRequest request;
-  request.duration = o.duration;
-  request.out_path = o.out_path;
-  request.json_path = o.json_path;
-  request.observe = o.observe;
-  request.model = o.model;
-  request.terms = o.terms;
-  request.config_path = o.config_path.empty() ? std::string() : resolve_shipped_file(o.config_path, "configs");
-  request.table_path = resolve_shipped_file(o.table_path, "tables");
-  request.baseline_path = resolve_shipped_file(o.baseline_path, "sequences");
-  request.seed = o.seed;
-  request.evaluations = o.evaluations;
-  request.allowed_excess = o.allow_worse / 100.0;
-  request.frontier = o.frontier;
-  request.program_sigma_deg = o.program_sigma_deg;
+  runs::DesignRequest request = o.request;
+  if (!request.config_path.empty()) request.config_path = resolve_shipped_file(request.config_path, "configs");
+  request.table_path = resolve_shipped_file(request.table_path, "tables");
+  request.baseline_path = resolve_shipped_file(request.baseline_path, "sequences");
+  request.allowed_excess = o.allow_worse_percent / 100.0;
   InterruptScope interrupt_scope;
   g_interrupted.store(false);
   request.stop = &g_interrupted;
@@ -197,8 +181,8 @@ int run_design(const DesignOptionsCli& o) {
 
   std::ostringstream text;
   print_report(text, request, outcome);
-  text << "\nsequence written to " << o.out_path << "\n";
-  if (!o.json_path.empty()) text << "report written to " << o.json_path << "\n";
+  text << "\nsequence written to " << request.out_path << "\n";
+  if (!request.json_path.empty()) text << "report written to " << request.json_path << "\n";
   std::cout << text.str() << std::flush;
   return 0;
 }
@@ -216,38 +200,38 @@ void add_design_command(CLI::App& app, CommandList& commands) {
       "design",
       "Design a rotation program: the sequence the table can run within the duration with the smallest largest "
       "predicted 1-sigma / target over the parameters (covariance analysis, no data), next to a baseline");
-  sub->add_option("--duration", options->duration, "time budget with a unit, e.g. \"40 min\"")
+  sub->add_option("--duration", options->request.duration, "time budget with a unit, e.g. \"40 min\"")
       ->required()
       ->type_name("D");
-  sub->add_option("--out", options->out_path, "designed sequence (docs/formats.md section 4), written atomically")
+  sub->add_option("--out", options->request.out_path, "designed sequence (docs/formats.md section 4), written atomically")
       ->required()
       ->type_name("SEQUENCE.json")
       ->check(non_empty_path());
-  add_observe_option(*sub, options->observe, "observations (default velocity+attitude)");
-  add_model_option(*sub, options->model, "installation model (default full)");
-  add_terms_option(*sub, options->terms,
+  add_observe_option(*sub, options->request.observe, "observations (default velocity+attitude)");
+  add_model_option(*sub, options->request.model, "installation model (default full)");
+  add_terms_option(*sub, options->request.terms,
                    "real-data terms: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm, "
                    "scale-factor-asymmetry,rate-scale-factor,cubic-scale-factor,cross-coupling (or all, nonlinear, none)");
-  sub->add_option("--config", options->config_path, "calibration config: noise, priors, filter rate (as calibrate)")
+  sub->add_option("--config", options->request.config_path, "calibration config: noise, priors, filter rate (as calibrate)")
       ->type_name("CAL.json");
-  sub->add_option("--table", options->table_path, "turntable file or shipped table (default three_axis)")
+  sub->add_option("--table", options->request.table_path, "turntable file or shipped table (default three_axis)")
       ->type_name("TABLE.json");
-  sub->add_option("--baseline", options->baseline_path, "baseline sequence or shipped sequence (default imupos19)")
+  sub->add_option("--baseline", options->request.baseline_path, "baseline sequence or shipped sequence (default imupos19)")
       ->type_name("SEQUENCE.json");
-  sub->add_option("--json", options->json_path, "report (SI units), written atomically")
+  sub->add_option("--json", options->request.json_path, "report (SI units), written atomically")
       ->type_name("REPORT.json")
       ->check(non_empty_path());
-  sub->add_option("--seed", options->seed, "random seed of the search (default 1)");
-  sub->add_option("--evaluations", options->evaluations, "candidate programs scored (default 2000)")
+  sub->add_option("--seed", options->request.seed, "random seed of the search (default 1)");
+  sub->add_option("--evaluations", options->request.evaluations, "candidate programs scored (default 2000)")
       ->check(CLI::Range(1, 10000000));
-  sub->add_option("--allow-worse", options->allow_worse,
+  sub->add_option("--allow-worse", options->allow_worse_percent,
                   "percent by which a group's largest sigma/target may exceed the baseline's (default 0: none)")
       ->check(CLI::Range(0.0, 100.0))
       ->type_name("PCT");
-  sub->add_option("--frontier", options->frontier,
+  sub->add_option("--frontier", options->request.frontier,
                   "durations of the frontier, e.g. \"20 min,60 min\" (default 0.5, 0.75, 1.5 times the budget; none)")
       ->type_name("LIST");
-  sub->add_option("--program-sigma-deg", options->program_sigma_deg,
+  sub->add_option("--program-sigma-deg", options->request.program_sigma_deg,
                   "score the candidates with the program reference (reference_kind \"program\"): the zero velocity "
                   "inside the dwells, each commanded motion as an attitude change with this 1-sigma per angle [deg]; "
                   "with --observe velocity")
