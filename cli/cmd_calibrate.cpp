@@ -31,6 +31,7 @@
 #include "sinscal/io/params_json.hpp"
 #include "sinscal/io/run_manifest.hpp"
 #include "sinscal/io/option_names.hpp"
+#include "sinscal/io/term_names.hpp"
 #include "sinscal/runs/calibrate_run.hpp"
 #include "sinscal/runs/calibration_sources.hpp"
 
@@ -317,7 +318,7 @@ int run_calibrate(const CalibrateCommand& command) {
     request.white_noise = NavProcessNoise{white.gyro_arw, white.accel_vrw};
     if (!command.quiet) std::cout << white.description << "\n";
   }
-  for (const char* name : {"navigation_grade", "tactical_grade"}) {
+  for (const char* name : {"navigation_grade", "tactical_grade", "mems_grade"}) {
     request.candidate_configs.push_back(resolve_shipped_file(name, "configs"));
   }
   // Every glitch on stderr as it is found (also with --quiet: the data were changed).
@@ -357,10 +358,9 @@ void add_calibrate_command(CLI::App& app, CommandList& commands) {
   sub->add_option("--config", request.config, "Calibration config (noise, priors, passes; JSON)")
       ->transform(shipped_file("configs"));
   add_terms_option(*sub, request.terms,
-                   "Real-data terms to estimate: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,"
-                   "table-lever-arm, scale-factor-asymmetry,rate-scale-factor,cubic-scale-factor,cross-coupling, "
-                   "temperature (the first-order temperature coefficients from imu.csv's temp_c) (or all: the "
-                   "four real-data IMU terms, nonlinear: the asymmetry, rate, cubic and cross-coupling terms, none; replaces the config's \"terms\")");
+                   "Real-data and model terms to estimate, replacing the config's \"terms\" (all: the four real-data "
+                   "IMU terms; nonlinear: the asymmetry, rate, cubic and cross-coupling terms; temperature: the "
+                   "first-order temperature coefficients from imu.csv's temp_c): " + io::imu_extra_term_names());
   sub->add_option("--truth", command->truth, "True parameters (e.g. the simulator's truth.json) to compare with");
   sub->add_option("--noise", command->noise,
                   "filter white noise measured instead of configured: the JSON of sinscal noise, or \"run\" to "

@@ -27,6 +27,7 @@
 #include "sinscal/io/calibration_config.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/option_names.hpp"
+#include "sinscal/io/term_names.hpp"
 #include "sinscal/runs/design_run.hpp"
 
 namespace sinscal::cli {
@@ -210,8 +211,7 @@ void add_design_command(CLI::App& app, CommandList& commands) {
   add_observe_option(*sub, options->request.observe, "observations (default velocity+attitude)");
   add_model_option(*sub, options->request.model, "installation model (default full)");
   add_terms_option(*sub, options->request.terms,
-                   "real-data terms: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,table-lever-arm, "
-                   "scale-factor-asymmetry,rate-scale-factor,cubic-scale-factor,cross-coupling (or all, nonlinear, none)");
+                   "real-data and model terms, as calibrate's --terms: " + io::imu_extra_term_names());
   sub->add_option("--config", options->request.config_path, "calibration config: noise, priors, filter rate (as calibrate)")
       ->type_name("CAL.json");
   sub->add_option("--table", options->request.table_path, "turntable file or shipped table (default three_axis)")

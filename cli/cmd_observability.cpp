@@ -324,9 +324,7 @@ void add_observability_command(CLI::App& app, CommandList& commands) {
                   "unobservable (default 0.01)")
       ->check(non_negative_number());
   add_terms_option(*sub, options->request.terms,
-                   "Real-data terms in the analysis: size-effect,quadratic-scale-factor,g-sensitivity,time-offset,"
-                   "table-lever-arm, scale-factor-asymmetry,rate-scale-factor,cubic-scale-factor,cross-coupling (or all: "
-                   "the four real-data IMU terms, nonlinear: the last four, none; replaces the config's \"terms\"), as calibrate");
+                   "Real-data and model terms in the analysis, as calibrate's --terms: " + io::imu_extra_term_names());
   commands.push_back({sub, [options] { return run_observability(*options); }});
 }
 

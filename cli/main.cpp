@@ -77,10 +77,7 @@ int run_parsed_command(const CommandList& commands) {
         return command.run();
       }
     }
-  } catch (const sinscal::io::InputError& e) {
-    std::cerr << "sinscal: error: " << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
+  } catch (const std::exception& e) {  // io::InputError included: it names the file and the line
     std::cerr << "sinscal: error: " << e.what() << "\n";
     return 1;
   }

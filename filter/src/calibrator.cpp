@@ -551,23 +551,32 @@ MisfitDiagnosis misfit_cause(const CalibrationConfig& config, const PassSummary&
     return d;
   }
   const double consistent = std::max(last.velocity.nis_still, kMaxMeanNisPerDof);
-  if (held_while_turning || last.velocity.nis_turning > kLeverArmHintRatio * consistent) {
-    // As large a jump in the data at a turning epoch looks the same: both are named.
-    d.cause = MisfitCause::table_lever_arm;
-    return d;
-  }
   // Without a reference the rotation common to both triads is not in the data (no_reference.hpp): its
   // change says nothing of the priors, so the excursion is taken in the accelerometer frame.
   const bool common_free = self_aligned && config.model == InstallationModel::full;
   const double excursion = largest_prior_excursion(common_free ? to_accelerometer_frame(change) : change,
                                                    config.prior.gyro, config.prior.accel);
   d.prior_excursion = excursion;
+  const bool prior_signature = excursion > kPriorTooTightSigma;
+  // The arm's signature: the turning epochs fit worse than the still ones (a lock-out held while
+  // turning counts once they fit worse at all); without still epochs there is nothing to compare
+  // with. An estimate far outside its prior leaves large innovations at the turns too (a MEMS run
+  // under navigation-grade priors), so as for the motion term below the cause named is the one past
+  // its threshold by the larger factor.
+  const double turning_ratio = last.velocity.nis_turning / consistent;
+  const bool arm_signature = last.velocity.still_epochs > 0 &&
+                             ((held_while_turning && turning_ratio > 1.0) || turning_ratio > kLeverArmHintRatio);
+  if (arm_signature &&
+      (!prior_signature || turning_ratio / kLeverArmHintRatio > excursion / kPriorTooTightSigma)) {
+    // As large a jump in the data at a turning epoch looks the same: both are named.
+    d.cause = MisfitCause::table_lever_arm;
+    return d;
+  }
   const double after_motion_ratio = last.velocity.nis_after_motion / std::max(last.velocity.nis_still, 1.0);
   // Both signatures past their thresholds: an unmodelled motion term also pulls the estimates away
   // from their priors, and an estimate far off leaves residuals after the turns, so the cause named
   // is the one whose signature exceeds its threshold by the larger factor.
   const bool motion_signature = after_motion_ratio > kLeverArmHintRatio;
-  const bool prior_signature = excursion > kPriorTooTightSigma;
   const bool motion_first = motion_signature && (!prior_signature || after_motion_ratio / kLeverArmHintRatio >
                                                                          excursion / kPriorTooTightSigma);
   if (prior_signature && !motion_first) {

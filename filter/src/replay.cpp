@@ -448,6 +448,7 @@ PassSummary Replay::end_pass(const Eigen::VectorXd& previous) const {
   summary.velocity.nis_turning = count_turning_ ? nis_turning_ / static_cast<double>(count_turning_) : 0.0;
   summary.velocity.turning_epochs = count_turning_;
   summary.velocity.nis_still = count_still_ ? nis_still_ / static_cast<double>(count_still_) : 0.0;
+  summary.velocity.still_epochs = count_still_;
   summary.velocity.nis_after_motion =
       count_after_motion_ ? nis_after_motion_ / static_cast<double>(count_after_motion_) : 0.0;
   const int np = layout_.parameter_size();

@@ -115,7 +115,10 @@ int StateLayout::add_group(const std::string& name, Quantity quantity, const std
   }
   if (size_ + size > kMaxStates) {
     throw std::invalid_argument("state group " + name + ": the layout would have " + std::to_string(size_ + size) +
-                                " states, more than kMaxStates = " + std::to_string(kMaxStates));
+                                " states, more than the " + std::to_string(kMaxStates) +
+                                " the filter holds: estimate fewer of the optional terms together (the four nonlinear "
+                                "terms have 15 states, the temperature coefficients 12, the real-data terms 19, the "
+                                "table lever arm 3)");
   }
   StateGroup group;
   group.name = name;

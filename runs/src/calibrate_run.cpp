@@ -31,23 +31,36 @@ namespace {
 // so the memory of calibrate is bounded whatever the run length.
 constexpr std::size_t kMemoizedBytes = std::size_t{256} << 20;
 
-// For priors too tight: the first candidate config whose priors hold the estimates the run reached
-// within kFittingPriorSigma (a lower bound of what the IMU needs: tight priors hold the estimates back).
+// For priors too tight: the first candidate config (tightest first) whose priors hold the estimates
+// the run reached within kFittingPriorSigma (a lower bound of what the IMU needs: tight priors hold
+// the estimates back); when none does, the closest.
 std::string fitting_config_hint(const CalibrationMisfit& misfit, const std::vector<CandidateConfig>& candidates) {
   constexpr double kFittingPriorSigma = 3.0;  // [sigma] inside the prior's 3-sigma range
-  if (misfit.cause() != MisfitCause::prior_too_tight) return "";
+  if (misfit.cause() != MisfitCause::prior_too_tight || candidates.empty()) return "";
+  const CandidateConfig* closest = nullptr;
+  double closest_excursion = 0.0;
   for (const CandidateConfig& candidate : candidates) {
     const double excursion =
         largest_prior_excursion(misfit.change(), candidate.config.prior.gyro, candidate.config.prior.accel);
-    if (excursion <= kFittingPriorSigma) {
-      std::ostringstream hint;
-      hint.precision(3);
-      hint << "; the priors of " << candidate.path << " hold this run's estimates within " << excursion
-           << " sigma: try --config " << candidate.path;
-      return hint.str();
+    if (closest == nullptr || excursion < closest_excursion) {
+      closest = &candidate;
+      closest_excursion = excursion;
     }
+    if (excursion <= kFittingPriorSigma) break;  // the first (tightest) that holds them
   }
-  return "; none of the shipped configs' priors hold this run's estimates: widen the config's \"prior\"";
+  std::ostringstream hint;
+  hint.precision(3);
+  if (closest_excursion <= kFittingPriorSigma) {
+    hint << "; the priors of " << closest->path << " hold this run's estimates within " << closest_excursion
+         << " sigma: try --config " << closest->path;
+  } else {
+    // The estimates of a run that did not fit may be far from the IMU's errors: the widest priors
+    // are still the place to start.
+    hint << "; none of the shipped configs' priors hold this run's estimates within " << kFittingPriorSigma
+         << " sigma (closest " << closest->path << ", " << closest_excursion
+         << " sigma): widen the config's \"prior\" or start from --config " << closest->path;
+  }
+  return hint.str();
 }
 
 // The request checked against the manifest's reference kind (and the config's turntable).

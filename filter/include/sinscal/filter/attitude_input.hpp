@@ -12,8 +12,8 @@
 //   CommandedProgram     no recorded attitude, but the program the table executed
 //                        (commanded_program.hpp): as SelfAlignmentAtRest, plus the commanded
 //                        motions between rests as attitude-change observations.
-// Every place that depends on the kind of run visits it (calibrator.cpp), so a new alternative is
-// a compile error until each of them says what it does.
+// The places that depend on the kind of run are in calibrator.cpp (std::get_if and
+// std::holds_alternative on it) and the Replay's settings it fills: a new alternative is added there.
 #pragma once
 
 #include <Eigen/Core>

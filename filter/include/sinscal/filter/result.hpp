@@ -86,6 +86,7 @@ struct VelocityStatistics : ChannelStatistics {
   double nis_turning = 0.0;
   std::size_t turning_epochs = 0;  // velocity innovations at turning epochs (none if rest intervals hold no motion)
   double nis_still = 0.0;
+  std::size_t still_epochs = 0;    // velocity innovations at still epochs
   // Mean NIS / dof of the velocity innovations at still epochs within kAfterMotionWindow of the
   // table's last motion: a velocity error built up only while turning (inner lever arms, a time
   // offset between the triads) shows at the first rest epochs after each turn, when runs without

@@ -93,7 +93,6 @@ struct PassSettings {
   double prior_inflation = 10.0;  // prior of pass k > 1: this times pass k-1's sigma, capped by the prior [-]
 };
 
-/// Filter settings; defaults are for a navigation-grade IMU on a precision turntable.
 /// Runs without a reference of IMUs whose gyro bias hides Earth rate (MEMS): how the frame and the
 /// starting estimates are found (no_reference.hpp).
 struct SelfAlignmentSettings {
@@ -111,6 +110,7 @@ struct SelfAlignmentSettings {
   bool gravity_magnitude_at_rest = false;
 };
 
+/// Filter settings; defaults are for a navigation-grade IMU on a precision turntable.
 struct CalibrationConfig {
   InstallationModel model = InstallationModel::full;     // installation model of the layout [-]
   Observation observe = Observation::velocity_attitude;  // observations used [-]

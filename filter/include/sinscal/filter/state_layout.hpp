@@ -170,8 +170,9 @@ TriadParamVector body_rotation_derivative(const TriadErrors& e, const Vector3& z
 /// Number of states of the SPEC's full model (docs/formats.md section 5: 30 states for --model full).
 inline constexpr int kSpecFullModelStates = NavIdx::size + 2 * TriadParam::size;
 static_assert(kSpecFullModelStates == 30, "SPEC: 30 states for --model full");
-/// Maximum number of states of any layout: the full model plus the optional groups (the 19 IMU
-/// real-data states and the table lever arm's 3 leave room for more).
+/// Maximum number of states of any layout: the full model (30) plus the optional groups (19 IMU
+/// real-data states, 3 of the table lever arm, 15 of the nonlinear model terms, 12 temperature
+/// coefficients): not all of them fit together, and StateLayout::add_group says so.
 inline constexpr int kMaxStates = 64;
 static_assert(kMaxStates >= kSpecFullModelStates, "the full model must fit");
 
