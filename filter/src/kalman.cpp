@@ -13,6 +13,25 @@ void ErrorStateKalman::set_covariance(const Eigen::MatrixXd& P0) {
     throw std::invalid_argument("set_covariance: wrong size");
   }
   P_ = 0.5 * (P0 + P0.transpose());
+  upper_stale_ = false;
+}
+
+void ErrorStateKalman::mirror_lower() const {
+  if (!upper_stale_) return;
+  const Eigen::Index n = P_.rows();
+  double* P = P_.data();
+  using Pair = Eigen::Vector2d;
+  using PairMap = Eigen::Map<const Pair>;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    Eigen::Index i = j + 1;
+    for (; i + 1 < n; i += 2) {
+      const Pair below = PairMap(P + j * n + i);
+      P[i * n + j] = below(0);
+      P[(i + 1) * n + j] = below(1);
+    }
+    if (i < n) P[i * n + j] = P[j * n + i];
+  }
+  upper_stale_ = false;
 }
 
 namespace {
@@ -50,6 +69,7 @@ void ErrorStateKalman::predict(const Matrix6& A, const NavParamMatrix& B, const 
                                const Eigen::VectorXd& q_param) {
   constexpr int nav = NavIdx::size;
   const Eigen::Index np = P_.rows() - nav;
+  mirror_lower();
   // P = [[Pnn, Pnp], [Pnp^T, Ppp]]:
   //   Pnp' = A Pnp + B Ppp
   //   Pnn' = (A Pnn + B Pnp^T) A^T + Pnp' B^T
@@ -83,6 +103,7 @@ void ErrorStateKalman::predict(const Matrix6& A, const NavParamMatrix& B, const 
 UpdateResult ErrorStateKalman::update(const Eigen::MatrixXd& H, const Eigen::VectorXd& r,
                                       const Eigen::MatrixXd& R, double gate) {
   UpdateResult result;
+  mirror_lower();
   const Eigen::MatrixXd HP = H * P_;
   Eigen::MatrixXd S = HP * H.transpose();
   S += R;
@@ -117,7 +138,7 @@ namespace {
 using ColumnsN3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::ColMajor, kMaxStates, 3>;
 
 // The Joseph-form update of a 3-dof observation from P H^T and H P H^T (update_selected and
-// update_selected_with_block share it).
+// update_selected_with_block share it): P's lower triangle only (the caller marks the upper one stale).
 UpdateResult joseph_update_3(Eigen::MatrixXd& P_full, Eigen::VectorXd& x, const ColumnsN3& PHt, const Matrix3& HPHt,
                              const Vector3& Hx, const Vector3& r, const Matrix3& R, double gate) {
   UpdateResult result;
@@ -171,39 +192,43 @@ UpdateResult joseph_update_3(Eigen::MatrixXd& P_full, Eigen::VectorXd& x, const 
     }
     if (i < n) P_j[i] -= K0[i] * a0 + K1[i] * a1 + K2[i] * a2 + G0[i] * b0 + G1[i] * b1 + G2[i] * b2;
   }
-  for (Eigen::Index j = 0; j < n; ++j) {
-    Eigen::Index i = j + 1;
-    for (; i + 1 < n; i += 2) {
-      const Pair below = PairMap(P + j * n + i);
-      P[i * n + j] = below(0);
-      P[(i + 1) * n + j] = below(1);
-    }
-    if (i < n) P[i * n + j] = P[j * n + i];
-  }
   result.accepted = true;
   return result;
 }
 }  // namespace
 
 UpdateResult ErrorStateKalman::update_selected(int offset, const Vector3& r, const Matrix3& R, double gate) {
-  // P H^T = columns offset..offset+2 of P (P symmetric, so H P = (P H^T)^T).
-  const ColumnsN3 PHt = P_.middleCols<3>(offset);
-  const Matrix3 HPHt = P_.block<3, 3>(offset, offset);
-  return joseph_update_3(P_, x_, PHt, HPHt, x_.segment<3>(offset), r, R, gate);
+  // P H^T = columns offset..offset+2 of P (P symmetric, so H P = (P H^T)^T), read from P's lower
+  // triangle (column k's rows above k from row k: the values the mirror would copy there).
+  const Eigen::Index n = P_.rows();
+  ColumnsN3 PHt(n, 3);
+  for (int c = 0; c < 3; ++c) {
+    const Eigen::Index k = offset + c;
+    for (Eigen::Index i = 0; i < k; ++i) PHt(i, c) = P_(k, i);
+    PHt.col(c).tail(n - k) = P_.col(k).tail(n - k);
+  }
+  const Matrix3 HPHt = PHt.middleRows<3>(offset);
+  const UpdateResult result = joseph_update_3(P_, x_, PHt, HPHt, x_.segment<3>(offset), r, R, gate);
+  if (result.accepted) upper_stale_ = true;
+  return result;
 }
 
 UpdateResult ErrorStateKalman::update_selected_with_block(int offset, int block_offset, const Matrix3& H_block,
                                                           const Vector3& r, const Matrix3& R, double gate) {
   // H = [.. I at offset .. H_b at block_offset ..]: P H^T = P_:,o + P_:,b H_b^T,
   // H P H^T = P_oo + H_b P_bo + P_ob H_b^T + H_b P_bb H_b^T.
+  mirror_lower();
   ColumnsN3 PHt = P_.middleCols<3>(offset);
   PHt.noalias() += P_.middleCols<3>(block_offset) * H_block.transpose();
   const Matrix3 HPHt = PHt.middleRows<3>(offset) + H_block * PHt.middleRows<3>(block_offset);
   const Vector3 Hx = x_.segment<3>(offset) + H_block * x_.segment<3>(block_offset);
-  return joseph_update_3(P_, x_, PHt, HPHt, Hx, r, R, gate);
+  const UpdateResult result = joseph_update_3(P_, x_, PHt, HPHt, Hx, r, R, gate);
+  if (result.accepted) upper_stale_ = true;
+  return result;
 }
 
 FilterHealth ErrorStateKalman::health() const {
+  mirror_lower();
   FilterHealth h;
   h.finite = P_.allFinite() && x_.allFinite();
   h.min_diagonal = P_.diagonal().minCoeff();

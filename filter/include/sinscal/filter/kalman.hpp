@@ -36,7 +36,11 @@ class ErrorStateKalman {
   explicit ErrorStateKalman(int state_size);
 
   void set_covariance(const Eigen::MatrixXd& P0);
-  const Eigen::MatrixXd& P() const { return P_; }
+  /// The covariance (symmetric: the selected updates leave the upper triangle to be mirrored here).
+  const Eigen::MatrixXd& P() const {
+    mirror_lower();
+    return P_;
+  }
   const Eigen::VectorXd& x() const { return x_; }
   int size() const { return static_cast<int>(x_.size()); }
 
@@ -75,8 +79,14 @@ class ErrorStateKalman {
   void require_healthy(const std::string& context) const;
 
  private:
+  /// Copies P's lower triangle to its upper one if an update left it behind.
+  void mirror_lower() const;
+
   Eigen::VectorXd x_;
-  Eigen::MatrixXd P_;
+  // The selected updates compute P's lower triangle only: the upper one is mirrored when it is read
+  // (P(), predict, the general update), so that an epoch's two updates in a row mirror once.
+  mutable Eigen::MatrixXd P_;
+  mutable bool upper_stale_ = false;
 };
 
 }  // namespace sinscal
