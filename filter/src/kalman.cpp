@@ -22,14 +22,23 @@ void ErrorStateKalman::mirror_lower() const {
   double* P = P_.data();
   using Pair = Eigen::Vector2d;
   using PairMap = Eigen::Map<const Pair>;
-  for (Eigen::Index j = 0; j < n; ++j) {
-    Eigen::Index i = j + 1;
+  // Columns j, j + 1 at a time: their rows i, i + 1 below the diagonal block as a 2 x 2 block,
+  // transposed into rows j, j + 1 of columns i, i + 1 (two pairs stored instead of four numbers).
+  for (Eigen::Index j = 0; j + 1 < n; j += 2) {
+    const double* column_0 = P + j * n;
+    const double* column_1 = column_0 + n;
+    P[(j + 1) * n + j] = column_0[j + 1];
+    Eigen::Index i = j + 2;
     for (; i + 1 < n; i += 2) {
-      const Pair below = PairMap(P + j * n + i);
-      P[i * n + j] = below(0);
-      P[(i + 1) * n + j] = below(1);
+      const Pair a = PairMap(column_0 + i);  // rows i, i + 1 of column j
+      const Pair b = PairMap(column_1 + i);  // of column j + 1
+      Eigen::Map<Pair>(P + i * n + j) = Pair(a(0), b(0));
+      Eigen::Map<Pair>(P + (i + 1) * n + j) = Pair(a(1), b(1));
     }
-    if (i < n) P[i * n + j] = P[j * n + i];
+    if (i < n) {
+      P[i * n + j] = column_0[i];
+      P[i * n + j + 1] = column_1[i];
+    }
   }
   upper_stale_ = false;
 }
@@ -37,28 +46,41 @@ void ErrorStateKalman::mirror_lower() const {
 namespace {
 
 // Columns c .. c + Columns - 1 of Pnp' = A Pnp + B Ppp, the sum over k in k order, each column's
-// six rows as three pairs held in registers (each B(:, k) loaded once for all the columns).
+// six rows as three pairs held in registers (each B(:, k) loaded once for all the columns). Ppp is
+// read from P's lower triangle: Ppp(k, c + m) from column c + m for k >= c + m, else from row c + m.
 template <int Columns>
 void accumulate_Pnp(const Matrix6& A, const NavParamMatrix& B, const NavParamMatrix& Pnp, const Eigen::MatrixXd& P,
                     Eigen::Index c, NavParamMatrix& Pnp_new) {
+  static_assert(Columns == 1 || Columns == 2, "one or two columns at a time");
   using Pair = Eigen::Vector2d;
   using PairMap = Eigen::Map<const Pair>;
   constexpr int nav = NavIdx::size;
   const Eigen::Index np = Pnp.cols();
+  const Eigen::Index n = P.rows();
   Pair acc[Columns][3];
-  const double* Ppp[Columns];
+  const double* column[Columns];  // column[m][k] = P(nav + k, nav + c + m), k >= c + m
+  const double* row[Columns];     // row[m][k * n] = P(nav + c + m, nav + k), k < c + m
   for (int m = 0; m < Columns; ++m) {
     const Vector6 APnp_c = A * Pnp.col(c + m);
     for (int r = 0; r < 3; ++r) acc[m][r] = APnp_c.segment<2>(2 * r);
-    Ppp[m] = P.data() + (nav + c + m) * P.rows() + nav;  // Ppp(:, c + m)
+    column[m] = P.data() + (nav + c + m) * n + nav;
+    row[m] = P.data() + nav * n + nav + c + m;
   }
-  for (Eigen::Index k = 0; k < np; ++k) {
+  const auto add = [&](Eigen::Index k, const double (&p)[Columns]) {
     const double* B_k = B.data() + nav * k;
     const Pair B_k_rows[3] = {PairMap(B_k), PairMap(B_k + 2), PairMap(B_k + 4)};
     for (int m = 0; m < Columns; ++m) {
-      const double p = Ppp[m][k];
-      for (int r = 0; r < 3; ++r) acc[m][r] += B_k_rows[r] * p;
+      for (int r = 0; r < 3; ++r) acc[m][r] += B_k_rows[r] * p[m];
     }
+  };
+  Eigen::Index k = 0;
+  if constexpr (Columns == 2) {
+    for (; k < c; ++k) add(k, {row[0][k * n], row[1][k * n]});
+    add(k, {column[0][k], row[1][k * n]});  // k = c
+    for (++k; k < np; ++k) add(k, {column[0][k], column[1][k]});
+  } else {
+    for (; k < c; ++k) add(k, {row[0][k * n]});
+    for (; k < np; ++k) add(k, {column[0][k]});
   }
   for (int m = 0; m < Columns; ++m) Pnp_new.col(c + m) << acc[m][0], acc[m][1], acc[m][2];
 }
@@ -69,19 +91,20 @@ void ErrorStateKalman::predict(const Matrix6& A, const NavParamMatrix& B, const 
                                const Eigen::VectorXd& q_param) {
   constexpr int nav = NavIdx::size;
   const Eigen::Index np = P_.rows() - nav;
-  mirror_lower();
   // P = [[Pnn, Pnp], [Pnp^T, Ppp]]:
   //   Pnp' = A Pnp + B Ppp
   //   Pnn' = (A Pnn + B Pnp^T) A^T + Pnp' B^T
   //   Ppp' = Ppp
   // Column by column with fixed-size 6-vectors (the 6 x n shapes are too small for Eigen's
-  // blocked GEMM; Ppp's columns are contiguous).
-  const NavParamMatrix Pnp = P_.topRightCorner(nav, np);
+  // blocked GEMM). P is read from its lower triangle (the upper one may be stale, upper_stale_:
+  // Ppp's stays so, the navigation rows and columns are written whole).
+  const NavParamMatrix Pnp = P_.bottomLeftCorner(np, nav).transpose();
+  const Matrix6 Pnn = P_.topLeftCorner<nav, nav>().selfadjointView<Eigen::Lower>();
   NavParamMatrix Pnp_new(nav, np);
   Eigen::Index c = 0;
   for (; c + 1 < np; c += 2) accumulate_Pnp<2>(A, B, Pnp, P_, c, Pnp_new);
   if (c < np) accumulate_Pnp<1>(A, B, Pnp, P_, c, Pnp_new);
-  Matrix6 APnn_BPpn = A * P_.topLeftCorner<nav, nav>();
+  Matrix6 APnn_BPpn = A * Pnn;
   Matrix6 PnpB_new = Matrix6::Zero();  // Pnp' B^T
   for (Eigen::Index k = 0; k < np; ++k) {
     APnn_BPpn.noalias() += B.col(k) * Pnp.col(k).transpose();

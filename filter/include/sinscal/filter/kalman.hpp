@@ -83,8 +83,9 @@ class ErrorStateKalman {
   void mirror_lower() const;
 
   Eigen::VectorXd x_;
-  // The selected updates compute P's lower triangle only: the upper one is mirrored when it is read
-  // (P(), predict, the general update), so that an epoch's two updates in a row mirror once.
+  // The selected updates compute P's lower triangle only, and predict reads the lower one: the upper
+  // triangle is mirrored when it is read (P(), health(), the general update and the block update),
+  // not in every epoch.
   mutable Eigen::MatrixXd P_;
   mutable bool upper_stale_ = false;
 };
