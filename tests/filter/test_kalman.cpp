@@ -127,6 +127,51 @@ TEST_CASE("the selection update equals the general Joseph update", "[kalman]") {
   }
 }
 
+TEST_CASE("an epoch's selection updates and predict read P's lower triangle: the bits of a mirrored P", "[kalman]") {
+  // The updates leave P's upper triangle stale (its elements before the update) and predict reads
+  // the lower one; the same steps with P read whole (P() mirrors it) in between must agree bit for
+  // bit, and with the general update (which reads P whole) to round-off.
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const int n = 30;
+  const int np = n - 6;
+  const Eigen::MatrixXd P0 = random_spd(n, rng);
+  Matrix6 A = Matrix6::Identity();
+  NavParamMatrix B(6, np);
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) A(i, j) += 0.1 * g(rng);
+    for (int j = 0; j < np; ++j) B(i, j) = 0.1 * g(rng);
+  }
+  const Matrix6 Qnav = Matrix6::Identity() * 0.01;
+  const Eigen::VectorXd qp = Eigen::VectorXd::Constant(np, 1e-4);
+  const Matrix3 R = Matrix3::Identity() * 0.3;
+  const Vector3 r(0.2, -0.4, 0.1);
+  ErrorStateKalman lower(n);
+  ErrorStateKalman whole(n);
+  ErrorStateKalman general(n);
+  lower.set_covariance(P0);
+  whole.set_covariance(P0);
+  general.set_covariance(P0);
+  for (int epoch = 0; epoch < 3; ++epoch) {
+    for (const int offset : {3, 0}) {
+      lower.update_selected(offset, r, R, 0.0);
+      whole.update_selected(offset, r, R, 0.0);
+      (void)whole.P();
+      Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3, n);
+      H.block<3, 3>(0, offset).setIdentity();
+      general.update(H, Eigen::VectorXd(r), Eigen::MatrixXd(R), 0.0);
+    }
+    lower.predict(A, B, Qnav, qp);
+    whole.predict(A, B, Qnav, qp);
+    (void)whole.P();
+    general.predict(A, B, Qnav, qp);
+  }
+  CHECK((lower.P().array() == whole.P().array()).all());
+  CHECK((lower.x().array() == whole.x().array()).all());
+  CHECK((lower.P() - general.P()).norm() < kRoundOff * P0.norm());
+  CHECK((lower.P() - lower.P().transpose()).norm() == 0.0);
+}
+
 TEST_CASE("the selection update with a second block equals the general Joseph update", "[kalman][table_lever_arm]") {
   std::mt19937_64 rng(5);
   const int n = 33;
