@@ -13,33 +13,74 @@ void ErrorStateKalman::set_covariance(const Eigen::MatrixXd& P0) {
     throw std::invalid_argument("set_covariance: wrong size");
   }
   P_ = 0.5 * (P0 + P0.transpose());
+  upper_stale_ = false;
+}
+
+void ErrorStateKalman::mirror_lower() const {
+  if (!upper_stale_) return;
+  const Eigen::Index n = P_.rows();
+  double* P = P_.data();
+  using Pair = Eigen::Vector2d;
+  using PairMap = Eigen::Map<const Pair>;
+  // Columns j, j + 1 at a time: their rows i, i + 1 below the diagonal block as a 2 x 2 block,
+  // transposed into rows j, j + 1 of columns i, i + 1 (two pairs stored instead of four numbers).
+  for (Eigen::Index j = 0; j + 1 < n; j += 2) {
+    const double* column_0 = P + j * n;
+    const double* column_1 = column_0 + n;
+    P[(j + 1) * n + j] = column_0[j + 1];
+    Eigen::Index i = j + 2;
+    for (; i + 1 < n; i += 2) {
+      const Pair a = PairMap(column_0 + i);  // rows i, i + 1 of column j
+      const Pair b = PairMap(column_1 + i);  // of column j + 1
+      Eigen::Map<Pair>(P + i * n + j) = Pair(a(0), b(0));
+      Eigen::Map<Pair>(P + (i + 1) * n + j) = Pair(a(1), b(1));
+    }
+    if (i < n) {
+      P[i * n + j] = column_0[i];
+      P[i * n + j + 1] = column_1[i];
+    }
+  }
+  upper_stale_ = false;
 }
 
 namespace {
 
 // Columns c .. c + Columns - 1 of Pnp' = A Pnp + B Ppp, the sum over k in k order, each column's
-// six rows as three pairs held in registers (each B(:, k) loaded once for all the columns).
+// six rows as three pairs held in registers (each B(:, k) loaded once for all the columns). Ppp is
+// read from P's lower triangle: Ppp(k, c + m) from column c + m for k >= c + m, else from row c + m.
 template <int Columns>
 void accumulate_Pnp(const Matrix6& A, const NavParamMatrix& B, const NavParamMatrix& Pnp, const Eigen::MatrixXd& P,
                     Eigen::Index c, NavParamMatrix& Pnp_new) {
+  static_assert(Columns == 1 || Columns == 2, "one or two columns at a time");
   using Pair = Eigen::Vector2d;
   using PairMap = Eigen::Map<const Pair>;
   constexpr int nav = NavIdx::size;
   const Eigen::Index np = Pnp.cols();
+  const Eigen::Index n = P.rows();
   Pair acc[Columns][3];
-  const double* Ppp[Columns];
+  const double* column[Columns];  // column[m][k] = P(nav + k, nav + c + m), k >= c + m
+  const double* row[Columns];     // row[m][k * n] = P(nav + c + m, nav + k), k < c + m
   for (int m = 0; m < Columns; ++m) {
     const Vector6 APnp_c = A * Pnp.col(c + m);
     for (int r = 0; r < 3; ++r) acc[m][r] = APnp_c.segment<2>(2 * r);
-    Ppp[m] = P.data() + (nav + c + m) * P.rows() + nav;  // Ppp(:, c + m)
+    column[m] = P.data() + (nav + c + m) * n + nav;
+    row[m] = P.data() + nav * n + nav + c + m;
   }
-  for (Eigen::Index k = 0; k < np; ++k) {
+  const auto add = [&](Eigen::Index k, const double (&p)[Columns]) {
     const double* B_k = B.data() + nav * k;
     const Pair B_k_rows[3] = {PairMap(B_k), PairMap(B_k + 2), PairMap(B_k + 4)};
     for (int m = 0; m < Columns; ++m) {
-      const double p = Ppp[m][k];
-      for (int r = 0; r < 3; ++r) acc[m][r] += B_k_rows[r] * p;
+      for (int r = 0; r < 3; ++r) acc[m][r] += B_k_rows[r] * p[m];
     }
+  };
+  Eigen::Index k = 0;
+  if constexpr (Columns == 2) {
+    for (; k < c; ++k) add(k, {row[0][k * n], row[1][k * n]});
+    add(k, {column[0][k], row[1][k * n]});  // k = c
+    for (++k; k < np; ++k) add(k, {column[0][k], column[1][k]});
+  } else {
+    for (; k < c; ++k) add(k, {row[0][k * n]});
+    for (; k < np; ++k) add(k, {column[0][k]});
   }
   for (int m = 0; m < Columns; ++m) Pnp_new.col(c + m) << acc[m][0], acc[m][1], acc[m][2];
 }
@@ -55,13 +96,15 @@ void ErrorStateKalman::predict(const Matrix6& A, const NavParamMatrix& B, const 
   //   Pnn' = (A Pnn + B Pnp^T) A^T + Pnp' B^T
   //   Ppp' = Ppp
   // Column by column with fixed-size 6-vectors (the 6 x n shapes are too small for Eigen's
-  // blocked GEMM; Ppp's columns are contiguous).
-  const NavParamMatrix Pnp = P_.topRightCorner(nav, np);
+  // blocked GEMM). P is read from its lower triangle (the upper one may be stale, upper_stale_:
+  // Ppp's stays so, the navigation rows and columns are written whole).
+  const NavParamMatrix Pnp = P_.bottomLeftCorner(np, nav).transpose();
+  const Matrix6 Pnn = P_.topLeftCorner<nav, nav>().selfadjointView<Eigen::Lower>();
   NavParamMatrix Pnp_new(nav, np);
   Eigen::Index c = 0;
   for (; c + 1 < np; c += 2) accumulate_Pnp<2>(A, B, Pnp, P_, c, Pnp_new);
   if (c < np) accumulate_Pnp<1>(A, B, Pnp, P_, c, Pnp_new);
-  Matrix6 APnn_BPpn = A * P_.topLeftCorner<nav, nav>();
+  Matrix6 APnn_BPpn = A * Pnn;
   Matrix6 PnpB_new = Matrix6::Zero();  // Pnp' B^T
   for (Eigen::Index k = 0; k < np; ++k) {
     APnn_BPpn.noalias() += B.col(k) * Pnp.col(k).transpose();
@@ -83,6 +126,7 @@ void ErrorStateKalman::predict(const Matrix6& A, const NavParamMatrix& B, const 
 UpdateResult ErrorStateKalman::update(const Eigen::MatrixXd& H, const Eigen::VectorXd& r,
                                       const Eigen::MatrixXd& R, double gate) {
   UpdateResult result;
+  mirror_lower();
   const Eigen::MatrixXd HP = H * P_;
   Eigen::MatrixXd S = HP * H.transpose();
   S += R;
@@ -117,7 +161,7 @@ namespace {
 using ColumnsN3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::ColMajor, kMaxStates, 3>;
 
 // The Joseph-form update of a 3-dof observation from P H^T and H P H^T (update_selected and
-// update_selected_with_block share it).
+// update_selected_with_block share it): P's lower triangle only (the caller marks the upper one stale).
 UpdateResult joseph_update_3(Eigen::MatrixXd& P_full, Eigen::VectorXd& x, const ColumnsN3& PHt, const Matrix3& HPHt,
                              const Vector3& Hx, const Vector3& r, const Matrix3& R, double gate) {
   UpdateResult result;
@@ -171,39 +215,43 @@ UpdateResult joseph_update_3(Eigen::MatrixXd& P_full, Eigen::VectorXd& x, const 
     }
     if (i < n) P_j[i] -= K0[i] * a0 + K1[i] * a1 + K2[i] * a2 + G0[i] * b0 + G1[i] * b1 + G2[i] * b2;
   }
-  for (Eigen::Index j = 0; j < n; ++j) {
-    Eigen::Index i = j + 1;
-    for (; i + 1 < n; i += 2) {
-      const Pair below = PairMap(P + j * n + i);
-      P[i * n + j] = below(0);
-      P[(i + 1) * n + j] = below(1);
-    }
-    if (i < n) P[i * n + j] = P[j * n + i];
-  }
   result.accepted = true;
   return result;
 }
 }  // namespace
 
 UpdateResult ErrorStateKalman::update_selected(int offset, const Vector3& r, const Matrix3& R, double gate) {
-  // P H^T = columns offset..offset+2 of P (P symmetric, so H P = (P H^T)^T).
-  const ColumnsN3 PHt = P_.middleCols<3>(offset);
-  const Matrix3 HPHt = P_.block<3, 3>(offset, offset);
-  return joseph_update_3(P_, x_, PHt, HPHt, x_.segment<3>(offset), r, R, gate);
+  // P H^T = columns offset..offset+2 of P (P symmetric, so H P = (P H^T)^T), read from P's lower
+  // triangle (column k's rows above k from row k: the values the mirror would copy there).
+  const Eigen::Index n = P_.rows();
+  ColumnsN3 PHt(n, 3);
+  for (int c = 0; c < 3; ++c) {
+    const Eigen::Index k = offset + c;
+    for (Eigen::Index i = 0; i < k; ++i) PHt(i, c) = P_(k, i);
+    PHt.col(c).tail(n - k) = P_.col(k).tail(n - k);
+  }
+  const Matrix3 HPHt = PHt.middleRows<3>(offset);
+  const UpdateResult result = joseph_update_3(P_, x_, PHt, HPHt, x_.segment<3>(offset), r, R, gate);
+  if (result.accepted) upper_stale_ = true;
+  return result;
 }
 
 UpdateResult ErrorStateKalman::update_selected_with_block(int offset, int block_offset, const Matrix3& H_block,
                                                           const Vector3& r, const Matrix3& R, double gate) {
   // H = [.. I at offset .. H_b at block_offset ..]: P H^T = P_:,o + P_:,b H_b^T,
   // H P H^T = P_oo + H_b P_bo + P_ob H_b^T + H_b P_bb H_b^T.
+  mirror_lower();
   ColumnsN3 PHt = P_.middleCols<3>(offset);
   PHt.noalias() += P_.middleCols<3>(block_offset) * H_block.transpose();
   const Matrix3 HPHt = PHt.middleRows<3>(offset) + H_block * PHt.middleRows<3>(block_offset);
   const Vector3 Hx = x_.segment<3>(offset) + H_block * x_.segment<3>(block_offset);
-  return joseph_update_3(P_, x_, PHt, HPHt, Hx, r, R, gate);
+  const UpdateResult result = joseph_update_3(P_, x_, PHt, HPHt, Hx, r, R, gate);
+  if (result.accepted) upper_stale_ = true;
+  return result;
 }
 
 FilterHealth ErrorStateKalman::health() const {
+  mirror_lower();
   FilterHealth h;
   h.finite = P_.allFinite() && x_.allFinite();
   h.min_diagonal = P_.diagonal().minCoeff();
