@@ -557,17 +557,14 @@ MisfitDiagnosis misfit_cause(const CalibrationConfig& config, const PassSummary&
   const double excursion = largest_prior_excursion(common_free ? to_accelerometer_frame(change) : change,
                                                    config.prior.gyro, config.prior.accel);
   d.prior_excursion = excursion;
-  const bool prior_signature = excursion > kPriorTooTightSigma;
   // The arm's signature: the turning epochs fit worse than the still ones (a lock-out held while
   // turning counts once they fit worse at all); without still epochs there is nothing to compare
-  // with. An estimate far outside its prior leaves large innovations at the turns too (a MEMS run
-  // under navigation-grade priors), so as for the motion term below the cause named is the one past
-  // its threshold by the larger factor.
+  // with. An arm pulls the estimates far from their priors too (16 cm: 220 prior sigma), so its
+  // signature comes first; an estimate far off under too tight priors (a MEMS run under
+  // navigation-grade priors) leaves the still epochs as far off as the turning ones.
   const double turning_ratio = last.velocity.nis_turning / consistent;
-  const bool arm_signature = last.velocity.still_epochs > 0 &&
-                             ((held_while_turning && turning_ratio > 1.0) || turning_ratio > kLeverArmHintRatio);
-  if (arm_signature &&
-      (!prior_signature || turning_ratio / kLeverArmHintRatio > excursion / kPriorTooTightSigma)) {
+  if (last.velocity.still_epochs > 0 &&
+      ((held_while_turning && turning_ratio > 1.0) || turning_ratio > kLeverArmHintRatio)) {
     // As large a jump in the data at a turning epoch looks the same: both are named.
     d.cause = MisfitCause::table_lever_arm;
     return d;
@@ -577,6 +574,7 @@ MisfitDiagnosis misfit_cause(const CalibrationConfig& config, const PassSummary&
   // from their priors, and an estimate far off leaves residuals after the turns, so the cause named
   // is the one whose signature exceeds its threshold by the larger factor.
   const bool motion_signature = after_motion_ratio > kLeverArmHintRatio;
+  const bool prior_signature = excursion > kPriorTooTightSigma;
   const bool motion_first = motion_signature && (!prior_signature || after_motion_ratio / kLeverArmHintRatio >
                                                                          excursion / kPriorTooTightSigma);
   if (prior_signature && !motion_first) {
