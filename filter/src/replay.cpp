@@ -103,8 +103,9 @@ Replay::Replay(const CalibrationConfig& config, const FilterModel& model, bool c
       layout_(model.replay_layout),
       table_arm_group_(layout_.find_group(kTableLeverArmGroup)),
       constrained_attitude_reset_(constrained_attitude_reset),
+      common_basis_(layout_),
       common_directions_(constrained_attitude_reset
-                             ? common_misalignment_directions(layout_, Matrix3::Identity())
+                             ? common_basis_.at(Matrix3::Identity(), ImuParameters{})
                              : CouplingSubspace{}),
       estimate_(layout_, config),
       kf_(layout_.size()),
@@ -114,7 +115,7 @@ Replay::Replay(const CalibrationConfig& config, const FilterModel& model, bool c
       attitude_gate_(config.gate.probability, config.gate.max_consecutive_rejections) {
   observations_.reserve(2);
   if (config.self_alignment.gravity_magnitude_at_rest) {
-    const CouplingSubspace common = common_misalignment_directions(layout_, Matrix3::Identity());
+    const CouplingSubspace common = common_basis_.at(Matrix3::Identity(), ImuParameters{});
     if (common.representable) {
       const TriadStateBlock& block = layout_.accelerometer();
       common_accel_ = Eigen::MatrixXd::Zero(layout_.size(), 3);
@@ -296,8 +297,8 @@ void Replay::observe_rest_gravity() {
   if (common_accel_.cols() > 0) {
     Eigen::MatrixXd N_a = common_accel_;
     if (constrained_attitude_reset_ && common_directions_.representable) {
-      const CouplingSubspace at = common_misalignment_directions(
-          layout_, Matrix3::Identity(), ImuParameters{estimate_.gyro(), estimate_.accelerometer()});
+      const CouplingSubspace at =
+          common_basis_.at(Matrix3::Identity(), ImuParameters{estimate_.gyro(), estimate_.accelerometer()});
       if (at.representable) N_a.middleRows(block.offset, block.size) = at.directions.middleRows(block.offset, block.size);
     }
     const Eigen::MatrixXd HN = H * N_a;
@@ -403,13 +404,13 @@ Vector6 Replay::feed_back() {
   if (constrained_attitude_reset_ && common_directions_.representable) {
     // P follows the attitude's and the parameters' correction: the reset constrained to the null
     // direction at the estimates before and after (the exact body rotation at each).
-    const CouplingSubspace before = common_misalignment_directions(
-        layout_, C_n_b_estimate_, ImuParameters{estimate_.gyro(), estimate_.accelerometer()});
+    const CouplingSubspace before =
+        common_basis_.at(C_n_b_estimate_, ImuParameters{estimate_.gyro(), estimate_.accelerometer()});
     if (!before.representable) additive_reset();
     estimate_.feed_back(x);
     if (before.representable) {
-      const CouplingSubspace after = common_misalignment_directions(
-          layout_, exp_so3(phi) * C_n_b_estimate_, ImuParameters{estimate_.gyro(), estimate_.accelerometer()});
+      const CouplingSubspace after = common_basis_.at(exp_so3(phi) * C_n_b_estimate_,
+                                                       ImuParameters{estimate_.gyro(), estimate_.accelerometer()});
       const Eigen::MatrixXd G = observability_constrained_reset(before, after, phi);
       kf_.set_covariance(G * kf_.P() * G.transpose());
     }

@@ -200,25 +200,32 @@ CouplingSubspace common_misalignment_directions(const StateLayout& layout, const
 
 CouplingSubspace common_misalignment_directions(const StateLayout& layout, const Matrix3& C_n_b0,
                                                 const ImuParameters& at) {
+  return CommonMisalignmentBasis(layout).at(C_n_b0, at);
+}
+
+CommonMisalignmentBasis::CommonMisalignmentBasis(const StateLayout& layout)
+    : layout_(&layout), gyro_qr_(layout.gyro().J_param_state), accel_qr_(layout.accelerometer().J_param_state) {}
+
+CouplingSubspace CommonMisalignmentBasis::at(const Matrix3& C_n_b0, const ImuParameters& at) const {
   CouplingSubspace result;
-  result.directions = Eigen::MatrixXd::Zero(layout.size(), 3);
+  result.directions = Eigen::MatrixXd::Zero(layout_->size(), 3);
   result.representable = true;
   for (int k = 0; k < 3; ++k) {
     const Vector3 zeta = Vector3::Unit(k);
     result.directions.col(k).segment<3>(NavIdx::att) = C_n_b0 * zeta;
-    for (const TriadStateBlock* block : {&layout.gyro(), &layout.accelerometer()}) {
+    for (const bool gyro : {true, false}) {
+      const TriadStateBlock& block = gyro ? layout_->gyro() : layout_->accelerometer();
       // The parameter change of the triad whose body frame is rotated by zeta (at zero errors the
       // installation error [zeta x]), and the states of the model that produce exactly these
       // parameters (dp = J_param_state dx).
-      const TriadParamVector p =
-          body_rotation_derivative(block == &layout.gyro() ? at.gyro : at.accelerometer, zeta);
-      const Eigen::VectorXd states = block->J_param_state.colPivHouseholderQr().solve(p);
-      const TriadParamVector reproduced = block->J_param_state * states;
+      const TriadParamVector p = body_rotation_derivative(gyro ? at.gyro : at.accelerometer, zeta);
+      const Eigen::VectorXd states = (gyro ? gyro_qr_ : accel_qr_).solve(p);
+      const TriadParamVector reproduced = block.J_param_state * states;
       if ((reproduced - p).norm() > kRepresentableTolerance * p.norm()) result.representable = false;
-      result.directions.col(k).segment(block->offset, block->size) = states;
+      result.directions.col(k).segment(block.offset, block.size) = states;
     }
   }
-  if (!result.representable) result.directions.resize(layout.size(), 0);
+  if (!result.representable) result.directions.resize(layout_->size(), 0);
   return result;
 }
 

@@ -198,6 +198,8 @@ class Replay {
   const StateLayout& layout_;  // model_.replay_layout
   const StateGroup* table_arm_group_;  // the estimated table lever arm's group, or nullptr
   bool constrained_attitude_reset_;
+  // The layout's factorisations for the common-misalignment directions at the estimate.
+  CommonMisalignmentBasis common_basis_;
   // The common-misalignment directions of the layout for the constrained covariance reset
   // (constrained_attitude_reset_; empty otherwise).
   CouplingSubspace common_directions_;

@@ -21,6 +21,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/QR>
 #include <string>
 #include <vector>
 
@@ -149,6 +150,21 @@ struct CouplingSubspace {
   bool representable = false;
   /// n x 3 in SI state coordinates (per unit zeta [rad]); column k is zeta = e_k.
   Eigen::MatrixXd directions;
+};
+
+/// The common-misalignment directions of one layout at any attitude and sensor errors, with the two
+/// triads' factorisations of J_param_state computed once (a run without a reference needs the
+/// directions at the estimate at every feedback; common_misalignment_directions below is one call).
+class CommonMisalignmentBasis {
+ public:
+  explicit CommonMisalignmentBasis(const StateLayout& layout);
+  /// The directions at the attitude C_n_b0 and the sensor errors `at` (see below).
+  CouplingSubspace at(const Matrix3& C_n_b0, const ImuParameters& at) const;
+
+ private:
+  const StateLayout* layout_;
+  Eigen::ColPivHouseholderQR<TriadStateMap> gyro_qr_;
+  Eigen::ColPivHouseholderQR<TriadStateMap> accel_qr_;
 };
 
 /// The analytic coupling directions of a layout at the attitude C_n_b(t0), at zero sensor errors.
