@@ -66,11 +66,14 @@ double white_scale(double tau) { return std::sqrt(tau); }
 double random_walk_scale(double tau) { return std::sqrt(3.0 / tau); }
 double flat_scale(double) { return 1.0 / kBiasInstabilityFactor; }
 
-TermEstimate upper_bound(const std::vector<AllanPoint>& curve, double (*scale)(double)) {
+/// min over the points of AD scale(tau) (1 + k r): each point's bound raised by k of its relative
+/// sigma before the minimum, so that a point whose few clusters happen to read low does not give a
+/// bound below the truth (the same k and form as `consistent`).
+TermEstimate upper_bound(const std::vector<AllanPoint>& curve, double (*scale)(double), double k) {
   TermEstimate e;
   e.value = std::numeric_limits<double>::infinity();
   for (const AllanPoint& p : curve) {
-    const double bound = p.deviation * scale(p.tau);
+    const double bound = p.deviation * scale(p.tau) * (1.0 + k * p.relative_sigma);
     if (bound < e.value) {
       e.value = bound;
       e.tau_read = p.tau;
@@ -171,7 +174,7 @@ TermEstimate fit_white_noise(const std::vector<AllanPoint>& curve, const std::ve
     region = r;
     return e;
   }
-  return upper_bound(curve, white_scale);
+  return upper_bound(curve, white_scale, config.consistency_sigmas);
 }
 
 // Bias instability: a wide flat region (flicker) or a maximum (the hump of a correlated bias),
@@ -200,7 +203,7 @@ TermEstimate fit_bias_instability(const std::vector<AllanPoint>& curve, const st
       consider({i, i + 1}, k);
     }
   }
-  if (!flat_region) return upper_bound(curve, flat_scale);
+  if (!flat_region) return upper_bound(curve, flat_scale, config.consistency_sigmas);
   TermEstimate e;
   e.identified = true;
   e.value = curve[flattest].deviation * flat_scale(curve[flattest].tau);
@@ -220,20 +223,33 @@ TermEstimate fit_random_walk(const std::vector<AllanPoint>& curve, const std::ve
     if (!consistent(curve, e, random_walk_scale, config.consistency_sigmas)) continue;
     return e;
   }
-  return upper_bound(curve, random_walk_scale);
+  return upper_bound(curve, random_walk_scale, config.consistency_sigmas);
 }
 
-}  // namespace
+// The leading points below which AD sqrt(tau) still rises, beyond both points' k sigma, within half a
+// decade of tau: there the noise is below N^2 / tau, the sensor's own low-pass filter (anti-aliasing,
+// output filter) correlating the samples: a first-order filtered white noise is a Gauss-Markov
+// process whose AVAR approaches N^2 / tau only for tau well above the filter's time constant
+// (IEEE Std 952-1997 eq. C.17). White noise keeps AD sqrt(tau) flat and quantisation makes it fall.
+// Leaving points out never invalidates a bound (every point bounds each term); it only loosens it.
+// Returns the curve from the first point at which the rise has stopped.
+std::vector<AllanPoint> without_filtered_start(const std::vector<AllanPoint>& curve, double k) {
+  constexpr double kFilterWindow = 3.1622776601683795;  // half a decade in tau [-]
+  const auto rises_after = [&](std::size_t i) {
+    const double low = curve[i].deviation * std::sqrt(curve[i].tau) * (1.0 + k * curve[i].relative_sigma);
+    for (std::size_t j = i + 1; j < curve.size() && curve[j].tau <= kFilterWindow * curve[i].tau; ++j) {
+      if (curve[j].deviation * std::sqrt(curve[j].tau) * (1.0 - k * curve[j].relative_sigma) > low) return true;
+    }
+    return false;
+  };
+  std::size_t first = 0;
+  while (first + 1 < curve.size() && rises_after(first)) ++first;
+  return std::vector<AllanPoint>(curve.begin() + static_cast<std::ptrdiff_t>(first), curve.end());
+}
 
-ChannelNoise fit_noise_terms(const std::vector<AllanPoint>& curve, const FitConfig& config) {
+// The three terms from a curve without its filtered start.
+ChannelNoise fit_usable_curve(const std::vector<AllanPoint>& curve, const FitConfig& config) {
   ChannelNoise result;
-  if (check_curve(curve, config)) {
-    // A zero deviation (noise-free or constant data): no slope, every term bounded by zero.
-    result.white_noise = upper_bound(curve, white_scale);
-    result.bias_instability = upper_bound(curve, flat_scale);
-    result.random_walk = upper_bound(curve, random_walk_scale);
-    return result;
-  }
   const std::vector<double> slopes = local_slopes(curve, config.slope_window);
   std::optional<Region> white_region;
   result.white_noise = fit_white_noise(curve, slopes, config, white_region);
@@ -244,6 +260,27 @@ ChannelNoise fit_noise_terms(const std::vector<AllanPoint>& curve, const FitConf
                                           : 0.0;
   result.random_walk = fit_random_walk(curve, slopes, config, after_tau);
   return result;
+}
+
+}  // namespace
+
+ChannelNoise fit_noise_terms(const std::vector<AllanPoint>& curve, const FitConfig& config) {
+  ChannelNoise result;
+  if (check_curve(curve, config)) {
+    // A zero deviation (noise-free or constant data): no slope, every term bounded by zero.
+    result.white_noise = upper_bound(curve, white_scale, config.consistency_sigmas);
+    result.bias_instability = upper_bound(curve, flat_scale, config.consistency_sigmas);
+    result.random_walk = upper_bound(curve, random_walk_scale, config.consistency_sigmas);
+    return result;
+  }
+  // The start is the sensor's filter only where white noise shows after it (a rate random walk, or a
+  // Gauss-Markov bias, also makes AD sqrt(tau) rise, and then for good).
+  const std::vector<AllanPoint> usable = without_filtered_start(curve, config.consistency_sigmas);
+  if (usable.size() < curve.size()) {
+    ChannelNoise after_filter = fit_usable_curve(usable, config);
+    if (after_filter.white_noise.identified) return after_filter;
+  }
+  return fit_usable_curve(curve, config);
 }
 
 }  // namespace sinscal::noise

@@ -2,7 +2,9 @@
 // (white noise and a Gauss-Markov gyro bias), the dwells of a run with rotations, and an exactly
 // discretised rate random walk; terms absent from the data must land in "not identified".
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "sinscal/mechanization/units.hpp"
@@ -112,7 +114,9 @@ TEST_CASE("2-hour static simulation: ARW, VRW and a Gauss-Markov bias instabilit
     // longest cluster within the estimate's scatter there).
     const AllanPoint& last = result.curves[3 + axis].back();
     CHECK(accel.bias_instability.value > 0.0);
-    CHECK(accel.random_walk.value <= last.deviation * std::sqrt(3.0 / last.tau) * (1.0 + 1e-12));
+    const double k = FitConfig{}.consistency_sigmas;  // each point's bound is raised by k of its sigma
+    CHECK(accel.random_walk.value <= last.deviation * std::sqrt(3.0 / last.tau) * (1.0 + k * last.relative_sigma) *
+                                         (1.0 + 1e-12));
   }
 }
 
@@ -211,6 +215,75 @@ TEST_CASE("white noise hidden by quantisation in a short recording is not identi
   CHECK(terms.white_noise.value >= N);  // N <= min AD sqrt(tau)
   CHECK_FALSE(terms.bias_instability.identified);
   CHECK_FALSE(terms.random_walk.identified);
+}
+
+TEST_CASE("the upper bound of a term not identified holds the truth over seeds, the raw minimum does not",
+          "[noise]") {
+  // The quantisation case above over 20 seeds: the white noise shows only beyond 30 s, in clusters
+  // too few to determine a slope, so it is bounded, never identified. The bound is
+  // min AD sqrt(tau) (1 + k r); the raw min AD sqrt(tau) is the lowest of many noisy points.
+  constexpr int kSeeds = 20;
+  // A point's bound is below the truth with probability about 0.1 % at k = 3 (one-sided); the
+  // minimum over some ten determined points: at most 1 of 20 seeds may miss.
+  constexpr int kMaxMissedSeeds = 1;
+  const double dt = 0.01;
+  const double N = 5.0 * kMicroG;
+  const double crossing = 30.0;
+  const double q = N * std::sqrt(crossing / 3.0) * std::sqrt(12.0);
+  int missed = 0;
+  int raw_missed = 0;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    NormalSampler normal(static_cast<std::uint64_t>(100 + seed), RandomStream::accelerometer_white);
+    std::vector<double> x(184700);
+    double previous_error = 0.0;
+    for (double& v : x) {
+      const double error = q * (normal.uniform() - 0.5);
+      v = N * std::sqrt(dt) * normal() + error - previous_error;
+      previous_error = error;
+    }
+    const std::vector<Dwell> dwells = {{0, x.size()}};
+    const std::vector<AllanPoint> curve = allan_deviation(x, dt, dwells, cluster_sizes(dwells, AllanConfig{}));
+    const ChannelNoise terms = fit_noise_terms(curve);
+    INFO("seed " << seed);
+    CHECK_FALSE(terms.white_noise.identified);
+    if (terms.white_noise.value < N) ++missed;
+    double raw = std::numeric_limits<double>::infinity();
+    for (const AllanPoint& p : curve) raw = std::min(raw, p.deviation * std::sqrt(p.tau));
+    if (raw < N) ++raw_missed;
+  }
+  INFO("bound below the truth in " << missed << " seeds, the raw minimum in " << raw_missed);
+  CHECK(missed <= kMaxMissedSeeds);
+  // The case is one where the inflation matters (else this test shows nothing about it).
+  CHECK(raw_missed > kMaxMissedSeeds);
+}
+
+TEST_CASE("white noise through the sensor's own output filter: its start is left out, N identified", "[noise]") {
+  // Rate samples of a white noise N through a first-order low-pass of time constant T = 0.3 dt
+  // (y_k = a y_(k-1) + (1 - a) w_k, a = exp(-dt / T)): unit gain at low frequency, so AVAR -> N^2 / tau
+  // for tau >> T, but below it at tau of a few samples (a Gauss-Markov process, IEEE Std 952 eq. C.17:
+  // AVAR ~ N^2 / tau (1 - 3 T / (2 tau)) for tau >> T). xsens's gyros read 8 % low at one sample.
+  const double dt = 0.01;
+  const double T = 0.3 * dt;
+  const double N = 1e-4;  // [u/sqrt(s)]
+  const double a = std::exp(-dt / T);
+  NormalSampler normal(29, RandomStream::gyro_white);
+  std::vector<double> x(200000);
+  double y = 0.0;
+  for (double& v : x) {
+    y = a * y + (1.0 - a) * N / std::sqrt(dt) * normal();
+    v = y * dt;  // the increment of one sample interval
+  }
+  const std::vector<Dwell> dwells = {{0, x.size()}};
+  const std::vector<AllanPoint> curve = allan_deviation(x, dt, dwells, cluster_sizes(dwells, AllanConfig{}));
+  // The case shows the filter: the first point reads below the truth by more than 3 of its sigma.
+  REQUIRE(curve.front().deviation * std::sqrt(curve.front().tau) < N * (1.0 - kSigmas * curve.front().relative_sigma));
+  const ChannelNoise terms = fit_noise_terms(curve);
+  REQUIRE(terms.white_noise.identified);
+  CHECK(terms.white_noise.tau_begin > curve.front().tau);
+  // What the filter still takes from AD sqrt(tau) where the fit begins (the expansion above).
+  const double filter_deficit = 1.0 - std::sqrt(1.0 - 1.5 * T / terms.white_noise.tau_begin);
+  INFO("N " << terms.white_noise.value / N << " N from " << terms.white_noise.tau_begin << " s, deficit " << filter_deficit);
+  CHECK(std::abs(terms.white_noise.value / N - 1.0) < kSigmas * terms.white_noise.relative_sigma + filter_deficit);
 }
 
 TEST_CASE("dwells found when the turns take most of the run", "[noise]") {

@@ -33,9 +33,17 @@
 //     faster than white noise: a determined point with slope < -1/2 - slope_band there is the fall
 //     of a periodic signal (a Gauss-Markov hump falls towards -1/2, never steeper).
 // A curve with a zero deviation (noise-free data) identifies nothing.
+// The leading points below which AD sqrt(tau) still rises beyond both points' k sigma within half a
+// decade are left out of all of it: the sensor's own output filter correlates its samples there (a
+// filtered white noise reads below N^2 / tau at tau near the filter's time constant; xsens's
+// accelerometers 14 % below at one sample), which would otherwise give a "bound" below the white
+// noise the curve shows from 0.03 s on. The start is left out only where a white noise region
+// follows it (a rate random walk makes AD sqrt(tau) rise for good).
 // A term without its region is not identified; its number is then an upper bound from the whole curve
-// (each term's AVAR is at most the total): N <= min AD sqrt(tau), B <= min AD / 0.664,
-// K <= min AD sqrt(3 / tau).
+// (each term's AVAR is at most the total), each point raised by k of its relative sigma r before the
+// minimum (a point of few clusters reads low by chance; the raw minimum fell below the truth in 14 of
+// 20 seeds of tests/noise's quantisation case): N <= min AD sqrt(tau) (1 + k r),
+// B <= min AD (1 + k r) / 0.664, K <= min AD sqrt(3 / tau) (1 + k r), k = consistency_sigmas.
 #pragma once
 
 #include <vector>
