@@ -4,6 +4,19 @@ include(Catch)
 add_library(sinscal_catch_main OBJECT catch_main.cpp)
 target_link_libraries(sinscal_catch_main PUBLIC Catch2::Catch2)
 
+# The public real recordings (never in the repository; a test reading them skips, and CTest reports it
+# as skipped, when the folder is absent, as in a user's clone).
+set(SINSCAL_REAL_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data/real" CACHE PATH
+    "Folder of the real recordings (../shared/data/real beside the source tree)")
+# Debian's python3 (numpy, scipy: scripts/quickstart.sh), not an earlier one on PATH that may lack them.
+if(SINSCAL_PYTHON_EXECUTABLE)
+  set(SINSCAL_TEST_PYTHON ${SINSCAL_PYTHON_EXECUTABLE})
+elseif(EXISTS /usr/bin/python3)
+  set(SINSCAL_TEST_PYTHON /usr/bin/python3)
+else()
+  set(SINSCAL_TEST_PYTHON python3)
+endif()
+
 # sinscal_add_test_folder(NAME LIBS ...): one test executable from every test_*.cpp of the folder.
 function(sinscal_add_test_folder name)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
@@ -13,11 +26,15 @@ function(sinscal_add_test_folder name)
   target_include_directories(tests_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(tests_${name} PRIVATE
     SINSCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SINSCAL_REAL_DATA_DIR="${SINSCAL_REAL_DATA_DIR}"
+    SINSCAL_TEST_PYTHON="${SINSCAL_TEST_PYTHON}"
     SINSCAL_EXE="$<TARGET_FILE:sinscal>")
   add_dependencies(tests_${name} sinscal)
   # --warn NoTests: a test whose name CTest cannot pass back to Catch (a ";" splits it) fails
-  # instead of passing with "No tests ran".
-  catch_discover_tests(tests_${name} TEST_PREFIX "${name}: " EXTRA_ARGS --warn NoTests PROPERTIES TIMEOUT 600)
+  # instead of passing with "No tests ran". A test that WARNs "... is absent: skipped" (Catch2 v2 has
+  # no SKIP) is reported by CTest as skipped, not passed.
+  catch_discover_tests(tests_${name} TEST_PREFIX "${name}: " EXTRA_ARGS --warn NoTests
+    PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "is absent: skipped")
 endfunction()
 
 add_subdirectory(mechanization)

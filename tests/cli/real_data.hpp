@@ -1,6 +1,7 @@
 // The public real recordings of ../shared/data/real (never copied into the repository): a test
 // decompresses one into its temporary folder, or skips with a message when ../shared is absent
-// (a user's clone has none).
+// (a user's clone has none); the message ends "is absent: skipped", which CTest reports as skipped
+// (tests/CMakeLists.txt).
 #pragma once
 
 #include <cstdlib>
@@ -12,9 +13,10 @@
 
 namespace sinscal::test {
 
-/// The folder of the real recordings beside the source tree (empty when absent).
+/// The folder of the real recordings, ../shared/data/real beside the source tree unless the CMake cache
+/// variable SINSCAL_REAL_DATA_DIR says otherwise (empty when absent).
 inline std::filesystem::path real_data_folder() {
-  const std::filesystem::path folder = std::filesystem::path(SINSCAL_SOURCE_DIR) / ".." / "shared" / "data" / "real";
+  const std::filesystem::path folder = SINSCAL_REAL_DATA_DIR;
   std::error_code ec;
   return std::filesystem::is_directory(folder, ec) ? folder : std::filesystem::path();
 }

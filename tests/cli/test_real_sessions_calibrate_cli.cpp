@@ -2,12 +2,17 @@
 // message when ../shared is absent: imu_tk's xsens session as recorded (counts, imu_tk's 31 %-off
 // nominal of 1/6258 rad/s per count, its own host-clock stamps), its first 278 s, and imucal's Ferraris
 // session, each with `--config mems_grade`: exit 0, converged, no clock step or hand motion taken for a
-// glitch. The scores against the reference methods are scripts/hand_session_reference.py's
-// (docs/reference_formats.md, MEMS hand sessions).
+// glitch; and scored as issue 27 asks, by scripts/hand_session_reference.py (docs/reference_formats.md,
+// MEMS hand sessions): (a) RMS over the rests of |a| - g and (b) RMS over the motions of the gravity
+// direction's angle from the integrated gyros' prediction, each at most the published method's fitted
+// on the same data (imu_tk's, Tedaldi et al. 2014, on the first 278 s, scored on the rest; the
+// Ferraris method, as imucal implements it, on the whole session). The script needs numpy and scipy
+// (scripts/quickstart.sh): without them the test fails, it does not skip.
 #include <catch2/catch.hpp>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "real_data.hpp"
 #include "run_command.hpp"
@@ -36,6 +41,24 @@ void truncate_imu_tk(const std::string& in, const std::string& out, double t_end
     if (std::stod(line) >= t_end) break;
     target << line << '\n';
   }
+}
+
+/// scripts/hand_session_reference.py with `args`, its --json numbers.
+nlohmann::json reference_script(const TemporaryDirectory& dir, std::vector<std::string> args, const std::string& out) {
+  args.insert(args.begin(), {SINSCAL_TEST_PYTHON, std::string(SINSCAL_SOURCE_DIR) + "/scripts/hand_session_reference.py"});
+  args.insert(args.end(), {"--json", dir.file(out)});
+  const CommandResult ran = run_command(args);
+  INFO(ran.describe());
+  REQUIRE(ran.exit_status == 0);
+  return nlohmann::json::parse(read_text_file(dir.file(out)));
+}
+
+/// (a) and (b) of sinscal's calibration at most those of the reference method.
+void check_scores(const nlohmann::json& sinscal, const nlohmann::json& reference) {
+  INFO("sinscal " << sinscal.dump() << "\nreference method " << reference.dump());
+  REQUIRE(sinscal["rests"] == reference["rests"]);  // scored on the same rests
+  CHECK(sinscal["a_rms_norm_error_mg"].get<double>() <= reference["a_rms_norm_error_mg"].get<double>());
+  CHECK(sinscal["b_rms_gravity_angle_deg"].get<double>() <= reference["b_rms_gravity_angle_deg"].get<double>());
 }
 
 nlohmann::json calibrate_converged(const TemporaryDirectory& dir, const std::string& run, const std::string& result) {
@@ -74,6 +97,22 @@ TEST_CASE("real sessions: imu_tk's xsens session, first 278 s, as recorded, with
   CHECK(r["reference"]["rest_intervals"].size() >= kMinImuTkRests);
   // the gyro scale factors: imu_tk's nominal is 31 % off (its own fit: 1.31 x 1/6258 rad/s per count)
   for (int i = 0; i < 3; ++i) CHECK(r["gyro"]["scale_factor_error"][i].get<double>() < -0.2);
+
+  // Scored on t >= 278 s: the whole session in SI at the same nominal (the script applies the result's
+  // model to it), against imu_tk's method fitted on t < 278 s. Measured: 0.140 mg, 0.598 deg against
+  // 0.174 mg, 0.641 deg.
+  const CommandResult whole = run_command(
+      {kExe, "import", "imu_tk", *acc, *gyro, "--out", dir.file("whole.csv"), "--rate-hz", "100", "--count-weight",
+       "gyro=1.598e-4 rad/s,accelerometer=2.394e-3 m/s^2", "--count-zero", "32768", "--quiet"});
+  INFO(whole.describe());
+  REQUIRE(whole.exit_status == 0);
+  const std::string split = std::to_string(kImuTkCalibrationEnd);
+  const nlohmann::json method = reference_script(dir, {"imutk", "--acc", *acc, "--gyro", *gyro, "--split", split}, "imutk.json");
+  const nlohmann::json scored = reference_script(
+      dir, {"score-imutk", "--acc", *acc, "--gyro", *gyro, "--imu", dir.file("whole.csv"), "--result",
+            dir.file("result.json"), "--split", split},
+      "score.json");
+  check_scores(scored["sinscal, scored t >= 278.0 s"], method["imu_tk method, scored t >= 278.0 s"]);
 }
 
 TEST_CASE("real sessions: imucal's Ferraris session with --config mems_grade", "[cli][real][calibrate]") {
@@ -87,4 +126,16 @@ TEST_CASE("real sessions: imucal's Ferraris session with --config mems_grade", "
   REQUIRE(imported->exit_status == 0);
   const nlohmann::json r = calibrate_converged(dir, "run.json", "result.json");
   CHECK(r["reference"]["rest_intervals"].size() >= kMinFerrarisRests);
+
+  // Scored on the session itself against the Ferraris method. Measured: 0.293 mg, 0.336 deg against
+  // 0.368 mg, 0.671 deg.
+  const std::string csv = dir.file("example_ferraris_session.csv");
+  const std::string sections =
+      (test::real_data_folder() / "imucal_ferraris" / "example_ferraris_session_list.json").string();
+  const nlohmann::json method = reference_script(dir, {"ferraris", "--csv", csv, "--sections", sections}, "ferraris.json");
+  const nlohmann::json scored = reference_script(
+      dir, {"score-ferraris", "--csv", csv, "--sections", sections, "--imu", dir.file("imu.csv"), "--result",
+            dir.file("result.json")},
+      "score.json");
+  check_scores(scored["sinscal"], method["Ferraris method (imucal's)"]);
 }

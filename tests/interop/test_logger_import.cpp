@@ -180,7 +180,7 @@ TEST_CASE("import: the real recordings of ../shared/data/real", "[import][real]"
   const auto imucal = sinscal::test::real_recording(dir, "imucal_ferraris", "example_ferraris_session.csv");
   const auto laser = sinscal::test::real_recording(dir, "psins_lasergyro", "lasergyro.imu");
   if (!acc || !gyro || !imucal || !laser) {
-    WARN("../shared/data/real is absent (or xz failed): the real-recording import test is skipped");
+    WARN("../shared/data/real (or xz) is absent: skipped");
     return;
   }
   std::ostringstream out;
