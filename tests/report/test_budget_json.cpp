@@ -2,10 +2,12 @@
 // quick start's result against a Monte Carlo of 1000 parameter draws from its covariance
 // (docs/navigate.md "The budget of a calibration"), and the JSON of docs/formats.md section 5.
 #include <catch2/catch.hpp>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "../cli/run_command.hpp"
 #include "sinscal/io/json_view.hpp"
+#include "sinscal/mechanization/units.hpp"
 #include "sinscal/report/budget_json.hpp"
 
 using namespace sinscal::test;
@@ -51,6 +53,32 @@ TEST_CASE("the quick start's navigation budget, at rest and along imupos19, with
     }
   }
   CHECK_THAT(nav.out, Catch::Contains("Monte Carlo of 1000 draws"));
+  // Within the small-angle range over the whole 48 h: no warning, no linear_model_ends_s.
+  CHECK_FALSE(j.contains("linear_model_ends_s"));
+  CHECK_THAT(nav.err, !Catch::Contains("small-angle"));
+
+  // The same result with its covariance 1e8 times (sigmas 1e4 times, a MEMS-class calibration): the
+  // attitude sigma passes 1 deg, and the budget says from when its figures are an order of magnitude only.
+  nlohmann::json coarse = nlohmann::json::parse(read_text_file(dir.file("result.json")));
+  for (nlohmann::json& row : coarse["covariance"]["matrix"]) {
+    for (nlohmann::json& entry : row) entry = entry.get<double>() * 1e8;
+  }
+  {
+    std::ofstream out(dir.file("coarse.json"));
+    out << coarse.dump();
+  }
+  const auto rough = run_command({kExe, "navigate", dir.file("coarse.json"), "--budget", "--json", dir.file("coarse_budget.json")});
+  INFO(rough.describe());
+  REQUIRE(rough.exit_status == 0);
+  CHECK_THAT(rough.err, Catch::Contains("the small-angle error model no longer holds"));
+  const nlohmann::json jc = nlohmann::json::parse(read_text_file(dir.file("coarse_budget.json")));
+  REQUIRE(jc.contains("linear_model_ends_s"));
+  const double ends = jc["linear_model_ends_s"].get<double>();
+  // The first row past 1 deg: the one before it is within.
+  const nlohmann::json& cb = jc["budget"];
+  for (std::size_t k = 0; k < cb["t_s"].size() && cb["t_s"][k].get<double>() < ends; ++k) {
+    CHECK(cb["heading_sigma_rad"][k].get<double>() <= 1.0 * sinscal::units::kDeg);
+  }
 
   // Along the quick start's own sequence (--trajectory, docs/navigate.md), at its site, then at rest.
   const auto along = run_command({kExe, "navigate", dir.file("result.json"), "--budget", "--trajectory", "imupos19",
