@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Independent reference calibrations of hand-held MEMS sessions, and the scoring of any calibration on them
-(docs/calibration.md, "MEMS hand sessions").
+(docs/reference_formats.md, "MEMS hand sessions").
 
 Two published methods, written here from their papers (the tools' sources were read for understanding only):
 
