@@ -187,19 +187,6 @@ std::string residual_description(const Matrix3& dC, InstallationModel model) {
   return io::format_fixed(max_entry * kArcminPerRad * 60.0, 2) + " arcsec";
 }
 
-/// The budget propagates small attitude errors (the static error model is linear in phi: Titterton &
-/// Weston 2004 section 12.3); the products of attitude errors it neglects are phi times the terms it
-/// keeps: 1.7 % at 1 deg, and growing with the error.
-constexpr double kLinearBudgetMaxAttitude = 1.0 * units::kDeg;  // [rad]
-
-/// The first time of `budget` at which an attitude sigma exceeds kLinearBudgetMaxAttitude, if any.
-std::optional<double> end_of_linear_range(const std::vector<NavigationSigma>& budget) {
-  for (const NavigationSigma& s : budget) {
-    if (std::max({s.tilt_east, s.tilt_north, s.heading}) > kLinearBudgetMaxAttitude) return s.t;
-  }
-  return std::nullopt;
-}
-
 /// --budget: the navigation errors the result's covariance leaves (simulator/navigation_budget.hpp).
 int run_budget(const NavigateOptions& options) {
   report::BudgetRequest request;
@@ -252,10 +239,10 @@ int run_budget(const NavigateOptions& options) {
           << pad_left(cell(budget[k].velocity, k, &NavigationSigma::velocity, 1.0), kNumberWidth + 8)
           << pad_left(cell(budget[k].heading, k, &NavigationSigma::heading, kArcminPerRad), kNumberWidth + 8) << "\n";
   }
-  const std::optional<double> linear_end = end_of_linear_range(budget);
+  const std::optional<double> linear_end = small_angle_range_end(budget);
   if (linear_end) {
     const std::string note = "from t = " + io::format_fixed(*linear_end / kSecondsPerHour, 2) +
-                             " h an attitude sigma exceeds " + io::format_fixed(kLinearBudgetMaxAttitude / units::kDeg, 0) +
+                             " h an attitude sigma exceeds " + io::format_fixed(kSmallAngleBudgetLimit / units::kDeg, 0) +
                              " deg: the small-angle error model no longer holds there, and the figures from then on "
                              "are an order of magnitude only (a calibration this coarse does not navigate free-inertially)";
     table << "\n" << note << "\n";

@@ -1047,6 +1047,11 @@ void budget_section(Context& c) {
     c.page.figure(f, std::string(p.title) + " 1-sigma against time" +
                          (c.budget_along.empty() ? std::string(".") : ", at rest and along the trajectory."));
   }
+  if (const std::optional<double> end = small_angle_range_end(c.budget)) {
+    c.page.add("<p class=\"note\">From t = " + num(*end / kSecondsPerHour) + " h an attitude 1-sigma exceeds " +
+               num(kSmallAngleBudgetLimit / units::kDeg) + " deg: the small-angle error model no longer holds there, and "
+               "the figures from then on are an order of magnitude only.</p>\n");
+  }
   std::vector<std::vector<std::string>> rows;
   for (const double hours : kBudgetTableHours) {
     const std::optional<std::size_t> k = budget_index_at(c.budget, hours * kSecondsPerHour);

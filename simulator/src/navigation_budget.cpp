@@ -423,4 +423,11 @@ std::vector<NavigationSigma> navigation_budget_along_monte_carlo(const Navigatio
   return budget;
 }
 
+std::optional<double> small_angle_range_end(const std::vector<NavigationSigma>& budget, double limit) {
+  for (const NavigationSigma& s : budget) {
+    if (std::max({s.tilt_east, s.tilt_north, s.heading}) > limit) return s.t;
+  }
+  return std::nullopt;
+}
+
 }  // namespace sinscal

@@ -220,3 +220,16 @@ TEST_CASE("along a turntable program: the propagated budget against a Monte Carl
   INFO("z gyro bias alone, 48 h: " << along_z << " m along, " << at_rest_z << " m at rest");
   CHECK(10.0 * along_z < at_rest_z);
 }
+
+TEST_CASE("small_angle_range_end: the first time an attitude sigma passes the limit, tilt or heading", "[navigate][budget]") {
+  std::vector<NavigationSigma> budget(4);
+  for (std::size_t k = 0; k < budget.size(); ++k) budget[k].t = 60.0 * static_cast<double>(k);
+  CHECK_FALSE(small_angle_range_end(budget).has_value());
+  budget[3].heading = 1.01 * kSmallAngleBudgetLimit;
+  REQUIRE(small_angle_range_end(budget).has_value());
+  CHECK(*small_angle_range_end(budget) == 180.0);
+  budget[2].tilt_north = 1.01 * kSmallAngleBudgetLimit;  // a tilt counts as well, and earlier wins
+  CHECK(*small_angle_range_end(budget) == 120.0);
+  budget[1].tilt_east = kSmallAngleBudgetLimit;  // at the limit is still within
+  CHECK(*small_angle_range_end(budget) == 120.0);
+}

@@ -29,6 +29,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -114,5 +115,14 @@ std::vector<NavigationSigma> navigation_budget_along_monte_carlo(const Navigatio
                                                                  const ImuParameters& estimate,
                                                                  const ImuParamMatrix& covariance, int draws,
                                                                  std::uint64_t seed);
+
+/// The budget's error model is linear in the attitude error (Titterton & Weston 2004 section 12.3):
+/// the products of attitude errors it drops are phi times the terms it keeps, 1.7 % at 1 deg.
+inline constexpr double kSmallAngleBudgetLimit = 1.0 * units::kPi / 180.0;  // [rad]
+
+/// The first time of `budget` at which an attitude sigma (tilt or heading) exceeds `limit`: from then
+/// on the figures are an order of magnitude only. Empty if it never does.
+std::optional<double> small_angle_range_end(const std::vector<NavigationSigma>& budget,
+                                            double limit = kSmallAngleBudgetLimit);
 
 }  // namespace sinscal
