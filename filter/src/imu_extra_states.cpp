@@ -167,11 +167,6 @@ bool is_imu_extra_group(const std::string& name) {
   return false;
 }
 
-ImuExtraJacobian imu_extra_jacobian(const TriadErrors& accel, const ImuExtraErrors& extra, const CompensatedSample& s,
-                                    double dt) {
-  return imu_extra_jacobian(TriadErrors{}, accel, extra, s, dt);
-}
-
 ImuExtraJacobian imu_extra_jacobian(const TriadErrors& gyro, const TriadErrors& accel, const ImuExtraErrors& extra,
                                     const CompensatedSample& s, double dt) {
   ImuExtraJacobian J = ImuExtraJacobian::Zero();

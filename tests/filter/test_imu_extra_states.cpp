@@ -88,7 +88,7 @@ TEST_CASE("imu extra terms: the compensation Jacobian matches finite differences
     w.dv_next = (f + f_dot * dt) * dt;
 
     const CompensatedSample s = compensate_sample(gyro, accel, extra, w);
-    const ImuExtraJacobian J = imu_extra_jacobian(accel, extra, s, dt);
+    const ImuExtraJacobian J = imu_extra_jacobian(gyro, accel, extra, s, dt);
     for (int c = 0; c < 19; ++c) {
       const double h = step_of(c);
       const Eigen::Matrix<double, 6, 1> plus = rates(compensate_sample(gyro, accel, add_to_term(extra, c, h), w), dt);

@@ -182,9 +182,9 @@ TEST_CASE("optional model terms: with them zero the gyro path is the triad model
     // The gyro path without a, c is the triad model's own compensate_increment.
     CHECK(compensate_gyro_increment(gyro_triad(), base, w.dtheta, w.dt) == compensate_increment(gyro_triad(), w.dtheta, w.dt));
     const ImuExtraJacobian J = imu_extra_jacobian(gyro_triad(), accel_triad(), base, s, 0.01);
-    const ImuExtraJacobian J_accel_only = imu_extra_jacobian(accel_triad(), base, s, 0.01);
+    const ImuExtraJacobian J_error_free_gyro = imu_extra_jacobian(TriadErrors{}, accel_triad(), base, s, 0.01);
     // The first 19 columns do not depend on the gyro triad.
-    CHECK(J.leftCols(19) == J_accel_only.leftCols(19));
+    CHECK(J.leftCols(19) == J_error_free_gyro.leftCols(19));
   }
 }
 

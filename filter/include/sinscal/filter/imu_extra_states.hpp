@@ -107,11 +107,8 @@ inline constexpr int kImuExtraTermCount = 34;
 /// with respect to all 34 terms in group order (lever_arm 6, quadratic 3, g_sensitivity 9,
 /// time_offset 1, scale_factor_asymmetry 3, rate_scale_factor 3, cubic_scale_factor 3,
 /// cross_coupling 6), at the compensated sample `s` of compensate_sample(gyro, accel, extra, window).
-/// The gyro triad's errors enter the asymmetry and rate columns; the overload without them takes
-/// the gyro triad as error-free (dC_g = 0, k_g = 0).
+/// The gyro triad's errors enter the asymmetry and rate columns.
 using ImuExtraJacobian = Eigen::Matrix<double, 6, kImuExtraTermCount>;
-ImuExtraJacobian imu_extra_jacobian(const TriadErrors& accel, const ImuExtraErrors& extra, const CompensatedSample& s,
-                                    double dt);
 ImuExtraJacobian imu_extra_jacobian(const TriadErrors& gyro, const TriadErrors& accel, const ImuExtraErrors& extra,
                                     const CompensatedSample& s, double dt);
 
