@@ -1,6 +1,7 @@
 #include "sinscal/filter/multi_position_fit.hpp"
 
 #include <Eigen/Cholesky>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <stdexcept>
@@ -10,12 +11,54 @@ namespace sinscal {
 
 namespace {
 
-// The accelerometer's nine fitted entries of the 12-vector (TriadParam order): bias, scale factors
-// and the installation's lower entries (1,0), (2,0), (2,1) = kInstallationEntries 2, 4, 5.
-constexpr std::array<int, 9> kAccelFitted = {0, 1, 2, 3, 4, 5, TriadParam::installation + 2,
-                                             TriadParam::installation + 4, TriadParam::installation + 5};
-// The gyro's nine: scale factors and the six installation entries (the bias comes from the rests).
-constexpr std::array<int, 9> kGyroFitted = {3, 4, 5, 6, 7, 8, 9, 10, 11};
+// The accelerometer fit's parameter vector x: bias, scale-factor errors and the installation's three
+// lower entries dC(1,0), dC(2,0), dC(2,1) (the upper ones are zero: the body frame is the accelerometer's).
+struct AccelFitIdx {
+  static constexpr int bias = 0;
+  static constexpr int scale_factor_error = 3;
+  static constexpr int installation_lower = 6;
+  static constexpr int size = 9;
+};
+static_assert(AccelFitIdx::installation_lower + 3 == AccelFitIdx::size, "three lower installation entries");
+// The gyro fit's: scale-factor errors and the six installation entries (the bias comes from the rests).
+struct GyroFitIdx {
+  static constexpr int scale_factor_error = 0;
+  static constexpr int installation = 3;
+  static constexpr int size = 9;
+};
+static_assert(GyroFitIdx::installation + static_cast<int>(kInstallationEntries.size()) == GyroFitIdx::size,
+              "all six installation entries");
+static_assert(AccelFitIdx::size == GyroFitIdx::size, "both fits share one Levenberg-Marquardt of fixed size");
+constexpr int kFitSize = AccelFitIdx::size;
+
+// x(k) is entry fitted[k] of the triad's TriadParam vector.
+using FittedEntries = std::array<int, kFitSize>;
+
+constexpr FittedEntries accel_fitted_entries() {
+  FittedEntries fitted{};
+  for (int a = 0; a < 3; ++a) {
+    fitted[AccelFitIdx::bias + a] = TriadParam::bias + a;
+    fitted[AccelFitIdx::scale_factor_error + a] = TriadParam::scale_factor_error + a;
+  }
+  int next = AccelFitIdx::installation_lower;
+  for (int e = 0; e < static_cast<int>(kInstallationEntries.size()); ++e) {
+    const bool lower = kInstallationEntries[e].second < kInstallationEntries[e].first;
+    if (lower) fitted[next++] = TriadParam::installation + e;
+  }
+  return fitted;
+}
+
+constexpr FittedEntries gyro_fitted_entries() {
+  FittedEntries fitted{};
+  for (int a = 0; a < 3; ++a) fitted[GyroFitIdx::scale_factor_error + a] = TriadParam::scale_factor_error + a;
+  for (int e = 0; e < static_cast<int>(kInstallationEntries.size()); ++e) {
+    fitted[GyroFitIdx::installation + e] = TriadParam::installation + e;
+  }
+  return fitted;
+}
+
+constexpr FittedEntries kAccelFitted = accel_fitted_entries();
+constexpr FittedEntries kGyroFitted = gyro_fitted_entries();
 
 constexpr int kMaxIterations = 200;
 constexpr double kRelativeCostTolerance = 1e-12;  // a step that lowers the cost by less ends the fit
@@ -25,33 +68,33 @@ constexpr double kInitialDamping = 1e-3;          // lambda of the first LM step
 // dimensionless, well inside the linear range and far above round-off (O(h^2) ~ 1e-14 relative).
 constexpr double kGyroDifferenceStep = 1e-6;
 
-using Vector9 = Eigen::Matrix<double, 9, 1>;
-using Matrix9 = Eigen::Matrix<double, 9, 9>;
-using Residual = std::function<Eigen::VectorXd(const Vector9&, Eigen::MatrixXd*)>;
+using FitVector = Eigen::Matrix<double, kFitSize, 1>;
+using FitMatrix = Eigen::Matrix<double, kFitSize, kFitSize>;
+using Residual = std::function<Eigen::VectorXd(const FitVector&, Eigen::MatrixXd*)>;
 
 struct LmResult {
-  Vector9 x;
+  FitVector x;
   Eigen::VectorXd residual;
   Eigen::MatrixXd J;
   int iterations = 0;
 };
 
 /// Levenberg-Marquardt with Marquardt's scaling (Nocedal & Wright 2006, sec. 10.3, eq. 10.39).
-LmResult levenberg_marquardt(const Residual& f, const Vector9& x0, const char* what) {
+LmResult levenberg_marquardt(const Residual& f, const FitVector& x0, const char* what) {
   LmResult lm;
   lm.x = x0;
   lm.residual = f(lm.x, &lm.J);
   double cost = lm.residual.squaredNorm();
   double lambda = kInitialDamping;
   for (lm.iterations = 0; lm.iterations < kMaxIterations; ++lm.iterations) {
-    const Matrix9 JtJ = lm.J.transpose() * lm.J;
-    const Vector9 g = lm.J.transpose() * lm.residual;
+    const FitMatrix JtJ = lm.J.transpose() * lm.J;
+    const FitVector g = lm.J.transpose() * lm.residual;
     bool improved = false;
     while (lambda < 1e12) {
-      Matrix9 A = JtJ;
+      FitMatrix A = JtJ;
       A.diagonal() += lambda * JtJ.diagonal().cwiseMax(1e-300);
-      const Vector9 step = -A.ldlt().solve(g);
-      const Vector9 x_new = lm.x + step;
+      const FitVector step = -A.ldlt().solve(g);
+      const FitVector x_new = lm.x + step;
       Eigen::MatrixXd J_new;
       const Eigen::VectorXd r_new = f(x_new, &J_new);
       const double cost_new = r_new.squaredNorm();
@@ -75,33 +118,33 @@ LmResult levenberg_marquardt(const Residual& f, const Vector9& x0, const char* w
                               std::to_string(kMaxIterations) + " iterations");
 }
 
-TriadErrors with_fitted(const TriadErrors& start, const std::array<int, 9>& fitted, const Vector9& x) {
+TriadErrors with_fitted(const TriadErrors& start, const FittedEntries& fitted, const FitVector& x) {
   TriadParamVector p = pack(start);
-  for (int k = 0; k < 9; ++k) p(fitted[k]) = x(k);
+  for (int k = 0; k < kFitSize; ++k) p(fitted[k]) = x(k);
   return unpack(p);
 }
 
-Vector9 fitted_of(const TriadErrors& e, const std::array<int, 9>& fitted) {
+FitVector fitted_of(const TriadErrors& e, const FittedEntries& fitted) {
   const TriadParamVector p = pack(e);
-  Vector9 x;
-  for (int k = 0; k < 9; ++k) x(k) = p(fitted[k]);
+  FitVector x;
+  for (int k = 0; k < kFitSize; ++k) x(k) = p(fitted[k]);
   return x;
 }
 
 /// (J^T J)^-1's diagonal square roots (the rows are weighted by their sigma), times s = sqrt(sum r^2 /
 /// (m - n)) of the data rows when their scatter exceeds the sigma given (s > 1).
-Vector9 fit_sigma(const LmResult& lm, Eigen::Index data_rows) {
-  const double dof = static_cast<double>(data_rows) - 9.0;
+FitVector fit_sigma(const LmResult& lm, Eigen::Index data_rows) {
+  const double dof = static_cast<double>(data_rows - kFitSize);
   const double s2 = lm.residual.head(data_rows).squaredNorm() / std::max(dof, 1.0);
-  const Matrix9 JtJ = lm.J.transpose() * lm.J;
-  const Matrix9 cov = JtJ.ldlt().solve(Matrix9::Identity()) * std::max(s2, 1.0);
+  const FitMatrix JtJ = lm.J.transpose() * lm.J;
+  const FitMatrix cov = JtJ.ldlt().solve(FitMatrix::Identity()) * std::max(s2, 1.0);
   return cov.diagonal().cwiseMax(0.0).cwiseSqrt();
 }
 
-/// The prior's 1-sigma of the nine fitted entries (TriadParam order).
-Vector9 prior_sigma_of(const TriadSigma& prior, const std::array<int, 9>& fitted) {
-  Vector9 sigma;
-  for (int k = 0; k < 9; ++k) {
+/// The prior's 1-sigma of the fitted entries (TriadParam order).
+FitVector prior_sigma_of(const TriadSigma& prior, const FittedEntries& fitted) {
+  FitVector sigma;
+  for (int k = 0; k < kFitSize; ++k) {
     const int i = fitted[k];
     sigma(k) = i < TriadParam::scale_factor_error ? prior.bias
                : i < TriadParam::installation   ? prior.scale_factor_error
@@ -111,9 +154,9 @@ Vector9 prior_sigma_of(const TriadSigma& prior, const std::array<int, 9>& fitted
 }
 
 /// Appends the prior rows (x - x0) / sigma (entries of sigma 0: no prior) to r and J.
-void append_prior(const Vector9& x, const Vector9& x0, const Vector9& sigma, Eigen::Index at, Eigen::VectorXd& r,
+void append_prior(const FitVector& x, const FitVector& x0, const FitVector& sigma, Eigen::Index at, Eigen::VectorXd& r,
                   Eigen::MatrixXd* J) {
-  for (int k = 0; k < 9; ++k) {
+  for (int k = 0; k < kFitSize; ++k) {
     const double w = sigma(k) > 0.0 ? 1.0 / sigma(k) : 0.0;
     r(at + k) = (x(k) - x0(k)) * w;
     if (J) {
@@ -200,16 +243,16 @@ void fit_accelerometer(const MultiPositionData& data, const MultiPositionSetting
   for (const auto& [r, c] : kInstallationEntries) {
     if (c > r) accel0.installation(r, c) = 0.0;
   }
-  const Vector9 accel_x0 = fitted_of(accel0, kAccelFitted);
-  const Vector9 accel_prior = prior_sigma_of(settings.accel_prior, kAccelFitted);
+  const FitVector accel_x0 = fitted_of(accel0, kAccelFitted);
+  const FitVector accel_prior = prior_sigma_of(settings.accel_prior, kAccelFitted);
   std::vector<double> accel_sigma(n);
   for (std::size_t i = 0; i < n; ++i) {
     accel_sigma[i] = std::hypot(settings.accel_vrw / std::sqrt(data.positions[i].duration), settings.position_floor);
   }
-  const Residual accel_residual = [&](const Vector9& x, Eigen::MatrixXd* J) {
+  const Residual accel_residual = [&](const FitVector& x, Eigen::MatrixXd* J) {
     const TriadErrors a = with_fitted(accel0, kAccelFitted, x);
-    Eigen::VectorXd r(rows + 9);
-    if (J) J->resize(rows + 9, 9);
+    Eigen::VectorXd r(rows + kFitSize);
+    if (J) J->resize(rows + kFitSize, kFitSize);
     for (std::size_t i = 0; i < n; ++i) {
       const Eigen::Index row = static_cast<Eigen::Index>(i);
       const Vector3 f = compensate(a, data.positions[i].f_meas);
@@ -218,7 +261,7 @@ void fit_accelerometer(const MultiPositionData& data, const MultiPositionSetting
       if (J) {
         const TriadJacobian J_comp = compensation_jacobian(a, data.positions[i].f_meas, 1.0);
         const Eigen::Matrix<double, 1, TriadParam::size> J_row = (f / norm).transpose() * J_comp / accel_sigma[i];
-        for (int k = 0; k < 9; ++k) (*J)(row, k) = J_row(kAccelFitted[k]);
+        for (int k = 0; k < kFitSize; ++k) (*J)(row, k) = J_row(kAccelFitted[k]);
       }
     }
     append_prior(x, accel_x0, accel_prior, rows, r, J);
@@ -274,12 +317,12 @@ std::vector<double> motion_sigmas(const MultiPositionData& data, const MultiPosi
 // differences; the prior rows.
 LmResult fit_gyro_rotation(const MultiPositionData& data, const MultiPositionSettings& settings,
                            const std::vector<Vector3>& u, const std::vector<double>& gyro_sigma,
-                           const TriadErrors& gyro0, const Vector9& gyro_prior_centre) {
+                           const TriadErrors& gyro0, const FitVector& gyro_prior_centre) {
   const std::size_t n = data.positions.size();
   const Eigen::Index motion_rows = 3 * static_cast<Eigen::Index>(n - 1);
-  const Vector9 gyro_x0 = fitted_of(gyro0, kGyroFitted);
-  const Vector9 gyro_prior = prior_sigma_of(settings.gyro_prior, kGyroFitted);
-  const auto motion_residuals = [&](const Vector9& x) {
+  const FitVector gyro_x0 = fitted_of(gyro0, kGyroFitted);
+  const FitVector gyro_prior = prior_sigma_of(settings.gyro_prior, kGyroFitted);
+  const auto motion_residuals = [&](const FitVector& x) {
     const TriadErrors gyro = with_fitted(gyro0, kGyroFitted, x);
     Eigen::VectorXd r(motion_rows);
     for (std::size_t i = 0; i + 1 < n; ++i) {
@@ -288,14 +331,14 @@ LmResult fit_gyro_rotation(const MultiPositionData& data, const MultiPositionSet
     }
     return r;
   };
-  const Residual gyro_residual = [&](const Vector9& x, Eigen::MatrixXd* J) {
-    Eigen::VectorXd r(motion_rows + 9);
+  const Residual gyro_residual = [&](const FitVector& x, Eigen::MatrixXd* J) {
+    Eigen::VectorXd r(motion_rows + kFitSize);
     r.head(motion_rows) = motion_residuals(x);
     if (J) {
-      J->resize(motion_rows + 9, 9);
-      for (int k = 0; k < 9; ++k) {
-        Vector9 xp = x;
-        Vector9 xm = x;
+      J->resize(motion_rows + kFitSize, kFitSize);
+      for (int k = 0; k < kFitSize; ++k) {
+        FitVector xp = x;
+        FitVector xm = x;
         xp(k) += kGyroDifferenceStep;
         xm(k) -= kGyroDifferenceStep;
         J->block(0, k, motion_rows, 1) = (motion_residuals(xp) - motion_residuals(xm)) / (2.0 * kGyroDifferenceStep);
@@ -323,7 +366,7 @@ MultiPositionFit fit_multi_position(const MultiPositionData& data, const MultiPo
   // Two rounds of 2. and 3.: Earth rate's vertical component enters the rests' mean rate through the
   // scale factors and installation, known only after step 3; the second round removes it with the fitted ones.
   TriadErrors gyro0 = gyro_start;
-  const Vector9 gyro_prior_centre = fitted_of(gyro_start, kGyroFitted);
+  const FitVector gyro_prior_centre = fitted_of(gyro_start, kGyroFitted);
   const Eigen::Index motion_rows = 3 * static_cast<Eigen::Index>(n - 1);
   const std::vector<double> gyro_sigma = motion_sigmas(data, settings);
   LmResult gyro_lm;
