@@ -97,9 +97,13 @@ class ExtraSensorIntegrator {
  public:
   ExtraSensorIntegrator(const TurntableTrajectory& trajectory, const ImuParameters& truth, const ImuExtraErrors& extra,
                         const Vector3& table_lever_arm, const IncrementTolerance& tolerance)
-      : trajectory_(trajectory), truth_(truth), extra_(extra), table_lever_arm_(table_lever_arm), tolerance_(tolerance) {
-    C_a_inverse_ = (Matrix3::Identity() + truth.accelerometer.installation).inverse();
-    C_g_inverse_ = (Matrix3::Identity() + truth.gyro.installation).inverse();
+      : trajectory_(trajectory),
+        truth_(truth),
+        extra_(extra),
+        table_lever_arm_(table_lever_arm),
+        tolerance_(tolerance),
+        C_a_(Matrix3::Identity() + truth.accelerometer.installation),
+        C_g_(Matrix3::Identity() + truth.gyro.installation) {
     gyro_nonlinear_ = has_gyro_nonlinearity(extra);
     accel_nonlinear_ = !extra.accel_cubic_scale_factor.isZero(0.0) || !extra.accel_cross_coupling.isZero(0.0);
     // Each accelerometer's position from the table centre (column i = r_t + r_i).
@@ -126,12 +130,12 @@ class ExtraSensorIntegrator {
   // a_i int |u_i| + c_i int u_i |u_i| over the window, u = (I + dC_g)^-1 (omega_ib_b + G f_imu).
   Vector3 gyro_nonlinear_terms(double t0, double length) const {
     const Vector3 r_t = table_lever_arm_;
-    const Matrix3 Ci = C_g_inverse_;
+    const Eigen::PartialPivLU<Matrix3>& C_g = C_g_;
     const Matrix3 G = extra_.gyro_g_sensitivity;
-    const std::array<double, 6> x = integrate<6>(t0, length, [&r_t, &Ci, &G](const TurntableKinematics& k, std::array<double, 6>& d,
+    const std::array<double, 6> x = integrate<6>(t0, length, [&r_t, &C_g, &G](const TurntableKinematics& k, std::array<double, 6>& d,
                                                                      const Vector3& omega, const Vector3& omega_dot) {
       const Vector3 f = k.f_ib_b + omega.cross(omega.cross(r_t)) + omega_dot.cross(r_t);
-      const Vector3 u = Ci * (k.omega_ib_b + G * f);
+      const Vector3 u = C_g.solve(k.omega_ib_b + G * f);
       d = {std::abs(u.x()), std::abs(u.y()), std::abs(u.z()), u.x() * std::abs(u.x()), u.y() * std::abs(u.y()), u.z() * std::abs(u.z())};
     });
     Vector3 out;
@@ -145,10 +149,10 @@ class ExtraSensorIntegrator {
   // K3_i int u_i^3 + sum_{j != i} K_ij int u_i u_j over the window (smooth part).
   Vector3 accelerometer_nonlinear_terms(double t0, double length) const {
     const Matrix3& r = lever_arm_from_centre_;
-    const Matrix3 Ci = C_a_inverse_;
-    const std::array<double, 6> x = integrate<6>(t0, length, [&r, &Ci](const TurntableKinematics& k, std::array<double, 6>& d,
+    const Eigen::PartialPivLU<Matrix3>& C_a = C_a_;
+    const std::array<double, 6> x = integrate<6>(t0, length, [&r, &C_a](const TurntableKinematics& k, std::array<double, 6>& d,
                                                                 const Vector3& omega, const Vector3& omega_dot) {
-      const Vector3 u = Ci * (k.f_ib_b + size_effect(r, omega, omega_dot));
+      const Vector3 u = C_a.solve(k.f_ib_b + size_effect(r, omega, omega_dot));
       d = {u.x() * u.x() * u.x(), u.y() * u.y() * u.y(), u.z() * u.z() * u.z(), u.x() * u.y(), u.x() * u.z(), u.y() * u.z()};
     });
     const Matrix3& K = extra_.accel_cross_coupling;
@@ -163,17 +167,17 @@ class ExtraSensorIntegrator {
   Vector3 accelerometer(double t0, double length) const {
     const double t1 = t0 + length;
     const Matrix3& r = lever_arm_from_centre_;
-    const Matrix3 Ci = C_a_inverse_;
-    std::array<double, 6> x = integrate<6>(t0, length, [&r, &Ci](const TurntableKinematics& k, std::array<double, 6>& d,
+    const Eigen::PartialPivLU<Matrix3>& C_a = C_a_;
+    std::array<double, 6> x = integrate<6>(t0, length, [&r, &C_a](const TurntableKinematics& k, std::array<double, 6>& d,
                                                             const Vector3& omega, const Vector3& omega_dot) {
-      const Vector3 u = Ci * (k.f_ib_b + size_effect(r, omega, omega_dot));
+      const Vector3 u = C_a.solve(k.f_ib_b + size_effect(r, omega, omega_dot));
       d = {u.x(), u.y(), u.z(), u.x() * u.x(), u.y() * u.y(), u.z() * u.z()};
     });
     // Impulses of the rate jumps inside the window (linear in the jump: their sum at once).
     const Vector3 jump = rate_jumps(t0, t1);
     Vector3 impulse;
     for (int a = 0; a < 3; ++a) impulse(a) = jump.cross(r.col(a))(a);
-    const Vector3 du = Ci * impulse;
+    const Vector3 du = C_a.solve(impulse);
     for (int a = 0; a < 3; ++a) x[static_cast<std::size_t>(a)] += du(a);
     const TriadErrors& e = truth_.accelerometer;
     Vector3 dv;
@@ -257,8 +261,8 @@ class ExtraSensorIntegrator {
   ImuExtraErrors extra_;
   Vector3 table_lever_arm_;
   IncrementTolerance tolerance_;
-  Matrix3 C_a_inverse_;
-  Matrix3 C_g_inverse_;
+  Eigen::PartialPivLU<Matrix3> C_a_;  // I + dC_a: u = (I + dC_a)^-1 f_eff by a solve
+  Eigen::PartialPivLU<Matrix3> C_g_;  // I + dC_g
   Matrix3 lever_arm_from_centre_;
   bool gyro_nonlinear_ = false;
   bool accel_nonlinear_ = false;
