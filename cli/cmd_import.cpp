@@ -68,7 +68,7 @@ std::pair<std::string, std::string> triad_pair(const std::string& text, const st
     } else if (key == "accelerometer") {
       accel = item.substr(eq + 1);
     } else {
-      throw std::invalid_argument(option + ": expected gyro=VALUE,accelerometer=VALUE, got \"" + item + "\"");
+      throw io::UsageError(option + ": expected gyro=VALUE,accelerometer=VALUE, got \"" + item + "\"");
     }
     begin = comma + 1;
   }
@@ -91,14 +91,14 @@ Vector3 count_zero_of(const std::string& text) {
       used = 0;
     }
     if (used == 0 || used != item.size() || !std::isfinite(v)) {
-      throw std::invalid_argument("--count-zero: expected a count or three counts a:b:c, got \"" + text + "\"");
+      throw io::UsageError("--count-zero: expected a count or three counts a:b:c, got \"" + text + "\"");
     }
     if (n < 3) z(n) = v;
     ++n;
     begin = colon + 1;
   }
   if (n == 1) z.setConstant(z(0));
-  if (n != 1 && n != 3) throw std::invalid_argument("--count-zero: expected a count or three counts a:b:c, got \"" + text + "\"");
+  if (n != 1 && n != 3) throw io::UsageError("--count-zero: expected a count or three counts a:b:c, got \"" + text + "\"");
   return z;
 }
 
@@ -107,11 +107,15 @@ interop::CountConversion count_conversion(const ImportOptions& options) {
   if (!options.count_weight.empty()) {
     const auto [gyro, accel] = triad_pair(options.count_weight, "--count-weight", false);
     if (gyro.empty() || accel.empty()) {
-      throw std::invalid_argument("--count-weight: expected both gyro=QUANTITY and accelerometer=QUANTITY");
+      throw io::UsageError("--count-weight: expected both gyro=QUANTITY and accelerometer=QUANTITY");
     }
-    c.gyro_weight = io::parse_quantity(gyro, io::Dimension::angular_rate);
-    c.accel_weight = io::parse_quantity(accel, io::Dimension::acceleration);
-    if (!(c.gyro_weight > 0.0) || !(c.accel_weight > 0.0)) throw std::invalid_argument("--count-weight: expected positive weights");
+    try {
+      c.gyro_weight = io::parse_quantity(gyro, io::Dimension::angular_rate);
+      c.accel_weight = io::parse_quantity(accel, io::Dimension::acceleration);
+    } catch (const std::invalid_argument& e) {
+      throw io::UsageError("--count-weight: " + std::string(e.what()));
+    }
+    if (!(c.gyro_weight > 0.0) || !(c.accel_weight > 0.0)) throw io::UsageError("--count-weight: expected positive weights");
   }
   if (!options.count_zero.empty()) {
     const auto [gyro, accel] = triad_pair(options.count_zero, "--count-zero", true);
@@ -135,10 +139,14 @@ io::Site site_of(const ImportOptions& options) {
     }
     begin = comma + 1;
   }
-  if (v.size() != 3) throw std::invalid_argument("--site: expected LATITUDE_DEG,LONGITUDE_DEG,HEIGHT_M, got \"" + options.site + "\"");
+  if (v.size() != 3) throw io::UsageError("--site: expected LATITUDE_DEG,LONGITUDE_DEG,HEIGHT_M, got \"" + options.site + "\"");
   nlohmann::json j = {{"latitude_deg", v[0]}, {"longitude_deg", v[1]}, {"height_m", v[2]}};
   j["gravity_mps2"] = options.gravity > 0.0 ? nlohmann::json(options.gravity) : nlohmann::json(nullptr);
-  return io::read_site(io::JsonView(j, "--site"));
+  try {
+    return io::read_site(io::JsonView(j, "--site"));
+  } catch (const io::InputError& e) {  // a latitude outside [-90, 90] and the like
+    throw io::UsageError(e.what());
+  }
 }
 
 // The manifest of an imported run: imu.csv by its path from the manifest's folder, no reference.
@@ -159,12 +167,12 @@ int run_logger_import(const ImportOptions& options) {
   const std::optional<double> rate = options.rate_hz > 0.0 ? std::optional<double>(options.rate_hz) : std::nullopt;
   const std::size_t expected_files = options.format == "imu_tk" ? 2 : 1;
   if (options.inputs.size() != expected_files) {
-    throw std::invalid_argument(options.format + ": expected " +
+    throw io::UsageError(options.format + ": expected " +
                                 (expected_files == 2 ? std::string("two files, ACC GYRO") : std::string("one file")) +
                                 ", got " + std::to_string(options.inputs.size()));
   }
   if (!options.manifest.empty() && options.site.empty() && options.format != "psins-imu") {
-    throw std::invalid_argument("--manifest: expected --site LAT,LON,H (the manifest's site; the logger does not record it)");
+    throw io::UsageError("--manifest: expected --site LAT,LON,H (the manifest's site; the logger does not record it)");
   }
   io::ImuLayout layout;
   std::optional<io::Site> site;
@@ -178,9 +186,9 @@ int run_logger_import(const ImportOptions& options) {
     tk.keep_counts = options.keep_counts;
     tk.allow_gaps = options.allow_gaps;
     if (tk.keep_counts) {
-      if (options.manifest.empty()) throw std::invalid_argument("--keep-counts: expected --manifest (it says the columns are counts)");
+      if (options.manifest.empty()) throw io::UsageError("--keep-counts: expected --manifest (it says the columns are counts)");
       if (!(tk.counts.gyro_weight > 0.0)) {
-        throw std::invalid_argument("--keep-counts: expected --count-weight (the manifest's count_weight)");
+        throw io::UsageError("--keep-counts: expected --count-weight (the manifest's count_weight)");
       }
       layout.gyro = io::imu_adc_count_unit(tk.counts.gyro_weight, tk.counts.gyro_zero);
       layout.accelerometer = io::imu_adc_count_unit(tk.counts.accel_weight, tk.counts.accel_zero);
@@ -229,7 +237,7 @@ int run_logger_import(const ImportOptions& options) {
 int run_import(const ImportOptions& options) {
   if (options.format != "psins") return run_logger_import(options);
   if (options.inputs.size() != 1) {
-    throw std::invalid_argument("psins: expected one file, got " + std::to_string(options.inputs.size()));
+    throw io::UsageError("psins: expected one file, got " + std::to_string(options.inputs.size()));
   }
   interop::PsinsImportOptions psins;
   if (options.rate_hz > 0.0) psins.rate_hz = options.rate_hz;

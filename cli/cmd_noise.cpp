@@ -13,6 +13,7 @@
 
 #include "commands.hpp"
 #include "engineering_units.hpp"
+#include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
 #include "sinscal/io/unit_strings.hpp"
 #include "sinscal/noise/imu_noise.hpp"
@@ -31,15 +32,15 @@ struct NoiseOptions {
   std::string min_dwell;          // shortest dwell, a time (empty: 10 s, else 2 s)
 };
 
-// A quantity option ("1 deg/s"); std::invalid_argument naming the option.
+// A quantity option ("1 deg/s"); io::UsageError naming the option (exit status 2).
 double positive_quantity(const std::string& text, io::Dimension dimension, const std::string& option) {
   double x = 0.0;
   try {
     x = io::parse_quantity(text, dimension);
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(option + ": " + e.what());
+    throw io::UsageError(option + ": " + e.what());
   }
-  if (!(x > 0.0)) throw std::invalid_argument(option + ": expected a positive value, got \"" + text + "\"");
+  if (!(x > 0.0)) throw io::UsageError(option + ": expected a positive value, got \"" + text + "\"");
   return x;
 }
 

@@ -68,9 +68,9 @@ int run_simulate(const SimulateOptions& options) {
     try {
       request.clock_jitter = io::parse_quantity(options.clock_jitter, io::Dimension::time);
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument("--clock-jitter: " + std::string(e.what()));
+      throw io::UsageError("--clock-jitter: " + std::string(e.what()));
     }
-    if (!(request.clock_jitter > 0.0)) throw std::invalid_argument("--clock-jitter: expected a positive time");
+    if (!(request.clock_jitter > 0.0)) throw io::UsageError("--clock-jitter: expected a positive time");
   }
   request.clock_jitter_fraction = options.jittered_rows;
   if (!options.quiet) {

@@ -77,6 +77,9 @@ int run_parsed_command(const CommandList& commands) {
         return command.run();
       }
     }
+  } catch (const sinscal::io::UsageError& e) {  // an option's value found bad after parsing: as CLI11's own
+    std::cerr << "sinscal: error: " << e.what() << "\nRun with --help for more information.\n";
+    return 2;
   } catch (const std::exception& e) {  // io::InputError included: it names the file and the line
     std::cerr << "sinscal: error: " << e.what() << "\n";
     return 1;

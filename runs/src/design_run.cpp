@@ -75,9 +75,9 @@ double parse_budget(const std::string& text) {
   try {
     duration = io::parse_quantity(text, io::Dimension::time);
   } catch (const std::invalid_argument& e) {
-    throw io::InputError("--duration: " + std::string(e.what()));
+    throw io::UsageError("--duration: " + std::string(e.what()));
   }
-  if (!(duration > 0.0)) throw io::InputError("--duration: expected a positive duration, got \"" + text + "\"");
+  if (!(duration > 0.0)) throw io::UsageError("--duration: expected a positive duration, got \"" + text + "\"");
   return duration;
 }
 
@@ -96,7 +96,7 @@ std::vector<double> frontier_durations(const std::string& frontier, double durat
       if (!(d > 0.0)) throw std::invalid_argument("expected a positive duration");
       durations.push_back(d);
     } catch (const std::invalid_argument& e) {
-      throw io::InputError("--frontier: \"" + item + "\": " + e.what());
+      throw io::UsageError("--frontier: \"" + item + "\": " + e.what());
     }
   }
   return durations;
@@ -184,9 +184,9 @@ DesignOutcome design_run(const DesignRequest& o) {
   DesignOutcome outcome;
   outcome.budget = parse_budget(o.duration);
   (void)frontier_durations(o.frontier, outcome.budget);  // bad durations fail before the work
-  if (o.out_path.empty()) throw io::InputError("--out: expected a file name for the designed sequence");
-  if (!(o.allowed_excess >= 0.0)) throw io::InputError("--allow-worse: expected a percentage of at least 0");
-  if (o.evaluations < 1) throw io::InputError("--evaluations: expected at least 1, got " + std::to_string(o.evaluations));
+  if (o.out_path.empty()) throw io::UsageError("--out: expected a file name for the designed sequence");
+  if (!(o.allowed_excess >= 0.0)) throw io::UsageError("--allow-worse: expected a percentage of at least 0");
+  if (o.evaluations < 1) throw io::UsageError("--evaluations: expected at least 1, got " + std::to_string(o.evaluations));
 
   const TurntableSequence baseline = io::load_sequence(o.baseline_path);
   outcome.table = load_table(o.table_path);

@@ -90,10 +90,10 @@ nlohmann::json observability_report_to_json(const ObservabilityReport& r, const 
 std::optional<double> program_angle_sigma(const std::optional<double>& program_sigma_deg, Observation observe) {
   if (!program_sigma_deg) return std::nullopt;
   if (!(*program_sigma_deg > 0.0)) {
-    throw io::InputError("--program-sigma-deg: expected a positive 1-sigma of the commanded angles [deg]");
+    throw io::UsageError("--program-sigma-deg: expected a positive 1-sigma of the commanded angles [deg]");
   }
   if (observe != Observation::velocity) {
-    throw io::InputError("--program-sigma-deg: the program reference observes the velocity and the commanded "
+    throw io::UsageError("--program-sigma-deg: the program reference observes the velocity and the commanded "
                          "attitude changes: expected --observe velocity");
   }
   return *program_sigma_deg * units::kDeg;

@@ -131,12 +131,12 @@ void check_clock_jitter(const SimulateRequest& options, const io::ImuLayout& lay
   if (!(options.clock_jitter > 0.0)) return;
   const bool rates = layout.gyro.kind == io::ImuOutputKind::rate && layout.accelerometer.kind == io::ImuOutputKind::rate;
   if (!rates) {
-    throw io::InputError("--clock-jitter: expected rates in imu.csv for both triads (--imu-units, e.g. "
+    throw io::UsageError("--clock-jitter: expected rates in imu.csv for both triads (--imu-units, e.g. "
                          "gyro=rad/s,accelerometer=m/s^2): a host clock stamps a sensor's rates");
   }
   if (!(options.clock_jitter <= 0.4 * nominal_interval) || !(options.clock_jitter_fraction >= 0.0) ||
       !(options.clock_jitter_fraction <= 1.0)) {
-    throw io::InputError("--clock-jitter: expected a jitter of at most 0.4 sample intervals (" +
+    throw io::UsageError("--clock-jitter: expected a jitter of at most 0.4 sample intervals (" +
                          io::format_double(0.4 * nominal_interval) + " s) on a fraction of the rows in [0, 1]");
   }
 }

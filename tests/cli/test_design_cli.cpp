@@ -123,7 +123,7 @@ TEST_CASE("design rejects bad input with the file, the place and what was expect
     return run_command(argv);
   };
   const CommandResult unit = design({"--duration", "40 parsecs"});
-  CHECK(unit.exit_status == 1);
+  CHECK(unit.exit_status == 2);  // a bad option value: usage (docs/formats.md section 7)
   CHECK_THAT(unit.err, Catch::Contains("--duration") && Catch::Contains("unknown unit"));
 
   const CommandResult short_budget = design({"--duration", "5 s"});

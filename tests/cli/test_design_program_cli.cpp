@@ -91,7 +91,7 @@ TEST_CASE("design --program-sigma-deg refuses a recorded attitude's observations
   const CommandResult attitude = run_command({kExe, "design", "--duration", "10 min", "--program-sigma-deg", "0.001",
                                               "--out", dir.file("seq.json"), "--evaluations", "1"});
   INFO(attitude.describe());
-  CHECK(attitude.exit_status == 1);
+  CHECK(attitude.exit_status == 2);  // options that do not go together: usage (docs/formats.md section 7)
   CHECK_THAT(attitude.err, Catch::Contains("--program-sigma-deg") && Catch::Contains("expected --observe velocity"));
   const CommandResult zero = run_command({kExe, "design", "--duration", "10 min", "--observe", "velocity",
                                           "--program-sigma-deg", "0", "--out", dir.file("seq.json"), "--evaluations", "1"});

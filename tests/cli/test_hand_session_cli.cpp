@@ -79,7 +79,7 @@ TEST_CASE("simulate: a hand session with a host clock's jitter", "[cli][simulate
   // The jitter needs rates.
   const CommandResult increments = run_command({kExe, "simulate", dir.file("hand.json"), "--imu", "mems_grade", "--out",
                                                 dir.file("bad"), "--clock-jitter", "1 ms", "--quiet"});
-  CHECK(increments.exit_status == 1);
+  CHECK(increments.exit_status == 2);  // options that do not go together: usage (docs/formats.md section 7)
   CHECK_THAT(increments.err, Catch::Contains("--clock-jitter") && Catch::Contains("rates"));
 }
 

@@ -30,6 +30,6 @@ TEST_CASE("observability --program-sigma-deg: imupos19 with the program is of fu
 TEST_CASE("observability --program-sigma-deg: with --observe velocity+attitude is an error", "[cli][observability][program]") {
   const CommandResult r = run_command({kExe, "observability", "imupos19", "--program-sigma-deg", "0.001"});
   INFO(r.describe());
-  CHECK(r.exit_status == 1);
+  CHECK(r.exit_status == 2);  // options that do not go together: usage (docs/formats.md section 7)
   CHECK_THAT(r.err, Catch::Contains("expected --observe velocity"));
 }

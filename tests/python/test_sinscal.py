@@ -314,7 +314,7 @@ def test_design_program_sigma_equals_the_executable_byte_for_byte(tmp_path, monk
     assert plain["baseline"]["predicted_sigma"] != r["baseline"]["predicted_sigma"]
     # The checks are design_run's, with the command's messages.
     cli = run_cli("design", "--duration", "6 min", "--out", "x.json", "--program-sigma-deg", "0.01", cwd=tmp_path)
-    assert cli.returncode == 1
+    assert cli.returncode == 2  # options that do not go together: bad usage
     with pytest.raises(sinscal.InputError, match=r"^--program-sigma-deg: .*expected --observe velocity$") as error:
         sinscal.design("6 min", tmp_path / "x.json", program_sigma_deg=0.01, evaluations=1, frontier="none")
     assert str(error.value) in cli.stderr
