@@ -13,9 +13,7 @@
 
 #include "commands.hpp"
 #include "engineering_units.hpp"
-#include "sinscal/io/errors.hpp"
 #include "sinscal/io/format.hpp"
-#include "sinscal/io/unit_strings.hpp"
 #include "sinscal/noise/imu_noise.hpp"
 #include "sinscal/runs/noise_run.hpp"
 
@@ -27,22 +25,8 @@ struct NoiseOptions {
   std::string input;      // IMU.csv or RUN.json
   std::string json_path;  // empty: no JSON
   std::string csv_path;   // empty: no CSV
-  std::string still_level;        // gyro still level, a quantity (empty: the data's)
-  std::string accel_still_level;  // accelerometer still level (empty: the data's)
-  std::string min_dwell;          // shortest dwell, a time (empty: 10 s, else 2 s)
+  runs::NoiseLevels levels;  // --still-level, --accel-still-level, --min-dwell as given
 };
-
-// A quantity option ("1 deg/s"); io::UsageError naming the option (exit status 2).
-double positive_quantity(const std::string& text, io::Dimension dimension, const std::string& option) {
-  double x = 0.0;
-  try {
-    x = io::parse_quantity(text, dimension);
-  } catch (const std::invalid_argument& e) {
-    throw io::UsageError(option + ": " + e.what());
-  }
-  if (!(x > 0.0)) throw io::UsageError(option + ": expected a positive value, got \"" + text + "\"");
-  return x;
-}
 
 /// A term as the table names it.
 struct TermName {
@@ -86,20 +70,8 @@ void print_triad(std::ostream& out, const noise::ImuNoise& result, std::size_t f
 }
 
 int run_noise(const NoiseOptions& options) {
-  runs::NoiseRequest request{options.input, options.json_path, options.csv_path, {}};
-  if (!options.still_level.empty()) {
-    request.config.dwells.gyro_still_level =
-        positive_quantity(options.still_level, io::Dimension::angular_rate, "--still-level");
-  }
-  if (!options.accel_still_level.empty()) {
-    request.config.dwells.accel_still_level =
-        positive_quantity(options.accel_still_level, io::Dimension::acceleration, "--accel-still-level");
-  }
-  if (!options.min_dwell.empty()) {
-    // The shortest dwell given: no fallback to a shorter one.
-    request.config.dwells.min_dwell_duration = positive_quantity(options.min_dwell, io::Dimension::time, "--min-dwell");
-    request.config.short_dwell_duration = request.config.dwells.min_dwell_duration;
-  }
+  const runs::NoiseRequest request{options.input, options.json_path, options.csv_path,
+                                   runs::noise_config_of(options.levels)};
   const runs::NoiseOutcome outcome = runs::noise_run(request);
   const runs::ImuRecording& recording = outcome.recording;
   const noise::ImuNoise& result = outcome.result;
@@ -148,14 +120,14 @@ void add_noise_command(CLI::App& app, CommandList& commands) {
                   "m/s^2) to this file, atomically")
       ->type_name("ALLAN.csv")
       ->check(non_empty);
-  sub->add_option("--still-level", options->still_level,
+  sub->add_option("--still-level", options->levels.still_level,
                   "the gyro's still level (e.g. \"0.5 deg/s\"): blocks of 1 s closer to rest are still; default: the "
                   "data's own (median + 10 MAD, within 2 deg/h .. 1 deg/s)")
       ->type_name("RATE");
-  sub->add_option("--accel-still-level", options->accel_still_level,
+  sub->add_option("--accel-still-level", options->levels.accel_still_level,
                   "the accelerometers' still level on | |f| - g | (e.g. \"0.01 m/s^2\"); default: the data's own")
       ->type_name("ACCELERATION");
-  sub->add_option("--min-dwell", options->min_dwell,
+  sub->add_option("--min-dwell", options->levels.min_dwell,
                   "the shortest still segment used (e.g. \"2 s\"); default 10 s, or 2 s when no 10 s segment exists")
       ->type_name("TIME");
   commands.push_back({sub, [options] { return run_noise(*options); }});

@@ -198,12 +198,14 @@ py::dict allan_arrays(const noise::ImuNoise& result) {
   return curves;
 }
 
-py::tuple py_noise(const std::string& input, const std::string& json, const std::string& csv, bool curves) {
+py::tuple py_noise(const std::string& input, const std::string& json, const std::string& csv, bool curves,
+                   const std::string& still_level, const std::string& accel_still_level, const std::string& min_dwell) {
   std::string text;
   runs::NoiseOutcome outcome;
   {
     py::gil_scoped_release release;
-    outcome = runs::noise_run({input, json, csv, {}});
+    const noise::NoiseConfig config = runs::noise_config_of({still_level, accel_still_level, min_dwell});
+    outcome = runs::noise_run({input, json, csv, config});
     text = io::dump_json(outcome.json);
   }
   return py::make_tuple(text, curves ? py::object(allan_arrays(outcome.result)) : py::object(py::none()));
@@ -341,7 +343,8 @@ PYBIND11_MODULE(_sinscal, m) {
         py::arg("innovations_csv"));
   m.def("observability", &py_observability, py::arg("sequence"), py::arg("observe"), py::arg("model"),
         py::arg("config"), py::arg("terms"), py::arg("rank_safety"), py::arg("information_floor"));
-  m.def("noise", &py_noise, py::arg("input"), py::arg("json"), py::arg("csv"), py::arg("curves"));
+  m.def("noise", &py_noise, py::arg("input"), py::arg("json"), py::arg("csv"), py::arg("curves"), py::arg("still_level"),
+        py::arg("accel_still_level"), py::arg("min_dwell"));
   m.def("design", &py_design, py::arg("duration"), py::arg("out"), py::arg("json"), py::arg("observe"),
         py::arg("model"), py::arg("terms"), py::arg("config"), py::arg("table"), py::arg("baseline"), py::arg("seed"),
         py::arg("evaluations"), py::arg("frontier"), py::arg("allow_worse"), py::arg("program_sigma_deg"));

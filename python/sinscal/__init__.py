@@ -40,6 +40,17 @@ def _path(value, what):
     return value
 
 
+def _quantity(value):
+    """A quantity option as the command line takes it: "0.5 deg/s" as given, a number as its SI value, None: ""."""
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        raise TypeError(f'expected a quantity such as "2 s" or a number, got {value!r}')
+    if isinstance(value, (int, float)):
+        return repr(float(value))
+    return str(value)
+
+
 def _observe(value):
     """observe= as an Observation: the enum itself, a name ("velocity+attitude") read by the
     command line's table, or None (the command's default)."""
@@ -153,7 +164,7 @@ def observability(sequence, **options):
     return result
 
 
-def noise(recording, json=None, csv=None, allan=False):
+def noise(recording, json=None, csv=None, allan=False, still_level=None, accel_still_level=None, min_dwell=None):
     """Allan deviation and noise terms of a recording, as ``sinscal noise RECORDING --json ... --csv ...``.
 
     recording: an imu.csv (increments in rad and m/s) or a run.json (its imu.csv in the manifest's
@@ -165,9 +176,15 @@ def noise(recording, json=None, csv=None, allan=False):
     "dwells", "source". With allan=True also r["allan"] = {"tau_s", "independent_clusters",
     "relative_sigma": arrays (points), "gyro" [rad/s], "accelerometer" [m/s^2]: arrays (points x 3)},
     the curves the --csv file holds.
+
+    still_level, accel_still_level and min_dwell are the command's --still-level, --accel-still-level
+    and --min-dwell: a quantity with its unit ("0.5 deg/s", "0.01 m/s^2", "2 s") or a number in SI
+    units (rad/s, m/s^2, s); None: the default (the data's own still levels; dwells of 10 s, else 2 s).
+    A value that is not positive or not of the option's dimension raises sinscal.InputError.
     """
     text, curves = _sinscal.noise(_path(recording, "recording"), "" if json is None else _path(json, "json"),
-                                  "" if csv is None else _path(csv, "csv"), bool(allan))
+                                  "" if csv is None else _path(csv, "csv"), bool(allan),
+                                  _quantity(still_level), _quantity(accel_still_level), _quantity(min_dwell))
     result = _json.loads(text)
     if allan:
         result["allan"] = curves

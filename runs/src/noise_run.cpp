@@ -11,6 +11,7 @@
 #include "sinscal/io/imu_csv.hpp"
 #include "sinscal/io/imu_layout.hpp"
 #include "sinscal/io/run_manifest.hpp"
+#include "sinscal/io/unit_strings.hpp"
 #include "sinscal/runs/calibration_sources.hpp"
 
 namespace sinscal::runs {
@@ -163,6 +164,37 @@ std::string allan_to_csv(const noise::ImuNoise& result) {
     writer.flush();
   }
   return out.str();
+}
+
+namespace {
+
+double positive_quantity(const std::string& text, io::Dimension dimension, const std::string& option) {
+  double x = 0.0;
+  try {
+    x = io::parse_quantity(text, dimension);
+  } catch (const std::invalid_argument& e) {
+    throw io::UsageError(option + ": " + e.what());
+  }
+  if (!(x > 0.0)) throw io::UsageError(option + ": expected a positive value, got \"" + text + "\"");
+  return x;
+}
+
+}  // namespace
+
+noise::NoiseConfig noise_config_of(const NoiseLevels& levels) {
+  noise::NoiseConfig config;
+  if (!levels.still_level.empty()) {
+    config.dwells.gyro_still_level = positive_quantity(levels.still_level, io::Dimension::angular_rate, "--still-level");
+  }
+  if (!levels.accel_still_level.empty()) {
+    config.dwells.accel_still_level =
+        positive_quantity(levels.accel_still_level, io::Dimension::acceleration, "--accel-still-level");
+  }
+  if (!levels.min_dwell.empty()) {
+    config.dwells.min_dwell_duration = positive_quantity(levels.min_dwell, io::Dimension::time, "--min-dwell");
+    config.short_dwell_duration = config.dwells.min_dwell_duration;
+  }
+  return config;
 }
 
 NoiseOutcome noise_run(const NoiseRequest& request) {

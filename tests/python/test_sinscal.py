@@ -8,6 +8,7 @@ imported module must come from (the installed prefix).
 import _thread
 import concurrent.futures
 import json
+import math
 import os
 import subprocess
 import threading
@@ -243,6 +244,46 @@ def test_noise_errors_name_the_file_and_line(runs, tmp_path):
     assert str(error.value).startswith(f"{reference}: line 1: expected the header line")
     with pytest.raises(sinscal.InputError, match="no_such_run.json"):
         sinscal.noise(tmp_path / "no_such_run.json")
+
+
+# The still levels and the shortest dwell of `sinscal noise`: the module passes them as the command's
+# options; the --json file records the thresholds used (SI).
+NOISE_LEVELS = {"still_level": "0.5 deg/s", "accel_still_level": "0.05 m/s^2", "min_dwell": "20 s"}
+
+
+def test_noise_still_levels_and_min_dwell_as_the_executable(runs, tmp_path):
+    _, made = runs
+    result = run_cli("noise", made[1], "--json", "cli.json", "--still-level", NOISE_LEVELS["still_level"],
+                     "--accel-still-level", NOISE_LEVELS["accel_still_level"], "--min-dwell",
+                     NOISE_LEVELS["min_dwell"], cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    r = sinscal.noise(made[1], json=tmp_path / "py.json", **NOISE_LEVELS)
+    assert (tmp_path / "py.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
+    detection = r["dwell_detection"]
+    assert detection["gyro_still_level_rad_s"] == 0.5 * math.pi / 180.0  # "0.5 deg/s": x * (pi / 180) / 1
+    assert detection["accelerometer_still_level_mps2"] == 0.05
+    assert detection["min_dwell_s"] == 20.0
+    default = sinscal.noise(made[1])["dwell_detection"]
+    assert default["gyro_still_level_rad_s"] != detection["gyro_still_level_rad_s"]
+    assert default["min_dwell_s"] == 10.0
+    # Numbers are SI values, as a bare number on the command line.
+    assert sinscal.noise(made[1], min_dwell=20)["dwell_detection"]["min_dwell_s"] == 20.0
+    # The short sequence's one dwell (29 s) is shorter than 40 s: no segment to analyse.
+    with pytest.raises(sinscal.InputError, match="still"):
+        sinscal.noise(made[1], min_dwell="40 s")
+
+
+def test_noise_bad_levels_are_the_executables_usage_errors(runs, tmp_path):
+    _, made = runs
+    for option, value in (("min_dwell", "-2 s"), ("still_level", "1 deg"), ("accel_still_level", "fast")):
+        with pytest.raises(sinscal.InputError) as error:
+            sinscal.noise(made[1], **{option: value})
+        cli = run_cli("noise", made[1], "--" + option.replace("_", "-"), value, cwd=tmp_path)
+        assert cli.returncode == 2, cli.stderr
+        assert str(error.value) in cli.stderr
+        assert str(error.value).startswith("--" + option.replace("_", "-") + ": ")
+    with pytest.raises(TypeError):
+        sinscal.noise(made[1], min_dwell=True)
 
 
 # A design budget that takes about a second: a 6-minute program, a dozen candidates, a 4-minute

@@ -32,6 +32,20 @@ struct NoiseRequest {
   noise::NoiseConfig config;  // the still levels and the shortest dwell (docs/noise.md)
 };
 
+/// The still levels and the shortest dwell as `sinscal noise` and sinscal.noise() take them: a
+/// quantity with its unit ("0.5 deg/s", "0.01 m/s^2", "2 s"; a bare number is SI), empty for the
+/// default (docs/noise.md).
+struct NoiseLevels {
+  std::string still_level;        // --still-level: the gyro's still level, an angular rate (empty: the data's)
+  std::string accel_still_level;  // --accel-still-level: on | |f| - g |, an acceleration (empty: the data's)
+  std::string min_dwell;          // --min-dwell: the shortest still segment, a time (empty: 10 s, else 2 s)
+};
+
+/// The analysis config of those levels. A given --min-dwell is also the shortest dwell of the
+/// fallback (no shorter one). Throws io::UsageError naming the option on a value that is not a
+/// positive quantity of its dimension.
+noise::NoiseConfig noise_config_of(const NoiseLevels& levels);
+
 struct NoiseOutcome {
   ImuRecording recording;
   noise::ImuNoise result;
