@@ -8,6 +8,7 @@ imported module must come from (the installed prefix).
 import _thread
 import concurrent.futures
 import json
+import math
 import os
 import subprocess
 import threading
@@ -245,6 +246,46 @@ def test_noise_errors_name_the_file_and_line(runs, tmp_path):
         sinscal.noise(tmp_path / "no_such_run.json")
 
 
+# The still levels and the shortest dwell of `sinscal noise`: the module passes them as the command's
+# options; the --json file records the thresholds used (SI).
+NOISE_LEVELS = {"still_level": "0.5 deg/s", "accel_still_level": "0.05 m/s^2", "min_dwell": "20 s"}
+
+
+def test_noise_still_levels_and_min_dwell_as_the_executable(runs, tmp_path):
+    _, made = runs
+    result = run_cli("noise", made[1], "--json", "cli.json", "--still-level", NOISE_LEVELS["still_level"],
+                     "--accel-still-level", NOISE_LEVELS["accel_still_level"], "--min-dwell",
+                     NOISE_LEVELS["min_dwell"], cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    r = sinscal.noise(made[1], json=tmp_path / "py.json", **NOISE_LEVELS)
+    assert (tmp_path / "py.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
+    detection = r["dwell_detection"]
+    assert detection["gyro_still_level_rad_s"] == 0.5 * math.pi / 180.0  # "0.5 deg/s": x * (pi / 180) / 1
+    assert detection["accelerometer_still_level_mps2"] == 0.05
+    assert detection["min_dwell_s"] == 20.0
+    default = sinscal.noise(made[1])["dwell_detection"]
+    assert default["gyro_still_level_rad_s"] != detection["gyro_still_level_rad_s"]
+    assert default["min_dwell_s"] == 10.0
+    # Numbers are SI values, as a bare number on the command line.
+    assert sinscal.noise(made[1], min_dwell=20)["dwell_detection"]["min_dwell_s"] == 20.0
+    # The short sequence's one dwell (29 s) is shorter than 40 s: no segment to analyse.
+    with pytest.raises(sinscal.InputError, match="still"):
+        sinscal.noise(made[1], min_dwell="40 s")
+
+
+def test_noise_bad_levels_are_the_executables_usage_errors(runs, tmp_path):
+    _, made = runs
+    for option, value in (("min_dwell", "-2 s"), ("still_level", "1 deg"), ("accel_still_level", "fast")):
+        with pytest.raises(sinscal.InputError) as error:
+            sinscal.noise(made[1], **{option: value})
+        cli = run_cli("noise", made[1], "--" + option.replace("_", "-"), value, cwd=tmp_path)
+        assert cli.returncode == 2, cli.stderr
+        assert str(error.value) in cli.stderr
+        assert str(error.value).startswith("--" + option.replace("_", "-") + ": ")
+    with pytest.raises(TypeError):
+        sinscal.noise(made[1], min_dwell=True)
+
+
 # A design budget that takes about a second: a 6-minute program, a dozen candidates, a 4-minute
 # frontier point (its search gets the minimum of 20) and one too short for any program (skipped).
 DESIGN_ARGS = {"duration": "6 min", "evaluations": 12, "frontier": "4 min,1 s", "seed": 3}
@@ -314,7 +355,7 @@ def test_design_program_sigma_equals_the_executable_byte_for_byte(tmp_path, monk
     assert plain["baseline"]["predicted_sigma"] != r["baseline"]["predicted_sigma"]
     # The checks are design_run's, with the command's messages.
     cli = run_cli("design", "--duration", "6 min", "--out", "x.json", "--program-sigma-deg", "0.01", cwd=tmp_path)
-    assert cli.returncode == 1
+    assert cli.returncode == 2  # options that do not go together: bad usage
     with pytest.raises(sinscal.InputError, match=r"^--program-sigma-deg: .*expected --observe velocity$") as error:
         sinscal.design("6 min", tmp_path / "x.json", program_sigma_deg=0.01, evaluations=1, frontier="none")
     assert str(error.value) in cli.stderr
