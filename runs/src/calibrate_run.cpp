@@ -1,5 +1,7 @@
 #include "sinscal/runs/calibrate_run.hpp"
 
+#include <exception>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -177,6 +179,47 @@ io::ResultStateNames state_names_in_imu_axes(const StateLayout& layout, std::vec
   return names;
 }
 
+// Parses `imu` and `reference` (may be null) to their ends into the recordings, in blocks of
+// kMemoizedBlock IMU samples each followed by the reference rows up to the first after its last
+// sample, so that a reader of both in time order (the passes) waits little for either. False when
+// a recording is abandoned (beyond its bound); a CSV error propagates.
+bool parse_into(ImuSource& imu, ReferenceSource* reference, ImuRecording& imu_recording,
+                ReferenceRecording* reference_recording) {
+  std::vector<ImuSample> samples;
+  samples.reserve(kMemoizedBlock);
+  std::vector<ReferenceSample> rows;
+  rows.reserve(kMemoizedBlock);
+  bool more_samples = true;
+  bool more_rows = reference != nullptr;
+  const auto append_rows = [&] {
+    const bool kept = rows.empty() || reference_recording->append(rows.data(), rows.size());
+    rows.clear();
+    return kept;
+  };
+  while (more_samples || more_rows) {
+    ImuSample s;
+    samples.clear();
+    while (more_samples && samples.size() < kMemoizedBlock) {
+      more_samples = imu.next(s);
+      if (more_samples) samples.push_back(s);
+    }
+    if (!samples.empty() && !imu_recording.append(samples.data(), samples.size())) return false;
+    if (!more_samples) imu_recording.finish();
+    const double t_last = more_samples ? samples.back().t : std::numeric_limits<double>::infinity();
+    ReferenceSample row;
+    while (more_rows) {
+      more_rows = reference->next(row);
+      if (!more_rows) break;
+      rows.push_back(row);
+      if (rows.size() == kMemoizedBlock && !append_rows()) return false;
+      if (row.t > t_last) break;
+    }
+    if (!append_rows()) return false;
+    if (reference != nullptr && !more_rows) reference_recording->finish();
+  }
+  return true;
+}
+
 }  // namespace
 
 PreparedCalibration prepare_calibration(const CalibrateRequest& o) {
@@ -217,7 +260,7 @@ PreparedCalibration prepare_calibration(const CalibrateRequest& o) {
   return r;
 }
 
-CalibrationSources::CalibrationSources(const PreparedCalibration& run)
+CalibrationSources::CalibrationSources(const PreparedCalibration& run, ScanOrder order)
     : files_{run.manifest.imu_path, run.manifest.reference_path, run.manifest.imu, run.manifest.reference,
              run.manifest.imu_layout, run.nominal_interval},
       csv_imu_(run.manifest.imu_path, run.imu_options),
@@ -232,17 +275,34 @@ CalibrationSources::CalibrationSources(const PreparedCalibration& run)
                           "the temperature term (--terms temperature) needs the IMU temperature: expected the header " +
                               std::string(io::kImuCsvTemperatureHeader) + " (a temp_c column in degC)");
   }
+  const EarthTerms earth = earth_terms(run.config.gravity, run.config.site, Vector3::Zero());
+  const GlitchScanSite site{-earth.g_n.z(), earth.omega_ie_n};
+  if (order == ScanOrder::beside_the_passes && prefetch_imu()) {
+    // One parse of each file on the worker, the scan after it there; the passes read the
+    // recordings meanwhile (within kMemoizedBytes per file, else the serial reads again).
+    scan_beside_ = true;
+    imu_recording_.emplace(kMemoizedBytes / sizeof(ImuSample));
+    imu_recorded_.emplace(*imu_recording_);
+    if (csv_reference_) {
+      reference_recording_.emplace(kMemoizedBytes / sizeof(ReferenceSample));
+      reference_recorded_.emplace(*reference_recording_);
+    }
+    ImuSource& file_imu = run.manifest.imu_layout.is_default() ? static_cast<ImuSource&>(csv_imu_) : imu_b_;
+    scan_thread_ = std::thread([this, &file_imu, site, config = run.config.glitches] {
+      parse_and_scan(file_imu, csv_reference_.get(), site, config);
+    });
+    return;
+  }
   if (csv_reference_) memoized_reference_.emplace(*csv_reference_, kMemoizedBytes / sizeof(ReferenceSample));
   ReferenceSource* reference = memoized_reference_ ? &*memoized_reference_ : nullptr;
   // The glitch pre-scan (runs/glitch_scan.hpp): the passes read the spikes replaced and the bad
   // reference rows excluded.
-  const EarthTerms earth = earth_terms(run.config.gravity, run.config.site, Vector3::Zero());
   {
     // A worker thread parses the IMU file ahead of the scan, as in the passes.
     std::optional<PrefetchingImuSource> scan_ahead;
     if (prefetch_imu()) scan_ahead.emplace(memoized_imu_);
     glitches_ = scan_glitches(scan_ahead ? static_cast<ImuSource&>(*scan_ahead) : memoized_imu_, reference, files_,
-                              GlitchScanSite{-earth.g_n.z(), earth.omega_ie_n}, run.config.glitches);
+                              site, run.config.glitches);
   }
   repaired_imu_.emplace(memoized_imu_, glitches_);
   if (reference) kept_reference_.emplace(*reference, glitches_);
@@ -253,21 +313,71 @@ CalibrationSources::CalibrationSources(const PreparedCalibration& run)
   if (kept_reference_ && prefetch_reference()) reference_ahead_.emplace(*kept_reference_);
 }
 
-ImuSource& CalibrationSources::imu() { return imu_ahead_ ? static_cast<ImuSource&>(*imu_ahead_) : *repaired_imu_; }
+CalibrationSources::~CalibrationSources() {
+  if (scan_thread_.joinable()) scan_thread_.join();
+}
+
+void CalibrationSources::parse_and_scan(ImuSource& imu, ReferenceSource* reference, const GlitchScanSite& site,
+                                        const GlitchConfig& config) {
+  ReferenceRecording* reference_recording = reference_recording_ ? &*reference_recording_ : nullptr;
+  bool parsed = false;
+  try {
+    parsed = parse_into(imu, reference, *imu_recording_, reference_recording);
+  } catch (...) {
+    // A CSV error: the serial reads (CalibrationSources(run)) meet the first one in file order.
+  }
+  if (!parsed) {
+    imu_recording_->abandon();
+    if (reference_recording) reference_recording->abandon();
+    return;
+  }
+  recordings_kept_ = true;
+  try {
+    ImuRecordingReader imu_reader(*imu_recording_);
+    std::optional<ReferenceRecordingReader> reference_reader;
+    if (reference_recording) reference_reader.emplace(*reference_recording);
+    glitches_ = scan_glitches(imu_reader, reference_reader ? &*reference_reader : nullptr, files_, site, config);
+  } catch (...) {
+    scan_error_ = std::current_exception();
+  }
+}
+
+bool CalibrationSources::finish_scan() {
+  if (!scan_beside_) return true;
+  if (!scan_finished_) {
+    scan_thread_.join();
+    scan_finished_ = true;
+    // The repaired streams over the recordings' readers (a pass rewinds them first; passes beside
+    // the scan still reading the readers keep reading them).
+    if (recordings_kept_ && !scan_error_) {
+      repaired_imu_.emplace(*imu_recorded_, glitches_);
+      if (reference_recorded_) kept_reference_.emplace(*reference_recorded_, glitches_);
+    }
+  }
+  if (!recordings_kept_) return false;
+  if (scan_error_) std::rethrow_exception(scan_error_);
+  return true;
+}
+
+ImuSource& CalibrationSources::imu() {
+  if (imu_ahead_) return *imu_ahead_;
+  if (repaired_imu_) return *repaired_imu_;
+  return *imu_recorded_;
+}
 
 ReferenceSource* CalibrationSources::reference() {
   if (reference_ahead_) return &*reference_ahead_;
-  return kept_reference_ ? &*kept_reference_ : nullptr;
+  if (kept_reference_) return &*kept_reference_;
+  return reference_recorded_ ? &*reference_recorded_ : nullptr;
 }
 
-CalibrationEstimate estimate_calibration(const PreparedCalibration& run, CalibrationSources& sources,
-                                         const std::function<void(const HistoryRecord&)>& on_history) {
-  CalibrationEstimate estimate;
-  // The bad reference rows' spans are observed by no attitude.
-  CalibrationConfig filter_config = run.filter_config;
-  filter_config.attitude_exclusions = attitude_exclusions(sources.glitches());
+namespace {
+
+// The filter's errors as the run's: InputError naming the file at fault; any other error as it is.
+[[noreturn]] void throw_estimate_error(const PreparedCalibration& run, const CalibrationSources& sources,
+                                       const std::exception_ptr& error) {
   try {
-    estimate.result = run_filter(run, filter_config, sources, estimate.alignment, on_history);
+    std::rethrow_exception(error);
   } catch (const ReferenceCoverageError& e) {
     // A reference that does not cover the IMU data is the reference file's fault.
     throw io::InputError(run.manifest.reference_path + ": " + std::string(e.what()));
@@ -291,9 +401,67 @@ CalibrationEstimate estimate_calibration(const PreparedCalibration& run, Calibra
     }
     throw io::InputError(run.run + ": calibration failed, nothing written: " + what + hint);
   }
-  // The config reported: the run's (initial estimates in the IMU's axes), without a reference
-  // attitude the one the filter ran with (no_reference_filter_config).
-  estimate.config = estimate.alignment ? no_reference_filter_config(run.config, *estimate.alignment) : run.config;
+}
+
+// The config reported: the run's (initial estimates in the IMU's axes), without a reference
+// attitude the one the filter ran with (no_reference_filter_config).
+CalibrationConfig reported_config(const PreparedCalibration& run, const std::optional<NoReferenceAlignment>& alignment) {
+  return alignment ? no_reference_filter_config(run.config, *alignment) : run.config;
+}
+
+// Thrown by the history sink of the passes beside the scan when the scan did not find the data clean.
+struct ScanNotClean {};
+
+}  // namespace
+
+CalibrationEstimate estimate_calibration(const PreparedCalibration& run, CalibrationSources& sources,
+                                         const std::function<void(const HistoryRecord&)>& on_history) {
+  CalibrationEstimate estimate;
+  // The bad reference rows' spans are observed by no attitude.
+  CalibrationConfig filter_config = run.filter_config;
+  filter_config.attitude_exclusions = attitude_exclusions(sources.glitches());
+  try {
+    estimate.result = run_filter(run, filter_config, sources, estimate.alignment, on_history);
+  } catch (...) {
+    throw_estimate_error(run, sources, std::current_exception());
+  }
+  estimate.config = reported_config(run, estimate.alignment);
+  return estimate;
+}
+
+std::optional<CalibrationEstimate> estimate_beside_scan(const PreparedCalibration& run, CalibrationSources& sources,
+                                                        bool history_wanted,
+                                                        const std::function<void(const HistoryRecord&)>& on_history,
+                                                        bool& read_again) {
+  read_again = false;
+  // A history record is given out only once the scan found the data clean (the passes are then kept).
+  bool cleared = false;
+  const std::function<void(const HistoryRecord&)> after_clean_scan = [&](const HistoryRecord& h) {
+    if (!cleared && (!sources.finish_scan() || !sources.glitches().empty())) throw ScanNotClean{};
+    cleared = true;
+    on_history(h);
+  };
+  CalibrationEstimate estimate;
+  // No glitch, so no attitude exclusion (attitude_exclusions of none).
+  CalibrationConfig filter_config = run.filter_config;
+  filter_config.attitude_exclusions.clear();
+  std::exception_ptr filter_error;
+  try {
+    estimate.result = run_filter(run, filter_config, sources, estimate.alignment,
+                                 history_wanted ? after_clean_scan : on_history);
+  } catch (const ScanNotClean&) {
+  } catch (const RecordingAbandoned&) {
+  } catch (...) {
+    filter_error = std::current_exception();  // raised if the scan finds the data clean
+  }
+  // The scan's outcome first (its errors come before the filter's, as in the serial order).
+  if (!sources.finish_scan()) {
+    read_again = true;
+    return std::nullopt;
+  }
+  if (!sources.glitches().empty()) return std::nullopt;
+  if (filter_error) throw_estimate_error(run, sources, filter_error);
+  estimate.config = reported_config(run, estimate.alignment);
   return estimate;
 }
 
@@ -385,14 +553,28 @@ CalibrateOutcome calibrate_run(const CalibrateRequest& request) {
   const Matrix3& C_b_imu = run.manifest.imu_layout.C_b_imu;
   const io::StateMapInImuAxes axes = io::state_map_in_imu_axes(run.layout, C_b_imu);
   CalibrationOutputs outputs(request.out, request.history, request.innovations, axes.names);
-  CalibrationSources sources(run);
-  std::vector<GlitchReport> glitches = report_glitches(sources.glitches(), sources.files(), request.on_glitch);
-  CalibrationEstimate estimate = estimate_calibration(run, sources, [&](const HistoryRecord& h_b) {
+  const std::function<void(const HistoryRecord&)> on_history = [&](const HistoryRecord& h_b) {
     const HistoryRecord h = run.manifest.imu_layout.default_axes() ? h_b : io::history_record_in_imu_axes(h_b, axes);
     outputs.history(h);
     if (request.on_history) request.on_history(h);
-  });
-  CalibrateOutcome outcome = report_calibration(run, sources, std::move(estimate), std::move(glitches), request.on_glitch);
+  };
+  // The passes beside the glitch scan (given two CPUs), made again after it if it finds glitches,
+  // and the files read again the serial way after a CSV error (which then raises the first one).
+  auto sources = std::make_unique<CalibrationSources>(run, ScanOrder::beside_the_passes);
+  std::optional<CalibrationEstimate> estimate;
+  if (sources->scan_pending()) {
+    const bool history_wanted = !request.history.empty() || !request.innovations.empty() || request.on_history;
+    bool read_again = false;
+    estimate = estimate_beside_scan(run, *sources, history_wanted, on_history, read_again);
+    if (read_again) {
+      sources.reset();
+      sources = std::make_unique<CalibrationSources>(run);
+    }
+  }
+  std::vector<GlitchReport> glitches = report_glitches(sources->glitches(), sources->files(), request.on_glitch);
+  if (!estimate) estimate = estimate_calibration(run, *sources, on_history);
+  CalibrateOutcome outcome =
+      report_calibration(run, *sources, std::move(*estimate), std::move(glitches), request.on_glitch);
   outputs.commit(outcome.json);
   return outcome;
 }

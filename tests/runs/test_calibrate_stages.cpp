@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <unistd.h>
@@ -408,4 +409,122 @@ TEST_CASE("calibrate_run: a failed run leaves no output behind", "[runs][stages]
   std::vector<std::string> left;
   for (const auto& entry : std::filesystem::directory_iterator(dir.file(""))) left.push_back(entry.path().filename());
   CHECK(left == std::vector<std::string>{"tactical"});
+}
+
+namespace {
+
+// Replaces data row `row` (0-based; line row + 2) of a CSV file by `line`.
+void replace_row(const std::string& path, std::size_t row, const std::string& line) {
+  std::vector<std::string> lines = lines_of(read_text(path));
+  lines.at(row + 1) = line;
+  std::string text;
+  for (const std::string& l : lines) text += l + "\n";
+  write_text(path, text);
+}
+
+// The InputError of the serial stages (the scan before the passes), "" if none.
+std::string serial_error(const CalibrateRequest& request) {
+  try {
+    const PreparedCalibration run = prepare_calibration(request);
+    CalibrationSources sources(run);
+    (void)estimate_calibration(run, sources, nullptr);
+  } catch (const io::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// The InputError of calibrate_run (the passes beside the scan given two CPUs), "" if none.
+std::string run_error(const CalibrateRequest& request) {
+  try {
+    (void)calibrate_run(request);
+  } catch (const io::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("estimate beside the scan: the serial result bit for bit, passes made again after glitches",
+          "[runs][stages]") {
+  if (!prefetch_imu()) {
+    WARN("one usable CPU: the scan runs before the passes only");
+    return;
+  }
+  const TemporaryDirectory dir;
+  const std::string clean = simulate(dir, "clean");
+  const std::string spiked = simulate(dir, "spiked");
+  add_to_field(dir.file("spiked/imu.csv"), 2000, 4, 0.3);  // an accelerometer spike of 0.3 m/s
+  for (const std::string& run_path : {clean, spiked}) {
+    const PreparedCalibration run = prepare_calibration(request_for(run_path));
+    std::vector<HistoryRecord> serial_history;
+    CalibrationSources serial(run);
+    const bool clean_run = serial.glitches().empty();
+    const CalibrationEstimate expected =
+        estimate_calibration(run, serial, [&](const HistoryRecord& h) { serial_history.push_back(h); });
+    INFO(run_path);
+    for (const bool history_wanted : {false, true}) {
+      CalibrationSources beside(run, ScanOrder::beside_the_passes);
+      REQUIRE(beside.scan_pending());
+      std::vector<HistoryRecord> history;
+      const auto on_history = [&](const HistoryRecord& h) { history.push_back(h); };
+      bool read_again = true;
+      std::optional<CalibrationEstimate> estimate = estimate_beside_scan(run, beside, history_wanted, on_history, read_again);
+      CHECK_FALSE(read_again);
+      CHECK(beside.glitches().size() == serial.glitches().size());
+      CHECK(estimate.has_value() == clean_run);
+      if (!estimate) {
+        CHECK(history.size() == (history_wanted ? 0 : serial_history.size()));  // none from the passes dropped
+        history.clear();
+        estimate = estimate_calibration(run, beside, on_history);  // the repaired streams
+      }
+      // The same samples in the same order: the same numbers, bit for bit.
+      CHECK(estimate->result.state_estimate == expected.result.state_estimate);
+      CHECK(estimate->result.covariance == expected.result.covariance);
+      CHECK(estimate->result.passes.size() == expected.result.passes.size());
+      REQUIRE(history.size() == serial_history.size());
+      for (std::size_t k = 0; k < history.size(); ++k) {
+        CHECK(history[k].t == serial_history[k].t);
+        CHECK(history[k].estimate == serial_history[k].estimate);
+      }
+    }
+  }
+}
+
+TEST_CASE("calibrate_run beside the scan: the serial stages' errors, the scan's before the filter's",
+          "[runs][stages]") {
+  const TemporaryDirectory dir;
+  // A malformed IMU row late and a malformed reference row early: the serial reads, the reference
+  // alongside the IMU, meet the reference's first.
+  const std::string csv = simulate(dir, "csv");
+  replace_row(dir.file("csv/imu.csv"), 20000, "200.01,x,0,0,0,0,0");
+  replace_row(dir.file("csv/reference.csv"), 100, "1.0,1,0,0");
+  // A gyro increment beyond the range (2000 rad/s over 0.01 s) and a reference that ends halfway:
+  // the range error of the scan, not the coverage error of the filter.
+  const std::string range = simulate(dir, "range");
+  add_to_field(dir.file("range/imu.csv"), 3000, 1, 20.0);
+  const std::vector<std::string> reference = lines_of(read_text(dir.file("range/reference.csv")));
+  std::string half;
+  for (std::size_t k = 0; k < reference.size() / 2; ++k) half += reference[k] + "\n";
+  write_text(dir.file("range/reference.csv"), half);
+  // The reference that ends halfway alone: the filter's error.
+  const std::string cut = simulate(dir, "cut");
+  write_text(dir.file("cut/reference.csv"), half);
+  for (const std::string& run_path : {csv, range, cut}) {
+    const std::string expected = serial_error(request_for(run_path));
+    INFO(run_path << ": " << expected);
+    REQUIRE_FALSE(expected.empty());
+    CHECK(run_error(request_for(run_path)) == expected);
+  }
+  CHECK_THAT(serial_error(request_for(csv)), Catch::StartsWith(dir.file("csv/reference.csv")));
+  CHECK_THAT(serial_error(request_for(range)), Catch::Contains("imu_range"));
+  CHECK_THAT(serial_error(request_for(cut)), Catch::StartsWith(dir.file("cut/reference.csv")));
+  if (prefetch_imu()) {
+    const PreparedCalibration run = prepare_calibration(request_for(csv));
+    CalibrationSources beside(run, ScanOrder::beside_the_passes);
+    bool read_again = false;
+    CHECK_FALSE(estimate_beside_scan(run, beside, false, [](const HistoryRecord&) {}, read_again).has_value());
+    CHECK(read_again);  // after a CSV error the files are read again the serial way
+  }
 }

@@ -2,11 +2,13 @@
 // and the Python module's sinscal.calibrate() both call, so that both write the same bytes.
 #pragma once
 
+#include <exception>
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "sinscal/filter/calibrator.hpp"
@@ -19,6 +21,7 @@
 #include "sinscal/runs/glitch_scan.hpp"
 #include "sinscal/runs/memoized_source.hpp"
 #include "sinscal/runs/prefetching_source.hpp"
+#include "sinscal/runs/shared_recording.hpp"
 
 namespace sinscal::runs {
 
@@ -100,12 +103,30 @@ PreparedCalibration prepare_calibration(const CalibrateRequest& request);
 ///   reference: Csv (quaternions or gimbal angles) -> Memoized -> Excluding -> Prefetching,
 /// with the glitch pre-scan between the memoized and the repairing sources (runs/glitch_scan.hpp)
 /// and the read-ahead decided here (prefetch_imu / prefetch_reference: by the usable CPUs).
+/// Scanned beside the passes (ScanOrder::beside_the_passes, given two usable CPUs), a worker thread
+/// parses both files once into a SharedRecording each (runs/shared_recording.hpp) and then scans
+/// them, while imu() and reference() already give the samples as parsed, unrepaired, to passes
+/// that are kept if the scan finds no glitch (estimate_beside_scan):
+///   IMU: Csv -> BodyAxes -> ImuRecording -> reader (-> Repaired after the scan),
+///   reference: Csv -> ReferenceRecording -> reader (-> Excluding after the scan).
+enum class ScanOrder { before_the_passes, beside_the_passes };
 class CalibrationSources {
  public:
-  /// Opens the files and scans them for glitches (reads both files twice).
-  explicit CalibrationSources(const PreparedCalibration& run);
+  /// Opens the files and scans them for glitches (reads both files twice), before the passes or
+  /// (given two usable CPUs) beside them on a worker thread.
+  explicit CalibrationSources(const PreparedCalibration& run, ScanOrder order = ScanOrder::before_the_passes);
   CalibrationSources(const CalibrationSources&) = delete;
   CalibrationSources& operator=(const CalibrationSources&) = delete;
+  ~CalibrationSources();
+
+  /// The scan runs beside the reads: glitches(), imu_file() not known before finish_scan().
+  bool scan_pending() const { return scan_beside_ && !scan_finished_; }
+  /// Waits for the scan beside the reads. False if the files must be read again the serial way (a
+  /// CSV error or a file beyond the bound of the kept samples: CalibrationSources(run) meets the
+  /// first error in file order). Rethrows the scan's error (a sample beyond the range, too many
+  /// glitches), at every call. Then glitches() is known and imu(), reference() give the repaired
+  /// streams (read from their first sample after a rewind, as a pass does). True at once when the scan ran before the passes.
+  bool finish_scan();
 
   /// The IMU stream the filter reads: b axes, SI, spikes replaced.
   ImuSource& imu();
@@ -131,6 +152,17 @@ class CalibrationSources {
   std::optional<ExcludingReferenceSource> kept_reference_;
   std::optional<PrefetchingImuSource> imu_ahead_;
   std::optional<PrefetchingReferenceSource> reference_ahead_;
+  // Scanned beside the passes: the files parsed once by scan_thread_, then scanned.
+  void parse_and_scan(ImuSource& imu, ReferenceSource* reference, const GlitchScanSite& site, const GlitchConfig& config);
+  bool scan_beside_ = false;
+  bool scan_finished_ = false;    // finish_scan() joined the worker
+  bool recordings_kept_ = false;  // the files were parsed into the recordings whole
+  std::optional<ImuRecording> imu_recording_;
+  std::optional<ReferenceRecording> reference_recording_;
+  std::optional<ImuRecordingReader> imu_recorded_;
+  std::optional<ReferenceRecordingReader> reference_recorded_;
+  std::exception_ptr scan_error_;  // the scan's error (written by scan_thread_, read after its join)
+  std::thread scan_thread_;
 };
 
 /// Stage 3, estimate: what the filter made of the data, in b.
@@ -146,6 +178,19 @@ struct CalibrationEstimate {
 /// first candidate config whose priors hold the estimates).
 CalibrationEstimate estimate_calibration(const PreparedCalibration& run, CalibrationSources& sources,
                                          const std::function<void(const HistoryRecord&)>& on_history);
+
+/// Stage 3 beside the scan (CalibrationSources with ScanOrder::beside_the_passes, scan_pending()):
+/// the passes on the samples as parsed while the worker scans them, kept if the scan finds no glitch
+/// (the repaired streams are then the same samples: the same result bit for bit). Empty when the
+/// passes must be made again: after the glitches found (estimate_calibration on the repaired
+/// streams), or with `read_again` set when the files must be read again the serial way. The
+/// scan's errors come first, then the filter's as estimate_calibration throws them. With
+/// `history_wanted`, the first history record waits for the scan and none is given to `on_history`
+/// from passes that are not kept.
+std::optional<CalibrationEstimate> estimate_beside_scan(const PreparedCalibration& run, CalibrationSources& sources,
+                                                        bool history_wanted,
+                                                        const std::function<void(const HistoryRecord&)>& on_history,
+                                                        bool& read_again);
 
 /// The output files of a run, opened before the work (an unwritable path fails fast) and written
 /// atomically at the end; nothing is left behind when the run fails.
