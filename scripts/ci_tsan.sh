@@ -3,7 +3,8 @@
 #
 #   bash scripts/ci_tsan.sh [BUILD_DIR]          (default build-tsan; JOBS=2 by default)
 #
-# calibrate reads its data ahead on worker threads (runs/include/sinscal/runs/prefetching_source.hpp)
+# calibrate reads its data ahead on worker threads (runs/include/sinscal/runs/prefetching_source.hpp),
+# parses both files on a worker while the passes read them (shared_recording.hpp)
 # and keeps the first read in memory (memoized_source.hpp). Built with -fsanitize=thread (Debug, -O1):
 # the read-ahead and memoized-source tests of tests_runs, then `sinscal calibrate` of a simulated
 # short run (the glitch pre-scan and both passes, each with its read-ahead thread) and of a run with
@@ -19,7 +20,7 @@ cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1
 cmake --build "$BUILD_DIR" -j"$JOBS" --target tests_runs sinscal
 
 export TSAN_OPTIONS="halt_on_error=1:exitcode=66:second_deadlock_stack=1"
-"$BUILD_DIR"/tests/runs/tests_runs "[prefetch],[memoized]"
+"$BUILD_DIR"/tests/runs/tests_runs "[prefetch],[memoized],[recording]"
 
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT

@@ -1,5 +1,6 @@
 #include "sinscal/runs/calibrate_run.hpp"
 
+#include <algorithm>
 #include <exception>
 #include <functional>
 #include <limits>
@@ -179,10 +180,12 @@ io::ResultStateNames state_names_in_imu_axes(const StateLayout& layout, std::vec
   return names;
 }
 
-// Parses `imu` and `reference` (may be null) to their ends into the recordings, in blocks of
-// kMemoizedBlock IMU samples each followed by the reference rows up to the first after its last
-// sample, so that a reader of both in time order (the passes) waits little for either. False when
-// a recording is abandoned (beyond its bound); a CSV error propagates.
+// Parses `imu` and `reference` (may be null) to their ends into the recordings, in blocks of IMU
+// samples each followed by the reference rows up to the first after its last sample, so that a
+// reader of both in time order (the passes) waits little for either; the blocks grow from
+// kFirstParsedBlock to kMemoizedBlock samples (the passes start after the first). False when a
+// recording is abandoned (beyond its bound); a CSV error propagates.
+constexpr std::size_t kFirstParsedBlock = 256;
 bool parse_into(ImuSource& imu, ReferenceSource* reference, ImuRecording& imu_recording,
                 ReferenceRecording* reference_recording) {
   std::vector<ImuSample> samples;
@@ -196,14 +199,16 @@ bool parse_into(ImuSource& imu, ReferenceSource* reference, ImuRecording& imu_re
     rows.clear();
     return kept;
   };
+  std::size_t block = kFirstParsedBlock;
   while (more_samples || more_rows) {
     ImuSample s;
     samples.clear();
-    while (more_samples && samples.size() < kMemoizedBlock) {
+    while (more_samples && samples.size() < block) {
       more_samples = imu.next(s);
       if (more_samples) samples.push_back(s);
     }
     if (!samples.empty() && !imu_recording.append(samples.data(), samples.size())) return false;
+    block = std::min(2 * block, kMemoizedBlock);
     if (!more_samples) imu_recording.finish();
     const double t_last = more_samples ? samples.back().t : std::numeric_limits<double>::infinity();
     ReferenceSample row;
