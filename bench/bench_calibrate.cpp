@@ -134,7 +134,11 @@ void BM_FilterPredict(benchmark::State& state) {
 }
 BENCHMARK(BM_FilterPredict);
 
+// Argument 0: the narrow (SSE2) Joseph triangle, 1: the wide one (AVX2) where the CPU has it
+// (sinscal::use_wide_kernels; the same bits).
 void BM_FilterUpdateSelected(benchmark::State& state) {
+  const bool wide_by_default = sinscal::wide_kernels();
+  state.counters["wide"] = sinscal::use_wide_kernels(state.range(0) != 0) ? 1.0 : 0.0;
   const sinscal::StateLayout layout(sinscal::InstallationModel::full);
   sinscal::ErrorStateKalman kf(layout.size());
   const Eigen::MatrixXd P0 = Eigen::MatrixXd::Identity(layout.size(), layout.size()) * 1e-6;
@@ -145,8 +149,9 @@ void BM_FilterUpdateSelected(benchmark::State& state) {
     state.ResumeTiming();
     benchmark::DoNotOptimize(kf.update_selected(sinscal::NavIdx::dv, sinscal::Vector3(1e-4, 0, 0), R, 0.0));
   }
+  sinscal::use_wide_kernels(wide_by_default);
 }
-BENCHMARK(BM_FilterUpdateSelected);
+BENCHMARK(BM_FilterUpdateSelected)->Arg(0)->Arg(1);
 
 }  // namespace
 

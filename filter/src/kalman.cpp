@@ -1,9 +1,42 @@
 #include "sinscal/filter/kalman.hpp"
 
 #include <Eigen/Cholesky>
+#include <atomic>
 #include <cmath>
 
+// x86-64 with GCC or Clang: the AVX2 twin of the Joseph triangle, chosen at run time (wide_kernels).
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define SINSCAL_WIDE_KERNELS 1
+#endif
+
 namespace sinscal {
+
+namespace {
+#ifdef SINSCAL_WIDE_KERNELS
+bool cpu_has_avx2() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") != 0;
+}
+std::atomic<bool> g_wide_kernels{cpu_has_avx2()};
+#endif
+}  // namespace
+
+bool wide_kernels() {
+#ifdef SINSCAL_WIDE_KERNELS
+  return g_wide_kernels.load(std::memory_order_relaxed);
+#else
+  return false;
+#endif
+}
+
+bool use_wide_kernels(bool wide) {
+#ifdef SINSCAL_WIDE_KERNELS
+  g_wide_kernels.store(wide && cpu_has_avx2(), std::memory_order_relaxed);
+#else
+  (void)wide;
+#endif
+  return wide_kernels();
+}
 
 ErrorStateKalman::ErrorStateKalman(int state_size)
     : x_(Eigen::VectorXd::Zero(state_size)), P_(Eigen::MatrixXd::Zero(state_size, state_size)) {}
@@ -160,6 +193,64 @@ UpdateResult ErrorStateKalman::update(const Eigen::MatrixXd& H, const Eigen::Vec
 namespace {
 using ColumnsN3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::ColMajor, kMaxStates, 3>;
 
+// The columns of the Joseph triangle's rank-6 update: K and G = 2 P H^T - K S (joseph_update_3).
+struct TriangleTerms {
+  const double* K[3];
+  const double* G[3];
+};
+
+// Column j, rows i >= j: P_ij -= sum_c K_ic G_jc / 2 + G_ic K_jc / 2, in pairs of rows from an even
+// row (aligned): an odd diagonal row j takes the element above it along, which the mirror
+// overwrites (it is not read: column j is read from row j on).
+void joseph_triangle(double* P, Eigen::Index n, const TriangleTerms& t) {
+  const double* __restrict K0 = t.K[0];
+  const double* __restrict K1 = t.K[1];
+  const double* __restrict K2 = t.K[2];
+  const double* __restrict G0 = t.G[0];
+  const double* __restrict G1 = t.G[1];
+  const double* __restrict G2 = t.G[2];
+  using Pair = Eigen::Vector2d;
+  using PairMap = Eigen::Map<const Pair>;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double a0 = 0.5 * G0[j], a1 = 0.5 * G1[j], a2 = 0.5 * G2[j];
+    const double b0 = 0.5 * K0[j], b1 = 0.5 * K1[j], b2 = 0.5 * K2[j];
+    double* __restrict P_j = P + j * n;
+    Eigen::Index i = j - j % 2;
+    for (; i + 1 < n; i += 2) {
+      Eigen::Map<Pair>(P_j + i) -= PairMap(K0 + i) * a0 + PairMap(K1 + i) * a1 + PairMap(K2 + i) * a2 +
+                                   PairMap(G0 + i) * b0 + PairMap(G1 + i) * b1 + PairMap(G2 + i) * b2;
+    }
+    if (i < n) P_j[i] -= K0[i] * a0 + K1[i] * a1 + K2[i] * a2 + G0[i] * b0 + G1[i] * b1 + G2[i] * b2;
+  }
+}
+
+#ifdef SINSCAL_WIDE_KERNELS
+// joseph_triangle four rows at a time (AVX2, without FMA: each element by the same multiplications
+// and additions in the same order, so the same bits), from the same first row, the rest one by one.
+__attribute__((target("avx2"))) void joseph_triangle_avx2(double* P, Eigen::Index n, const TriangleTerms& t) {
+  // Four doubles, loaded and stored unaligned, aliasing the doubles they are read from.
+  typedef double Quad __attribute__((vector_size(32), aligned(8), __may_alias__));
+  const double* __restrict K0 = t.K[0];
+  const double* __restrict K1 = t.K[1];
+  const double* __restrict K2 = t.K[2];
+  const double* __restrict G0 = t.G[0];
+  const double* __restrict G1 = t.G[1];
+  const double* __restrict G2 = t.G[2];
+  typedef const Quad* QuadPtr;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double a0 = 0.5 * G0[j], a1 = 0.5 * G1[j], a2 = 0.5 * G2[j];
+    const double b0 = 0.5 * K0[j], b1 = 0.5 * K1[j], b2 = 0.5 * K2[j];
+    double* __restrict P_j = P + j * n;
+    Eigen::Index i = j - j % 2;
+    for (; i + 3 < n; i += 4) {
+      *reinterpret_cast<Quad*>(P_j + i) -= *QuadPtr(K0 + i) * a0 + *QuadPtr(K1 + i) * a1 + *QuadPtr(K2 + i) * a2 +
+                                           *QuadPtr(G0 + i) * b0 + *QuadPtr(G1 + i) * b1 + *QuadPtr(G2 + i) * b2;
+    }
+    for (; i < n; ++i) P_j[i] -= K0[i] * a0 + K1[i] * a1 + K2[i] * a2 + G0[i] * b0 + G1[i] * b1 + G2[i] * b2;
+  }
+}
+#endif
+
 // The Joseph-form update of a 3-dof observation from P H^T and H P H^T (update_selected and
 // update_selected_with_block share it): P's lower triangle only (the caller marks the upper one stale).
 UpdateResult joseph_update_3(Eigen::MatrixXd& P_full, Eigen::VectorXd& x, const ColumnsN3& PHt, const Matrix3& HPHt,
@@ -193,28 +284,17 @@ UpdateResult joseph_update_3(Eigen::MatrixXd& P_full, Eigen::VectorXd& x, const 
   ColumnsN3 G = 2.0 * PHt;
   G.noalias() -= K * S;
   // Column j, rows i >= j: P_ij -= sum_c K_ic G_jc / 2 + G_ic K_jc / 2.
-  double* P = P_full.data();
-  const double* __restrict K0 = K.col(0).data();
-  const double* __restrict K1 = K.col(1).data();
-  const double* __restrict K2 = K.col(2).data();
-  const double* __restrict G0 = G.col(0).data();
-  const double* __restrict G1 = G.col(1).data();
-  const double* __restrict G2 = G.col(2).data();
-  // In pairs of rows from an even row (aligned): an odd diagonal row j takes the element above it
-  // along, which the mirror overwrites (it is not read: column j is read from row j on).
-  using Pair = Eigen::Vector2d;
-  using PairMap = Eigen::Map<const Pair>;
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const double a0 = 0.5 * G0[j], a1 = 0.5 * G1[j], a2 = 0.5 * G2[j];
-    const double b0 = 0.5 * K0[j], b1 = 0.5 * K1[j], b2 = 0.5 * K2[j];
-    double* __restrict P_j = P + j * n;
-    Eigen::Index i = j - j % 2;
-    for (; i + 1 < n; i += 2) {
-      Eigen::Map<Pair>(P_j + i) -= PairMap(K0 + i) * a0 + PairMap(K1 + i) * a1 + PairMap(K2 + i) * a2 +
-                                   PairMap(G0 + i) * b0 + PairMap(G1 + i) * b1 + PairMap(G2 + i) * b2;
-    }
-    if (i < n) P_j[i] -= K0[i] * a0 + K1[i] * a1 + K2[i] * a2 + G0[i] * b0 + G1[i] * b1 + G2[i] * b2;
+  const TriangleTerms terms{{K.col(0).data(), K.col(1).data(), K.col(2).data()},
+                            {G.col(0).data(), G.col(1).data(), G.col(2).data()}};
+#ifdef SINSCAL_WIDE_KERNELS
+  if (wide_kernels()) {
+    joseph_triangle_avx2(P_full.data(), n, terms);
+  } else {
+    joseph_triangle(P_full.data(), n, terms);
   }
+#else
+  joseph_triangle(P_full.data(), n, terms);
+#endif
   result.accepted = true;
   return result;
 }

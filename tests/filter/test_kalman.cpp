@@ -202,3 +202,33 @@ TEST_CASE("the selection update with a second block equals the general Joseph up
     CHECK((selected.P() - selected.P().transpose()).norm() == 0.0);
   }
 }
+
+TEST_CASE("the selected updates' wide (AVX2) and narrow (SSE2) Joseph triangles give the same bits", "[kalman]") {
+  const bool wide_by_default = wide_kernels();
+  if (!use_wide_kernels(true)) {
+    WARN("no AVX2 on this CPU (or not an x86-64 build): the narrow kernels only");
+    return;
+  }
+  std::mt19937_64 rng(7);
+  // Sizes with every remainder of four and two rows, and both parities of the columns.
+  for (const int n : {9, 10, 11, 12, 31, 33}) {
+    const Eigen::MatrixXd P0 = random_spd(n, rng);
+    const Vector3 r(0.3, -0.1, 0.7);
+    const Matrix3 R = random_spd(3, rng);
+    Eigen::MatrixXd P[2];
+    Eigen::VectorXd x[2];
+    for (const bool wide : {false, true}) {
+      REQUIRE(use_wide_kernels(wide) == wide);
+      ErrorStateKalman kf(n);
+      kf.set_covariance(P0);
+      // Several updates in a row (the second reads the first's triangle), at odd and even offsets.
+      for (const int offset : {0, 3, n - 3, 1}) REQUIRE(kf.update_selected(offset, r, R, 0.0).accepted);
+      P[wide] = kf.P();
+      x[wide] = kf.x();
+    }
+    INFO("n = " << n);
+    CHECK(P[0] == P[1]);  // bit for bit, not to round-off
+    CHECK(x[0] == x[1]);
+  }
+  use_wide_kernels(wide_by_default);
+}

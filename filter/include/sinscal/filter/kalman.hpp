@@ -31,6 +31,15 @@ struct FilterHealth {
   double min_diagonal = 0.0;  // smallest variance on P's diagonal
 };
 
+/// The Joseph triangle of the selected updates four rows at a time (AVX2) where the CPU has it and
+/// the build targets x86-64 (SINSCAL_WIDE_KERNELS), else two (SSE2, the x86-64 baseline). Both
+/// make the same multiplications and additions in the same order on each element (no FMA): the
+/// same bits either way.
+bool wide_kernels();
+/// Chooses the wide kernels (if the CPU has them) or the narrow ones; returns wide_kernels().
+/// For tests and benchmarks comparing the two.
+bool use_wide_kernels(bool wide);
+
 class ErrorStateKalman {
  public:
   explicit ErrorStateKalman(int state_size);
