@@ -186,8 +186,8 @@ io::ResultStateNames state_names_in_imu_axes(const StateLayout& layout, std::vec
 // kFirstParsedBlock to kMemoizedBlock samples (the passes start after the first). False when a
 // recording is abandoned (beyond its bound); a CSV error propagates.
 constexpr std::size_t kFirstParsedBlock = 256;
-bool parse_into(ImuSource& imu, ReferenceSource* reference, ImuRecording& imu_recording,
-                ReferenceRecording* reference_recording) {
+bool parse_into(ImuSource& imu, ReferenceSource* reference, SharedImuRecording& imu_recording,
+                SharedReferenceRecording* reference_recording) {
   std::vector<ImuSample> samples;
   samples.reserve(kMemoizedBlock);
   std::vector<ReferenceSample> rows;
@@ -324,7 +324,7 @@ CalibrationSources::~CalibrationSources() {
 
 void CalibrationSources::parse_and_scan(ImuSource& imu, ReferenceSource* reference, const GlitchScanSite& site,
                                         const GlitchConfig& config) {
-  ReferenceRecording* reference_recording = reference_recording_ ? &*reference_recording_ : nullptr;
+  SharedReferenceRecording* reference_recording = reference_recording_ ? &*reference_recording_ : nullptr;
   bool parsed = false;
   try {
     parsed = parse_into(imu, reference, *imu_recording_, reference_recording);
@@ -338,8 +338,8 @@ void CalibrationSources::parse_and_scan(ImuSource& imu, ReferenceSource* referen
   }
   recordings_kept_ = true;
   try {
-    ImuRecordingReader imu_reader(*imu_recording_);
-    std::optional<ReferenceRecordingReader> reference_reader;
+    SharedImuReader imu_reader(*imu_recording_);
+    std::optional<SharedReferenceReader> reference_reader;
     if (reference_recording) reference_reader.emplace(*reference_recording);
     glitches_ = scan_glitches(imu_reader, reference_reader ? &*reference_reader : nullptr, files_, site, config);
   } catch (...) {

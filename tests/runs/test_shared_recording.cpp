@@ -20,7 +20,7 @@ constexpr std::size_t kSamples = 10000;
 constexpr std::size_t kWriterChunk = 333;
 
 // Appends `samples` in chunks of kWriterChunk, then finishes.
-void write_all(ImuRecording& recording, const std::vector<ImuSample>& samples) {
+void write_all(SharedImuRecording& recording, const std::vector<ImuSample>& samples) {
   for (std::size_t k = 0; k < samples.size(); k += kWriterChunk) {
     const std::size_t count = std::min(kWriterChunk, samples.size() - k);
     if (!recording.append(samples.data() + k, count)) return;
@@ -40,9 +40,9 @@ bool reads_all(ImuSource& source, const std::vector<ImuSample>& samples) {
 
 TEST_CASE("shared recording: two readers read the samples while the writer appends them", "[recording]") {
   const std::vector<ImuSample> samples = numbered_samples(kSamples);
-  ImuRecording recording(kSamples);
-  ImuRecordingReader first(recording);
-  ImuRecordingReader second(recording);
+  SharedImuRecording recording(kSamples);
+  SharedImuReader first(recording);
+  SharedImuReader second(recording);
   bool first_ok = false;
   // The first reader starts before the writer: it waits for every block.
   std::thread reader([&] { first_ok = reads_all(first, samples); });
@@ -62,8 +62,8 @@ TEST_CASE("shared recording: two readers read the samples while the writer appen
 
 TEST_CASE("shared recording: beyond its bound the recording is abandoned and its readers are told", "[recording]") {
   const std::vector<ImuSample> samples = numbered_samples(kSamples);
-  ImuRecording recording(kSamples - 1);
-  ImuRecordingReader reader(recording);
+  SharedImuRecording recording(kSamples - 1);
+  SharedImuReader reader(recording);
   bool abandoned = false;
   std::thread consumer([&] {
     ImuSample s;
@@ -83,9 +83,9 @@ TEST_CASE("shared recording: beyond its bound the recording is abandoned and its
 }
 
 TEST_CASE("shared recording: an empty recording ends at once", "[recording]") {
-  ImuRecording recording(kSamples);
+  SharedImuRecording recording(kSamples);
   recording.finish();
-  ImuRecordingReader reader(recording);
+  SharedImuReader reader(recording);
   ImuSample s;
   CHECK_FALSE(reader.next(s));
   CHECK_FALSE(reader.next(s));

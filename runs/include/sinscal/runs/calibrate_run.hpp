@@ -107,8 +107,8 @@ PreparedCalibration prepare_calibration(const CalibrateRequest& request);
 /// parses both files once into a SharedRecording each (runs/shared_recording.hpp) and then scans
 /// them, while imu() and reference() already give the samples as parsed, unrepaired, to passes
 /// that are kept if the scan finds no glitch (estimate_beside_scan):
-///   IMU: Csv -> BodyAxes -> ImuRecording -> reader (-> Repaired after the scan),
-///   reference: Csv -> ReferenceRecording -> reader (-> Excluding after the scan).
+///   IMU: Csv -> BodyAxes -> SharedImuRecording -> reader (-> Repaired after the scan),
+///   reference: Csv -> SharedReferenceRecording -> reader (-> Excluding after the scan).
 enum class ScanOrder { before_the_passes, beside_the_passes };
 class CalibrationSources {
  public:
@@ -157,10 +157,10 @@ class CalibrationSources {
   bool scan_beside_ = false;
   bool scan_finished_ = false;    // finish_scan() joined the worker
   bool recordings_kept_ = false;  // the files were parsed into the recordings whole
-  std::optional<ImuRecording> imu_recording_;
-  std::optional<ReferenceRecording> reference_recording_;
-  std::optional<ImuRecordingReader> imu_recorded_;
-  std::optional<ReferenceRecordingReader> reference_recorded_;
+  std::optional<SharedImuRecording> imu_recording_;
+  std::optional<SharedReferenceRecording> reference_recording_;
+  std::optional<SharedImuReader> imu_recorded_;
+  std::optional<SharedReferenceReader> reference_recorded_;
   std::exception_ptr scan_error_;  // the scan's error (written by scan_thread_, read after its join)
   std::thread scan_thread_;
 };

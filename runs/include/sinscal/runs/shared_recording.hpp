@@ -166,9 +166,9 @@ class RecordingReader : public Source {
   std::size_t filled_ = 0;    // samples in block_
 };
 
-using ImuRecording = SharedRecording<ImuSample>;
-using ReferenceRecording = SharedRecording<ReferenceSample>;
-using ImuRecordingReader = RecordingReader<ImuSource, ImuSample>;
-using ReferenceRecordingReader = RecordingReader<ReferenceSource, ReferenceSample>;
+using SharedImuRecording = SharedRecording<ImuSample>;
+using SharedReferenceRecording = SharedRecording<ReferenceSample>;
+using SharedImuReader = RecordingReader<ImuSource, ImuSample>;
+using SharedReferenceReader = RecordingReader<ReferenceSource, ReferenceSample>;
 
 }  // namespace sinscal::runs
