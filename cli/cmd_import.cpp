@@ -10,6 +10,7 @@
 // the real loggers' formats: interop/logger_import.hpp. --manifest writes a run manifest without a
 // reference (docs/reference_formats.md "Real loggers").
 // The output is written atomically: nothing is left behind when a row is rejected.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -226,11 +227,58 @@ int run_logger_import(const ImportOptions& options) {
   return 0;
 }
 
-int run_import(const ImportOptions& options) {
+// The options that apply to some formats only (docs/reference_formats.md "Real loggers"); the rest
+// (--out, --manifest, --site, --gravity, --quiet) apply to all.
+const std::vector<std::pair<std::string, std::vector<std::string>>>& format_options() {
+  static const std::vector<std::pair<std::string, std::vector<std::string>>> table = {
+      {"--binary", {"psins"}},
+      {"--precision", {"psins"}},
+      {"--float32", {"psins"}},
+      {"--float64", {"psins"}},
+      {"--rebuild-time", {"psins"}},
+      {"--count-weight", {"imu_tk"}},
+      {"--count-zero", {"imu_tk"}},
+      {"--keep-counts", {"imu_tk"}},
+      {"--topic", {"rosbag"}},
+      // psins-imu: the header gives the interval and t = t0 + k ts has no gaps.
+      {"--rate-hz", {"psins", "imu_tk", "imucal", "rosbag"}},
+      {"--allow-gaps", {"psins", "imu_tk", "imucal", "rosbag"}},
+  };
+  return table;
+}
+
+// An option given for a format it does not apply to: the message naming both (empty: none).
+std::string inapplicable_option(const ImportOptions& options, const CLI::App& sub) {
+  for (const auto& [name, formats] : format_options()) {
+    if (sub.get_option(name)->count() == 0) continue;
+    if (std::find(formats.begin(), formats.end(), options.format) != formats.end()) continue;
+    std::string list;
+    for (const std::string& f : formats) list += (list.empty() ? "" : ", ") + f;
+    return name + " does not apply to the " + options.format + " format (only to " + list + ")";
+  }
+  for (const char* name : {"--site", "--gravity"}) {
+    if (sub.get_option(name)->count() > 0 && options.manifest.empty()) {
+      return std::string(name) + " is the manifest's: it applies with --manifest only";
+    }
+  }
+  return {};
+}
+
+int run_import(const ImportOptions& options, const CLI::App& sub) {
+  const std::string inapplicable = inapplicable_option(options, sub);
+  if (!inapplicable.empty()) {
+    std::cerr << "sinscal import: " << inapplicable << "\n";
+    return 2;
+  }
   if (options.format != "psins") return run_logger_import(options);
   if (options.inputs.size() != 1) {
     throw std::invalid_argument("psins: expected one file, got " + std::to_string(options.inputs.size()));
   }
+  if (!options.manifest.empty() && options.site.empty()) {
+    throw std::invalid_argument("--manifest: expected --site LAT,LON,H (the manifest's site; a PSINS array does not record it)");
+  }
+  std::optional<io::Site> site;
+  if (!options.site.empty()) site = site_of(options);
   interop::PsinsImportOptions psins;
   if (options.rate_hz > 0.0) psins.rate_hz = options.rate_hz;
   psins.binary = options.binary || options.precision != 0 || options.float32 || options.float64;
@@ -242,6 +290,12 @@ int run_import(const ImportOptions& options) {
   io::AtomicFileWriter out(options.out);
   const interop::PsinsImportSummary summary = interop::import_psins(options.inputs[0], psins, out.stream());
   out.commit();
+  if (!options.manifest.empty()) {
+    const std::optional<double> rate = psins.rate_hz ? psins.rate_hz
+                                       : summary.nominal_interval > 0.0 ? std::optional<double>(1.0 / summary.nominal_interval)
+                                                                        : std::nullopt;
+    write_import_manifest(options, *site, rate, io::ImuLayout{});
+  }
   if (!options.quiet) {
     std::cout << "sinscal import: " << summary.rows << " rows of " << options.inputs[0] << " ("
               << (psins.binary ? "binary" : std::to_string(summary.columns) + " columns") << ", "
@@ -259,6 +313,7 @@ int run_import(const ImportOptions& options) {
       std::cout << "  time stamps rebuilt as t_1 + k / " << io::format_double(options.rate_hz)
                 << " Hz (largest change " << io::format_double(summary.largest_time_correction) << " s)\n";
     }
+    if (!options.manifest.empty()) std::cout << "  manifest " << options.manifest << " (no reference)\n";
   }
   return 0;
 }
@@ -314,7 +369,7 @@ void add_import_command(CLI::App& app, CommandList& commands) {
       ->check(positive_number())
       ->type_name("M/S^2");
   sub->add_flag("--quiet", options->quiet, "print nothing on success");
-  commands.push_back({sub, [options] { return run_import(*options); }});
+  commands.push_back({sub, [options, sub] { return run_import(*options, *sub); }});
 }
 
 }  // namespace sinscal::cli

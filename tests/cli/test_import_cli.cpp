@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -135,4 +136,66 @@ TEST_CASE("import psins --binary: a binfile32 (float32) run is detected, rebuilt
             .exit_status == 2);
   CHECK(run_command({kExe, "import", "psins", dir.file("imu32.bin"), "--precision", "16", "--out", dir.file("x.csv")})
             .exit_status == 2);
+}
+
+TEST_CASE("import psins --manifest: the run manifest is written beside imu.csv with the site and the rate",
+          "[cli][import]") {
+  const TemporaryDirectory dir;
+  write_text_file(dir.path() / "imu.txt", "0 0 0 0 0 0.098 0.01\n0 0 0 0 0 0.098 0.02\n0 0 0 0 0 0.098 0.03\n");
+  std::filesystem::create_directories(dir.path() / "ps");
+  const CommandResult imported =
+      run_command({kExe, "import", "psins", dir.file("imu.txt"), "--rate-hz", "100", "--out", dir.file("ps/imu.csv"),
+                   "--manifest", dir.file("ps/run.json"), "--site", "45.75,126.63,150"});
+  INFO(imported.describe());
+  REQUIRE(imported.exit_status == 0);
+  CHECK_THAT(imported.out, Catch::Contains("manifest " + dir.file("ps/run.json")));
+  const nlohmann::json m = nlohmann::json::parse(read_text_file(dir.file("ps/run.json")));
+  CHECK(m["imu"] == "imu.csv");
+  CHECK(m["reference_kind"] == "none");
+  CHECK(m["rate_hz"] == 100.0);
+  CHECK(m["site"]["latitude_deg"] == 45.75);
+  CHECK(m["site"]["height_m"] == 150.0);
+  // The psins array records no site: --manifest needs --site, and nothing is written without it.
+  const CommandResult no_site = run_command(
+      {kExe, "import", "psins", dir.file("imu.txt"), "--out", dir.file("b.csv"), "--manifest", dir.file("b.json")});
+  CHECK(no_site.exit_status != 0);
+  CHECK_THAT(no_site.err, Catch::Contains("--manifest: expected --site"));
+  CHECK_FALSE(std::filesystem::exists(dir.file("b.csv")));
+  CHECK_FALSE(std::filesystem::exists(dir.file("b.json")));
+}
+
+TEST_CASE("import: an option of another format is a usage error naming the option and the format", "[cli][import]") {
+  const TemporaryDirectory dir;
+  write_text_file(dir.path() / "in.txt", "0 0 0 0 0 0.098 0.01\n");
+  struct Wrong {
+    std::string format;
+    std::vector<std::string> args;  // the format's own options, then the wrong one
+    std::string option;             // the option the message must name
+  };
+  const std::vector<Wrong> wrong = {
+      {"imucal", {"--rate-hz", "100", "--binary"}, "--binary"},
+      {"imu_tk", {"--float32"}, "--float32"},
+      {"rosbag", {"--topic", "/imu", "--rate-hz", "100", "--rebuild-time"}, "--rebuild-time"},
+      {"psins", {"--keep-counts"}, "--keep-counts"},
+      {"psins", {"--topic", "/imu"}, "--topic"},
+      {"psins-imu", {"--allow-gaps"}, "--allow-gaps"},
+      {"psins-imu", {"--rate-hz", "100"}, "--rate-hz"},
+      {"imucal", {"--rate-hz", "100", "--count-zero", "32768"}, "--count-zero"},
+  };
+  for (const Wrong& w : wrong) {
+    std::vector<std::string> command = {kExe, "import", w.format, dir.file("in.txt")};
+    if (w.format == "imu_tk") command.push_back(dir.file("in.txt"));
+    command.insert(command.end(), w.args.begin(), w.args.end());
+    command.insert(command.end(), {"--out", dir.file("imu.csv")});
+    const CommandResult refused = run_command(command);
+    INFO(refused.describe());
+    CHECK(refused.exit_status == 2);
+    CHECK_THAT(refused.err, Catch::Contains(w.option + " does not apply to the " + w.format + " format"));
+  }
+  // --site and --gravity are the manifest's.
+  const CommandResult site = run_command(
+      {kExe, "import", "psins", dir.file("in.txt"), "--out", dir.file("imu.csv"), "--site", "45,126,150"});
+  CHECK(site.exit_status == 2);
+  CHECK_THAT(site.err, Catch::Contains("--site is the manifest's"));
+  CHECK(dir.entries() == std::vector<std::string>{"in.txt"});  // nothing written
 }
