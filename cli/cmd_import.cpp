@@ -207,8 +207,10 @@ int run_logger_import(const ImportOptions& options) {
       site = io::read_site(io::JsonView(j, options.inputs[0] + " header"));
     }
   }
+  // The import's nominal step (--rate-hz's, the header's or the median step) as the manifest's rate, so
+  // that later commands check and integrate against it rather than against the file's first step.
   const std::optional<double> manifest_rate =
-      rate ? rate : options.format == "psins-imu" ? std::optional<double>(1.0 / summary.nominal_interval) : std::nullopt;
+      rate ? rate : summary.nominal_interval > 0.0 ? std::optional<double>(1.0 / summary.nominal_interval) : std::nullopt;
   out.commit();
   if (!options.manifest.empty()) write_import_manifest(options, *site, manifest_rate, layout);
   if (!options.quiet) {

@@ -1,6 +1,7 @@
 // sinscal import psins, run as a process: a PSINS array of a simulated run converts into the same
 // imu.csv rows; bad rows exit 1 naming the line and leave nothing behind; usage errors exit 2.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -198,4 +199,39 @@ TEST_CASE("import: an option of another format is a usage error naming the optio
   CHECK(site.exit_status == 2);
   CHECK_THAT(site.err, Catch::Contains("--site is the manifest's"));
   CHECK(dir.entries() == std::vector<std::string>{"in.txt"});  // nothing written
+}
+
+TEST_CASE("import without --rate-hz: the manifest's rate_hz is the import's nominal step, not the first step",
+          "[cli][import]") {
+  // A host clock: the first step 0.01005 s, then 0.01 s (the median of the steps, the import's nominal).
+  constexpr double kFirstStep = 0.01005;  // within psins's 1 % step check
+  constexpr double kStep = 0.01;
+  constexpr double kRateTolerance = 1e-9;  // [Hz] the median of differences of rounded time stamps
+  const TemporaryDirectory dir;
+  std::string imu_tk;
+  std::string psins;
+  double t = 0.03;
+  for (int k = 0; k < 50; ++k) {
+    imu_tk += io::format_double(t) + " 32768 32768 36428\n";
+    psins += "0 0 0 0 0 0.098 " + io::format_double(t) + "\n";
+    t += k == 0 ? kFirstStep : kStep;
+  }
+  write_text_file(dir.path() / "acc.mat", imu_tk);
+  write_text_file(dir.path() / "gyro.mat", imu_tk);
+  write_text_file(dir.path() / "imu.txt", psins);
+  const std::vector<std::vector<std::string>> imports = {
+      {kExe, "import", "imu_tk", dir.file("acc.mat"), dir.file("gyro.mat"), "--count-weight",
+       "gyro=1.6e-4 rad/s,accelerometer=2.68e-3 m/s^2", "--count-zero", "32768", "--out", dir.file("tk.csv"),
+       "--manifest", dir.file("tk.json"), "--site", "45.4,11.9,20", "--quiet"},
+      {kExe, "import", "psins", dir.file("imu.txt"), "--out", dir.file("ps.csv"), "--manifest", dir.file("ps.json"),
+       "--site", "45.4,11.9,20", "--quiet"},
+  };
+  for (const std::vector<std::string>& command : imports) {
+    const CommandResult imported = run_command(command);
+    INFO(imported.describe());
+    REQUIRE(imported.exit_status == 0);
+    const nlohmann::json m = nlohmann::json::parse(read_text_file(command[command.size() - 4]));
+    REQUIRE(m.contains("rate_hz"));
+    CHECK(std::abs(m["rate_hz"].get<double>() - 1.0 / kStep) < kRateTolerance);
+  }
 }
