@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <limits>
@@ -38,6 +39,29 @@
 namespace sinscal::cli {
 
 namespace {
+
+// The shipped calibration configs (data/configs): --config takes them by name, and a failing run's
+// hint compares the data with each.
+const std::vector<std::string>& shipped_configs() {
+  static const std::vector<std::string> names = {"navigation_grade", "tactical_grade", "mems_grade"};
+  return names;
+}
+
+std::string shipped_config_names() {
+  std::string text;
+  for (const std::string& name : shipped_configs()) text += (text.empty() ? "" : ", ") + name;
+  return text;
+}
+
+// --config NAME that is neither a file nor a shipped config (a bare word: a misspelt name, not a
+// missing CAL.json, which stays a file error): the message lists the shipped names.
+std::string known_config_name(const std::string& value) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path path(value);
+  if (value.empty() || fs::exists(path, ec) || path.has_parent_path() || path.has_extension()) return {};
+  return "no file \"" + value + "\" and no shipped config of that name (shipped: " + shipped_config_names() + ")";
+}
 
 // The command's options: the request, filled directly, and what only the command uses.
 struct CalibrateCommand {
@@ -318,7 +342,7 @@ int run_calibrate(const CalibrateCommand& command) {
     request.white_noise = NavProcessNoise{white.gyro_arw, white.accel_vrw};
     if (!command.quiet) std::cout << white.description << "\n";
   }
-  for (const char* name : {"navigation_grade", "tactical_grade", "mems_grade"}) {
+  for (const std::string& name : shipped_configs()) {
     request.candidate_configs.push_back(resolve_shipped_file(name, "configs"));
   }
   // Every glitch on stderr as it is found (also with --quiet: the data were changed).
@@ -355,8 +379,10 @@ void add_calibrate_command(CLI::App& app, CommandList& commands) {
   add_observe_option(*sub, request.observe,
                      "Observations (default velocity+attitude; velocity for a run without a reference)");
   add_model_option(*sub, request.model, "Installation model (default full; gyro-full-accel-lower, alias psins: the gyro full, the accelerometer lower-triangular)");
-  sub->add_option("--config", request.config, "Calibration config (noise, priors, passes; JSON)")
-      ->transform(shipped_file("configs"));
+  sub->add_option("--config", request.config,
+                  "Calibration config (noise, priors, passes; JSON), or a shipped one by name: " + shipped_config_names())
+      ->transform(shipped_file("configs"))
+      ->check(known_config_name);
   add_terms_option(*sub, request.terms,
                    "Real-data and model terms to estimate, replacing the config's \"terms\" (all: the four real-data "
                    "IMU terms; nonlinear: the asymmetry, rate, cubic and cross-coupling terms; temperature: the "

@@ -61,7 +61,7 @@ NoReferenceAlignment align_without_reference(const CalibrationConfig& config, Im
          << "Omega_ie | <= " << d.gyro_level_threshold << " rad/s, the change of omega <= " << d.gyro_change_threshold
          << " rad/s and of f <= " << d.accel_change_threshold
          << " m/s^2, ends trimmed by " << d.trim << " s): a run without a reference attitude needs dwells";
-    throw std::invalid_argument(what.str());
+    throw NoRestInterval(what.str(), d);
   }
   imu.rewind();
   ImuSample sample;

@@ -163,6 +163,11 @@ RestDetection detect_rest(ImuSource& imu, double gravity, const RestDetectionCon
   result.accel_noise = median_of(accel_change) / kMaxwellMedian;
   set_thresholds(config, gravity, result);
   if (config.level_from_still_data) level_from_still_data(sums, h, dt, gyro_change, accel_change, result, level);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (gyro_change[i] <= result.gyro_change_threshold && accel_change[i] <= result.accel_change_threshold) {
+      result.stillest_level = std::min(result.stillest_level, level[i]);
+    }
+  }
 
   result.intervals = rest_intervals(times, level, gyro_change, accel_change, result, static_cast<std::size_t>(W),
                                     config.min_rest_duration);

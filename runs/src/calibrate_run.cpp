@@ -18,6 +18,7 @@
 #include "sinscal/io/run_manifest.hpp"
 #include "sinscal/mechanization/earth.hpp"
 #include "sinscal/mechanization/imu_axes.hpp"
+#include "sinscal/mechanization/units.hpp"
 #include "sinscal/runs/glitch_scan.hpp"
 #include "sinscal/runs/memoized_source.hpp"
 #include "sinscal/runs/prefetching_source.hpp"
@@ -164,6 +165,17 @@ CalibrationResult run_filter(const PreparedCalibration& run, const CalibrationCo
   return result;
 }
 
+// Why no rest was found, when the rate level refused every sample the changes pass: the stillest
+// rate of the data is above the Earth-rate level (a gyro bias that hides Earth rate); empty otherwise.
+std::string no_rest_hint(const NoRestInterval& e, const RestDetectionConfig& config) {
+  const RestDetection& d = e.detection();
+  if (config.level_from_still_data || !(d.stillest_level > d.gyro_level_threshold)) return {};
+  return " (the stillest gyro rate in the data, | |omega| - Omega_ie | = " + io::format_significant(d.stillest_level, 6) +
+         " rad/s (" + io::format_significant(d.stillest_level / units::kDeg, 4) +
+         " deg/s), is above the level: a gyro bias this large hides Earth rate; judge rest against the data's own "
+         "still rate with --config mems_grade or the config's \"rest_detection\": {\"gyro_level\": \"still_data\"})";
+}
+
 // The state names of a result in the IMU's axes: the lower-triangular model with reordered axes
 // keeps its states in b order (calibration_result_in_imu_axes), named by their images; its common
 // and differential misalignment directions are then b's, named after the IMU axis along them.
@@ -271,6 +283,8 @@ CalibrationEstimate estimate_calibration(const PreparedCalibration& run, Calibra
   } catch (const ReferenceCoverageError& e) {
     // A reference that does not cover the IMU data is the reference file's fault.
     throw io::InputError(run.manifest.reference_path + ": " + std::string(e.what()));
+  } catch (const NoRestInterval& e) {
+    throw io::InputError(run.manifest.imu_path + ": " + std::string(e.what()) + no_rest_hint(e, filter_config.rest_detection));
   } catch (const std::invalid_argument& e) {
     // Data the filter cannot use.
     throw io::InputError(run.manifest.imu_path + ": " + std::string(e.what()));

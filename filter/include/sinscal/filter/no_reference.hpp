@@ -33,6 +33,9 @@
 #pragma once
 
 #include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "sinscal/filter/attitude_input.hpp"
@@ -42,12 +45,23 @@
 
 namespace sinscal {
 
+/// No rest interval in the data (align_without_reference), with what the detection found.
+class NoRestInterval : public std::invalid_argument {
+ public:
+  NoRestInterval(const std::string& what, RestDetection detection)
+      : std::invalid_argument(what), detection_(std::move(detection)) {}
+  const RestDetection& detection() const { return detection_; }
+
+ private:
+  RestDetection detection_;
+};
+
 /// The coarse alignment of `alignment`'s interval at the given estimates, with J_att_param.
 AlignedAttitude align_at(const CalibrationConfig& config, const NoReferenceAlignment& alignment,
                          const TriadErrors& gyro, const TriadErrors& accel);
 
-/// Detection and coarse alignment only (step 1 and 2). Throws std::invalid_argument when no rest
-/// interval is found, when the data do not start at rest, or the alignment is undefined.
+/// Detection and coarse alignment only (step 1 and 2). Throws NoRestInterval when no rest
+/// interval is found, std::invalid_argument when the data do not start at rest, or the alignment is undefined.
 /// The detection settings are config.rest_detection.
 NoReferenceAlignment align_without_reference(const CalibrationConfig& config, ImuSource& imu);
 

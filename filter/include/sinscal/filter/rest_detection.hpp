@@ -35,6 +35,7 @@
 // are dropped. The interval is [t_begin, t_end], the time stamps of its first and last samples.
 #pragma once
 
+#include <limits>
 #include <vector>
 
 #include "sinscal/filter/settings.hpp"
@@ -60,6 +61,10 @@ struct RestDetection {
   double trim = 0.0;                  // removed at each end next to motion [s] (W dt)
   bool thresholds_from_data = true;   // false: the config's thresholds
   Vector3 still_rate = Vector3::Zero();  // level_from_still_data: the still rate removed from L [rad/s]
+  // The smallest level L over the samples whose changes G and A pass (the stillest rate of the data;
+  // infinity when no sample passes them): above gyro_level_threshold, the level alone refuses every
+  // still sample, e.g. a gyro bias that hides Earth rate [rad/s].
+  double stillest_level = std::numeric_limits<double>::infinity();
 };
 
 /// The rest intervals of the data (one pass over `imu`, which is rewound before and after; the
