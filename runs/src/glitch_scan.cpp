@@ -481,7 +481,15 @@ std::vector<Glitch> scan_glitches(ImuSource& imu, ReferenceSource* reference, co
     throw io::InputError(files.imu_path + ": " + std::to_string(glitches.size()) + " glitches in " + std::to_string(stats.count) +
                      " samples, more than " + std::to_string(allowed) + " (calibration config \"glitch_detection\": "
                      "\"max_fraction\" " + number_text(config.max_glitch_fraction) +
-                     "): expected a recording with isolated bad samples; found:" + list);
+                     "): expected a recording with isolated bad samples" +
+                     // Hand or table motion that no table bound describes reads as spikes unless each is judged
+                     // against the motion's own dynamics (off by default; mems_grade sets 10).
+                     (config.motion_dynamics_factor > 0.0
+                          ? std::string()
+                          : std::string("; if hand or table motion is read as spikes, judge each against the motion's "
+                                        "own dynamics: calibration config \"glitch_detection\": "
+                                        "{\"motion_dynamics_factor\": 10} (as mems_grade)")) +
+                     "; found:" + list);
   }
   return glitches;
 }

@@ -214,6 +214,16 @@ TEST_CASE("more glitches than the allowed fraction: exit 1 with a message that l
   CHECK_THAT(many.err, Catch::Contains("40 glitches in 26400 samples, more than 26"));
   CHECK_THAT(many.err, Catch::Contains("imu.csv line 1002 (t = 10.01 s): dtheta_z spike"));
   CHECK_THAT(many.err, Catch::Contains("... and 20 more"));
+  // With the motion-dynamics judgement off (the default) the message names the key that turns it on
+  // (hand or table motion read as spikes); with it on, isolated spikes are still too many, no such hint.
+  CHECK_THAT(many.err, Catch::Contains(R"("glitch_detection": {"motion_dynamics_factor": 10})"));
+  write_text_file(dir.file("cal.json"), R"({"glitch_detection": {"motion_dynamics_factor": 10}})");
+  const auto judged = run_command({kExe, "calibrate", dir.file("run/run.json"), "--out", dir.file("r.json"), "--config",
+                                   dir.file("cal.json")});
+  INFO(judged.describe());
+  CHECK(judged.exit_status == 1);
+  CHECK_THAT(judged.err, Catch::Contains("40 glitches in 26400 samples"));
+  CHECK_THAT(judged.err, !Catch::Contains("motion_dynamics_factor"));
 }
 
 TEST_CASE("the quick start's 40-min run with 6 IMU spikes and 6 bad reference rows at random rows",
