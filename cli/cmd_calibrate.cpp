@@ -250,8 +250,13 @@ void print_summary(std::ostream& out, const std::string& run, const runs::Calibr
   const PassSummary& last = result.passes.back();
   out << "sinscal calibrate: " << run << "  (observe " << io::observation_name(outcome.config.observe) << ", model "
       << io::installation_model_name(outcome.config.model) << ")\n";
-  out << "  " << last.samples + 1 << " IMU samples, " << io::format_fixed(result.t_end - result.t_start, 1)
-      << " s; " << result.passes.size() << " pass(es), "
+  out << "  " << last.samples + 1 << " IMU samples, " << io::format_fixed(result.t_end - result.t_start, 1) << " s";
+  // Without a reference the filter starts at the end of the alignment interval (no_reference.hpp).
+  if (outcome.alignment) {
+    out << " after the alignment over [" << io::format_fixed(outcome.alignment->alignment_interval.t_begin, 2) << ", "
+        << io::format_fixed(outcome.alignment->alignment_interval.t_end, 2) << "] s";
+  }
+  out << "; " << result.passes.size() << " pass(es), "
       << (result.converged ? "converged" : "NOT converged")
       << "; last pass: " << last.velocity.updates << " velocity / " << last.attitude.updates
       << " attitude updates, rejected " << last.velocity.rejected << " / " << last.attitude.rejected
@@ -267,12 +272,19 @@ void print_summary(std::ostream& out, const std::string& run, const runs::Calibr
 }
 
 // A run without a reference: the rest detection and the coarse alignment.
-void print_alignment(std::ostream& out, const NoReferenceAlignment& alignment) {
+void print_alignment(std::ostream& out, const NoReferenceAlignment& alignment, bool level_from_still_data) {
   const RestDetection& d = alignment.detection;
+  // The level of the active mode (rest_detection.hpp): against Earth rate, or against the data's still rate.
   out << "  rest detection (" << (d.thresholds_from_data ? "thresholds from the data" : "the config's thresholds")
-      << "): | |omega| - Omega_ie | <= " << io::format_fixed(d.gyro_level_threshold / kDegPerHour, 1)
+      << "): " << (level_from_still_data ? "|omega - omega_still|" : "| |omega| - Omega_ie |") << " <= "
+      << io::format_fixed(d.gyro_level_threshold / kDegPerHour, 1)
       << " deg/h, change of f <= " << io::format_fixed(d.accel_change_threshold / kMicroG, 1)
       << " ug; ends trimmed by " << io::format_fixed(d.trim, 2) << " s (intervals in RESULT.json reference.rest_intervals)\n";
+  if (level_from_still_data) {
+    out << "  omega_still, the data's still rate: " << io::format_fixed(d.still_rate.x() / units::kDeg, 4) << " / "
+        << io::format_fixed(d.still_rate.y() / units::kDeg, 4) << " / " << io::format_fixed(d.still_rate.z() / units::kDeg, 4)
+        << " deg/s\n";
+  }
   out << "  no reference attitude: " << alignment.rest.size() << " rest intervals detected; coarse alignment over ["
       << io::format_fixed(alignment.alignment_interval.t_begin, 2) << ", "
       << io::format_fixed(alignment.alignment_interval.t_end, 2) << "] s, attitude prior E/N/U "
@@ -354,7 +366,7 @@ int run_calibrate(const CalibrateCommand& command) {
   if (command.quiet) return 0;
   std::ostream& out = std::cout;
   print_summary(out, request.run, outcome);
-  if (outcome.alignment) print_alignment(out, *outcome.alignment);
+  if (outcome.alignment) print_alignment(out, *outcome.alignment, outcome.config.rest_detection.level_from_still_data);
   print_parameters(out, outcome, truth);
   print_observability(out, outcome);
   out << "\nwrote " << request.out;
