@@ -1,5 +1,5 @@
 // sinscal import psins FILE --out imu.csv [--rate-hz R] [--binary [--precision 32|64]] [--rebuild-time]
-//                       [--allow-gaps] [--quiet]
+//                       [--allow-gaps] [--manifest run.json --site LAT,LON,H [--gravity G]] [--quiet]
 // sinscal import imu_tk ACC GYRO --out imu.csv (--count-weight gyro=Q,accelerometer=Q [--count-zero N] | --keep-counts)
 // sinscal import imucal CSV --rate-hz R --out imu.csv
 // sinscal import psins-imu FILE.imu --out imu.csv
