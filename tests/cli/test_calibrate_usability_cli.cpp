@@ -65,7 +65,7 @@ TEST_CASE("calibrate: a MEMS gyro bias that hides Earth rate is named with the s
   CHECK(stillest <= bias + noise);
 }
 
-TEST_CASE("calibrate --config: an unknown name lists the shipped configs; --help names them", "[cli][calibrate][usability]") {
+TEST_CASE("calibrate --config: an unknown name lists the shipped configs, and --help names them", "[cli][calibrate][usability]") {
   // The shipped configs, as data/configs holds them.
   std::set<std::string> shipped;
   for (const auto& entry : std::filesystem::directory_iterator(kRoot + "/data/configs")) {
