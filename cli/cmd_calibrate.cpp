@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <limits>
@@ -38,6 +39,29 @@
 namespace sinscal::cli {
 
 namespace {
+
+// The shipped calibration configs (data/configs): --config takes them by name, and a failing run's
+// hint compares the data with each.
+const std::vector<std::string>& shipped_configs() {
+  static const std::vector<std::string> names = {"navigation_grade", "tactical_grade", "mems_grade"};
+  return names;
+}
+
+std::string shipped_config_names() {
+  std::string text;
+  for (const std::string& name : shipped_configs()) text += (text.empty() ? "" : ", ") + name;
+  return text;
+}
+
+// --config NAME that is neither a file nor a shipped config (a bare word: a misspelt name, not a
+// missing CAL.json, which stays a file error): the message lists the shipped names.
+std::string known_config_name(const std::string& value) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path path(value);
+  if (value.empty() || fs::exists(path, ec) || path.has_parent_path() || path.has_extension()) return {};
+  return "no file \"" + value + "\" and no shipped config of that name (shipped: " + shipped_config_names() + ")";
+}
 
 // The command's options: the request, filled directly, and what only the command uses.
 struct CalibrateCommand {
@@ -226,8 +250,13 @@ void print_summary(std::ostream& out, const std::string& run, const runs::Calibr
   const PassSummary& last = result.passes.back();
   out << "sinscal calibrate: " << run << "  (observe " << io::observation_name(outcome.config.observe) << ", model "
       << io::installation_model_name(outcome.config.model) << ")\n";
-  out << "  " << last.samples + 1 << " IMU samples, " << io::format_fixed(result.t_end - result.t_start, 1)
-      << " s; " << result.passes.size() << " pass(es), "
+  out << "  " << last.samples + 1 << " IMU samples, " << io::format_fixed(result.t_end - result.t_start, 1) << " s";
+  // Without a reference the filter starts at the end of the alignment interval (no_reference.hpp).
+  if (outcome.alignment) {
+    out << " after the alignment over [" << io::format_fixed(outcome.alignment->alignment_interval.t_begin, 2) << ", "
+        << io::format_fixed(outcome.alignment->alignment_interval.t_end, 2) << "] s";
+  }
+  out << "; " << result.passes.size() << " pass(es), "
       << (result.converged ? "converged" : "NOT converged")
       << "; last pass: " << last.velocity.updates << " velocity / " << last.attitude.updates
       << " attitude updates, rejected " << last.velocity.rejected << " / " << last.attitude.rejected
@@ -243,12 +272,19 @@ void print_summary(std::ostream& out, const std::string& run, const runs::Calibr
 }
 
 // A run without a reference: the rest detection and the coarse alignment.
-void print_alignment(std::ostream& out, const NoReferenceAlignment& alignment) {
+void print_alignment(std::ostream& out, const NoReferenceAlignment& alignment, bool level_from_still_data) {
   const RestDetection& d = alignment.detection;
+  // The level of the active mode (rest_detection.hpp): against Earth rate, or against the data's still rate.
   out << "  rest detection (" << (d.thresholds_from_data ? "thresholds from the data" : "the config's thresholds")
-      << "): | |omega| - Omega_ie | <= " << io::format_fixed(d.gyro_level_threshold / kDegPerHour, 1)
+      << "): " << (level_from_still_data ? "|omega - omega_still|" : "| |omega| - Omega_ie |") << " <= "
+      << io::format_fixed(d.gyro_level_threshold / kDegPerHour, 1)
       << " deg/h, change of f <= " << io::format_fixed(d.accel_change_threshold / kMicroG, 1)
       << " ug; ends trimmed by " << io::format_fixed(d.trim, 2) << " s (intervals in RESULT.json reference.rest_intervals)\n";
+  if (level_from_still_data) {
+    out << "  omega_still, the data's still rate: " << io::format_fixed(d.still_rate.x() / units::kDeg, 4) << " / "
+        << io::format_fixed(d.still_rate.y() / units::kDeg, 4) << " / " << io::format_fixed(d.still_rate.z() / units::kDeg, 4)
+        << " deg/s\n";
+  }
   out << "  no reference attitude: " << alignment.rest.size() << " rest intervals detected; coarse alignment over ["
       << io::format_fixed(alignment.alignment_interval.t_begin, 2) << ", "
       << io::format_fixed(alignment.alignment_interval.t_end, 2) << "] s, attitude prior E/N/U "
@@ -318,7 +354,7 @@ int run_calibrate(const CalibrateCommand& command) {
     request.white_noise = NavProcessNoise{white.gyro_arw, white.accel_vrw};
     if (!command.quiet) std::cout << white.description << "\n";
   }
-  for (const char* name : {"navigation_grade", "tactical_grade", "mems_grade"}) {
+  for (const std::string& name : shipped_configs()) {
     request.candidate_configs.push_back(resolve_shipped_file(name, "configs"));
   }
   // Every glitch on stderr as it is found (also with --quiet: the data were changed).
@@ -330,7 +366,7 @@ int run_calibrate(const CalibrateCommand& command) {
   if (command.quiet) return 0;
   std::ostream& out = std::cout;
   print_summary(out, request.run, outcome);
-  if (outcome.alignment) print_alignment(out, *outcome.alignment);
+  if (outcome.alignment) print_alignment(out, *outcome.alignment, outcome.config.rest_detection.level_from_still_data);
   print_parameters(out, outcome, truth);
   print_observability(out, outcome);
   out << "\nwrote " << request.out;
@@ -355,8 +391,10 @@ void add_calibrate_command(CLI::App& app, CommandList& commands) {
   add_observe_option(*sub, request.observe,
                      "Observations (default velocity+attitude; velocity for a run without a reference)");
   add_model_option(*sub, request.model, "Installation model (default full; gyro-full-accel-lower, alias psins: the gyro full, the accelerometer lower-triangular)");
-  sub->add_option("--config", request.config, "Calibration config (noise, priors, passes; JSON)")
-      ->transform(shipped_file("configs"));
+  sub->add_option("--config", request.config,
+                  "Calibration config (noise, priors, passes; JSON), or a shipped one by name: " + shipped_config_names())
+      ->transform(shipped_file("configs"))
+      ->check(known_config_name);
   add_terms_option(*sub, request.terms,
                    "Real-data and model terms to estimate, replacing the config's \"terms\" (all: the four real-data "
                    "IMU terms; nonlinear: the asymmetry, rate, cubic and cross-coupling terms; temperature: the "
