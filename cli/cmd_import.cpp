@@ -285,7 +285,7 @@ int run_import(const ImportOptions& options, const CLI::App& sub) {
     throw io::UsageError("psins: expected one file, got " + std::to_string(options.inputs.size()));
   }
   if (!options.manifest.empty() && options.site.empty()) {
-    throw std::invalid_argument("--manifest: expected --site LAT,LON,H (the manifest's site; a PSINS array does not record it)");
+    throw io::UsageError("--manifest: expected --site LAT,LON,H (the manifest's site; a PSINS array does not record it)");
   }
   std::optional<io::Site> site;
   if (!options.site.empty()) site = site_of(options);

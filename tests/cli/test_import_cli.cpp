@@ -159,7 +159,7 @@ TEST_CASE("import psins --manifest: the run manifest is written beside imu.csv w
   // The psins array records no site: --manifest needs --site, and nothing is written without it.
   const CommandResult no_site = run_command(
       {kExe, "import", "psins", dir.file("imu.txt"), "--out", dir.file("b.csv"), "--manifest", dir.file("b.json")});
-  CHECK(no_site.exit_status != 0);
+  CHECK(no_site.exit_status == 2);  // a usage error, as for the other formats
   CHECK_THAT(no_site.err, Catch::Contains("--manifest: expected --site"));
   CHECK_FALSE(std::filesystem::exists(dir.file("b.csv")));
   CHECK_FALSE(std::filesystem::exists(dir.file("b.json")));
