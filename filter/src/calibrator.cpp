@@ -709,7 +709,9 @@ CalibrationResult calibrate(const CalibrationConfig& config, ImuSource& imu, con
   Replay replay(config, model,
                 (self_aligned && self_aligned->rotate_covariance_with_correction) || program_null,
                 program ? &program->observations : nullptr);
-  PassControl control(config, model.prior);
+  PassControl control(config, model.prior,
+                      !(self_aligned && self_aligned->original_prior_every_pass &&
+                        !config.self_alignment.heading_fixed_at_first_rest));
   std::optional<ReferenceInterpolator> interpolator;
   if (const RecordedReference* recorded = std::get_if<RecordedReference>(&attitude)) {
     interpolator.emplace(recorded->source.get());

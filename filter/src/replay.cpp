@@ -525,18 +525,21 @@ Eigen::MatrixXd observability_constrained_reset(const CouplingSubspace& before, 
 
 // ---- PassControl ----
 
-PassControl::PassControl(const CalibrationConfig& config, const Eigen::MatrixXd& P0)
-    : config_(config), P0_(P0), prior_(P0) {}
+PassControl::PassControl(const CalibrationConfig& config, const Eigen::MatrixXd& P0, bool tighten_prior)
+    : config_(config), P0_(P0), prior_(P0), tighten_prior_(tighten_prior) {}
 
 bool PassControl::finish_pass(const PassSummary& summary, const Eigen::MatrixXd& P) {
   // The next pass starts from this estimate with the prior tightened to passes.prior_inflation
   // times this pass's sigma (never wider than the original prior): a wide prior lets the first
   // seconds of noisy data swing poorly observed parameters far from the estimate, and those
-  // excursions are outside the linear range even when the pass starts at the truth.
-  prior_ = P0_;
-  for (Eigen::Index i = NavIdx::size; i < P0_.rows(); ++i) {
-    const double inflated = config_.passes.prior_inflation * std::sqrt(P(i, i));
-    prior_(i, i) = std::min(P0_(i, i), inflated * inflated);
+  // excursions are outside the linear range even when the pass starts at the truth. Without
+  // tighten_prior every pass starts from P0 (attitude_input.hpp, original_prior_every_pass).
+  if (tighten_prior_) {
+    prior_ = P0_;
+    for (Eigen::Index i = NavIdx::size; i < P0_.rows(); ++i) {
+      const double inflated = config_.passes.prior_inflation * std::sqrt(P(i, i));
+      prior_(i, i) = std::min(P0_(i, i), inflated * inflated);
+    }
   }
   return summary.max_change_sigma <= config_.passes.convergence || summary.nonlinearity_sigma <= config_.passes.convergence;
 }

@@ -95,6 +95,21 @@ struct SelfAlignmentAtRest {
   // zeta, which nothing observes, so zeta would walk by the same step every pass (measured on
   // data/sequences/short.json: 120 arcsec per pass).
   bool hold_common_misalignment = true;
+  // If true and the heading comes from Earth rate (config.self_alignment.heading_fixed_at_first_rest
+  // false): every pass starts from the configured prior P0 (centred at the previous pass's estimate),
+  // not from passes.prior_inflation times the previous pass's sigma (PassControl, replay.hpp) [-].
+  // The passes are closed-loop EKFs, not a linear least-squares iteration: their fixed point depends
+  // on the pass prior. The reference is a single pass started at the truth from P0 (linearised at the
+  // truth; tactical hand sessions, 20 seeds: NEES per dof 1.10, gyro biases RMS error/sigma 1.11):
+  // with the tightened prior the converged estimates end 0.37 sigma RMS from it (gyro biases 0.54),
+  // with P0 0.14 (0.21), as the iterated EKF keeps the original prior in every iteration (Bell &
+  // Cathey 1993, "The iterated Kalman filter update as a Gauss-Newton method", IEEE TAC 38(2)).
+  // The sigmas are the same either way (to 3 digits): the tightened prior moved the estimates, the
+  // gyro biases' RMS error/sigma 1.27 against 1.15 (docs/reference_formats.md, "The pass prior").
+  // A frame fixed at the first rest (MEMS priors of degrees per second and tens of per cent) keeps the
+  // tightened prior: there P0 is outside the linear range even from the truth (mems_grade, 20 seeds:
+  // the same single pass 1.37; every pass from P0 1.23 and imucal's Ferraris session inconsistent).
+  bool original_prior_every_pass = true;
 };
 
 /// The commanded program as the reference (commanded_program.hpp): as SelfAlignmentAtRest (each

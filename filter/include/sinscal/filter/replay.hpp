@@ -273,9 +273,10 @@ class Replay {
 /// prior_inflation).
 class PassControl {
  public:
-  PassControl(const CalibrationConfig& config, const Eigen::MatrixXd& P0);
+  /// `tighten_prior` false: every pass starts from P0 (SelfAlignmentAtRest::original_prior_every_pass).
+  PassControl(const CalibrationConfig& config, const Eigen::MatrixXd& P0, bool tighten_prior = true);
   /// The prior of the next pass: the first pass P0, then passes.prior_inflation times the last
-  /// pass's sigma, capped by P0.
+  /// pass's sigma, capped by P0 (P0 again without tighten_prior).
   const Eigen::MatrixXd& prior() const { return prior_; }
   /// Records a finished pass (its final covariance); true if it met the convergence criterion.
   bool finish_pass(const PassSummary& summary, const Eigen::MatrixXd& P);
@@ -284,6 +285,7 @@ class PassControl {
   const CalibrationConfig& config_;
   Eigen::MatrixXd P0_;
   Eigen::MatrixXd prior_;
+  bool tighten_prior_ = true;
 };
 
 /// The error-state reset of the attitude after the correction phi_hat is fed back (C_n_b <- exp([phi_hat x]) C_n_b,
