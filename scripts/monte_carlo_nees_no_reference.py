@@ -19,7 +19,8 @@ when given.
 Prints the mean NEES per degree of freedom with the 95 % band of a consistent filter
 (chi2(N k) / (N k), normal approximation), the RMS error/sigma per parameter group, and how many runs
 converged. --max-nees-per-dof B: exit status 1 above B, --require-converged: exit status 1 if a run does
-not converge (tests/cli/CMakeLists.txt runs both on a few seeds).
+not converge, --check-groups: exit status 1 if a group's RMS error/sigma is above the upper edge of its
+95 % band (over-confident; below the band, pessimistic, passes) (tests/cli/CMakeLists.txt runs all three).
 
 Hand sessions (docs/verification.md): --sequence data/sequences/hand_session.json --imu
 data/imus/tactical_grade.json --config data/configs/tactical_grade.json --terms none (or mems_grade).
@@ -53,6 +54,15 @@ def truth_by_state(truth):
         values[f"accelerometer.quadratic_scale_factor[{i}]"] = x
     values["time_offset"] = extra.get("time_offset", 0.0)
     return values
+
+
+def rms_band(k):
+    """The 95 % band of the RMS of k standard normal values: sqrt(chi2(k) / k) at 2.5 % and 97.5 %, by the
+    Wilson-Hilferty cube-root approximation (Wilson & Hilferty 1931; within 0.2 % of the exact quantile
+    for k >= 20)."""
+    z = 1.959963984540054
+    h = 2.0 / (9.0 * k)
+    return tuple(math.sqrt((1.0 - h + s * z * math.sqrt(h)) ** 3) for s in (-1.0, 1.0))
 
 
 TRIADS = ("gyro", "accelerometer")
@@ -135,6 +145,8 @@ def main():
                     help="exit 1 if the mean NEES per dof exceeds this or a run does not finish (the CTest check)")
     ap.add_argument("--require-converged", action="store_true",
                     help="exit 1 if a run does not converge (the CTest check)")
+    ap.add_argument("--check-groups", action="store_true",
+                    help="exit 1 if a group's RMS error/sigma is above its 95 %% band (the CTest check)")
     args = ap.parse_args()
     work = args.work or tempfile.mkdtemp(prefix="sinscal_mc_noref_")
     os.makedirs(work, exist_ok=True)
@@ -193,14 +205,26 @@ def main():
           f"VRW {args.vrw} ug/sqrt(Hz) (None: the spec's), terms {args.terms}: "
           f"{converged} converged")
     print(f"mean NEES {mean:.2f} of {dof} dof, per dof {mean / dof:.3f} (95 % band [{1 - half:.3f}, {1 + half:.3f}])")
+    over = []
     for group, values in z.items():
         rms = math.sqrt(sum(v * v for v in values) / len(values))
         largest = max(abs(v) for v in values)
-        print(f"  RMS error/sigma {group:42s} {rms:.3f}  largest {largest:.2f}  ({len(values)} values)")
+        lo, hi = rms_band(len(values))
+        if rms > hi:
+            over.append(f"{group} {rms:.3f} above {hi:.3f}")
+        print(f"  RMS error/sigma {group:42s} {rms:.3f}  largest {largest:.2f}  ({len(values)} values, "
+              f"95 % band [{lo:.3f}, {hi:.3f}])")
     outside = sum(1 for values in z.values() for v in values if abs(v) > 3.0)
-    print(f"parameters beyond 3 sigma: {outside} of {sum(len(v) for v in z.values())}")
+    count = sum(len(v) for v in z.values())
+    # Poisson with the normal tail's 0.27 % per value: the chance of at least this many beyond 3 sigma.
+    expected = count * math.erfc(3.0 / math.sqrt(2.0))
+    at_least = 1.0 - sum(math.exp(-expected) * expected ** i / math.factorial(i) for i in range(outside))
+    print(f"parameters beyond 3 sigma: {outside} of {count} (expected {expected:.2f}; P(at least {outside}) "
+          f"{at_least:.2f})")
     if args.max_nees_per_dof is not None and not mean / dof <= args.max_nees_per_dof:
         raise SystemExit(f"monte_carlo_nees_no_reference: NEES per dof {mean / dof:.3f} above {args.max_nees_per_dof}")
+    if args.check_groups and over:
+        raise SystemExit("monte_carlo_nees_no_reference: RMS error/sigma above its 95 % band: " + "; ".join(over))
     if args.require_converged and converged < n:
         raise SystemExit(f"monte_carlo_nees_no_reference: {n - converged} of {n} runs did not converge")
 
