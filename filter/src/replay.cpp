@@ -411,8 +411,7 @@ Vector6 Replay::feed_back() {
     if (before.representable) {
       const CouplingSubspace after = common_basis_.at(exp_so3(phi) * C_n_b_estimate_,
                                                        ImuParameters{estimate_.gyro(), estimate_.accelerometer()});
-      const Eigen::MatrixXd G = observability_constrained_reset(before, after, phi);
-      kf_.set_covariance(G * kf_.P() * G.transpose());
+      kf_.set_covariance(constrained_reset_covariance(before, after, phi, kf_.P()));
     }
   } else {
     if (constrained_attitude_reset_) additive_reset();
@@ -521,6 +520,30 @@ Eigen::MatrixXd observability_constrained_reset(const CouplingSubspace& before, 
   const Matrix3 NtN = N.transpose() * N;
   G -= D * NtN.ldlt().solve(N.transpose());
   return G;
+}
+
+Eigen::MatrixXd constrained_reset_covariance(const CouplingSubspace& before, const CouplingSubspace& after,
+                                             const Vector3& phi_hat, const Eigen::MatrixXd& P) {
+  const Matrix3 J = attitude_reset_jacobian(phi_hat);
+  // G0 P G0^T: G0 changes only the attitude rows.
+  Eigen::MatrixXd out = P;
+  out.middleRows<3>(NavIdx::att) = J * P.middleRows<3>(NavIdx::att);
+  out.middleCols<3>(NavIdx::att) = out.middleCols<3>(NavIdx::att) * J.transpose();
+  if (!before.representable || !after.representable) return out;
+  const Eigen::MatrixXd& N = before.directions;
+  Eigen::MatrixXd D = N;  // G0 N - N+
+  D.middleRows<3>(NavIdx::att) = J * N.middleRows<3>(NavIdx::att);
+  D -= after.directions;
+  const Matrix3 NtN = N.transpose() * N;
+  const Eigen::MatrixXd M = NtN.ldlt().solve(N.transpose());  // 3 x n
+  const Eigen::MatrixXd PMt = P * M.transpose();               // n x 3
+  Eigen::MatrixXd B = PMt;                                     // G0 P M^T
+  B.middleRows<3>(NavIdx::att) = J * PMt.middleRows<3>(NavIdx::att);
+  const Matrix3 C = M * PMt;
+  const Eigen::MatrixXd DBt = D * B.transpose();
+  out -= DBt + DBt.transpose();
+  out.noalias() += D * (C * D.transpose());
+  return out;
 }
 
 // ---- PassControl ----

@@ -8,6 +8,7 @@
 // SelfAlignmentAtRest::rotate_covariance_with_correction turns the covariance with the corrections.
 #include <boost/math/distributions/chi_squared.hpp>
 #include <catch2/catch.hpp>
+#include <random>
 
 #include "calibration_scenario.hpp"
 #include "sinscal/filter/no_reference.hpp"
@@ -295,4 +296,38 @@ TEST_CASE("no reference: the constrained reset at the estimates maps the exact b
   // Outside the attitude rows and the triads' rows G is the identity (the velocity is not reset).
   CHECK((G.middleRows<3>(NavIdx::dv) - Eigen::MatrixXd::Identity(full.size(), full.size()).middleRows<3>(NavIdx::dv))
             .norm() < kRoundOff);
+}
+
+TEST_CASE("no reference: the structured constrained reset of the covariance equals G P G^T",
+          "[calibrator][no_reference]") {
+  // Independent truth: the dense product with G from observability_constrained_reset(before, after, phi).
+  // Round-off of n x n products of entries of order 1, relative to |P|: 1e-12.
+  constexpr double kRoundOff = 1e-12;
+  const Matrix3 C_n_b = exp_so3(Vector3(-0.7, 0.4, 1.3));
+  const Vector3 phi_hat(4e-3, -1.5e-2, 2e-2);
+  TriadErrors gyro;
+  gyro.scale_factor_error = Vector3(3e-4, -2e-4, 1e-4);
+  gyro.installation << 0.0, -1.8e-2, 3.7e-3, -1.65e-2, 0.0, 1.6e-3, -8.3e-3, -9.6e-3, 0.0;
+  TriadErrors accel;
+  accel.installation << 0.0, -1.1e-2, 1.6e-2, -1.9e-2, 0.0, 2.5e-3, -4.7e-3, 1.3e-2, 0.0;
+  TriadErrors gyro_after = gyro;
+  gyro_after.installation(1, 2) += 3e-3;
+  for (const InstallationModel model : {InstallationModel::full, InstallationModel::gyro_full_accel_lower}) {
+    const StateLayout layout(model);
+    const int n = layout.size();
+    std::mt19937 random(7);
+    std::normal_distribution<double> normal;
+    Eigen::MatrixXd A(n, n);
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) A(i, j) = normal(random);
+    }
+    const Eigen::MatrixXd P = A * A.transpose() + Eigen::MatrixXd::Identity(n, n);
+    const CouplingSubspace before = common_misalignment_directions(layout, C_n_b, ImuParameters{gyro, accel});
+    const CouplingSubspace after =
+        common_misalignment_directions(layout, exp_so3(phi_hat) * C_n_b, ImuParameters{gyro_after, accel});
+    CHECK(before.representable == (model == InstallationModel::full));
+    const Eigen::MatrixXd G = observability_constrained_reset(before, after, phi_hat);
+    const Eigen::MatrixXd dense = G * P * G.transpose();
+    CHECK((constrained_reset_covariance(before, after, phi_hat, P) - dense).norm() < kRoundOff * dense.norm());
+  }
 }

@@ -316,6 +316,13 @@ Eigen::MatrixXd observability_constrained_reset(const CouplingSubspace& directio
 Eigen::MatrixXd observability_constrained_reset(const CouplingSubspace& before, const CouplingSubspace& after,
                                                 const Vector3& phi_hat);
 
+/// G P G^T of that reset without forming G: G = G0 - D M with G0 = diag(attitude_reset_jacobian(phi_hat), I),
+/// D = G0 N - N+ (n x 3) and M = (N^T N)^-1 N^T, so G P G^T = G0 P G0^T - D B^T - B D^T + D C D^T with
+/// B = G0 P M^T and C = M P M^T: O(n^2) products of rank 3 and the attitude's 3 rows and columns instead of
+/// two dense n x n x n products (the same matrix to round-off).
+Eigen::MatrixXd constrained_reset_covariance(const CouplingSubspace& before, const CouplingSubspace& after,
+                                             const Vector3& phi_hat, const Eigen::MatrixXd& P);
+
 /// The start covariance of a pass whose initial attitude comes from an alignment
 /// (SelfAlignmentAtRest): P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.
 Eigen::MatrixXd aligned_prior(const StateLayout& layout, const Eigen::MatrixXd& P_pass, const AlignedAttitude& aligned);
