@@ -411,8 +411,7 @@ Vector6 Replay::feed_back() {
     if (before.representable) {
       const CouplingSubspace after = common_basis_.at(exp_so3(phi) * C_n_b_estimate_,
                                                        ImuParameters{estimate_.gyro(), estimate_.accelerometer()});
-      const Eigen::MatrixXd G = observability_constrained_reset(before, after, phi);
-      kf_.set_covariance(G * kf_.P() * G.transpose());
+      kf_.set_covariance(constrained_reset_covariance(before, after, phi, kf_.P()));
     }
   } else {
     if (constrained_attitude_reset_) additive_reset();
@@ -523,20 +522,47 @@ Eigen::MatrixXd observability_constrained_reset(const CouplingSubspace& before, 
   return G;
 }
 
+Eigen::MatrixXd constrained_reset_covariance(const CouplingSubspace& before, const CouplingSubspace& after,
+                                             const Vector3& phi_hat, const Eigen::MatrixXd& P) {
+  const Matrix3 J = attitude_reset_jacobian(phi_hat);
+  // G0 P G0^T: G0 changes only the attitude rows.
+  Eigen::MatrixXd out = P;
+  out.middleRows<3>(NavIdx::att) = J * P.middleRows<3>(NavIdx::att);
+  out.middleCols<3>(NavIdx::att) = out.middleCols<3>(NavIdx::att) * J.transpose();
+  if (!before.representable || !after.representable) return out;
+  const Eigen::MatrixXd& N = before.directions;
+  Eigen::MatrixXd D = N;  // G0 N - N+
+  D.middleRows<3>(NavIdx::att) = J * N.middleRows<3>(NavIdx::att);
+  D -= after.directions;
+  const Matrix3 NtN = N.transpose() * N;
+  const Eigen::MatrixXd M = NtN.ldlt().solve(N.transpose());  // 3 x n
+  const Eigen::MatrixXd PMt = P * M.transpose();               // n x 3
+  Eigen::MatrixXd B = PMt;                                     // G0 P M^T
+  B.middleRows<3>(NavIdx::att) = J * PMt.middleRows<3>(NavIdx::att);
+  const Matrix3 C = M * PMt;
+  const Eigen::MatrixXd DBt = D * B.transpose();
+  out -= DBt + DBt.transpose();
+  out.noalias() += D * (C * D.transpose());
+  return out;
+}
+
 // ---- PassControl ----
 
-PassControl::PassControl(const CalibrationConfig& config, const Eigen::MatrixXd& P0)
-    : config_(config), P0_(P0), prior_(P0) {}
+PassControl::PassControl(const CalibrationConfig& config, const Eigen::MatrixXd& P0, bool tighten_prior)
+    : config_(config), P0_(P0), prior_(P0), tighten_prior_(tighten_prior) {}
 
 bool PassControl::finish_pass(const PassSummary& summary, const Eigen::MatrixXd& P) {
   // The next pass starts from this estimate with the prior tightened to passes.prior_inflation
   // times this pass's sigma (never wider than the original prior): a wide prior lets the first
   // seconds of noisy data swing poorly observed parameters far from the estimate, and those
-  // excursions are outside the linear range even when the pass starts at the truth.
-  prior_ = P0_;
-  for (Eigen::Index i = NavIdx::size; i < P0_.rows(); ++i) {
-    const double inflated = config_.passes.prior_inflation * std::sqrt(P(i, i));
-    prior_(i, i) = std::min(P0_(i, i), inflated * inflated);
+  // excursions are outside the linear range even when the pass starts at the truth. Without
+  // tighten_prior every pass starts from P0 (attitude_input.hpp, original_prior_every_pass).
+  if (tighten_prior_) {
+    prior_ = P0_;
+    for (Eigen::Index i = NavIdx::size; i < P0_.rows(); ++i) {
+      const double inflated = config_.passes.prior_inflation * std::sqrt(P(i, i));
+      prior_(i, i) = std::min(P0_(i, i), inflated * inflated);
+    }
   }
   return summary.max_change_sigma <= config_.passes.convergence || summary.nonlinearity_sigma <= config_.passes.convergence;
 }

@@ -273,9 +273,10 @@ class Replay {
 /// prior_inflation).
 class PassControl {
  public:
-  PassControl(const CalibrationConfig& config, const Eigen::MatrixXd& P0);
+  /// `tighten_prior` false: every pass starts from P0 (SelfAlignmentAtRest::original_prior_every_pass).
+  PassControl(const CalibrationConfig& config, const Eigen::MatrixXd& P0, bool tighten_prior = true);
   /// The prior of the next pass: the first pass P0, then passes.prior_inflation times the last
-  /// pass's sigma, capped by P0.
+  /// pass's sigma, capped by P0 (P0 again without tighten_prior).
   const Eigen::MatrixXd& prior() const { return prior_; }
   /// Records a finished pass (its final covariance); true if it met the convergence criterion.
   bool finish_pass(const PassSummary& summary, const Eigen::MatrixXd& P);
@@ -284,6 +285,7 @@ class PassControl {
   const CalibrationConfig& config_;
   Eigen::MatrixXd P0_;
   Eigen::MatrixXd prior_;
+  bool tighten_prior_ = true;
 };
 
 /// The error-state reset of the attitude after the correction phi_hat is fed back (C_n_b <- exp([phi_hat x]) C_n_b,
@@ -313,6 +315,13 @@ Eigen::MatrixXd observability_constrained_reset(const CouplingSubspace& directio
 /// prior and were NEES 1.43 per dof (the gyro biases 1.5 sigma RMS). G itself if a direction is empty.
 Eigen::MatrixXd observability_constrained_reset(const CouplingSubspace& before, const CouplingSubspace& after,
                                                 const Vector3& phi_hat);
+
+/// G P G^T of that reset without forming G: G = G0 - D M with G0 = diag(attitude_reset_jacobian(phi_hat), I),
+/// D = G0 N - N+ (n x 3) and M = (N^T N)^-1 N^T, so G P G^T = G0 P G0^T - D B^T - B D^T + D C D^T with
+/// B = G0 P M^T and C = M P M^T: O(n^2) products of rank 3 and the attitude's 3 rows and columns instead of
+/// two dense n x n x n products (the same matrix to round-off).
+Eigen::MatrixXd constrained_reset_covariance(const CouplingSubspace& before, const CouplingSubspace& after,
+                                             const Vector3& phi_hat, const Eigen::MatrixXd& P);
 
 /// The start covariance of a pass whose initial attitude comes from an alignment
 /// (SelfAlignmentAtRest): P_att = J P_param J^T + diag(noise^2), P_att,param = J P_param.
