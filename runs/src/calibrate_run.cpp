@@ -399,7 +399,8 @@ namespace {
     // A reference that does not cover the IMU data is the reference file's fault.
     throw io::InputError(run.manifest.reference_path + ": " + std::string(e.what()));
   } catch (const NoRestInterval& e) {
-    throw io::InputError(run.manifest.imu_path + ": " + std::string(e.what()) + no_rest_hint(e, filter_config.rest_detection));
+    throw io::InputError(run.manifest.imu_path + ": " + std::string(e.what()) +
+                         no_rest_hint(e, run.filter_config.rest_detection));
   } catch (const std::invalid_argument& e) {
     // Data the filter cannot use.
     throw io::InputError(run.manifest.imu_path + ": " + std::string(e.what()));
