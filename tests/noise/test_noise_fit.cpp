@@ -63,6 +63,28 @@ double analytic_avar(double tau, double N, double s, double T) {
   return N * N / tau + gauss_markov;
 }
 
+/// 1847 s at 100 Hz of an accelerometer channel: white noise N plus quantisation noise of the
+/// integrated output (IEEE Std 952 C.2: the velocity read out with a uniform error e_k, increments
+/// x_k = v_k + e_k - e_{k-1}, AVAR = 3 Q^2 / tau^2, Q = q / sqrt(12)) dominating up to 30 s. Beyond
+/// 30 s the white noise shows only in clusters too few to determine a slope. The Allan curve.
+constexpr double kQuantisedDt = 0.01;        // [s]
+constexpr double kQuantisedN = 5.0 * kMicroG;  // [m/s^1.5]
+std::vector<AllanPoint> quantised_white_noise_curve(std::uint64_t seed) {
+  const double crossing = 30.0;                             // [s] where 3 Q^2 / tau^2 = N^2 / tau
+  const double Q = kQuantisedN * std::sqrt(crossing / 3.0);  // [m/s]
+  const double q = Q * std::sqrt(12.0);                     // read-out quantum [m/s]
+  NormalSampler normal(seed, RandomStream::accelerometer_white);
+  std::vector<double> x(184700);
+  double previous_error = 0.0;
+  for (double& v : x) {
+    const double error = q * (normal.uniform() - 0.5);
+    v = kQuantisedN * std::sqrt(kQuantisedDt) * normal() + error - previous_error;
+    previous_error = error;
+  }
+  const std::vector<Dwell> dwells = {{0, x.size()}};
+  return allan_deviation(x, kQuantisedDt, dwells, cluster_sizes(dwells, AllanConfig{}));
+}
+
 }  // namespace
 
 TEST_CASE("2-hour static simulation: ARW, VRW and a Gauss-Markov bias instability recovered", "[noise][slow]") {
@@ -191,28 +213,9 @@ TEST_CASE("a rate random walk alone: K recovered, white noise and bias instabili
 }
 
 TEST_CASE("white noise hidden by quantisation in a short recording is not identified, its bound holds", "[noise]") {
-  // 1847 s at 100 Hz of an accelerometer channel: white noise N plus quantisation noise of the
-  // integrated output (IEEE Std 952 C.2: the velocity read out with a uniform error e_k, increments
-  // x_k = v_k + e_k - e_{k-1}, AVAR = 3 Q^2 / tau^2, Q = q / sqrt(12)) dominating up to 30 s. Beyond
-  // 30 s the white noise shows only in clusters too few to determine a slope.
-  const double dt = 0.01;
-  const double N = 5.0 * kMicroG;                 // [m/s^1.5]
-  const double crossing = 30.0;                   // [s] where 3 Q^2 / tau^2 = N^2 / tau
-  const double Q = N * std::sqrt(crossing / 3.0);  // [m/s]
-  const double q = Q * std::sqrt(12.0);           // read-out quantum [m/s]
-  NormalSampler normal(23, RandomStream::accelerometer_white);
-  std::vector<double> x(184700);
-  double previous_error = 0.0;
-  for (double& v : x) {
-    const double error = q * (normal.uniform() - 0.5);
-    v = N * std::sqrt(dt) * normal() + error - previous_error;
-    previous_error = error;
-  }
-  const std::vector<Dwell> dwells = {{0, x.size()}};
-  const std::vector<AllanPoint> curve = allan_deviation(x, dt, dwells, cluster_sizes(dwells, AllanConfig{}));
-  const ChannelNoise terms = fit_noise_terms(curve);
+  const ChannelNoise terms = fit_noise_terms(quantised_white_noise_curve(23));
   CHECK_FALSE(terms.white_noise.identified);
-  CHECK(terms.white_noise.value >= N);  // N <= min AD sqrt(tau)
+  CHECK(terms.white_noise.value >= kQuantisedN);  // N <= min AD sqrt(tau) (1 + k r)
   CHECK_FALSE(terms.bias_instability.identified);
   CHECK_FALSE(terms.random_walk.identified);
 }
@@ -226,23 +229,11 @@ TEST_CASE("the upper bound of a term not identified holds the truth over seeds, 
   // A point's bound is below the truth with probability about 0.1 % at k = 3 (one-sided); the
   // minimum over some ten determined points: at most 1 of 20 seeds may miss.
   constexpr int kMaxMissedSeeds = 1;
-  const double dt = 0.01;
-  const double N = 5.0 * kMicroG;
-  const double crossing = 30.0;
-  const double q = N * std::sqrt(crossing / 3.0) * std::sqrt(12.0);
+  const double N = kQuantisedN;
   int missed = 0;
   int raw_missed = 0;
   for (int seed = 1; seed <= kSeeds; ++seed) {
-    NormalSampler normal(static_cast<std::uint64_t>(100 + seed), RandomStream::accelerometer_white);
-    std::vector<double> x(184700);
-    double previous_error = 0.0;
-    for (double& v : x) {
-      const double error = q * (normal.uniform() - 0.5);
-      v = N * std::sqrt(dt) * normal() + error - previous_error;
-      previous_error = error;
-    }
-    const std::vector<Dwell> dwells = {{0, x.size()}};
-    const std::vector<AllanPoint> curve = allan_deviation(x, dt, dwells, cluster_sizes(dwells, AllanConfig{}));
+    const std::vector<AllanPoint> curve = quantised_white_noise_curve(static_cast<std::uint64_t>(100 + seed));
     const ChannelNoise terms = fit_noise_terms(curve);
     INFO("seed " << seed);
     CHECK_FALSE(terms.white_noise.identified);
