@@ -14,21 +14,14 @@ else()
 endif()
 
 # The Kalibr export read by Kalibr's own parser, PyYAML (scripts/quickstart.sh installs python3-yaml
-# and python3-numpy; a missing module fails the test, it does not skip it). Debian's python3, not an
-# earlier one on PATH that may lack them.
-if(SINSCAL_PYTHON_EXECUTABLE)
-  set(reader_python ${SINSCAL_PYTHON_EXECUTABLE})
-elseif(EXISTS /usr/bin/python3)
-  set(reader_python /usr/bin/python3)
-else()
-  set(reader_python python3)
-endif()
+# and python3-numpy; a missing module fails the test, it does not skip it), run by SINSCAL_TEST_PYTHON
+# (tests/CMakeLists.txt: Debian's python3, not an earlier one on PATH that may lack them).
 add_test(NAME "interop: Kalibr export read by PyYAML into Kalibr's measurement equation"
-  COMMAND ${reader_python} ${CMAKE_CURRENT_SOURCE_DIR}/test_export_kalibr_pyyaml.py $<TARGET_FILE:sinscal>)
+  COMMAND ${SINSCAL_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_export_kalibr_pyyaml.py $<TARGET_FILE:sinscal>)
 set_tests_properties("interop: Kalibr export read by PyYAML into Kalibr's measurement equation" PROPERTIES TIMEOUT 120)
 
 # Bags written by ROS's own rosbag (scripts/quickstart.sh installs python3-rosbag and
 # python3-sensor-msgs) read by `sinscal import rosbag`.
 add_test(NAME "interop: ROS bags written by rosbag read by sinscal import rosbag"
-  COMMAND ${reader_python} ${CMAKE_CURRENT_SOURCE_DIR}/test_import_rosbag_rosbag.py $<TARGET_FILE:sinscal>)
+  COMMAND ${SINSCAL_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_import_rosbag_rosbag.py $<TARGET_FILE:sinscal>)
 set_tests_properties("interop: ROS bags written by rosbag read by sinscal import rosbag" PROPERTIES TIMEOUT 120)
